@@ -1,0 +1,69 @@
+//! Subcommand definitions and dispatch. Each subcommand's printing lives in its own file.
+
+mod bench;
+mod rollout;
+mod verify;
+
+use clap::{Parser, Subcommand};
+
+/// A command failed: user error (exit 2) or a failed check / runtime error (exit 1).
+pub enum CliError {
+    Usage(String),
+    Failed(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Usage(_) => 2,
+            CliError::Failed(_) => 1,
+        }
+    }
+}
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CliError::Usage(m) | CliError::Failed(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<polebench::Error> for CliError {
+    fn from(e: polebench::Error) -> Self {
+        match e {
+            polebench::Error::InvalidInput { .. } => CliError::Usage(e.to_string()),
+            other => CliError::Failed(other.to_string()),
+        }
+    }
+}
+
+pub type CliResult = Result<(), CliError>;
+
+#[derive(Parser)]
+#[command(name = "polebench", version, about = "PPO against LQR on the cart-pole, measured")]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the verification checks and print them as tables (exit 1 if any fails).
+    Verify(verify::Args),
+    /// Step the plant from an exact state through a list of actions.
+    Rollout(rollout::Args),
+    /// Measure throughput.
+    Bench(bench::Args),
+    /// Run the whole study in order (currently: verify).
+    Reproduce,
+}
+
+pub fn run(cli: Cli) -> CliResult {
+    match cli.command {
+        Command::Verify(a) => verify::run(a),
+        Command::Rollout(a) => rollout::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Reproduce => verify::run(verify::Args::all()),
+    }
+}

@@ -1,0 +1,52 @@
+//! `polebench verify [env|all] [--json]`.
+
+use super::{CliError, CliResult};
+use polebench::checks::{self, Check};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Which group of checks.
+    #[arg(value_enum, default_value = "all")]
+    group: Group,
+    /// Print the checks as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Group {
+    Env,
+    All,
+}
+
+impl Args {
+    pub fn all() -> Self {
+        Args { group: Group::All, json: false }
+    }
+}
+
+pub fn run(args: Args) -> CliResult {
+    let groups: Vec<(&str, Vec<Check>)> = match args.group {
+        Group::Env | Group::All => vec![("env", checks::env::run_all())],
+    };
+    if args.json {
+        let map: serde_json::Map<String, serde_json::Value> = groups
+            .iter()
+            .map(|(name, cs)| (name.to_string(), serde_json::to_value(cs).expect("checks serialise")))
+            .collect();
+        println!("{}", serde_json::Value::Object(map));
+    } else {
+        for (name, cs) in &groups {
+            println!("{}", checks::table(&format!("verify {name}"), cs));
+        }
+    }
+    let failed: Vec<String> = groups
+        .iter()
+        .flat_map(|(name, cs)| cs.iter().filter(|c| !c.pass).map(move |c| format!("{name}/{}", c.id)))
+        .collect();
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Failed(format!("checks failed: {}", failed.join(", "))))
+    }
+}

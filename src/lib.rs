@@ -1,0 +1,25 @@
+//! # polebench
+//!
+//! What does a learned cart-pole controller buy over one you can solve for with pen and paper,
+//! and what does it cost? polebench answers with measurements: a verified plant, an LQR
+//! baseline computed by hand, PPO written from scratch, seed studies with honest statistics, and
+//! a comparison on the basin of attraction rather than on reward curves.
+//!
+//! ## Module map
+//!
+//! | module | one job |
+//! |---|---|
+//! | [`plant`] | cart-pole physics (CartPole-v1 constants, closed-form accelerations, explicit and semi-implicit Euler, energy, momentum) and the episodic [`plant::Env`] |
+//! | [`plant::reference`] | what the checks compare against: Lagrangian mass-matrix solve, RK4 |
+//! | [`checks`] | verification checks as data, printed by `polebench verify` and asserted by the tests |
+//! | [`rng`] | named, seeded ChaCha8 streams; no global RNG anywhere |
+//! | [`bench`] | throughput measurements printed by `polebench bench` |
+//! | [`error`] | the crate's error type |
+
+pub mod bench;
+pub mod checks;
+pub mod error;
+pub mod plant;
+pub mod rng;
+
+pub use error::{Error, Result};

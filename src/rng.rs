@@ -1,0 +1,61 @@
+//! Seeded random streams. polebench never touches a global RNG: every consumer of randomness
+//! derives its own ChaCha8 stream from the run seed and a stream name, so drawing more numbers in
+//! one place (or on another thread) can never shift the numbers drawn anywhere else.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// The named purposes randomness is used for. Each maps to a distinct ChaCha stream id.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stream {
+    /// Network parameter initialisation.
+    Init,
+    /// Initial-state draws of environment number `i` in a vectorised rollout.
+    EnvReset(u32),
+    /// Action sampling during rollouts.
+    Actions,
+    /// Minibatch shuffles during the update.
+    Minibatch,
+    /// Anything used only by verification checks and benchmarks.
+    Checks(u32),
+    /// Statistical resampling (permutation tests, bootstrap).
+    Stats(u32),
+}
+
+impl Stream {
+    fn id(self) -> u64 {
+        match self {
+            Stream::Init => 1,
+            Stream::Actions => 2,
+            Stream::Minibatch => 3,
+            Stream::EnvReset(i) => (1 << 32) | u64::from(i),
+            Stream::Checks(i) => (2 << 32) | u64::from(i),
+            Stream::Stats(i) => (3 << 32) | u64::from(i),
+        }
+    }
+}
+
+/// The ChaCha8 generator for `stream` under run seed `seed`.
+pub fn stream(seed: u64, which: Stream) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(which.id());
+    rng
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+
+    #[test]
+    fn streams_are_distinct_and_reproducible() {
+        let a: u64 = stream(7, Stream::Actions).random();
+        let b: u64 = stream(7, Stream::Minibatch).random();
+        let a2: u64 = stream(7, Stream::Actions).random();
+        let c: u64 = stream(7, Stream::EnvReset(0)).random();
+        let d: u64 = stream(7, Stream::EnvReset(1)).random();
+        assert_eq!(a, a2);
+        assert_ne!(a, b);
+        assert_ne!(c, d);
+    }
+}
