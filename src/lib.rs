@@ -12,12 +12,14 @@
 //! | [`plant`] | cart-pole physics (CartPole-v1 constants, closed-form accelerations, explicit and semi-implicit Euler, energy, momentum) and the episodic [`plant::Env`] |
 //! | [`plant::reference`] | what the checks compare against: Lagrangian mass-matrix solve, RK4 |
 //! | [`checks`] | verification checks as data, printed by `polebench verify` and asserted by the tests |
+//! | [`control`] | the `Controller` trait shared by LQR and trained policies, and `Action` |
 //! | [`rng`] | named, seeded ChaCha8 streams; no global RNG anywhere |
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`error`] | the crate's error type |
 
 pub mod bench;
 pub mod checks;
+pub mod control;
 pub mod error;
 pub mod plant;
 pub mod rng;
