@@ -15,12 +15,14 @@
 //! | [`control`] | the `Controller` trait shared by LQR and trained policies, and `Action` |
 //! | [`rng`] | named, seeded ChaCha8 streams; no global RNG anywhere |
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
+//! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
 
 pub mod bench;
 pub mod checks;
 pub mod control;
 pub mod error;
+pub mod io;
 pub mod plant;
 pub mod rng;
 
