@@ -79,5 +79,12 @@ int pb_nwarning(void) { return mjNWARNING; }
 int pb_warning_number(const mjData* d, int i) { return d->warning[i].number; }
 int pb_warning_lastinfo(const mjData* d, int i) { return d->warning[i].lastinfo; }
 
-void pb_forward(const mjModel* m, mjData* d) { mj_forward(m, d); }
-void pb_step(const mjModel* m, mjData* d) { mj_step(m, d); }
+/* The capture buffer is cleared first, so any text read after a call belongs to that call. */
+void pb_forward(const mjModel* m, mjData* d) {
+  pb_last_warning[0] = 0;
+  mj_forward(m, d);
+}
+void pb_step(const mjModel* m, mjData* d) {
+  pb_last_warning[0] = 0;
+  mj_step(m, d);
+}

@@ -17,12 +17,16 @@
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
+//! | [`plant::engine`] | the `Dynamics` trait: one control step of any cart-pole simulator (Rust plant or MuJoCo) |
+//! | `mujoco` | (feature `mujoco`) safe RAII wrapper over the system MuJoCo and the MuJoCo cart-pole |
 
 pub mod bench;
 pub mod checks;
 pub mod control;
 pub mod error;
 pub mod io;
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
 pub mod plant;
 pub mod rng;
 

@@ -2,6 +2,7 @@
 //! is held to and whether it passed; `polebench verify` prints them and the tests assert them.
 
 pub mod env;
+pub mod mujoco;
 pub mod reference_traj;
 
 use serde::Serialize;
@@ -21,6 +22,10 @@ pub struct Check {
     /// The measured figure as a number, where there is one (for machines).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub value: Option<f64>,
+    /// Why the check did not run (e.g. a cargo feature is off). A check that did not run is
+    /// neither passed nor failed: `pass` is false and `verify` reports it separately.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub not_run: Option<String>,
 }
 
 impl Check {
@@ -34,12 +39,31 @@ impl Check {
             // NaN compares false, so a NaN measurement fails.
             pass: value <= bound,
             value: Some(value),
+            not_run: None,
         }
     }
 
     /// A check with free-form measured and bound text.
     pub fn new(id: &str, what: &str, measured: String, bound: &str, pass: bool) -> Self {
-        Check { id: id.into(), what: what.into(), measured, bound: bound.into(), pass, value: None }
+        Check { id: id.into(), what: what.into(), measured, bound: bound.into(), pass, value: None, not_run: None }
+    }
+
+    /// A check that could not run in this build, saying why. Never counted as passed.
+    pub fn not_run(id: &str, what: &str, reason: &str) -> Self {
+        Check {
+            id: id.into(),
+            what: what.into(),
+            measured: reason.into(),
+            bound: "-".into(),
+            pass: false,
+            value: None,
+            not_run: Some(reason.into()),
+        }
+    }
+
+    /// Failed: ran and did not meet its bound.
+    pub fn failed(&self) -> bool {
+        !self.pass && self.not_run.is_none()
     }
 
     /// Attach the numeric value of the measurement.
@@ -71,10 +95,21 @@ pub fn table(title: &str, checks: &[Check]) -> String {
             pad(&c.what, what_w),
             pad(&c.measured, meas_w),
             pad(&c.bound, bound_w),
-            if c.pass { "pass" } else { "FAIL" }
+            if c.pass {
+                "pass"
+            } else if c.not_run.is_some() {
+                "not run"
+            } else {
+                "FAIL"
+            }
         );
     }
     let passed = checks.iter().filter(|c| c.pass).count();
-    out += &format!("{passed}/{} checks passed\n", checks.len());
+    let not_run = checks.iter().filter(|c| c.not_run.is_some()).count();
+    out += &format!("{passed}/{} checks passed", checks.len());
+    if not_run > 0 {
+        out += &format!(", {not_run} not run");
+    }
+    out += "\n";
     out
 }

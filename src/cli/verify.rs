@@ -1,4 +1,4 @@
-//! `polebench verify [env|all] [--json]`.
+//! `polebench verify [env|mujoco|all] [--json]`.
 
 use super::{CliError, CliResult};
 use polebench::checks::{self, Check};
@@ -16,6 +16,8 @@ pub struct Args {
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Group {
     Env,
+    /// The MuJoCo plant vs the closed form, energy drift, integrator gap, mj_step throughput.
+    Mujoco,
     All,
 }
 
@@ -26,9 +28,13 @@ impl Args {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let groups: Vec<(&str, Vec<Check>)> = match args.group {
-        Group::Env | Group::All => vec![("env", checks::env::run_all())],
-    };
+    let mut groups: Vec<(&str, Vec<Check>)> = Vec::new();
+    if matches!(args.group, Group::Env | Group::All) {
+        groups.push(("env", checks::env::run_all()));
+    }
+    if matches!(args.group, Group::Mujoco | Group::All) {
+        groups.push(("mujoco", checks::mujoco::run_all(1.0)));
+    }
     if args.json {
         let map: serde_json::Map<String, serde_json::Value> = groups
             .iter()
@@ -42,7 +48,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let failed: Vec<String> = groups
         .iter()
-        .flat_map(|(name, cs)| cs.iter().filter(|c| !c.pass).map(move |c| format!("{name}/{}", c.id)))
+        .flat_map(|(name, cs)| cs.iter().filter(|c| c.failed()).map(move |c| format!("{name}/{}", c.id)))
         .collect();
     if failed.is_empty() {
         Ok(())

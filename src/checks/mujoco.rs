@@ -1,0 +1,382 @@
+//! `polebench verify mujoco`: the MuJoCo plant against the closed form (V1, V2), the energy
+//! drift of the two Euler orderings (E), the one-step gap between them (G) and `mj_step`
+//! throughput (T). The E and G checks also run without MuJoCo, on the Rust plant; the MuJoCo
+//! checks then report "not built" and never count as passed.
+
+use super::Check;
+use crate::plant::engine::{Dynamics, RustPlant};
+use crate::plant::{energy, explicit_euler, semi_implicit_euler, Env, Integrator, Params, State};
+use crate::rng::{stream, Stream};
+use rand::Rng;
+
+/// Seed of these checks' private random streams.
+const CHECK_SEED: u64 = 2022;
+
+/// The write-up's energy-drift table (θ₀ = 0.5, zero control): max |E − E₀|/E₀ in % over the
+/// first 50 and 500 steps, for semi-implicit and explicit Euler.
+pub const STUDY_DRIFT_SEMI: (f64, f64) = (6.69, 9.85);
+/// See [`STUDY_DRIFT_SEMI`].
+pub const STUDY_DRIFT_EXPLICIT: (f64, f64) = (0.43, 145.0);
+/// The write-up's one-step gap: median |Δθ| in rad.
+pub const STUDY_GAP_RAD: f64 = 5.84e-3;
+
+/// Reason printed for checks that need the `mujoco` feature.
+pub const NOT_BUILT: &str = "not built (enable --features mujoco)";
+
+/// Random states for V1/V2: the track, fast velocities, and any angle (|θ| ≤ π), so the
+/// comparison covers states far outside the ±12° the episodes visit.
+fn random_state(rng: &mut rand_chacha::ChaCha8Rng) -> (State, f64) {
+    let s = [
+        rng.random_range(-2.4..2.4),
+        rng.random_range(-5.0..5.0),
+        rng.random_range(-std::f64::consts::PI..=std::f64::consts::PI),
+        rng.random_range(-10.0..10.0),
+    ];
+    (s, rng.random_range(-10.0..=10.0))
+}
+
+/// Max relative energy drift, in %, over the first 50 and 500 steps of `step` from θ₀ = 0.5 at
+/// rest with zero force; `energy_of` measures the energy.
+pub fn energy_drift<E>(
+    mut step: impl FnMut(&State) -> crate::Result<State>,
+    mut energy_of: E,
+) -> crate::Result<(f64, f64)>
+where
+    E: FnMut(&State) -> crate::Result<f64>,
+{
+    let mut s: State = [0.0, 0.0, 0.5, 0.0];
+    let e0 = energy_of(&s)?;
+    let (mut worst, mut at50) = (0.0f64, f64::NAN);
+    for t in 1..=500 {
+        s = step(&s)?;
+        worst = worst.max(((energy_of(&s)? - e0) / e0).abs());
+        if t == 50 {
+            at50 = worst;
+        }
+    }
+    Ok((100.0 * at50, 100.0 * worst))
+}
+
+/// The energy-drift table on the Rust plant: `(semi-implicit, explicit)`, each `(50, 500)` in %.
+pub fn energy_table_rust() -> ((f64, f64), (f64, f64)) {
+    let p = Params::default();
+    let e = |s: &State| Ok(energy(&p, s));
+    let semi = energy_drift(|s| Ok(semi_implicit_euler(&p, s, 0.0)), e).expect("Rust plant cannot fail");
+    let expl = energy_drift(|s| Ok(explicit_euler(&p, s, 0.0)), e).expect("Rust plant cannot fail");
+    (semi, expl)
+}
+
+/// The states visited by CartPole-v1 episodes (explicit plant, standard resets) under the
+/// uniformly random ±10 N policy, with the force applied at each, `episodes` episodes.
+pub fn visited_states(episodes: usize) -> Vec<(State, f64)> {
+    let mut env = Env::new(stream(CHECK_SEED, Stream::Checks(103)));
+    let mut acts = stream(CHECK_SEED, Stream::Checks(104));
+    let p = Params::default();
+    let mut out = Vec::new();
+    for _ in 0..episodes {
+        let mut s = env.reset();
+        loop {
+            let a: u8 = acts.random_range(0..=1);
+            out.push((s, p.action_force(a)));
+            let st = env.step(a).expect("live episode");
+            s = st.obs;
+            if st.episode_over() {
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Median of |θ_explicit − θ_other| after one step from each visited state.
+pub fn one_step_gap(
+    states: &[(State, f64)],
+    mut other: impl FnMut(&State, f64) -> crate::Result<State>,
+) -> crate::Result<f64> {
+    let p = Params::default();
+    let mut gaps = Vec::with_capacity(states.len());
+    for (s, f) in states {
+        gaps.push((explicit_euler(&p, s, *f)[2] - other(s, *f)?[2]).abs());
+    }
+    gaps.sort_by(f64::total_cmp);
+    let n = gaps.len();
+    Ok(if n % 2 == 1 { gaps[n / 2] } else { 0.5 * (gaps[n / 2 - 1] + gaps[n / 2]) })
+}
+
+/// Steps/s of a [`Dynamics`] driven along a random-force trajectory for at least `seconds`
+/// (the state is restarted near upright whenever it leaves ±12°, so it never blows up).
+pub fn throughput(d: &mut dyn Dynamics, seconds: f64) -> crate::Result<f64> {
+    let p = Params::default();
+    let mut rng = stream(CHECK_SEED, Stream::Checks(105));
+    let forces: Vec<f64> = (0..4096).map(|_| rng.random_range(-10.0..=10.0)).collect();
+    let start = std::time::Instant::now();
+    let mut s: State = [0.0, 0.0, 0.01, 0.0];
+    let mut steps = 0u64;
+    loop {
+        for f in &forces {
+            s = d.step(&s, *f)?;
+            if p.is_terminal(&s) {
+                s = [0.0, 0.0, 0.01, 0.0];
+            }
+        }
+        steps += forces.len() as u64;
+        let el = start.elapsed().as_secs_f64();
+        if el >= seconds {
+            return Ok(steps as f64 / el);
+        }
+    }
+}
+
+fn pct(v: f64) -> String {
+    format!("+{v:.2} %")
+}
+
+/// Checks E1–E4 on the Rust plant.
+pub fn energy_checks_rust() -> Vec<Check> {
+    let ((s50, s500), (e50, e500)) = energy_table_rust();
+    let near = |id: &str, what: &str, v: f64, study: f64| {
+        Check::new(id, what, pct(v), &format!("study {} ± 0.01", pct(study)), (v - study).abs() <= 0.01)
+            .with_value(v)
+    };
+    vec![
+        near("E1", "rust semi-implicit, θ₀ 0.5, F 0: max |ΔE|/E₀ over 50 steps", s50, STUDY_DRIFT_SEMI.0),
+        near("E2", "rust semi-implicit, same run: max |ΔE|/E₀ over 500 steps", s500, STUDY_DRIFT_SEMI.1),
+        // The study's explicit row (+0.43 %, +145.0 %) is not reproduced by max |ΔE|/E₀ (the
+        // definition that reproduces its semi-implicit row), nor by the final or mean drift:
+        // see the README. What is held here is the qualitative claim it supports.
+        Check::new(
+            "E3",
+            "rust explicit, same start: max |ΔE|/E₀ over 50 / 500 steps (study +0.43 % / +145.0 %)",
+            format!("{} / {}", pct(e50), pct(e500)),
+            "500-step drift ≥ 10× semi-implicit's",
+            e500 >= 10.0 * s500,
+        )
+        .with_value(e500),
+        Check::new(
+            "E4",
+            "semi-implicit drift stays bounded: 500-step max / 50-step max",
+            format!("{:.3}", s500 / s50),
+            "≤ 2 (explicit: grows)",
+            s500 / s50 <= 2.0,
+        )
+        .with_value(s500 / s50),
+    ]
+}
+
+/// Check G1 on the Rust plant: the one-step gap between explicit and semi-implicit Euler.
+pub fn gap_check_rust(states: &[(State, f64)]) -> Check {
+    let p = Params::default();
+    let g = one_step_gap(states, |s, f| Ok(semi_implicit_euler(&p, s, f))).expect("Rust plant cannot fail");
+    gap_check("G1", "rust", g, states.len())
+}
+
+fn gap_check(id: &str, engine: &str, g: f64, n: usize) -> Check {
+    let p = Params::default();
+    let rel = (g - STUDY_GAP_RAD).abs() / STUDY_GAP_RAD;
+    Check::new(
+        id,
+        &format!(
+            "one-step gap explicit vs {engine} semi-implicit: median |Δθ| over {n} states visited by \
+             random-policy CartPole-v1 episodes"
+        ),
+        format!(
+            "{g:.3e} rad = {:.2} % of 12° ({:.2} % of 10°)",
+            100.0 * g / p.theta_threshold,
+            100.0 * g / 10f64.to_radians()
+        ),
+        "study 5.84e−3 rad ± 3 %",
+        rel <= 0.03,
+    )
+    .with_value(g)
+}
+
+/// Every check of the group. `seconds` is the time given to each throughput measurement.
+pub fn run_all(seconds: f64) -> Vec<Check> {
+    let states = visited_states(1000);
+    let mut out = Vec::new();
+    out.extend(mj::v1_v2());
+    out.extend(energy_checks_rust());
+    out.extend(mj::energy_checks());
+    out.push(gap_check_rust(&states));
+    out.push(mj::gap_check(&states));
+    // The Rust plant's throughput is printed beside MuJoCo's so the two figures share a load.
+    let rust = throughput(&mut RustPlant::new(Integrator::SemiImplicit), seconds).expect("Rust plant cannot fail");
+    out.push(throughput_check("T1", "rust semi-implicit Dynamics::step", rust));
+    out.push(mj::throughput_check(seconds));
+    // Slot for L1/L2, the step-2 LQR gain on the MuJoCo plant (bang-bang and clipped, 100
+    // episodes each, 500.0 expected): added by the lead once the LQR module has merged.
+    out
+}
+
+/// A throughput figure as a check: measured in this run, held only to being a positive number.
+pub fn throughput_check(id: &str, what: &str, steps_per_s: f64) -> Check {
+    let load = crate::bench::load_average()
+        .map(|l| format!(", load {:.2} {:.2} {:.2}, machine shared", l[0], l[1], l[2]))
+        .unwrap_or_default();
+    Check::new(
+        id,
+        &format!("{what} throughput, one thread"),
+        format!("{steps_per_s:.0} steps/s{load}"),
+        "> 0 (a measurement, not a bound)",
+        steps_per_s.is_finite() && steps_per_s > 0.0,
+    )
+    .with_value(steps_per_s)
+}
+
+#[cfg(feature = "mujoco")]
+mod mj {
+    //! The checks that need MuJoCo.
+    use super::*;
+    use crate::mujoco::cartpole::MjCartPole;
+    use crate::mujoco::{version_string, Model};
+    use crate::plant::accelerations;
+
+    fn engine_err(id: &str, what: &str, e: &crate::Error) -> Check {
+        Check::new(id, what, format!("error: {e}"), "no MuJoCo error", false)
+    }
+
+    fn model() -> Result<Model, crate::Error> {
+        Model::cartpole()
+    }
+
+    /// V1 and V2.
+    pub fn v1_v2() -> Vec<Check> {
+        let v = version_string();
+        let w1 = format!("MuJoCo {v} qacc vs closed-form accelerations, 5000 random states, |θ| ≤ π (max abs)");
+        let w2 = "one mj_step vs one closed-form semi-implicit Euler step, 5000 random states (max abs)";
+        let m = match model() {
+            Ok(m) => m,
+            Err(e) => return vec![engine_err("V1", &w1, &e), engine_err("V2", w2, &e)],
+        };
+        let p = Params::default();
+        let run = |id: u32, f: &mut dyn FnMut(&mut MjCartPole, &State, f64) -> crate::Result<f64>| {
+            let mut cp = MjCartPole::new(&m)?;
+            let mut rng = stream(CHECK_SEED, Stream::Checks(id));
+            let mut worst = 0.0f64;
+            for _ in 0..5000 {
+                let (s, force) = random_state(&mut rng);
+                worst = worst.max(f(&mut cp, &s, force)?);
+            }
+            Ok::<f64, crate::Error>(worst)
+        };
+        let v1 = run(101, &mut |cp, s, f| {
+            let (xa, ta) = cp.accelerations(s, f)?;
+            let (xc, tc) = accelerations(&p, s, f);
+            Ok((xa - xc).abs().max((ta - tc).abs()))
+        });
+        let v2 = run(102, &mut |cp, s, f| {
+            let a = cp.step(s, f)?;
+            let b = semi_implicit_euler(&p, s, f);
+            Ok((0..4).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max))
+        });
+        vec![
+            match v1 {
+                Ok(w) => Check::at_most("V1", &w1, w, 1e-13),
+                Err(e) => engine_err("V1", &w1, &e),
+            },
+            match v2 {
+                Ok(w) => Check::at_most("V2", w2, w, 1e-13),
+                Err(e) => engine_err("V2", w2, &e),
+            },
+        ]
+    }
+
+    /// E5/E6: the energy table computed on MuJoCo (its `mj_step`, its own energy), against the
+    /// Rust plant's figures. The explicit row uses MuJoCo's `qacc` in `s + τ·f(s)`, since
+    /// MuJoCo has no explicit Euler of its own.
+    pub fn energy_checks() -> Vec<Check> {
+        let w5 = "mujoco semi-implicit (mj_step, MuJoCo's energy): 50 / 500-step drift vs rust E1/E2";
+        let w6 = "mujoco explicit (s + τ·qacc, MuJoCo's energy): 50 / 500-step drift vs rust E3";
+        let ((s50, s500), (e50, e500)) = energy_table_rust();
+        let run = || -> crate::Result<((f64, f64), (f64, f64))> {
+            let m = model()?;
+            let mut a = MjCartPole::new(&m)?;
+            let mut b = MjCartPole::new(&m)?;
+            let semi = energy_drift(|s| a.step(s, 0.0), |s| b.energy(s))?;
+            let mut a = MjCartPole::new(&m)?;
+            let tau = m.timestep();
+            let expl = energy_drift(
+                |s| {
+                    let (xa, ta) = a.accelerations(s, 0.0)?;
+                    Ok([s[0] + tau * s[1], s[1] + tau * xa, s[2] + tau * s[3], s[3] + tau * ta])
+                },
+                |s| b.energy(s),
+            )?;
+            Ok((semi, expl))
+        };
+        match run() {
+            Ok(((m50, m500), (x50, x500))) => {
+                let d_semi = (m50 - s50).abs().max((m500 - s500).abs());
+                let d_expl = (x50 - e50).abs().max((x500 - e500).abs());
+                vec![
+                    Check::new(
+                        "E5",
+                        w5,
+                        format!("{} / {} (|diff| {d_semi:.1e} pp)", pct(m50), pct(m500)),
+                        "|diff| ≤ 1e−9 pp",
+                        d_semi <= 1e-9,
+                    )
+                    .with_value(d_semi),
+                    Check::new(
+                        "E6",
+                        w6,
+                        format!("{} / {} (|diff| {d_expl:.1e} pp)", pct(x50), pct(x500)),
+                        "|diff| ≤ 1e−9 pp",
+                        d_expl <= 1e-9,
+                    )
+                    .with_value(d_expl),
+                ]
+            }
+            Err(e) => vec![engine_err("E5", w5, &e), engine_err("E6", w6, &e)],
+        }
+    }
+
+    /// G2: the same gap with MuJoCo's step in place of the Rust semi-implicit one.
+    pub fn gap_check(states: &[(State, f64)]) -> Check {
+        let r = model().and_then(|m| {
+            let mut cp = MjCartPole::new(&m)?;
+            one_step_gap(states, |s, f| cp.step(s, f))
+        });
+        match r {
+            Ok(g) => super::gap_check("G2", "mujoco", g, states.len()),
+            Err(e) => engine_err("G2", "one-step gap explicit vs mj_step", &e),
+        }
+    }
+
+    /// T2: `mj_step` throughput through the safe wrapper (state written and read every step).
+    pub fn throughput_check(seconds: f64) -> Check {
+        let what = format!("MuJoCo {} mj_step via MjCartPole", version_string());
+        match model().and_then(|m| throughput(&mut MjCartPole::new(&m)?, seconds)) {
+            Ok(r) => super::throughput_check("T2", &what, r),
+            Err(e) => engine_err("T2", &what, &e),
+        }
+    }
+}
+
+#[cfg(not(feature = "mujoco"))]
+mod mj {
+    //! Without the feature: the MuJoCo checks, reported as not built.
+    use super::*;
+
+    pub fn v1_v2() -> Vec<Check> {
+        vec![
+            Check::not_run("V1", "MuJoCo qacc vs closed-form accelerations, 5000 random states", NOT_BUILT),
+            Check::not_run("V2", "one mj_step vs one closed-form semi-implicit Euler step", NOT_BUILT),
+        ]
+    }
+
+    pub fn energy_checks() -> Vec<Check> {
+        vec![
+            Check::not_run("E5", "energy drift on MuJoCo, semi-implicit (mj_step)", NOT_BUILT),
+            Check::not_run("E6", "energy drift on MuJoCo, explicit from qacc", NOT_BUILT),
+        ]
+    }
+
+    pub fn gap_check(_states: &[(State, f64)]) -> Check {
+        Check::not_run("G2", "one-step gap explicit vs mj_step", NOT_BUILT)
+    }
+
+    pub fn throughput_check(_seconds: f64) -> Check {
+        Check::not_run("T2", "mj_step throughput", NOT_BUILT)
+    }
+}
