@@ -45,7 +45,15 @@ impl Check {
 
     /// A check with free-form measured and bound text.
     pub fn new(id: &str, what: &str, measured: String, bound: &str, pass: bool) -> Self {
-        Check { id: id.into(), what: what.into(), measured, bound: bound.into(), pass, value: None, not_run: None }
+        Check {
+            id: id.into(),
+            what: what.into(),
+            measured,
+            bound: bound.into(),
+            pass,
+            value: None,
+            not_run: None,
+        }
     }
 
     /// A check that could not run in this build, saying why. Never counted as passed.

@@ -23,18 +23,6 @@ pub const STUDY_GAP_RAD: f64 = 5.84e-3;
 /// Reason printed for checks that need the `mujoco` feature.
 pub const NOT_BUILT: &str = "not built (enable --features mujoco)";
 
-/// Random states for V1/V2: the track, fast velocities, and any angle (|θ| ≤ π), so the
-/// comparison covers states far outside the ±12° the episodes visit.
-fn random_state(rng: &mut rand_chacha::ChaCha8Rng) -> (State, f64) {
-    let s = [
-        rng.random_range(-2.4..2.4),
-        rng.random_range(-5.0..5.0),
-        rng.random_range(-std::f64::consts::PI..=std::f64::consts::PI),
-        rng.random_range(-10.0..10.0),
-    ];
-    (s, rng.random_range(-10.0..=10.0))
-}
-
 /// Max relative energy drift, in %, over the first 50 and 500 steps of `step` from θ₀ = 0.5 at
 /// rest with zero force; `energy_of` measures the energy.
 pub fn energy_drift<E>(
@@ -200,7 +188,8 @@ pub fn run_all(seconds: f64) -> Vec<Check> {
     out.push(gap_check_rust(&states));
     out.push(mj::gap_check(&states));
     // The Rust plant's throughput is printed beside MuJoCo's so the two figures share a load.
-    let rust = throughput(&mut RustPlant::new(Integrator::SemiImplicit), seconds).expect("Rust plant cannot fail");
+    let rust =
+        throughput(&mut RustPlant::new(Integrator::SemiImplicit), seconds).expect("Rust plant cannot fail");
     out.push(throughput_check("T1", "rust semi-implicit Dynamics::step", rust));
     out.push(mj::throughput_check(seconds));
     // Slot for L1/L2, the step-2 LQR gain on the MuJoCo plant (bang-bang and clipped, 100
@@ -231,6 +220,18 @@ mod mj {
     use crate::mujoco::{version_string, Model};
     use crate::plant::accelerations;
 
+    /// Random states for V1/V2: the track, fast velocities, and any angle (|θ| ≤ π), so the
+    /// comparison covers states far outside the ±12° the episodes visit.
+    fn random_state(rng: &mut rand_chacha::ChaCha8Rng) -> (State, f64) {
+        let s = [
+            rng.random_range(-2.4..2.4),
+            rng.random_range(-5.0..5.0),
+            rng.random_range(-std::f64::consts::PI..=std::f64::consts::PI),
+            rng.random_range(-10.0..10.0),
+        ];
+        (s, rng.random_range(-10.0..=10.0))
+    }
+
     fn engine_err(id: &str, what: &str, e: &crate::Error) -> Check {
         Check::new(id, what, format!("error: {e}"), "no MuJoCo error", false)
     }
@@ -242,7 +243,8 @@ mod mj {
     /// V1 and V2.
     pub fn v1_v2() -> Vec<Check> {
         let v = version_string();
-        let w1 = format!("MuJoCo {v} qacc vs closed-form accelerations, 5000 random states, |θ| ≤ π (max abs)");
+        let w1 =
+            format!("MuJoCo {v} qacc vs closed-form accelerations, 5000 random states, |θ| ≤ π (max abs)");
         let w2 = "one mj_step vs one closed-form semi-implicit Euler step, 5000 random states (max abs)";
         let m = match model() {
             Ok(m) => m,

@@ -19,14 +19,27 @@ use std::sync::Once;
 pub const CARTPOLE_XML: &str = include_str!("../../tests/fixtures/cartpole_mj.xml");
 
 /// Names of MuJoCo's warning counters, in `mjtWarning` order (stable since MuJoCo 2.0).
-const WARNING_NAMES: [&str; 8] =
-    ["inertia", "contact list full", "constraints full", "visual geoms full", "bad qpos", "bad qvel", "bad qacc", "bad ctrl"];
+const WARNING_NAMES: [&str; 8] = [
+    "inertia",
+    "contact list full",
+    "constraints full",
+    "visual geoms full",
+    "bad qpos",
+    "bad qvel",
+    "bad qacc",
+    "bad ctrl",
+];
 
 static HANDLERS: Once = Once::new();
 
 fn install_handlers() {
     // SAFETY: sets a global function pointer once, before any model exists.
     HANDLERS.call_once(|| unsafe { ffi::pb_install_handlers() });
+}
+
+/// MuJoCo's messages span lines; polebench errors are one line.
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// MuJoCo's version as an integer (e.g. 222 for 2.2.2), from the linked library.
@@ -85,8 +98,8 @@ impl Model {
             None => {
                 // SAFETY: MuJoCo writes a NUL-terminated message into the buffer; the buffer was
                 // zeroed, so it is terminated even if MuJoCo wrote nothing.
-                let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_string_lossy().trim().to_string();
-                Err(Error::invalid("MuJoCo model", format!("{what}: {msg}")))
+                let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_string_lossy().into_owned();
+                Err(Error::invalid("MuJoCo model", format!("{what}: {}", one_line(&msg))))
             }
         }
     }
@@ -138,7 +151,8 @@ impl<'m> Data<'m> {
     pub fn new(model: &'m Model) -> Result<Data<'m>> {
         // SAFETY: live model.
         let ptr = unsafe { ffi::pb_make_data(model.ptr.as_ptr()) };
-        let ptr = NonNull::new(ptr).ok_or_else(|| Error::Numerical("MuJoCo could not allocate mjData".into()))?;
+        let ptr =
+            NonNull::new(ptr).ok_or_else(|| Error::Numerical("MuJoCo could not allocate mjData".into()))?;
         // SAFETY: a pure query.
         let n = unsafe { ffi::pb_nwarning() } as usize;
         Ok(Data { ptr, model, warnings_seen: vec![0; n], _not_sync: PhantomData })
@@ -227,24 +241,34 @@ impl<'m> Data<'m> {
     /// Fail on any warning raised since the last check (MuJoCo resets the state on bad numbers
     /// and carries on; we refuse to), then on any non-finite state or control.
     fn check(&mut self, call: &str) -> Result<()> {
+        let mut raised = Vec::new();
         for i in 0..self.warnings_seen.len() {
             // SAFETY: i < mjNWARNING.
             let (number, info) = unsafe {
-                (ffi::pb_warning_number(self.ptr.as_ptr(), i as i32), ffi::pb_warning_lastinfo(self.ptr.as_ptr(), i as i32))
+                (
+                    ffi::pb_warning_number(self.ptr.as_ptr(), i as i32),
+                    ffi::pb_warning_lastinfo(self.ptr.as_ptr(), i as i32),
+                )
             };
             if number != self.warnings_seen[i] {
                 self.warnings_seen[i] = number;
                 let name = WARNING_NAMES.get(i).copied().unwrap_or("unknown");
-                // SAFETY: the shim's buffer is NUL-terminated (zero-initialised, snprintf).
-                let text = unsafe { CStr::from_ptr(ffi::pb_last_warning_text()) }.to_string_lossy().into_owned();
-                return Err(Error::Numerical(format!(
-                    "MuJoCo warning '{name}' (info {info}) in {call} at t = {:.4} s (MuJoCo would reset and carry on; polebench stops) {}",
-                    self.time(),
-                    text.trim()
-                )));
+                raised.push(format!("'{name}' (index {info})"));
             }
         }
-        for (arr, v) in [("qpos", self.qpos()), ("qvel", self.qvel()), ("qacc", self.qacc()), ("ctrl", self.ctrl())] {
+        if !raised.is_empty() {
+            // SAFETY: the shim's buffer is NUL-terminated (zero-initialised, snprintf).
+            let text = unsafe { CStr::from_ptr(ffi::pb_last_warning_text()) }.to_string_lossy().into_owned();
+            return Err(Error::Numerical(format!(
+                "MuJoCo warning {} in {call} at t = {:.4} s (MuJoCo would reset and carry on; polebench stops): {}",
+                raised.join(", "),
+                self.time(),
+                one_line(&text)
+            )));
+        }
+        for (arr, v) in
+            [("qpos", self.qpos()), ("qvel", self.qvel()), ("qacc", self.qacc()), ("ctrl", self.ctrl())]
+        {
             if let Some(j) = v.iter().position(|x| !x.is_finite()) {
                 return Err(Error::Numerical(format!(
                     "non-finite {arr}[{j}] = {} after {call} at t = {:.4} s",

@@ -4,8 +4,8 @@
 //!
 //! State is `[x, ẋ, θ, θ̇]` in float64, θ measured from upright, positive leaning toward +x.
 
-pub mod env;
 pub mod engine;
+pub mod env;
 pub mod reference;
 
 pub use env::{Env, InitDist, Step};
