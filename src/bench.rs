@@ -1,8 +1,9 @@
 //! Throughput measurements. Speed is measured here, never asserted in tests.
 
-use crate::plant::{Env, Step};
+use crate::plant::engine::Dynamics;
+use crate::plant::{Env, Params, State, Step};
 use crate::rng::{stream, Stream};
-use rand::RngCore;
+use rand::{Rng, RngCore};
 use std::time::Instant;
 
 /// The reference CartPole-v1 (Python) measured on this machine: raw environment steps/s.
@@ -50,6 +51,30 @@ pub fn env_throughput(min_seconds: f64) -> EnvThroughput {
                 steps_per_s,
                 ratio_to_reference: steps_per_s / REFERENCE_ENV_STEPS_PER_S,
             };
+        }
+    }
+}
+
+/// Steps/s of a [`Dynamics`] driven along a random-force trajectory for at least `seconds`
+/// (the state is restarted near upright whenever it leaves ±12°, so it never blows up).
+pub fn dynamics_throughput(d: &mut dyn Dynamics, seconds: f64) -> crate::Result<f64> {
+    let p = Params::default();
+    let mut rng = stream(0, Stream::Checks(105));
+    let forces: Vec<f64> = (0..4096).map(|_| rng.random_range(-10.0..=10.0)).collect();
+    let start = std::time::Instant::now();
+    let mut s: State = [0.0, 0.0, 0.01, 0.0];
+    let mut steps = 0u64;
+    loop {
+        for f in &forces {
+            s = d.step(&s, *f)?;
+            if p.is_terminal(&s) {
+                s = [0.0, 0.0, 0.01, 0.0];
+            }
+        }
+        steps += forces.len() as u64;
+        let el = start.elapsed().as_secs_f64();
+        if el >= seconds {
+            return Ok(steps as f64 / el);
         }
     }
 }

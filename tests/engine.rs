@@ -4,7 +4,7 @@
 
 use polebench::checks::mujoco as mj_checks;
 use polebench::plant::engine::{Dynamics, RustPlant};
-use polebench::plant::{explicit_euler, semi_implicit_euler, Integrator, Params};
+use polebench::plant::{explicit_euler, semi_implicit_euler, Env, Integrator, Params};
 
 #[test]
 fn energy_table_on_the_rust_plant_reproduces_the_semi_implicit_row() {
@@ -62,7 +62,7 @@ fn rust_plant_dynamics_is_the_plant_and_refuses_non_finite_results() {
 #[test]
 fn without_the_feature_mujoco_checks_are_not_run_never_passed() {
     let checks = mj_checks::run_all(0.02);
-    for id in ["V1", "V2", "E5", "E6", "G2", "T2"] {
+    for id in ["V1", "V2", "V3", "E5", "E6", "G2", "T2"] {
         let c = checks.iter().find(|c| c.id == id).unwrap();
         assert!(!c.pass && !c.failed(), "{id} must be 'not run'");
         assert!(c.measured.contains("--features mujoco"), "{id}: {}", c.measured);
@@ -71,4 +71,33 @@ fn without_the_feature_mujoco_checks_are_not_run_never_passed() {
         let c = checks.iter().find(|c| c.id == id).unwrap();
         assert!(c.pass, "{id} runs on the Rust plant: {}", c.measured);
     }
+}
+
+#[test]
+fn env_driven_by_an_engine_matches_the_built_in_integrator_bit_for_bit() {
+    let mut a = Env::seeded(5).with_integrator(Integrator::SemiImplicit);
+    let mut b = Env::seeded(5);
+    let mut engine = RustPlant::new(Integrator::SemiImplicit);
+    assert_eq!(a.reset(), b.reset());
+    let mut t = 0;
+    loop {
+        let f = if (t / 3) % 2 == 0 { 10.0 } else { -10.0 };
+        let (sa, sb) = (a.step_force(f).unwrap(), b.step_force_with(&mut engine, f).unwrap());
+        assert_eq!(sa, sb, "step {t}");
+        t += 1;
+        if sa.episode_over() {
+            break;
+        }
+    }
+    assert!(b.step_force_with(&mut engine, 0.0).is_err(), "finished episodes refuse further steps");
+}
+
+#[test]
+fn an_engine_error_ends_the_episode_with_that_error() {
+    let mut env = Env::seeded(1);
+    env.reset();
+    let mut engine = RustPlant::new(Integrator::SemiImplicit);
+    let err = env.step_force_with(&mut engine, f64::NAN).unwrap_err();
+    assert!(err.to_string().contains("non-finite"), "{err}");
+    assert!(matches!(env.step_force_with(&mut engine, 0.0), Err(polebench::Error::EpisodeFinished)));
 }

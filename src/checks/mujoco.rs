@@ -4,7 +4,7 @@
 //! checks then report "not built" and never count as passed.
 
 use super::Check;
-use crate::plant::engine::{Dynamics, RustPlant};
+use crate::plant::engine::RustPlant;
 use crate::plant::{energy, explicit_euler, semi_implicit_euler, Env, Integrator, Params, State};
 use crate::rng::{stream, Stream};
 use rand::Rng;
@@ -91,30 +91,6 @@ pub fn one_step_gap(
     Ok(if n % 2 == 1 { gaps[n / 2] } else { 0.5 * (gaps[n / 2 - 1] + gaps[n / 2]) })
 }
 
-/// Steps/s of a [`Dynamics`] driven along a random-force trajectory for at least `seconds`
-/// (the state is restarted near upright whenever it leaves ±12°, so it never blows up).
-pub fn throughput(d: &mut dyn Dynamics, seconds: f64) -> crate::Result<f64> {
-    let p = Params::default();
-    let mut rng = stream(CHECK_SEED, Stream::Checks(105));
-    let forces: Vec<f64> = (0..4096).map(|_| rng.random_range(-10.0..=10.0)).collect();
-    let start = std::time::Instant::now();
-    let mut s: State = [0.0, 0.0, 0.01, 0.0];
-    let mut steps = 0u64;
-    loop {
-        for f in &forces {
-            s = d.step(&s, *f)?;
-            if p.is_terminal(&s) {
-                s = [0.0, 0.0, 0.01, 0.0];
-            }
-        }
-        steps += forces.len() as u64;
-        let el = start.elapsed().as_secs_f64();
-        if el >= seconds {
-            return Ok(steps as f64 / el);
-        }
-    }
-}
-
 fn pct(v: f64) -> String {
     format!("+{v:.2} %")
 }
@@ -183,13 +159,14 @@ pub fn run_all(seconds: f64) -> Vec<Check> {
     let states = visited_states(1000);
     let mut out = Vec::new();
     out.extend(mj::v1_v2());
+    out.push(mj::episodes_check(1000));
     out.extend(energy_checks_rust());
     out.extend(mj::energy_checks());
     out.push(gap_check_rust(&states));
     out.push(mj::gap_check(&states));
     // The Rust plant's throughput is printed beside MuJoCo's so the two figures share a load.
-    let rust =
-        throughput(&mut RustPlant::new(Integrator::SemiImplicit), seconds).expect("Rust plant cannot fail");
+    let rust = crate::bench::dynamics_throughput(&mut RustPlant::new(Integrator::SemiImplicit), seconds)
+        .expect("Rust plant cannot fail");
     out.push(throughput_check("T1", "rust semi-implicit Dynamics::step", rust));
     out.push(mj::throughput_check(seconds));
     // Slot for L1/L2, the step-2 LQR gain on the MuJoCo plant (bang-bang and clipped, 100
@@ -219,6 +196,7 @@ mod mj {
     use crate::mujoco::cartpole::MjCartPole;
     use crate::mujoco::{version_string, Model};
     use crate::plant::accelerations;
+    use crate::plant::engine::Dynamics;
 
     /// Random states for V1/V2: the track, fast velocities, and any angle (|θ| ≤ π), so the
     /// comparison covers states far outside the ±12° the episodes visit.
@@ -333,6 +311,55 @@ mod mj {
         }
     }
 
+    /// V3: whole episodes. Two environments with the same resets and the same random ±10 N
+    /// actions, one on the Rust semi-implicit plant and one on `mj_step`: do the episodes end on
+    /// the same step, and how far apart do the states get?
+    pub fn episodes_check(episodes: usize) -> Check {
+        let what = format!(
+            "{episodes} random-policy episodes, rust semi-implicit vs mj_step, same resets and actions: \
+             equal lengths; max abs state diff"
+        );
+        let run = || -> crate::Result<(usize, f64, u64)> {
+            let m = model()?;
+            let mut cp = MjCartPole::new(&m)?;
+            let mut a =
+                Env::new(stream(CHECK_SEED, Stream::Checks(106))).with_integrator(Integrator::SemiImplicit);
+            let mut b = Env::new(stream(CHECK_SEED, Stream::Checks(106)));
+            let mut acts = stream(CHECK_SEED, Stream::Checks(107));
+            let p = Params::default();
+            let (mut same, mut worst, mut steps) = (0usize, 0.0f64, 0u64);
+            for _ in 0..episodes {
+                a.reset();
+                b.reset();
+                loop {
+                    let f = p.action_force(acts.random_range(0..=1));
+                    let (sa, sb) = (a.step_force(f)?, b.step_force_with(&mut cp, f)?);
+                    steps += 1;
+                    worst = (0..4).map(|i| (sa.obs[i] - sb.obs[i]).abs()).fold(worst, f64::max);
+                    let (ea, eb) = (sa.episode_over(), sb.episode_over());
+                    if ea || eb {
+                        if ea && eb && sa.terminated == sb.terminated {
+                            same += 1;
+                        }
+                        break;
+                    }
+                }
+            }
+            Ok((same, worst, steps))
+        };
+        match run() {
+            Ok((same, worst, steps)) => Check::new(
+                "V3",
+                &what,
+                format!("{same}/{episodes} equal, {worst:.2e} over {steps} steps"),
+                "all equal, ≤ 1e−12",
+                same == episodes && worst <= 1e-12,
+            )
+            .with_value(worst),
+            Err(e) => engine_err("V3", &what, &e),
+        }
+    }
+
     /// G2: the same gap with MuJoCo's step in place of the Rust semi-implicit one.
     pub fn gap_check(states: &[(State, f64)]) -> Check {
         let r = model().and_then(|m| {
@@ -348,7 +375,7 @@ mod mj {
     /// T2: `mj_step` throughput through the safe wrapper (state written and read every step).
     pub fn throughput_check(seconds: f64) -> Check {
         let what = format!("MuJoCo {} mj_step via MjCartPole", version_string());
-        match model().and_then(|m| throughput(&mut MjCartPole::new(&m)?, seconds)) {
+        match model().and_then(|m| crate::bench::dynamics_throughput(&mut MjCartPole::new(&m)?, seconds)) {
             Ok(r) => super::throughput_check("T2", &what, r),
             Err(e) => engine_err("T2", &what, &e),
         }
@@ -365,6 +392,10 @@ mod mj {
             Check::not_run("V1", "MuJoCo qacc vs closed-form accelerations, 5000 random states", NOT_BUILT),
             Check::not_run("V2", "one mj_step vs one closed-form semi-implicit Euler step", NOT_BUILT),
         ]
+    }
+
+    pub fn episodes_check(_episodes: usize) -> Check {
+        Check::not_run("V3", "random-policy episodes, rust semi-implicit vs mj_step", NOT_BUILT)
     }
 
     pub fn energy_checks() -> Vec<Check> {

@@ -1,4 +1,4 @@
-//! `polebench bench [env]`: throughput, printed with the load average it was measured under.
+//! `polebench bench [env|mujoco]`: throughput, printed with the load average it was measured under.
 
 use super::CliResult;
 use polebench::bench;
@@ -19,6 +19,8 @@ pub struct Args {
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum What {
     Env,
+    /// `mj_step` through the safe wrapper beside the Rust semi-implicit plant (feature `mujoco`).
+    Mujoco,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -45,6 +47,40 @@ pub fn run(args: Args) -> CliResult {
                 }
             }
         }
+        What::Mujoco => mujoco(args.seconds, args.json, load)?,
     }
     Ok(())
+}
+
+/// `bench mujoco`: both engines through `Dynamics::step`, one thread, the same random forces.
+fn mujoco(seconds: f64, json: bool, load: Option<[f64; 3]>) -> CliResult {
+    #[cfg(feature = "mujoco")]
+    {
+        use polebench::plant::engine::{Dynamics, RustPlant};
+        let model = polebench::mujoco::Model::cartpole()?;
+        let mut mj = polebench::mujoco::cartpole::MjCartPole::new(&model)?;
+        let mj_rate = bench::dynamics_throughput(&mut mj, seconds)?;
+        let mut rust = RustPlant::new(polebench::plant::Integrator::SemiImplicit);
+        let rust_rate = bench::dynamics_throughput(&mut rust, seconds)?;
+        if json {
+            println!(
+                "{}",
+                serde_json::json!({"mujoco_steps_per_s": mj_rate, "rust_steps_per_s": rust_rate,
+                    "mujoco_version": polebench::mujoco::version_string(), "loadavg": load})
+            );
+        } else {
+            println!("bench mujoco: Dynamics::step with random forces, state written and read every step, one thread");
+            println!("  {}: {mj_rate:.0} steps/s ({:.2} µs/step)", mj.name(), 1e6 / mj_rate);
+            println!("  {}: {rust_rate:.0} steps/s ({:.3} µs/step)", rust.name(), 1e6 / rust_rate);
+            if let Some(l) = load {
+                println!("  load average at start: {:.2} {:.2} {:.2} (machine shared)", l[0], l[1], l[2]);
+            }
+        }
+        Ok(())
+    }
+    #[cfg(not(feature = "mujoco"))]
+    {
+        let _ = (seconds, json, load);
+        Err(super::CliError::Usage("bench mujoco: not built (enable --features mujoco)".into()))
+    }
 }

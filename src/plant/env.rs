@@ -164,4 +164,24 @@ impl Env {
         self.finished = terminated || truncated;
         Ok(Step { obs: self.state, reward: 1.0, terminated, truncated })
     }
+
+    /// Apply `force` with `engine` (e.g. MuJoCo) in place of the built-in integrator, with the
+    /// same termination, reward and clock. An engine error leaves the episode finished.
+    pub fn step_force_with(&mut self, engine: &mut dyn super::engine::Dynamics, force: f64) -> Result<Step> {
+        if self.finished {
+            return Err(Error::EpisodeFinished);
+        }
+        self.state = match engine.step(&self.state, force) {
+            Ok(s) => s,
+            Err(e) => {
+                self.finished = true;
+                return Err(e);
+            }
+        };
+        self.steps += 1;
+        let terminated = self.params.is_terminal(&self.state);
+        let truncated = self.steps >= self.max_steps;
+        self.finished = terminated || truncated;
+        Ok(Step { obs: self.state, reward: 1.0, terminated, truncated })
+    }
 }
