@@ -29,6 +29,11 @@ mod mujoco {
         }
         let mut cc = cc::Build::new();
         cc.file("csrc/mj_shim.c").std("c11").warnings(true);
+        // MuJoCo 3 replaced mj_makeEmptyFileVFS with mj_addBufferVFS; ask the header, not the version.
+        let text = std::fs::read_to_string(&header).unwrap_or_default();
+        if text.contains("mj_addBufferVFS") {
+            cc.define("PB_HAVE_ADD_BUFFER_VFS", None);
+        }
         if let Some(dir) = &include {
             cc.include(dir);
         }

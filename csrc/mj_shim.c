@@ -19,13 +19,30 @@ void pb_install_handlers(void) { mju_user_warning = pb_warning_handler; }
 const char* pb_last_warning_text(void) { return pb_last_warning; }
 
 int pb_version(void) { return mj_version(); }
+const char* pb_version_string(void) { return mj_versionString(); }
+
+/* Names of the warning counters, by MuJoCo's own enum so a reordering cannot mislabel them. */
+const char* pb_warning_name(int i) {
+  switch (i) {
+    case mjWARN_INERTIA: return "inertia";
+    case mjWARN_CONTACTFULL: return "contact list full";
+    case mjWARN_CNSTRFULL: return "constraints full";
+    case mjWARN_VGEOMFULL: return "visual geoms full";
+    case mjWARN_BADQPOS: return "bad qpos";
+    case mjWARN_BADQVEL: return "bad qvel";
+    case mjWARN_BADQACC: return "bad qacc";
+    case mjWARN_BADCTRL: return "bad ctrl";
+    default: return "other";
+  }
+}
 
 mjModel* pb_load_xml_file(const char* path, char* err, int err_len) {
   return mj_loadXML(path, NULL, err, err_len);
 }
 
 /* Load from an in-memory XML string through MuJoCo's virtual file system. The VFS API changed in
- * MuJoCo 3.1 (mj_addBufferVFS, opaque mjVFS); both are handled. */
+ * MuJoCo 3 (mj_addBufferVFS, opaque mjVFS); build.rs defines PB_HAVE_ADD_BUFFER_VFS when the
+ * header declares it, so both APIs are handled without guessing from version numbers. */
 mjModel* pb_load_xml_string(const char* xml, char* err, int err_len) {
   const char* name = "polebench_model.xml";
   size_t len = strlen(xml);
@@ -35,7 +52,7 @@ mjModel* pb_load_xml_string(const char* xml, char* err, int err_len) {
     return NULL;
   }
   mj_defaultVFS(vfs);
-#if mjVERSION_HEADER >= 310
+#ifdef PB_HAVE_ADD_BUFFER_VFS
   if (mj_addBufferVFS(vfs, name, xml, (int)len) != 0) {
     snprintf(err, err_len, "could not add the model to MuJoCo's VFS");
     mj_deleteVFS(vfs);

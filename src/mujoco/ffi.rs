@@ -19,6 +19,8 @@ extern "C" {
     pub fn pb_install_handlers();
     pub fn pb_last_warning_text() -> *const c_char;
     pub fn pb_version() -> c_int;
+    pub fn pb_version_string() -> *const c_char;
+    pub fn pb_warning_name(i: c_int) -> *const c_char;
     pub fn pb_load_xml_file(path: *const c_char, err: *mut c_char, err_len: c_int) -> *mut MjModel;
     pub fn pb_load_xml_string(xml: *const c_char, err: *mut c_char, err_len: c_int) -> *mut MjModel;
     pub fn pb_delete_model(m: *mut MjModel);

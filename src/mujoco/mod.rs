@@ -18,18 +18,6 @@ use std::sync::Once;
 /// compiled into the crate so nothing outside it is read at run time.
 pub const CARTPOLE_XML: &str = include_str!("../../tests/fixtures/cartpole_mj.xml");
 
-/// Names of MuJoCo's warning counters, in `mjtWarning` order (stable since MuJoCo 2.0).
-const WARNING_NAMES: [&str; 8] = [
-    "inertia",
-    "contact list full",
-    "constraints full",
-    "visual geoms full",
-    "bad qpos",
-    "bad qvel",
-    "bad qacc",
-    "bad ctrl",
-];
-
 static HANDLERS: Once = Once::new();
 
 fn install_handlers() {
@@ -48,10 +36,10 @@ pub fn version() -> i32 {
     unsafe { ffi::pb_version() }
 }
 
-/// The linked MuJoCo's version as text, e.g. "2.2.2" (MuJoCo encodes it as 100·major + 10·minor + patch).
+/// The linked MuJoCo's version as text, e.g. "2.2.2".
 pub fn version_string() -> String {
-    let v = version();
-    format!("{}.{}.{}", v / 100, (v / 10) % 10, v % 10)
+    // SAFETY: MuJoCo returns a static NUL-terminated string.
+    unsafe { CStr::from_ptr(ffi::pb_version_string()) }.to_string_lossy().into_owned()
 }
 
 /// A compiled MuJoCo model. Freed on drop.
@@ -252,7 +240,8 @@ impl<'m> Data<'m> {
             };
             if number != self.warnings_seen[i] {
                 self.warnings_seen[i] = number;
-                let name = WARNING_NAMES.get(i).copied().unwrap_or("unknown");
+                // SAFETY: the shim returns static NUL-terminated names.
+                let name = unsafe { CStr::from_ptr(ffi::pb_warning_name(i as i32)) }.to_string_lossy();
                 raised.push(format!("'{name}' (index {info})"));
             }
         }
