@@ -2,6 +2,10 @@
 //! [`Data`] that borrows it, slices for the state arrays, and [`Data::step`] / [`Data::forward`]
 //! that turn any MuJoCo warning or non-finite state into an [`Error`] instead of MuJoCo's own
 //! silent reset. [`cartpole`] maps polebench's cart-pole state onto the reference model.
+//!
+//! MuJoCo's warnings are captured by a handler in the shim (so no `MUJOCO_LOG.TXT` appears);
+//! its fatal-error handler is left as MuJoCo's default, which ends the process — those errors
+//! (allocation failure, corrupt internals) leave nothing a caller could recover.
 
 pub mod cartpole;
 mod ffi;
