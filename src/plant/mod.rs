@@ -4,6 +4,7 @@
 //!
 //! State is `[x, ẋ, θ, θ̇]` in float64, θ measured from upright, positive leaning toward +x.
 
+pub mod engine;
 pub mod env;
 pub mod reference;
 
