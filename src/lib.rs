@@ -13,16 +13,20 @@
 //! | [`plant::reference`] | what the checks compare against: Lagrangian mass-matrix solve, RK4 |
 //! | [`checks`] | verification checks as data, printed by `polebench verify` and asserted by the tests |
 //! | [`control`] | the `Controller` trait shared by LQR and trained policies, and `Action` |
+//! | [`lqr`] | the LQR baseline: linearisation, exact discretisation, the Riccati recursion by hand, a doubling cross-check, gain, closed-loop eigenvalues, the bang-bang and clipped controllers, weight sensitivity |
+//! | [`basin`] | episodes from exact states, critical-disturbance bisection, fine grid scans, widened sweeps, nominal return; for any `Controller` and either integrator |
 //! | [`rng`] | named, seeded ChaCha8 streams; no global RNG anywhere |
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
 
+pub mod basin;
 pub mod bench;
 pub mod checks;
 pub mod control;
 pub mod error;
 pub mod io;
+pub mod lqr;
 pub mod plant;
 pub mod rng;
 

@@ -1,0 +1,239 @@
+//! Everything `polebench lqr` reports, computed in one call: the design for one weighting, the
+//! doubling cross-check, nominal return, the basin of both control laws (bisection, coarse and
+//! fine grids), widened sweeps, and — for the study's weighting — the Q table and the R sweep.
+//! The result serialises to `runs/lqr_baseline.json`; its top-level keys `K`, `P`, `rho`,
+//! `sweeps`, `eigenvalues`, `return` and `basin` are a contract other tools read.
+
+use super::sensitivity::{self, QRow, RSweep};
+use super::{design, doubling, mat, Lqr, Weights};
+use crate::basin::{self, Axis, Bisection, GridScan, ReturnStats, WidenedSweep};
+use crate::control::Controller;
+use crate::plant::env::MAX_EPISODE_STEPS;
+use crate::plant::{Integrator, Params};
+use serde::Serialize;
+
+/// What to compute.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BaselineConfig {
+    pub weights: Weights,
+    /// Episodes for the nominal return (the study: 1000).
+    pub episodes: usize,
+    /// Seed of the nominal-return and widened-sweep initial states.
+    pub seed: u64,
+    /// Points of the coarse grid over the whole bisection bracket [0, 4].
+    pub coarse_points: u32,
+    /// Spacing of the fine grid laid over the coarse grid's flip window.
+    pub fine_spacing: f64,
+    /// Also compute the Q table and the R sweep.
+    pub sensitivity: bool,
+}
+
+impl BaselineConfig {
+    /// The study's baseline: `Q = I₄`, `R = 1`, 1000 episodes, sensitivity tables included.
+    pub fn study() -> Self {
+        BaselineConfig {
+            weights: Weights::identity(),
+            episodes: 1000,
+            seed: 0,
+            coarse_points: 4001,
+            fine_spacing: 1e-6,
+            sensitivity: true,
+        }
+    }
+}
+
+/// The doubling solution compared with the recursion's.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CrossCheck {
+    pub method: &'static str,
+    pub iterations: u32,
+    pub converged: bool,
+    /// `max|P_recursion − P_doubling| / max|P_doubling|`.
+    pub p_rel_diff: f64,
+    /// `max|K_recursion − K_doubling| / max|K_doubling|`.
+    pub k_rel_diff: f64,
+}
+
+/// Solve the same DARE by doubling and compare with `lqr`.
+pub fn cross_check(lqr: &Lqr) -> CrossCheck {
+    let d = doubling::solve(&lqr.ad, &lqr.bd, &lqr.weights.q_matrix(), lqr.weights.r);
+    let kd = super::riccati::gain(&lqr.ad, &lqr.bd, lqr.weights.r, &d.p);
+    let kdiff: mat::Vec4 = std::array::from_fn(|i| lqr.k[i] - kd[i]);
+    CrossCheck {
+        method: "structured doubling",
+        iterations: d.iterations,
+        converged: d.converged,
+        p_rel_diff: mat::max_abs_diff(&lqr.p, &d.p) / mat::max_abs(&d.p),
+        k_rel_diff: mat::max_abs_vec(&kdiff) / mat::max_abs_vec(&kd),
+    }
+}
+
+/// One axis of one controller's basin.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AxisBasin {
+    pub bisection: Bisection,
+    /// The whole bracket on a coarse grid.
+    pub coarse: GridScan,
+    /// The coarse grid's flip window (one coarse step either side) on the fine grid.
+    pub fine: GridScan,
+}
+
+/// The critical θ₀ against the termination limit.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ThetaBasin {
+    pub bisection: Bisection,
+    pub theta_threshold: f64,
+    /// `critical − theta_threshold`.
+    pub minus_threshold: Option<f64>,
+}
+
+/// One controller's basin on one plant.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ControllerBasin {
+    pub controller: String,
+    pub integrator: Integrator,
+    pub theta_dot: AxisBasin,
+    pub x_dot: AxisBasin,
+    pub theta: ThetaBasin,
+}
+
+/// Bisection plus coarse and fine grids along `axis`.
+pub fn axis_basin<C: Controller + ?Sized>(
+    c: &C,
+    p: &Params,
+    integ: Integrator,
+    axis: Axis,
+    cfg: &BaselineConfig,
+) -> AxisBasin {
+    let bisection = basin::bisect_study(c, p, integ, axis);
+    let (lo, hi) = basin::STUDY_BRACKET;
+    let coarse = basin::grid_scan(c, p, integ, axis, lo, hi, cfg.coarse_points, MAX_EPISODE_STEPS);
+    let (from, to) = match coarse.flip_range {
+        Some((a, b)) => ((a - coarse.spacing).max(lo), (b + coarse.spacing).min(hi)),
+        None => (lo, hi),
+    };
+    let points = (((to - from) / cfg.fine_spacing).round() as u32 + 1).max(2);
+    let fine = basin::grid_scan(c, p, integ, axis, from, to, points, MAX_EPISODE_STEPS);
+    AxisBasin { bisection, coarse, fine }
+}
+
+/// The whole basin report for one controller and plant.
+pub fn controller_basin<C: Controller + ?Sized>(
+    c: &C,
+    p: &Params,
+    integ: Integrator,
+    cfg: &BaselineConfig,
+) -> ControllerBasin {
+    let theta = basin::bisect_study(c, p, integ, Axis::Theta);
+    ControllerBasin {
+        controller: c.name(),
+        integrator: integ,
+        theta_dot: axis_basin(c, p, integ, Axis::ThetaDot, cfg),
+        x_dot: axis_basin(c, p, integ, Axis::XDot, cfg),
+        theta: ThetaBasin {
+            theta_threshold: p.theta_threshold,
+            minus_threshold: theta.critical.map(|v| v - p.theta_threshold),
+            bisection: theta,
+        },
+    }
+}
+
+/// The clipped law's bisections on the other plant, to show which plant the study's clipped
+/// figures belong to.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OtherPlant {
+    pub controller: String,
+    pub integrator: Integrator,
+    pub theta_dot: Bisection,
+    pub x_dot: Bisection,
+    pub theta: Bisection,
+}
+
+/// The basin section of the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BasinReport {
+    pub bang_bang: ControllerBasin,
+    pub clipped: ControllerBasin,
+    pub clipped_semi_implicit: OtherPlant,
+    pub bang_bang_semi_implicit: OtherPlant,
+}
+
+/// Everything `polebench lqr` prints.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Baseline {
+    pub weights: Weights,
+    #[serde(rename = "K")]
+    pub k: mat::Vec4,
+    #[serde(rename = "P")]
+    pub p: mat::Mat4,
+    pub rho: f64,
+    pub sweeps: u32,
+    pub converged: bool,
+    pub last_rel_change: f64,
+    pub predicted_sweeps: Option<f64>,
+    /// `[re, im]` pairs, largest modulus first.
+    pub eigenvalues: Vec<[f64; 2]>,
+    pub cross_check: CrossCheck,
+    #[serde(rename = "return")]
+    pub ret: ReturnStats,
+    pub basin: BasinReport,
+    pub widened: Vec<WidenedSweep>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub q_table: Option<Vec<QRow>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub r_sweep: Option<RSweep>,
+}
+
+/// The study's widened-velocity widths.
+pub const WIDENED_W: [f64; 5] = [0.5, 1.0, 1.5, 2.0, 2.5];
+
+fn other_plant<C: Controller + ?Sized>(c: &C, p: &Params, integ: Integrator) -> OtherPlant {
+    OtherPlant {
+        controller: c.name(),
+        integrator: integ,
+        theta_dot: basin::bisect_study(c, p, integ, Axis::ThetaDot),
+        x_dot: basin::bisect_study(c, p, integ, Axis::XDot),
+        theta: basin::bisect_study(c, p, integ, Axis::Theta),
+    }
+}
+
+/// Compute the report. Bang-bang runs on CartPole-v1's explicit-Euler plant; the clipped law is
+/// measured on the same plant (which is where the study's clipped figures reproduce) and, by
+/// bisection only, on the semi-implicit one.
+pub fn run(p: &Params, cfg: &BaselineConfig) -> Baseline {
+    let lqr = design(p, &cfg.weights);
+    let bb = lqr.bang_bang();
+    let cl = lqr.clipped();
+    let ex = Integrator::Explicit;
+    let basin = BasinReport {
+        bang_bang: controller_basin(&bb, p, ex, cfg),
+        clipped: controller_basin(&cl, p, ex, cfg),
+        clipped_semi_implicit: other_plant(&cl, p, Integrator::SemiImplicit),
+        bang_bang_semi_implicit: other_plant(&bb, p, Integrator::SemiImplicit),
+    };
+    let (q_table, r_sweep) = if cfg.sensitivity {
+        (
+            Some(sensitivity::q_table(p, &sensitivity::study_q_rows(), cfg.episodes, cfg.seed)),
+            Some(sensitivity::r_sweep(p, cfg.weights.q, &sensitivity::STUDY_R, cfg.episodes, cfg.seed)),
+        )
+    } else {
+        (None, None)
+    };
+    Baseline {
+        weights: cfg.weights,
+        k: lqr.k,
+        p: lqr.p,
+        rho: lqr.rho,
+        sweeps: lqr.sweeps,
+        converged: lqr.converged,
+        last_rel_change: lqr.last_rel_change,
+        predicted_sweeps: lqr.predicted_sweeps,
+        eigenvalues: lqr.eigenvalues.iter().map(|z| [z.re, z.im]).collect(),
+        cross_check: cross_check(&lqr),
+        ret: basin::nominal_return(&bb, p, ex, cfg.episodes, cfg.seed),
+        basin,
+        widened: WIDENED_W.iter().map(|&w| basin::widened_sweep(&bb, p, ex, w, 200, cfg.seed)).collect(),
+        q_table,
+        r_sweep,
+    }
+}
