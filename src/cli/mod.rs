@@ -1,6 +1,7 @@
 //! Subcommand definitions and dispatch. Each subcommand's printing lives in its own file.
 
 mod bench;
+mod lqr;
 mod rollout;
 mod verify;
 
@@ -53,6 +54,8 @@ enum Command {
     Verify(verify::Args),
     /// Step the plant from an exact state through a list of actions.
     Rollout(rollout::Args),
+    /// Design the LQR baseline and measure it: gain, return, basin, sensitivity tables.
+    Lqr(lqr::Args),
     /// Measure throughput.
     Bench(bench::Args),
     /// Run the whole study in order (currently: verify).
@@ -64,6 +67,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Verify(a) => verify::run(a),
         Command::Rollout(a) => rollout::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Lqr(a) => lqr::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }

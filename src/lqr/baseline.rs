@@ -36,7 +36,7 @@ impl BaselineConfig {
             episodes: 1000,
             seed: 0,
             coarse_points: 4001,
-            fine_spacing: 1e-6,
+            fine_spacing: 1e-5,
             sensitivity: true,
         }
     }
@@ -74,7 +74,8 @@ pub struct AxisBasin {
     pub bisection: Bisection,
     /// The whole bracket on a coarse grid.
     pub coarse: GridScan,
-    /// The coarse grid's flip window (one coarse step either side) on the fine grid.
+    /// The coarse grid's edge window, widened by [`FINE_MARGIN`] coarse steps either side (the
+    /// coarse grid misses narrow islands), on the fine grid.
     pub fine: GridScan,
 }
 
@@ -97,6 +98,9 @@ pub struct ControllerBasin {
     pub theta: ThetaBasin,
 }
 
+/// Coarse grid steps added either side of the coarse flip window before the fine scan.
+pub const FINE_MARGIN: f64 = 10.0;
+
 /// Bisection plus coarse and fine grids along `axis`.
 pub fn axis_basin<C: Controller + ?Sized>(
     c: &C,
@@ -108,8 +112,9 @@ pub fn axis_basin<C: Controller + ?Sized>(
     let bisection = basin::bisect_study(c, p, integ, axis);
     let (lo, hi) = basin::STUDY_BRACKET;
     let coarse = basin::grid_scan(c, p, integ, axis, lo, hi, cfg.coarse_points, MAX_EPISODE_STEPS);
+    let margin = FINE_MARGIN * coarse.spacing;
     let (from, to) = match coarse.flip_range {
-        Some((a, b)) => ((a - coarse.spacing).max(lo), (b + coarse.spacing).min(hi)),
+        Some((a, b)) => ((a - margin).max(lo), (b + margin).min(hi)),
         None => (lo, hi),
     };
     let points = (((to - from) / cfg.fine_spacing).round() as u32 + 1).max(2);

@@ -85,8 +85,11 @@ pub struct RRow {
 pub struct RSweep {
     pub q: Vec4,
     pub rows: Vec<RRow>,
-    /// Angle (rad) between the normalised gains at the first and last `R`.
+    /// `max_i |k̂_first[i] − k̂_last[i]|` for the unit gain directions at the first and last `R`
+    /// (the measure the write-up's 0.130 is in).
     pub rotation: f64,
+    /// Angle (rad) between the unit gain directions at the first and last `R`.
+    pub rotation_angle: f64,
     /// The largest angle between any two rows' directions.
     pub max_pairwise_angle: f64,
     /// Largest minus smallest mean return across the rows.
@@ -123,7 +126,11 @@ pub fn r_sweep(p: &Params, q: Vec4, rs: &[f64], episodes: usize, seed: u64) -> R
             ret,
         });
     }
-    let rotation = rows.last().map_or(0.0, |l| l.angle_from_first);
+    let rotation_angle = rows.last().map_or(0.0, |l| l.angle_from_first);
+    let rotation = match (rows.first(), rows.last()) {
+        (Some(f), Some(l)) => (0..4).map(|i| (f.direction[i] - l.direction[i]).abs()).fold(0.0, f64::max),
+        _ => 0.0,
+    };
     let mut max_pairwise_angle: f64 = 0.0;
     for a in &rows {
         for b in &rows {
@@ -132,5 +139,5 @@ pub fn r_sweep(p: &Params, q: Vec4, rs: &[f64], episodes: usize, seed: u64) -> R
     }
     let means = rows.iter().map(|r| r.ret.mean);
     let return_spread = means.clone().fold(f64::NEG_INFINITY, f64::max) - means.fold(f64::INFINITY, f64::min);
-    RSweep { q, rows, rotation, max_pairwise_angle, return_spread }
+    RSweep { q, rows, rotation, rotation_angle, max_pairwise_angle, return_spread }
 }
