@@ -2,6 +2,7 @@
 //! is held to and whether it passed; `polebench verify` prints them and the tests assert them.
 
 pub mod env;
+pub mod lqr;
 pub mod reference_traj;
 
 use serde::Serialize;

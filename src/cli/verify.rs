@@ -1,4 +1,4 @@
-//! `polebench verify [env|all] [--json]`.
+//! `polebench verify [env|lqr|all] [--json]`.
 
 use super::{CliError, CliResult};
 use polebench::checks::{self, Check};
@@ -16,6 +16,7 @@ pub struct Args {
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Group {
     Env,
+    Lqr,
     All,
 }
 
@@ -27,7 +28,9 @@ impl Args {
 
 pub fn run(args: Args) -> CliResult {
     let groups: Vec<(&str, Vec<Check>)> = match args.group {
-        Group::Env | Group::All => vec![("env", checks::env::run_all())],
+        Group::Env => vec![("env", checks::env::run_all())],
+        Group::Lqr => vec![("lqr", checks::lqr::run_all())],
+        Group::All => vec![("env", checks::env::run_all()), ("lqr", checks::lqr::run_all())],
     };
     if args.json {
         let map: serde_json::Map<String, serde_json::Value> = groups
