@@ -173,6 +173,7 @@ pub struct GridScan {
 }
 
 /// The outcome at each of `points` evenly spaced values from `from` to `to` (inclusive).
+#[allow(clippy::too_many_arguments)]
 pub fn grid_outcomes<C: Controller + ?Sized>(
     controller: &C,
     params: &Params,

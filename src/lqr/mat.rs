@@ -3,6 +3,9 @@
 //! algorithm need, and a Gaussian-elimination solve. Written out because the whole point of the
 //! LQR module is that every step of the computation is visible; nothing here is clever.
 
+// Index loops are kept on purpose: they read like the subscripts of the formulas.
+#![allow(clippy::needless_range_loop)]
+
 /// A 4×4 matrix, row-major: `m[i][j]` is row `i`, column `j`.
 pub type Mat4 = [[f64; 4]; 4];
 /// A 4-vector (a state, the input matrix `B`, a gain row `K`).
