@@ -275,6 +275,8 @@ pub struct ReturnStats {
     pub failures: u32,
     /// Largest `|x|` reached in any episode.
     pub max_abs_x: f64,
+    /// Median over episodes of each episode's largest `|x|`.
+    pub median_max_abs_x: f64,
 }
 
 /// `episodes` episodes from U(−0.05, 0.05)⁴, the states drawn in order from the `EnvReset(0)`
@@ -292,6 +294,13 @@ pub fn nominal_return<C: Controller + ?Sized>(
     let outcomes: Vec<EpisodeOutcome> =
         states.par_iter().map(|s| episode(controller, params, integrator, *s, MAX_EPISODE_STEPS)).collect();
     let n = outcomes.len().max(1) as f64;
+    let mut peaks: Vec<f64> = outcomes.iter().map(|o| o.max_abs_x).collect();
+    peaks.sort_by(f64::total_cmp);
+    let median_max_abs_x = match peaks.len() {
+        0 => f64::NAN,
+        m if m % 2 == 1 => peaks[m / 2],
+        m => 0.5 * (peaks[m / 2 - 1] + peaks[m / 2]),
+    };
     ReturnStats {
         mean: outcomes.iter().map(|o| o.ret).sum::<f64>() / n,
         min: outcomes.iter().map(|o| o.ret).fold(f64::INFINITY, f64::min),
@@ -299,5 +308,6 @@ pub fn nominal_return<C: Controller + ?Sized>(
         episodes: outcomes.len() as u32,
         failures: outcomes.iter().filter(|o| !o.survived).count() as u32,
         max_abs_x: outcomes.iter().map(|o| o.max_abs_x).fold(0.0, f64::max),
+        median_max_abs_x,
     }
 }

@@ -31,15 +31,14 @@ fn study_gain_spectral_radius_and_sweeps() {
     let predicted = l.predicted_sweeps.unwrap();
     assert!((predicted - 923.0).abs() < 1.0, "predicted {predicted}");
     // Sum and product of the eigenvalues against trace and determinant (LU), a route to the
-    // spectrum that does not go through the characteristic polynomial's coefficients. The bound
-    // is 1e-10, not ε: roots of a polynomial with a cluster near 0.98 are found to ~1e-12.
+    // spectrum that does not go through the characteristic polynomial's coefficients.
     let sum: f64 = l.eigenvalues.iter().map(|z| z.re).sum();
-    assert!((sum - mat::trace(&l.closed_loop)).abs() < 1e-10, "{sum} vs {}", mat::trace(&l.closed_loop));
+    assert!((sum - mat::trace(&l.closed_loop)).abs() < 1e-13, "{sum} vs {}", mat::trace(&l.closed_loop));
     let (mut pr, mut pi) = (1.0, 0.0);
     for z in &l.eigenvalues {
         (pr, pi) = (pr * z.re - pi * z.im, pr * z.im + pi * z.re);
     }
-    assert!((pr - mat::det(&l.closed_loop)).abs() < 1e-10 && pi.abs() < 1e-10);
+    assert!((pr - mat::det(&l.closed_loop)).abs() < 1e-13 && pi.abs() < 1e-13);
 }
 
 #[test]

@@ -233,26 +233,33 @@ fn render(p: &Params, cfg: &BaselineConfig, b: &Baseline) -> String {
         out += &format!("  {:<5} {}/{}\n", s.w, s.failures, s.episodes);
     }
     if let Some(rows) = &b.q_table {
-        out += "\nQ sensitivity (R = 1, bang-bang, explicit plant)\n";
         out += &format!(
-            "  {:<32} {:>7} {:>8} {:>8} {:>15} {:>10}\n",
-            "Q", "sweeps", "ρ", "return", "critical θ̇₀", "max |x|"
+            "\nQ sensitivity (R = 1, bang-bang, explicit plant; return and |x| over the {} nominal episodes)\n",
+            cfg.sensitivity_episodes
+        );
+        out += &format!(
+            "  {:<32} {:>7} {:>8} {:>8} {:>15} {:>10} {:>16}\n",
+            "Q", "sweeps", "ρ", "return", "critical θ̇₀", "max |x|", "median max |x|"
         );
         for r in rows {
             out += &format!(
-                "  {:<32} {:>7} {:>8.4} {:>8.1} {:>15} {:>10.3}{}\n",
+                "  {:<32} {:>7} {:>8.4} {:>8.1} {:>15} {:>10.3} {:>16.3}{}\n",
                 r.name,
                 r.sweeps,
                 r.rho,
                 r.ret.mean,
                 opt(r.critical_theta_dot, 2),
                 r.max_abs_x,
+                r.ret.median_max_abs_x,
                 if r.converged { "" } else { "  (recursion did not converge)" }
             );
         }
     }
     if let Some(s) = &b.r_sweep {
-        out += "\nR sensitivity (Q = diag of the weighting above, bang-bang, explicit plant)\n";
+        out += &format!(
+            "\nR sensitivity (Q = I4, bang-bang, explicit plant, return over {} nominal episodes)\n",
+            cfg.sensitivity_episodes
+        );
         out += &format!(
             "  {:<7} {:<46} {:>7} {:>8} {:>8} {:>16}\n",
             "R", "K", "sweeps", "ρ", "return", "angle from R₀"

@@ -26,6 +26,9 @@ pub struct BaselineConfig {
     pub fine_spacing: f64,
     /// Also compute the Q table and the R sweep.
     pub sensitivity: bool,
+    /// Episodes per row of the Q table and the R sweep (L7's 100: the rows only need to show
+    /// that return does not move, and nine rows of 1000 would double the command's run time).
+    pub sensitivity_episodes: usize,
 }
 
 impl BaselineConfig {
@@ -38,6 +41,7 @@ impl BaselineConfig {
             coarse_points: 4001,
             fine_spacing: 1e-5,
             sensitivity: true,
+            sensitivity_episodes: 100,
         }
     }
 }
@@ -218,8 +222,14 @@ pub fn run(p: &Params, cfg: &BaselineConfig) -> Baseline {
     };
     let (q_table, r_sweep) = if cfg.sensitivity {
         (
-            Some(sensitivity::q_table(p, &sensitivity::study_q_rows(), cfg.episodes, cfg.seed)),
-            Some(sensitivity::r_sweep(p, cfg.weights.q, &sensitivity::STUDY_R, cfg.episodes, cfg.seed)),
+            Some(sensitivity::q_table(p, &sensitivity::study_q_rows(), cfg.sensitivity_episodes, cfg.seed)),
+            Some(sensitivity::r_sweep(
+                p,
+                cfg.weights.q,
+                &sensitivity::STUDY_R,
+                cfg.sensitivity_episodes,
+                cfg.seed,
+            )),
         )
     } else {
         (None, None)

@@ -63,6 +63,55 @@ fn eval(c: &[f64; 4], z: Complex) -> (Complex, Complex) {
     (p, dp)
 }
 
+/// `tr((A − λI)⁻¹)` by complex Gaussian elimination with partial pivoting; `None` when
+/// `A − λI` is numerically singular (λ already an eigenvalue to working precision).
+fn resolvent_trace(a: &Mat4, lambda: Complex) -> Option<Complex> {
+    let zero = Complex::new(0.0, 0.0);
+    let mut m: [[Complex; 4]; 4] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let v = Complex::new(a[i][j], 0.0);
+            if i == j {
+                v.sub(lambda)
+            } else {
+                v
+            }
+        })
+    });
+    let mut x: [[Complex; 4]; 4] =
+        std::array::from_fn(|i| std::array::from_fn(|j| if i == j { Complex::new(1.0, 0.0) } else { zero }));
+    for col in 0..4 {
+        let piv = (col..4).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
+        if m[piv][col].abs() == 0.0 {
+            return None;
+        }
+        m.swap(col, piv);
+        x.swap(col, piv);
+        for row in (col + 1)..4 {
+            let f = m[row][col].div(m[col][col]);
+            for k in col..4 {
+                m[row][k] = m[row][k].sub(f.mul(m[col][k]));
+            }
+            for k in 0..4 {
+                x[row][k] = x[row][k].sub(f.mul(x[col][k]));
+            }
+        }
+    }
+    let mut tr = zero;
+    // Back substitution, column by column; only the diagonal of the inverse is summed.
+    for k in 0..4 {
+        let mut sol = [zero; 4];
+        for row in (0..4).rev() {
+            let mut s = x[row][k];
+            for j in (row + 1)..4 {
+                s = s.sub(m[row][j].mul(sol[j]));
+            }
+            sol[row] = s.div(m[row][row]);
+        }
+        tr = tr.add(sol[k]);
+    }
+    Some(tr)
+}
+
 /// The four eigenvalues of `a`, sorted by decreasing modulus (then by imaginary part).
 pub fn eigenvalues(a: &Mat4) -> [Complex; 4] {
     let c = char_poly(a);
@@ -97,15 +146,20 @@ pub fn eigenvalues(a: &Mat4) -> [Complex; 4] {
             break;
         }
     }
-    // Newton polish, stopping as soon as a step would not reduce |p|.
+    // Polish on the matrix itself rather than on the rounded polynomial coefficients: Newton on
+    // f(λ) = det(A − λI), whose step is λ ← λ + 1/tr((A − λI)⁻¹). The clustered pair near 0.98
+    // is only good to ~1e-12 from the coefficients; this brings it to rounding level.
     for zi in z.iter_mut() {
-        for _ in 0..5 {
-            let (p, dp) = eval(&c, *zi);
-            let cand = zi.sub(p.div(dp));
-            if !(cand.re.is_finite() && cand.im.is_finite()) || eval(&c, cand).0.abs() >= p.abs() {
+        for _ in 0..4 {
+            let Some(t) = resolvent_trace(a, *zi) else { break };
+            let step = t.recip();
+            if !(step.re.is_finite() && step.im.is_finite()) || step.abs() > 1e-6 * zi.abs().max(1.0) {
                 break;
             }
-            *zi = cand;
+            *zi = zi.add(step);
+            if step.abs() <= 1e-16 * zi.abs().max(1.0) {
+                break;
+            }
         }
     }
     // Real-input roots come in conjugate pairs; snap rounding-level imaginary parts to zero.
