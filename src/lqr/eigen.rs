@@ -4,6 +4,9 @@
 //! spectral radius is reported to six digits; a repeated root (the uncontrolled cart of the
 //! pole-only weighting) is found to about √ε, which is why ρ there is printed as 1.0000.
 
+// Index loops are kept on purpose: they read like the subscripts of the elimination.
+#![allow(clippy::needless_range_loop)]
+
 use super::mat::{self, Mat4};
 
 /// A complex number, just enough of one for polynomial roots.
