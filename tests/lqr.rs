@@ -168,3 +168,21 @@ fn cli_json_has_the_contract_keys() {
     assert_eq!(written, 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A weighting whose slowest closed-loop mode is an oscillating pair: the single-sweep rule is
+/// first met at a zero crossing of the oscillating error (sweep 13 094, K then wrong by 3.6e−7).
+/// The confirmation run must reject that stop.
+#[test]
+fn oscillating_convergence_does_not_stop_at_a_zero_crossing() {
+    let p = Params::default();
+    let q = [0.0022900673665210564, 1.6802624116147343e-5, 2.7586768612504057e-5, 137.42479764678217];
+    let r = 2436.478603655256;
+    let l = lqr::design(&p, &Weights { q, r });
+    assert!(l.converged);
+    let d = doubling::solve(&l.ad, &l.bd, &mat::diag(&q), r);
+    let kd = riccati::gain(&l.ad, &l.bd, r, &d.p);
+    let diff: [f64; 4] = std::array::from_fn(|i| l.k[i] - kd[i]);
+    let rel = mat::max_abs_vec(&diff) / mat::max_abs_vec(&kd);
+    assert!(rel <= 1e-8, "K rel diff {rel:e} after {} sweeps", l.sweeps);
+    assert!(l.sweeps > 13_094, "stopped at {}", l.sweeps);
+}

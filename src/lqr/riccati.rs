@@ -62,27 +62,78 @@ pub fn sweep(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, p: &Mat4) -> Mat4 {
     mat::sub(&mat::add(q, &atpa), &correction)
 }
 
-/// Iterate the recursion from `P₀ = Q` until the relative change drops below `opts.tol`, the
-/// iterate stops being finite, or `opts.max_sweeps` is reached.
+/// One symmetrised (if asked) sweep and its relative change; `None` once the iterate is not
+/// finite.
+fn step(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, p: &Mat4, opts: &RiccatiOptions) -> Option<(Mat4, f64)> {
+    let mut next = sweep(a, b, q, r, p);
+    if opts.symmetrise {
+        next = mat::symmetrise(&next);
+    }
+    let scale = mat::max_abs(&next);
+    let change = mat::max_abs_diff(&next, p);
+    if !scale.is_finite() || !change.is_finite() {
+        return None;
+    }
+    // A zero P (Q = 0) is its own fixed point: zero change counts as converged.
+    Some((next, if change == 0.0 { 0.0 } else { change / scale }))
+}
+
+/// During the confirmation run a change may exceed the tolerance by this factor: rounding-level
+/// chatter of an ill-scaled `P` sits near the tolerance, while a false stop at a zero crossing
+/// is followed by changes a thousand times larger.
+const CONFIRM_FACTOR: f64 = 100.0;
+
+/// Iterate the recursion from `P₀ = Q` until the relative change drops below `opts.tol` and
+/// stays there, the iterate stops being finite, or `opts.max_sweeps` is reached.
+///
+/// "Stays there": when the rule first holds at sweep `n`, the recursion is run on for another
+/// `n` sweeps, and the stop is accepted only if none of them changes `P` by more than
+/// 100 × `opts.tol` (the recursion must have room for those sweeps under the cap). Without this, weightings whose slowest closed-loop mode is an oscillating pair
+/// can meet the rule at a zero crossing of the oscillating error and stop with `K` wrong in the
+/// seventh digit. For a monotone decay (all the study's weightings) the confirmation always
+/// succeeds, so the reported sweep count is the study's (866 for Q = I₄) and `P` is the
+/// iterate at that sweep.
 pub fn iterate(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, opts: &RiccatiOptions) -> RiccatiResult {
     let mut p = *q;
     let mut last_rel_change = f64::INFINITY;
-    for k in 1..=opts.max_sweeps {
-        let mut next = sweep(a, b, q, r, &p);
-        if opts.symmetrise {
-            next = mat::symmetrise(&next);
-        }
-        let scale = mat::max_abs(&next);
-        let change = mat::max_abs_diff(&next, &p);
+    let mut k: u32 = 0;
+    while k < opts.max_sweeps {
+        let Some((next, rel)) = step(a, b, q, r, &p, opts) else {
+            return RiccatiResult { p, sweeps: k + 1, converged: false, last_rel_change: f64::NAN };
+        };
         p = next;
-        if !scale.is_finite() || !change.is_finite() {
-            return RiccatiResult { p, sweeps: k, converged: false, last_rel_change: f64::NAN };
+        k += 1;
+        last_rel_change = rel;
+        if rel >= opts.tol {
+            continue;
         }
-        // A zero P (Q = 0) is its own fixed point: zero change counts as converged.
-        last_rel_change = if change == 0.0 { 0.0 } else { change / scale };
-        if last_rel_change < opts.tol {
-            return RiccatiResult { p, sweeps: k, converged: true, last_rel_change };
+        let stop_rel = rel;
+        // Confirm on a copy; on failure carry on from where the confirmation got to.
+        let span = k.min(opts.max_sweeps - k);
+        let mut probe = p;
+        let mut confirmed = true;
+        for _ in 0..span {
+            let Some((next, rel)) = step(a, b, q, r, &probe, opts) else {
+                return RiccatiResult {
+                    p: probe,
+                    sweeps: k + 1,
+                    converged: false,
+                    last_rel_change: f64::NAN,
+                };
+            };
+            probe = next;
+            k += 1;
+            last_rel_change = rel;
+            if rel >= CONFIRM_FACTOR * opts.tol {
+                confirmed = false;
+                break;
+            }
         }
+        if confirmed && span == k - span {
+            let sweeps = k - span;
+            return RiccatiResult { p, sweeps, converged: true, last_rel_change: stop_rel };
+        }
+        p = probe;
     }
     RiccatiResult { p, sweeps: opts.max_sweeps, converged: false, last_rel_change }
 }
