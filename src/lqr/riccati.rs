@@ -10,8 +10,9 @@
 //! sweep, because rounding asymmetry otherwise grows by about 1.08× per sweep and ruins the gain
 //! within a few hundred sweeps. And the stopping rule is *relative* (`max|ΔP| / max|P|`): `P`
 //! has entries in the thousands, so an absolute tolerance near machine epsilon can sit below
-//! the resolution of `P` itself and never be met. A sweep cap turns a recursion that does not
-//! converge into a reported failure instead of an endless loop.
+//! the resolution of `P` itself and never be met. A stop is confirmed by running on as many
+//! sweeps again (an oscillating error can pass through zero), and a sweep cap turns a recursion
+//! that does not converge into a reported failure instead of an endless loop.
 
 use super::mat::{self, Mat4, Vec4};
 
