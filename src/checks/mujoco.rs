@@ -1,6 +1,7 @@
 //! `polebench verify mujoco`: the MuJoCo plant against the closed form (V1, V2), the energy
 //! drift of the two Euler orderings (E), the one-step gap between them (G) and `mj_step`
-//! throughput (T). The E and G checks also run without MuJoCo, on the Rust plant; the MuJoCo
+//! throughput (T), and the step-2 LQR gain transferred to the semi-implicit plants (X). The E, G
+//! and X checks also run without MuJoCo, on the Rust plant; the MuJoCo
 //! checks then report "not built" and never count as passed.
 
 use super::Check;
@@ -169,9 +170,68 @@ pub fn run_all(seconds: f64) -> Vec<Check> {
         .expect("Rust plant cannot fail");
     out.push(throughput_check("T1", "rust semi-implicit Dynamics::step", rust));
     out.push(mj::throughput_check(seconds));
-    // Slot for L1/L2, the step-2 LQR gain on the MuJoCo plant (bang-bang and clipped, 100
-    // episodes each, 500.0 expected): added by the lead once the LQR module has merged.
+    out.extend(lqr_transfer_rust());
+    out.extend(mj::lqr_transfer());
     out
+}
+
+/// Episodes each LQR-transfer check runs (the write-up's figure).
+const TRANSFER_EPISODES: usize = 100;
+
+/// The step-2 gain (designed on the explicit plant, Q = I, R = 1) on a plant it was not
+/// designed for: one check per bridge, mean and min return over [`TRANSFER_EPISODES`] resets.
+fn transfer_check(id: &str, bridge: &str, plant: &str, returns: crate::Result<Vec<f64>>) -> Check {
+    let what = format!("step-2 LQR gain, {bridge}, on {plant}: return over {TRANSFER_EPISODES} episodes");
+    match returns {
+        Ok(r) => {
+            let mean = r.iter().sum::<f64>() / r.len() as f64;
+            let min = r.iter().copied().fold(f64::INFINITY, f64::min);
+            Check::new(
+                id,
+                &what,
+                format!("mean {mean:.1}, min {min:.0}"),
+                "mean 500.0, min 500",
+                min == 500.0,
+            )
+            .with_value(mean)
+        }
+        Err(e) => Check::new(id, &what, format!("error: {e}"), "mean 500.0, min 500", false),
+    }
+}
+
+/// Returns of `controller` over [`TRANSFER_EPISODES`] CartPole-v1 resets, each step taken by
+/// `engine` (the same resets for every engine and controller).
+fn transfer_returns(
+    controller: &dyn crate::control::Controller,
+    engine: &mut dyn crate::plant::engine::Dynamics,
+) -> crate::Result<Vec<f64>> {
+    let mut env = Env::new(stream(CHECK_SEED, Stream::Checks(105)));
+    let p = env.params;
+    (0..TRANSFER_EPISODES)
+        .map(|_| {
+            let mut s = env.reset();
+            let mut ret = 0.0;
+            loop {
+                let st = env.step_force_with(engine, controller.act(&s).force(&p))?;
+                ret += st.reward;
+                s = st.obs;
+                if st.episode_over() {
+                    return Ok(ret);
+                }
+            }
+        })
+        .collect()
+}
+
+/// The step-2 gain on the Rust semi-implicit plant, bang-bang and clipped.
+pub fn lqr_transfer_rust() -> Vec<Check> {
+    let lqr = crate::lqr::design(&Params::default(), &crate::lqr::Weights::identity());
+    let plant = "rust semi-implicit plant";
+    let mut engine = RustPlant::new(Integrator::SemiImplicit);
+    vec![
+        transfer_check("X1", "bang-bang ±10 N", plant, transfer_returns(&lqr.bang_bang(), &mut engine)),
+        transfer_check("X2", "clipped ±10 N", plant, transfer_returns(&lqr.clipped(), &mut engine)),
+    ]
 }
 
 /// A throughput figure as a check: measured in this run, held only to being a positive number.
@@ -373,6 +433,21 @@ mod mj {
     }
 
     /// T2: `mj_step` throughput through the safe wrapper (state written and read every step).
+    /// The step-2 gain on MuJoCo's plant, bang-bang and clipped.
+    pub fn lqr_transfer() -> Vec<Check> {
+        let lqr = crate::lqr::design(&Params::default(), &crate::lqr::Weights::identity());
+        let plant = format!("MuJoCo {} mj_step", version_string());
+        let run = |c: &dyn crate::control::Controller| {
+            let m = model()?;
+            let mut cp = MjCartPole::new(&m)?;
+            transfer_returns(c, &mut cp)
+        };
+        vec![
+            transfer_check("X3", "bang-bang ±10 N", &plant, run(&lqr.bang_bang())),
+            transfer_check("X4", "clipped ±10 N", &plant, run(&lqr.clipped())),
+        ]
+    }
+
     pub fn throughput_check(seconds: f64) -> Check {
         let what = format!("MuJoCo {} mj_step via MjCartPole", version_string());
         match model().and_then(|m| crate::bench::dynamics_throughput(&mut MjCartPole::new(&m)?, seconds)) {
@@ -411,5 +486,12 @@ mod mj {
 
     pub fn throughput_check(_seconds: f64) -> Check {
         Check::not_run("T2", "mj_step throughput", NOT_BUILT)
+    }
+
+    pub fn lqr_transfer() -> Vec<Check> {
+        vec![
+            Check::not_run("X3", "step-2 LQR gain, bang-bang, on MuJoCo", NOT_BUILT),
+            Check::not_run("X4", "step-2 LQR gain, clipped, on MuJoCo", NOT_BUILT),
+        ]
     }
 }

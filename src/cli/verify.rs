@@ -1,4 +1,4 @@
-//! `polebench verify [env|mujoco|all] [--json]`.
+//! `polebench verify [env|lqr|mujoco|all] [--json]`.
 
 use super::{CliError, CliResult};
 use polebench::checks::{self, Check};
@@ -16,6 +16,8 @@ pub struct Args {
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Group {
     Env,
+    /// The LQR baseline's eight checks L1–L8.
+    Lqr,
     /// The MuJoCo plant vs the closed form, energy drift, integrator gap, mj_step throughput.
     Mujoco,
     All,
@@ -31,6 +33,9 @@ pub fn run(args: Args) -> CliResult {
     let mut groups: Vec<(&str, Vec<Check>)> = Vec::new();
     if matches!(args.group, Group::Env | Group::All) {
         groups.push(("env", checks::env::run_all()));
+    }
+    if matches!(args.group, Group::Lqr | Group::All) {
+        groups.push(("lqr", checks::lqr::run_all()));
     }
     if matches!(args.group, Group::Mujoco | Group::All) {
         groups.push(("mujoco", checks::mujoco::run_all(1.0)));
