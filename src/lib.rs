@@ -17,6 +17,7 @@
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
+//! | [`render`] | one recorded episode (stepped on the plant by any controller) drawn as GIF, animated SVG or HTML |
 
 pub mod bench;
 pub mod checks;
@@ -24,6 +25,7 @@ pub mod control;
 pub mod error;
 pub mod io;
 pub mod plant;
+pub mod render;
 pub mod rng;
 
 pub use error::{Error, Result};

@@ -1,6 +1,8 @@
 //! Subcommand definitions and dispatch. Each subcommand's printing lives in its own file.
 
 mod bench;
+mod controllers;
+mod render;
 mod rollout;
 mod verify;
 
@@ -55,6 +57,8 @@ enum Command {
     Rollout(rollout::Args),
     /// Measure throughput.
     Bench(bench::Args),
+    /// Run one episode and draw it as an animated GIF, SVG or HTML page.
+    Render(render::Args),
     /// Run the whole study in order (currently: verify).
     Reproduce,
 }
@@ -64,6 +68,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Verify(a) => verify::run(a),
         Command::Rollout(a) => rollout::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Render(a) => render::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }

@@ -1,0 +1,62 @@
+//! The one place that turns `--controller NAME [--ckpt F] [--family …]` into a controller, so
+//! every subcommand that runs a controller (render today) accepts the same names. LQR and PPO
+//! plug in here when their modules land.
+
+use super::CliError;
+use polebench::control::{Action, Controller};
+use polebench::plant::{Integrator, State};
+
+/// Which action space and plant a controller is run on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Family {
+    /// Two actions of ±10 N on CartPole-v1's explicit-Euler plant.
+    Discrete,
+    /// A force in [−10, 10] N on the MuJoCo-ordered (semi-implicit Euler) plant.
+    Continuous,
+}
+
+impl Family {
+    /// The integrator of this family's plant.
+    pub fn integrator(self) -> Integrator {
+        match self {
+            Family::Discrete => Integrator::Explicit,
+            Family::Continuous => Integrator::SemiImplicit,
+        }
+    }
+}
+
+/// The hand-written law "push +x iff θ + 0.5·θ̇ > 0": not a contender, a known controller that
+/// lets the renderer and report be exercised without trained weights.
+pub struct BalanceLaw;
+
+impl Controller for BalanceLaw {
+    fn name(&self) -> String {
+        "balance law (θ + 0.5θ̇ > 0)".into()
+    }
+    fn act(&self, s: &State) -> Action {
+        Action::Discrete(u8::from(s[2] + 0.5 * s[3] > 0.0))
+    }
+}
+
+/// Build the controller named `name`.
+pub fn build(
+    name: &str,
+    ckpt: Option<&std::path::Path>,
+    family: Family,
+) -> Result<Box<dyn Controller>, CliError> {
+    match name {
+        "balance" => {
+            if ckpt.is_some() {
+                return Err(CliError::Usage("--ckpt is only for --controller ppo".into()));
+            }
+            if family != Family::Discrete {
+                return Err(CliError::Usage("--controller balance is discrete only (drop --family)".into()));
+            }
+            Ok(Box::new(BalanceLaw))
+        }
+        "lqr" | "ppo" => Err(CliError::Usage(format!(
+            "--controller {name} is not available in this build yet (use --controller balance)"
+        ))),
+        other => Err(CliError::Usage(format!("--controller '{other}' is not one of lqr, ppo, balance"))),
+    }
+}
