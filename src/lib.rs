@@ -18,6 +18,7 @@
 //! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
 //! | [`render`] | one recorded episode (stepped on the plant by any controller) drawn as GIF, animated SVG or HTML |
+//! | [`report`] | one self-contained HTML report (tables and plotters SVG figures) built from a run directory |
 
 pub mod bench;
 pub mod checks;
@@ -26,6 +27,7 @@ pub mod error;
 pub mod io;
 pub mod plant;
 pub mod render;
+pub mod report;
 pub mod rng;
 
 pub use error::{Error, Result};

@@ -3,6 +3,7 @@
 mod bench;
 mod controllers;
 mod render;
+mod report;
 mod rollout;
 mod verify;
 
@@ -59,6 +60,8 @@ enum Command {
     Bench(bench::Args),
     /// Run one episode and draw it as an animated GIF, SVG or HTML page.
     Render(render::Args),
+    /// Build the self-contained HTML report from a run directory.
+    Report(report::Args),
     /// Run the whole study in order (currently: verify).
     Reproduce,
 }
@@ -69,6 +72,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Rollout(a) => rollout::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Render(a) => render::run(a),
+        Command::Report(a) => report::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }

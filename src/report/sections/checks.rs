@@ -1,0 +1,31 @@
+//! The checks section: every verification group (`env`, `lqr`, `mujoco`, …) as a table with
+//! its pass count, and the energy-drift comparison wherever a group reports one.
+
+use super::{figures, html, shapes};
+use crate::report::sources::CHECKS;
+use serde_json::Value;
+
+pub fn render(doc: Option<Value>) -> String {
+    let Some(doc) = doc else { return html::no_data(CHECKS.command) };
+    let mut s = String::new();
+    match &doc {
+        Value::Object(groups) => {
+            for (name, checks) in groups {
+                let Some(list) = checks.as_array() else { continue };
+                let passed = list.iter().filter(|c| c.get("pass") == Some(&Value::Bool(true))).count();
+                s += &format!("<h3>verify {}: {passed}/{} passed</h3>", html::esc(name), list.len());
+                s += &html::value(checks);
+            }
+        }
+        other => s += &html::value(other),
+    }
+    let energy = shapes::energy(&doc);
+    if !energy.is_empty() {
+        s += &html::figure(
+            "checks-energy",
+            figures::lines::energy_drift(&energy),
+            "Relative energy drift with zero control: explicit Euler grows without bound, semi-implicit stays bounded.",
+        );
+    }
+    s
+}
