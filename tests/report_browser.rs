@@ -1,0 +1,229 @@
+//! The report in a real browser: build a report from a small synthetic run directory (every
+//! section filled, with the demo rendered by `polebench render`), open it in headless Chromium,
+//! and check from inside the page that every expected figure is there with a non-empty drawing,
+//! that the page raised no errors and loaded no resources. A screenshot is kept for people.
+//!
+//! Without Chromium the test fails when `CI` is set and is skipped (saying why) otherwise.
+
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_polebench")
+}
+
+fn write(path: &Path, v: &serde_json::Value) {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(path, serde_json::to_string_pretty(v).unwrap()).unwrap();
+}
+
+/// A run directory with every section's data in the shapes the report recognises. The
+/// numbers are made up (deterministic formulas), not results.
+fn synthetic_runs(dir: &Path) {
+    let check = |id: &str, pass: bool| json!({"id": id, "what": format!("synthetic check {id}"), "measured": "1e-15", "bound": "≤ 1e-14", "pass": pass});
+    let drift = |k: f64| (0..=500).step_by(10).map(|t| json!([t, k * t as f64])).collect::<Vec<_>>();
+    write(
+        &dir.join("checks.json"),
+        &json!({
+            "env": [check("1", true), check("2a", true)],
+            "lqr": [check("L1", true)],
+            "mujoco": {"checks": [check("V1", true)], "energy_drift": {"explicit Euler": drift(0.29), "semi-implicit": drift(0.02)}}
+        }),
+    );
+    let xs: Vec<f64> = (0..21).map(|i| i as f64 * 0.15).collect();
+    let ys: Vec<f64> = (0..17).map(|i| i as f64 * 0.2).collect();
+    let survive = |a: f64, b: f64| -> Vec<Vec<bool>> {
+        ys.iter().map(|y| xs.iter().map(|x| (x / a).powi(2) + (y / b).powi(2) < 1.0).collect()).collect()
+    };
+    write(
+        &dir.join("lqr_baseline.json"),
+        &json!({
+            "K": [-0.910126, -2.132488, -30.594563, -7.841506], "rho": 0.983919, "sweeps": 866,
+            "r_sweep": [{"r": 0.01, "return": 500.0}, {"r": 100.0, "return": 500.0}],
+            "basin": {"title": "LQR bang-bang basin", "x_label": "θ̇₀ (rad/s)", "y_label": "ẋ₀ (m/s)", "xs": xs, "ys": ys, "survive": survive(2.17, 2.44)}
+        }),
+    );
+    let run = |seed: u64, steps: Option<u64>| json!({"seed": seed, "steps_to_threshold": steps, "solved": steps.is_some(), "greedy_eval": 500.0, "config": {"total_timesteps": 150000}});
+    for (family, configs) in
+        [("discrete", vec!["baseline", "no_clip", "no_gae"]), ("continuous", vec!["baseline", "no_clip"])]
+    {
+        for (c, name) in configs.iter().enumerate() {
+            for seed in 0..8u64 {
+                let steps =
+                    (*name != "no_clip" || seed % 2 == 0).then_some(60_000 + 1500 * seed + 20_000 * c as u64);
+                write(&dir.join(format!("study/{family}/{name}/seed{seed}.json")), &run(seed, steps));
+            }
+        }
+        write(&dir.join(format!("study/{family}/summary.json")), &json!({"configs": configs, "seeds": 8}));
+    }
+    for seed in 100..104u64 {
+        write(&dir.join(format!("study/discrete/lr3e-4/seed{seed}.json")), &run(seed, None));
+    }
+    write(
+        &dir.join("study/discrete/search.json"),
+        &json!([{"config": "lr3e-4", "solved": 0}, {"config": "lr2e-3", "solved": 4}]),
+    );
+    let widths = [0.5, 1.0, 1.5, 2.0, 2.5];
+    let sweep = |k: f64| {
+        widths.iter().map(|w| json!({"width": w, "episodes": 200, "lqr": (k * w * w) as u64, "ppo_median": (40.0 * w) as u64})).collect::<Vec<_>>()
+    };
+    write(
+        &dir.join("compare.json"),
+        &json!({"basin": [{"controller": "LQR", "critical_theta_dot0": 2.169}], "widened": sweep(10.0),
+                "ppo_basin": {"xs": xs, "ys": ys, "survive": survive(1.08, 0.82)}}),
+    );
+    write(&dir.join("robust.json"), &json!({"mass_sweep": sweep(4.0)}));
+    for (name, v) in [("balance-0.4", "0.4"), ("balance-1.5", "1.5")] {
+        let out = dir.join(format!("demo/{name}.svg"));
+        let st = Command::new(bin())
+            .args(["render", "--controller", "balance", "--zero-init", "--theta-dot0", v, "-o"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(st.status.success(), "render failed: {}", String::from_utf8_lossy(&st.stderr));
+    }
+}
+
+const EXPECTED: &[&str] = &[
+    "checks-energy",
+    "lqr-roa-basin",
+    "search-dots",
+    "search-km",
+    "seeds-dots",
+    "seeds-km",
+    "ablations-dots",
+    "ablations-km",
+    "continuous-dots",
+    "continuous-km",
+    "compare-width-widened",
+    "compare-roa-ppo_basin",
+    "robust-width-mass_sweep",
+    "demo-balance-0.4",
+    "demo-balance-1.5",
+];
+
+/// Runs in the page before anything else: records errors, then reports each figure's drawn
+/// size, any resources fetched, and the notices into a `<pre id="probe">`.
+const PROBE: &str = r#"<script>
+window.__errors = [];
+window.addEventListener('error', e => window.__errors.push(String(e.message || (e.target && e.target.outerHTML) || e.type)), true);
+window.addEventListener('load', () => {
+  const figures = [...document.querySelectorAll('[data-figure]')].map(f => {
+    const s = f.querySelector('svg');
+    const r = s ? s.getBoundingClientRect() : {width: 0, height: 0};
+    return {name: f.dataset.figure, width: r.width, height: r.height, shapes: s ? s.querySelectorAll('line,polyline,path,rect,circle,polygon,text').length : 0};
+  });
+  const probe = {errors: window.__errors, figures,
+    resources: performance.getEntriesByType('resource').map(r => r.name),
+    nodata: document.querySelectorAll('.nodata').length,
+    figerrors: document.querySelectorAll('.figerror').length,
+    sections: document.querySelectorAll('section').length};
+  const pre = document.createElement('pre');
+  pre.id = 'probe';
+  pre.textContent = JSON.stringify(probe);
+  document.body.appendChild(pre);
+});
+</script>"#;
+
+fn chromium() -> Option<PathBuf> {
+    ["chromium", "chromium-browser"].iter().find_map(|name| {
+        let out = Command::new("sh").arg("-c").arg(format!("command -v {name}")).output().ok()?;
+        out.status.success().then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+    })
+}
+
+fn headless(browser: &Path, profile: &Path) -> Command {
+    let mut c = Command::new(browser);
+    c.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        "--hide-scrollbars",
+    ])
+    .arg(format!("--user-data-dir={}", profile.display()));
+    c
+}
+
+#[test]
+fn report_opens_in_chromium_with_every_figure_and_no_errors() {
+    let Some(browser) = chromium() else {
+        if std::env::var_os("CI").is_some() {
+            panic!("chromium is not installed but CI is set: .ci/run must install Debian's chromium");
+        }
+        eprintln!("skipping report_browser: no chromium on PATH (install Debian's chromium to run it)");
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("polebench-report-browser-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let runs = dir.join("runs");
+    synthetic_runs(&runs);
+    let report = runs.join("report.html");
+    let st =
+        Command::new(bin()).args(["report", "--runs"]).arg(&runs).arg("-o").arg(&report).output().unwrap();
+    assert!(st.status.success(), "report failed: {}", String::from_utf8_lossy(&st.stderr));
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(!html.contains("<script"), "the report itself must carry no script");
+
+    // The probed copy: the probe goes first in <head> so it sees every error.
+    let probed = dir.join("probed.html");
+    std::fs::write(&probed, html.replacen("<head>", &format!("<head>{PROBE}"), 1)).unwrap();
+    let out = headless(&browser, &dir.join("profile-dom"))
+        .arg("--virtual-time-budget=3000")
+        .arg("--dump-dom")
+        .arg(format!("file://{}", probed.display()))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let start = dom.find("<pre id=\"probe\">").unwrap_or_else(|| {
+        panic!("no probe in the dumped DOM (chromium stderr: {})", String::from_utf8_lossy(&out.stderr))
+    });
+    let body = &dom[start + "<pre id=\"probe\">".len()..];
+    let text =
+        body[..body.find("</pre>").unwrap()].replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&");
+    let probe: serde_json::Value = serde_json::from_str(&text).unwrap();
+    eprintln!(
+        "probe: {} figures, {} sections",
+        probe["figures"].as_array().unwrap().len(),
+        probe["sections"]
+    );
+
+    assert_eq!(probe["errors"], json!([]), "the page raised errors");
+    assert_eq!(probe["resources"], json!([]), "the page fetched resources; it must be self-contained");
+    assert_eq!(probe["nodata"], 0, "every section has data in this run directory");
+    assert_eq!(probe["figerrors"], 0, "a figure could not be drawn");
+    assert_eq!(probe["sections"], 9);
+    let figures = probe["figures"].as_array().unwrap();
+    for name in EXPECTED {
+        let f =
+            figures.iter().find(|f| f["name"] == *name).unwrap_or_else(|| panic!("figure {name} missing"));
+        assert!(
+            f["width"].as_f64().unwrap() > 100.0 && f["height"].as_f64().unwrap() > 100.0,
+            "{name} drawn empty: {f}"
+        );
+        assert!(f["shapes"].as_u64().unwrap() >= 10, "{name} has almost nothing in it: {f}");
+    }
+    assert_eq!(figures.len(), EXPECTED.len(), "unexpected figures: {figures:?}");
+
+    // The screenshot, of the report as shipped (no probe), kept beside it for a person to look at.
+    let png = runs.join("report.png");
+    let out = headless(&browser, &dir.join("profile-shot"))
+        .arg("--window-size=1200,3000")
+        .arg(format!("--screenshot={}", png.display()))
+        .arg(format!("file://{}", report.display()))
+        .output()
+        .unwrap();
+    let bytes = std::fs::read(&png).unwrap_or_else(|_| {
+        panic!("no screenshot written (chromium stderr: {})", String::from_utf8_lossy(&out.stderr))
+    });
+    assert_eq!(&bytes[1..4], b"PNG");
+    assert!(bytes.len() > 20_000, "screenshot suspiciously small ({} bytes)", bytes.len());
+    eprintln!("screenshot: {}", png.display());
+    if std::env::var_os("POLEBENCH_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
