@@ -1,8 +1,9 @@
 //! Encode a recorded episode as an animated GIF. Palette: fixed, 32 entries — the scene's seven
 //! colours and three blends of each toward white (what anti-aliased edges produce), mapped by
 //! nearest colour without dithering, so flat areas stay flat and LZW compresses them well.
-//! Frames after the first carry only the rectangle that changed (kept, not disposed), which
-//! is what keeps a 500-step episode small.
+//! Frames after the first carry only the rectangle that changed (kept, not disposed), and
+//! inside it every pixel that did not change is the transparent index, so the long unchanged
+//! runs between the cart, the readouts and the trace compress to almost nothing.
 
 use super::episode::Trajectory;
 use super::raster;
@@ -15,7 +16,10 @@ pub const STRIDE: usize = 2;
 /// How long the final frame is held, in centiseconds.
 const HOLD_CS: u16 = 150;
 
-/// The fixed palette, RGB.
+/// Palette index reserved for "unchanged since the previous frame".
+pub const TRANSPARENT: u8 = 31;
+
+/// The fixed palette, RGB (entry [`TRANSPARENT`] is never drawn with).
 pub fn palette() -> Vec<[u8; 3]> {
     let base = [scene::INK, scene::LIMIT, scene::CART, scene::POLE, scene::FORCE, scene::FAINT];
     let mut pal = vec![scene::BACKGROUND];
@@ -40,7 +44,7 @@ fn quantise(pm: &tiny_skia::Pixmap, pal: &[[u8; 3]], cache: &mut HashMap<[u8; 3]
             let c = [px.red(), px.green(), px.blue()];
             *cache.entry(c).or_insert_with(|| {
                 let d = |q: &[u8; 3]| (0..3).map(|i| (c[i] as i32 - q[i] as i32).pow(2)).sum::<i32>();
-                (0..pal.len()).min_by_key(|&i| d(&pal[i])).unwrap_or(0) as u8
+                (0..TRANSPARENT as usize).min_by_key(|&i| d(&pal[i])).unwrap_or(0) as u8
             })
         })
         .collect()
@@ -100,7 +104,17 @@ pub fn encode(traj: &Trajectory) -> Result<Vec<u8>> {
             let mut sub = Vec::with_capacity(w as usize * h as usize);
             for y in top..top + h {
                 let row = y as usize * WIDTH as usize;
-                sub.extend_from_slice(&idx[row + left as usize..row + (left + w) as usize]);
+                let span = row + left as usize..row + (left + w) as usize;
+                match &prev {
+                    None => sub.extend_from_slice(&idx[span]),
+                    Some(p) => sub.extend(idx[span.clone()].iter().zip(&p[span]).map(|(&n, &o)| {
+                        if n == o {
+                            TRANSPARENT
+                        } else {
+                            n
+                        }
+                    })),
+                }
             }
             let frame = gif::Frame {
                 left,
@@ -109,6 +123,7 @@ pub fn encode(traj: &Trajectory) -> Result<Vec<u8>> {
                 height: h,
                 delay,
                 dispose: gif::DisposalMethod::Keep,
+                transparent: prev.as_ref().map(|_| TRANSPARENT),
                 buffer: std::borrow::Cow::Owned(sub),
                 ..gif::Frame::default()
             };
@@ -148,5 +163,41 @@ mod tests {
         }
         assert_eq!(n, frame_steps(&traj).len());
         assert_eq!(frame_steps(&traj), vec![0, 2, 4, 6, 8, 10]);
+    }
+
+    #[test]
+    fn decoded_frames_composite_back_to_the_drawn_frames_exactly() {
+        // The delta encoding must lose nothing: composite the decoded sub-frames and compare
+        // each with the frame drawn directly, pixel for pixel (after the same quantisation).
+        let p = crate::plant::Params::default();
+        let states: Vec<_> = (0..=12).map(|i| [-0.2 * i as f64, 0.1, -0.015 * i as f64, 0.0]).collect();
+        let forces = (0..12).map(|i| if i % 3 == 0 { 10.0 } else { -10.0 }).collect();
+        let traj =
+            Trajectory { controller: "t".into(), params: p, forces, states, outcome: Outcome::Fell(12) };
+        let bytes = encode(&traj).unwrap();
+        let mut opts = gif::DecodeOptions::new();
+        opts.set_color_output(gif::ColorOutput::Indexed);
+        let mut dec = opts.read_info(&bytes[..]).unwrap();
+        let (w, h) = (WIDTH as usize, HEIGHT as usize);
+        let mut canvas = vec![0u8; w * h];
+        let pal = palette();
+        let mut cache = HashMap::new();
+        let mut delays = Vec::new();
+        for &t in &frame_steps(&traj) {
+            let f = dec.read_next_frame().unwrap().unwrap();
+            for y in 0..f.height as usize {
+                for x in 0..f.width as usize {
+                    let v = f.buffer[y * f.width as usize + x];
+                    if Some(v) != f.transparent {
+                        canvas[(f.top as usize + y) * w + f.left as usize + x] = v;
+                    }
+                }
+            }
+            delays.push(f.delay);
+            assert_eq!(canvas, quantise(&raster::frame(&traj, t), &pal, &mut cache), "frame at step {t}");
+        }
+        assert!(dec.read_next_frame().unwrap().is_none());
+        // Real time between drawn steps (2 × 0.02 s = 4 cs), then the hold.
+        assert_eq!(delays, vec![4, 4, 4, 4, 4, 4, HOLD_CS]);
     }
 }

@@ -10,11 +10,30 @@ pub fn render(doc: Option<Value>) -> String {
     let mut s = String::new();
     match &doc {
         Value::Object(groups) => {
-            for (name, checks) in groups {
-                let Some(list) = checks.as_array() else { continue };
+            for (name, group) in groups {
+                // A group is a list of checks, or an object holding one under `checks`.
+                let checks = group.get("checks").unwrap_or(group);
+                let Some(list) = checks.as_array() else {
+                    s += &format!(
+                        "<h3>verify {}</h3>{}",
+                        html::esc(name),
+                        html::value(&shapes::pruned(group))
+                    );
+                    continue;
+                };
                 let passed = list.iter().filter(|c| c.get("pass") == Some(&Value::Bool(true))).count();
                 s += &format!("<h3>verify {}: {passed}/{} passed</h3>", html::esc(name), list.len());
                 s += &html::value(checks);
+                if group.is_object() {
+                    s += &html::value(&shapes::pruned(group).as_object().map_or(Value::Null, |m| {
+                        Value::Object(
+                            m.iter()
+                                .filter(|(k, _)| *k != "checks")
+                                .map(|(k, v)| (k.clone(), v.clone()))
+                                .collect(),
+                        )
+                    }));
+                }
             }
         }
         other => s += &html::value(other),

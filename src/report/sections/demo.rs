@@ -11,8 +11,14 @@ pub fn render(doc: Option<Value>) -> String {
     for (name, text) in &files {
         let text = text.as_str().unwrap_or_default().trim();
         if text.starts_with("<svg") && text.ends_with("</svg>") {
+            // `render` puts the outcome line in the SVG's <title>; repeat it as the caption.
+            let outcome = text
+                .split_once("<title>")
+                .and_then(|(_, rest)| rest.split_once("</title>"))
+                .map(|(t, _)| t.to_string())
+                .unwrap_or_default();
             s += &format!(
-                "<figure class=\"fig demo\" data-figure=\"demo-{n}\">{text}<figcaption>{n}</figcaption></figure>",
+                "<figure class=\"fig demo\" data-figure=\"demo-{n}\">{text}<figcaption><b>{n}</b> {outcome}</figcaption></figure>",
                 n = html::esc(name)
             );
         } else {

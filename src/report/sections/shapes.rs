@@ -113,6 +113,38 @@ pub fn energy(v: &Value) -> Vec<Series> {
     out
 }
 
+/// `v` with the data that figures draw replaced by a note, so the generic tables show the
+/// labels and scalars around a figure but not thousands of raw grid cells.
+pub fn pruned(v: &Value) -> Value {
+    if let Some(g) = grid(v) {
+        let mut m: serde_json::Map<String, Value> = v
+            .as_object()
+            .into_iter()
+            .flatten()
+            .filter(|(k, _)| !matches!(k.as_str(), "xs" | "ys" | "survive"))
+            .map(|(k, x)| (k.clone(), x.clone()))
+            .collect();
+        let note = format!("{} × {} grid, drawn as a map", g.xs.len(), g.ys.len());
+        m.insert("survive".into(), Value::String(note));
+        return Value::Object(m);
+    }
+    match v {
+        Value::Object(m) => Value::Object(
+            m.iter()
+                .map(|(k, x)| {
+                    if k == "energy_drift" && x.is_object() {
+                        (k.clone(), Value::String("drawn as a figure".into()))
+                    } else {
+                        (k.clone(), pruned(x))
+                    }
+                })
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.iter().map(pruned).collect()),
+        other => other.clone(),
+    }
+}
+
 /// A run's steps-to-threshold: `Some(steps)`, or `None` when it never got there.
 pub fn steps_to_threshold(run: &Value) -> Option<f64> {
     run.get("steps_to_threshold").and_then(Value::as_f64)
@@ -150,5 +182,10 @@ mod tests {
         assert_eq!(e[1].points[1], (10.0, 1.5));
         assert_eq!(budget(&doc), Some(150000.0));
         assert_eq!(steps_to_threshold(&json!({"steps_to_threshold": null})), None);
+        let p = pruned(&doc);
+        assert_eq!(p["basin"]["survive"], json!("2 × 2 grid, drawn as a map"));
+        assert!(p["basin"].get("xs").is_none());
+        assert_eq!(p["mujoco"]["energy_drift"], json!("drawn as a figure"));
+        assert_eq!(p["widened"], doc["widened"]);
     }
 }
