@@ -1,7 +1,7 @@
 //! The report in a real browser: build a report from a small synthetic run directory (every
 //! section filled, with the demo rendered by `polebench render`), open it in headless Chromium,
 //! and check from inside the page that every expected figure is there with a non-empty drawing,
-//! that the page raised no errors and loaded no resources. A screenshot is kept for people.
+//! that the page raised no errors and loaded no resources, and that the demo animations play. A screenshot is kept for people.
 //!
 //! Without Chromium the test fails when `CI` is set and is skipped (saying why) otherwise.
 
@@ -108,22 +108,39 @@ const EXPECTED: &[&str] = &[
 const PROBE: &str = r#"<script>
 window.__errors = [];
 window.addEventListener('error', e => window.__errors.push(String(e.message || (e.target && e.target.outerHTML) || e.type)), true);
-window.addEventListener('load', () => {
-  const figures = [...document.querySelectorAll('[data-figure]')].map(f => {
-    const s = f.querySelector('svg');
-    const r = s ? s.getBoundingClientRect() : {width: 0, height: 0};
-    return {name: f.dataset.figure, width: r.width, height: r.height, shapes: s ? s.querySelectorAll('line,polyline,path,rect,circle,polygon,text').length : 0};
-  });
-  const probe = {errors: window.__errors, figures,
-    resources: performance.getEntriesByType('resource').map(r => r.name),
-    nodata: document.querySelectorAll('.nodata').length,
-    figerrors: document.querySelectorAll('.figerror').length,
-    sections: document.querySelectorAll('section').length};
+const cartX = () => [...document.querySelectorAll('g.cart')].map(g => {
+  const list = g.transform.animVal;
+  return list.numberOfItems > 0 ? list.getItem(0).matrix.e : null;
+});
+// SMIL timelines start after `load`, so measure in the first animation frame.
+window.addEventListener('load', () => requestAnimationFrame(() => {
+  let probe;
+  try {
+    // Seek each animation's clock rather than wait: the cart must be elsewhere at 0 s and 1 s.
+    const episodes = [...document.querySelectorAll('svg.episode')];
+    episodes.forEach(s => s.setCurrentTime(0));
+    const cartAtLoad = cartX();
+    episodes.forEach(s => s.setCurrentTime(1));
+    const figures = [...document.querySelectorAll('[data-figure]')].map(f => {
+      const s = f.querySelector('svg');
+      const r = s ? s.getBoundingClientRect() : {width: 0, height: 0};
+      return {name: f.dataset.figure, width: r.width, height: r.height,
+              shapes: s ? s.querySelectorAll('line,polyline,path,rect,circle,polygon,text').length : 0};
+    });
+    probe = {errors: window.__errors, figures,
+      resources: performance.getEntriesByType('resource').map(r => r.name),
+      nodata: document.querySelectorAll('.nodata').length,
+      figerrors: document.querySelectorAll('.figerror').length,
+      sections: document.querySelectorAll('section').length,
+      cart_at_load: cartAtLoad, cart_later: cartX()};
+  } catch (e) {
+    probe = {fatal: String(e && e.stack || e)};
+  }
   const pre = document.createElement('pre');
   pre.id = 'probe';
   pre.textContent = JSON.stringify(probe);
   document.body.appendChild(pre);
-});
+}));
 </script>"#;
 
 fn chromium() -> Option<PathBuf> {
@@ -186,12 +203,13 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     let text =
         body[..body.find("</pre>").unwrap()].replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&");
     let probe: serde_json::Value = serde_json::from_str(&text).unwrap();
+
+    assert!(probe.get("fatal").is_none(), "the probe itself failed: {}", probe["fatal"]);
     eprintln!(
         "probe: {} figures, {} sections",
-        probe["figures"].as_array().unwrap().len(),
+        probe["figures"].as_array().map_or(0, Vec::len),
         probe["sections"]
     );
-
     assert_eq!(probe["errors"], json!([]), "the page raised errors");
     assert_eq!(probe["resources"], json!([]), "the page fetched resources; it must be self-contained");
     assert_eq!(probe["nodata"], 0, "every section has data in this run directory");
@@ -208,6 +226,11 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
         assert!(f["shapes"].as_u64().unwrap() >= 10, "{name} has almost nothing in it: {f}");
     }
     assert_eq!(figures.len(), EXPECTED.len(), "unexpected figures: {figures:?}");
+    // The demo animations play: seeking the θ̇₀ = 1.5 animation to 1 s moves its cart.
+    let (early, late) = (&probe["cart_at_load"], &probe["cart_later"]);
+    assert_eq!(early.as_array().map(Vec::len), Some(2), "two animated carts expected: {early}");
+    eprintln!("demo carts at 0 s {early}, at 1 s {late}");
+    assert_ne!(early[1], late[1], "the second demo's cart did not move: {early} -> {late}");
 
     // The screenshot, of the report as shipped (no probe), kept beside it for a person to look at.
     let png = runs.join("report.png");

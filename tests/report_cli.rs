@@ -12,7 +12,8 @@ fn writes_runs_report_html_by_default_and_says_what_is_missing() {
     let dir = std::env::temp_dir().join(format!("polebench-report-cli-{}", std::process::id()));
     let runs = dir.join("runs");
     std::fs::create_dir_all(&runs).unwrap();
-    std::fs::write(runs.join("lqr_baseline.json"), r#"{"K": [-0.910126, -2.132488, -30.594563, -7.841506]}"#).unwrap();
+    std::fs::write(runs.join("lqr_baseline.json"), r#"{"K": [-0.910126, -2.132488, -30.594563, -7.841506]}"#)
+        .unwrap();
     let o = report(&["--runs", runs.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let page = std::fs::read_to_string(runs.join("report.html")).unwrap();
