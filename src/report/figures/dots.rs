@@ -28,7 +28,7 @@ pub fn steps_to_threshold(title: &str, groups: &[Group], budget: f64) -> Figure 
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 16))
             .margin(12)
-            .x_label_area_size(44)
+            .x_label_area_size(60)
             .y_label_area_size(70)
             .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), y0..y1)
             .map_err(&e)?;
@@ -82,7 +82,9 @@ pub fn steps_to_threshold(title: &str, groups: &[Group], budget: f64) -> Figure 
                     plotters::style::text_anchor::HPos::Center,
                     plotters::style::text_anchor::VPos::Top,
                 ));
-            root.draw(&Text::new(label, (px, py + 8), style)).map_err(&e)?;
+            // Many configurations: stagger the labels on two rows so neighbours do not overlap.
+            let dy = if n > 4 && i % 2 == 1 { 24 } else { 8 };
+            root.draw(&Text::new(label, (px, py + dy), style)).map_err(&e)?;
         }
         root.present().map_err(&e)?;
     }

@@ -43,7 +43,7 @@ pub fn render(doc: Option<Value>) -> String {
         s += &html::figure(
             "checks-energy",
             figures::lines::energy_drift(&energy),
-            "Relative energy drift with zero control: explicit Euler grows without bound, semi-implicit stays bounded.",
+            "Relative energy drift with zero control, one line per series in the checks file's energy_drift.",
         );
     }
     s
