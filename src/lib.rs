@@ -21,6 +21,8 @@
 //! | [`error`] | the crate's error type |
 //! | [`plant::engine`] | the `Dynamics` trait: one control step of any cart-pole simulator (Rust plant or MuJoCo) |
 //! | `mujoco` | (feature `mujoco`) safe RAII wrapper over the system MuJoCo and the MuJoCo cart-pole |
+//! | [`render`] | one recorded episode (stepped on the plant by any controller) drawn as GIF, animated SVG or HTML |
+//! | [`report`] | one self-contained HTML report (tables and plotters SVG figures) built from a run directory |
 
 pub mod basin;
 pub mod bench;
@@ -32,6 +34,8 @@ pub mod lqr;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 pub mod plant;
+pub mod render;
+pub mod report;
 pub mod rng;
 
 pub use error::{Error, Result};

@@ -1,7 +1,10 @@
 //! Subcommand definitions and dispatch. Each subcommand's printing lives in its own file.
 
 mod bench;
+mod controllers;
 mod lqr;
+mod render;
+mod report;
 mod rollout;
 mod verify;
 
@@ -58,6 +61,10 @@ enum Command {
     Lqr(lqr::Args),
     /// Measure throughput.
     Bench(bench::Args),
+    /// Run one episode and draw it as an animated GIF, SVG or HTML page.
+    Render(render::Args),
+    /// Build the self-contained HTML report from a run directory.
+    Report(report::Args),
     /// Run the whole study in order (currently: verify).
     Reproduce,
 }
@@ -68,6 +75,8 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Rollout(a) => rollout::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Lqr(a) => lqr::run(a),
+        Command::Render(a) => render::run(a),
+        Command::Report(a) => report::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }
