@@ -1,6 +1,5 @@
 //! The one place that turns `--controller NAME [--ckpt F] [--family …]` into a controller, so
-//! every subcommand that runs a controller (render today) accepts the same names. LQR and PPO
-//! plug in here when their modules land.
+//! every subcommand that runs a controller (render today) accepts the same names.
 
 use super::CliError;
 use polebench::control::{Action, Controller};
@@ -54,7 +53,19 @@ pub fn build(
             }
             Ok(Box::new(BalanceLaw))
         }
-        "lqr" | "ppo" => Err(CliError::Usage(format!(
+        "lqr" => {
+            if ckpt.is_some() {
+                return Err(CliError::Usage("--ckpt is only for --controller ppo".into()));
+            }
+            // The step-2 design (Q = I, R = 1): bang-bang on the discrete plant, the same gain
+            // clipped to ±10 N on the continuous one.
+            let lqr = polebench::lqr::design(&polebench::plant::Params::default(), &polebench::lqr::Weights::identity());
+            Ok(match family {
+                Family::Discrete => Box::new(lqr.bang_bang()),
+                Family::Continuous => Box::new(lqr.clipped()),
+            })
+        }
+        "ppo" => Err(CliError::Usage(format!(
             "--controller {name} is not available in this build yet (use --controller balance)"
         ))),
         other => Err(CliError::Usage(format!("--controller '{other}' is not one of lqr, ppo, balance"))),
