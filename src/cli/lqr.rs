@@ -147,7 +147,7 @@ fn axis_lines(out: &mut String, name: &str, a: &AxisBasin) {
 }
 
 fn controller_lines(out: &mut String, c: &ControllerBasin) {
-    *out += &format!("{} on the {:?} plant\n", c.controller, c.integrator);
+    *out += &format!("{} on the {} plant\n", c.controller, c.integrator);
     axis_lines(out, "θ̇₀ (rad/s)", &c.theta_dot);
     axis_lines(out, "ẋ₀ (m/s)", &c.x_dot);
     *out += &format!(
@@ -161,7 +161,7 @@ fn controller_lines(out: &mut String, c: &ControllerBasin) {
 
 fn other_lines(out: &mut String, o: &OtherPlant) {
     *out += &format!(
-        "{} on the {:?} plant (bisection [0, 4] × 60): θ̇₀ {}  ẋ₀ {}  θ₀ {}\n",
+        "{} on the {} plant (bisection [0, 4] × 60): θ̇₀ {}  ẋ₀ {}  θ₀ {}\n",
         o.controller,
         o.integrator,
         opt(o.theta_dot.critical, 4),

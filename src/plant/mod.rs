@@ -24,6 +24,15 @@ pub enum Integrator {
     SemiImplicit,
 }
 
+impl std::fmt::Display for Integrator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Integrator::Explicit => "explicit-Euler",
+            Integrator::SemiImplicit => "semi-implicit-Euler",
+        })
+    }
+}
+
 impl std::str::FromStr for Integrator {
     type Err = crate::Error;
     fn from_str(s: &str) -> crate::Result<Self> {
