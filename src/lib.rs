@@ -17,6 +17,7 @@
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
+//! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
 
 pub mod bench;
 pub mod checks;
@@ -25,5 +26,6 @@ pub mod error;
 pub mod io;
 pub mod plant;
 pub mod rng;
+pub mod stats;
 
 pub use error::{Error, Result};

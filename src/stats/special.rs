@@ -1,0 +1,170 @@
+//! Special functions for p-values: ln Γ, the regularised incomplete gamma functions P and Q,
+//! erfc, and the chi-square survival function built on them.
+//!
+//! ln Γ uses the Stirling series after shifting the argument above 15 with the recurrence
+//! Γ(x+1) = xΓ(x) (series truncated after the x⁻⁹ term: error below 1e-16 relative there).
+//! P(a, x) is summed from its power series when x < a + 1 and Q(a, x) from its continued
+//! fraction (evaluated by the modified Lentz method) otherwise, each converging fast in its
+//! region; the other follows as 1 minus it.
+
+/// ln Γ(x) for x > 0.
+pub fn ln_gamma(x: f64) -> f64 {
+    let mut shift = 0.0;
+    let mut z = x;
+    while z < 15.0 {
+        shift += z.ln();
+        z += 1.0;
+    }
+    let inv = 1.0 / z;
+    let inv2 = inv * inv;
+    // Bernoulli-number coefficients B_2k / (2k(2k-1)): 1/12, -1/360, 1/1260, -1/1680, 1/1188
+    let series = inv
+        * (1.0 / 12.0
+            + inv2 * (-1.0 / 360.0 + inv2 * (1.0 / 1260.0 + inv2 * (-1.0 / 1680.0 + inv2 / 1188.0))));
+    (z - 0.5) * z.ln() - z + 0.5 * (2.0 * std::f64::consts::PI).ln() + series - shift
+}
+
+const EPS: f64 = 1e-16;
+const MAX_ITER: usize = 10_000;
+
+/// Lower regularised incomplete gamma P(a, x) = γ(a, x)/Γ(a), a > 0, x ≥ 0.
+pub fn gamma_p(a: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x < a + 1.0 {
+        gamma_p_series(a, x)
+    } else {
+        1.0 - gamma_q_fraction(a, x)
+    }
+}
+
+/// Upper regularised incomplete gamma Q(a, x) = 1 − P(a, x), computed directly in the tail so
+/// small p-values keep their relative precision.
+pub fn gamma_q(a: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 1.0;
+    }
+    if x < a + 1.0 {
+        1.0 - gamma_p_series(a, x)
+    } else {
+        gamma_q_fraction(a, x)
+    }
+}
+
+/// P(a,x) = x^a e^{-x} / Γ(a+1) · Σ_n x^n / ((a+1)…(a+n)).
+fn gamma_p_series(a: f64, x: f64) -> f64 {
+    let mut term = 1.0;
+    let mut sum = 1.0;
+    let mut denom = a;
+    for _ in 0..MAX_ITER {
+        denom += 1.0;
+        term *= x / denom;
+        sum += term;
+        if term.abs() < sum.abs() * EPS {
+            break;
+        }
+    }
+    (a * x.ln() - x - ln_gamma(a + 1.0)).exp() * sum
+}
+
+/// Q(a,x) = e^{-x} x^a / Γ(a) · 1/(x+1−a− 1·(1−a)/(x+3−a− 2·(2−a)/(x+5−a− …))).
+fn gamma_q_fraction(a: f64, x: f64) -> f64 {
+    let tiny = 1e-300;
+    let mut b = x + 1.0 - a;
+    let mut c = 1.0 / tiny;
+    let mut d = 1.0 / b;
+    let mut f = d;
+    for i in 1..MAX_ITER {
+        let an = -(i as f64) * (i as f64 - a);
+        b += 2.0;
+        d = an * d + b;
+        if d.abs() < tiny {
+            d = tiny;
+        }
+        c = b + an / c;
+        if c.abs() < tiny {
+            c = tiny;
+        }
+        d = 1.0 / d;
+        let delta = d * c;
+        f *= delta;
+        if (delta - 1.0).abs() < EPS {
+            break;
+        }
+    }
+    (a * x.ln() - x - ln_gamma(a)).exp() * f
+}
+
+/// The complementary error function, erfc(z) = Q(1/2, z²) for z ≥ 0 and 2 − erfc(−z) below.
+pub fn erfc(z: f64) -> f64 {
+    if z < 0.0 {
+        2.0 - erfc(-z)
+    } else {
+        gamma_q(0.5, z * z)
+    }
+}
+
+/// P(χ²_k > x): the chi-square survival function with `k` degrees of freedom.
+pub fn chi2_sf(x: f64, k: f64) -> f64 {
+    gamma_q(0.5 * k, 0.5 * x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rel(a: f64, b: f64) -> f64 {
+        ((a - b) / b).abs()
+    }
+
+    #[test]
+    fn ln_gamma_against_factorials_and_sqrt_pi() {
+        // Γ(n) = (n-1)! exactly representable for small n; Γ(1/2) = √π; Γ(3/2) = √π/2
+        let mut fact = 1.0_f64;
+        for n in 1..25 {
+            assert!((ln_gamma(n as f64) - fact.ln()).abs() < 1e-13, "n={n}");
+            fact *= n as f64;
+        }
+        let sqrt_pi = std::f64::consts::PI.sqrt();
+        assert!((ln_gamma(0.5) - sqrt_pi.ln()).abs() < 1e-14);
+        assert!((ln_gamma(1.5) - (sqrt_pi / 2.0).ln()).abs() < 1e-14);
+    }
+
+    // Reference values of erfc: published tables (Abramowitz & Stegun 7.1, to the digits
+    // given there) and the values of the C library's erfc printed to 17 digits.
+    #[test]
+    fn erfc_against_known_values() {
+        let known = [
+            (0.0, 1.0),
+            (0.5, 0.479_500_122_186_953_5),
+            (1.0, 0.157_299_207_050_285_13),
+            (2.0, 0.004_677_734_981_047_266),
+            (3.0, 2.209_049_699_858_544e-5),
+            (5.0, 1.537_459_794_428_035e-12),
+            (-1.0, 1.842_700_792_949_715),
+        ];
+        for (z, want) in known {
+            assert!(rel(erfc(z), want) < 1e-13, "erfc({z}) = {} want {want}", erfc(z));
+        }
+    }
+
+    #[test]
+    fn chi2_against_critical_values_and_closed_forms() {
+        // Tabulated 1-df critical values: P(χ² > 3.841458820694124) = 0.05 and
+        // P(χ² > 6.634896601021214) = 0.01, 10.827566170662733 -> 0.001.
+        assert!(rel(chi2_sf(3.841_458_820_694_124, 1.0), 0.05) < 1e-12);
+        assert!(rel(chi2_sf(6.634_896_601_021_214, 1.0), 0.01) < 1e-12);
+        assert!(rel(chi2_sf(10.827_566_170_662_733, 1.0), 0.001) < 1e-12);
+        // Even degrees of freedom have closed forms sharing no code with the gamma routines:
+        // sf(x; 2) = e^{-x/2}, sf(x; 4) = e^{-x/2}(1 + x/2).
+        for x in [0.1, 1.0, 2.5, 7.0, 30.0, 80.0] {
+            assert!(rel(chi2_sf(x, 2.0), (-x / 2.0).exp()) < 1e-13, "x={x}");
+            assert!(rel(chi2_sf(x, 4.0), (-x / 2.0).exp() * (1.0 + x / 2.0)) < 1e-13, "x={x}");
+        }
+        // P + Q = 1 in both branches
+        for (a, x) in [(0.5, 0.2), (0.5, 4.0), (3.0, 1.0), (3.0, 9.0)] {
+            assert!((gamma_p(a, x) + gamma_q(a, x) - 1.0).abs() < 1e-14);
+        }
+    }
+}
