@@ -17,12 +17,14 @@
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
+//! | [`guard`] | refuse to train above a load-average limit, naming the busiest process |
 //! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
 
 pub mod bench;
 pub mod checks;
 pub mod control;
 pub mod error;
+pub mod guard;
 pub mod io;
 pub mod plant;
 pub mod rng;
