@@ -59,7 +59,7 @@ pub fn check(load1: f64, limit: Limit, busiest: impl FnOnce() -> Option<Busiest>
     };
     let how = if limit.default { " (default: half the cores)" } else { "" };
     Err(Error::invalid(
-        "machine load",
+        "--max-load",
         format!(
             "1-minute load average {load1:.2} is above the limit {:.2}{how}; {who}; wait, or pass --max-load L or --ignore-load",
             limit.max_load

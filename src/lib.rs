@@ -18,6 +18,7 @@
 //! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
 //! | [`guard`] | refuse to train above a load-average limit, naming the busiest process |
+//! | [`study`] | seed-study plan (configs × seeds), parallel resumable runner, shards and merge, summaries |
 //! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
 
 pub mod bench;
@@ -29,5 +30,6 @@ pub mod io;
 pub mod plant;
 pub mod rng;
 pub mod stats;
+pub mod study;
 
 pub use error::{Error, Result};

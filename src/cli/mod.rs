@@ -2,6 +2,7 @@
 
 mod bench;
 mod rollout;
+mod study;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -55,6 +56,8 @@ enum Command {
     Rollout(rollout::Args),
     /// Measure throughput.
     Bench(bench::Args),
+    /// Seed study and ablations: plan, train in parallel (resumable, shardable), summarise.
+    Study(study::Args),
     /// Run the whole study in order (currently: verify).
     Reproduce,
 }
@@ -64,6 +67,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Verify(a) => verify::run(a),
         Command::Rollout(a) => rollout::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Study(a) => study::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }

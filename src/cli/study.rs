@@ -1,0 +1,198 @@
+//! `polebench study …` and `polebench study merge DIR…`: flags, the load guard, printing. The
+//! work is in `polebench::study`; the trainer is chosen in [`trainer_for`], the one place PPO
+//! plugs in.
+
+use super::{CliError, CliResult};
+use polebench::study::{self, plan, runner, shard, summary, Family, Mode, Trainer};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Args {
+    #[command(subcommand)]
+    sub: Option<Sub>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(clap::Subcommand)]
+enum Sub {
+    /// Merge shard directories (each a study root, as given to --out) and summarise.
+    Merge(MergeArgs),
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    #[arg(long, value_enum, default_value = "discrete")]
+    family: FamilyArg,
+    #[arg(long, value_enum, default_value = "all")]
+    mode: ModeArg,
+    /// Runs trained at once (a local thread pool; results do not depend on it).
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Study root; runs go to DIR/<family>/<config>/seed<k>.json.
+    #[arg(long, default_value = "runs/study")]
+    out: PathBuf,
+    /// Run only slice i of n of the plan (0 ≤ i < n), e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Recompute runs whose files already exist.
+    #[arg(long)]
+    force: bool,
+    /// Refuse to start above this 1-minute load average (default: half the cores).
+    #[arg(long)]
+    max_load: Option<f64>,
+    /// Start whatever the load.
+    #[arg(long)]
+    ignore_load: bool,
+    /// Use a deterministic stand-in that trains NOTHING (for testing the study machinery; every
+    /// file it writes is labelled SYNTHETIC-NOT-PPO).
+    #[arg(long, hide = true)]
+    synthetic_trainer_not_ppo: bool,
+}
+
+#[derive(clap::Args)]
+struct MergeArgs {
+    /// Shard study roots to merge.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    #[arg(long, value_enum, default_value = "discrete")]
+    family: FamilyArg,
+    /// Study root to merge into.
+    #[arg(long, default_value = "runs/study")]
+    out: PathBuf,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FamilyArg {
+    Discrete,
+    Continuous,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ModeArg {
+    Search,
+    Seeds,
+    Ablations,
+    Aa,
+    All,
+}
+
+impl From<FamilyArg> for Family {
+    fn from(f: FamilyArg) -> Self {
+        match f {
+            FamilyArg::Discrete => Family::Discrete,
+            FamilyArg::Continuous => Family::Continuous,
+        }
+    }
+}
+
+impl From<ModeArg> for Mode {
+    fn from(m: ModeArg) -> Self {
+        match m {
+            ModeArg::Search => Mode::Search,
+            ModeArg::Seeds => Mode::Seeds,
+            ModeArg::Ablations => Mode::Ablations,
+            ModeArg::Aa => Mode::Aa,
+            ModeArg::All => Mode::All,
+        }
+    }
+}
+
+/// Budget of the synthetic stand-in (the write-up's 150 k steps).
+const SYNTHETIC_BUDGET: u64 = 150_000;
+
+// ───────────────────────────── PPO PLUG-IN POINT (for the lead) ─────────────────────────────
+/// The trainer the study runs. When `polebench::ppo` lands, uncomment `PpoTrainer` at the end of
+/// src/study/trainer.rs and replace the error below with `Ok(Box::new(PpoTrainer))` (the family
+/// is passed to every `run`).
+fn trainer_for(_family: Family, synthetic: bool) -> Result<Box<dyn Trainer>, CliError> {
+    if synthetic {
+        return Ok(Box::new(study::SyntheticTrainer { budget: SYNTHETIC_BUDGET }));
+    }
+    Err(CliError::Failed(
+        "study: this build has no PPO trainer yet (polebench::ppo is not merged); nothing was run".into(),
+    ))
+}
+// ─────────────────────────────────────────────────────────────────────────────────────────────
+
+pub fn run(args: Args) -> CliResult {
+    match args.sub {
+        Some(Sub::Merge(m)) => merge(m),
+        None => run_study(args.run),
+    }
+}
+
+fn run_study(a: RunArgs) -> CliResult {
+    let family: Family = a.family.into();
+    if a.jobs == 0 {
+        return Err(CliError::Usage("--jobs must be at least 1".into()));
+    }
+    let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
+    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo)?;
+    let limit = polebench::guard::Limit::new(a.max_load)?;
+    let dir = a.out.join(family.as_str());
+    runner::check_writable(&dir)?;
+
+    let mut jobs = plan::plan(family, a.mode.into());
+    if let Some(s) = shard {
+        jobs = shard::select(&jobs, s);
+    }
+    let prepared = runner::prepare(&dir, family, &jobs, trainer.name(), a.force)?;
+    for (path, why) in &prepared.corrupt {
+        eprintln!("warning: {}: {why}; recomputing", path.display());
+    }
+    let start_load =
+        if prepared.todo.is_empty() { None } else { polebench::guard::guard(limit, a.ignore_load)? };
+    let shard_note = shard.map(|s| format!(" (shard {}/{})", s.index, s.count)).unwrap_or_default();
+    println!(
+        "study {}{shard_note}: {} runs planned, {} already done, {} to train on {} thread(s) — trainer `{}`",
+        family.as_str(),
+        jobs.len(),
+        prepared.done,
+        prepared.todo.len(),
+        a.jobs,
+        trainer.name()
+    );
+    if let Some(l) = start_load {
+        println!("  load average at start: {:.2} {:.2} {:.2} (recorded in every run file)", l[0], l[1], l[2]);
+    }
+    let t0 = std::time::Instant::now();
+    let opts = runner::Options {
+        jobs: a.jobs,
+        progress: std::io::stderr().is_terminal(),
+        load: &polebench::bench::load_average,
+    };
+    let trained = runner::execute(trainer.as_ref(), family, &dir, &prepared.todo, &opts)?;
+    if trained > 0 {
+        println!("  trained {trained} runs in {:.1} s", t0.elapsed().as_secs_f64());
+    }
+    if shard.is_some() {
+        println!(
+            "  shard done; summarise all shards with `polebench study merge DIR… --family {}`",
+            family.as_str()
+        );
+        return Ok(());
+    }
+    summarise_and_print(&dir, family)
+}
+
+fn merge(m: MergeArgs) -> CliResult {
+    let family: Family = m.family.into();
+    let out = m.out.join(family.as_str());
+    runner::check_writable(&out)?;
+    let dirs: Vec<PathBuf> = m.dirs.iter().map(|d| d.join(family.as_str())).collect();
+    let n = shard::merge(&dirs, &out, family)?;
+    println!("merged {n} runs from {} directories into {}", dirs.len(), out.display());
+    summarise_and_print(&out, family)
+}
+
+fn summarise_and_print(dir: &Path, family: Family) -> CliResult {
+    eprintln!("summarising (permutation tests, bootstrap, false-positive simulation)…");
+    let s = summary::summarise(dir, family)?;
+    summary::write(dir, &s)?;
+    print!("{}", study::markdown::render(&s));
+    println!("\nwrote {} and {}", dir.join("summary.json").display(), dir.join("summary.md").display());
+    Ok(())
+}

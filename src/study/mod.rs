@@ -1,0 +1,18 @@
+//! The seed study: a plan of configurations × seeds ([`plan`]), run in parallel, resumably and
+//! optionally sharded ([`runner`], [`shard`]), by any [`trainer::Trainer`], and summarised from
+//! the run files into `summary.json` and `summary.md` ([`summary`], [`markdown`]).
+//!
+//! Layout under a study root: `<root>/<family>/<config>/seed<k>.json` and
+//! `<root>/<family>/summary.{json,md}`.
+
+pub mod markdown;
+pub mod plan;
+pub mod runner;
+pub mod shard;
+pub mod summary;
+pub mod trainer;
+
+pub use plan::{Family, Mode};
+pub use shard::Shard;
+pub use summary::Summary;
+pub use trainer::{RunRecord, SyntheticTrainer, TrainOutcome, Trainer};

@@ -1,0 +1,170 @@
+//! What the study needs from a training algorithm, and what it records about each run. The
+//! study is generic over [`Trainer`], so the plan, the runner, sharding and the statistics are
+//! written and tested without PPO; PPO plugs in as one `impl Trainer` (see the marked block at
+//! the end of this file).
+
+use super::plan::{ConfigSpec, Family};
+use crate::Result;
+use serde::{Deserialize, Serialize};
+
+/// What one training run reports back.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainOutcome {
+    /// Environment steps when the threshold was first met, or None within the budget.
+    pub steps_to_threshold: Option<u64>,
+    pub solved: bool,
+    /// Mean return of the greedy policy over the evaluation episodes.
+    pub greedy_eval_mean: f64,
+    /// Environment steps actually taken.
+    pub env_steps: u64,
+    pub wall_s: f64,
+    /// Family-specific columns (final σ, saturation fraction, …): numeric keys of an object are
+    /// summarised per configuration.
+    pub extra: serde_json::Value,
+}
+
+/// A training algorithm the study can run. `run` must be a pure function of (family, spec,
+/// seed) apart from `wall_s`: that is what makes results independent of `--jobs` and shards.
+pub trait Trainer: Sync {
+    /// Written into every run file; a study never mixes run files of two trainers.
+    fn name(&self) -> &str;
+    /// The environment-step budget of one run (a censored run counts as budget + 1).
+    fn budget(&self) -> u64;
+    /// Train once.
+    fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome>;
+}
+
+/// Version of the run-file layout.
+pub const RUN_FORMAT: u32 = 1;
+
+/// The per-run file `runs/study/<family>/<config>/seed<k>.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub format: u32,
+    pub trainer: String,
+    pub family: Family,
+    pub config: String,
+    pub seed: u64,
+    pub budget: u64,
+    pub steps_to_threshold: Option<u64>,
+    pub solved: bool,
+    pub greedy_eval_mean: f64,
+    pub env_steps: u64,
+    pub wall_s: f64,
+    /// /proc/loadavg (1, 5, 15 min) when this run started.
+    pub loadavg: Option<[f64; 3]>,
+    /// The full configuration the run was trained with.
+    pub spec: ConfigSpec,
+    pub extra: serde_json::Value,
+}
+
+impl RunRecord {
+    /// Whether this record is internally consistent and is the run `(family, spec, seed)`;
+    /// `Err` says what is wrong.
+    pub fn check(&self, family: Family, spec: &ConfigSpec, seed: u64) -> std::result::Result<(), String> {
+        if self.format != RUN_FORMAT {
+            return Err(format!("run-file format {} (expected {RUN_FORMAT})", self.format));
+        }
+        if self.family != family || self.config != spec.name || self.seed != seed {
+            return Err(format!(
+                "holds {}/{}/seed {} where {}/{}/seed {seed} was expected",
+                self.family.as_str(),
+                self.config,
+                self.seed,
+                family.as_str(),
+                spec.name
+            ));
+        }
+        if &self.spec != spec {
+            return Err("was trained with a different configuration than the plan's".into());
+        }
+        if self.solved != self.steps_to_threshold.is_some() {
+            return Err("`solved` disagrees with `steps_to_threshold`".into());
+        }
+        if self.steps_to_threshold.is_some_and(|s| s > self.budget) {
+            return Err("steps_to_threshold exceeds the budget".into());
+        }
+        Ok(())
+    }
+}
+
+/// A deterministic stand-in that trains nothing: it draws plausible-looking steps-to-threshold
+/// from the seed so that the plan, runner, sharding and summaries can be exercised end to end in
+/// milliseconds. Its name is written into every run file and every summary; its numbers mean
+/// nothing about PPO.
+pub struct SyntheticTrainer {
+    pub budget: u64,
+}
+
+/// The name a synthetic run carries everywhere.
+pub const SYNTHETIC_NAME: &str = "SYNTHETIC-NOT-PPO";
+
+impl Trainer for SyntheticTrainer {
+    fn name(&self) -> &str {
+        SYNTHETIC_NAME
+    }
+
+    fn budget(&self) -> u64 {
+        self.budget
+    }
+
+    fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
+        use rand::Rng;
+        // Slower with a smaller step size and fewer epochs, each ablation a fixed factor: only
+        // so that the tables have something to show.
+        let mut factor = (2e-3 / spec.lr).powf(0.3) * (10.0 / f64::from(spec.epochs)).powf(0.4);
+        for (on, f) in
+            [(spec.no_adv_norm, 1.04), (spec.no_gae, 1.11), (spec.no_clip, 2.3), (spec.no_multi_epoch, 1.8)]
+        {
+            if on {
+                factor *= f;
+            }
+        }
+        let mut rng = crate::rng::stream(seed, crate::rng::Stream::Checks(9000 + family as u32));
+        let noise: f64 = (0..12).map(|_| rng.random::<f64>()).sum::<f64>() - 6.0; // ≈ N(0, 1)
+        let steps = (62_000.0 * factor * (0.05 * noise * factor).exp()).round() as u64;
+        let reached = (steps <= self.budget).then_some(steps);
+        Ok(TrainOutcome {
+            steps_to_threshold: reached,
+            solved: reached.is_some(),
+            greedy_eval_mean: if reached.is_some() { 500.0 } else { 200.0 + 10.0 * noise },
+            env_steps: reached.unwrap_or(self.budget),
+            wall_s: 0.0,
+            extra: match family {
+                Family::Discrete => serde_json::json!({}),
+                Family::Continuous => serde_json::json!({ "final_sigma": 0.13 / factor }),
+            },
+        })
+    }
+}
+
+// ───────────────────────────── PPO PLUG-IN POINT (for the lead) ─────────────────────────────
+// When `polebench::ppo` lands, add this impl (adjust field names to the final ppo::Config) and
+// return it from `trainer_for` in src/cli/study.rs. Nothing else in the study changes.
+//
+// pub struct PpoTrainer;
+// impl Trainer for PpoTrainer {
+//     fn name(&self) -> &str { "ppo" }
+//     fn budget(&self) -> u64 { crate::ppo::Config::default().total_steps }
+//     fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
+//         let mut c = crate::ppo::Config::default(); // + family: discrete/continuous head
+//         c.lr = spec.lr;
+//         c.epochs = spec.epochs;
+//         c.minibatches = spec.minibatches;
+//         c.no_gae = spec.no_gae;
+//         c.no_adv_norm = spec.no_adv_norm;
+//         c.no_clip = spec.no_clip;
+//         c.no_multi_epoch = spec.no_multi_epoch;
+//         // if let Some(s) = spec.init_log_std { c.init_log_std = s; }
+//         let r = crate::ppo::train(&c, seed)?;
+//         Ok(TrainOutcome {
+//             steps_to_threshold: r.steps_to_threshold,
+//             solved: r.solved,
+//             greedy_eval_mean: r.greedy_eval_mean,
+//             env_steps: r.env_steps,
+//             wall_s: r.wall_s,
+//             extra: serde_json::json!({}), // continuous: final_sigma, saturation
+//         })
+//     }
+// }
+// ─────────────────────────────────────────────────────────────────────────────────────────────
