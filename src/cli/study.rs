@@ -133,8 +133,6 @@ fn run_study(a: RunArgs) -> CliResult {
     let trainer = trainer_for(family, a.synthetic_trainer_not_ppo)?;
     let limit = polebench::guard::Limit::new(a.max_load)?;
     let dir = a.out.join(family.as_str());
-    runner::check_writable(&dir)?;
-
     let mut jobs = plan::plan(family, a.mode.into());
     if let Some(s) = shard {
         jobs = shard::select(&jobs, s);

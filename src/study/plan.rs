@@ -208,7 +208,7 @@ mod tests {
         assert_eq!(plan(d, Mode::Aa).len(), 32);
         assert_eq!(plan(d, Mode::All).len(), 128);
         assert_eq!(plan(Family::Continuous, Mode::All).len(), 8 + 16 + 48 + 16);
-        assert!(SEARCH_SEEDS.start >= AA_SEEDS.end && AA_SEEDS.start >= STUDY_SEEDS.end);
+        const { assert!(SEARCH_SEEDS.start >= AA_SEEDS.end && AA_SEEDS.start >= STUDY_SEEDS.end) };
         let names: Vec<String> = all_configs(d).into_iter().map(|c| c.name).collect();
         let mut dedup = names.clone();
         dedup.sort();

@@ -36,9 +36,12 @@ pub fn select(jobs: &[Job], shard: Shard) -> Vec<Job> {
     jobs.iter().enumerate().filter(|(k, _)| k % shard.count == shard.index).map(|(_, j)| j.clone()).collect()
 }
 
+/// Run files keyed by (config, seed), with their path and bytes.
+pub type RunFiles = BTreeMap<(String, u64), (PathBuf, Vec<u8>)>;
+
 /// The run files of `family` found under the family directory `dir`, keyed by (config, seed),
 /// with their bytes. Only names of the form `<known config>/seed<k>.json` are considered.
-pub fn run_files(dir: &Path, family: Family) -> Result<BTreeMap<(String, u64), (PathBuf, Vec<u8>)>> {
+pub fn run_files(dir: &Path, family: Family) -> Result<RunFiles> {
     let mut out = BTreeMap::new();
     for spec in all_configs(family) {
         let cdir = dir.join(&spec.name);
@@ -65,7 +68,7 @@ pub fn run_files(dir: &Path, family: Family) -> Result<BTreeMap<(String, u64), (
 /// Returns the number of runs merged.
 pub fn merge(shards: &[PathBuf], out: &Path, family: Family) -> Result<usize> {
     let specs: BTreeMap<String, _> = all_configs(family).into_iter().map(|c| (c.name.clone(), c)).collect();
-    let mut all: BTreeMap<(String, u64), (PathBuf, Vec<u8>)> = BTreeMap::new();
+    let mut all = RunFiles::new();
     for dir in shards {
         if !dir.is_dir() {
             return Err(Error::invalid("merge input", format!("{} is not a directory", dir.display())));

@@ -1,0 +1,97 @@
+//! `polebench study` as a user runs it, with the hidden synthetic trainer: three shard processes
+//! running at once, merged, give the same summary bytes as one process; usage errors exit 2;
+//! without PPO the command refuses to pretend.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_polebench"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("polebench-study-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn study(out: &Path, extra: &[&str]) -> Command {
+    let mut c = bin();
+    c.args([
+        "study",
+        "--synthetic-trainer-not-ppo",
+        "--ignore-load",
+        "--mode",
+        "ablations",
+        "--jobs",
+        "2",
+        "--out",
+    ])
+    .arg(out)
+    .args(extra);
+    c
+}
+
+#[test]
+fn shard_processes_merged_equal_one_process() {
+    let base = tmp("shards");
+    let one = base.join("one");
+    let st = study(&one, &[]).output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    assert!(stdout.contains("SYNTHETIC TRAINER — NOT PPO"));
+
+    let shards: Vec<PathBuf> = (0..3).map(|i| base.join(format!("s{i}"))).collect();
+    let children: Vec<_> = shards
+        .iter()
+        .enumerate()
+        .map(|(i, d)| study(d, &["--shard", &format!("{i}/3")]).spawn().unwrap())
+        .collect();
+    for mut c in children {
+        assert!(c.wait().unwrap().success());
+    }
+    let merged = base.join("merged");
+    let mut m = bin();
+    m.args(["study", "merge"]).args(&shards).arg("--out").arg(&merged);
+    let st = m.output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    for f in ["summary.json", "summary.md"] {
+        let a = std::fs::read(one.join("discrete").join(f)).unwrap();
+        let b = std::fs::read(merged.join("discrete").join(f)).unwrap();
+        assert!(a == b, "{f} differs between one process and merged shards");
+    }
+    std::fs::remove_dir_all(&base).unwrap();
+}
+
+#[test]
+fn refusals_and_usage_errors() {
+    let base = tmp("errors");
+    // no PPO in this build: exit 1, says so, writes nothing
+    let st = bin().args(["study", "--ignore-load", "--out"]).arg(&base).output().unwrap();
+    assert_eq!(st.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("no PPO trainer"));
+    assert!(!base.exists());
+    // bad shard: exit 2, one line
+    let st = study(&base, &["--shard", "3/3"]).output().unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(err.starts_with("error: ") && err.contains("--shard") && err.lines().count() == 1, "{err}");
+    // a load limit far below any load refuses, naming the load
+    let st = bin()
+        .args(["study", "--synthetic-trainer-not-ppo", "--max-load", "0.000001", "--out"])
+        .arg(&base)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    if std::fs::read_to_string("/proc/loadavg").is_ok_and(|l| !l.starts_with("0.00 ")) {
+        assert_eq!(st.status.code(), Some(2), "{err}");
+        assert!(err.contains("load average") && err.contains("busiest process"), "{err}");
+    }
+    // an output directory that cannot exist
+    std::fs::create_dir_all(&base).unwrap();
+    std::fs::write(base.join("file"), "x").unwrap();
+    let st = study(&base.join("file"), &[]).output().unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("not writable"));
+    std::fs::remove_dir_all(&base).unwrap();
+}
