@@ -105,8 +105,9 @@ const SYNTHETIC_BUDGET: u64 = 150_000;
 
 // ───────────────────────────── PPO PLUG-IN POINT (for the lead) ─────────────────────────────
 /// The trainer the study runs. When `polebench::ppo` lands, uncomment `PpoTrainer` at the end of
-/// src/study/trainer.rs and replace the error below with `Ok(Box::new(PpoTrainer))` (the family
-/// is passed to every `run`).
+/// src/study/trainer.rs and replace the error below with
+/// `Ok(Box::new(study::trainer::PpoTrainer { base: polebench::ppo::Config::default() }))`
+/// (the family is passed to every `run`).
 fn trainer_for(_family: Family, synthetic: bool) -> Result<Box<dyn Trainer>, CliError> {
     if synthetic {
         return Ok(Box::new(study::SyntheticTrainer { budget: SYNTHETIC_BUDGET }));

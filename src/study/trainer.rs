@@ -139,23 +139,33 @@ impl Trainer for SyntheticTrainer {
 }
 
 // ───────────────────────────── PPO PLUG-IN POINT (for the lead) ─────────────────────────────
-// When `polebench::ppo` lands, add this impl (adjust field names to the final ppo::Config) and
-// return it from `trainer_for` in src/cli/study.rs. Nothing else in the study changes.
+// When `polebench::ppo` is merged, uncomment this impl and return it from `trainer_for` in
+// src/cli/study.rs. Field names are those of ppo::Config / ppo::RunResult on branch `ppo`
+// (a4355b0); nothing else in the study changes.
 //
-// pub struct PpoTrainer;
+// pub struct PpoTrainer {
+//     pub base: crate::ppo::Config,
+// }
+//
 // impl Trainer for PpoTrainer {
-//     fn name(&self) -> &str { "ppo" }
-//     fn budget(&self) -> u64 { crate::ppo::Config::default().total_steps }
+//     fn name(&self) -> &str {
+//         "ppo"
+//     }
+//     fn budget(&self) -> u64 {
+//         self.base.budget
+//     }
 //     fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
-//         let mut c = crate::ppo::Config::default(); // + family: discrete/continuous head
+//         if family == Family::Continuous {
+//             return Err(crate::Error::invalid("--family", "the continuous (Gaussian) head is not built yet"));
+//         }
+//         let mut c = self.base.clone();
 //         c.lr = spec.lr;
-//         c.epochs = spec.epochs;
-//         c.minibatches = spec.minibatches;
+//         c.epochs = spec.epochs as usize;
+//         c.minibatches = spec.minibatches as usize;
 //         c.no_gae = spec.no_gae;
 //         c.no_adv_norm = spec.no_adv_norm;
 //         c.no_clip = spec.no_clip;
 //         c.no_multi_epoch = spec.no_multi_epoch;
-//         // if let Some(s) = spec.init_log_std { c.init_log_std = s; }
 //         let r = crate::ppo::train(&c, seed)?;
 //         Ok(TrainOutcome {
 //             steps_to_threshold: r.steps_to_threshold,
@@ -163,7 +173,8 @@ impl Trainer for SyntheticTrainer {
 //             greedy_eval_mean: r.greedy_eval_mean,
 //             env_steps: r.env_steps,
 //             wall_s: r.wall_s,
-//             extra: serde_json::json!({}), // continuous: final_sigma, saturation
+//             // numeric keys are summarised per configuration; continuous adds final_sigma, saturation
+//             extra: serde_json::json!({ "greedy_eval_min": r.greedy_eval_min, "clip_never_engaged": r.clip_never_engaged }),
 //         })
 //     }
 // }
