@@ -86,6 +86,7 @@ fn refusals_and_usage_errors() {
     if std::fs::read_to_string("/proc/loadavg").is_ok_and(|l| !l.starts_with("0.00 ")) {
         assert_eq!(st.status.code(), Some(2), "{err}");
         assert!(err.contains("load average") && err.contains("busiest process"), "{err}");
+        assert!(!base.exists(), "a refused study must not create its output directory");
     }
     // an output directory that cannot exist
     std::fs::create_dir_all(&base).unwrap();

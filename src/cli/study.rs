@@ -142,8 +142,10 @@ fn run_study(a: RunArgs) -> CliResult {
     for (path, why) in &prepared.corrupt {
         eprintln!("warning: {}: {why}; recomputing", path.display());
     }
+    // the guard only matters if something will train, and a refusal creates nothing on disk
     let start_load =
         if prepared.todo.is_empty() { None } else { polebench::guard::guard(limit, a.ignore_load)? };
+    runner::check_writable(&dir)?;
     let shard_note = shard.map(|s| format!(" (shard {}/{})", s.index, s.count)).unwrap_or_default();
     println!(
         "study {}{shard_note}: {} runs planned, {} already done, {} to train on {} thread(s) — trainer `{}`",

@@ -370,7 +370,8 @@ fn definitions() -> Vec<String> {
         "median and IQR: numpy's default linear-interpolation quantiles; a median is shown as >budget when more than half the runs are censored",
         "IQM: mean of the values left after dropping floor(n/4) from each end",
         "permutation p: two-sided, |difference of medians|; exhaustive (p = extreme/splits) when C(n1+n2, n1) <= 1e6, else 100000 seeded Monte-Carlo relabellings with p = (extreme + 1)/(N + 1)",
-        "ratio CI: 95% percentile bootstrap of median ratio, 10000 replicates, each group resampled with replacement",
+        "ratio CI: 95% percentile bootstrap of median ratio, 10000 replicates, each group resampled with replacement; when more than half of either group is censored (ratio shown as >r) the ratio and its interval are lower bounds",
+        "log-rank p is identical for two ablations whose runs all solve after every baseline run (or never): the statistic then depends only on the baseline events",
         "Kaplan-Meier: fraction of runs solved by step s = 1 - S(s), unsolved runs censored at the budget; log-rank p from chi-square(1) = erfc(sqrt(chi2/2))",
         "false-positive rate: both groups drawn with replacement from the pooled baseline runs, permutation test with 2000 resamples each, fraction with p < 0.05",
     ]
