@@ -8,7 +8,7 @@ fn steps(x: f64) -> String {
     format!("{x:.0}")
 }
 
-/// A p-value to two significant figures; Monte-Carlo p at its floor is shown as ≤ that floor.
+/// A p-value: three decimals from 0.001 up, else two significant figures in e-notation.
 pub fn p_value(p: f64) -> String {
     if p >= 0.001 {
         format!("{p:.3}")
