@@ -23,12 +23,16 @@
 //! | `mujoco` | (feature `mujoco`) safe RAII wrapper over the system MuJoCo and the MuJoCo cart-pole |
 //! | [`render`] | one recorded episode (stepped on the plant by any controller) drawn as GIF, animated SVG or HTML |
 //! | [`report`] | one self-contained HTML report (tables and plotters SVG figures) built from a run directory |
+//! | [`guard`] | refuse to train above a load-average limit, naming the busiest process |
+//! | [`study`] | seed-study plan (configs × seeds), parallel resumable runner, shards and merge, summaries |
+//! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
 
 pub mod basin;
 pub mod bench;
 pub mod checks;
 pub mod control;
 pub mod error;
+pub mod guard;
 pub mod io;
 pub mod lqr;
 #[cfg(feature = "mujoco")]
@@ -37,5 +41,7 @@ pub mod plant;
 pub mod render;
 pub mod report;
 pub mod rng;
+pub mod stats;
+pub mod study;
 
 pub use error::{Error, Result};

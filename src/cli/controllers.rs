@@ -59,7 +59,10 @@ pub fn build(
             }
             // The step-2 design (Q = I, R = 1): bang-bang on the discrete plant, the same gain
             // clipped to ±10 N on the continuous one.
-            let lqr = polebench::lqr::design(&polebench::plant::Params::default(), &polebench::lqr::Weights::identity());
+            let lqr = polebench::lqr::design(
+                &polebench::plant::Params::default(),
+                &polebench::lqr::Weights::identity(),
+            );
             Ok(match family {
                 Family::Discrete => Box::new(lqr.bang_bang()),
                 Family::Continuous => Box::new(lqr.clipped()),

@@ -6,6 +6,7 @@ mod lqr;
 mod render;
 mod report;
 mod rollout;
+mod study;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -65,6 +66,8 @@ enum Command {
     Render(render::Args),
     /// Build the self-contained HTML report from a run directory.
     Report(report::Args),
+    /// Seed study and ablations: plan, train in parallel (resumable, shardable), summarise.
+    Study(study::Args),
     /// Run the whole study in order (currently: verify).
     Reproduce,
 }
@@ -77,6 +80,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Lqr(a) => lqr::run(a),
         Command::Render(a) => render::run(a),
         Command::Report(a) => report::run(a),
+        Command::Study(a) => study::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }
