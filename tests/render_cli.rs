@@ -78,7 +78,7 @@ fn bad_input_is_a_usage_error_and_overwrites_nothing() {
     std::fs::write(&keep, "keep").unwrap();
     let cases: [(&[&str], &str); 4] = [
         (&["--controller", "balance", "-o", keep.to_str().unwrap()], "extension 'png'"),
-        (&["--controller", "lqr", "-o", "x.gif"], "not available in this build yet"),
+        (&["--controller", "lqr", "--ckpt", "c.safetensors", "-o", "x.gif"], "--ckpt is only for --controller ppo"),
         (&["--controller", "pid", "-o", "x.gif"], "'pid' is not one of"),
         (&["--controller", "balance", "--steps", "0", "-o", "x.gif"], "--steps"),
     ];
