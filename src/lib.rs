@@ -17,12 +17,15 @@
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
 //! | [`error`] | the crate's error type |
+//! | [`nn`] | f32/f64 MLP with hand-written forward and backward, orthogonal init, Adam, gradient clipping, fast tanh |
+//! | [`ppo`] | PPO from scratch: config, policy heads, rollout, GAE with the truncation bootstrap, update, `train`, checkpoints |
 
 pub mod bench;
 pub mod checks;
 pub mod control;
 pub mod error;
 pub mod io;
+pub mod nn;
 pub mod plant;
 pub mod rng;
 

@@ -1,0 +1,302 @@
+//! The multilayer perceptron: linear layers with tanh between them and a linear output. All
+//! parameters live in one flat vector (`[W₀, b₀, W₁, b₁, …]`, each `W` row-major `out×in` as
+//! PyTorch stores it) so Adam, clipping and checkpoints treat them as one array. Forward stores
+//! every layer's output in a [`Workspace`]; backward reads them to produce the gradient of any
+//! loss whose derivative with respect to the outputs the caller supplies.
+
+use super::Real;
+
+/// Where one layer's weights and bias sit in the flat parameter vector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Span {
+    w: usize,
+    b: usize,
+    n_in: usize,
+    n_out: usize,
+}
+
+/// A tanh MLP with layer widths `sizes` (input first, output last).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mlp<T> {
+    sizes: Vec<usize>,
+    spans: Vec<Span>,
+    params: Vec<T>,
+}
+
+/// Buffers for one forward/backward pass over up to `capacity` samples.
+#[derive(Clone, Debug)]
+pub struct Workspace<T> {
+    capacity: usize,
+    /// `acts[0]` is the input, `acts[l + 1]` the output of layer `l` (after tanh if hidden).
+    acts: Vec<Vec<T>>,
+    delta: Vec<T>,
+    delta_prev: Vec<T>,
+}
+
+impl<T: Real> Workspace<T> {
+    /// Buffers for `net` and batches of at most `capacity` samples.
+    pub fn new(net: &Mlp<T>, capacity: usize) -> Self {
+        let widest = *net.sizes.iter().max().unwrap_or(&1);
+        Workspace {
+            capacity,
+            acts: net.sizes.iter().map(|&w| vec![T::ZERO; w * capacity]).collect(),
+            delta: vec![T::ZERO; widest * capacity],
+            delta_prev: vec![T::ZERO; widest * capacity],
+        }
+    }
+
+    /// The output rows of the last forward pass.
+    pub fn output(&self, n: usize) -> &[T] {
+        let last = self.acts.last().expect("at least one layer");
+        &last[..n * (last.len() / self.capacity)]
+    }
+}
+
+impl<T: Real> Mlp<T> {
+    /// All-zero parameters with the given widths (`sizes.len() ≥ 2`, all widths ≥ 1).
+    pub fn zeros(sizes: &[usize]) -> Self {
+        assert!(sizes.len() >= 2 && sizes.iter().all(|&w| w > 0), "bad MLP widths {sizes:?}");
+        let mut spans = Vec::new();
+        let mut at = 0;
+        for pair in sizes.windows(2) {
+            let (n_in, n_out) = (pair[0], pair[1]);
+            spans.push(Span { w: at, b: at + n_in * n_out, n_in, n_out });
+            at += n_in * n_out + n_out;
+        }
+        Mlp { sizes: sizes.to_vec(), spans, params: vec![T::ZERO; at] }
+    }
+
+    /// Layer widths, input first.
+    pub fn sizes(&self) -> &[usize] {
+        &self.sizes
+    }
+    /// Number of linear layers.
+    pub fn n_layers(&self) -> usize {
+        self.spans.len()
+    }
+    pub fn n_params(&self) -> usize {
+        self.params.len()
+    }
+    pub fn params(&self) -> &[T] {
+        &self.params
+    }
+    pub fn params_mut(&mut self) -> &mut [T] {
+        &mut self.params
+    }
+    /// Layer `l`'s weights, row-major `out×in`.
+    pub fn weight(&self, l: usize) -> &[T] {
+        let s = self.spans[l];
+        &self.params[s.w..s.b]
+    }
+    pub fn weight_mut(&mut self, l: usize) -> &mut [T] {
+        let s = self.spans[l];
+        &mut self.params[s.w..s.b]
+    }
+    /// Layer `l`'s bias.
+    pub fn bias(&self, l: usize) -> &[T] {
+        let s = self.spans[l];
+        &self.params[s.b..s.b + s.n_out]
+    }
+    pub fn bias_mut(&mut self, l: usize) -> &mut [T] {
+        let s = self.spans[l];
+        &mut self.params[s.b..s.b + s.n_out]
+    }
+    /// `(out, in)` of layer `l`.
+    pub fn layer_shape(&self, l: usize) -> (usize, usize) {
+        (self.spans[l].n_out, self.spans[l].n_in)
+    }
+
+    /// The same network in another scalar type.
+    pub fn cast<U: Real>(&self) -> Mlp<U> {
+        Mlp {
+            sizes: self.sizes.clone(),
+            spans: self.spans.clone(),
+            params: self.params.iter().map(|p| U::from_f64(p.to_f64())).collect(),
+        }
+    }
+
+    /// Forward `n` samples (`x` is `n × sizes[0]`, row-major); returns the `n × out` outputs.
+    pub fn forward<'w>(&self, x: &[T], n: usize, ws: &'w mut Workspace<T>) -> &'w [T] {
+        assert!(n <= ws.capacity, "batch {n} exceeds workspace capacity {}", ws.capacity);
+        let n_in = self.sizes[0];
+        ws.acts[0][..n * n_in].copy_from_slice(&x[..n * n_in]);
+        let last = self.spans.len() - 1;
+        for (l, s) in self.spans.iter().enumerate() {
+            let (head, tail) = ws.acts.split_at_mut(l + 1);
+            let input = &head[l][..n * s.n_in];
+            let out = &mut tail[0][..n * s.n_out];
+            let bias = &self.params[s.b..s.b + s.n_out];
+            for row in out.chunks_exact_mut(s.n_out) {
+                row.copy_from_slice(bias);
+            }
+            // out (n×o) += input (n×i) · Wᵀ (i×o); W is row-major o×i, so Wᵀ has strides (1, i).
+            unsafe {
+                T::gemm(
+                    n,
+                    s.n_in,
+                    s.n_out,
+                    T::ONE,
+                    input.as_ptr(),
+                    s.n_in as isize,
+                    1,
+                    self.params[s.w..].as_ptr(),
+                    1,
+                    s.n_in as isize,
+                    T::ONE,
+                    out.as_mut_ptr(),
+                    s.n_out as isize,
+                    1,
+                );
+            }
+            if l < last {
+                for v in out.iter_mut() {
+                    *v = v.act_tanh();
+                }
+            }
+        }
+        ws.output(n)
+    }
+
+    /// Backward pass for the last [`forward`](Self::forward) of `n` samples. `d_out` is
+    /// ∂loss/∂output (`n × out`); the parameter gradient is written (not added) into `grad`.
+    pub fn backward(&self, n: usize, d_out: &[T], ws: &mut Workspace<T>, grad: &mut [T]) {
+        assert_eq!(grad.len(), self.params.len());
+        let n_out = *self.sizes.last().expect("layers");
+        ws.delta[..n * n_out].copy_from_slice(&d_out[..n * n_out]);
+        for l in (0..self.spans.len()).rev() {
+            let s = self.spans[l];
+            let delta = &ws.delta[..n * s.n_out];
+            let input = &ws.acts[l][..n * s.n_in];
+            // dW (o×i) = deltaᵀ (o×n) · input (n×i).
+            unsafe {
+                T::gemm(
+                    s.n_out,
+                    n,
+                    s.n_in,
+                    T::ONE,
+                    delta.as_ptr(),
+                    1,
+                    s.n_out as isize,
+                    input.as_ptr(),
+                    s.n_in as isize,
+                    1,
+                    T::ZERO,
+                    grad[s.w..].as_mut_ptr(),
+                    s.n_in as isize,
+                    1,
+                );
+            }
+            let db = &mut grad[s.b..s.b + s.n_out];
+            db.fill(T::ZERO);
+            for row in delta.chunks_exact(s.n_out) {
+                for (g, &d) in db.iter_mut().zip(row) {
+                    *g += d;
+                }
+            }
+            if l == 0 {
+                break;
+            }
+            // d input (n×i) = delta (n×o) · W (o×i), then through tanh: × (1 − a²).
+            let dprev = &mut ws.delta_prev[..n * s.n_in];
+            unsafe {
+                T::gemm(
+                    n,
+                    s.n_out,
+                    s.n_in,
+                    T::ONE,
+                    delta.as_ptr(),
+                    s.n_out as isize,
+                    1,
+                    self.params[s.w..].as_ptr(),
+                    s.n_in as isize,
+                    1,
+                    T::ZERO,
+                    dprev.as_mut_ptr(),
+                    s.n_in as isize,
+                    1,
+                );
+            }
+            for (d, &a) in dprev.iter_mut().zip(input) {
+                *d *= T::ONE - a * a;
+            }
+            std::mem::swap(&mut ws.delta, &mut ws.delta_prev);
+        }
+    }
+
+    /// Forward one sample without a workspace (for `Controller::act`, which takes `&self`).
+    /// Uses stack buffers for widths up to 256 and the heap beyond.
+    pub fn forward_one(&self, x: &[T], out: &mut [T]) {
+        const STACK: usize = 256;
+        let widest = *self.sizes.iter().max().expect("layers");
+        let mut heap;
+        let mut stack = [T::ZERO; 2 * STACK];
+        let buf: &mut [T] = if widest <= STACK {
+            &mut stack
+        } else {
+            heap = vec![T::ZERO; 2 * widest];
+            &mut heap
+        };
+        let half = buf.len() / 2;
+        let (a, b) = buf.split_at_mut(half);
+        a[..self.sizes[0]].copy_from_slice(&x[..self.sizes[0]]);
+        let (mut cur, mut next) = (a, b);
+        let last = self.spans.len() - 1;
+        for (l, s) in self.spans.iter().enumerate() {
+            let w = &self.params[s.w..s.b];
+            for o in 0..s.n_out {
+                let mut acc = self.params[s.b + o];
+                for (wi, xi) in w[o * s.n_in..(o + 1) * s.n_in].iter().zip(&cur[..s.n_in]) {
+                    acc += *wi * *xi;
+                }
+                next[o] = if l < last { acc.act_tanh() } else { acc };
+            }
+            std::mem::swap(&mut cur, &mut next);
+        }
+        let n_out = *self.sizes.last().expect("layers");
+        out[..n_out].copy_from_slice(&cur[..n_out]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Backward against central differences of a fixed linear functional of the outputs, f64.
+    #[test]
+    fn backward_matches_finite_differences() {
+        let mut rng = crate::rng::stream(5, crate::rng::Stream::Checks(40));
+        let mut net: Mlp<f64> = super::super::init::orthogonal_mlp(&[3, 7, 5, 2], 1.4, 0.7, &mut rng);
+        // Non-zero biases so their gradients are exercised away from a symmetric point.
+        for (i, p) in net.params_mut().iter_mut().enumerate() {
+            *p += 0.01 * ((i % 7) as f64 - 3.0);
+        }
+        let n = 6;
+        let x: Vec<f64> = (0..n * 3).map(|i| ((i * 37 % 11) as f64 - 5.0) / 4.0).collect();
+        let c: Vec<f64> = (0..n * 2).map(|i| ((i * 13 % 7) as f64 - 3.0) / 3.0).collect();
+        let mut ws = Workspace::new(&net, n);
+        let f = |net: &Mlp<f64>, ws: &mut Workspace<f64>| -> f64 {
+            net.forward(&x, n, ws).iter().zip(&c).map(|(y, c)| y * c).sum()
+        };
+        f(&net, &mut ws);
+        let mut grad = vec![0.0; net.n_params()];
+        net.backward(n, &c, &mut ws, &mut grad);
+        let mut worst: f64 = 0.0;
+        for i in 0..net.n_params() {
+            let h = 1e-6;
+            let p0 = net.params()[i];
+            net.params_mut()[i] = p0 + h;
+            let up = f(&net, &mut ws);
+            net.params_mut()[i] = p0 - h;
+            let dn = f(&net, &mut ws);
+            net.params_mut()[i] = p0;
+            let fd = (up - dn) / (2.0 * h);
+            worst = worst.max((fd - grad[i]).abs() / (fd.abs() + grad[i].abs()).max(1e-6));
+        }
+        assert!(worst < 1e-6, "max relative error {worst:e}");
+        // forward_one agrees with the batched forward.
+        let mut one = [0.0; 2];
+        net.forward_one(&x[3..6], &mut one);
+        let batched = net.forward(&x, n, &mut ws);
+        assert!((one[0] - batched[2]).abs() < 1e-12 && (one[1] - batched[3]).abs() < 1e-12);
+    }
+}
