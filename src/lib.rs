@@ -26,6 +26,7 @@ pub mod control;
 pub mod error;
 pub mod io;
 pub mod nn;
+pub mod ppo;
 pub mod plant;
 pub mod rng;
 

@@ -20,6 +20,8 @@ pub enum Stream {
     Checks(u32),
     /// Statistical resampling (permutation tests, bootstrap).
     Stats(u32),
+    /// Initial states of evaluation episode `i` (greedy evaluation after training).
+    Eval(u32),
 }
 
 impl Stream {
@@ -31,6 +33,7 @@ impl Stream {
             Stream::EnvReset(i) => (1 << 32) | u64::from(i),
             Stream::Checks(i) => (2 << 32) | u64::from(i),
             Stream::Stats(i) => (3 << 32) | u64::from(i),
+            Stream::Eval(i) => (4 << 32) | u64::from(i),
         }
     }
 }

@@ -2,6 +2,7 @@
 
 mod bench;
 mod rollout;
+mod train;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -55,6 +56,8 @@ enum Command {
     Rollout(rollout::Args),
     /// Measure throughput.
     Bench(bench::Args),
+    /// Train one PPO policy and write its result, checkpoint and metrics.
+    Train(train::Args),
     /// Run the whole study in order (currently: verify).
     Reproduce,
 }
@@ -64,6 +67,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Verify(a) => verify::run(a),
         Command::Rollout(a) => rollout::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Train(a) => train::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }

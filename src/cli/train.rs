@@ -1,0 +1,107 @@
+//! `polebench train [--seed N] [--no-gae] [--no-adv-norm] [--no-clip] [--no-multi-epoch]
+//! [--config F.toml] [--budget N] [--out DIR] [--force] [--json]`: one PPO run, its three files
+//! written atomically, a summary (or the contract JSON) printed.
+
+use super::{CliError, CliResult};
+use polebench::ppo::{self, Config};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Run seed (networks, resets, actions and shuffles all derive from it).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// λ = 1 (Monte-Carlo advantages).
+    #[arg(long)]
+    no_gae: bool,
+    /// Use raw advantages.
+    #[arg(long)]
+    no_adv_norm: bool,
+    /// Unclipped ratio objective.
+    #[arg(long)]
+    no_clip: bool,
+    /// One epoch over one full-batch minibatch.
+    #[arg(long)]
+    no_multi_epoch: bool,
+    /// TOML file overriding any config key (unknown keys are an error).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override the environment-step budget.
+    #[arg(long)]
+    budget: Option<u64>,
+    /// Directory for seed<N>.json, .safetensors and .csv.
+    #[arg(long, default_value = "runs/train")]
+    out: PathBuf,
+    /// Overwrite a finished run of the same seed in --out.
+    #[arg(long)]
+    force: bool,
+    /// Print {"seed","steps_to_threshold","solved","greedy_eval_mean","env_steps","wall_s","checkpoint"}.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> CliResult {
+    let mut cfg = match &args.config {
+        Some(p) => Config::from_toml_file(p).map_err(|e| CliError::Usage(e.to_string()))?,
+        None => Config::default(),
+    };
+    cfg.no_gae |= args.no_gae;
+    cfg.no_adv_norm |= args.no_adv_norm;
+    cfg.no_clip |= args.no_clip;
+    cfg.no_multi_epoch |= args.no_multi_epoch;
+    if let Some(b) = args.budget {
+        cfg.budget = b;
+    }
+    cfg.validate().map_err(|e| CliError::Usage(e.to_string()))?;
+    let json_path = args.out.join(format!("seed{}.json", args.seed));
+    if json_path.exists() && !args.force {
+        return Err(CliError::Usage(format!(
+            "{} already exists (a finished run); pass --force to overwrite it",
+            json_path.display()
+        )));
+    }
+    let run = ppo::train(&cfg, args.seed)?;
+    let paths = ppo::write_run(&args.out, &run)?;
+    if run.clip_never_engaged {
+        eprintln!("warning: clip fraction was 0.000 on every update: the clip never engaged (this is A2C, not PPO)");
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "seed": run.seed,
+                "steps_to_threshold": run.steps_to_threshold,
+                "solved": run.solved,
+                "greedy_eval_mean": run.greedy_eval_mean,
+                "env_steps": run.env_steps,
+                "wall_s": run.wall_s,
+                "checkpoint": paths.checkpoint,
+            })
+        );
+    } else {
+        let stt = run.steps_to_threshold.map(|s| s.to_string()).unwrap_or_else(|| format!("none within {}", cfg.budget));
+        println!("PPO seed {}: {} updates, {} env steps, {} episodes", run.seed, run.updates, run.env_steps, run.episodes);
+        println!("  steps to mean-{} return ≥ {}: {stt}", cfg.window, cfg.threshold);
+        println!(
+            "  greedy evaluation over {} episodes: mean {:.1}, worst {:.1}",
+            run.greedy_eval_returns.len(),
+            run.greedy_eval_mean,
+            run.greedy_eval_min
+        );
+        let t = run.timing;
+        println!(
+            "  wall {:.3} s ({:.0} steps/s): acting {:.3} s, GAE {:.4} s, update {:.3} s, eval {:.3} s",
+            run.wall_s,
+            run.env_steps as f64 / run.wall_s,
+            t.act_s,
+            t.gae_s,
+            t.update_s,
+            t.eval_s
+        );
+        if let Some(l) = run.loadavg {
+            println!("  load average at start: {:.2} {:.2} {:.2}", l[0], l[1], l[2]);
+        }
+        println!("  wrote {}, {}, {}", paths.json.display(), paths.checkpoint.display(), paths.csv.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,269 @@
+//! Every PPO hyperparameter and switch, as one serde struct. The defaults are the study's
+//! adopted configuration; a TOML file may override any subset, unknown keys are rejected and
+//! [`Config::validate`] refuses NaN and out-of-range values with a message naming the key.
+
+use crate::plant::{InitDist, Integrator};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Which policy head turns actor outputs into actions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum HeadConfig {
+    /// Softmax over `n` discrete actions (CartPole: 2, push −x / push +x).
+    Categorical { n: usize },
+}
+
+impl Default for HeadConfig {
+    fn default() -> Self {
+        HeadConfig::Categorical { n: 2 }
+    }
+}
+
+/// A PPO run's configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Parallel environments per rollout.
+    pub num_envs: usize,
+    /// Steps per environment per rollout (batch = `num_envs · num_steps`).
+    pub num_steps: usize,
+    /// Environment-step budget; the run does `budget / batch` updates.
+    pub budget: u64,
+    /// Mean return over the last `window` finished episodes that counts as solved.
+    pub threshold: f64,
+    /// Episodes in the moving window for the threshold.
+    pub window: usize,
+    /// Stop as soon as the threshold is reached (default: train to the budget, as the study).
+    pub stop_at_threshold: bool,
+    /// Greedy evaluation episodes after training.
+    pub eval_episodes: usize,
+    pub gamma: f64,
+    pub gae_lambda: f64,
+    pub lr: f64,
+    pub anneal_lr: bool,
+    pub epochs: usize,
+    pub minibatches: usize,
+    pub clip_eps: f64,
+    pub ent_coef: f64,
+    pub vf_coef: f64,
+    pub max_grad_norm: f64,
+    pub adam_eps: f64,
+    /// Hidden widths of both the actor and the critic.
+    pub hidden: Vec<usize>,
+    pub head: HeadConfig,
+    /// Ablation switches: λ = 1; raw advantages; unclipped ratio; one epoch of one minibatch.
+    pub no_gae: bool,
+    pub no_adv_norm: bool,
+    pub no_clip: bool,
+    pub no_multi_epoch: bool,
+    /// Fold γ·V(s_final) into the reward of a truncated step (off only to show the bug).
+    pub truncation_bootstrap: bool,
+    /// Where training episodes start.
+    pub init: InitDist,
+    pub integrator: Integrator,
+    pub max_episode_steps: u32,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            num_envs: 8,
+            num_steps: 128,
+            budget: 150_000,
+            threshold: 475.0,
+            window: 100,
+            stop_at_threshold: false,
+            eval_episodes: 100,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            lr: 2e-3,
+            anneal_lr: true,
+            epochs: 10,
+            minibatches: 4,
+            clip_eps: 0.2,
+            ent_coef: 0.01,
+            vf_coef: 0.5,
+            max_grad_norm: 0.5,
+            adam_eps: 1e-5,
+            hidden: vec![64, 64],
+            head: HeadConfig::default(),
+            no_gae: false,
+            no_adv_norm: false,
+            no_clip: false,
+            no_multi_epoch: false,
+            truncation_bootstrap: true,
+            init: InitDist::default(),
+            integrator: Integrator::Explicit,
+            max_episode_steps: crate::plant::env::MAX_EPISODE_STEPS,
+        }
+    }
+}
+
+fn bad(key: &str, detail: String) -> Error {
+    Error::invalid(format!("config key '{key}'"), detail)
+}
+
+fn in_range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<()> {
+    let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
+    if ok {
+        Ok(())
+    } else {
+        let l = if lo_open { "(" } else { "[" };
+        Err(bad(key, format!("{v} is outside {l}{lo}, {hi}]")))
+    }
+}
+
+fn at_least(key: &str, v: usize, lo: usize) -> Result<()> {
+    if v >= lo {
+        Ok(())
+    } else {
+        Err(bad(key, format!("{v} must be at least {lo}")))
+    }
+}
+
+impl Config {
+    /// Parse a TOML file's text (unknown keys are an error), then validate.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Config> {
+        let cfg: Config = toml::from_str(text).map_err(|e| {
+            let msg = e.message().replace('\n', " ");
+            // Quote the offending line so the key is named even when the message does not.
+            let place = e
+                .span()
+                .map(|sp| {
+                    let line_no = text[..sp.start.min(text.len())].matches('\n').count() + 1;
+                    let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
+                    format!(" at line {line_no} `{line}`")
+                })
+                .unwrap_or_default();
+            Error::invalid(format!("config {origin}{place}"), msg)
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Read and parse a TOML config file.
+    pub fn from_toml_file(path: &std::path::Path) -> Result<Config> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Config::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Transitions per update.
+    pub fn batch_size(&self) -> usize {
+        self.num_envs * self.num_steps
+    }
+    /// Number of updates the budget allows (CleanRL's `total_timesteps // batch_size`).
+    pub fn num_updates(&self) -> usize {
+        (self.budget / self.batch_size() as u64) as usize
+    }
+    /// λ actually used (`no_gae` makes it 1: GAE(γ, 1) is the Monte-Carlo advantage).
+    pub fn lambda(&self) -> f64 {
+        if self.no_gae {
+            1.0
+        } else {
+            self.gae_lambda
+        }
+    }
+    /// `(epochs, minibatches)` actually used.
+    pub fn schedule(&self) -> (usize, usize) {
+        if self.no_multi_epoch {
+            (1, 1)
+        } else {
+            (self.epochs, self.minibatches)
+        }
+    }
+
+    /// Check every value; the error names the key and the allowed range.
+    pub fn validate(&self) -> Result<()> {
+        at_least("num_envs", self.num_envs, 1)?;
+        at_least("num_steps", self.num_steps, 1)?;
+        at_least("window", self.window, 1)?;
+        at_least("epochs", self.epochs, 1)?;
+        at_least("minibatches", self.minibatches, 1)?;
+        at_least("max_episode_steps", self.max_episode_steps as usize, 1)?;
+        if self.num_envs > 4096 || self.num_steps > 1 << 16 {
+            return Err(bad("num_envs", "num_envs ≤ 4096 and num_steps ≤ 65536".into()));
+        }
+        if self.batch_size() % self.minibatches != 0 {
+            return Err(bad(
+                "minibatches",
+                format!("{} does not divide the batch of {}", self.minibatches, self.batch_size()),
+            ));
+        }
+        if self.budget < self.batch_size() as u64 {
+            return Err(bad("budget", format!("{} is less than one batch ({})", self.budget, self.batch_size())));
+        }
+        if self.budget > 1 << 40 {
+            return Err(bad("budget", format!("{} is absurdly large", self.budget)));
+        }
+        in_range("threshold", self.threshold, f64::MIN, f64::MAX, false)?;
+        in_range("gamma", self.gamma, 0.0, 1.0, true)?;
+        in_range("gae_lambda", self.gae_lambda, 0.0, 1.0, false)?;
+        in_range("lr", self.lr, 0.0, 1.0, true)?;
+        in_range("clip_eps", self.clip_eps, 0.0, 1.0, true)?;
+        in_range("ent_coef", self.ent_coef, 0.0, 10.0, false)?;
+        in_range("vf_coef", self.vf_coef, 0.0, 100.0, false)?;
+        in_range("max_grad_norm", self.max_grad_norm, 0.0, 1e9, true)?;
+        in_range("adam_eps", self.adam_eps, 0.0, 1.0, true)?;
+        if self.hidden.is_empty() || self.hidden.iter().any(|&w| w == 0 || w > 4096) {
+            return Err(bad("hidden", format!("{:?}: need at least one layer, widths 1..=4096", self.hidden)));
+        }
+        match self.head {
+            HeadConfig::Categorical { n } if !(2..=64).contains(&n) => {
+                return Err(bad("head", format!("categorical n = {n} (expected 2..=64)")))
+            }
+            _ => {}
+        }
+        if let InitDist::Uniform { low, high } = &self.init {
+            for i in 0..4 {
+                if !(low[i].is_finite() && high[i].is_finite() && low[i] <= high[i]) {
+                    return Err(bad("init", format!("component {i}: need finite low ≤ high, got {} .. {}", low[i], high[i])));
+                }
+            }
+        }
+        if let InitDist::Fixed(s) = &self.init {
+            if s.iter().any(|v| !v.is_finite()) {
+                return Err(bad("init", format!("fixed state {s:?} is not finite")));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_study_configuration_and_valid() {
+        let c = Config::default();
+        c.validate().unwrap();
+        assert_eq!(c.batch_size(), 1024);
+        assert_eq!(c.num_updates(), 146);
+        assert_eq!(Config::from_toml("", "empty").unwrap(), c);
+    }
+
+    #[test]
+    fn toml_overrides_and_rejections() {
+        let c = Config::from_toml("lr = 1e-3\nno_clip = true\n[init.uniform]\nlow = [-0.05, -1.0, -0.05, -1.0]\nhigh = [0.05, 1.0, 0.05, 1.0]\n", "t").unwrap();
+        assert_eq!(c.lr, 1e-3);
+        assert!(c.no_clip);
+        assert_eq!(c.init, InitDist::widened_velocities(1.0));
+        let c = Config::from_toml("integrator = \"semi-implicit\"", "t").unwrap();
+        assert_eq!(c.integrator, Integrator::SemiImplicit);
+        for (text, needle) in [
+            ("lrr = 1e-3", "lrr"),
+            ("lr = nan", "lr"),
+            ("gamma = 1.5", "gamma"),
+            ("minibatches = 3", "minibatches"),
+            ("hidden = []", "hidden"),
+            ("budget = 10", "budget"),
+            ("clip_eps = -0.2", "clip_eps"),
+            ("lr = \"fast\"", "lr"),
+        ] {
+            let e = Config::from_toml(text, "t").unwrap_err().to_string();
+            assert!(e.contains(needle), "{text}: {e}");
+            assert!(!e.contains('\n'), "{text}: multi-line error {e}");
+        }
+    }
+}

@@ -1,0 +1,385 @@
+//! The PPO update: for each epoch a fresh shuffle (from `Stream::Minibatch`), for each
+//! minibatch the clipped-surrogate-plus-entropy loss on the actor and ½·MSE on the critic,
+//! gradients by the hand-written backward passes, one joint gradient-norm clip over actor,
+//! head and critic (as CleanRL clips its single module), then Adam. The two loss functions are
+//! generic over the scalar so the gradient check runs this exact code in f64.
+
+use super::head::PolicyHead;
+use super::rollout::{Buffer, OBS_DIM};
+use crate::nn::{clip_global_norm, Adam, Mlp, Real, Workspace};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// One minibatch, contiguous.
+pub struct MiniBatch<'a, T> {
+    pub n: usize,
+    pub obs: &'a [T],
+    pub act: &'a [T],
+    pub logp_old: &'a [T],
+    /// Advantages as the loss should see them (already normalised if that is on).
+    pub adv: &'a [T],
+    pub ret: &'a [T],
+}
+
+/// Diagnostics of the actor loss on one minibatch.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ActorStats {
+    /// The clipped surrogate alone (no entropy term).
+    pub policy_loss: f64,
+    pub entropy: f64,
+    pub approx_kl: f64,
+    pub clip_frac: f64,
+    /// `policy_loss − ent_coef · entropy`: what the gradient is of.
+    pub total: f64,
+}
+
+/// Actor loss `mean(max(−A·r, −A·clip(r, 1±ε))) − c_e·mean(H)` (no max/clip when `clip` is
+/// None) and its gradient: network parameters into `grad`, head parameters into `head_grad`.
+#[allow(clippy::too_many_arguments)]
+pub fn actor_loss_grad<T: Real>(
+    actor: &Mlp<T>,
+    head: &dyn PolicyHead<T>,
+    ws: &mut Workspace<T>,
+    mb: &MiniBatch<T>,
+    clip: Option<f64>,
+    ent_coef: f64,
+    d_out: &mut [T],
+    grad: &mut [T],
+    head_grad: &mut [T],
+) -> ActorStats {
+    let n = mb.n;
+    let n_out = head.n_outputs();
+    let ad = head.action_dim();
+    let out = actor.forward(mb.obs, n, ws);
+    head_grad.iter_mut().for_each(|g| *g = T::ZERO);
+    let inv_n = 1.0 / n as f64;
+    let c_ent = T::from_f64(-ent_coef * inv_n);
+    let mut s = ActorStats::default();
+    for i in 0..n {
+        let o = &out[i * n_out..(i + 1) * n_out];
+        let a = &mb.act[i * ad..(i + 1) * ad];
+        let logp = head.log_prob(o, a).to_f64();
+        let log_ratio = logp - mb.logp_old[i].to_f64();
+        let ratio = log_ratio.exp();
+        let adv = mb.adv[i].to_f64();
+        let unclipped = -adv * ratio;
+        // ∂(sample loss)/∂ratio; zero where the clipped branch wins (it is flat in the ratio).
+        let (loss_i, dl_dratio) = match clip {
+            None => (unclipped, -adv),
+            Some(eps) => {
+                let clipped = -adv * ratio.clamp(1.0 - eps, 1.0 + eps);
+                if (ratio - 1.0).abs() > eps {
+                    s.clip_frac += 1.0;
+                }
+                if unclipped >= clipped {
+                    (unclipped, -adv)
+                } else {
+                    (clipped, 0.0)
+                }
+            }
+        };
+        s.policy_loss += loss_i;
+        s.approx_kl += (ratio - 1.0) - log_ratio;
+        let c_logp = T::from_f64(dl_dratio * ratio * inv_n);
+        let (_, h) = head.backward(o, a, c_logp, c_ent, &mut d_out[i * n_out..(i + 1) * n_out], head_grad);
+        s.entropy += h.to_f64();
+    }
+    s.policy_loss *= inv_n;
+    s.entropy *= inv_n;
+    s.approx_kl *= inv_n;
+    s.clip_frac *= inv_n;
+    s.total = s.policy_loss - ent_coef * s.entropy;
+    actor.backward(n, d_out, ws, grad);
+    s
+}
+
+/// Critic loss `vf_coef · ½·mean((V − R)²)` and its gradient into `grad`; returns the
+/// unweighted ½·MSE (CleanRL's `v_loss` without value clipping).
+#[allow(clippy::too_many_arguments)]
+pub fn critic_loss_grad<T: Real>(
+    critic: &Mlp<T>,
+    ws: &mut Workspace<T>,
+    obs: &[T],
+    ret: &[T],
+    n: usize,
+    vf_coef: f64,
+    d_out: &mut [T],
+    grad: &mut [T],
+) -> f64 {
+    let v = critic.forward(obs, n, ws);
+    let mut loss = 0.0;
+    let scale = T::from_f64(vf_coef / n as f64);
+    for i in 0..n {
+        let e = v[i] - ret[i];
+        loss += e.to_f64() * e.to_f64();
+        d_out[i] = scale * e;
+    }
+    critic.backward(n, d_out, ws, grad);
+    0.5 * loss / n as f64
+}
+
+/// Settings of one update.
+#[derive(Clone, Copy, Debug)]
+pub struct UpdateSettings {
+    pub epochs: usize,
+    pub minibatches: usize,
+    pub clip: Option<f64>,
+    pub adv_norm: bool,
+    pub ent_coef: f64,
+    pub vf_coef: f64,
+    pub max_grad_norm: f64,
+    pub lr: f64,
+}
+
+/// Averages over an update's minibatches.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct UpdateStats {
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub approx_kl: f64,
+    pub clip_frac: f64,
+    pub grad_norm: f64,
+}
+
+/// Optimiser state and every buffer the update needs, allocated once per run.
+pub struct Learner {
+    actor_ws: Workspace<f32>,
+    critic_ws: Workspace<f32>,
+    actor_grad: Vec<f32>,
+    critic_grad: Vec<f32>,
+    head_grad: Vec<f32>,
+    actor_adam: Adam<f32>,
+    critic_adam: Adam<f32>,
+    head_adam: Adam<f32>,
+    perm: Vec<usize>,
+    mb_obs: Vec<f32>,
+    mb_act: Vec<f32>,
+    mb_logp: Vec<f32>,
+    mb_adv: Vec<f32>,
+    mb_ret: Vec<f32>,
+    d_actor: Vec<f32>,
+    d_critic: Vec<f32>,
+}
+
+impl Learner {
+    pub fn new(actor: &Mlp<f32>, critic: &Mlp<f32>, head: &dyn PolicyHead<f32>, batch: usize, mb: usize, adam_eps: f64) -> Self {
+        let ad = head.action_dim();
+        Learner {
+            actor_ws: Workspace::new(actor, mb),
+            critic_ws: Workspace::new(critic, mb),
+            actor_grad: vec![0.0; actor.n_params()],
+            critic_grad: vec![0.0; critic.n_params()],
+            head_grad: vec![0.0; head.params().len()],
+            actor_adam: Adam::new(actor.n_params(), adam_eps),
+            critic_adam: Adam::new(critic.n_params(), adam_eps),
+            head_adam: Adam::new(head.params().len(), adam_eps),
+            perm: (0..batch).collect(),
+            mb_obs: vec![0.0; mb * OBS_DIM],
+            mb_act: vec![0.0; mb * ad],
+            mb_logp: vec![0.0; mb],
+            mb_adv: vec![0.0; mb],
+            mb_ret: vec![0.0; mb],
+            d_actor: vec![0.0; mb * head.n_outputs()],
+            d_critic: vec![0.0; mb],
+        }
+    }
+
+    /// One PPO update on `buf` with advantages `adv` and returns `ret`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(
+        &mut self,
+        actor: &mut Mlp<f32>,
+        critic: &mut Mlp<f32>,
+        head: &mut dyn PolicyHead<f32>,
+        buf: &Buffer,
+        adv: &[f32],
+        ret: &[f32],
+        set: &UpdateSettings,
+        rng: &mut ChaCha8Rng,
+    ) -> UpdateStats {
+        let batch = buf.len();
+        let mb = batch / set.minibatches;
+        let ad = head.action_dim();
+        let mut st = UpdateStats::default();
+        for _ in 0..set.epochs {
+            // Fisher–Yates from the minibatch stream; the permutation restarts from identity
+            // each epoch so it depends only on the draws.
+            for (i, p) in self.perm.iter_mut().enumerate() {
+                *p = i;
+            }
+            for i in (1..batch).rev() {
+                let j = rng.random_range(0..=i);
+                self.perm.swap(i, j);
+            }
+            for m in 0..set.minibatches {
+                let idx = &self.perm[m * mb..(m + 1) * mb];
+                for (r, &i) in idx.iter().enumerate() {
+                    self.mb_obs[r * OBS_DIM..(r + 1) * OBS_DIM].copy_from_slice(&buf.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+                    self.mb_act[r * ad..(r + 1) * ad].copy_from_slice(&buf.act[i * ad..(i + 1) * ad]);
+                    self.mb_logp[r] = buf.logp[i];
+                    self.mb_adv[r] = adv[i];
+                    self.mb_ret[r] = ret[i];
+                }
+                if set.adv_norm {
+                    normalise(&mut self.mb_adv[..mb]);
+                }
+                let batch_view = MiniBatch {
+                    n: mb,
+                    obs: &self.mb_obs[..mb * OBS_DIM],
+                    act: &self.mb_act[..mb * ad],
+                    logp_old: &self.mb_logp[..mb],
+                    adv: &self.mb_adv[..mb],
+                    ret: &self.mb_ret[..mb],
+                };
+                let a = actor_loss_grad(
+                    actor,
+                    &*head,
+                    &mut self.actor_ws,
+                    &batch_view,
+                    set.clip,
+                    set.ent_coef,
+                    &mut self.d_actor,
+                    &mut self.actor_grad,
+                    &mut self.head_grad,
+                );
+                let v = critic_loss_grad(
+                    critic,
+                    &mut self.critic_ws,
+                    batch_view.obs,
+                    batch_view.ret,
+                    mb,
+                    set.vf_coef,
+                    &mut self.d_critic,
+                    &mut self.critic_grad,
+                );
+                let norm = clip_global_norm(
+                    &mut [&mut self.actor_grad[..], &mut self.head_grad[..], &mut self.critic_grad[..]],
+                    set.max_grad_norm,
+                );
+                self.actor_adam.step(actor.params_mut(), &self.actor_grad, set.lr);
+                self.critic_adam.step(critic.params_mut(), &self.critic_grad, set.lr);
+                if !self.head_grad.is_empty() {
+                    self.head_adam.step(head.params_mut(), &self.head_grad, set.lr);
+                }
+                st.policy_loss += a.policy_loss;
+                st.entropy += a.entropy;
+                st.approx_kl += a.approx_kl;
+                st.clip_frac += a.clip_frac;
+                st.value_loss += v;
+                st.grad_norm += norm;
+            }
+        }
+        let k = (set.epochs * set.minibatches) as f64;
+        st.policy_loss /= k;
+        st.value_loss /= k;
+        st.entropy /= k;
+        st.approx_kl /= k;
+        st.clip_frac /= k;
+        st.grad_norm /= k;
+        st
+    }
+}
+
+/// Standardise in place: zero mean, unit (unbiased, as `torch.std`) deviation, +1e−8.
+pub fn normalise(x: &mut [f32]) {
+    let n = x.len() as f64;
+    let mean = x.iter().map(|&v| v as f64).sum::<f64>() / n;
+    let var = x.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    let inv = 1.0 / (var.sqrt() + 1e-8);
+    for v in x.iter_mut() {
+        *v = ((*v as f64 - mean) * inv) as f32;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nn::init::orthogonal_mlp;
+    use crate::ppo::head::Categorical;
+    use crate::rng::{stream, Stream};
+
+    /// Max over parameters of |analytic − central FD| / max(|analytic| + |FD|, 1e−7).
+    fn worst_rel(analytic: &[f64], params: &mut [f64], mut loss: impl FnMut(&[f64]) -> f64) -> (f64, usize) {
+        let mut worst = (0.0f64, 0);
+        for i in 0..params.len() {
+            let h = 1e-6 * params[i].abs().max(1.0);
+            let p0 = params[i];
+            params[i] = p0 + h;
+            let up = loss(params);
+            params[i] = p0 - h;
+            let dn = loss(params);
+            params[i] = p0;
+            let fd = (up - dn) / (2.0 * h);
+            let rel = (fd - analytic[i]).abs() / (fd.abs() + analytic[i].abs()).max(1e-7);
+            if rel > worst.0 {
+                worst = (rel, i);
+            }
+        }
+        worst
+    }
+
+    /// The real actor and critic losses, in f64, on a 4-64-64 network with state-like inputs,
+    /// old log-probabilities perturbed so that some ratios fall outside the clip range.
+    #[test]
+    fn gradient_check_actor_and_critic_losses_f64() {
+        let mut rng = stream(11, Stream::Checks(43));
+        let n = 24;
+        // Larger output gain than training's 0.01 so the logits, ratios and entropy gradient
+        // are far from trivially small.
+        let mut actor: Mlp<f64> = orthogonal_mlp(&[4, 64, 64, 2], 2f64.sqrt(), 1.0, &mut rng);
+        let mut critic: Mlp<f64> = orthogonal_mlp(&[4, 64, 64, 1], 2f64.sqrt(), 1.0, &mut rng);
+        for (i, p) in actor.params_mut().iter_mut().chain(critic.params_mut().iter_mut()).enumerate() {
+            *p += 0.003 * (((i * 7919) % 13) as f64 - 6.0);
+        }
+        let head = Categorical { n: 2 };
+        let obs: Vec<f64> = (0..n * 4).map(|_| rng.random_range(-0.5..0.5)).collect();
+        let act: Vec<f64> = (0..n).map(|_| rng.random_range(0..2) as f64).collect();
+        let adv: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ret: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..50.0)).collect();
+        let mut ws = Workspace::new(&actor, n);
+        let out = actor.forward(&obs, n, &mut ws).to_vec();
+        let logp_old: Vec<f64> = (0..n)
+            .map(|i| PolicyHead::<f64>::log_prob(&head, &out[2 * i..2 * i + 2], &act[i..i + 1]) + rng.random_range(-0.4..0.4))
+            .collect();
+        let mut d_out = vec![0.0; n * 2];
+        let mut report = Vec::new();
+        for clip in [Some(0.2), None] {
+            let mut grad = vec![0.0; actor.n_params()];
+            let mb = MiniBatch { n, obs: &obs, act: &act, logp_old: &logp_old, adv: &adv, ret: &ret };
+            let st = actor_loss_grad(&actor, &head, &mut ws, &mb, clip, 0.01, &mut d_out, &mut grad, &mut []);
+            if clip.is_some() {
+                assert!(st.clip_frac > 0.1 && st.clip_frac < 0.9, "clip fraction {}", st.clip_frac);
+            }
+            let sizes = actor.sizes().to_vec();
+            let mut params = actor.params().to_vec();
+            let (worst, at) = worst_rel(&grad, &mut params, |p| {
+                let mut net = Mlp::<f64>::zeros(&sizes);
+                net.params_mut().copy_from_slice(p);
+                let mut ws = Workspace::new(&net, n);
+                let mut d = vec![0.0; n * 2];
+                let mut g = vec![0.0; net.n_params()];
+                actor_loss_grad(&net, &head, &mut ws, &mb, clip, 0.01, &mut d, &mut g, &mut []).total
+            });
+            report.push(format!("actor (clip {clip:?}): max rel err {worst:.2e} over {} params (at {at})", grad.len()));
+            assert!(worst < 1e-6, "{}", report.last().unwrap());
+        }
+        let mut cws = Workspace::new(&critic, n);
+        let mut grad = vec![0.0; critic.n_params()];
+        let mut d = vec![0.0; n];
+        critic_loss_grad(&critic, &mut cws, &obs, &ret, n, 0.5, &mut d, &mut grad);
+        let sizes = critic.sizes().to_vec();
+        let mut params = critic.params().to_vec();
+        let (worst, at) = worst_rel(&grad, &mut params, |p| {
+            let mut net = Mlp::<f64>::zeros(&sizes);
+            net.params_mut().copy_from_slice(p);
+            let mut ws = Workspace::new(&net, n);
+            let mut d = vec![0.0; n];
+            let mut g = vec![0.0; net.n_params()];
+            0.5 * critic_loss_grad(&net, &mut ws, &obs, &ret, n, 0.5, &mut d, &mut g)
+        });
+        report.push(format!("critic: max rel err {worst:.2e} over {} params (at {at})", grad.len()));
+        println!("gradient check, analytic vs central finite differences (f64, h = 1e-6):\n  {}", report.join("\n  "));
+        assert!(worst < 1e-6, "{}", report.last().unwrap());
+    }
+}
