@@ -26,8 +26,8 @@ pub mod control;
 pub mod error;
 pub mod io;
 pub mod nn;
-pub mod ppo;
 pub mod plant;
+pub mod ppo;
 pub mod rng;
 
 pub use error::{Error, Result};

@@ -14,11 +14,16 @@ pub struct Args {
     /// Print as JSON.
     #[arg(long)]
     json: bool,
+    /// `bench ppo`: number of full training runs (seeds 0, 1, …) to time.
+    #[arg(long, default_value_t = 1)]
+    runs: u64,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum What {
     Env,
+    /// PPO: one minibatch step, and whole 150k-step training runs on one thread.
+    Ppo,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -45,6 +50,7 @@ pub fn run(args: Args) -> CliResult {
                 }
             }
         }
+        What::Ppo => super::bench_ppo::run(args.seconds, args.runs, args.json, load)?,
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! Subcommand definitions and dispatch. Each subcommand's printing lives in its own file.
 
 mod bench;
+mod bench_ppo;
 mod rollout;
 mod train;
 mod verify;

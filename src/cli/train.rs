@@ -63,7 +63,9 @@ pub fn run(args: Args) -> CliResult {
     let run = ppo::train(&cfg, args.seed)?;
     let paths = ppo::write_run(&args.out, &run)?;
     if run.clip_never_engaged {
-        eprintln!("warning: clip fraction was 0.000 on every update: the clip never engaged (this is A2C, not PPO)");
+        eprintln!(
+            "warning: clip fraction was 0.000 on every update: the clip never engaged (this is A2C, not PPO)"
+        );
     }
     if args.json {
         println!(
@@ -79,8 +81,14 @@ pub fn run(args: Args) -> CliResult {
             })
         );
     } else {
-        let stt = run.steps_to_threshold.map(|s| s.to_string()).unwrap_or_else(|| format!("none within {}", cfg.budget));
-        println!("PPO seed {}: {} updates, {} env steps, {} episodes", run.seed, run.updates, run.env_steps, run.episodes);
+        let stt = run
+            .steps_to_threshold
+            .map(|s| s.to_string())
+            .unwrap_or_else(|| format!("none within {}", cfg.budget));
+        println!(
+            "PPO seed {}: {} updates, {} env steps, {} episodes",
+            run.seed, run.updates, run.env_steps, run.episodes
+        );
         println!("  steps to mean-{} return ≥ {}: {stt}", cfg.window, cfg.threshold);
         println!(
             "  greedy evaluation over {} episodes: mean {:.1}, worst {:.1}",

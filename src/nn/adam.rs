@@ -78,7 +78,11 @@ mod tests {
         let mut adam = Adam::<f64>::new(3, 1e-5);
         let mut p = vec![1.0, 2.0, 3.0];
         adam.step(&mut p, &[0.5, -2.0, 1e-3], 0.1);
-        let want = [1.0 - 0.1 * 0.5 / (0.5 + 1e-5), 2.0 + 0.1 * 2.0 / (2.0 + 1e-5), 3.0 - 0.1 * 1e-3 / (1e-3 + 1e-5)];
+        let want = [
+            1.0 - 0.1 * 0.5 / (0.5 + 1e-5),
+            2.0 + 0.1 * 2.0 / (2.0 + 1e-5),
+            3.0 - 0.1 * 1e-3 / (1e-3 + 1e-5),
+        ];
         for (a, b) in p.iter().zip(want) {
             assert!((a - b).abs() < 1e-12, "{a} vs {b}");
         }

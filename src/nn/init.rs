@@ -48,7 +48,12 @@ pub fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut ChaCha8Rng) -> 
 
 /// An MLP with orthogonal weights (`hidden_gain` on every layer but the last, `out_gain` there)
 /// and zero biases, drawing from `rng` layer by layer.
-pub fn orthogonal_mlp<T: Real>(sizes: &[usize], hidden_gain: f64, out_gain: f64, rng: &mut ChaCha8Rng) -> Mlp<T> {
+pub fn orthogonal_mlp<T: Real>(
+    sizes: &[usize],
+    hidden_gain: f64,
+    out_gain: f64,
+    rng: &mut ChaCha8Rng,
+) -> Mlp<T> {
     let mut net = Mlp::zeros(sizes);
     let last = net.n_layers() - 1;
     for l in 0..net.n_layers() {

@@ -263,6 +263,7 @@ mod tests {
 
     /// Backward against central differences of a fixed linear functional of the outputs, f64.
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn backward_matches_finite_differences() {
         let mut rng = crate::rng::stream(5, crate::rng::Stream::Checks(40));
         let mut net: Mlp<f64> = super::super::init::orthogonal_mlp(&[3, 7, 5, 2], 1.4, 0.7, &mut rng);

@@ -12,7 +12,7 @@ const ROUND_MAGIC: f32 = 12_582_912.0;
 /// tanh(x) to within a few 1e−7 absolute (see the test for the measured bound).
 #[inline(always)]
 pub fn fast_tanh(x: f32) -> f32 {
-    let x = if x > CLAMP { CLAMP } else if x < -CLAMP { -CLAMP } else { x };
+    let x = x.clamp(-CLAMP, CLAMP);
     // 2x·log2(e): e^{2x} = 2^t.
     let t = x * 2.885_39;
     let shifted = t + ROUND_MAGIC;

@@ -9,7 +9,6 @@
 use super::config::Config;
 use super::head;
 use super::metrics::to_csv;
-use super::rollout::OBS_DIM;
 use super::train::{Policy, RunResult};
 use crate::nn::Mlp;
 use crate::{Error, Result};
@@ -95,9 +94,7 @@ pub fn checkpoint_bytes(policy: &Policy) -> Result<Vec<u8>> {
     let views = data
         .iter()
         .zip(&bytes)
-        .map(|((name, shape, _), b)| {
-            TensorView::new(Dtype::F32, shape.clone(), b).map(|v| (name.clone(), v))
-        })
+        .map(|((name, shape, _), b)| TensorView::new(Dtype::F32, shape.clone(), b).map(|v| (name.clone(), v)))
         .collect::<std::result::Result<Vec<_>, _>>()
         .map_err(|e| Error::Numerical(format!("cannot build checkpoint tensor: {e}")))?;
     let json = serde_json::to_string(&meta).expect("serialisable");
@@ -109,15 +106,17 @@ pub fn checkpoint_bytes(policy: &Policy) -> Result<Vec<u8>> {
 /// Parse and check checkpoint bytes (`path` is only for messages).
 pub fn policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
     let corrupt = |detail: String| Error::Corrupt { path: path.into(), detail };
-    let st = SafeTensors::deserialize(bytes).map_err(|e| corrupt(format!("not a valid safetensors file: {e}")))?;
-    let (_, header) =
-        SafeTensors::read_metadata(bytes).map_err(|e| corrupt(format!("unreadable safetensors header: {e}")))?;
+    let st =
+        SafeTensors::deserialize(bytes).map_err(|e| corrupt(format!("not a valid safetensors file: {e}")))?;
+    let (_, header) = SafeTensors::read_metadata(bytes)
+        .map_err(|e| corrupt(format!("unreadable safetensors header: {e}")))?;
     let json = header
         .metadata()
         .as_ref()
         .and_then(|m| m.get(META_KEY))
         .ok_or_else(|| corrupt(format!("no '{META_KEY}' metadata: not a polebench checkpoint")))?;
-    let meta: Meta = serde_json::from_str(json).map_err(|e| corrupt(format!("bad checkpoint metadata: {e}")))?;
+    let meta: Meta =
+        serde_json::from_str(json).map_err(|e| corrupt(format!("bad checkpoint metadata: {e}")))?;
     if meta.format != FORMAT {
         return Err(corrupt(format!("format '{}', expected '{FORMAT}'", meta.format)));
     }
@@ -160,7 +159,8 @@ pub fn policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
                 t.shape()
             )));
         }
-        let v: Vec<f32> = t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+        let v: Vec<f32> =
+            t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
         if let Some(bad) = v.iter().position(|x| !x.is_finite()) {
             return Err(corrupt(format!("tensor '{name}' element {bad} is not finite")));
         }
@@ -217,5 +217,116 @@ pub fn write_run(dir: &Path, run: &RunResult) -> Result<RunPaths> {
     Ok(paths)
 }
 
-/// A checkpoint's observation width, for callers that want to check before acting.
-pub const OBSERVATION_WIDTH: usize = OBS_DIM;
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::Controller;
+
+    fn small_policy() -> Policy {
+        let cfg = Config { hidden: vec![16, 8], ..Config::default() };
+        let mut p = Policy::init(&cfg, 9);
+        // Distinct, non-trivial values in every tensor.
+        for (i, v) in p.actor.params_mut().iter_mut().chain(p.critic.params_mut()).enumerate() {
+            *v += (i as f32 * 0.37).sin() * 0.1;
+        }
+        p
+    }
+
+    #[test]
+    fn round_trip_is_exact_and_acts_the_same() {
+        let p = small_policy();
+        let bytes = checkpoint_bytes(&p).unwrap();
+        assert_eq!(bytes, checkpoint_bytes(&p).unwrap(), "serialisation must be byte-stable");
+        let q = policy_from_bytes(&bytes, Path::new("mem")).unwrap();
+        assert_eq!(p.actor, q.actor);
+        assert_eq!(p.critic, q.critic);
+        assert_eq!((q.seed, &q.config), (p.seed, &p.config));
+        for s in [[0.0, 0.0, 0.05, 0.0], [0.1, -0.3, -0.02, 0.4], [1.0, 1.0, 0.1, -1.0]] {
+            assert_eq!(p.act(&s), q.act(&s));
+        }
+    }
+
+    #[test]
+    fn every_damaged_file_is_an_error_not_a_panic() {
+        let p = small_policy();
+        let bytes = checkpoint_bytes(&p).unwrap();
+        let at = Path::new("ckpt");
+        // Truncations at many lengths, including inside the 8-byte length prefix and header.
+        for cut in (0..bytes.len()).step_by(37).chain([1, 7, 8, 9, bytes.len() - 1]) {
+            assert!(policy_from_bytes(&bytes[..cut], at).is_err(), "truncated to {cut} accepted");
+        }
+        // One flipped bit anywhere (header, metadata JSON, tensor data).
+        let mut flips = 0;
+        for pos in (0..bytes.len()).step_by(13) {
+            let mut b = bytes.clone();
+            b[pos] ^= 0x10;
+            let r = policy_from_bytes(&b, at);
+            assert!(r.is_err(), "bit flip at byte {pos} of {} accepted", bytes.len());
+            flips += 1;
+        }
+        assert!(flips > 100);
+        assert!(policy_from_bytes(b"not a checkpoint at all, just text", at).is_err());
+        assert!(matches!(policy_from_bytes(&[], at), Err(Error::Corrupt { .. })));
+    }
+
+    /// Re-sign a tampered metadata block so only the check under test can object.
+    fn with_meta(p: &Policy, edit: impl Fn(&mut Meta)) -> Vec<u8> {
+        let data = tensors(p);
+        let mut meta = Meta {
+            format: FORMAT.into(),
+            crate_version: env!("CARGO_PKG_VERSION").into(),
+            seed: p.seed,
+            config: p.config.clone(),
+            actor_sizes: p.actor.sizes().to_vec(),
+            critic_sizes: p.critic.sizes().to_vec(),
+            obs_spec: OBS_SPEC.into(),
+            action_spec: p.head.spec(),
+            checksum: String::new(),
+        };
+        edit(&mut meta);
+        meta.checksum = checksum(&meta, &data);
+        let bytes: Vec<Vec<u8>> = data.iter().map(|(_, _, v)| le_bytes(v)).collect();
+        let views: Vec<_> = data
+            .iter()
+            .zip(&bytes)
+            .map(|((n, s, _), b)| (n.clone(), TensorView::new(Dtype::F32, s.clone(), b).unwrap()))
+            .collect();
+        let info: HashMap<String, String> =
+            [(META_KEY.to_string(), serde_json::to_string(&meta).unwrap())].into();
+        safetensors::tensor::serialize(views, Some(info)).unwrap()
+    }
+
+    #[test]
+    fn mismatched_metadata_is_named_in_the_error() {
+        let p = small_policy();
+        type Edit = Box<dyn Fn(&mut Meta)>;
+        let cases: Vec<(Edit, &str)> = vec![
+            (Box::new(|m| m.crate_version = "0.0.1".into()), "written by polebench 0.0.1"),
+            (Box::new(|m| m.format = "other".into()), "format"),
+            (Box::new(|m| m.config.hidden = vec![16, 9]), "layer widths"),
+            (Box::new(|m| m.actor_sizes = vec![4, 16, 2]), "layer widths"),
+            (Box::new(|m| m.obs_spec = "f64[4]".into()), "observation spec"),
+            (Box::new(|m| m.action_spec = "gaussian(1)".into()), "action spec"),
+            (Box::new(|m| m.config.lr = -1.0), "lr"),
+        ];
+        for (edit, needle) in cases {
+            let e = policy_from_bytes(&with_meta(&p, edit), Path::new("x")).unwrap_err().to_string();
+            assert!(e.contains(needle), "expected '{needle}' in: {e}");
+        }
+        // A file that is valid safetensors but not ours.
+        let b = safetensors::tensor::serialize(
+            vec![("w".to_string(), TensorView::new(Dtype::F32, vec![1], &[0, 0, 0, 0]).unwrap())],
+            None,
+        )
+        .unwrap();
+        assert!(policy_from_bytes(&b, Path::new("x"))
+            .unwrap_err()
+            .to_string()
+            .contains("not a polebench checkpoint"));
+        // Non-finite weights are refused even with a valid checksum.
+        let mut q = p.clone();
+        q.actor.params_mut()[3] = f32::NAN;
+        let e = policy_from_bytes(&checkpoint_bytes(&q).unwrap(), Path::new("x")).unwrap_err().to_string();
+        assert!(e.contains("not finite"), "{e}");
+    }
+}

@@ -184,14 +184,17 @@ impl Config {
         if self.num_envs > 4096 || self.num_steps > 1 << 16 {
             return Err(bad("num_envs", "num_envs ≤ 4096 and num_steps ≤ 65536".into()));
         }
-        if self.batch_size() % self.minibatches != 0 {
+        if !self.batch_size().is_multiple_of(self.minibatches) {
             return Err(bad(
                 "minibatches",
                 format!("{} does not divide the batch of {}", self.minibatches, self.batch_size()),
             ));
         }
         if self.budget < self.batch_size() as u64 {
-            return Err(bad("budget", format!("{} is less than one batch ({})", self.budget, self.batch_size())));
+            return Err(bad(
+                "budget",
+                format!("{} is less than one batch ({})", self.budget, self.batch_size()),
+            ));
         }
         if self.budget > 1 << 40 {
             return Err(bad("budget", format!("{} is absurdly large", self.budget)));
@@ -206,7 +209,10 @@ impl Config {
         in_range("max_grad_norm", self.max_grad_norm, 0.0, 1e9, true)?;
         in_range("adam_eps", self.adam_eps, 0.0, 1.0, true)?;
         if self.hidden.is_empty() || self.hidden.iter().any(|&w| w == 0 || w > 4096) {
-            return Err(bad("hidden", format!("{:?}: need at least one layer, widths 1..=4096", self.hidden)));
+            return Err(bad(
+                "hidden",
+                format!("{:?}: need at least one layer, widths 1..=4096", self.hidden),
+            ));
         }
         match self.head {
             HeadConfig::Categorical { n } if !(2..=64).contains(&n) => {
@@ -217,7 +223,10 @@ impl Config {
         if let InitDist::Uniform { low, high } = &self.init {
             for i in 0..4 {
                 if !(low[i].is_finite() && high[i].is_finite() && low[i] <= high[i]) {
-                    return Err(bad("init", format!("component {i}: need finite low ≤ high, got {} .. {}", low[i], high[i])));
+                    return Err(bad(
+                        "init",
+                        format!("component {i}: need finite low ≤ high, got {} .. {}", low[i], high[i]),
+                    ));
                 }
             }
         }

@@ -28,7 +28,15 @@ pub trait PolicyHead<T: Real>: Send + Sync {
     fn entropy(&self, out: &[T]) -> T;
     /// For `f = c_logp·log π(action | out) + c_ent·H(out)`: write ∂f/∂out into `d_out` and add
     /// ∂f/∂(head params) into `d_params`. Returns `(log π, H)` so callers need not recompute.
-    fn backward(&self, out: &[T], action: &[T], c_logp: T, c_ent: T, d_out: &mut [T], d_params: &mut [T]) -> (T, T);
+    fn backward(
+        &self,
+        out: &[T],
+        action: &[T],
+        c_logp: T,
+        c_ent: T,
+        d_out: &mut [T],
+        d_params: &mut [T],
+    ) -> (T, T);
     /// The plant-facing action.
     fn to_control(&self, action: &[T]) -> Action;
     /// A description of the action space, stored in and checked against checkpoints.
@@ -125,7 +133,15 @@ impl<T: Real> PolicyHead<T> for Categorical {
         h
     }
 
-    fn backward(&self, out: &[T], action: &[T], c_logp: T, c_ent: T, d_out: &mut [T], _d: &mut [T]) -> (T, T) {
+    fn backward(
+        &self,
+        out: &[T],
+        action: &[T],
+        c_logp: T,
+        c_ent: T,
+        d_out: &mut [T],
+        _d: &mut [T],
+    ) -> (T, T) {
         let mut lp = [T::ZERO; 64];
         self.log_softmax(out, &mut lp);
         let a = action_index(action, self.n);

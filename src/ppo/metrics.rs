@@ -19,7 +19,14 @@ pub struct EpisodeLog {
 
 impl EpisodeLog {
     pub fn new(window: usize, threshold: f64) -> Self {
-        EpisodeLog { window, threshold, recent: Vec::with_capacity(window), next: 0, episodes: 0, steps_to_threshold: None }
+        EpisodeLog {
+            window,
+            threshold,
+            recent: Vec::with_capacity(window),
+            next: 0,
+            episodes: 0,
+            steps_to_threshold: None,
+        }
     }
 
     /// Record an episode that finished by global step `step`.

@@ -3,6 +3,7 @@
 //! safetensors checkpoints. Each of PPO's four ingredients (GAE, advantage normalisation, the
 //! clip, multi-epoch minibatching) is a config switch so the ablations change one flag.
 
+pub mod bench;
 pub mod checkpoint;
 pub mod config;
 pub mod gae;
@@ -12,7 +13,7 @@ pub mod rollout;
 pub mod train;
 pub mod update;
 
-pub use checkpoint::{load_checkpoint, write_run, RunPaths};
+pub use checkpoint::{checkpoint_bytes, load_checkpoint, write_run, RunPaths};
 pub use config::{Config, HeadConfig};
 pub use head::{Categorical, PolicyHead};
 pub use train::{train, Policy, RunResult};

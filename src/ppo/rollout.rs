@@ -117,6 +117,7 @@ impl Collector {
     }
 
     /// Fill `buf` with one rollout, logging finished episodes into `log`.
+    #[allow(clippy::too_many_arguments)]
     pub fn collect(
         &mut self,
         actor: &Mlp<f32>,

@@ -31,13 +31,25 @@ impl Clone for Policy {
     fn clone(&self) -> Self {
         let mut head = head::from_config(&self.config.head);
         head.params_mut().copy_from_slice(self.head.params());
-        Policy { actor: self.actor.clone(), critic: self.critic.clone(), head, config: self.config.clone(), seed: self.seed }
+        Policy {
+            actor: self.actor.clone(),
+            critic: self.critic.clone(),
+            head,
+            config: self.config.clone(),
+            seed: self.seed,
+        }
     }
 }
 
 impl std::fmt::Debug for Policy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Policy {{ seed: {}, actor: {:?}, head: {} }}", self.seed, self.actor.sizes(), self.head.spec())
+        write!(
+            f,
+            "Policy {{ seed: {}, actor: {:?}, head: {} }}",
+            self.seed,
+            self.actor.sizes(),
+            self.head.spec()
+        )
     }
 }
 
@@ -160,8 +172,14 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
         &policy.critic,
         ad,
     );
-    let mut learner =
-        Learner::new(&policy.actor, &policy.critic, &*policy.head, batch, batch / minibatches, config.adam_eps);
+    let mut learner = Learner::new(
+        &policy.actor,
+        &policy.critic,
+        &*policy.head,
+        batch,
+        batch / minibatches,
+        config.adam_eps,
+    );
     let mut shuffle = stream(seed, Stream::Minibatch);
     let mut log = EpisodeLog::new(config.window, config.threshold);
     let (mut adv, mut ret) = (vec![0.0f32; batch], vec![0.0f32; batch]);

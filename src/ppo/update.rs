@@ -163,7 +163,14 @@ pub struct Learner {
 }
 
 impl Learner {
-    pub fn new(actor: &Mlp<f32>, critic: &Mlp<f32>, head: &dyn PolicyHead<f32>, batch: usize, mb: usize, adam_eps: f64) -> Self {
+    pub fn new(
+        actor: &Mlp<f32>,
+        critic: &Mlp<f32>,
+        head: &dyn PolicyHead<f32>,
+        batch: usize,
+        mb: usize,
+        adam_eps: f64,
+    ) -> Self {
         let ad = head.action_dim();
         Learner {
             actor_ws: Workspace::new(actor, mb),
@@ -215,7 +222,8 @@ impl Learner {
             for m in 0..set.minibatches {
                 let idx = &self.perm[m * mb..(m + 1) * mb];
                 for (r, &i) in idx.iter().enumerate() {
-                    self.mb_obs[r * OBS_DIM..(r + 1) * OBS_DIM].copy_from_slice(&buf.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+                    self.mb_obs[r * OBS_DIM..(r + 1) * OBS_DIM]
+                        .copy_from_slice(&buf.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
                     self.mb_act[r * ad..(r + 1) * ad].copy_from_slice(&buf.act[i * ad..(i + 1) * ad]);
                     self.mb_logp[r] = buf.logp[i];
                     self.mb_adv[r] = adv[i];
@@ -299,11 +307,15 @@ mod tests {
     use crate::ppo::head::Categorical;
     use crate::rng::{stream, Stream};
 
-    /// Max over parameters of |analytic − central FD| / max(|analytic| + |FD|, 1e−7).
-    fn worst_rel(analytic: &[f64], params: &mut [f64], mut loss: impl FnMut(&[f64]) -> f64) -> (f64, usize) {
-        let mut worst = (0.0f64, 0);
+    /// Central differences for every parameter, compared with the analytic gradient. Returns
+    /// (max relative error over components with |g| ≥ 1e−3·max|g|, max |analytic − FD| / max|g|):
+    /// FD rounding noise is ~1e−10 absolute here, so components far below the gradient's scale
+    /// are judged by the second, scale-relative figure.
+    fn compare_fd(analytic: &[f64], params: &mut [f64], mut loss: impl FnMut(&[f64]) -> f64) -> (f64, f64) {
+        let gmax = analytic.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+        let (mut rel, mut scaled) = (0.0f64, 0.0f64);
         for i in 0..params.len() {
-            let h = 1e-6 * params[i].abs().max(1.0);
+            let h = 1e-5;
             let p0 = params[i];
             params[i] = p0 + h;
             let up = loss(params);
@@ -311,12 +323,13 @@ mod tests {
             let dn = loss(params);
             params[i] = p0;
             let fd = (up - dn) / (2.0 * h);
-            let rel = (fd - analytic[i]).abs() / (fd.abs() + analytic[i].abs()).max(1e-7);
-            if rel > worst.0 {
-                worst = (rel, i);
+            let err = (fd - analytic[i]).abs();
+            scaled = scaled.max(err / gmax);
+            if analytic[i].abs() >= 1e-3 * gmax {
+                rel = rel.max(err / analytic[i].abs());
             }
         }
-        worst
+        (rel, scaled)
     }
 
     /// The real actor and critic losses, in f64, on a 4-64-64 network with state-like inputs,
@@ -340,7 +353,10 @@ mod tests {
         let mut ws = Workspace::new(&actor, n);
         let out = actor.forward(&obs, n, &mut ws).to_vec();
         let logp_old: Vec<f64> = (0..n)
-            .map(|i| PolicyHead::<f64>::log_prob(&head, &out[2 * i..2 * i + 2], &act[i..i + 1]) + rng.random_range(-0.4..0.4))
+            .map(|i| {
+                PolicyHead::<f64>::log_prob(&head, &out[2 * i..2 * i + 2], &act[i..i + 1])
+                    + rng.random_range(-0.4..0.4)
+            })
             .collect();
         let mut d_out = vec![0.0; n * 2];
         let mut report = Vec::new();
@@ -353,7 +369,7 @@ mod tests {
             }
             let sizes = actor.sizes().to_vec();
             let mut params = actor.params().to_vec();
-            let (worst, at) = worst_rel(&grad, &mut params, |p| {
+            let (worst, scaled) = compare_fd(&grad, &mut params, |p| {
                 let mut net = Mlp::<f64>::zeros(&sizes);
                 net.params_mut().copy_from_slice(p);
                 let mut ws = Workspace::new(&net, n);
@@ -361,8 +377,11 @@ mod tests {
                 let mut g = vec![0.0; net.n_params()];
                 actor_loss_grad(&net, &head, &mut ws, &mb, clip, 0.01, &mut d, &mut g, &mut []).total
             });
-            report.push(format!("actor (clip {clip:?}): max rel err {worst:.2e} over {} params (at {at})", grad.len()));
-            assert!(worst < 1e-6, "{}", report.last().unwrap());
+            report.push(format!(
+                "actor loss (clip {clip:?}, {} params): max rel err {worst:.2e}, max abs err / max|g| {scaled:.2e}",
+                grad.len()
+            ));
+            assert!(worst < 1e-6 && scaled < 1e-7, "{}", report.last().unwrap());
         }
         let mut cws = Workspace::new(&critic, n);
         let mut grad = vec![0.0; critic.n_params()];
@@ -370,7 +389,7 @@ mod tests {
         critic_loss_grad(&critic, &mut cws, &obs, &ret, n, 0.5, &mut d, &mut grad);
         let sizes = critic.sizes().to_vec();
         let mut params = critic.params().to_vec();
-        let (worst, at) = worst_rel(&grad, &mut params, |p| {
+        let (worst, scaled) = compare_fd(&grad, &mut params, |p| {
             let mut net = Mlp::<f64>::zeros(&sizes);
             net.params_mut().copy_from_slice(p);
             let mut ws = Workspace::new(&net, n);
@@ -378,8 +397,14 @@ mod tests {
             let mut g = vec![0.0; net.n_params()];
             0.5 * critic_loss_grad(&net, &mut ws, &obs, &ret, n, 0.5, &mut d, &mut g)
         });
-        report.push(format!("critic: max rel err {worst:.2e} over {} params (at {at})", grad.len()));
-        println!("gradient check, analytic vs central finite differences (f64, h = 1e-6):\n  {}", report.join("\n  "));
-        assert!(worst < 1e-6, "{}", report.last().unwrap());
+        report.push(format!(
+            "critic loss ({} params): max rel err {worst:.2e}, max abs err / max|g| {scaled:.2e}",
+            grad.len()
+        ));
+        println!(
+            "gradient check, analytic vs central finite differences (f64, h = 1e-5):\n  {}",
+            report.join("\n  ")
+        );
+        assert!(worst < 1e-6 && scaled < 1e-7, "{}", report.last().unwrap());
     }
 }

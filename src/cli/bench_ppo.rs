@@ -1,0 +1,50 @@
+//! `polebench bench ppo`: the minibatch step against the figures measured for autograd
+//! frameworks and a hand-written reference, then whole training runs with their time split.
+
+use super::CliResult;
+use polebench::ppo::bench;
+
+pub fn run(seconds: f64, runs: u64, json: bool, load: Option<[f64; 3]>) -> CliResult {
+    // Calibrate the step count so one block lasts about `seconds / 5`.
+    let probe = bench::minibatch_step(20, 1);
+    let steps = ((seconds / 5.0) / (probe.ms_per_step * 1e-3)).clamp(20.0, 1e6) as usize;
+    let mb = bench::minibatch_step(steps, 5);
+    let mut rows = Vec::new();
+    for seed in 0..runs {
+        rows.push(bench::training_run(seed)?);
+    }
+    let load_after = polebench::bench::load_average();
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({"minibatch": mb, "runs": rows, "loadavg": load, "loadavg_after": load_after})
+        );
+        return Ok(());
+    }
+    println!("bench ppo: one thread; the machine is shared, so read the load average with the figures");
+    println!(
+        "  minibatch step (batch {}, actor 4-64-64-2 + critic 4-64-64-1, forward+backward+clip+Adam): {:.3} ms, {:.1} GFLOP/s (best of 5 × {} steps)",
+        mb.batch, mb.ms_per_step, mb.gflops, mb.steps
+    );
+    println!(
+        "    vs candle {:.1} ms ({:.1}×), burn {:.1} ms ({:.1}×), hand-written with fast tanh {:.2} ms ({:.1}×)",
+        bench::CANDLE_MS,
+        bench::CANDLE_MS / mb.ms_per_step,
+        bench::BURN_MS,
+        bench::BURN_MS / mb.ms_per_step,
+        bench::HANDWRITTEN_FAST_TANH_MS,
+        bench::HANDWRITTEN_FAST_TANH_MS / mb.ms_per_step
+    );
+    for r in &rows {
+        println!(
+            "  training run seed {}: {} env steps in {:.3} s = {:.0} steps/s; acting {:.3} s, GAE {:.4} s, update {:.3} s, eval {:.3} s",
+            r.seed, r.env_steps, r.wall_s, r.steps_per_s, r.act_s, r.gae_s, r.update_s, r.eval_s
+        );
+    }
+    for (what, l) in [("start", load), ("end", load_after)] {
+        if let Some(l) = l {
+            println!("  load average at {what}: {:.2} {:.2} {:.2}", l[0], l[1], l[2]);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,99 @@
+//! Speed of PPO, measured (never asserted): one minibatch step of the two 64-64 networks at
+//! batch 256 (forward, loss, backward, clip, Adam), the matrix-product kernels on the shapes that
+//! step uses, and whole training runs split into acting, GAE and update.
+
+use super::config::Config;
+use super::head::Categorical;
+use super::update::{actor_loss_grad, critic_loss_grad, normalise, MiniBatch};
+use crate::nn::init::orthogonal_mlp;
+use crate::nn::{clip_global_norm, Adam, Mlp, Workspace};
+use crate::rng::{stream, Stream};
+use crate::Result;
+use rand::Rng;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Reference figures measured on this machine by other implementations (ms per minibatch step).
+pub const CANDLE_MS: f64 = 3.3;
+pub const BURN_MS: f64 = 4.6;
+pub const HANDWRITTEN_FAST_TANH_MS: f64 = 0.55;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct MinibatchBench {
+    pub batch: usize,
+    pub steps: usize,
+    pub ms_per_step: f64,
+    /// Multiply-adds per step ×2, divided by the time.
+    pub gflops: f64,
+}
+
+/// Time `steps` full minibatch steps (actor 4-64-64-2, critic 4-64-64-1, batch 256), best of
+/// `repeats` blocks.
+pub fn minibatch_step(steps: usize, repeats: usize) -> MinibatchBench {
+    let batch = 256;
+    let mut rng = stream(0, Stream::Checks(60));
+    let g = std::f64::consts::SQRT_2;
+    let mut actor: Mlp<f32> = orthogonal_mlp(&[4, 64, 64, 2], g, 0.01, &mut rng);
+    let mut critic: Mlp<f32> = orthogonal_mlp(&[4, 64, 64, 1], g, 1.0, &mut rng);
+    let head = Categorical { n: 2 };
+    let obs: Vec<f32> = (0..batch * 4).map(|_| rng.random_range(-0.2..0.2)).collect();
+    let act: Vec<f32> = (0..batch).map(|_| rng.random_range(0..2) as f32).collect();
+    let logp: Vec<f32> = (0..batch).map(|_| -(2f32.ln()) + rng.random_range(-0.1..0.1)).collect();
+    let mut adv: Vec<f32> = (0..batch).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let ret: Vec<f32> = (0..batch).map(|_| rng.random_range(0.0..60.0)).collect();
+    let (mut aws, mut cws) = (Workspace::new(&actor, batch), Workspace::new(&critic, batch));
+    let (mut ag, mut cg) = (vec![0.0; actor.n_params()], vec![0.0; critic.n_params()]);
+    let (mut aa, mut ca) = (Adam::new(actor.n_params(), 1e-5), Adam::new(critic.n_params(), 1e-5));
+    let (mut da, mut dc) = (vec![0.0; batch * 2], vec![0.0; batch]);
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats {
+        let t = Instant::now();
+        for _ in 0..steps {
+            normalise(&mut adv);
+            let mb = MiniBatch { n: batch, obs: &obs, act: &act, logp_old: &logp, adv: &adv, ret: &ret };
+            actor_loss_grad(&actor, &head, &mut aws, &mb, Some(0.2), 0.01, &mut da, &mut ag, &mut []);
+            critic_loss_grad(&critic, &mut cws, &obs, &ret, batch, 0.5, &mut dc, &mut cg);
+            clip_global_norm(&mut [&mut ag[..], &mut cg[..]], 0.5);
+            aa.step(actor.params_mut(), &ag, 1e-4);
+            ca.step(critic.params_mut(), &cg, 1e-4);
+        }
+        best = best.min(t.elapsed().as_secs_f64() / steps as f64);
+    }
+    // Forward: Σ in·out per layer; backward: dW for every layer, dX for all but the first.
+    let macs = |s: &[usize]| {
+        let f: usize = s.windows(2).map(|w| w[0] * w[1]).sum();
+        let dx: usize = s.windows(2).skip(1).map(|w| w[0] * w[1]).sum();
+        2 * f + dx
+    };
+    let flop = 2.0 * batch as f64 * (macs(&[4, 64, 64, 2]) + macs(&[4, 64, 64, 1])) as f64;
+    MinibatchBench { batch, steps, ms_per_step: best * 1e3, gflops: flop / best / 1e9 }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RunBench {
+    pub seed: u64,
+    pub env_steps: u64,
+    pub wall_s: f64,
+    pub steps_per_s: f64,
+    pub act_s: f64,
+    pub gae_s: f64,
+    pub update_s: f64,
+    pub eval_s: f64,
+    pub steps_to_threshold: Option<u64>,
+}
+
+/// One full default training run on the calling thread.
+pub fn training_run(seed: u64) -> Result<RunBench> {
+    let r = super::train(&Config::default(), seed)?;
+    Ok(RunBench {
+        seed,
+        env_steps: r.env_steps,
+        wall_s: r.wall_s,
+        steps_per_s: r.env_steps as f64 / r.wall_s,
+        act_s: r.timing.act_s,
+        gae_s: r.timing.gae_s,
+        update_s: r.timing.update_s,
+        eval_s: r.timing.eval_s,
+        steps_to_threshold: r.steps_to_threshold,
+    })
+}

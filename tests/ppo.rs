@@ -1,0 +1,125 @@
+//! PPO end to end at small budgets: it runs, it is deterministic, its files round-trip, and the
+//! command line keeps its contract.
+
+use polebench::control::Controller;
+use polebench::ppo::{self, checkpoint, Config};
+use std::process::Command;
+
+fn small(budget: u64) -> Config {
+    Config { budget, eval_episodes: 5, ..Config::default() }
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("polebench-ppo-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn short_training_run_updates_and_clips() {
+    let cfg = small(8 * 1024);
+    let r = ppo::train(&cfg, 3).unwrap();
+    assert_eq!(r.updates, 8);
+    assert_eq!(r.env_steps, 8 * 1024);
+    assert_eq!(r.metrics.len(), 8);
+    assert!(r.episodes > 100, "episodes {}", r.episodes);
+    assert_eq!(r.greedy_eval_returns.len(), 5);
+    // The clip engages (the study's config is chosen so that it does) and learning starts:
+    // entropy falls from ln 2 and returns grow beyond the random policy's ≈22.
+    assert!(!r.clip_never_engaged);
+    assert!(r.metrics.iter().any(|m| m.clip_frac > 0.01));
+    let first = &r.metrics[0];
+    let last = r.metrics.last().unwrap();
+    assert!(first.entropy > 0.68 && last.entropy < first.entropy, "{} → {}", first.entropy, last.entropy);
+    assert!(last.mean_return.unwrap() > 30.0, "mean return {:?}", last.mean_return);
+    assert!((first.learning_rate - 2e-3).abs() < 1e-15);
+    assert!(last.learning_rate < first.learning_rate);
+}
+
+#[test]
+fn same_seed_same_json_and_bytes_different_seed_differs() {
+    let cfg = Config { no_gae: true, ..small(4 * 1024) };
+    let a = ppo::train(&cfg, 7).unwrap();
+    let b = ppo::train(&cfg, 7).unwrap();
+    let c = ppo::train(&cfg, 8).unwrap();
+    assert_eq!(a.deterministic_json(), b.deterministic_json());
+    let (da, db) = (tmp("det-a"), tmp("det-b"));
+    let pa = ppo::write_run(&da, &a).unwrap();
+    let pb = ppo::write_run(&db, &b).unwrap();
+    assert_eq!(std::fs::read(&pa.checkpoint).unwrap(), std::fs::read(&pb.checkpoint).unwrap());
+    assert_eq!(std::fs::read(&pa.csv).unwrap().len(), std::fs::read(&pb.csv).unwrap().len());
+    assert_ne!(a.deterministic_json(), c.deterministic_json());
+    // The written JSON parses back; the checkpoint loads and acts like the trained policy.
+    let back: ppo::RunResult = polebench::io::read_json(&pa.json).unwrap();
+    assert_eq!(back.deterministic_json(), a.deterministic_json());
+    let loaded = ppo::load_checkpoint(&pa.checkpoint).unwrap();
+    let trained = a.policy.as_ref().unwrap();
+    for s in [[0.0, 0.0, 0.01, 0.0], [0.5, -0.2, -0.1, 0.3]] {
+        assert_eq!(loaded.act(&s), trained.act(&s));
+    }
+    assert_eq!(checkpoint::checkpoint_bytes(&loaded).unwrap(), std::fs::read(&pa.checkpoint).unwrap());
+    std::fs::remove_dir_all(&da).unwrap();
+    std::fs::remove_dir_all(&db).unwrap();
+}
+
+#[test]
+fn stop_at_threshold_and_switches_run() {
+    // A threshold any policy reaches stops the run at its first rollout after the window fills.
+    let cfg = Config { stop_at_threshold: true, threshold: 1.0, ..small(20 * 1024) };
+    let r = ppo::train(&cfg, 1).unwrap();
+    assert!(r.solved);
+    assert!(r.env_steps < 20 * 1024);
+    assert!(r.steps_to_threshold.unwrap() <= r.env_steps);
+    for cfg in [
+        Config { no_clip: true, ..small(2048) },
+        Config { no_adv_norm: true, ..small(2048) },
+        Config { no_multi_epoch: true, ..small(2048) },
+        Config { integrator: polebench::plant::Integrator::SemiImplicit, ..small(2048) },
+        Config { init: polebench::plant::InitDist::widened_velocities(0.5), ..small(2048) },
+    ] {
+        let r = ppo::train(&cfg, 2).unwrap();
+        assert_eq!(r.env_steps, 2048);
+    }
+}
+
+fn polebench(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_polebench")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn cli_train_contract_and_usage_errors() {
+    let dir = tmp("cli");
+    let d = dir.to_str().unwrap();
+    let (code, out, err) = polebench(&["train", "--seed", "4", "--budget", "2048", "--out", d, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for key in
+        ["seed", "steps_to_threshold", "solved", "greedy_eval_mean", "env_steps", "wall_s", "checkpoint"]
+    {
+        assert!(v.get(key).is_some(), "missing {key} in {out}");
+    }
+    assert_eq!(v["env_steps"], 2048);
+    assert!(std::path::Path::new(v["checkpoint"].as_str().unwrap()).exists());
+    // A finished run is not overwritten without --force.
+    let (code, _, err) = polebench(&["train", "--seed", "4", "--budget", "2048", "--out", d]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--force"), "{err}");
+    let bad = dir.join("bad.toml");
+    for (text, needle) in
+        [("lr = nan\n", "lr"), ("learning_rate = 1\n", "learning_rate"), ("epochs = 0\n", "epochs")]
+    {
+        std::fs::write(&bad, text).unwrap();
+        let (code, _, err) = polebench(&["train", "--config", bad.to_str().unwrap(), "--out", d]);
+        assert_eq!(code, 2, "{text}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{text}: {err}");
+        assert!(err.starts_with("error: ") && err.contains(needle), "{text}: {err}");
+    }
+    let (code, _, _) = polebench(&["train", "--budget", "10", "--out", d]);
+    assert_eq!(code, 2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
