@@ -1,14 +1,26 @@
-//! `polebench bench ppo`: the minibatch step against the figures measured for autograd
-//! frameworks and a hand-written reference, then whole training runs with their time split.
+//! `polebench bench ppo`: the minibatch step on every matrix-product back end, against the
+//! figures measured for autograd frameworks and a hand-written reference, then whole training
+//! runs with their time split. Wall and on-CPU time are both printed: the machine is shared.
 
 use super::CliResult;
+use polebench::nn::kernels::{self, Backend};
 use polebench::ppo::bench;
 
 pub fn run(seconds: f64, runs: u64, json: bool, load: Option<[f64; 3]>) -> CliResult {
-    // Calibrate the step count so one block lasts about `seconds / 5`.
-    let probe = bench::minibatch_step(20, 1);
-    let steps = ((seconds / 5.0) / (probe.ms_per_step * 1e-3)).clamp(20.0, 1e6) as usize;
-    let mb = bench::minibatch_step(steps, 5);
+    // Calibrate the step count so one block lasts about `seconds / 5`; time every back end.
+    let chosen = kernels::backend();
+    let mut all = Vec::new();
+    for be in [Backend::Portable, Backend::MatrixMultiply, Backend::Avx512] {
+        if be == Backend::Avx512 && !kernels::avx512_available() {
+            continue;
+        }
+        kernels::set_backend(be);
+        let probe = bench::minibatch_step(20, 1);
+        let steps = ((seconds / 5.0) / (probe.ms_per_step * 1e-3)).clamp(20.0, 1e6) as usize;
+        all.push(bench::minibatch_step(steps, 5));
+    }
+    kernels::set_backend(chosen);
+    let mb = all.iter().find(|m| m.backend == chosen).cloned().unwrap_or_else(|| all[0].clone());
     let mut rows = Vec::new();
     for seed in 0..runs {
         rows.push(bench::training_run(seed)?);
@@ -17,17 +29,24 @@ pub fn run(seconds: f64, runs: u64, json: bool, load: Option<[f64; 3]>) -> CliRe
     if json {
         println!(
             "{}",
-            serde_json::json!({"minibatch": mb, "runs": rows, "loadavg": load, "loadavg_after": load_after})
+            serde_json::json!({"minibatch": mb, "backends": all, "runs": rows, "loadavg": load, "loadavg_after": load_after})
         );
         return Ok(());
     }
     println!("bench ppo: one thread; the machine is shared, so read the load average with the figures");
+    println!("  minibatch step (batch 256, actor 4-64-64-2 + critic 4-64-64-1, forward+backward+clip+Adam), best of 5 blocks:");
+    for m in &all {
+        println!(
+            "    {:<15} {:.3} ms wall{}, {:.1} GFLOP/s{}",
+            format!("{:?}", m.backend),
+            m.ms_per_step,
+            m.cpu_ms_per_step.map(|c| format!(", {c:.3} ms on-CPU")).unwrap_or_default(),
+            m.gflops,
+            if m.backend == chosen { "   <- used" } else { "" }
+        );
+    }
     println!(
-        "  minibatch step (batch {}, actor 4-64-64-2 + critic 4-64-64-1, forward+backward+clip+Adam): {:.3} ms, {:.1} GFLOP/s (best of 5 × {} steps)",
-        mb.batch, mb.ms_per_step, mb.gflops, mb.steps
-    );
-    println!(
-        "    vs candle {:.1} ms ({:.1}×), burn {:.1} ms ({:.1}×), hand-written with fast tanh {:.2} ms ({:.1}×)",
+        "    used back end vs candle {:.1} ms ({:.1}×), burn {:.1} ms ({:.1}×), hand-written with fast tanh {:.2} ms ({:.1}×)",
         bench::CANDLE_MS,
         bench::CANDLE_MS / mb.ms_per_step,
         bench::BURN_MS,
@@ -37,8 +56,16 @@ pub fn run(seconds: f64, runs: u64, json: bool, load: Option<[f64; 3]>) -> CliRe
     );
     for r in &rows {
         println!(
-            "  training run seed {}: {} env steps in {:.3} s = {:.0} steps/s; acting {:.3} s, GAE {:.4} s, update {:.3} s, eval {:.3} s",
-            r.seed, r.env_steps, r.wall_s, r.steps_per_s, r.act_s, r.gae_s, r.update_s, r.eval_s
+            "  training run seed {}: {} env steps in {:.3} s wall{} = {:.0} steps/s; acting {:.3} s, GAE {:.4} s, update {:.3} s, eval {:.3} s",
+            r.seed,
+            r.env_steps,
+            r.wall_s,
+            r.cpu_s.map(|c| format!(" ({c:.3} s on-CPU)")).unwrap_or_default(),
+            r.steps_per_s,
+            r.act_s,
+            r.gae_s,
+            r.update_s,
+            r.eval_s
         );
     }
     for (what, l) in [("start", load), ("end", load_after)] {

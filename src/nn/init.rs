@@ -58,10 +58,11 @@ pub fn orthogonal_mlp<T: Real>(
     let last = net.n_layers() - 1;
     for l in 0..net.n_layers() {
         let (o, i) = net.layer_shape(l);
-        let w = orthogonal(o, i, if l == last { out_gain } else { hidden_gain }, rng);
-        for (p, v) in net.weight_mut(l).iter_mut().zip(w) {
-            *p = T::from_f64(v);
-        }
+        let w: Vec<T> = orthogonal(o, i, if l == last { out_gain } else { hidden_gain }, rng)
+            .into_iter()
+            .map(T::from_f64)
+            .collect();
+        net.set_weight_out_in(l, &w);
     }
     net
 }

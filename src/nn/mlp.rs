@@ -1,8 +1,11 @@
 //! The multilayer perceptron: linear layers with tanh between them and a linear output. All
-//! parameters live in one flat vector (`[W₀, b₀, W₁, b₁, …]`, each `W` row-major `out×in` as
-//! PyTorch stores it) so Adam, clipping and checkpoints treat them as one array. Forward stores
-//! every layer's output in a [`Workspace`]; backward reads them to produce the gradient of any
-//! loss whose derivative with respect to the outputs the caller supplies.
+//! parameters live in one flat vector (`[W₀ᵀ, b₀, W₁ᵀ, b₁, …]`) so Adam, clipping and checkpoints
+//! treat them as one array. Each weight is stored transposed, `in×out` row-major, because every
+//! hot product then runs along contiguous output rows: forward is `Y = X·Wᵀ`, the weight
+//! gradient `dWᵀ = Xᵀ·Δ`; only `dX = Δ·W` needs `W` itself, transposed into the workspace
+//! once per backward pass. Checkpoints store PyTorch's `out×in` ([`Mlp::weight_out_in`]).
+//! Forward keeps every layer's output in a [`Workspace`]; backward reads them to produce the
+//! gradient of any loss whose derivative with respect to the outputs the caller supplies.
 
 use super::Real;
 
@@ -14,6 +17,9 @@ struct Span {
     n_in: usize,
     n_out: usize,
 }
+
+/// Output layers narrower than this use the dot-product kernel in forward.
+const NARROW: usize = 16;
 
 /// A tanh MLP with layer widths `sizes` (input first, output last).
 #[derive(Clone, Debug, PartialEq)]
@@ -31,17 +37,21 @@ pub struct Workspace<T> {
     acts: Vec<Vec<T>>,
     delta: Vec<T>,
     delta_prev: Vec<T>,
+    /// A weight in `out×in` form, or a narrow layer's gradient before transposition.
+    scratch: Vec<T>,
 }
 
 impl<T: Real> Workspace<T> {
     /// Buffers for `net` and batches of at most `capacity` samples.
     pub fn new(net: &Mlp<T>, capacity: usize) -> Self {
         let widest = *net.sizes.iter().max().unwrap_or(&1);
+        let largest = net.spans.iter().map(|s| s.n_in * s.n_out).max().unwrap_or(1);
         Workspace {
             capacity,
             acts: net.sizes.iter().map(|&w| vec![T::ZERO; w * capacity]).collect(),
             delta: vec![T::ZERO; widest * capacity],
             delta_prev: vec![T::ZERO; widest * capacity],
+            scratch: vec![T::ZERO; largest],
         }
     }
 
@@ -49,6 +59,15 @@ impl<T: Real> Workspace<T> {
     pub fn output(&self, n: usize) -> &[T] {
         let last = self.acts.last().expect("at least one layer");
         &last[..n * (last.len() / self.capacity)]
+    }
+}
+
+/// `dst (cols×rows) = srcᵀ` for a row-major `rows×cols` `src`.
+fn transpose<T: Copy>(src: &[T], rows: usize, cols: usize, dst: &mut [T]) {
+    for r in 0..rows {
+        for c in 0..cols {
+            dst[c * rows + r] = src[r * cols + c];
+        }
     }
 }
 
@@ -83,14 +102,23 @@ impl<T: Real> Mlp<T> {
     pub fn params_mut(&mut self) -> &mut [T] {
         &mut self.params
     }
-    /// Layer `l`'s weights, row-major `out×in`.
-    pub fn weight(&self, l: usize) -> &[T] {
+    /// Layer `l`'s weights as stored: `Wᵀ`, row-major `in×out`.
+    pub fn weight_t(&self, l: usize) -> &[T] {
         let s = self.spans[l];
         &self.params[s.w..s.b]
     }
-    pub fn weight_mut(&mut self, l: usize) -> &mut [T] {
+    /// Layer `l`'s weights in PyTorch's layout, row-major `out×in`.
+    pub fn weight_out_in(&self, l: usize) -> Vec<T> {
         let s = self.spans[l];
-        &mut self.params[s.w..s.b]
+        let mut w = vec![T::ZERO; s.n_in * s.n_out];
+        transpose(self.weight_t(l), s.n_in, s.n_out, &mut w);
+        w
+    }
+    /// Set layer `l`'s weights from a row-major `out×in` matrix.
+    pub fn set_weight_out_in(&mut self, l: usize, w: &[T]) {
+        let s = self.spans[l];
+        assert_eq!(w.len(), s.n_in * s.n_out);
+        transpose(w, s.n_out, s.n_in, &mut self.params[s.w..s.b]);
     }
     /// Layer `l`'s bias.
     pub fn bias(&self, l: usize) -> &[T] {
@@ -129,29 +157,45 @@ impl<T: Real> Mlp<T> {
             for row in out.chunks_exact_mut(s.n_out) {
                 row.copy_from_slice(bias);
             }
-            // out (n×o) += input (n×i) · Wᵀ (i×o); W is row-major o×i, so Wᵀ has strides (1, i).
-            unsafe {
-                T::gemm(
-                    n,
-                    s.n_in,
-                    s.n_out,
-                    T::ONE,
-                    input.as_ptr(),
-                    s.n_in as isize,
-                    1,
-                    self.params[s.w..].as_ptr(),
-                    1,
-                    s.n_in as isize,
-                    T::ONE,
-                    out.as_mut_ptr(),
-                    s.n_out as isize,
-                    1,
-                );
+            let wt = &self.params[s.w..s.b];
+            if s.n_out < NARROW {
+                // out[r][o] += Σ_k x[r][k]·W[o][k], with W (out×in) rows contiguous.
+                let w = &mut ws.scratch[..s.n_in * s.n_out];
+                transpose(wt, s.n_in, s.n_out, w);
+                unsafe {
+                    T::dot(
+                        n,
+                        s.n_out,
+                        s.n_in,
+                        input.as_ptr(),
+                        s.n_in,
+                        w.as_ptr(),
+                        s.n_in,
+                        out.as_mut_ptr(),
+                        s.n_out,
+                        true,
+                    )
+                };
+            } else {
+                // out (n×o) += x (n×i) · Wᵀ (i×o).
+                unsafe {
+                    T::rows(
+                        n,
+                        s.n_in,
+                        s.n_out,
+                        input.as_ptr(),
+                        s.n_in,
+                        1,
+                        wt.as_ptr(),
+                        s.n_out,
+                        out.as_mut_ptr(),
+                        s.n_out,
+                        true,
+                    )
+                };
             }
             if l < last {
-                for v in out.iter_mut() {
-                    *v = v.act_tanh();
-                }
+                T::act_tanh_slice(out);
             }
         }
         ws.output(n)
@@ -167,24 +211,42 @@ impl<T: Real> Mlp<T> {
             let s = self.spans[l];
             let delta = &ws.delta[..n * s.n_out];
             let input = &ws.acts[l][..n * s.n_in];
-            // dW (o×i) = deltaᵀ (o×n) · input (n×i).
-            unsafe {
-                T::gemm(
-                    s.n_out,
-                    n,
-                    s.n_in,
-                    T::ONE,
-                    delta.as_ptr(),
-                    1,
-                    s.n_out as isize,
-                    input.as_ptr(),
-                    s.n_in as isize,
-                    1,
-                    T::ZERO,
-                    grad[s.w..].as_mut_ptr(),
-                    s.n_in as isize,
-                    1,
-                );
+            if s.n_out < NARROW {
+                // dW (o×i) = Δᵀ·X along contiguous input rows, then transposed into place.
+                let dw = &mut ws.scratch[..s.n_in * s.n_out];
+                unsafe {
+                    T::rows(
+                        s.n_out,
+                        n,
+                        s.n_in,
+                        delta.as_ptr(),
+                        1,
+                        s.n_out,
+                        input.as_ptr(),
+                        s.n_in,
+                        dw.as_mut_ptr(),
+                        s.n_in,
+                        false,
+                    )
+                };
+                transpose(dw, s.n_out, s.n_in, &mut grad[s.w..s.b]);
+            } else {
+                // dWᵀ (i×o) = Xᵀ (i×n) · Δ (n×o).
+                unsafe {
+                    T::rows(
+                        s.n_in,
+                        n,
+                        s.n_out,
+                        input.as_ptr(),
+                        1,
+                        s.n_in,
+                        delta.as_ptr(),
+                        s.n_out,
+                        grad[s.w..].as_mut_ptr(),
+                        s.n_out,
+                        false,
+                    )
+                };
             }
             let db = &mut grad[s.b..s.b + s.n_out];
             db.fill(T::ZERO);
@@ -196,29 +258,26 @@ impl<T: Real> Mlp<T> {
             if l == 0 {
                 break;
             }
-            // d input (n×i) = delta (n×o) · W (o×i), then through tanh: × (1 − a²).
+            // dX (n×i) = Δ (n×o) · W (o×i), then through tanh: × (1 − a²).
+            let w = &mut ws.scratch[..s.n_in * s.n_out];
+            transpose(&self.params[s.w..s.b], s.n_in, s.n_out, w);
             let dprev = &mut ws.delta_prev[..n * s.n_in];
             unsafe {
-                T::gemm(
+                T::rows(
                     n,
                     s.n_out,
                     s.n_in,
-                    T::ONE,
                     delta.as_ptr(),
-                    s.n_out as isize,
+                    s.n_out,
                     1,
-                    self.params[s.w..].as_ptr(),
-                    s.n_in as isize,
-                    1,
-                    T::ZERO,
+                    w.as_ptr(),
+                    s.n_in,
                     dprev.as_mut_ptr(),
-                    s.n_in as isize,
-                    1,
-                );
-            }
-            for (d, &a) in dprev.iter_mut().zip(input) {
-                *d *= T::ONE - a * a;
-            }
+                    s.n_in,
+                    false,
+                )
+            };
+            T::tanh_backward_slice(dprev, input);
             std::mem::swap(&mut ws.delta, &mut ws.delta_prev);
         }
     }
@@ -242,13 +301,18 @@ impl<T: Real> Mlp<T> {
         let (mut cur, mut next) = (a, b);
         let last = self.spans.len() - 1;
         for (l, s) in self.spans.iter().enumerate() {
-            let w = &self.params[s.w..s.b];
-            for o in 0..s.n_out {
-                let mut acc = self.params[s.b + o];
-                for (wi, xi) in w[o * s.n_in..(o + 1) * s.n_in].iter().zip(&cur[..s.n_in]) {
-                    acc += *wi * *xi;
+            let y = &mut next[..s.n_out];
+            y.copy_from_slice(&self.params[s.b..s.b + s.n_out]);
+            for (k, &xk) in cur[..s.n_in].iter().enumerate() {
+                let row = &self.params[s.w + k * s.n_out..s.w + (k + 1) * s.n_out];
+                for (yo, &w) in y.iter_mut().zip(row) {
+                    *yo += xk * w;
                 }
-                next[o] = if l < last { acc.act_tanh() } else { acc };
+            }
+            if l < last {
+                for v in y.iter_mut() {
+                    *v = v.act_tanh();
+                }
             }
             std::mem::swap(&mut cur, &mut next);
         }

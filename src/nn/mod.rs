@@ -5,6 +5,7 @@
 
 pub mod adam;
 pub mod init;
+pub mod kernels;
 pub mod mlp;
 pub mod real;
 pub mod tanh;

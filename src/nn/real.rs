@@ -1,7 +1,7 @@
 //! The scalar types the networks run in. `f32` is what training uses (with the fast tanh);
 //! `f64` exists so the gradient check can compare against finite differences without rounding
-//! noise drowning the comparison. Matrix products go through `matrixmultiply`, whose kernels
-//! pick AVX/FMA at run time (see `polebench bench ppo` for why it won over plain loops).
+//! noise drowning the comparison. Matrix products go through [`super::kernels`]: portable loops for
+//! `f64`, the benchmark-chosen back end for `f32`.
 
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -30,30 +30,64 @@ pub trait Real:
     fn to_f64(self) -> f64;
     /// The hidden-layer activation: the fast approximation for `f32`, libm for `f64`.
     fn act_tanh(self) -> Self;
+    /// [`Real::act_tanh`] over a slice, in place.
+    #[inline]
+    fn act_tanh_slice(v: &mut [Self]) {
+        for x in v.iter_mut() {
+            *x = x.act_tanh();
+        }
+    }
+    /// `d ← d·(1 − a²)` elementwise.
+    #[inline]
+    fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
+        for (x, &y) in d.iter_mut().zip(a) {
+            *x *= Self::ONE - y * y;
+        }
+    }
     fn exp(self) -> Self;
     fn ln(self) -> Self;
     fn sqrt(self) -> Self;
-    /// `C = alpha·A·B + beta·C` for an `m×k` A and `k×n` B given by row and column strides.
+    /// `C = [C +] A·B`, B and C row-contiguous (see [`super::kernels`]).
     ///
     /// # Safety
-    /// The pointers and strides must describe valid, non-overlapping (for C) memory.
+    /// As [`super::kernels::rows_portable`].
     #[allow(clippy::too_many_arguments)]
-    unsafe fn gemm(
+    #[inline]
+    unsafe fn rows(
+        rows: usize,
+        inner: usize,
         m: usize,
-        k: usize,
-        n: usize,
-        alpha: Self,
         a: *const Self,
-        rsa: isize,
-        csa: isize,
+        rsa: usize,
+        csa: usize,
         b: *const Self,
-        rsb: isize,
-        csb: isize,
-        beta: Self,
+        ldb: usize,
         c: *mut Self,
-        rsc: isize,
-        csc: isize,
-    );
+        ldc: usize,
+        accumulate: bool,
+    ) {
+        super::kernels::rows_portable(rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate)
+    }
+    /// `C[r][o] = [C +] Σ_j A[r][j]·Bt[o][j]`.
+    ///
+    /// # Safety
+    /// As [`super::kernels::dot_portable`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    unsafe fn dot(
+        rows: usize,
+        m: usize,
+        inner: usize,
+        a: *const Self,
+        lda: usize,
+        bt: *const Self,
+        ldbt: usize,
+        c: *mut Self,
+        ldc: usize,
+        accumulate: bool,
+    ) {
+        super::kernels::dot_portable(rows, m, inner, a, lda, bt, ldbt, c, ldc, accumulate)
+    }
 }
 
 impl Real for f32 {
@@ -72,6 +106,14 @@ impl Real for f32 {
         super::tanh::fast_tanh(self)
     }
     #[inline]
+    fn act_tanh_slice(v: &mut [Self]) {
+        super::tanh::tanh_in_place(v)
+    }
+    #[inline]
+    fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
+        super::tanh::tanh_backward_in_place(d, a)
+    }
+    #[inline]
     fn exp(self) -> Self {
         f32::exp(self)
     }
@@ -84,23 +126,35 @@ impl Real for f32 {
         f32::sqrt(self)
     }
     #[inline]
-    unsafe fn gemm(
+    unsafe fn rows(
+        rows: usize,
+        inner: usize,
         m: usize,
-        k: usize,
-        n: usize,
-        alpha: Self,
         a: *const Self,
-        rsa: isize,
-        csa: isize,
+        rsa: usize,
+        csa: usize,
         b: *const Self,
-        rsb: isize,
-        csb: isize,
-        beta: Self,
+        ldb: usize,
         c: *mut Self,
-        rsc: isize,
-        csc: isize,
+        ldc: usize,
+        accumulate: bool,
     ) {
-        matrixmultiply::sgemm(m, k, n, alpha, a, rsa, csa, b, rsb, csb, beta, c, rsc, csc)
+        super::kernels::rows_f32(rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate)
+    }
+    #[inline]
+    unsafe fn dot(
+        rows: usize,
+        m: usize,
+        inner: usize,
+        a: *const Self,
+        lda: usize,
+        bt: *const Self,
+        ldbt: usize,
+        c: *mut Self,
+        ldc: usize,
+        accumulate: bool,
+    ) {
+        super::kernels::dot_f32(rows, m, inner, a, lda, bt, ldbt, c, ldc, accumulate)
     }
 }
 
@@ -130,24 +184,5 @@ impl Real for f64 {
     #[inline]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
-    }
-    #[inline]
-    unsafe fn gemm(
-        m: usize,
-        k: usize,
-        n: usize,
-        alpha: Self,
-        a: *const Self,
-        rsa: isize,
-        csa: isize,
-        b: *const Self,
-        rsb: isize,
-        csb: isize,
-        beta: Self,
-        c: *mut Self,
-        rsc: isize,
-        csc: isize,
-    ) {
-        matrixmultiply::dgemm(m, k, n, alpha, a, rsa, csa, b, rsb, csb, beta, c, rsc, csc)
     }
 }

@@ -18,13 +18,25 @@ pub const CANDLE_MS: f64 = 3.3;
 pub const BURN_MS: f64 = 4.6;
 pub const HANDWRITTEN_FAST_TANH_MS: f64 = 0.55;
 
+/// Seconds this thread has been on a CPU (`/proc/thread-self/schedstat`, nanoseconds), so
+/// that figures taken on a shared machine can be read next to the time the work really had.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct MinibatchBench {
     pub batch: usize,
     pub steps: usize,
+    /// Best block, wall clock.
     pub ms_per_step: f64,
-    /// Multiply-adds per step ×2, divided by the time.
+    /// Best block, on-CPU time of this thread.
+    pub cpu_ms_per_step: Option<f64>,
+    /// Multiply-adds per step ×2, divided by the wall time.
     pub gflops: f64,
+    pub backend: crate::nn::kernels::Backend,
 }
 
 /// Time `steps` full minibatch steps (actor 4-64-64-2, critic 4-64-64-1, batch 256), best of
@@ -45,9 +57,10 @@ pub fn minibatch_step(steps: usize, repeats: usize) -> MinibatchBench {
     let (mut ag, mut cg) = (vec![0.0; actor.n_params()], vec![0.0; critic.n_params()]);
     let (mut aa, mut ca) = (Adam::new(actor.n_params(), 1e-5), Adam::new(critic.n_params(), 1e-5));
     let (mut da, mut dc) = (vec![0.0; batch * 2], vec![0.0; batch]);
-    let mut best = f64::INFINITY;
+    let (mut best, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..repeats {
         let t = Instant::now();
+        let c0 = thread_cpu_seconds();
         for _ in 0..steps {
             normalise(&mut adv);
             let mb = MiniBatch { n: batch, obs: &obs, act: &act, logp_old: &logp, adv: &adv, ret: &ret };
@@ -58,6 +71,9 @@ pub fn minibatch_step(steps: usize, repeats: usize) -> MinibatchBench {
             ca.step(critic.params_mut(), &cg, 1e-4);
         }
         best = best.min(t.elapsed().as_secs_f64() / steps as f64);
+        if let (Some(a), Some(b)) = (c0, thread_cpu_seconds()) {
+            best_cpu = best_cpu.min((b - a) / steps as f64);
+        }
     }
     // Forward: Σ in·out per layer; backward: dW for every layer, dX for all but the first.
     let macs = |s: &[usize]| {
@@ -66,7 +82,14 @@ pub fn minibatch_step(steps: usize, repeats: usize) -> MinibatchBench {
         2 * f + dx
     };
     let flop = 2.0 * batch as f64 * (macs(&[4, 64, 64, 2]) + macs(&[4, 64, 64, 1])) as f64;
-    MinibatchBench { batch, steps, ms_per_step: best * 1e3, gflops: flop / best / 1e9 }
+    MinibatchBench {
+        batch,
+        steps,
+        ms_per_step: best * 1e3,
+        cpu_ms_per_step: best_cpu.is_finite().then_some(best_cpu * 1e3),
+        gflops: flop / best / 1e9,
+        backend: crate::nn::kernels::backend(),
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -74,6 +97,8 @@ pub struct RunBench {
     pub seed: u64,
     pub env_steps: u64,
     pub wall_s: f64,
+    /// On-CPU time of the training thread.
+    pub cpu_s: Option<f64>,
     pub steps_per_s: f64,
     pub act_s: f64,
     pub gae_s: f64,
@@ -84,11 +109,14 @@ pub struct RunBench {
 
 /// One full default training run on the calling thread.
 pub fn training_run(seed: u64) -> Result<RunBench> {
+    let c0 = thread_cpu_seconds();
     let r = super::train(&Config::default(), seed)?;
+    let cpu_s = c0.and_then(|a| thread_cpu_seconds().map(|b| b - a));
     Ok(RunBench {
         seed,
         env_steps: r.env_steps,
         wall_s: r.wall_s,
+        cpu_s,
         steps_per_s: r.env_steps as f64 / r.wall_s,
         act_s: r.timing.act_s,
         gae_s: r.timing.gae_s,

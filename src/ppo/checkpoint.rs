@@ -54,7 +54,7 @@ fn tensors(p: &Policy) -> Vec<(String, Vec<usize>, Vec<f32>)> {
     for (tag, net) in [("actor", &p.actor), ("critic", &p.critic)] {
         for l in 0..net.n_layers() {
             let (o, i) = net.layer_shape(l);
-            out.push((format!("{tag}.{l}.weight"), vec![o, i], net.weight(l).to_vec()));
+            out.push((format!("{tag}.{l}.weight"), vec![o, i], net.weight_out_in(l)));
             out.push((format!("{tag}.{l}.bias"), vec![o], net.bias(l).to_vec()));
         }
     }
@@ -180,7 +180,7 @@ pub fn policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
 
 fn fill(net: &mut Mlp<f32>, it: &mut impl Iterator<Item = Vec<f32>>) {
     for l in 0..net.n_layers() {
-        net.weight_mut(l).copy_from_slice(&it.next().expect("checked count"));
+        net.set_weight_out_in(l, &it.next().expect("checked count"));
         net.bias_mut(l).copy_from_slice(&it.next().expect("checked count"));
     }
 }
