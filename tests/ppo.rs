@@ -121,5 +121,11 @@ fn cli_train_contract_and_usage_errors() {
     }
     let (code, _, _) = polebench(&["train", "--budget", "10", "--out", d]);
     assert_eq!(code, 2);
+    for args in [&["train", "--bogus"][..], &["train", "--seed", "x"][..]] {
+        let (code, _, err) = polebench(args);
+        assert_eq!(code, 2, "{args:?}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("error: "), "{err}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }

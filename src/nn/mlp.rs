@@ -364,4 +364,33 @@ mod tests {
         let batched = net.forward(&x, n, &mut ws);
         assert!((one[0] - batched[2]).abs() < 1e-12 && (one[1] - batched[3]).abs() < 1e-12);
     }
+
+    /// The f32 path (fast tanh, the run-time-chosen kernels) against the same network in f64
+    /// (libm tanh, portable loops) on the training shapes: agreement to f32 precision.
+    #[test]
+    fn f32_fast_path_matches_f64_reference() {
+        let mut rng = crate::rng::stream(8, crate::rng::Stream::Checks(45));
+        for sizes in [[4usize, 64, 64, 2], [4, 64, 64, 1], [4, 48, 32, 3]] {
+            let net64: Mlp<f64> = super::super::init::orthogonal_mlp(&sizes, 2f64.sqrt(), 1.0, &mut rng);
+            let net32: Mlp<f32> = net64.cast();
+            let n = 37;
+            let x64: Vec<f64> = (0..n * 4).map(|i| ((i * 29 % 17) as f64 - 8.0) / 10.0).collect();
+            let x32: Vec<f32> = x64.iter().map(|&v| v as f32).collect();
+            let out = sizes[3];
+            let d64: Vec<f64> = (0..n * out).map(|i| ((i * 11 % 5) as f64 - 2.0) / 7.0).collect();
+            let d32: Vec<f32> = d64.iter().map(|&v| v as f32).collect();
+            let (mut w64, mut w32) = (Workspace::new(&net64, n), Workspace::new(&net32, n));
+            let y64 = net64.forward(&x64, n, &mut w64).to_vec();
+            let y32 = net32.forward(&x32, n, &mut w32).to_vec();
+            let (mut g64, mut g32) = (vec![0.0; net64.n_params()], vec![0.0f32; net32.n_params()]);
+            net64.backward(n, &d64, &mut w64, &mut g64);
+            net32.backward(n, &d32, &mut w32, &mut g32);
+            let scale = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let err = |a: &[f32], b: &[f64]| {
+                a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((*x as f64 - y).abs())) / scale(b)
+            };
+            let (ey, eg) = (err(&y32, &y64), err(&g32, &g64));
+            assert!(ey < 1e-5 && eg < 1e-5, "{sizes:?}: outputs {ey:e}, gradients {eg:e}");
+        }
+    }
 }
