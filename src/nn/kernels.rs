@@ -150,7 +150,7 @@ pub unsafe fn rows_f32(
     match backend() {
         #[cfg(target_arch = "x86_64")]
         Backend::Avx512 if m.is_multiple_of(16) => {
-            avx512::rows(rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate)
+            avx512::rows(rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate, avx512::Epilogue::NONE)
         }
         Backend::MatrixMultiply => matrixmultiply::sgemm(
             rows,
@@ -214,6 +214,31 @@ pub unsafe fn dot_f32(
     }
 }
 
+/// A dense layer for f32: `out = x·Wᵀ + b`, then tanh if `tanh` (`wt` is `in×out`). With
+/// AVX-512 and `n_out` a multiple of 16, bias and tanh are applied in registers by the product
+/// kernel; otherwise bias copy, product and tanh are separate passes.
+///
+/// # Safety
+/// `x` is `n×n_in`, `wt` `n_in×n_out`, `bias` `n_out`, `out` `n×n_out`, all row-contiguous.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn dense_f32(n: usize, n_in: usize, n_out: usize, x: *const f32, wt: *const f32, bias: *const f32, out: *mut f32, tanh: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if backend() == Backend::Avx512 && n_out.is_multiple_of(16) {
+        let ep = avx512::Epilogue { bias, tanh };
+        avx512::rows(n, n_in, n_out, x, n_in, 1, wt, n_out, out, n_out, false, ep);
+        return;
+    }
+    let o = std::slice::from_raw_parts_mut(out, n * n_out);
+    let b = std::slice::from_raw_parts(bias, n_out);
+    for row in o.chunks_exact_mut(n_out) {
+        row.copy_from_slice(b);
+    }
+    rows_f32(n, n_in, n_out, x, n_in, 1, wt, n_out, out, n_out, true);
+    if tanh {
+        super::tanh::tanh_in_place(o);
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use std::arch::x86_64::*;
@@ -231,9 +256,16 @@ mod avx512 {
         c: *mut f32,
         ldc: usize,
         accumulate: bool,
+        ep: Epilogue,
     ) {
         let mut acc = [[_mm512_setzero_ps(); NV]; R];
-        if accumulate {
+        if !ep.bias.is_null() {
+            for row in acc.iter_mut() {
+                for (v, x) in row.iter_mut().enumerate() {
+                    *x = _mm512_loadu_ps(ep.bias.add(16 * v));
+                }
+            }
+        } else if accumulate {
             for (r, row) in acc.iter_mut().enumerate() {
                 for (v, x) in row.iter_mut().enumerate() {
                     *x = _mm512_loadu_ps(c.add(r * ldc + 16 * v));
@@ -255,9 +287,22 @@ mod avx512 {
         }
         for (r, row) in acc.iter().enumerate() {
             for (v, x) in row.iter().enumerate() {
-                _mm512_storeu_ps(c.add(r * ldc + 16 * v), *x);
+                let y = if ep.tanh { crate::nn::tanh::tanh16(*x) } else { *x };
+                _mm512_storeu_ps(c.add(r * ldc + 16 * v), y);
             }
         }
+    }
+
+    /// What happens to a block before it is stored: start from a bias row instead of zero or C
+    /// (`bias` non-null, already offset to the block's columns), then optionally tanh.
+    #[derive(Clone, Copy)]
+    pub struct Epilogue {
+        pub bias: *const f32,
+        pub tanh: bool,
+    }
+
+    impl Epilogue {
+        pub const NONE: Epilogue = Epilogue { bias: std::ptr::null(), tanh: false };
     }
 
     macro_rules! dispatch {
@@ -298,6 +343,7 @@ mod avx512 {
         c: *mut f32,
         ldc: usize,
         accumulate: bool,
+        ep: Epilogue,
     ) {
         let mut c0 = 0;
         while c0 < m {
@@ -305,19 +351,8 @@ mod avx512 {
             let mut r = 0;
             while r < rows {
                 let rr = (rows - r).min(4);
-                dispatch!(
-                    rr,
-                    nv,
-                    inner,
-                    a.add(r * rsa),
-                    rsa,
-                    csa,
-                    b.add(c0),
-                    ldb,
-                    c.add(r * ldc + c0),
-                    ldc,
-                    accumulate
-                );
+                let e = Epilogue { bias: if ep.bias.is_null() { ep.bias } else { ep.bias.add(c0) }, tanh: ep.tanh };
+                dispatch!(rr, nv, inner, a.add(r * rsa), rsa, csa, b.add(c0), ldb, c.add(r * ldc + c0), ldc, accumulate, e);
                 r += rr;
             }
             c0 += 16 * nv;
@@ -435,19 +470,7 @@ mod tests {
                                 1,
                             ),
                             #[cfg(target_arch = "x86_64")]
-                            Backend::Avx512 if avx512_available() && m.is_multiple_of(16) => avx512::rows(
-                                rows,
-                                inner,
-                                m,
-                                a.as_ptr(),
-                                rsa,
-                                csa,
-                                b.as_ptr(),
-                                m,
-                                g.as_mut_ptr(),
-                                m,
-                                acc,
-                            ),
+                            Backend::Avx512 if avx512_available() && m.is_multiple_of(16) => avx512::rows(rows, inner, m, a.as_ptr(), rsa, csa, b.as_ptr(), m, g.as_mut_ptr(), m, acc, avx512::Epilogue::NONE),
                             _ => {}
                         }
                     };

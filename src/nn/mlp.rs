@@ -154,48 +154,23 @@ impl<T: Real> Mlp<T> {
             let input = &head[l][..n * s.n_in];
             let out = &mut tail[0][..n * s.n_out];
             let bias = &self.params[s.b..s.b + s.n_out];
-            for row in out.chunks_exact_mut(s.n_out) {
-                row.copy_from_slice(bias);
-            }
             let wt = &self.params[s.w..s.b];
             if s.n_out < NARROW {
-                // out[r][o] += Σ_k x[r][k]·W[o][k], with W (out×in) rows contiguous.
+                // out[r][o] = b[o] + Σ_k x[r][k]·W[o][k], with W (out×in) rows contiguous.
+                for row in out.chunks_exact_mut(s.n_out) {
+                    row.copy_from_slice(bias);
+                }
                 let w = &mut ws.scratch[..s.n_in * s.n_out];
                 transpose(wt, s.n_in, s.n_out, w);
                 unsafe {
-                    T::dot(
-                        n,
-                        s.n_out,
-                        s.n_in,
-                        input.as_ptr(),
-                        s.n_in,
-                        w.as_ptr(),
-                        s.n_in,
-                        out.as_mut_ptr(),
-                        s.n_out,
-                        true,
-                    )
+                    T::dot(n, s.n_out, s.n_in, input.as_ptr(), s.n_in, w.as_ptr(), s.n_in, out.as_mut_ptr(), s.n_out, true)
                 };
+                if l < last {
+                    T::act_tanh_slice(out);
+                }
             } else {
-                // out (n×o) += x (n×i) · Wᵀ (i×o).
-                unsafe {
-                    T::rows(
-                        n,
-                        s.n_in,
-                        s.n_out,
-                        input.as_ptr(),
-                        s.n_in,
-                        1,
-                        wt.as_ptr(),
-                        s.n_out,
-                        out.as_mut_ptr(),
-                        s.n_out,
-                        true,
-                    )
-                };
-            }
-            if l < last {
-                T::act_tanh_slice(out);
+                // out (n×o) = x (n×i) · Wᵀ (i×o) + b, tanh on hidden layers.
+                unsafe { T::dense(n, s.n_in, s.n_out, input.as_ptr(), wt.as_ptr(), bias.as_ptr(), out.as_mut_ptr(), l < last) };
             }
         }
         ws.output(n)

@@ -37,6 +37,23 @@ pub trait Real:
             *x = x.act_tanh();
         }
     }
+    /// A dense layer: `out = x·Wᵀ + b` (`wt` is `in×out`), then tanh if `tanh`.
+    ///
+    /// # Safety
+    /// `x` is `n×n_in`, `wt` `n_in×n_out`, `bias` `n_out`, `out` `n×n_out`, row-contiguous.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    unsafe fn dense(n: usize, n_in: usize, n_out: usize, x: *const Self, wt: *const Self, bias: *const Self, out: *mut Self, tanh: bool) {
+        let o = std::slice::from_raw_parts_mut(out, n * n_out);
+        let b = std::slice::from_raw_parts(bias, n_out);
+        for row in o.chunks_exact_mut(n_out) {
+            row.copy_from_slice(b);
+        }
+        Self::rows(n, n_in, n_out, x, n_in, 1, wt, n_out, out, n_out, true);
+        if tanh {
+            Self::act_tanh_slice(o);
+        }
+    }
     /// `d ← d·(1 − a²)` elementwise.
     #[inline]
     fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
@@ -112,6 +129,10 @@ impl Real for f32 {
     #[inline]
     fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
         super::tanh::tanh_backward_in_place(d, a)
+    }
+    #[inline]
+    unsafe fn dense(n: usize, n_in: usize, n_out: usize, x: *const Self, wt: *const Self, bias: *const Self, out: *mut Self, tanh: bool) {
+        super::kernels::dense_f32(n, n_in, n_out, x, wt, bias, out, tanh)
     }
     #[inline]
     fn exp(self) -> Self {
