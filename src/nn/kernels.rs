@@ -221,7 +221,16 @@ pub unsafe fn dot_f32(
 /// # Safety
 /// `x` is `n×n_in`, `wt` `n_in×n_out`, `bias` `n_out`, `out` `n×n_out`, all row-contiguous.
 #[allow(clippy::too_many_arguments)]
-pub unsafe fn dense_f32(n: usize, n_in: usize, n_out: usize, x: *const f32, wt: *const f32, bias: *const f32, out: *mut f32, tanh: bool) {
+pub unsafe fn dense_f32(
+    n: usize,
+    n_in: usize,
+    n_out: usize,
+    x: *const f32,
+    wt: *const f32,
+    bias: *const f32,
+    out: *mut f32,
+    tanh: bool,
+) {
     #[cfg(target_arch = "x86_64")]
     if backend() == Backend::Avx512 && n_out.is_multiple_of(16) {
         let ep = avx512::Epilogue { bias, tanh };
@@ -351,8 +360,24 @@ mod avx512 {
             let mut r = 0;
             while r < rows {
                 let rr = (rows - r).min(4);
-                let e = Epilogue { bias: if ep.bias.is_null() { ep.bias } else { ep.bias.add(c0) }, tanh: ep.tanh };
-                dispatch!(rr, nv, inner, a.add(r * rsa), rsa, csa, b.add(c0), ldb, c.add(r * ldc + c0), ldc, accumulate, e);
+                let e = Epilogue {
+                    bias: if ep.bias.is_null() { ep.bias } else { ep.bias.add(c0) },
+                    tanh: ep.tanh,
+                };
+                dispatch!(
+                    rr,
+                    nv,
+                    inner,
+                    a.add(r * rsa),
+                    rsa,
+                    csa,
+                    b.add(c0),
+                    ldb,
+                    c.add(r * ldc + c0),
+                    ldc,
+                    accumulate,
+                    e
+                );
                 r += rr;
             }
             c0 += 16 * nv;
@@ -470,7 +495,20 @@ mod tests {
                                 1,
                             ),
                             #[cfg(target_arch = "x86_64")]
-                            Backend::Avx512 if avx512_available() && m.is_multiple_of(16) => avx512::rows(rows, inner, m, a.as_ptr(), rsa, csa, b.as_ptr(), m, g.as_mut_ptr(), m, acc, avx512::Epilogue::NONE),
+                            Backend::Avx512 if avx512_available() && m.is_multiple_of(16) => avx512::rows(
+                                rows,
+                                inner,
+                                m,
+                                a.as_ptr(),
+                                rsa,
+                                csa,
+                                b.as_ptr(),
+                                m,
+                                g.as_mut_ptr(),
+                                m,
+                                acc,
+                                avx512::Epilogue::NONE,
+                            ),
                             _ => {}
                         }
                     };

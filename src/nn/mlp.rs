@@ -163,14 +163,36 @@ impl<T: Real> Mlp<T> {
                 let w = &mut ws.scratch[..s.n_in * s.n_out];
                 transpose(wt, s.n_in, s.n_out, w);
                 unsafe {
-                    T::dot(n, s.n_out, s.n_in, input.as_ptr(), s.n_in, w.as_ptr(), s.n_in, out.as_mut_ptr(), s.n_out, true)
+                    T::dot(
+                        n,
+                        s.n_out,
+                        s.n_in,
+                        input.as_ptr(),
+                        s.n_in,
+                        w.as_ptr(),
+                        s.n_in,
+                        out.as_mut_ptr(),
+                        s.n_out,
+                        true,
+                    )
                 };
                 if l < last {
                     T::act_tanh_slice(out);
                 }
             } else {
                 // out (n×o) = x (n×i) · Wᵀ (i×o) + b, tanh on hidden layers.
-                unsafe { T::dense(n, s.n_in, s.n_out, input.as_ptr(), wt.as_ptr(), bias.as_ptr(), out.as_mut_ptr(), l < last) };
+                unsafe {
+                    T::dense(
+                        n,
+                        s.n_in,
+                        s.n_out,
+                        input.as_ptr(),
+                        wt.as_ptr(),
+                        bias.as_ptr(),
+                        out.as_mut_ptr(),
+                        l < last,
+                    )
+                };
             }
         }
         ws.output(n)

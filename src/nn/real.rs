@@ -43,7 +43,16 @@ pub trait Real:
     /// `x` is `n×n_in`, `wt` `n_in×n_out`, `bias` `n_out`, `out` `n×n_out`, row-contiguous.
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    unsafe fn dense(n: usize, n_in: usize, n_out: usize, x: *const Self, wt: *const Self, bias: *const Self, out: *mut Self, tanh: bool) {
+    unsafe fn dense(
+        n: usize,
+        n_in: usize,
+        n_out: usize,
+        x: *const Self,
+        wt: *const Self,
+        bias: *const Self,
+        out: *mut Self,
+        tanh: bool,
+    ) {
         let o = std::slice::from_raw_parts_mut(out, n * n_out);
         let b = std::slice::from_raw_parts(bias, n_out);
         for row in o.chunks_exact_mut(n_out) {
@@ -131,7 +140,16 @@ impl Real for f32 {
         super::tanh::tanh_backward_in_place(d, a)
     }
     #[inline]
-    unsafe fn dense(n: usize, n_in: usize, n_out: usize, x: *const Self, wt: *const Self, bias: *const Self, out: *mut Self, tanh: bool) {
+    unsafe fn dense(
+        n: usize,
+        n_in: usize,
+        n_out: usize,
+        x: *const Self,
+        wt: *const Self,
+        bias: *const Self,
+        out: *mut Self,
+        tanh: bool,
+    ) {
         super::kernels::dense_f32(n, n_in, n_out, x, wt, bias, out, tanh)
     }
     #[inline]
