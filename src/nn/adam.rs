@@ -30,11 +30,31 @@ impl<T: Real> Adam<T> {
         let step = T::from_f64(lr / bc1);
         let inv_sqrt_bc2 = T::from_f64(1.0 / bc2.sqrt());
         let eps = T::from_f64(self.eps);
-        for (((p, &g), m), v) in params.iter_mut().zip(grad).zip(&mut self.m).zip(&mut self.v) {
-            *m = b1 * *m + c1 * g;
-            *v = b2 * *v + c2 * g * g;
-            *p -= step * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
-        }
+        let k = AdamConsts { b1, b2, c1, c2, step, inv_sqrt_bc2, eps };
+        T::adam_update(params, grad, &mut self.m, &mut self.v, &k);
+    }
+}
+
+/// The per-step constants of one Adam update.
+#[derive(Clone, Copy, Debug)]
+pub struct AdamConsts<T> {
+    pub b1: T,
+    pub b2: T,
+    pub c1: T,
+    pub c2: T,
+    pub step: T,
+    pub inv_sqrt_bc2: T,
+    pub eps: T,
+}
+
+/// The elementwise Adam update (IEEE-exact operations only, so every vector width gives the
+/// same bits).
+#[inline(always)]
+pub fn adam_loop<T: Real>(params: &mut [T], grad: &[T], m: &mut [T], v: &mut [T], k: &AdamConsts<T>) {
+    for (((p, &g), m), v) in params.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut()) {
+        *m = k.b1 * *m + k.c1 * g;
+        *v = k.b2 * *v + k.c2 * g * g;
+        *p -= k.step * *m / (v.sqrt() * k.inv_sqrt_bc2 + k.eps);
     }
 }
 

@@ -63,6 +63,17 @@ pub trait Real:
             Self::act_tanh_slice(o);
         }
     }
+    /// One Adam update over a whole parameter vector.
+    #[inline]
+    fn adam_update(
+        params: &mut [Self],
+        grad: &[Self],
+        m: &mut [Self],
+        v: &mut [Self],
+        k: &super::adam::AdamConsts<Self>,
+    ) {
+        super::adam::adam_loop(params, grad, m, v, k)
+    }
     /// `d ← d·(1 − a²)` elementwise.
     #[inline]
     fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
@@ -138,6 +149,22 @@ impl Real for f32 {
     #[inline]
     fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
         super::tanh::tanh_backward_in_place(d, a)
+    }
+    #[inline]
+    fn adam_update(
+        params: &mut [Self],
+        grad: &[Self],
+        m: &mut [Self],
+        v: &mut [Self],
+        k: &super::adam::AdamConsts<Self>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if super::kernels::avx512_available() {
+            // SAFETY: the CPU has AVX-512F (checked above).
+            unsafe { adam_avx512(params, grad, m, v, k) };
+            return;
+        }
+        super::adam::adam_loop(params, grad, m, v, k)
     }
     #[inline]
     unsafe fn dense(
@@ -224,4 +251,17 @@ impl Real for f64 {
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
+}
+
+/// [`super::adam::adam_loop`] compiled for AVX-512 (same bits: no FMA is formed).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn adam_avx512(
+    params: &mut [f32],
+    grad: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+    k: &super::adam::AdamConsts<f32>,
+) {
+    super::adam::adam_loop(params, grad, m, v, k)
 }
