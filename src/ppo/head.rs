@@ -145,15 +145,17 @@ impl<T: Real> PolicyHead<T> for Categorical {
         let mut lp = [T::ZERO; 64];
         self.log_softmax(out, &mut lp);
         let a = action_index(action, self.n);
+        // Each probability exponentiated once and used for both H and the gradient.
+        let mut p = [T::ZERO; 64];
         let mut h = T::ZERO;
-        for &l in &lp[..self.n] {
-            h -= l.exp() * l;
+        for j in 0..self.n {
+            p[j] = lp[j].exp();
+            h -= p[j] * lp[j];
         }
         // ∂logπ_a/∂l_j = [j = a] − p_j ;  ∂H/∂l_j = −p_j (log p_j + H).
         for j in 0..self.n {
-            let p = lp[j].exp();
             let ind = if j == a { T::ONE } else { T::ZERO };
-            d_out[j] = c_logp * (ind - p) - c_ent * p * (lp[j] + h);
+            d_out[j] = c_logp * (ind - p[j]) - c_ent * p[j] * (lp[j] + h);
         }
         (lp[a], h)
     }
