@@ -47,7 +47,15 @@ fn same_seed_same_json_and_bytes_different_seed_differs() {
     let pa = ppo::write_run(&da, &a).unwrap();
     let pb = ppo::write_run(&db, &b).unwrap();
     assert_eq!(std::fs::read(&pa.checkpoint).unwrap(), std::fs::read(&pb.checkpoint).unwrap());
-    assert_eq!(std::fs::read(&pa.csv).unwrap().len(), std::fs::read(&pb.csv).unwrap().len());
+    // The CSV agrees in every column but the last (steps/s, the one wall-clock column).
+    let strip = |p: &std::path::Path| -> Vec<String> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect()
+    };
+    assert_eq!(strip(&pa.csv), strip(&pb.csv));
     assert_ne!(a.deterministic_json(), c.deterministic_json());
     // The written JSON parses back; the checkpoint loads and acts like the trained policy.
     let back: ppo::RunResult = polebench::io::read_json(&pa.json).unwrap();
