@@ -71,6 +71,25 @@ fn same_seed_same_json_and_bytes_different_seed_differs() {
 }
 
 #[test]
+fn concurrent_runs_equal_a_lone_run() {
+    // Nothing is shared between runs: two threads training the same seed at once, and a third
+    // training another, give exactly what one thread alone gives.
+    let cfg = small(3 * 1024);
+    let alone = ppo::train(&cfg, 11).unwrap().deterministic_json();
+    let handles: Vec<_> = [11u64, 11, 12]
+        .into_iter()
+        .map(|s| {
+            let c = cfg.clone();
+            std::thread::spawn(move || ppo::train(&c, s).unwrap().deterministic_json())
+        })
+        .collect();
+    let got: Vec<String> = handles.into_iter().map(|h| h.join().unwrap()).collect();
+    assert_eq!(got[0], alone);
+    assert_eq!(got[1], alone);
+    assert_ne!(got[2], alone);
+}
+
+#[test]
 fn stop_at_threshold_and_switches_run() {
     // A threshold any policy reaches stops the run at its first rollout after the window fills.
     let cfg = Config { stop_at_threshold: true, threshold: 1.0, ..small(20 * 1024) };
