@@ -26,6 +26,8 @@
 //! | [`guard`] | refuse to train above a load-average limit, naming the busiest process |
 //! | [`study`] | seed-study plan (configs × seeds), parallel resumable runner, shards and merge, summaries |
 //! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
+//! | [`nn`] | f32/f64 MLP with hand-written forward and backward, orthogonal init, Adam, gradient clipping, fast tanh |
+//! | [`ppo`] | PPO from scratch: config, policy heads, rollout, GAE with the truncation bootstrap, update, `train`, checkpoints |
 
 pub mod basin;
 pub mod bench;
@@ -37,7 +39,9 @@ pub mod io;
 pub mod lqr;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
+pub mod nn;
 pub mod plant;
+pub mod ppo;
 pub mod render;
 pub mod report;
 pub mod rng;

@@ -66,11 +66,6 @@ fn shard_processes_merged_equal_one_process() {
 #[test]
 fn refusals_and_usage_errors() {
     let base = tmp("errors");
-    // no PPO in this build: exit 1, says so, writes nothing
-    let st = bin().args(["study", "--ignore-load", "--out"]).arg(&base).output().unwrap();
-    assert_eq!(st.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&st.stderr).contains("no PPO trainer"));
-    assert!(!base.exists());
     // bad shard: exit 2, one line
     let st = study(&base, &["--shard", "3/3"]).output().unwrap();
     assert_eq!(st.status.code(), Some(2));

@@ -14,6 +14,9 @@ pub struct Args {
     /// Print as JSON.
     #[arg(long)]
     json: bool,
+    /// `bench ppo`: number of full training runs (seeds 0, 1, …) to time.
+    #[arg(long, default_value_t = 1)]
+    runs: u64,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -21,6 +24,8 @@ enum What {
     Env,
     /// `mj_step` through the safe wrapper beside the Rust semi-implicit plant (feature `mujoco`).
     Mujoco,
+    /// PPO: one minibatch step, and whole 150k-step training runs on one thread.
+    Ppo,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -48,6 +53,7 @@ pub fn run(args: Args) -> CliResult {
             }
         }
         What::Mujoco => mujoco(args.seconds, args.json, load)?,
+        What::Ppo => super::bench_ppo::run(args.seconds, args.runs, args.json, load)?,
     }
     Ok(())
 }

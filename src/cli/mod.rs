@@ -1,12 +1,14 @@
 //! Subcommand definitions and dispatch. Each subcommand's printing lives in its own file.
 
 mod bench;
+mod bench_ppo;
 mod controllers;
 mod lqr;
 mod render;
 mod report;
 mod rollout;
 mod study;
+mod train;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -68,6 +70,8 @@ enum Command {
     Report(report::Args),
     /// Seed study and ablations: plan, train in parallel (resumable, shardable), summarise.
     Study(study::Args),
+    /// Train one PPO policy and write its result, checkpoint and metrics.
+    Train(train::Args),
     /// Run the whole study in order (currently: verify).
     Reproduce,
 }
@@ -81,6 +85,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Render(a) => render::run(a),
         Command::Report(a) => report::run(a),
         Command::Study(a) => study::run(a),
+        Command::Train(a) => train::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }

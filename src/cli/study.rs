@@ -112,9 +112,7 @@ fn trainer_for(_family: Family, synthetic: bool) -> Result<Box<dyn Trainer>, Cli
     if synthetic {
         return Ok(Box::new(study::SyntheticTrainer { budget: SYNTHETIC_BUDGET }));
     }
-    Err(CliError::Failed(
-        "study: this build has no PPO trainer yet (polebench::ppo is not merged); nothing was run".into(),
-    ))
+    Ok(Box::new(study::PpoTrainer { base: polebench::ppo::Config::default() }))
 }
 // ─────────────────────────────────────────────────────────────────────────────────────────────
 

@@ -15,4 +15,4 @@ pub mod trainer;
 pub use plan::{Family, Mode};
 pub use shard::Shard;
 pub use summary::Summary;
-pub use trainer::{RunRecord, SyntheticTrainer, TrainOutcome, Trainer};
+pub use trainer::{PpoTrainer, RunRecord, SyntheticTrainer, TrainOutcome, Trainer};

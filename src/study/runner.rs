@@ -125,7 +125,11 @@ pub fn execute(
     let result = pool.install(|| {
         todo.par_iter().try_for_each(|job| {
             let loadavg = (opts.load)();
-            let out = trainer.run(family, &job.config, job.seed)?;
+            let mut out = trainer.run(family, &job.config, job.seed)?;
+            let run_file = dir.join(job.rel_path());
+            for (ext, bytes) in std::mem::take(&mut out.artifacts) {
+                crate::io::write_atomic(&run_file.with_extension(ext), &bytes)?;
+            }
             let record = RunRecord {
                 format: super::trainer::RUN_FORMAT,
                 trainer: trainer.name().to_string(),
@@ -148,7 +152,7 @@ pub fn execute(
                     job.rel_path().display()
                 )));
             }
-            crate::io::write_json(&dir.join(job.rel_path()), &record)?;
+            crate::io::write_json(&run_file, &record)?;
             bar.inc(1);
             Ok(())
         })

@@ -21,6 +21,11 @@ pub struct TrainOutcome {
     /// Family-specific columns (final σ, saturation fraction, …): numeric keys of an object are
     /// summarised per configuration.
     pub extra: serde_json::Value,
+    /// Files to keep beside the run file, as (extension, bytes): the checkpoint and the
+    /// per-update metrics. The runner writes them before the run file, so a run file's presence
+    /// means its artifacts are complete.
+    #[serde(skip)]
+    pub artifacts: Vec<(String, Vec<u8>)>,
 }
 
 /// A training algorithm the study can run. `run` must be a pure function of (family, spec,
@@ -134,48 +139,64 @@ impl Trainer for SyntheticTrainer {
                 Family::Discrete => serde_json::json!({}),
                 Family::Continuous => serde_json::json!({ "final_sigma": 0.13 / factor }),
             },
+            artifacts: Vec::new(),
         })
     }
 }
 
-// ───────────────────────────── PPO PLUG-IN POINT (for the lead) ─────────────────────────────
-// When `polebench::ppo` is merged, uncomment this impl and return it from `trainer_for` in
-// src/cli/study.rs. Field names are those of ppo::Config / ppo::RunResult on branch `ppo`
-// (a4355b0); nothing else in the study changes.
-//
-// pub struct PpoTrainer {
-//     pub base: crate::ppo::Config,
-// }
-//
-// impl Trainer for PpoTrainer {
-//     fn name(&self) -> &str {
-//         "ppo"
-//     }
-//     fn budget(&self) -> u64 {
-//         self.base.budget
-//     }
-//     fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
-//         if family == Family::Continuous {
-//             return Err(crate::Error::invalid("--family", "the continuous (Gaussian) head is not built yet"));
-//         }
-//         let mut c = self.base.clone();
-//         c.lr = spec.lr;
-//         c.epochs = spec.epochs as usize;
-//         c.minibatches = spec.minibatches as usize;
-//         c.no_gae = spec.no_gae;
-//         c.no_adv_norm = spec.no_adv_norm;
-//         c.no_clip = spec.no_clip;
-//         c.no_multi_epoch = spec.no_multi_epoch;
-//         let r = crate::ppo::train(&c, seed)?;
-//         Ok(TrainOutcome {
-//             steps_to_threshold: r.steps_to_threshold,
-//             solved: r.solved,
-//             greedy_eval_mean: r.greedy_eval_mean,
-//             env_steps: r.env_steps,
-//             wall_s: r.wall_s,
-//             // numeric keys are summarised per configuration; continuous adds final_sigma, saturation
-//             extra: serde_json::json!({ "greedy_eval_min": r.greedy_eval_min, "clip_never_engaged": r.clip_never_engaged }),
-//         })
-//     }
-// }
-// ─────────────────────────────────────────────────────────────────────────────────────────────
+/// The real trainer: [`crate::ppo::train`] with the plan's configuration applied on top of a
+/// base configuration. The continuous family uses the Gaussian head and the semi-implicit plant
+/// once they exist; until then it is refused.
+pub struct PpoTrainer {
+    pub base: crate::ppo::Config,
+}
+
+impl PpoTrainer {
+    /// The PPO configuration one plan entry stands for.
+    pub fn config_for(&self, spec: &ConfigSpec) -> crate::ppo::Config {
+        let mut c = self.base.clone();
+        c.lr = spec.lr;
+        c.epochs = spec.epochs as usize;
+        c.minibatches = spec.minibatches as usize;
+        c.no_gae = spec.no_gae;
+        c.no_adv_norm = spec.no_adv_norm;
+        c.no_clip = spec.no_clip;
+        c.no_multi_epoch = spec.no_multi_epoch;
+        c
+    }
+}
+
+impl Trainer for PpoTrainer {
+    fn name(&self) -> &str {
+        "ppo"
+    }
+    fn budget(&self) -> u64 {
+        self.base.budget
+    }
+    fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
+        if family == Family::Continuous {
+            return Err(crate::Error::invalid("--family", "the continuous (Gaussian) head is not built yet"));
+        }
+        let c = self.config_for(spec);
+        c.validate()?;
+        let r = crate::ppo::train(&c, seed)?;
+        let policy =
+            r.policy.as_ref().ok_or_else(|| crate::Error::Numerical("training returned no policy".into()))?;
+        let artifacts = vec![
+            ("safetensors".to_string(), crate::ppo::checkpoint_bytes(policy)?),
+            ("csv".to_string(), crate::ppo::metrics::to_csv(&r.metrics).into_bytes()),
+        ];
+        Ok(TrainOutcome {
+            steps_to_threshold: r.steps_to_threshold,
+            solved: r.solved,
+            greedy_eval_mean: r.greedy_eval_mean,
+            env_steps: r.env_steps,
+            wall_s: r.wall_s,
+            extra: serde_json::json!({
+                "greedy_eval_min": r.greedy_eval_min,
+                "clip_never_engaged": r.clip_never_engaged,
+            }),
+            artifacts,
+        })
+    }
+}

@@ -1,0 +1,267 @@
+//! The scalar types the networks run in. `f32` is what training uses (with the fast tanh);
+//! `f64` exists so the gradient check can compare against finite differences without rounding
+//! noise drowning the comparison. Matrix products go through [`super::kernels`]: portable loops for
+//! `f64`, the benchmark-chosen back end for `f32`.
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// A floating-point scalar the MLP can be built over.
+pub trait Real:
+    Copy
+    + Debug
+    + Default
+    + PartialOrd
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+{
+    const ZERO: Self;
+    const ONE: Self;
+    fn from_f64(x: f64) -> Self;
+    fn to_f64(self) -> f64;
+    /// The hidden-layer activation: the fast approximation for `f32`, libm for `f64`.
+    fn act_tanh(self) -> Self;
+    /// [`Real::act_tanh`] over a slice, in place.
+    #[inline]
+    fn act_tanh_slice(v: &mut [Self]) {
+        for x in v.iter_mut() {
+            *x = x.act_tanh();
+        }
+    }
+    /// A dense layer: `out = x·Wᵀ + b` (`wt` is `in×out`), then tanh if `tanh`.
+    ///
+    /// # Safety
+    /// `x` is `n×n_in`, `wt` `n_in×n_out`, `bias` `n_out`, `out` `n×n_out`, row-contiguous.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    unsafe fn dense(
+        n: usize,
+        n_in: usize,
+        n_out: usize,
+        x: *const Self,
+        wt: *const Self,
+        bias: *const Self,
+        out: *mut Self,
+        tanh: bool,
+    ) {
+        let o = std::slice::from_raw_parts_mut(out, n * n_out);
+        let b = std::slice::from_raw_parts(bias, n_out);
+        for row in o.chunks_exact_mut(n_out) {
+            row.copy_from_slice(b);
+        }
+        Self::rows(n, n_in, n_out, x, n_in, 1, wt, n_out, out, n_out, true);
+        if tanh {
+            Self::act_tanh_slice(o);
+        }
+    }
+    /// One Adam update over a whole parameter vector.
+    #[inline]
+    fn adam_update(
+        params: &mut [Self],
+        grad: &[Self],
+        m: &mut [Self],
+        v: &mut [Self],
+        k: &super::adam::AdamConsts<Self>,
+    ) {
+        super::adam::adam_loop(params, grad, m, v, k)
+    }
+    /// `d ← d·(1 − a²)` elementwise.
+    #[inline]
+    fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
+        for (x, &y) in d.iter_mut().zip(a) {
+            *x *= Self::ONE - y * y;
+        }
+    }
+    fn exp(self) -> Self;
+    fn ln(self) -> Self;
+    fn sqrt(self) -> Self;
+    /// `C = [C +] A·B`, B and C row-contiguous (see [`super::kernels`]).
+    ///
+    /// # Safety
+    /// As [`super::kernels::rows_portable`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    unsafe fn rows(
+        rows: usize,
+        inner: usize,
+        m: usize,
+        a: *const Self,
+        rsa: usize,
+        csa: usize,
+        b: *const Self,
+        ldb: usize,
+        c: *mut Self,
+        ldc: usize,
+        accumulate: bool,
+    ) {
+        super::kernels::rows_portable(rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate)
+    }
+    /// `C[r][o] = [C +] Σ_j A[r][j]·Bt[o][j]`.
+    ///
+    /// # Safety
+    /// As [`super::kernels::dot_portable`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    unsafe fn dot(
+        rows: usize,
+        m: usize,
+        inner: usize,
+        a: *const Self,
+        lda: usize,
+        bt: *const Self,
+        ldbt: usize,
+        c: *mut Self,
+        ldc: usize,
+        accumulate: bool,
+    ) {
+        super::kernels::dot_portable(rows, m, inner, a, lda, bt, ldbt, c, ldc, accumulate)
+    }
+}
+
+impl Real for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline]
+    fn act_tanh(self) -> Self {
+        super::tanh::fast_tanh(self)
+    }
+    #[inline]
+    fn act_tanh_slice(v: &mut [Self]) {
+        super::tanh::tanh_in_place(v)
+    }
+    #[inline]
+    fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
+        super::tanh::tanh_backward_in_place(d, a)
+    }
+    #[inline]
+    fn adam_update(
+        params: &mut [Self],
+        grad: &[Self],
+        m: &mut [Self],
+        v: &mut [Self],
+        k: &super::adam::AdamConsts<Self>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if super::kernels::avx512_available() {
+            // SAFETY: the CPU has AVX-512F (checked above).
+            unsafe { adam_avx512(params, grad, m, v, k) };
+            return;
+        }
+        super::adam::adam_loop(params, grad, m, v, k)
+    }
+    #[inline]
+    unsafe fn dense(
+        n: usize,
+        n_in: usize,
+        n_out: usize,
+        x: *const Self,
+        wt: *const Self,
+        bias: *const Self,
+        out: *mut Self,
+        tanh: bool,
+    ) {
+        super::kernels::dense_f32(n, n_in, n_out, x, wt, bias, out, tanh)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        f32::exp(self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        f32::ln(self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline]
+    unsafe fn rows(
+        rows: usize,
+        inner: usize,
+        m: usize,
+        a: *const Self,
+        rsa: usize,
+        csa: usize,
+        b: *const Self,
+        ldb: usize,
+        c: *mut Self,
+        ldc: usize,
+        accumulate: bool,
+    ) {
+        super::kernels::rows_f32(rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate)
+    }
+    #[inline]
+    unsafe fn dot(
+        rows: usize,
+        m: usize,
+        inner: usize,
+        a: *const Self,
+        lda: usize,
+        bt: *const Self,
+        ldbt: usize,
+        c: *mut Self,
+        ldc: usize,
+        accumulate: bool,
+    ) {
+        super::kernels::dot_f32(rows, m, inner, a, lda, bt, ldbt, c, ldc, accumulate)
+    }
+}
+
+impl Real for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline]
+    fn act_tanh(self) -> Self {
+        f64::tanh(self)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        f64::ln(self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+}
+
+/// [`super::adam::adam_loop`] compiled for AVX-512 (same bits: no FMA is formed).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn adam_avx512(
+    params: &mut [f32],
+    grad: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+    k: &super::adam::AdamConsts<f32>,
+) {
+    super::adam::adam_loop(params, grad, m, v, k)
+}
