@@ -245,13 +245,7 @@ impl<T: Real> Mlp<T> {
                     )
                 };
             }
-            let db = &mut grad[s.b..s.b + s.n_out];
-            db.fill(T::ZERO);
-            for row in delta.chunks_exact(s.n_out) {
-                for (g, &d) in db.iter_mut().zip(row) {
-                    *g += d;
-                }
-            }
+            T::col_sums(delta, s.n_out, &mut grad[s.b..s.b + s.n_out]);
             if l == 0 {
                 break;
             }

@@ -74,6 +74,11 @@ pub trait Real:
     ) {
         super::adam::adam_loop(params, grad, m, v, k)
     }
+    /// `out[c] = Σ_r x[r][c]` over the rows of a row-major matrix `m` wide (a bias gradient).
+    #[inline]
+    fn col_sums(x: &[Self], m: usize, out: &mut [Self]) {
+        col_sums_loop(x, m, out)
+    }
     /// `d ← d·(1 − a²)` elementwise.
     #[inline]
     fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
@@ -149,6 +154,16 @@ impl Real for f32 {
     #[inline]
     fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
         super::tanh::tanh_backward_in_place(d, a)
+    }
+    #[inline]
+    fn col_sums(x: &[Self], m: usize, out: &mut [Self]) {
+        #[cfg(target_arch = "x86_64")]
+        if super::kernels::avx512_available() {
+            // SAFETY: the CPU has AVX-512F (checked above).
+            unsafe { col_sums_avx512(x, m, out) };
+            return;
+        }
+        col_sums_loop(x, m, out)
     }
     #[inline]
     fn adam_update(
@@ -264,4 +279,21 @@ unsafe fn adam_avx512(
     k: &super::adam::AdamConsts<f32>,
 ) {
     super::adam::adam_loop(params, grad, m, v, k)
+}
+
+/// Row-by-row column sums: each column is added in row order, whatever the vector width.
+#[inline(always)]
+fn col_sums_loop<T: Real>(x: &[T], m: usize, out: &mut [T]) {
+    out[..m].fill(T::ZERO);
+    for row in x.chunks_exact(m) {
+        for (g, &d) in out[..m].iter_mut().zip(row) {
+            *g += d;
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn col_sums_avx512(x: &[f32], m: usize, out: &mut [f32]) {
+    col_sums_loop(x, m, out)
 }
