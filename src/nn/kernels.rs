@@ -337,6 +337,9 @@ mod avx512 {
         };
     }
 
+    /// Contraction length per pass (see [`rows`]).
+    const INNER_CHUNK: usize = 64;
+
     /// `m` must be a multiple of 16.
     #[target_feature(enable = "avx512f")]
     #[allow(clippy::too_many_arguments)]
@@ -354,33 +357,45 @@ mod avx512 {
         accumulate: bool,
         ep: Epilogue,
     ) {
-        let mut c0 = 0;
-        while c0 < m {
-            let nv = ((m - c0) / 16).min(4);
-            let mut r = 0;
-            while r < rows {
-                let rr = (rows - r).min(4);
-                let e = Epilogue {
-                    bias: if ep.bias.is_null() { ep.bias } else { ep.bias.add(c0) },
-                    tanh: ep.tanh,
-                };
-                dispatch!(
-                    rr,
-                    nv,
-                    inner,
-                    a.add(r * rsa),
-                    rsa,
-                    csa,
-                    b.add(c0),
-                    ldb,
-                    c.add(r * ldc + c0),
-                    ldc,
-                    accumulate,
-                    e
-                );
-                r += rr;
+        // The contraction runs in chunks of INNER_CHUNK so the slices of A and B a chunk reads
+        // stay in L1 (the weight-gradient products contract over 256 samples). Each C element
+        // still receives the same FMAs in the same order, stored and reloaded between chunks
+        // (exact), so chunking changes no bits.
+        let mut j0 = 0;
+        while j0 < inner {
+            let kc = (inner - j0).min(INNER_CHUNK);
+            let (first, last) = (j0 == 0, j0 + kc == inner);
+            let (a_j, b_j) = (a.add(j0 * csa), b.add(j0 * ldb));
+            let mut c0 = 0;
+            while c0 < m {
+                let nv = ((m - c0) / 16).min(4);
+                let mut r = 0;
+                while r < rows {
+                    let rr = (rows - r).min(4);
+                    let e = Epilogue {
+                        bias: if ep.bias.is_null() || !first { std::ptr::null() } else { ep.bias.add(c0) },
+                        tanh: ep.tanh && last,
+                    };
+                    let acc = if first { accumulate } else { true };
+                    dispatch!(
+                        rr,
+                        nv,
+                        kc,
+                        a_j.add(r * rsa),
+                        rsa,
+                        csa,
+                        b_j.add(c0),
+                        ldb,
+                        c.add(r * ldc + c0),
+                        ldc,
+                        acc,
+                        e
+                    );
+                    r += rr;
+                }
+                c0 += 16 * nv;
             }
-            c0 += 16 * nv;
+            j0 += kc;
         }
     }
 
