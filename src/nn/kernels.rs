@@ -233,7 +233,7 @@ pub unsafe fn dense_f32(
 ) {
     #[cfg(target_arch = "x86_64")]
     if backend() == Backend::Avx512 && n_out.is_multiple_of(16) {
-        let ep = avx512::Epilogue { bias, tanh };
+        let ep = avx512::Epilogue { bias, tanh, dtanh: std::ptr::null() };
         avx512::rows(n, n_in, n_out, x, n_in, 1, wt, n_out, out, n_out, false, ep);
         return;
     }
@@ -246,6 +246,33 @@ pub unsafe fn dense_f32(
     if tanh {
         super::tanh::tanh_in_place(o);
     }
+}
+
+/// Backpropagation to a tanh layer's input: `dprev = (Δ·W) ⊙ (1 − a²)` with `Δ` `n×n_out`,
+/// `w` `n_out×n_in` and `a` (the tanh outputs) `n×n_in`; fused into the product with AVX-512.
+///
+/// # Safety
+/// All row-contiguous with the shapes above; `dprev` aliases none of the inputs.
+pub unsafe fn backprop_tanh_f32(
+    n: usize,
+    n_out: usize,
+    n_in: usize,
+    delta: *const f32,
+    w: *const f32,
+    a: *const f32,
+    dprev: *mut f32,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if backend() == Backend::Avx512 && n_in.is_multiple_of(16) {
+        let ep = avx512::Epilogue { bias: std::ptr::null(), tanh: false, dtanh: a };
+        avx512::rows(n, n_out, n_in, delta, n_out, 1, w, n_in, dprev, n_in, false, ep);
+        return;
+    }
+    rows_f32(n, n_out, n_in, delta, n_out, 1, w, n_in, dprev, n_in, false);
+    super::tanh::tanh_backward_in_place(
+        std::slice::from_raw_parts_mut(dprev, n * n_in),
+        std::slice::from_raw_parts(a, n * n_in),
+    );
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -296,22 +323,30 @@ mod avx512 {
         }
         for (r, row) in acc.iter().enumerate() {
             for (v, x) in row.iter().enumerate() {
-                let y = if ep.tanh { crate::nn::tanh::tanh16(*x) } else { *x };
+                let mut y = if ep.tanh { crate::nn::tanh::tanh16(*x) } else { *x };
+                if !ep.dtanh.is_null() {
+                    // y · (1 − a²), the same operations as the portable loop (no FMA).
+                    let a = _mm512_loadu_ps(ep.dtanh.add(r * ldc + 16 * v));
+                    y = _mm512_mul_ps(y, _mm512_sub_ps(_mm512_set1_ps(1.0), _mm512_mul_ps(a, a)));
+                }
                 _mm512_storeu_ps(c.add(r * ldc + 16 * v), y);
             }
         }
     }
 
     /// What happens to a block before it is stored: start from a bias row instead of zero or C
-    /// (`bias` non-null, already offset to the block's columns), then optionally tanh.
+    /// (`bias` non-null, already offset to the block's columns), then optionally tanh, then
+    /// optionally the tanh derivative factor.
     #[derive(Clone, Copy)]
     pub struct Epilogue {
         pub bias: *const f32,
         pub tanh: bool,
+        /// Tanh outputs laid out like C: multiply the result by `1 − a²` (backprop through tanh).
+        pub dtanh: *const f32,
     }
 
     impl Epilogue {
-        pub const NONE: Epilogue = Epilogue { bias: std::ptr::null(), tanh: false };
+        pub const NONE: Epilogue = Epilogue { bias: std::ptr::null(), tanh: false, dtanh: std::ptr::null() };
     }
 
     macro_rules! dispatch {
@@ -375,6 +410,11 @@ mod avx512 {
                     let e = Epilogue {
                         bias: if ep.bias.is_null() || !first { std::ptr::null() } else { ep.bias.add(c0) },
                         tanh: ep.tanh && last,
+                        dtanh: if ep.dtanh.is_null() || !last {
+                            std::ptr::null()
+                        } else {
+                            ep.dtanh.add(r * ldc + c0)
+                        },
                     };
                     let acc = if first { accumulate } else { true };
                     dispatch!(

@@ -254,21 +254,16 @@ impl<T: Real> Mlp<T> {
             transpose(&self.params[s.w..s.b], s.n_in, s.n_out, w);
             let dprev = &mut ws.delta_prev[..n * s.n_in];
             unsafe {
-                T::rows(
+                T::backprop_tanh(
                     n,
                     s.n_out,
                     s.n_in,
                     delta.as_ptr(),
-                    s.n_out,
-                    1,
                     w.as_ptr(),
-                    s.n_in,
+                    input.as_ptr(),
                     dprev.as_mut_ptr(),
-                    s.n_in,
-                    false,
                 )
             };
-            T::tanh_backward_slice(dprev, input);
             std::mem::swap(&mut ws.delta, &mut ws.delta_prev);
         }
     }

@@ -74,6 +74,27 @@ pub trait Real:
     ) {
         super::adam::adam_loop(params, grad, m, v, k)
     }
+    /// `dprev = (Δ·W) ⊙ (1 − a²)`: Δ `n×n_out`, `w` `n_out×n_in`, `a` and `dprev` `n×n_in`.
+    ///
+    /// # Safety
+    /// Row-contiguous with those shapes; `dprev` aliases nothing else.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    unsafe fn backprop_tanh(
+        n: usize,
+        n_out: usize,
+        n_in: usize,
+        delta: *const Self,
+        w: *const Self,
+        a: *const Self,
+        dprev: *mut Self,
+    ) {
+        Self::rows(n, n_out, n_in, delta, n_out, 1, w, n_in, dprev, n_in, false);
+        Self::tanh_backward_slice(
+            std::slice::from_raw_parts_mut(dprev, n * n_in),
+            std::slice::from_raw_parts(a, n * n_in),
+        );
+    }
     /// `out[c] = Σ_r x[r][c]` over the rows of a row-major matrix `m` wide (a bias gradient).
     #[inline]
     fn col_sums(x: &[Self], m: usize, out: &mut [Self]) {
@@ -154,6 +175,18 @@ impl Real for f32 {
     #[inline]
     fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
         super::tanh::tanh_backward_in_place(d, a)
+    }
+    #[inline]
+    unsafe fn backprop_tanh(
+        n: usize,
+        n_out: usize,
+        n_in: usize,
+        delta: *const Self,
+        w: *const Self,
+        a: *const Self,
+        dprev: *mut Self,
+    ) {
+        super::kernels::backprop_tanh_f32(n, n_out, n_in, delta, w, a, dprev)
     }
     #[inline]
     fn col_sums(x: &[Self], m: usize, out: &mut [Self]) {
