@@ -245,13 +245,7 @@ impl<T: Real> Mlp<T> {
                     )
                 };
             }
-            let db = &mut grad[s.b..s.b + s.n_out];
-            db.fill(T::ZERO);
-            for row in delta.chunks_exact(s.n_out) {
-                for (g, &d) in db.iter_mut().zip(row) {
-                    *g += d;
-                }
-            }
+            T::col_sums(delta, s.n_out, &mut grad[s.b..s.b + s.n_out]);
             if l == 0 {
                 break;
             }
@@ -260,21 +254,16 @@ impl<T: Real> Mlp<T> {
             transpose(&self.params[s.w..s.b], s.n_in, s.n_out, w);
             let dprev = &mut ws.delta_prev[..n * s.n_in];
             unsafe {
-                T::rows(
+                T::backprop_tanh(
                     n,
                     s.n_out,
                     s.n_in,
                     delta.as_ptr(),
-                    s.n_out,
-                    1,
                     w.as_ptr(),
-                    s.n_in,
+                    input.as_ptr(),
                     dprev.as_mut_ptr(),
-                    s.n_in,
-                    false,
                 )
             };
-            T::tanh_backward_slice(dprev, input);
             std::mem::swap(&mut ws.delta, &mut ws.delta_prev);
         }
     }
