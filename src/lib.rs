@@ -27,11 +27,13 @@
 //! | [`study`] | seed-study plan (configs × seeds), parallel resumable runner, shards and merge, summaries |
 //! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
 //! | [`nn`] | f32/f64 MLP with hand-written forward and backward, orthogonal init, Adam, gradient clipping, fast tanh |
+//! | [`compare`] | LQR against any set of trained policies on the basin: nominal return, bisection and grid, widened sweep with common random numbers, 2-D region of attraction, stochastic-policy basin; `compare.json` |
 //! | [`ppo`] | PPO from scratch: config, policy heads, rollout, GAE with the truncation bootstrap, update, `train`, checkpoints |
 
 pub mod basin;
 pub mod bench;
 pub mod checks;
+pub mod compare;
 pub mod control;
 pub mod error;
 pub mod guard;

@@ -22,6 +22,8 @@ pub enum Stream {
     Stats(u32),
     /// Initial states of evaluation episode `i` (greedy evaluation after training).
     Eval(u32),
+    /// Action sampling in episode `i` of a stochastic-policy basin estimate (`compare`).
+    BasinSampling(u32),
 }
 
 impl Stream {
@@ -34,6 +36,7 @@ impl Stream {
             Stream::Checks(i) => (2 << 32) | u64::from(i),
             Stream::Stats(i) => (3 << 32) | u64::from(i),
             Stream::Eval(i) => (4 << 32) | u64::from(i),
+            Stream::BasinSampling(i) => (5 << 32) | u64::from(i),
         }
     }
 }

@@ -2,6 +2,7 @@
 
 mod bench;
 mod bench_ppo;
+mod compare;
 mod controllers;
 mod lqr;
 mod render;
@@ -72,6 +73,8 @@ enum Command {
     Study(study::Args),
     /// Train one PPO policy and write its result, checkpoint and metrics.
     Train(train::Args),
+    /// LQR against every baseline checkpoint on the basin of attraction (writes compare.json/.md).
+    Compare(compare::Args),
     /// Run the whole study in order (currently: verify).
     Reproduce,
 }
@@ -86,6 +89,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Report(a) => report::run(a),
         Command::Study(a) => study::run(a),
         Command::Train(a) => train::run(a),
+        Command::Compare(a) => compare::run(a),
         Command::Reproduce => verify::run(verify::Args::all()),
     }
 }

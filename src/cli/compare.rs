@@ -1,0 +1,77 @@
+//! `polebench compare [--runs DIR] [--seeds LIST] [--json]`: LQR (bang-bang, Q = I, R = 1)
+//! against the baseline checkpoints of the discrete seed study on the basin of attraction; prints
+//! the tables (or the JSON) and writes `DIR/compare.json` and `DIR/compare.md` atomically.
+
+use super::{CliError, CliResult};
+use polebench::compare::{self, load, markdown, Options};
+use polebench::lqr::{design, Weights};
+use polebench::plant::Params;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Run directory: checkpoints are read from DIR/study/discrete/baseline, results written to DIR.
+    #[arg(long, default_value = "runs")]
+    runs: PathBuf,
+    /// Seeds to compare: a list and/or ranges, e.g. `0-15` or `0,2,5-7`.
+    #[arg(long, default_value = "0-15")]
+    seeds: String,
+    /// Points per axis of the region-of-attraction grid over [−5, 5]² (odd keeps 0 on the grid).
+    #[arg(long, default_value_t = compare::RoaOptions::default().points)]
+    roa_points: u32,
+    /// Print the report as JSON instead of tables.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Parse `0-15`, `3`, `0,2,5-7` into seeds in the order written, without repeats.
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>, CliError> {
+    let bad = |part: &str| CliError::Usage(format!("--seeds: '{part}' is not a seed or a range a-b (in '{text}')"));
+    let mut seeds = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (a, b) = match part.split_once('-') {
+            Some((a, b)) => (a.trim().parse::<u64>().map_err(|_| bad(part))?, b.trim().parse::<u64>().map_err(|_| bad(part))?),
+            None => {
+                let v = part.parse::<u64>().map_err(|_| bad(part))?;
+                (v, v)
+            }
+        };
+        if a > b || b - a >= 10_000 {
+            return Err(bad(part));
+        }
+        for s in a..=b {
+            if !seeds.contains(&s) {
+                seeds.push(s);
+            }
+        }
+    }
+    if seeds.is_empty() {
+        return Err(CliError::Usage(format!("--seeds '{text}' names no seed")));
+    }
+    Ok(seeds)
+}
+
+pub fn run(args: Args) -> CliResult {
+    let seeds = parse_seeds(&args.seeds)?;
+    if !(3..=401).contains(&args.roa_points) {
+        return Err(CliError::Usage(format!("--roa-points is {} (need 3..=401)", args.roa_points)));
+    }
+    let dir = load::baseline_dir(&args.runs);
+    let policies = load::checkpoints(&dir, &seeds)?;
+    let lqr = design(&Params::default(), &Weights::identity()).bang_bang();
+    let mut opts = Options::default();
+    opts.roa.points = args.roa_points;
+    let report = compare::run(&lqr, &policies, &opts);
+    let md = markdown::render(&report);
+    let json_path = args.runs.join("compare.json");
+    let md_path = args.runs.join("compare.md");
+    polebench::io::write_json(&json_path, &report)?;
+    polebench::io::write_atomic(&md_path, md.as_bytes())?;
+    if args.json {
+        println!("{}", serde_json::to_string(&report).map_err(|e| CliError::Failed(e.to_string()))?);
+    } else {
+        print!("{md}");
+        println!("\nwrote {} and {}", json_path.display(), md_path.display());
+    }
+    Ok(())
+}

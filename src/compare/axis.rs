@@ -1,0 +1,94 @@
+//! Critical disturbance along one axis, for LQR and every policy: the study's bisection from the
+//! exact origin (bracket [0, 4], 60 halvings, 500 steps) and, because the survive set is not
+//! monotone near its edge, the smallest failing value on a grid from 0 up to the bisection's
+//! failing end (which bounds it: that end is known to fail).
+
+use super::{spread, Pick};
+use crate::basin::{self, Axis, Bisection, GridScan};
+use crate::control::Controller;
+use crate::plant::env::MAX_EPISODE_STEPS;
+use crate::plant::{Integrator, Params};
+use crate::ppo::Policy;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One controller's critical value along one axis.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Critical {
+    pub label: String,
+    pub seed: Option<u64>,
+    pub bisection: Bisection,
+    /// The bisection's answer (`null` when the bracket was invalid).
+    pub critical: Option<f64>,
+    pub grid: GridScan,
+    pub smallest_failing: Option<f64>,
+}
+
+/// One axis for LQR and every policy, with the summary the write-up's table shows.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AxisRow {
+    pub axis: Axis,
+    pub lqr: Critical,
+    pub ppo: Vec<Critical>,
+    /// Median over policies of the bisection figure (an invalid bracket counts as 0: the
+    /// policy does not even survive the origin).
+    pub ppo_median: f64,
+    pub ppo_best: Pick,
+    pub ppo_worst: Pick,
+    pub median_ratio_to_lqr: Option<f64>,
+    /// Median over policies of the grid's smallest failing value.
+    pub grid_ppo_median: f64,
+}
+
+/// Bisection, then the grid over `[0, hi]` where `hi` is the bisection's failing end.
+pub fn critical<C: Controller + ?Sized>(
+    c: &C,
+    label: String,
+    seed: Option<u64>,
+    p: &Params,
+    integ: Integrator,
+    axis: Axis,
+    spacing: f64,
+) -> Critical {
+    let bisection = basin::bisect_study(c, p, integ, axis);
+    let top = bisection.hi.max(spacing);
+    let points = ((top / spacing).ceil() as u32 + 1).max(2);
+    let grid = basin::grid_scan(c, p, integ, axis, 0.0, top, points, MAX_EPISODE_STEPS);
+    Critical {
+        label,
+        seed,
+        critical: bisection.critical,
+        bisection,
+        smallest_failing: grid.smallest_failing,
+        grid,
+    }
+}
+
+/// [`critical`] for LQR and every policy along `axis`.
+pub fn row<L: Controller + ?Sized>(
+    lqr: &L,
+    policies: &[(String, Policy)],
+    p: &Params,
+    integ: Integrator,
+    axis: Axis,
+    spacing: f64,
+) -> AxisRow {
+    let lqr_c = critical(lqr, lqr.name(), None, p, integ, axis, spacing);
+    let ppo: Vec<Critical> = policies
+        .par_iter()
+        .map(|(label, pol)| critical(pol, label.clone(), Some(pol.seed), p, integ, axis, spacing))
+        .collect();
+    let values: Vec<f64> = ppo.iter().map(|c| c.critical.unwrap_or(0.0)).collect();
+    let (ppo_median, ppo_best, ppo_worst) = spread(&values, policies, true);
+    let grid: Vec<f64> = ppo.iter().map(|c| c.smallest_failing.unwrap_or(0.0)).collect();
+    AxisRow {
+        axis,
+        median_ratio_to_lqr: lqr_c.critical.map(|l| ppo_median / l),
+        lqr: lqr_c,
+        ppo,
+        ppo_median,
+        ppo_best,
+        ppo_worst,
+        grid_ppo_median: crate::stats::median(&grid),
+    }
+}

@@ -1,0 +1,53 @@
+//! The checkpoints a comparison runs on: `seed<k>.safetensors` for each requested seed in one
+//! directory (by default `runs/study/discrete/baseline`). Every missing file is named in one
+//! error, so a partly finished study says exactly what is left; a file that does not load, or
+//! whose stored seed disagrees with its name, is an error naming that file.
+
+use crate::ppo::{load_checkpoint, Policy};
+use crate::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// The baseline directory under a run directory.
+pub fn baseline_dir(runs: &Path) -> PathBuf {
+    runs.join("study").join("discrete").join("baseline")
+}
+
+/// The checkpoint path of `seed` in `dir`.
+pub fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
+    dir.join(format!("seed{seed}.safetensors"))
+}
+
+/// Load `seeds` from `dir`, labelled "PPO seed k", in the order given.
+pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, Policy)>> {
+    if seeds.is_empty() {
+        return Err(Error::invalid("seeds", "no seeds to compare"));
+    }
+    let missing: Vec<String> = seeds
+        .iter()
+        .filter(|&&s| !checkpoint_path(dir, s).is_file())
+        .map(|s| format!("seed{s}.safetensors"))
+        .collect();
+    if !missing.is_empty() {
+        let detail = format!(
+            "{} of {} checkpoints missing: {} (train them with `polebench study`, or choose seeds with --seeds)",
+            missing.len(),
+            seeds.len(),
+            missing.join(", ")
+        );
+        return Err(Error::io(dir, std::io::Error::new(std::io::ErrorKind::NotFound, detail)));
+    }
+    seeds
+        .iter()
+        .map(|&s| {
+            let path = checkpoint_path(dir, s);
+            let policy = load_checkpoint(&path)?;
+            if policy.seed != s {
+                return Err(Error::Corrupt {
+                    path,
+                    detail: format!("checkpoint says seed {}, its name says seed {s}", policy.seed),
+                });
+            }
+            Ok((format!("PPO seed {s}"), policy))
+        })
+        .collect()
+}

@@ -1,0 +1,246 @@
+//! LQR against every trained policy, on the one measurement that tells them apart once nominal
+//! return has saturated: the basin of attraction. [`run`] takes one LQR controller and any list
+//! of labelled [`Policy`]s (the sixteen baseline seeds, or the robust-training checkpoints) and
+//! measures every one of them the same way on the same plant, with the same termination test
+//! and the same random initial states. All episode mechanics come from [`crate::basin`]; this
+//! module only chooses what to run and summarises it.
+//!
+//! - [`axis`]: critical θ̇₀ and ẋ₀ by the study's bisection from the exact origin, plus the
+//!   smallest failing value on a grid below the bisection's failing end.
+//! - [`widened`]: the widened-initial-condition sweep, the same states for every controller.
+//! - [`demo`]: the write-up's three-controller demonstration at θ̇₀ = 1.5 rad/s.
+//! - [`roa`]: the 2-D region of attraction over (θ̇₀, ẋ₀) from the origin, and its area.
+//! - [`stochastic`]: the basin of the *sampling* policy, beside the greedy one.
+//! - [`load`]: the checkpoints of a run directory, with errors that name the file.
+//! - [`markdown`]: the tables printed by `polebench compare` and written to `compare.md`.
+//!
+//! ## `runs/compare.json` (format `polebench-compare-1`)
+//!
+//! Numbers are plain JSON numbers; `null` where a value does not exist (a bisection whose
+//! bracket was invalid). "PPO median" is numpy's median over the policies given (16 seeds: the
+//! mean of the 8th and 9th); "best" and "worst" are per row and name their policy.
+//!
+//! ```text
+//! format, crate_version, integrator ("explicit-Euler"), theta_threshold,
+//! options: { nominal_episodes, state_seed, widened_episodes, widths[], grid_spacing,
+//!            demo_theta_dot0, roa: { from, to, points }, stochastic: { episodes, iterations } },
+//! controllers: [label, ...]                       // LQR first, then the policies in order
+//! nominal:   { lqr: ReturnStats, ppo: [{label, seed, stats: ReturnStats}],
+//!              ppo_median, ppo_best: Pick, ppo_worst: Pick }       // on stats.mean
+//! critical:  { theta_dot: AxisRow, x_dot: AxisRow }
+//!   AxisRow = { lqr: Critical, ppo: [Critical], ppo_median, ppo_best: Pick, ppo_worst: Pick,
+//!               median_ratio_to_lqr, grid_ppo_median }
+//!   Critical = { label, seed|null, bisection: basin::Bisection, critical|null,
+//!                grid: basin::GridScan, smallest_failing|null }
+//! widened:   [{ width, episodes, states_fnv, lqr, ppo: [failures...], ppo_median,
+//!               ppo_best: Pick, ppo_worst: Pick }]                   // one row per width
+//! demo:      { theta_dot0, rows: [{ role ("LQR"|"worst seed"|"best seed"), label, survived,
+//!               steps, fell_at_s|null, peak_abs_theta, peak_pct_of_limit }] }
+//! roa:       { xs: [θ̇₀...], ys: [ẋ₀...], cell_area,
+//!              lqr: Map, ppo: [Map], ratio_median, ratio_min, ratio_max }
+//!   Map = { label, seed|null, survive: ["0110…", ...] (row j ↔ ys[j], char i ↔ xs[i],
+//!           '1' = survives 500 steps), surviving_points, area, ratio_to_lqr,
+//!           mirror_mismatch }   // points whose outcome differs from that at (−θ̇₀, −ẋ₀)
+//! stochastic: { definition, episodes, iterations,
+//!               ppo: [{ label, seed, theta_dot: StochAxis, x_dot: StochAxis }],
+//!               theta_dot_median, x_dot_median, theta_dot_greedy_median, x_dot_greedy_median }
+//!   StochAxis = { greedy|null, stochastic|null, bisection: basin::Bisection,
+//!                 p_survive_at_greedy_critical }
+//! timing:    { wall_s, loadavg: [1, 5, 15 min] | null, threads }
+//!   Pick = { label, seed|null, value }
+//! ```
+
+pub mod axis;
+pub mod demo;
+pub mod load;
+pub mod markdown;
+pub mod roa;
+pub mod stochastic;
+pub mod widened;
+
+use crate::basin::{self, ReturnStats};
+use crate::control::Controller;
+use crate::plant::{Integrator, Params};
+use crate::ppo::Policy;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+pub use axis::{AxisRow, Critical};
+pub use demo::{Demo, DemoRow};
+pub use roa::{Map, Roa, RoaOptions};
+pub use stochastic::{Stochastic, StochasticOptions};
+pub use widened::WidenedRow;
+
+/// The JSON's `format` value.
+pub const FORMAT: &str = "polebench-compare-1";
+
+/// What to measure, and how finely.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Options {
+    /// Episodes of nominal return (the write-up: 100).
+    pub nominal_episodes: usize,
+    /// Seed of the nominal-return and widened-sweep initial states (the LQR baseline's: 0).
+    pub state_seed: u64,
+    /// Episodes per widened width (the write-up: 200).
+    pub widened_episodes: usize,
+    pub widths: Vec<f64>,
+    /// Spacing of the grid below each bisection's failing end.
+    pub grid_spacing: f64,
+    pub demo_theta_dot0: f64,
+    pub roa: RoaOptions,
+    pub stochastic: StochasticOptions,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            nominal_episodes: 100,
+            state_seed: 0,
+            widened_episodes: 200,
+            widths: crate::lqr::baseline::WIDENED_W.to_vec(),
+            grid_spacing: 0.02,
+            demo_theta_dot0: 1.5,
+            roa: RoaOptions::default(),
+            stochastic: StochasticOptions::default(),
+        }
+    }
+}
+
+/// The best or worst policy on one row.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Pick {
+    pub label: String,
+    pub seed: Option<u64>,
+    pub value: f64,
+}
+
+/// Median, best and worst of one figure over the policies (`higher_is_better` picks which end
+/// is "best"). Ties go to the earlier policy, so the pick does not depend on scheduling.
+pub fn spread(values: &[f64], policies: &[(String, Policy)], higher_is_better: bool) -> (f64, Pick, Pick) {
+    let pick = |want_high: bool| {
+        let mut best = 0;
+        for (i, v) in values.iter().enumerate() {
+            let better = if want_high { *v > values[best] } else { *v < values[best] };
+            if better {
+                best = i;
+            }
+        }
+        Pick { label: policies[best].0.clone(), seed: Some(policies[best].1.seed), value: values[best] }
+    };
+    (crate::stats::median(values), pick(higher_is_better), pick(!higher_is_better))
+}
+
+/// One policy's nominal return.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NominalPolicy {
+    pub label: String,
+    pub seed: u64,
+    pub stats: ReturnStats,
+}
+
+/// Nominal return over CartPole-v1's reset distribution.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Nominal {
+    pub lqr: ReturnStats,
+    pub ppo: Vec<NominalPolicy>,
+    pub ppo_median: f64,
+    pub ppo_best: Pick,
+    pub ppo_worst: Pick,
+}
+
+/// Both bisection axes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CriticalTable {
+    pub theta_dot: AxisRow,
+    pub x_dot: AxisRow,
+}
+
+/// Wall time of the whole comparison and the load it ran under.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Timing {
+    pub wall_s: f64,
+    pub loadavg: Option<[f64; 3]>,
+    pub threads: usize,
+}
+
+/// Everything `polebench compare` reports (serialised as `compare.json`; see the module doc).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CompareReport {
+    pub format: &'static str,
+    pub crate_version: &'static str,
+    pub integrator: String,
+    pub theta_threshold: f64,
+    pub options: Options,
+    pub controllers: Vec<String>,
+    pub nominal: Nominal,
+    pub critical: CriticalTable,
+    pub widened: Vec<WidenedRow>,
+    pub demo: Demo,
+    pub roa: Roa,
+    pub stochastic: Stochastic,
+    pub timing: Timing,
+}
+
+impl CompareReport {
+    /// The JSON with the wall-clock fields cleared: what determinism compares.
+    pub fn deterministic_json(&self) -> String {
+        let mut r = self.clone();
+        r.timing = Timing { wall_s: 0.0, loadavg: None, threads: 0 };
+        serde_json::to_string(&r).expect("serialisable")
+    }
+}
+
+/// Compare `lqr` with every policy on CartPole-v1's explicit-Euler plant. Needs at least one
+/// policy. Deterministic: every parallel loop collects in index order.
+pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts: &Options) -> CompareReport {
+    assert!(!policies.is_empty(), "compare::run needs at least one policy");
+    let start = Instant::now();
+    let loadavg = crate::bench::load_average();
+    let p = Params::default();
+    let integ = Integrator::Explicit;
+
+    let lqr_nominal = basin::nominal_return(lqr, &p, integ, opts.nominal_episodes, opts.state_seed);
+    let ppo_nominal: Vec<NominalPolicy> = policies
+        .par_iter()
+        .map(|(label, pol)| NominalPolicy {
+            label: label.clone(),
+            seed: pol.seed,
+            stats: basin::nominal_return(pol, &p, integ, opts.nominal_episodes, opts.state_seed),
+        })
+        .collect();
+    let means: Vec<f64> = ppo_nominal.iter().map(|n| n.stats.mean).collect();
+    let (ppo_median, ppo_best, ppo_worst) = spread(&means, policies, true);
+    let nominal = Nominal { lqr: lqr_nominal, ppo: ppo_nominal, ppo_median, ppo_best, ppo_worst };
+
+    let critical = CriticalTable {
+        theta_dot: axis::row(lqr, policies, &p, integ, basin::Axis::ThetaDot, opts.grid_spacing),
+        x_dot: axis::row(lqr, policies, &p, integ, basin::Axis::XDot, opts.grid_spacing),
+    };
+    let widened = widened::rows(lqr, policies, &p, integ, opts);
+    let demo = demo::run(lqr, policies, &critical.theta_dot, &p, integ, opts.demo_theta_dot0);
+    let roa = roa::run(lqr, policies, &p, integ, &opts.roa);
+    let stochastic = stochastic::run(policies, &critical, &p, integ, &opts.stochastic);
+
+    let mut controllers = vec![lqr.name()];
+    controllers.extend(policies.iter().map(|(l, _)| l.clone()));
+    CompareReport {
+        format: FORMAT,
+        crate_version: env!("CARGO_PKG_VERSION"),
+        integrator: integ.to_string(),
+        theta_threshold: p.theta_threshold,
+        options: opts.clone(),
+        controllers,
+        nominal,
+        critical,
+        widened,
+        demo,
+        roa,
+        stochastic,
+        timing: Timing {
+            wall_s: start.elapsed().as_secs_f64(),
+            loadavg,
+            threads: rayon::current_num_threads(),
+        },
+    }
+}

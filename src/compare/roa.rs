@@ -1,0 +1,136 @@
+//! The region of attraction in two dimensions: every (θ̇₀, ẋ₀) on a square grid, started from
+//! the otherwise exact origin, run for 500 steps on the nonlinear plant. The bisections see one
+//! ray of it each; the map shows its shape and its ragged edge.
+//!
+//! Both signs of both velocities are scanned. The plant is mirror-symmetric (x, θ → −x, −θ), and
+//! so is the bang-bang LQR law, so for LQR the quadrants (−,−) and (−,+) repeat (+,+) and
+//! (+,−). A trained network has no such constraint, and `mirror_mismatch` counts the grid points
+//! whose outcome differs from their mirror image's — how asymmetric the learned basin is.
+//! The grid is symmetric about 0 by construction (`xᵢ = e·(2i − (n−1))/(n−1)`, so `x₍ₙ₋₁₋ᵢ₎ = −xᵢ`
+//! exactly), which makes that comparison exact.
+
+use crate::basin;
+use crate::control::Controller;
+use crate::plant::env::MAX_EPISODE_STEPS;
+use crate::plant::{Integrator, Params};
+use crate::ppo::Policy;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The grid: `points` values per axis spanning `[−extent, extent]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RoaOptions {
+    pub extent: f64,
+    pub points: u32,
+}
+
+impl Default for RoaOptions {
+    fn default() -> Self {
+        RoaOptions { extent: 5.0, points: 51 }
+    }
+}
+
+impl RoaOptions {
+    /// The grid values, symmetric about 0 exactly.
+    pub fn values(&self) -> Vec<f64> {
+        let n = self.points.max(2) as usize;
+        let d = (n - 1) as f64;
+        (0..n).map(|i| self.extent * ((2 * i) as f64 - d) / d).collect()
+    }
+}
+
+/// One controller's map.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Map {
+    pub label: String,
+    pub seed: Option<u64>,
+    /// Row `j` is ẋ₀ = `ys[j]`; character `i` is θ̇₀ = `xs[i]`; '1' survives 500 steps.
+    pub survive: Vec<String>,
+    pub surviving_points: u32,
+    /// `surviving_points · cell_area`, in (rad/s)·(m/s).
+    pub area: f64,
+    /// `surviving_points` over LQR's.
+    pub ratio_to_lqr: Option<f64>,
+    /// Points whose outcome differs from that at (−θ̇₀, −ẋ₀).
+    pub mirror_mismatch: u32,
+}
+
+/// Every controller's map on one grid.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Roa {
+    /// θ̇₀ values (columns).
+    pub xs: Vec<f64>,
+    /// ẋ₀ values (rows).
+    pub ys: Vec<f64>,
+    pub cell_area: f64,
+    pub lqr: Map,
+    pub ppo: Vec<Map>,
+    pub ratio_median: Option<f64>,
+    pub ratio_min: Option<f64>,
+    pub ratio_max: Option<f64>,
+}
+
+/// Outcomes on the grid, row-major (`[j][i]` ↔ ẋ₀ = vals[j], θ̇₀ = vals[i]).
+pub fn outcomes<C: Controller + ?Sized>(c: &C, p: &Params, integ: Integrator, vals: &[f64]) -> Vec<Vec<bool>> {
+    let n = vals.len();
+    let flat: Vec<bool> = (0..n * n)
+        .into_par_iter()
+        .map(|k| {
+            let (j, i) = (k / n, k % n);
+            basin::episode(c, p, integ, [0.0, vals[j], 0.0, vals[i]], MAX_EPISODE_STEPS).survived
+        })
+        .collect();
+    flat.chunks(n).map(|r| r.to_vec()).collect()
+}
+
+fn map(label: String, seed: Option<u64>, grid: &[Vec<bool>], cell_area: f64, lqr_points: Option<u32>) -> Map {
+    let n = grid.len();
+    let surviving_points = grid.iter().flatten().filter(|&&b| b).count() as u32;
+    let mut mirror_mismatch = 0;
+    for j in 0..n {
+        for i in 0..n {
+            if grid[j][i] != grid[n - 1 - j][n - 1 - i] {
+                mirror_mismatch += 1;
+            }
+        }
+    }
+    Map {
+        label,
+        seed,
+        survive: grid.iter().map(|r| r.iter().map(|&b| if b { '1' } else { '0' }).collect()).collect(),
+        surviving_points,
+        area: surviving_points as f64 * cell_area,
+        ratio_to_lqr: lqr_points.filter(|&l| l > 0).map(|l| surviving_points as f64 / l as f64),
+        mirror_mismatch,
+    }
+}
+
+/// LQR's map and every policy's, with the area ratios.
+pub fn run<L: Controller + ?Sized>(
+    lqr: &L,
+    policies: &[(String, Policy)],
+    p: &Params,
+    integ: Integrator,
+    opts: &RoaOptions,
+) -> Roa {
+    let vals = opts.values();
+    let step = vals[1] - vals[0];
+    let cell_area = step * step;
+    let lqr_map = map(lqr.name(), None, &outcomes(lqr, p, integ, &vals), cell_area, None);
+    let lp = Some(lqr_map.surviving_points);
+    let ppo: Vec<Map> = policies
+        .par_iter()
+        .map(|(label, pol)| map(label.clone(), Some(pol.seed), &outcomes(pol, p, integ, &vals), cell_area, lp))
+        .collect();
+    let ratios: Vec<f64> = ppo.iter().filter_map(|m| m.ratio_to_lqr).collect();
+    let (ratio_median, ratio_min, ratio_max) = if ratios.is_empty() {
+        (None, None, None)
+    } else {
+        (
+            Some(crate::stats::median(&ratios)),
+            ratios.iter().copied().reduce(f64::min),
+            ratios.iter().copied().reduce(f64::max),
+        )
+    };
+    Roa { xs: vals.clone(), ys: vals, cell_area, lqr: lqr_map, ppo, ratio_median, ratio_min, ratio_max }
+}

@@ -1,0 +1,162 @@
+//! The basin of the *stochastic* policy — the one training actually ran — beside the greedy one
+//! every other figure uses. [`Sampled`] draws each action from the policy head's distribution
+//! (the head's own `sample`, as in training rollouts) with a ChaCha8 stream of its own.
+//!
+//! Definition. A disturbance `v` along an axis is *survived* by the stochastic policy when at
+//! least half of `episodes` sampled episodes from that exact state last 500 steps (estimated
+//! survival probability ≥ 0.5). The critical value is [`basin::bisect_with`] on that test,
+//! bracket [0, 4]. Episode `k` draws its actions from `Stream::BasinSampling(k)` of the
+//! policy's seed, the same stream at every `v` and on both axes: common random numbers, so the
+//! estimated probability is a deterministic function of `v` that does not jitter from point to
+//! point with fresh noise, and the bisection sees only the policy's own non-monotonicity.
+//! Fewer halvings than the greedy 60: an estimate from a handful of episodes does not deserve
+//! 1e-17 resolution.
+
+use super::CriticalTable;
+use crate::basin::{self, Axis, Bisection};
+use crate::control::{Action, Controller};
+use crate::plant::env::MAX_EPISODE_STEPS;
+use crate::plant::{Integrator, Params, State};
+use crate::ppo::rollout::{to_obs, OBS_DIM};
+use crate::ppo::Policy;
+use crate::rng::{stream, Stream};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::sync::Mutex;
+
+/// How the stochastic basin is estimated.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StochasticOptions {
+    /// Sampled episodes per disturbance.
+    pub episodes: u32,
+    /// Bisection halvings on [0, 4].
+    pub iterations: u32,
+}
+
+impl Default for StochasticOptions {
+    fn default() -> Self {
+        StochasticOptions { episodes: 8, iterations: 10 }
+    }
+}
+
+/// A policy that samples its actions. One per episode: its generator is that episode's.
+/// The mutex only makes the generator `Sync` for [`Controller`]; an episode runs on one thread.
+pub struct Sampled<'a> {
+    pub policy: &'a Policy,
+    rng: Mutex<ChaCha8Rng>,
+}
+
+impl<'a> Sampled<'a> {
+    /// Episode `k`'s sampler for `policy`.
+    pub fn new(policy: &'a Policy, k: u32) -> Self {
+        Sampled { policy, rng: Mutex::new(stream(policy.seed, Stream::BasinSampling(k))) }
+    }
+}
+
+impl Controller for Sampled<'_> {
+    fn name(&self) -> String {
+        format!("{} (sampling)", self.policy.name())
+    }
+    fn act(&self, s: &State) -> Action {
+        let mut obs = [0.0f32; OBS_DIM];
+        to_obs(s, &mut obs);
+        let head = &self.policy.head;
+        let mut out = [0.0f32; 64];
+        self.policy.actor.forward_one(&obs, &mut out[..head.n_outputs()]);
+        let mut a = [0.0f32; 8];
+        let ad = head.action_dim();
+        let mut rng = self.rng.lock().unwrap_or_else(|e| e.into_inner());
+        head.sample(&out[..head.n_outputs()], &mut rng, &mut a[..ad]);
+        head.to_control(&a[..ad])
+    }
+}
+
+/// Sampled episodes from `s0` that last 500 steps, out of `episodes`.
+pub fn survivors(policy: &Policy, p: &Params, integ: Integrator, s0: State, episodes: u32) -> u32 {
+    (0..episodes)
+        .into_par_iter()
+        .filter(|&k| basin::episode(&Sampled::new(policy, k), p, integ, s0, MAX_EPISODE_STEPS).survived)
+        .count() as u32
+}
+
+/// One axis, greedy beside stochastic.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StochAxis {
+    pub greedy: Option<f64>,
+    pub stochastic: Option<f64>,
+    pub bisection: Bisection,
+    /// Fraction of sampled episodes surviving at the greedy critical value.
+    pub p_survive_at_greedy_critical: Option<f64>,
+}
+
+/// One policy, both axes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StochPolicy {
+    pub label: String,
+    pub seed: u64,
+    pub theta_dot: StochAxis,
+    pub x_dot: StochAxis,
+}
+
+/// Every policy's stochastic basin with the medians.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Stochastic {
+    pub definition: String,
+    pub episodes: u32,
+    pub iterations: u32,
+    pub ppo: Vec<StochPolicy>,
+    pub theta_dot_median: f64,
+    pub x_dot_median: f64,
+    pub theta_dot_greedy_median: f64,
+    pub x_dot_greedy_median: f64,
+}
+
+fn axis(policy: &Policy, greedy: Option<f64>, p: &Params, integ: Integrator, ax: Axis, o: &StochasticOptions) -> StochAxis {
+    let need = o.episodes.div_ceil(2);
+    let bisection = basin::bisect_with(ax, basin::STUDY_BRACKET, o.iterations, |v| {
+        survivors(policy, p, integ, ax.state(v), o.episodes) >= need
+    });
+    let p_at = greedy.map(|g| survivors(policy, p, integ, ax.state(g), o.episodes) as f64 / o.episodes as f64);
+    StochAxis { greedy, stochastic: bisection.critical, bisection, p_survive_at_greedy_critical: p_at }
+}
+
+/// The stochastic basin of every policy on both axes; `greedy` supplies the greedy figures.
+pub fn run(
+    policies: &[(String, Policy)],
+    greedy: &CriticalTable,
+    p: &Params,
+    integ: Integrator,
+    o: &StochasticOptions,
+) -> Stochastic {
+    let ppo: Vec<StochPolicy> = policies
+        .par_iter()
+        .enumerate()
+        .map(|(i, (label, pol))| StochPolicy {
+            label: label.clone(),
+            seed: pol.seed,
+            theta_dot: axis(pol, greedy.theta_dot.ppo[i].critical, p, integ, Axis::ThetaDot, o),
+            x_dot: axis(pol, greedy.x_dot.ppo[i].critical, p, integ, Axis::XDot, o),
+        })
+        .collect();
+    let med = |f: &dyn Fn(&StochPolicy) -> Option<f64>| {
+        crate::stats::median(&ppo.iter().map(|s| f(s).unwrap_or(0.0)).collect::<Vec<_>>())
+    };
+    Stochastic {
+        definition: format!(
+            "v survives when at least {} of {} sampled episodes from the exact state last 500 steps \
+             (estimated survival probability >= 0.5); bisection on [0, 4], {} halvings; episode k samples \
+             from stream BasinSampling(k) of the policy's seed, the same at every v",
+            o.episodes.div_ceil(2),
+            o.episodes,
+            o.iterations
+        ),
+        episodes: o.episodes,
+        iterations: o.iterations,
+        theta_dot_median: med(&|s| s.theta_dot.stochastic),
+        x_dot_median: med(&|s| s.x_dot.stochastic),
+        theta_dot_greedy_median: med(&|s| s.theta_dot.greedy),
+        x_dot_greedy_median: med(&|s| s.x_dot.greedy),
+        ppo,
+    }
+}
