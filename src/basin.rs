@@ -134,7 +134,12 @@ pub fn bisect<C: Controller + ?Sized>(
 /// The bisection itself, on any survive test along `axis` (a greedy episode for [`bisect`]; a
 /// survival-probability estimate for a stochastic policy in `compare`), so that every critical
 /// value in the crate comes from this one loop.
-pub fn bisect_with(axis: Axis, bracket: (f64, f64), iterations: u32, survives: impl Fn(f64) -> bool) -> Bisection {
+pub fn bisect_with(
+    axis: Axis,
+    bracket: (f64, f64),
+    iterations: u32,
+    survives: impl Fn(f64) -> bool,
+) -> Bisection {
     let (mut lo, mut hi) = bracket;
     if !survives(lo) || survives(hi) {
         return Bisection { axis, bracket, iterations: 0, critical: None, lo, hi };

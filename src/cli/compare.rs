@@ -26,11 +26,15 @@ pub struct Args {
 
 /// Parse `0-15`, `3`, `0,2,5-7` into seeds in the order written, without repeats.
 pub fn parse_seeds(text: &str) -> Result<Vec<u64>, CliError> {
-    let bad = |part: &str| CliError::Usage(format!("--seeds: '{part}' is not a seed or a range a-b (in '{text}')"));
+    let bad =
+        |part: &str| CliError::Usage(format!("--seeds: '{part}' is not a seed or a range a-b (in '{text}')"));
     let mut seeds = Vec::new();
     for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let (a, b) = match part.split_once('-') {
-            Some((a, b)) => (a.trim().parse::<u64>().map_err(|_| bad(part))?, b.trim().parse::<u64>().map_err(|_| bad(part))?),
+            Some((a, b)) => (
+                a.trim().parse::<u64>().map_err(|_| bad(part))?,
+                b.trim().parse::<u64>().map_err(|_| bad(part))?,
+            ),
             None => {
                 let v = part.parse::<u64>().map_err(|_| bad(part))?;
                 (v, v)

@@ -32,7 +32,14 @@ pub struct Demo {
     pub rows: Vec<DemoRow>,
 }
 
-fn row<C: Controller + ?Sized>(c: &C, role: &str, label: String, p: &Params, integ: Integrator, v: f64) -> DemoRow {
+fn row<C: Controller + ?Sized>(
+    c: &C,
+    role: &str,
+    label: String,
+    p: &Params,
+    integ: Integrator,
+    v: f64,
+) -> DemoRow {
     let o = basin::episode(c, p, integ, Axis::ThetaDot.state(v), MAX_EPISODE_STEPS);
     DemoRow {
         role: role.into(),

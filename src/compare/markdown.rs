@@ -49,7 +49,8 @@ pub fn render(r: &CompareReport) -> String {
          spacing {} from 0 to the bisection's failing end (LQR / PPO median).\n",
         o.grid_spacing
     );
-    let _ = writeln!(s, "| | LQR | PPO median | PPO best | PPO worst | median / LQR | grid smallest failing |");
+    let _ =
+        writeln!(s, "| | LQR | PPO median | PPO best | PPO worst | median / LQR | grid smallest failing |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     let nm = &r.nominal;
     let _ = writeln!(
@@ -86,7 +87,11 @@ pub fn render(r: &CompareReport) -> String {
         );
     }
 
-    let _ = writeln!(s, "\n## Same disturbance, three controllers: θ̇₀ = {} rad/s from the exact origin\n", r.demo.theta_dot0);
+    let _ = writeln!(
+        s,
+        "\n## Same disturbance, three controllers: θ̇₀ = {} rad/s from the exact origin\n",
+        r.demo.theta_dot0
+    );
     let _ = writeln!(s, "| controller | outcome | peak abs θ |");
     let _ = writeln!(s, "|---|---|---|");
     for d in &r.demo.rows {
@@ -94,7 +99,11 @@ pub fn render(r: &CompareReport) -> String {
             None => format!("survives {} steps", d.steps),
             Some(t) => format!("falls at step {} ({t:.2} s)", d.steps),
         };
-        let _ = writeln!(s, "| {} ({}) | {outcome} | {:.0} % of the limit |", d.label, d.role, d.peak_pct_of_limit);
+        let _ = writeln!(
+            s,
+            "| {} ({}) | {outcome} | {:.0} % of the limit |",
+            d.label, d.role, d.peak_pct_of_limit
+        );
     }
 
     let roa = &r.roa;
@@ -181,8 +190,14 @@ pub fn render(r: &CompareReport) -> String {
     let t = &r.timing;
     let _ = writeln!(
         s,
-        "\nWall time {:.2} s on {} threads, load average {}.",
+        "\nWall time {:.2} s (nominal {:.2}, critical {:.2}, widened {:.2}, ROA {:.2}, stochastic {:.2}) on {} threads, \
+         load average {}.",
         t.wall_s,
+        t.phases.nominal_s,
+        t.phases.critical_s,
+        t.phases.widened_s,
+        t.phases.roa_s,
+        t.phases.stochastic_s,
         t.threads,
         t.loadavg.map_or("unknown".into(), |l| format!("{:.2} {:.2} {:.2}", l[0], l[1], l[2]))
     );

@@ -46,7 +46,8 @@
 //!               theta_dot_median, x_dot_median, theta_dot_greedy_median, x_dot_greedy_median }
 //!   StochAxis = { greedy|null, stochastic|null, bisection: basin::Bisection,
 //!                 p_survive_at_greedy_critical }
-//! timing:    { wall_s, loadavg: [1, 5, 15 min] | null, threads }
+//! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s },
+//!              loadavg: [1, 5, 15 min] | null, threads }
 //!   Pick = { label, seed|null, value }
 //! ```
 
@@ -156,10 +157,22 @@ pub struct CriticalTable {
     pub x_dot: AxisRow,
 }
 
+/// Wall time of each part, in seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Phases {
+    pub nominal_s: f64,
+    pub critical_s: f64,
+    pub widened_s: f64,
+    pub demo_s: f64,
+    pub roa_s: f64,
+    pub stochastic_s: f64,
+}
+
 /// Wall time of the whole comparison and the load it ran under.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Timing {
     pub wall_s: f64,
+    pub phases: Phases,
     pub loadavg: Option<[f64; 3]>,
     pub threads: usize,
 }
@@ -186,7 +199,7 @@ impl CompareReport {
     /// The JSON with the wall-clock fields cleared: what determinism compares.
     pub fn deterministic_json(&self) -> String {
         let mut r = self.clone();
-        r.timing = Timing { wall_s: 0.0, loadavg: None, threads: 0 };
+        r.timing = Timing { wall_s: 0.0, phases: Phases::default(), loadavg: None, threads: 0 };
         serde_json::to_string(&r).expect("serialisable")
     }
 }
@@ -199,6 +212,12 @@ pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts:
     let loadavg = crate::bench::load_average();
     let p = Params::default();
     let integ = Integrator::Explicit;
+    let mut phases = Phases::default();
+    let mut lap = Instant::now();
+    let mut clock = |slot: &mut f64| {
+        *slot = lap.elapsed().as_secs_f64();
+        lap = Instant::now();
+    };
 
     let lqr_nominal = basin::nominal_return(lqr, &p, integ, opts.nominal_episodes, opts.state_seed);
     let ppo_nominal: Vec<NominalPolicy> = policies
@@ -212,15 +231,21 @@ pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts:
     let means: Vec<f64> = ppo_nominal.iter().map(|n| n.stats.mean).collect();
     let (ppo_median, ppo_best, ppo_worst) = spread(&means, policies, true);
     let nominal = Nominal { lqr: lqr_nominal, ppo: ppo_nominal, ppo_median, ppo_best, ppo_worst };
+    clock(&mut phases.nominal_s);
 
     let critical = CriticalTable {
         theta_dot: axis::row(lqr, policies, &p, integ, basin::Axis::ThetaDot, opts.grid_spacing),
         x_dot: axis::row(lqr, policies, &p, integ, basin::Axis::XDot, opts.grid_spacing),
     };
+    clock(&mut phases.critical_s);
     let widened = widened::rows(lqr, policies, &p, integ, opts);
+    clock(&mut phases.widened_s);
     let demo = demo::run(lqr, policies, &critical.theta_dot, &p, integ, opts.demo_theta_dot0);
+    clock(&mut phases.demo_s);
     let roa = roa::run(lqr, policies, &p, integ, &opts.roa);
+    clock(&mut phases.roa_s);
     let stochastic = stochastic::run(policies, &critical, &p, integ, &opts.stochastic);
+    clock(&mut phases.stochastic_s);
 
     let mut controllers = vec![lqr.name()];
     controllers.extend(policies.iter().map(|(l, _)| l.clone()));
@@ -239,6 +264,7 @@ pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts:
         stochastic,
         timing: Timing {
             wall_s: start.elapsed().as_secs_f64(),
+            phases,
             loadavg,
             threads: rayon::current_num_threads(),
         },

@@ -71,7 +71,12 @@ pub struct Roa {
 }
 
 /// Outcomes on the grid, row-major (`[j][i]` ↔ ẋ₀ = vals[j], θ̇₀ = vals[i]).
-pub fn outcomes<C: Controller + ?Sized>(c: &C, p: &Params, integ: Integrator, vals: &[f64]) -> Vec<Vec<bool>> {
+pub fn outcomes<C: Controller + ?Sized>(
+    c: &C,
+    p: &Params,
+    integ: Integrator,
+    vals: &[f64],
+) -> Vec<Vec<bool>> {
     let n = vals.len();
     let flat: Vec<bool> = (0..n * n)
         .into_par_iter()
@@ -120,7 +125,9 @@ pub fn run<L: Controller + ?Sized>(
     let lp = Some(lqr_map.surviving_points);
     let ppo: Vec<Map> = policies
         .par_iter()
-        .map(|(label, pol)| map(label.clone(), Some(pol.seed), &outcomes(pol, p, integ, &vals), cell_area, lp))
+        .map(|(label, pol)| {
+            map(label.clone(), Some(pol.seed), &outcomes(pol, p, integ, &vals), cell_area, lp)
+        })
         .collect();
     let ratios: Vec<f64> = ppo.iter().filter_map(|m| m.ratio_to_lqr).collect();
     let (ratio_median, ratio_min, ratio_max) = if ratios.is_empty() {

@@ -112,12 +112,20 @@ pub struct Stochastic {
     pub x_dot_greedy_median: f64,
 }
 
-fn axis(policy: &Policy, greedy: Option<f64>, p: &Params, integ: Integrator, ax: Axis, o: &StochasticOptions) -> StochAxis {
+fn axis(
+    policy: &Policy,
+    greedy: Option<f64>,
+    p: &Params,
+    integ: Integrator,
+    ax: Axis,
+    o: &StochasticOptions,
+) -> StochAxis {
     let need = o.episodes.div_ceil(2);
     let bisection = basin::bisect_with(ax, basin::STUDY_BRACKET, o.iterations, |v| {
         survivors(policy, p, integ, ax.state(v), o.episodes) >= need
     });
-    let p_at = greedy.map(|g| survivors(policy, p, integ, ax.state(g), o.episodes) as f64 / o.episodes as f64);
+    let p_at =
+        greedy.map(|g| survivors(policy, p, integ, ax.state(g), o.episodes) as f64 / o.episodes as f64);
     StochAxis { greedy, stochastic: bisection.critical, bisection, p_survive_at_greedy_critical: p_at }
 }
 

@@ -269,8 +269,27 @@ impl<T: Real> Mlp<T> {
     }
 
     /// Forward one sample without a workspace (for `Controller::act`, which takes `&self`).
-    /// Uses stack buffers for widths up to 256 and the heap beyond.
+    /// Uses stack buffers for widths up to 256 and the heap beyond. The loop is compiled a
+    /// second time for AVX-512 and chosen at run time (basin scans call this once per control
+    /// step); it forms no FMA, so both versions give the same bits (tested below).
     pub fn forward_one(&self, x: &[T], out: &mut [T]) {
+        #[cfg(target_arch = "x86_64")]
+        if super::kernels::avx512_available() {
+            // SAFETY: the CPU has AVX-512F (checked above).
+            unsafe { self.forward_one_avx512(x, out) };
+            return;
+        }
+        self.forward_one_loop(x, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn forward_one_avx512(&self, x: &[T], out: &mut [T]) {
+        self.forward_one_loop(x, out);
+    }
+
+    #[inline(always)]
+    fn forward_one_loop(&self, x: &[T], out: &mut [T]) {
         const STACK: usize = 256;
         let widest = *self.sizes.iter().max().expect("layers");
         let mut heap;
@@ -310,6 +329,22 @@ impl<T: Real> Mlp<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The run-time-chosen `forward_one` against the portable loop, bit for bit.
+    #[test]
+    fn forward_one_dispatch_is_bit_identical() {
+        let mut rng = crate::rng::stream(9, crate::rng::Stream::Checks(41));
+        let net: Mlp<f32> = super::super::init::orthogonal_mlp(&[4, 64, 64, 2], 1.4, 0.5, &mut rng);
+        let mut bad = 0;
+        for i in 0..2000 {
+            let x: Vec<f32> = (0..4).map(|k| ((i * 7 + k * 13) % 101) as f32 / 10.0 - 5.0).collect();
+            let (mut a, mut b) = ([0f32; 2], [0f32; 2]);
+            net.forward_one(&x, &mut a);
+            net.forward_one_loop(&x, &mut b);
+            bad += (a[0].to_bits() != b[0].to_bits() || a[1].to_bits() != b[1].to_bits()) as u32;
+        }
+        assert_eq!(bad, 0);
+    }
 
     /// Backward against central differences of a fixed linear functional of the outputs, f64.
     #[test]

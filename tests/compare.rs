@@ -1,0 +1,191 @@
+//! `compare` mechanics on small budgets: untrained policies (they fall in a few steps, so the
+//! tests are cheap) beside the real LQR, whose figures are checked against the write-up's.
+
+use polebench::basin::{self, Axis};
+use polebench::compare::{self, load, roa::RoaOptions, Options, StochasticOptions};
+use polebench::control::{Action, Controller};
+use polebench::lqr::{design, BangBang, Weights};
+use polebench::plant::env::MAX_EPISODE_STEPS;
+use polebench::plant::{Integrator, Params, State};
+use polebench::ppo::{checkpoint_bytes, Config, Policy};
+use std::process::Command;
+use std::sync::Mutex;
+
+fn lqr() -> BangBang {
+    design(&Params::default(), &Weights::identity()).bang_bang()
+}
+
+fn policies(seeds: &[u64]) -> Vec<(String, Policy)> {
+    seeds.iter().map(|&s| (format!("PPO seed {s}"), Policy::init(&Config::default(), s))).collect()
+}
+
+fn small() -> Options {
+    Options {
+        nominal_episodes: 8,
+        widened_episodes: 24,
+        widths: vec![0.5, 2.0],
+        grid_spacing: 0.1,
+        roa: RoaOptions { extent: 3.0, points: 9 },
+        stochastic: StochasticOptions { episodes: 4, iterations: 4 },
+        ..Options::default()
+    }
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("polebench-compare-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// LQR wrapped so that it remembers every state it was asked to act on.
+struct Recorder {
+    inner: BangBang,
+    seen: Mutex<Vec<State>>,
+}
+
+impl Controller for Recorder {
+    fn name(&self) -> String {
+        "recorder".into()
+    }
+    fn act(&self, s: &State) -> Action {
+        self.seen.lock().unwrap().push(*s);
+        self.inner.act(s)
+    }
+}
+
+#[test]
+fn lqr_figures_match_the_write_up_and_the_basin_module() {
+    let pols = policies(&[3]);
+    let r = compare::run(&lqr(), &pols, &small());
+    let td = r.critical.theta_dot.lqr.critical.unwrap();
+    let xd = r.critical.x_dot.lqr.critical.unwrap();
+    // The write-up's bisection on [0, 4]: 2.169320 rad/s and 2.435404 m/s.
+    assert!((td - 2.169320).abs() < 5e-6, "critical θ̇₀ {td}");
+    assert!((xd - 2.435404).abs() < 5e-6, "critical ẋ₀ {xd}");
+    // The smallest failing grid value is a failing state no larger than the bisection's hi.
+    let sf = r.critical.theta_dot.lqr.smallest_failing.unwrap();
+    assert!(sf <= r.critical.theta_dot.lqr.bisection.hi + 1e-12);
+    let p = Params::default();
+    assert!(
+        !basin::episode(&lqr(), &p, Integrator::Explicit, Axis::ThetaDot.state(sf), MAX_EPISODE_STEPS)
+            .survived
+    );
+    // Nominal return and widened counts equal the basin module's own functions.
+    assert_eq!(r.nominal.lqr, basin::nominal_return(&lqr(), &p, Integrator::Explicit, 8, 0));
+    for w in &r.widened {
+        assert_eq!(w.lqr, basin::widened_sweep(&lqr(), &p, Integrator::Explicit, w.width, 24, 0).failures);
+    }
+    assert_eq!(r.roa.lqr.mirror_mismatch, 0, "bang-bang LQR is mirror-symmetric");
+    assert_eq!(r.demo.rows.len(), 3);
+    assert!(r.demo.rows[0].survived && r.demo.rows[0].peak_pct_of_limit < 100.0);
+}
+
+#[test]
+fn every_controller_faces_the_same_widened_states() {
+    let rec = Recorder { inner: lqr(), seen: Mutex::new(Vec::new()) };
+    let pols = policies(&[0, 1]);
+    let p = Params::default();
+    let rows = compare::widened::rows(&rec, &pols, &p, Integrator::Explicit, &small());
+    let seen = rec.seen.into_inner().unwrap();
+    for row in &rows {
+        let states = basin::widened_states(row.width, 24, 0);
+        assert_eq!(row.states_fnv, compare::widened::states_fnv(&states));
+        // Each episode's first action is asked of its initial state, exactly.
+        for s in &states {
+            assert!(seen.contains(s), "width {}: LQR never saw {s:?}", row.width);
+        }
+        // The policies' counts equal a recount over those very states.
+        for ((_, pol), &f) in pols.iter().zip(&row.ppo) {
+            let recount = states
+                .iter()
+                .filter(|s| !basin::episode(pol, &p, Integrator::Explicit, **s, MAX_EPISODE_STEPS).survived)
+                .count() as u32;
+            assert_eq!(f, recount);
+        }
+    }
+}
+
+#[test]
+fn report_is_thread_count_independent_and_has_the_schema() {
+    let pols = policies(&[0, 1]);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let a = one.install(|| compare::run(&lqr(), &pols, &small()));
+    let b = compare::run(&lqr(), &pols, &small());
+    assert_eq!(a.deterministic_json(), b.deterministic_json());
+    let v: serde_json::Value = serde_json::from_str(&a.deterministic_json()).unwrap();
+    assert_eq!(v["format"], "polebench-compare-1");
+    for key in ["nominal", "critical", "widened", "demo", "roa", "stochastic", "timing", "options"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!(v["widened"][1]["width"].as_f64() == Some(2.0));
+    assert!(v["widened"][0]["ppo_median"].is_number() && v["widened"][0]["ppo_worst"]["label"].is_string());
+    let xs = v["roa"]["xs"].as_array().unwrap();
+    assert_eq!(xs.len(), 9);
+    assert_eq!(xs[0].as_f64(), Some(-3.0));
+    let rows = v["roa"]["lqr"]["survive"].as_array().unwrap();
+    assert_eq!(rows.len(), 9);
+    assert!(rows.iter().all(|r| r.as_str().unwrap().len() == 9));
+    assert_eq!(v["roa"]["ppo"].as_array().unwrap().len(), 2);
+    assert!(v["critical"]["theta_dot"]["lqr"]["critical"].is_number());
+    assert!(v["stochastic"]["ppo"][0]["theta_dot"].get("stochastic").is_some());
+    // The grid string agrees with a direct episode at its centre (the exact origin).
+    let centre = &rows[4].as_str().unwrap()[4..5];
+    assert_eq!(centre, "1");
+}
+
+#[test]
+fn stochastic_episodes_are_seeded_and_differ_from_greedy() {
+    let pol = Policy::init(&Config::default(), 5);
+    let p = Params::default();
+    let s0 = Axis::ThetaDot.state(0.01);
+    let a = compare::stochastic::survivors(&pol, &p, Integrator::Explicit, s0, 6);
+    let b = compare::stochastic::survivors(&pol, &p, Integrator::Explicit, s0, 6);
+    assert_eq!(a, b);
+    // An untrained policy's logits are near equal, so its sampled actions are near coin flips:
+    // over 400 steps both actions occur, unlike a greedy policy's (almost) constant choice.
+    let sp = compare::stochastic::Sampled::new(&pol, 0);
+    let ones = (0..400).filter(|_| sp.act(&[0.0; 4]) == Action::Discrete(1)).count();
+    assert!((120..280).contains(&ones), "{ones} of 400");
+}
+
+fn polebench(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_polebench")).args(args).output().unwrap()
+}
+
+#[test]
+fn cli_writes_both_files_and_names_missing_or_corrupt_checkpoints() {
+    let runs = tmp("cli");
+    let dir = load::baseline_dir(&runs);
+    std::fs::create_dir_all(&dir).unwrap();
+    let r = runs.to_str().unwrap();
+    let out = polebench(&["compare", "--runs", r, "--seeds", "0-2"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("3 of 3 checkpoints missing: seed0.safetensors, seed1.safetensors, seed2.safetensors"),
+        "{err}"
+    );
+    for s in [0u64, 1] {
+        let bytes = checkpoint_bytes(&Policy::init(&Config::default(), s)).unwrap();
+        std::fs::write(load::checkpoint_path(&dir, s), bytes).unwrap();
+    }
+    std::fs::write(load::checkpoint_path(&dir, 2), b"not a checkpoint").unwrap();
+    let out = polebench(&["compare", "--runs", r, "--seeds", "0-2"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("error: ") && err.contains("seed2.safetensors"), "{err}");
+    assert!(!runs.join("compare.json").exists(), "nothing written on error");
+    let out = polebench(&["compare", "--runs", r, "--seeds", "0,x"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = polebench(&["compare", "--runs", r, "--seeds", "0,1", "--roa-points", "5"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("Failures out of 200 episodes"));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(runs.join("compare.json")).unwrap()).unwrap();
+    assert_eq!(v["controllers"].as_array().unwrap().len(), 3);
+    assert!(std::fs::read_to_string(runs.join("compare.md")).unwrap().starts_with("# LQR against PPO"));
+    std::fs::remove_dir_all(&runs).unwrap();
+}
