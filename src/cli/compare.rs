@@ -6,6 +6,7 @@ use super::{CliError, CliResult};
 use polebench::compare::{self, load, markdown, Options};
 use polebench::lqr::{design, Weights};
 use polebench::plant::Params;
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -65,7 +66,25 @@ pub fn run(args: Args) -> CliResult {
     let lqr = design(&Params::default(), &Weights::identity()).bang_bang();
     let mut opts = Options::default();
     opts.roa.points = args.roa_points;
-    let report = compare::run(&lqr, &policies, &opts);
+    // A bar on a terminal only; piped output stays clean.
+    let bar = if std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(compare::PHASES.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} · {msg} · {elapsed}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.set_message(compare::PHASES[0]);
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let report = compare::run_with_progress(&lqr, &policies, &opts, &|finished| {
+        bar.inc(1);
+        let next =
+            compare::PHASES.iter().position(|p| *p == finished).and_then(|i| compare::PHASES.get(i + 1));
+        bar.set_message(next.copied().unwrap_or("writing"));
+    });
+    bar.finish_and_clear();
     let md = markdown::render(&report);
     let json_path = args.runs.join("compare.json");
     let md_path = args.runs.join("compare.md");

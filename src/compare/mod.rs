@@ -207,6 +207,26 @@ impl CompareReport {
 /// Compare `lqr` with every policy on CartPole-v1's explicit-Euler plant. Needs at least one
 /// policy. Deterministic: every parallel loop collects in index order.
 pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts: &Options) -> CompareReport {
+    run_with_progress(lqr, policies, opts, &|_| {})
+}
+
+/// The phases [`run_with_progress`] reports, in order.
+pub const PHASES: [&str; 6] = [
+    "nominal return",
+    "critical values",
+    "widened sweep",
+    "demo",
+    "region of attraction",
+    "stochastic basin",
+];
+
+/// [`run`], calling `done(phase)` as each of [`PHASES`] finishes (for a progress bar).
+pub fn run_with_progress<L: Controller + ?Sized>(
+    lqr: &L,
+    policies: &[(String, Policy)],
+    opts: &Options,
+    done: &dyn Fn(&str),
+) -> CompareReport {
     assert!(!policies.is_empty(), "compare::run needs at least one policy");
     let start = Instant::now();
     let loadavg = crate::bench::load_average();
@@ -214,9 +234,12 @@ pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts:
     let integ = Integrator::Explicit;
     let mut phases = Phases::default();
     let mut lap = Instant::now();
+    let mut phase = 0;
     let mut clock = |slot: &mut f64| {
         *slot = lap.elapsed().as_secs_f64();
         lap = Instant::now();
+        done(PHASES[phase]);
+        phase += 1;
     };
 
     let lqr_nominal = basin::nominal_return(lqr, &p, integ, opts.nominal_episodes, opts.state_seed);
