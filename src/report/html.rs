@@ -57,6 +57,70 @@ pub fn num(x: f64) -> String {
     }
 }
 
+/// A whole number of steps with thin-space thousands separators (62 064), as people read counts.
+pub fn int(x: f64) -> String {
+    if !x.is_finite() {
+        return x.to_string();
+    }
+    let digits = format!("{}", x.round().abs() as u64);
+    let mut out = String::new();
+    for (i, ch) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push('\u{2009}');
+        }
+        out.push(ch);
+    }
+    if x.round() < 0.0 {
+        format!("−{out}")
+    } else {
+        out
+    }
+}
+
+/// `x` to `sig` significant digits, plain notation between 1e-3 and 1e6, scientific outside.
+pub fn sig(x: f64, sig: usize) -> String {
+    if !x.is_finite() {
+        return x.to_string();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if !(1e-3..1e6).contains(&a) {
+        return format!("{x:.*e}", sig.saturating_sub(1));
+    }
+    let decimals = (sig as i32 - 1 - a.log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// A table from column headings and rows of cells that are already HTML.
+pub fn table(cols: &[&str], rows: &[Vec<String>]) -> String {
+    let mut s = String::from("<table><thead><tr>");
+    for c in cols {
+        let _ = write!(s, "<th>{}</th>", esc(c));
+    }
+    s.push_str("</tr></thead><tbody>");
+    for r in rows {
+        s.push_str("<tr>");
+        for c in r {
+            let _ = write!(s, "<td>{c}</td>");
+        }
+        s.push_str("</tr>");
+    }
+    s.push_str("</tbody></table>");
+    s
+}
+
+/// A key/value table from `(label, html)` pairs.
+pub fn kv(rows: &[(&str, String)]) -> String {
+    let mut s = String::from("<table class=\"kv\">");
+    for (k, v) in rows {
+        let _ = write!(s, "<tr><th>{}</th><td>{v}</td></tr>", esc(k));
+    }
+    s.push_str("</table>");
+    s
+}
+
 /// One table cell: scalars printed, short arrays of numbers inline, anything else as compact JSON.
 pub fn cell(v: &Value) -> String {
     match v {
@@ -155,7 +219,7 @@ pub const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:1.5
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}h3{margin-top:1.4em}h4{margin:1em 0 .3em}\
 nav a{margin-right:1em}table{border-collapse:collapse;margin:.5em 0;font-size:.9em}\
 th,td{border:1px solid #ddd;padding:.2em .5em;text-align:left;vertical-align:top}thead th{background:#f3f3f3}\
-table.kv th{background:#fafafa;font-weight:normal;color:#555}.pass{color:#070}.fail{color:#b00;font-weight:bold}\
+table.kv th{background:#fafafa;font-weight:normal;color:#555}.pass{color:#070}.fail{color:#b00;font-weight:bold}.notrun{color:#777}\
 .nodata{color:#777;font-style:italic}.figerror{color:#b00}figure{margin:1em 0}figcaption{font-size:.85em;color:#555;max-width:640px}\
 .demos{display:flex;flex-wrap:wrap;gap:1em}code{background:#f5f5f5;padding:0 .2em}";
 
@@ -204,5 +268,11 @@ mod tests {
         assert_eq!(num(0.983919), "0.983919");
         assert_eq!(num(2.6e-15), "2.600e-15");
         assert_eq!(num(1.5), "1.5");
+        assert_eq!(int(62064.0), "62\u{2009}064");
+        assert_eq!(int(150001.0), "150\u{2009}001");
+        assert_eq!(int(475.0), "475");
+        assert_eq!(sig(2.169320341729921, 4), "2.169");
+        assert_eq!(sig(0.983919, 3), "0.984");
+        assert_eq!(sig(3.08e-12, 3), "3.08e-12");
     }
 }

@@ -23,23 +23,17 @@ pub fn build(runs: &Path) -> String {
         };
         (src.id.to_string(), src.heading.to_string(), body)
     };
-    let discrete = || load::study(runs, SEEDS.file).value().0;
+    let compare_present = runs.join(COMPARE.file).exists();
     let sections = vec![
         section(&CHECKS, load::json(runs, CHECKS.file), &checks::render),
-        section(&LQR, load::json(runs, LQR.file), &lqr::render),
-        section(&SEARCH, load::json(runs, SEARCH.file), &|t| study::search(t, discrete(), SEARCH.command)),
+        section(&LQR, load::json(runs, LQR.file), &|d| lqr::render(d, compare_present)),
+        section(&SEARCH, load::study(runs, SEARCH.file), &|d| study::search(d, SEARCH.command)),
         section(&SEEDS, load::study(runs, SEEDS.file), &|d| study::seeds(d, SEEDS.command)),
         section(&ABLATIONS, load::study(runs, ABLATIONS.file), &|d| {
-            study::configs(d, ABLATIONS.command, "ablations", "Steps to threshold, ablations", "ablations")
+            study::configs(d, ABLATIONS.command, "ablations", "Steps to threshold, ablations")
         }),
         section(&CONTINUOUS, load::study(runs, CONTINUOUS.file), &|d| {
-            study::configs(
-                d,
-                CONTINUOUS.command,
-                "continuous",
-                "Steps to threshold, continuous",
-                "continuous",
-            )
+            study::configs(d, CONTINUOUS.command, "continuous", "Steps to threshold, continuous")
         }),
         section(&COMPARE, load::json(runs, COMPARE.file), &|d| {
             compare::render(d, COMPARE.id, COMPARE.command)

@@ -23,7 +23,7 @@ pub const LQR: Source =
 pub const SEARCH: Source = Source {
     id: "search",
     heading: "PPO search",
-    file: "study/discrete/search.json",
+    file: "study/discrete",
     command: "polebench study --mode search",
 };
 pub const SEEDS: Source = Source {
@@ -52,7 +52,7 @@ pub const DEMO: Source = Source {
     id: "demo",
     heading: "Three controllers, one disturbance",
     file: "demo",
-    command: "polebench render --controller lqr --zero-init --theta-dot0 1.5 -o runs/demo/lqr.svg",
+    command: "polebench reproduce (its demo stage renders runs/demo/*.svg)",
 };
 
 /// The budget assumed when no run states its own (the study's 150 000 steps).

@@ -1,8 +1,10 @@
 //! Steps-to-threshold per configuration: one dot per seed, the median as a bar and the
 //! interquartile range as a whisker. Runs that never reached threshold are drawn as hollow
-//! dots at budget + 1 and enter the median and IQR there (censored, as the study counts them).
+//! dots at budget + 1 and enter the median and IQR there (censored, as the study counts them);
+//! the quantiles are `crate::stats`' (numpy's linear definition), the same as the study's tables.
 
-use super::{colour, err, quantile, span, Figure, SIZE};
+use super::{colour, err, span, Figure, SIZE};
+use crate::stats::quantile::quantile_sorted as quantile;
 use plotters::prelude::*;
 
 /// One configuration: its name and one entry per seed (`None` = never reached threshold).

@@ -1,42 +1,32 @@
 //! Kaplan–Meier curves of steps-to-threshold: for each configuration, the fraction of seeds
-//! that have not yet reached threshold after t environment steps, as a step function. Runs that
-//! never reached it are censored at the budget, so a curve that stays above zero at the budget
-//! says how many runs failed.
+//! that have reached threshold by environment step t (1 − S(t), as the study reports it), drawn
+//! as a step function. The estimate is `crate::stats::kaplan_meier`; runs that never reached
+//! threshold are censored at the budget, so a curve that ends below 1 says how many failed.
 
 use super::{colour, err, Figure, SIZE};
+use crate::stats::{kaplan_meier, Observation};
 use plotters::prelude::*;
 
-/// The Kaplan–Meier estimate as step vertices `(t, S(t))`, starting at `(0, 1)`.
-/// `runs[i]` is `Some(t)` for a run that reached threshold at `t`, `None` for one censored at
-/// `budget`.
-pub fn kaplan_meier(runs: &[Option<f64>], budget: f64) -> Vec<(f64, f64)> {
-    let mut events: Vec<(f64, bool)> =
-        runs.iter().map(|r| r.map_or((budget, false), |t| (t, true))).collect();
-    // At tied times events come before censorings, the usual convention.
-    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
-    let mut at_risk = events.len() as f64;
-    let mut s = 1.0;
-    let mut pts = vec![(0.0, 1.0)];
-    let mut i = 0;
-    while i < events.len() {
-        let t = events[i].0;
-        let (mut d, mut c) = (0.0, 0.0);
-        while i < events.len() && events[i].0 == t {
-            if events[i].1 {
-                d += 1.0;
-            } else {
-                c += 1.0;
-            }
-            i += 1;
+/// Step-function vertices `(t, fraction solved)` from `(0, 0)` to the budget. `runs[i]` is
+/// `Some(t)` for a run that reached threshold at `t`, `None` for one censored at `budget`.
+pub fn step_vertices(runs: &[Option<f64>], budget: f64) -> Vec<(f64, f64)> {
+    let obs: Vec<Observation> = runs
+        .iter()
+        .map(|r| match r {
+            Some(t) => Observation { time: *t, event: true },
+            None => Observation { time: budget, event: false },
+        })
+        .collect();
+    let mut pts = vec![(0.0, 0.0)];
+    let mut level = 0.0;
+    for p in kaplan_meier(&obs) {
+        if p.solved_fraction != level {
+            pts.push((p.time, level));
+            level = p.solved_fraction;
+            pts.push((p.time, level));
         }
-        if d > 0.0 {
-            pts.push((t, s));
-            s *= 1.0 - d / at_risk;
-            pts.push((t, s));
-        }
-        at_risk -= d + c;
     }
-    pts.push((budget, s));
+    pts.push((budget, level));
     pts
 }
 
@@ -60,14 +50,14 @@ pub fn curves(title: &str, groups: &[(String, Vec<Option<f64>>)], budget: f64) -
         chart
             .configure_mesh()
             .x_desc("environment steps")
-            .y_desc("fraction not yet at threshold")
+            .y_desc("fraction of seeds at threshold")
             .x_label_formatter(&|v| format!("{:.0}k", v / 1000.0))
             .draw()
             .map_err(&e)?;
         for (i, (name, runs)) in groups.iter().enumerate() {
             let c = colour(i);
             chart
-                .draw_series(LineSeries::new(kaplan_meier(runs, budget), c.stroke_width(2)))
+                .draw_series(LineSeries::new(step_vertices(runs, budget), c.stroke_width(2)))
                 .map_err(&e)?
                 .label(name.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
@@ -76,7 +66,7 @@ pub fn curves(title: &str, groups: &[(String, Vec<Option<f64>>)], budget: f64) -
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(&e)?;
         root.present().map_err(&e)?;
@@ -90,14 +80,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn kaplan_meier_drops_by_the_fraction_at_risk_and_stays_up_for_censored_runs() {
-        let km = kaplan_meier(&[Some(10.0), Some(20.0), None, Some(20.0)], 100.0);
+    fn the_curve_rises_by_the_fraction_at_risk_and_stays_below_one_for_censored_runs() {
+        let km = step_vertices(&[Some(10.0), Some(20.0), None, Some(20.0)], 100.0);
+        // 1 − S: 1/4 solve at 10 (S = 3/4), 2 of the remaining 3 at 20 (S = 3/4 · 1/3 = 1/4).
         assert_eq!(
             km,
-            vec![(0.0, 1.0), (10.0, 1.0), (10.0, 0.75), (20.0, 0.75), (20.0, 0.25), (100.0, 0.25)]
+            vec![(0.0, 0.0), (10.0, 0.0), (10.0, 0.25), (20.0, 0.25), (20.0, 0.75), (100.0, 0.75)]
         );
-        // All solved: ends at zero.
-        assert_eq!(kaplan_meier(&[Some(5.0)], 9.0).last(), Some(&(9.0, 0.0)));
+        assert_eq!(step_vertices(&[Some(5.0)], 9.0).last(), Some(&(9.0, 1.0)));
     }
 
     #[test]
@@ -108,7 +98,6 @@ mod tests {
         ];
         let svg = curves("km", &groups, 150e3).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("baseline") && svg.contains("no_clip"));
-        // Two curves and two legend swatches.
         assert!(count(&svg, "<polyline") >= 4);
     }
 }

@@ -4,6 +4,7 @@
 //! known shape is found (see [`shapes`]).
 
 pub mod checks;
+pub mod energy;
 pub mod compare;
 pub mod demo;
 pub mod lqr;

@@ -1,139 +1,311 @@
-//! The PPO sections built from a study directory (`{"configs": {name: [RunResult…]},
-//! "summary": …}` as [`crate::report::load::study`] assembles it): steps-to-threshold dots with
-//! median and IQR, Kaplan–Meier curves, per-seed tables and the study's own summary. Search runs
-//! are the ones on seeds ≥ 100 (the study keeps search seeds disjoint from reported ones).
+//! The PPO sections built from a study directory as [`crate::report::load::study`] assembles
+//! it (`{"configs": {name: [RunRecord…]}, "summary": Summary}`; schemas in
+//! `crate::study::trainer::RunRecord` and `crate::study::summary::Summary`). Tables come from
+//! the study's own `summary.json` (so the report shows the figures the study printed); figures
+//! come from the run files: steps-to-threshold per configuration as dots with median and IQR,
+//! and Kaplan–Meier curves, both computed with `crate::stats`. Seed ranges are the plan's:
+//! search 100–103, study 0–15, A/A 16–31.
 
-use super::{figures, html, shapes};
+use super::{figures, html};
 use crate::report::figures::dots::Group;
 use crate::report::sources::DEFAULT_BUDGET;
+use crate::study::plan::{self, Family, AA_SEEDS, SEARCH_SEEDS, STUDY_SEEDS};
 use serde_json::Value;
+use std::ops::Range;
 
-/// First seed of the hyper-parameter search (reported seeds are below it).
-pub const SEARCH_SEED0: u64 = 100;
-
-fn is_search(run: &Value) -> bool {
-    run.get("seed").and_then(Value::as_u64).is_some_and(|s| s >= SEARCH_SEED0)
-}
-
-/// `(config, runs)` for every config, keeping the runs `keep` accepts.
-fn select(doc: &Value, keep: &dyn Fn(&str, &Value) -> bool) -> Vec<(String, Vec<Value>)> {
-    let Some(configs) = doc.get("configs").and_then(Value::as_object) else { return Vec::new() };
-    configs
-        .iter()
-        .map(|(name, runs)| {
-            let kept = runs.as_array().into_iter().flatten().filter(|r| keep(name, r)).cloned().collect();
-            (name.clone(), kept)
-        })
-        .filter(|(_, r): &(String, Vec<Value>)| !r.is_empty())
+fn runs_of(doc: &Value, config: &str, seeds: &Range<u64>) -> Vec<Option<f64>> {
+    doc.pointer(&format!("/configs/{}", config.replace('~', "~0").replace('/', "~1")))
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .filter(|r| r.get("seed").and_then(Value::as_u64).is_some_and(|s| seeds.contains(&s)))
+        .map(|r| r.get("steps_to_threshold").and_then(Value::as_f64))
         .collect()
 }
 
-/// Per-run table: the scalar fields of each RunResult.
-fn runs_table(runs: &[Value]) -> String {
-    let rows: Vec<Value> = runs
-        .iter()
-        .map(|r| {
-            let m: serde_json::Map<String, Value> = r
-                .as_object()
-                .into_iter()
-                .flatten()
-                .filter(|(_, v)| !v.is_object() && !v.is_array())
-                .map(|(k, v)| (k.clone(), v.clone()))
-                .collect();
-            Value::Object(m)
+fn budget(doc: &Value) -> f64 {
+    doc.pointer("/summary/budget")
+        .and_then(Value::as_f64)
+        .filter(|b| *b > 0.0)
+        .or_else(|| {
+            doc.get("configs")?.as_object()?.values().find_map(|r| r.get(0)?.get("budget")?.as_f64())
         })
-        .collect();
-    if rows.is_empty() {
-        String::new()
-    } else {
-        html::records_table(&rows)
-    }
+        .unwrap_or(DEFAULT_BUDGET)
 }
 
-/// Dots + Kaplan–Meier for the selected configs.
-fn figures_for(doc: &Value, sel: &[(String, Vec<Value>)], id: &str, title: &str) -> String {
-    if sel.is_empty() {
+/// Groups (config, label, runs on `seeds`) in `order`, keeping those with runs.
+fn groups(doc: &Value, order: &[(String, String)], seeds: &Range<u64>) -> Vec<Group> {
+    order
+        .iter()
+        // Figures are labelled by directory name: short, and what the tables' `config` column says.
+        .map(|(name, _)| Group { name: name.clone(), runs: runs_of(doc, name, seeds) })
+        .filter(|g| !g.runs.is_empty())
+        .collect()
+}
+
+/// Dots + Kaplan–Meier for `groups`.
+fn figures_for(groups: Vec<Group>, budget: f64, id: &str, title: &str) -> String {
+    if groups.is_empty() {
         return String::new();
     }
-    let budget = shapes::budget(doc).unwrap_or(DEFAULT_BUDGET);
-    let groups: Vec<Group> = sel
-        .iter()
-        .map(|(n, runs)| Group {
-            name: n.clone(),
-            runs: runs.iter().map(shapes::steps_to_threshold).collect(),
-        })
-        .collect();
     let mut s = html::figure(
         &format!("{id}-dots"),
         figures::dots::steps_to_threshold(title, &groups, budget),
         &format!(
-            "One dot per seed; bar = median, whisker = interquartile range. Hollow dots never reached threshold and count as {} (budget + 1). Red line: the budget.",
-            html::num(budget + 1.0)
+            "One dot per seed; bar = median, whisker = interquartile range (numpy's linear quantiles). Hollow dots \
+             never reached threshold and count as {} (budget + 1), as in the study's statistics. Red line: the budget.",
+            html::int(budget + 1.0)
         ),
     );
     let km: Vec<(String, Vec<Option<f64>>)> = groups.into_iter().map(|g| (g.name, g.runs)).collect();
     s += &html::figure(
         &format!("{id}-km"),
         figures::survival::curves(&format!("{title}: Kaplan–Meier"), &km, budget),
-        "Fraction of seeds not yet at threshold against environment steps; runs that never got there are censored at the budget.",
+        "Fraction of seeds that have reached threshold by each environment step (1 − S(t)); runs that never got \
+         there are censored at the budget, so a curve that ends below 1 says how many failed.",
     );
     s
 }
 
-fn summary(doc: &Value, key: &str) -> String {
-    match doc.get("summary") {
-        Some(Value::Null) | None => String::new(),
-        Some(sum) => {
-            let part = sum.get(key).unwrap_or(sum);
-            format!("<h3>summary</h3>{}", html::value(part))
-        }
+fn s(v: &Value, k: &str) -> String {
+    match v.get(k) {
+        Some(Value::String(x)) => html::esc(x),
+        Some(Value::Null) | None => "—".into(),
+        Some(x) => html::cell(x),
     }
 }
 
-fn unreadable(doc: &Value) -> String {
-    doc.get("unreadable")
+fn steps(v: &Value, k: &str) -> String {
+    v.get(k).and_then(Value::as_f64).map(html::int).unwrap_or_else(|| "—".into())
+}
+
+fn iqr(v: &Value) -> String {
+    match (v.pointer("/iqr/0").and_then(Value::as_f64), v.pointer("/iqr/1").and_then(Value::as_f64)) {
+        (Some(a), Some(b)) => format!("{} – {}", html::int(a), html::int(b)),
+        _ => "—".into(),
+    }
+}
+
+fn p(v: &Value, path: &str) -> String {
+    v.pointer(path).and_then(Value::as_f64).map(|x| html::sig(x, 3)).unwrap_or_else(|| "—".into())
+}
+
+fn solved(v: &Value) -> String {
+    format!("{}/{}", s(v, "solved"), s(v, "runs"))
+}
+
+fn missing_note(doc: &Value) -> String {
+    let mut out: String = doc
+        .get("unreadable")
         .and_then(Value::as_array)
         .into_iter()
         .flatten()
         .map(|e| html::unreadable(e.as_str().unwrap_or_default()))
-        .collect()
+        .collect();
+    if let Some(m) = doc.pointer("/summary/missing").and_then(Value::as_array).filter(|m| !m.is_empty()) {
+        out += &format!(
+            "<p class=\"figerror\">partial study: {} planned runs have no file yet (rerun the study to finish them).</p>",
+            m.len()
+        );
+    }
+    if doc.pointer("/summary/trainer").and_then(Value::as_str) == Some(crate::study::trainer::SYNTHETIC_NAME) {
+        out += "<p class=\"figerror\">These runs come from the synthetic stand-in trainer, not PPO.</p>";
+    }
+    out
 }
 
-/// The seed study: the baseline configuration on the reported seeds.
+fn family(doc: &Value) -> Family {
+    match doc.pointer("/summary/family").and_then(Value::as_str) {
+        Some("continuous") => Family::Continuous,
+        _ => Family::Discrete,
+    }
+}
+
+/// The search: the study's search table and its runs' figures.
+pub fn search(doc: Option<Value>, command: &str) -> String {
+    let Some(doc) = doc else { return html::no_data(command) };
+    let rows = doc.pointer("/summary/search").and_then(Value::as_array).cloned().unwrap_or_default();
+    let order: Vec<(String, String)> = if rows.is_empty() {
+        plan::search_configs(family(&doc)).into_iter().map(|c| (c.name, c.label)).collect()
+    } else {
+        rows.iter().map(|r| (s(r, "config"), s(r, "label"))).collect()
+    };
+    let g = groups(&doc, &order, &SEARCH_SEEDS);
+    if g.is_empty() && rows.is_empty() {
+        return html::no_data(command);
+    }
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                s(r, "config"),
+                s(r, "label"),
+                s(r, "lr"),
+                s(r, "epochs"),
+                s(r, "minibatches"),
+                solved(r),
+                s(r, "median_display"),
+                iqr(r),
+                if r.get("adopted") == Some(&Value::Bool(true)) { "adopted".into() } else { String::new() },
+            ]
+        })
+        .collect();
+    missing_note(&doc)
+        + &html::table(
+            &["config", "setting", "lr", "epochs", "minibatches", "solved", "median steps", "IQR", ""],
+            &table,
+        )
+        + &figures_for(g, budget(&doc), "search", "Steps to threshold, search seeds 100–103")
+}
+
+/// The seed study: baseline on seeds 0–15, its A/A replicate on 16–31, the false-positive rate.
 pub fn seeds(doc: Option<Value>, command: &str) -> String {
     let Some(doc) = doc else { return html::no_data(command) };
-    let all = select(&doc, &|_, r| !is_search(r));
-    let base: Vec<_> = all.iter().filter(|(n, _)| n == "baseline").cloned().collect();
-    let sel = if base.is_empty() { all.into_iter().take(1).collect() } else { base };
-    let mut s = unreadable(&doc) + &figures_for(&doc, &sel, "seeds", "Steps to threshold, baseline");
-    for (name, runs) in &sel {
-        s += &format!("<h3>{} — per seed</h3>{}", html::esc(name), runs_table(runs));
+    let Some(st) = doc.pointer("/summary/seeds").filter(|v| !v.is_null()).cloned() else {
+        return html::no_data(command);
+    };
+    let mut out = missing_note(&doc);
+    out += &html::table(
+        &["config", "seeds", "solved", "median steps", "IQR", "IQM", "greedy eval median", "greedy eval worst"],
+        &[vec![
+            s(&st, "config"),
+            format!("{}–{}", STUDY_SEEDS.start, STUDY_SEEDS.end - 1),
+            solved(&st),
+            s(&st, "median_display"),
+            iqr(&st),
+            steps(&st, "iqm"),
+            p(&st, "/greedy_eval_median"),
+            p(&st, "/greedy_eval_worst"),
+        ]],
+    );
+    let mut g = vec![Group { name: "baseline 0–15".into(), runs: runs_of(&doc, plan::BASELINE, &STUDY_SEEDS) }];
+    if let Some(aa) = doc.pointer("/summary/aa").filter(|v| !v.is_null()) {
+        out += "<h3>A/A: the same configuration on fresh seeds</h3>";
+        out += &html::table(
+            &["seeds", "against", "solved", "median steps", "ratio", "permutation p", "log-rank p", "significant at 0.05"],
+            &[vec![
+                s(aa, "seeds"),
+                s(aa, "against"),
+                solved(aa),
+                steps(aa, "median"),
+                p(aa, "/ratio"),
+                p(aa, "/permutation/p"),
+                p(aa, "/log_rank/p"),
+                s(aa, "significant"),
+            ]],
+        );
+        g.push(Group { name: "baseline 16–31".into(), runs: runs_of(&doc, plan::BASELINE, &AA_SEEDS) });
     }
-    s + &summary(&doc, "seeds")
+    if let Some(f) = doc.pointer("/summary/false_positive_rate").filter(|v| !v.is_null()) {
+        out += &format!(
+            "<p>Simulated false-positive rate of the permutation test at α = {}: {} ± {} ({} null experiments, groups of {} drawn from the {} pooled baseline runs).</p>",
+            p(f, "/alpha"),
+            p(f, "/rate"),
+            p(f, "/std_error"),
+            s(f, "experiments"),
+            s(f, "group_size"),
+            s(f, "pooled_size")
+        );
+    }
+    g.retain(|g| !g.runs.is_empty());
+    out + &figures_for(g, budget(&doc), "seeds", "Steps to threshold, baseline")
 }
 
-/// Every configuration on the reported seeds, side by side (the ablations, or a whole family).
-pub fn configs(doc: Option<Value>, command: &str, id: &str, title: &str, key: &str) -> String {
+/// The ablations of a family (or a whole continuous study): the study's ablation table, extra
+/// columns for every `extra_medians` key, and the figures on seeds 0–15.
+pub fn configs(doc: Option<Value>, command: &str, id: &str, title: &str) -> String {
     let Some(doc) = doc else { return html::no_data(command) };
-    let sel = select(&doc, &|_, r| !is_search(r));
-    if sel.is_empty() && doc.get("summary").is_none_or(Value::is_null) {
+    let rows = doc.pointer("/summary/ablations").and_then(Value::as_array).cloned().unwrap_or_default();
+    let fam = family(&doc);
+    let order: Vec<(String, String)> = if rows.is_empty() {
+        std::iter::once(plan::baseline(fam))
+            .chain(plan::ablation_configs(fam))
+            .map(|c| (c.name, c.label))
+            .collect()
+    } else {
+        rows.iter().map(|r| (s(r, "config"), s(r, "label"))).collect()
+    };
+    let g = groups(&doc, &order, &STUDY_SEEDS);
+    if g.is_empty() && rows.is_empty() {
         return html::no_data(command);
     }
-    unreadable(&doc) + &figures_for(&doc, &sel, id, title) + &summary(&doc, key)
+    // Family-specific columns (final σ, saturation, …), minus the ones every family has.
+    let mut extra: Vec<String> = Vec::new();
+    for r in &rows {
+        for k in r.get("extra_medians").and_then(Value::as_object).into_iter().flatten().map(|(k, _)| k) {
+            if !extra.contains(k) {
+                extra.push(k.clone());
+            }
+        }
+    }
+    let mut cols: Vec<String> =
+        ["config", "ablation", "solved", "median steps", "IQM", "× baseline", "95 % CI of ratio", "permutation p", "log-rank p"]
+            .iter()
+            .map(|c| c.to_string())
+            .collect();
+    cols.extend(extra.iter().map(|k| format!("median {k}")));
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            let ci = match (r.pointer("/ratio_ci/low"), r.pointer("/ratio_ci/high")) {
+                (Some(a), Some(b)) => format!("{} – {}", p(a, ""), p(b, "")),
+                _ => "—".into(),
+            };
+            let mut row = vec![
+                s(r, "config"),
+                s(r, "label"),
+                solved(r),
+                s(r, "median_display"),
+                steps(r, "iqm"),
+                s(r, "ratio_display"),
+                ci,
+                p(r, "/permutation/p"),
+                p(r, "/log_rank/p"),
+            ];
+            row.extend(extra.iter().map(|k| p(r, &format!("/extra_medians/{k}"))));
+            row
+        })
+        .collect();
+    let cols: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let mut out = missing_note(&doc);
+    if !table.is_empty() {
+        out += &html::table(&cols, &table);
+    }
+    out + &figures_for(g, budget(&doc), id, title)
 }
 
-/// The search: its own table (`search.json`) and the configurations run on search seeds.
-pub fn search(table: Option<Value>, study: Option<Value>, command: &str) -> String {
-    let sel = study.as_ref().map(|d| select(d, &|_, r| is_search(r))).unwrap_or_default();
-    if table.is_none() && sel.is_empty() {
-        return html::no_data(command);
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn run(config: &str, seed: u64, steps: Option<u64>) -> Value {
+        json!({"config": config, "seed": seed, "budget": 1000, "steps_to_threshold": steps})
     }
-    let mut s = String::new();
-    if let Some(d) = &study {
-        s += &figures_for(d, &sel, "search", "Steps to threshold, search seeds");
+
+    #[test]
+    fn tables_from_the_summary_and_figures_from_the_runs() {
+        let doc = json!({
+            "configs": {
+                "baseline": (0..4).map(|s| run("baseline", s, Some(500 + s))).chain((100..102).map(|s| run("baseline", s, Some(600)))).collect::<Vec<_>>(),
+                "no_clip": (0..4).map(|s| run("no_clip", s, if s % 2 == 0 { None } else { Some(900) })).collect::<Vec<_>>(),
+            },
+            "summary": {"budget": 1000, "family": "discrete", "missing": [],
+                "search": [{"config": "baseline", "label": "lr 2e-3", "runs": 2, "solved": 2, "median_display": "600", "iqr": [600.0, 600.0], "adopted": true}],
+                "seeds": {"config": "baseline", "runs": 4, "solved": 4, "median_display": "501", "iqr": [500.75, 502.25], "iqm": 501.5},
+                "ablations": [
+                    {"config": "baseline", "label": "baseline", "runs": 4, "solved": 4, "median_display": "501", "ratio_display": "1.00×", "extra_medians": {"final_sigma": 0.12}},
+                    {"config": "no_clip", "label": "no ratio clipping", "runs": 4, "solved": 2, "median_display": "950", "ratio_display": "1.90×",
+                     "ratio_ci": {"low": 1.5, "high": 2.0}, "permutation": {"p": 0.0286}, "log_rank": {"p": 0.01}, "extra_medians": {"final_sigma": 0.2}}
+                ]}
+        });
+        let a = configs(Some(doc.clone()), "cmd", "ablations", "t");
+        assert!(a.contains("<th>median final_sigma</th>") && a.contains("1.50 – 2.00") && a.contains("0.0286"));
+        assert!(a.contains("data-figure=\"ablations-dots\"") && a.contains("data-figure=\"ablations-km\""));
+        let s = seeds(Some(doc.clone()), "cmd");
+        assert!(s.contains("501") && s.contains("data-figure=\"seeds-km\""));
+        let q = search(Some(doc), "cmd");
+        assert!(q.contains("adopted") && q.contains("data-figure=\"search-dots\""));
+        assert!(seeds(None, "cmd").contains("nodata"));
     }
-    if let Some(t) = table {
-        s += &html::value(&t);
-    }
-    s
 }
