@@ -97,3 +97,41 @@ fn bad_input_is_a_usage_error_and_overwrites_nothing() {
     assert_eq!(std::fs::read_to_string(&keep).unwrap(), "keep");
     assert!(!std::path::Path::new("x.gif").exists());
 }
+
+#[test]
+fn a_ppo_checkpoint_renders_and_acts_as_the_loaded_policy() {
+    // An untrained policy is enough to test the plumbing: what `render` prints must be the
+    // episode the same policy gives when run directly through `basin::episode`.
+    let policy = polebench::ppo::Policy::init(&polebench::ppo::Config::default(), 7);
+    let ckpt = tmp("p.safetensors");
+    std::fs::write(&ckpt, polebench::ppo::checkpoint_bytes(&policy).unwrap()).unwrap();
+    let out = tmp("p.svg");
+    let o = render(&[
+        "--controller",
+        "ppo",
+        "--ckpt",
+        ckpt.to_str().unwrap(),
+        "--zero-init",
+        "--theta-dot0",
+        "0.3",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = Params::default();
+    let e = polebench::basin::episode(&policy, &p, Integrator::Explicit, [0.0, 0.0, 0.0, 0.3], 500);
+    let printed = String::from_utf8_lossy(&o.stdout);
+    let expect = if e.survived { "survives 500 steps".to_string() } else { format!("falls at step {}", e.steps) };
+    assert!(printed.contains(&expect) && printed.contains("PPO seed 7"), "{printed} vs {expect}");
+    // The wrong family for the checkpoint's head, and a missing --ckpt, are usage errors.
+    for args in [
+        vec!["--controller", "ppo", "--ckpt", ckpt.to_str().unwrap(), "--family", "continuous", "-o", "y.svg"],
+        vec!["--controller", "ppo", "-o", "y.svg"],
+    ] {
+        let o = render(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("--family discrete") || err.contains("needs --ckpt"), "{err}");
+    }
+    assert!(!std::path::Path::new("y.svg").exists());
+}

@@ -68,9 +68,40 @@ pub fn build(
                 Family::Continuous => Box::new(lqr.clipped()),
             })
         }
-        "ppo" => Err(CliError::Usage(format!(
-            "--controller {name} is not available in this build yet (use --controller balance)"
-        ))),
+        "ppo" => {
+            let path = ckpt.ok_or_else(|| CliError::Usage("--controller ppo needs --ckpt FILE".into()))?;
+            let policy = polebench::ppo::load_checkpoint(path)?;
+            check_family(&policy, path, family)?;
+            Ok(Box::new(policy))
+        }
         other => Err(CliError::Usage(format!("--controller '{other}' is not one of lqr, ppo, balance"))),
     }
+}
+
+/// The family a checkpoint's head belongs to, from the action it produces (a categorical head
+/// gives discrete actions, a Gaussian one forces), so any head the checkpoint format learns to
+/// hold is routed without this file knowing its name.
+pub fn checkpoint_family(policy: &polebench::ppo::Policy) -> Family {
+    match policy.act(&[0.0; 4]) {
+        Action::Discrete(_) => Family::Discrete,
+        Action::Force(_) => Family::Continuous,
+    }
+}
+
+fn check_family(policy: &polebench::ppo::Policy, path: &std::path::Path, family: Family) -> Result<(), CliError> {
+    let head = checkpoint_family(policy);
+    if head == family {
+        return Ok(());
+    }
+    let name = |f: Family| match f {
+        Family::Discrete => "discrete",
+        Family::Continuous => "continuous",
+    };
+    Err(CliError::Usage(format!(
+        "--ckpt {}: the checkpoint's policy is {} but --family is {}; pass --family {}",
+        path.display(),
+        name(head),
+        name(family),
+        name(head)
+    )))
 }
