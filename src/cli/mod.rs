@@ -6,6 +6,7 @@ mod controllers;
 mod lqr;
 mod render;
 mod report;
+mod reproduce;
 mod rollout;
 mod study;
 mod train;
@@ -72,8 +73,8 @@ enum Command {
     Study(study::Args),
     /// Train one PPO policy and write its result, checkpoint and metrics.
     Train(train::Args),
-    /// Run the whole study in order (currently: verify).
-    Reproduce,
+    /// Run the whole study in order (verify, lqr, studies, compare, demos) and build the report.
+    Reproduce(reproduce::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -86,6 +87,6 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Report(a) => report::run(a),
         Command::Study(a) => study::run(a),
         Command::Train(a) => train::run(a),
-        Command::Reproduce => verify::run(verify::Args::all()),
+        Command::Reproduce(a) => reproduce::run(a),
     }
 }

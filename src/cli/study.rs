@@ -46,6 +46,10 @@ struct RunArgs {
     /// Start whatever the load.
     #[arg(long)]
     ignore_load: bool,
+    /// Environment steps per run (default: the study's 150 000). A study directory never mixes
+    /// budgets: give a smaller one its own --out (as `reproduce --quick` does).
+    #[arg(long)]
+    budget: Option<u64>,
     /// Use a deterministic stand-in that trains NOTHING (for testing the study machinery; every
     /// file it writes is labelled SYNTHETIC-NOT-PPO).
     #[arg(long, hide = true)]
@@ -108,11 +112,16 @@ const SYNTHETIC_BUDGET: u64 = 150_000;
 /// src/study/trainer.rs and replace the error below with
 /// `Ok(Box::new(study::trainer::PpoTrainer { base: polebench::ppo::Config::default() }))`
 /// (the family is passed to every `run`).
-fn trainer_for(_family: Family, synthetic: bool) -> Result<Box<dyn Trainer>, CliError> {
+fn trainer_for(_family: Family, synthetic: bool, budget: Option<u64>) -> Result<Box<dyn Trainer>, CliError> {
     if synthetic {
-        return Ok(Box::new(study::SyntheticTrainer { budget: SYNTHETIC_BUDGET }));
+        return Ok(Box::new(study::SyntheticTrainer { budget: budget.unwrap_or(SYNTHETIC_BUDGET) }));
     }
-    Ok(Box::new(study::PpoTrainer { base: polebench::ppo::Config::default() }))
+    let mut base = polebench::ppo::Config::default();
+    if let Some(b) = budget {
+        base.budget = b;
+        base.validate()?;
+    }
+    Ok(Box::new(study::PpoTrainer { base }))
 }
 // ─────────────────────────────────────────────────────────────────────────────────────────────
 
@@ -129,7 +138,7 @@ fn run_study(a: RunArgs) -> CliResult {
         return Err(CliError::Usage("--jobs must be at least 1".into()));
     }
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
-    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo)?;
+    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo, a.budget)?;
     let limit = polebench::guard::Limit::new(a.max_load)?;
     let dir = a.out.join(family.as_str());
     let mut jobs = plan::plan(family, a.mode.into());

@@ -23,12 +23,6 @@ enum Group {
     All,
 }
 
-impl Args {
-    pub fn all() -> Self {
-        Args { group: Group::All, json: false }
-    }
-}
-
 pub fn run(args: Args) -> CliResult {
     let mut groups: Vec<(&str, Vec<Check>)> = Vec::new();
     if matches!(args.group, Group::Env | Group::All) {

@@ -3,6 +3,7 @@
 //! them without ever failing, [`sections`] turns each into HTML, [`figures`] draws the plots and
 //! [`html`] holds the building blocks. Sections with no data say what to run.
 
+pub mod demo;
 pub mod figures;
 pub mod html;
 pub mod load;
@@ -10,7 +11,7 @@ pub mod sections;
 pub mod sources;
 
 use load::Loaded;
-use sections::{absent, checks, compare, demo, lqr, study};
+use sections::{absent, checks, compare, lqr, study};
 use sources::*;
 use std::path::Path;
 
@@ -39,7 +40,9 @@ pub fn build(runs: &Path) -> String {
             compare::render(d, COMPARE.id, COMPARE.command)
         }),
         section(&ROBUST, load::json(runs, ROBUST.file), &|d| compare::render(d, ROBUST.id, ROBUST.command)),
-        section(&DEMO, load::svgs(runs, DEMO.file), &demo::render),
+        section(&DEMO, load::svgs(runs, DEMO.file), &|d| {
+            sections::demo::render(d, load::json(runs, "demo/picks.json").value().0)
+        }),
     ];
     let intro = format!(
         "<p>Built from <code>{}</code>. Every figure and table below is read from that run directory; \

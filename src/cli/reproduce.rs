@@ -1,0 +1,297 @@
+//! `polebench reproduce [--quick] [--runs DIR] [--jobs N] [--ignore-load]`: every stage of the
+//! study in order — verify all → lqr → discrete study → compare → continuous study → demo
+//! renders → report — ending with the report's path.
+//!
+//! Each command stage runs this same binary as a child process (so a stage is exactly the
+//! command the README documents, with its output kept in `RUNS/logs/<stage>.log`), and the
+//! last two stages call the library. Resuming is the stages' own business: the study skips
+//! every run whose file is valid, and verify, lqr, demo and report are quick enough to redo.
+//! A stage whose command this build does not have is skipped with a note, so the list can name
+//! stages that other branches add. One progress line on a terminal; plain lines otherwise.
+//!
+//! `--quick` writes to its own directory (default `runs/quick`) so its small study never mixes
+//! with the full one: the seed study only (baseline, 16 seeds) at a 70 000-step budget.
+
+use super::{CliError, CliResult};
+use polebench::study::plan::{self, Family, Mode};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A small run (seed study only, 70 000 steps per run) in its own directory; under a minute.
+    #[arg(long)]
+    quick: bool,
+    /// Run directory (default: runs, or runs/quick with --quick).
+    #[arg(long)]
+    runs: Option<PathBuf>,
+    /// Training runs at once (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Train whatever the load average (passed to the study stages).
+    #[arg(long)]
+    ignore_load: bool,
+    /// Study stages use the synthetic stand-in that trains nothing (tests of this command only).
+    #[arg(long, hide = true)]
+    synthetic_trainer_not_ppo: bool,
+}
+
+/// Budget of a quick study run: enough for most seeds of the baseline to reach threshold.
+const QUICK_BUDGET: u64 = 70_000;
+
+/// Whether the continuous PPO family is trained by this build. The `cont` branch supplies the
+/// Gaussian head; whoever merges it sets this to true (its stage is then run, not skipped).
+const CONTINUOUS_AVAILABLE: bool = false;
+
+/// What a stage does.
+enum Work {
+    /// Run `polebench ARGS…`; stdout to `capture` when given, else to the log.
+    Command { args: Vec<String>, capture: Option<PathBuf>, study: Option<(Family, Mode)> },
+    Demo,
+    Report,
+}
+
+struct Stage {
+    name: &'static str,
+    work: Work,
+    /// Why it cannot run in this build, if it cannot.
+    unavailable: Option<String>,
+}
+
+fn has_subcommand(name: &str) -> bool {
+    use clap::CommandFactory;
+    super::Cli::command().find_subcommand(name).is_some()
+}
+
+fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
+    let r = runs.display().to_string();
+    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let study = |family: Family, mode: &str| {
+        let mut v: Vec<String> = ["study", "--family", family.as_str(), "--mode", mode, "--jobs"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        v.push(jobs.to_string());
+        v.extend(["--out".to_string(), runs.join("study").display().to_string()]);
+        if a.quick {
+            v.extend(["--budget".to_string(), QUICK_BUDGET.to_string()]);
+        }
+        if a.ignore_load {
+            v.push("--ignore-load".into());
+        }
+        if a.synthetic_trainer_not_ppo {
+            v.push("--synthetic-trainer-not-ppo".into());
+        }
+        v
+    };
+    let (mode_arg, mode) = if a.quick { ("seeds", Mode::Seeds) } else { ("all", Mode::All) };
+    let missing = |cmd: &str| (!has_subcommand(cmd)).then(|| format!("`polebench {cmd}` is not in this build"));
+    vec![
+        Stage {
+            name: "verify",
+            work: Work::Command {
+                args: vec!["verify".into(), "all".into(), "--json".into()],
+                capture: Some(runs.join("checks.json")),
+                study: None,
+            },
+            unavailable: None,
+        },
+        Stage {
+            name: "lqr",
+            work: Work::Command { args: vec!["lqr".into(), "--out".into(), r.clone()], capture: None, study: None },
+            unavailable: None,
+        },
+        Stage {
+            name: "discrete study",
+            work: Work::Command {
+                args: study(Family::Discrete, mode_arg),
+                capture: None,
+                study: Some((Family::Discrete, mode)),
+            },
+            unavailable: None,
+        },
+        Stage {
+            name: "compare",
+            // The compare branch's CLI decides its flags; `--runs DIR` is the report's convention.
+            work: Work::Command { args: vec!["compare".into(), "--runs".into(), r.clone()], capture: None, study: None },
+            unavailable: missing("compare"),
+        },
+        Stage {
+            name: "continuous study",
+            work: Work::Command {
+                args: study(Family::Continuous, mode_arg),
+                capture: None,
+                study: Some((Family::Continuous, mode)),
+            },
+            unavailable: (!CONTINUOUS_AVAILABLE)
+                .then(|| "continuous PPO (the Gaussian head) is not in this build".to_string()),
+        },
+        Stage { name: "demo renders", work: Work::Demo, unavailable: None },
+        Stage { name: "report", work: Work::Report, unavailable: None },
+    ]
+}
+
+/// Valid-looking run files of a study so far (for the progress line only).
+fn runs_done(dir: &Path) -> usize {
+    let Ok(configs) = std::fs::read_dir(dir) else { return 0 };
+    configs
+        .flatten()
+        .filter_map(|c| std::fs::read_dir(c.path()).ok())
+        .flat_map(|f| f.flatten())
+        .filter(|f| {
+            let n = f.file_name().to_string_lossy().into_owned();
+            n.starts_with("seed") && n.ends_with(".json")
+        })
+        .count()
+}
+
+fn tail(path: &Path, n: usize) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    lines[lines.len().saturating_sub(n)..].join(" | ")
+}
+
+/// Run one command stage; returns its last output line (the stage's own summary).
+fn run_command(
+    args: &[String],
+    capture: Option<&Path>,
+    study: Option<(Family, Mode)>,
+    runs: &Path,
+    log: &Path,
+    bar: &indicatif::ProgressBar,
+    name: &str,
+) -> Result<String, CliError> {
+    let exe = std::env::current_exe().map_err(|e| CliError::Failed(format!("cannot find this program: {e}")))?;
+    let logf = std::fs::File::create(log).map_err(|e| CliError::Failed(format!("{}: {e}", log.display())))?;
+    let errf = logf.try_clone().map_err(|e| CliError::Failed(format!("{}: {e}", log.display())))?;
+    let tmp = capture.map(|c| c.with_extension("json.tmp"));
+    let stdout = match &tmp {
+        Some(t) => Stdio::from(std::fs::File::create(t).map_err(|e| CliError::Failed(format!("{}: {e}", t.display())))?),
+        None => Stdio::from(logf),
+    };
+    let mut child = Command::new(exe)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(stdout)
+        .stderr(Stdio::from(errf))
+        .spawn()
+        .map_err(|e| CliError::Failed(format!("cannot start `polebench {}`: {e}", args.join(" "))))?;
+    let planned = study.map(|(f, m)| (runs.join("study").join(f.as_str()), plan::plan(f, m).len()));
+    let status = loop {
+        if let Some(st) = child.try_wait().map_err(|e| CliError::Failed(e.to_string()))? {
+            break st;
+        }
+        if let Some((dir, n)) = &planned {
+            bar.set_message(format!("{name}: {}/{n} runs", runs_done(dir).min(*n)));
+        }
+        std::thread::sleep(Duration::from_millis(250));
+    };
+    if let (Some(t), Some(c)) = (&tmp, capture) {
+        // verify exits 1 when a check fails; its JSON is still the record of what was measured.
+        if std::fs::metadata(t).map(|m| m.len() > 0).unwrap_or(false) {
+            std::fs::rename(t, c).map_err(|e| CliError::Failed(format!("{}: {e}", c.display())))?;
+        } else {
+            let _ = std::fs::remove_file(t);
+        }
+    }
+    if !status.success() {
+        return Err(CliError::Failed(format!(
+            "stage {name} (`polebench {}`) failed ({status}); log {}: {}",
+            args.join(" "),
+            log.display(),
+            tail(log, 3)
+        )));
+    }
+    Ok(match capture {
+        Some(c) => format!("wrote {}", c.display()),
+        None => tail(log, 1),
+    })
+}
+
+pub fn run(a: Args) -> CliResult {
+    if a.jobs == Some(0) {
+        return Err(CliError::Usage("--jobs must be at least 1".into()));
+    }
+    let runs = a.runs.clone().unwrap_or_else(|| PathBuf::from(if a.quick { "runs/quick" } else { "runs" }));
+    if runs.exists() && !runs.is_dir() {
+        return Err(CliError::Usage(format!("--runs {}: not a directory", runs.display())));
+    }
+    let logs = runs.join("logs");
+    std::fs::create_dir_all(&logs)
+        .map_err(|e| CliError::Usage(format!("--runs {}: cannot create {}: {e}", runs.display(), logs.display())))?;
+    let list = stages(&a, &runs);
+    let terminal = std::io::stderr().is_terminal();
+    let bar = if terminal {
+        let b = indicatif::ProgressBar::new(list.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:20} stage {pos}/{len} · {elapsed} · {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.enable_steady_tick(Duration::from_millis(200));
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let say = |line: String| {
+        if terminal {
+            bar.println(line);
+        } else {
+            println!("{line}");
+        }
+    };
+    say(format!("reproduce: {} stages into {}{}", list.len(), runs.display(), if a.quick { " (quick)" } else { "" }));
+    let t0 = Instant::now();
+    let mut failed = Vec::new();
+    for (i, st) in list.iter().enumerate() {
+        let t = Instant::now();
+        bar.set_message(st.name.to_string());
+        let head = format!("[{}/{}] {}", i + 1, list.len(), st.name);
+        if let Some(why) = &st.unavailable {
+            say(format!("{head}: skipped, not available in this build ({why})"));
+            bar.inc(1);
+            continue;
+        }
+        let log = logs.join(format!("{}.log", st.name.replace(' ', "_")));
+        let result = match &st.work {
+            Work::Command { args, capture, study } => {
+                run_command(args, capture.as_deref(), *study, &runs, &log, &bar, st.name)
+            }
+            Work::Demo => demo(&runs),
+            Work::Report => {
+                let page = polebench::report::build(&runs);
+                let out = runs.join("report.html");
+                polebench::io::write_atomic(&out, page.as_bytes())?;
+                Ok(format!(
+                    "{} figures, {} sections with no data",
+                    page.matches("data-figure=").count(),
+                    page.matches("class=\"nodata\"").count()
+                ))
+            }
+        };
+        match result {
+            Ok(note) => say(format!("{head}: done in {:.1} s — {note}", t.elapsed().as_secs_f64())),
+            Err(e) => {
+                say(format!("{head}: FAILED in {:.1} s — {e}", t.elapsed().as_secs_f64()));
+                failed.push(st.name);
+                // Without the study nothing downstream has data; the report still shows what exists.
+            }
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let report = runs.join("report.html");
+    println!("reproduce finished in {:.0} s; report: {}", t0.elapsed().as_secs_f64(), report.display());
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Failed(format!("stages failed: {} (see {})", failed.join(", "), logs.display())))
+    }
+}
+
+/// The demo stage: LQR always; the PPO pair when the study left checkpoints.
+fn demo(runs: &Path) -> Result<String, CliError> {
+    let lines = polebench::report::demo::write(runs)?;
+    Ok(lines.join("; "))
+}
