@@ -1,5 +1,5 @@
-//! The report in a real browser: build a report from a small synthetic run directory (every
-//! section filled, with the demo rendered by `polebench render`), open it in headless Chromium,
+//! The report in a real browser: build a report from a run directory in the real schemas (see
+//! [`real_schema_runs`]; every section filled, the demo drawn by the demo stage), open it in headless Chromium,
 //! and check from inside the page that every expected figure is there with a non-empty drawing,
 //! that the page raised no errors and loaded no resources, and that the demo animations play. A screenshot is kept for people.
 //!
@@ -18,76 +18,62 @@ fn write(path: &Path, v: &serde_json::Value) {
     std::fs::write(path, serde_json::to_string_pretty(v).unwrap()).unwrap();
 }
 
-/// A run directory with every section's data in the shapes the report recognises. The
-/// numbers are made up (deterministic formulas), not results.
-fn synthetic_runs(dir: &Path) {
-    let check = |id: &str, pass: bool| json!({"id": id, "what": format!("synthetic check {id}"), "measured": "1e-15", "bound": "≤ 1e-14", "pass": pass});
-    let drift = |k: f64| (0..=500).step_by(10).map(|t| json!([t, k * t as f64])).collect::<Vec<_>>();
-    write(
-        &dir.join("checks.json"),
-        &json!({
-            "env": [check("1", true), check("2a", true)],
-            "lqr": [check("L1", true)],
-            "mujoco": {"checks": [check("V1", true)], "energy_drift": {"explicit Euler": drift(0.29), "semi-implicit": drift(0.02)}}
-        }),
-    );
+fn polebench(args: &[&str], dir: &Path) -> std::process::Output {
+    let o = Command::new(bin()).args(args).current_dir(dir).output().unwrap();
+    assert!(o.status.success(), "polebench {args:?} failed: {}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+/// A run directory in the real schemas: checks and the LQR baseline from the real commands,
+/// both study families from the study driver with its synthetic stand-in trainer (real run
+/// files and summaries, no training), untrained PPO checkpoints beside the baseline runs so the
+/// demo stage has policies to draw, and compare/robust files in the shapes their sections read
+/// (`width` rows, region-of-attraction grids, per-seed critical θ̇₀), since `compare` is not in
+/// this build.
+fn real_schema_runs(dir: &Path) {
+    std::fs::create_dir_all(dir).unwrap();
+    let checks = polebench(&["verify", "all", "--json"], dir);
+    std::fs::write(dir.join("checks.json"), &checks.stdout).unwrap();
+    polebench(&["lqr", "--out", "."], dir);
+    for family in ["discrete", "continuous"] {
+        polebench(
+            &["study", "--family", family, "--mode", "all", "--out", "study", "--ignore-load", "--synthetic-trainer-not-ppo"],
+            dir,
+        );
+    }
+    let config = polebench::ppo::Config::default();
+    for seed in [3u64, 5] {
+        let policy = polebench::ppo::Policy::init(&config, seed);
+        let path = dir.join(format!("study/discrete/baseline/seed{seed}.safetensors"));
+        std::fs::write(path, polebench::ppo::checkpoint_bytes(&policy).unwrap()).unwrap();
+    }
     let xs: Vec<f64> = (0..21).map(|i| i as f64 * 0.15).collect();
     let ys: Vec<f64> = (0..17).map(|i| i as f64 * 0.2).collect();
     let survive = |a: f64, b: f64| -> Vec<Vec<bool>> {
         ys.iter().map(|y| xs.iter().map(|x| (x / a).powi(2) + (y / b).powi(2) < 1.0).collect()).collect()
     };
-    write(
-        &dir.join("lqr_baseline.json"),
-        &json!({
-            "K": [-0.910126, -2.132488, -30.594563, -7.841506], "rho": 0.983919, "sweeps": 866,
-            "r_sweep": [{"r": 0.01, "return": 500.0}, {"r": 100.0, "return": 500.0}],
-            "basin": {"title": "LQR bang-bang basin", "x_label": "θ̇₀ (rad/s)", "y_label": "ẋ₀ (m/s)", "xs": xs, "ys": ys, "survive": survive(2.17, 2.44)}
-        }),
-    );
-    let run = |seed: u64, steps: Option<u64>| json!({"seed": seed, "steps_to_threshold": steps, "solved": steps.is_some(), "greedy_eval": 500.0, "config": {"total_timesteps": 150000}});
-    for (family, configs) in
-        [("discrete", vec!["baseline", "no_clip", "no_gae"]), ("continuous", vec!["baseline", "no_clip"])]
-    {
-        for (c, name) in configs.iter().enumerate() {
-            for seed in 0..8u64 {
-                let steps =
-                    (*name != "no_clip" || seed % 2 == 0).then_some(60_000 + 1500 * seed + 20_000 * c as u64);
-                write(&dir.join(format!("study/{family}/{name}/seed{seed}.json")), &run(seed, steps));
-            }
-        }
-        write(&dir.join(format!("study/{family}/summary.json")), &json!({"configs": configs, "seeds": 8}));
-    }
-    for seed in 100..104u64 {
-        write(&dir.join(format!("study/discrete/lr3e-4/seed{seed}.json")), &run(seed, None));
-    }
-    write(
-        &dir.join("study/discrete/search.json"),
-        &json!([{"config": "lr3e-4", "solved": 0}, {"config": "lr2e-3", "solved": 4}]),
-    );
     let widths = [0.5, 1.0, 1.5, 2.0, 2.5];
     let sweep = |k: f64| {
-        widths.iter().map(|w| json!({"width": w, "episodes": 200, "lqr": (k * w * w) as u64, "ppo_median": (40.0 * w) as u64})).collect::<Vec<_>>()
+        widths
+            .iter()
+            .map(|w| json!({"width": w, "episodes": 200, "lqr": (k * w * w) as u64, "ppo_median": (40.0 * w) as u64}))
+            .collect::<Vec<_>>()
     };
     write(
         &dir.join("compare.json"),
-        &json!({"basin": [{"controller": "LQR", "critical_theta_dot0": 2.169}], "widened": sweep(10.0),
-                "ppo_basin": {"xs": xs, "ys": ys, "survive": survive(1.08, 0.82)}}),
+        &json!({
+            "per_seed": [{"seed": 3, "critical_theta_dot": 0.8}, {"seed": 5, "critical_theta_dot": 1.4}],
+            "widened": sweep(10.0),
+            "ppo_basin": {"x_label": "θ̇₀ (rad/s)", "y_label": "ẋ₀ (m/s)", "xs": xs, "ys": ys, "survive": survive(1.08, 0.82)}
+        }),
     );
     write(&dir.join("robust.json"), &json!({"mass_sweep": sweep(4.0)}));
-    for (name, v) in [("balance-0.4", "0.4"), ("balance-1.5", "1.5")] {
-        let out = dir.join(format!("demo/{name}.svg"));
-        let st = Command::new(bin())
-            .args(["render", "--controller", "balance", "--zero-init", "--theta-dot0", v, "-o"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(st.status.success(), "render failed: {}", String::from_utf8_lossy(&st.stderr));
-    }
+    let lines = polebench::report::demo::write(dir).unwrap();
+    assert_eq!(lines.len(), 3, "{lines:?}");
 }
 
 const EXPECTED: &[&str] = &[
     "checks-energy",
-    "lqr-roa-basin",
     "search-dots",
     "search-km",
     "seeds-dots",
@@ -99,12 +85,11 @@ const EXPECTED: &[&str] = &[
     "compare-width-widened",
     "compare-roa-ppo_basin",
     "robust-width-mass_sweep",
-    "demo-balance-0.4",
-    "demo-balance-1.5",
+    "demo-lqr",
+    "demo-ppo_worst",
+    "demo-ppo_best",
 ];
 
-/// Runs in the page before anything else: records errors, then reports each figure's drawn
-/// size, any resources fetched, and the notices into a `<pre id="probe">`.
 const PROBE: &str = r#"<script>
 window.__errors = [];
 window.addEventListener('error', e => window.__errors.push(String(e.message || (e.target && e.target.outerHTML) || e.type)), true);
@@ -178,7 +163,7 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     let dir = std::env::temp_dir().join(format!("polebench-report-browser-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let runs = dir.join("runs");
-    synthetic_runs(&runs);
+    real_schema_runs(&runs);
     let report = runs.join("report.html");
     let st =
         Command::new(bin()).args(["report", "--runs"]).arg(&runs).arg("-o").arg(&report).output().unwrap();
@@ -226,11 +211,11 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
         assert!(f["shapes"].as_u64().unwrap() >= 10, "{name} has almost nothing in it: {f}");
     }
     assert_eq!(figures.len(), EXPECTED.len(), "unexpected figures: {figures:?}");
-    // The demo animations play: seeking the θ̇₀ = 1.5 animation to 1 s moves its cart.
+    // The demo animations play: seeking the LQR animation (θ̇₀ = 1.5) to 1 s moves its cart.
     let (early, late) = (&probe["cart_at_load"], &probe["cart_later"]);
-    assert_eq!(early.as_array().map(Vec::len), Some(2), "two animated carts expected: {early}");
+    assert_eq!(early.as_array().map(Vec::len), Some(3), "three animated carts expected: {early}");
     eprintln!("demo carts at 0 s {early}, at 1 s {late}");
-    assert_ne!(early[1], late[1], "the second demo's cart did not move: {early} -> {late}");
+    assert_ne!(early[0], late[0], "the LQR demo's cart did not move: {early} -> {late}");
 
     // The screenshot, of the report as shipped (no probe), kept beside it for a person to look at.
     let png = runs.join("report.png");

@@ -219,7 +219,7 @@ pub const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:1.5
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}h3{margin-top:1.4em}h4{margin:1em 0 .3em}\
 nav a{margin-right:1em}table{border-collapse:collapse;margin:.5em 0;font-size:.9em}\
 th,td{border:1px solid #ddd;padding:.2em .5em;text-align:left;vertical-align:top}thead th{background:#f3f3f3}\
-table.kv th{background:#fafafa;font-weight:normal;color:#555}.pass{color:#070}.fail{color:#b00;font-weight:bold}.notrun{color:#777}\
+table.kv th{background:#fafafa;font-weight:normal;color:#555}.pass{color:#070}.fail{color:#b00;font-weight:bold}.notrun{color:#777}.warn{color:#a60;font-weight:bold}\
 .nodata{color:#777;font-style:italic}.figerror{color:#b00}figure{margin:1em 0}figcaption{font-size:.85em;color:#555;max-width:640px}\
 .demos{display:flex;flex-wrap:wrap;gap:1em}code{background:#f5f5f5;padding:0 .2em}";
 

@@ -19,7 +19,8 @@ fn text(c: &Value, k: &str) -> String {
 fn result(c: &Value) -> String {
     if let Some(why) = c.get("not_run").filter(|v| !v.is_null()) {
         let why = why.as_str().map(html::esc).unwrap_or_else(|| html::cell(why));
-        return format!("<span class=\"notrun\">not run ({why})</span>");
+        // The reason is usually the measured column already; keep it as a tooltip.
+        return format!("<span class=\"notrun\" title=\"{why}\">not run</span>");
     }
     match c.get("pass") {
         Some(Value::Bool(true)) => "<span class=\"pass\">pass</span>".into(),
@@ -82,7 +83,7 @@ mod tests {
         let s = render(Some(doc));
         assert!(s.contains("<th>id</th><th>what</th><th>measured</th><th>bound</th><th>result</th>"));
         assert!(s.contains("1 of 2 run passed, 1 not run"));
-        assert!(s.contains("not run (not built)") && s.contains(">FAIL<") && s.contains(">pass<"));
+        assert!(s.contains(">not run<") && s.contains(">FAIL<") && s.contains(">pass<"));
         assert_eq!(s.matches(">FAIL<").count(), 1);
     }
 }

@@ -21,6 +21,14 @@ fn count(v: Option<f64>) -> String {
     v.map(html::int).unwrap_or_else(|| "—".into())
 }
 
+/// Weights as typed (1, 10, 0.5), not padded to significant digits.
+fn plain_vec(v: Option<&Value>) -> String {
+    match v.and_then(Value::as_array) {
+        Some(a) => format!("diag({})", a.iter().map(html::cell).collect::<Vec<_>>().join(", ")),
+        None => "—".into(),
+    }
+}
+
 fn vec_cell(v: Option<&Value>, digits: usize) -> String {
     match v.and_then(Value::as_array) {
         Some(a) => format!(
@@ -58,7 +66,7 @@ fn design(d: &Value) -> String {
         .collect();
     let cc = d.get("cross_check").cloned().unwrap_or(Value::Null);
     let mut s = html::kv(&[
-        ("weights Q (diagonal), R", format!("{}, R = {}", vec_cell(d.pointer("/weights/q"), 3), num(f(d, &["weights", "r"]), 3))),
+        ("weights Q (diagonal), R", format!("{}, R = {}", plain_vec(d.pointer("/weights/q")), f(d, &["weights", "r"]).map(html::num).unwrap_or_default())),
         ("gain K (u = −Kx, x = [x, ẋ, θ, θ̇])", vec_cell(d.get("K"), 7)),
         ("closed-loop spectral radius ρ(Ad − Bd K)", num(f(d, &["rho"]), 6)),
         ("closed-loop eigenvalues", eig),
@@ -212,7 +220,7 @@ fn r_sweep(d: &Value) -> String {
         .flatten()
         .map(|r| {
             vec![
-                num(f(r, &["r"]), 3),
+                f(r, &["r"]).map(html::num).unwrap_or_default(),
                 vec_cell(r.get("k"), 5),
                 vec_cell(r.get("direction"), 4),
                 num(f(r, &["angle_from_first"]).map(f64::to_degrees), 3),
@@ -223,9 +231,9 @@ fn r_sweep(d: &Value) -> String {
         })
         .collect();
     format!(
-        "<h3>R sweep (Q = {})</h3>{}<p>The gain's direction turns by at most {}° across the sweep (largest pairwise \
-         angle {}°) while its size changes tenfold; the spread of mean return is {}: bang-bang only uses the sign of Kx.</p>",
-        vec_cell(rs.get("q"), 3),
+        "<h3>R sweep (Q = {})</h3>{}<p>Across the sweep the gain's direction turns by {}° (largest pairwise angle {}°); \
+         the spread of bang-bang mean return over the sweep is {}.</p>",
+        plain_vec(rs.get("q")),
         html::table(&["R", "K", "K / |K|", "angle from first (°)", "ρ", "mean return", "max |x| (m)"], &rows),
         num(f(rs, &["rotation_angle"]).map(f64::to_degrees), 3),
         num(f(rs, &["max_pairwise_angle"]).map(f64::to_degrees), 3),

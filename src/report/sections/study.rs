@@ -75,6 +75,16 @@ fn s(v: &Value, k: &str) -> String {
     }
 }
 
+/// The study's printed median ("62064", ">150000") with the report's digit grouping.
+fn median(v: &Value) -> String {
+    let Some(text) = v.get("median_display").and_then(Value::as_str) else { return "—".into() };
+    let (bound, digits) = text.strip_prefix('>').map_or(("", text), |d| (">", d));
+    match digits.parse::<f64>() {
+        Ok(x) => format!("{bound}{}", html::int(x)),
+        Err(_) => html::esc(text),
+    }
+}
+
 fn steps(v: &Value, k: &str) -> String {
     v.get(k).and_then(Value::as_f64).map(html::int).unwrap_or_else(|| "—".into())
 }
@@ -104,12 +114,12 @@ fn missing_note(doc: &Value) -> String {
         .collect();
     if let Some(m) = doc.pointer("/summary/missing").and_then(Value::as_array).filter(|m| !m.is_empty()) {
         out += &format!(
-            "<p class=\"figerror\">partial study: {} planned runs have no file yet (rerun the study to finish them).</p>",
+            "<p class=\"warn\">partial study: {} planned runs have no file yet (rerun the study to finish them).</p>",
             m.len()
         );
     }
     if doc.pointer("/summary/trainer").and_then(Value::as_str) == Some(crate::study::trainer::SYNTHETIC_NAME) {
-        out += "<p class=\"figerror\">These runs come from the synthetic stand-in trainer, not PPO.</p>";
+        out += "<p class=\"warn\">These runs come from the synthetic stand-in trainer, not PPO.</p>";
     }
     out
 }
@@ -144,7 +154,7 @@ pub fn search(doc: Option<Value>, command: &str) -> String {
                 s(r, "epochs"),
                 s(r, "minibatches"),
                 solved(r),
-                s(r, "median_display"),
+                median(r),
                 iqr(r),
                 if r.get("adopted") == Some(&Value::Bool(true)) { "adopted".into() } else { String::new() },
             ]
@@ -171,7 +181,7 @@ pub fn seeds(doc: Option<Value>, command: &str) -> String {
             s(&st, "config"),
             format!("{}–{}", STUDY_SEEDS.start, STUDY_SEEDS.end - 1),
             solved(&st),
-            s(&st, "median_display"),
+            median(&st),
             iqr(&st),
             steps(&st, "iqm"),
             p(&st, "/greedy_eval_median"),
@@ -191,7 +201,11 @@ pub fn seeds(doc: Option<Value>, command: &str) -> String {
                 p(aa, "/ratio"),
                 p(aa, "/permutation/p"),
                 p(aa, "/log_rank/p"),
-                s(aa, "significant"),
+                match aa.get("significant") {
+                    Some(Value::Bool(true)) => "yes".into(),
+                    Some(Value::Bool(false)) => "no".into(),
+                    _ => "—".into(),
+                },
             ]],
         );
         g.push(Group { name: "baseline 16–31".into(), runs: runs_of(&doc, plan::BASELINE, &AA_SEEDS) });
@@ -199,7 +213,7 @@ pub fn seeds(doc: Option<Value>, command: &str) -> String {
     if let Some(f) = doc.pointer("/summary/false_positive_rate").filter(|v| !v.is_null()) {
         out += &format!(
             "<p>Simulated false-positive rate of the permutation test at α = {}: {} ± {} ({} null experiments, groups of {} drawn from the {} pooled baseline runs).</p>",
-            p(f, "/alpha"),
+            f.get("alpha").and_then(Value::as_f64).map(html::num).unwrap_or_default(),
             p(f, "/rate"),
             p(f, "/std_error"),
             s(f, "experiments"),
@@ -255,7 +269,7 @@ pub fn configs(doc: Option<Value>, command: &str, id: &str, title: &str) -> Stri
                 s(r, "config"),
                 s(r, "label"),
                 solved(r),
-                s(r, "median_display"),
+                median(r),
                 steps(r, "iqm"),
                 s(r, "ratio_display"),
                 ci,
