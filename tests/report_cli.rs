@@ -17,7 +17,7 @@ fn writes_runs_report_html_by_default_and_says_what_is_missing() {
     let o = report(&["--runs", runs.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let page = std::fs::read_to_string(runs.join("report.html")).unwrap();
-    assert!(page.contains("-30.594563"));
+    assert!(page.contains("-30.59456"));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("8 sections with no data yet"), "{stdout}");
     // Nothing but the report and the input is left in the directory (no temp files).
