@@ -121,11 +121,21 @@ fn a_ppo_checkpoint_renders_and_acts_as_the_loaded_policy() {
     let p = Params::default();
     let e = polebench::basin::episode(&policy, &p, Integrator::Explicit, [0.0, 0.0, 0.0, 0.3], 500);
     let printed = String::from_utf8_lossy(&o.stdout);
-    let expect = if e.survived { "survives 500 steps".to_string() } else { format!("falls at step {}", e.steps) };
+    let expect =
+        if e.survived { "survives 500 steps".to_string() } else { format!("falls at step {}", e.steps) };
     assert!(printed.contains(&expect) && printed.contains("PPO seed 7"), "{printed} vs {expect}");
     // The wrong family for the checkpoint's head, and a missing --ckpt, are usage errors.
     for args in [
-        vec!["--controller", "ppo", "--ckpt", ckpt.to_str().unwrap(), "--family", "continuous", "-o", "y.svg"],
+        vec![
+            "--controller",
+            "ppo",
+            "--ckpt",
+            ckpt.to_str().unwrap(),
+            "--family",
+            "continuous",
+            "-o",
+            "y.svg",
+        ],
         vec!["--controller", "ppo", "-o", "y.svg"],
     ] {
         let o = render(&args);

@@ -37,7 +37,17 @@ fn real_schema_runs(dir: &Path) {
     polebench(&["lqr", "--out", "."], dir);
     for family in ["discrete", "continuous"] {
         polebench(
-            &["study", "--family", family, "--mode", "all", "--out", "study", "--ignore-load", "--synthetic-trainer-not-ppo"],
+            &[
+                "study",
+                "--family",
+                family,
+                "--mode",
+                "all",
+                "--out",
+                "study",
+                "--ignore-load",
+                "--synthetic-trainer-not-ppo",
+            ],
             dir,
         );
     }

@@ -50,10 +50,9 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
 fn bad_flags_are_usage_errors() {
     let f = std::env::temp_dir().join(format!("polebench-reproduce-file-{}", std::process::id()));
     std::fs::write(&f, "x").unwrap();
-    for (args, msg) in [
-        (vec!["--jobs", "0"], "--jobs"),
-        (vec!["--runs", f.to_str().unwrap()], "not a directory"),
-    ] {
+    for (args, msg) in
+        [(vec!["--jobs", "0"], "--jobs"), (vec!["--runs", f.to_str().unwrap()], "not a directory")]
+    {
         let o = reproduce(&args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");

@@ -88,7 +88,11 @@ pub fn checkpoint_family(policy: &polebench::ppo::Policy) -> Family {
     }
 }
 
-fn check_family(policy: &polebench::ppo::Policy, path: &std::path::Path, family: Family) -> Result<(), CliError> {
+fn check_family(
+    policy: &polebench::ppo::Policy,
+    path: &std::path::Path,
+    family: Family,
+) -> Result<(), CliError> {
     let head = checkpoint_family(policy);
     if head == family {
         return Ok(());

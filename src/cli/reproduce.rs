@@ -48,7 +48,11 @@ const CONTINUOUS_AVAILABLE: bool = false;
 /// What a stage does.
 enum Work {
     /// Run `polebench ARGS…`; stdout to `capture` when given, else to the log.
-    Command { args: Vec<String>, capture: Option<PathBuf>, study: Option<(Family, Mode)> },
+    Command {
+        args: Vec<String>,
+        capture: Option<PathBuf>,
+        study: Option<(Family, Mode)>,
+    },
     Demo,
     Report,
 }
@@ -87,7 +91,8 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
         v
     };
     let (mode_arg, mode) = if a.quick { ("seeds", Mode::Seeds) } else { ("all", Mode::All) };
-    let missing = |cmd: &str| (!has_subcommand(cmd)).then(|| format!("`polebench {cmd}` is not in this build"));
+    let missing =
+        |cmd: &str| (!has_subcommand(cmd)).then(|| format!("`polebench {cmd}` is not in this build"));
     vec![
         Stage {
             name: "verify",
@@ -100,7 +105,11 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
         },
         Stage {
             name: "lqr",
-            work: Work::Command { args: vec!["lqr".into(), "--out".into(), r.clone()], capture: None, study: None },
+            work: Work::Command {
+                args: vec!["lqr".into(), "--out".into(), r.clone()],
+                capture: None,
+                study: None,
+            },
             unavailable: None,
         },
         Stage {
@@ -115,7 +124,11 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
         Stage {
             name: "compare",
             // The compare branch's CLI decides its flags; `--runs DIR` is the report's convention.
-            work: Work::Command { args: vec!["compare".into(), "--runs".into(), r.clone()], capture: None, study: None },
+            work: Work::Command {
+                args: vec!["compare".into(), "--runs".into(), r.clone()],
+                capture: None,
+                study: None,
+            },
             unavailable: missing("compare"),
         },
         Stage {
@@ -163,12 +176,15 @@ fn run_command(
     bar: &indicatif::ProgressBar,
     name: &str,
 ) -> Result<String, CliError> {
-    let exe = std::env::current_exe().map_err(|e| CliError::Failed(format!("cannot find this program: {e}")))?;
+    let exe =
+        std::env::current_exe().map_err(|e| CliError::Failed(format!("cannot find this program: {e}")))?;
     let logf = std::fs::File::create(log).map_err(|e| CliError::Failed(format!("{}: {e}", log.display())))?;
     let errf = logf.try_clone().map_err(|e| CliError::Failed(format!("{}: {e}", log.display())))?;
     let tmp = capture.map(|c| c.with_extension("json.tmp"));
     let stdout = match &tmp {
-        Some(t) => Stdio::from(std::fs::File::create(t).map_err(|e| CliError::Failed(format!("{}: {e}", t.display())))?),
+        Some(t) => Stdio::from(
+            std::fs::File::create(t).map_err(|e| CliError::Failed(format!("{}: {e}", t.display())))?,
+        ),
         None => Stdio::from(logf),
     };
     let mut child = Command::new(exe)
@@ -219,8 +235,9 @@ pub fn run(a: Args) -> CliResult {
         return Err(CliError::Usage(format!("--runs {}: not a directory", runs.display())));
     }
     let logs = runs.join("logs");
-    std::fs::create_dir_all(&logs)
-        .map_err(|e| CliError::Usage(format!("--runs {}: cannot create {}: {e}", runs.display(), logs.display())))?;
+    std::fs::create_dir_all(&logs).map_err(|e| {
+        CliError::Usage(format!("--runs {}: cannot create {}: {e}", runs.display(), logs.display()))
+    })?;
     let list = stages(&a, &runs);
     let terminal = std::io::stderr().is_terminal();
     let bar = if terminal {
@@ -241,7 +258,12 @@ pub fn run(a: Args) -> CliResult {
             println!("{line}");
         }
     };
-    say(format!("reproduce: {} stages into {}{}", list.len(), runs.display(), if a.quick { " (quick)" } else { "" }));
+    say(format!(
+        "reproduce: {} stages into {}{}",
+        list.len(),
+        runs.display(),
+        if a.quick { " (quick)" } else { "" }
+    ));
     let t0 = Instant::now();
     let mut failed = Vec::new();
     for (i, st) in list.iter().enumerate() {

@@ -55,7 +55,9 @@ pub fn from_compare(doc: &Value) -> Option<Vec<SeedCritical>> {
     Some(
         rows.as_array()?
             .iter()
-            .filter_map(|r| Some(SeedCritical { seed: r.get("seed")?.as_u64()?, critical_theta_dot: crit(r)? }))
+            .filter_map(|r| {
+                Some(SeedCritical { seed: r.get("seed")?.as_u64()?, critical_theta_dot: crit(r)? })
+            })
             .collect(),
     )
 }

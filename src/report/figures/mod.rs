@@ -57,4 +57,3 @@ pub(crate) mod testutil {
         svg.matches(tag).count()
     }
 }
-

@@ -28,7 +28,10 @@ fn picks_table(p: &Value) -> String {
             };
             vec![
                 seed.map(|s| s.to_string()).unwrap_or_default(),
-                r.get("critical_theta_dot").and_then(Value::as_f64).map(|x| html::sig(x, 6)).unwrap_or_default(),
+                r.get("critical_theta_dot")
+                    .and_then(Value::as_f64)
+                    .map(|x| html::sig(x, 6))
+                    .unwrap_or_default(),
                 role.into(),
             ]
         })

@@ -65,16 +65,8 @@ pub fn section(doc: &Value) -> String {
     );
     let cell = |v: Option<f64>| v.map(|x| format!("{} %", html::sig(x, 4))).unwrap_or_else(|| "—".into());
     let rows = vec![
-        vec![
-            "semi-implicit, 50 steps".into(),
-            cell(Some(semi_max[SHORT])),
-            cell(check_value(doc, "E1")),
-        ],
-        vec![
-            "semi-implicit, 500 steps".into(),
-            cell(Some(semi_max[STEPS])),
-            cell(check_value(doc, "E2")),
-        ],
+        vec!["semi-implicit, 50 steps".into(), cell(Some(semi_max[SHORT])), cell(check_value(doc, "E1"))],
+        vec!["semi-implicit, 500 steps".into(), cell(Some(semi_max[STEPS])), cell(check_value(doc, "E2"))],
         vec!["explicit, 500 steps".into(), cell(Some(expl_max[STEPS])), cell(check_value(doc, "E3"))],
     ];
     s += &html::table(&["max |ΔE|/E₀", "this figure", "checks file (E1, E2, E3)"], &rows);

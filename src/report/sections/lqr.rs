@@ -31,10 +31,7 @@ fn plain_vec(v: Option<&Value>) -> String {
 
 fn vec_cell(v: Option<&Value>, digits: usize) -> String {
     match v.and_then(Value::as_array) {
-        Some(a) => format!(
-            "[{}]",
-            a.iter().map(|x| num(x.as_f64(), digits)).collect::<Vec<_>>().join(", ")
-        ),
+        Some(a) => format!("[{}]", a.iter().map(|x| num(x.as_f64(), digits)).collect::<Vec<_>>().join(", ")),
         None => "—".into(),
     }
 }
@@ -50,7 +47,12 @@ fn design(d: &Value) -> String {
                     Some(if im == 0.0 {
                         html::sig(re, 6)
                     } else {
-                        format!("{} {} {}i", html::sig(re, 6), if im < 0.0 { "−" } else { "+" }, html::sig(im.abs(), 4))
+                        format!(
+                            "{} {} {}i",
+                            html::sig(re, 6),
+                            if im < 0.0 { "−" } else { "+" },
+                            html::sig(im.abs(), 4)
+                        )
                     })
                 })
                 .collect::<Vec<_>>()
@@ -108,10 +110,14 @@ fn design(d: &Value) -> String {
         s += "<h4>P (solution of the discrete algebraic Riccati equation)</h4>";
         s += &html::table(&["", "x", "ẋ", "θ", "θ̇"], &{
             let names = ["x", "ẋ", "θ", "θ̇"];
-            p_rows.into_iter().zip(names).map(|(mut r, n)| {
-                r.insert(0, format!("<b>{n}</b>"));
-                r
-            }).collect::<Vec<_>>()
+            p_rows
+                .into_iter()
+                .zip(names)
+                .map(|(mut r, n)| {
+                    r.insert(0, format!("<b>{n}</b>"));
+                    r
+                })
+                .collect::<Vec<_>>()
         });
     }
     s
@@ -177,7 +183,9 @@ fn widened(d: &Value, with_figure: bool) -> String {
     let rows: Vec<Vec<String>> = series
         .points
         .iter()
-        .map(|(w, n)| vec![html::sig(*w, 3), html::int(*n), episodes.map(|e| html::int(e as f64)).unwrap_or_default()])
+        .map(|(w, n)| {
+            vec![html::sig(*w, 3), html::int(*n), episodes.map(|e| html::int(e as f64)).unwrap_or_default()]
+        })
         .collect();
     let mut s = "<h3>widened initial velocities</h3>".to_string()
         + &html::table(&["half-width w (ẋ₀, θ̇₀ ~ U(−w, w))", "failures", "episodes"], &rows);

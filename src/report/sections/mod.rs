@@ -4,9 +4,9 @@
 //! known shape is found (see [`shapes`]).
 
 pub mod checks;
-pub mod energy;
 pub mod compare;
 pub mod demo;
+pub mod energy;
 pub mod lqr;
 pub mod shapes;
 pub mod study;

@@ -27,9 +27,7 @@ fn budget(doc: &Value) -> f64 {
     doc.pointer("/summary/budget")
         .and_then(Value::as_f64)
         .filter(|b| *b > 0.0)
-        .or_else(|| {
-            doc.get("configs")?.as_object()?.values().find_map(|r| r.get(0)?.get("budget")?.as_f64())
-        })
+        .or_else(|| doc.get("configs")?.as_object()?.values().find_map(|r| r.get(0)?.get("budget")?.as_f64()))
         .unwrap_or(DEFAULT_BUDGET)
 }
 
@@ -118,7 +116,8 @@ fn missing_note(doc: &Value) -> String {
             m.len()
         );
     }
-    if doc.pointer("/summary/trainer").and_then(Value::as_str) == Some(crate::study::trainer::SYNTHETIC_NAME) {
+    if doc.pointer("/summary/trainer").and_then(Value::as_str) == Some(crate::study::trainer::SYNTHETIC_NAME)
+    {
         out += "<p class=\"warn\">These runs come from the synthetic stand-in trainer, not PPO.</p>";
     }
     out
@@ -176,7 +175,16 @@ pub fn seeds(doc: Option<Value>, command: &str) -> String {
     };
     let mut out = missing_note(&doc);
     out += &html::table(
-        &["config", "seeds", "solved", "median steps", "IQR", "IQM", "greedy eval median", "greedy eval worst"],
+        &[
+            "config",
+            "seeds",
+            "solved",
+            "median steps",
+            "IQR",
+            "IQM",
+            "greedy eval median",
+            "greedy eval worst",
+        ],
         &[vec![
             s(&st, "config"),
             format!("{}–{}", STUDY_SEEDS.start, STUDY_SEEDS.end - 1),
@@ -188,11 +196,21 @@ pub fn seeds(doc: Option<Value>, command: &str) -> String {
             p(&st, "/greedy_eval_worst"),
         ]],
     );
-    let mut g = vec![Group { name: "baseline 0–15".into(), runs: runs_of(&doc, plan::BASELINE, &STUDY_SEEDS) }];
+    let mut g =
+        vec![Group { name: "baseline 0–15".into(), runs: runs_of(&doc, plan::BASELINE, &STUDY_SEEDS) }];
     if let Some(aa) = doc.pointer("/summary/aa").filter(|v| !v.is_null()) {
         out += "<h3>A/A: the same configuration on fresh seeds</h3>";
         out += &html::table(
-            &["seeds", "against", "solved", "median steps", "ratio", "permutation p", "log-rank p", "significant at 0.05"],
+            &[
+                "seeds",
+                "against",
+                "solved",
+                "median steps",
+                "ratio",
+                "permutation p",
+                "log-rank p",
+                "significant at 0.05",
+            ],
             &[vec![
                 s(aa, "seeds"),
                 s(aa, "against"),
@@ -252,11 +270,20 @@ pub fn configs(doc: Option<Value>, command: &str, id: &str, title: &str) -> Stri
             }
         }
     }
-    let mut cols: Vec<String> =
-        ["config", "ablation", "solved", "median steps", "IQM", "× baseline", "95 % CI of ratio", "permutation p", "log-rank p"]
-            .iter()
-            .map(|c| c.to_string())
-            .collect();
+    let mut cols: Vec<String> = [
+        "config",
+        "ablation",
+        "solved",
+        "median steps",
+        "IQM",
+        "× baseline",
+        "95 % CI of ratio",
+        "permutation p",
+        "log-rank p",
+    ]
+    .iter()
+    .map(|c| c.to_string())
+    .collect();
     cols.extend(extra.iter().map(|k| format!("median {k}")));
     let table: Vec<Vec<String>> = rows
         .iter()
@@ -314,7 +341,9 @@ mod tests {
                 ]}
         });
         let a = configs(Some(doc.clone()), "cmd", "ablations", "t");
-        assert!(a.contains("<th>median final_sigma</th>") && a.contains("1.50 – 2.00") && a.contains("0.0286"));
+        assert!(
+            a.contains("<th>median final_sigma</th>") && a.contains("1.50 – 2.00") && a.contains("0.0286")
+        );
         assert!(a.contains("data-figure=\"ablations-dots\"") && a.contains("data-figure=\"ablations-km\""));
         let s = seeds(Some(doc.clone()), "cmd");
         assert!(s.contains("501") && s.contains("data-figure=\"seeds-km\""));
