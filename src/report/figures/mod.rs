@@ -12,8 +12,9 @@ use plotters::style::RGBColor;
 /// A figure's SVG text, or why it could not be drawn.
 pub type Figure = Result<String, String>;
 
-/// Series colours, in order (colour-blind-safe Okabe–Ito hues).
-pub const SERIES: [RGBColor; 7] = [
+/// Series colours, in order (the eight colour-blind-safe Okabe–Ito hues; the search has eight
+/// configurations).
+pub const SERIES: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -21,6 +22,7 @@ pub const SERIES: [RGBColor; 7] = [
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
     RGBColor(90, 90, 90),
+    RGBColor(0, 0, 0),
 ];
 
 /// The colour of series `i`.

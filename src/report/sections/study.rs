@@ -149,7 +149,8 @@ pub fn search(doc: Option<Value>, command: &str) -> String {
             vec![
                 s(r, "config"),
                 s(r, "label"),
-                s(r, "lr"),
+                // Rust's shortest round-trip form: 0.0003, not 3.000e-4.
+                r.get("lr").and_then(Value::as_f64).map(|x| x.to_string()).unwrap_or_default(),
                 s(r, "epochs"),
                 s(r, "minibatches"),
                 solved(r),
