@@ -7,6 +7,7 @@ mod controllers;
 mod lqr;
 mod render;
 mod report;
+mod reproduce;
 mod rollout;
 mod study;
 mod train;
@@ -75,8 +76,8 @@ enum Command {
     Train(train::Args),
     /// LQR against every baseline checkpoint on the basin of attraction (writes compare.json/.md).
     Compare(compare::Args),
-    /// Run the whole study in order (currently: verify).
-    Reproduce,
+    /// Run the whole study in order (verify, lqr, studies, compare, demos) and build the report.
+    Reproduce(reproduce::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -90,6 +91,6 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Study(a) => study::run(a),
         Command::Train(a) => train::run(a),
         Command::Compare(a) => compare::run(a),
-        Command::Reproduce => verify::run(verify::Args::all()),
+        Command::Reproduce(a) => reproduce::run(a),
     }
 }

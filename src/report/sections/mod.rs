@@ -6,6 +6,7 @@
 pub mod checks;
 pub mod compare;
 pub mod demo;
+pub mod energy;
 pub mod lqr;
 pub mod shapes;
 pub mod study;
