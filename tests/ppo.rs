@@ -156,3 +156,22 @@ fn cli_train_contract_and_usage_errors() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// FNV-1a 64 over bytes (a fingerprint for the pin below, not a checksum anyone relies on).
+fn fnv(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+#[test]
+fn discrete_path_is_pinned_bit_for_bit() {
+    // Recorded on main before the continuous family was added (`polebench train --seed 3
+    // --budget 20480`): the trained parameters, the greedy evaluation and the episode count.
+    // Adding heads, engines and report fields must not move a single bit of the discrete run.
+    let r = ppo::train(&Config { budget: 20 * 1024, ..Config::default() }, 3).unwrap();
+    let p = r.policy.as_ref().unwrap();
+    let bytes: Vec<u8> =
+        p.actor.params().iter().chain(p.critic.params()).flat_map(|v| v.to_le_bytes()).collect();
+    let got = (fnv(&bytes), r.episodes, r.greedy_eval_mean, r.steps_to_threshold);
+    println!("discrete seed 3, 20480 steps: {got:?}");
+    assert_eq!(got, (0x0508_4a65_d56e_d468, 208, 481.9, None));
+}
