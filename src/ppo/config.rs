@@ -12,6 +12,39 @@ use serde::{Deserialize, Serialize};
 pub enum HeadConfig {
     /// Softmax over `n` discrete actions (CartPole: 2, push −x / push +x).
     Categorical { n: usize },
+    /// Normal(μ(s), σ) per action dimension, μ from the actor and log σ a free, state-independent
+    /// parameter starting at `init_log_std`. The draw u acts as `force_mag · clip(u, −1, 1)`
+    /// (the study's head), or as `force_mag · tanh(u)` with the change-of-variables correction in
+    /// log π when `tanh_squash` is set.
+    Gaussian {
+        dim: usize,
+        init_log_std: f64,
+        #[serde(default)]
+        tanh_squash: bool,
+    },
+}
+
+/// Which simulator advances the plant during training and evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Engine {
+    /// polebench's own plant with the configuration's integrator.
+    #[default]
+    Rust,
+    /// MuJoCo's `mj_step` on the built-in cart-pole model (cargo feature `mujoco`; semi-implicit).
+    Mujoco,
+}
+
+impl Engine {
+    pub fn is_rust(&self) -> bool {
+        *self == Engine::Rust
+    }
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Engine::Rust => "rust",
+            Engine::Mujoco => "mujoco",
+        }
+    }
 }
 
 impl Default for HeadConfig {
@@ -63,6 +96,10 @@ pub struct Config {
     pub init: InitDist,
     pub integrator: Integrator,
     pub max_episode_steps: u32,
+    /// Left out of the serialised form when it is the Rust plant, so configurations (and the
+    /// checkpoints and run files holding them) written before engines existed are unchanged.
+    #[serde(skip_serializing_if = "Engine::is_rust")]
+    pub engine: Engine,
 }
 
 impl Default for Config {
@@ -96,7 +133,41 @@ impl Default for Config {
             init: InitDist::default(),
             integrator: Integrator::Explicit,
             max_episode_steps: crate::plant::env::MAX_EPISODE_STEPS,
+            engine: Engine::Rust,
         }
+    }
+}
+
+impl Config {
+    /// The continuous family (the write-up's step 6): the Gaussian head with log σ from −1,
+    /// MuJoCo's semi-implicit Euler, and no entropy bonus (Gaussian differential entropy is
+    /// unbounded below, so a bonus pushes σ up without a floor). Everything else as the
+    /// discrete study.
+    pub fn continuous() -> Config {
+        Config::continuous_from(&Config::default())
+    }
+
+    /// `base` with the three continuous-family changes applied (budget, widths, … kept).
+    pub fn continuous_from(base: &Config) -> Config {
+        Config {
+            head: HeadConfig::Gaussian { dim: 1, init_log_std: -1.0, tanh_squash: false },
+            integrator: Integrator::SemiImplicit,
+            ent_coef: 0.0,
+            ..base.clone()
+        }
+    }
+
+    /// Parse TOML over `base` rather than over the discrete defaults: keys the file sets replace
+    /// the base's, the rest stay (unknown keys are still an error).
+    pub fn from_toml_over(base: &Config, text: &str, origin: &str) -> Result<Config> {
+        let over: toml::Table = toml::from_str(text)
+            .map_err(|e| Error::invalid(format!("config {origin}"), e.message().replace('\n', " ")))?;
+        let mut merged = toml::Table::try_from(base)
+            .map_err(|e| Error::invalid(format!("config {origin}"), format!("cannot merge: {e}")))?;
+        for (k, v) in over {
+            merged.insert(k, v);
+        }
+        Config::from_toml(&toml::to_string(&merged).expect("a table serialises"), origin)
     }
 }
 
@@ -218,7 +289,19 @@ impl Config {
             HeadConfig::Categorical { n } if !(2..=64).contains(&n) => {
                 return Err(bad("head", format!("categorical n = {n} (expected 2..=64)")))
             }
+            HeadConfig::Gaussian { dim, .. } if dim != 1 => {
+                return Err(bad("head", format!("gaussian dim = {dim} (the cart-pole has one actuator: 1)")))
+            }
+            HeadConfig::Gaussian { init_log_std, .. } => {
+                in_range("init_log_std", init_log_std, -20.0, 2.0, false)?
+            }
             _ => {}
+        }
+        if self.engine == Engine::Mujoco && self.integrator != Integrator::SemiImplicit {
+            return Err(bad(
+                "engine",
+                "mujoco steps with semi-implicit Euler; set integrator = \"semi-implicit\"".into(),
+            ));
         }
         if let InitDist::Uniform { low, high } = &self.init {
             for i in 0..4 {

@@ -169,10 +169,250 @@ impl<T: Real> PolicyHead<T> for Categorical {
     }
 }
 
+/// A diagonal Gaussian over `dim` pre-squash values u: mean from the actor, log σ the head's own
+/// state-independent parameters (trained with the actor's optimiser), log-probability summed over
+/// dimensions. The stored action is the draw u itself, never the executed value, so the ratio is
+/// always taken on the density the draw came from.
+///
+/// *Clipped* (the study's head): the plant gets `force_scale · clip(u, −1, 1)` while log π is
+/// the Gaussian density of the unclipped u, so a draw beyond ±1 is credited with a density it did
+/// not act under (the bias the write-up reports as the saturation fraction).
+///
+/// *Tanh-squashed*: the plant gets `force_scale · tanh(u)` and log π is the density of
+/// a = tanh(u), `log N(u) − Σ log(1 − tanh²u)`. Given the stored u the correction does not depend
+/// on the network, so PPO's ratio and its gradient are the same as the clipped head's; what changes
+/// is the executed action (every draw is inside the actuator range and different draws are
+/// different forces) and the entropy, which is the squashed distribution's, by Gauss–Hermite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gaussian<T> {
+    pub dim: usize,
+    pub log_std: Vec<T>,
+    pub tanh_squash: bool,
+    /// Newtons per unit action (CartPole's 10 N).
+    pub force_scale: f64,
+}
+
+/// ½·ln(2π).
+const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
+
+/// `log(1 − tanh²u)` and `d/du` of it (= −2·tanh u), without cancellation for large |u|:
+/// `1 − tanh²u = 4e^{−2|u|}/(1 + e^{−2|u|})²`, so the log is `2(ln 2 − |u| − ln(1 + e^{−2|u|}))`.
+#[inline]
+pub fn log_one_minus_tanh2(u: f64) -> (f64, f64) {
+    let a = u.abs();
+    let e = (-2.0 * a).exp();
+    let val = 2.0 * (std::f64::consts::LN_2 - a - e.ln_1p());
+    let th = (1.0 - e) / (1.0 + e);
+    (val, -2.0 * th.copysign(u))
+}
+
+/// Gauss–Hermite rule for E[f(X)], X ~ N(0, 1): nodes and weights, computed once.
+fn hermite_rule() -> &'static [(f64, f64)] {
+    static RULE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
+    RULE.get_or_init(|| hermite_nodes(GH_NODES))
+}
+
+/// Nodes of the squashed entropy's quadrature: enough for the smooth `log(1 − tanh²)` at the
+/// σ this head reaches (checked against a fine trapezoid rule in the tests).
+pub const GH_NODES: usize = 12;
+
+/// Probabilists' Hermite polynomial He_n and He_{n−1} at x (He_{k+1} = x·He_k − k·He_{k−1}).
+fn hermite(n: usize, x: f64) -> (f64, f64) {
+    let (mut prev, mut cur) = (1.0, x);
+    for k in 1..n {
+        let next = x * cur - k as f64 * prev;
+        prev = cur;
+        cur = next;
+    }
+    (cur, prev)
+}
+
+/// The n-point rule for the standard normal: roots of He_n bracketed on a fine grid and
+/// bisected to the last bit; weights n!/(n·He_{n−1}(x))² (so they sum to 1).
+pub fn hermite_nodes(n: usize) -> Vec<(f64, f64)> {
+    let r = 2.0 * (n as f64).sqrt() + 2.0;
+    let steps = 20_000;
+    let mut out = Vec::with_capacity(n);
+    let mut fact = 1.0;
+    for k in 1..=n {
+        fact *= k as f64;
+    }
+    let mut a = -r;
+    let mut fa = hermite(n, a).0;
+    for i in 1..=steps {
+        let b = -r + 2.0 * r * i as f64 / steps as f64;
+        let fb = hermite(n, b).0;
+        if fa == 0.0 || fa.signum() != fb.signum() {
+            let (mut lo, mut hi, mut flo) = (a, b, fa);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                let fm = hermite(n, mid).0;
+                if fm.signum() == flo.signum() && fm != 0.0 {
+                    lo = mid;
+                    flo = fm;
+                } else {
+                    hi = mid;
+                }
+            }
+            let x = 0.5 * (lo + hi);
+            let d = hermite(n, x).1;
+            out.push((x, fact / (n as f64 * d * d)));
+        }
+        a = b;
+        fa = fb;
+    }
+    out
+}
+
+impl<T: Real> Gaussian<T> {
+    /// A head for `dim` actions with every log σ at `init_log_std`.
+    pub fn new(dim: usize, init_log_std: f64, tanh_squash: bool) -> Self {
+        Gaussian {
+            dim,
+            log_std: vec![T::from_f64(init_log_std); dim],
+            tanh_squash,
+            force_scale: crate::plant::Params::default().force_mag,
+        }
+    }
+
+    /// σ of each dimension.
+    pub fn sigma(&self) -> Vec<f64> {
+        self.log_std.iter().map(|l| l.to_f64().exp()).collect()
+    }
+
+    /// The executed action in [−1, 1] for a draw u.
+    #[inline]
+    pub fn squash(&self, u: f64) -> f64 {
+        if self.tanh_squash {
+            u.tanh()
+        } else {
+            u.clamp(-1.0, 1.0)
+        }
+    }
+
+    /// E[log(1 − tanh²U)] and its derivatives in μ and in log σ, U ~ N(μ, σ²).
+    fn squash_entropy_term(mu: f64, sigma: f64) -> (f64, f64, f64) {
+        let (mut v, mut dmu, mut dls) = (0.0, 0.0, 0.0);
+        for &(x, w) in hermite_rule() {
+            let (g, dg) = log_one_minus_tanh2(mu + sigma * x);
+            v += w * g;
+            dmu += w * dg;
+            dls += w * dg * sigma * x;
+        }
+        (v, dmu, dls)
+    }
+}
+
+/// One standard normal draw by Box–Muller from two uniforms (the second variate is dropped so
+/// that each draw consumes the stream identically).
+#[inline]
+fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+impl<T: Real> PolicyHead<T> for Gaussian<T> {
+    fn n_outputs(&self) -> usize {
+        self.dim
+    }
+    fn action_dim(&self) -> usize {
+        self.dim
+    }
+    fn params(&self) -> &[T] {
+        &self.log_std
+    }
+    fn params_mut(&mut self) -> &mut [T] {
+        &mut self.log_std
+    }
+
+    fn sample(&self, out: &[T], rng: &mut ChaCha8Rng, action: &mut [T]) -> T {
+        for d in 0..self.dim {
+            let z = standard_normal(rng);
+            action[d] = out[d] + T::from_f64(z) * self.log_std[d].exp();
+        }
+        // Recomputed from the stored value so the first epoch's ratio is exactly 1.
+        self.log_prob(out, action)
+    }
+
+    fn greedy(&self, out: &[T], action: &mut [T]) {
+        action[..self.dim].copy_from_slice(&out[..self.dim]);
+    }
+
+    fn log_prob(&self, out: &[T], action: &[T]) -> T {
+        let mut lp = T::ZERO;
+        for d in 0..self.dim {
+            let z = (action[d] - out[d]) * (-self.log_std[d]).exp();
+            lp -= T::from_f64(0.5) * z * z + self.log_std[d] + T::from_f64(HALF_LN_2PI);
+            if self.tanh_squash {
+                lp -= T::from_f64(log_one_minus_tanh2(action[d].to_f64()).0);
+            }
+        }
+        lp
+    }
+
+    fn entropy(&self, out: &[T]) -> T {
+        let mut h = T::ZERO;
+        for d in 0..self.dim {
+            h += self.log_std[d] + T::from_f64(0.5 + HALF_LN_2PI);
+            if self.tanh_squash {
+                let e = Self::squash_entropy_term(out[d].to_f64(), self.log_std[d].to_f64().exp()).0;
+                h += T::from_f64(e);
+            }
+        }
+        h
+    }
+
+    fn backward(
+        &self,
+        out: &[T],
+        action: &[T],
+        c_logp: T,
+        c_ent: T,
+        d_out: &mut [T],
+        d_params: &mut [T],
+    ) -> (T, T) {
+        let (mut lp, mut h) = (T::ZERO, T::ZERO);
+        for d in 0..self.dim {
+            let inv_sigma = (-self.log_std[d]).exp();
+            let z = (action[d] - out[d]) * inv_sigma;
+            lp -= T::from_f64(0.5) * z * z + self.log_std[d] + T::from_f64(HALF_LN_2PI);
+            h += self.log_std[d] + T::from_f64(0.5 + HALF_LN_2PI);
+            // ∂logN/∂μ = z/σ, ∂logN/∂logσ = z² − 1, ∂H/∂logσ = 1 (the correction is constant).
+            d_out[d] = c_logp * z * inv_sigma;
+            d_params[d] += c_logp * (z * z - T::ONE) + c_ent;
+            if self.tanh_squash {
+                lp -= T::from_f64(log_one_minus_tanh2(action[d].to_f64()).0);
+                let sigma = self.log_std[d].to_f64().exp();
+                let (e, de_dmu, de_dls) = Self::squash_entropy_term(out[d].to_f64(), sigma);
+                h += T::from_f64(e);
+                d_out[d] += c_ent * T::from_f64(de_dmu);
+                d_params[d] += c_ent * T::from_f64(de_dls);
+            }
+        }
+        (lp, h)
+    }
+
+    fn to_control(&self, action: &[T]) -> Action {
+        Action::Force(self.force_scale * self.squash(action[0].to_f64()))
+    }
+
+    fn spec(&self) -> String {
+        let map = if self.tanh_squash { "tanh" } else { "clip" };
+        format!("gaussian({}, {map} to [-1, 1], x{} N)", self.dim, self.force_scale)
+    }
+}
+
 /// The head a configuration asks for, as the trait object training and checkpoints use.
 pub fn from_config(h: &HeadConfig) -> Box<dyn PolicyHead<f32>> {
     match h {
         HeadConfig::Categorical { n } => Box::new(Categorical { n: *n }),
+        HeadConfig::Gaussian { dim, init_log_std, tanh_squash } => {
+            Box::new(Gaussian::<f32>::new(*dim, *init_log_std, *tanh_squash))
+        }
     }
 }
 

@@ -6,6 +6,7 @@
 pub mod bench;
 pub mod checkpoint;
 pub mod config;
+pub mod engine;
 pub mod gae;
 pub mod head;
 pub mod metrics;
@@ -14,6 +15,6 @@ pub mod train;
 pub mod update;
 
 pub use checkpoint::{checkpoint_bytes, load_checkpoint, write_run, RunPaths};
-pub use config::{Config, HeadConfig};
-pub use head::{Categorical, PolicyHead};
+pub use config::{Config, Engine, HeadConfig};
+pub use head::{Categorical, Gaussian, PolicyHead};
 pub use train::{train, Policy, RunResult};

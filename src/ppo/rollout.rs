@@ -6,6 +6,7 @@
 use super::head::PolicyHead;
 use super::metrics::EpisodeLog;
 use crate::nn::{Mlp, Workspace};
+use crate::plant::engine::Dynamics;
 use crate::plant::{Env, Integrator};
 use crate::rng::{stream, Stream};
 use crate::Result;
@@ -128,6 +129,23 @@ impl Collector {
         buf: &mut Buffer,
         log: &mut EpisodeLog,
     ) -> Result<()> {
+        self.collect_with(actor, critic, head, gamma, bootstrap, buf, log, &mut [])
+    }
+
+    /// [`Collector::collect`], environment `k` stepped by `engines[k]` when `engines` is not
+    /// empty (one per environment) and by its own integrator otherwise.
+    #[allow(clippy::too_many_arguments)]
+    pub fn collect_with(
+        &mut self,
+        actor: &Mlp<f32>,
+        critic: &Mlp<f32>,
+        head: &dyn PolicyHead<f32>,
+        gamma: f64,
+        bootstrap: bool,
+        buf: &mut Buffer,
+        log: &mut EpisodeLog,
+        engines: &mut [Box<dyn Dynamics + '_>],
+    ) -> Result<()> {
         let n = self.envs.len();
         let n_out = head.n_outputs();
         let ad = head.action_dim();
@@ -145,7 +163,10 @@ impl Collector {
                 buf.act[i * ad..(i + 1) * ad].copy_from_slice(&self.action);
                 let env = &mut self.envs[k];
                 let force = head.to_control(&self.action).force(&env.params);
-                let st = env.step_force(force)?;
+                let st = match engines.get_mut(k) {
+                    Some(e) => env.step_force_with(&mut **e, force)?,
+                    None => env.step_force(force)?,
+                };
                 let mut r = st.reward;
                 self.ep_return[k] += st.reward;
                 let o = &mut self.obs[k * OBS_DIM..(k + 1) * OBS_DIM];

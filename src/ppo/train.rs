@@ -4,6 +4,7 @@
 //! Single-threaded, so the result depends on the seed alone.
 
 use super::config::Config;
+use super::engine::EngineSet;
 use super::gae;
 use super::head::{self, PolicyHead};
 use super::metrics::{EpisodeLog, UpdateMetrics};
@@ -131,6 +132,13 @@ pub struct RunResult {
     pub config: Config,
     /// True when every update's clip fraction printed as 0.000 (PPO degenerated to A2C).
     pub clip_never_engaged: bool,
+    /// Gaussian head only: σ = exp(log σ) after training (mean over action dimensions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_sigma: Option<f64>,
+    /// Gaussian head only: share of the sampled training actions (pre-squash draws u) outside
+    /// [−1, 1], i.e. clipped at the actuator by the clipped head.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturation: Option<f64>,
     pub metrics: Vec<UpdateMetrics>,
     /// The trained networks (in the checkpoint, not the JSON).
     #[serde(skip)]
@@ -161,6 +169,10 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
     let (epochs, minibatches) = config.schedule();
     let batch = config.batch_size();
     let ad = policy.head.action_dim();
+    let gaussian = matches!(config.head, super::config::HeadConfig::Gaussian { .. });
+    let mut saturated = 0u64;
+    let engine_set = EngineSet::new(config.engine)?;
+    let mut engines = engine_set.make(config.num_envs)?;
     let mut buf = Buffer::new(config.num_envs, config.num_steps, ad);
     let mut collector = Collector::new(
         config.num_envs,
@@ -188,7 +200,7 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
     for u in 0..config.num_updates() {
         let lr = if config.anneal_lr { linear_anneal(config.lr, u, config.num_updates()) } else { config.lr };
         let t0 = Instant::now();
-        collector.collect(
+        collector.collect_with(
             &policy.actor,
             &policy.critic,
             &*policy.head,
@@ -196,7 +208,11 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
             config.truncation_bootstrap,
             &mut buf,
             &mut log,
+            &mut engines,
         )?;
+        if gaussian {
+            saturated += buf.act.iter().filter(|a| a.abs() > 1.0).count() as u64;
+        }
         let t1 = Instant::now();
         gae::compute(&buf, config.gamma, lambda, &mut adv, &mut ret);
         let t2 = Instant::now();
@@ -262,6 +278,11 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
         crate_version: env!("CARGO_PKG_VERSION").to_string(),
         config: config.clone(),
         clip_never_engaged: super::metrics::clip_never_engaged(&metrics),
+        final_sigma: gaussian.then(|| {
+            let p = policy.head.params();
+            p.iter().map(|&l| (l as f64).exp()).sum::<f64>() / p.len() as f64
+        }),
+        saturation: gaussian.then(|| saturated as f64 / (collector.global_step * ad as u64).max(1) as f64),
         metrics,
         policy: Some(policy),
     })
@@ -283,9 +304,11 @@ pub fn explained_variance(val: &[f32], ret: &[f32]) -> f64 {
 }
 
 /// Returns of `episodes` greedy episodes, episode `i` starting from `Stream::Eval(i)`, on the
-/// configuration's plant. All episodes advance in lockstep so the actor runs batched.
+/// configuration's plant (and engine). All episodes advance in lockstep so the actor runs batched.
 pub fn greedy_eval(policy: &Policy, episodes: usize, seed: u64) -> Result<Vec<f64>> {
     let cfg = &policy.config;
+    let engine_set = EngineSet::new(cfg.engine)?;
+    let mut engines = engine_set.make(episodes)?;
     let mut envs: Vec<Env> = (0..episodes)
         .map(|i| {
             let mut e = Env::new(stream(seed, Stream::Eval(i as u32)))
@@ -312,7 +335,11 @@ pub fn greedy_eval(policy: &Policy, episodes: usize, seed: u64) -> Result<Vec<f6
         for (r, &i) in live.iter().enumerate() {
             policy.head.greedy(&out[r * n_out..(r + 1) * n_out], &mut action);
             let env = &mut envs[i];
-            let st = env.step_force(policy.head.to_control(&action).force(&env.params))?;
+            let force = policy.head.to_control(&action).force(&env.params);
+            let st = match engines.get_mut(i) {
+                Some(e) => env.step_force_with(&mut **e, force)?,
+                None => env.step_force(force)?,
+            };
             returns[i] += st.reward;
             states[i] = st.obs;
             if !st.episode_over() {
