@@ -28,6 +28,9 @@ struct RunArgs {
     family: FamilyArg,
     #[arg(long, value_enum, default_value = "all")]
     mode: ModeArg,
+    /// Continuous family: simulate with the Rust semi-implicit plant or MuJoCo (feature `mujoco`).
+    #[arg(long, value_enum, default_value = "rust")]
+    engine: EngineArg,
     /// Runs trained at once (a local thread pool; results do not depend on it).
     #[arg(long, default_value_t = 1)]
     jobs: usize,
@@ -70,6 +73,12 @@ enum FamilyArg {
     Continuous,
 }
 
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum EngineArg {
+    Rust,
+    Mujoco,
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum ModeArg {
     Search,
@@ -108,11 +117,24 @@ const SYNTHETIC_BUDGET: u64 = 150_000;
 /// src/study/trainer.rs and replace the error below with
 /// `Ok(Box::new(study::trainer::PpoTrainer { base: polebench::ppo::Config::default() }))`
 /// (the family is passed to every `run`).
-fn trainer_for(_family: Family, synthetic: bool) -> Result<Box<dyn Trainer>, CliError> {
+fn trainer_for(family: Family, synthetic: bool, engine: EngineArg) -> Result<Box<dyn Trainer>, CliError> {
+    if engine == EngineArg::Mujoco {
+        if family != Family::Continuous {
+            return Err(CliError::Usage("--engine mujoco is for --family continuous".into()));
+        }
+        if !polebench::ppo::engine::MUJOCO_AVAILABLE {
+            return Err(CliError::Usage(polebench::ppo::engine::unavailable().to_string()));
+        }
+    }
     if synthetic {
         return Ok(Box::new(study::SyntheticTrainer { budget: SYNTHETIC_BUDGET }));
     }
-    Ok(Box::new(study::PpoTrainer { base: polebench::ppo::Config::default() }))
+    let mut base = polebench::ppo::Config::default();
+    if engine == EngineArg::Mujoco {
+        base.engine = polebench::ppo::Engine::Mujoco;
+        base.integrator = polebench::plant::Integrator::SemiImplicit;
+    }
+    Ok(Box::new(study::PpoTrainer { base }))
 }
 // ─────────────────────────────────────────────────────────────────────────────────────────────
 
@@ -129,7 +151,7 @@ fn run_study(a: RunArgs) -> CliResult {
         return Err(CliError::Usage("--jobs must be at least 1".into()));
     }
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
-    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo)?;
+    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo, a.engine)?;
     let limit = polebench::guard::Limit::new(a.max_load)?;
     let dir = a.out.join(family.as_str());
     let mut jobs = plan::plan(family, a.mode.into());

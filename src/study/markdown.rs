@@ -27,6 +27,40 @@ fn perm(t: &Option<crate::stats::PermutationTest>) -> String {
     }
 }
 
+/// A table of rows compared with the baseline, one column per numeric `extra` key.
+fn comparison_table(w: &mut String, rows: &[super::summary::AblationRow], what: &str) {
+    let extra: std::collections::BTreeSet<&String> = rows.iter().flat_map(|r| r.extra_medians.keys()).collect();
+    let mut head = format!(
+        "| {what} | solved | steps median | vs baseline | permutation p | 95% CI of ratio | IQM | log-rank p |"
+    );
+    let mut rule = "|---|---|---|---|---|---|---|---|".to_string();
+    for k in &extra {
+        let _ = write!(head, " {k} (median) |");
+        rule.push_str("---|");
+    }
+    let _ = writeln!(w, "{head}\n{rule}");
+    for r in rows {
+        let ci = r.ratio_ci.as_ref().map(|c| format!("[{:.2}, {:.2}]", c.low, c.high)).unwrap_or_default();
+        let lr = r.log_rank.as_ref().map(|l| p_value(l.p)).unwrap_or_default();
+        let mut line = format!(
+            "| {} | {}/{} | {} | {} | {} | {ci} | {} | {lr} |",
+            r.label,
+            r.solved,
+            r.runs,
+            r.median_display,
+            r.ratio_display,
+            perm(&r.permutation),
+            steps(r.iqm)
+        );
+        for k in &extra {
+            let v = r.extra_medians.get(*k).map(|v| format!("{v:.4}")).unwrap_or_default();
+            let _ = write!(line, " {v} |");
+        }
+        let _ = writeln!(w, "{line}");
+    }
+    let _ = writeln!(w);
+}
+
 /// Render the whole summary.
 pub fn render(s: &Summary) -> String {
     let mut m = String::new();
@@ -68,41 +102,21 @@ pub fn render(s: &Summary) -> String {
         let _ = writeln!(w, "| steps-to-threshold, IQR | [{}, {}] |", steps(b.iqr[0]), steps(b.iqr[1]));
         let _ = writeln!(w, "| steps-to-threshold, IQM | {} |", steps(b.iqm));
         let _ = writeln!(w, "| greedy evaluation, median | {:.1} |", b.greedy_eval_median);
-        let _ = writeln!(w, "| greedy evaluation, worst seed | {:.1} |\n", b.greedy_eval_worst);
+        let _ = writeln!(w, "| greedy evaluation, worst seed | {:.1} |", b.greedy_eval_worst);
+        for (k, v) in &b.extra_medians {
+            let _ = writeln!(w, "| {k}, median | {v:.4} |");
+        }
+        let _ = writeln!(w);
     }
 
     if !s.ablations.is_empty() {
-        let extra: std::collections::BTreeSet<&String> =
-            s.ablations.iter().flat_map(|r| r.extra_medians.keys()).collect();
         let _ = writeln!(w, "## Ablations (one switch off, seeds 0–15, against the baseline's seeds 0–15)\n");
-        let mut head = "| ablation | solved | steps median | vs baseline | permutation p | 95% CI of ratio | IQM | log-rank p |".to_string();
-        let mut rule = "|---|---|---|---|---|---|---|---|".to_string();
-        for k in &extra {
-            let _ = write!(head, " {k} (median) |");
-            rule.push_str("---|");
-        }
-        let _ = writeln!(w, "{head}\n{rule}");
-        for r in &s.ablations {
-            let ci =
-                r.ratio_ci.as_ref().map(|c| format!("[{:.2}, {:.2}]", c.low, c.high)).unwrap_or_default();
-            let lr = r.log_rank.as_ref().map(|l| p_value(l.p)).unwrap_or_default();
-            let mut line = format!(
-                "| {} | {}/{} | {} | {} | {} | {ci} | {} | {lr} |",
-                r.label,
-                r.solved,
-                r.runs,
-                r.median_display,
-                r.ratio_display,
-                perm(&r.permutation),
-                steps(r.iqm)
-            );
-            for k in &extra {
-                let v = r.extra_medians.get(*k).map(|v| format!("{v:.4}")).unwrap_or_default();
-                let _ = write!(line, " {v} |");
-            }
-            let _ = writeln!(w, "{line}");
-        }
-        let _ = writeln!(w);
+        comparison_table(w, &s.ablations, "ablation");
+    }
+
+    if !s.variants.is_empty() {
+        let _ = writeln!(w, "## Variants (another head, seeds 0–15, against the baseline's seeds 0–15)\n");
+        comparison_table(w, &s.variants, "variant");
     }
 
     if let Some(a) = &s.aa {

@@ -57,6 +57,10 @@ pub struct ConfigSpec {
     pub no_adv_norm: bool,
     pub no_clip: bool,
     pub no_multi_epoch: bool,
+    /// Gaussian head only: tanh-squash the draw instead of clipping it (absent in run files of
+    /// every configuration that does not set it, so older files still match their plan entry).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tanh_squash: bool,
 }
 
 /// Seed ranges, disjoint by construction.
@@ -79,6 +83,7 @@ fn spec(name: &str, label: &str, lr: f64, epochs: u32, minibatches: u32) -> Conf
         no_adv_norm: false,
         no_clip: false,
         no_multi_epoch: false,
+        tanh_squash: false,
     }
 }
 
@@ -137,10 +142,32 @@ pub fn ablation_configs(family: Family) -> Vec<ConfigSpec> {
     v
 }
 
+/// Alternatives to the baseline that are not one switch off (a different head), run on the
+/// study's seeds and compared with the baseline like an ablation. The continuous family's is the
+/// tanh-squashed Gaussian the write-up names as the honest alternative and did not build, with
+/// its own no-clip run to see whether the clip's failure mode survives squashing.
+pub fn variant_configs(family: Family) -> Vec<ConfigSpec> {
+    match family {
+        Family::Discrete => Vec::new(),
+        Family::Continuous => {
+            let mut t = baseline(family);
+            t.name = "tanh_squash".into();
+            t.label = "tanh-squashed Gaussian".into();
+            t.tanh_squash = true;
+            let mut tc = t.clone();
+            tc.name = "tanh_squash_no_clip".into();
+            tc.label = "tanh-squashed, no ratio clipping".into();
+            tc.no_clip = true;
+            vec![t, tc]
+        }
+    }
+}
+
 /// Every configuration a family knows, baseline first, each once.
 pub fn all_configs(family: Family) -> Vec<ConfigSpec> {
     let mut v = search_configs(family);
     v.extend(ablation_configs(family));
+    v.extend(variant_configs(family));
     v
 }
 
@@ -186,6 +213,9 @@ pub fn plan(family: Family, mode: Mode) -> Vec<Job> {
         // ablations and A/A are compared against the seed study's baseline runs, so they need them
         add(vec![baseline(family)], STUDY_SEEDS);
     }
+    if matches!(mode, Mode::Seeds | Mode::All) {
+        add(variant_configs(family), STUDY_SEEDS);
+    }
     if matches!(mode, Mode::Ablations | Mode::All) {
         add(ablation_configs(family), STUDY_SEEDS);
     }
@@ -207,7 +237,10 @@ mod tests {
         assert_eq!(plan(d, Mode::Ablations).len(), 16 + 64);
         assert_eq!(plan(d, Mode::Aa).len(), 32);
         assert_eq!(plan(d, Mode::All).len(), 128);
-        assert_eq!(plan(Family::Continuous, Mode::All).len(), 8 + 16 + 48 + 16);
+        assert_eq!(plan(Family::Continuous, Mode::All).len(), 8 + 16 + 32 + 48 + 16);
+        assert_eq!(plan(Family::Continuous, Mode::Seeds).len(), 16 + 32);
+        let t = &variant_configs(Family::Continuous)[0];
+        assert!(t.tanh_squash && t.name == "tanh_squash" && t.init_log_std == Some(-1.0));
         const { assert!(SEARCH_SEEDS.start >= AA_SEEDS.end && AA_SEEDS.start >= STUDY_SEEDS.end) };
         let names: Vec<String> = all_configs(d).into_iter().map(|c| c.name).collect();
         let mut dedup = names.clone();

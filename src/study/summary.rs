@@ -11,7 +11,8 @@
 //! permutation test.
 
 use super::plan::{
-    ablation_configs, baseline, search_configs, Family, AA_SEEDS, BASELINE, SEARCH_SEEDS, STUDY_SEEDS,
+    ablation_configs, baseline, search_configs, variant_configs, Family, AA_SEEDS, BASELINE, SEARCH_SEEDS,
+    STUDY_SEEDS,
 };
 use super::trainer::{RunRecord, SYNTHETIC_NAME};
 use crate::stats::{
@@ -56,6 +57,9 @@ pub struct SeedStudy {
     pub iqm: f64,
     pub greedy_eval_median: f64,
     pub greedy_eval_worst: f64,
+    /// Median over runs of each numeric `extra` field (final σ, saturation, …).
+    #[serde(default)]
+    pub extra_medians: BTreeMap<String, f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -107,6 +111,10 @@ pub struct Summary {
     pub search: Vec<SearchRow>,
     pub seeds: Option<SeedStudy>,
     pub ablations: Vec<AblationRow>,
+    /// Other heads on the study's seeds, each against the baseline (the continuous family's
+    /// tanh-squashed Gaussian), with the baseline as the first row.
+    #[serde(default)]
+    pub variants: Vec<AblationRow>,
     pub aa: Option<AaTest>,
     pub kaplan_meier: Vec<KmCurve>,
     pub false_positive_rate: Option<FalsePositiveRate>,
@@ -241,6 +249,7 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
             iqm: stats::iqm(&base_v),
             greedy_eval_median: stats::median(&evals),
             greedy_eval_worst: evals.iter().copied().fold(f64::INFINITY, f64::min),
+            extra_medians: extra_medians(&base),
         }
     });
     if seeds.is_some() {
@@ -264,6 +273,27 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
         }
         note_missing(&c.name, &STUDY_SEEDS);
         ablations.push(ablation_row(&c.name, &c.label, &g, &base, Some(i as u32)));
+        kaplan_meier.push(KmCurve {
+            config: c.name.clone(),
+            seeds: seeds_label(&STUDY_SEEDS),
+            points: stats::kaplan_meier(&observations(&g)),
+        });
+    }
+
+    // Variants take k = 200 + i (permutation stream 300 + i, bootstrap 400 + i), disjoint from the
+    // ablations', so adding them moves no ablation's figures.
+    let mut variants = Vec::new();
+    let variant_specs = variant_configs(family);
+    if !base.is_empty() && variant_specs.iter().any(|c| !group(&runs, &c.name, &STUDY_SEEDS).is_empty()) {
+        variants.push(ablation_row(&baseline(family).name, "baseline", &base, &base, None));
+    }
+    for (i, c) in variant_specs.iter().enumerate() {
+        let g = group(&runs, &c.name, &STUDY_SEEDS);
+        if g.is_empty() {
+            continue;
+        }
+        note_missing(&c.name, &STUDY_SEEDS);
+        variants.push(ablation_row(&c.name, &c.label, &g, &base, Some(200 + i as u32)));
         kaplan_meier.push(KmCurve {
             config: c.name.clone(),
             seeds: seeds_label(&STUDY_SEEDS),
@@ -314,6 +344,7 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
         search,
         seeds,
         ablations,
+        variants,
         aa,
         kaplan_meier,
         false_positive_rate,

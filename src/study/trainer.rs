@@ -145,14 +145,29 @@ impl Trainer for SyntheticTrainer {
 }
 
 /// The real trainer: [`crate::ppo::train`] with the plan's configuration applied on top of a
-/// base configuration. The continuous family uses the Gaussian head and the semi-implicit plant
-/// once they exist; until then it is refused.
+/// base configuration. The continuous family starts from [`crate::ppo::Config::continuous_from`]
+/// the base (Gaussian head, semi-implicit plant, no entropy bonus) and the base's engine.
 pub struct PpoTrainer {
     pub base: crate::ppo::Config,
 }
 
 impl PpoTrainer {
-    /// The PPO configuration one plan entry stands for.
+    /// The PPO configuration one plan entry of `family` stands for.
+    pub fn config_for_family(&self, family: Family, spec: &ConfigSpec) -> crate::ppo::Config {
+        match family {
+            Family::Discrete => self.config_for(spec),
+            Family::Continuous => {
+                let mut c = crate::ppo::Config::continuous_from(&self.config_for(spec));
+                if let crate::ppo::HeadConfig::Gaussian { init_log_std, tanh_squash, .. } = &mut c.head {
+                    *init_log_std = spec.init_log_std.unwrap_or(-1.0);
+                    *tanh_squash = spec.tanh_squash;
+                }
+                c
+            }
+        }
+    }
+
+    /// The PPO configuration one plan entry stands for (discrete family).
     pub fn config_for(&self, spec: &ConfigSpec) -> crate::ppo::Config {
         let mut c = self.base.clone();
         c.lr = spec.lr;
@@ -168,16 +183,17 @@ impl PpoTrainer {
 
 impl Trainer for PpoTrainer {
     fn name(&self) -> &str {
-        "ppo"
+        // A study directory never mixes trainers, so it never mixes engines either.
+        match self.base.engine {
+            crate::ppo::Engine::Rust => "ppo",
+            crate::ppo::Engine::Mujoco => "ppo-mujoco",
+        }
     }
     fn budget(&self) -> u64 {
         self.base.budget
     }
     fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
-        if family == Family::Continuous {
-            return Err(crate::Error::invalid("--family", "the continuous (Gaussian) head is not built yet"));
-        }
-        let c = self.config_for(spec);
+        let c = self.config_for_family(family, spec);
         c.validate()?;
         let r = crate::ppo::train(&c, seed)?;
         let policy =
@@ -192,10 +208,17 @@ impl Trainer for PpoTrainer {
             greedy_eval_mean: r.greedy_eval_mean,
             env_steps: r.env_steps,
             wall_s: r.wall_s,
-            extra: serde_json::json!({
-                "greedy_eval_min": r.greedy_eval_min,
-                "clip_never_engaged": r.clip_never_engaged,
-            }),
+            extra: {
+                let mut e = serde_json::json!({
+                    "greedy_eval_min": r.greedy_eval_min,
+                    "clip_never_engaged": r.clip_never_engaged,
+                });
+                if let (Some(s), Some(f)) = (r.final_sigma, r.saturation) {
+                    e["final_sigma"] = s.into();
+                    e["saturation"] = f.into();
+                }
+                e
+            },
             artifacts,
         })
     }
