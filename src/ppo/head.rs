@@ -228,7 +228,7 @@ fn hermite(n: usize, x: f64) -> (f64, f64) {
 }
 
 /// The n-point rule for the standard normal: roots of He_n bracketed on a fine grid and
-/// bisected to the last bit; weights n!/(n·He_{n−1}(x))² (so they sum to 1).
+/// bisected to the last bit; weights n!/(n·He_{n−1}(x))² (they sum to 1).
 pub fn hermite_nodes(n: usize) -> Vec<(f64, f64)> {
     let r = 2.0 * (n as f64).sqrt() + 2.0;
     let steps = 20_000;
@@ -259,7 +259,7 @@ pub fn hermite_nodes(n: usize) -> Vec<(f64, f64)> {
             }
             let x = 0.5 * (lo + hi);
             let d = hermite(n, x).1;
-            out.push((x, fact / (n as f64 * d * d)));
+            out.push((x, fact / (n as f64 * n as f64 * d * d)));
         }
         a = b;
         fa = fb;
@@ -449,5 +449,84 @@ mod tests {
         head.greedy(&out, &mut g);
         assert_eq!(g[0], 2.0);
         assert_eq!(PolicyHead::<f64>::to_control(&head, &[1.0]), Action::Discrete(1));
+    }
+
+    #[test]
+    fn gauss_hermite_rule_integrates_the_normal_moments() {
+        let r = hermite_nodes(GH_NODES);
+        assert_eq!(r.len(), GH_NODES);
+        let m = |k: i32| r.iter().map(|&(x, w)| w * x.powi(k)).sum::<f64>();
+        // E[X^2k] = (2k − 1)!!, exact for polynomials of degree < 2n.
+        for (k, want) in [(0, 1.0), (1, 0.0), (2, 1.0), (4, 3.0), (6, 15.0), (8, 105.0), (3, 0.0)] {
+            assert!((m(k) - want).abs() < 1e-11 * want.max(1.0), "E[X^{k}] = {} vs {want}", m(k));
+        }
+    }
+
+    #[test]
+    fn log_one_minus_tanh2_is_stable_and_right() {
+        for u in [-3.0f64, -0.7, 0.0, 0.2, 1.5, 4.0] {
+            let naive = (1.0 - u.tanh().powi(2)).ln();
+            let (v, dv) = log_one_minus_tanh2(u);
+            assert!((v - naive).abs() < 1e-13, "{u}: {v} vs {naive}");
+            assert!((dv + 2.0 * u.tanh()).abs() < 1e-15);
+        }
+        // Where 1 − tanh²u underflows to 0 the naive form is −∞; this one is ≈ 2 ln 2 − 2|u|.
+        let (v, _) = log_one_minus_tanh2(400.0);
+        assert!((v - (2.0 * std::f64::consts::LN_2 - 800.0)).abs() < 1e-9, "{v}");
+    }
+
+    /// Densities that integrate to one (trapezoid on a fine grid), sampling that matches them,
+    /// and the squashed entropy's quadrature against direct integration of −p log p.
+    #[test]
+    fn gaussian_density_sampling_and_entropy() {
+        for squash in [false, true] {
+            let head = Gaussian::<f64>::new(1, -0.6, squash);
+            let mu = [0.4f64];
+            let sigma = (-0.6f64).exp();
+            // Integrate over the executed variable: u for the clipped head, a = tanh u squashed.
+            let (lo, hi) = if squash { (-1.0 + 1e-12, 1.0 - 1e-12) } else { (-8.0, 8.0) };
+            let n = 400_000;
+            let (mut mass, mut ent) = (0.0, 0.0);
+            for i in 0..=n {
+                let a: f64 = lo + (hi - lo) * i as f64 / n as f64;
+                let u = if squash { a.atanh() } else { a };
+                let lp = head.log_prob(&mu, &[u]);
+                let w = if i == 0 || i == n { 0.5 } else { 1.0 } * (hi - lo) / n as f64;
+                mass += w * lp.exp();
+                ent -= w * lp.exp() * lp;
+            }
+            let h = PolicyHead::<f64>::entropy(&head, &mu);
+            assert!((mass - 1.0).abs() < 1e-6, "squash {squash}: mass {mass}");
+            assert!((ent - h).abs() < 1e-5, "squash {squash}: entropy {h} vs integral {ent}");
+            let mut rng = crate::rng::stream(5, crate::rng::Stream::Checks(45));
+            let (mut s1, mut s2, mut out) = (0.0, 0.0, 0usize);
+            let k = 40_000;
+            let mut a = [0.0f64];
+            for _ in 0..k {
+                let lp = head.sample(&mu, &mut rng, &mut a);
+                assert_eq!(lp, head.log_prob(&mu, &a));
+                s1 += a[0];
+                s2 += a[0] * a[0];
+                out += (a[0].abs() > 1.0) as usize;
+            }
+            let (m, sd) = (s1 / k as f64, (s2 / k as f64 - (s1 / k as f64).powi(2)).sqrt());
+            assert!((m - mu[0]).abs() < 4.0 * sigma / (k as f64).sqrt(), "mean {m}");
+            assert!((sd - sigma).abs() < 0.01 * sigma, "sd {sd} vs {sigma}");
+            // P(|U| > 1) for U ~ N(0.4, σ²), by the error function.
+            let phi = |x: f64| 0.5 * crate::stats::special::erfc(-x / std::f64::consts::SQRT_2);
+            let p_out = 1.0 - phi((1.0 - mu[0]) / sigma) + phi((-1.0 - mu[0]) / sigma);
+            let se = (p_out * (1.0 - p_out) / k as f64).sqrt();
+            assert!((out as f64 / k as f64 - p_out).abs() < 4.0 * se, "{out} vs {p_out}");
+            // Greedy is the mean; the plant sees it clipped or squashed, times 10 N.
+            let mut g = [0.0f64];
+            head.greedy(&[1.7], &mut g);
+            assert_eq!(g[0], 1.7);
+            let want = if squash { 10.0 * 1.7f64.tanh() } else { 10.0 };
+            assert_eq!(PolicyHead::<f64>::to_control(&head, &g), Action::Force(want));
+            assert_eq!(
+                PolicyHead::<f64>::to_control(&head, &[-0.25]),
+                Action::Force(10.0 * head.squash(-0.25))
+            );
+        }
     }
 }

@@ -407,4 +407,84 @@ mod tests {
         );
         assert!(worst < 1e-6 && scaled < 1e-7, "{}", report.last().unwrap());
     }
+
+    /// The same check for the Gaussian head, clipped and tanh-squashed: the gradient in every
+    /// actor parameter and in log σ (the head's own parameter), with a non-zero entropy
+    /// coefficient so the entropy's gradient (closed form, and the squashed head's Gauss–Hermite
+    /// term) is checked too.
+    #[test]
+    fn gradient_check_gaussian_head_f64() {
+        use crate::ppo::head::Gaussian;
+        let mut rng = stream(12, Stream::Checks(44));
+        let n = 24;
+        let actor: Mlp<f64> = orthogonal_mlp(&[4, 64, 64, 1], 2f64.sqrt(), 1.0, &mut rng);
+        let obs: Vec<f64> = (0..n * 4).map(|_| rng.random_range(-0.5..0.5)).collect();
+        let adv: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ret = vec![0.0; n];
+        let mut report = Vec::new();
+        for squash in [false, true] {
+            let head = Gaussian::<f64>::new(1, -0.7, squash);
+            let mut ws = Workspace::new(&actor, n);
+            let out = actor.forward(&obs, n, &mut ws).to_vec();
+            // Draws around the means, some beyond ±1 (clipped at the plant), old log π perturbed
+            // so that some ratios leave the clip range.
+            let act: Vec<f64> = out.iter().map(|m| m + 0.6 * rng.random_range(-2.0..2.0)).collect();
+            let logp_old: Vec<f64> = (0..n)
+                .map(|i| head.log_prob(&out[i..i + 1], &act[i..i + 1]) + rng.random_range(-0.4..0.4))
+                .collect();
+            for clip in [Some(0.2), None] {
+                let mb = MiniBatch { n, obs: &obs, act: &act, logp_old: &logp_old, adv: &adv, ret: &ret };
+                let loss_grad = |net: &Mlp<f64>, h: &Gaussian<f64>, g: &mut [f64], hg: &mut [f64]| {
+                    let mut ws = Workspace::new(net, n);
+                    let mut d = vec![0.0; n];
+                    actor_loss_grad(net, h, &mut ws, &mb, clip, 0.05, &mut d, g, hg)
+                };
+                let mut grad = vec![0.0; actor.n_params()];
+                let mut hgrad = vec![0.0; 1];
+                let st = loss_grad(&actor, &head, &mut grad, &mut hgrad);
+                if clip.is_some() {
+                    assert!(st.clip_frac > 0.1 && st.clip_frac < 0.9, "clip fraction {}", st.clip_frac);
+                }
+                grad.push(hgrad[0]);
+                let sizes = actor.sizes().to_vec();
+                let mut params = actor.params().to_vec();
+                params.push(head.log_std[0]);
+                let (worst, scaled) = compare_fd(&grad, &mut params, |p| {
+                    let mut net = Mlp::<f64>::zeros(&sizes);
+                    net.params_mut().copy_from_slice(&p[..p.len() - 1]);
+                    let mut h = head.clone();
+                    h.log_std[0] = p[p.len() - 1];
+                    let mut g = vec![0.0; net.n_params()];
+                    loss_grad(&net, &h, &mut g, &mut [0.0]).total
+                });
+                // log σ's own component, judged alone as well.
+                let last = grad.len() - 1;
+                let mut p = params.clone();
+                let h = 1e-5;
+                let f = |v: f64, p: &mut Vec<f64>| {
+                    p[last] = v;
+                    let mut net = Mlp::<f64>::zeros(&sizes);
+                    net.params_mut().copy_from_slice(&p[..last]);
+                    let mut hd = head.clone();
+                    hd.log_std[0] = v;
+                    let mut g = vec![0.0; net.n_params()];
+                    loss_grad(&net, &hd, &mut g, &mut [0.0]).total
+                };
+                let fd = (f(head.log_std[0] + h, &mut p) - f(head.log_std[0] - h, &mut p)) / (2.0 * h);
+                let rel_sigma = (fd - grad[last]).abs() / grad[last].abs();
+                report.push(format!(
+                    "gaussian head ({}, clip {clip:?}, {} actor params + log σ): max rel err {worst:.2e}, max abs err / max|g| {scaled:.2e}; ∂/∂log σ {:.6e} vs FD {fd:.6e} (rel {rel_sigma:.1e})",
+                    if squash { "tanh-squashed" } else { "clipped" },
+                    grad.len() - 1,
+                    grad[last]
+                ));
+                assert!(worst < 1e-6 && scaled < 1e-7 && rel_sigma < 1e-7, "{}", report.last().unwrap());
+                assert!(grad[last].abs() > 1e-3, "log σ gradient trivially small: {}", grad[last]);
+            }
+        }
+        println!(
+            "gradient check, analytic vs central finite differences (f64, h = 1e-5):\n  {}",
+            report.join("\n  ")
+        );
+    }
 }

@@ -29,7 +29,8 @@ fn perm(t: &Option<crate::stats::PermutationTest>) -> String {
 
 /// A table of rows compared with the baseline, one column per numeric `extra` key.
 fn comparison_table(w: &mut String, rows: &[super::summary::AblationRow], what: &str) {
-    let extra: std::collections::BTreeSet<&String> = rows.iter().flat_map(|r| r.extra_medians.keys()).collect();
+    let extra: std::collections::BTreeSet<&String> =
+        rows.iter().flat_map(|r| r.extra_medians.keys()).collect();
     let mut head = format!(
         "| {what} | solved | steps median | vs baseline | permutation p | 95% CI of ratio | IQM | log-rank p |"
     );
