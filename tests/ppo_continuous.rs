@@ -35,12 +35,10 @@ fn continuous_defaults_are_the_write_ups() {
     assert!(serde_json::to_string(&m).unwrap().contains("\"engine\":\"mujoco\""));
     let e = Config { integrator: polebench::plant::Integrator::Explicit, ..m }.validate().unwrap_err();
     assert!(e.to_string().contains("engine"), "{e}");
-    let e = Config {
-        head: HeadConfig::Gaussian { dim: 2, init_log_std: -1.0, tanh_squash: false },
-        ..c.clone()
-    }
-    .validate()
-    .unwrap_err();
+    let e =
+        Config { head: HeadConfig::Gaussian { dim: 2, init_log_std: -1.0, tanh_squash: false }, ..c.clone() }
+            .validate()
+            .unwrap_err();
     assert!(e.to_string().contains("one actuator"), "{e}");
     // A TOML file over the continuous defaults keeps the head unless it sets one.
     let t = Config::from_toml_over(&c, "lr = 1e-3\n", "t").unwrap();
@@ -108,8 +106,17 @@ fn polebench(args: &[&str]) -> (i32, String, String) {
 fn cli_continuous_contract_and_errors() {
     let dir = tmp("cli");
     let d = dir.to_str().unwrap();
-    let (code, out, err) =
-        polebench(&["train", "--family", "continuous", "--tanh-squash", "--budget", "2048", "--out", d, "--json"]);
+    let (code, out, err) = polebench(&[
+        "train",
+        "--family",
+        "continuous",
+        "--tanh-squash",
+        "--budget",
+        "2048",
+        "--out",
+        d,
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     for key in [
@@ -169,4 +176,59 @@ fn rust_and_mujoco_engines_train_identically_while_f32_hides_their_difference() 
             "seed {seed}"
         );
     }
+}
+
+/// Why the two engines' runs eventually split: over the states a random-force policy visits,
+/// how often one `mj_step` and one Rust semi-implicit step differ at all in f64, by how much,
+/// and how often the f32 observation the networks see differs.
+#[cfg(feature = "mujoco")]
+#[test]
+fn engines_differ_in_the_last_bits_and_rarely_in_f32() {
+    use polebench::mujoco::{cartpole::MjCartPole, Model};
+    use polebench::plant::{semi_implicit_euler, InitDist, Params};
+    use rand::Rng;
+    let model = Model::cartpole().unwrap();
+    let mut mj = MjCartPole::new(&model).unwrap();
+    let p = Params::default();
+    let mut rng = polebench::rng::stream(0, polebench::rng::Stream::Checks(46));
+    let init = InitDist::default();
+    let (mut n, mut f64_differ, mut f32_differ, mut worst) = (0usize, 0usize, 0usize, 0.0f64);
+    let mut s = init.sample(&mut rng);
+    for _ in 0..20_000 {
+        let force = 10.0 * rng.random_range(-1.0..1.0);
+        let a = semi_implicit_euler(&p, &s, force);
+        let b = polebench::plant::engine::Dynamics::step(&mut mj, &s, force).unwrap();
+        n += 1;
+        f64_differ += (a != b) as usize;
+        f32_differ += a.iter().zip(&b).any(|(x, y)| (*x as f32) != (*y as f32)) as usize;
+        worst = a.iter().zip(&b).fold(worst, |w, (x, y)| w.max((x - y).abs()));
+        s = if p.is_terminal(&a) { init.sample(&mut rng) } else { a };
+    }
+    // The same forces applied along each engine's own trajectory, as in training: the last-bit
+    // differences accumulate within an episode until an f32 observation differs.
+    let (mut sa, mut sb) = (init.sample(&mut rng), [0.0; 4]);
+    sb.copy_from_slice(&sa);
+    let (mut steps, mut first_f32, mut traj_worst) = (0usize, None, 0.0f64);
+    while steps < 200_000 && first_f32.is_none() {
+        let force = 10.0 * rng.random_range(-1.0..1.0);
+        sa = semi_implicit_euler(&p, &sa, force);
+        sb = polebench::plant::engine::Dynamics::step(&mut mj, &sb, force).unwrap();
+        steps += 1;
+        traj_worst = sa.iter().zip(&sb).fold(traj_worst, |w, (x, y)| w.max((x - y).abs()));
+        if sa.iter().zip(&sb).any(|(x, y)| (*x as f32) != (*y as f32)) {
+            first_f32 = Some(steps);
+        }
+        if p.is_terminal(&sa) || p.is_terminal(&sb) {
+            sa = init.sample(&mut rng);
+            sb = sa;
+        }
+    }
+    println!(
+        "rust semi-implicit vs mj_step, {n} steps from common states: f64 results differ on {:.1} %, max |Δ| {worst:.1e}; f32 observations differ on {:.3} %; \
+         along trajectories (same forces, each engine its own state) the first f32 observation differs after {first_f32:?} steps, max |Δ| {traj_worst:.1e}",
+        100.0 * f64_differ as f64 / n as f64,
+        100.0 * f32_differ as f64 / n as f64
+    );
+    assert!(worst <= 1e-13, "{worst}");
+    assert!(f32_differ < n / 100, "{f32_differ} of {n}");
 }

@@ -22,8 +22,24 @@ pub fn run(seconds: f64, runs: u64, json: bool, load: Option<[f64; 3]>) -> CliRe
     kernels::set_backend(chosen);
     let mb = all.iter().find(|m| m.backend == chosen).cloned().unwrap_or_else(|| all[0].clone());
     let mut rows = Vec::new();
+    // The continuous family beside the discrete one: same seeds, same budget, same thread.
+    let cont = polebench::ppo::Config::continuous();
+    let mut tanh = cont.clone();
+    if let polebench::ppo::HeadConfig::Gaussian { tanh_squash, .. } = &mut tanh.head {
+        *tanh_squash = true;
+    }
+    let mut variants = vec![(cont.clone(), "continuous"), (tanh, "continuous tanh")];
+    if polebench::ppo::engine::MUJOCO_AVAILABLE {
+        variants.push((
+            polebench::ppo::Config { engine: polebench::ppo::Engine::Mujoco, ..cont },
+            "continuous mujoco",
+        ));
+    }
     for seed in 0..runs {
         rows.push(bench::training_run(seed)?);
+        for (cfg, what) in &variants {
+            rows.push(bench::training_run_with(cfg, seed, what)?);
+        }
     }
     let load_after = polebench::bench::load_average();
     if json {
@@ -56,7 +72,8 @@ pub fn run(seconds: f64, runs: u64, json: bool, load: Option<[f64; 3]>) -> CliRe
     );
     for r in &rows {
         println!(
-            "  training run seed {}: {} env steps in {:.3} s wall{} = {:.0} steps/s; acting {:.3} s, GAE {:.4} s, update {:.3} s, eval {:.3} s",
+            "  training run {:<17} seed {}: {} env steps in {:.3} s wall{} = {:.0} steps/s; acting {:.3} s, GAE {:.4} s, update {:.3} s, eval {:.3} s",
+            r.what,
             r.seed,
             r.env_steps,
             r.wall_s,

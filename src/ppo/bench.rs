@@ -94,6 +94,8 @@ pub fn minibatch_step(steps: usize, repeats: usize) -> MinibatchBench {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RunBench {
+    /// Which run: "discrete", "continuous", "continuous tanh", "continuous mujoco".
+    pub what: String,
     pub seed: u64,
     pub env_steps: u64,
     pub wall_s: f64,
@@ -109,10 +111,16 @@ pub struct RunBench {
 
 /// One full default training run on the calling thread.
 pub fn training_run(seed: u64) -> Result<RunBench> {
+    training_run_with(&Config::default(), seed, "discrete")
+}
+
+/// One full training run of `config` on the calling thread, labelled `what`.
+pub fn training_run_with(config: &Config, seed: u64, what: &str) -> Result<RunBench> {
     let c0 = thread_cpu_seconds();
-    let r = super::train(&Config::default(), seed)?;
+    let r = super::train(config, seed)?;
     let cpu_s = c0.and_then(|a| thread_cpu_seconds().map(|b| b - a));
     Ok(RunBench {
+        what: what.into(),
         seed,
         env_steps: r.env_steps,
         wall_s: r.wall_s,
