@@ -356,11 +356,10 @@ impl<T: Real> PolicyHead<T> for Gaussian<T> {
 
     fn entropy(&self, out: &[T]) -> T {
         let mut h = T::ZERO;
-        for d in 0..self.dim {
-            h += self.log_std[d] + T::from_f64(0.5 + HALF_LN_2PI);
+        for (&mu, &ls) in out[..self.dim].iter().zip(&self.log_std) {
+            h += ls + T::from_f64(0.5 + HALF_LN_2PI);
             if self.tanh_squash {
-                let e = Self::squash_entropy_term(out[d].to_f64(), self.log_std[d].to_f64().exp()).0;
-                h += T::from_f64(e);
+                h += T::from_f64(Self::squash_entropy_term(mu.to_f64(), ls.to_f64().exp()).0);
             }
         }
         h
