@@ -41,10 +41,6 @@ pub struct Args {
 /// Budget of a quick study run: enough for most seeds of the baseline to reach threshold.
 const QUICK_BUDGET: u64 = 70_000;
 
-/// Whether the continuous PPO family is trained by this build. The `cont` branch supplies the
-/// Gaussian head; whoever merges it sets this to true (its stage is then run, not skipped).
-const CONTINUOUS_AVAILABLE: bool = false;
-
 /// What a stage does.
 enum Work {
     /// Run `polebench ARGS…`; stdout to `capture` when given, else to the log.
@@ -138,8 +134,7 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
                 capture: None,
                 study: Some((Family::Continuous, mode)),
             },
-            unavailable: (!CONTINUOUS_AVAILABLE)
-                .then(|| "continuous PPO (the Gaussian head) is not in this build".to_string()),
+            unavailable: None,
         },
         Stage { name: "demo renders", work: Work::Demo, unavailable: None },
         Stage { name: "report", work: Work::Report, unavailable: None },

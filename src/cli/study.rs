@@ -28,6 +28,9 @@ struct RunArgs {
     family: FamilyArg,
     #[arg(long, value_enum, default_value = "all")]
     mode: ModeArg,
+    /// Continuous family: simulate with the Rust semi-implicit plant or MuJoCo (feature `mujoco`).
+    #[arg(long, value_enum, default_value = "rust")]
+    engine: EngineArg,
     /// Runs trained at once (a local thread pool; results do not depend on it).
     #[arg(long, default_value_t = 1)]
     jobs: usize,
@@ -74,6 +77,12 @@ enum FamilyArg {
     Continuous,
 }
 
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum EngineArg {
+    Rust,
+    Mujoco,
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum ModeArg {
     Search,
@@ -107,23 +116,36 @@ impl From<ModeArg> for Mode {
 /// Budget of the synthetic stand-in (the write-up's 150 k steps).
 const SYNTHETIC_BUDGET: u64 = 150_000;
 
-// ───────────────────────────── PPO PLUG-IN POINT (for the lead) ─────────────────────────────
-/// The trainer the study runs. When `polebench::ppo` lands, uncomment `PpoTrainer` at the end of
-/// src/study/trainer.rs and replace the error below with
-/// `Ok(Box::new(study::trainer::PpoTrainer { base: polebench::ppo::Config::default() }))`
-/// (the family is passed to every `run`).
-fn trainer_for(_family: Family, synthetic: bool, budget: Option<u64>) -> Result<Box<dyn Trainer>, CliError> {
+/// The trainer the study runs: PPO (on the chosen engine, with an optional budget override), or
+/// the loudly named synthetic stand-in used only by the study's own tests.
+fn trainer_for(
+    family: Family,
+    synthetic: bool,
+    engine: EngineArg,
+    budget: Option<u64>,
+) -> Result<Box<dyn Trainer>, CliError> {
+    if engine == EngineArg::Mujoco {
+        if family != Family::Continuous {
+            return Err(CliError::Usage("--engine mujoco is for --family continuous".into()));
+        }
+        if !polebench::ppo::engine::MUJOCO_AVAILABLE {
+            return Err(CliError::Usage(polebench::ppo::engine::unavailable().to_string()));
+        }
+    }
     if synthetic {
         return Ok(Box::new(study::SyntheticTrainer { budget: budget.unwrap_or(SYNTHETIC_BUDGET) }));
     }
     let mut base = polebench::ppo::Config::default();
+    if engine == EngineArg::Mujoco {
+        base.engine = polebench::ppo::Engine::Mujoco;
+        base.integrator = polebench::plant::Integrator::SemiImplicit;
+    }
     if let Some(b) = budget {
         base.budget = b;
         base.validate()?;
     }
     Ok(Box::new(study::PpoTrainer { base }))
 }
-// ─────────────────────────────────────────────────────────────────────────────────────────────
 
 pub fn run(args: Args) -> CliResult {
     match args.sub {
@@ -138,7 +160,7 @@ fn run_study(a: RunArgs) -> CliResult {
         return Err(CliError::Usage("--jobs must be at least 1".into()));
     }
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
-    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo, a.budget)?;
+    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo, a.engine, a.budget)?;
     let limit = polebench::guard::Limit::new(a.max_load)?;
     let dir = a.out.join(family.as_str());
     let mut jobs = plan::plan(family, a.mode.into());

@@ -169,10 +169,249 @@ impl<T: Real> PolicyHead<T> for Categorical {
     }
 }
 
+/// A diagonal Gaussian over `dim` pre-squash values u: mean from the actor, log σ the head's own
+/// state-independent parameters (trained with the actor's optimiser), log-probability summed over
+/// dimensions. The stored action is the draw u itself, never the executed value, so the ratio is
+/// always taken on the density the draw came from.
+///
+/// *Clipped* (the study's head): the plant gets `force_scale · clip(u, −1, 1)` while log π is
+/// the Gaussian density of the unclipped u, so a draw beyond ±1 is credited with a density it did
+/// not act under (the bias the write-up reports as the saturation fraction).
+///
+/// *Tanh-squashed*: the plant gets `force_scale · tanh(u)` and log π is the density of
+/// a = tanh(u), `log N(u) − Σ log(1 − tanh²u)`. Given the stored u the correction does not depend
+/// on the network, so PPO's ratio and its gradient are the same as the clipped head's; what changes
+/// is the executed action (every draw is inside the actuator range and different draws are
+/// different forces) and the entropy, which is the squashed distribution's, by Gauss–Hermite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gaussian<T> {
+    pub dim: usize,
+    pub log_std: Vec<T>,
+    pub tanh_squash: bool,
+    /// Newtons per unit action (CartPole's 10 N).
+    pub force_scale: f64,
+}
+
+/// ½·ln(2π).
+const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
+
+/// `log(1 − tanh²u)` and `d/du` of it (= −2·tanh u), without cancellation for large |u|:
+/// `1 − tanh²u = 4e^{−2|u|}/(1 + e^{−2|u|})²`, so the log is `2(ln 2 − |u| − ln(1 + e^{−2|u|}))`.
+#[inline]
+pub fn log_one_minus_tanh2(u: f64) -> (f64, f64) {
+    let a = u.abs();
+    let e = (-2.0 * a).exp();
+    let val = 2.0 * (std::f64::consts::LN_2 - a - e.ln_1p());
+    let th = (1.0 - e) / (1.0 + e);
+    (val, -2.0 * th.copysign(u))
+}
+
+/// Gauss–Hermite rule for E[f(X)], X ~ N(0, 1): nodes and weights, computed once.
+fn hermite_rule() -> &'static [(f64, f64)] {
+    static RULE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
+    RULE.get_or_init(|| hermite_nodes(GH_NODES))
+}
+
+/// Nodes of the squashed entropy's quadrature: enough for the smooth `log(1 − tanh²)` at the
+/// σ this head reaches (checked against a fine trapezoid rule in the tests).
+pub const GH_NODES: usize = 12;
+
+/// Probabilists' Hermite polynomial He_n and He_{n−1} at x (He_{k+1} = x·He_k − k·He_{k−1}).
+fn hermite(n: usize, x: f64) -> (f64, f64) {
+    let (mut prev, mut cur) = (1.0, x);
+    for k in 1..n {
+        let next = x * cur - k as f64 * prev;
+        prev = cur;
+        cur = next;
+    }
+    (cur, prev)
+}
+
+/// The n-point rule for the standard normal: roots of He_n bracketed on a fine grid and
+/// bisected to the last bit; weights n!/(n·He_{n−1}(x))² (they sum to 1).
+pub fn hermite_nodes(n: usize) -> Vec<(f64, f64)> {
+    let r = 2.0 * (n as f64).sqrt() + 2.0;
+    let steps = 20_000;
+    let mut out = Vec::with_capacity(n);
+    let mut fact = 1.0;
+    for k in 1..=n {
+        fact *= k as f64;
+    }
+    let mut a = -r;
+    let mut fa = hermite(n, a).0;
+    for i in 1..=steps {
+        let b = -r + 2.0 * r * i as f64 / steps as f64;
+        let fb = hermite(n, b).0;
+        if fa == 0.0 || fa.signum() != fb.signum() {
+            let (mut lo, mut hi, mut flo) = (a, b, fa);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                let fm = hermite(n, mid).0;
+                if fm.signum() == flo.signum() && fm != 0.0 {
+                    lo = mid;
+                    flo = fm;
+                } else {
+                    hi = mid;
+                }
+            }
+            let x = 0.5 * (lo + hi);
+            let d = hermite(n, x).1;
+            out.push((x, fact / (n as f64 * n as f64 * d * d)));
+        }
+        a = b;
+        fa = fb;
+    }
+    out
+}
+
+impl<T: Real> Gaussian<T> {
+    /// A head for `dim` actions with every log σ at `init_log_std`.
+    pub fn new(dim: usize, init_log_std: f64, tanh_squash: bool) -> Self {
+        Gaussian {
+            dim,
+            log_std: vec![T::from_f64(init_log_std); dim],
+            tanh_squash,
+            force_scale: crate::plant::Params::default().force_mag,
+        }
+    }
+
+    /// σ of each dimension.
+    pub fn sigma(&self) -> Vec<f64> {
+        self.log_std.iter().map(|l| l.to_f64().exp()).collect()
+    }
+
+    /// The executed action in [−1, 1] for a draw u.
+    #[inline]
+    pub fn squash(&self, u: f64) -> f64 {
+        if self.tanh_squash {
+            u.tanh()
+        } else {
+            u.clamp(-1.0, 1.0)
+        }
+    }
+
+    /// E[log(1 − tanh²U)] and its derivatives in μ and in log σ, U ~ N(μ, σ²).
+    fn squash_entropy_term(mu: f64, sigma: f64) -> (f64, f64, f64) {
+        let (mut v, mut dmu, mut dls) = (0.0, 0.0, 0.0);
+        for &(x, w) in hermite_rule() {
+            let (g, dg) = log_one_minus_tanh2(mu + sigma * x);
+            v += w * g;
+            dmu += w * dg;
+            dls += w * dg * sigma * x;
+        }
+        (v, dmu, dls)
+    }
+}
+
+/// One standard normal draw by Box–Muller from two uniforms (the second variate is dropped so
+/// that each draw consumes the stream identically).
+#[inline]
+fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+impl<T: Real> PolicyHead<T> for Gaussian<T> {
+    fn n_outputs(&self) -> usize {
+        self.dim
+    }
+    fn action_dim(&self) -> usize {
+        self.dim
+    }
+    fn params(&self) -> &[T] {
+        &self.log_std
+    }
+    fn params_mut(&mut self) -> &mut [T] {
+        &mut self.log_std
+    }
+
+    fn sample(&self, out: &[T], rng: &mut ChaCha8Rng, action: &mut [T]) -> T {
+        for d in 0..self.dim {
+            let z = standard_normal(rng);
+            action[d] = out[d] + T::from_f64(z) * self.log_std[d].exp();
+        }
+        // Recomputed from the stored value so the first epoch's ratio is exactly 1.
+        self.log_prob(out, action)
+    }
+
+    fn greedy(&self, out: &[T], action: &mut [T]) {
+        action[..self.dim].copy_from_slice(&out[..self.dim]);
+    }
+
+    fn log_prob(&self, out: &[T], action: &[T]) -> T {
+        let mut lp = T::ZERO;
+        for d in 0..self.dim {
+            let z = (action[d] - out[d]) * (-self.log_std[d]).exp();
+            lp -= T::from_f64(0.5) * z * z + self.log_std[d] + T::from_f64(HALF_LN_2PI);
+            if self.tanh_squash {
+                lp -= T::from_f64(log_one_minus_tanh2(action[d].to_f64()).0);
+            }
+        }
+        lp
+    }
+
+    fn entropy(&self, out: &[T]) -> T {
+        let mut h = T::ZERO;
+        for (&mu, &ls) in out[..self.dim].iter().zip(&self.log_std) {
+            h += ls + T::from_f64(0.5 + HALF_LN_2PI);
+            if self.tanh_squash {
+                h += T::from_f64(Self::squash_entropy_term(mu.to_f64(), ls.to_f64().exp()).0);
+            }
+        }
+        h
+    }
+
+    fn backward(
+        &self,
+        out: &[T],
+        action: &[T],
+        c_logp: T,
+        c_ent: T,
+        d_out: &mut [T],
+        d_params: &mut [T],
+    ) -> (T, T) {
+        let (mut lp, mut h) = (T::ZERO, T::ZERO);
+        for d in 0..self.dim {
+            let inv_sigma = (-self.log_std[d]).exp();
+            let z = (action[d] - out[d]) * inv_sigma;
+            lp -= T::from_f64(0.5) * z * z + self.log_std[d] + T::from_f64(HALF_LN_2PI);
+            h += self.log_std[d] + T::from_f64(0.5 + HALF_LN_2PI);
+            // ∂logN/∂μ = z/σ, ∂logN/∂logσ = z² − 1, ∂H/∂logσ = 1 (the correction is constant).
+            d_out[d] = c_logp * z * inv_sigma;
+            d_params[d] += c_logp * (z * z - T::ONE) + c_ent;
+            if self.tanh_squash {
+                lp -= T::from_f64(log_one_minus_tanh2(action[d].to_f64()).0);
+                let sigma = self.log_std[d].to_f64().exp();
+                let (e, de_dmu, de_dls) = Self::squash_entropy_term(out[d].to_f64(), sigma);
+                h += T::from_f64(e);
+                d_out[d] += c_ent * T::from_f64(de_dmu);
+                d_params[d] += c_ent * T::from_f64(de_dls);
+            }
+        }
+        (lp, h)
+    }
+
+    fn to_control(&self, action: &[T]) -> Action {
+        Action::Force(self.force_scale * self.squash(action[0].to_f64()))
+    }
+
+    fn spec(&self) -> String {
+        let map = if self.tanh_squash { "tanh" } else { "clip" };
+        format!("gaussian({}, {map} to [-1, 1], x{} N)", self.dim, self.force_scale)
+    }
+}
+
 /// The head a configuration asks for, as the trait object training and checkpoints use.
 pub fn from_config(h: &HeadConfig) -> Box<dyn PolicyHead<f32>> {
     match h {
         HeadConfig::Categorical { n } => Box::new(Categorical { n: *n }),
+        HeadConfig::Gaussian { dim, init_log_std, tanh_squash } => {
+            Box::new(Gaussian::<f32>::new(*dim, *init_log_std, *tanh_squash))
+        }
     }
 }
 
@@ -209,5 +448,84 @@ mod tests {
         head.greedy(&out, &mut g);
         assert_eq!(g[0], 2.0);
         assert_eq!(PolicyHead::<f64>::to_control(&head, &[1.0]), Action::Discrete(1));
+    }
+
+    #[test]
+    fn gauss_hermite_rule_integrates_the_normal_moments() {
+        let r = hermite_nodes(GH_NODES);
+        assert_eq!(r.len(), GH_NODES);
+        let m = |k: i32| r.iter().map(|&(x, w)| w * x.powi(k)).sum::<f64>();
+        // E[X^2k] = (2k − 1)!!, exact for polynomials of degree < 2n.
+        for (k, want) in [(0, 1.0), (1, 0.0), (2, 1.0), (4, 3.0), (6, 15.0), (8, 105.0), (3, 0.0)] {
+            assert!((m(k) - want).abs() < 1e-11 * want.max(1.0), "E[X^{k}] = {} vs {want}", m(k));
+        }
+    }
+
+    #[test]
+    fn log_one_minus_tanh2_is_stable_and_right() {
+        for u in [-3.0f64, -0.7, 0.0, 0.2, 1.5, 4.0] {
+            let naive = (1.0 - u.tanh().powi(2)).ln();
+            let (v, dv) = log_one_minus_tanh2(u);
+            assert!((v - naive).abs() < 1e-13, "{u}: {v} vs {naive}");
+            assert!((dv + 2.0 * u.tanh()).abs() < 1e-15);
+        }
+        // Where 1 − tanh²u underflows to 0 the naive form is −∞; this one is ≈ 2 ln 2 − 2|u|.
+        let (v, _) = log_one_minus_tanh2(400.0);
+        assert!((v - (2.0 * std::f64::consts::LN_2 - 800.0)).abs() < 1e-9, "{v}");
+    }
+
+    /// Densities that integrate to one (trapezoid on a fine grid), sampling that matches them,
+    /// and the squashed entropy's quadrature against direct integration of −p log p.
+    #[test]
+    fn gaussian_density_sampling_and_entropy() {
+        for squash in [false, true] {
+            let head = Gaussian::<f64>::new(1, -0.6, squash);
+            let mu = [0.4f64];
+            let sigma = (-0.6f64).exp();
+            // Integrate over the executed variable: u for the clipped head, a = tanh u squashed.
+            let (lo, hi) = if squash { (-1.0 + 1e-12, 1.0 - 1e-12) } else { (-8.0, 8.0) };
+            let n = 400_000;
+            let (mut mass, mut ent) = (0.0, 0.0);
+            for i in 0..=n {
+                let a: f64 = lo + (hi - lo) * i as f64 / n as f64;
+                let u = if squash { a.atanh() } else { a };
+                let lp = head.log_prob(&mu, &[u]);
+                let w = if i == 0 || i == n { 0.5 } else { 1.0 } * (hi - lo) / n as f64;
+                mass += w * lp.exp();
+                ent -= w * lp.exp() * lp;
+            }
+            let h = PolicyHead::<f64>::entropy(&head, &mu);
+            assert!((mass - 1.0).abs() < 1e-6, "squash {squash}: mass {mass}");
+            assert!((ent - h).abs() < 1e-5, "squash {squash}: entropy {h} vs integral {ent}");
+            let mut rng = crate::rng::stream(5, crate::rng::Stream::Checks(45));
+            let (mut s1, mut s2, mut out) = (0.0, 0.0, 0usize);
+            let k = 40_000;
+            let mut a = [0.0f64];
+            for _ in 0..k {
+                let lp = head.sample(&mu, &mut rng, &mut a);
+                assert_eq!(lp, head.log_prob(&mu, &a));
+                s1 += a[0];
+                s2 += a[0] * a[0];
+                out += (a[0].abs() > 1.0) as usize;
+            }
+            let (m, sd) = (s1 / k as f64, (s2 / k as f64 - (s1 / k as f64).powi(2)).sqrt());
+            assert!((m - mu[0]).abs() < 4.0 * sigma / (k as f64).sqrt(), "mean {m}");
+            assert!((sd - sigma).abs() < 0.01 * sigma, "sd {sd} vs {sigma}");
+            // P(|U| > 1) for U ~ N(0.4, σ²), by the error function.
+            let phi = |x: f64| 0.5 * crate::stats::special::erfc(-x / std::f64::consts::SQRT_2);
+            let p_out = 1.0 - phi((1.0 - mu[0]) / sigma) + phi((-1.0 - mu[0]) / sigma);
+            let se = (p_out * (1.0 - p_out) / k as f64).sqrt();
+            assert!((out as f64 / k as f64 - p_out).abs() < 4.0 * se, "{out} vs {p_out}");
+            // Greedy is the mean; the plant sees it clipped or squashed, times 10 N.
+            let mut g = [0.0f64];
+            head.greedy(&[1.7], &mut g);
+            assert_eq!(g[0], 1.7);
+            let want = if squash { 10.0 * 1.7f64.tanh() } else { 10.0 };
+            assert_eq!(PolicyHead::<f64>::to_control(&head, &g), Action::Force(want));
+            assert_eq!(
+                PolicyHead::<f64>::to_control(&head, &[-0.25]),
+                Action::Force(10.0 * head.squash(-0.25))
+            );
+        }
     }
 }
