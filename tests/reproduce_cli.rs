@@ -26,7 +26,8 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
         assert!(pos >= at, "{s} out of order in\n{out}");
         at = pos;
     }
-    assert!(out.contains("[5/7] continuous study: skipped, not available in this build"), "{out}");
+    assert!(out.contains("[4/7] compare: skipped, needs trained checkpoints"), "{out}");
+    assert!(!out.contains("[5/7] continuous study: skipped"), "{out}");
     // No checkpoints from the stand-in trainer: the LQR demo is drawn and the PPO pair says why not.
     assert!(out.contains("PPO demos skipped"), "{out}");
     assert!(runs.join("demo/lqr.svg").exists());

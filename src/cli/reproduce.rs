@@ -125,7 +125,12 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
                 capture: None,
                 study: None,
             },
-            unavailable: missing("compare"),
+            // The stand-in trainer writes no checkpoints, so there is nothing to compare.
+            unavailable: if a.synthetic_trainer_not_ppo {
+                Some("needs trained checkpoints (the synthetic stand-in writes none)".to_string())
+            } else {
+                missing("compare")
+            },
         },
         Stage {
             name: "continuous study",
