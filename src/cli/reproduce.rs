@@ -87,8 +87,9 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
         v
     };
     let (mode_arg, mode) = if a.quick { ("seeds", Mode::Seeds) } else { ("all", Mode::All) };
-    let missing =
-        |cmd: &str| (!has_subcommand(cmd)).then(|| format!("`polebench {cmd}` is not in this build"));
+    let missing = |cmd: &str| {
+        (!has_subcommand(cmd)).then(|| format!("not available in this build: `polebench {cmd}` is missing"))
+    };
     vec![
         Stage {
             name: "verify",
@@ -271,7 +272,7 @@ pub fn run(a: Args) -> CliResult {
         bar.set_message(st.name.to_string());
         let head = format!("[{}/{}] {}", i + 1, list.len(), st.name);
         if let Some(why) = &st.unavailable {
-            say(format!("{head}: skipped, not available in this build ({why})"));
+            say(format!("{head}: skipped, {why}"));
             bar.inc(1);
             continue;
         }
