@@ -22,6 +22,11 @@ pub enum Stream {
     Stats(u32),
     /// Initial states of evaluation episode `i` (greedy evaluation after training).
     Eval(u32),
+    /// Robust training's nominal check: `0` draws its fixed start states, `1 + u` samples the
+    /// actions of the check after update `u`.
+    NominalCheck(u32),
+    /// Robust training's random pushes on environment `i` of a vectorised rollout.
+    Push(u32),
 }
 
 impl Stream {
@@ -34,6 +39,8 @@ impl Stream {
             Stream::Checks(i) => (2 << 32) | u64::from(i),
             Stream::Stats(i) => (3 << 32) | u64::from(i),
             Stream::Eval(i) => (4 << 32) | u64::from(i),
+            Stream::NominalCheck(i) => (6 << 32) | u64::from(i),
+            Stream::Push(i) => (7 << 32) | u64::from(i),
         }
     }
 }

@@ -142,6 +142,18 @@ impl Env {
         self.steps
     }
 
+    /// Add `delta` to the current state — an impulsive disturbance (a push) between steps. Not a
+    /// step: the clock and the termination test are untouched (the next step applies the test).
+    pub fn push(&mut self, delta: State) -> Result<State> {
+        if self.finished {
+            return Err(Error::EpisodeFinished);
+        }
+        for i in 0..4 {
+            self.state[i] += delta[i];
+        }
+        Ok(self.state)
+    }
+
     /// Apply discrete action 0 (push −x) or 1 (push +x).
     #[inline]
     pub fn step(&mut self, action: u8) -> Result<Step> {

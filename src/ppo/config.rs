@@ -63,6 +63,14 @@ pub struct Config {
     pub init: InitDist,
     pub integrator: Integrator,
     pub max_episode_steps: u32,
+    /// Robust training (see [`super::robust`]): each absent by default and then left out of the
+    /// serialised config, so default runs and their checkpoints are byte-for-byte unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curriculum: Option<super::robust::Curriculum>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub push: Option<super::robust::Push>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nominal_check: Option<super::robust::NominalCheck>,
 }
 
 impl Default for Config {
@@ -96,6 +104,9 @@ impl Default for Config {
             init: InitDist::default(),
             integrator: Integrator::Explicit,
             max_episode_steps: crate::plant::env::MAX_EPISODE_STEPS,
+            curriculum: None,
+            push: None,
+            nominal_check: None,
         }
     }
 }
@@ -229,6 +240,15 @@ impl Config {
                     ));
                 }
             }
+        }
+        if let Some(c) = &self.curriculum {
+            c.validate()?;
+        }
+        if let Some(p) = &self.push {
+            p.validate()?;
+        }
+        if let Some(n) = &self.nominal_check {
+            n.validate()?;
         }
         if let InitDist::Fixed(s) = &self.init {
             if s.iter().any(|v| !v.is_finite()) {

@@ -9,6 +9,7 @@ pub mod config;
 pub mod gae;
 pub mod head;
 pub mod metrics;
+pub mod robust;
 pub mod rollout;
 pub mod train;
 pub mod update;

@@ -67,6 +67,8 @@ pub struct Collector {
     action: Vec<f32>,
     /// Environment steps taken so far, all environments together.
     pub global_step: u64,
+    /// Robust-training pushes and curriculum bookkeeping (None for a default run).
+    pub extras: Option<super::robust::Extras>,
 }
 
 /// Cast a state to the network's input.
@@ -113,6 +115,20 @@ impl Collector {
             rng: stream(seed, Stream::Actions),
             action: vec![0.0; act_dim],
             global_step: 0,
+            extras: None,
+        }
+    }
+
+    /// Builder: attach robust-training extras (pushes, curriculum) to every environment.
+    pub fn with_extras(mut self, extras: super::robust::Extras) -> Self {
+        self.extras = Some(extras);
+        self
+    }
+
+    /// Draw every later reset from `init` (the curriculum widening the starts).
+    pub fn set_init(&mut self, init: &crate::plant::InitDist) {
+        for e in &mut self.envs {
+            e.init = init.clone();
         }
     }
 
@@ -158,11 +174,18 @@ impl Collector {
                         r += gamma * v[0] as f64;
                     }
                     log.finish(self.ep_return[k], step_after);
+                    if let Some(x) = &mut self.extras {
+                        x.finished(k, self.ep_return[k]);
+                    }
                     self.ep_return[k] = 0.0;
                     let s = env.reset();
                     to_obs(&s, o);
                 } else {
-                    to_obs(&st.obs, o);
+                    let pushed = match &mut self.extras {
+                        Some(x) => x.maybe_push(k, env)?,
+                        None => None,
+                    };
+                    to_obs(&pushed.unwrap_or(st.obs), o);
                 }
                 buf.rew[i] = r as f32;
                 buf.done[i] = st.episode_over();

@@ -132,6 +132,9 @@ pub struct RunResult {
     /// True when every update's clip fraction printed as 0.000 (PPO degenerated to A2C).
     pub clip_never_engaged: bool,
     pub metrics: Vec<UpdateMetrics>,
+    /// What the robust-training extras did (absent from a default run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<super::robust::Trace>,
     /// The trained networks (in the checkpoint, not the JSON).
     #[serde(skip)]
     pub policy: Option<Policy>,
@@ -146,6 +149,9 @@ impl RunResult {
         r.loadavg = None;
         for m in &mut r.metrics {
             m.steps_per_s = 0.0;
+        }
+        if let Some(t) = &mut r.robust {
+            t.nominal_check_s = 0.0;
         }
         serde_json::to_string(&r).expect("serialisable")
     }
@@ -162,9 +168,17 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
     let batch = config.batch_size();
     let ad = policy.head.action_dim();
     let mut buf = Buffer::new(config.num_envs, config.num_steps, ad);
+    let robust_on = config.curriculum.is_some() || config.push.is_some() || config.nominal_check.is_some();
+    let mut trace = robust_on.then(super::robust::Trace::default);
+    let extras = (config.curriculum.is_some() || config.push.is_some()).then(|| {
+        super::robust::Extras::new(config.num_envs, seed, config.push.clone(), config.curriculum.clone())
+    });
+    // the curriculum's first width replaces the configured starts from the very first reset
+    let init = extras.as_ref().and_then(|x| x.init()).unwrap_or_else(|| config.init.clone());
+    let nominal_starts = config.nominal_check.as_ref().map(|c| super::robust::nominal_starts(c, seed));
     let mut collector = Collector::new(
         config.num_envs,
-        &config.init,
+        &init,
         config.integrator,
         config.max_episode_steps,
         seed,
@@ -172,6 +186,9 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
         &policy.critic,
         ad,
     );
+    if let Some(x) = extras {
+        collector = collector.with_extras(x);
+    }
     let mut learner = Learner::new(
         &policy.actor,
         &policy.critic,
@@ -241,6 +258,40 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
             mean_return: log.mean(),
             steps_per_s: collector.global_step as f64 / start.elapsed().as_secs_f64(),
         });
+        if let Some(t) = &mut trace {
+            let step = collector.global_step;
+            if let Some(x) = &mut collector.extras {
+                t.pushes = x.pushes;
+                if let Some(w) = x.width() {
+                    t.width.push(w);
+                }
+                if let Some(w) = x.maybe_raise() {
+                    t.raises.push((u + 1, step, w));
+                    collector.set_init(&crate::plant::InitDist::widened_velocities(w));
+                }
+            }
+            if let (Some(nc), Some(starts)) = (&config.nominal_check, &nominal_starts) {
+                if t.nominal_steps_to_threshold.is_none() {
+                    let t0 = Instant::now();
+                    let mut rng = stream(seed, Stream::NominalCheck(1 + u as u32));
+                    let r = super::robust::stochastic_returns(
+                        &policy.actor,
+                        &*policy.head,
+                        config.integrator,
+                        config.max_episode_steps,
+                        starts,
+                        &mut rng,
+                    )?;
+                    let mean = r.iter().sum::<f64>() / r.len() as f64;
+                    t.nominal_check_env_steps += r.iter().sum::<f64>() as u64;
+                    t.nominal_check_means.push(mean);
+                    if mean >= nc.threshold {
+                        t.nominal_steps_to_threshold = Some(step);
+                    }
+                    t.nominal_check_s += t0.elapsed().as_secs_f64();
+                }
+            }
+        }
     }
     let t_eval = Instant::now();
     let returns = greedy_eval(&policy, config.eval_episodes, seed)?;
@@ -263,6 +314,7 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
         config: config.clone(),
         clip_never_engaged: super::metrics::clip_never_engaged(&metrics),
         metrics,
+        robust: trace,
         policy: Some(policy),
     })
 }
