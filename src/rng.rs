@@ -22,6 +22,8 @@ pub enum Stream {
     Stats(u32),
     /// Initial states of evaluation episode `i` (greedy evaluation after training).
     Eval(u32),
+    /// Action sampling in episode `i` of a stochastic-policy basin estimate (`compare`).
+    BasinSampling(u32),
     /// Robust training's nominal check: `0` draws its fixed start states, `1 + u` samples the
     /// actions of the check after update `u`.
     NominalCheck(u32),
@@ -39,6 +41,7 @@ impl Stream {
             Stream::Checks(i) => (2 << 32) | u64::from(i),
             Stream::Stats(i) => (3 << 32) | u64::from(i),
             Stream::Eval(i) => (4 << 32) | u64::from(i),
+            Stream::BasinSampling(i) => (5 << 32) | u64::from(i),
             Stream::NominalCheck(i) => (6 << 32) | u64::from(i),
             Stream::Push(i) => (7 << 32) | u64::from(i),
         }
