@@ -27,6 +27,7 @@
 //! | [`study`] | seed-study plan (configs × seeds), parallel resumable runner, shards and merge, summaries |
 //! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
 //! | [`nn`] | f32/f64 MLP with hand-written forward and backward, orthogonal init, Adam, gradient clipping, fast tanh |
+//! | [`robust`] | robust-training study: widened, curriculum and pushed training starts, every checkpoint through `compare`, medians with bootstrap intervals and permutation p-values against the default-trained PPO; `robust.json` |
 //! | [`compare`] | LQR against any set of trained policies on the basin: nominal return, bisection and grid, widened sweep with common random numbers, 2-D region of attraction, stochastic-policy basin; `compare.json` |
 //! | [`ppo`] | PPO from scratch: config, policy heads, rollout, GAE with the truncation bootstrap, update, `train`, checkpoints |
 
@@ -47,6 +48,7 @@ pub mod ppo;
 pub mod render;
 pub mod report;
 pub mod rng;
+pub mod robust;
 pub mod stats;
 pub mod study;
 

@@ -92,3 +92,80 @@ fn bad_robust_keys_are_refused_with_their_name() {
         assert!(e.contains(needle), "{text}: {e}");
     }
 }
+
+#[test]
+fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measured() {
+    use polebench::robust;
+    use polebench::study::PpoTrainer;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let root = std::env::temp_dir().join(format!("polebench-robust-e2e-{}", std::process::id())).join("study");
+    let _ = std::fs::remove_dir_all(root.parent().unwrap());
+    let trainer = PpoTrainer { base: Config { budget: 1024, eval_episodes: 3, ..Config::default() } };
+    let mut compare = robust::compare_options();
+    compare.nominal_episodes = 4;
+    compare.widened_episodes = 6;
+    compare.grid_spacing = 0.5;
+    compare.roa.points = 5;
+    compare.stochastic.episodes = 2;
+    compare.stochastic.iterations = 3;
+    let guards = AtomicUsize::new(0);
+    let guard = || {
+        guards.fetch_add(1, Ordering::SeqCst);
+        Ok(())
+    };
+    let opts = robust::Options {
+        root: root.clone(),
+        jobs: 2,
+        force: false,
+        progress: false,
+        load: &|| None,
+        before_training: &guard,
+        say: &|_| {},
+        compare,
+    };
+    let a = robust::run(&trainer, &opts).unwrap();
+    assert_eq!(guards.load(Ordering::SeqCst), 1, "the guard runs once, before the first training");
+    assert_eq!(a.rows.len(), 6);
+    assert_eq!(a.rows[0].config, "default");
+    assert!(a.rows[0].theta_dot.vs_default.is_none());
+    assert!(a.rows[1..].iter().all(|r| r.theta_dot.vs_default.is_some() && r.seeds.len() == 16));
+    assert_eq!(a.search.len(), 6);
+    assert_eq!(a.search.iter().filter(|c| c.adopted).count(), 2);
+    // LQR's figures here are the bisection's, independent of any policy
+    let lqr = polebench::lqr::design(&polebench::plant::Params::default(), &polebench::lqr::Weights::identity()).bang_bang();
+    let p = polebench::plant::Params::default();
+    let ex = polebench::plant::Integrator::Explicit;
+    let lb = polebench::basin::bisect_study(&lqr, &p, ex, polebench::basin::Axis::ThetaDot);
+    assert_eq!(Some(a.lqr.theta_dot), lb.critical);
+    // a table value re-measured on the checkpoint file directly
+    let dir = robust::dir(&root);
+    let ck = polebench::ppo::load_checkpoint(&dir.join("widened_w1").join("seed3.safetensors")).unwrap();
+    let b = polebench::basin::bisect_study(&ck, &p, ex, polebench::basin::Axis::XDot);
+    assert_eq!(a.rows[2].x_dot.values[3], b.critical.unwrap_or(0.0));
+    let w = polebench::basin::widened_sweep(&ck, &p, ex, 2.0, 6, 0);
+    let j = robust::table::headline_index(&a.lqr.widths).unwrap();
+    assert_eq!(a.rows[2].failures[j].values[3], w.failures as f64);
+    // files: per-variant comparisons, robust.json/md beside the root, the summary section
+    let rd = robust::report_dir(&root);
+    assert!(dir.join("default").join("compare.json").is_file());
+    let md = std::fs::read_to_string(rd.join("robust.md")).unwrap();
+    assert!(md.contains("**Answer.**") && md.contains(&a.answer.statement));
+    let summary = std::fs::read_to_string(root.join("discrete").join("summary.md")).unwrap();
+    assert!(summary.contains("## Robust policies"));
+    // resume: nothing trains, the same table
+    let again = robust::run(&trainer, &opts).unwrap();
+    assert_eq!(guards.load(Ordering::SeqCst), 1);
+    assert_eq!(js(&again.rows), js(&a.rows));
+    assert_eq!(again.answer, a.answer);
+    // robust.json reads back (no NaN turned into null)
+    let back: robust::RobustReport = polebench::io::read_json(&rd.join("robust.json")).unwrap();
+    assert_eq!(js(&back.rows), js(&a.rows));
+    let summary2 = std::fs::read_to_string(root.join("discrete").join("summary.md")).unwrap();
+    assert_eq!(summary2.matches("## Robust policies").count(), 1);
+    std::fs::remove_dir_all(root.parent().unwrap()).unwrap();
+}
+
+/// JSON text of a value, to compare tables exactly.
+fn js<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string(v).unwrap()
+}

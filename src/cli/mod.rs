@@ -9,6 +9,7 @@ mod render;
 mod report;
 mod rollout;
 mod study;
+mod study_robust;
 mod train;
 mod verify;
 

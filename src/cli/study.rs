@@ -77,6 +77,8 @@ enum ModeArg {
     Ablations,
     Aa,
     All,
+    /// Robust-training variants on seeds 0–15 (plus their searches), compared with LQR.
+    Robust,
 }
 
 impl From<FamilyArg> for Family {
@@ -96,6 +98,7 @@ impl From<ModeArg> for Mode {
             ModeArg::Ablations => Mode::Ablations,
             ModeArg::Aa => Mode::Aa,
             ModeArg::All => Mode::All,
+            ModeArg::Robust => Mode::Robust,
         }
     }
 }
@@ -131,6 +134,9 @@ fn run_study(a: RunArgs) -> CliResult {
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
     let trainer = trainer_for(family, a.synthetic_trainer_not_ppo)?;
     let limit = polebench::guard::Limit::new(a.max_load)?;
+    if matches!(a.mode, ModeArg::Robust) {
+        return super::study_robust::run(&a.out, family, a.jobs, a.force, a.ignore_load, limit, trainer.as_ref());
+    }
     let dir = a.out.join(family.as_str());
     let mut jobs = plan::plan(family, a.mode.into());
     if let Some(s) = shard {
@@ -191,6 +197,12 @@ fn summarise_and_print(dir: &Path, family: Family) -> CliResult {
     eprintln!("summarising (permutation tests, bootstrap, false-positive simulation)…");
     let s = summary::summarise(dir, family)?;
     summary::write(dir, &s)?;
+    if family == Family::Discrete {
+        // keep the robust study's section, which lives at the end of the discrete summary
+        if let Some(root) = dir.parent() {
+            polebench::robust::reattach(root)?;
+        }
+    }
     print!("{}", study::markdown::render(&s));
     println!("\nwrote {} and {}", dir.join("summary.json").display(), dir.join("summary.md").display());
     Ok(())

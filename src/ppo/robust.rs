@@ -133,6 +133,33 @@ impl NominalCheck {
     }
 }
 
+/// A robust-training variant as the study names it: which extra a run uses on top of the
+/// study's PPO configuration. Every variant turns on the [`NominalCheck`] (default settings),
+/// so every variant, the default one included, is measured on the nominal task the same way.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Variant {
+    /// CartPole-v1's starts, no extras.
+    Default,
+    /// Training starts from `InitDist::widened_velocities(w)`.
+    Widened { w: f64 },
+    Curriculum(Curriculum),
+    Push(Push),
+}
+
+impl Variant {
+    /// Apply this variant to a PPO configuration.
+    pub fn apply(&self, c: &mut super::Config) {
+        c.nominal_check = Some(NominalCheck::default());
+        match self {
+            Variant::Default => {}
+            Variant::Widened { w } => c.init = InitDist::widened_velocities(*w),
+            Variant::Curriculum(cur) => c.curriculum = Some(cur.clone()),
+            Variant::Push(p) => c.push = Some(p.clone()),
+        }
+    }
+}
+
 /// Per-environment state of the extras during a rollout.
 pub struct Extras {
     push: Option<(Push, Vec<ChaCha8Rng>)>,

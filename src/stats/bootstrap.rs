@@ -47,6 +47,39 @@ pub fn median_ratio_ci(a: &[f64], b: &[f64], level: f64, replicates: usize, seed
     }
 }
 
+/// A percentile-bootstrap interval for one group's median.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MedianCi {
+    pub median: f64,
+    pub low: f64,
+    pub high: f64,
+    pub level: f64,
+    pub replicates: usize,
+}
+
+/// The `level` percentile-bootstrap interval of median(a): `replicates` resamples of `a` with
+/// replacement from `rng::stream(seed, Stream::Stats(k))`.
+pub fn median_ci(a: &[f64], level: f64, replicates: usize, seed: u64, k: u32) -> MedianCi {
+    let mut rng = stream(seed, Stream::Stats(k));
+    let mut meds = Vec::with_capacity(replicates);
+    let mut sa = vec![0.0; a.len()];
+    for _ in 0..replicates {
+        for x in sa.iter_mut() {
+            *x = a[rng.random_range(0..a.len())];
+        }
+        meds.push(super::median(&sa));
+    }
+    meds.sort_by(f64::total_cmp);
+    let tail = (1.0 - level) / 2.0;
+    MedianCi {
+        median: super::median(a),
+        low: super::quantile::quantile_sorted(&meds, tail),
+        high: super::quantile::quantile_sorted(&meds, 1.0 - tail),
+        level,
+        replicates,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,6 +97,20 @@ mod tests {
         let d = vec![4.0; 8];
         let z = median_ratio_ci(&c, &d, 0.95, 100, 0, 0);
         assert_eq!((z.low, z.ratio, z.high), (0.5, 0.5, 0.5));
+    }
+
+    #[test]
+    fn median_interval_brackets_is_seeded_and_shift_equivariant() {
+        let a: Vec<f64> = (0..16).map(|i| ((i * 7) % 16) as f64).collect();
+        let ci = median_ci(&a, 0.95, 2_000, 4, 1);
+        assert!(ci.low < ci.median && ci.median < ci.high, "{ci:?}");
+        assert_eq!(ci, median_ci(&a, 0.95, 2_000, 4, 1));
+        // integers shifted by 1000 are exact in f64: the interval moves by exactly 1000
+        let b: Vec<f64> = a.iter().map(|x| x + 1000.0).collect();
+        let cb = median_ci(&b, 0.95, 2_000, 4, 1);
+        assert_eq!((cb.low - 1000.0, cb.high - 1000.0), (ci.low, ci.high));
+        let c = median_ci(&[3.0; 5], 0.95, 100, 0, 0);
+        assert_eq!((c.low, c.median, c.high), (3.0, 3.0, 3.0));
     }
 
     #[test]

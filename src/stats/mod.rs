@@ -16,7 +16,7 @@ pub mod permutation;
 pub mod quantile;
 pub mod special;
 
-pub use bootstrap::{median_ratio_ci, RatioCi};
+pub use bootstrap::{median_ci, median_ratio_ci, MedianCi, RatioCi};
 pub use censor::{censored_values, format_median, solved_count, Censored};
 pub use fpr::{false_positive_rate, FalsePositiveRate};
 pub use km::{kaplan_meier, KmPoint, Observation};

@@ -38,6 +38,8 @@ pub enum Mode {
     Ablations,
     Aa,
     All,
+    /// The robust-training study (`polebench::robust`); the ordinary plan has none of its runs.
+    Robust,
 }
 
 /// Everything the study varies about a training run. The trainer maps it onto its own config.
@@ -57,6 +59,9 @@ pub struct ConfigSpec {
     pub no_adv_norm: bool,
     pub no_clip: bool,
     pub no_multi_epoch: bool,
+    /// Robust-training variant (`polebench study --mode robust` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::ppo::robust::Variant>,
 }
 
 /// Seed ranges, disjoint by construction.
@@ -79,6 +84,7 @@ fn spec(name: &str, label: &str, lr: f64, epochs: u32, minibatches: u32) -> Conf
         no_adv_norm: false,
         no_clip: false,
         no_multi_epoch: false,
+        robust: None,
     }
 }
 

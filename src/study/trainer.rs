@@ -162,6 +162,9 @@ impl PpoTrainer {
         c.no_adv_norm = spec.no_adv_norm;
         c.no_clip = spec.no_clip;
         c.no_multi_epoch = spec.no_multi_epoch;
+        if let Some(v) = &spec.robust {
+            v.apply(&mut c);
+        }
         c
     }
 }
@@ -186,16 +189,28 @@ impl Trainer for PpoTrainer {
             ("safetensors".to_string(), crate::ppo::checkpoint_bytes(policy)?),
             ("csv".to_string(), crate::ppo::metrics::to_csv(&r.metrics).into_bytes()),
         ];
+        let mut extra = serde_json::json!({
+            "greedy_eval_min": r.greedy_eval_min,
+            "clip_never_engaged": r.clip_never_engaged,
+        });
+        if let Some(t) = &r.robust {
+            // what the robust study reads back; absent from every other run file
+            extra["robust"] = serde_json::json!({
+                "nominal_steps_to_threshold": t.nominal_steps_to_threshold,
+                "nominal_check_env_steps": t.nominal_check_env_steps,
+                "nominal_check_s": t.nominal_check_s,
+                "pushes": t.pushes,
+                "final_width": t.width.last(),
+                "raises": t.raises,
+            });
+        }
         Ok(TrainOutcome {
             steps_to_threshold: r.steps_to_threshold,
             solved: r.solved,
             greedy_eval_mean: r.greedy_eval_mean,
             env_steps: r.env_steps,
             wall_s: r.wall_s,
-            extra: serde_json::json!({
-                "greedy_eval_min": r.greedy_eval_min,
-                "clip_never_engaged": r.clip_never_engaged,
-            }),
+            extra,
             artifacts,
         })
     }

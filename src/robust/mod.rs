@@ -1,0 +1,264 @@
+//! Can a learned policy earn LQR's basin, and what does it cost? `polebench study --mode
+//! robust`: train PPO with widened, curriculum-widened or pushed training starts ([`plan`],
+//! the extras themselves in [`crate::ppo::robust`]), through the study's resumable runner into
+//! `<study root>/discrete/robust/<variant>/seed<k>.json`; measure every checkpoint with
+//! [`crate::compare::run`] against bang-bang LQR; and tabulate medians, intervals and
+//! permutation p-values against the default-trained variant, with the answer computed from the
+//! table ([`table`], [`markdown`]).
+//!
+//! Outputs: `<variant>/compare.json` per variant, `robust.json` and `robust.md` beside the
+//! study root (`runs/` for the default `--out runs/study`), and the robust section of
+//! `<study root>/discrete/summary.md`.
+
+pub mod markdown;
+pub mod plan;
+pub mod table;
+
+use crate::compare::{self, CompareReport};
+use crate::ppo::Policy;
+use crate::study::plan::{Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
+use crate::study::runner::{self, Existing};
+use crate::study::{RunRecord, Trainer};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// `robust.json`'s format.
+pub const FORMAT: &str = "polebench-robust-1";
+
+/// Everything the robust study reports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobustReport {
+    pub format: String,
+    pub trainer: String,
+    pub budget: u64,
+    pub definitions: Vec<String>,
+    pub lqr: table::LqrFigures,
+    pub search: Vec<plan::CandidateScore>,
+    pub rows: Vec<table::Row>,
+    pub answer: table::Answer,
+    /// ROA grid points per axis, widened widths and episodes used by every comparison.
+    pub roa_points: u32,
+    pub evaluation_wall_s: f64,
+    pub threads: usize,
+    pub loadavg: Option<[f64; 3]>,
+}
+
+/// How to run.
+pub struct Options<'a> {
+    /// Study root (`runs/study`): runs go to `<root>/discrete/robust/`.
+    pub root: PathBuf,
+    pub jobs: usize,
+    pub force: bool,
+    pub progress: bool,
+    pub load: &'a (dyn Fn() -> Option<[f64; 3]> + Sync),
+    /// Called once, before the first run is trained (the load guard); never if nothing trains.
+    pub before_training: &'a (dyn Fn() -> Result<()> + Sync),
+    /// Reports progress lines.
+    pub say: &'a (dyn Fn(&str) + Sync),
+    /// The comparison's settings (the study uses [`compare_options`]).
+    pub compare: compare::Options,
+}
+
+/// The comparison settings of the robust study: `compare`'s defaults with a coarser
+/// region-of-attraction grid ([`plan::ROA_POINTS`]) to keep ~100 checkpoints affordable.
+pub fn compare_options() -> compare::Options {
+    let mut o = compare::Options::default();
+    o.roa.points = plan::ROA_POINTS;
+    o
+}
+
+/// `<root>/discrete/robust`.
+pub fn dir(root: &Path) -> PathBuf {
+    root.join(Family::Discrete.as_str()).join(plan::DIR)
+}
+
+/// Where `robust.json` / `robust.md` go: beside the study root.
+pub fn report_dir(root: &Path) -> PathBuf {
+    root.parent().filter(|p| !p.as_os_str().is_empty()).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+}
+
+fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -> Result<usize> {
+    let d = dir(&o.root);
+    let prepared = runner::prepare(&d, Family::Discrete, jobs, trainer.name(), o.force)?;
+    for (path, why) in &prepared.corrupt {
+        (o.say)(&format!("warning: {}: {why}; recomputing", path.display()));
+    }
+    if prepared.todo.is_empty() {
+        return Ok(0);
+    }
+    if !*guarded {
+        (o.before_training)()?;
+        *guarded = true;
+    }
+    runner::check_writable(&d)?;
+    (o.say)(&format!(
+        "  {} runs planned, {} done, {} to train on {} thread(s)",
+        jobs.len(),
+        prepared.done,
+        prepared.todo.len(),
+        o.jobs
+    ));
+    let ro = runner::Options { jobs: o.jobs, progress: o.progress, load: o.load };
+    runner::execute(trainer, Family::Discrete, &d, &prepared.todo, &ro)
+}
+
+/// Records and checkpoints of one configuration on `seeds`, in seed order.
+fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Range<u64>) -> Result<(Vec<RunRecord>, Vec<(String, Policy)>)> {
+    let d = dir(root);
+    let mut records = Vec::new();
+    let mut policies = Vec::new();
+    for seed in seeds {
+        let job = Job { config: spec.clone(), seed };
+        let path = d.join(job.rel_path());
+        match runner::existing(&d, Family::Discrete, &job) {
+            Existing::Valid(r) => records.push(*r),
+            Existing::Missing => return Err(Error::invalid("robust study", format!("{} is missing", path.display()))),
+            Existing::Corrupt(why) => return Err(Error::Corrupt { path, detail: why }),
+        }
+        let policy = crate::ppo::load_checkpoint(&path.with_extension("safetensors"))?;
+        policies.push((format!("{} seed {seed}", spec.name), policy));
+    }
+    Ok((records, policies))
+}
+
+fn evaluate(lqr: &crate::lqr::BangBang, policies: &[(String, Policy)], o: &Options, out: &Path) -> Result<CompareReport> {
+    let rep = compare::run(lqr, policies, &o.compare);
+    crate::io::write_json(out, &rep)?;
+    Ok(rep)
+}
+
+fn definitions(o: &compare::Options) -> Vec<String> {
+    let n = crate::ppo::robust::NominalCheck::default();
+    vec![
+        format!("nominal steps-to-threshold: after every update, {} episodes of the current stochastic policy from fixed CartPole-v1 starts (U(−0.05, 0.05)⁴, the same {} states every time, no pushes); the global step of the first update whose mean return is ≥ {}. Unreached runs enter as budget + 1. 20 episodes keep the check's cost a small fraction of an update's (it stops once reached) while a mean ≥ 475 over 20 still requires nearly every episode to last the full 500 steps; the same check is run for the default variant, so every row is measured alike", n.episodes, n.episodes, n.threshold),
+        "training-window steps-to-threshold: the study's figure (mean of the last 100 training episodes ≥ 475), on each variant's own training distribution".into(),
+        format!("critical θ̇₀ / ẋ₀: the greedy policy's bisection from the exact origin, bracket [0, 4], 60 halvings, 500 steps (0 when even the origin fails); ROA area ratio: surviving points of a {0}×{0} grid over (θ̇₀, ẋ₀) ∈ [−{1}, {1}]² over LQR's on the same grid", o.roa.points, o.roa.extent),
+        format!("widened failures: {} initial states per width, velocities from U(−w, w), positions from U(−0.05, 0.05), the same states (seed {}) for every controller", o.widened_episodes, o.state_seed),
+        "intervals: 95% percentile bootstrap of the median over seeds, 10000 replicates; vs LQR: the median and the interval's ends divided by LQR's value".into(),
+        "p: two-sided permutation test on the difference of medians against the default variant's seeds 0–15 (100000 Monte-Carlo relabellings)".into(),
+        "reaches LQR's basin: no basin figure (θ̇₀, ẋ₀, ROA ratio, failures at w = 2.0) whose interval lies entirely on the worse side of LQR's value".into(),
+        "curriculum: w starts at 0.05 (CartPole-v1's own starts) and is raised by the step, up to 2.5, after an update at which at least 8 training episodes started at the current w have finished with mean return (last ≤ 100 of them) ≥ 475".into(),
+        "pushes: after every non-terminal training step, with probability 0.02, Δθ̇ and Δẋ each from U(−a, a) are added to the state (own seeded stream per environment); never in evaluation".into(),
+    ]
+}
+
+/// Train (resuming), evaluate and tabulate; writes every output file.
+pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
+    let d = dir(&o.root);
+    let lqr = crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
+    let mut guarded = false;
+    let start = std::time::Instant::now();
+    let loadavg = (o.load)();
+
+    (o.say)("robust search (seeds 100–103)");
+    let trained = train(trainer, &plan::search_jobs(), o, &mut guarded)?;
+    if trained > 0 {
+        (o.say)(&format!("  trained {trained} search runs"));
+    }
+    let mut search = Vec::new();
+    let mut adopted = Vec::new();
+    let mut eval_s = 0.0;
+    for g in plan::groups() {
+        let mut scores = Vec::new();
+        for c in &g.candidates {
+            let (records, policies) = load(&o.root, c, SEARCH_SEEDS)?;
+            let t0 = std::time::Instant::now();
+            let rep = evaluate(&lqr, &policies, o, &d.join(&c.name).join("compare_search.json"))?;
+            eval_s += t0.elapsed().as_secs_f64();
+            let seeds = table::seed_figures(&records, &rep);
+            let col = |f: &dyn Fn(&table::SeedFigures) -> f64| crate::stats::median(&seeds.iter().map(f).collect::<Vec<_>>());
+            scores.push(plan::CandidateScore {
+                config: c.name.clone(),
+                label: c.label.clone(),
+                seeds: seeds.len(),
+                nominal_solved: seeds.iter().filter(|s| s.nominal_steps.is_some()).count(),
+                roa_ratio_median: col(&|s| s.roa_ratio),
+                theta_dot_median: col(&|s| s.theta_dot),
+                x_dot_median: col(&|s| s.x_dot),
+                adopted: false,
+            });
+        }
+        let k = plan::adopt(&scores);
+        scores[k].adopted = true;
+        (o.say)(&format!("  {}: adopted {}", g.name, scores[k].label));
+        adopted.push((g.name.clone(), g.candidates[k].clone()));
+        search.extend(scores);
+    }
+
+    (o.say)("robust study (seeds 0–15)");
+    let specs: Vec<_> = adopted.iter().map(|(_, c)| c.clone()).collect();
+    let trained = train(trainer, &plan::study_jobs(&specs), o, &mut guarded)?;
+    if trained > 0 {
+        (o.say)(&format!("  trained {trained} runs"));
+    }
+    let mut variants: Vec<(crate::study::plan::ConfigSpec, Option<String>)> =
+        plan::fixed_variants().into_iter().map(|c| (c, None)).collect();
+    variants.extend(adopted.into_iter().map(|(g, c)| (c, Some(g))));
+    let mut rows = Vec::new();
+    let mut base: Option<Vec<table::SeedFigures>> = None;
+    let mut lqr_fig = None;
+    for (vi, (spec, searched)) in variants.iter().enumerate() {
+        (o.say)(&format!("  comparing {} (16 checkpoints) with LQR", spec.name));
+        let (records, policies) = load(&o.root, spec, STUDY_SEEDS)?;
+        let t0 = std::time::Instant::now();
+        let rep = evaluate(&lqr, &policies, o, &d.join(&spec.name).join("compare.json"))?;
+        eval_s += t0.elapsed().as_secs_f64();
+        let l = lqr_fig.get_or_insert_with(|| table::lqr_figures(&rep)).clone();
+        let seeds = table::seed_figures(&records, &rep);
+        let row = table::row(&spec.name, &spec.label, searched.clone(), seeds.clone(), base.as_deref(), &l, trainer.budget(), vi as u32);
+        if base.is_none() {
+            base = Some(seeds);
+        }
+        rows.push(row);
+    }
+    let lqr_fig = lqr_fig.ok_or_else(|| Error::invalid("robust study", "no variants".to_string()))?;
+    let answer = table::answer(&rows, &lqr_fig, trainer.budget());
+    let _ = start;
+    let report = RobustReport {
+        format: FORMAT.into(),
+        trainer: trainer.name().into(),
+        budget: trainer.budget(),
+        definitions: definitions(&o.compare),
+        lqr: lqr_fig,
+        search,
+        rows,
+        answer,
+        roa_points: o.compare.roa.points,
+        evaluation_wall_s: eval_s,
+        threads: rayon::current_num_threads(),
+        loadavg,
+    };
+    write(o, &report)?;
+    Ok(report)
+}
+
+/// `robust.json`, `robust.md` and the summary section.
+pub fn write(o: &Options, rep: &RobustReport) -> Result<()> {
+    let rd = report_dir(&o.root);
+    crate::io::write_json(&rd.join("robust.json"), rep)?;
+    crate::io::write_atomic(&rd.join("robust.md"), markdown::render(rep).as_bytes())?;
+    attach(&o.root.join(Family::Discrete.as_str()), &markdown::section(rep))
+}
+
+/// Put `section` into `<family dir>/summary.md` (replacing an earlier robust section).
+pub fn attach(family_dir: &Path, section: &str) -> Result<()> {
+    let path = family_dir.join("summary.md");
+    let old = match std::fs::read_to_string(&path) {
+        Ok(s) => s,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(Error::io(&path, e)),
+    };
+    crate::io::write_atomic(&path, markdown::splice(&old, section).as_bytes())
+}
+
+/// The robust section last written under `family_dir`'s study root, if any: the study's
+/// summary calls this after rewriting `summary.md`, so the section survives a re-summary.
+pub fn reattach(root: &Path) -> Result<()> {
+    let path = report_dir(root).join("robust.json");
+    if !path.exists() {
+        return Ok(());
+    }
+    let rep: RobustReport = crate::io::read_json(&path)?;
+    attach(&root.join(Family::Discrete.as_str()), &markdown::section(&rep))
+}
