@@ -98,7 +98,8 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
     use polebench::robust;
     use polebench::study::PpoTrainer;
     use std::sync::atomic::{AtomicUsize, Ordering};
-    let root = std::env::temp_dir().join(format!("polebench-robust-e2e-{}", std::process::id())).join("study");
+    let root =
+        std::env::temp_dir().join(format!("polebench-robust-e2e-{}", std::process::id())).join("study");
     let _ = std::fs::remove_dir_all(root.parent().unwrap());
     let trainer = PpoTrainer { base: Config { budget: 1024, eval_episodes: 3, ..Config::default() } };
     let mut compare = robust::compare_options();
@@ -132,7 +133,9 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
     assert_eq!(a.search.len(), 6);
     assert_eq!(a.search.iter().filter(|c| c.adopted).count(), 2);
     // LQR's figures here are the bisection's, independent of any policy
-    let lqr = polebench::lqr::design(&polebench::plant::Params::default(), &polebench::lqr::Weights::identity()).bang_bang();
+    let lqr =
+        polebench::lqr::design(&polebench::plant::Params::default(), &polebench::lqr::Weights::identity())
+            .bang_bang();
     let p = polebench::plant::Params::default();
     let ex = polebench::plant::Integrator::Explicit;
     let lb = polebench::basin::bisect_study(&lqr, &p, ex, polebench::basin::Axis::ThetaDot);

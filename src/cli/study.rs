@@ -135,7 +135,15 @@ fn run_study(a: RunArgs) -> CliResult {
     let trainer = trainer_for(family, a.synthetic_trainer_not_ppo)?;
     let limit = polebench::guard::Limit::new(a.max_load)?;
     if matches!(a.mode, ModeArg::Robust) {
-        return super::study_robust::run(&a.out, family, a.jobs, a.force, a.ignore_load, limit, trainer.as_ref());
+        return super::study_robust::run(
+            &a.out,
+            family,
+            a.jobs,
+            a.force,
+            a.ignore_load,
+            limit,
+            trainer.as_ref(),
+        );
     }
     let dir = a.out.join(family.as_str());
     let mut jobs = plan::plan(family, a.mode.into());

@@ -21,7 +21,10 @@ pub fn run(
     }
     let guard = || -> polebench::Result<()> {
         if let Some(l) = polebench::guard::guard(limit, ignore_load)? {
-            println!("  load average at start: {:.2} {:.2} {:.2} (recorded in every run file)", l[0], l[1], l[2]);
+            println!(
+                "  load average at start: {:.2} {:.2} {:.2} (recorded in every run file)",
+                l[0], l[1], l[2]
+            );
         }
         Ok(())
     };

@@ -148,8 +148,8 @@ impl Env {
         if self.finished {
             return Err(Error::EpisodeFinished);
         }
-        for i in 0..4 {
-            self.state[i] += delta[i];
+        for (s, d) in self.state.iter_mut().zip(delta) {
+            *s += d;
         }
         Ok(self.state)
     }

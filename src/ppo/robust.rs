@@ -142,7 +142,9 @@ pub enum Variant {
     /// CartPole-v1's starts, no extras.
     Default,
     /// Training starts from `InitDist::widened_velocities(w)`.
-    Widened { w: f64 },
+    Widened {
+        w: f64,
+    },
     Curriculum(Curriculum),
     Push(Push),
 }

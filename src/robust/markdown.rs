@@ -74,7 +74,13 @@ pub fn section(rep: &RobustReport) -> String {
             p(&r.roa_ratio),
         );
     }
-    let _ = writeln!(w, "| LQR (bang-bang) | — | 0 | | {:.3} | 1.00× | | {:.3} | 1.00× | | 1.00 | | {} | |\n", l.theta_dot, l.x_dot, h.map(|j| l.failures[j].to_string()).unwrap_or_default());
+    let _ = writeln!(
+        w,
+        "| LQR (bang-bang) | — | 0 | | {:.3} | 1.00× | | {:.3} | 1.00× | | 1.00 | | {} | |\n",
+        l.theta_dot,
+        l.x_dot,
+        h.map(|j| l.failures[j].to_string()).unwrap_or_default()
+    );
 
     let _ = write!(w, "Failures out of {} episodes, initial velocities widened (median over seeds [95% CI]):\n\n| variant |", l.episodes);
     for x in &l.widths {
@@ -133,7 +139,9 @@ pub fn section(rep: &RobustReport) -> String {
         "\nEvaluation: {:.0} s wall on {} threads, load average at start {}.",
         rep.evaluation_wall_s,
         rep.threads,
-        rep.loadavg.map(|l| format!("{:.2} {:.2} {:.2}", l[0], l[1], l[2])).unwrap_or_else(|| "unknown".into())
+        rep.loadavg
+            .map(|l| format!("{:.2} {:.2} {:.2}", l[0], l[1], l[2]))
+            .unwrap_or_else(|| "unknown".into())
     );
     m
 }

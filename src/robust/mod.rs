@@ -75,7 +75,10 @@ pub fn dir(root: &Path) -> PathBuf {
 
 /// Where `robust.json` / `robust.md` go: beside the study root.
 pub fn report_dir(root: &Path) -> PathBuf {
-    root.parent().filter(|p| !p.as_os_str().is_empty()).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+    root.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
 }
 
 fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -> Result<usize> {
@@ -103,8 +106,11 @@ fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -
     runner::execute(trainer, Family::Discrete, &d, &prepared.todo, &ro)
 }
 
+/// One configuration's run records and its labelled checkpoints, both in seed order.
+type Loaded = (Vec<RunRecord>, Vec<(String, Policy)>);
+
 /// Records and checkpoints of one configuration on `seeds`, in seed order.
-fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Range<u64>) -> Result<(Vec<RunRecord>, Vec<(String, Policy)>)> {
+fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
     let d = dir(root);
     let mut records = Vec::new();
     let mut policies = Vec::new();
@@ -113,7 +119,9 @@ fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Ran
         let path = d.join(job.rel_path());
         match runner::existing(&d, Family::Discrete, &job) {
             Existing::Valid(r) => records.push(*r),
-            Existing::Missing => return Err(Error::invalid("robust study", format!("{} is missing", path.display()))),
+            Existing::Missing => {
+                return Err(Error::invalid("robust study", format!("{} is missing", path.display())))
+            }
             Existing::Corrupt(why) => return Err(Error::Corrupt { path, detail: why }),
         }
         let policy = crate::ppo::load_checkpoint(&path.with_extension("safetensors"))?;
@@ -122,7 +130,12 @@ fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Ran
     Ok((records, policies))
 }
 
-fn evaluate(lqr: &crate::lqr::BangBang, policies: &[(String, Policy)], o: &Options, out: &Path) -> Result<CompareReport> {
+fn evaluate(
+    lqr: &crate::lqr::BangBang,
+    policies: &[(String, Policy)],
+    o: &Options,
+    out: &Path,
+) -> Result<CompareReport> {
     let rep = compare::run(lqr, policies, &o.compare);
     crate::io::write_json(out, &rep)?;
     Ok(rep)
@@ -146,7 +159,8 @@ fn definitions(o: &compare::Options) -> Vec<String> {
 /// Train (resuming), evaluate and tabulate; writes every output file.
 pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
     let d = dir(&o.root);
-    let lqr = crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
+    let lqr =
+        crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
     let mut guarded = false;
     let start = std::time::Instant::now();
     let loadavg = (o.load)();
@@ -167,7 +181,9 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
             let rep = evaluate(&lqr, &policies, o, &d.join(&c.name).join("compare_search.json"))?;
             eval_s += t0.elapsed().as_secs_f64();
             let seeds = table::seed_figures(&records, &rep);
-            let col = |f: &dyn Fn(&table::SeedFigures) -> f64| crate::stats::median(&seeds.iter().map(f).collect::<Vec<_>>());
+            let col = |f: &dyn Fn(&table::SeedFigures) -> f64| {
+                crate::stats::median(&seeds.iter().map(f).collect::<Vec<_>>())
+            };
             scores.push(plan::CandidateScore {
                 config: c.name.clone(),
                 label: c.label.clone(),
@@ -206,7 +222,16 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
         eval_s += t0.elapsed().as_secs_f64();
         let l = lqr_fig.get_or_insert_with(|| table::lqr_figures(&rep)).clone();
         let seeds = table::seed_figures(&records, &rep);
-        let row = table::row(&spec.name, &spec.label, searched.clone(), seeds.clone(), base.as_deref(), &l, trainer.budget(), vi as u32);
+        let row = table::row(
+            &spec.name,
+            &spec.label,
+            searched.clone(),
+            seeds.clone(),
+            base.as_deref(),
+            &l,
+            trainer.budget(),
+            vi as u32,
+        );
         if base.is_none() {
             base = Some(seeds);
         }

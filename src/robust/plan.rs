@@ -50,7 +50,14 @@ pub struct Group {
 
 /// The searched variants.
 pub fn groups() -> Vec<Group> {
-    let cur = |step: f64| Curriculum { start: 0.05, step, cap: 2.5, threshold: 475.0, min_episodes: 8, window: 100 };
+    let cur = |step: f64| Curriculum {
+        start: 0.05,
+        step,
+        cap: 2.5,
+        threshold: 475.0,
+        min_episodes: 8,
+        window: 100,
+    };
     let push = |a: f64| Push { prob: 0.02, theta_dot: a, x_dot: a };
     vec![
         Group {

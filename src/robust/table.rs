@@ -139,7 +139,14 @@ fn measure(values: Vec<f64>, base: Option<&[f64]>, lqr: Option<f64>, higher_bett
     let vs_default = base.map(|b| Versus {
         permutation: stats::median_diff_test(&values, b, STATS_SEED, k + 1, stats::permutation::MC_RESAMPLES),
         ratio: (stats::median(b) != 0.0).then(|| {
-            stats::median_ratio_ci(&values, b, LEVEL, stats::bootstrap::BOOTSTRAP_REPLICATES, STATS_SEED, k + 2)
+            stats::median_ratio_ci(
+                &values,
+                b,
+                LEVEL,
+                stats::bootstrap::BOOTSTRAP_REPLICATES,
+                STATS_SEED,
+                k + 2,
+            )
         }),
     });
     Measure { ci, lqr, vs_lqr, verdict, vs_default, values }
@@ -195,6 +202,7 @@ pub fn headline_index(widths: &[f64]) -> Option<usize> {
 
 /// Build one row; `base` is the default variant's seeds (None for the default itself), `vi`
 /// numbers the resampling streams of this row.
+#[allow(clippy::too_many_arguments)]
 pub fn row(
     config: &str,
     label: &str,
@@ -217,20 +225,33 @@ pub fn row(
         steps(&seeds.iter().map(|s| s.nominal_steps).collect::<Vec<_>>(), budget, base_nom.as_deref(), k(0));
     let train_steps =
         steps(&seeds.iter().map(|s| s.train_steps).collect::<Vec<_>>(), budget, base_train.as_deref(), k(1));
-    let theta_dot =
-        measure(col(&seeds, &|s| s.theta_dot), bcol(&|s| s.theta_dot).as_deref(), Some(lqr.theta_dot), true, k(2));
-    let x_dot = measure(col(&seeds, &|s| s.x_dot), bcol(&|s| s.x_dot).as_deref(), Some(lqr.x_dot), true, k(3));
-    let roa_ratio = measure(col(&seeds, &|s| s.roa_ratio), bcol(&|s| s.roa_ratio).as_deref(), Some(1.0), true, k(4));
+    let theta_dot = measure(
+        col(&seeds, &|s| s.theta_dot),
+        bcol(&|s| s.theta_dot).as_deref(),
+        Some(lqr.theta_dot),
+        true,
+        k(2),
+    );
+    let x_dot =
+        measure(col(&seeds, &|s| s.x_dot), bcol(&|s| s.x_dot).as_deref(), Some(lqr.x_dot), true, k(3));
+    let roa_ratio =
+        measure(col(&seeds, &|s| s.roa_ratio), bcol(&|s| s.roa_ratio).as_deref(), Some(1.0), true, k(4));
     let failures: Vec<Measure> = (0..lqr.widths.len())
         .map(|j| {
             let f = move |s: &SeedFigures| s.failures[j] as f64;
-            measure(col(&seeds, &f), bcol(&f).as_deref(), Some(lqr.failures[j] as f64), false, k(5 + j as u32))
+            measure(
+                col(&seeds, &f),
+                bcol(&f).as_deref(),
+                Some(lqr.failures[j] as f64),
+                false,
+                k(5 + j as u32),
+            )
         })
         .collect();
     let headline_short =
         headline_index(&lqr.widths).map(|j| failures[j].verdict == Some(Verdict::Short)).unwrap_or(true);
-    let reaches_lqr = [&theta_dot, &x_dot, &roa_ratio].iter().all(|m| m.verdict != Some(Verdict::Short))
-        && !headline_short;
+    let reaches_lqr =
+        [&theta_dot, &x_dot, &roa_ratio].iter().all(|m| m.verdict != Some(Verdict::Short)) && !headline_short;
     let widths: Vec<f64> = seeds.iter().filter_map(|s| s.final_width).collect();
     Row {
         config: config.into(),
@@ -281,7 +302,8 @@ fn fmt_steps(s: &Steps) -> String {
 
 pub fn answer(rows: &[Row], lqr: &LqrFigures, budget: u64) -> Answer {
     let h = headline_index(&lqr.widths);
-    let variants_reaching_lqr: Vec<String> = rows.iter().filter(|r| r.reaches_lqr).map(|r| r.config.clone()).collect();
+    let variants_reaching_lqr: Vec<String> =
+        rows.iter().filter(|r| r.reaches_lqr).map(|r| r.config.clone()).collect();
     let mut checkpoints_reaching_lqr = Vec::new();
     for r in rows {
         for s in &r.seeds {
@@ -339,6 +361,28 @@ pub fn answer(rows: &[Row], lqr: &LqrFigures, budget: u64) -> Answer {
             hl(r),
             lqr_h,
             fmt_steps(&r.nominal_steps),
+        ));
+    }
+    if let Some(r) = rows.iter().find(|r| r.config == closest) {
+        let v = |m: &Measure| match m.verdict {
+            Some(Verdict::Exceeds) => "exceeds",
+            Some(Verdict::Matches) => "matches",
+            Some(Verdict::Short) => "short",
+            None => "—",
+        };
+        let n = r.seeds.len();
+        let count = |f: &dyn Fn(&SeedFigures) -> bool| r.seeds.iter().filter(|s| f(s)).count();
+        let best_roa = r.seeds.iter().map(|s| s.roa_ratio).fold(0.0, f64::max);
+        st.push_str(&format!(
+            "Against LQR its medians are: θ̇₀ {}, ẋ₀ {}, ROA {}, failures at w = 2.0 {}; of its {n} checkpoints, {} reach LQR's θ̇₀, {} its ẋ₀, {} its ROA area (best ratio {best_roa:.2}) and {} its failure count at w = 2.0. ",
+            v(&r.theta_dot),
+            v(&r.x_dot),
+            v(&r.roa_ratio),
+            h.map(|j| v(&r.failures[j])).unwrap_or("—"),
+            count(&|s| s.theta_dot >= lqr.theta_dot),
+            count(&|s| s.x_dot >= lqr.x_dot),
+            count(&|s| s.roa_ratio >= 1.0),
+            h.map(|j| count(&|s| s.failures[j] <= lqr.failures[j])).unwrap_or(0),
         ));
     }
     let n_ckpt: usize = rows.iter().map(|r| r.seeds.len()).sum();
