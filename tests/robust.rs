@@ -172,3 +172,25 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
 fn js<T: serde::Serialize>(v: &T) -> String {
     serde_json::to_string(v).unwrap()
 }
+
+#[test]
+fn robust_mode_refuses_the_continuous_family_as_a_usage_error() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["study", "--mode", "robust", "--family", "continuous", "--out", "/nonexistent/never-created"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("--mode robust") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    assert!(!std::path::Path::new("/nonexistent/never-created").exists());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["study", "--mode", "robust", "--shard", "0/2", "--out", "/nonexistent/never-created"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--shard"), "{err}");
+}

@@ -135,6 +135,12 @@ fn run_study(a: RunArgs) -> CliResult {
     let trainer = trainer_for(family, a.synthetic_trainer_not_ppo)?;
     let limit = polebench::guard::Limit::new(a.max_load)?;
     if matches!(a.mode, ModeArg::Robust) {
+        if shard.is_some() || a.synthetic_trainer_not_ppo {
+            return Err(CliError::Usage(
+                "--mode robust trains and compares in one process with PPO: no --shard, no synthetic trainer"
+                    .into(),
+            ));
+        }
         return super::study_robust::run(
             &a.out,
             family,
