@@ -21,10 +21,15 @@ fn p(m: &Measure) -> String {
     m.vs_default.as_ref().map(|v| p_value(v.permutation.p)).unwrap_or_else(|| "—".into())
 }
 
+/// A label safe inside a Markdown table cell (labels may hold `|Δθ̇|`).
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
 fn label(r: &Row) -> String {
     match &r.searched {
-        Some(s) => format!("{} (adopted by the {s} search)", r.label),
-        None => r.label.clone(),
+        Some(s) => format!("{} (adopted by the {s} search)", cell(&r.label)),
+        None => cell(&r.label),
     }
 }
 
@@ -125,7 +130,12 @@ pub fn section(rep: &RobustReport) -> String {
             let _ = writeln!(
                 w,
                 "| {}{mark} | {}/{} | {:.2} | {:.3} | {:.3} |",
-                c.label, c.nominal_solved, c.seeds, c.roa_ratio_median, c.theta_dot_median, c.x_dot_median
+                cell(&c.label),
+                c.nominal_solved,
+                c.seeds,
+                c.roa_ratio_median,
+                c.theta_dot_median,
+                c.x_dot_median
             );
         }
         let _ = writeln!(w);
@@ -166,6 +176,11 @@ pub fn splice(summary: &str, section: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pipes_in_labels_do_not_split_table_cells() {
+        assert_eq!(cell("|Δθ̇| ≤ 1"), "\\|Δθ̇\\| ≤ 1");
+    }
 
     #[test]
     fn splice_replaces_only_the_robust_section() {
