@@ -24,6 +24,11 @@ pub enum Stream {
     Eval(u32),
     /// Action sampling in episode `i` of a stochastic-policy basin estimate (`compare`).
     BasinSampling(u32),
+    /// Robust training's nominal check: `0` draws its fixed start states, `1 + u` samples the
+    /// actions of the check after update `u`.
+    NominalCheck(u32),
+    /// Robust training's random pushes on environment `i` of a vectorised rollout.
+    Push(u32),
 }
 
 impl Stream {
@@ -37,6 +42,8 @@ impl Stream {
             Stream::Stats(i) => (3 << 32) | u64::from(i),
             Stream::Eval(i) => (4 << 32) | u64::from(i),
             Stream::BasinSampling(i) => (5 << 32) | u64::from(i),
+            Stream::NominalCheck(i) => (6 << 32) | u64::from(i),
+            Stream::Push(i) => (7 << 32) | u64::from(i),
         }
     }
 }

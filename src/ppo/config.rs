@@ -100,6 +100,14 @@ pub struct Config {
     /// checkpoints and run files holding them) written before engines existed are unchanged.
     #[serde(skip_serializing_if = "Engine::is_rust")]
     pub engine: Engine,
+    /// Robust training (see [`super::robust`]): each absent by default and then left out of the
+    /// serialised config, so default runs and their checkpoints are byte-for-byte unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curriculum: Option<super::robust::Curriculum>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub push: Option<super::robust::Push>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nominal_check: Option<super::robust::NominalCheck>,
 }
 
 impl Default for Config {
@@ -134,6 +142,9 @@ impl Default for Config {
             integrator: Integrator::Explicit,
             max_episode_steps: crate::plant::env::MAX_EPISODE_STEPS,
             engine: Engine::Rust,
+            curriculum: None,
+            push: None,
+            nominal_check: None,
         }
     }
 }
@@ -312,6 +323,15 @@ impl Config {
                     ));
                 }
             }
+        }
+        if let Some(c) = &self.curriculum {
+            c.validate()?;
+        }
+        if let Some(p) = &self.push {
+            p.validate()?;
+        }
+        if let Some(n) = &self.nominal_check {
+            n.validate()?;
         }
         if let InitDist::Fixed(s) = &self.init {
             if s.iter().any(|v| !v.is_finite()) {

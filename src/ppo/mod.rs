@@ -10,6 +10,7 @@ pub mod engine;
 pub mod gae;
 pub mod head;
 pub mod metrics;
+pub mod robust;
 pub mod rollout;
 pub mod train;
 pub mod update;

@@ -38,6 +38,8 @@ pub enum Mode {
     Ablations,
     Aa,
     All,
+    /// The robust-training study (`polebench::robust`); the ordinary plan has none of its runs.
+    Robust,
 }
 
 /// Everything the study varies about a training run. The trainer maps it onto its own config.
@@ -61,6 +63,9 @@ pub struct ConfigSpec {
     /// every configuration that does not set it, so older files still match their plan entry).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub tanh_squash: bool,
+    /// Robust-training variant (`polebench study --mode robust` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::ppo::robust::Variant>,
 }
 
 /// Seed ranges, disjoint by construction.
@@ -84,6 +89,7 @@ fn spec(name: &str, label: &str, lr: f64, epochs: u32, minibatches: u32) -> Conf
         no_clip: false,
         no_multi_epoch: false,
         tanh_squash: false,
+        robust: None,
     }
 }
 

@@ -1,0 +1,196 @@
+//! Robust training at tiny budgets: the default run is byte-for-byte what it was before the
+//! extras existed, the nominal check observes without disturbing, the curriculum and pushes do
+//! what their rules say and are deterministic.
+
+use polebench::ppo::robust::{Curriculum, NominalCheck, Push};
+use polebench::ppo::{self, checkpoint_bytes, Config};
+
+fn sha256(bytes: &[u8]) -> String {
+    // coreutils' sha256sum: an implementation independent of this crate
+    let path = std::env::temp_dir().join(format!("polebench-robust-pin-{}", std::process::id()));
+    std::fs::write(&path, bytes).unwrap();
+    let out = std::process::Command::new("sha256sum").arg(&path).output().expect("sha256sum runs");
+    std::fs::remove_file(&path).unwrap();
+    String::from_utf8(out.stdout).unwrap().split_whitespace().next().unwrap().to_string()
+}
+
+/// `polebench train --seed 0 --budget 8192` on main before robust training was added
+/// (commit 8695044): the safetensors file's sha256.
+const PINNED_DEFAULT_8192_SEED0: &str = "ee6d42e015f589f1ccedd7bc69c03b301ab68e28d53355b930eb649de515c0a5";
+
+#[test]
+fn default_checkpoint_is_pinned_and_the_nominal_check_changes_no_weight() {
+    let base = Config { budget: 8192, ..Config::default() };
+    let a = ppo::train(&base, 0).unwrap();
+    let bytes = checkpoint_bytes(a.policy.as_ref().unwrap()).unwrap();
+    assert_eq!(sha256(&bytes), PINNED_DEFAULT_8192_SEED0);
+    assert!(a.robust.is_none());
+    assert!(!serde_json::to_string(&a.config).unwrap().contains("nominal_check"));
+
+    let checked = Config { nominal_check: Some(NominalCheck::default()), ..base.clone() };
+    let b = ppo::train(&checked, 0).unwrap();
+    let t = b.robust.as_ref().unwrap();
+    assert_eq!(t.nominal_check_means.len(), b.updates.min(t.nominal_check_means.len()));
+    assert!(!t.nominal_check_means.is_empty() && t.nominal_check_env_steps > 0);
+    // the same weights: only the config inside the checkpoint differs
+    let mut p = b.policy.clone().unwrap();
+    p.config.nominal_check = None;
+    assert_eq!(checkpoint_bytes(&p).unwrap(), bytes);
+    assert_eq!(a.steps_to_threshold, b.steps_to_threshold);
+    assert_eq!(a.greedy_eval_returns, b.greedy_eval_returns);
+}
+
+#[test]
+fn curriculum_and_pushes_follow_their_rules_and_are_deterministic() {
+    let cfg = Config {
+        budget: 12 * 1024,
+        eval_episodes: 3,
+        // a low bar, so that this short run exercises raises
+        curriculum: Some(Curriculum { threshold: 20.0, min_episodes: 4, ..Curriculum::default() }),
+        push: Some(Push { prob: 0.05, theta_dot: 0.5, x_dot: 0.2 }),
+        nominal_check: Some(NominalCheck { episodes: 4, threshold: 475.0 }),
+        ..Config::default()
+    };
+    let a = ppo::train(&cfg, 5).unwrap();
+    let b = ppo::train(&cfg, 5).unwrap();
+    assert_eq!(a.deterministic_json(), b.deterministic_json());
+    let t = a.robust.as_ref().unwrap();
+    assert_eq!(t.width.len(), a.updates);
+    assert_eq!(t.width[0], 0.05);
+    assert!(t.width.windows(2).all(|w| w[1] >= w[0]), "{:?}", t.width);
+    assert!(!t.raises.is_empty(), "no raise at threshold 20: {:?}", t.width);
+    for &(u, _, w) in &t.raises {
+        // each raise is one step, in force from the next update's rollout on
+        assert!((w - (t.width[u - 1] + 0.25)).abs() < 1e-12 || w == 2.0, "{:?}", t.raises);
+        if u < t.width.len() {
+            assert_eq!(t.width[u], w);
+        }
+    }
+    // about prob × (non-terminal steps); every step but ≤ episodes terminal ones qualifies
+    let expected = 0.05 * (a.env_steps - a.episodes) as f64;
+    assert!(
+        (t.pushes as f64 - expected).abs() < 5.0 * expected.sqrt(),
+        "{} pushes, expected ≈ {expected}",
+        t.pushes
+    );
+    // the default training log still runs, on the training distribution
+    assert_eq!(a.metrics.len(), a.updates);
+    let c = ppo::train(&Config { push: None, ..cfg.clone() }, 5).unwrap();
+    assert_eq!(c.robust.as_ref().unwrap().pushes, 0);
+    assert_ne!(c.deterministic_json(), a.deterministic_json());
+}
+
+#[test]
+fn bad_robust_keys_are_refused_with_their_name() {
+    for (text, needle) in [
+        ("[push]\nprob = 1.5\ntheta_dot = 1.0\nx_dot = 0.0", "push.prob"),
+        ("[curriculum]\nstart = 0.05\nstep = 0.0\ncap = 2.0\nthreshold = 475.0\nmin_episodes = 16\nwindow = 100", "curriculum.step"),
+        ("[nominal_check]\nepisodes = 0\nthreshold = 475.0", "nominal_check.episodes"),
+        ("[push]\nprob = 0.1\ntheta_dot = 1.0\nx_dot = 0.0\nforce = 3", "force"),
+    ] {
+        let e = Config::from_toml(text, "t").unwrap_err().to_string();
+        assert!(e.contains(needle), "{text}: {e}");
+    }
+}
+
+#[test]
+fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measured() {
+    use polebench::robust;
+    use polebench::study::PpoTrainer;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let root =
+        std::env::temp_dir().join(format!("polebench-robust-e2e-{}", std::process::id())).join("study");
+    let _ = std::fs::remove_dir_all(root.parent().unwrap());
+    let trainer = PpoTrainer { base: Config { budget: 1024, eval_episodes: 3, ..Config::default() } };
+    let mut compare = robust::compare_options();
+    compare.nominal_episodes = 4;
+    compare.widened_episodes = 6;
+    compare.grid_spacing = 0.5;
+    compare.roa.points = 5;
+    compare.stochastic.episodes = 2;
+    compare.stochastic.iterations = 3;
+    let guards = AtomicUsize::new(0);
+    let guard = || {
+        guards.fetch_add(1, Ordering::SeqCst);
+        Ok(())
+    };
+    let opts = robust::Options {
+        root: root.clone(),
+        jobs: 2,
+        force: false,
+        progress: false,
+        load: &|| None,
+        before_training: &guard,
+        say: &|_| {},
+        compare,
+    };
+    let a = robust::run(&trainer, &opts).unwrap();
+    assert_eq!(guards.load(Ordering::SeqCst), 1, "the guard runs once, before the first training");
+    assert_eq!(a.rows.len(), 6);
+    assert_eq!(a.rows[0].config, "default");
+    assert!(a.rows[0].theta_dot.vs_default.is_none());
+    assert!(a.rows[1..].iter().all(|r| r.theta_dot.vs_default.is_some() && r.seeds.len() == 16));
+    assert_eq!(a.search.len(), 6);
+    assert_eq!(a.search.iter().filter(|c| c.adopted).count(), 2);
+    // LQR's figures here are the bisection's, independent of any policy
+    let lqr =
+        polebench::lqr::design(&polebench::plant::Params::default(), &polebench::lqr::Weights::identity())
+            .bang_bang();
+    let p = polebench::plant::Params::default();
+    let ex = polebench::plant::Integrator::Explicit;
+    let lb = polebench::basin::bisect_study(&lqr, &p, ex, polebench::basin::Axis::ThetaDot);
+    assert_eq!(Some(a.lqr.theta_dot), lb.critical);
+    // a table value re-measured on the checkpoint file directly
+    let dir = robust::dir(&root);
+    let ck = polebench::ppo::load_checkpoint(&dir.join("widened_w1").join("seed3.safetensors")).unwrap();
+    let b = polebench::basin::bisect_study(&ck, &p, ex, polebench::basin::Axis::XDot);
+    assert_eq!(a.rows[2].x_dot.values[3], b.critical.unwrap_or(0.0));
+    let w = polebench::basin::widened_sweep(&ck, &p, ex, 2.0, 6, 0);
+    let j = robust::table::headline_index(&a.lqr.widths).unwrap();
+    assert_eq!(a.rows[2].failures[j].values[3], w.failures as f64);
+    // files: per-variant comparisons, robust.json/md beside the root, the summary section
+    let rd = robust::report_dir(&root);
+    assert!(dir.join("default").join("compare.json").is_file());
+    let md = std::fs::read_to_string(rd.join("robust.md")).unwrap();
+    assert!(md.contains("**Answer.**") && md.contains(&a.answer.statement));
+    let summary = std::fs::read_to_string(root.join("discrete").join("summary.md")).unwrap();
+    assert!(summary.contains("## Robust policies"));
+    // resume: nothing trains, the same table
+    let again = robust::run(&trainer, &opts).unwrap();
+    assert_eq!(guards.load(Ordering::SeqCst), 1);
+    assert_eq!(js(&again.rows), js(&a.rows));
+    assert_eq!(again.answer, a.answer);
+    // robust.json reads back (no NaN turned into null)
+    let back: robust::RobustReport = polebench::io::read_json(&rd.join("robust.json")).unwrap();
+    assert_eq!(js(&back.rows), js(&a.rows));
+    let summary2 = std::fs::read_to_string(root.join("discrete").join("summary.md")).unwrap();
+    assert_eq!(summary2.matches("## Robust policies").count(), 1);
+    std::fs::remove_dir_all(root.parent().unwrap()).unwrap();
+}
+
+/// JSON text of a value, to compare tables exactly.
+fn js<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string(v).unwrap()
+}
+
+#[test]
+fn robust_mode_refuses_the_continuous_family_as_a_usage_error() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["study", "--mode", "robust", "--family", "continuous", "--out", "/nonexistent/never-created"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("--mode robust") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    assert!(!std::path::Path::new("/nonexistent/never-created").exists());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["study", "--mode", "robust", "--shard", "0/2", "--out", "/nonexistent/never-created"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--shard"), "{err}");
+}
