@@ -50,6 +50,24 @@ impl From<polebench::Error> for CliError {
 
 pub type CliResult = Result<(), CliError>;
 
+/// The load guard's flags, shared by every command that trains.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct LoadArgs {
+    /// Refuse to start above this 1-minute load average (default: half the cores).
+    #[arg(long)]
+    pub max_load: Option<f64>,
+    /// Start whatever the load.
+    #[arg(long)]
+    pub ignore_load: bool,
+}
+
+impl LoadArgs {
+    /// Refuse (with the load and the busiest process) or return the load average at start.
+    pub fn guard(&self) -> Result<Option<[f64; 3]>, CliError> {
+        Ok(polebench::guard::guard(polebench::guard::Limit::new(self.max_load)?, self.ignore_load)?)
+    }
+}
+
 #[derive(Parser)]
 #[command(name = "polebench", version, about = "PPO against LQR on the cart-pole, measured")]
 pub struct Cli {

@@ -43,12 +43,8 @@ struct RunArgs {
     /// Recompute runs whose files already exist.
     #[arg(long)]
     force: bool,
-    /// Refuse to start above this 1-minute load average (default: half the cores).
-    #[arg(long)]
-    max_load: Option<f64>,
-    /// Start whatever the load.
-    #[arg(long)]
-    ignore_load: bool,
+    #[command(flatten)]
+    load: super::LoadArgs,
     /// Environment steps per run (default: the study's 150 000). A study directory never mixes
     /// budgets: give a smaller one its own --out (as `reproduce --quick` does).
     #[arg(long)]
@@ -164,7 +160,7 @@ fn run_study(a: RunArgs) -> CliResult {
     }
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
     let trainer = trainer_for(family, a.synthetic_trainer_not_ppo, a.engine, a.budget)?;
-    let limit = polebench::guard::Limit::new(a.max_load)?;
+    let limit = polebench::guard::Limit::new(a.load.max_load)?;
     if matches!(a.mode, ModeArg::Robust) {
         if shard.is_some() || a.synthetic_trainer_not_ppo {
             return Err(CliError::Usage(
@@ -177,7 +173,7 @@ fn run_study(a: RunArgs) -> CliResult {
             family,
             a.jobs,
             a.force,
-            a.ignore_load,
+            a.load.ignore_load,
             limit,
             trainer.as_ref(),
         );
@@ -193,7 +189,7 @@ fn run_study(a: RunArgs) -> CliResult {
     }
     // the guard only matters if something will train, and a refusal creates nothing on disk
     let start_load =
-        if prepared.todo.is_empty() { None } else { polebench::guard::guard(limit, a.ignore_load)? };
+        if prepared.todo.is_empty() { None } else { polebench::guard::guard(limit, a.load.ignore_load)? };
     runner::check_writable(&dir)?;
     let shard_note = shard.map(|s| format!(" (shard {}/{})", s.index, s.count)).unwrap_or_default();
     println!(

@@ -50,12 +50,8 @@ pub struct Args {
     /// Overwrite a finished run of the same seed in --out.
     #[arg(long)]
     force: bool,
-    /// Refuse to start above this 1-minute load average (default: half the cores).
-    #[arg(long)]
-    max_load: Option<f64>,
-    /// Start whatever the load.
-    #[arg(long)]
-    ignore_load: bool,
+    #[command(flatten)]
+    load: super::LoadArgs,
     /// Print {"seed","steps_to_threshold","solved","greedy_eval_mean","env_steps","wall_s","checkpoint"}
     /// (continuous runs add "final_sigma" and "saturation").
     #[arg(long)]
@@ -131,7 +127,7 @@ pub fn run(args: Args) -> CliResult {
         )));
     }
     // Like every entry point that trains: refuse on a busy machine unless told otherwise.
-    polebench::guard::guard(polebench::guard::Limit::new(args.max_load)?, args.ignore_load)?;
+    args.load.guard()?;
     let run = ppo::train(&cfg, args.seed)?;
     let paths = ppo::write_run(&args.out, &run)?;
     if run.clip_never_engaged {
