@@ -11,7 +11,7 @@ pub mod sections;
 pub mod sources;
 
 use load::Loaded;
-use sections::{absent, checks, compare, lqr, study};
+use sections::{absent, checks, compare, lqr, robust, study};
 use sources::*;
 use std::path::Path;
 
@@ -36,10 +36,8 @@ pub fn build(runs: &Path) -> String {
         section(&CONTINUOUS, load::study(runs, CONTINUOUS.file), &|d| {
             study::configs(d, CONTINUOUS.command, "continuous", "Steps to threshold, continuous")
         }),
-        section(&COMPARE, load::json(runs, COMPARE.file), &|d| {
-            compare::render(d, COMPARE.id, COMPARE.command)
-        }),
-        section(&ROBUST, load::json(runs, ROBUST.file), &|d| compare::render(d, ROBUST.id, ROBUST.command)),
+        section(&COMPARE, load::json(runs, COMPARE.file), &|d| compare::render(d, COMPARE.command)),
+        section(&ROBUST, load::json(runs, ROBUST.file), &|d| robust::render(d, ROBUST.command)),
         section(&DEMO, load::svgs(runs, DEMO.file), &|d| {
             sections::demo::render(d, load::json(runs, "demo/picks.json").value().0)
         }),

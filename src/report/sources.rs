@@ -46,8 +46,12 @@ pub const CONTINUOUS: Source = Source {
 };
 pub const COMPARE: Source =
     Source { id: "compare", heading: "LQR against PPO", file: "compare.json", command: "polebench compare" };
-pub const ROBUST: Source =
-    Source { id: "robust", heading: "Robustness", file: "robust.json", command: "polebench compare" };
+pub const ROBUST: Source = Source {
+    id: "robust",
+    heading: "Robustness",
+    file: "robust.json",
+    command: "polebench study --mode robust",
+};
 pub const DEMO: Source = Source {
     id: "demo",
     heading: "Three controllers, one disturbance",

@@ -5,6 +5,7 @@
 pub mod dots;
 pub mod heatmap;
 pub mod lines;
+pub mod spread;
 pub mod survival;
 
 use plotters::style::RGBColor;

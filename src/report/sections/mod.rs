@@ -8,6 +8,7 @@ pub mod compare;
 pub mod demo;
 pub mod energy;
 pub mod lqr;
+pub mod robust;
 pub mod shapes;
 pub mod study;
 
