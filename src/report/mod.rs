@@ -34,7 +34,7 @@ pub fn build(runs: &Path) -> String {
             study::configs(d, ABLATIONS.command, "ablations", "Steps to threshold, ablations")
         }),
         section(&CONTINUOUS, load::study(runs, CONTINUOUS.file), &|d| {
-            study::configs(d, CONTINUOUS.command, "continuous", "Steps to threshold, continuous")
+            study::continuous(d, load::study(runs, SEEDS.file).value().0, CONTINUOUS.command)
         }),
         section(&COMPARE, load::json(runs, COMPARE.file), &|d| compare::render(d, COMPARE.command)),
         section(&ROBUST, load::json(runs, ROBUST.file), &|d| robust::render(d, ROBUST.command)),

@@ -262,9 +262,107 @@ pub fn configs(doc: Option<Value>, command: &str, id: &str, title: &str) -> Stri
     if g.is_empty() && rows.is_empty() {
         return html::no_data(command);
     }
+    missing_note(&doc) + &ablation_table(&rows) + &figures_for(g, budget(&doc), id, title)
+}
+
+/// How an `extra_medians` key reads in a column heading.
+fn extra_label(k: &str) -> String {
+    match k {
+        "final_sigma" => "final σ".into(),
+        "saturation" => "saturation fraction".into(),
+        "greedy_eval_min" => "greedy eval min".into(),
+        other => other.replace('_', " "),
+    }
+}
+
+/// The continuous study: its ablation table and the action-head variants (tanh squash, …)
+/// with their final σ and saturation, the baseline beside the discrete family's baseline
+/// (`discrete` = the discrete study, when there is one), and figures over every configuration.
+pub fn continuous(doc: Option<Value>, discrete: Option<Value>, command: &str) -> String {
+    let Some(doc) = doc else { return html::no_data(command) };
+    let rows = |k: &str| {
+        doc.pointer(&format!("/summary/{k}")).and_then(Value::as_array).cloned().unwrap_or_default()
+    };
+    let (ablations, variants) = (rows("ablations"), rows("variants"));
+    let mut order: Vec<(String, String)> = Vec::new();
+    for r in ablations.iter().chain(&variants) {
+        let c = (s(r, "config"), s(r, "label"));
+        if !order.contains(&c) {
+            order.push(c);
+        }
+    }
+    if order.is_empty() {
+        order = std::iter::once(plan::baseline(Family::Continuous))
+            .chain(plan::ablation_configs(Family::Continuous))
+            .map(|c| (c.name, c.label))
+            .collect();
+    }
+    let g = groups(&doc, &order, &STUDY_SEEDS);
+    if g.is_empty() && ablations.is_empty() && variants.is_empty() {
+        return html::no_data(command);
+    }
+    let mut out = missing_note(&doc);
+    let base = |d: &Value, fam: &str| -> Option<Vec<String>> {
+        let st = d.pointer("/summary/seeds").filter(|v| !v.is_null())?;
+        Some(vec![
+            fam.into(),
+            s(st, "config"),
+            solved(st),
+            median(st),
+            iqr(st),
+            steps(st, "iqm"),
+            p(st, "/greedy_eval_median"),
+            p(st, "/greedy_eval_worst"),
+            p(st, "/extra_medians/final_sigma"),
+            p(st, "/extra_medians/saturation"),
+        ])
+    };
+    let pair: Vec<Vec<String>> =
+        [discrete.as_ref().and_then(|d| base(d, "discrete")), base(&doc, "continuous")]
+            .into_iter()
+            .flatten()
+            .collect();
+    if !pair.is_empty() {
+        out += "<h3>baselines: discrete against continuous actions</h3>";
+        out += &html::table(
+            &[
+                "family",
+                "config",
+                "solved",
+                "median steps",
+                "IQR",
+                "IQM",
+                "greedy eval median",
+                "greedy eval worst",
+                "median final σ",
+                "median saturation",
+            ],
+            &pair,
+        );
+        if pair.len() < 2 {
+            out += "<p class=\"notrun\">no discrete seed study yet to set beside it: run <code>polebench study --mode seeds</code></p>";
+        }
+    }
+    if !ablations.is_empty() {
+        out += "<h3>ablations</h3>";
+        out += &ablation_table(&ablations);
+    }
+    if !variants.is_empty() {
+        out += "<h3>action-head variants</h3>";
+        out += &ablation_table(&variants);
+    }
+    out + &figures_for(g, budget(&doc), "continuous", "Steps to threshold, continuous")
+}
+
+/// An ablation (or variant) table: the study's columns, then `median <k>` for every
+/// `extra_medians` key (final σ, saturation, … for the continuous family).
+fn ablation_table(rows: &[Value]) -> String {
+    if rows.is_empty() {
+        return String::new();
+    }
     // Family-specific columns (final σ, saturation, …), minus the ones every family has.
     let mut extra: Vec<String> = Vec::new();
-    for r in &rows {
+    for r in rows {
         for k in r.get("extra_medians").and_then(Value::as_object).into_iter().flatten().map(|(k, _)| k) {
             if !extra.contains(k) {
                 extra.push(k.clone());
@@ -285,7 +383,7 @@ pub fn configs(doc: Option<Value>, command: &str, id: &str, title: &str) -> Stri
     .iter()
     .map(|c| c.to_string())
     .collect();
-    cols.extend(extra.iter().map(|k| format!("median {k}")));
+    cols.extend(extra.iter().map(|k| format!("median {}", extra_label(k))));
     let table: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
@@ -309,11 +407,7 @@ pub fn configs(doc: Option<Value>, command: &str, id: &str, title: &str) -> Stri
         })
         .collect();
     let cols: Vec<&str> = cols.iter().map(String::as_str).collect();
-    let mut out = missing_note(&doc);
-    if !table.is_empty() {
-        out += &html::table(&cols, &table);
-    }
-    out + &figures_for(g, budget(&doc), id, title)
+    html::table(&cols, &table)
 }
 
 #[cfg(test)]
@@ -342,14 +436,44 @@ mod tests {
                 ]}
         });
         let a = configs(Some(doc.clone()), "cmd", "ablations", "t");
-        assert!(
-            a.contains("<th>median final_sigma</th>") && a.contains("1.50 – 2.00") && a.contains("0.0286")
-        );
+        assert!(a.contains("<th>median final σ</th>") && a.contains("1.50 – 2.00") && a.contains("0.0286"));
         assert!(a.contains("data-figure=\"ablations-dots\"") && a.contains("data-figure=\"ablations-km\""));
         let s = seeds(Some(doc.clone()), "cmd");
         assert!(s.contains("501") && s.contains("data-figure=\"seeds-km\""));
         let q = search(Some(doc), "cmd");
         assert!(q.contains("adopted") && q.contains("data-figure=\"search-dots\""));
         assert!(seeds(None, "cmd").contains("nodata"));
+    }
+
+    #[test]
+    fn continuous_shows_sigma_saturation_variants_and_the_discrete_baseline() {
+        let row = |config: &str, sigma: f64| {
+            json!({"config": config, "label": config, "runs": 2, "solved": 2, "median_display": "700", "ratio_display": "1.00×",
+                   "extra_medians": {"final_sigma": sigma, "saturation": 0.0068}})
+        };
+        let seeds_of = |fam: &str, med: &str| {
+            json!({"family": fam, "budget": 1000, "seeds": {"config": "baseline", "runs": 2, "solved": 2, "median_display": med,
+                   "extra_medians": {"final_sigma": 0.143, "saturation": 0.0068}}})
+        };
+        let mut cont = json!({
+            "configs": {"baseline": [run("baseline", 0, Some(700)), run("baseline", 1, Some(710))],
+                        "tanh_squash": [run("tanh_squash", 0, Some(800))]},
+            "summary": seeds_of("continuous", "705"),
+        });
+        cont["summary"]["ablations"] = json!([row("baseline", 0.143)]);
+        cont["summary"]["variants"] = json!([row("baseline", 0.143), row("tanh_squash", 0.116)]);
+        let disc = json!({"configs": {}, "summary": seeds_of("discrete", "62064")});
+        let c = continuous(Some(cont.clone()), Some(disc), "cmd");
+        assert!(c.contains("<th>median final σ</th>") && c.contains("<th>median saturation fraction</th>"));
+        assert!(c.contains("action-head variants") && c.contains("tanh_squash") && c.contains("0.116"));
+        assert!(
+            c.contains("discrete against continuous") && c.contains("62\u{2009}064") && c.contains("705")
+        );
+        assert!(
+            c.contains("data-figure=\"continuous-dots\"") && c.contains("(1/1)"),
+            "tanh_squash drawn too"
+        );
+        assert!(continuous(Some(cont), None, "cmd").contains("no discrete seed study yet"));
+        assert!(continuous(None, None, "cmd").contains("nodata"));
     }
 }
