@@ -57,29 +57,39 @@ fn real_schema_runs(dir: &Path) {
         let path = dir.join(format!("study/discrete/baseline/seed{seed}.safetensors"));
         std::fs::write(path, polebench::ppo::checkpoint_bytes(&policy).unwrap()).unwrap();
     }
-    let xs: Vec<f64> = (0..21).map(|i| i as f64 * 0.15).collect();
-    let ys: Vec<f64> = (0..17).map(|i| i as f64 * 0.2).collect();
-    let survive = |a: f64, b: f64| -> Vec<Vec<bool>> {
-        ys.iter().map(|y| xs.iter().map(|x| (x / a).powi(2) + (y / b).powi(2) < 1.0).collect()).collect()
-    };
-    let widths = [0.5, 1.0, 1.5, 2.0, 2.5];
-    let sweep = |k: f64| {
-        widths
-            .iter()
-            .map(|w| json!({"width": w, "episodes": 200, "lqr": (k * w * w) as u64, "ppo_median": (40.0 * w) as u64}))
-            .collect::<Vec<_>>()
-    };
-    write(
-        &dir.join("compare.json"),
-        &json!({
-            "per_seed": [{"seed": 3, "critical_theta_dot": 0.8}, {"seed": 5, "critical_theta_dot": 1.4}],
-            "widened": sweep(10.0),
-            "ppo_basin": {"x_label": "θ̇₀ (rad/s)", "y_label": "ẋ₀ (m/s)", "xs": xs, "ys": ys, "survive": survive(1.08, 0.82)}
-        }),
-    );
-    write(&dir.join("robust.json"), &json!({"mass_sweep": sweep(4.0)}));
+    // The real comparison on the two untrained checkpoints (coarse ROA grid to stay fast).
+    polebench(&["compare", "--runs", ".", "--seeds", "3,5", "--roa-points", "11"], dir);
+    write(&dir.join("robust.json"), &robust_fixture());
     let lines = polebench::report::demo::write(dir).unwrap();
     assert_eq!(lines.len(), 3, "{lines:?}");
+}
+
+/// `robust.json` as `polebench study --mode robust` writes it (format `polebench-robust-1`), two
+/// variants, only the fields the report reads plus a few beside them.
+fn robust_fixture() -> serde_json::Value {
+    let widths = [0.5, 1.0, 1.5, 2.0, 2.5];
+    let measure = |median: f64, lqr: f64, verdict: &str| {
+        json!({"ci": {"median": median, "low": 0.9 * median, "high": 1.1 * median, "level": 0.95, "replicates": 10000},
+               "lqr": lqr, "vs_lqr": [median / lqr, 0.9 * median / lqr, 1.1 * median / lqr], "verdict": verdict,
+               "vs_default": {"permutation": {"observed_diff": 0.1, "p": 0.03, "method": "monte_carlo", "draws": 100000, "extreme": 2999}, "ratio": null},
+               "values": [median, median]})
+    };
+    let row = |config: &str, label: &str, k: f64| {
+        json!({"config": config, "label": label, "searched": null,
+               "nominal_steps": {"solved": 2, "runs": 2, "median_display": "18432",
+                                 "measure": {"ci": {"median": 18432.0, "low": 16384.0, "high": 20480.0}, "lqr": null, "vs_lqr": null, "verdict": null, "vs_default": null, "values": []}},
+               "theta_dot": measure(2.17 * k, 2.17, "short"), "x_dot": measure(2.44 * k, 2.44, "short"),
+               "roa_ratio": measure(k, 1.0, "short"),
+               "failures": widths.iter().map(|w| measure(60.0 * w / k, 16.0 * w * w, "short")).collect::<Vec<_>>(),
+               "reaches_lqr": false, "seeds": []})
+    };
+    json!({"format": "polebench-robust-1", "trainer": "ppo", "budget": 150000, "definitions": ["intervals: bootstrap"],
+           "lqr": {"theta_dot": 2.17, "x_dot": 2.44, "roa_points": 321, "roa_area": 20.06, "widths": widths,
+                   "failures": widths.iter().map(|w| (16.0 * w * w) as u64).collect::<Vec<_>>(), "episodes": 200},
+           "search": [], "rows": [row("default", "default starts", 0.5), row("push_a1", "pushes", 0.9)],
+           "answer": {"variants_reaching_lqr": [], "checkpoints_reaching_lqr": [], "closest": "push_a1",
+                      "statement": "No learned variant reaches LQR's basin. Closest: `push_a1`."},
+           "roa_points": 41, "evaluation_wall_s": 1.0, "threads": 1, "loadavg": null})
 }
 
 const EXPECTED: &[&str] = &[
@@ -92,9 +102,13 @@ const EXPECTED: &[&str] = &[
     "ablations-km",
     "continuous-dots",
     "continuous-km",
-    "compare-width-widened",
-    "compare-roa-ppo_basin",
-    "robust-width-mass_sweep",
+    "compare-widened",
+    "compare-spread",
+    "compare-roa-lqr",
+    "compare-roa-worst",
+    "compare-roa-median",
+    "compare-roa-best",
+    "robust-widened",
     "demo-lqr",
     "demo-ppo_worst",
     "demo-ppo_best",

@@ -39,8 +39,24 @@ pub struct Picks {
 }
 
 /// Per-seed critical θ̇₀ from `compare.json`, if it has them: any array of objects each with a
-/// `seed` and a numeric `critical_theta_dot` (or `theta_dot`, or `theta_dot.critical`).
+/// `seed` and a numeric `critical_theta_dot` (or `theta_dot`, or `theta_dot.critical`); the
+/// compare file's own `critical.theta_dot.ppo` first.
 pub fn from_compare(doc: &Value) -> Option<Vec<SeedCritical>> {
+    // `polebench-compare-1`: `critical.theta_dot.ppo[]` = {seed, critical, …}.
+    if let Some(rows) = doc.pointer("/critical/theta_dot/ppo").and_then(Value::as_array) {
+        let seeds: Option<Vec<SeedCritical>> = rows
+            .iter()
+            .map(|r| {
+                Some(SeedCritical {
+                    seed: r.get("seed")?.as_u64()?,
+                    critical_theta_dot: r.get("critical")?.as_f64()?,
+                })
+            })
+            .collect();
+        if let Some(s) = seeds.filter(|s| s.len() >= 2) {
+            return Some(s);
+        }
+    }
     let crit = |r: &Value| {
         r.get("critical_theta_dot")
             .and_then(Value::as_f64)
@@ -161,5 +177,9 @@ mod tests {
         assert_eq!(s.len(), 3);
         assert_eq!(s[1], SeedCritical { seed: 1, critical_theta_dot: 2.4 });
         assert!(from_compare(&json!({"rows": [{"seed": 0}]})).is_none());
+        // The real compare file: critical.theta_dot.ppo, not the stochastic rows beside it.
+        let real = json!({"critical": {"theta_dot": {"ppo": [{"seed": 2, "critical": 0.5}, {"seed": 13, "critical": 1.85}]}},
+            "stochastic": {"ppo": [{"seed": 2, "theta_dot": {"critical": 9.0}}, {"seed": 13, "theta_dot": {"critical": 9.0}}]}});
+        assert_eq!(from_compare(&real).unwrap()[1], SeedCritical { seed: 13, critical_theta_dot: 1.85 });
     }
 }
