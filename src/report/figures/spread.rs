@@ -12,7 +12,8 @@ pub struct Column {
     pub values: Vec<f64>,
 }
 
-/// Draw the columns side by side; `reference` names the line in the legend.
+/// Draw the columns side by side; `reference` names the line (in the plot, at its right end,
+/// where no legend box can cover a dot or the line).
 pub fn columns(title: &str, y_desc: &str, reference: &str, cols: &[Column]) -> Figure {
     if cols.is_empty() || cols.iter().all(|c| c.values.is_empty()) {
         return Err(format!("{title}: no values to plot"));
@@ -50,17 +51,19 @@ pub fn columns(title: &str, y_desc: &str, reference: &str, cols: &[Column]) -> F
         let line = RGBColor(200, 40, 40);
         for (i, c) in cols.iter().enumerate() {
             let x = i as f64;
-            let series = chart
+            chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(x - 0.4, c.reference), (x + 0.4, c.reference)],
                     line.stroke_width(2),
                 )))
                 .map_err(&e)?;
-            if i == 0 {
-                series
-                    .label(reference)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], line.stroke_width(2)));
-            }
+            let (px, py) = chart.backend_coord(&(x + 0.4, c.reference));
+            root.draw(&Text::new(
+                format!("{reference} {:.3}", c.reference),
+                (px - 60, py - 16),
+                ("sans-serif", 12).into_font().color(&line),
+            ))
+            .map_err(&e)?;
             let k = c.values.len().max(1) as f64;
             let col = colour(i);
             let dots = c.values.iter().enumerate().map(|(j, v)| {
@@ -70,13 +73,6 @@ pub fn columns(title: &str, y_desc: &str, reference: &str, cols: &[Column]) -> F
             });
             chart.draw_series(dots).map_err(&e)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(&e)?;
         root.present().map_err(&e)?;
     }
     Ok(buf)
@@ -95,8 +91,8 @@ mod tests {
         ];
         let svg = columns("spread", "rad/s or m/s", "LQR", &cols).unwrap();
         assert_eq!(count(&svg, "<circle"), 5);
-        assert!(count(&svg, "stroke=\"#C82828\"") >= 2 + 1, "two reference lines and the legend's");
-        assert!(svg.contains("critical θ̇₀") && svg.contains("LQR"));
+        assert!(count(&svg, "stroke=\"#C82828\"") >= 2, "one reference line per column");
+        assert!(svg.contains("critical θ̇₀") && svg.contains("LQR 2.170") && svg.contains("LQR 2.440"));
         assert!(columns("empty", "", "LQR", &[]).is_err());
     }
 }

@@ -25,10 +25,19 @@ fn text(v: &Value, path: &str) -> String {
     v.pointer(path).and_then(Value::as_str).map(html::esc).unwrap_or_else(|| "—".into())
 }
 
-/// A `Pick` (`{label, seed, value}`) as "value (label)".
+/// A count (failures, points) as written: 3, 61.5.
+fn c(v: Option<f64>) -> String {
+    v.map(html::num).unwrap_or_else(|| "—".into())
+}
+
+/// A `Pick` (`{label, seed, value}`) as "value (label)", the value to `d` significant digits.
 fn pick(v: &Value, path: &str, d: usize) -> String {
+    pick_with(v, path, &|x| n(x, d))
+}
+
+fn pick_with(v: &Value, path: &str, fmt: &dyn Fn(Option<f64>) -> String) -> String {
     match v.pointer(path) {
-        Some(p) if p.is_object() => format!("{} ({})", n(f(p, "/value"), d), text(p, "/label")),
+        Some(p) if p.is_object() => format!("{} ({})", fmt(f(p, "/value")), text(p, "/label")),
         _ => "—".into(),
     }
 }
@@ -84,13 +93,13 @@ fn widened(doc: &Value) -> String {
     let table: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
-            let w = n(f(r, "/width"), 3);
+            let w = c(f(r, "/width"));
             vec![
                 format!("U(−{w}, {w})"),
-                n(f(r, "/lqr"), 4),
-                n(f(r, "/ppo_median"), 4),
-                pick(r, "/ppo_best", 4),
-                pick(r, "/ppo_worst", 4),
+                c(f(r, "/lqr")),
+                c(f(r, "/ppo_median")),
+                pick_with(r, "/ppo_best", &c),
+                pick_with(r, "/ppo_worst", &c),
                 format!("<code>{}</code>", text(r, "/states_fnv")),
             ]
         })
@@ -174,7 +183,7 @@ fn demo(doc: &Value) -> String {
         .collect();
     format!(
         "<h3>same disturbance, three controllers</h3><p>θ̇₀ = {} rad/s from the otherwise exact origin.</p>{}",
-        n(f(doc, "/demo/theta_dot0"), 3),
+        c(f(doc, "/demo/theta_dot0")),
         html::table(&["role", "controller", "outcome", "peak |θ|, % of limit"], &table)
     )
 }
@@ -242,7 +251,7 @@ fn roa(doc: &Value) -> String {
             fig,
             &format!(
                 "{role}: {} surviving points, area {} (ratio to LQR {}). Green = survived 500 steps, grey = failed.",
-                n(f(m, "/surviving_points"), 6),
+                c(f(m, "/surviving_points")),
                 n(f(m, "/area"), 4),
                 n(f(m, "/ratio_to_lqr"), 3)
             ),
@@ -257,10 +266,10 @@ fn roa(doc: &Value) -> String {
         .map(|m| {
             vec![
                 text(m, "/label"),
-                n(f(m, "/surviving_points"), 6),
+                c(f(m, "/surviving_points")),
                 n(f(m, "/area"), 4),
                 n(f(m, "/ratio_to_lqr"), 3),
-                n(f(m, "/mirror_mismatch"), 6),
+                c(f(m, "/mirror_mismatch")),
             ]
         })
         .collect();
