@@ -221,7 +221,7 @@ nav a{margin-right:1em}table{border-collapse:collapse;margin:.5em 0;font-size:.9
 th,td{border:1px solid #ddd;padding:.2em .5em;text-align:left;vertical-align:top}thead th{background:#f3f3f3}\
 table.kv th{background:#fafafa;font-weight:normal;color:#555}.pass{color:#070}.fail{color:#b00;font-weight:bold}.notrun{color:#777}.warn{color:#a60;font-weight:bold}\
 .nodata{color:#777;font-style:italic}.figerror{color:#b00}figure{margin:1em 0}figcaption{font-size:.85em;color:#555;max-width:640px}\
-.demos{display:flex;flex-wrap:wrap;gap:1em}code{background:#f5f5f5;padding:0 .2em}";
+.demos{display:flex;flex-wrap:wrap;gap:1em}.demos figure.fig{max-width:500px}code{background:#f5f5f5;padding:0 .2em}";
 
 /// The whole document.
 pub fn page(title: &str, intro: &str, sections: &[(String, String, String)]) -> String {

@@ -250,10 +250,12 @@ fn roa(doc: &Value) -> String {
             name,
             fig,
             &format!(
-                "{role}: {} surviving points, area {} (ratio to LQR {}). Green = survived 500 steps, grey = failed.",
+                "{role}: {} surviving points, area {}{}. Green = survived 500 steps, grey = failed.",
                 c(f(m, "/surviving_points")),
                 n(f(m, "/area"), 4),
-                n(f(m, "/ratio_to_lqr"), 3)
+                f(m, "/ratio_to_lqr")
+                    .map(|r| format!(" (ratio to LQR {})", html::sig(r, 3)))
+                    .unwrap_or_default()
             ),
         );
     }
