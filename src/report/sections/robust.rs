@@ -23,12 +23,20 @@ fn n(v: Option<f64>, d: usize) -> String {
 
 /// "median [low, high]" of a `Measure`'s interval.
 fn ci(m: &Value, d: usize) -> String {
+    ci_with(m, &|x| html::sig(x, d))
+}
+
+fn ci_with(m: &Value, fmt: &dyn Fn(f64) -> String) -> String {
     match (f(m, "/ci/median"), f(m, "/ci/low"), f(m, "/ci/high")) {
-        (Some(a), Some(lo), Some(hi)) => {
-            format!("{} [{}, {}]", html::sig(a, d), html::sig(lo, d), html::sig(hi, d))
-        }
-        (a, _, _) => n(a, d),
+        (Some(a), Some(lo), Some(hi)) => format!("{} [{}, {}]", fmt(a), fmt(lo), fmt(hi)),
+        (Some(a), _, _) => fmt(a),
+        _ => "—".into(),
     }
+}
+
+/// A count as written (43, 55.5).
+fn count(v: Option<f64>) -> String {
+    v.map(html::num).unwrap_or_else(|| "—".into())
 }
 
 /// "0.50× [0.45, 0.60]" from `vs_lqr`.
@@ -91,14 +99,14 @@ pub fn render(doc: Option<Value>, command: &str) -> String {
             }
             vec![
                 label,
-                format!("{}/{}", n(f(r, "/nominal_steps/solved"), 6), n(f(r, "/nominal_steps/runs"), 6)),
+                format!("{}/{}", count(f(r, "/nominal_steps/solved")), count(f(r, "/nominal_steps/runs"))),
                 format!(
                     "{} [{}, {}]",
                     html::esc(
                         r.pointer("/nominal_steps/median_display").and_then(Value::as_str).unwrap_or("—")
                     ),
-                    n(f(r, "/nominal_steps/measure/ci/low"), 6),
-                    n(f(r, "/nominal_steps/measure/ci/high"), 6)
+                    f(r, "/nominal_steps/measure/ci/low").map(html::int).unwrap_or_else(|| "—".into()),
+                    f(r, "/nominal_steps/measure/ci/high").map(html::int).unwrap_or_else(|| "—".into())
                 ),
                 p_default(&r["nominal_steps"]["measure"]),
                 ci(&r["theta_dot"], 3),
@@ -109,7 +117,7 @@ pub fn render(doc: Option<Value>, command: &str) -> String {
                 verdict(&r["x_dot"]),
                 ci(&r["roa_ratio"], 2),
                 verdict(&r["roa_ratio"]),
-                fail.map(|m| ci(m, 3)).unwrap_or_else(|| "—".into()),
+                fail.map(|m| ci_with(m, &html::num)).unwrap_or_else(|| "—".into()),
                 fail.map(verdict).unwrap_or_else(|| "—".into()),
                 if r.get("reaches_lqr") == Some(&Value::Bool(true)) {
                     "<span class=\"pass\">yes</span>".into()
@@ -124,7 +132,7 @@ pub fn render(doc: Option<Value>, command: &str) -> String {
         let mut row = vec!["<b>LQR (bang-bang)</b>".into(), "—".into(), "—".into(), String::new()];
         row.extend([n(f(l, "/theta_dot"), 4), "1.00×".into(), String::new()]);
         row.extend([n(f(l, "/x_dot"), 4), "1.00×".into(), String::new()]);
-        row.extend(["1.00".into(), String::new(), n(fail, 4), String::new(), String::new()]);
+        row.extend(["1.00".into(), String::new(), count(fail), String::new(), String::new()]);
         table.push(row);
     }
     let w_head = format!(
@@ -217,9 +225,7 @@ mod tests {
                 && s.contains("0.50× [0.45, 0.55]")
         );
         assert!(
-            s.contains("43.0 [38.7, 47.3]")
-                && s.contains("0.0031")
-                && s.contains("adopted by the push search")
+            s.contains("43 [38.7, 47.3]") && s.contains("0.0031") && s.contains("adopted by the push search")
         );
         assert!(s.contains("data-figure=\"robust-widened\"") && !s.contains("figerror"));
         assert!(render(None, "polebench study --mode robust").contains("polebench study --mode robust"));
