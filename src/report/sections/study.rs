@@ -262,7 +262,7 @@ pub fn configs(doc: Option<Value>, command: &str, id: &str, title: &str) -> Stri
     if g.is_empty() && rows.is_empty() {
         return html::no_data(command);
     }
-    missing_note(&doc) + &ablation_table(&rows) + &figures_for(g, budget(&doc), id, title)
+    missing_note(&doc) + &ablation_table(&rows, "ablation") + &figures_for(g, budget(&doc), id, title)
 }
 
 /// How an `extra_medians` key reads in a column heading.
@@ -345,18 +345,18 @@ pub fn continuous(doc: Option<Value>, discrete: Option<Value>, command: &str) ->
     }
     if !ablations.is_empty() {
         out += "<h3>ablations</h3>";
-        out += &ablation_table(&ablations);
+        out += &ablation_table(&ablations, "ablation");
     }
     if !variants.is_empty() {
         out += "<h3>action-head variants</h3>";
-        out += &ablation_table(&variants);
+        out += &ablation_table(&variants, "variant");
     }
     out + &figures_for(g, budget(&doc), "continuous", "Steps to threshold, continuous")
 }
 
 /// An ablation (or variant) table: the study's columns, then `median <k>` for every
 /// `extra_medians` key (final σ, saturation, … for the continuous family).
-fn ablation_table(rows: &[Value]) -> String {
+fn ablation_table(rows: &[Value], what: &str) -> String {
     if rows.is_empty() {
         return String::new();
     }
@@ -371,7 +371,7 @@ fn ablation_table(rows: &[Value]) -> String {
     }
     let mut cols: Vec<String> = [
         "config",
-        "ablation",
+        what,
         "solved",
         "median steps",
         "IQM",
