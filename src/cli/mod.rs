@@ -10,6 +10,7 @@ mod report;
 mod reproduce;
 mod rollout;
 mod study;
+mod study_robust;
 mod train;
 mod verify;
 

@@ -41,10 +41,6 @@ pub struct Args {
 /// Budget of a quick study run: enough for most seeds of the baseline to reach threshold.
 const QUICK_BUDGET: u64 = 70_000;
 
-/// Whether the continuous PPO family is trained by this build. The `cont` branch supplies the
-/// Gaussian head; whoever merges it sets this to true (its stage is then run, not skipped).
-const CONTINUOUS_AVAILABLE: bool = false;
-
 /// What a stage does.
 enum Work {
     /// Run `polebench ARGS…`; stdout to `capture` when given, else to the log.
@@ -91,8 +87,9 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
         v
     };
     let (mode_arg, mode) = if a.quick { ("seeds", Mode::Seeds) } else { ("all", Mode::All) };
-    let missing =
-        |cmd: &str| (!has_subcommand(cmd)).then(|| format!("`polebench {cmd}` is not in this build"));
+    let missing = |cmd: &str| {
+        (!has_subcommand(cmd)).then(|| format!("not available in this build: `polebench {cmd}` is missing"))
+    };
     vec![
         Stage {
             name: "verify",
@@ -129,7 +126,12 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
                 capture: None,
                 study: None,
             },
-            unavailable: missing("compare"),
+            // The stand-in trainer writes no checkpoints, so there is nothing to compare.
+            unavailable: if a.synthetic_trainer_not_ppo {
+                Some("needs trained checkpoints (the synthetic stand-in writes none)".to_string())
+            } else {
+                missing("compare")
+            },
         },
         Stage {
             name: "continuous study",
@@ -138,8 +140,7 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
                 capture: None,
                 study: Some((Family::Continuous, mode)),
             },
-            unavailable: (!CONTINUOUS_AVAILABLE)
-                .then(|| "continuous PPO (the Gaussian head) is not in this build".to_string()),
+            unavailable: None,
         },
         Stage { name: "demo renders", work: Work::Demo, unavailable: None },
         Stage { name: "report", work: Work::Report, unavailable: None },
@@ -271,7 +272,7 @@ pub fn run(a: Args) -> CliResult {
         bar.set_message(st.name.to_string());
         let head = format!("[{}/{}] {}", i + 1, list.len(), st.name);
         if let Some(why) = &st.unavailable {
-            say(format!("{head}: skipped, not available in this build ({why})"));
+            say(format!("{head}: skipped, {why}"));
             bar.inc(1);
             continue;
         }

@@ -28,6 +28,9 @@ struct RunArgs {
     family: FamilyArg,
     #[arg(long, value_enum, default_value = "all")]
     mode: ModeArg,
+    /// Continuous family: simulate with the Rust semi-implicit plant or MuJoCo (feature `mujoco`).
+    #[arg(long, value_enum, default_value = "rust")]
+    engine: EngineArg,
     /// Runs trained at once (a local thread pool; results do not depend on it).
     #[arg(long, default_value_t = 1)]
     jobs: usize,
@@ -74,6 +77,12 @@ enum FamilyArg {
     Continuous,
 }
 
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum EngineArg {
+    Rust,
+    Mujoco,
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum ModeArg {
     Search,
@@ -81,6 +90,8 @@ enum ModeArg {
     Ablations,
     Aa,
     All,
+    /// Robust-training variants on seeds 0–15 (plus their searches), compared with LQR.
+    Robust,
 }
 
 impl From<FamilyArg> for Family {
@@ -100,6 +111,7 @@ impl From<ModeArg> for Mode {
             ModeArg::Ablations => Mode::Ablations,
             ModeArg::Aa => Mode::Aa,
             ModeArg::All => Mode::All,
+            ModeArg::Robust => Mode::Robust,
         }
     }
 }
@@ -107,23 +119,36 @@ impl From<ModeArg> for Mode {
 /// Budget of the synthetic stand-in (the write-up's 150 k steps).
 const SYNTHETIC_BUDGET: u64 = 150_000;
 
-// ───────────────────────────── PPO PLUG-IN POINT (for the lead) ─────────────────────────────
-/// The trainer the study runs. When `polebench::ppo` lands, uncomment `PpoTrainer` at the end of
-/// src/study/trainer.rs and replace the error below with
-/// `Ok(Box::new(study::trainer::PpoTrainer { base: polebench::ppo::Config::default() }))`
-/// (the family is passed to every `run`).
-fn trainer_for(_family: Family, synthetic: bool, budget: Option<u64>) -> Result<Box<dyn Trainer>, CliError> {
+/// The trainer the study runs: PPO (on the chosen engine, with an optional budget override), or
+/// the loudly named synthetic stand-in used only by the study's own tests.
+fn trainer_for(
+    family: Family,
+    synthetic: bool,
+    engine: EngineArg,
+    budget: Option<u64>,
+) -> Result<Box<dyn Trainer>, CliError> {
+    if engine == EngineArg::Mujoco {
+        if family != Family::Continuous {
+            return Err(CliError::Usage("--engine mujoco is for --family continuous".into()));
+        }
+        if !polebench::ppo::engine::MUJOCO_AVAILABLE {
+            return Err(CliError::Usage(polebench::ppo::engine::unavailable().to_string()));
+        }
+    }
     if synthetic {
         return Ok(Box::new(study::SyntheticTrainer { budget: budget.unwrap_or(SYNTHETIC_BUDGET) }));
     }
     let mut base = polebench::ppo::Config::default();
+    if engine == EngineArg::Mujoco {
+        base.engine = polebench::ppo::Engine::Mujoco;
+        base.integrator = polebench::plant::Integrator::SemiImplicit;
+    }
     if let Some(b) = budget {
         base.budget = b;
         base.validate()?;
     }
     Ok(Box::new(study::PpoTrainer { base }))
 }
-// ─────────────────────────────────────────────────────────────────────────────────────────────
 
 pub fn run(args: Args) -> CliResult {
     match args.sub {
@@ -138,8 +163,25 @@ fn run_study(a: RunArgs) -> CliResult {
         return Err(CliError::Usage("--jobs must be at least 1".into()));
     }
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
-    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo, a.budget)?;
+    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo, a.engine, a.budget)?;
     let limit = polebench::guard::Limit::new(a.max_load)?;
+    if matches!(a.mode, ModeArg::Robust) {
+        if shard.is_some() || a.synthetic_trainer_not_ppo {
+            return Err(CliError::Usage(
+                "--mode robust trains and compares in one process with PPO: no --shard, no synthetic trainer"
+                    .into(),
+            ));
+        }
+        return super::study_robust::run(
+            &a.out,
+            family,
+            a.jobs,
+            a.force,
+            a.ignore_load,
+            limit,
+            trainer.as_ref(),
+        );
+    }
     let dir = a.out.join(family.as_str());
     let mut jobs = plan::plan(family, a.mode.into());
     if let Some(s) = shard {
@@ -200,6 +242,12 @@ fn summarise_and_print(dir: &Path, family: Family) -> CliResult {
     eprintln!("summarising (permutation tests, bootstrap, false-positive simulation)…");
     let s = summary::summarise(dir, family)?;
     summary::write(dir, &s)?;
+    if family == Family::Discrete {
+        // keep the robust study's section, which lives at the end of the discrete summary
+        if let Some(root) = dir.parent() {
+            polebench::robust::reattach(root)?;
+        }
+    }
     print!("{}", study::markdown::render(&s));
     println!("\nwrote {} and {}", dir.join("summary.json").display(), dir.join("summary.md").display());
     Ok(())

@@ -6,6 +6,7 @@
 use super::head::PolicyHead;
 use super::metrics::EpisodeLog;
 use crate::nn::{Mlp, Workspace};
+use crate::plant::engine::Dynamics;
 use crate::plant::{Env, Integrator};
 use crate::rng::{stream, Stream};
 use crate::Result;
@@ -67,6 +68,8 @@ pub struct Collector {
     action: Vec<f32>,
     /// Environment steps taken so far, all environments together.
     pub global_step: u64,
+    /// Robust-training pushes and curriculum bookkeeping (None for a default run).
+    pub extras: Option<super::robust::Extras>,
 }
 
 /// Cast a state to the network's input.
@@ -113,6 +116,20 @@ impl Collector {
             rng: stream(seed, Stream::Actions),
             action: vec![0.0; act_dim],
             global_step: 0,
+            extras: None,
+        }
+    }
+
+    /// Builder: attach robust-training extras (pushes, curriculum) to every environment.
+    pub fn with_extras(mut self, extras: super::robust::Extras) -> Self {
+        self.extras = Some(extras);
+        self
+    }
+
+    /// Draw every later reset from `init` (the curriculum widening the starts).
+    pub fn set_init(&mut self, init: &crate::plant::InitDist) {
+        for e in &mut self.envs {
+            e.init = init.clone();
         }
     }
 
@@ -127,6 +144,23 @@ impl Collector {
         bootstrap: bool,
         buf: &mut Buffer,
         log: &mut EpisodeLog,
+    ) -> Result<()> {
+        self.collect_with(actor, critic, head, gamma, bootstrap, buf, log, &mut [])
+    }
+
+    /// [`Collector::collect`], environment `k` stepped by `engines[k]` when `engines` is not
+    /// empty (one per environment) and by its own integrator otherwise.
+    #[allow(clippy::too_many_arguments)]
+    pub fn collect_with(
+        &mut self,
+        actor: &Mlp<f32>,
+        critic: &Mlp<f32>,
+        head: &dyn PolicyHead<f32>,
+        gamma: f64,
+        bootstrap: bool,
+        buf: &mut Buffer,
+        log: &mut EpisodeLog,
+        engines: &mut [Box<dyn Dynamics + '_>],
     ) -> Result<()> {
         let n = self.envs.len();
         let n_out = head.n_outputs();
@@ -145,7 +179,10 @@ impl Collector {
                 buf.act[i * ad..(i + 1) * ad].copy_from_slice(&self.action);
                 let env = &mut self.envs[k];
                 let force = head.to_control(&self.action).force(&env.params);
-                let st = env.step_force(force)?;
+                let st = match engines.get_mut(k) {
+                    Some(e) => env.step_force_with(&mut **e, force)?,
+                    None => env.step_force(force)?,
+                };
                 let mut r = st.reward;
                 self.ep_return[k] += st.reward;
                 let o = &mut self.obs[k * OBS_DIM..(k + 1) * OBS_DIM];
@@ -158,11 +195,18 @@ impl Collector {
                         r += gamma * v[0] as f64;
                     }
                     log.finish(self.ep_return[k], step_after);
+                    if let Some(x) = &mut self.extras {
+                        x.finished(k, self.ep_return[k]);
+                    }
                     self.ep_return[k] = 0.0;
                     let s = env.reset();
                     to_obs(&s, o);
                 } else {
-                    to_obs(&st.obs, o);
+                    let pushed = match &mut self.extras {
+                        Some(x) => x.maybe_push(k, env)?,
+                        None => None,
+                    };
+                    to_obs(&pushed.unwrap_or(st.obs), o);
                 }
                 buf.rew[i] = r as f32;
                 buf.done[i] = st.episode_over();
