@@ -73,7 +73,7 @@ fn statement(s: &str) -> String {
 pub fn render(doc: Option<Value>, command: &str) -> String {
     let Some(doc) = doc else { return html::no_data(command) };
     let mut s = String::new();
-    if doc.get("format").and_then(Value::as_str) != Some("polebench-robust-1") {
+    if doc.get("format").and_then(Value::as_str) != Some(crate::robust::FORMAT) {
         s += &html::unreadable("robust.json: format is not polebench-robust-1; showing what matches");
     }
     if let Some(st) = doc.pointer("/answer/statement").and_then(Value::as_str) {
@@ -210,7 +210,7 @@ mod tests {
                 "vs_default": {"permutation": {"p": 0.0031}}})
         };
         let doc = serde_json::json!({
-            "format": "polebench-robust-1",
+            "format": crate::robust::FORMAT,
             "lqr": {"theta_dot": 2.169, "x_dot": 2.435, "widths": [1.0, 2.0], "failures": [0, 40], "episodes": 200},
             "rows": [{"config": "push_a1", "label": "pushes", "searched": "push",
                 "nominal_steps": {"solved": 16, "runs": 16, "median_display": "15360", "measure": m(15360.0, "")},
