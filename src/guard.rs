@@ -79,6 +79,33 @@ pub fn guard(limit: Limit, ignore: bool) -> Result<Option<[f64; 3]>> {
     Ok(load)
 }
 
+/// The guard for a pipeline whose own stages are the load it will create (`reproduce`): the
+/// machine is checked once, before anything trains. A build that has just finished keeps the
+/// 1-minute average above the limit for about a minute after it ends, so this waits up to
+/// `max_wait` for the average to fall to the limit (calling `waiting` once with the load it
+/// saw), then refuses exactly as [`guard`] does.
+pub fn wait_then_guard(
+    limit: Limit,
+    ignore: bool,
+    max_wait: Duration,
+    mut waiting: impl FnMut(f64),
+) -> Result<Option<[f64; 3]>> {
+    let start = std::time::Instant::now();
+    let mut told = false;
+    loop {
+        match crate::bench::load_average() {
+            Some(l) if !ignore && l[0] > limit.max_load && start.elapsed() < max_wait => {
+                if !told {
+                    waiting(l[0]);
+                    told = true;
+                }
+                std::thread::sleep(Duration::from_secs(5));
+            }
+            _ => return guard(limit, ignore),
+        }
+    }
+}
+
 /// utime + stime (clock ticks) and name of every process in /proc.
 fn cpu_ticks() -> BTreeMap<u32, (String, u64)> {
     let mut out = BTreeMap::new();
@@ -125,6 +152,18 @@ pub fn busiest_process(window: Duration) -> Option<Busiest> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn waiting_guard_passes_at_once_below_the_limit_and_honours_ignore() {
+        let roomy = Limit { max_load: 1e9, default: false };
+        let mut waited = false;
+        assert!(wait_then_guard(roomy, false, Duration::from_secs(60), |_| waited = true).is_ok());
+        assert!(!waited, "a load below the limit must not wait");
+        let tight = Limit { max_load: 1e-12, default: false };
+        assert!(wait_then_guard(tight, true, Duration::from_secs(60), |_| waited = true).is_ok());
+        assert!(!waited, "--ignore-load must not wait");
+    }
+
     use super::*;
 
     #[test]

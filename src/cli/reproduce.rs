@@ -30,13 +30,16 @@ pub struct Args {
     /// Training runs at once (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
-    /// Train whatever the load average (passed to the study stages).
-    #[arg(long)]
-    ignore_load: bool,
+    #[command(flatten)]
+    load: super::LoadArgs,
     /// Study stages use the synthetic stand-in that trains nothing (tests of this command only).
     #[arg(long, hide = true)]
     synthetic_trainer_not_ppo: bool,
 }
+
+/// How long `reproduce` waits for a busy machine to settle before refusing (a build that just
+/// finished decays below the default limit within about a minute).
+const LOAD_WAIT: Duration = Duration::from_secs(180);
 
 /// Budget of a quick study run: enough for most seeds of the baseline to reach threshold.
 const QUICK_BUDGET: u64 = 70_000;
@@ -78,9 +81,9 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
         if a.quick {
             v.extend(["--budget".to_string(), QUICK_BUDGET.to_string()]);
         }
-        if a.ignore_load {
-            v.push("--ignore-load".into());
-        }
+        // The machine was checked once before the first stage (see `run`); from then on the
+        // load is this pipeline's own, which must not make its later stages refuse.
+        v.push("--ignore-load".into());
         if a.synthetic_trainer_not_ppo {
             v.push("--synthetic-trainer-not-ppo".into());
         }
@@ -238,6 +241,15 @@ pub fn run(a: Args) -> CliResult {
     let logs = runs.join("logs");
     std::fs::create_dir_all(&logs).map_err(|e| {
         CliError::Usage(format!("--runs {}: cannot create {}: {e}", runs.display(), logs.display()))
+    })?;
+    let limit = polebench::guard::Limit::new(a.load.max_load)?;
+    polebench::guard::wait_then_guard(limit, a.load.ignore_load, LOAD_WAIT, |l| {
+        eprintln!(
+            "reproduce: 1-minute load average {l:.2} is above {:.2}; waiting up to {} s for it to fall \
+             before training (--ignore-load to skip)",
+            limit.max_load,
+            LOAD_WAIT.as_secs()
+        )
     })?;
     let list = stages(&a, &runs);
     let terminal = std::io::stderr().is_terminal();
