@@ -3,7 +3,8 @@
 
 use polebench::control::Controller;
 use polebench::ppo::{self, checkpoint, Config};
-use std::process::Command;
+mod common;
+use common::polebench;
 
 fn small(budget: u64) -> Config {
     Config { budget, eval_episodes: 5, ..Config::default() }
@@ -107,17 +108,6 @@ fn stop_at_threshold_and_switches_run() {
         let r = ppo::train(&cfg, 2).unwrap();
         assert_eq!(r.env_steps, 2048);
     }
-}
-
-fn polebench(args: &[&str]) -> (i32, String, String) {
-    // The load guard is tested on its own; here a busy test machine must not refuse the run.
-    let guard_off: &[&str] = if args.first() == Some(&"train") { &["--ignore-load"] } else { &[] };
-    let out = Command::new(env!("CARGO_BIN_EXE_polebench")).args(args).args(guard_off).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]

@@ -5,7 +5,8 @@
 
 use polebench::control::{Action, Controller};
 use polebench::ppo::{self, Config, HeadConfig};
-use std::process::Command;
+mod common;
+use common::polebench;
 
 fn small(budget: u64, tanh: bool) -> Config {
     let mut c = Config { budget, eval_episodes: 5, ..Config::continuous() };
@@ -91,17 +92,6 @@ fn continuous_runs_are_deterministic() {
     assert_eq!(a.deterministic_json(), b.deterministic_json());
     let c = ppo::train(&small(3 * 1024, true), 9).unwrap();
     assert_ne!(a.deterministic_json(), c.deterministic_json());
-}
-
-fn polebench(args: &[&str]) -> (i32, String, String) {
-    // The load guard is tested on its own; here a busy test machine must not refuse the run.
-    let guard_off: &[&str] = if args.first() == Some(&"train") { &["--ignore-load"] } else { &[] };
-    let out = Command::new(env!("CARGO_BIN_EXE_polebench")).args(args).args(guard_off).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]
