@@ -26,14 +26,7 @@ pub fn steps_to_threshold(title: &str, groups: &[Group], budget: f64) -> Figure 
     {
         let e = err(title);
         let root = SVGBackend::with_string(&mut buf, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(60)
-            .y_label_area_size(70)
-            .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), y0..y1)
-            .map_err(&e)?;
+        let mut chart = super::frame(&root, title, (60, 70), -0.5f64..(n as f64 - 0.5), y0..y1)?;
         chart
             .configure_mesh()
             .disable_x_mesh()

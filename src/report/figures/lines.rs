@@ -21,14 +21,7 @@ pub fn chart(title: &str, x_desc: &str, y_desc: &str, series: &[Series]) -> Figu
     {
         let e = err(title);
         let root = SVGBackend::with_string(&mut buf, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(&e)?;
+        let mut chart = super::frame(&root, title, (40, 60), x0..x1, y0..y1)?;
         chart.configure_mesh().x_desc(x_desc).y_desc(y_desc).draw().map_err(&e)?;
         for (i, s) in series.iter().enumerate() {
             let c = colour(i);

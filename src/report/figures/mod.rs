@@ -8,7 +8,32 @@ pub mod lines;
 pub mod spread;
 pub mod survival;
 
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
 use plotters::style::RGBColor;
+
+/// The chart type every line/dot figure draws on.
+pub type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The frame the line and dot figures share: a white background, the title as caption, and
+/// axes over `x` × `y` with label areas `label_areas` = (x, y) px.
+pub fn frame<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    label_areas: (u32, u32),
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+) -> Result<Chart<'a, 'b>, String> {
+    let e = err(title);
+    root.fill(&WHITE).map_err(&e)?;
+    ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(label_areas.0)
+        .y_label_area_size(label_areas.1)
+        .build_cartesian_2d(x, y)
+        .map_err(&e)
+}
 
 /// A figure's SVG text, or why it could not be drawn.
 pub type Figure = Result<String, String>;

@@ -24,14 +24,7 @@ pub fn columns(title: &str, y_desc: &str, reference: &str, cols: &[Column]) -> F
     {
         let e = err(title);
         let root = SVGBackend::with_string(&mut buf, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), y0..y1)
-            .map_err(&e)?;
+        let mut chart = super::frame(&root, title, (40, 60), -0.5f64..(n as f64 - 0.5), y0..y1)?;
         let names: Vec<String> = cols.iter().map(|c| c.name.clone()).collect();
         chart
             .configure_mesh()

@@ -39,14 +39,7 @@ pub fn curves(title: &str, groups: &[(String, Vec<Option<f64>>)], budget: f64) -
     {
         let e = err(title);
         let root = SVGBackend::with_string(&mut buf, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(0f64..budget * 1.02, 0f64..1.05)
-            .map_err(&e)?;
+        let mut chart = super::frame(&root, title, (40, 56), 0f64..budget * 1.02, 0f64..1.05)?;
         chart
             .configure_mesh()
             .x_desc("environment steps")
