@@ -5,8 +5,11 @@
 //! replicate ratios. Censored values enter as budget + 1 like everywhere else, so when most
 //! runs of a group are censored the interval bounds a lower bound, which the caller must say.
 
+use super::bounded::{quantile_bounded, Bounded};
+use super::censor::CensoredSample;
 use crate::rng::{stream, Stream};
 use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 
 /// Replicates used by the study.
 pub const BOOTSTRAP_REPLICATES: usize = 10_000;
@@ -28,23 +31,12 @@ pub fn median_ratio_ci(a: &[f64], b: &[f64], level: f64, replicates: usize, seed
     let mut sa = vec![0.0; a.len()];
     let mut sb = vec![0.0; b.len()];
     for _ in 0..replicates {
-        for x in sa.iter_mut() {
-            *x = a[rng.random_range(0..a.len())];
-        }
-        for x in sb.iter_mut() {
-            *x = b[rng.random_range(0..b.len())];
-        }
+        resample(a, &mut sa, &mut rng);
+        resample(b, &mut sb, &mut rng);
         ratios.push(super::median(&sa) / super::median(&sb));
     }
-    ratios.sort_by(f64::total_cmp);
-    let tail = (1.0 - level) / 2.0;
-    RatioCi {
-        ratio: super::median(a) / super::median(b),
-        low: super::quantile::quantile_sorted(&ratios, tail),
-        high: super::quantile::quantile_sorted(&ratios, 1.0 - tail),
-        level,
-        replicates,
-    }
+    let iv = Interval::percentile(super::median(a) / super::median(b), ratios, level);
+    RatioCi { ratio: iv.estimate, low: iv.low, high: iv.high, level, replicates }
 }
 
 /// A percentile-bootstrap interval for one group's median.
@@ -64,20 +56,120 @@ pub fn median_ci(a: &[f64], level: f64, replicates: usize, seed: u64, k: u32) ->
     let mut meds = Vec::with_capacity(replicates);
     let mut sa = vec![0.0; a.len()];
     for _ in 0..replicates {
-        for x in sa.iter_mut() {
-            *x = a[rng.random_range(0..a.len())];
-        }
+        resample(a, &mut sa, &mut rng);
         meds.push(super::median(&sa));
     }
-    meds.sort_by(f64::total_cmp);
-    let tail = (1.0 - level) / 2.0;
-    MedianCi {
-        median: super::median(a),
-        low: super::quantile::quantile_sorted(&meds, tail),
-        high: super::quantile::quantile_sorted(&meds, 1.0 - tail),
-        level,
-        replicates,
+    let iv = Interval::percentile(super::median(a), meds, level);
+    MedianCi { median: iv.estimate, low: iv.low, high: iv.high, level, replicates }
+}
+
+/// Fill `dst` with draws from `src` with replacement, one `random_range` per element in order
+/// (the draw order every bootstrap here shares, so a figure's replicates are reproducible).
+pub(crate) fn resample<T: Copy>(src: &[T], dst: &mut [T], rng: &mut ChaCha8Rng) {
+    for x in dst.iter_mut() {
+        *x = src[rng.random_range(0..src.len())];
     }
+}
+
+/// A point estimate with a percentile-bootstrap interval.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Interval {
+    pub estimate: f64,
+    pub low: f64,
+    pub high: f64,
+    pub level: f64,
+    pub replicates: usize,
+}
+
+impl Interval {
+    /// The (1−level)/2 and (1+level)/2 numpy-linear quantiles of the replicate figures.
+    pub fn percentile(estimate: f64, mut replicate: Vec<f64>, level: f64) -> Self {
+        replicate.sort_by(f64::total_cmp);
+        let tail = (1.0 - level) / 2.0;
+        Interval {
+            estimate,
+            low: super::quantile::quantile_sorted(&replicate, tail),
+            high: super::quantile::quantile_sorted(&replicate, 1.0 - tail),
+            level,
+            replicates: replicate.len(),
+        }
+    }
+
+    /// Whether `x` lies in [low, high].
+    pub fn contains(&self, x: f64) -> bool {
+        self.low <= x && x <= self.high
+    }
+}
+
+/// A percentile-bootstrap interval of a figure that censoring may only bound: the point
+/// estimate and both ends are [`Bounded`] (an end is marked when censored replicates reach the
+/// order statistic that defines it, see [`super::bounded`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BoundedCi {
+    pub point: Bounded,
+    pub low: Bounded,
+    pub high: Bounded,
+    pub level: f64,
+    pub replicates: usize,
+}
+
+impl BoundedCi {
+    /// The percentile interval of `replicate` figures around `point`: their (1−level)/2 and
+    /// (1+level)/2 quantiles, numpy-linear.
+    pub fn percentile(point: Bounded, replicate: &[Bounded], level: f64) -> Self {
+        let tail = (1.0 - level) / 2.0;
+        BoundedCi {
+            point,
+            low: quantile_bounded(replicate, tail),
+            high: quantile_bounded(replicate, 1.0 - tail),
+            level,
+            replicates: replicate.len(),
+        }
+    }
+}
+
+/// The `level` percentile-bootstrap interval of median(a)/median(b) with censored runs at the
+/// steps they ran. The draws are those of [`median_ratio_ci`] for the same seed and stream, so
+/// with nothing censored the numbers are identical; where censored runs reach a median the
+/// ratio is a bound (a censored numerator: "> …"; a censored denominator: "< …").
+pub fn median_ratio_ci_bounded(
+    a: &CensoredSample,
+    b: &CensoredSample,
+    level: f64,
+    replicates: usize,
+    seed: u64,
+    k: u32,
+) -> BoundedCi {
+    let (ba, bb) = (a.bounded(), b.bounded());
+    let mut rng = stream(seed, Stream::Stats(k));
+    let mut sa = ba.clone();
+    let mut sb = bb.clone();
+    let reps: Vec<Bounded> = (0..replicates)
+        .map(|_| {
+            resample(&ba, &mut sa, &mut rng);
+            resample(&bb, &mut sb, &mut rng);
+            quantile_bounded(&sa, 0.5).ratio(&quantile_bounded(&sb, 0.5))
+        })
+        .collect();
+    BoundedCi::percentile(a.median().ratio(&b.median()), &reps, level)
+}
+
+/// rliable's interval for the interquartile mean (Agarwal et al. 2021, "Deep RL at the edge of
+/// the statistical precipice"): the stratified percentile bootstrap, which resamples runs with
+/// replacement within each task; a group here is one task, so each replicate resamples the
+/// group's n runs and takes their IQM (25 % trimmed mean, as `scipy.stats.trim_mean(x, 0.25)`).
+/// Censored runs are bounds at the steps run, so the IQM and the ends are marked when reached.
+pub fn iqm_ci(a: &CensoredSample, level: f64, replicates: usize, seed: u64, k: u32) -> BoundedCi {
+    let ba = a.bounded();
+    let mut rng = stream(seed, Stream::Stats(k));
+    let mut sa = ba.clone();
+    let reps: Vec<Bounded> = (0..replicates)
+        .map(|_| {
+            resample(&ba, &mut sa, &mut rng);
+            super::bounded::iqm_bounded(&sa)
+        })
+        .collect();
+    BoundedCi::percentile(a.iqm(), &reps, level)
 }
 
 #[cfg(test)]

@@ -33,19 +33,27 @@ pub struct KmPoint {
     pub solved_fraction: f64,
 }
 
-/// The Kaplan–Meier curve 1 − S(t), one point per distinct time (event or censoring).
-/// Events at a time are counted before censorings at the same time (the usual convention).
-pub fn kaplan_meier(obs: &[Observation]) -> Vec<KmPoint> {
+/// One distinct time of a sample: how many were at risk just before it, and how many solved
+/// or were censored at it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RiskRow {
+    pub time: f64,
+    pub at_risk: usize,
+    pub events: usize,
+    pub censored: usize,
+}
+
+/// The risk table: one row per distinct time (event or censoring), ascending. A run censored
+/// at t is still at risk at t, so events at a time are counted before censorings there.
+pub fn risk_table(obs: &[Observation]) -> Vec<RiskRow> {
     let mut sorted = obs.to_vec();
     sorted.sort_by(|a, b| a.time.total_cmp(&b.time));
     let mut at_risk = sorted.len();
-    let mut survival = 1.0;
     let mut out = Vec::new();
     let mut i = 0;
     while i < sorted.len() {
         let t = sorted[i].time;
-        let mut events = 0;
-        let mut censored = 0;
+        let (mut events, mut censored) = (0, 0);
         while i < sorted.len() && sorted[i].time == t {
             if sorted[i].event {
                 events += 1;
@@ -54,13 +62,31 @@ pub fn kaplan_meier(obs: &[Observation]) -> Vec<KmPoint> {
             }
             i += 1;
         }
-        if events > 0 {
-            survival *= 1.0 - events as f64 / at_risk as f64;
-        }
-        out.push(KmPoint { time: t, at_risk, events, censored, solved_fraction: 1.0 - survival });
+        out.push(RiskRow { time: t, at_risk, events, censored });
         at_risk -= events + censored;
     }
     out
+}
+
+/// The Kaplan–Meier curve 1 − S(t), one point per distinct time (event or censoring).
+/// Events at a time are counted before censorings at the same time (the usual convention).
+pub fn kaplan_meier(obs: &[Observation]) -> Vec<KmPoint> {
+    let mut survival = 1.0;
+    risk_table(obs)
+        .into_iter()
+        .map(|r| {
+            if r.events > 0 {
+                survival *= 1.0 - r.events as f64 / r.at_risk as f64;
+            }
+            KmPoint {
+                time: r.time,
+                at_risk: r.at_risk,
+                events: r.events,
+                censored: r.censored,
+                solved_fraction: 1.0 - survival,
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -59,7 +59,8 @@ fn median_of(values: &[f64], idx: impl Iterator<Item = usize>, scratch: &mut Vec
     super::quantile::quantile_sorted(scratch, 0.5)
 }
 
-fn at_least(d: f64, obs: f64) -> bool {
+/// |d| ≥ |obs| up to a relative 1e-9 (see the module text).
+pub(crate) fn at_least(d: f64, obs: f64) -> bool {
     d.abs() >= obs.abs() * (1.0 - 1e-9)
 }
 
@@ -91,47 +92,71 @@ pub fn median_diff_test(a: &[f64], b: &[f64], seed: u64, k: u32, mc_resamples: u
 
 /// Count, over `resamples` random relabellings, how many are at least as extreme as `obs`.
 fn monte_carlo(pooled: &[f64], n1: usize, obs: f64, seed: u64, k: u32, resamples: usize) -> u64 {
-    let mut rng = stream(seed, Stream::Stats(k));
-    let mut perm: Vec<usize> = (0..pooled.len()).collect();
     let mut scratch = Vec::with_capacity(pooled.len());
     let mut extreme = 0u64;
-    for _ in 0..resamples {
-        // Partial Fisher–Yates: only the first n1 positions need to be a uniform random subset.
-        for i in 0..n1 {
-            let j = rng.random_range(i..perm.len());
-            perm.swap(i, j);
-        }
+    for_each_random_split(pooled.len(), n1, seed, k, resamples, |perm| {
         let ma = median_of(pooled, perm[..n1].iter().copied(), &mut scratch);
         let mb = median_of(pooled, perm[n1..].iter().copied(), &mut scratch);
         if at_least(ma - mb, obs) {
             extreme += 1;
         }
-    }
+    });
     extreme
 }
 
-/// Enumerate every n1-subset of the pooled indices in lexicographic order (an index array
-/// advanced like an odometer), returning (extreme, total).
+/// Enumerate every split of the pooled indices, returning (extreme, total).
 fn exhaustive(pooled: &[f64], n1: usize, obs: f64) -> (u64, u64) {
     let scratch = &mut Vec::with_capacity(pooled.len());
     let n = pooled.len();
-    let mut chosen: Vec<usize> = (0..n1).collect();
-    let mut in_a = vec![false; n];
     let (mut extreme, mut total) = (0u64, 0u64);
-    loop {
-        in_a.iter_mut().for_each(|f| *f = false);
-        chosen.iter().for_each(|&i| in_a[i] = true);
+    for_each_split(n, n1, |chosen, in_a| {
         let ma = median_of(pooled, chosen.iter().copied(), scratch);
         let mb = median_of(pooled, (0..n).filter(|&i| !in_a[i]), scratch);
         total += 1;
         if at_least(ma - mb, obs) {
             extreme += 1;
         }
+    });
+    (extreme, total)
+}
+
+/// Call `visit(perm)` for `resamples` uniformly random relabellings of n items: `perm[..n1]`
+/// is group a. Partial Fisher–Yates shuffles from `rng::stream(seed, Stream::Stats(k))`, the
+/// permutation carried over from one draw to the next (each draw is uniform regardless).
+pub(crate) fn for_each_random_split(
+    n: usize,
+    n1: usize,
+    seed: u64,
+    k: u32,
+    resamples: usize,
+    mut visit: impl FnMut(&[usize]),
+) {
+    let mut rng = stream(seed, Stream::Stats(k));
+    let mut perm: Vec<usize> = (0..n).collect();
+    for _ in 0..resamples {
+        // Only the first n1 positions need to be a uniform random subset.
+        for i in 0..n1 {
+            let j = rng.random_range(i..perm.len());
+            perm.swap(i, j);
+        }
+        visit(&perm);
+    }
+}
+
+/// Call `visit(chosen, in_a)` for every n1-subset of 0..n, in lexicographic order (an index
+/// array advanced like an odometer); `in_a[i]` says whether i is chosen.
+pub(crate) fn for_each_split(n: usize, n1: usize, mut visit: impl FnMut(&[usize], &[bool])) {
+    let mut chosen: Vec<usize> = (0..n1).collect();
+    let mut in_a = vec![false; n];
+    loop {
+        in_a.iter_mut().for_each(|f| *f = false);
+        chosen.iter().for_each(|&i| in_a[i] = true);
+        visit(&chosen, &in_a);
         // advance: find the rightmost index that can still move right
         let mut i = n1;
         loop {
             if i == 0 {
-                return (extreme, total);
+                return;
             }
             i -= 1;
             if chosen[i] < n - n1 + i {

@@ -110,6 +110,33 @@ pub fn chi2_sf(x: f64, k: f64) -> f64 {
     gamma_q(0.5 * k, 0.5 * x)
 }
 
+/// The standard normal CDF Φ(x) = erfc(−x/√2)/2.
+pub fn normal_cdf(x: f64) -> f64 {
+    0.5 * erfc(-x / std::f64::consts::SQRT_2)
+}
+
+/// The standard normal quantile Φ⁻¹(p) for 0 < p < 1 (NaN outside), by bisection on
+/// [`normal_cdf`]: slow next to a rational approximation, but it is called once per figure and
+/// is as accurate as `erfc` (≈1e-13 relative) with nothing to tune.
+pub fn normal_quantile(p: f64) -> f64 {
+    if !(p > 0.0 && p < 1.0) {
+        return f64::NAN;
+    }
+    let (mut lo, mut hi) = (-40.0_f64, 40.0_f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if normal_cdf(mid) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -166,5 +193,17 @@ mod tests {
         for (a, x) in [(0.5, 0.2), (0.5, 4.0), (3.0, 1.0), (3.0, 9.0)] {
             assert!((gamma_p(a, x) + gamma_q(a, x) - 1.0).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn normal_quantile_inverts_the_cdf() {
+        // Φ⁻¹(0.975) = 1.959963984540054 (the 95 % two-sided z of every textbook table).
+        assert!((normal_quantile(0.975) - 1.959_963_984_540_054).abs() < 1e-12);
+        assert!((normal_quantile(0.5)).abs() < 1e-15);
+        for p in [1e-6, 0.01, 0.2, 0.8, 0.995] {
+            assert!((normal_cdf(normal_quantile(p)) - p).abs() < 1e-13 * p.max(1e-3), "p={p}");
+            assert!((normal_quantile(p) + normal_quantile(1.0 - p)).abs() < 1e-9, "symmetry at {p}");
+        }
+        assert!(normal_quantile(0.0).is_nan() && normal_quantile(1.0).is_nan());
     }
 }
