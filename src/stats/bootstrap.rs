@@ -224,4 +224,61 @@ mod tests {
         let rate = covered as f64 / reps as f64;
         assert!((0.85..=0.99).contains(&rate), "coverage {rate}");
     }
+
+    fn sample(values: &[f64], censored_from: usize) -> CensoredSample {
+        CensoredSample::from_runs(
+            values.iter().enumerate().map(|(i, &v)| ((i < censored_from).then_some(v as u64), 149_504)),
+        )
+    }
+
+    #[test]
+    fn bounded_ratio_interval_is_the_plain_one_without_censoring() {
+        let a: Vec<f64> = (0..16).map(|i| 66_000.0 + 700.0 * ((i * 7) % 16) as f64).collect();
+        let b: Vec<f64> = (0..16).map(|i| 60_000.0 + 600.0 * ((i * 5) % 16) as f64).collect();
+        let plain = median_ratio_ci(&a, &b, 0.95, 2_000, 1, 3);
+        let bounded = median_ratio_ci_bounded(&sample(&a, 16), &sample(&b, 16), 0.95, 2_000, 1, 3);
+        assert_eq!(bounded.point, Bounded::exact(plain.ratio));
+        assert_eq!((bounded.low, bounded.high), (Bounded::exact(plain.low), Bounded::exact(plain.high)));
+    }
+
+    #[test]
+    fn censored_runs_mark_the_interval_ends_they_reach() {
+        // 5 of 16 censored: the median is exact, but resamples with ≥ 8 censored runs make the
+        // upper end a bound at the steps run; the lower end stays exact
+        let a: Vec<f64> = (0..16).map(|i| 66_000.0 + 700.0 * i as f64).collect();
+        let b: Vec<f64> = (0..16).map(|i| 60_000.0 + 600.0 * i as f64).collect();
+        let ci = median_ratio_ci_bounded(&sample(&a, 11), &sample(&b, 16), 0.95, 4_000, 2, 0);
+        assert!(ci.point.is_exact() && ci.low.is_exact(), "{ci:?}");
+        assert_eq!(ci.high.kind, super::super::BoundKind::Greater, "{ci:?}");
+        // where the baseline is censored instead, the ratio's end is an upper bound
+        let flip = median_ratio_ci_bounded(&sample(&b, 16), &sample(&a, 11), 0.95, 4_000, 2, 0);
+        assert_eq!(flip.low.kind, super::super::BoundKind::Less, "{flip:?}");
+        let iqm = iqm_ci(&sample(&a, 11), 0.95, 2_000, 3, 0);
+        assert_eq!(iqm.point.kind, super::super::BoundKind::Greater, "{iqm:?}");
+    }
+
+    /// With 5 runs there are only 5⁵ = 3125 equally likely resamples, so the bootstrap
+    /// distribution of the IQM is known exactly; the Monte-Carlo percentile ends must be its
+    /// 2.5 % and 97.5 % quantiles (the test data keep the CDF well away from those levels at
+    /// every jump, so 20 000 replicates cannot land on the neighbouring value).
+    #[test]
+    fn iqm_interval_is_the_exact_bootstrap_distribution_quantile() {
+        let x = [1.0, 2.0, 4.0, 7.0, 11.0];
+        let mut dist = Vec::new();
+        for code in 0..3125usize {
+            let r: Vec<f64> = (0..5).map(|d| x[code / 5usize.pow(d) % 5]).collect();
+            dist.push(crate::stats::iqm(&r));
+        }
+        dist.sort_by(f64::total_cmp);
+        let cdf = |v: f64| dist.iter().filter(|&&d| d <= v).count() as f64 / 3125.0;
+        let inverse = |p: f64| dist.iter().copied().find(|&d| cdf(d) >= p).unwrap();
+        for p in [0.025, 0.975] {
+            let gap = dist.iter().map(|&d| (cdf(d) - p).abs()).fold(1.0, f64::min);
+            assert!(gap > 0.004, "test data: a jump of the CDF lies {gap} from {p}");
+        }
+        let s = CensoredSample::from_runs(x.iter().map(|&v| (Some(v as u64), 100)));
+        let ci = iqm_ci(&s, 0.95, 20_000, 5, 0);
+        assert_eq!(ci.point, Bounded::exact(crate::stats::iqm(&x)));
+        assert_eq!((ci.low, ci.high), (Bounded::exact(inverse(0.025)), Bounded::exact(inverse(0.975))));
+    }
 }
