@@ -26,15 +26,7 @@ pub struct RatioCi {
 
 /// The `level` (e.g. 0.95) percentile-bootstrap interval of median(a)/median(b).
 pub fn median_ratio_ci(a: &[f64], b: &[f64], level: f64, replicates: usize, seed: u64, k: u32) -> RatioCi {
-    let mut rng = stream(seed, Stream::Stats(k));
-    let mut ratios = Vec::with_capacity(replicates);
-    let mut sa = vec![0.0; a.len()];
-    let mut sb = vec![0.0; b.len()];
-    for _ in 0..replicates {
-        resample(a, &mut sa, &mut rng);
-        resample(b, &mut sb, &mut rng);
-        ratios.push(super::median(&sa) / super::median(&sb));
-    }
+    let ratios = bootstrap2(a, b, replicates, seed, k, |sa, sb| super::median(sa) / super::median(sb));
     let iv = Interval::percentile(super::median(a) / super::median(b), ratios, level);
     RatioCi { ratio: iv.estimate, low: iv.low, high: iv.high, level, replicates }
 }
@@ -52,23 +44,56 @@ pub struct MedianCi {
 /// The `level` percentile-bootstrap interval of median(a): `replicates` resamples of `a` with
 /// replacement from `rng::stream(seed, Stream::Stats(k))`.
 pub fn median_ci(a: &[f64], level: f64, replicates: usize, seed: u64, k: u32) -> MedianCi {
-    let mut rng = stream(seed, Stream::Stats(k));
-    let mut meds = Vec::with_capacity(replicates);
-    let mut sa = vec![0.0; a.len()];
-    for _ in 0..replicates {
-        resample(a, &mut sa, &mut rng);
-        meds.push(super::median(&sa));
-    }
+    let meds = bootstrap1(a, replicates, seed, k, super::median);
     let iv = Interval::percentile(super::median(a), meds, level);
     MedianCi { median: iv.estimate, low: iv.low, high: iv.high, level, replicates }
 }
 
-/// Fill `dst` with draws from `src` with replacement, one `random_range` per element in order
-/// (the draw order every bootstrap here shares, so a figure's replicates are reproducible).
-pub(crate) fn resample<T: Copy>(src: &[T], dst: &mut [T], rng: &mut ChaCha8Rng) {
+/// Fill `dst` with draws from `src` with replacement, one `random_range` per element in order.
+fn resample<T: Copy>(src: &[T], dst: &mut [T], rng: &mut ChaCha8Rng) {
     for x in dst.iter_mut() {
         *x = src[rng.random_range(0..src.len())];
     }
+}
+
+/// `stat` on `replicates` resamples of `a` (with replacement, its size kept) drawn from
+/// `rng::stream(seed, Stream::Stats(k))`: the bootstrap replicates of a one-group figure.
+pub fn bootstrap1<T: Copy, R>(
+    a: &[T],
+    replicates: usize,
+    seed: u64,
+    k: u32,
+    mut stat: impl FnMut(&[T]) -> R,
+) -> Vec<R> {
+    let mut rng = stream(seed, Stream::Stats(k));
+    let mut sa = a.to_vec();
+    (0..replicates)
+        .map(|_| {
+            resample(a, &mut sa, &mut rng);
+            stat(&sa)
+        })
+        .collect()
+}
+
+/// `stat` on `replicates` pairs of resamples, `a` then `b` in each replicate, every group
+/// resampled within itself (rliable's stratified bootstrap, the groups being the strata).
+pub fn bootstrap2<T: Copy, R>(
+    a: &[T],
+    b: &[T],
+    replicates: usize,
+    seed: u64,
+    k: u32,
+    mut stat: impl FnMut(&[T], &[T]) -> R,
+) -> Vec<R> {
+    let mut rng = stream(seed, Stream::Stats(k));
+    let (mut sa, mut sb) = (a.to_vec(), b.to_vec());
+    (0..replicates)
+        .map(|_| {
+            resample(a, &mut sa, &mut rng);
+            resample(b, &mut sb, &mut rng);
+            stat(&sa, &sb)
+        })
+        .collect()
 }
 
 /// A point estimate with a percentile-bootstrap interval.
@@ -140,17 +165,9 @@ pub fn median_ratio_ci_bounded(
     seed: u64,
     k: u32,
 ) -> BoundedCi {
-    let (ba, bb) = (a.bounded(), b.bounded());
-    let mut rng = stream(seed, Stream::Stats(k));
-    let mut sa = ba.clone();
-    let mut sb = bb.clone();
-    let reps: Vec<Bounded> = (0..replicates)
-        .map(|_| {
-            resample(&ba, &mut sa, &mut rng);
-            resample(&bb, &mut sb, &mut rng);
-            quantile_bounded(&sa, 0.5).ratio(&quantile_bounded(&sb, 0.5))
-        })
-        .collect();
+    let reps = bootstrap2(&a.bounded(), &b.bounded(), replicates, seed, k, |sa, sb| {
+        quantile_bounded(sa, 0.5).ratio(&quantile_bounded(sb, 0.5))
+    });
     BoundedCi::percentile(a.median().ratio(&b.median()), &reps, level)
 }
 
@@ -160,15 +177,7 @@ pub fn median_ratio_ci_bounded(
 /// group's n runs and takes their IQM (25 % trimmed mean, as `scipy.stats.trim_mean(x, 0.25)`).
 /// Censored runs are bounds at the steps run, so the IQM and the ends are marked when reached.
 pub fn iqm_ci(a: &CensoredSample, level: f64, replicates: usize, seed: u64, k: u32) -> BoundedCi {
-    let ba = a.bounded();
-    let mut rng = stream(seed, Stream::Stats(k));
-    let mut sa = ba.clone();
-    let reps: Vec<Bounded> = (0..replicates)
-        .map(|_| {
-            resample(&ba, &mut sa, &mut rng);
-            super::bounded::iqm_bounded(&sa)
-        })
-        .collect();
+    let reps = bootstrap1(&a.bounded(), replicates, seed, k, super::bounded::iqm_bounded);
     BoundedCi::percentile(a.iqm(), &reps, level)
 }
 

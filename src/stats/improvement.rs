@@ -13,9 +13,8 @@
 //! The interval is rliable's stratified percentile bootstrap: each replicate resamples both
 //! groups' runs with replacement, independently, and recomputes the probability.
 
-use super::bootstrap::{resample, Interval};
+use super::bootstrap::{bootstrap2, Interval};
 use super::km::Observation;
-use crate::rng::{stream, Stream};
 
 /// The result of [`probability_of_improvement`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -68,15 +67,7 @@ pub fn probability_of_improvement(
     k: u32,
 ) -> ProbabilityOfImprovement {
     let (p, indeterminate_pairs) = estimate(x, y);
-    let mut rng = stream(seed, Stream::Stats(k));
-    let (mut sx, mut sy) = (x.to_vec(), y.to_vec());
-    let reps = (0..replicates)
-        .map(|_| {
-            resample(x, &mut sx, &mut rng);
-            resample(y, &mut sy, &mut rng);
-            estimate(&sx, &sy).0
-        })
-        .collect();
+    let reps = bootstrap2(x, y, replicates, seed, k, |sx, sy| estimate(sx, sy).0);
     ProbabilityOfImprovement { interval: Interval::percentile(p, reps, level), indeterminate_pairs }
 }
 

@@ -8,9 +8,8 @@
 //! Intervals are percentile bootstraps: each replicate resamples each group's runs with
 //! replacement (groups independently) and recomputes Kaplan–Meier and the RMST.
 
-use super::bootstrap::{resample, Interval};
+use super::bootstrap::{bootstrap1, bootstrap2, Interval};
 use super::km::{kaplan_meier, Observation};
-use crate::rng::{stream, Stream};
 
 /// ∫₀^τ S(t) dt for the Kaplan–Meier S of `obs`. Past the last observation S stays at its last
 /// value (as lifelines' `predict`); an empty sample gives NaN.
@@ -33,14 +32,7 @@ pub fn rmst(obs: &[Observation], tau: f64) -> f64 {
 /// RMST up to `tau` with its `level` percentile-bootstrap interval (`replicates` resamples from
 /// `rng::stream(seed, Stream::Stats(k))`).
 pub fn rmst_ci(obs: &[Observation], tau: f64, level: f64, replicates: usize, seed: u64, k: u32) -> Interval {
-    let mut rng = stream(seed, Stream::Stats(k));
-    let mut s = obs.to_vec();
-    let reps = (0..replicates)
-        .map(|_| {
-            resample(obs, &mut s, &mut rng);
-            rmst(&s, tau)
-        })
-        .collect();
+    let reps = bootstrap1(obs, replicates, seed, k, |s| rmst(s, tau));
     Interval::percentile(rmst(obs, tau), reps, level)
 }
 
@@ -55,15 +47,7 @@ pub fn rmst_ratio_ci(
     seed: u64,
     k: u32,
 ) -> Interval {
-    let mut rng = stream(seed, Stream::Stats(k));
-    let (mut sa, mut sb) = (a.to_vec(), b.to_vec());
-    let reps = (0..replicates)
-        .map(|_| {
-            resample(a, &mut sa, &mut rng);
-            resample(b, &mut sb, &mut rng);
-            rmst(&sa, tau) / rmst(&sb, tau)
-        })
-        .collect();
+    let reps = bootstrap2(a, b, replicates, seed, k, |sa, sb| rmst(sa, tau) / rmst(sb, tau));
     Interval::percentile(rmst(a, tau) / rmst(b, tau), reps, level)
 }
 
