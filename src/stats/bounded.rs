@@ -234,6 +234,19 @@ pub fn iqm_bounded(values: &[Bounded]) -> Bounded {
     l_statistic(values, &LStatistic { weighed: &weighed, eval: &super::quantile::iqm })
 }
 
+/// The fewest decimals (at least `min`, at most 9) at which every x of `xs` still prints on
+/// its own side of `reference`: an interval end of 0.997 against a ratio of 1 needs three
+/// ("0.997", where two would print "1.00" and hide that the interval contains 1).
+pub fn decimals_keeping_side(xs: &[f64], reference: f64, min: usize) -> usize {
+    let keeps = |d: usize| {
+        xs.iter().all(|&x| {
+            let printed: f64 = format!("{x:.d$}").parse().unwrap_or(x);
+            printed.partial_cmp(&reference) == x.partial_cmp(&reference)
+        })
+    };
+    (min..=9).find(|&d| keeps(d)).unwrap_or(9)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -255,6 +268,14 @@ mod tests {
             "≤ 1.0×"
         );
         assert_eq!(format!("{}", Bounded { value: 1.0, kind: BoundKind::Undetermined }), "undetermined");
+    }
+
+    #[test]
+    fn decimals_show_which_side_of_one_an_end_is() {
+        assert_eq!(decimals_keeping_side(&[0.997, 1.105], 1.0, 2), 3);
+        assert_eq!(decimals_keeping_side(&[0.92, 1.08], 1.0, 2), 2);
+        assert_eq!(decimals_keeping_side(&[1.0004, 1.2], 1.0, 2), 4);
+        assert_eq!(decimals_keeping_side(&[1.0, 1.2], 1.0, 2), 2);
     }
 
     #[test]

@@ -39,7 +39,7 @@ pub mod special;
 pub use bootstrap::{
     iqm_ci, median_ci, median_ratio_ci, median_ratio_ci_bounded, BoundedCi, Interval, MedianCi, RatioCi,
 };
-pub use bounded::{BoundKind, Bounded};
+pub use bounded::{decimals_keeping_side, BoundKind, Bounded};
 pub use censor::{censored_values, format_median, solved_count, Censored, CensoredSample};
 pub use fpr::{false_positive_rate, FalsePositiveRate};
 pub use improvement::{probability_of_improvement, ProbabilityOfImprovement};
@@ -50,4 +50,4 @@ pub use multiplicity::holm;
 pub use permutation::{median_diff_test, PermutationMethod, PermutationTest};
 pub use quantile::{iqm, iqr, median, quantile};
 pub use rmst::{rmst, rmst_ci, rmst_ratio_ci};
-pub use seeds::{seed_count, SeedCount, SeedCountRow};
+pub use seeds::{seed_count, SeedCount, SeedCountRow, SEED_COUNTS, SEED_COUNT_DRAWS};

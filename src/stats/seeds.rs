@@ -27,6 +27,11 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::cmp::Ordering;
 
+/// The seed counts of issue 14's table.
+pub const SEED_COUNTS: [usize; 5] = [4, 6, 8, 12, 16];
+/// Subsamples per seed count in the study (binomial standard error ≤ 0.005).
+pub const SEED_COUNT_DRAWS: usize = 10_000;
+
 /// One subsample size of [`seed_count`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SeedCountRow {
