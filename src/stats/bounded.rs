@@ -9,7 +9,7 @@
 //! **How a bound is derived.** Every order statistic used here (a linear-interpolated quantile,
 //! the interquartile mean) is a nondecreasing function of each sample value. Each value is known
 //! to lie in an interval: `[x, x]` if exact, `(c, ∞)` if censored at c. Evaluating the statistic
-//! on all lower ends gives a lower bound and on all upper ends an upper bound ([`l_statistic`]).
+//! on all lower ends gives a lower bound and on all upper ends an upper bound (`l_statistic`).
 //! When the two agree the figure is exact. The lower bound is strict exactly when, in the order
 //! the values take as each strictly-bounded one rises by an infinitesimal ε (ties: exact before
 //! strict), a strictly-bounded value sits at a position the statistic gives positive weight.
@@ -157,14 +157,14 @@ impl fmt::Display for Bounded {
 /// positive weight) for a sample of size n and the function computing it from the sorted
 /// values. Only the weighed positions are read, so their arithmetic is exactly that of the
 /// plain statistic.
-pub struct LStatistic<'a> {
-    pub weighed: &'a dyn Fn(usize) -> Vec<usize>,
-    pub eval: &'a dyn Fn(&[f64]) -> f64,
+pub(crate) struct LStatistic<'a> {
+    pub(crate) weighed: &'a dyn Fn(usize) -> Vec<usize>,
+    pub(crate) eval: &'a dyn Fn(&[f64]) -> f64,
 }
 
 /// The statistic of a sample of bounded values, bounded as the module documentation says.
 /// With every value exact, the result is exact and bit-identical to `eval` on the sorted values.
-pub fn l_statistic(values: &[Bounded], stat: &LStatistic) -> Bounded {
+pub(crate) fn l_statistic(values: &[Bounded], stat: &LStatistic) -> Bounded {
     let n = values.len();
     if n == 0 {
         return Bounded::exact(f64::NAN);
@@ -221,7 +221,7 @@ pub fn quantile_positions(n: usize, q: f64) -> Vec<usize> {
     }
 }
 
-/// The q-quantile (numpy linear, as [`super::quantile`]) of bounded values.
+/// The q-quantile (numpy linear, as [`super::quantile()`]) of bounded values.
 pub fn quantile_bounded(values: &[Bounded], q: f64) -> Bounded {
     let weighed = |n: usize| quantile_positions(n, q);
     let eval = |s: &[f64]| super::quantile::quantile_sorted(s, q);

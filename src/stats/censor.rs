@@ -111,7 +111,7 @@ impl CensoredSample {
             .collect()
     }
 
-    /// The q-quantile, numpy-linear like [`super::quantile`]; a censored value at a weighed
+    /// The q-quantile, numpy-linear like [`super::quantile()`]; a censored value at a weighed
     /// position makes it "> …" (see [`super::bounded`]).
     pub fn quantile(&self, q: f64) -> Bounded {
         super::bounded::quantile_bounded(&self.bounded(), q)

@@ -10,7 +10,7 @@
 //!   value reaches them ([`bounded`], [`censor`]);
 //! * [`permutation_log_rank`]: the log-rank statistic with a permutation p-value and its floor;
 //! * [`holm`]: Holm-adjusted p-values for a declared family of tests;
-//! * [`rmst`], [`rmst_ci`], [`rmst_ratio_ci`]: restricted mean time to threshold from
+//! * [`rmst()`], [`rmst_ci`], [`rmst_ratio_ci`]: restricted mean time to threshold from
 //!   Kaplan–Meier, with percentile-bootstrap intervals;
 //! * [`kaplan_meier_bands`], [`km_median`]: exponential-Greenwood 95 % bands and the KM median
 //!   with its interval, as lifelines defines them;
