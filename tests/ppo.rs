@@ -2,7 +2,7 @@
 //! command line keeps its contract.
 
 use polebench::control::Controller;
-use polebench::ppo::{self, checkpoint, Config};
+use polebench::ppo::{self, checkpoint, Ablations, Config};
 mod common;
 use common::polebench;
 
@@ -39,7 +39,7 @@ fn short_training_run_updates_and_clips() {
 
 #[test]
 fn same_seed_same_json_and_bytes_different_seed_differs() {
-    let cfg = Config { no_gae: true, ..small(4 * 1024) };
+    let cfg = Config { ablations: Ablations { no_gae: true, ..Ablations::default() }, ..small(4 * 1024) };
     let a = ppo::train(&cfg, 7).unwrap();
     let b = ppo::train(&cfg, 7).unwrap();
     let c = ppo::train(&cfg, 8).unwrap();
@@ -99,9 +99,9 @@ fn stop_at_threshold_and_switches_run() {
     assert!(r.env_steps < 20 * 1024);
     assert!(r.steps_to_threshold.unwrap() <= r.env_steps);
     for cfg in [
-        Config { no_clip: true, ..small(2048) },
-        Config { no_adv_norm: true, ..small(2048) },
-        Config { no_multi_epoch: true, ..small(2048) },
+        Config { ablations: Ablations { no_clip: true, ..Ablations::default() }, ..small(2048) },
+        Config { ablations: Ablations { no_adv_norm: true, ..Ablations::default() }, ..small(2048) },
+        Config { ablations: Ablations { no_multi_epoch: true, ..Ablations::default() }, ..small(2048) },
         Config { integrator: polebench::plant::Integrator::SemiImplicit, ..small(2048) },
         Config { init: polebench::plant::InitDist::widened_velocities(0.5), ..small(2048) },
     ] {

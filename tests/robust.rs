@@ -2,8 +2,9 @@
 //! extras existed, the nominal check observes without disturbing, the curriculum and pushes do
 //! what their rules say and are deterministic.
 
-use polebench::ppo::robust::{Curriculum, NominalCheck, Push};
-use polebench::ppo::{self, checkpoint_bytes, Config};
+use polebench::ppo::episodes::Settings;
+use polebench::ppo::{checkpoint_bytes, Config};
+use polebench::robust::training::{self, Curriculum, NominalCheck, Push};
 
 fn sha256(bytes: &[u8]) -> String {
     // coreutils' sha256sum: an implementation independent of this crate
@@ -21,20 +22,23 @@ const PINNED_DEFAULT_8192_SEED0: &str = "ee6d42e015f589f1ccedd7bc69c03b301ab68e2
 #[test]
 fn default_checkpoint_is_pinned_and_the_nominal_check_changes_no_weight() {
     let base = Config { budget: 8192, ..Config::default() };
-    let a = ppo::train(&base, 0).unwrap();
+    let a = training::train(&base, 0).unwrap();
     let bytes = checkpoint_bytes(a.policy.as_ref().unwrap()).unwrap();
     assert_eq!(sha256(&bytes), PINNED_DEFAULT_8192_SEED0);
     assert!(a.robust.is_none());
     assert!(!serde_json::to_string(&a.config).unwrap().contains("nominal_check"));
 
-    let checked = Config { nominal_check: Some(NominalCheck::default()), ..base.clone() };
-    let b = ppo::train(&checked, 0).unwrap();
+    let checked = Config {
+        episodes: Settings { nominal_check: Some(NominalCheck::default()), ..Settings::default() },
+        ..base.clone()
+    };
+    let b = training::train(&checked, 0).unwrap();
     let t = b.robust.as_ref().unwrap();
     assert_eq!(t.nominal_check_means.len(), b.updates.min(t.nominal_check_means.len()));
     assert!(!t.nominal_check_means.is_empty() && t.nominal_check_env_steps > 0);
     // the same weights: only the config inside the checkpoint differs
     let mut p = b.policy.clone().unwrap();
-    p.config.nominal_check = None;
+    p.config.episodes.nominal_check = None;
     assert_eq!(checkpoint_bytes(&p).unwrap(), bytes);
     assert_eq!(a.steps_to_threshold, b.steps_to_threshold);
     assert_eq!(a.greedy_eval_returns, b.greedy_eval_returns);
@@ -46,13 +50,15 @@ fn curriculum_and_pushes_follow_their_rules_and_are_deterministic() {
         budget: 12 * 1024,
         eval_episodes: 3,
         // a low bar, so that this short run exercises raises
-        curriculum: Some(Curriculum { threshold: 20.0, min_episodes: 4, ..Curriculum::default() }),
-        push: Some(Push { prob: 0.05, theta_dot: 0.5, x_dot: 0.2 }),
-        nominal_check: Some(NominalCheck { episodes: 4, threshold: 475.0 }),
+        episodes: Settings {
+            curriculum: Some(Curriculum { threshold: 20.0, min_episodes: 4, ..Curriculum::default() }),
+            push: Some(Push { prob: 0.05, theta_dot: 0.5, x_dot: 0.2 }),
+            nominal_check: Some(NominalCheck { episodes: 4, threshold: 475.0 }),
+        },
         ..Config::default()
     };
-    let a = ppo::train(&cfg, 5).unwrap();
-    let b = ppo::train(&cfg, 5).unwrap();
+    let a = training::train(&cfg, 5).unwrap();
+    let b = training::train(&cfg, 5).unwrap();
     assert_eq!(a.deterministic_json(), b.deterministic_json());
     let t = a.robust.as_ref().unwrap();
     assert_eq!(t.width.len(), a.updates);
@@ -75,7 +81,11 @@ fn curriculum_and_pushes_follow_their_rules_and_are_deterministic() {
     );
     // the default training log still runs, on the training distribution
     assert_eq!(a.metrics.len(), a.updates);
-    let c = ppo::train(&Config { push: None, ..cfg.clone() }, 5).unwrap();
+    let c = training::train(
+        &Config { episodes: Settings { push: None, ..cfg.episodes.clone() }, ..cfg.clone() },
+        5,
+    )
+    .unwrap();
     assert_eq!(c.robust.as_ref().unwrap().pushes, 0);
     assert_ne!(c.deterministic_json(), a.deterministic_json());
 }

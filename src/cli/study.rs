@@ -1,9 +1,11 @@
 //! `polebench study …` and `polebench study merge DIR…`: flags, the load guard, printing. The
-//! work is in `polebench::study`; the trainer is chosen in [`trainer_for`], the one place PPO
-//! plugs in.
+//! sequence is `polebench::study::run` (and `polebench::robust::run` for `--mode robust`); the
+//! trainer is chosen in [`trainer_for`], the one place PPO plugs in.
 
 use super::{CliError, CliResult};
-use polebench::study::{self, plan, runner, shard, summary, Family, Mode, Trainer};
+use polebench::guard::Limit;
+use polebench::ppo::Engine;
+use polebench::study::{self, trainer, Family, Mode, PpoTrainer, Trainer};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -25,12 +27,12 @@ enum Sub {
 #[derive(clap::Args)]
 struct RunArgs {
     #[arg(long, value_enum, default_value = "discrete")]
-    family: FamilyArg,
+    family: Family,
     #[arg(long, value_enum, default_value = "all")]
-    mode: ModeArg,
+    mode: Mode,
     /// Continuous family: simulate with the Rust semi-implicit plant or MuJoCo (feature `mujoco`).
     #[arg(long, value_enum, default_value = "rust")]
-    engine: EngineArg,
+    engine: Engine,
     /// Runs trained at once (a local thread pool; results do not depend on it).
     #[arg(long, default_value_t = 1)]
     jobs: usize,
@@ -61,89 +63,20 @@ struct MergeArgs {
     #[arg(required = true)]
     dirs: Vec<PathBuf>,
     #[arg(long, value_enum, default_value = "discrete")]
-    family: FamilyArg,
+    family: Family,
     /// Study root to merge into.
     #[arg(long, default_value = "runs/study")]
     out: PathBuf,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum FamilyArg {
-    Discrete,
-    Continuous,
-}
-
-#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
-enum EngineArg {
-    Rust,
-    Mujoco,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum ModeArg {
-    Search,
-    Seeds,
-    Ablations,
-    Aa,
-    All,
-    /// Robust-training variants on seeds 0–15 (plus their searches), compared with LQR.
-    Robust,
-}
-
-impl From<FamilyArg> for Family {
-    fn from(f: FamilyArg) -> Self {
-        match f {
-            FamilyArg::Discrete => Family::Discrete,
-            FamilyArg::Continuous => Family::Continuous,
-        }
-    }
-}
-
-impl From<ModeArg> for Mode {
-    fn from(m: ModeArg) -> Self {
-        match m {
-            ModeArg::Search => Mode::Search,
-            ModeArg::Seeds => Mode::Seeds,
-            ModeArg::Ablations => Mode::Ablations,
-            ModeArg::Aa => Mode::Aa,
-            ModeArg::All => Mode::All,
-            ModeArg::Robust => Mode::Robust,
-        }
-    }
-}
-
-/// Budget of the synthetic stand-in (the write-up's 150 k steps).
-const SYNTHETIC_BUDGET: u64 = 150_000;
-
 /// The trainer the study runs: PPO (on the chosen engine, with an optional budget override), or
 /// the loudly named synthetic stand-in used only by the study's own tests.
-fn trainer_for(
-    family: Family,
-    synthetic: bool,
-    engine: EngineArg,
-    budget: Option<u64>,
-) -> Result<Box<dyn Trainer>, CliError> {
-    if engine == EngineArg::Mujoco {
-        if family != Family::Continuous {
-            return Err(CliError::Usage("--engine mujoco is for --family continuous".into()));
-        }
-        if !polebench::ppo::engine::MUJOCO_AVAILABLE {
-            return Err(CliError::Usage(polebench::ppo::engine::unavailable().to_string()));
-        }
+fn trainer_for(a: &RunArgs) -> Result<Box<dyn Trainer>, CliError> {
+    if a.synthetic_trainer_not_ppo {
+        let budget = a.budget.unwrap_or(trainer::SYNTHETIC_BUDGET);
+        return Ok(Box::new(study::SyntheticTrainer { budget }));
     }
-    if synthetic {
-        return Ok(Box::new(study::SyntheticTrainer { budget: budget.unwrap_or(SYNTHETIC_BUDGET) }));
-    }
-    let mut base = polebench::ppo::Config::default();
-    if engine == EngineArg::Mujoco {
-        base.engine = polebench::ppo::Engine::Mujoco;
-        base.integrator = polebench::plant::Integrator::SemiImplicit;
-    }
-    if let Some(b) = budget {
-        base.budget = b;
-        base.validate()?;
-    }
-    Ok(Box::new(study::PpoTrainer { base }))
+    Ok(Box::new(PpoTrainer::new(a.family, a.engine, a.budget)?))
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -153,98 +86,76 @@ pub fn run(args: Args) -> CliResult {
     }
 }
 
+/// The guard as the sequences call it: refuse, or print the load it read.
+fn guard(limit: Limit, ignore_load: bool) -> impl Fn() -> polebench::Result<()> + Sync {
+    move || {
+        if let Some(l) = polebench::guard::guard(limit, ignore_load)? {
+            println!(
+                "  load average at start: {:.2} {:.2} {:.2} (recorded in every run file)",
+                l[0], l[1], l[2]
+            );
+        }
+        Ok(())
+    }
+}
+
+fn say(s: &str) {
+    println!("{s}");
+}
+
+fn warn(s: &str) {
+    eprintln!("{s}");
+}
+
 fn run_study(a: RunArgs) -> CliResult {
-    let family: Family = a.family.into();
     if a.jobs == 0 {
         return Err(CliError::Usage("--jobs must be at least 1".into()));
     }
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
-    let trainer = trainer_for(family, a.synthetic_trainer_not_ppo, a.engine, a.budget)?;
-    let limit = polebench::guard::Limit::new(a.load.max_load)?;
-    if matches!(a.mode, ModeArg::Robust) {
+    trainer::check_engine(a.family, a.engine)?;
+    let guard = guard(Limit::new(a.load.max_load)?, a.load.ignore_load);
+    if a.mode == Mode::Robust {
         if shard.is_some() || a.synthetic_trainer_not_ppo {
             return Err(CliError::Usage(
                 "--mode robust trains and compares in one process with PPO: no --shard, no synthetic trainer"
                     .into(),
             ));
         }
-        return super::study_robust::run(
-            &a.out,
-            family,
-            a.jobs,
-            a.force,
-            a.load.ignore_load,
-            limit,
-            trainer.as_ref(),
-        );
+        let ppo = PpoTrainer::new(a.family, a.engine, a.budget)?;
+        return super::study_robust::run(&a.out, a.family, a.jobs, a.force, &guard, &ppo);
     }
-    let dir = a.out.join(family.as_str());
-    let mut jobs = plan::plan(family, a.mode.into());
-    if let Some(s) = shard {
-        jobs = shard::select(&jobs, s);
-    }
-    let prepared = runner::prepare(&dir, family, &jobs, trainer.name(), a.force)?;
-    for (path, why) in &prepared.corrupt {
-        eprintln!("warning: {}: {why}; recomputing", path.display());
-    }
-    // the guard only matters if something will train, and a refusal creates nothing on disk
-    let start_load =
-        if prepared.todo.is_empty() { None } else { polebench::guard::guard(limit, a.load.ignore_load)? };
-    runner::check_writable(&dir)?;
-    let shard_note = shard.map(|s| format!(" (shard {}/{})", s.index, s.count)).unwrap_or_default();
-    println!(
-        "study {}{shard_note}: {} runs planned, {} already done, {} to train on {} thread(s) — trainer `{}`",
-        family.as_str(),
-        jobs.len(),
-        prepared.done,
-        prepared.todo.len(),
-        a.jobs,
-        trainer.name()
-    );
-    if let Some(l) = start_load {
-        println!("  load average at start: {:.2} {:.2} {:.2} (recorded in every run file)", l[0], l[1], l[2]);
-    }
-    let t0 = std::time::Instant::now();
-    let opts = runner::Options {
+    let trainer = trainer_for(&a)?;
+    let opts = study::Options {
+        root: a.out.clone(),
+        family: a.family,
+        mode: a.mode,
+        shard,
         jobs: a.jobs,
+        force: a.force,
         progress: std::io::stderr().is_terminal(),
         load: &polebench::bench::load_average,
+        before_training: &guard,
+        say: &say,
+        warn: &warn,
     };
-    let trained = runner::execute(trainer.as_ref(), family, &dir, &prepared.todo, &opts)?;
-    if trained > 0 {
-        println!("  trained {trained} runs in {:.1} s", t0.elapsed().as_secs_f64());
-    }
-    if shard.is_some() {
-        println!(
-            "  shard done; summarise all shards with `polebench study merge DIR… --family {}`",
-            family.as_str()
-        );
-        return Ok(());
-    }
-    summarise_and_print(&dir, family)
+    print_summary(&study::run(trainer.as_ref(), &opts)?)
 }
 
 fn merge(m: MergeArgs) -> CliResult {
-    let family: Family = m.family.into();
-    let out = m.out.join(family.as_str());
-    runner::check_writable(&out)?;
-    let dirs: Vec<PathBuf> = m.dirs.iter().map(|d| d.join(family.as_str())).collect();
-    let n = shard::merge(&dirs, &out, family)?;
-    println!("merged {n} runs from {} directories into {}", dirs.len(), out.display());
-    summarise_and_print(&out, family)
+    let outcome = study::merge(&m.dirs, &m.out, m.family, &say, &warn)?;
+    print_summary(&outcome)
 }
 
-fn summarise_and_print(dir: &Path, family: Family) -> CliResult {
-    eprintln!("summarising (permutation tests, bootstrap, false-positive simulation)…");
-    let s = summary::summarise(dir, family)?;
-    summary::write(dir, &s)?;
-    if family == Family::Discrete {
+fn print_summary(outcome: &study::Outcome) -> CliResult {
+    let Some(s) = &outcome.summary else { return Ok(()) };
+    let dir: &Path = &outcome.dir;
+    if s.family == Family::Discrete {
         // keep the robust study's section, which lives at the end of the discrete summary
         if let Some(root) = dir.parent() {
             polebench::robust::reattach(root)?;
         }
     }
-    print!("{}", study::markdown::render(&s));
+    print!("{}", study::markdown::render(s));
     println!("\nwrote {} and {}", dir.join("summary.json").display(), dir.join("summary.md").display());
     Ok(())
 }

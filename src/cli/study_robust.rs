@@ -1,9 +1,9 @@
-//! `polebench study --mode robust`: the load guard before anything trains, progress lines, and
-//! the table printed at the end. The work is in `polebench::robust`.
+//! `polebench study --mode robust`: progress lines and the table printed at the end. The work
+//! is `polebench::robust::run`; the load guard comes from the study command.
 
 use super::{CliError, CliResult};
 use polebench::robust;
-use polebench::study::{Family, Trainer};
+use polebench::study::{Family, PpoTrainer};
 use std::io::IsTerminal;
 use std::path::Path;
 
@@ -12,22 +12,12 @@ pub fn run(
     family: Family,
     jobs: usize,
     force: bool,
-    ignore_load: bool,
-    limit: polebench::guard::Limit,
-    trainer: &dyn Trainer,
+    guard: &(dyn Fn() -> polebench::Result<()> + Sync),
+    ppo: &PpoTrainer,
 ) -> CliResult {
     if family != Family::Discrete {
         return Err(CliError::Usage("--mode robust runs the discrete family only (drop --family)".into()));
     }
-    let guard = || -> polebench::Result<()> {
-        if let Some(l) = polebench::guard::guard(limit, ignore_load)? {
-            println!(
-                "  load average at start: {:.2} {:.2} {:.2} (recorded in every run file)",
-                l[0], l[1], l[2]
-            );
-        }
-        Ok(())
-    };
     let say = |s: &str| println!("{s}");
     let opts = robust::Options {
         root: root.to_path_buf(),
@@ -35,16 +25,11 @@ pub fn run(
         force,
         progress: std::io::stderr().is_terminal(),
         load: &polebench::bench::load_average,
-        before_training: &guard,
+        before_training: guard,
         say: &say,
         compare: robust::compare_options(),
     };
-    // the comparisons run on a pool of the same size as training
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| CliError::Usage(format!("cannot start {jobs} threads: {e}")))?;
-    let rep = pool.install(|| robust::run(trainer, &opts))?;
+    let rep = robust::run(ppo, &opts)?;
     print!("\n{}", robust::markdown::section(&rep));
     let rd = robust::report_dir(root);
     println!(

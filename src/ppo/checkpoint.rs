@@ -199,21 +199,34 @@ pub struct RunPaths {
     pub csv: PathBuf,
 }
 
+impl RunPaths {
+    /// `seed<N>.json`, `seed<N>.safetensors` and `seed<N>.csv` in `dir`.
+    pub fn of(dir: &Path, seed: u64) -> RunPaths {
+        let stem = format!("seed{seed}");
+        RunPaths {
+            json: dir.join(format!("{stem}.json")),
+            checkpoint: dir.join(format!("{stem}.safetensors")),
+            csv: dir.join(format!("{stem}.csv")),
+        }
+    }
+}
+
 /// Write `seed<N>.json`, `seed<N>.safetensors` and `seed<N>.csv` into `dir`, each atomically.
 pub fn write_run(dir: &Path, run: &RunResult) -> Result<RunPaths> {
+    write_run_as(dir, run, run)
+}
+
+/// [`write_run`] with `json` as the run file's contents: a caller that adds to a run (robust
+/// training adds its trace) writes its own record beside the same checkpoint and metrics.
+pub fn write_run_as(dir: &Path, run: &RunResult, json: &impl Serialize) -> Result<RunPaths> {
     let policy = run
         .policy
         .as_ref()
         .ok_or_else(|| Error::invalid("run result", "has no policy (was it read back from JSON?)"))?;
-    let stem = format!("seed{}", run.seed);
-    let paths = RunPaths {
-        json: dir.join(format!("{stem}.json")),
-        checkpoint: dir.join(format!("{stem}.safetensors")),
-        csv: dir.join(format!("{stem}.csv")),
-    };
+    let paths = RunPaths::of(dir, run.seed);
     crate::io::write_atomic(&paths.checkpoint, &checkpoint_bytes(policy)?)?;
     crate::io::write_atomic(&paths.csv, to_csv(&run.metrics).as_bytes())?;
-    crate::io::write_json(&paths.json, run)?;
+    crate::io::write_json(&paths.json, json)?;
     Ok(paths)
 }
 

@@ -1,6 +1,11 @@
 //! Every PPO hyperparameter and switch, as one serde struct. The defaults are the study's
 //! adopted configuration; a TOML file may override any subset, unknown keys are rejected and
 //! [`Config::validate`] refuses NaN and out-of-range values with a message naming the key.
+//!
+//! Each knob is declared once, here: the ablation switches in [`Ablations`] (which the config
+//! file, `polebench train`'s flags and the study plan all embed), what a front end may switch in
+//! [`Switches`], and the choice types [`Family`] and [`Engine`], which are also the command
+//! line's values.
 
 use crate::plant::{InitDist, Integrator};
 use crate::{Error, Result};
@@ -25,7 +30,7 @@ pub enum HeadConfig {
 }
 
 /// Which simulator advances the plant during training and evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Engine {
     /// polebench's own plant with the configuration's integrator.
@@ -33,6 +38,74 @@ pub enum Engine {
     Rust,
     /// MuJoCo's `mj_step` on the built-in cart-pole model (cargo feature `mujoco`; semi-implicit).
     Mujoco,
+}
+
+/// Which action head PPO trains: the study's two families.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Family {
+    /// Categorical over two pushes (the write-up's steps 1–5).
+    Discrete,
+    /// A Gaussian force (step 6).
+    Continuous,
+}
+
+impl Family {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Family::Discrete => "discrete",
+            Family::Continuous => "continuous",
+        }
+    }
+}
+
+/// The switches that turn off one of PPO's four ingredients each: the study's ablations. The
+/// field names are the config file's keys, the study plan's columns and (as `--no-gae`, …)
+/// `polebench train`'s flags; the doc comments are the flags' help.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::Args)]
+#[serde(default)]
+pub struct Ablations {
+    /// No GAE: λ = 1 (Monte-Carlo advantages).
+    #[arg(long)]
+    pub no_gae: bool,
+    /// No advantage normalisation: raw advantages in the loss.
+    #[arg(long)]
+    pub no_adv_norm: bool,
+    /// No ratio clipping: the unclipped surrogate objective.
+    #[arg(long)]
+    pub no_clip: bool,
+    /// No multi-epoch minibatching: one epoch over one full-batch minibatch.
+    #[arg(long)]
+    pub no_multi_epoch: bool,
+}
+
+impl Ablations {
+    /// Every switch that is on in either.
+    pub fn union(self, other: Ablations) -> Ablations {
+        Ablations {
+            no_gae: self.no_gae || other.no_gae,
+            no_adv_norm: self.no_adv_norm || other.no_adv_norm,
+            no_clip: self.no_clip || other.no_clip,
+            no_multi_epoch: self.no_multi_epoch || other.no_multi_epoch,
+        }
+    }
+}
+
+/// What a front end or a study configuration switches on top of a family's defaults: the
+/// ablations and the Gaussian head's tanh squashing. Embedded in `polebench train`'s flags and
+/// in the study plan's configurations (serialised flat, `tanh_squash` only when set).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::Args)]
+pub struct Switches {
+    #[serde(flatten)]
+    #[command(flatten)]
+    pub ablations: Ablations,
+    /// Continuous family: squash the Gaussian draw with tanh (change-of-variables log π)
+    /// instead of clipping it at the actuator.
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tanh_squash: bool,
 }
 
 impl Engine {
@@ -85,11 +158,9 @@ pub struct Config {
     /// Hidden widths of both the actor and the critic.
     pub hidden: Vec<usize>,
     pub head: HeadConfig,
-    /// Ablation switches: λ = 1; raw advantages; unclipped ratio; one epoch of one minibatch.
-    pub no_gae: bool,
-    pub no_adv_norm: bool,
-    pub no_clip: bool,
-    pub no_multi_epoch: bool,
+    /// The ablation switches (serialised flat: `no_gae`, `no_adv_norm`, …).
+    #[serde(flatten)]
+    pub ablations: Ablations,
     /// Fold γ·V(s_final) into the reward of a truncated step (off only to show the bug).
     pub truncation_bootstrap: bool,
     /// Where training episodes start.
@@ -100,14 +171,10 @@ pub struct Config {
     /// checkpoints and run files holding them) written before engines existed are unchanged.
     #[serde(skip_serializing_if = "Engine::is_rust")]
     pub engine: Engine,
-    /// Robust training (see [`super::robust`]): each absent by default and then left out of the
-    /// serialised config, so default runs and their checkpoints are byte-for-byte unchanged.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub curriculum: Option<super::robust::Curriculum>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub push: Option<super::robust::Push>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub nominal_check: Option<super::robust::NominalCheck>,
+    /// The training distribution beyond `init` (curriculum, pushes, nominal check), serialised
+    /// flat and only when set; implemented outside `ppo` (see [`super::episodes`]).
+    #[serde(flatten)]
+    pub episodes: super::episodes::Settings,
 }
 
 impl Default for Config {
@@ -133,18 +200,13 @@ impl Default for Config {
             adam_eps: 1e-5,
             hidden: vec![64, 64],
             head: HeadConfig::default(),
-            no_gae: false,
-            no_adv_norm: false,
-            no_clip: false,
-            no_multi_epoch: false,
+            ablations: Ablations::default(),
             truncation_bootstrap: true,
             init: InitDist::default(),
             integrator: Integrator::Explicit,
             max_episode_steps: crate::plant::env::MAX_EPISODE_STEPS,
             engine: Engine::Rust,
-            curriculum: None,
-            push: None,
-            nominal_check: None,
+            episodes: super::episodes::Settings::default(),
         }
     }
 }
@@ -156,6 +218,14 @@ impl Config {
     /// discrete study.
     pub fn continuous() -> Config {
         Config::continuous_from(&Config::default())
+    }
+
+    /// The defaults of `family`.
+    pub fn of_family(family: Family) -> Config {
+        match family {
+            Family::Discrete => Config::default(),
+            Family::Continuous => Config::continuous(),
+        }
     }
 
     /// `base` with the three continuous-family changes applied (budget, widths, … kept).
@@ -209,9 +279,12 @@ impl Config {
     pub fn from_toml(text: &str, origin: &str) -> Result<Config> {
         let cfg: Config = toml::from_str(text).map_err(|e| {
             let msg = e.message().replace('\n', " ");
-            // Quote the offending line so the key is named even when the message does not.
+            // Quote the offending line so the key is named even when the message does not. An
+            // unknown key is reported after the flattened sections had their say, without a
+            // span: the message names it, and there is no line to quote.
             let place = e
                 .span()
+                .filter(|sp| !sp.is_empty())
                 .map(|sp| {
                     let line_no = text[..sp.start.min(text.len())].matches('\n').count() + 1;
                     let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
@@ -240,7 +313,7 @@ impl Config {
     }
     /// λ actually used (`no_gae` makes it 1: GAE(γ, 1) is the Monte-Carlo advantage).
     pub fn lambda(&self) -> f64 {
-        if self.no_gae {
+        if self.ablations.no_gae {
             1.0
         } else {
             self.gae_lambda
@@ -248,7 +321,7 @@ impl Config {
     }
     /// `(epochs, minibatches)` actually used.
     pub fn schedule(&self) -> (usize, usize) {
-        if self.no_multi_epoch {
+        if self.ablations.no_multi_epoch {
             (1, 1)
         } else {
             (self.epochs, self.minibatches)
@@ -324,15 +397,7 @@ impl Config {
                 }
             }
         }
-        if let Some(c) = &self.curriculum {
-            c.validate()?;
-        }
-        if let Some(p) = &self.push {
-            p.validate()?;
-        }
-        if let Some(n) = &self.nominal_check {
-            n.validate()?;
-        }
+        self.episodes.validate()?;
         if let InitDist::Fixed(s) = &self.init {
             if s.iter().any(|v| !v.is_finite()) {
                 return Err(bad("init", format!("fixed state {s:?} is not finite")));
@@ -359,7 +424,7 @@ mod tests {
     fn toml_overrides_and_rejections() {
         let c = Config::from_toml("lr = 1e-3\nno_clip = true\n[init.uniform]\nlow = [-0.05, -1.0, -0.05, -1.0]\nhigh = [0.05, 1.0, 0.05, 1.0]\n", "t").unwrap();
         assert_eq!(c.lr, 1e-3);
-        assert!(c.no_clip);
+        assert!(c.ablations.no_clip);
         assert_eq!(c.init, InitDist::widened_velocities(1.0));
         let c = Config::from_toml("integrator = \"semi-implicit\"", "t").unwrap();
         assert_eq!(c.integrator, Integrator::SemiImplicit);

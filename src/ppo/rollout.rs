@@ -2,12 +2,16 @@
 //! the actor and critic evaluated on all of them at once. A truncated (but not terminated) step
 //! gets γ·V(s_final) folded into its reward before the environment is reset, so GAE can treat
 //! every episode end as a boundary without teaching the critic that the clock is a cliff.
+//! Where episodes start and what disturbs them is asked of an [`Episodes`] (the seam in
+//! [`super::episodes`]).
 
-use super::head::PolicyHead;
+use super::config::Config;
+use super::episodes::Episodes;
 use super::metrics::EpisodeLog;
-use crate::nn::{Mlp, Workspace};
+use super::train::Policy;
+use crate::nn::Workspace;
 use crate::plant::engine::Dynamics;
-use crate::plant::{Env, Integrator};
+use crate::plant::Env;
 use crate::rng::{stream, Stream};
 use crate::Result;
 use rand_chacha::ChaCha8Rng;
@@ -66,10 +70,10 @@ pub struct Collector {
     critic_ws: Workspace<f32>,
     rng: ChaCha8Rng,
     action: Vec<f32>,
+    gamma: f64,
+    bootstrap: bool,
     /// Environment steps taken so far, all environments together.
     pub global_step: u64,
-    /// Robust-training pushes and curriculum bookkeeping (None for a default run).
-    pub extras: Option<super::robust::Extras>,
 }
 
 /// Cast a state to the network's input.
@@ -81,87 +85,50 @@ pub fn to_obs(s: &crate::plant::State, out: &mut [f32]) {
 }
 
 impl Collector {
-    /// Environments `k = 0..n` reset from `Stream::EnvReset(k)`; actions from `Stream::Actions`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        num_envs: usize,
-        init: &crate::plant::InitDist,
-        integrator: Integrator,
-        max_steps: u32,
-        seed: u64,
-        actor: &Mlp<f32>,
-        critic: &Mlp<f32>,
-        act_dim: usize,
-    ) -> Self {
-        let mut envs: Vec<Env> = (0..num_envs)
+    /// `config.num_envs` environments, `k` drawing its resets from `Stream::EnvReset(k)`, each
+    /// started by `episodes`; actions from `Stream::Actions`.
+    pub fn new(config: &Config, seed: u64, policy: &Policy, episodes: &mut dyn Episodes) -> Self {
+        let n = config.num_envs;
+        let mut envs: Vec<Env> = (0..n)
             .map(|k| {
                 let mut e = Env::new(stream(seed, Stream::EnvReset(k as u32)))
-                    .with_integrator(integrator)
-                    .with_init(init.clone());
-                e.max_steps = max_steps;
+                    .with_integrator(config.integrator)
+                    .with_init(config.init.clone());
+                e.max_steps = config.max_episode_steps;
                 e
             })
             .collect();
-        let mut obs = vec![0.0; num_envs * OBS_DIM];
+        let mut obs = vec![0.0; n * OBS_DIM];
         for (k, e) in envs.iter_mut().enumerate() {
-            let s = e.reset();
+            let s = episodes.reset(k, e);
             to_obs(&s, &mut obs[k * OBS_DIM..]);
         }
         Collector {
             envs,
             obs,
-            ep_return: vec![0.0; num_envs],
-            actor_ws: Workspace::new(actor, num_envs),
-            critic_ws: Workspace::new(critic, num_envs),
+            ep_return: vec![0.0; n],
+            actor_ws: Workspace::new(&policy.actor, n),
+            critic_ws: Workspace::new(&policy.critic, n),
             rng: stream(seed, Stream::Actions),
-            action: vec![0.0; act_dim],
+            action: vec![0.0; policy.head.action_dim()],
+            gamma: config.gamma,
+            bootstrap: config.truncation_bootstrap,
             global_step: 0,
-            extras: None,
         }
     }
 
-    /// Builder: attach robust-training extras (pushes, curriculum) to every environment.
-    pub fn with_extras(mut self, extras: super::robust::Extras) -> Self {
-        self.extras = Some(extras);
-        self
-    }
-
-    /// Draw every later reset from `init` (the curriculum widening the starts).
-    pub fn set_init(&mut self, init: &crate::plant::InitDist) {
-        for e in &mut self.envs {
-            e.init = init.clone();
-        }
-    }
-
-    /// Fill `buf` with one rollout, logging finished episodes into `log`.
-    #[allow(clippy::too_many_arguments)]
+    /// Fill `buf` with one rollout of `policy`, logging finished episodes into `log`.
+    /// Environment `k` is stepped by `engines[k]` when `engines` is not empty (one per
+    /// environment) and by its own integrator otherwise; `episodes` starts and disturbs them.
     pub fn collect(
         &mut self,
-        actor: &Mlp<f32>,
-        critic: &Mlp<f32>,
-        head: &dyn PolicyHead<f32>,
-        gamma: f64,
-        bootstrap: bool,
-        buf: &mut Buffer,
-        log: &mut EpisodeLog,
-    ) -> Result<()> {
-        self.collect_with(actor, critic, head, gamma, bootstrap, buf, log, &mut [])
-    }
-
-    /// [`Collector::collect`], environment `k` stepped by `engines[k]` when `engines` is not
-    /// empty (one per environment) and by its own integrator otherwise.
-    #[allow(clippy::too_many_arguments)]
-    pub fn collect_with(
-        &mut self,
-        actor: &Mlp<f32>,
-        critic: &Mlp<f32>,
-        head: &dyn PolicyHead<f32>,
-        gamma: f64,
-        bootstrap: bool,
+        policy: &Policy,
         buf: &mut Buffer,
         log: &mut EpisodeLog,
         engines: &mut [Box<dyn Dynamics + '_>],
+        episodes: &mut dyn Episodes,
     ) -> Result<()> {
+        let (actor, critic, head) = (&policy.actor, &policy.critic, &*policy.head);
         let n = self.envs.len();
         let n_out = head.n_outputs();
         let ad = head.action_dim();
@@ -187,26 +154,19 @@ impl Collector {
                 self.ep_return[k] += st.reward;
                 let o = &mut self.obs[k * OBS_DIM..(k + 1) * OBS_DIM];
                 if st.episode_over() {
-                    if st.truncated && !st.terminated && bootstrap {
+                    if st.truncated && !st.terminated && self.bootstrap {
                         let mut fin = [0.0f32; OBS_DIM];
                         to_obs(&st.obs, &mut fin);
                         let mut v = [0.0f32];
                         critic.forward_one(&fin, &mut v);
-                        r += gamma * v[0] as f64;
+                        r += self.gamma * v[0] as f64;
                     }
                     log.finish(self.ep_return[k], step_after);
-                    if let Some(x) = &mut self.extras {
-                        x.finished(k, self.ep_return[k]);
-                    }
+                    episodes.finished(k, self.ep_return[k]);
                     self.ep_return[k] = 0.0;
-                    let s = env.reset();
-                    to_obs(&s, o);
+                    to_obs(&episodes.reset(k, env), o);
                 } else {
-                    let pushed = match &mut self.extras {
-                        Some(x) => x.maybe_push(k, env)?,
-                        None => None,
-                    };
-                    to_obs(&pushed.unwrap_or(st.obs), o);
+                    to_obs(&episodes.after_step(k, env, st.obs)?, o);
                 }
                 buf.rew[i] = r as f32;
                 buf.done[i] = st.episode_over();

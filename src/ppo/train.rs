@@ -1,23 +1,27 @@
-//! One training run, start to finish, as pure computation: build the networks from
-//! `Stream::Init`, alternate rollouts and updates for `budget / batch` updates (annealing the
-//! learning rate linearly to zero), track steps-to-threshold, then evaluate the greedy policy.
-//! Single-threaded, so the result depends on the seed alone.
+//! One training run, start to finish, as pure computation, in the shape of CleanRL's
+//! `ppo.py`: build the networks from `Stream::Init`, then for `budget / batch` updates a rollout,
+//! the advantages, the update and one row of metrics, then the greedy evaluation. What the
+//! episodes are comes in through [`super::episodes`]; what the wall time is, through
+//! [`super::clock`]. The loop reads neither the clock nor the machine's load itself.
 
-use super::config::Config;
+use super::clock::{Clock, Phase, Stopwatch, Timing};
+use super::config::{Config, HeadConfig};
 use super::engine::EngineSet;
-use super::gae;
+use super::episodes::{CartPoleV1, Episodes, Progress};
 use super::head::{self, PolicyHead};
 use super::metrics::{EpisodeLog, UpdateMetrics};
 use super::rollout::{to_obs, Buffer, Collector, OBS_DIM};
-use super::update::{Learner, UpdateSettings};
+use super::update::{Learner, UpdateSettings, UpdateStats};
+use super::{eval, gae};
 use crate::control::{Action, Controller};
 use crate::nn::init::orthogonal_mlp;
-use crate::nn::{linear_anneal, Mlp, Workspace};
-use crate::plant::{Env, State};
+use crate::nn::{linear_anneal, Mlp};
+use crate::plant::engine::Dynamics;
+use crate::plant::State;
 use crate::rng::{stream, Stream};
-use crate::Result;
+use crate::{Error, Result};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// A trained (or loaded) policy: actor, critic and head. Acts greedily as a [`Controller`].
 pub struct Policy {
@@ -102,16 +106,6 @@ impl Controller for Policy {
     }
 }
 
-/// Where the wall time went.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Timing {
-    /// Rollouts: network forward passes, sampling and environment steps.
-    pub act_s: f64,
-    pub gae_s: f64,
-    pub update_s: f64,
-    pub eval_s: f64,
-}
-
 /// Everything a run produced.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RunResult {
@@ -127,6 +121,7 @@ pub struct RunResult {
     pub updates: usize,
     pub wall_s: f64,
     pub timing: Timing,
+    /// The load average when the run started, as the front end read it (training never does).
     pub loadavg: Option<[f64; 3]>,
     pub crate_version: String,
     pub config: Config,
@@ -140,17 +135,14 @@ pub struct RunResult {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub saturation: Option<f64>,
     pub metrics: Vec<UpdateMetrics>,
-    /// What the robust-training extras did (absent from a default run).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub robust: Option<super::robust::Trace>,
     /// The trained networks (in the checkpoint, not the JSON).
     #[serde(skip)]
     pub policy: Option<Policy>,
 }
 
 impl RunResult {
-    /// The JSON with every wall-clock-dependent field zeroed: what determinism compares.
-    pub fn deterministic_json(&self) -> String {
+    /// A copy with every wall-clock-dependent field zeroed.
+    pub fn without_wall_clock(&self) -> RunResult {
         let mut r = self.clone();
         r.wall_s = 0.0;
         r.timing = Timing::default();
@@ -158,186 +150,194 @@ impl RunResult {
         for m in &mut r.metrics {
             m.steps_per_s = 0.0;
         }
-        if let Some(t) = &mut r.robust {
-            t.nominal_check_s = 0.0;
-        }
-        serde_json::to_string(&r).expect("serialisable")
+        r
+    }
+
+    /// The JSON with every wall-clock-dependent field zeroed: what determinism compares.
+    pub fn deterministic_json(&self) -> String {
+        serde_json::to_string(&self.without_wall_clock()).expect("serialisable")
     }
 }
 
-/// Train one policy under `config` with `seed`.
+/// Train one policy under `config` with `seed` on CartPole-v1's own episodes, timed by the wall
+/// clock. A configuration with robust-training sections is refused: those run through
+/// `crate::robust::training::train`, which brings their implementation of the seam.
 pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
-    config.validate()?;
-    let loadavg = crate::bench::load_average();
-    let start = Instant::now();
-    let mut timing = Timing::default();
-    let mut policy = Policy::init(config, seed);
-    let (epochs, minibatches) = config.schedule();
-    let batch = config.batch_size();
-    let ad = policy.head.action_dim();
-    let gaussian = matches!(config.head, super::config::HeadConfig::Gaussian { .. });
-    let mut saturated = 0u64;
-    let engine_set = EngineSet::new(config.engine)?;
-    let mut engines = engine_set.make(config.num_envs)?;
-    let mut buf = Buffer::new(config.num_envs, config.num_steps, ad);
-    let robust_on = config.curriculum.is_some() || config.push.is_some() || config.nominal_check.is_some();
-    let mut trace = robust_on.then(super::robust::Trace::default);
-    let extras = (config.curriculum.is_some() || config.push.is_some()).then(|| {
-        super::robust::Extras::new(config.num_envs, seed, config.push.clone(), config.curriculum.clone())
-    });
-    // the curriculum's first width replaces the configured starts from the very first reset
-    let init = extras.as_ref().and_then(|x| x.init()).unwrap_or_else(|| config.init.clone());
-    let nominal_starts = config.nominal_check.as_ref().map(|c| super::robust::nominal_starts(c, seed));
-    let mut collector = Collector::new(
-        config.num_envs,
-        &init,
-        config.integrator,
-        config.max_episode_steps,
-        seed,
-        &policy.actor,
-        &policy.critic,
-        ad,
-    );
-    if let Some(x) = extras {
-        collector = collector.with_extras(x);
+    if !config.episodes.is_cartpole_v1() {
+        return Err(Error::invalid(
+            "config",
+            "sets curriculum, push or nominal_check: robust training runs through polebench::robust::training::train",
+        ));
     }
-    let mut learner = Learner::new(
-        &policy.actor,
-        &policy.critic,
-        &*policy.head,
-        batch,
-        batch / minibatches,
-        config.adam_eps,
-    );
-    let mut shuffle = stream(seed, Stream::Minibatch);
-    let mut log = EpisodeLog::new(config.window, config.threshold);
-    let (mut adv, mut ret) = (vec![0.0f32; batch], vec![0.0f32; batch]);
-    let mut metrics = Vec::with_capacity(config.num_updates());
-    let lambda = config.lambda();
+    train_with(config, seed, &mut CartPoleV1, &mut Stopwatch::start())
+}
+
+/// Train one policy: rollout → advantages → update → metrics, `num_updates` times (learning rate
+/// annealed linearly to zero), then the greedy evaluation. Episodes start and are disturbed as
+/// `episodes` says; `clock` is told where each phase ends. Single-threaded, so the result
+/// depends on the seed (and what `episodes` does with it) alone.
+pub fn train_with(
+    config: &Config,
+    seed: u64,
+    episodes: &mut dyn Episodes,
+    clock: &mut dyn Clock,
+) -> Result<RunResult> {
+    config.validate()?;
+    let engine_set = EngineSet::new(config.engine)?;
+    let mut run = Training::new(config, seed, engine_set.make(config.num_envs)?, episodes);
     for u in 0..config.num_updates() {
         let lr = if config.anneal_lr { linear_anneal(config.lr, u, config.num_updates()) } else { config.lr };
-        let t0 = Instant::now();
-        collector.collect_with(
+        run.rollout(episodes)?;
+        clock.lap(Phase::Rollout);
+        run.advantages();
+        clock.lap(Phase::Advantages);
+        if config.stop_at_threshold && run.log.steps_to_threshold.is_some() {
+            break;
+        }
+        let stats = run.update(lr);
+        clock.lap(Phase::Update);
+        run.record(u + 1, lr, &stats, clock.elapsed_s());
+        let global_step = run.collector.global_step;
+        episodes.after_update(&Progress { update: u + 1, global_step, policy: &run.policy })?;
+        clock.lap(Phase::Episodes);
+    }
+    let returns = eval::greedy(&run.policy, config.eval_episodes, seed)?;
+    clock.lap(Phase::Eval);
+    Ok(run.finish(returns, clock))
+}
+
+/// The state of a run between its phases.
+struct Training<'e> {
+    config: &'e Config,
+    policy: Policy,
+    engines: Vec<Box<dyn Dynamics + 'e>>,
+    collector: Collector,
+    learner: Learner,
+    buf: Buffer,
+    adv: Vec<f32>,
+    ret: Vec<f32>,
+    shuffle: ChaCha8Rng,
+    log: EpisodeLog,
+    metrics: Vec<UpdateMetrics>,
+    /// Gaussian head: sampled action components outside [−1, 1] so far.
+    saturated: u64,
+}
+
+impl<'e> Training<'e> {
+    fn new(
+        config: &'e Config,
+        seed: u64,
+        engines: Vec<Box<dyn Dynamics + 'e>>,
+        episodes: &mut dyn Episodes,
+    ) -> Self {
+        let policy = Policy::init(config, seed);
+        let (_, minibatches) = config.schedule();
+        let batch = config.batch_size();
+        let collector = Collector::new(config, seed, &policy, episodes);
+        let learner = Learner::new(
             &policy.actor,
             &policy.critic,
             &*policy.head,
-            config.gamma,
-            config.truncation_bootstrap,
-            &mut buf,
-            &mut log,
-            &mut engines,
-        )?;
-        if gaussian {
-            saturated += buf.act.iter().filter(|a| a.abs() > 1.0).count() as u64;
-        }
-        let t1 = Instant::now();
-        gae::compute(&buf, config.gamma, lambda, &mut adv, &mut ret);
-        let t2 = Instant::now();
-        timing.act_s += (t1 - t0).as_secs_f64();
-        timing.gae_s += (t2 - t1).as_secs_f64();
-        if config.stop_at_threshold && log.steps_to_threshold.is_some() {
-            break;
-        }
-        let set = UpdateSettings {
-            epochs,
-            minibatches,
-            clip: (!config.no_clip).then_some(config.clip_eps),
-            adv_norm: !config.no_adv_norm,
-            ent_coef: config.ent_coef,
-            vf_coef: config.vf_coef,
-            max_grad_norm: config.max_grad_norm,
-            lr,
-        };
-        let st = learner.update(
-            &mut policy.actor,
-            &mut policy.critic,
-            &mut *policy.head,
-            &buf,
-            &adv,
-            &ret,
-            &set,
-            &mut shuffle,
+            batch,
+            batch / minibatches,
+            config.adam_eps,
         );
-        timing.update_s += t2.elapsed().as_secs_f64();
-        metrics.push(UpdateMetrics {
-            update: u + 1,
-            global_step: collector.global_step,
+        Training {
+            config,
+            buf: Buffer::new(config.num_envs, config.num_steps, policy.head.action_dim()),
+            policy,
+            engines,
+            collector,
+            learner,
+            adv: vec![0.0; batch],
+            ret: vec![0.0; batch],
+            shuffle: stream(seed, Stream::Minibatch),
+            log: EpisodeLog::new(config.window, config.threshold),
+            metrics: Vec::with_capacity(config.num_updates()),
+            saturated: 0,
+        }
+    }
+
+    fn gaussian(&self) -> bool {
+        matches!(self.config.head, HeadConfig::Gaussian { .. })
+    }
+
+    fn rollout(&mut self, episodes: &mut dyn Episodes) -> Result<()> {
+        self.collector.collect(&self.policy, &mut self.buf, &mut self.log, &mut self.engines, episodes)?;
+        if self.gaussian() {
+            self.saturated += self.buf.act.iter().filter(|a| a.abs() > 1.0).count() as u64;
+        }
+        Ok(())
+    }
+
+    fn advantages(&mut self) {
+        gae::compute(&self.buf, self.config.gamma, self.config.lambda(), &mut self.adv, &mut self.ret);
+    }
+
+    fn update(&mut self, lr: f64) -> UpdateStats {
+        let p = &mut self.policy;
+        self.learner.update(
+            &mut p.actor,
+            &mut p.critic,
+            &mut *p.head,
+            &self.buf,
+            &self.adv,
+            &self.ret,
+            &UpdateSettings::new(self.config, lr),
+            &mut self.shuffle,
+        )
+    }
+
+    fn record(&mut self, update: usize, lr: f64, st: &UpdateStats, elapsed_s: f64) {
+        let global_step = self.collector.global_step;
+        self.metrics.push(UpdateMetrics {
+            update,
+            global_step,
             learning_rate: lr,
             policy_loss: st.policy_loss,
             value_loss: st.value_loss,
             entropy: st.entropy,
             approx_kl: st.approx_kl,
             clip_frac: st.clip_frac,
-            explained_variance: explained_variance(&buf.val, &ret),
+            explained_variance: explained_variance(&self.buf.val, &self.ret),
             grad_norm: st.grad_norm,
-            episodes: log.episodes,
-            mean_return: log.mean(),
-            steps_per_s: collector.global_step as f64 / start.elapsed().as_secs_f64(),
+            episodes: self.log.episodes,
+            mean_return: self.log.mean(),
+            steps_per_s: global_step as f64 / elapsed_s,
         });
-        if let Some(t) = &mut trace {
-            let step = collector.global_step;
-            if let Some(x) = &mut collector.extras {
-                t.pushes = x.pushes;
-                if let Some(w) = x.width() {
-                    t.width.push(w);
-                }
-                if let Some(w) = x.maybe_raise() {
-                    t.raises.push((u + 1, step, w));
-                    collector.set_init(&crate::plant::InitDist::widened_velocities(w));
-                }
-            }
-            if let (Some(nc), Some(starts)) = (&config.nominal_check, &nominal_starts) {
-                if t.nominal_steps_to_threshold.is_none() {
-                    let t0 = Instant::now();
-                    let mut rng = stream(seed, Stream::NominalCheck(1 + u as u32));
-                    let r = super::robust::stochastic_returns(
-                        &policy.actor,
-                        &*policy.head,
-                        config.integrator,
-                        config.max_episode_steps,
-                        starts,
-                        &mut rng,
-                    )?;
-                    let mean = r.iter().sum::<f64>() / r.len() as f64;
-                    t.nominal_check_env_steps += r.iter().sum::<f64>() as u64;
-                    t.nominal_check_means.push(mean);
-                    if mean >= nc.threshold {
-                        t.nominal_steps_to_threshold = Some(step);
-                    }
-                    t.nominal_check_s += t0.elapsed().as_secs_f64();
-                }
-            }
+    }
+
+    fn finish(self, returns: Vec<f64>, clock: &dyn Clock) -> RunResult {
+        let gaussian = self.gaussian();
+        let steps = self.collector.global_step;
+        let ad = self.policy.head.action_dim() as u64;
+        let mean =
+            if returns.is_empty() { f64::NAN } else { returns.iter().sum::<f64>() / returns.len() as f64 };
+        RunResult {
+            seed: self.policy.seed,
+            steps_to_threshold: self.log.steps_to_threshold,
+            solved: self.log.steps_to_threshold.is_some(),
+            greedy_eval_mean: mean,
+            greedy_eval_min: returns.iter().cloned().fold(f64::INFINITY, f64::min),
+            greedy_eval_returns: returns,
+            env_steps: steps,
+            episodes: self.log.episodes,
+            updates: self.metrics.len(),
+            wall_s: clock.elapsed_s(),
+            timing: clock.timing(),
+            loadavg: None,
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            config: self.config.clone(),
+            clip_never_engaged: super::metrics::clip_never_engaged(&self.metrics),
+            final_sigma: gaussian.then(|| {
+                let p = self.policy.head.params();
+                p.iter().map(|&l| (l as f64).exp()).sum::<f64>() / p.len() as f64
+            }),
+            saturation: gaussian.then(|| self.saturated as f64 / (steps * ad).max(1) as f64),
+            metrics: self.metrics,
+            policy: Some(self.policy),
         }
     }
-    let t_eval = Instant::now();
-    let returns = greedy_eval(&policy, config.eval_episodes, seed)?;
-    timing.eval_s = t_eval.elapsed().as_secs_f64();
-    let mean = if returns.is_empty() { f64::NAN } else { returns.iter().sum::<f64>() / returns.len() as f64 };
-    Ok(RunResult {
-        seed,
-        steps_to_threshold: log.steps_to_threshold,
-        solved: log.steps_to_threshold.is_some(),
-        greedy_eval_mean: mean,
-        greedy_eval_min: returns.iter().cloned().fold(f64::INFINITY, f64::min),
-        greedy_eval_returns: returns,
-        env_steps: collector.global_step,
-        episodes: log.episodes,
-        updates: metrics.len(),
-        wall_s: start.elapsed().as_secs_f64(),
-        timing,
-        loadavg,
-        crate_version: env!("CARGO_PKG_VERSION").to_string(),
-        config: config.clone(),
-        clip_never_engaged: super::metrics::clip_never_engaged(&metrics),
-        final_sigma: gaussian.then(|| {
-            let p = policy.head.params();
-            p.iter().map(|&l| (l as f64).exp()).sum::<f64>() / p.len() as f64
-        }),
-        saturation: gaussian.then(|| saturated as f64 / (collector.global_step * ad as u64).max(1) as f64),
-        metrics,
-        robust: trace,
-        policy: Some(policy),
-    })
 }
 
 /// `1 − Var(ret − val) / Var(ret)` (NaN when the returns are constant).
@@ -353,52 +353,4 @@ pub fn explained_variance(val: &[f32], ret: &[f32]) -> f64 {
     } else {
         1.0 - vd / vr
     }
-}
-
-/// Returns of `episodes` greedy episodes, episode `i` starting from `Stream::Eval(i)`, on the
-/// configuration's plant (and engine). All episodes advance in lockstep so the actor runs batched.
-pub fn greedy_eval(policy: &Policy, episodes: usize, seed: u64) -> Result<Vec<f64>> {
-    let cfg = &policy.config;
-    let engine_set = EngineSet::new(cfg.engine)?;
-    let mut engines = engine_set.make(episodes)?;
-    let mut envs: Vec<Env> = (0..episodes)
-        .map(|i| {
-            let mut e = Env::new(stream(seed, Stream::Eval(i as u32)))
-                .with_integrator(cfg.integrator)
-                .with_init(cfg.init.clone());
-            e.max_steps = cfg.max_episode_steps;
-            e
-        })
-        .collect();
-    let mut returns = vec![0.0; episodes];
-    let mut live: Vec<usize> = (0..episodes).collect();
-    let mut obs = vec![0.0f32; episodes * OBS_DIM];
-    let mut states: Vec<State> = envs.iter_mut().map(|e| e.reset()).collect();
-    let mut ws = Workspace::new(&policy.actor, episodes.max(1));
-    let n_out = policy.head.n_outputs();
-    let ad = policy.head.action_dim();
-    let mut action = vec![0.0f32; ad];
-    while !live.is_empty() {
-        for (r, &i) in live.iter().enumerate() {
-            to_obs(&states[i], &mut obs[r * OBS_DIM..]);
-        }
-        let out = policy.actor.forward(&obs, live.len(), &mut ws);
-        let mut still = Vec::with_capacity(live.len());
-        for (r, &i) in live.iter().enumerate() {
-            policy.head.greedy(&out[r * n_out..(r + 1) * n_out], &mut action);
-            let env = &mut envs[i];
-            let force = policy.head.to_control(&action).force(&env.params);
-            let st = match engines.get_mut(i) {
-                Some(e) => env.step_force_with(&mut **e, force)?,
-                None => env.step_force(force)?,
-            };
-            returns[i] += st.reward;
-            states[i] = st.obs;
-            if !st.episode_over() {
-                still.push(i);
-            }
-        }
-        live = still;
-    }
-    Ok(returns)
 }

@@ -4,6 +4,7 @@
 //! head and critic (as CleanRL clips its single module), then Adam. The two loss functions are
 //! generic over the scalar so the gradient check runs this exact code in f64.
 
+use super::config::Config;
 use super::head::PolicyHead;
 use super::rollout::{Buffer, OBS_DIM};
 use crate::nn::{clip_global_norm, Adam, Mlp, Real, Workspace};
@@ -129,6 +130,23 @@ pub struct UpdateSettings {
     pub vf_coef: f64,
     pub max_grad_norm: f64,
     pub lr: f64,
+}
+
+impl UpdateSettings {
+    /// What `config` (its ablation switches applied) means for an update at learning rate `lr`.
+    pub fn new(config: &Config, lr: f64) -> Self {
+        let (epochs, minibatches) = config.schedule();
+        UpdateSettings {
+            epochs,
+            minibatches,
+            clip: (!config.ablations.no_clip).then_some(config.clip_eps),
+            adv_norm: !config.ablations.no_adv_norm,
+            ent_coef: config.ent_coef,
+            vf_coef: config.vf_coef,
+            max_grad_norm: config.max_grad_norm,
+            lr,
+        }
+    }
 }
 
 /// Averages over an update's minibatches.

@@ -1,6 +1,7 @@
 //! Can a learned policy earn LQR's basin, and what does it cost? `polebench study --mode
-//! robust`: train PPO with widened, curriculum-widened or pushed training starts ([`plan`],
-//! the extras themselves in [`crate::ppo::robust`]), through the study's resumable runner into
+//! robust`: train PPO with widened, curriculum-widened or pushed training starts ([`plan`];
+//! the variants themselves, as implementations of PPO's episode seam, in [`training`]), through
+//! the study's resumable runner into
 //! `<study root>/discrete/robust/<variant>/seed<k>.json`; measure every checkpoint with
 //! [`crate::compare::run`] against bang-bang LQR; and tabulate medians, intervals and
 //! permutation p-values against the default-trained variant, with the answer computed from the
@@ -13,12 +14,13 @@
 pub mod markdown;
 pub mod plan;
 pub mod table;
+pub mod training;
 
 use crate::compare::{self, CompareReport};
 use crate::ppo::Policy;
 use crate::study::plan::{Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
 use crate::study::runner::{self, Existing};
-use crate::study::{RunRecord, Trainer};
+use crate::study::{PpoTrainer, RunRecord, Trainer};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -83,16 +85,16 @@ pub fn report_dir(root: &Path) -> PathBuf {
 
 fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -> Result<usize> {
     let d = dir(&o.root);
-    let prepared = runner::prepare(&d, Family::Discrete, jobs, trainer.name(), o.force)?;
-    for (path, why) in &prepared.corrupt {
-        (o.say)(&format!("warning: {}: {why}; recomputing", path.display()));
-    }
+    let mut guard = || {
+        if !*guarded {
+            (o.before_training)()?;
+            *guarded = true;
+        }
+        Ok(())
+    };
+    let prepared = runner::ready(&d, Family::Discrete, jobs, trainer.name(), o.force, &mut guard, o.say)?;
     if prepared.todo.is_empty() {
         return Ok(0);
-    }
-    if !*guarded {
-        (o.before_training)()?;
-        *guarded = true;
     }
     runner::check_writable(&d)?;
     (o.say)(&format!(
@@ -142,7 +144,7 @@ fn evaluate(
 }
 
 fn definitions(o: &compare::Options) -> Vec<String> {
-    let n = crate::ppo::robust::NominalCheck::default();
+    let n = training::NominalCheck::default();
     vec![
         format!("nominal steps-to-threshold: after every update, {} episodes of the current stochastic policy from fixed CartPole-v1 starts (U(−0.05, 0.05)⁴, the same {} states every time, no pushes); the global step of the first update whose mean return is ≥ {}. Unreached runs enter as budget + 1. 20 episodes keep the check's cost a small fraction of an update's (it stops once reached) while a mean ≥ 475 over 20 still requires nearly every episode to last the full 500 steps; the same check is run for the default variant, so every row is measured alike", n.episodes, n.episodes, n.threshold),
         "training-window steps-to-threshold: the study's figure (mean of the last 100 training episodes ≥ 475), on each variant's own training distribution".into(),
@@ -156,8 +158,17 @@ fn definitions(o: &compare::Options) -> Vec<String> {
     ]
 }
 
-/// Train (resuming), evaluate and tabulate; writes every output file.
-pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
+/// Train (resuming) with `ppo` and robust training's episodes, evaluate and tabulate on a pool
+/// of `o.jobs` threads; writes every output file.
+pub fn run(ppo: &PpoTrainer, o: &Options) -> Result<RobustReport> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.jobs.max(1))
+        .build()
+        .map_err(|e| Error::Numerical(format!("cannot start {} threads: {e}", o.jobs)))?;
+    pool.install(|| run_on_this_pool(&training::StudyTrainer(ppo), o))
+}
+
+fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
     let d = dir(&o.root);
     let lqr =
         crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();

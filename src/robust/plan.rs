@@ -12,7 +12,7 @@
 //! over seeds 100–103, among candidates whose nominal check solved at least 3 of the 4 seeds;
 //! ties (and no candidate qualifying) go to the first listed.
 
-use crate::ppo::robust::{Curriculum, Push, Variant};
+use super::training::{Curriculum, Push, Variant};
 use crate::study::plan::{baseline, ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
 
 /// Directory of the robust study under the family directory.

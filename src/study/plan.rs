@@ -11,35 +11,57 @@
 //! its search is those two settings; its ablations are the write-up's three (no multi-epoch was
 //! not run there).
 
+use crate::plant::InitDist;
+use crate::ppo::episodes::{Curriculum, NominalCheck, Push};
+pub use crate::ppo::{Ablations, Family, Switches};
 use serde::{Deserialize, Serialize};
 
-/// Discrete (categorical, two actions) or continuous (Gaussian force) PPO.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Family {
-    Discrete,
-    Continuous,
+/// What `polebench study --mode` runs (the doc comments are the flag's help).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mode {
+    /// The hyperparameter search (seeds 100–103).
+    Search,
+    /// The seed study: the baseline and the head variants on seeds 0–15.
+    Seeds,
+    /// One switch of PPO off at a time, against the baseline on seeds 0–15.
+    Ablations,
+    /// A/A: the baseline on seeds 16–31 against seeds 0–15.
+    Aa,
+    /// Search, seeds, ablations and A/A.
+    All,
+    /// Robust-training variants on seeds 0–15 (plus their searches), compared with LQR
+    /// (`polebench::robust`; the ordinary plan has none of its runs).
+    Robust,
 }
 
-impl Family {
-    pub fn as_str(self) -> &'static str {
+/// A robust-training variant as the study names it: how a run's training distribution differs
+/// from the study's PPO configuration (implemented by `polebench::robust::training`). Every
+/// variant turns on the [`NominalCheck`] (default settings), so every variant, the default one
+/// included, is measured on the nominal task the same way.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Variant {
+    /// CartPole-v1's starts, no extras.
+    Default,
+    /// Training starts from `InitDist::widened_velocities(w)`.
+    Widened {
+        w: f64,
+    },
+    Curriculum(Curriculum),
+    Push(Push),
+}
+
+impl Variant {
+    /// Apply this variant to a PPO configuration.
+    pub fn apply(&self, c: &mut crate::ppo::Config) {
+        c.episodes.nominal_check = Some(NominalCheck::default());
         match self {
-            Family::Discrete => "discrete",
-            Family::Continuous => "continuous",
+            Variant::Default => {}
+            Variant::Widened { w } => c.init = InitDist::widened_velocities(*w),
+            Variant::Curriculum(cur) => c.episodes.curriculum = Some(cur.clone()),
+            Variant::Push(p) => c.episodes.push = Some(p.clone()),
         }
     }
-}
-
-/// What `polebench study --mode` runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    Search,
-    Seeds,
-    Ablations,
-    Aa,
-    All,
-    /// The robust-training study (`polebench::robust`); the ordinary plan has none of its runs.
-    Robust,
 }
 
 /// Everything the study varies about a training run. The trainer maps it onto its own config.
@@ -55,17 +77,13 @@ pub struct ConfigSpec {
     /// Gaussian head only: initial log σ.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub init_log_std: Option<f64>,
-    pub no_gae: bool,
-    pub no_adv_norm: bool,
-    pub no_clip: bool,
-    pub no_multi_epoch: bool,
-    /// Gaussian head only: tanh-squash the draw instead of clipping it (absent in run files of
-    /// every configuration that does not set it, so older files still match their plan entry).
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub tanh_squash: bool,
+    /// The ablation switches and (Gaussian head only) tanh squashing, serialised flat; the
+    /// squashing only when set, so older run files still match their plan entry.
+    #[serde(flatten)]
+    pub switches: Switches,
     /// Robust-training variant (`polebench study --mode robust` only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub robust: Option<crate::ppo::robust::Variant>,
+    pub robust: Option<Variant>,
 }
 
 /// Seed ranges, disjoint by construction.
@@ -84,11 +102,7 @@ fn spec(name: &str, label: &str, lr: f64, epochs: u32, minibatches: u32) -> Conf
         epochs,
         minibatches,
         init_log_std: None,
-        no_gae: false,
-        no_adv_norm: false,
-        no_clip: false,
-        no_multi_epoch: false,
-        tanh_squash: false,
+        switches: Switches::default(),
         robust: None,
     }
 }
@@ -130,20 +144,20 @@ pub fn search_configs(family: Family) -> Vec<ConfigSpec> {
 /// The one-switch-off ablations of a family, in the write-up's order.
 pub fn ablation_configs(family: Family) -> Vec<ConfigSpec> {
     let b = baseline(family);
-    let with = |name: &str, label: &str, f: fn(&mut ConfigSpec)| {
+    let with = |name: &str, label: &str, f: fn(&mut Ablations)| {
         let mut c = b.clone();
         c.name = name.into();
         c.label = label.into();
-        f(&mut c);
+        f(&mut c.switches.ablations);
         c
     };
     let mut v = vec![
-        with("no_adv_norm", "no advantage normalisation", |c| c.no_adv_norm = true),
-        with("no_gae", "no GAE (λ = 1)", |c| c.no_gae = true),
-        with("no_clip", "no ratio clipping", |c| c.no_clip = true),
+        with("no_adv_norm", "no advantage normalisation", |a| a.no_adv_norm = true),
+        with("no_gae", "no GAE (λ = 1)", |a| a.no_gae = true),
+        with("no_clip", "no ratio clipping", |a| a.no_clip = true),
     ];
     if family == Family::Discrete {
-        v.push(with("no_multi_epoch", "no multi-epoch (1 epoch)", |c| c.no_multi_epoch = true));
+        v.push(with("no_multi_epoch", "no multi-epoch (1 epoch)", |a| a.no_multi_epoch = true));
     }
     v
 }
@@ -159,11 +173,11 @@ pub fn variant_configs(family: Family) -> Vec<ConfigSpec> {
             let mut t = baseline(family);
             t.name = "tanh_squash".into();
             t.label = "tanh-squashed Gaussian".into();
-            t.tanh_squash = true;
+            t.switches.tanh_squash = true;
             let mut tc = t.clone();
             tc.name = "tanh_squash_no_clip".into();
             tc.label = "tanh-squashed, no ratio clipping".into();
-            tc.no_clip = true;
+            tc.switches.ablations.no_clip = true;
             vec![t, tc]
         }
     }
@@ -246,7 +260,7 @@ mod tests {
         assert_eq!(plan(Family::Continuous, Mode::All).len(), 8 + 16 + 32 + 48 + 16);
         assert_eq!(plan(Family::Continuous, Mode::Seeds).len(), 16 + 32);
         let t = &variant_configs(Family::Continuous)[0];
-        assert!(t.tanh_squash && t.name == "tanh_squash" && t.init_log_std == Some(-1.0));
+        assert!(t.switches.tanh_squash && t.name == "tanh_squash" && t.init_log_std == Some(-1.0));
         const { assert!(SEARCH_SEEDS.start >= AA_SEEDS.end && AA_SEEDS.start >= STUDY_SEEDS.end) };
         let names: Vec<String> = all_configs(d).into_iter().map(|c| c.name).collect();
         let mut dedup = names.clone();
@@ -254,16 +268,17 @@ mod tests {
         dedup.dedup();
         assert_eq!(names.len(), dedup.len());
         // each ablation differs from the baseline in exactly its one switch
-        for a in ablation_configs(d) {
-            let b = baseline(d);
+        for c in ablation_configs(d) {
+            let (a, b) = (c.switches.ablations, baseline(d).switches.ablations);
             let diffs = [
                 a.no_gae != b.no_gae,
                 a.no_adv_norm != b.no_adv_norm,
                 a.no_clip != b.no_clip,
                 a.no_multi_epoch != b.no_multi_epoch,
             ];
-            assert_eq!(diffs.iter().filter(|&&x| x).count(), 1, "{}", a.name);
-            assert_eq!((a.lr, a.epochs, a.minibatches), (b.lr, b.epochs, b.minibatches));
+            assert_eq!(diffs.iter().filter(|&&x| x).count(), 1, "{}", c.name);
+            let b = baseline(d);
+            assert_eq!((c.lr, c.epochs, c.minibatches), (b.lr, b.epochs, b.minibatches));
         }
     }
 }

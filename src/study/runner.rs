@@ -78,6 +78,27 @@ pub fn prepare(dir: &Path, family: Family, jobs: &[Job], trainer: &str, force: b
     Ok(p)
 }
 
+/// [`prepare`], with what it found broken said through `warn`, and `guard` (the load guard)
+/// called only when something will train, before anything is written.
+pub fn ready(
+    dir: &Path,
+    family: Family,
+    jobs: &[Job],
+    trainer: &str,
+    force: bool,
+    guard: &mut dyn FnMut() -> Result<()>,
+    warn: &dyn Fn(&str),
+) -> Result<Prepared> {
+    let prepared = prepare(dir, family, jobs, trainer, force)?;
+    for (path, why) in &prepared.corrupt {
+        warn(&format!("warning: {}: {why}; recomputing", path.display()));
+    }
+    if !prepared.todo.is_empty() {
+        guard()?;
+    }
+    Ok(prepared)
+}
+
 /// Fail early, with the directory named, if `dir` cannot be created or written.
 pub fn check_writable(dir: &Path) -> Result<()> {
     let probe = dir.join(".polebench-write-test");

@@ -104,6 +104,9 @@ pub struct SyntheticTrainer {
 /// The name a synthetic run carries everywhere.
 pub const SYNTHETIC_NAME: &str = "SYNTHETIC-NOT-PPO";
 
+/// The synthetic stand-in's default budget (the write-up's 150 k steps).
+pub const SYNTHETIC_BUDGET: u64 = 150_000;
+
 impl Trainer for SyntheticTrainer {
     fn name(&self) -> &str {
         SYNTHETIC_NAME
@@ -118,9 +121,8 @@ impl Trainer for SyntheticTrainer {
         // Slower with a smaller step size and fewer epochs, each ablation a fixed factor: only
         // so that the tables have something to show.
         let mut factor = (2e-3 / spec.lr).powf(0.3) * (10.0 / f64::from(spec.epochs)).powf(0.4);
-        for (on, f) in
-            [(spec.no_adv_norm, 1.04), (spec.no_gae, 1.11), (spec.no_clip, 2.3), (spec.no_multi_epoch, 1.8)]
-        {
+        let a = spec.switches.ablations;
+        for (on, f) in [(a.no_adv_norm, 1.04), (a.no_gae, 1.11), (a.no_clip, 2.3), (a.no_multi_epoch, 1.8)] {
             if on {
                 factor *= f;
             }
@@ -146,12 +148,30 @@ impl Trainer for SyntheticTrainer {
 
 /// The real trainer: [`crate::ppo::train`] with the plan's configuration applied on top of a
 /// base configuration. The continuous family starts from [`crate::ppo::Config::continuous_from`]
-/// the base (Gaussian head, semi-implicit plant, no entropy bonus) and the base's engine.
+/// the base (Gaussian head, semi-implicit plant, no entropy bonus) and the base's engine. A
+/// configuration with a robust-training variant is refused here (it needs robust training's
+/// episodes): `polebench::robust::training::StudyTrainer` wraps this trainer for those.
 pub struct PpoTrainer {
     pub base: crate::ppo::Config,
 }
 
 impl PpoTrainer {
+    /// The study's PPO on `engine` (MuJoCo for the continuous family only, and only in a build
+    /// with it), with an optional budget override.
+    pub fn new(family: Family, engine: crate::ppo::Engine, budget: Option<u64>) -> Result<Self> {
+        check_engine(family, engine)?;
+        let mut base = crate::ppo::Config::default();
+        if engine == crate::ppo::Engine::Mujoco {
+            base.engine = engine;
+            base.integrator = crate::plant::Integrator::SemiImplicit;
+        }
+        if let Some(b) = budget {
+            base.budget = b;
+            base.validate()?;
+        }
+        Ok(PpoTrainer { base })
+    }
+
     /// The PPO configuration one plan entry of `family` stands for.
     pub fn config_for_family(&self, family: Family, spec: &ConfigSpec) -> crate::ppo::Config {
         match family {
@@ -160,7 +180,7 @@ impl PpoTrainer {
                 let mut c = crate::ppo::Config::continuous_from(&self.config_for(spec));
                 if let crate::ppo::HeadConfig::Gaussian { init_log_std, tanh_squash, .. } = &mut c.head {
                     *init_log_std = spec.init_log_std.unwrap_or(-1.0);
-                    *tanh_squash = spec.tanh_squash;
+                    *tanh_squash = spec.switches.tanh_squash;
                 }
                 c
             }
@@ -173,32 +193,16 @@ impl PpoTrainer {
         c.lr = spec.lr;
         c.epochs = spec.epochs as usize;
         c.minibatches = spec.minibatches as usize;
-        c.no_gae = spec.no_gae;
-        c.no_adv_norm = spec.no_adv_norm;
-        c.no_clip = spec.no_clip;
-        c.no_multi_epoch = spec.no_multi_epoch;
+        c.ablations = spec.switches.ablations;
         if let Some(v) = &spec.robust {
             v.apply(&mut c);
         }
         c
     }
-}
 
-impl Trainer for PpoTrainer {
-    fn name(&self) -> &str {
-        // A study directory never mixes trainers, so it never mixes engines either.
-        match self.base.engine {
-            crate::ppo::Engine::Rust => "ppo",
-            crate::ppo::Engine::Mujoco => "ppo-mujoco",
-        }
-    }
-    fn budget(&self) -> u64 {
-        self.base.budget
-    }
-    fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
-        let c = self.config_for_family(family, spec);
-        c.validate()?;
-        let r = crate::ppo::train(&c, seed)?;
+    /// What the study records of a finished run: the checkpoint and metrics as artifacts, the
+    /// family's extra columns, and `extra.robust` when the run has a robust-training trace.
+    pub fn outcome(r: &crate::ppo::RunResult, robust: Option<serde_json::Value>) -> Result<TrainOutcome> {
         let policy =
             r.policy.as_ref().ok_or_else(|| crate::Error::Numerical("training returned no policy".into()))?;
         let artifacts = vec![
@@ -213,16 +217,9 @@ impl Trainer for PpoTrainer {
             extra["final_sigma"] = s.into();
             extra["saturation"] = f.into();
         }
-        if let Some(t) = &r.robust {
+        if let Some(t) = robust {
             // what the robust study reads back; absent from every other run file
-            extra["robust"] = serde_json::json!({
-                "nominal_steps_to_threshold": t.nominal_steps_to_threshold,
-                "nominal_check_env_steps": t.nominal_check_env_steps,
-                "nominal_check_s": t.nominal_check_s,
-                "pushes": t.pushes,
-                "final_width": t.width.last(),
-                "raises": t.raises,
-            });
+            extra["robust"] = t;
         }
         Ok(TrainOutcome {
             steps_to_threshold: r.steps_to_threshold,
@@ -233,5 +230,36 @@ impl Trainer for PpoTrainer {
             extra,
             artifacts,
         })
+    }
+}
+
+/// Refuse an engine the family cannot train on or this build cannot step: MuJoCo is for the
+/// continuous family and needs the `mujoco` feature.
+pub fn check_engine(family: Family, engine: crate::ppo::Engine) -> Result<()> {
+    if engine == crate::ppo::Engine::Mujoco {
+        if family != Family::Continuous {
+            return Err(crate::Error::invalid("--engine", "mujoco is for --family continuous"));
+        }
+        if !crate::ppo::engine::MUJOCO_AVAILABLE {
+            return Err(crate::ppo::engine::unavailable());
+        }
+    }
+    Ok(())
+}
+
+impl Trainer for PpoTrainer {
+    fn name(&self) -> &str {
+        // A study directory never mixes trainers, so it never mixes engines either.
+        match self.base.engine {
+            crate::ppo::Engine::Rust => "ppo",
+            crate::ppo::Engine::Mujoco => "ppo-mujoco",
+        }
+    }
+    fn budget(&self) -> u64 {
+        self.base.budget
+    }
+    fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
+        let r = crate::ppo::train(&self.config_for_family(family, spec), seed)?;
+        PpoTrainer::outcome(&r, None)
     }
 }
