@@ -24,12 +24,12 @@
 //! | [`render`] | one recorded episode (stepped on the plant by any controller) drawn as GIF, animated SVG or HTML |
 //! | [`report`] | one self-contained HTML report (tables and plotters SVG figures) built from a run directory |
 //! | [`guard`] | refuse to train above a load-average limit, naming the busiest process |
-//! | [`study`] | seed-study plan (configs × seeds), parallel resumable runner, shards and merge, summaries |
+//! | [`study`] | seed-study plan (configs × seeds), parallel resumable runner, shards and merge, summaries; [`study::run`] is the whole sequence |
 //! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
 //! | [`nn`] | f32/f64 MLP with hand-written forward and backward, orthogonal init, Adam, gradient clipping, fast tanh |
-//! | [`robust`] | robust-training study: widened, curriculum and pushed training starts, every checkpoint through `compare`, medians with bootstrap intervals and permutation p-values against the default-trained PPO; `robust.json` |
+//! | [`robust`] | robust training (widened, curriculum and pushed training starts, the nominal check) as implementations of PPO's episode seam ([`robust::training`]), and the robust study: every checkpoint through `compare`, medians with bootstrap intervals and permutation p-values against the default-trained PPO; `robust.json` |
 //! | [`compare`] | LQR against any set of trained policies on the basin: nominal return, bisection and grid, widened sweep with common random numbers, 2-D region of attraction, stochastic-policy basin; `compare.json` |
-//! | [`ppo`] | PPO from scratch: config, policy heads, rollout, GAE with the truncation bootstrap, update, `train`, checkpoints |
+//! | [`ppo`] | PPO from scratch: config (each knob declared once), policy heads, rollout, GAE with the truncation bootstrap, update, `train`, one evaluation loop, checkpoints; where training episodes start and what disturbs them comes in through one seam, [`ppo::episodes`] |
 
 pub mod basin;
 pub mod bench;

@@ -3,26 +3,10 @@
 
 use super::CliError;
 use polebench::control::{Action, Controller};
-use polebench::plant::{Integrator, State};
+use polebench::plant::State;
 
-/// Which action space and plant a controller is run on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Family {
-    /// Two actions of ±10 N on CartPole-v1's explicit-Euler plant.
-    Discrete,
-    /// A force in [−10, 10] N on the MuJoCo-ordered (semi-implicit Euler) plant.
-    Continuous,
-}
-
-impl Family {
-    /// The integrator of this family's plant.
-    pub fn integrator(self) -> Integrator {
-        match self {
-            Family::Discrete => Integrator::Explicit,
-            Family::Continuous => Integrator::SemiImplicit,
-        }
-    }
-}
+/// Which action space and plant a controller is run on: the library's family.
+pub use polebench::ppo::Family;
 
 /// The hand-written law "push +x iff θ + 0.5·θ̇ > 0": not a contender, a known controller that
 /// lets the renderer and report be exercised without trained weights.
@@ -97,15 +81,11 @@ fn check_family(
     if head == family {
         return Ok(());
     }
-    let name = |f: Family| match f {
-        Family::Discrete => "discrete",
-        Family::Continuous => "continuous",
-    };
     Err(CliError::Usage(format!(
         "--ckpt {}: the checkpoint's policy is {} but --family is {}; pass --family {}",
         path.display(),
-        name(head),
-        name(family),
-        name(head)
+        head.as_str(),
+        family.as_str(),
+        head.as_str()
     )))
 }

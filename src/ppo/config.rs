@@ -40,15 +40,16 @@ pub enum Engine {
     Mujoco,
 }
 
-/// Which action head PPO trains: the study's two families.
+/// The study's two families: which action space PPO trains (and a controller is run) on, and
+/// on which plant.
 #[derive(
     Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, clap::ValueEnum,
 )]
 #[serde(rename_all = "lowercase")]
 pub enum Family {
-    /// Categorical over two pushes (the write-up's steps 1–5).
+    /// Two actions of ±10 N (a categorical head) on CartPole-v1's explicit-Euler plant.
     Discrete,
-    /// A Gaussian force (step 6).
+    /// A force in [−10, 10] N (a Gaussian head) on the semi-implicit Euler plant MuJoCo steps.
     Continuous,
 }
 
@@ -58,6 +59,11 @@ impl Family {
             Family::Discrete => "discrete",
             Family::Continuous => "continuous",
         }
+    }
+
+    /// The integrator of this family's plant.
+    pub fn integrator(self) -> crate::plant::Integrator {
+        Config::of_family(self).integrator
     }
 }
 

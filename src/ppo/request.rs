@@ -10,7 +10,7 @@ use std::path::PathBuf;
 /// One training run's configuration as a front end states it.
 #[derive(Clone, Debug, clap::Args)]
 pub struct Request {
-    /// Categorical over two pushes (the study's steps 1–5) or a Gaussian force (step 6).
+    /// The action space: the study's steps 1–5 (discrete) or step 6 (continuous).
     #[arg(long, value_enum, default_value = "discrete")]
     pub family: Family,
     /// Simulator for the continuous family: the Rust semi-implicit plant or MuJoCo's mj_step.

@@ -18,7 +18,7 @@ pub mod training;
 
 use crate::compare::{self, CompareReport};
 use crate::ppo::Policy;
-use crate::study::plan::{Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
+use crate::study::plan::{ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
 use crate::study::runner::{self, Existing};
 use crate::study::{PpoTrainer, RunRecord, Trainer};
 use crate::{Error, Result};
@@ -112,7 +112,7 @@ fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -
 type Loaded = (Vec<RunRecord>, Vec<(String, Policy)>);
 
 /// Records and checkpoints of one configuration on `seeds`, in seed order.
-fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
+fn load(root: &Path, spec: &ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
     let d = dir(root);
     let mut records = Vec::new();
     let mut policies = Vec::new();
@@ -158,6 +158,52 @@ fn definitions(o: &compare::Options) -> Vec<String> {
     ]
 }
 
+/// Compare every search candidate's seeds 100–103 with LQR and adopt one per group. Returns
+/// the scores and each group's adopted candidate; the comparisons' wall time is added to
+/// `eval_s`.
+fn search(
+    lqr: &crate::lqr::BangBang,
+    o: &Options,
+    eval_s: &mut f64,
+) -> Result<(Vec<plan::CandidateScore>, Vec<(String, ConfigSpec)>)> {
+    let d = dir(&o.root);
+    let mut search = Vec::new();
+    let mut adopted = Vec::new();
+    for g in plan::groups() {
+        let mut scores = Vec::new();
+        for c in &g.candidates {
+            let (records, policies) = load(&o.root, c, SEARCH_SEEDS)?;
+            let t0 = std::time::Instant::now();
+            let rep = evaluate(lqr, &policies, o, &d.join(&c.name).join("compare_search.json"))?;
+            *eval_s += t0.elapsed().as_secs_f64();
+            scores.push(score(c, &table::seed_figures(&records, &rep)));
+        }
+        let k = plan::adopt(&scores);
+        scores[k].adopted = true;
+        (o.say)(&format!("  {}: adopted {}", g.name, scores[k].label));
+        adopted.push((g.name.clone(), g.candidates[k].clone()));
+        search.extend(scores);
+    }
+    Ok((search, adopted))
+}
+
+/// A search candidate's figures over its seeds.
+fn score(c: &ConfigSpec, seeds: &[table::SeedFigures]) -> plan::CandidateScore {
+    let col = |f: &dyn Fn(&table::SeedFigures) -> f64| {
+        crate::stats::median(&seeds.iter().map(f).collect::<Vec<_>>())
+    };
+    plan::CandidateScore {
+        config: c.name.clone(),
+        label: c.label.clone(),
+        seeds: seeds.len(),
+        nominal_solved: seeds.iter().filter(|s| s.nominal_steps.is_some()).count(),
+        roa_ratio_median: col(&|s| s.roa_ratio),
+        theta_dot_median: col(&|s| s.theta_dot),
+        x_dot_median: col(&|s| s.x_dot),
+        adopted: false,
+    }
+}
+
 /// Train (resuming) with `ppo` and robust training's episodes, evaluate and tabulate on a pool
 /// of `o.jobs` threads; writes every output file.
 pub fn run(ppo: &PpoTrainer, o: &Options) -> Result<RobustReport> {
@@ -173,7 +219,6 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
     let lqr =
         crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
     let mut guarded = false;
-    let start = std::time::Instant::now();
     let loadavg = (o.load)();
 
     (o.say)("robust search (seeds 100–103)");
@@ -181,37 +226,8 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
     if trained > 0 {
         (o.say)(&format!("  trained {trained} search runs"));
     }
-    let mut search = Vec::new();
-    let mut adopted = Vec::new();
     let mut eval_s = 0.0;
-    for g in plan::groups() {
-        let mut scores = Vec::new();
-        for c in &g.candidates {
-            let (records, policies) = load(&o.root, c, SEARCH_SEEDS)?;
-            let t0 = std::time::Instant::now();
-            let rep = evaluate(&lqr, &policies, o, &d.join(&c.name).join("compare_search.json"))?;
-            eval_s += t0.elapsed().as_secs_f64();
-            let seeds = table::seed_figures(&records, &rep);
-            let col = |f: &dyn Fn(&table::SeedFigures) -> f64| {
-                crate::stats::median(&seeds.iter().map(f).collect::<Vec<_>>())
-            };
-            scores.push(plan::CandidateScore {
-                config: c.name.clone(),
-                label: c.label.clone(),
-                seeds: seeds.len(),
-                nominal_solved: seeds.iter().filter(|s| s.nominal_steps.is_some()).count(),
-                roa_ratio_median: col(&|s| s.roa_ratio),
-                theta_dot_median: col(&|s| s.theta_dot),
-                x_dot_median: col(&|s| s.x_dot),
-                adopted: false,
-            });
-        }
-        let k = plan::adopt(&scores);
-        scores[k].adopted = true;
-        (o.say)(&format!("  {}: adopted {}", g.name, scores[k].label));
-        adopted.push((g.name.clone(), g.candidates[k].clone()));
-        search.extend(scores);
-    }
+    let (search, adopted) = search(&lqr, o, &mut eval_s)?;
 
     (o.say)("robust study (seeds 0–15)");
     let specs: Vec<_> = adopted.iter().map(|(_, c)| c.clone()).collect();
@@ -219,7 +235,7 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
     if trained > 0 {
         (o.say)(&format!("  trained {trained} runs"));
     }
-    let mut variants: Vec<(crate::study::plan::ConfigSpec, Option<String>)> =
+    let mut variants: Vec<(ConfigSpec, Option<String>)> =
         plan::fixed_variants().into_iter().map(|c| (c, None)).collect();
     variants.extend(adopted.into_iter().map(|(g, c)| (c, Some(g))));
     let mut rows = Vec::new();
@@ -250,7 +266,6 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
     }
     let lqr_fig = lqr_fig.ok_or_else(|| Error::invalid("robust study", "no variants".to_string()))?;
     let answer = table::answer(&rows, &lqr_fig, trainer.budget());
-    let _ = start;
     let report = RobustReport {
         format: FORMAT.into(),
         trainer: trainer.name().into(),

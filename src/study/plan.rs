@@ -29,8 +29,8 @@ pub enum Mode {
     Aa,
     /// Search, seeds, ablations and A/A.
     All,
-    /// Robust-training variants on seeds 0–15 (plus their searches), compared with LQR
-    /// (`polebench::robust`; the ordinary plan has none of its runs).
+    /// Robust-training variants on seeds 0–15 (plus their searches), compared with LQR.
+    // `polebench::robust::run`: the ordinary plan has none of its runs.
     Robust,
 }
 
