@@ -309,6 +309,14 @@ impl Config {
         Config::from_toml(&text, &path.display().to_string())
     }
 
+    /// An environment on this configuration's plant, with its starts and time limit, drawing
+    /// its resets from `rng`.
+    pub fn env(&self, rng: rand_chacha::ChaCha8Rng) -> crate::plant::Env {
+        let mut e = crate::plant::Env::new(rng).with_integrator(self.integrator).with_init(self.init.clone());
+        e.max_steps = self.max_episode_steps;
+        e
+    }
+
     /// Transitions per update.
     pub fn batch_size(&self) -> usize {
         self.num_envs * self.num_steps

@@ -81,15 +81,7 @@ pub fn greedy(policy: &Policy, episodes: usize, seed: u64) -> Result<Vec<f64>> {
     let cfg = &policy.config;
     let engine_set = EngineSet::new(cfg.engine)?;
     let mut engines = engine_set.make(episodes)?;
-    let mut envs: Vec<Env> = (0..episodes)
-        .map(|i| {
-            let mut e = Env::new(stream(seed, Stream::Eval(i as u32)))
-                .with_integrator(cfg.integrator)
-                .with_init(cfg.init.clone());
-            e.max_steps = cfg.max_episode_steps;
-            e
-        })
-        .collect();
+    let mut envs: Vec<Env> = (0..episodes).map(|i| cfg.env(stream(seed, Stream::Eval(i as u32)))).collect();
     let states = envs.iter_mut().map(|e| e.reset()).collect();
     returns(&policy.actor, &*policy.head, &mut envs, states, &mut engines, Actions::Greedy)
 }

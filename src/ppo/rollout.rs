@@ -89,15 +89,8 @@ impl Collector {
     /// started by `episodes`; actions from `Stream::Actions`.
     pub fn new(config: &Config, seed: u64, policy: &Policy, episodes: &mut dyn Episodes) -> Self {
         let n = config.num_envs;
-        let mut envs: Vec<Env> = (0..n)
-            .map(|k| {
-                let mut e = Env::new(stream(seed, Stream::EnvReset(k as u32)))
-                    .with_integrator(config.integrator)
-                    .with_init(config.init.clone());
-                e.max_steps = config.max_episode_steps;
-                e
-            })
-            .collect();
+        let mut envs: Vec<Env> =
+            (0..n).map(|k| config.env(stream(seed, Stream::EnvReset(k as u32)))).collect();
         let mut obs = vec![0.0; n * OBS_DIM];
         for (k, e) in envs.iter_mut().enumerate() {
             let s = episodes.reset(k, e);
