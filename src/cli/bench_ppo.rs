@@ -3,44 +3,11 @@
 //! runs with their time split. Wall and on-CPU time are both printed: the machine is shared.
 
 use super::CliResult;
-use polebench::nn::kernels::{self, Backend};
 use polebench::ppo::bench;
 
 pub fn run(seconds: f64, runs: u64, json: bool, load: Option<[f64; 3]>) -> CliResult {
-    // Calibrate the step count so one block lasts about `seconds / 5`; time every back end.
-    let chosen = kernels::backend();
-    let mut all = Vec::new();
-    for be in [Backend::Portable, Backend::MatrixMultiply, Backend::Avx512] {
-        if be == Backend::Avx512 && !kernels::avx512_available() {
-            continue;
-        }
-        kernels::set_backend(be);
-        let probe = bench::minibatch_step(20, 1);
-        let steps = ((seconds / 5.0) / (probe.ms_per_step * 1e-3)).clamp(20.0, 1e6) as usize;
-        all.push(bench::minibatch_step(steps, 5));
-    }
-    kernels::set_backend(chosen);
-    let mb = all.iter().find(|m| m.backend == chosen).cloned().unwrap_or_else(|| all[0].clone());
-    let mut rows = Vec::new();
-    // The continuous family beside the discrete one: same seeds, same budget, same thread.
-    let cont = polebench::ppo::Config::continuous();
-    let mut tanh = cont.clone();
-    if let polebench::ppo::HeadConfig::Gaussian { tanh_squash, .. } = &mut tanh.head {
-        *tanh_squash = true;
-    }
-    let mut variants = vec![(cont.clone(), "continuous"), (tanh, "continuous tanh")];
-    if polebench::ppo::engine::MUJOCO_AVAILABLE {
-        variants.push((
-            polebench::ppo::Config { engine: polebench::ppo::Engine::Mujoco, ..cont },
-            "continuous mujoco",
-        ));
-    }
-    for seed in 0..runs {
-        rows.push(bench::training_run(seed)?);
-        for (cfg, what) in &variants {
-            rows.push(bench::training_run_with(cfg, seed, what)?);
-        }
-    }
+    let bench::PpoBench { minibatch: mb, backends: all, runs: rows } = bench::measure(seconds, runs)?;
+    let chosen = mb.backend;
     let load_after = polebench::bench::load_average();
     if json {
         println!(

@@ -2,10 +2,11 @@
 //! batch 256 (forward, loss, backward, clip, Adam), the matrix-product kernels on the shapes that
 //! step uses, and whole training runs split into acting, GAE and update.
 
-use super::config::Config;
+use super::config::{Config, HeadConfig};
 use super::head::Categorical;
 use super::update::{actor_loss_grad, critic_loss_grad, normalise, MiniBatch};
 use crate::nn::init::orthogonal_mlp;
+use crate::nn::kernels::{self, Backend};
 use crate::nn::{clip_global_norm, Adam, Mlp, Workspace};
 use crate::rng::{stream, Stream};
 use crate::Result;
@@ -107,6 +108,54 @@ pub struct RunBench {
     pub update_s: f64,
     pub eval_s: f64,
     pub steps_to_threshold: Option<u64>,
+}
+
+/// Everything `polebench bench ppo` measures.
+#[derive(Clone, Debug, Serialize)]
+pub struct PpoBench {
+    /// The minibatch step on the back end in use.
+    pub minibatch: MinibatchBench,
+    /// The minibatch step on every back end this machine has.
+    pub backends: Vec<MinibatchBench>,
+    /// Whole training runs: per seed, the discrete family, then the continuous variants.
+    pub runs: Vec<RunBench>,
+}
+
+/// The minibatch step on every back end (each calibrated so its blocks last about
+/// `seconds / 5`), then `runs` seeds of whole training runs of the discrete family beside the
+/// continuous one (clipped, tanh-squashed and, in a build with it, on MuJoCo), all on the
+/// calling thread.
+pub fn measure(seconds: f64, runs: u64) -> Result<PpoBench> {
+    let chosen = kernels::backend();
+    let mut backends = Vec::new();
+    for be in [Backend::Portable, Backend::MatrixMultiply, Backend::Avx512] {
+        if be == Backend::Avx512 && !kernels::avx512_available() {
+            continue;
+        }
+        kernels::set_backend(be);
+        let probe = minibatch_step(20, 1);
+        let steps = ((seconds / 5.0) / (probe.ms_per_step * 1e-3)).clamp(20.0, 1e6) as usize;
+        backends.push(minibatch_step(steps, 5));
+    }
+    kernels::set_backend(chosen);
+    let minibatch = backends.iter().find(|m| m.backend == chosen).unwrap_or(&backends[0]).clone();
+    let cont = Config::continuous();
+    let mut tanh = cont.clone();
+    if let HeadConfig::Gaussian { tanh_squash, .. } = &mut tanh.head {
+        *tanh_squash = true;
+    }
+    let mut variants = vec![(cont.clone(), "continuous"), (tanh, "continuous tanh")];
+    if super::engine::MUJOCO_AVAILABLE {
+        variants.push((Config { engine: super::Engine::Mujoco, ..cont }, "continuous mujoco"));
+    }
+    let mut rows = Vec::new();
+    for seed in 0..runs {
+        rows.push(training_run(seed)?);
+        for (cfg, what) in &variants {
+            rows.push(training_run_with(cfg, seed, what)?);
+        }
+    }
+    Ok(PpoBench { minibatch, backends, runs: rows })
 }
 
 /// One full default training run on the calling thread.

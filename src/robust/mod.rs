@@ -158,14 +158,16 @@ fn definitions(o: &compare::Options) -> Vec<String> {
     ]
 }
 
-/// Compare every search candidate's seeds 100–103 with LQR and adopt one per group. Returns
-/// the scores and each group's adopted candidate; the comparisons' wall time is added to
-/// `eval_s`.
-fn search(
-    lqr: &crate::lqr::BangBang,
-    o: &Options,
-    eval_s: &mut f64,
-) -> Result<(Vec<plan::CandidateScore>, Vec<(String, ConfigSpec)>)> {
+/// What the search found.
+struct Searched {
+    scores: Vec<plan::CandidateScore>,
+    /// (group, adopted candidate), in group order.
+    adopted: Vec<(String, ConfigSpec)>,
+}
+
+/// Compare every search candidate's seeds 100–103 with LQR and adopt one per group; the
+/// comparisons' wall time is added to `eval_s`.
+fn search(lqr: &crate::lqr::BangBang, o: &Options, eval_s: &mut f64) -> Result<Searched> {
     let d = dir(&o.root);
     let mut search = Vec::new();
     let mut adopted = Vec::new();
@@ -184,7 +186,7 @@ fn search(
         adopted.push((g.name.clone(), g.candidates[k].clone()));
         search.extend(scores);
     }
-    Ok((search, adopted))
+    Ok(Searched { scores: search, adopted })
 }
 
 /// A search candidate's figures over its seeds.
@@ -227,7 +229,7 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
         (o.say)(&format!("  trained {trained} search runs"));
     }
     let mut eval_s = 0.0;
-    let (search, adopted) = search(&lqr, o, &mut eval_s)?;
+    let Searched { scores: search, adopted } = search(&lqr, o, &mut eval_s)?;
 
     (o.say)("robust study (seeds 0–15)");
     let specs: Vec<_> = adopted.iter().map(|(_, c)| c.clone()).collect();
