@@ -41,6 +41,7 @@ pub struct Options<'a> {
 }
 
 /// What a study (or a merge) did.
+#[derive(Debug)]
 pub struct Outcome {
     /// The family directory.
     pub dir: PathBuf,
@@ -112,4 +113,50 @@ pub fn summarise(dir: &Path, family: Family, warn: Say) -> Result<Summary> {
     let s = summary::summarise(dir, family)?;
     summary::write(dir, &s)?;
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::SyntheticTrainer;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    #[test]
+    fn the_guard_is_called_once_only_when_something_trains_and_a_refusal_writes_nothing() {
+        let root = std::env::temp_dir().join(format!("polebench-sequence-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let guards = AtomicUsize::new(0);
+        let guard = || {
+            guards.fetch_add(1, Ordering::SeqCst);
+            Ok(())
+        };
+        let quiet = |_: &str| {};
+        let o = Options {
+            root: root.join("study"),
+            family: Family::Discrete,
+            mode: Mode::Aa,
+            shard: None,
+            jobs: 2,
+            force: false,
+            progress: false,
+            load: &|| None,
+            before_training: &guard,
+            say: &quiet,
+            warn: &quiet,
+        };
+        let t = SyntheticTrainer { budget: 150_000 };
+        let a = run(&t, &o).unwrap();
+        assert_eq!((a.trained, guards.load(Ordering::SeqCst)), (32, 1));
+        assert!(a.summary.is_some() && a.dir.join("summary.json").is_file());
+        let b = run(&t, &o).unwrap();
+        assert_eq!((b.trained, guards.load(Ordering::SeqCst)), (0, 1), "nothing to train, no guard");
+        let refuse = || Err(Error::invalid("--max-load", "the machine is busy"));
+        let fresh = root.join("fresh");
+        let refused = Options { root: fresh.clone(), before_training: &refuse, ..o };
+        assert!(run(&t, &refused).unwrap_err().to_string().contains("busy"));
+        assert!(!fresh.exists(), "a refusal creates nothing");
+        let robust = Options { mode: Mode::Robust, ..refused };
+        assert!(run(&t, &robust).unwrap_err().to_string().contains("robust::run"));
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 }
