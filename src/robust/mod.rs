@@ -1,6 +1,7 @@
 //! Can a learned policy earn LQR's basin, and what does it cost? `polebench study --mode
-//! robust`: train PPO with widened, curriculum-widened or pushed training starts ([`plan`],
-//! the extras themselves in [`crate::ppo::robust`]), through the study's resumable runner into
+//! robust`: train PPO with widened, curriculum-widened or pushed training starts ([`plan`];
+//! the variants themselves, as implementations of PPO's episode seam, in [`training`]), through
+//! the study's resumable runner into
 //! `<study root>/discrete/robust/<variant>/seed<k>.json`; measure every checkpoint with
 //! [`crate::compare::run`] against bang-bang LQR; and tabulate medians, intervals and
 //! permutation p-values against the default-trained variant, with the answer computed from the
@@ -13,12 +14,13 @@
 pub mod markdown;
 pub mod plan;
 pub mod table;
+pub mod training;
 
 use crate::compare::{self, CompareReport};
 use crate::ppo::Policy;
-use crate::study::plan::{Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
+use crate::study::plan::{ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
 use crate::study::runner::{self, Existing};
-use crate::study::{RunRecord, Trainer};
+use crate::study::{PpoTrainer, RunRecord, Trainer};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -83,16 +85,16 @@ pub fn report_dir(root: &Path) -> PathBuf {
 
 fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -> Result<usize> {
     let d = dir(&o.root);
-    let prepared = runner::prepare(&d, Family::Discrete, jobs, trainer.name(), o.force)?;
-    for (path, why) in &prepared.corrupt {
-        (o.say)(&format!("warning: {}: {why}; recomputing", path.display()));
-    }
+    let mut guard = || {
+        if !*guarded {
+            (o.before_training)()?;
+            *guarded = true;
+        }
+        Ok(())
+    };
+    let prepared = runner::ready(&d, Family::Discrete, jobs, trainer.name(), o.force, &mut guard, o.say)?;
     if prepared.todo.is_empty() {
         return Ok(0);
-    }
-    if !*guarded {
-        (o.before_training)()?;
-        *guarded = true;
     }
     runner::check_writable(&d)?;
     (o.say)(&format!(
@@ -110,7 +112,7 @@ fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -
 type Loaded = (Vec<RunRecord>, Vec<(String, Policy)>);
 
 /// Records and checkpoints of one configuration on `seeds`, in seed order.
-fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
+fn load(root: &Path, spec: &ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
     let d = dir(root);
     let mut records = Vec::new();
     let mut policies = Vec::new();
@@ -142,7 +144,7 @@ fn evaluate(
 }
 
 fn definitions(o: &compare::Options) -> Vec<String> {
-    let n = crate::ppo::robust::NominalCheck::default();
+    let n = training::NominalCheck::default();
     vec![
         format!("nominal steps-to-threshold: after every update, {} episodes of the current stochastic policy from fixed CartPole-v1 starts (U(−0.05, 0.05)⁴, the same {} states every time, no pushes); the global step of the first update whose mean return is ≥ {}. Unreached runs enter as budget + 1. 20 episodes keep the check's cost a small fraction of an update's (it stops once reached) while a mean ≥ 475 over 20 still requires nearly every episode to last the full 500 steps; the same check is run for the default variant, so every row is measured alike", n.episodes, n.episodes, n.threshold),
         "training-window steps-to-threshold: the study's figure (mean of the last 100 training episodes ≥ 475), on each variant's own training distribution".into(),
@@ -156,44 +158,27 @@ fn definitions(o: &compare::Options) -> Vec<String> {
     ]
 }
 
-/// Train (resuming), evaluate and tabulate; writes every output file.
-pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
-    let d = dir(&o.root);
-    let lqr =
-        crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
-    let mut guarded = false;
-    let start = std::time::Instant::now();
-    let loadavg = (o.load)();
+/// What the search found.
+struct Searched {
+    scores: Vec<plan::CandidateScore>,
+    /// (group, adopted candidate), in group order.
+    adopted: Vec<(String, ConfigSpec)>,
+}
 
-    (o.say)("robust search (seeds 100–103)");
-    let trained = train(trainer, &plan::search_jobs(), o, &mut guarded)?;
-    if trained > 0 {
-        (o.say)(&format!("  trained {trained} search runs"));
-    }
+/// Compare every search candidate's seeds 100–103 with LQR and adopt one per group; the
+/// comparisons' wall time is added to `eval_s`.
+fn search(lqr: &crate::lqr::BangBang, o: &Options, eval_s: &mut f64) -> Result<Searched> {
+    let d = dir(&o.root);
     let mut search = Vec::new();
     let mut adopted = Vec::new();
-    let mut eval_s = 0.0;
     for g in plan::groups() {
         let mut scores = Vec::new();
         for c in &g.candidates {
             let (records, policies) = load(&o.root, c, SEARCH_SEEDS)?;
             let t0 = std::time::Instant::now();
-            let rep = evaluate(&lqr, &policies, o, &d.join(&c.name).join("compare_search.json"))?;
-            eval_s += t0.elapsed().as_secs_f64();
-            let seeds = table::seed_figures(&records, &rep);
-            let col = |f: &dyn Fn(&table::SeedFigures) -> f64| {
-                crate::stats::median(&seeds.iter().map(f).collect::<Vec<_>>())
-            };
-            scores.push(plan::CandidateScore {
-                config: c.name.clone(),
-                label: c.label.clone(),
-                seeds: seeds.len(),
-                nominal_solved: seeds.iter().filter(|s| s.nominal_steps.is_some()).count(),
-                roa_ratio_median: col(&|s| s.roa_ratio),
-                theta_dot_median: col(&|s| s.theta_dot),
-                x_dot_median: col(&|s| s.x_dot),
-                adopted: false,
-            });
+            let rep = evaluate(lqr, &policies, o, &d.join(&c.name).join("compare_search.json"))?;
+            *eval_s += t0.elapsed().as_secs_f64();
+            scores.push(score(c, &table::seed_figures(&records, &rep)));
         }
         let k = plan::adopt(&scores);
         scores[k].adopted = true;
@@ -201,6 +186,50 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
         adopted.push((g.name.clone(), g.candidates[k].clone()));
         search.extend(scores);
     }
+    Ok(Searched { scores: search, adopted })
+}
+
+/// A search candidate's figures over its seeds.
+fn score(c: &ConfigSpec, seeds: &[table::SeedFigures]) -> plan::CandidateScore {
+    let col = |f: &dyn Fn(&table::SeedFigures) -> f64| {
+        crate::stats::median(&seeds.iter().map(f).collect::<Vec<_>>())
+    };
+    plan::CandidateScore {
+        config: c.name.clone(),
+        label: c.label.clone(),
+        seeds: seeds.len(),
+        nominal_solved: seeds.iter().filter(|s| s.nominal_steps.is_some()).count(),
+        roa_ratio_median: col(&|s| s.roa_ratio),
+        theta_dot_median: col(&|s| s.theta_dot),
+        x_dot_median: col(&|s| s.x_dot),
+        adopted: false,
+    }
+}
+
+/// Train (resuming) with `ppo` and robust training's episodes, evaluate and tabulate on a pool
+/// of `o.jobs` threads; writes every output file.
+pub fn run(ppo: &PpoTrainer, o: &Options) -> Result<RobustReport> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.jobs.max(1))
+        .build()
+        .map_err(|e| Error::Numerical(format!("cannot start {} threads: {e}", o.jobs)))?;
+    pool.install(|| run_on_this_pool(&training::StudyTrainer(ppo), o))
+}
+
+fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
+    let d = dir(&o.root);
+    let lqr =
+        crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
+    let mut guarded = false;
+    let loadavg = (o.load)();
+
+    (o.say)("robust search (seeds 100–103)");
+    let trained = train(trainer, &plan::search_jobs(), o, &mut guarded)?;
+    if trained > 0 {
+        (o.say)(&format!("  trained {trained} search runs"));
+    }
+    let mut eval_s = 0.0;
+    let Searched { scores: search, adopted } = search(&lqr, o, &mut eval_s)?;
 
     (o.say)("robust study (seeds 0–15)");
     let specs: Vec<_> = adopted.iter().map(|(_, c)| c.clone()).collect();
@@ -208,7 +237,7 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
     if trained > 0 {
         (o.say)(&format!("  trained {trained} runs"));
     }
-    let mut variants: Vec<(crate::study::plan::ConfigSpec, Option<String>)> =
+    let mut variants: Vec<(ConfigSpec, Option<String>)> =
         plan::fixed_variants().into_iter().map(|c| (c, None)).collect();
     variants.extend(adopted.into_iter().map(|(g, c)| (c, Some(g))));
     let mut rows = Vec::new();
@@ -239,7 +268,6 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
     }
     let lqr_fig = lqr_fig.ok_or_else(|| Error::invalid("robust study", "no variants".to_string()))?;
     let answer = table::answer(&rows, &lqr_fig, trainer.budget());
-    let _ = start;
     let report = RobustReport {
         format: FORMAT.into(),
         trainer: trainer.name().into(),
