@@ -3,7 +3,10 @@
 //! multiply-add. That is what lets [`explicit_euler`] match the reference bit for bit.
 //!
 //! State is `[x, ẋ, θ, θ̇]` in float64, θ measured from upright, positive leaning toward +x.
+//! [`env::Env`] runs one episode at a time; [`batch::Batch`] steps many environments in one call
+//! with gymnasium's autoreset modes (what a vector environment needs).
 
+pub mod batch;
 pub mod engine;
 pub mod env;
 pub mod reference;
