@@ -1,0 +1,31 @@
+"""polebench from Python: CartPole-v1 stepped by polebench's bit-exact Rust plant.
+
+- ``CartPoleEnv``: a ``gymnasium.Env``, registered as ``polebench/CartPole-v1``.
+- ``VectorCartPole``: a ``gymnasium.vector.VectorEnv`` stepping the whole batch in one Rust call
+  (NEXT_STEP autoreset, gymnasium 1.x's default); ``gym.make_vec("polebench/CartPole-v1", n,
+  vectorization_mode="vector_entry_point")`` builds it too.
+- ``lqr(Q, R)``: the LQR baseline from polebench's Riccati recursion.
+- ``load_policy(path)``: a polebench ``.safetensors`` checkpoint as a callable on ``(n, 4)`` float32
+  observations.
+- ``polebench.sb3.SB3VecEnv``: the vector environment for Stable-Baselines3.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from ._core import Policy, __version__, load_policy
+from .env import CartPoleEnv
+from .lqr import LqrResult, lqr
+from .vector import VectorCartPole
+
+__all__ = ["CartPoleEnv", "VectorCartPole", "LqrResult", "lqr", "Policy", "load_policy", "__version__"]
+
+ENV_ID = "polebench/CartPole-v1"
+
+if ENV_ID not in registry:
+    register(
+        id=ENV_ID,
+        entry_point="polebench.env:registered_env",
+        vector_entry_point="polebench.vector:VectorCartPole",
+        max_episode_steps=500,
+        reward_threshold=475.0,
+    )

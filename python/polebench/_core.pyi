@@ -1,0 +1,63 @@
+"""Type stubs for ``polebench._core``, the Rust extension."""
+
+from os import PathLike
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+def cartpole_step(
+    state: npt.ArrayLike, action: int
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float32], bool]:
+    """One CartPole-v1 step: ``(state', observation', terminated)``."""
+
+def lqr(q: Sequence[float], r: float) -> Dict[str, Any]:
+    """The LQR design for diagonal ``q`` and ``r``; ``polebench.lqr`` wraps it."""
+
+def load_policy(path: Union[str, PathLike[str]]) -> Policy:
+    """A polebench ``.safetensors`` checkpoint as a greedy policy.
+
+    Raises ``FileNotFoundError`` when the file is absent and ``ValueError`` when it is not a
+    checkpoint this polebench wrote (the message says what is wrong)."""
+
+class Policy:
+    """A loaded checkpoint's greedy policy."""
+
+    @property
+    def discrete(self) -> bool: ...
+    @property
+    def action_spec(self) -> str: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def path(self) -> str: ...
+    def __call__(self, obs: npt.ArrayLike) -> Union[npt.NDArray[np.int64], npt.NDArray[np.float64]]:
+        """Greedy actions for float32 observations ``(n, 4)``: int64 0/1 for a discrete policy,
+        float64 forces (N) for a continuous one."""
+
+class Batch:
+    """``n`` CartPole-v1 environments stepped together; ``VectorCartPole`` wraps it."""
+
+    def __init__(self, entropy: List[List[int]], autoreset: str = "NextStep", max_steps: int = 500) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    def seed(self, env: int, entropy: List[int]) -> None: ...
+    def reset(
+        self,
+        mask: Optional[npt.NDArray[np.bool_]] = None,
+        states: Optional[npt.NDArray[np.float64]] = None,
+        low: Optional[Sequence[float]] = None,
+        high: Optional[Sequence[float]] = None,
+    ) -> npt.NDArray[np.float32]: ...
+    def step(
+        self, actions: npt.ArrayLike
+    ) -> Tuple[
+        npt.NDArray[np.float32],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        Optional[npt.NDArray[np.float32]],
+    ]: ...
+    def states(self) -> npt.NDArray[np.float64]: ...

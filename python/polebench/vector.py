@@ -1,0 +1,131 @@
+"""``VectorCartPole``: ``num_envs`` CartPole-v1 environments stepped as one batch in Rust.
+
+One ``step`` call is one call into Rust, which steps every environment with the GIL released
+and writes observations, rewards and flags into fresh numpy arrays: no Python loop over the
+environments. Sub-environment ``i`` behaves exactly as ``SyncVectorEnv`` over gymnasium's
+CartPole-v1 would: the same dynamics bit for bit, and the same reset draws from the same seed
+(``reset(seed=s)`` seeds environment ``i`` with ``s + i``; each draws from numpy's PCG64, which
+the Rust side re-creates).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _core
+from ._seeding import entropy_words
+from .env import MAX_EPISODE_STEPS, exact_state, observation_space
+
+
+def _bounds(value: Any, what: str) -> List[float]:
+    v = np.broadcast_to(np.asarray(value, dtype=np.float64), (4,))
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"invalid options['{what}']: {value!r} (must be finite)")
+    return [float(x) for x in v]
+
+
+class VectorCartPole(VectorEnv):
+    """``num_envs`` CartPole-v1 environments as one ``gymnasium.vector.VectorEnv``.
+
+    ``autoreset_mode`` is gymnasium 1.x's default, ``AutoresetMode.NEXT_STEP``: the step after an
+    episode ends ignores that environment's action and returns its new start with reward 0 and
+    both flags false. ``SAME_STEP`` (reset at once, the last observation in
+    ``infos["final_obs"]``) and ``DISABLED`` are also available, with ``SyncVectorEnv``'s info
+    layout.
+
+    ``reset`` takes gymnasium's ``seed`` (``None``, an int ``s`` giving environment ``i`` the seed
+    ``s + i``, or one seed per environment) and ``options``: ``"reset_mask"`` (reset only those),
+    ``"state"`` (exact starts: 4 floats for every environment, or ``(num_envs, 4)``), and
+    ``"low"`` / ``"high"`` (uniform bounds), as CartPole-v1's ``reset`` reads them.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        autoreset_mode: Union[AutoresetMode, str] = AutoresetMode.NEXT_STEP,
+        max_episode_steps: int = MAX_EPISODE_STEPS,
+        render_mode: Optional[str] = None,
+    ):
+        if render_mode is not None:
+            raise ValueError(f"invalid render_mode: {render_mode!r} (polebench.VectorCartPole does not render)")
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"invalid num_envs: {num_envs!r} (need an int >= 1)")
+        mode = AutoresetMode(autoreset_mode)
+        self.num_envs = int(num_envs)
+        self.render_mode = None
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}
+        self.single_observation_space = observation_space()
+        self.single_action_space = spaces.Discrete(2)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        # Every environment starts with fresh OS entropy, as an unseeded gymnasium env does.
+        self._core = _core.Batch([entropy_words(None) for _ in range(self.num_envs)], mode.value, max_episode_steps)
+        self._same_step = mode == AutoresetMode.SAME_STEP
+
+    def reset(
+        self,
+        *,
+        seed: Optional[Union[int, Sequence[Optional[int]]]] = None,
+        options: Optional[Dict[str, Any]] = None,
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        n = self.num_envs
+        if seed is None:
+            seeds: Sequence[Optional[int]] = [None] * n
+        elif isinstance(seed, int):
+            entropy_words(seed)  # a ValueError for a negative seed, before anything changes
+            super().reset(seed=seed)
+            seeds = [seed + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"invalid seed: {len(seeds)} seeds for {n} environments")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is not None:
+            mask = np.asarray(mask)
+            if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
+                raise ValueError(f"invalid options['reset_mask']: need a bool array of shape ({n},) with a True entry")
+        for i, s in enumerate(seeds):
+            if s is not None and (mask is None or mask[i]):
+                self._core.seed(i, entropy_words(s))
+        states = None
+        if "state" in options:
+            raw = np.asarray(options["state"], dtype=np.float64)
+            if raw.shape == (4,):
+                raw = np.broadcast_to(exact_state(raw), (n, 4))
+            states = np.ascontiguousarray(raw)
+        low = _bounds(options["low"], "low") if "low" in options else None
+        high = _bounds(options["high"], "high") if "high" in options else None
+        return self._core.reset(mask, states, low, high), {}
+
+    def step(self, actions: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+        obs, rewards, terminations, truncations, final = self._core.step(actions)
+        if not self._same_step:
+            return obs, rewards, terminations, truncations, {}
+        return obs, rewards, terminations, truncations, _final_infos(final, terminations | truncations)
+
+    def states(self) -> np.ndarray:
+        """Every environment's float64 state ``[x, x_dot, theta, theta_dot]``, shape ``(num_envs, 4)``."""
+        return self._core.states()
+
+    def render(self) -> None:
+        return None
+
+
+def _final_infos(final: np.ndarray, ended: np.ndarray) -> Dict[str, Any]:
+    """``SyncVectorEnv``'s SAME_STEP infos: ``final_obs`` as an object array with a mask, and an
+    empty ``final_info`` (CartPole-v1's infos are empty) with the same mask."""
+    if not ended.any():
+        return {}
+    final_obs = np.full(len(ended), None, dtype=object)
+    for i in np.flatnonzero(ended):
+        final_obs[i] = final[i]
+    return {"final_obs": final_obs, "_final_obs": ended.copy(), "final_info": {}, "_final_info": ended.copy()}
