@@ -29,7 +29,11 @@ pub fn load_policy(py: Python<'_>, path: PathBuf) -> PyResult<PyPolicy> {
 impl PyPolicy {
     /// Greedy actions for `obs` `(n, 4)`: int64 0/1 for a discrete policy, float64 forces in
     /// newtons for a continuous one.
-    fn __call__<'py>(&self, py: Python<'py>, obs: PyArrayLike2<'py, f32, AllowTypeChange>) -> PyResult<Bound<'py, PyAny>> {
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        obs: PyArrayLike2<'py, f32, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let shape = obs.shape().to_vec();
         if shape.len() != 2 || shape[1] != 4 {
             return Err(invalid("observations", format!("shape {shape:?} (expected (n, 4))")));
@@ -40,7 +44,10 @@ impl PyPolicy {
         let policy = &self.policy;
         let actions = guarded(py, move || Ok(states.iter().map(|s| policy.act(s)).collect::<Vec<_>>()))?;
         if self.discrete() {
-            let a: Vec<i64> = actions.iter().map(|a| if let Action::Discrete(k) = a { i64::from(*k) } else { -1 }).collect();
+            let a: Vec<i64> = actions
+                .iter()
+                .map(|a| if let Action::Discrete(k) = a { i64::from(*k) } else { -1 })
+                .collect();
             Ok(PyArray1::from_vec(py, a).into_any())
         } else {
             let p = polebench::plant::Params::default();

@@ -19,11 +19,9 @@ pub fn cartpole_step<'py>(
     state: PyArrayLike1<'py, f64, AllowTypeChange>,
     action: u8,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f32>>, bool)> {
-    let s: State = state
-        .as_slice()
-        .ok()
-        .and_then(|v| v.try_into().ok())
-        .ok_or_else(|| invalid("state", format!("shape {:?} (expected 4 floats x, x_dot, theta, theta_dot)", state.shape())))?;
+    let s: State = state.as_slice().ok().and_then(|v| v.try_into().ok()).ok_or_else(|| {
+        invalid("state", format!("shape {:?} (expected 4 floats x, x_dot, theta, theta_dot)", state.shape()))
+    })?;
     if action > 1 {
         return Err(invalid("action", format!("{action} (expected 0 or 1)")));
     }
@@ -39,7 +37,9 @@ fn autoreset_mode(name: &str) -> PyResult<Autoreset> {
         "NextStep" => Ok(Autoreset::NextStep),
         "SameStep" => Ok(Autoreset::SameStep),
         "Disabled" => Ok(Autoreset::Disabled),
-        other => Err(invalid("autoreset mode", format!("'{other}' (expected NextStep, SameStep or Disabled)"))),
+        other => {
+            Err(invalid("autoreset mode", format!("'{other}' (expected NextStep, SameStep or Disabled)")))
+        }
     }
 }
 
@@ -137,7 +137,9 @@ impl PyBatch {
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.inner.len();
         let mask: Vec<bool> = match mask {
-            Some(m) if m.len() != n => return Err(invalid("reset_mask", format!("{} entries for {n} environments", m.len()))),
+            Some(m) if m.len() != n => {
+                return Err(invalid("reset_mask", format!("{} entries for {n} environments", m.len())))
+            }
             Some(m) => m.as_array().to_vec(),
             None => vec![true; n],
         };
@@ -146,9 +148,14 @@ impl PyBatch {
                 return Err(invalid("state", format!("shape {:?} (expected ({n}, 4))", s.shape())))
             }
             Some(s) => {
-                let rows: Vec<State> = s.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect();
-                if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| !r.iter().all(|v| v.is_finite())) {
-                    return Err(invalid("state", format!("{r:?} for environment {i} (every component must be finite)")));
+                let rows: Vec<State> =
+                    s.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect();
+                if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| !r.iter().all(|v| v.is_finite()))
+                {
+                    return Err(invalid(
+                        "state",
+                        format!("{r:?} for environment {i} (every component must be finite)"),
+                    ));
                 }
                 Some(rows)
             }

@@ -76,8 +76,17 @@ pub struct Batch<S: Starts> {
     starts: S,
     states: Vec<State>,
     steps: Vec<u32>,
-    /// The episode ended on the environment's last step (or it was never reset).
-    ended: Vec<bool>,
+    phase: Vec<Phase>,
+}
+
+/// Where an environment is in its episode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    /// Never reset: stepping it is an error, as stepping gymnasium's before `reset()` is.
+    Fresh,
+    Running,
+    /// The episode ended on the environment's last step.
+    Ended,
 }
 
 /// Write `s` as an f32 observation row.
@@ -89,9 +98,10 @@ fn write_obs(s: &State, row: &mut [f32]) {
 }
 
 impl<S: Starts> Batch<S> {
-    /// `n` environments drawing their starts from `starts`, each reset once.
+    /// `n` environments drawing their starts from `starts`, none reset yet (nothing is drawn
+    /// before the first reset, so the first start is each stream's first draw).
     pub fn new(n: usize, starts: S, autoreset: Autoreset) -> Self {
-        let mut b = Batch {
+        Batch {
             params: Params::default(),
             integrator: Integrator::Explicit,
             max_steps: super::env::MAX_EPISODE_STEPS,
@@ -99,12 +109,8 @@ impl<S: Starts> Batch<S> {
             starts,
             states: vec![[0.0; 4]; n],
             steps: vec![0; n],
-            ended: vec![false; n],
-        };
-        (0..n).for_each(|i| {
-            b.reset(i);
-        });
-        b
+            phase: vec![Phase::Fresh; n],
+        }
     }
 
     /// The number of environments.
@@ -136,7 +142,7 @@ impl<S: Starts> Batch<S> {
     pub fn reset_to(&mut self, i: usize, s: State) -> State {
         self.states[i] = s;
         self.steps[i] = 0;
-        self.ended[i] = false;
+        self.phase[i] = Phase::Running;
         s
     }
 
@@ -185,8 +191,14 @@ impl<S: Starts> Batch<S> {
                 format!("{n_actions} actions and {n_obs} observation floats for {n} environments"),
             ));
         }
+        if let Some(i) = self.phase.iter().position(|&p| p == Phase::Fresh) {
+            return Err(Error::invalid(
+                "step",
+                format!("environment {i} has not been reset; call reset() first"),
+            ));
+        }
         if self.autoreset == Autoreset::Disabled {
-            if let Some(i) = self.ended.iter().position(|&e| e) {
+            if let Some(i) = self.phase.iter().position(|&p| p == Phase::Ended) {
                 return Err(Error::invalid(
                     "step",
                     format!("environment {i}'s episode has ended and autoreset is disabled; reset it first"),
@@ -201,7 +213,7 @@ impl<S: Starts> Batch<S> {
         let next_step = self.autoreset == Autoreset::NextStep;
         let same_step = self.autoreset == Autoreset::SameStep;
         for (i, row) in obs.chunks_exact_mut(4).enumerate() {
-            if next_step && self.ended[i] {
+            if next_step && self.phase[i] == Phase::Ended {
                 write_obs(&self.reset(i), row);
                 (reward[i], terminated[i], truncated[i]) = (0.0, false, false);
                 continue;
@@ -212,8 +224,9 @@ impl<S: Starts> Batch<S> {
             let term = self.params.is_terminal(&s);
             let trunc = self.steps[i] >= self.max_steps;
             (reward[i], terminated[i], truncated[i]) = (1.0, term, trunc);
-            self.ended[i] = term || trunc;
-            if same_step && self.ended[i] {
+            let ended = term || trunc;
+            self.phase[i] = if ended { Phase::Ended } else { Phase::Running };
+            if same_step && ended {
                 if let Some(f) = final_obs.as_deref_mut() {
                     write_obs(&s, &mut f[4 * i..4 * i + 4]);
                 }
@@ -281,6 +294,9 @@ mod tests {
         let (n, seed) = (7, 11);
         let mut batch = Batch::new(n, ChaChaStarts::new(n, seed), mode);
         batch.max_steps = max_steps;
+        (0..n).for_each(|i| {
+            batch.reset(i);
+        });
         let mut envs = scalar_envs(n, seed, max_steps);
         let mut pending = vec![false; n];
         let mut buf = Buffers::new(n);
@@ -351,8 +367,14 @@ mod tests {
     #[test]
     fn bad_input_changes_nothing() {
         let mut batch = Batch::new(3, ChaChaStarts::new(3, 5), Autoreset::Disabled);
-        let before = batch.states().to_vec();
         let mut buf = Buffers::new(3);
+        batch.reset(0);
+        let e = batch.step(&[0, 0, 0], buf.out()).unwrap_err().to_string();
+        assert!(e.contains("environment 1 has not been reset"), "{e}");
+        (1..3).for_each(|i| {
+            batch.reset(i);
+        });
+        let before = batch.states().to_vec();
         let e = batch.step(&[0, 2, 1], buf.out()).unwrap_err().to_string();
         assert!(e.contains("2 for environment 1"), "{e}");
         let e = batch.step(&[0, 1], buf.out()).unwrap_err().to_string();
