@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -16,7 +18,11 @@ def bits(a) -> bytes:
 
 
 def test_check_env_passes():
-    check_env(polebench.CartPoleEnv(), skip_render_check=True)
+    with warnings.catch_warnings():
+        # CartPole-v1's own velocity bounds are infinite; the checker warns about that for both.
+        warnings.filterwarnings("ignore", message=".*observation space (minimum|maximum) value is")
+        check_env(polebench.CartPoleEnv(), skip_render_check=True)
+        check_env(gym.make("polebench/CartPole-v1").unwrapped, skip_render_check=True)
 
 
 def test_spaces_are_cartpole_v1s():
