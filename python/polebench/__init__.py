@@ -7,6 +7,9 @@
 - ``lqr(Q, R)``: the LQR baseline from polebench's Riccati recursion.
 - ``load_policy(path)``: a polebench ``.safetensors`` checkpoint as a callable on ``(n, 4)`` float32
   observations.
+- ``profile(policy)``: critical θ̇₀ / ẋ₀ / θ₀, widened-start failures and the region of attraction
+  of any Python policy (or checkpoint), measured as ``polebench compare`` measures them, with
+  episodes batched across one policy call per time step.
 - ``polebench.sb3.SB3VecEnv``: the vector environment for Stable-Baselines3.
 """
 
@@ -15,9 +18,20 @@ from gymnasium.envs.registration import register, registry
 from ._core import Policy, __version__, load_policy
 from .env import CartPoleEnv
 from .lqr import LqrResult, lqr
+from .profile import Profile, profile
 from .vector import VectorCartPole
 
-__all__ = ["CartPoleEnv", "VectorCartPole", "LqrResult", "lqr", "Policy", "load_policy", "__version__"]
+__all__ = [
+    "CartPoleEnv",
+    "VectorCartPole",
+    "LqrResult",
+    "lqr",
+    "Policy",
+    "load_policy",
+    "Profile",
+    "profile",
+    "__version__",
+]
 
 ENV_ID = "polebench/CartPole-v1"
 

@@ -1,7 +1,7 @@
 """Type stubs for ``polebench._core``, the Rust extension."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -61,3 +61,18 @@ class Batch:
         Optional[npt.NDArray[np.float32]],
     ]: ...
     def states(self) -> npt.NDArray[np.float64]: ...
+
+def episodes(
+    policy: Callable[[npt.NDArray[Any]], npt.ArrayLike],
+    starts: npt.NDArray[np.float64],
+    max_steps: int = 500,
+    float64_obs: bool = False,
+) -> Tuple[npt.NDArray[np.bool_], npt.NDArray[np.uint32]]:
+    """One episode from each start, every live episode advanced together: ``policy`` is called
+    once per time step with their observations ``(k, 4)``. Returns ``(survived, steps)``."""
+
+def widened_states(width: float, n: int, seed: int) -> npt.NDArray[np.float64]:
+    """The start states ``polebench compare``'s widened sweep uses, ``(n, 4)``."""
+
+def protocol() -> Dict[str, Any]:
+    """``polebench compare``'s measurement protocol: bracket, iterations, widths, grid, …"""

@@ -1,13 +1,14 @@
 //! `polebench._core`, the Rust half of the `polebench` Python package: the CartPole-v1 plant step
 //! and the batched vector environment ([`vec_env`]), numpy-compatible reset draws
-//! ([`np_random`]), the LQR design ([`lqr`]), checkpoint policies ([`policy`]) and the error
-//! boundary ([`errors`]). The Python package (`python/polebench/`) builds the gymnasium classes
+//! ([`np_random`]), the LQR design ([`lqr`]), checkpoint policies ([`policy`]), the batched episode loop
+//! of `profile` ([`profile`]) and the error boundary ([`errors`]). The Python package (`python/polebench/`) builds the gymnasium classes
 //! on top; nothing here knows about gymnasium.
 
 mod errors;
 mod lqr;
 mod np_random;
 mod policy;
+mod profile;
 mod vec_env;
 
 use pyo3::prelude::*;
@@ -19,6 +20,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(vec_env::cartpole_step, m)?)?;
     m.add_function(wrap_pyfunction!(lqr::lqr, m)?)?;
     m.add_function(wrap_pyfunction!(policy::load_policy, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::episodes, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::widened_states, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::protocol, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -43,31 +43,38 @@ fn autoreset_mode(name: &str) -> PyResult<Autoreset> {
     }
 }
 
-/// Actions as 0/1 bytes: an int64 array passes as is, anything else goes through
-/// `numpy.asarray` and must hold integers (or booleans).
-fn actions_u8(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<u8>> {
-    let arr = match obj.cast::<PyArray1<i64>>() {
-        Ok(a) => a.clone(),
-        Err(_) => {
-            let a = py.import("numpy")?.call_method1("asarray", (obj,))?;
-            let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
-            if !matches!(kind.as_str(), "b" | "i" | "u") {
-                let dtype = a.getattr("dtype")?.str()?.to_string();
-                return Err(invalid("actions", format!("dtype {dtype} (expected integers 0 or 1)")));
-            }
-            let shape: Vec<usize> = a.getattr("shape")?.extract()?;
-            if shape.len() != 1 {
-                return Err(invalid("actions", format!("shape {shape:?} (expected ({n},))")));
-            }
-            a.call_method1("astype", ("int64",))?.cast_into::<PyArray1<i64>>()?
-        }
-    };
-    let ro = arr.try_readonly().map_err(|e| invalid("actions", e.to_string()))?;
-    let view = ro.as_array();
-    if view.len() != n {
-        return Err(invalid("actions", format!("{} actions for {n} environments", view.len())));
+/// `obj` as a 1-D numpy array of `n` entries (an int64 array passes as is, anything else goes
+/// through `numpy.asarray`), with its dtype kind (`b`, `i`, `u`, `f`, …).
+pub fn array1<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
+    n: usize,
+    what: &str,
+) -> PyResult<(Bound<'py, PyAny>, char)> {
+    if obj.cast::<PyArray1<i64>>().map(|a| a.len() == n).unwrap_or(false) {
+        return Ok((obj.clone(), 'i'));
     }
-    view.iter()
+    let a = py.import("numpy")?.call_method1("asarray", (obj,))?;
+    let shape: Vec<usize> = a.getattr("shape")?.extract()?;
+    if shape != [n] {
+        return Err(invalid(what, format!("shape {shape:?} for {n} environments (expected ({n},))")));
+    }
+    let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
+    Ok((a, kind.chars().next().unwrap_or('?')))
+}
+
+/// CartPole-v1's 0/1 actions from an integer (or boolean) array of `n`.
+pub fn actions_u8(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<u8>> {
+    let (a, kind) = array1(py, obj, n, "actions")?;
+    if !matches!(kind, 'b' | 'i' | 'u') {
+        let dtype = a.getattr("dtype")?.str()?.to_string();
+        return Err(invalid("actions", format!("dtype {dtype} (expected integers 0 or 1)")));
+    }
+    let arr =
+        a.call_method1("astype", ("int64", "K", "same_kind", true, false))?.cast_into::<PyArray1<i64>>()?;
+    let ro = arr.try_readonly().map_err(|e| invalid("actions", e.to_string()))?;
+    ro.as_array()
+        .iter()
         .enumerate()
         .map(|(i, &a)| match a {
             0 | 1 => Ok(a as u8),
