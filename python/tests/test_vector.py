@@ -131,7 +131,7 @@ def test_bad_input_is_a_clear_python_error_and_changes_nothing():
     for bad, msg in [
         (np.array([0, 2, 1]), "2 for environment 1"),
         (np.array([0, -1, 1]), "-1 for environment 1"),
-        (np.zeros(4, dtype=np.int64), "4 actions for 3"),
+        (np.zeros(4, dtype=np.int64), "shape \\[4\\] for 3 environments"),
         (np.zeros(3), "dtype float64"),
         (np.zeros((3, 1), dtype=np.int64), "shape"),
     ]:
