@@ -51,17 +51,15 @@ class CartPoleEnv(gym.Env):
     ``options={"low": l, "high": h}`` changes the uniform bounds, as gymnasium's does.
     """
 
-    metadata = {"render_modes": [], "render_fps": 50}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
 
     def __init__(self, max_episode_steps: Optional[int] = MAX_EPISODE_STEPS, render_mode: Optional[str] = None):
-        if render_mode is not None:
-            raise ValueError(
-                f"invalid render_mode: {render_mode!r} (polebench.CartPoleEnv does not render; "
-                "`polebench render` draws episodes)"
-            )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"invalid render_mode: {render_mode!r} (expected None, 'human' or 'rgb_array')")
         if max_episode_steps is not None and max_episode_steps < 1:
             raise ValueError(f"invalid max_episode_steps: {max_episode_steps} (need at least 1, or None)")
-        self.render_mode = None
+        self.render_mode = render_mode
+        self._painter: Optional[gym.Env] = None
         self.max_episode_steps = max_episode_steps
         self.x_threshold = X_THRESHOLD
         self.theta_threshold_radians = THETA_THRESHOLD_RADIANS
@@ -107,8 +105,21 @@ class CartPoleEnv(gym.Env):
         truncated = self.max_episode_steps is not None and self._elapsed_steps >= self.max_episode_steps
         return obs, reward, terminated, truncated, {}
 
-    def render(self) -> None:
-        return None
+    def render(self) -> Any:
+        """gymnasium's own CartPole-v1 drawing of the current state (needs pygame, as gymnasium's does)."""
+        if self.render_mode is None:
+            return None
+        if self._painter is None:
+            from gymnasium.envs.classic_control.cartpole import CartPoleEnv as GymCartPole
+
+            self._painter = GymCartPole(render_mode=self.render_mode)
+        self._painter.state = self.state
+        return self._painter.render()
+
+    def close(self) -> None:
+        if self._painter is not None:
+            self._painter.close()
+            self._painter = None
 
 
 def registered_env(**kwargs: Any) -> CartPoleEnv:

@@ -28,6 +28,9 @@ fn forces(py: Python<'_>, out: &Bound<'_, PyAny>, k: usize, p: &Params) -> PyRes
     }
 }
 
+/// `(survived, steps)` per episode.
+type Outcomes<'py> = (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<u32>>);
+
 /// One episode of `policy` from each row of `starts` (float64 `(m, 4)`), at most `max_steps`
 /// steps, stopping at CartPole-v1's termination test. `policy` receives the live episodes'
 /// observations as one `(k, 4)` array (float32, or float64 states with `float64_obs`).
@@ -40,7 +43,7 @@ pub fn episodes<'py>(
     starts: PyReadonlyArray2<'py, f64>,
     max_steps: u32,
     float64_obs: bool,
-) -> PyResult<(Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<u32>>)> {
+) -> PyResult<Outcomes<'py>> {
     if starts.shape()[1] != 4 {
         return Err(invalid("starts", format!("shape {:?} (expected (m, 4))", starts.shape())));
     }
@@ -81,7 +84,7 @@ pub fn episodes<'py>(
 #[pyfunction]
 pub fn widened_states(py: Python<'_>, width: f64, n: usize, seed: u64) -> PyResult<Bound<'_, PyArray2<f64>>> {
     let flat: Vec<f64> = basin::widened_states(width, n, seed).into_iter().flatten().collect();
-    Ok(PyArray1::from_vec(py, flat).reshape([n, 4])?)
+    PyArray1::from_vec(py, flat).reshape([n, 4])
 }
 
 /// The protocol of `polebench compare`, from the crate: bisection bracket and iterations,

@@ -12,13 +12,16 @@ use polebench::plant::batch::{Autoreset, Batch, StepOut};
 use polebench::plant::{explicit_euler, Params, State};
 use pyo3::prelude::*;
 
+/// The state (float64), the observation (float32) and the termination flag after a step.
+type StepResult<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f32>>, bool);
+
 /// `(state, observation, terminated)` after one CartPole-v1 step from `state` under `action`.
 #[pyfunction]
 pub fn cartpole_step<'py>(
     py: Python<'py>,
     state: PyArrayLike1<'py, f64, AllowTypeChange>,
     action: u8,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f32>>, bool)> {
+) -> PyResult<StepResult<'py>> {
     let s: State = state.as_slice().ok().and_then(|v| v.try_into().ok()).ok_or_else(|| {
         invalid("state", format!("shape {:?} (expected 4 floats x, x_dot, theta, theta_dot)", state.shape()))
     })?;
@@ -220,6 +223,6 @@ impl PyBatch {
     /// Every environment's current float64 state `[x, x_dot, theta, theta_dot]`, `(n, 4)`.
     fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let flat: Vec<f64> = self.inner.states().iter().flatten().copied().collect();
-        Ok(PyArray1::from_vec(py, flat).reshape([self.inner.len(), 4])?)
+        PyArray1::from_vec(py, flat).reshape([self.inner.len(), 4])
     }
 }

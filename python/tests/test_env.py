@@ -128,4 +128,18 @@ def test_bad_input_is_a_clear_python_error():
         with pytest.raises(ValueError, match="options\\['state'\\]"):
             env.reset(options={"state": bad})
     with pytest.raises(ValueError, match="render_mode"):
-        polebench.CartPoleEnv(render_mode="human")
+        polebench.CartPoleEnv(render_mode="ansi")
+
+
+def test_rgb_array_is_gymnasiums_drawing():
+    pytest.importorskip("pygame", reason="pygame is not installed: rendering (as gymnasium's) needs it")
+    ours = polebench.CartPoleEnv(render_mode="rgb_array")
+    ref = GymCartPole(render_mode="rgb_array")
+    ours.reset(seed=4)
+    ref.reset(seed=4)
+    for a in [1, 1, 0, 1]:
+        ours.step(a)
+        ref.step(a)
+    frame = ours.render()
+    assert frame.shape == (400, 600, 3) and np.array_equal(frame, ref.render())
+    ours.close()
