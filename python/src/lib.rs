@@ -1,8 +1,9 @@
 //! `polebench._core`, the Rust half of the `polebench` Python package: the CartPole-v1 plant step
 //! and the batched vector environment ([`vec_env`]), numpy-compatible reset draws
-//! ([`np_random`]), the LQR design ([`lqr`]), checkpoint policies ([`policy`]), the batched episode loop
-//! of `profile` ([`profile`]) and the error boundary ([`errors`]). The Python package (`python/polebench/`) builds the gymnasium classes
-//! on top; nothing here knows about gymnasium.
+//! ([`np_random`]), the LQR design ([`lqr`]), checkpoint policies ([`policy`]), the batched
+//! episode loop of `profile` ([`profile`]) and the error boundary ([`errors`]). The Python
+//! package (`python/polebench/`) builds the gymnasium classes on top; nothing here knows about
+//! gymnasium.
 
 mod errors;
 mod lqr;
