@@ -73,8 +73,10 @@ pub fn actions_u8(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<
         let dtype = a.getattr("dtype")?.str()?.to_string();
         return Err(invalid("actions", format!("dtype {dtype} (expected integers 0 or 1)")));
     }
-    let arr =
-        a.call_method1("astype", ("int64", "K", "same_kind", true, false))?.cast_into::<PyArray1<i64>>()?;
+    let arr = match a.cast::<PyArray1<i64>>() {
+        Ok(arr) => arr.clone(),
+        Err(_) => a.call_method1("astype", ("int64",))?.cast_into::<PyArray1<i64>>()?,
+    };
     let ro = arr.try_readonly().map_err(|e| invalid("actions", e.to_string()))?;
     ro.as_array()
         .iter()
