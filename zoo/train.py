@@ -2,6 +2,7 @@
 
     python zoo/train.py train sb3_ppo 0 1 2 3 4     # train, export, evaluate; one record each
     python zoo/train.py manifest                    # gather the records into zoo/manifest.json
+    python zoo/train.py table                       # the README's table, from the manifest
 
 Each run writes zoo/policies/NAME.onnx and zoo/.work/records/NAME.json (the SB3 .zip goes to
 zoo/.work/models/). Training uses one torch thread and should be started under `nice -n 19`.
@@ -289,6 +290,23 @@ def write_manifest() -> None:
     log(f"manifest.json: {len(records)} policies")
 
 
+def print_table() -> None:
+    """The README's table of returns, from manifest.json."""
+    with open(os.path.join(ZOO_DIR, "manifest.json")) as f:
+        manifest = json.load(f)
+    print("| policy | algorithm | library | seed | steps | mean return (100 ep.) | min (100 ep.) "
+          "| min of 20 fixed starts | train CPU s | train wall s | bytes | ort mismatches "
+          "| max abs output diff |")
+    print("|" + "---|" * 13)
+    for r in manifest["policies"]:
+        t, c = r["training"], r["onnxruntime_check"]
+        print(f"| {r['name']} | {r['algorithm']} | {r['library']} | {r['seed']} "
+              f"| {r['steps_trained']} | {r['greedy_mean_return']:.2f} "
+              f"| {r['greedy_min_return']:.0f} | {min(r['fixed_start_returns']):.0f} "
+              f"| {t['cpu_seconds']:.0f} | {t['wall_seconds']:.0f} | {r['bytes']} "
+              f"| {c['action_mismatches']} | {c['max_abs_output_diff']:.1e} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="cmd", required=True)
@@ -296,13 +314,16 @@ def main() -> None:
     tr.add_argument("run", choices=[*SB3_RUNS, "cleanrl_ppo"])
     tr.add_argument("seeds", type=int, nargs="+")
     sub.add_parser("manifest", help="gather training records into manifest.json")
+    sub.add_parser("table", help="print the README's returns table from manifest.json")
     args = parser.parse_args()
     torch.set_num_threads(1)
     if args.cmd == "train":
         for seed in args.seeds:
             train_one(args.run, seed)
-    else:
+    elif args.cmd == "manifest":
         write_manifest()
+    else:
+        print_table()
 
 
 if __name__ == "__main__":
