@@ -39,6 +39,7 @@ pub mod control;
 pub mod error;
 pub mod guard;
 pub mod io;
+pub mod limit;
 pub mod lqr;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
