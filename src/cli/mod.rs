@@ -4,6 +4,7 @@ mod bench;
 mod bench_ppo;
 mod compare;
 mod controllers;
+mod limit;
 mod lqr;
 mod render;
 mod report;
@@ -95,6 +96,8 @@ enum Command {
     Train(train::Args),
     /// LQR against every baseline checkpoint on the basin of attraction (writes compare.json/.md).
     Compare(compare::Args),
+    /// The physical limit: the largest survivable disturbance, between a witness and a refutation.
+    Limit(limit::Args),
     /// Run the whole study in order (verify, lqr, studies, compare, demos) and build the report.
     Reproduce(reproduce::Args),
 }
@@ -111,5 +114,6 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Train(a) => train::run(a),
         Command::Compare(a) => compare::run(a),
         Command::Reproduce(a) => reproduce::run(a),
+        Command::Limit(a) => limit::run(a),
     }
 }

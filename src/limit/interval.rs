@@ -34,20 +34,9 @@ impl Interval {
         Interval { lo: self.lo.min(o.lo), hi: self.hi.max(o.hi) }
     }
 
-    pub fn add(self, o: Interval) -> Self {
-        out(self.lo + o.lo, self.hi + o.hi)
-    }
-
-    pub fn mul(self, o: Interval) -> Self {
-        let c = [self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi];
-        let lo = c.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        out(lo, hi)
-    }
-
     /// `k · self` for an exact constant `k`.
     pub fn scale(self, k: f64) -> Self {
-        Interval::point(k).mul(self)
+        Interval::point(k) * self
     }
 
     /// `self²`, which is never negative.
@@ -74,6 +63,23 @@ impl Interval {
     }
 }
 
+impl std::ops::Add for Interval {
+    type Output = Interval;
+    fn add(self, o: Interval) -> Interval {
+        out(self.lo + o.lo, self.hi + o.hi)
+    }
+}
+
+impl std::ops::Mul for Interval {
+    type Output = Interval;
+    fn mul(self, o: Interval) -> Interval {
+        let c = [self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi];
+        let lo = c.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        out(lo, hi)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -82,9 +88,9 @@ mod tests {
     fn encloses_exact_results_on_a_sample() {
         // 0.1 + 0.2 is not exactly representable; the enclosure must hold the two neighbours
         // of the rounded sum, and a product's sign cases must come out ordered.
-        let s = Interval::point(0.1).add(Interval::point(0.2));
+        let s = Interval::point(0.1) + Interval::point(0.2);
         assert!(s.lo < 0.1 + 0.2 && s.hi > 0.1 + 0.2);
-        let p = Interval::new(-2.0, 3.0).mul(Interval::new(-5.0, 1.0));
+        let p = Interval::new(-2.0, 3.0) * Interval::new(-5.0, 1.0);
         assert!(p.lo <= -15.0 && p.hi >= 10.0 && p.lo > -15.1 && p.hi < 10.1);
         let q = Interval::new(-2.0, 3.0).square();
         assert_eq!(q.lo, 0.0);

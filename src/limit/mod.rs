@@ -1,8 +1,302 @@
 //! The physical limit (issue 19): the largest disturbance *any* controller could survive with
-//! CartPole-v1's ±10 N, explicit-Euler plant and termination test — bracketed by certificates.
+//! CartPole-v1's ±10 N actions, explicit-Euler plant and termination test, bracketed between two
+//! certificates anyone can check.
+//!
+//! - **lower**: a witness — 500 actions that survive, replayed on the exact plant and written
+//!   out for `polebench rollout` (or gymnasium) to replay ([`witness`]);
+//! - **upper**: a refutation — every action sequence terminates, by exhaustive search whose
+//!   branches close on the termination test or on a sound bound ([`refute`], with the
+//!   [`pole`] bound and the [`track`] bound), covering every larger value too ([`axis`]).
+//!
+//! [`roa`] does the same on `compare`'s (θ̇₀, ẋ₀) grid, and [`mpc`] is the receding-horizon
+//! controller that gets close to the limit. [`run`] strings them together into a
+//! [`LimitReport`]; [`markdown::render`] prints it.
+//!
+//! ## `RUNS/limit.json` (format `polebench-limit-1`)
+//! ```text
+//! format, crate_version, plant, options: LimitOptions,
+//! track: { theta_cells, rate_cells, rate_bound, cells, dead_cells, build_s } | null,
+//! axes: [AxisLimit { axis, lower, upper, gap,
+//!         witness: { value, found_by, max_abs_x, max_abs_theta, file },
+//!         refutation: { value, method, search: Refutation, brute_force: {steps, sequences, survivors} | null },
+//!         controllers: [{ label, critical|null, fraction_low|null, fraction_high|null }], wall_s }],
+//! roa: RoaLimit | null, mpc_cost: MpcCost | null,
+//! timing: { wall_s, threads, loadavg_start|null, loadavg_end|null }
+//! ```
+//! Every number is finite; a value that does not exist is `null`. Witness files
+//! (`RUNS/limit/<axis>_witness.json`, format `polebench-limit-witness-1`) hold the start state,
+//! the 500 actions, the 500 states and the `polebench rollout` command that replays them.
+
+pub mod axis;
 pub mod interval;
+pub mod markdown;
 pub mod mpc;
 pub mod pole;
 pub mod refute;
+pub mod roa;
 pub mod track;
 pub mod witness;
+
+pub use axis::{fraction_of_limit, AxisLimit, AxisOptions};
+pub use mpc::Mpc;
+pub use roa::{RoaLimit, RoaLimitOptions};
+pub use track::{TrackBound, TrackOptions};
+pub use witness::Witness;
+
+use crate::basin::Axis;
+use crate::control::Controller;
+use crate::Result;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The JSON's `format` value.
+pub const FORMAT: &str = "polebench-limit-1";
+
+/// Every file name this module writes, relative to the run directory, in one place.
+pub mod files {
+    use super::witness::axis_name;
+    use crate::basin::Axis;
+
+    pub const JSON: &str = "limit.json";
+    pub const MARKDOWN: &str = "limit.md";
+    /// The witness of one axis.
+    pub fn witness(axis: Axis) -> String {
+        format!("limit/{}_witness.json", axis_name(axis))
+    }
+}
+
+/// What to compute.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LimitOptions {
+    /// Axes to bracket, in order.
+    pub axes: Vec<String>,
+    /// Classify the region-of-attraction grid too.
+    pub roa: bool,
+    pub axis: AxisOptions,
+    pub roa_grid: RoaLimitOptions,
+    pub track: TrackOptions,
+    /// Measure the receding-horizon controller's time per step against LQR's and a network's.
+    pub mpc_cost: bool,
+}
+
+impl Default for LimitOptions {
+    fn default() -> Self {
+        LimitOptions {
+            axes: ["theta_dot", "x_dot", "theta"].map(String::from).to_vec(),
+            roa: true,
+            axis: AxisOptions::default(),
+            roa_grid: RoaLimitOptions::default(),
+            track: TrackOptions::default(),
+            mpc_cost: true,
+        }
+    }
+}
+
+/// Parse an axis name as the CLI and the files spell it.
+pub fn parse_axis(name: &str) -> Option<Axis> {
+    [Axis::ThetaDot, Axis::XDot, Axis::Theta].into_iter().find(|&a| witness::axis_name(a) == name)
+}
+
+/// The track bound's grid, as built.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackSummary {
+    pub theta_cells: u32,
+    pub rate_cells: u32,
+    /// `|θ̇|` beyond which every state is pole-doomed (rad/s).
+    pub rate_bound: f64,
+    pub cells: u64,
+    pub dead_cells: u64,
+    pub build_s: f64,
+}
+
+/// Time per control step, wall clock on this machine (shared: see the load averages).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MpcCost {
+    pub horizon: u32,
+    /// Distinct states each controller acted on (those of one LQR episode).
+    pub states: u32,
+    pub mpc_us: f64,
+    pub lqr_us: f64,
+    /// A freshly initialised PPO network (the default architecture), greedy.
+    pub policy_us: f64,
+    pub mpc_over_lqr: f64,
+    pub mpc_over_policy: f64,
+}
+
+/// Wall time and the machine's load around it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    pub wall_s: f64,
+    pub threads: u32,
+    pub loadavg_start: Option<[f64; 3]>,
+    pub loadavg_end: Option<[f64; 3]>,
+}
+
+/// Everything `polebench limit` measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LimitReport {
+    pub format: String,
+    pub crate_version: String,
+    pub plant: String,
+    pub options: LimitOptions,
+    pub track: Option<TrackSummary>,
+    pub axes: Vec<AxisLimit>,
+    pub roa: Option<RoaLimit>,
+    pub mpc_cost: Option<MpcCost>,
+    pub timing: Timing,
+}
+
+impl LimitReport {
+    /// The limit on one axis, if it was computed.
+    pub fn axis(&self, axis: Axis) -> Option<&AxisLimit> {
+        self.axes.iter().find(|a| a.axis == witness::axis_name(axis))
+    }
+}
+
+/// Microseconds per `act` of `c` over `states`, repeated for at least `min_s` seconds.
+fn us_per_step<C: Controller + ?Sized>(c: &C, states: &[crate::plant::State], min_s: f64) -> f64 {
+    let t0 = Instant::now();
+    let mut calls = 0u64;
+    let mut sink = 0.0;
+    while calls == 0 || t0.elapsed().as_secs_f64() < min_s {
+        for s in states {
+            sink += c.act(s).force(&crate::plant::Params::default());
+            calls += 1;
+        }
+    }
+    std::hint::black_box(sink);
+    t0.elapsed().as_secs_f64() * 1e6 / calls as f64
+}
+
+/// Time per step of the receding-horizon controller, LQR and a network on one LQR episode's
+/// states (from θ̇₀ = 1 rad/s).
+pub fn mpc_cost(horizon: u32) -> Result<MpcCost> {
+    let (lqr, _) = witness::lqr_law();
+    let mpc = Mpc::new(horizon)?;
+    let policy = crate::ppo::Policy::init(&crate::ppo::Config::default(), 0);
+    let p = crate::plant::Params::default();
+    let mut s = Axis::ThetaDot.state(1.0);
+    let states: Vec<_> = (0..crate::plant::env::MAX_EPISODE_STEPS)
+        .map(|_| {
+            let here = s;
+            s = crate::plant::explicit_euler(&p, &s, lqr.act(&s).force(&p));
+            here
+        })
+        .collect();
+    let (mpc_us, lqr_us, policy_us) = (
+        us_per_step(&mpc, &states, 0.5),
+        us_per_step(&lqr, &states, 0.2),
+        us_per_step(&policy, &states, 0.2),
+    );
+    Ok(MpcCost {
+        horizon,
+        states: states.len() as u32,
+        mpc_us,
+        lqr_us,
+        policy_us,
+        mpc_over_lqr: mpc_us / lqr_us,
+        mpc_over_policy: mpc_us / policy_us,
+    })
+}
+
+/// Compute what `opts` asks for; `progress` hears the name of each part as it starts.
+pub fn run(opts: &LimitOptions, progress: &dyn Fn(&str)) -> Result<(LimitReport, Vec<(Axis, Witness)>)> {
+    let t0 = Instant::now();
+    let loadavg_start = crate::bench::load_average();
+    let axes: Vec<Axis> = opts
+        .axes
+        .iter()
+        .map(|a| parse_axis(a).ok_or_else(|| crate::Error::invalid("axis", format!("'{a}'"))))
+        .collect::<Result<_>>()?;
+    // Only the track's end needs the track bound: ẋ₀ and the grid.
+    let track = if axes.contains(&Axis::XDot) || opts.roa {
+        progress("track bound");
+        let t = Instant::now();
+        let tb = TrackBound::build(&opts.track)?;
+        let (cells, dead) = tb.cells();
+        let summary = TrackSummary {
+            theta_cells: opts.track.theta_cells,
+            rate_cells: opts.track.rate_cells,
+            rate_bound: tb.rate_bound,
+            cells: cells as u64,
+            dead_cells: dead as u64,
+            build_s: t.elapsed().as_secs_f64(),
+        };
+        Some((tb, summary))
+    } else {
+        None
+    };
+    let tb = track.as_ref().map(|t| &t.0);
+    let mut limits = Vec::new();
+    let mut witnesses = Vec::new();
+    for axis in axes {
+        progress(witness::axis_name(axis));
+        let bound = if axis == Axis::XDot { tb } else { None };
+        let (limit, w) = axis::axis_limit(axis, &opts.axis, bound)?;
+        limits.push(limit);
+        witnesses.push((axis, w));
+    }
+    let roa = if opts.roa {
+        progress("roa");
+        Some(roa::run(&opts.roa_grid, tb)?)
+    } else {
+        None
+    };
+    let mpc_cost = if opts.mpc_cost {
+        progress("mpc cost");
+        Some(mpc_cost(opts.axis.mpc_horizon)?)
+    } else {
+        None
+    };
+    let report = LimitReport {
+        format: FORMAT.into(),
+        crate_version: env!("CARGO_PKG_VERSION").into(),
+        plant: "CartPole-v1: ±10 N, explicit Euler, terminated when |x| > 2.4 or |θ| > 12°, 500 steps".into(),
+        options: opts.clone(),
+        track: track.map(|t| t.1),
+        axes: limits,
+        roa,
+        mpc_cost,
+        timing: Timing {
+            wall_s: t0.elapsed().as_secs_f64(),
+            threads: rayon::current_num_threads() as u32,
+            loadavg_start,
+            loadavg_end: crate::bench::load_average(),
+        },
+    };
+    Ok((report, witnesses))
+}
+
+/// Write `RUNS/limit.json`, `RUNS/limit.md` and each witness, every one atomically, after
+/// checking that each witness replays. Returns the paths written.
+pub fn write(runs: &Path, report: &LimitReport, witnesses: &[(Axis, Witness)]) -> Result<Vec<PathBuf>> {
+    for (_, w) in witnesses {
+        w.verify()?;
+    }
+    let mut paths = Vec::new();
+    for (axis, w) in witnesses {
+        let path = runs.join(files::witness(*axis));
+        crate::io::write_json(&path, w)?;
+        paths.push(path);
+    }
+    let json = runs.join(files::JSON);
+    crate::io::write_json(&json, report)?;
+    let md = runs.join(files::MARKDOWN);
+    crate::io::write_atomic(&md, markdown::render(report).as_bytes())?;
+    paths.extend([json, md]);
+    Ok(paths)
+}
+
+/// Read `RUNS/limit.json` back, refusing another format.
+pub fn read(runs: &Path) -> Result<LimitReport> {
+    let path = runs.join(files::JSON);
+    let r: LimitReport = crate::io::read_json(&path)?;
+    if r.format != FORMAT {
+        return Err(crate::Error::Corrupt {
+            path,
+            detail: format!("format '{}' (expected '{FORMAT}')", r.format),
+        });
+    }
+    Ok(r)
+}

@@ -14,20 +14,24 @@
 //! sequence met first, action 0 before 1, so the controller is deterministic.
 
 use super::pole;
+use super::track::TrackBound;
 use super::witness::{cost_to_go, lqr_law};
 use crate::control::{Action, Controller};
 use crate::lqr::mat::Mat4;
 use crate::plant::{explicit_euler, Params, State};
+use std::sync::Arc;
 
 /// What terminating costs, per step of the horizon left; far above any state cost met alive.
 pub const PENALTY: f64 = 1e9;
 
 /// The receding-horizon controller.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone)]
 pub struct Mpc {
     pub horizon: u32,
     params: Params,
     p: Mat4,
+    /// Also penalise leaves the track bound proves doomed (its look-ahead is ~100 steps).
+    track: Option<Arc<TrackBound>>,
 }
 
 impl Mpc {
@@ -36,7 +40,21 @@ impl Mpc {
         if !(1..=20).contains(&h) {
             return Err(crate::Error::invalid("MPC horizon", format!("{h} (need 1..=20)")));
         }
-        Ok(Mpc { horizon: h, params: Params::default(), p: lqr_law().1 })
+        Ok(Mpc { horizon: h, params: Params::default(), p: lqr_law().1, track: None })
+    }
+
+    /// The same controller, also steering clear of states the track bound proves doomed.
+    pub fn with_track(mut self, track: Arc<TrackBound>) -> Self {
+        self.track = Some(track);
+        self
+    }
+
+    /// What a leaf state costs beyond its path: LQR's cost-to-go, plus `PENALTY/2` when a bound
+    /// proves it doomed.
+    fn leaf(&self, n: &State) -> f64 {
+        let doomed = pole::doomed(&self.params, n).is_some()
+            || self.track.as_ref().is_some_and(|tb| tb.doomed(n).is_some());
+        cost_to_go(&self.p, n) + if doomed { PENALTY / 2.0 } else { 0.0 }
     }
 
     /// The cheapest completion of a path at depth `k` with cost `acc` so far, or `bound` when
@@ -54,8 +72,7 @@ impl Mpc {
                     continue;
                 }
                 if k == self.horizon {
-                    let doom = if pole::doomed(p, &n).is_some() { PENALTY / 2.0 } else { 0.0 };
-                    stage + cost_to_go(&self.p, &n) + doom
+                    stage + self.leaf(&n)
                 } else {
                     self.best(&n, k + 1, stage, best)
                 }
@@ -76,8 +93,7 @@ impl Mpc {
             let cost = if p.is_terminal(&n) {
                 PENALTY * self.horizon as f64
             } else if self.horizon == 1 {
-                let doom = if pole::doomed(p, &n).is_some() { PENALTY / 2.0 } else { 0.0 };
-                n.iter().map(|v| v * v).sum::<f64>() + cost_to_go(&self.p, &n) + doom
+                n.iter().map(|v| v * v).sum::<f64>() + self.leaf(&n)
             } else {
                 self.best(&n, 2, n.iter().map(|v| v * v).sum(), choice.0)
             };
@@ -91,7 +107,8 @@ impl Mpc {
 
 impl Controller for Mpc {
     fn name(&self) -> String {
-        format!("MPC (horizon {}, exact model)", self.horizon)
+        let bounds = if self.track.is_some() { "pole and track bounds" } else { "pole bound" };
+        format!("MPC (horizon {}, exact model, {bounds})", self.horizon)
     }
     fn act(&self, s: &State) -> Action {
         Action::Discrete(self.action(s))

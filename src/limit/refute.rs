@@ -12,7 +12,8 @@
 //! search against.
 
 use super::pole;
-use super::track::TrackBound;
+use super::track::{TrackBound, TrackSide};
+use crate::basin::Axis;
 use crate::plant::{explicit_euler, Params, State};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -56,29 +57,68 @@ pub struct Refutation {
     pub duplicates_merged: u64,
     /// Branches still open when the search stopped (0 when refuted).
     pub open: u64,
+    /// Refuted, and every branch closed for a reason that also closes it from any larger start
+    /// value on the axis searched — so every larger value is refuted too.
+    pub covers_larger: bool,
     /// Open states after each step, from depth 1.
     pub open_per_depth: Vec<u64>,
 }
 
+/// A closed branch, with whether its reason also closes it from every start further along
+/// the axis (see [`Refutation::covers_larger`]).
 enum Child {
-    Terminated,
-    Pole(u32),
-    Track(u32),
+    Terminated(bool),
+    Pole(u32, bool),
+    Track(u32, bool),
     Open(State),
 }
 
-fn classify(p: &Params, s: State, opts: &RefuteOptions, track: Option<&TrackBound>) -> Child {
+/// Whether a closure of this kind carries over to every larger start value on `axis`.
+///
+/// - ẋ₀: the pole's path does not depend on ẋ₀ at all (bit for bit), and `x`, `ẋ` grow with
+///   it (float addition is monotone); so every pole closure carries over, and so does every
+///   +x closure, but not a −x one.
+/// - θ̇₀ and θ₀: a larger start is componentwise larger in `(θ, θ̇)`, the pole map is monotone,
+///   so passing +12° and the forward pole bound carry over; nothing else does.
+fn upward(axis: Option<Axis>, theta_plus: bool, theta_minus: bool, x_plus: bool, kind: Closure) -> bool {
+    match (axis, kind) {
+        (None, _) => false,
+        (Some(Axis::XDot), Closure::Terminal) => theta_plus || theta_minus || x_plus,
+        (Some(Axis::XDot), Closure::Pole(_)) => true,
+        (Some(Axis::XDot), Closure::Track(side)) => side == TrackSide::Plus,
+        (Some(_), Closure::Terminal) => theta_plus,
+        (Some(_), Closure::Pole(side)) => side == pole::Side::Forward,
+        (Some(_), Closure::Track(_)) => false,
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Closure {
+    Terminal,
+    Pole(pole::Side),
+    Track(TrackSide),
+}
+
+fn classify(
+    p: &Params,
+    s: State,
+    opts: &RefuteOptions,
+    track: Option<&TrackBound>,
+    axis: Option<Axis>,
+) -> Child {
+    let t = p.theta_threshold;
+    let up = |kind| upward(axis, s[2] > t, s[2] < -t, s[0] > p.x_threshold, kind);
     if p.is_terminal(&s) {
-        return Child::Terminated;
+        return Child::Terminated(up(Closure::Terminal));
     }
     if opts.pole_bound {
         if let Some(d) = pole::doomed(p, &s) {
-            return Child::Pole(d.within);
+            return Child::Pole(d.within, up(Closure::Pole(d.side)));
         }
     }
     if let Some(tb) = track.filter(|_| opts.track_bound) {
         if let Some(d) = tb.doomed(&s) {
-            return Child::Track(d.remaining);
+            return Child::Track(d.remaining, up(Closure::Track(d.side)));
         }
     }
     Child::Open(s)
@@ -87,21 +127,23 @@ fn classify(p: &Params, s: State, opts: &RefuteOptions, track: Option<&TrackBoun
 impl Refutation {
     /// Count a closed branch at `depth` (returning `None`), or hand back an open state.
     fn tally(&mut self, c: Child, depth: u32) -> Option<State> {
-        let (count, ahead) = match c {
+        let (count, ahead, up) = match c {
             Child::Open(s) => return Some(s),
-            Child::Terminated => (&mut self.terminated, 0),
-            Child::Pole(k) => (&mut self.pole_pruned, k),
-            Child::Track(k) => (&mut self.track_pruned, k),
+            Child::Terminated(up) => (&mut self.terminated, 0, up),
+            Child::Pole(k, up) => (&mut self.pole_pruned, k, up),
+            Child::Track(k, up) => (&mut self.track_pruned, k, up),
         };
         *count += 1;
+        self.covers_larger &= up;
         self.horizon = self.horizon.max(depth + ahead);
         None
     }
 }
 
-/// Search every action sequence from `s0` (itself alive) for one that stays open past
-/// `opts.max_depth`; refuted when none does.
-pub fn refute(s0: State, opts: &RefuteOptions, track: Option<&TrackBound>) -> Refutation {
+/// Search every action sequence from `s0` for one that stays open past `opts.max_depth`;
+/// refuted when none does. `axis`, when `s0` is the origin perturbed along it, lets the search
+/// say whether the refutation also covers every larger value.
+pub fn refute(s0: State, opts: &RefuteOptions, track: Option<&TrackBound>, axis: Option<Axis>) -> Refutation {
     let p = Params::default();
     let mut r = Refutation {
         refuted: false,
@@ -113,12 +155,13 @@ pub fn refute(s0: State, opts: &RefuteOptions, track: Option<&TrackBound>) -> Re
         track_pruned: 0,
         duplicates_merged: 0,
         open: 1,
+        covers_larger: true,
         open_per_depth: vec![],
     };
     // The start itself may already be bound to fail (CartPole-v1 never tests the start state
     // itself, so only the bounds may close it).
-    let root = match classify(&p, s0, opts, track) {
-        Child::Terminated => Child::Open(s0),
+    let root = match classify(&p, s0, opts, track, axis) {
+        Child::Terminated(_) => Child::Open(s0),
         c => c,
     };
     let mut layer = match r.tally(root, 0) {
@@ -137,7 +180,7 @@ pub fn refute(s0: State, opts: &RefuteOptions, track: Option<&TrackBound>) -> Re
         let children: Vec<Child> = layer
             .par_iter()
             .flat_map_iter(|s| {
-                [0u8, 1].map(|a| classify(&p, explicit_euler(&p, s, p.action_force(a)), opts, track))
+                [0u8, 1].map(|a| classify(&p, explicit_euler(&p, s, p.action_force(a)), opts, track, axis))
             })
             .collect();
         let mut next: Vec<State> = children.into_iter().filter_map(|c| r.tally(c, depth)).collect();
@@ -156,6 +199,7 @@ pub fn refute(s0: State, opts: &RefuteOptions, track: Option<&TrackBound>) -> Re
     r.open = layer.len() as u64;
     if !r.refuted {
         r.horizon = 0;
+        r.covers_larger = false;
     }
     r
 }

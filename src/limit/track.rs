@@ -294,8 +294,8 @@ impl TrackBound {
         let rate = self.rate.range(img_rt.lo, img_rt.hi)?;
         let st = th.hull(img_th).sec_tan();
         let k = l43(p);
-        let e = rt.square().scale(p.tau * p.tau).mul(st).scale(0.5 * k);
-        let d = rt.mul(img_rt).mul(st).scale(k * p.tau);
+        let e = (rt.square().scale(p.tau * p.tau) * st).scale(0.5 * k);
+        let d = (rt * img_rt * st).scale(k * p.tau);
         let mut tan_lo = th.lo.tan();
         for _ in 0..2 {
             tan_lo = tan_lo.next_down();
@@ -343,7 +343,9 @@ impl TrackBound {
             });
             std::mem::swap(&mut v, &mut next);
             let remaining = r_max - j;
-            if remaining >= o.remaining_from && (remaining - o.remaining_from) % o.remaining_step == 0 {
+            if remaining >= o.remaining_from
+                && (remaining - o.remaining_from).is_multiple_of(o.remaining_step)
+            {
                 kept.push(Window { width: w, remaining, values: v.iter().map(|&x| down32(x)).collect() });
             }
         }
@@ -365,11 +367,17 @@ impl TrackBound {
     /// The best lower bound, over the windows, on the mean `x` of a window ahead of `s`
     /// (toward +x), with its window; `None` when `s` is off the grid.
     pub fn lower_mean_x(&self, s: &State) -> Option<WindowBound> {
+        self.window_bounds(s)?.into_iter().max_by(|a, b| a.mean_x.total_cmp(&b.mean_x))
+    }
+
+    /// The lower bound of every window ahead of `s`; `None` when `s` is off the grid.
+    pub fn window_bounds(&self, s: &State) -> Option<Vec<WindowBound>> {
         let c = self.theta.locate(s[2])? * self.rate.n + self.rate.locate(s[3])?;
         let k = l43(&self.params);
         let w_now = s[1] + k * s[3] / s[2].cos();
         let z_now = s[0] + k * inv_gd(s[2]);
-        self.windows
+        let bounds = self
+            .windows
             .iter()
             .map(|win| {
                 let v = win.values[c] as f64;
@@ -378,7 +386,8 @@ impl TrackBound {
                     if v.is_infinite() { v } else { z_now + self.params.tau * w_now * kbar + v - MARGIN };
                 WindowBound { mean_x, remaining: win.remaining, width: win.width }
             })
-            .max_by(|a, b| a.mean_x.total_cmp(&b.mean_x))
+            .collect();
+        Some(bounds)
     }
 
     /// A proof that every sequence from `s` leaves the track (or drops the pole), if the
@@ -400,75 +409,57 @@ impl TrackBound {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{Action, Controller};
-    use crate::plant::{rollout, Integrator};
+    use crate::control::Controller;
 
     fn small() -> TrackBound {
         let opts = TrackOptions {
             theta_cells: 60,
             rate_cells: 90,
-            widths: vec![20],
-            remaining_from: 20,
-            remaining_to: 60,
+            widths: vec![20, 40],
+            remaining_from: 40,
+            remaining_to: 100,
             remaining_step: 10,
         };
         TrackBound::build(&opts).unwrap()
     }
 
-    /// The bound may never exceed what an actual sequence achieves: run many sequences from
-    /// many states and compare each window's measured mean `x` with the bound.
+    /// The bound may never exceed what an actual sequence achieves. The sequences that come
+    /// closest are the receding-horizon controller's, braking as hard as it can from a fast
+    /// start: from every tenth state of their episodes, every window's bound must stay below the
+    /// mean `x` the episode then actually had over that window.
     #[test]
-    fn never_exceeds_a_measured_window_mean() {
+    fn never_exceeds_the_window_mean_of_a_hard_braking_episode() {
         let tb = small();
         let p = Params::default();
+        let mpc = super::super::mpc::Mpc::new(6).unwrap();
         let mut checked = 0;
-        let mut tightest = f64::INFINITY;
-        let lqr = crate::lqr::design(&p, &crate::lqr::Weights::identity()).bang_bang();
-        for s0 in [[0.0, 1.5, 0.0, 0.0], [0.3, -0.5, 0.05, -0.4], [-1.0, 0.8, -0.1, 0.6]] {
-            for seed in 0..40u64 {
-                // LQR's pushes with one in five flipped, by a fixed pseudo-random pattern.
-                let mut s = s0;
-                let mut actions = Vec::new();
-                for k in 0..60u64 {
-                    let a = match lqr.act(&s) {
-                        Action::Discrete(a) => a,
-                        Action::Force(_) => unreachable!("bang-bang acts discretely"),
-                    };
-                    let flip = (k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                        ^ seed.wrapping_mul(0xBF58_476D_1CE4_E5B9))
-                        % 5
-                        == 0;
-                    let a = if flip { 1 - a } else { a };
-                    actions.push(a);
-                    s = explicit_euler(&p, &s, p.action_force(a));
-                }
-                let steps = rollout(&p, Integrator::Explicit, s0, &actions);
-                for win in &tb.windows {
-                    let r = win.remaining as usize;
-                    let excluded = |st: &State| {
-                        p.is_terminal(st) || st[3].abs() > tb.rate_bound || pole::doomed(&p, st).is_some()
-                    };
-                    if steps[..r].iter().any(|s| excluded(&s.state)) {
-                        continue;
-                    }
-                    let mean = steps[r - win.width as usize..r].iter().map(|s| s.state[0]).sum::<f64>()
-                        / win.width as f64;
-                    let c = tb.theta.locate(s0[2]).unwrap() * tb.rate.n + tb.rate.locate(s0[3]).unwrap();
-                    let k = l43(&p);
-                    let lb = s0[0]
-                        + k * inv_gd(s0[2])
-                        + p.tau
-                            * (s0[1] + k * s0[3] / s0[2].cos())
-                            * (r as f64 - (win.width as f64 - 1.0) / 2.0)
-                        + win.values[c] as f64;
-                    assert!(lb <= mean + 1e-12, "bound {lb} above measured mean {mean} (window {r})");
-                    tightest = tightest.min(mean - lb);
+        let mut closest = f64::INFINITY;
+        for s0 in [[0.0, 2.5, 0.0, 0.0], [0.0, 2.76, 0.0, 0.0], [0.0, 0.0, 0.0, 2.2], [0.5, -2.0, 0.05, 1.0]]
+        {
+            let mut s = s0;
+            let mut states = vec![s0];
+            for _ in 0..200 {
+                s = explicit_euler(&p, &s, mpc.act(&s).force(&p));
+                states.push(s);
+            }
+            assert!(states.iter().all(|s| !p.is_terminal(s)), "the episode from {s0:?} must survive");
+            for k in (0..100).step_by(10) {
+                for b in tb.window_bounds(&states[k]).into_iter().flatten() {
+                    let (r, w) = (b.remaining as usize, b.width as usize);
+                    let mean = states[k + r + 1 - w..=k + r].iter().map(|s| s[0]).sum::<f64>() / w as f64;
+                    assert!(
+                        b.mean_x <= mean,
+                        "bound {} above the mean {mean} (state {k}, window {r})",
+                        b.mean_x
+                    );
+                    closest = closest.min(mean - b.mean_x);
                     checked += 1;
                 }
             }
         }
-        assert!(checked > 20, "only {checked} windows were alive to compare");
-        assert!(tightest < 1.0, "the bound is vacuous: closest measured mean is {tightest} m above it");
+        assert!(checked > 100, "{checked} windows compared");
+        // And it is not vacuous: braking from 2.76 m/s comes within ten centimetres of it, even on this coarse grid.
+        assert!(closest < 0.1, "closest measured mean is {closest} m above the bound");
     }
 
     #[test]

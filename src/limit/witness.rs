@@ -6,8 +6,9 @@
 //! when given — both sound, so nothing survivable is lost to them), children that fall in the
 //! same cell of a fine quantisation are merged (a heuristic that can only *lose* witnesses, never
 //! invent one), and the `width` children with the lowest LQR cost-to-go `sᵀPs` are kept. Every
-//! tenth step the best kept state is handed to the LQR law; if LQR carries it to step 500 the
-//! prefix plus LQR's actions is the candidate. [`Witness::new`] replays the candidate from the
+//! tenth step the best few kept states are handed to a continuation controller (LQR, or the
+//! receding-horizon controller); if it carries one to step 500, the prefix plus its actions is
+//! the candidate. [`Witness::new`] replays the candidate from the
 //! exact start state and refuses it unless all 500 steps stay alive.
 
 use super::{pole, track::TrackBound};
@@ -31,11 +32,16 @@ pub struct BeamOptions {
     pub width: usize,
     /// Quantisation of θ and θ̇ for merging (x and ẋ use ten times this).
     pub quantum: f64,
+    /// Rank by the track bound's distance still needed (given a [`TrackBound`]) before the
+    /// LQR cost-to-go: for starts where the track's end is what binds.
+    pub rank_by_track: bool,
+    /// Every tenth step, the this many best kept states are handed to the continuation.
+    pub handoffs: usize,
 }
 
 impl Default for BeamOptions {
     fn default() -> Self {
-        BeamOptions { width: 2000, quantum: 1e-3 }
+        BeamOptions { width: 2000, quantum: 1e-3, rank_by_track: false, handoffs: 1 }
     }
 }
 
@@ -74,19 +80,39 @@ pub fn controller_actions<C: Controller + ?Sized>(c: &C, s: State, steps: u32) -
     Some(out)
 }
 
-/// A beam search for 500 surviving steps from `s0`; the candidate actions, unverified.
-pub fn beam(s0: State, opts: &BeamOptions, track: Option<&TrackBound>) -> Option<Vec<u8>> {
+/// A beam search for 500 surviving steps from `s0`, handing the best states over to
+/// `continuation` every tenth step; the candidate actions, unverified.
+pub fn beam<C: Controller + ?Sized>(
+    s0: State,
+    opts: &BeamOptions,
+    track: Option<&TrackBound>,
+    continuation: &C,
+) -> Option<Vec<u8>> {
     let p = Params::default();
-    let (law, pm) = lqr_law();
+    let pm = lqr_law().1;
     let total = MAX_EPISODE_STEPS;
     let q = opts.quantum;
+    let track_rank = track.filter(|_| opts.rank_by_track);
+    let rank = |n: &State| match track_rank {
+        // The nearer edge's bound on the window mean |x|; below 1.5 m every state is as good.
+        Some(tb) => {
+            let edge = |s: &State| tb.lower_mean_x(s).map_or(f64::INFINITY, |b| b.mean_x);
+            edge(n).max(edge(&pole::mirror(n))).max(1.5) + 1e-6 * cost_to_go(&pm, n)
+        }
+        None => cost_to_go(&pm, n),
+    };
     let mut states = vec![s0];
     // For each step: (index of the parent in the previous step, action).
     let mut links: Vec<Vec<(u32, u8)>> = Vec::new();
     for t in 0..total {
         if t % 10 == 0 {
-            if let Some(tail) = controller_actions(&law, states[0], total - t) {
-                return Some(backtrack(&links, 0, tail));
+            let handoff = states
+                .iter()
+                .take(opts.handoffs.max(1))
+                .enumerate()
+                .find_map(|(i, s)| controller_actions(continuation, *s, total - t).map(|tail| (i, tail)));
+            if let Some((i, tail)) = handoff {
+                return Some(backtrack(&links, i as u32, tail));
             }
         }
         let mut children: Vec<(f64, u32, u8, State)> = states
@@ -98,7 +124,7 @@ pub fn beam(s0: State, opts: &BeamOptions, track: Option<&TrackBound>) -> Option
                     let hopeless = p.is_terminal(&n)
                         || pole::doomed(&p, &n).is_some()
                         || track.is_some_and(|tb| tb.doomed(&n).is_some());
-                    (!hopeless).then(|| (cost_to_go(&pm, &n), i as u32, a, n))
+                    (!hopeless).then(|| (rank(&n), i as u32, a, n))
                 })
             })
             .collect();

@@ -1,0 +1,70 @@
+//! `polebench limit [--axis theta_dot|x_dot|theta|roa|all] [--runs DIR] [--roa-points N] [--json]`:
+//! bracket the physically achievable basin between a witness and a refutation, write
+//! `DIR/limit.json`, `DIR/limit.md` and the witnesses atomically, and print the tables (or the
+//! JSON).
+
+use super::{CliError, CliResult};
+use polebench::limit::{self, LimitOptions};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// theta_dot, x_dot or theta (one axis from the origin), roa (the grid), or all.
+    #[arg(long, default_value = "all")]
+    axis: String,
+    /// Run directory: writes DIR/limit.json, DIR/limit.md and DIR/limit/<axis>_witness.json.
+    #[arg(long, default_value = "runs")]
+    runs: PathBuf,
+    /// Points per axis of the region-of-attraction grid over [−5, 5]² (compare's default: 51).
+    #[arg(long, default_value_t = limit::RoaLimitOptions::default().points)]
+    roa_points: u32,
+    /// Print the report as JSON instead of tables.
+    #[arg(long)]
+    json: bool,
+}
+
+fn options(args: &Args) -> Result<LimitOptions, CliError> {
+    let mut o = LimitOptions::default();
+    match args.axis.as_str() {
+        "all" => {}
+        "roa" => o.axes.clear(),
+        a if limit::parse_axis(a).is_some() => {
+            o.axes = vec![a.to_string()];
+            o.roa = false;
+        }
+        other => {
+            return Err(CliError::Usage(format!(
+                "--axis '{other}' (expected theta_dot, x_dot, theta, roa or all)"
+            )))
+        }
+    }
+    if !(3..=401).contains(&args.roa_points) {
+        return Err(CliError::Usage(format!("--roa-points is {} (need 3..=401)", args.roa_points)));
+    }
+    o.roa_grid.points = args.roa_points;
+    Ok(o)
+}
+
+pub fn run(args: Args) -> CliResult {
+    let opts = options(&args)?;
+    if args.runs.exists() && !args.runs.is_dir() {
+        return Err(CliError::Usage(format!("--runs {} is not a directory", args.runs.display())));
+    }
+    let bar = std::io::stderr().is_terminal();
+    let progress = |part: &str| {
+        if bar {
+            eprintln!("limit: {part} …");
+        }
+    };
+    let (report, witnesses) = limit::run(&opts, &progress)?;
+    let paths = limit::write(&args.runs, &report, &witnesses)?;
+    if args.json {
+        println!("{}", serde_json::to_string(&report).map_err(|e| CliError::Failed(e.to_string()))?);
+    } else {
+        print!("{}", limit::markdown::render(&report));
+        let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+        println!("\nwrote {}", names.join(", "));
+    }
+    Ok(())
+}

@@ -1,0 +1,236 @@
+//! The physical limit: witnesses replay, refutations agree with brute force, bounds never refute
+//! a start that is survivable, and `polebench limit` behaves like every other command.
+
+mod common;
+
+use common::polebench;
+use polebench::basin::{bisect_study, episode, Axis};
+use polebench::compare::roa::outcomes;
+use polebench::limit::refute::{refute, survivors, RefuteOptions};
+use polebench::limit::roa::{self, RoaLimitOptions};
+use polebench::limit::witness::{lqr_law, BeamOptions};
+use polebench::limit::{self, Mpc, TrackBound, TrackOptions, Witness};
+use polebench::plant::{Integrator, Params};
+use std::path::{Path, PathBuf};
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
+}
+
+fn witness(axis: &str) -> Witness {
+    polebench::io::read_json(&fixture(&format!("limit_{axis}_witness.json"))).unwrap()
+}
+
+fn small_track() -> TrackBound {
+    TrackBound::build(&TrackOptions {
+        theta_cells: 80,
+        rate_cells: 120,
+        widths: vec![40],
+        remaining_from: 60,
+        remaining_to: 120,
+        remaining_step: 10,
+    })
+    .unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("polebench-limit-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn committed_witnesses_survive_500_steps_beyond_lqr() {
+    let (lqr, _) = lqr_law();
+    for (name, axis) in [("theta_dot", Axis::ThetaDot), ("x_dot", Axis::XDot)] {
+        let w = witness(name);
+        w.verify().unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(w.start, axis.state(w.value), "{name}: the start is the origin perturbed on its axis");
+        assert_eq!((w.actions.len(), w.states.len()), (500, 500));
+        let p = Params::default();
+        assert!(w.states.iter().all(|s| !p.is_terminal(s)));
+        // Beyond what LQR survives on the same axis (its bisection, as `polebench lqr` runs it).
+        let lqr_critical = bisect_study(&lqr, &p, Integrator::Explicit, axis).critical.unwrap();
+        assert!(w.value > lqr_critical, "{name}: witness {} not beyond LQR's {lqr_critical}", w.value);
+    }
+}
+
+#[test]
+fn a_tampered_witness_is_refused() {
+    let mut w = witness("x_dot");
+    w.states[250][0] += 1e-12;
+    assert!(w.verify().unwrap_err().to_string().contains("state 251 differs"));
+    let mut w = witness("x_dot");
+    w.actions.pop();
+    assert!(w.verify().is_err());
+    let mut w = witness("x_dot");
+    w.start[1] += 0.2; // the same actions from a faster start run off the track
+    assert!(w.verify().is_err());
+}
+
+#[test]
+fn witnesses_replay_through_the_rollout_command_and_in_python() {
+    for name in ["theta_dot", "x_dot"] {
+        let w = witness(name);
+        let state = w.start.map(|v| v.to_string()).join(",");
+        let actions = w.actions.iter().map(|a| a.to_string()).collect::<Vec<_>>().join(",");
+        let (code, out, err) = polebench(&["rollout", "--state", &state, "--actions", &actions, "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(v["terminated"].as_array().unwrap().iter().all(|t| t == false));
+        let states: Vec<[f64; 4]> = serde_json::from_value(v["states"].clone()).unwrap();
+        assert_eq!(states, w.states, "{name}: rollout's states differ from the witness's");
+        // A second implementation: CartPole-v1's step in plain Python floats.
+        let py = std::process::Command::new("python3")
+            .arg(fixture("../limit_replay.py"))
+            .arg(fixture(&format!("limit_{name}_witness.json")))
+            .output()
+            .expect("python3 is needed for this test (CI installs CPython)");
+        assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
+    }
+}
+
+#[test]
+fn search_with_pruning_agrees_with_brute_force() {
+    let k = 12;
+    for v in [1.5, 2.15, 2.2, 2.222, 2.2221, 2.25, 2.6] {
+        let s0 = Axis::ThetaDot.state(v);
+        // No bound: the open states after each step are exactly the sequences that survive it.
+        let plain =
+            RefuteOptions { max_depth: k, max_states: u64::MAX, pole_bound: false, track_bound: false };
+        let r = refute(s0, &plain, None, None);
+        for (d, open) in r.open_per_depth.iter().enumerate() {
+            assert_eq!(*open, survivors(s0, d as u32 + 1), "θ̇₀ = {v}, step {}", d + 1);
+        }
+        // With the pole bound: a refutation must leave no survivor of its horizon, and an open
+        // search must have reached a state that really is alive.
+        let pruned = RefuteOptions { pole_bound: true, ..plain };
+        let b = refute(s0, &pruned, None, Some(Axis::ThetaDot));
+        if b.refuted {
+            assert_eq!(
+                survivors(s0, b.horizon),
+                0,
+                "θ̇₀ = {v}: refuted, yet a sequence survives {}",
+                b.horizon
+            );
+            assert!(b.states_explored <= r.states_explored);
+        } else {
+            assert!(survivors(s0, k) > 0, "θ̇₀ = {v}: every sequence fails within {k}, the search missed it");
+        }
+    }
+    // The figure: at θ̇₀ = 2.25 all 2^8 sequences have terminated within 8 steps.
+    assert_eq!(survivors(Axis::ThetaDot.state(2.25), 8), 0);
+}
+
+#[test]
+fn refutations_hold_where_they_must_and_never_where_a_witness_exists() {
+    let tb = small_track();
+    let opts = RefuteOptions { max_depth: 30, max_states: 200_000, pole_bound: true, track_bound: true };
+    let r = refute(Axis::XDot.state(3.5), &opts, Some(&tb), Some(Axis::XDot));
+    assert!(r.refuted && r.covers_larger && r.track_pruned > 0, "{r:?}");
+    let r = refute(Axis::ThetaDot.state(2.3), &opts, Some(&tb), Some(Axis::ThetaDot));
+    assert!(r.refuted && r.covers_larger && r.pole_pruned > 0, "{r:?}");
+    // Survivable starts (each with a witness) must never be refuted, whatever the bounds.
+    let (lqr, _) = lqr_law();
+    let p = Params::default();
+    let mut starts: Vec<[f64; 4]> = vec![witness("theta_dot").start, witness("x_dot").start];
+    starts.extend([[0.0, 2.4, 0.0, 0.0], [0.0, 1.0, 0.0, 1.0], [0.0, -1.5, 0.0, 1.2], [0.0, 0.0, 0.15, 0.0]]);
+    for s in starts {
+        let survivable = witness("theta_dot").start == s
+            || witness("x_dot").start == s
+            || episode(&lqr, &p, Integrator::Explicit, s, 500).survived;
+        assert!(survivable, "{s:?} should have a witness");
+        let r = refute(s, &opts, Some(&tb), None);
+        assert!(!r.refuted, "refuted a survivable start {s:?}: {r:?}");
+    }
+}
+
+#[test]
+fn the_achievable_region_holds_every_controller_and_is_mirror_consistent() {
+    let tb = small_track();
+    let opts = RoaLimitOptions {
+        points: 9,
+        beam: BeamOptions { width: 100, ..BeamOptions::default() },
+        ..Default::default()
+    };
+    let g = roa::run(&opts, Some(&tb)).unwrap();
+    assert_eq!(g.witnessed + g.refuted + g.undecided, 81);
+    // LQR's map on compare's grid (compare's own code) lies inside the achievable region.
+    let (lqr, _) = lqr_law();
+    let map: Vec<String> = outcomes(&lqr, &Params::default(), Integrator::Explicit, &g.xs)
+        .iter()
+        .map(|r| r.iter().map(|&b| if b { '1' } else { '0' }).collect())
+        .collect();
+    let (lo, hi) = g.fraction(&map).unwrap();
+    assert!(lo <= hi && hi <= 1.0 && lo > 0.3, "LQR's fraction {lo}..{hi}");
+    assert_eq!(hi, g.lqr_points as f64 / g.witnessed as f64);
+    // The plant is mirror-symmetric, so a witness and a refutation at mirror points contradict.
+    let n = g.rows.len();
+    let at = |j: usize, i: usize| g.rows[j].as_bytes()[i];
+    for j in 0..n {
+        for i in 0..n {
+            let pair = (at(j, i), at(n - 1 - j, n - 1 - i));
+            assert!(pair != (b'W', b'R'), "cell ({i}, {j}) survivable but its mirror refuted");
+        }
+    }
+    // A map claiming a refuted point is an error, not a fraction.
+    let mut bad = map.clone();
+    bad[0] = "1".repeat(n);
+    assert!(g.fraction(&bad).is_err());
+    assert!(g.fraction(&map[..n - 1]).is_err());
+}
+
+#[test]
+fn mpc_survives_where_lqr_falls() {
+    let p = Params::default();
+    let (lqr, _) = lqr_law();
+    let mpc = Mpc::new(7).unwrap();
+    for s in [Axis::ThetaDot.state(2.2), Axis::XDot.state(2.7)] {
+        assert!(!episode(&lqr, &p, Integrator::Explicit, s, 500).survived);
+        assert!(episode(&mpc, &p, Integrator::Explicit, s, 500).survived, "{s:?}");
+    }
+    assert!(Mpc::new(0).is_err() && Mpc::new(21).is_err());
+}
+
+#[test]
+fn cli_rejects_bad_input_and_writes_nothing() {
+    let d = tmp("bad");
+    let runs = d.to_str().unwrap();
+    for args in [
+        vec!["limit", "--axis", "sideways", "--runs", runs],
+        vec!["limit", "--roa-points", "2", "--runs", runs],
+        vec!["limit", "--roa-points", "many", "--runs", runs],
+    ] {
+        let (code, out, err) = polebench(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
+        assert!(!d.exists(), "{args:?} wrote into {runs}");
+    }
+    std::fs::write(std::env::temp_dir().join("polebench-limit-a-file"), "x").unwrap();
+    let file = std::env::temp_dir().join("polebench-limit-a-file");
+    let (code, _, err) = polebench(&["limit", "--axis", "theta", "--runs", file.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not a directory"));
+}
+
+#[test]
+fn cli_writes_report_and_witness_that_read_back() {
+    let d = tmp("theta");
+    let (code, out, err) = polebench(&["limit", "--axis", "theta", "--runs", d.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let printed: limit::LimitReport = serde_json::from_str(&out).unwrap();
+    let back = limit::read(&d).unwrap();
+    assert_eq!(printed, back);
+    let a = back.axis(Axis::Theta).unwrap();
+    assert!(a.lower <= a.upper && a.gap < 1e-9, "{} .. {}", a.lower, a.upper);
+    // Past 12° every sequence terminates at the first step, and the brute force agrees.
+    assert!(a.upper > Params::default().theta_threshold);
+    assert_eq!(a.refutation.brute_force.as_ref().map(|b| b.survivors), Some(0));
+    let w: Witness = polebench::io::read_json(&d.join(&a.witness.file)).unwrap();
+    w.verify().unwrap();
+    assert_eq!(w.value, a.lower);
+    assert!(std::fs::read_to_string(d.join(limit::files::MARKDOWN))
+        .unwrap()
+        .contains("# The physical limit"));
+    let _ = std::fs::remove_dir_all(&d);
+}
