@@ -160,6 +160,74 @@ fn seed<C: Controller>(c: &C, axis: Axis, iterations: u32) -> (Option<f64>, Opti
     (b.critical, witness)
 }
 
+/// Halve `[lo, hi]` up to `iterations` times (or to a relative 1e-12) on `test`, whose
+/// certificate, when it gives one, moves the end named by `found_moves_hi`; returns the final
+/// interval and the last certificate found.
+fn bisect_certified<T>(
+    (mut lo, mut hi): (f64, f64),
+    iterations: u32,
+    found_moves_hi: bool,
+    test: impl Fn(f64) -> Option<T>,
+) -> (f64, f64, Option<T>) {
+    let mut last = None;
+    for _ in 0..iterations {
+        if hi - lo <= 1e-12 * hi {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        match (test(mid), found_moves_hi) {
+            (Some(c), true) => (hi, last) = (mid, Some(c)),
+            (Some(c), false) => (lo, last) = (mid, Some(c)),
+            (None, true) => lo = mid,
+            (None, false) => hi = mid,
+        }
+    }
+    (lo, hi, last)
+}
+
+/// The smallest value whose refutation covers everything above it, between `from` and the
+/// bracket's end, with its certificate.
+fn upper_bound(
+    axis: Axis,
+    opts: &AxisOptions,
+    track: Option<&TrackBound>,
+    from: f64,
+) -> Result<(f64, Refutation)> {
+    let refuted = |v: f64| {
+        let r = refute(axis.state(v), &opts.refute, track, Some(axis));
+        (r.refuted && r.covers_larger).then_some(r)
+    };
+    let end = bracket_end(axis);
+    let at_end = refuted(end).ok_or_else(|| {
+        let name = axis_name(axis);
+        crate::Error::Numerical(format!("limit on {name}: the search cannot refute the bracket's end {end}"))
+    })?;
+    let (_, hi, cert) = bisect_certified((from, end), opts.refute_iterations, true, refuted);
+    Ok((hi, cert.unwrap_or(at_end)))
+}
+
+/// The largest value below `upper` at which the beam finds a witness, if above `from`.
+fn lower_bound(
+    axis: Axis,
+    opts: &AxisOptions,
+    track: Option<&TrackBound>,
+    mpc: &Mpc,
+    from: f64,
+    upper: f64,
+) -> Option<Witness> {
+    let how = format!(
+        "beam search (width {}, quantum {}, ranked by LQR cost-to-go) handing over to {}",
+        opts.beam.width,
+        opts.beam.quantum,
+        mpc.name()
+    );
+    let found = |v: f64| {
+        let actions = beam(axis.state(v), &opts.beam, track, mpc)?;
+        Witness::new(axis_name(axis), v, axis.state(v), actions, how.clone()).ok()
+    };
+    bisect_certified((from, upper), opts.witness_iterations, false, found).2
+}
+
 /// Bracket the limit on `axis`. Returns the summary and the witness to write out.
 pub fn axis_limit(
     axis: Axis,
@@ -176,54 +244,9 @@ pub fn axis_limit(
             || crate::Error::Numerical(format!("limit on {name}: no controller survives the origin")),
         )?;
 
-    // Upper: refutations that cover everything above them.
-    let refuted = |v: f64| {
-        let r = refute(axis.state(v), &opts.refute, track, Some(axis));
-        (r.refuted && r.covers_larger).then_some(r)
-    };
-    let end = bracket_end(axis);
-    let mut cert = refuted(end).ok_or_else(|| {
-        crate::Error::Numerical(format!("limit on {name}: the search cannot refute the bracket's end {end}"))
-    })?;
-    let (mut lo, mut hi) = (best.value, end);
-    for _ in 0..opts.refute_iterations {
-        if hi - lo <= 1e-12 * hi {
-            break;
-        }
-        let mid = 0.5 * (lo + hi);
-        match refuted(mid) {
-            Some(r) => {
-                hi = mid;
-                cert = r;
-            }
-            None => lo = mid,
-        }
-    }
-    let upper = hi;
-
-    // Lower: beam witnesses between the best seed and the upper bound.
-    let (mut lo, mut hi) = (best.value, upper);
-    for _ in 0..opts.witness_iterations {
-        if hi - lo <= 1e-12 * hi {
-            break;
-        }
-        let mid = 0.5 * (lo + hi);
-        let found = beam(axis.state(mid), &opts.beam, track, &mpc).and_then(|a| {
-            let how = format!(
-                "beam search (width {}, quantum {}, ranked by LQR cost-to-go) handing over to {}",
-                opts.beam.width,
-                opts.beam.quantum,
-                mpc.name()
-            );
-            Witness::new(name, mid, axis.state(mid), a, how).ok()
-        });
-        match found {
-            Some(w) => {
-                lo = mid;
-                best = w;
-            }
-            None => hi = mid,
-        }
+    let (upper, cert) = upper_bound(axis, opts, track, best.value)?;
+    if let Some(w) = lower_bound(axis, opts, track, &mpc, best.value, upper) {
+        best = w;
     }
 
     let brute_force = (cert.horizon <= opts.brute_force_max_steps).then(|| BruteForce {
@@ -231,7 +254,7 @@ pub fn axis_limit(
         sequences: 1u64 << cert.horizon,
         survivors: survivors(axis.state(upper), cert.horizon),
     });
-    let (lower, upper) = (best.value, upper);
+    let lower = best.value;
     let controllers = [lqr.name(), mpc.name()]
         .into_iter()
         .zip(&seeds)
