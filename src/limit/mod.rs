@@ -280,11 +280,12 @@ pub fn write(runs: &Path, report: &LimitReport, witnesses: &[(Axis, Witness)]) -
         crate::io::write_json(&path, w)?;
         paths.push(path);
     }
-    let json = runs.join(files::JSON);
-    crate::io::write_json(&json, report)?;
+    // The JSON last: once it is there, everything it names is there too.
     let md = runs.join(files::MARKDOWN);
     crate::io::write_atomic(&md, markdown::render(report).as_bytes())?;
-    paths.extend([json, md]);
+    let json = runs.join(files::JSON);
+    crate::io::write_json(&json, report)?;
+    paths.extend([md, json]);
     Ok(paths)
 }
 
