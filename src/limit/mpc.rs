@@ -30,6 +30,8 @@ pub struct Mpc {
     pub horizon: u32,
     params: Params,
     p: Mat4,
+    /// The diagonal of the stage weight `Q`.
+    q: [f64; 4],
     /// Also penalise leaves the track bound proves doomed (its look-ahead is ~100 steps).
     track: Option<Arc<TrackBound>>,
 }
@@ -40,7 +42,20 @@ impl Mpc {
         if !(1..=20).contains(&h) {
             return Err(crate::Error::invalid("MPC horizon", format!("{h} (need 1..=20)")));
         }
-        Ok(Mpc { horizon: h, params: Params::default(), p: lqr_law().1, track: None })
+        Ok(Mpc { horizon: h, params: Params::default(), p: lqr_law().1, q: [1.0; 4], track: None })
+    }
+
+    /// Horizon `h` with stage weights `w` and the cost-to-go of LQR designed for the same `w`.
+    pub fn with_weights(h: u32, w: &crate::lqr::Weights) -> crate::Result<Self> {
+        let mut m = Mpc::new(h)?;
+        m.p = crate::lqr::design(&m.params, w).p;
+        m.q = w.q;
+        Ok(m)
+    }
+
+    /// `sᵀQs`.
+    fn stage(&self, s: &State) -> f64 {
+        s.iter().zip(&self.q).map(|(v, q)| q * v * v).sum()
     }
 
     /// The same controller, also steering clear of states the track bound proves doomed.
@@ -67,7 +82,7 @@ impl Mpc {
             let cost = if p.is_terminal(&n) {
                 acc + PENALTY * (self.horizon + 1 - k) as f64
             } else {
-                let stage = acc + n.iter().map(|v| v * v).sum::<f64>();
+                let stage = acc + self.stage(&n);
                 if stage >= best {
                     continue;
                 }
@@ -93,9 +108,9 @@ impl Mpc {
             let cost = if p.is_terminal(&n) {
                 PENALTY * self.horizon as f64
             } else if self.horizon == 1 {
-                n.iter().map(|v| v * v).sum::<f64>() + self.leaf(&n)
+                self.stage(&n) + self.leaf(&n)
             } else {
-                self.best(&n, 2, n.iter().map(|v| v * v).sum(), choice.0)
+                self.best(&n, 2, self.stage(&n), choice.0)
             };
             if cost < choice.0 {
                 choice = (cost, a);
