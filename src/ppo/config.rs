@@ -2,6 +2,27 @@
 //! adopted configuration; a TOML file may override any subset, unknown keys are rejected and
 //! [`Config::validate`] refuses NaN and out-of-range values with a message naming the key.
 //!
+//! Every size and count has a bound, checked by [`Config::validate`] before anything is
+//! allocated or trained (the constants are in [`bounds`]): a config file cannot make a run
+//! allocate without limit or run for ever.
+//!
+//! | key | bound |
+//! |---|---|
+//! | `num_envs` | 1 ..= 4096 |
+//! | `num_steps` | 1 ..= 65 536 |
+//! | `num_envs × num_steps` (the batch) | ≤ 262 144 transitions |
+//! | `budget` | one batch ..= 2³⁰ steps, and `budget / batch` ≤ 2²⁰ updates |
+//! | `window` | 1 ..= 100 000 episodes |
+//! | `eval_episodes` | 1 ..= 10 000 |
+//! | `max_episode_steps` | 1 ..= 100 000, and `eval_episodes × max_episode_steps` ≤ 10⁷ |
+//! | `epochs` | 1 ..= 100 |
+//! | `minibatches` | 1 ..= batch, dividing it |
+//! | `hidden` | 1 ..= 8 layers of widths 1 ..= 1024, and max(batch, eval_episodes) × Σ widths ≤ 2²⁵ activations |
+//! | `head` | categorical n 2 ..= 64; gaussian dim 1, `init_log_std` in [−20, 2] |
+//! | `init` | finite, each component within ±1000 |
+//! | `curriculum.min_episodes`, `curriculum.window` | 1 ..= 100 000 |
+//! | `nominal_check.episodes` | 1 ..= 4096 |
+//!
 //! Each knob is declared once, here: the ablation switches in [`Ablations`] (which the config
 //! file, `polebench train`'s flags and the study plan all embed), what a front end may switch in
 //! [`Switches`], and the choice types [`Family`] and [`Engine`], which are also the command
@@ -272,14 +293,6 @@ fn in_range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<()> {
     }
 }
 
-fn at_least(key: &str, v: usize, lo: usize) -> Result<()> {
-    if v >= lo {
-        Ok(())
-    } else {
-        Err(bad(key, format!("{v} must be at least {lo}")))
-    }
-}
-
 impl Config {
     /// Parse a TOML file's text (unknown keys are an error), then validate.
     pub fn from_toml(text: &str, origin: &str) -> Result<Config> {
@@ -342,32 +355,10 @@ impl Config {
         }
     }
 
-    /// Check every value; the error names the key and the allowed range.
+    /// Check every value; the error names the key and the allowed range ([`bounds`]).
     pub fn validate(&self) -> Result<()> {
-        at_least("num_envs", self.num_envs, 1)?;
-        at_least("num_steps", self.num_steps, 1)?;
-        at_least("window", self.window, 1)?;
-        at_least("epochs", self.epochs, 1)?;
-        at_least("minibatches", self.minibatches, 1)?;
-        at_least("max_episode_steps", self.max_episode_steps as usize, 1)?;
-        if self.num_envs > 4096 || self.num_steps > 1 << 16 {
-            return Err(bad("num_envs", "num_envs ≤ 4096 and num_steps ≤ 65536".into()));
-        }
-        if !self.batch_size().is_multiple_of(self.minibatches) {
-            return Err(bad(
-                "minibatches",
-                format!("{} does not divide the batch of {}", self.minibatches, self.batch_size()),
-            ));
-        }
-        if self.budget < self.batch_size() as u64 {
-            return Err(bad(
-                "budget",
-                format!("{} is less than one batch ({})", self.budget, self.batch_size()),
-            ));
-        }
-        if self.budget > 1 << 40 {
-            return Err(bad("budget", format!("{} is absurdly large", self.budget)));
-        }
+        self.validate_sizes()?;
+        self.validate_network()?;
         in_range("threshold", self.threshold, f64::MIN, f64::MAX, false)?;
         in_range("gamma", self.gamma, 0.0, 1.0, true)?;
         in_range("gae_lambda", self.gae_lambda, 0.0, 1.0, false)?;
@@ -377,47 +368,169 @@ impl Config {
         in_range("vf_coef", self.vf_coef, 0.0, 100.0, false)?;
         in_range("max_grad_norm", self.max_grad_norm, 0.0, 1e9, true)?;
         in_range("adam_eps", self.adam_eps, 0.0, 1.0, true)?;
-        if self.hidden.is_empty() || self.hidden.iter().any(|&w| w == 0 || w > 4096) {
-            return Err(bad(
-                "hidden",
-                format!("{:?}: need at least one layer, widths 1..=4096", self.hidden),
-            ));
-        }
-        match self.head {
-            HeadConfig::Categorical { n } if !(2..=64).contains(&n) => {
-                return Err(bad("head", format!("categorical n = {n} (expected 2..=64)")))
-            }
-            HeadConfig::Gaussian { dim, .. } if dim != 1 => {
-                return Err(bad("head", format!("gaussian dim = {dim} (the cart-pole has one actuator: 1)")))
-            }
-            HeadConfig::Gaussian { init_log_std, .. } => {
-                in_range("init_log_std", init_log_std, -20.0, 2.0, false)?
-            }
-            _ => {}
-        }
         if self.engine == Engine::Mujoco && self.integrator != Integrator::SemiImplicit {
             return Err(bad(
                 "engine",
                 "mujoco steps with semi-implicit Euler; set integrator = \"semi-implicit\"".into(),
             ));
         }
-        if let InitDist::Uniform { low, high } = &self.init {
-            for i in 0..4 {
-                if !(low[i].is_finite() && high[i].is_finite() && low[i] <= high[i]) {
-                    return Err(bad(
-                        "init",
-                        format!("component {i}: need finite low ≤ high, got {} .. {}", low[i], high[i]),
-                    ));
-                }
-            }
+        self.validate_init()?;
+        self.episodes.validate()
+    }
+
+    /// The counts that size buffers and loops: each within its bound, and the products that
+    /// decide an allocation or a run's length too. Checked in `u128`, so no product overflows.
+    fn validate_sizes(&self) -> Result<()> {
+        use bounds::*;
+        within("num_envs", self.num_envs as u128, 1, NUM_ENVS as u128)?;
+        within("num_steps", self.num_steps as u128, 1, NUM_STEPS as u128)?;
+        within("window", self.window as u128, 1, WINDOW as u128)?;
+        within("eval_episodes", self.eval_episodes as u128, 1, EVAL_EPISODES as u128)?;
+        within("max_episode_steps", self.max_episode_steps as u128, 1, MAX_EPISODE_STEPS as u128)?;
+        within("epochs", self.epochs as u128, 1, EPOCHS as u128)?;
+        let batch = self.num_envs as u128 * self.num_steps as u128;
+        if batch > BATCH as u128 {
+            return Err(bad(
+                "num_envs",
+                format!("num_envs × num_steps = {batch} transitions per batch (at most {BATCH})"),
+            ));
         }
-        self.episodes.validate()?;
-        if let InitDist::Fixed(s) = &self.init {
-            if s.iter().any(|v| !v.is_finite()) {
-                return Err(bad("init", format!("fixed state {s:?} is not finite")));
-            }
+        within("minibatches", self.minibatches as u128, 1, batch)?;
+        if batch % self.minibatches as u128 != 0 {
+            return Err(bad(
+                "minibatches",
+                format!("{} does not divide the batch of {batch}", self.minibatches),
+            ));
+        }
+        if (self.budget as u128) < batch {
+            return Err(bad("budget", format!("{} is less than one batch ({batch})", self.budget)));
+        }
+        within("budget", self.budget as u128, batch, BUDGET as u128)?;
+        if self.budget as u128 / batch > UPDATES as u128 {
+            return Err(bad(
+                "budget",
+                format!("{} / batch {batch} is more than {UPDATES} updates", self.budget),
+            ));
+        }
+        let eval_steps = self.eval_episodes as u128 * self.max_episode_steps as u128;
+        if eval_steps > EVAL_STEPS as u128 {
+            return Err(bad(
+                "eval_episodes",
+                format!("eval_episodes × max_episode_steps = {eval_steps} steps (at most {EVAL_STEPS})"),
+            ));
         }
         Ok(())
+    }
+
+    /// The hidden widths and the head: the layer count, each width, and the activations a
+    /// network holds for its widest batch (a full-batch minibatch, or every evaluation episode
+    /// at once).
+    fn validate_network(&self) -> Result<()> {
+        use bounds::*;
+        if self.hidden.is_empty()
+            || self.hidden.len() > LAYERS
+            || self.hidden.iter().any(|&w| w == 0 || w > WIDTH)
+        {
+            return Err(bad(
+                "hidden",
+                format!("{}: need 1..={LAYERS} layers of widths 1..={WIDTH}", short_list(&self.hidden)),
+            ));
+        }
+        let rows = self.batch_size().max(self.eval_episodes) as u128;
+        let activations = rows * self.hidden.iter().map(|&w| w as u128).sum::<u128>();
+        if activations > ACTIVATIONS as u128 {
+            return Err(bad(
+                "hidden",
+                format!(
+                    "{rows} rows × total width {} = {activations} activations per network (at most {ACTIVATIONS}); use a smaller batch or narrower layers",
+                    self.hidden.iter().sum::<usize>()
+                ),
+            ));
+        }
+        match self.head {
+            HeadConfig::Categorical { n } if !(2..=64).contains(&n) => {
+                Err(bad("head", format!("categorical n = {n} (expected 2..=64)")))
+            }
+            HeadConfig::Gaussian { dim, .. } if dim != 1 => {
+                Err(bad("head", format!("gaussian dim = {dim} (the cart-pole has one actuator: 1)")))
+            }
+            HeadConfig::Gaussian { init_log_std, .. } => {
+                in_range("init_log_std", init_log_std, -20.0, 2.0, false)
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// The start distribution: finite, each component within ±[`bounds::INIT_ABS`].
+    fn validate_init(&self) -> Result<()> {
+        let ok = |v: f64| v.is_finite() && v.abs() <= bounds::INIT_ABS;
+        match &self.init {
+            InitDist::Uniform { low, high } => {
+                for i in 0..4 {
+                    if !(ok(low[i]) && ok(high[i]) && low[i] <= high[i]) {
+                        return Err(bad(
+                            "init",
+                            format!(
+                                "component {i}: need finite low ≤ high within ±{}, got {} .. {}",
+                                bounds::INIT_ABS,
+                                low[i],
+                                high[i]
+                            ),
+                        ));
+                    }
+                }
+            }
+            InitDist::Fixed(s) if !s.iter().all(|&v| ok(v)) => {
+                return Err(bad(
+                    "init",
+                    format!("fixed state {s:?}: need finite values within ±{}", bounds::INIT_ABS),
+                ))
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+/// The bounds [`Config::validate`] enforces (the module doc's table).
+pub mod bounds {
+    pub const NUM_ENVS: usize = 4096;
+    pub const NUM_STEPS: usize = 65_536;
+    /// Transitions per batch, `num_envs × num_steps`.
+    pub const BATCH: usize = 1 << 18;
+    /// Environment steps of one run.
+    pub const BUDGET: u64 = 1 << 30;
+    /// Updates of one run, `budget / batch` (one row of metrics each).
+    pub const UPDATES: u64 = 1 << 20;
+    pub const WINDOW: usize = 100_000;
+    pub const EVAL_EPISODES: usize = 10_000;
+    pub const MAX_EPISODE_STEPS: u32 = 100_000;
+    /// The greedy evaluation's worst case, `eval_episodes × max_episode_steps`.
+    pub const EVAL_STEPS: u64 = 10_000_000;
+    pub const EPOCHS: usize = 100;
+    pub const LAYERS: usize = 8;
+    pub const WIDTH: usize = 1024;
+    /// Rows × total hidden width one network holds activations for (128 MiB of f32).
+    pub const ACTIVATIONS: usize = 1 << 25;
+    /// Largest |component| of a start state.
+    pub const INIT_ABS: f64 = 1000.0;
+}
+
+/// `v` in `lo..=hi`, or an error naming the key and the range.
+fn within(key: &str, v: u128, lo: u128, hi: u128) -> Result<()> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(bad(key, format!("{v} is outside {lo}..={hi}")))
+    }
+}
+
+/// A list for a message, shortened when long (a hostile file may hold millions of entries).
+fn short_list(v: &[usize]) -> String {
+    if v.len() <= 8 {
+        format!("{v:?}")
+    } else {
+        format!("{:?}… ({} entries)", &v[..8], v.len())
     }
 }
 
@@ -455,6 +568,47 @@ mod tests {
             let e = Config::from_toml(text, "t").unwrap_err().to_string();
             assert!(e.contains(needle), "{text}: {e}");
             assert!(!e.contains('\n'), "{text}: multi-line error {e}");
+        }
+    }
+
+    /// Issue 15: every size and count a file can set is bounded before anything is allocated
+    /// (before the fix, `window` near u64::MAX panicked with "capacity overflow", a batch of
+    /// 4096 × 65536 passed and failed to allocate, a huge `eval_episodes` ran the whole training
+    /// first).
+    #[test]
+    fn every_size_and_count_is_bounded() {
+        for (text, needle) in [
+            ("window = 18446744073709551615", "window"),
+            ("window = 100000000000", "window"),
+            ("eval_episodes = 100000000", "eval_episodes"),
+            ("eval_episodes = 0", "eval_episodes"),
+            ("num_envs = 4096\nnum_steps = 65536", "num_envs"),
+            ("num_envs = 100000", "num_envs"),
+            ("num_steps = 0", "num_steps"),
+            ("hidden = [4096, 4096]", "hidden"),
+            ("hidden = [1, 1, 1, 1, 1, 1, 1, 1, 1]", "hidden"),
+            ("num_envs = 256\nnum_steps = 1024\nbudget = 262144\nhidden = [1024, 1024]", "hidden"),
+            ("max_episode_steps = 4294967295", "max_episode_steps"),
+            ("eval_episodes = 10000\nmax_episode_steps = 100000", "eval_episodes"),
+            ("epochs = 1000000", "epochs"),
+            ("budget = 1099511627776", "budget"),
+            ("num_envs = 1\nnum_steps = 1\nminibatches = 1\nbudget = 10000000", "budget"),
+            ("minibatches = 4096", "minibatches"),
+            ("[init]\nfixed = [0.0, 1e300, 0.0, 0.0]", "init"),
+            ("[curriculum]\nstart = 0.05\nstep = 0.25\ncap = 2.0\nthreshold = 475.0\nmin_episodes = 16\nwindow = 1000000000000", "curriculum.window"),
+        ] {
+            let e = Config::from_toml(text, "t").unwrap_err().to_string();
+            assert!(e.contains(needle), "{text}: {e}");
+            assert!(!e.contains('\n') && e.len() < 300, "{text}: {e}");
+        }
+        // the bounds admit the study's settings and a little room around them
+        for ok in [
+            "",
+            "num_envs = 64\nnum_steps = 4096\nbudget = 262144",
+            "hidden = [256, 256, 256]",
+            "eval_episodes = 10000",
+        ] {
+            Config::from_toml(ok, "t").unwrap_or_else(|e| panic!("{ok}: {e}"));
         }
     }
 }

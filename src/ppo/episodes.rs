@@ -168,8 +168,11 @@ impl Curriculum {
         if !self.threshold.is_finite() {
             return Err(bad("curriculum.threshold", format!("{} is not finite", self.threshold)));
         }
-        if self.min_episodes == 0 || self.window == 0 {
-            return Err(bad("curriculum.min_episodes", "min_episodes and window must be at least 1".into()));
+        const MAX: usize = super::config::bounds::WINDOW;
+        for (key, v) in [("curriculum.min_episodes", self.min_episodes), ("curriculum.window", self.window)] {
+            if !(1..=MAX).contains(&v) {
+                return Err(bad(key, format!("{v} is outside 1..={MAX}")));
+            }
         }
         Ok(())
     }
