@@ -48,20 +48,34 @@ fn le_bytes(v: &[f32]) -> Vec<u8> {
     v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }
 
-/// `(name, shape, values)` for every tensor, in the fixed order the checksum uses.
-fn tensors(p: &Policy) -> Vec<(String, Vec<usize>, Vec<f32>)> {
+/// `(name, shape)` of every tensor of networks with these widths and a head with `head_params`
+/// parameters, in the fixed order the checksum uses: what a loader expects before it builds
+/// anything.
+fn layout(actor_sizes: &[usize], critic_sizes: &[usize], head_params: usize) -> Vec<(String, Vec<usize>)> {
     let mut out = Vec::new();
-    for (tag, net) in [("actor", &p.actor), ("critic", &p.critic)] {
-        for l in 0..net.n_layers() {
-            let (o, i) = net.layer_shape(l);
-            out.push((format!("{tag}.{l}.weight"), vec![o, i], net.weight_out_in(l)));
-            out.push((format!("{tag}.{l}.bias"), vec![o], net.bias(l).to_vec()));
+    for (tag, sizes) in [("actor", actor_sizes), ("critic", critic_sizes)] {
+        for (l, w) in sizes.windows(2).enumerate() {
+            out.push((format!("{tag}.{l}.weight"), vec![w[1], w[0]]));
+            out.push((format!("{tag}.{l}.bias"), vec![w[1]]));
         }
     }
-    if !p.head.params().is_empty() {
-        out.push(("head.params".into(), vec![p.head.params().len()], p.head.params().to_vec()));
+    if head_params > 0 {
+        out.push(("head.params".into(), vec![head_params]));
     }
     out
+}
+
+/// `(name, shape, values)` for every tensor, in the fixed order the checksum uses.
+fn tensors(p: &Policy) -> Vec<(String, Vec<usize>, Vec<f32>)> {
+    let values = [&p.actor, &p.critic]
+        .into_iter()
+        .flat_map(|net| (0..net.n_layers()).flat_map(|l| [net.weight_out_in(l), net.bias(l).to_vec()]))
+        .chain((!p.head.params().is_empty()).then(|| p.head.params().to_vec()));
+    layout(p.actor.sizes(), p.critic.sizes(), p.head.params().len())
+        .into_iter()
+        .zip(values)
+        .map(|((name, shape), v)| (name, shape, v))
+        .collect()
 }
 
 fn checksum(meta: &Meta, data: &[(String, Vec<usize>, Vec<f32>)]) -> String {
@@ -131,32 +145,35 @@ pub fn policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
     if meta.obs_spec != OBS_SPEC {
         return Err(corrupt(format!("observation spec '{}', expected '{OBS_SPEC}'", meta.obs_spec)));
     }
-    // Rebuild the expected shapes from the config, and demand the file agrees.
-    let mut policy = Policy::init(&meta.config, meta.seed);
+    // The shapes the config declares, and the file's tensors checked against them, before any
+    // network is built: a small file declaring huge layers is refused without allocating them.
     let head = head::from_config(&meta.config.head);
     if meta.action_spec != head.spec() {
         return Err(corrupt(format!("action spec '{}' but config says '{}'", meta.action_spec, head.spec())));
     }
-    for (what, got, want) in [
-        ("actor", &meta.actor_sizes, policy.actor.sizes()),
-        ("critic", &meta.critic_sizes, policy.critic.sizes()),
-    ] {
-        if got.as_slice() != want {
-            return Err(corrupt(format!("{what} layer widths {got:?} do not match the config's {want:?}")));
+    let (actor_sizes, critic_sizes) = Policy::layer_sizes(&meta.config);
+    for (what, got, want) in
+        [("actor", &meta.actor_sizes, &actor_sizes), ("critic", &meta.critic_sizes, &critic_sizes)]
+    {
+        if got != want {
+            return Err(corrupt(format!(
+                "{what} layer widths {} do not match the config's {want:?}",
+                short(got)
+            )));
         }
     }
-    let expected = tensors(&policy);
+    let expected = layout(&actor_sizes, &critic_sizes, head.params().len());
     if st.names().len() != expected.len() {
         return Err(corrupt(format!("{} tensors, expected {}", st.names().len(), expected.len())));
     }
     let mut loaded = Vec::with_capacity(expected.len());
-    for (name, shape, _) in &expected {
-        let t = st.tensor(name).map_err(|_| corrupt(format!("tensor '{name}' missing")))?;
+    for (name, shape) in expected {
+        let t = st.tensor(&name).map_err(|_| corrupt(format!("tensor '{name}' missing")))?;
         if t.dtype() != Dtype::F32 || t.shape() != shape.as_slice() {
             return Err(corrupt(format!(
-                "tensor '{name}' is {:?}{:?}, expected F32{shape:?}",
+                "tensor '{name}' is {:?}{}, expected F32{shape:?}",
                 t.dtype(),
-                t.shape()
+                short(t.shape())
             )));
         }
         let v: Vec<f32> =
@@ -164,11 +181,12 @@ pub fn policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
         if let Some(bad) = v.iter().position(|x| !x.is_finite()) {
             return Err(corrupt(format!("tensor '{name}' element {bad} is not finite")));
         }
-        loaded.push((name.clone(), shape.clone(), v));
+        loaded.push((name, shape, v));
     }
     if checksum(&meta, &loaded) != meta.checksum {
         return Err(corrupt("checksum mismatch: the file was altered or damaged".into()));
     }
+    let mut policy = Policy::zeros(&meta.config, meta.seed);
     let mut it = loaded.into_iter().map(|(_, _, v)| v);
     fill(&mut policy.actor, &mut it);
     fill(&mut policy.critic, &mut it);
@@ -176,6 +194,15 @@ pub fn policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
         policy.head.params_mut().copy_from_slice(&v);
     }
     Ok(policy)
+}
+
+/// A list of widths for a message, shortened when a hostile file makes it long.
+fn short(v: &[usize]) -> String {
+    if v.len() <= 10 {
+        format!("{v:?}")
+    } else {
+        format!("{:?}… ({} entries)", &v[..10], v.len())
+    }
 }
 
 fn fill(net: &mut Mlp<f32>, it: &mut impl Iterator<Item = Vec<f32>>) {
@@ -224,7 +251,14 @@ pub fn write_run_as(dir: &Path, run: &RunResult, json: &impl Serialize) -> Resul
         .as_ref()
         .ok_or_else(|| Error::invalid("run result", "has no policy (was it read back from JSON?)"))?;
     let paths = RunPaths::of(dir, run.seed);
-    crate::io::write_atomic(&paths.checkpoint, &checkpoint_bytes(policy)?)?;
+    let checkpoint = checkpoint_bytes(policy)?;
+    // An old run file goes first, so that an interrupted overwrite never leaves it beside the
+    // new checkpoint: the run is then simply not there.
+    match std::fs::remove_file(&paths.json) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&paths.json, e)),
+        _ => {}
+    }
+    crate::io::write_atomic(&paths.checkpoint, &checkpoint)?;
     crate::io::write_atomic(&paths.csv, to_csv(&run.metrics).as_bytes())?;
     crate::io::write_json(&paths.json, json)?;
     Ok(paths)

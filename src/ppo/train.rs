@@ -64,15 +64,35 @@ impl Policy {
     pub fn init(config: &Config, seed: u64) -> Self {
         let head = head::from_config(&config.head);
         let mut rng = stream(seed, Stream::Init);
+        let (actor_sizes, critic_sizes) = Policy::layer_sizes(config);
+        let g = std::f64::consts::SQRT_2;
+        let actor = orthogonal_mlp(&actor_sizes, g, 0.01, &mut rng);
+        let critic = orthogonal_mlp(&critic_sizes, g, 1.0, &mut rng);
+        Policy { actor, critic, head, config: config.clone(), seed }
+    }
+
+    /// All-zero networks of the widths `config` declares (a loader fills them in), built
+    /// without drawing an initialisation.
+    pub fn zeros(config: &Config, seed: u64) -> Self {
+        let (actor_sizes, critic_sizes) = Policy::layer_sizes(config);
+        Policy {
+            actor: Mlp::zeros(&actor_sizes),
+            critic: Mlp::zeros(&critic_sizes),
+            head: head::from_config(&config.head),
+            config: config.clone(),
+            seed,
+        }
+    }
+
+    /// The layer widths `config` declares, input first: (actor, critic).
+    pub fn layer_sizes(config: &Config) -> (Vec<usize>, Vec<usize>) {
+        let outputs = head::from_config(&config.head).n_outputs();
         let mut sizes = vec![OBS_DIM];
         sizes.extend(&config.hidden);
         let mut actor_sizes = sizes.clone();
-        actor_sizes.push(head.n_outputs());
+        actor_sizes.push(outputs);
         sizes.push(1);
-        let g = std::f64::consts::SQRT_2;
-        let actor = orthogonal_mlp(&actor_sizes, g, 0.01, &mut rng);
-        let critic = orthogonal_mlp(&sizes, g, 1.0, &mut rng);
-        Policy { actor, critic, head, config: config.clone(), seed }
+        (actor_sizes, sizes)
     }
 
     /// The greedy action for a state, stored-action form.
