@@ -55,7 +55,7 @@ fn run(
     jobs: &[polebench::study::plan::Job],
     threads: usize,
 ) -> polebench::Result<usize> {
-    let prepared = runner::prepare(dir, Family::Discrete, jobs, trainer.name(), false)?;
+    let prepared = runner::prepare(dir, Family::Discrete, jobs, trainer, false)?;
     let opts = runner::Options { jobs: threads, progress: false, load: &fixed_load };
     runner::execute(trainer, Family::Discrete, dir, &prepared.todo, &opts)
 }
@@ -98,12 +98,12 @@ fn jobs_and_shards_do_not_change_a_byte() {
         }
     });
     let merged = tmp("merged");
-    assert_eq!(shard::merge(&shard_dirs, &merged, Family::Discrete).unwrap(), 128);
+    assert_eq!(shard::merge(&shard_dirs, &merged, Family::Discrete, false).unwrap(), 128);
     assert_eq!(files(&merged), files(&one));
     assert_eq!(summarise(&merged), reference);
     // merging again, or merging a directory into itself, changes nothing
     assert_eq!(
-        shard::merge(&[merged.clone(), shard_dirs[0].clone()], &merged, Family::Discrete).unwrap(),
+        shard::merge(&[merged.clone(), shard_dirs[0].clone()], &merged, Family::Discrete, false).unwrap(),
         128
     );
     assert_eq!(summarise(&merged), reference);
@@ -141,7 +141,7 @@ fn resume_skips_finished_and_recomputes_broken_files() {
     std::fs::write(p(3), &text[..text.len() / 2]).unwrap();
     std::fs::write(p(4), "\u{0}\u{0}garbage").unwrap();
     std::fs::copy(p(6), p(5)).unwrap();
-    let prepared = runner::prepare(&dir, Family::Discrete, &jobs, t.name(), false).unwrap();
+    let prepared = runner::prepare(&dir, Family::Discrete, &jobs, &t, false).unwrap();
     let broken: Vec<String> = prepared
         .corrupt
         .iter()
@@ -153,10 +153,12 @@ fn resume_skips_finished_and_recomputes_broken_files() {
     assert_eq!(run(&t, &dir, &jobs, 2).unwrap(), 3);
     assert_eq!(files(&dir), before);
     // --force recomputes everything, to the same bytes
-    let forced = runner::prepare(&dir, Family::Discrete, &jobs, t.name(), true).unwrap();
+    let forced = runner::prepare(&dir, Family::Discrete, &jobs, &t, true).unwrap();
     assert_eq!(forced.todo.len(), 16);
     // a study never mixes trainers
-    let e = runner::prepare(&dir, Family::Discrete, &jobs, "ppo", false).unwrap_err().to_string();
+    let e = runner::prepare(&dir, Family::Discrete, &jobs, &Named("ppo", 150_000), false)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("SYNTHETIC-NOT-PPO") && e.contains("--force"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -214,12 +216,199 @@ fn output_problems_are_clear_errors() {
     let p = b.join("baseline/seed0.json");
     let text = std::fs::read_to_string(&p).unwrap().replace("\"wall_s\": 0.0", "\"wall_s\": 1.0");
     std::fs::write(&p, text).unwrap();
-    let e = shard::merge(&[a.clone(), b.clone()], &base.join("m"), Family::Discrete).unwrap_err().to_string();
+    let e = shard::merge(&[a.clone(), b.clone()], &base.join("m"), Family::Discrete, false)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("different contents"), "{e}");
     // a corrupt file in a shard is named
     std::fs::write(&p, "{").unwrap();
-    let e =
-        shard::merge(std::slice::from_ref(&b), &base.join("m2"), Family::Discrete).unwrap_err().to_string();
+    let e = shard::merge(std::slice::from_ref(&b), &base.join("m2"), Family::Discrete, false)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("seed0.json"), "{e}");
     std::fs::remove_dir_all(&base).unwrap();
+}
+
+/// The synthetic trainer under another name and budget, writing a checkpoint and metrics beside
+/// each run file (bytes derived from the run), as PPO does.
+struct Named(&'static str, u64);
+
+impl Trainer for Named {
+    fn name(&self) -> &str {
+        self.0
+    }
+    fn budget(&self) -> u64 {
+        self.1
+    }
+    fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> polebench::Result<TrainOutcome> {
+        let mut out = SyntheticTrainer { budget: self.1 }.run(family, spec, seed)?;
+        let tag = format!("{} {} {} {seed}", self.0, self.1, spec.name);
+        out.artifacts = vec![
+            ("safetensors".into(), format!("checkpoint of {tag}").into_bytes()),
+            ("csv".into(), format!("update,metrics of {tag}\n").into_bytes()),
+        ];
+        Ok(out)
+    }
+}
+
+fn seeds_jobs(n: usize) -> Vec<polebench::study::plan::Job> {
+    plan(Family::Discrete, Mode::Seeds).into_iter().take(n).collect()
+}
+
+fn walk_bytes(d: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> =
+        walk(d).into_iter().map(|p| (p.clone(), std::fs::read(&p).unwrap())).collect();
+    v.sort();
+    v
+}
+
+/// Issue 15: `study merge` copied only `seed<k>.json`, so `compare` on a merged directory found
+/// no checkpoint; it overwrote different runs in `--out` without `--force`, other trainers'
+/// included.
+#[test]
+fn merge_copies_every_file_of_a_run_and_never_overwrites_a_different_one() {
+    let base = tmp("merge-files");
+    let jobs = seeds_jobs(4);
+    let ppo = Named("ppo", 61_440);
+    let (a, b) = (base.join("a"), base.join("b"));
+    run(&ppo, &a, &jobs[..2], 1).unwrap();
+    run(&ppo, &b, &jobs[2..], 1).unwrap();
+    let out = base.join("out");
+    assert_eq!(shard::merge(&[a.clone(), b.clone()], &out, Family::Discrete, false).unwrap(), 4);
+    for seed in 0..4 {
+        let src = if seed < 2 { &a } else { &b };
+        for ext in ["json", "safetensors", "csv"] {
+            let name = format!("baseline/seed{seed}.{ext}");
+            let (got, want) = (std::fs::read(out.join(&name)).ok(), std::fs::read(src.join(&name)).ok());
+            assert!(want.is_some() && got == want, "{name} not copied");
+        }
+    }
+    // a different run of the same seed (another budget) in a shard: refused, nothing changed
+    let other = base.join("other");
+    run(&Named("ppo", 30_720), &other, &jobs[..1], 1).unwrap();
+    let before = walk_bytes(&out);
+    let e =
+        shard::merge(std::slice::from_ref(&other), &out, Family::Discrete, false).unwrap_err().to_string();
+    assert!(e.contains("seed0.json") && e.contains("--force"), "{e}");
+    assert_eq!(walk_bytes(&out), before, "a refused merge changed --out");
+    // with --force it would leave three runs of the old budget beside it: refused too
+    let e = shard::merge(std::slice::from_ref(&other), &out, Family::Discrete, true).unwrap_err().to_string();
+    assert!(e.contains("never mixes"), "{e}");
+    assert_eq!(walk_bytes(&out), before);
+    // another trainer's run beside ours (another seed): refused even with --force
+    let mixed = base.join("mixed");
+    run(&Named("SYNTHETIC-NOT-PPO", 61_440), &mixed, &jobs[..1], 1).unwrap();
+    let e = shard::merge(std::slice::from_ref(&b), &mixed, Family::Discrete, true).unwrap_err().to_string();
+    assert!(e.contains("never mixes") && e.contains("SYNTHETIC-NOT-PPO"), "{e}");
+    // with --force a different run is replaced whole: run file, checkpoint and metrics agree
+    let one = base.join("one");
+    run(&Named("ppo", 30_720), &one, &jobs[..1], 1).unwrap();
+    let target = base.join("target");
+    run(&ppo, &target, &jobs[..1], 1).unwrap();
+    shard::merge(std::slice::from_ref(&one), &target, Family::Discrete, true).unwrap();
+    assert_eq!(walk_bytes(&target.join("baseline")).len(), 3);
+    for ext in ["json", "safetensors", "csv"] {
+        let name = format!("baseline/seed0.{ext}");
+        assert_eq!(std::fs::read(target.join(&name)).unwrap(), std::fs::read(one.join(&name)).unwrap());
+    }
+    std::fs::remove_dir_all(&base).unwrap();
+}
+
+/// With `--force`, a write interrupted between the checkpoint and the run file never leaves the
+/// old run file beside the new checkpoint (before the fix the old one stayed).
+#[test]
+fn forced_runs_never_leave_a_run_file_beside_another_runs_checkpoint() {
+    let base = tmp("unit");
+    let jobs = seeds_jobs(1);
+    run(&Named("ppo", 61_440), &base, &jobs, 1).unwrap();
+    let json = base.join("baseline/seed0.json");
+    // the metrics cannot be written (a directory in their place): the checkpoint is new by then
+    let csv = base.join("baseline/seed0.csv");
+    std::fs::remove_file(&csv).unwrap();
+    std::fs::create_dir(&csv).unwrap();
+    let t = Named("ppo", 30_720);
+    let forced = runner::prepare(&base, Family::Discrete, &jobs, &t, true).unwrap();
+    let opts = runner::Options { jobs: 1, progress: false, load: &fixed_load };
+    assert!(runner::execute(&t, Family::Discrete, &base, &forced.todo, &opts).is_err());
+    let ckpt = std::fs::read_to_string(base.join("baseline/seed0.safetensors")).unwrap();
+    assert!(ckpt.contains("30720"), "{ckpt}");
+    assert!(!json.exists(), "the old run file stayed beside the new checkpoint");
+    std::fs::remove_dir_all(&base).unwrap();
+}
+
+/// Issue 15: a run's budget is part of "already done" (before, `--budget 30720` on a 61 440
+/// directory reported everything done and summarised the old runs).
+#[test]
+fn a_run_of_another_budget_is_not_done() {
+    let dir = tmp("budget");
+    let jobs = seeds_jobs(3);
+    run(&Named("ppo", 61_440), &dir, &jobs, 1).unwrap();
+    let half = Named("ppo", 30_720);
+    let e = runner::prepare(&dir, Family::Discrete, &jobs, &half, false).unwrap_err().to_string();
+    assert!(e.contains("budget of 61440") && e.contains("30720") && e.contains("--force"), "{e}");
+    // one run missing: still refused, nothing trained at the new budget
+    std::fs::remove_file(dir.join("baseline/seed2.json")).unwrap();
+    assert!(runner::prepare(&dir, Family::Discrete, &jobs, &half, false).is_err());
+    // --force retrains the plan, but runs outside it would stay at the old budget: refused
+    let e = runner::prepare(&dir, Family::Discrete, &jobs[..1], &half, true).unwrap_err().to_string();
+    assert!(e.contains("seed1.json") && e.contains("budget"), "{e}");
+    // --force on the whole plan retrains everything at the new budget
+    let forced = runner::prepare(&dir, Family::Discrete, &jobs, &half, true).unwrap();
+    assert_eq!(forced.todo.len(), 3);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 15: two processes starting on one directory collided on the fixed probe file
+/// `.polebench-write-test` (one removed it while the other still wrote it).
+#[test]
+fn concurrent_writability_probes_do_not_collide() {
+    let dir = tmp("probe");
+    std::thread::scope(|s| {
+        for _ in 0..4 {
+            s.spawn(|| {
+                for _ in 0..300 {
+                    runner::check_writable(&dir).unwrap();
+                }
+            });
+        }
+    });
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "a probe was left behind");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 15: a SIGKILL mid-write left `.seed1.safetensors.<pid>.tmp` for ever. The rule: only
+/// run-file temporaries, of a dead PID and a minute old, or an hour old whatever the PID.
+#[test]
+fn stale_temporaries_of_run_files_are_removed_and_nothing_else() {
+    let dir = tmp("stale");
+    std::fs::create_dir_all(&dir).unwrap();
+    let now = std::time::SystemTime::now();
+    let old = now - std::time::Duration::from_secs(120);
+    let ancient = now - std::time::Duration::from_secs(2 * 3600);
+    let dead = 4_000_000; // above Linux's largest pid_max
+    let live = std::process::id();
+    let files = [
+        (format!(".seed1.safetensors.{dead}.tmp"), old, true),
+        (format!(".seed1.json.{dead}.tmp"), now, false),
+        (format!(".seed2.csv.{live}.tmp"), old, false),
+        (format!(".seed3.json.{live}.tmp"), ancient, true),
+        (format!(".summary.json.{dead}.tmp"), ancient, false),
+        (format!(".seed4.txt.{dead}.tmp"), ancient, false),
+        ("seed5.json".to_string(), ancient, false),
+    ];
+    for (name, mtime, _) in &files {
+        std::fs::File::create(dir.join(name)).unwrap().set_modified(*mtime).unwrap();
+    }
+    let mut removed: Vec<String> = runner::remove_stale_temporaries(&dir)
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    removed.sort();
+    let mut expected: Vec<String> = files.iter().filter(|f| f.2).map(|f| f.0.clone()).collect();
+    expected.sort();
+    assert_eq!(removed, expected);
+    for (name, _, gone) in &files {
+        assert_eq!(dir.join(name).exists(), !gone, "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -33,7 +33,8 @@ struct RunArgs {
     /// Continuous family: simulate with the Rust semi-implicit plant or MuJoCo (feature `mujoco`).
     #[arg(long, value_enum, default_value = "rust")]
     engine: Engine,
-    /// Runs trained at once (a local thread pool; results do not depend on it).
+    /// Runs trained at once (a local thread pool; results do not depend on it): 1 to four per
+    /// core.
     #[arg(long, default_value_t = 1)]
     jobs: usize,
     /// Study root; runs go to DIR/<family>/<config>/seed<k>.json.
@@ -47,8 +48,9 @@ struct RunArgs {
     force: bool,
     #[command(flatten)]
     load: super::LoadArgs,
-    /// Environment steps per run (default: the study's 150 000). A study directory never mixes
-    /// budgets: give a smaller one its own --out (as `reproduce --quick` does).
+    /// Environment steps per run (default: the study's 150 000; one batch to 2^30). A study
+    /// directory never mixes budgets: give a smaller one its own --out (as `reproduce --quick`
+    /// does); a directory of another budget is refused (--force retrains it).
     #[arg(long)]
     budget: Option<u64>,
     /// Use a deterministic stand-in that trains NOTHING (for testing the study machinery; every
@@ -67,6 +69,9 @@ struct MergeArgs {
     /// Study root to merge into.
     #[arg(long, default_value = "runs/study")]
     out: PathBuf,
+    /// Overwrite different runs already in --out (by default a merge never does).
+    #[arg(long)]
+    force: bool,
 }
 
 /// The trainer the study runs: PPO (on the chosen engine, with an optional budget override), or
@@ -74,6 +79,10 @@ struct MergeArgs {
 fn trainer_for(a: &RunArgs) -> Result<Box<dyn Trainer>, CliError> {
     if a.synthetic_trainer_not_ppo {
         let budget = a.budget.unwrap_or(trainer::SYNTHETIC_BUDGET);
+        let max = polebench::ppo::config::bounds::BUDGET;
+        if !(1..=max).contains(&budget) {
+            return Err(CliError::Usage(format!("--budget {budget} is outside 1..={max}")));
+        }
         return Ok(Box::new(study::SyntheticTrainer { budget }));
     }
     Ok(Box::new(PpoTrainer::new(a.family, a.engine, a.budget)?))
@@ -108,9 +117,7 @@ fn warn(s: &str) {
 }
 
 fn run_study(a: RunArgs) -> CliResult {
-    if a.jobs == 0 {
-        return Err(CliError::Usage("--jobs must be at least 1".into()));
-    }
+    study::sequence::check_jobs(a.jobs)?;
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
     trainer::check_engine(a.family, a.engine)?;
     let guard = guard(Limit::new(a.load.max_load)?, a.load.ignore_load);
@@ -142,7 +149,7 @@ fn run_study(a: RunArgs) -> CliResult {
 }
 
 fn merge(m: MergeArgs) -> CliResult {
-    let outcome = study::merge(&m.dirs, &m.out, m.family, &say, &warn)?;
+    let outcome = study::merge(&m.dirs, &m.out, m.family, m.force, &say, &warn)?;
     print_summary(&outcome)
 }
 

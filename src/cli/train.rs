@@ -7,6 +7,7 @@
 use super::{CliError, CliResult};
 use polebench::ppo::{self, RunPaths};
 use polebench::robust::training::{self, Trained};
+use polebench::study;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -41,9 +42,27 @@ pub fn run(args: Args) -> CliResult {
     }
     // Like every entry point that trains: refuse on a busy machine unless told otherwise.
     let loadavg = args.load.guard()?;
-    let mut run = training::train(&cfg, args.seed)?;
-    run.run.loadavg = loadavg;
-    let paths = run.write(&args.out)?;
+    // Writability before the work, and a directory this command created removed again if the
+    // run fails (nothing partial is left).
+    let created = !args.out.exists();
+    study::runner::check_writable(&args.out)?;
+    for p in study::runner::remove_stale_temporaries(&args.out) {
+        eprintln!("note: removed {}, left by an interrupted write", p.display());
+    }
+    let trained = training::train(&cfg, args.seed).and_then(|mut run| {
+        run.run.loadavg = loadavg;
+        let paths = run.write(&args.out)?;
+        Ok((run, paths))
+    });
+    let (run, paths) = match trained {
+        Ok(t) => t,
+        Err(e) => {
+            if created {
+                let _ = std::fs::remove_dir(&args.out);
+            }
+            return Err(e.into());
+        }
+    };
     if run.clip_never_engaged {
         eprintln!(
             "warning: clip fraction was 0.000 on every update: the clip never engaged (this is A2C, not PPO)"

@@ -25,7 +25,7 @@ pub struct Request {
     /// is applied over the continuous defaults.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Override the environment-step budget.
+    /// Override the environment-step budget (one batch to 2^30 steps, at most 2^20 updates).
     #[arg(long)]
     pub budget: Option<u64>,
 }

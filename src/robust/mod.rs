@@ -92,7 +92,7 @@ fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -
         }
         Ok(())
     };
-    let prepared = runner::ready(&d, Family::Discrete, jobs, trainer.name(), o.force, &mut guard, o.say)?;
+    let prepared = runner::ready(&d, Family::Discrete, jobs, trainer, o.force, &mut guard, o.say)?;
     if prepared.todo.is_empty() {
         return Ok(0);
     }

@@ -46,10 +46,19 @@ pub struct Prepared {
     pub corrupt: Vec<(PathBuf, String)>,
 }
 
-/// Scan the run files of `jobs`. A valid file written by another trainer is an error (a study
-/// must never mix, say, synthetic and PPO runs, nor silently overwrite finished work) unless
-/// `force`, which recomputes everything.
-pub fn prepare(dir: &Path, family: Family, jobs: &[Job], trainer: &str, force: bool) -> Result<Prepared> {
+/// Scan the run files of `jobs`. A run counts as done only when its file is valid *and* was
+/// written by this trainer at this budget: a valid file of another trainer or budget is an error
+/// (a study never mixes, say, synthetic and PPO runs or two budgets, nor silently overwrites
+/// finished work) unless `force`, which recomputes every planned run. Run files in the family
+/// directory outside `jobs` are checked the same way, even under `force`, because they would
+/// stay and mix with the recomputed ones.
+pub fn prepare(
+    dir: &Path,
+    family: Family,
+    jobs: &[Job],
+    trainer: &dyn Trainer,
+    force: bool,
+) -> Result<Prepared> {
     let mut p = Prepared::default();
     for job in jobs {
         if force {
@@ -58,24 +67,50 @@ pub fn prepare(dir: &Path, family: Family, jobs: &[Job], trainer: &str, force: b
         }
         match existing(dir, family, job) {
             Existing::Missing => p.todo.push(job.clone()),
-            Existing::Valid(r) if r.trainer == trainer => p.done += 1,
-            Existing::Valid(r) => {
-                return Err(Error::invalid(
-                    "output directory",
-                    format!(
-                        "{} was written by trainer `{}`, this study uses `{trainer}`; use another --out, or --force to recompute",
-                        dir.join(job.rel_path()).display(),
-                        r.trainer
-                    ),
-                ))
-            }
+            Existing::Valid(r) => match mismatch(&r, trainer) {
+                None => p.done += 1,
+                Some(why) => return Err(refusal(&dir.join(job.rel_path()), &why, "--force to retrain")),
+            },
             Existing::Corrupt(why) => {
                 p.corrupt.push((dir.join(job.rel_path()), why));
                 p.todo.push(job.clone());
             }
         }
     }
+    let planned: std::collections::BTreeSet<(String, u64)> =
+        jobs.iter().map(|j| (j.config.name.clone(), j.seed)).collect();
+    for (key, (path, bytes)) in super::shard::run_files(dir, family)? {
+        if planned.contains(&key) {
+            continue;
+        }
+        let Ok(r) = serde_json::from_slice::<RunRecord>(&bytes) else { continue };
+        if let Some(why) = mismatch(&r, trainer) {
+            return Err(refusal(
+                &path,
+                &why,
+                "remove it (this study does not plan it, so --force would leave it mixed in)",
+            ));
+        }
+    }
     Ok(p)
+}
+
+/// How a valid run file differs from what `trainer` would write, if it does.
+pub fn mismatch(r: &RunRecord, trainer: &dyn Trainer) -> Option<String> {
+    if r.trainer != trainer.name() {
+        Some(format!("was written by trainer `{}`, this study uses `{}`", r.trainer, trainer.name()))
+    } else if r.budget != trainer.budget() {
+        Some(format!("was trained with a budget of {} steps, this study's is {}", r.budget, trainer.budget()))
+    } else {
+        None
+    }
+}
+
+fn refusal(path: &Path, why: &str, fix: &str) -> Error {
+    Error::invalid(
+        "output directory",
+        format!("{} {why}; a study directory never mixes them: use another --out, or {fix}", path.display()),
+    )
 }
 
 /// [`prepare`], with what it found broken said through `warn`, and `guard` (the load guard)
@@ -84,7 +119,7 @@ pub fn ready(
     dir: &Path,
     family: Family,
     jobs: &[Job],
-    trainer: &str,
+    trainer: &dyn Trainer,
     force: bool,
     guard: &mut dyn FnMut() -> Result<()>,
     warn: &dyn Fn(&str),
@@ -93,18 +128,25 @@ pub fn ready(
     for (path, why) in &prepared.corrupt {
         warn(&format!("warning: {}: {why}; recomputing", path.display()));
     }
+    let configs: std::collections::BTreeSet<&str> = jobs.iter().map(|j| j.config.name.as_str()).collect();
+    for config in configs {
+        for path in remove_stale_temporaries(&dir.join(config)) {
+            warn(&format!("note: removed {}, left by an interrupted write", path.display()));
+        }
+    }
     if !prepared.todo.is_empty() {
         guard()?;
     }
     Ok(prepared)
 }
 
-/// Fail early, with the directory named, if `dir` cannot be created or written.
+/// Fail early, with the directory named, if `dir` cannot be created or written. The probe is
+/// a file of a name no other process picks (`tempfile`: random, created exclusively), so two
+/// processes starting on one directory do not collide on it.
 pub fn check_writable(dir: &Path) -> Result<()> {
-    let probe = dir.join(".polebench-write-test");
     let r = std::fs::create_dir_all(dir)
-        .and_then(|()| std::fs::write(&probe, b"ok"))
-        .and_then(|()| std::fs::remove_file(&probe));
+        .and_then(|()| tempfile::Builder::new().prefix(".polebench-write-test-").tempfile_in(dir))
+        .and_then(|probe| probe.close());
     r.map_err(|e| Error::invalid("output directory", format!("{} is not writable: {e}", dir.display())))
 }
 
@@ -148,9 +190,7 @@ pub fn execute(
             let loadavg = (opts.load)();
             let mut out = trainer.run(family, &job.config, job.seed)?;
             let run_file = dir.join(job.rel_path());
-            for (ext, bytes) in std::mem::take(&mut out.artifacts) {
-                crate::io::write_atomic(&run_file.with_extension(ext), &bytes)?;
-            }
+            let artifacts = std::mem::take(&mut out.artifacts);
             let record = RunRecord {
                 format: super::trainer::RUN_FORMAT,
                 trainer: trainer.name().to_string(),
@@ -173,11 +213,79 @@ pub fn execute(
                     job.rel_path().display()
                 )));
             }
-            crate::io::write_json(&run_file, &record)?;
+            let mut json = serde_json::to_vec_pretty(&record)
+                .map_err(|e| Error::Numerical(format!("cannot serialise a run file: {e}")))?;
+            json.push(b'\n');
+            let artifacts: Vec<(&str, &[u8])> =
+                artifacts.iter().map(|(e, b)| (e.as_str(), b.as_slice())).collect();
+            write_unit(&run_file, &artifacts, &json)?;
             bar.inc(1);
             Ok(())
         })
     });
     bar.finish_and_clear();
     result.map(|()| todo.len())
+}
+
+/// Write one run's files so that a run file never stands beside another run's checkpoint or
+/// metrics: an old run file is removed first, then each artifact (`ext`, bytes) is written
+/// atomically and an old artifact the new run does not have is removed, then the run file
+/// itself. Interrupted anywhere, the directory holds the old run whole, or no run file (the run
+/// counts as not done and is recomputed or merged again).
+pub fn write_unit(json_path: &Path, artifacts: &[(&str, &[u8])], json: &[u8]) -> Result<()> {
+    remove_if_present(json_path)?;
+    for ext in super::shard::ARTIFACTS {
+        let path = json_path.with_extension(ext);
+        match artifacts.iter().find(|(e, _)| *e == ext) {
+            Some((_, bytes)) => crate::io::write_atomic(&path, bytes)?,
+            None => remove_if_present(&path)?,
+        }
+    }
+    crate::io::write_atomic(json_path, json)
+}
+
+fn remove_if_present(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(path, e)),
+        _ => Ok(()),
+    }
+}
+
+/// Remove the temporaries of run files that a killed process left in `dir`, and return them.
+///
+/// The rule: only names of the pattern `crate::io::write_atomic` gives a run file's temporary,
+/// `.seed<k>.<json|safetensors|csv>.<pid>.tmp`, and of those only one last modified at least
+/// [`STALE_AFTER_DEAD`] ago whose `<pid>` is not a live process on this host, or one last
+/// modified at least [`STALE_AFTER`] ago whatever its PID (on a shared filesystem the writer may
+/// be another host's; one atomic write takes seconds, not minutes).
+pub fn remove_stale_temporaries(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
+    let mut removed = Vec::new();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = temporary_pid(&name) else { continue };
+        let Ok(age) = e.metadata().and_then(|m| m.modified()).map(|t| t.elapsed().unwrap_or_default()) else {
+            continue;
+        };
+        let dead = !Path::new("/proc").join(pid.to_string()).exists();
+        if (age >= STALE_AFTER || (dead && age >= STALE_AFTER_DEAD)) && std::fs::remove_file(e.path()).is_ok()
+        {
+            removed.push(e.path());
+        }
+    }
+    removed
+}
+
+/// Age after which a run file's temporary is removed whatever its PID.
+pub const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(3600);
+/// Age after which a run file's temporary whose PID is not alive here is removed.
+pub const STALE_AFTER_DEAD: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// The PID in a run file's temporary name `.seed<k>.<ext>.<pid>.tmp`, if it is one.
+fn temporary_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix(".seed")?.strip_suffix(".tmp")?;
+    let (seed, rest) = rest.split_once('.')?;
+    let (ext, pid) = rest.split_once('.')?;
+    let known = ext == "json" || super::shard::ARTIFACTS.contains(&ext);
+    (seed.parse::<u64>().is_ok() && known).then(|| pid.parse().ok()).flatten()
 }

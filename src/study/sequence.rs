@@ -58,16 +58,14 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<Outcome> {
             "is the robust study: run it with polebench::robust::run",
         ));
     }
-    if o.jobs == 0 {
-        return Err(Error::invalid("--jobs", "must be at least 1"));
-    }
+    check_jobs(o.jobs)?;
     let dir = o.root.join(o.family.as_str());
     let mut jobs = plan(o.family, o.mode);
     if let Some(s) = o.shard {
         jobs = shard::select(&jobs, s);
     }
     let mut guard = || (o.before_training)();
-    let prepared = runner::ready(&dir, o.family, &jobs, trainer.name(), o.force, &mut guard, o.warn)?;
+    let prepared = runner::ready(&dir, o.family, &jobs, trainer, o.force, &mut guard, o.warn)?;
     runner::check_writable(&dir)?;
     let shard_note = o.shard.map(|s| format!(" (shard {}/{})", s.index, s.count)).unwrap_or_default();
     (o.say)(&format!(
@@ -96,12 +94,35 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<Outcome> {
     Ok(Outcome { dir, trained, summary: Some(summary) })
 }
 
-/// Copy the runs of every shard root in `shards` into the study root `root` and summarise.
-pub fn merge(shards: &[PathBuf], root: &Path, family: Family, say: Say, warn: Say) -> Result<Outcome> {
+/// The most worker threads a study runs at once: four per core this process may use. More
+/// only queue on the same cores (and each holds a run's buffers).
+pub fn max_jobs() -> usize {
+    4 * std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+}
+
+/// `--jobs` within 1 ..= [`max_jobs`].
+pub fn check_jobs(jobs: usize) -> Result<()> {
+    let max = max_jobs();
+    if (1..=max).contains(&jobs) {
+        Ok(())
+    } else {
+        Err(Error::invalid("--jobs", format!("{jobs} is outside 1..={max} (four per core of this machine)")))
+    }
+}
+
+/// Copy the runs of every shard root in `shards` into the study root `root` and summarise. A
+/// different run already in `root` is overwritten only when `force`.
+pub fn merge(
+    shards: &[PathBuf],
+    root: &Path,
+    family: Family,
+    force: bool,
+    say: Say,
+    warn: Say,
+) -> Result<Outcome> {
     let dir = root.join(family.as_str());
-    runner::check_writable(&dir)?;
     let dirs: Vec<PathBuf> = shards.iter().map(|d| d.join(family.as_str())).collect();
-    let n = shard::merge(&dirs, &dir, family)?;
+    let n = shard::merge(&dirs, &dir, family, force)?;
     say(&format!("merged {n} runs from {} directories into {}", dirs.len(), dir.display()));
     let summary = summarise(&dir, family, warn)?;
     Ok(Outcome { dir, trained: 0, summary: Some(summary) })

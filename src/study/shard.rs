@@ -63,12 +63,105 @@ pub fn run_files(dir: &Path, family: Family) -> Result<RunFiles> {
     Ok(out)
 }
 
-/// Copy the run files of every shard directory (each a family directory) into `out`. Every
-/// file must be a valid run; the same run present in two shards must be byte-identical.
-/// Returns the number of runs merged.
-pub fn merge(shards: &[PathBuf], out: &Path, family: Family) -> Result<usize> {
+/// One run's files: the run file's bytes and its artifacts' (extension → bytes), as found.
+#[derive(Clone, Debug, PartialEq)]
+struct RunUnit {
+    json: Vec<u8>,
+    artifacts: BTreeMap<String, Vec<u8>>,
+}
+
+/// The artifacts that may stand beside a run file `<config>/seed<k>.json`.
+pub const ARTIFACTS: [&str; 2] = ["safetensors", "csv"];
+
+fn read_unit(json_path: &Path, json: Vec<u8>) -> Result<RunUnit> {
+    let mut artifacts = BTreeMap::new();
+    for ext in ARTIFACTS {
+        let p = json_path.with_extension(ext);
+        match std::fs::read(&p) {
+            Ok(b) => {
+                artifacts.insert(ext.to_string(), b);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(Error::io(&p, e)),
+        }
+    }
+    Ok(RunUnit { json, artifacts })
+}
+
+/// Copy the runs of every shard directory (each a family directory) into `out`: each run file
+/// with its checkpoint and metrics. Every run must be valid, all of one trainer and one budget;
+/// the same run present in two shards must be byte-identical in every file. A different run
+/// already in `out` is never overwritten unless `force`, and nothing is written before every
+/// run has been checked. Returns the number of runs merged.
+pub fn merge(shards: &[PathBuf], out: &Path, family: Family, force: bool) -> Result<usize> {
+    let all = collect(shards, family)?;
+    let (trainer, budget) = one_kind(all.values().map(|(p, r, _)| (p.as_path(), r)))?;
+    // what is already in `out`: the same run is skipped, a different one is a conflict
+    let mut todo = Vec::new();
+    for ((config, seed), (_, _, unit)) in &all {
+        let target = out.join(run_path(config, *seed));
+        let existing = match std::fs::read(&target) {
+            Ok(b) => Some(read_unit(&target, b)?),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => return Err(Error::io(&target, e)),
+        };
+        match existing {
+            Some(e) if &e == unit => {}
+            Some(e) if !force && !completes(&e, unit) => {
+                return Err(Error::invalid(
+                    "merge",
+                    format!(
+                        "{} already holds a different run (or different checkpoint or metrics); pass --force to overwrite it",
+                        target.display()
+                    ),
+                ))
+            }
+            _ => todo.push((target, unit)),
+        }
+    }
+    // runs in `out` that the merge does not replace must be of the same trainer and budget
+    let replaced: std::collections::BTreeSet<_> = all.keys().collect();
+    for (key, (path, bytes)) in if all.is_empty() { RunFiles::new() } else { run_files(out, family)? } {
+        if replaced.contains(&key) {
+            continue;
+        }
+        if let Ok(r) = serde_json::from_slice::<RunRecord>(&bytes) {
+            if (r.trainer.as_str(), r.budget) != (trainer.as_str(), budget) {
+                return Err(Error::invalid(
+                    "merge",
+                    format!(
+                        "{} is a run of trainer `{}` at budget {}, the merged runs are `{trainer}` at {budget}: a study directory never mixes them (merge into another --out)",
+                        path.display(),
+                        r.trainer,
+                        r.budget
+                    ),
+                ));
+            }
+        }
+    }
+    if !todo.is_empty() {
+        super::runner::check_writable(out)?;
+    }
+    for (target, unit) in todo {
+        let artifacts: Vec<(&str, &[u8])> =
+            unit.artifacts.iter().map(|(e, b)| (e.as_str(), b.as_slice())).collect();
+        super::runner::write_unit(&target, &artifacts, &unit.json)?;
+    }
+    Ok(all.len())
+}
+
+/// `existing` is `unit` with some artifacts missing (a copy interrupted before): completing it
+/// overwrites nothing.
+fn completes(existing: &RunUnit, unit: &RunUnit) -> bool {
+    existing.json == unit.json && existing.artifacts.iter().all(|(ext, b)| unit.artifacts.get(ext) == Some(b))
+}
+
+type Collected = BTreeMap<(String, u64), (PathBuf, RunRecord, RunUnit)>;
+
+/// Every valid run of the shard directories with its files; the same run twice must agree.
+fn collect(shards: &[PathBuf], family: Family) -> Result<Collected> {
     let specs: BTreeMap<String, _> = all_configs(family).into_iter().map(|c| (c.name.clone(), c)).collect();
-    let mut all = RunFiles::new();
+    let mut all = Collected::new();
     for dir in shards {
         if !dir.is_dir() {
             return Err(Error::invalid("merge input", format!("{} is not a directory", dir.display())));
@@ -81,12 +174,13 @@ pub fn merge(shards: &[PathBuf], out: &Path, family: Family) -> Result<usize> {
             record
                 .check(family, &specs[&key.0], key.1)
                 .map_err(|why| Error::Corrupt { path: path.clone(), detail: why })?;
-            if let Some((first, prev)) = all.get(&key) {
-                if prev != &bytes {
+            let unit = read_unit(&path, bytes)?;
+            if let Some((first, _, prev)) = all.get(&key) {
+                if prev != &unit {
                     return Err(Error::invalid(
                         "merge input",
                         format!(
-                            "{} and {} are the same run with different contents",
+                            "{} and {} are the same run with different contents (run file, checkpoint or metrics)",
                             first.display(),
                             path.display()
                         ),
@@ -94,16 +188,32 @@ pub fn merge(shards: &[PathBuf], out: &Path, family: Family) -> Result<usize> {
                 }
                 continue;
             }
-            all.insert(key, (path, bytes));
+            all.insert(key, (path, record, unit));
         }
     }
-    for ((config, seed), (_, bytes)) in &all {
-        let target = out.join(run_path(config, *seed));
-        if std::fs::read(&target).ok().as_deref() != Some(bytes.as_slice()) {
-            crate::io::write_atomic(&target, bytes)?;
+    Ok(all)
+}
+
+/// The one (trainer, budget) of all runs, or an error naming two that differ.
+fn one_kind<'a>(mut runs: impl Iterator<Item = (&'a Path, &'a RunRecord)>) -> Result<(String, u64)> {
+    let Some((first_path, first)) = runs.next() else { return Ok((String::new(), 0)) };
+    for (path, r) in runs {
+        if (&r.trainer, r.budget) != (&first.trainer, first.budget) {
+            return Err(Error::invalid(
+                "merge input",
+                format!(
+                    "{} is trainer `{}` at budget {} but {} is `{}` at {}: shards of one study share both",
+                    first_path.display(),
+                    first.trainer,
+                    first.budget,
+                    path.display(),
+                    r.trainer,
+                    r.budget
+                ),
+            ));
         }
     }
-    Ok(all.len())
+    Ok((first.trainer.clone(), first.budget))
 }
 
 #[cfg(test)]
