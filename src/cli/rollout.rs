@@ -1,7 +1,7 @@
 //! `polebench rollout --state x,xd,th,thd --actions 0,1,… [--integrator …] [--json]`.
 
-use super::{CliError, CliResult};
-use polebench::plant::{rollout, Integrator, Params, State};
+use super::CliResult;
+use polebench::plant::{rollout, text, Integrator, Params};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -19,44 +19,9 @@ pub struct Args {
     json: bool,
 }
 
-fn parse_state(text: &str) -> Result<State, CliError> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != 4 {
-        return Err(CliError::Usage(format!(
-            "--state needs 4 comma-separated values (x,xd,th,thd), got {} in '{text}'",
-            parts.len()
-        )));
-    }
-    let mut s = [0.0; 4];
-    for (slot, part) in s.iter_mut().zip(&parts) {
-        let v: f64 =
-            part.parse().map_err(|_| CliError::Usage(format!("--state value '{part}' is not a number")))?;
-        if !v.is_finite() {
-            return Err(CliError::Usage(format!("--state value '{part}' is not finite")));
-        }
-        *slot = v;
-    }
-    Ok(s)
-}
-
-fn parse_actions(text: &str) -> Result<Vec<u8>, CliError> {
-    if text.trim().is_empty() {
-        return Err(CliError::Usage("--actions is empty: give at least one action (0 or 1)".into()));
-    }
-    text.split(',')
-        .map(str::trim)
-        .enumerate()
-        .map(|(i, a)| match a {
-            "0" => Ok(0),
-            "1" => Ok(1),
-            other => Err(CliError::Usage(format!("--actions entry {i} is '{other}' (expected 0 or 1)"))),
-        })
-        .collect()
-}
-
 pub fn run(args: Args) -> CliResult {
-    let s0 = parse_state(&args.state)?;
-    let actions = parse_actions(&args.actions)?;
+    let s0 = text::parse_state(&args.state)?;
+    let actions = text::parse_actions(&args.actions)?;
     let integrator: Integrator = args.integrator.parse()?;
     let steps = rollout(&Params::default(), integrator, s0, &actions);
     if args.json {

@@ -10,6 +10,7 @@ pub mod batch;
 pub mod engine;
 pub mod env;
 pub mod reference;
+pub mod text;
 
 pub use env::{Env, InitDist, Step};
 
