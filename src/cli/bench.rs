@@ -8,14 +8,14 @@ pub struct Args {
     /// What to measure.
     #[arg(value_enum, default_value = "env")]
     what: What,
-    /// Seconds to run each measurement.
-    #[arg(long, default_value_t = 2.0)]
+    /// Seconds to run each measurement (at most 600).
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     seconds: f64,
     /// Print as JSON.
     #[arg(long)]
     json: bool,
-    /// `bench ppo`: number of full training runs (seeds 0, 1, …) to time.
-    #[arg(long, default_value_t = 1)]
+    /// `bench ppo`: number of full training runs (seeds 0, 1, …) to time (1 to 100).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     runs: u64,
 }
 
@@ -29,8 +29,8 @@ enum What {
 }
 
 pub fn run(args: Args) -> CliResult {
-    if !(args.seconds.is_finite() && args.seconds > 0.0) {
-        return Err(super::CliError::Usage(format!("--seconds must be positive, got {}", args.seconds)));
+    if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 600.0) {
+        return Err(super::CliError::Usage(format!("--seconds must be in (0, 600], got {}", args.seconds)));
     }
     let load = bench::load_average();
     match args.what {

@@ -14,7 +14,7 @@ pub struct Args {
     /// Run directory: checkpoints are read from DIR/study/discrete/baseline, results written to DIR.
     #[arg(long, default_value = "runs")]
     runs: PathBuf,
-    /// Seeds to compare: a list and/or ranges, e.g. `0-15` or `0,2,5-7`.
+    /// Seeds to compare: a list and/or ranges, e.g. `0-15` or `0,2,5-7` (at most 256 seeds).
     #[arg(long, default_value = "0-15")]
     seeds: String,
     /// Points per axis of the region-of-attraction grid over [−5, 5]² (odd keeps 0 on the grid).
@@ -24,6 +24,9 @@ pub struct Args {
     #[arg(long)]
     json: bool,
 }
+
+/// The most seeds one comparison loads.
+const MAX_SEEDS: u64 = 256;
 
 /// Parse `0-15`, `3`, `0,2,5-7` into seeds in the order written, without repeats.
 pub fn parse_seeds(text: &str) -> Result<Vec<u64>, CliError> {
@@ -41,8 +44,10 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, CliError> {
                 (v, v)
             }
         };
-        if a > b || b - a >= 10_000 {
-            return Err(bad(part));
+        if a > b || b - a >= MAX_SEEDS || seeds.len() as u64 + (b - a) >= MAX_SEEDS {
+            return Err(CliError::Usage(format!(
+                "--seeds: '{part}' is not a range a-b with a ≤ b, or makes more than {MAX_SEEDS} seeds"
+            )));
         }
         for s in a..=b {
             if !seeds.contains(&s) {

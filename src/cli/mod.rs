@@ -54,7 +54,7 @@ pub type CliResult = Result<(), CliError>;
 #[derive(clap::Args, Clone, Copy, Debug)]
 pub struct LoadArgs {
     /// Refuse to start above this 1-minute load average (default: half the cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_load: Option<f64>,
     /// Start whatever the load.
     #[arg(long)]

@@ -28,8 +28,8 @@ pub struct Args {
     /// Added to the initial ẋ, m/s.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     x_dot0: f64,
-    /// Episode length cap.
-    #[arg(long, default_value_t = 500)]
+    /// Episode length cap (1 to 10 000; CartPole-v1's is 500).
+    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     steps: u32,
     /// Seed of the initial-state draw (ignored with --zero-init).
     #[arg(long, default_value_t = 0)]

@@ -231,8 +231,8 @@ fn run_command(
 }
 
 pub fn run(a: Args) -> CliResult {
-    if a.jobs == Some(0) {
-        return Err(CliError::Usage("--jobs must be at least 1".into()));
+    if let Some(j) = a.jobs {
+        polebench::study::sequence::check_jobs(j)?;
     }
     let runs = a.runs.clone().unwrap_or_else(|| PathBuf::from(if a.quick { "runs/quick" } else { "runs" }));
     if runs.exists() && !runs.is_dir() {

@@ -32,7 +32,7 @@ pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, Policy)>> {
             "{} of {} checkpoints missing: {} (train them with `polebench study`, or choose seeds with --seeds)",
             missing.len(),
             seeds.len(),
-            missing.join(", ")
+            if missing.len() <= 8 { missing.join(", ") } else { format!("{}, … and {} more", missing[..8].join(", "), missing.len() - 8) }
         );
         return Err(Error::io(dir, std::io::Error::new(std::io::ErrorKind::NotFound, detail)));
     }
