@@ -343,6 +343,49 @@ mod tests {
         safetensors::tensor::serialize(views, Some(info)).unwrap()
     }
 
+    /// Issue 15: a 1 KB file declaring `hidden = [4096, 4096]` with no such tensors kept
+    /// `render` busy building (orthogonally initialising) the declared networks. Now the shapes
+    /// are checked first; each crafted file must be refused well within the hang limit.
+    #[test]
+    fn declared_shapes_are_checked_before_any_network_is_built() {
+        let p = small_policy();
+        let declare = |hidden: Vec<usize>| {
+            move |m: &mut Meta| {
+                m.actor_sizes = [&[4][..], &hidden, &[2]].concat();
+                m.critic_sizes = [&[4][..], &hidden, &[1]].concat();
+                m.config.hidden = hidden.clone();
+            }
+        };
+        let no_tensors = |edit: &dyn Fn(&mut Meta)| {
+            let real = with_meta(&p, |_| {});
+            let (_, header) = SafeTensors::read_metadata(&real).unwrap();
+            let mut meta: Meta =
+                serde_json::from_str(&header.metadata().as_ref().unwrap()[META_KEY]).unwrap();
+            edit(&mut meta);
+            let info: HashMap<String, String> =
+                [(META_KEY.to_string(), serde_json::to_string(&meta).unwrap())].into();
+            safetensors::tensor::serialize(Vec::<(String, TensorView)>::new(), Some(info)).unwrap()
+        };
+        let cases = [
+            (no_tensors(&declare(vec![4096, 4096])), "hidden"),
+            (no_tensors(&declare(vec![1024, 1024])), "0 tensors"),
+            (with_meta(&p, declare(vec![1024, 1024])), "actor.0.weight"),
+            (with_meta(&p, declare(vec![1024; 8])), "tensors"),
+        ];
+        assert!(cases[0].0.len() < 2048, "the crafted file is small: {} bytes", cases[0].0.len());
+        for (bytes, needle) in cases {
+            let (tx, rx) = std::sync::mpsc::channel();
+            std::thread::spawn(move || {
+                let _ = tx.send(
+                    policy_from_bytes(&bytes, Path::new("crafted")).map(|_| ()).map_err(|e| e.to_string()),
+                );
+            });
+            let r = rx.recv_timeout(std::time::Duration::from_secs(30)).expect("still loading after 30 s");
+            let e = r.expect_err("a crafted checkpoint was accepted");
+            assert!(e.contains(needle) && e.len() < 300, "expected '{needle}' in: {e}");
+        }
+    }
+
     #[test]
     fn mismatched_metadata_is_named_in_the_error() {
         let p = small_policy();

@@ -396,7 +396,7 @@ impl Config {
             ));
         }
         within("minibatches", self.minibatches as u128, 1, batch)?;
-        if batch % self.minibatches as u128 != 0 {
+        if !batch.is_multiple_of(self.minibatches as u128) {
             return Err(bad(
                 "minibatches",
                 format!("{} does not divide the batch of {batch}", self.minibatches),

@@ -1,0 +1,314 @@
+//! The probe suite: bad inputs through the real binary, as a hostile new user types them. Each
+//! probe runs in a fresh directory (its working directory too, so a default output path would
+//! land there) holding only the files the probe plants, and must end with the exit code it
+//! names (2 for usage, 1 otherwise), one line `error: …` that contains what is wrong, no panic,
+//! within the hang limit, and that directory byte-for-byte as it was.
+//!
+//! Commands covered here: train, study, study merge, rollout, render, bench, verify.
+
+use polebench::study::plan::{plan, Mode};
+use polebench::study::{runner, Family, SyntheticTrainer};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A probe that has not exited by then is a hang (a probe's refusal takes milliseconds).
+const HANG: Duration = Duration::from_secs(60);
+
+struct Probe {
+    args: Vec<String>,
+    code: i32,
+    /// Must appear in the one-line message.
+    needle: &'static str,
+    setup: fn(&Path),
+}
+
+/// `args` with `{d}` standing for the probe's directory.
+fn probe(args: &str, code: i32, needle: &'static str, setup: fn(&Path)) -> Probe {
+    Probe { args: args.split(' ').filter(|a| !a.is_empty()).map(String::from).collect(), code, needle, setup }
+}
+
+fn none(_: &Path) {}
+
+fn write(d: &Path, name: &str, bytes: &[u8]) {
+    let p = d.join(name);
+    std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+    std::fs::write(p, bytes).unwrap();
+}
+
+/// Synthetic runs of the A/A plan at `budget` under `root` (a study root).
+fn synthetic_study(root: &Path, budget: u64, seeds: usize) {
+    let dir = root.join("discrete");
+    let jobs: Vec<_> = plan(Family::Discrete, Mode::Aa).into_iter().take(seeds).collect();
+    let t = SyntheticTrainer { budget };
+    let prepared = runner::prepare(&dir, Family::Discrete, &jobs, &t, false).unwrap();
+    let opts = runner::Options { jobs: 1, progress: false, load: &|| None };
+    runner::execute(&t, Family::Discrete, &dir, &prepared.todo, &opts).unwrap();
+}
+
+/// A checkpoint whose metadata declares `hidden` (layer sizes to match) and that holds the
+/// tensors of a small network, or none at all.
+fn crafted_checkpoint(hidden: &[usize], with_tensors: bool) -> Vec<u8> {
+    use safetensors::tensor::{SafeTensors, TensorView};
+    let cfg = polebench::ppo::Config { hidden: vec![8, 8], ..Default::default() };
+    let real = polebench::ppo::checkpoint_bytes(&polebench::ppo::Policy::init(&cfg, 0)).unwrap();
+    let (_, header) = SafeTensors::read_metadata(&real).unwrap();
+    let mut meta: serde_json::Value =
+        serde_json::from_str(&header.metadata().as_ref().unwrap()["polebench"]).unwrap();
+    meta["config"]["hidden"] = serde_json::json!(hidden);
+    let mut sizes = vec![4];
+    sizes.extend(hidden);
+    meta["actor_sizes"] = serde_json::json!([sizes.clone(), vec![2]].concat());
+    meta["critic_sizes"] = serde_json::json!([sizes, vec![1]].concat());
+    let info: std::collections::HashMap<String, String> =
+        [("polebench".to_string(), meta.to_string())].into();
+    let st = SafeTensors::deserialize(&real).unwrap();
+    let views: Vec<(String, TensorView)> = if with_tensors {
+        st.tensors()
+            .into_iter()
+            .map(|(n, t)| (n, TensorView::new(t.dtype(), t.shape().to_vec(), t.data()).unwrap()))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    safetensors::tensor::serialize(views, Some(info)).unwrap()
+}
+
+fn probes() -> Vec<Probe> {
+    vec![
+        // ---- train: every bound of the config file, the flags, the output directory
+        probe("train --config {d}/c.toml", 2, "'window'", |d| {
+            write(d, "c.toml", b"window = 18446744073709551615\n")
+        }),
+        probe("train --config {d}/c.toml", 2, "'window'", |d| write(d, "c.toml", b"window = 100000000000\n")),
+        probe("train --config {d}/c.toml", 2, "'eval_episodes'", |d| {
+            write(d, "c.toml", b"eval_episodes = 100000000\n")
+        }),
+        probe("train --config {d}/c.toml", 2, "'num_envs'", |d| {
+            write(d, "c.toml", b"num_envs = 4096\nnum_steps = 65536\n")
+        }),
+        probe("train --config {d}/c.toml", 2, "'hidden'", |d| write(d, "c.toml", b"hidden = [4096, 4096]\n")),
+        probe("train --config {d}/c.toml", 2, "'max_episode_steps'", |d| {
+            write(d, "c.toml", b"max_episode_steps = 4294967295\n")
+        }),
+        probe("train --config {d}/c.toml", 2, "'epochs'", |d| write(d, "c.toml", b"epochs = 100000000\n")),
+        probe("train --config {d}/c.toml", 2, "lrr", |d| write(d, "c.toml", b"lrr = 1e-3\n")),
+        probe("train --config {d}/c.toml", 2, "c.toml", |d| write(d, "c.toml", b"lr = \n")),
+        probe("train --config {d}/missing.toml", 2, "missing.toml", none),
+        probe("train --budget 1099511627776", 2, "'budget'", none),
+        probe("train --budget 5", 2, "'budget'", none),
+        probe("train --seed x", 2, "--seed", none),
+        probe("train --config", 2, "--config", none),
+        probe("train --family bogus", 2, "bogus", none),
+        probe("train --engine mujoco", 2, "--engine", none),
+        probe("train --family continuous --init-log-std nan", 2, "init_log_std", none),
+        probe("train --ignore-load --out {d}/afile", 2, "not writable", |d| write(d, "afile", b"x")),
+        probe("train --ignore-load --out {d}/o", 2, "already exists", |d| write(d, "o/seed0.json", b"{}")),
+        probe("train --ignore-load --max-load -1", 2, "--max-load", none),
+        // ---- study
+        probe("study --jobs 0", 2, "--jobs", none),
+        probe("study --jobs 100000", 2, "--jobs", none),
+        probe("study --shard 5/2", 2, "--shard", none),
+        probe("study --shard abc", 2, "--shard", none),
+        probe("study --budget 5", 2, "'budget'", none),
+        probe("study --budget 1099511627776 --synthetic-trainer-not-ppo", 2, "--budget", none),
+        probe("study --mode robust --shard 0/2", 2, "robust", none),
+        probe("study --family discrete --engine mujoco", 2, "mujoco", none),
+        probe("study --mode nonsense", 2, "nonsense", none),
+        probe(
+            "study --synthetic-trainer-not-ppo --ignore-load --mode aa --out {d}/afile",
+            2,
+            "not writable",
+            |d| write(d, "afile", b"x"),
+        ),
+        probe(
+            "study --synthetic-trainer-not-ppo --ignore-load --mode aa --budget 30720 --out {d}/st",
+            2,
+            "budget of 61440",
+            |d| synthetic_study(&d.join("st"), 61_440, 3),
+        ),
+        probe("study --ignore-load --mode aa --budget 1024 --out {d}/st", 2, "SYNTHETIC-NOT-PPO", |d| {
+            synthetic_study(&d.join("st"), 150_000, 2)
+        }),
+        // ---- study merge
+        probe("study merge", 2, "<DIRS>", none),
+        probe("study merge {d}/nonexistent --out {d}/m", 2, "not a directory", none),
+        probe("study merge {d}/s --out {d}/m", 1, "seed0.json", |d| {
+            synthetic_study(&d.join("s"), 150_000, 1);
+            write(d, "s/discrete/baseline/seed0.json", b"{");
+        }),
+        probe("study merge {d}/a {d}/b --out {d}/m", 2, "different contents", |d| {
+            synthetic_study(&d.join("a"), 150_000, 1);
+            synthetic_study(&d.join("b"), 150_000, 1);
+            let p = d.join("b/discrete/baseline/seed0.json");
+            let text = std::fs::read_to_string(&p).unwrap().replace("\"wall_s\": 0.0", "\"wall_s\": 2.0");
+            std::fs::write(p, text).unwrap();
+        }),
+        probe("study merge {d}/a --out {d}/m", 2, "--force", |d| {
+            synthetic_study(&d.join("a"), 150_000, 1);
+            synthetic_study(&d.join("m"), 61_440, 1);
+        }),
+        probe("study merge {d}/a {d}/b --out {d}/m", 2, "budget", |d| {
+            synthetic_study(&d.join("a"), 150_000, 1);
+            synthetic_study(&d.join("b"), 61_440, 2);
+            std::fs::remove_file(d.join("b/discrete/baseline/seed0.json")).unwrap();
+        }),
+        probe("study merge {d}/a --out {d}/m --family bogus", 2, "bogus", none),
+        // ---- rollout
+        probe("rollout --state 1,2,3 --actions 0", 2, "--state", none),
+        probe("rollout --state a,b,c,d --actions 0", 2, "not a number", none),
+        probe("rollout --state nan,0,0,0 --actions 0", 2, "not finite", none),
+        probe("rollout --state 0,0,0,1e999 --actions 0", 2, "not finite", none),
+        probe("rollout --state 0,0,0,0 --actions 0,2", 2, "--actions", none),
+        probe("rollout --state 0,0,0,0 --actions ,", 2, "--actions", none),
+        probe("rollout --state 0,0,0,0 --actions 0 --integrator rk9", 2, "rk9", none),
+        probe("rollout --state 0,0,0,0", 2, "--actions", none),
+        // ---- render
+        probe("render --controller lqr --steps 4294967295 -o {d}/x.gif", 2, "--steps", none),
+        probe("render --controller lqr --steps 0 -o {d}/x.gif", 2, "--steps", none),
+        probe("render --controller nope -o {d}/x.svg", 2, "nope", none),
+        probe("render --controller lqr -o {d}/x.bmp", 2, "x.bmp", none),
+        probe("render --controller lqr --theta-dot0 nan -o {d}/x.svg", 2, "--theta-dot0", none),
+        probe("render --controller lqr", 2, "--out", none),
+        probe("render --controller ppo --ckpt {d}/c.safetensors -o {d}/x.svg", 1, "c.safetensors", |d| {
+            write(d, "c.safetensors", &crafted_checkpoint(&[4096, 4096], false))
+        }),
+        probe("render --controller ppo --ckpt {d}/c.safetensors -o {d}/x.svg", 1, "tensors", |d| {
+            write(d, "c.safetensors", &crafted_checkpoint(&[1024, 1024], false))
+        }),
+        probe("render --controller ppo --ckpt {d}/c.safetensors -o {d}/x.svg", 1, "actor.0.weight", |d| {
+            write(d, "c.safetensors", &crafted_checkpoint(&[1024, 1024], true))
+        }),
+        probe(
+            "render --controller ppo --ckpt {d}/c.safetensors -o {d}/x.svg",
+            1,
+            "not a valid safetensors",
+            |d| write(d, "c.safetensors", b"\xff\xff\xff\xff\xff\xff\xff\x7fnot a checkpoint"),
+        ),
+        probe(
+            "render --controller ppo --ckpt {d}/missing.safetensors -o {d}/x.svg",
+            1,
+            "missing.safetensors",
+            none,
+        ),
+        // ---- bench
+        probe("bench env --seconds 1e18", 2, "--seconds", none),
+        probe("bench env --seconds -1", 2, "--seconds", none),
+        probe("bench env --seconds nan", 2, "--seconds", none),
+        probe("bench ppo --runs 0", 2, "--runs", none),
+        probe("bench ppo --runs 1000000", 2, "--runs", none),
+        probe("bench bogus", 2, "bogus", none),
+        // ---- verify
+        probe("verify bogus", 2, "bogus", none),
+        probe("verify env --nonsense", 2, "--nonsense", none),
+    ]
+}
+
+/// Every file and directory under `d` with its bytes (None for a directory).
+fn snapshot(d: &Path) -> BTreeMap<PathBuf, Option<Vec<u8>>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![d.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.insert(p.clone(), None);
+                stack.push(p);
+            } else {
+                out.insert(p.clone(), Some(std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out
+}
+
+/// The binary under test: this build's, or `POLEBENCH_PROBE_BIN` (to run the suite against
+/// an older build and see which probes it fails).
+fn binary() -> PathBuf {
+    std::env::var_os("POLEBENCH_PROBE_BIN")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| env!("CARGO_BIN_EXE_polebench").into())
+}
+
+/// Run one probe; `Err` says how it failed.
+fn run(p: &Probe) -> Result<(), String> {
+    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let d = dir.path();
+    (p.setup)(d);
+    let before = snapshot(d);
+    let args: Vec<String> = p.args.iter().map(|a| a.replace("{d}", &d.display().to_string())).collect();
+    let mut child = Command::new(binary())
+        .args(&args)
+        .current_dir(d)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| e.to_string())?;
+    let t0 = Instant::now();
+    while child.try_wait().map_err(|e| e.to_string())?.is_none() {
+        if t0.elapsed() > HANG {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("still running after {} s (killed)", HANG.as_secs()));
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    let err = String::from_utf8_lossy(&out.stderr);
+    let code = out.status.code().unwrap_or(-1);
+    let mut wrong = Vec::new();
+    if err.contains("panicked") || code == 101 {
+        wrong.push("panicked".to_string());
+    }
+    if code != p.code {
+        wrong.push(format!("exit {code}, expected {}", p.code));
+    }
+    if err.lines().count() != 1 || !err.starts_with("error: ") || !err.contains(p.needle) {
+        wrong.push(format!("expected one line `error: …{}…`", p.needle));
+    }
+    let after = snapshot(d);
+    if after != before {
+        let changed: Vec<String> = before
+            .keys()
+            .chain(after.keys())
+            .filter(|k| before.get(*k) != after.get(*k))
+            .map(|k| k.strip_prefix(d).unwrap_or(k).display().to_string())
+            .collect();
+        wrong.push(format!("changed the directory: {changed:?}"));
+    }
+    if wrong.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("{}; stderr: {}", wrong.join("; "), err.trim_end()))
+    }
+}
+
+#[test]
+fn bad_inputs_get_one_line_the_right_exit_code_and_change_nothing() {
+    let probes = probes();
+    assert!(probes.len() >= 40, "{} probes", probes.len());
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let failures = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..4 {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                let Some(p) = probes.get(i) else { break };
+                if let Err(why) = run(p) {
+                    failures.lock().unwrap().push(format!("polebench {}: {why}", p.args.join(" ")));
+                }
+            });
+        }
+    });
+    let failures = failures.into_inner().unwrap();
+    println!("{} probes, {} failed", probes.len(), failures.len());
+    assert!(
+        failures.is_empty(),
+        "{} of {} probes failed:\n{}",
+        failures.len(),
+        probes.len(),
+        failures.join("\n")
+    );
+}
