@@ -364,9 +364,10 @@ fn a_run_of_another_budget_is_not_done() {
 fn concurrent_writability_probes_do_not_collide() {
     let dir = tmp("probe");
     std::thread::scope(|s| {
-        for _ in 0..4 {
+        // 8 × 1000: the fixed name failed 35–61 of these 8000 probes here before the fix
+        for _ in 0..8 {
             s.spawn(|| {
-                for _ in 0..300 {
+                for _ in 0..1000 {
                     runner::check_writable(&dir).unwrap();
                 }
             });

@@ -21,8 +21,9 @@ pub struct Request {
     /// Continuous family: initial log σ (default −1).
     #[arg(long, allow_negative_numbers = true)]
     pub init_log_std: Option<f64>,
-    /// TOML file overriding any config key (unknown keys are an error); a continuous run's file
-    /// is applied over the continuous defaults.
+    /// TOML file overriding any config key (unknown keys are an error; every size and count has
+    /// a bound, tabled in src/ppo/config.rs); a continuous run's file is applied over the
+    /// continuous defaults.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Override the environment-step budget (one batch to 2^30 steps, at most 2^20 updates).
