@@ -2,8 +2,9 @@
 //! LQR bang-bang at each width over state seeds 0..30 (`compare` uses seed 0, as `lqr` does).
 //! `cargo run --release --example lqr_widened_spread`
 
+use polebench::baseline::WIDENED_W;
 use polebench::basin;
-use polebench::lqr::{baseline::WIDENED_W, design, Weights};
+use polebench::lqr::{design, Weights};
 use polebench::plant::{Integrator, Params};
 
 fn main() {

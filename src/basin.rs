@@ -23,7 +23,7 @@ use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{step, InitDist, Integrator, Params, State};
 use crate::rng::{stream, Stream};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What happened in one episode.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -66,7 +66,7 @@ pub fn episode<C: Controller + ?Sized>(
 }
 
 /// Which initial-state component is perturbed from the origin.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Axis {
     ThetaDot,
@@ -103,16 +103,20 @@ pub const STUDY_BRACKET: (f64, f64) = (0.0, 4.0);
 pub const STUDY_ITERATIONS: u32 = 60;
 
 /// A bisection for the critical disturbance along one axis.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Bisection {
     pub axis: Axis,
+    #[serde(with = "crate::io::float")]
     pub bracket: (f64, f64),
     pub iterations: u32,
     /// The largest value found to survive (the lower end of the final interval); `None` when
     /// the bracket was not valid (its low end fails or its high end survives).
+    #[serde(with = "crate::io::float")]
     pub critical: Option<f64>,
     /// The final interval `[survives, fails]`.
+    #[serde(with = "crate::io::float")]
     pub lo: f64,
+    #[serde(with = "crate::io::float")]
     pub hi: f64,
 }
 
@@ -166,21 +170,27 @@ pub fn bisect_study<C: Controller + ?Sized>(
 }
 
 /// A fine grid along one axis.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GridScan {
     pub axis: Axis,
+    #[serde(with = "crate::io::float")]
     pub from: f64,
+    #[serde(with = "crate::io::float")]
     pub to: f64,
     /// Grid points, `from` and `to` included.
     pub points: u32,
+    #[serde(with = "crate::io::float")]
     pub spacing: f64,
     /// The smallest grid value whose episode terminates.
+    #[serde(with = "crate::io::float")]
     pub smallest_failing: Option<f64>,
     /// The largest grid value whose episode survives.
+    #[serde(with = "crate::io::float")]
     pub largest_surviving: Option<f64>,
     /// Adjacent grid points with different outcomes.
     pub flips: u32,
     /// Where flipping starts and ends: the grid values either side of the first and last flip.
+    #[serde(with = "crate::io::float")]
     pub flip_range: Option<(f64, f64)>,
 }
 
@@ -249,9 +259,10 @@ pub fn widened_states(w: f64, n: usize, seed: u64) -> Vec<State> {
 }
 
 /// A widened-initial-condition sweep.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WidenedSweep {
     /// Velocities drawn from U(−w, w).
+    #[serde(with = "crate::io::float")]
     pub w: f64,
     pub episodes: u32,
     pub failures: u32,
@@ -277,17 +288,22 @@ pub fn widened_sweep<C: Controller + ?Sized>(
 }
 
 /// Return over episodes started from CartPole-v1's reset distribution.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReturnStats {
+    #[serde(with = "crate::io::float")]
     pub mean: f64,
+    #[serde(with = "crate::io::float")]
     pub min: f64,
+    #[serde(with = "crate::io::float")]
     pub max: f64,
     pub episodes: u32,
     /// Episodes that terminated before step 500.
     pub failures: u32,
     /// Largest `|x|` reached in any episode.
+    #[serde(with = "crate::io::float")]
     pub max_abs_x: f64,
     /// Median over episodes of each episode's largest `|x|`.
+    #[serde(with = "crate::io::float")]
     pub median_max_abs_x: f64,
 }
 

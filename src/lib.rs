@@ -13,16 +13,19 @@
 //! | [`plant::reference`] | what the checks compare against: Lagrangian mass-matrix solve, RK4 |
 //! | [`checks`] | verification checks as data, printed by `polebench verify` and asserted by the tests |
 //! | [`control`] | the `Controller` trait shared by LQR and trained policies, and `Action` |
-//! | [`lqr`] | the LQR baseline: linearisation, exact discretisation, the Riccati recursion by hand, a doubling cross-check, gain, closed-loop eigenvalues, the bang-bang and clipped controllers, weight sensitivity |
+//! | [`lqr`] | the LQR design: linearisation, exact discretisation, the Riccati recursion by hand, a doubling cross-check, gain, closed-loop eigenvalues, the bang-bang and clipped controllers, the weightings and gain rotation; no episode code |
+//! | [`baseline`] | the LQR baseline measured on the plant (return, basin, widened sweeps, Q and R tables): `lqr_baseline.json` and its document |
 //! | [`basin`] | episodes from exact states, critical-disturbance bisection, fine grid scans, widened sweeps, nominal return; for any `Controller` and either integrator |
 //! | [`rng`] | named, seeded ChaCha8 streams; no global RNG anywhere |
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
-//! | [`io`] | run-directory files: atomic JSON writes (temp file + rename), reads that say what is wrong |
+//! | [`io`] | atomic writes (temp file + rename), reads that say what is wrong, non-finite numbers in JSON |
+//! | [`rundir`] | the run directory: every path, file name and format tag under it; reads that check the tag |
+//! | [`doc`] | the document model every result lays itself out in, with its Markdown and HTML renderers and the one palette |
 //! | [`error`] | the crate's error type |
 //! | [`plant::engine`] | the `Dynamics` trait: one control step of any cart-pole simulator (Rust plant or MuJoCo) |
 //! | `mujoco` | (feature `mujoco`) safe RAII wrapper over the system MuJoCo and the MuJoCo cart-pole |
 //! | [`render`] | one recorded episode (stepped on the plant by any controller) drawn as GIF, animated SVG or HTML |
-//! | [`report`] | one self-contained HTML report (tables and plotters SVG figures) built from a run directory |
+//! | [`report`] | one self-contained HTML page assembled from the results' documents, the figure kinds (plotters SVG), the README's answer |
 //! | [`guard`] | refuse to train above a load-average limit, naming the busiest process |
 //! | [`study`] | seed-study plan (configs × seeds), parallel resumable runner, shards and merge, summaries |
 //! | [`stats`] | hand-written statistics for seed studies: censoring, median/IQR/IQM, permutation test, bootstrap CI, Kaplan–Meier, log-rank |
@@ -31,11 +34,13 @@
 //! | [`compare`] | LQR against any set of trained policies on the basin: nominal return, bisection and grid, widened sweep with common random numbers, 2-D region of attraction, stochastic-policy basin; `compare.json` |
 //! | [`ppo`] | PPO from scratch: config, policy heads, rollout, GAE with the truncation bootstrap, update, `train`, checkpoints |
 
+pub mod baseline;
 pub mod basin;
 pub mod bench;
 pub mod checks;
 pub mod compare;
 pub mod control;
+pub mod doc;
 pub mod error;
 pub mod guard;
 pub mod io;
@@ -49,6 +54,7 @@ pub mod render;
 pub mod report;
 pub mod rng;
 pub mod robust;
+pub mod rundir;
 pub mod stats;
 pub mod study;
 

@@ -5,17 +5,15 @@
 //!
 //! Without Chromium the test fails when `CI` is set and is skipped (saying why) otherwise.
 
+use polebench::compare::CompareReport;
+use polebench::robust::{table, RobustReport};
+use polebench::rundir::{self, RunDir};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_polebench")
-}
-
-fn write(path: &Path, v: &serde_json::Value) {
-    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-    std::fs::write(path, serde_json::to_string_pretty(v).unwrap()).unwrap();
 }
 
 fn polebench(args: &[&str], dir: &Path) -> std::process::Output {
@@ -26,15 +24,15 @@ fn polebench(args: &[&str], dir: &Path) -> std::process::Output {
 
 /// A run directory in the real schemas: checks and the LQR baseline from the real commands,
 /// both study families from the study driver with its synthetic stand-in trainer (real run
-/// files and summaries, no training), untrained PPO checkpoints beside the baseline runs so the
-/// demo stage has policies to draw, and compare/robust files in the shapes their sections read
-/// (`width` rows, region-of-attraction grids, per-seed critical θ̇₀), since `compare` is not in
-/// this build.
+/// files and summaries, no training), untrained PPO checkpoints beside the baseline runs, the
+/// real comparison of them, the demo stage's animations and picks, and a robust study's result
+/// assembled from the robust study's own table functions on the real comparison (training the
+/// robust variants is too slow for this test).
 fn real_schema_runs(dir: &Path) {
     std::fs::create_dir_all(dir).unwrap();
     let checks = polebench(&["verify", "all", "--json"], dir);
     std::fs::write(dir.join("checks.json"), &checks.stdout).unwrap();
-    polebench(&["lqr", "--out", "."], dir);
+    polebench(&["lqr", "--runs", "."], dir);
     for family in ["discrete", "continuous"] {
         polebench(
             &[
@@ -43,8 +41,8 @@ fn real_schema_runs(dir: &Path) {
                 family,
                 "--mode",
                 "all",
-                "--out",
-                "study",
+                "--runs",
+                ".",
                 "--ignore-load",
                 "--synthetic-trainer-not-ppo",
             ],
@@ -59,37 +57,63 @@ fn real_schema_runs(dir: &Path) {
     }
     // The real comparison on the two untrained checkpoints (coarse ROA grid to stay fast).
     polebench(&["compare", "--runs", ".", "--seeds", "3,5", "--roa-points", "11"], dir);
-    write(&dir.join("robust.json"), &robust_fixture());
-    let lines = polebench::report::demo::write(dir).unwrap();
+    let rd = RunDir::new(dir);
+    let compare: CompareReport = rundir::require(&rd.file(&rundir::COMPARE), &rundir::COMPARE).unwrap();
+    polebench::io::write_json(&rd.file(&rundir::ROBUST), &robust_report(&compare)).unwrap();
+    let lines = polebench::compare::animations::write(&rd).unwrap();
     assert_eq!(lines.len(), 3, "{lines:?}");
 }
 
-/// `robust.json` as `polebench study --mode robust` writes it (format `polebench-robust-1`), two
-/// variants, only the fields the report reads plus a few beside them.
-fn robust_fixture() -> serde_json::Value {
-    let widths = [0.5, 1.0, 1.5, 2.0, 2.5];
-    let measure = |median: f64, lqr: f64, verdict: &str| {
-        json!({"ci": {"median": median, "low": 0.9 * median, "high": 1.1 * median, "level": 0.95, "replicates": 10000},
-               "lqr": lqr, "vs_lqr": [median / lqr, 0.9 * median / lqr, 1.1 * median / lqr], "verdict": verdict,
-               "vs_default": {"permutation": {"observed_diff": 0.1, "p": 0.03, "method": "monte_carlo", "draws": 100000, "extreme": 2999}, "ratio": null},
-               "values": [median, median]})
+/// A robust study's result with two variants of four seeds each, made by the robust study's own
+/// table functions, with LQR's figures from the real comparison.
+fn robust_report(compare: &CompareReport) -> RobustReport {
+    let lqr = table::lqr_figures(compare);
+    let seeds = |k: f64| -> Vec<table::SeedFigures> {
+        (0..4u64)
+            .map(|s| table::SeedFigures {
+                seed: s,
+                nominal_steps: Some(18_000 + 1000 * s),
+                train_steps: Some(20_000 + 1000 * s),
+                theta_dot: k * lqr.theta_dot * (0.9 + 0.05 * s as f64),
+                x_dot: k * lqr.x_dot,
+                roa_ratio: k,
+                failures: lqr.failures.iter().map(|f| f + (10.0 / k) as u32 + s as u32).collect(),
+                nominal_return: 500.0,
+                final_width: None,
+                pushes: 0,
+                nominal_check_env_steps: 2000,
+            })
+            .collect()
     };
-    let row = |config: &str, label: &str, k: f64| {
-        json!({"config": config, "label": label, "searched": null,
-               "nominal_steps": {"solved": 2, "runs": 2, "median_display": "18432",
-                                 "measure": {"ci": {"median": 18432.0, "low": 16384.0, "high": 20480.0}, "lqr": null, "vs_lqr": null, "verdict": null, "vs_default": null, "values": []}},
-               "theta_dot": measure(2.17 * k, 2.17, "short"), "x_dot": measure(2.44 * k, 2.44, "short"),
-               "roa_ratio": measure(k, 1.0, "short"),
-               "failures": widths.iter().map(|w| measure(60.0 * w / k, 16.0 * w * w, "short")).collect::<Vec<_>>(),
-               "reaches_lqr": false, "seeds": []})
-    };
-    json!({"format": "polebench-robust-1", "trainer": "ppo", "budget": 150000, "definitions": ["intervals: bootstrap"],
-           "lqr": {"theta_dot": 2.17, "x_dot": 2.44, "roa_points": 321, "roa_area": 20.06, "widths": widths,
-                   "failures": widths.iter().map(|w| (16.0 * w * w) as u64).collect::<Vec<_>>(), "episodes": 200},
-           "search": [], "rows": [row("default", "default starts", 0.5), row("push_a1", "pushes", 0.9)],
-           "answer": {"variants_reaching_lqr": [], "checkpoints_reaching_lqr": [], "closest": "push_a1",
-                      "statement": "No learned variant reaches LQR's basin. Closest: `push_a1`."},
-           "roa_points": 41, "evaluation_wall_s": 1.0, "threads": 1, "loadavg": null})
+    let base = seeds(0.5);
+    let rows = vec![
+        table::row("default", "default starts", None, base.clone(), None, &lqr, 150_000, 0),
+        table::row(
+            "push_a1",
+            "pushes |Δθ̇| ≤ 1",
+            Some("push".into()),
+            seeds(0.9),
+            Some(&base),
+            &lqr,
+            150_000,
+            1,
+        ),
+    ];
+    let answer = table::answer(&rows, &lqr, 150_000);
+    RobustReport {
+        format: rundir::ROBUST.format.into(),
+        trainer: "ppo".into(),
+        budget: 150_000,
+        definitions: vec!["intervals: bootstrap".into()],
+        lqr,
+        search: vec![],
+        rows,
+        answer,
+        roa_points: 11,
+        evaluation_wall_s: 1.0,
+        threads: 1,
+        loadavg: None,
+    }
 }
 
 const EXPECTED: &[&str] = &[
@@ -114,6 +138,41 @@ const EXPECTED: &[&str] = &[
     "demo-ppo_best",
 ];
 
+/// Tables per section in the old report of the full baseline run (`runs/report.html`, 25).
+const OLD_TABLES: &[(&str, u64)] = &[
+    ("checks", 4),
+    ("lqr", 6),
+    ("search", 1),
+    ("seeds", 2),
+    ("ablations", 1),
+    ("continuous", 3),
+    ("compare", 6),
+    ("robust", 1),
+    ("demo", 1),
+];
+
+/// Text at least 12 px on screen, one size per figure kind, every colour from the palette.
+fn legible_same_sized_and_in_the_palette(figures: &[serde_json::Value]) {
+    let palette: Vec<String> =
+        polebench::doc::palette::all().into_iter().map(polebench::doc::palette::hex).collect();
+    let mut sizes: std::collections::BTreeMap<String, (f64, f64)> = Default::default();
+    for f in figures {
+        let min = f["min_text_px"].as_f64().unwrap_or(f64::INFINITY);
+        assert!(min >= 12.0 - 1e-9, "{}: text drawn at {min:.2} px", f["name"]);
+        for c in f["colours"].as_array().unwrap() {
+            assert!(
+                palette.contains(&c.as_str().unwrap().to_string()),
+                "{}: colour {c} is not the palette's",
+                f["name"]
+            );
+        }
+        let kind = f["kind"].as_str().unwrap_or("?").to_string();
+        let size = (f["width"].as_f64().unwrap(), f["height"].as_f64().unwrap());
+        let first = *sizes.entry(kind.clone()).or_insert(size);
+        assert_eq!(first, size, "{}: a {kind} figure of another size", f["name"]);
+    }
+}
+
 const PROBE: &str = r#"<script>
 window.__errors = [];
 window.addEventListener('error', e => window.__errors.push(String(e.message || (e.target && e.target.outerHTML) || e.type)), true);
@@ -133,10 +192,18 @@ window.addEventListener('load', () => requestAnimationFrame(() => {
     const figures = [...document.querySelectorAll('[data-figure]')].map(f => {
       const s = f.querySelector('svg');
       const r = s ? s.getBoundingClientRect() : {width: 0, height: 0};
-      return {name: f.dataset.figure, width: r.width, height: r.height,
-              shapes: s ? s.querySelectorAll('line,polyline,path,rect,circle,polygon,text').length : 0};
+      // On-screen text size: the computed font size times how much the page scales the drawing.
+      const scale = s && s.viewBox.baseVal && s.viewBox.baseVal.width ? r.width / s.viewBox.baseVal.width : 1;
+      const sizes = s ? [...s.querySelectorAll('text')].map(t => parseFloat(getComputedStyle(t).fontSize) * scale) : [];
+      const colours = s ? [...s.querySelectorAll('*')].flatMap(e => ['fill', 'stroke'].map(a => e.getAttribute(a)))
+        .filter(c => c && c.startsWith('#')).map(c => c.toLowerCase()) : [];
+      return {name: f.dataset.figure, kind: f.dataset.kind, width: r.width, height: r.height,
+              shapes: s ? s.querySelectorAll('line,polyline,path,rect,circle,polygon,text').length : 0,
+              min_text_px: sizes.length ? Math.min(...sizes) : null, colours: [...new Set(colours)]};
     });
-    probe = {errors: window.__errors, figures,
+    const tables = Object.fromEntries([...document.querySelectorAll('section')].map(sec =>
+      [sec.id, sec.querySelectorAll('table').length]));
+    probe = {errors: window.__errors, figures, tables,
       resources: performance.getEntriesByType('resource').map(r => r.name),
       nodata: document.querySelectorAll('.nodata').length,
       figerrors: document.querySelectorAll('.figerror').length,
@@ -235,6 +302,14 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
         assert!(f["shapes"].as_u64().unwrap() >= 10, "{name} has almost nothing in it: {f}");
     }
     assert_eq!(figures.len(), EXPECTED.len(), "unexpected figures: {figures:?}");
+    // Every table the report showed before the results became documents, section by section
+    // (the old report of a full run: 4, 6, 1, 2, 1, 3, 6, 1, 1 — 25 tables), still shows.
+    eprintln!("tables per section: {}", probe["tables"]);
+    for (section, before) in OLD_TABLES {
+        let now = probe["tables"][section].as_u64().unwrap_or(0);
+        assert!(now >= *before, "section {section}: {now} tables, the old report had {before}");
+    }
+    legible_same_sized_and_in_the_palette(figures);
     // The demo animations play: seeking the LQR animation (θ̇₀ = 1.5) to 1 s moves its cart.
     let (early, late) = (&probe["cart_at_load"], &probe["cart_later"]);
     assert_eq!(early.as_array().map(Vec::len), Some(3), "three animated carts expected: {early}");

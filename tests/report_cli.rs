@@ -12,8 +12,22 @@ fn writes_runs_report_html_by_default_and_says_what_is_missing() {
     let dir = std::env::temp_dir().join(format!("polebench-report-cli-{}", std::process::id()));
     let runs = dir.join("runs");
     std::fs::create_dir_all(&runs).unwrap();
+    // A file that is not the LQR baseline's layout is a note saying what to run, not a blank.
     std::fs::write(runs.join("lqr_baseline.json"), r#"{"K": [-0.910126, -2.132488, -30.594563, -7.841506]}"#)
         .unwrap();
+    let o = report(&["--runs", runs.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let page = std::fs::read_to_string(runs.join("report.html")).unwrap();
+    assert!(
+        !page.contains("-30.59456")
+            && page.contains("could not read")
+            && page.contains("polebench lqr --runs")
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("9 sections with no data yet"));
+    // The real file is read.
+    let lqr =
+        Command::new(env!("CARGO_BIN_EXE_polebench")).args(["lqr", "--runs"]).arg(&runs).output().unwrap();
+    assert!(lqr.status.success(), "{}", String::from_utf8_lossy(&lqr.stderr));
     let o = report(&["--runs", runs.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let page = std::fs::read_to_string(runs.join("report.html")).unwrap();

@@ -98,9 +98,9 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
     use polebench::robust;
     use polebench::study::PpoTrainer;
     use std::sync::atomic::{AtomicUsize, Ordering};
-    let root =
-        std::env::temp_dir().join(format!("polebench-robust-e2e-{}", std::process::id())).join("study");
-    let _ = std::fs::remove_dir_all(root.parent().unwrap());
+    let base = std::env::temp_dir().join(format!("polebench-robust-e2e-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let runs = polebench::rundir::RunDir::new(&base);
     let trainer = PpoTrainer { base: Config { budget: 1024, eval_episodes: 3, ..Config::default() } };
     let mut compare = robust::compare_options();
     compare.nominal_episodes = 4;
@@ -115,7 +115,7 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
         Ok(())
     };
     let opts = robust::Options {
-        root: root.clone(),
+        runs: runs.clone(),
         jobs: 2,
         force: false,
         progress: false,
@@ -141,31 +141,31 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
     let lb = polebench::basin::bisect_study(&lqr, &p, ex, polebench::basin::Axis::ThetaDot);
     assert_eq!(Some(a.lqr.theta_dot), lb.critical);
     // a table value re-measured on the checkpoint file directly
-    let dir = robust::dir(&root);
+    let dir = runs.robust_runs();
     let ck = polebench::ppo::load_checkpoint(&dir.join("widened_w1").join("seed3.safetensors")).unwrap();
     let b = polebench::basin::bisect_study(&ck, &p, ex, polebench::basin::Axis::XDot);
     assert_eq!(a.rows[2].x_dot.values[3], b.critical.unwrap_or(0.0));
     let w = polebench::basin::widened_sweep(&ck, &p, ex, 2.0, 6, 0);
     let j = robust::table::headline_index(&a.lqr.widths).unwrap();
     assert_eq!(a.rows[2].failures[j].values[3], w.failures as f64);
-    // files: per-variant comparisons, robust.json/md beside the root, the summary section
-    let rd = robust::report_dir(&root);
+    // files: per-variant comparisons, robust.json/md in the run directory, the robust report
+    // its own document (nothing spliced into the study's summary.md)
     assert!(dir.join("default").join("compare.json").is_file());
-    let md = std::fs::read_to_string(rd.join("robust.md")).unwrap();
-    assert!(md.contains("**Answer.**") && md.contains(&a.answer.statement));
-    let summary = std::fs::read_to_string(root.join("discrete").join("summary.md")).unwrap();
-    assert!(summary.contains("## Robust policies"));
+    let md = std::fs::read_to_string(base.join("robust.md")).unwrap();
+    assert!(
+        md.starts_with("# Robust policies") && md.contains("**Answer.**") && md.contains(&a.answer.statement)
+    );
+    assert!(!runs.summary_markdown(polebench::study::Family::Discrete).exists());
     // resume: nothing trains, the same table
     let again = robust::run(&trainer, &opts).unwrap();
     assert_eq!(guards.load(Ordering::SeqCst), 1);
     assert_eq!(js(&again.rows), js(&a.rows));
     assert_eq!(again.answer, a.answer);
-    // robust.json reads back (no NaN turned into null)
-    let back: robust::RobustReport = polebench::io::read_json(&rd.join("robust.json")).unwrap();
+    // robust.json reads back (no NaN turned into null), through the run directory's reader
+    let spec = polebench::rundir::ROBUST;
+    let back: robust::RobustReport = polebench::rundir::require(&runs.file(&spec), &spec).unwrap();
     assert_eq!(js(&back.rows), js(&a.rows));
-    let summary2 = std::fs::read_to_string(root.join("discrete").join("summary.md")).unwrap();
-    assert_eq!(summary2.matches("## Robust policies").count(), 1);
-    std::fs::remove_dir_all(root.parent().unwrap()).unwrap();
+    std::fs::remove_dir_all(&base).unwrap();
 }
 
 /// JSON text of a value, to compare tables exactly.

@@ -1,11 +1,13 @@
 //! `polebench compare [--runs DIR] [--seeds LIST] [--json]`: LQR (bang-bang, Q = I, R = 1)
 //! against the baseline checkpoints of the discrete seed study on the basin of attraction; prints
-//! the tables (or the JSON) and writes `DIR/compare.json` and `DIR/compare.md` atomically.
+//! the comparison's document (or the JSON) and writes `DIR/compare.json` and `DIR/compare.md`
+//! atomically.
 
 use super::{CliError, CliResult};
-use polebench::compare::{self, load, markdown, Options};
+use polebench::compare::{self, load, Options};
 use polebench::lqr::{design, Weights};
 use polebench::plant::Params;
+use polebench::rundir::{self, RunDir};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -61,7 +63,7 @@ pub fn run(args: Args) -> CliResult {
     if !(3..=401).contains(&args.roa_points) {
         return Err(CliError::Usage(format!("--roa-points is {} (need 3..=401)", args.roa_points)));
     }
-    let dir = load::baseline_dir(&args.runs);
+    let dir = RunDir::new(&args.runs).baseline_checkpoints();
     let policies = load::checkpoints(&dir, &seeds)?;
     let lqr = design(&Params::default(), &Weights::identity()).bang_bang();
     let mut opts = Options::default();
@@ -85,9 +87,9 @@ pub fn run(args: Args) -> CliResult {
         bar.set_message(next.copied().unwrap_or("writing"));
     });
     bar.finish_and_clear();
-    let md = markdown::render(&report);
-    let json_path = args.runs.join("compare.json");
-    let md_path = args.runs.join("compare.md");
+    let md = polebench::doc::markdown::render(&report.doc());
+    let rd = RunDir::new(&args.runs);
+    let (json_path, md_path) = (rd.file(&rundir::COMPARE), rd.markdown_of(&rundir::COMPARE));
     polebench::io::write_json(&json_path, &report)?;
     polebench::io::write_atomic(&md_path, md.as_bytes())?;
     if args.json {

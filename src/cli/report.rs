@@ -1,7 +1,10 @@
-//! `polebench report [--runs DIR] [-o FILE]`: build the self-contained HTML report from a run
-//! directory and write it atomically.
+//! `polebench report [--runs DIR] [-o FILE] [--readme-figures DIR [--readme FILE]]`: build the
+//! self-contained HTML report from a run directory and write it atomically; with
+//! `--readme-figures`, also write the README's answer (table and region-of-attraction figure)
+//! from the run directory's `compare.json`.
 
 use super::{CliError, CliResult};
+use polebench::rundir::RunDir;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -12,19 +15,34 @@ pub struct Args {
     /// Where to write the report (default: RUNS/report.html).
     #[arg(short = 'o', long = "out")]
     out: Option<PathBuf>,
+    /// Also write the README's answer table (`answer.md`) and figure (`roa.svg`) into DIR.
+    #[arg(long, value_name = "DIR")]
+    readme_figures: Option<PathBuf>,
+    /// With --readme-figures: put the table into this README's answer block too.
+    #[arg(long, value_name = "FILE", requires = "readme_figures")]
+    readme: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> CliResult {
     if args.runs.exists() && !args.runs.is_dir() {
         return Err(CliError::Usage(format!("--runs {}: not a directory", args.runs.display())));
     }
-    let out = args.out.unwrap_or_else(|| args.runs.join("report.html"));
+    if let Some(dir) = &args.readme_figures {
+        if dir.exists() && !dir.is_dir() {
+            return Err(CliError::Usage(format!("--readme-figures {}: not a directory", dir.display())));
+        }
+        let written = polebench::report::readme::write(&args.runs, dir, args.readme.as_deref())?;
+        let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        println!("wrote {}", names.join(", "));
+    }
+    let out = args.out.unwrap_or_else(|| RunDir::new(&args.runs).report());
     let page = polebench::report::build(&args.runs);
     polebench::io::write_atomic(&out, page.as_bytes())?;
     let empty = page.matches("class=\"nodata\"").count();
     let figures = page.matches("data-figure=").count();
+    let tables = page.matches("<table").count();
     println!(
-        "wrote {} ({} bytes, {figures} figures, {empty} sections with no data yet)",
+        "wrote {} ({} bytes, {figures} figures, {tables} tables, {empty} sections with no data yet)",
         out.display(),
         page.len()
     );

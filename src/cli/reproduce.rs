@@ -13,6 +13,7 @@
 //! with the full one: the seed study only (baseline, 16 seeds) at a 70 000-step budget.
 
 use super::{CliError, CliResult};
+use polebench::rundir::{self, RunDir, RunFile};
 use polebench::study::plan::{self, Family, Mode};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -68,8 +69,8 @@ fn has_subcommand(name: &str) -> bool {
     super::Cli::command().find_subcommand(name).is_some()
 }
 
-fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
-    let r = runs.display().to_string();
+fn stages(a: &Args, rd: &RunDir) -> Vec<Stage> {
+    let r = rd.root().display().to_string();
     let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let study = |family: Family, mode: &str| {
         let mut v: Vec<String> = ["study", "--family", family.as_str(), "--mode", mode, "--jobs"]
@@ -77,7 +78,7 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
             .map(|s| s.to_string())
             .collect();
         v.push(jobs.to_string());
-        v.extend(["--out".to_string(), runs.join("study").display().to_string()]);
+        v.extend(["--runs".to_string(), r.clone()]);
         if a.quick {
             v.extend(["--budget".to_string(), QUICK_BUDGET.to_string()]);
         }
@@ -98,7 +99,7 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
             name: "verify",
             work: Work::Command {
                 args: vec!["verify".into(), "all".into(), "--json".into()],
-                capture: Some(runs.join("checks.json")),
+                capture: Some(rd.file(&rundir::CHECKS)),
                 study: None,
             },
             unavailable: None,
@@ -106,7 +107,7 @@ fn stages(a: &Args, runs: &Path) -> Vec<Stage> {
         Stage {
             name: "lqr",
             work: Work::Command {
-                args: vec!["lqr".into(), "--out".into(), r.clone()],
+                args: vec!["lqr".into(), "--runs".into(), r.clone()],
                 capture: None,
                 study: None,
             },
@@ -157,10 +158,7 @@ fn runs_done(dir: &Path) -> usize {
         .flatten()
         .filter_map(|c| std::fs::read_dir(c.path()).ok())
         .flat_map(|f| f.flatten())
-        .filter(|f| {
-            let n = f.file_name().to_string_lossy().into_owned();
-            n.starts_with("seed") && n.ends_with(".json")
-        })
+        .filter(|f| rundir::parse_seed_file(&f.file_name().to_string_lossy(), RunFile::Record).is_some())
         .count()
 }
 
@@ -175,7 +173,7 @@ fn run_command(
     args: &[String],
     capture: Option<&Path>,
     study: Option<(Family, Mode)>,
-    runs: &Path,
+    runs: &RunDir,
     log: &Path,
     bar: &indicatif::ProgressBar,
     name: &str,
@@ -198,7 +196,7 @@ fn run_command(
         .stderr(Stdio::from(errf))
         .spawn()
         .map_err(|e| CliError::Failed(format!("cannot start `polebench {}`: {e}", args.join(" "))))?;
-    let planned = study.map(|(f, m)| (runs.join("study").join(f.as_str()), plan::plan(f, m).len()));
+    let planned = study.map(|(f, m)| (runs.family(f), plan::plan(f, m).len()));
     let status = loop {
         if let Some(st) = child.try_wait().map_err(|e| CliError::Failed(e.to_string()))? {
             break st;
@@ -234,13 +232,14 @@ pub fn run(a: Args) -> CliResult {
     if a.jobs == Some(0) {
         return Err(CliError::Usage("--jobs must be at least 1".into()));
     }
-    let runs = a.runs.clone().unwrap_or_else(|| PathBuf::from(if a.quick { "runs/quick" } else { "runs" }));
-    if runs.exists() && !runs.is_dir() {
-        return Err(CliError::Usage(format!("--runs {}: not a directory", runs.display())));
+    let root = a.runs.clone().unwrap_or_else(|| PathBuf::from(if a.quick { "runs/quick" } else { "runs" }));
+    if root.exists() && !root.is_dir() {
+        return Err(CliError::Usage(format!("--runs {}: not a directory", root.display())));
     }
-    let logs = runs.join("logs");
+    let runs = RunDir::new(&root);
+    let logs = runs.logs();
     std::fs::create_dir_all(&logs).map_err(|e| {
-        CliError::Usage(format!("--runs {}: cannot create {}: {e}", runs.display(), logs.display()))
+        CliError::Usage(format!("--runs {}: cannot create {}: {e}", root.display(), logs.display()))
     })?;
     let limit = polebench::guard::Limit::new(a.load.max_load)?;
     polebench::guard::wait_then_guard(limit, a.load.ignore_load, LOAD_WAIT, |l| {
@@ -274,7 +273,7 @@ pub fn run(a: Args) -> CliResult {
     say(format!(
         "reproduce: {} stages into {}{}",
         list.len(),
-        runs.display(),
+        root.display(),
         if a.quick { " (quick)" } else { "" }
     ));
     let t0 = Instant::now();
@@ -288,15 +287,15 @@ pub fn run(a: Args) -> CliResult {
             bar.inc(1);
             continue;
         }
-        let log = logs.join(format!("{}.log", st.name.replace(' ', "_")));
+        let log = runs.log(st.name);
         let result = match &st.work {
             Work::Command { args, capture, study } => {
                 run_command(args, capture.as_deref(), *study, &runs, &log, &bar, st.name)
             }
             Work::Demo => demo(&runs),
             Work::Report => {
-                let page = polebench::report::build(&runs);
-                let out = runs.join("report.html");
+                let page = polebench::report::build(&root);
+                let out = runs.report();
                 polebench::io::write_atomic(&out, page.as_bytes())?;
                 Ok(format!(
                     "{} figures, {} sections with no data",
@@ -316,7 +315,7 @@ pub fn run(a: Args) -> CliResult {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let report = runs.join("report.html");
+    let report = runs.report();
     println!("reproduce finished in {:.0} s; report: {}", t0.elapsed().as_secs_f64(), report.display());
     if failed.is_empty() {
         Ok(())
@@ -326,7 +325,7 @@ pub fn run(a: Args) -> CliResult {
 }
 
 /// The demo stage: LQR always; the PPO pair when the study left checkpoints.
-fn demo(runs: &Path) -> Result<String, CliError> {
-    let lines = polebench::report::demo::write(runs)?;
+fn demo(runs: &RunDir) -> Result<String, CliError> {
+    let lines = polebench::compare::animations::write(runs)?;
     Ok(lines.join("; "))
 }

@@ -34,9 +34,14 @@ struct RunArgs {
     /// Runs trained at once (a local thread pool; results do not depend on it).
     #[arg(long, default_value_t = 1)]
     jobs: usize,
-    /// Study root; runs go to DIR/<family>/<config>/seed<k>.json.
-    #[arg(long, default_value = "runs/study")]
-    out: PathBuf,
+    /// Study root; runs go to DIR/<family>/<config>/seed<k>.json, and the robust study's
+    /// robust.{json,md} into DIR itself (default: runs/study, with those in runs).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run directory: studies in RUNS/study/<family>, robust.{json,md} in RUNS (same as the
+    /// default when RUNS is runs).
+    #[arg(long, conflicts_with = "out")]
+    runs: Option<PathBuf>,
     /// Run only slice i of n of the plan (0 ≤ i < n), e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT.
     #[arg(long)]
     shard: Option<String>,
@@ -153,6 +158,15 @@ pub fn run(args: Args) -> CliResult {
     }
 }
 
+/// The run directory `--runs` or `--out` names (`--out X`: a study root on its own).
+fn run_dir(a: &RunArgs) -> polebench::rundir::RunDir {
+    match (&a.runs, &a.out) {
+        (Some(r), _) => polebench::rundir::RunDir::new(r),
+        (None, Some(x)) => polebench::rundir::RunDir::study_only(x),
+        (None, None) => polebench::rundir::RunDir::new("runs"),
+    }
+}
+
 fn run_study(a: RunArgs) -> CliResult {
     let family: Family = a.family.into();
     if a.jobs == 0 {
@@ -169,7 +183,7 @@ fn run_study(a: RunArgs) -> CliResult {
             ));
         }
         return super::study_robust::run(
-            &a.out,
+            &run_dir(&a),
             family,
             a.jobs,
             a.force,
@@ -178,7 +192,7 @@ fn run_study(a: RunArgs) -> CliResult {
             trainer.as_ref(),
         );
     }
-    let dir = a.out.join(family.as_str());
+    let dir = run_dir(&a).family(family);
     let mut jobs = plan::plan(family, a.mode.into());
     if let Some(s) = shard {
         jobs = shard::select(&jobs, s);
@@ -238,13 +252,8 @@ fn summarise_and_print(dir: &Path, family: Family) -> CliResult {
     eprintln!("summarising (permutation tests, bootstrap, false-positive simulation)…");
     let s = summary::summarise(dir, family)?;
     summary::write(dir, &s)?;
-    if family == Family::Discrete {
-        // keep the robust study's section, which lives at the end of the discrete summary
-        if let Some(root) = dir.parent() {
-            polebench::robust::reattach(root)?;
-        }
-    }
     print!("{}", study::markdown::render(&s));
-    println!("\nwrote {} and {}", dir.join("summary.json").display(), dir.join("summary.md").display());
+    let json = dir.join(polebench::rundir::SUMMARY.file);
+    println!("\nwrote {} and {}", json.display(), json.with_extension("md").display());
     Ok(())
 }

@@ -3,12 +3,12 @@
 
 use super::{CliError, CliResult};
 use polebench::robust;
+use polebench::rundir::{self, RunDir};
 use polebench::study::{Family, Trainer};
 use std::io::IsTerminal;
-use std::path::Path;
 
 pub fn run(
-    root: &Path,
+    runs: &RunDir,
     family: Family,
     jobs: usize,
     force: bool,
@@ -30,7 +30,7 @@ pub fn run(
     };
     let say = |s: &str| println!("{s}");
     let opts = robust::Options {
-        root: root.to_path_buf(),
+        runs: runs.clone(),
         jobs,
         force,
         progress: std::io::stderr().is_terminal(),
@@ -45,13 +45,11 @@ pub fn run(
         .build()
         .map_err(|e| CliError::Usage(format!("cannot start {jobs} threads: {e}")))?;
     let rep = pool.install(|| robust::run(trainer, &opts))?;
-    print!("\n{}", robust::markdown::section(&rep));
-    let rd = robust::report_dir(root);
+    print!("\n{}", polebench::doc::markdown::render(&rep.doc()));
     println!(
-        "\nwrote {}, {} and the robust section of {}",
-        rd.join("robust.json").display(),
-        rd.join("robust.md").display(),
-        root.join(family.as_str()).join("summary.md").display()
+        "\nwrote {} and {}",
+        runs.file(&rundir::ROBUST).display(),
+        runs.markdown_of(&rundir::ROBUST).display()
     );
     Ok(())
 }

@@ -1,7 +1,9 @@
-//! `polebench verify [env|lqr|mujoco|all] [--json]`.
+//! `polebench verify [env|lqr|mujoco|all] [--json]`: run the checks and print their document
+//! (Markdown tables), or the `Checks` result as JSON (what `RUNS/checks.json` holds).
 
 use super::{CliError, CliResult};
-use polebench::checks::{self, Check};
+use polebench::checks::{self, Checks};
+use std::collections::BTreeMap;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -24,31 +26,23 @@ enum Group {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let mut groups: Vec<(&str, Vec<Check>)> = Vec::new();
+    let mut groups = BTreeMap::new();
     if matches!(args.group, Group::Env | Group::All) {
-        groups.push(("env", checks::env::run_all()));
+        groups.insert("env".to_string(), checks::env::run_all());
     }
     if matches!(args.group, Group::Lqr | Group::All) {
-        groups.push(("lqr", checks::lqr::run_all()));
+        groups.insert("lqr".to_string(), checks::lqr::run_all());
     }
     if matches!(args.group, Group::Mujoco | Group::All) {
-        groups.push(("mujoco", checks::mujoco::run_all(1.0)));
+        groups.insert("mujoco".to_string(), checks::mujoco::run_all(1.0));
     }
+    let checks = Checks::new(groups);
     if args.json {
-        let map: serde_json::Map<String, serde_json::Value> = groups
-            .iter()
-            .map(|(name, cs)| (name.to_string(), serde_json::to_value(cs).expect("checks serialise")))
-            .collect();
-        println!("{}", serde_json::Value::Object(map));
+        println!("{}", serde_json::to_string(&checks).map_err(|e| CliError::Failed(e.to_string()))?);
     } else {
-        for (name, cs) in &groups {
-            println!("{}", checks::table(&format!("verify {name}"), cs));
-        }
+        print!("{}", polebench::doc::markdown::render(&checks.doc()));
     }
-    let failed: Vec<String> = groups
-        .iter()
-        .flat_map(|(name, cs)| cs.iter().filter(|c| c.failed()).map(move |c| format!("{name}/{}", c.id)))
-        .collect();
+    let failed = checks.failed();
     if failed.is_empty() {
         Ok(())
     } else {

@@ -10,33 +10,38 @@ use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{Integrator, Params};
 use crate::ppo::Policy;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One controller's critical value along one axis.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Critical {
     pub label: String,
     pub seed: Option<u64>,
     pub bisection: Bisection,
     /// The bisection's answer (`null` when the bracket was invalid).
+    #[serde(with = "crate::io::float")]
     pub critical: Option<f64>,
     pub grid: GridScan,
+    #[serde(with = "crate::io::float")]
     pub smallest_failing: Option<f64>,
 }
 
 /// One axis for LQR and every policy, with the summary the write-up's table shows.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AxisRow {
     pub axis: Axis,
     pub lqr: Critical,
     pub ppo: Vec<Critical>,
     /// Median over policies of the bisection figure (an invalid bracket counts as 0: the
     /// policy does not even survive the origin).
+    #[serde(with = "crate::io::float")]
     pub ppo_median: f64,
     pub ppo_best: Pick,
     pub ppo_worst: Pick,
+    #[serde(with = "crate::io::float")]
     pub median_ratio_to_lqr: Option<f64>,
     /// Median over policies of the grid's smallest failing value.
+    #[serde(with = "crate::io::float")]
     pub grid_ppo_median: f64,
 }
 

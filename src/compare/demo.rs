@@ -9,10 +9,10 @@ use crate::control::Controller;
 use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{Integrator, Params};
 use crate::ppo::Policy;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One controller's episode.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DemoRow {
     /// "LQR", "worst seed" or "best seed".
     pub role: String,
@@ -20,14 +20,18 @@ pub struct DemoRow {
     pub survived: bool,
     pub steps: u32,
     /// Simulated time of the terminal step (`steps · τ`), when it fell.
+    #[serde(with = "crate::io::float")]
     pub fell_at_s: Option<f64>,
+    #[serde(with = "crate::io::float")]
     pub peak_abs_theta: f64,
+    #[serde(with = "crate::io::float")]
     pub peak_pct_of_limit: f64,
 }
 
 /// The three episodes.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Demo {
+    #[serde(with = "crate::io::float")]
     pub theta_dot0: f64,
     pub rows: Vec<DemoRow>,
 }

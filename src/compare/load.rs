@@ -4,17 +4,18 @@
 //! whose stored seed disagrees with its name, is an error naming that file.
 
 use crate::ppo::{load_checkpoint, Policy};
+use crate::rundir::{seed_file, RunDir, RunFile};
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// The baseline directory under a run directory.
 pub fn baseline_dir(runs: &Path) -> PathBuf {
-    runs.join("study").join("discrete").join("baseline")
+    RunDir::new(runs).baseline_checkpoints()
 }
 
 /// The checkpoint path of `seed` in `dir`.
 pub fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
-    dir.join(format!("seed{seed}.safetensors"))
+    dir.join(seed_file(seed, RunFile::Checkpoint))
 }
 
 /// Load `seeds` from `dir`, labelled "PPO seed k", in the order given.
@@ -25,7 +26,7 @@ pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, Policy)>> {
     let missing: Vec<String> = seeds
         .iter()
         .filter(|&&s| !checkpoint_path(dir, s).is_file())
-        .map(|s| format!("seed{s}.safetensors"))
+        .map(|&s| seed_file(s, RunFile::Checkpoint))
         .collect();
     if !missing.is_empty() {
         let detail = format!(

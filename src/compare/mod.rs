@@ -12,12 +12,13 @@
 //! - [`roa`]: the 2-D region of attraction over (θ̇₀, ẋ₀) from the origin, and its area.
 //! - [`stochastic`]: the basin of the *sampling* policy, beside the greedy one.
 //! - [`load`]: the checkpoints of a run directory, with errors that name the file.
-//! - [`markdown`]: the tables printed by `polebench compare` and written to `compare.md`.
+//! - [`layout`]: the report as a document: what `polebench compare` prints, `compare.md` holds
+//!   and the report's comparison section shows.
 //!
 //! ## `runs/compare.json` (format `polebench-compare-1`)
 //!
 //! Numbers are plain JSON numbers; `null` where a value does not exist (a bisection whose
-//! bracket was invalid). "PPO median" is numpy's median over the policies given (16 seeds: the
+//! bracket was invalid); a non-finite number would be written `"NaN"`/`"inf"`/`"-inf"`. "PPO median" is numpy's median over the policies given (16 seeds: the
 //! mean of the 8th and 9th); "best" and "worst" are per row and name their policy.
 //!
 //! ```text
@@ -51,10 +52,11 @@
 //!   Pick = { label, seed|null, value }
 //! ```
 
+pub mod animations;
 pub mod axis;
 pub mod demo;
+pub mod layout;
 pub mod load;
-pub mod markdown;
 pub mod roa;
 pub mod stochastic;
 pub mod widened;
@@ -64,7 +66,7 @@ use crate::control::Controller;
 use crate::plant::{Integrator, Params};
 use crate::ppo::Policy;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 pub use axis::{AxisRow, Critical};
@@ -74,10 +76,10 @@ pub use stochastic::{Stochastic, StochasticOptions};
 pub use widened::WidenedRow;
 
 /// The JSON's `format` value.
-pub const FORMAT: &str = "polebench-compare-1";
+pub const FORMAT: &str = crate::rundir::COMPARE.format;
 
 /// What to measure, and how finely.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Options {
     /// Episodes of nominal return (the write-up: 100).
     pub nominal_episodes: usize,
@@ -85,9 +87,12 @@ pub struct Options {
     pub state_seed: u64,
     /// Episodes per widened width (the write-up: 200).
     pub widened_episodes: usize,
+    #[serde(with = "crate::io::float")]
     pub widths: Vec<f64>,
     /// Spacing of the grid below each bisection's failing end.
+    #[serde(with = "crate::io::float")]
     pub grid_spacing: f64,
+    #[serde(with = "crate::io::float")]
     pub demo_theta_dot0: f64,
     pub roa: RoaOptions,
     pub stochastic: StochasticOptions,
@@ -99,7 +104,7 @@ impl Default for Options {
             nominal_episodes: 100,
             state_seed: 0,
             widened_episodes: 200,
-            widths: crate::lqr::baseline::WIDENED_W.to_vec(),
+            widths: crate::baseline::WIDENED_W.to_vec(),
             grid_spacing: 0.02,
             demo_theta_dot0: 1.5,
             roa: RoaOptions::default(),
@@ -109,10 +114,11 @@ impl Default for Options {
 }
 
 /// The best or worst policy on one row.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Pick {
     pub label: String,
     pub seed: Option<u64>,
+    #[serde(with = "crate::io::float")]
     pub value: f64,
 }
 
@@ -133,7 +139,7 @@ pub fn spread(values: &[f64], policies: &[(String, Policy)], higher_is_better: b
 }
 
 /// One policy's nominal return.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NominalPolicy {
     pub label: String,
     pub seed: u64,
@@ -141,48 +147,58 @@ pub struct NominalPolicy {
 }
 
 /// Nominal return over CartPole-v1's reset distribution.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Nominal {
     pub lqr: ReturnStats,
     pub ppo: Vec<NominalPolicy>,
+    #[serde(with = "crate::io::float")]
     pub ppo_median: f64,
     pub ppo_best: Pick,
     pub ppo_worst: Pick,
 }
 
 /// Both bisection axes.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CriticalTable {
     pub theta_dot: AxisRow,
     pub x_dot: AxisRow,
 }
 
 /// Wall time of each part, in seconds.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Phases {
+    #[serde(with = "crate::io::float")]
     pub nominal_s: f64,
+    #[serde(with = "crate::io::float")]
     pub critical_s: f64,
+    #[serde(with = "crate::io::float")]
     pub widened_s: f64,
+    #[serde(with = "crate::io::float")]
     pub demo_s: f64,
+    #[serde(with = "crate::io::float")]
     pub roa_s: f64,
+    #[serde(with = "crate::io::float")]
     pub stochastic_s: f64,
 }
 
 /// Wall time of the whole comparison and the load it ran under.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
+    #[serde(with = "crate::io::float")]
     pub wall_s: f64,
     pub phases: Phases,
+    #[serde(with = "crate::io::float")]
     pub loadavg: Option<[f64; 3]>,
     pub threads: usize,
 }
 
 /// Everything `polebench compare` reports (serialised as `compare.json`; see the module doc).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CompareReport {
-    pub format: &'static str,
-    pub crate_version: &'static str,
+    pub format: String,
+    pub crate_version: String,
     pub integrator: String,
+    #[serde(with = "crate::io::float")]
     pub theta_threshold: f64,
     pub options: Options,
     pub controllers: Vec<String>,
@@ -273,8 +289,8 @@ pub fn run_with_progress<L: Controller + ?Sized>(
     let mut controllers = vec![lqr.name()];
     controllers.extend(policies.iter().map(|(l, _)| l.clone()));
     CompareReport {
-        format: FORMAT,
-        crate_version: env!("CARGO_PKG_VERSION"),
+        format: FORMAT.into(),
+        crate_version: env!("CARGO_PKG_VERSION").into(),
         integrator: integ.to_string(),
         theta_threshold: p.theta_threshold,
         options: opts.clone(),

@@ -15,11 +15,12 @@ use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{Integrator, Params};
 use crate::ppo::Policy;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The grid: `points` values per axis spanning `[−extent, extent]`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RoaOptions {
+    #[serde(with = "crate::io::float")]
     pub extent: f64,
     pub points: u32,
 }
@@ -40,7 +41,7 @@ impl RoaOptions {
 }
 
 /// One controller's map.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Map {
     pub label: String,
     pub seed: Option<u64>,
@@ -48,25 +49,33 @@ pub struct Map {
     pub survive: Vec<String>,
     pub surviving_points: u32,
     /// `surviving_points · cell_area`, in (rad/s)·(m/s).
+    #[serde(with = "crate::io::float")]
     pub area: f64,
     /// `surviving_points` over LQR's.
+    #[serde(with = "crate::io::float")]
     pub ratio_to_lqr: Option<f64>,
     /// Points whose outcome differs from that at (−θ̇₀, −ẋ₀).
     pub mirror_mismatch: u32,
 }
 
 /// Every controller's map on one grid.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Roa {
     /// θ̇₀ values (columns).
+    #[serde(with = "crate::io::float")]
     pub xs: Vec<f64>,
     /// ẋ₀ values (rows).
+    #[serde(with = "crate::io::float")]
     pub ys: Vec<f64>,
+    #[serde(with = "crate::io::float")]
     pub cell_area: f64,
     pub lqr: Map,
     pub ppo: Vec<Map>,
+    #[serde(with = "crate::io::float")]
     pub ratio_median: Option<f64>,
+    #[serde(with = "crate::io::float")]
     pub ratio_min: Option<f64>,
+    #[serde(with = "crate::io::float")]
     pub ratio_max: Option<f64>,
 }
 

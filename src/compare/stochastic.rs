@@ -22,11 +22,11 @@ use crate::ppo::Policy;
 use crate::rng::{stream, Stream};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::Mutex;
 
 /// How the stochastic basin is estimated.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StochasticOptions {
     /// Sampled episodes per disturbance.
     pub episodes: u32,
@@ -81,17 +81,20 @@ pub fn survivors(policy: &Policy, p: &Params, integ: Integrator, s0: State, epis
 }
 
 /// One axis, greedy beside stochastic.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StochAxis {
+    #[serde(with = "crate::io::float")]
     pub greedy: Option<f64>,
+    #[serde(with = "crate::io::float")]
     pub stochastic: Option<f64>,
     pub bisection: Bisection,
     /// Fraction of sampled episodes surviving at the greedy critical value.
+    #[serde(with = "crate::io::float")]
     pub p_survive_at_greedy_critical: Option<f64>,
 }
 
 /// One policy, both axes.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StochPolicy {
     pub label: String,
     pub seed: u64,
@@ -100,15 +103,19 @@ pub struct StochPolicy {
 }
 
 /// Every policy's stochastic basin with the medians.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stochastic {
     pub definition: String,
     pub episodes: u32,
     pub iterations: u32,
     pub ppo: Vec<StochPolicy>,
+    #[serde(with = "crate::io::float")]
     pub theta_dot_median: f64,
+    #[serde(with = "crate::io::float")]
     pub x_dot_median: f64,
+    #[serde(with = "crate::io::float")]
     pub theta_dot_greedy_median: f64,
+    #[serde(with = "crate::io::float")]
     pub x_dot_greedy_median: f64,
 }
 

@@ -10,12 +10,13 @@ use crate::control::Controller;
 use crate::plant::{Integrator, Params, State};
 use crate::ppo::Policy;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One width of the sweep.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WidenedRow {
     /// Velocities from U(−width, width).
+    #[serde(with = "crate::io::float")]
     pub width: f64,
     pub episodes: u32,
     pub seed: u64,
@@ -24,6 +25,7 @@ pub struct WidenedRow {
     /// Failures out of `episodes`.
     pub lqr: u32,
     pub ppo: Vec<u32>,
+    #[serde(with = "crate::io::float")]
     pub ppo_median: f64,
     pub ppo_best: Pick,
     pub ppo_worst: Pick,

@@ -5,10 +5,11 @@
 //! `Bd = τBc`; [`riccati`] iterates the Riccati recursion by hand to the cost-to-go `P` and the
 //! gain `K`; [`doubling`] solves the same equation a second, independent way, used only as a
 //! cross-check; [`eigen`] gives the closed-loop eigenvalues and spectral radius; [`controllers`]
-//! turns `K` into a [`crate::control::Controller`]; [`sensitivity`] sweeps the weights; [`mat`]
-//! is the 4×4 arithmetic all of them share. [`design`] strings the pieces together.
+//! turns `K` into a [`crate::control::Controller`]; [`sensitivity`] holds the weightings the study
+//! sweeps and how far the gain's direction turns; [`mat`] is the 4×4 arithmetic all of them share.
+//! [`design`] strings the pieces together. Nothing here runs an episode: the baseline measured on
+//! the plant is [`crate::baseline`].
 
-pub mod baseline;
 pub mod controllers;
 pub mod doubling;
 pub mod eigen;
@@ -25,10 +26,12 @@ use crate::plant::Params;
 use crate::{Error, Result};
 
 /// Diagonal state weight `Q` and scalar input weight `R`.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Weights {
     /// The diagonal of `Q`, for `[x, ẋ, θ, θ̇]`.
+    #[serde(with = "crate::io::float")]
     pub q: Vec4,
+    #[serde(with = "crate::io::float")]
     pub r: f64,
 }
 

@@ -3,6 +3,7 @@
 //! with one scale on both axes, so the pole's 1 m (2l) and the track's ±2.4 m keep their real
 //! proportions.
 
+use crate::doc::palette;
 use crate::plant::{Params, State};
 
 /// Canvas size.
@@ -26,14 +27,14 @@ pub const INSET_Y1: f32 = 268.0;
 /// The inset's vertical range is ±1.5 × the θ limit, so a fall is visibly past the limit lines.
 pub const INSET_RANGE: f64 = 1.5;
 
-/// Colours, RGB.
-pub const BACKGROUND: [u8; 3] = [255, 255, 255];
-pub const INK: [u8; 3] = [40, 40, 40];
-pub const LIMIT: [u8; 3] = [200, 40, 40];
-pub const CART: [u8; 3] = [60, 90, 160];
-pub const POLE: [u8; 3] = [200, 120, 30];
-pub const FORCE: [u8; 3] = [30, 140, 60];
-pub const FAINT: [u8; 3] = [190, 190, 190];
+/// Colours, RGB: the report's one palette ([`crate::doc::palette`]).
+pub const BACKGROUND: [u8; 3] = palette::BACKGROUND;
+pub const INK: [u8; 3] = palette::INK;
+pub const LIMIT: [u8; 3] = palette::VERMILLION;
+pub const CART: [u8; 3] = palette::BLUE;
+pub const POLE: [u8; 3] = palette::ORANGE;
+pub const FORCE: [u8; 3] = palette::BLUISH_GREEN;
+pub const FAINT: [u8; 3] = palette::FAINT;
 
 /// Screen x of track position `x` metres.
 #[inline]

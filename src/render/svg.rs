@@ -78,7 +78,6 @@ pub fn animation(traj: &Trajectory) -> String {
     let p = &traj.params;
     let n = traj.states.len();
     let dur = (n + HOLD_STATES) as f64 * p.tau;
-    let force_at = |i: usize| traj.forces.get(i).or(traj.forces.last()).copied().unwrap_or(0.0);
     let mut s = String::new();
     let _ = write!(
         s,
@@ -86,7 +85,26 @@ pub fn animation(traj: &Trajectory) -> String {
         escape(&traj.summary())
     );
     let _ = write!(s, r#"<rect width="{WIDTH}" height="{HEIGHT}" fill="{}"/>"#, rgb(BACKGROUND));
-    // Track and limits.
+    track(&mut s, traj);
+    cart(&mut s, traj, dur);
+    // Readouts.
+    let times: Vec<String> = (0..n).map(|i| format!("t={:5.2}s", i as f64 * p.tau)).collect();
+    odometer(&mut s, 10.0, 8.0, &times, INK, dur);
+    let forces: Vec<String> = (0..n).map(|i| format!("F={:+6.1}N", force_at(traj, i))).collect();
+    odometer(&mut s, WIDTH as f32 - 10.0 - 10.0 * 9.0, 8.0, &forces, FORCE, dur);
+    inset(&mut s, traj, dur);
+    s.push_str("</svg>");
+    s
+}
+
+/// The force applied at state `i` (the last one held after the end).
+fn force_at(traj: &Trajectory, i: usize) -> f64 {
+    traj.forces.get(i).or(traj.forces.last()).copied().unwrap_or(0.0)
+}
+
+/// The track, the track limits and the controller's name.
+fn track(s: &mut String, traj: &Trajectory) {
+    let p = &traj.params;
     let _ = write!(
         s,
         r#"<line x1="{:.1}" y1="{TRACK_Y}" x2="{:.1}" y2="{TRACK_Y}" stroke="{}" stroke-width="2"/>"#,
@@ -110,7 +128,11 @@ pub fn animation(traj: &Trajectory) -> String {
         rgb(INK),
         escape(&traj.controller)
     );
-    // The cart group slides; the pole rotates about the hinge inside it; the arrow scales.
+}
+
+/// The cart group slides; the pole rotates about the hinge inside it; the arrow scales.
+fn cart(s: &mut String, traj: &Trajectory, dur: f64) {
+    let (p, n) = (&traj.params, traj.states.len());
     s.push_str(r#"<g class="cart">"#);
     s.push_str(&animate("translate", &values(n, |i| format!("{:.1} 0", px(traj.states[i][0]))), dur));
     let hy = TRACK_Y - CART_H;
@@ -136,7 +158,7 @@ pub fn animation(traj: &Trajectory) -> String {
     let _ = write!(s, r#"<g transform="translate(0 {})"><g class="force">"#, TRACK_Y + 18.0);
     s.push_str(&animate(
         "scale",
-        &values(n, |i| format!("{:.3} 1", arrow_len(p, force_at(i)) / ARROW_MAX)),
+        &values(n, |i| format!("{:.3} 1", arrow_len(p, force_at(traj, i)) / ARROW_MAX)),
         dur,
     ));
     let _ = write!(
@@ -148,12 +170,11 @@ pub fn animation(traj: &Trajectory) -> String {
         ARROW_MAX - 9.0,
         c = rgb(FORCE)
     );
-    // Readouts.
-    let times: Vec<String> = (0..n).map(|i| format!("t={:5.2}s", i as f64 * p.tau)).collect();
-    odometer(&mut s, 10.0, 8.0, &times, INK, dur);
-    let forces: Vec<String> = (0..n).map(|i| format!("F={:+6.1}N", force_at(i))).collect();
-    odometer(&mut s, WIDTH as f32 - 10.0 - 10.0 * 9.0, 8.0, &forces, FORCE, dur);
-    // Inset: the whole θ trace against ±12°, with a cursor at the current step.
+}
+
+/// The inset: the whole θ trace against ±12°, with a cursor at the current step.
+fn inset(s: &mut String, traj: &Trajectory, dur: f64) {
+    let (p, n) = (&traj.params, traj.states.len());
     let max_steps = (n - 1).max(crate::plant::env::MAX_EPISODE_STEPS as usize);
     let _ = write!(
         s,
@@ -167,9 +188,9 @@ pub fn animation(traj: &Trajectory) -> String {
         let y = inset_y(p, side * p.theta_threshold);
         let _ = write!(
             s,
-            r#"<line class="limit" x1="{INSET_X0}" y1="{y:.1}" x2="{INSET_X1}" y2="{y:.1}" stroke="{c}" stroke-dasharray="5 4"/><text x="{}" y="{:.1}" font-family="sans-serif" font-size="10" fill="{c}" text-anchor="end">{label}</text>"#,
+            r#"<line class="limit" x1="{INSET_X0}" y1="{y:.1}" x2="{INSET_X1}" y2="{y:.1}" stroke="{c}" stroke-dasharray="5 4"/><text x="{}" y="{:.1}" font-family="sans-serif" font-size="12" fill="{c}" text-anchor="end">{label}</text>"#,
             INSET_X0 - 3.0,
-            y + 3.0,
+            y + 4.0,
             c = rgb(LIMIT)
         );
     }
@@ -187,12 +208,8 @@ pub fn animation(traj: &Trajectory) -> String {
     );
     s.push_str(r#"<g class="cursor">"#);
     s.push_str(&animate("translate", &values(n, |i| format!("{:.1} 0", inset_x(i, max_steps))), dur));
-    let _ = write!(
-        s,
-        r#"<line x1="0" y1="{INSET_Y0}" x2="0" y2="{INSET_Y1}" stroke="{}"/></g></g></svg>"#,
-        rgb(INK)
-    );
-    s
+    let _ =
+        write!(s, r#"<line x1="0" y1="{INSET_Y0}" x2="0" y2="{INSET_Y1}" stroke="{}"/></g></g>"#, rgb(INK));
 }
 
 #[cfg(test)]

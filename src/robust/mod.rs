@@ -6,25 +6,25 @@
 //! permutation p-values against the default-trained variant, with the answer computed from the
 //! table ([`table`], [`markdown`]).
 //!
-//! Outputs: `<variant>/compare.json` per variant, `robust.json` and `robust.md` beside the
-//! study root (`runs/` for the default `--out runs/study`), and the robust section of
-//! `<study root>/discrete/summary.md`.
+//! Outputs, all through [`crate::rundir::RunDir`]: `<variant>/compare.json` per variant under
+//! `RUNS/study/discrete/robust/`, and `RUNS/robust.json` and `RUNS/robust.md` (the report as its
+//! own document, [`layout`]). Given only a study root (`study --out X`), both go inside `X`.
 
-pub mod markdown;
+pub mod layout;
 pub mod plan;
 pub mod table;
 
 use crate::compare::{self, CompareReport};
 use crate::ppo::Policy;
+use crate::rundir::{RunDir, RunFile};
 use crate::study::plan::{Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
 use crate::study::runner::{self, Existing};
 use crate::study::{RunRecord, Trainer};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
 
 /// `robust.json`'s format.
-pub const FORMAT: &str = "polebench-robust-1";
+pub const FORMAT: &str = crate::rundir::ROBUST.format;
 
 /// Everything the robust study reports.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,15 +39,17 @@ pub struct RobustReport {
     pub answer: table::Answer,
     /// ROA grid points per axis, widened widths and episodes used by every comparison.
     pub roa_points: u32,
+    #[serde(with = "crate::io::float")]
     pub evaluation_wall_s: f64,
     pub threads: usize,
+    #[serde(with = "crate::io::float")]
     pub loadavg: Option<[f64; 3]>,
 }
 
 /// How to run.
 pub struct Options<'a> {
-    /// Study root (`runs/study`): runs go to `<root>/discrete/robust/`.
-    pub root: PathBuf,
+    /// Where everything goes: runs under its `study/discrete/robust/`, the report at its root.
+    pub runs: RunDir,
     pub jobs: usize,
     pub force: bool,
     pub progress: bool,
@@ -68,21 +70,8 @@ pub fn compare_options() -> compare::Options {
     o
 }
 
-/// `<root>/discrete/robust`.
-pub fn dir(root: &Path) -> PathBuf {
-    root.join(Family::Discrete.as_str()).join(plan::DIR)
-}
-
-/// Where `robust.json` / `robust.md` go: beside the study root.
-pub fn report_dir(root: &Path) -> PathBuf {
-    root.parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
 fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -> Result<usize> {
-    let d = dir(&o.root);
+    let d = o.runs.robust_runs();
     let prepared = runner::prepare(&d, Family::Discrete, jobs, trainer.name(), o.force)?;
     for (path, why) in &prepared.corrupt {
         (o.say)(&format!("warning: {}: {why}; recomputing", path.display()));
@@ -110,8 +99,8 @@ fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -
 type Loaded = (Vec<RunRecord>, Vec<(String, Policy)>);
 
 /// Records and checkpoints of one configuration on `seeds`, in seed order.
-fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
-    let d = dir(root);
+fn load(runs: &RunDir, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
+    let d = runs.robust_runs();
     let mut records = Vec::new();
     let mut policies = Vec::new();
     for seed in seeds {
@@ -124,7 +113,7 @@ fn load(root: &Path, spec: &crate::study::plan::ConfigSpec, seeds: std::ops::Ran
             }
             Existing::Corrupt(why) => return Err(Error::Corrupt { path, detail: why }),
         }
-        let policy = crate::ppo::load_checkpoint(&path.with_extension("safetensors"))?;
+        let policy = crate::ppo::load_checkpoint(&path.with_extension(RunFile::Checkpoint.ext()))?;
         policies.push((format!("{} seed {seed}", spec.name), policy));
     }
     Ok((records, policies))
@@ -134,7 +123,7 @@ fn evaluate(
     lqr: &crate::lqr::BangBang,
     policies: &[(String, Policy)],
     o: &Options,
-    out: &Path,
+    out: &std::path::Path,
 ) -> Result<CompareReport> {
     let rep = compare::run(lqr, policies, &o.compare);
     crate::io::write_json(out, &rep)?;
@@ -158,7 +147,6 @@ fn definitions(o: &compare::Options) -> Vec<String> {
 
 /// Train (resuming), evaluate and tabulate; writes every output file.
 pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
-    let d = dir(&o.root);
     let lqr =
         crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
     let mut guarded = false;
@@ -176,9 +164,9 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
     for g in plan::groups() {
         let mut scores = Vec::new();
         for c in &g.candidates {
-            let (records, policies) = load(&o.root, c, SEARCH_SEEDS)?;
+            let (records, policies) = load(&o.runs, c, SEARCH_SEEDS)?;
             let t0 = std::time::Instant::now();
-            let rep = evaluate(&lqr, &policies, o, &d.join(&c.name).join("compare_search.json"))?;
+            let rep = evaluate(&lqr, &policies, o, &o.runs.robust_compare(&c.name, true))?;
             eval_s += t0.elapsed().as_secs_f64();
             let seeds = table::seed_figures(&records, &rep);
             let col = |f: &dyn Fn(&table::SeedFigures) -> f64| {
@@ -216,9 +204,9 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
     let mut lqr_fig = None;
     for (vi, (spec, searched)) in variants.iter().enumerate() {
         (o.say)(&format!("  comparing {} (16 checkpoints) with LQR", spec.name));
-        let (records, policies) = load(&o.root, spec, STUDY_SEEDS)?;
+        let (records, policies) = load(&o.runs, spec, STUDY_SEEDS)?;
         let t0 = std::time::Instant::now();
-        let rep = evaluate(&lqr, &policies, o, &d.join(&spec.name).join("compare.json"))?;
+        let rep = evaluate(&lqr, &policies, o, &o.runs.robust_compare(&spec.name, false))?;
         eval_s += t0.elapsed().as_secs_f64();
         let l = lqr_fig.get_or_insert_with(|| table::lqr_figures(&rep)).clone();
         let seeds = table::seed_figures(&records, &rep);
@@ -258,32 +246,9 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
     Ok(report)
 }
 
-/// `robust.json`, `robust.md` and the summary section.
+/// `robust.json` and `robust.md` (the report's own document), inside the run directory.
 pub fn write(o: &Options, rep: &RobustReport) -> Result<()> {
-    let rd = report_dir(&o.root);
-    crate::io::write_json(&rd.join("robust.json"), rep)?;
-    crate::io::write_atomic(&rd.join("robust.md"), markdown::render(rep).as_bytes())?;
-    attach(&o.root.join(Family::Discrete.as_str()), &markdown::section(rep))
-}
-
-/// Put `section` into `<family dir>/summary.md` (replacing an earlier robust section).
-pub fn attach(family_dir: &Path, section: &str) -> Result<()> {
-    let path = family_dir.join("summary.md");
-    let old = match std::fs::read_to_string(&path) {
-        Ok(s) => s,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
-        Err(e) => return Err(Error::io(&path, e)),
-    };
-    crate::io::write_atomic(&path, markdown::splice(&old, section).as_bytes())
-}
-
-/// The robust section last written under `family_dir`'s study root, if any: the study's
-/// summary calls this after rewriting `summary.md`, so the section survives a re-summary.
-pub fn reattach(root: &Path) -> Result<()> {
-    let path = report_dir(root).join("robust.json");
-    if !path.exists() {
-        return Ok(());
-    }
-    let rep: RobustReport = crate::io::read_json(&path)?;
-    attach(&root.join(Family::Discrete.as_str()), &markdown::section(&rep))
+    crate::io::write_json(&o.runs.file(&crate::rundir::ROBUST), rep)?;
+    let md = crate::doc::markdown::render(&rep.doc());
+    crate::io::write_atomic(&o.runs.markdown_of(&crate::rundir::ROBUST), md.as_bytes())
 }

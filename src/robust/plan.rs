@@ -15,8 +15,6 @@
 use crate::ppo::robust::{Curriculum, Push, Variant};
 use crate::study::plan::{baseline, ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
 
-/// Directory of the robust study under the family directory.
-pub const DIR: &str = "robust";
 /// The name of the variant every other is tested against.
 pub const DEFAULT: &str = "default";
 /// Grid of the region-of-attraction map used by the robust study (per axis, over [−3, 3]).
@@ -115,8 +113,11 @@ pub struct CandidateScore {
     /// Seeds whose nominal check reached the threshold.
     pub nominal_solved: usize,
     /// Median over the search seeds of the ROA area ratio to LQR.
+    #[serde(with = "crate::io::float")]
     pub roa_ratio_median: f64,
+    #[serde(with = "crate::io::float")]
     pub theta_dot_median: f64,
+    #[serde(with = "crate::io::float")]
     pub x_dot_median: f64,
     pub adopted: bool,
 }

@@ -14,9 +14,13 @@ pub const BOOTSTRAP_REPLICATES: usize = 10_000;
 /// A percentile-bootstrap interval for a ratio of medians.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RatioCi {
+    #[serde(with = "crate::io::float")]
     pub ratio: f64,
+    #[serde(with = "crate::io::float")]
     pub low: f64,
+    #[serde(with = "crate::io::float")]
     pub high: f64,
+    #[serde(with = "crate::io::float")]
     pub level: f64,
     pub replicates: usize,
 }
@@ -50,9 +54,13 @@ pub fn median_ratio_ci(a: &[f64], b: &[f64], level: f64, replicates: usize, seed
 /// A percentile-bootstrap interval for one group's median.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MedianCi {
+    #[serde(with = "crate::io::float")]
     pub median: f64,
+    #[serde(with = "crate::io::float")]
     pub low: f64,
+    #[serde(with = "crate::io::float")]
     pub high: f64,
+    #[serde(with = "crate::io::float")]
     pub level: f64,
     pub replicates: usize,
 }

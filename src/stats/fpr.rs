@@ -12,12 +12,15 @@ use rand::Rng;
 /// The estimate and how it was made.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FalsePositiveRate {
+    #[serde(with = "crate::io::float")]
     pub alpha: f64,
     pub experiments: usize,
     pub resamples_per_test: usize,
     pub group_size: usize,
     pub pooled_size: usize,
+    #[serde(with = "crate::io::float")]
     pub rate: f64,
+    #[serde(with = "crate::io::float")]
     pub std_error: f64,
 }
 

@@ -26,10 +26,12 @@ impl Observation {
 /// One step of the curve: from `time` on, the fraction solved is `solved_fraction`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct KmPoint {
+    #[serde(with = "crate::io::float")]
     pub time: f64,
     pub at_risk: usize,
     pub events: usize,
     pub censored: usize,
+    #[serde(with = "crate::io::float")]
     pub solved_fraction: f64,
 }
 

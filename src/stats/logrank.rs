@@ -8,10 +8,15 @@ use super::km::Observation;
 /// The result of [`log_rank`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LogRank {
+    #[serde(with = "crate::io::float")]
     pub observed_a: f64,
+    #[serde(with = "crate::io::float")]
     pub expected_a: f64,
+    #[serde(with = "crate::io::float")]
     pub variance: f64,
+    #[serde(with = "crate::io::float")]
     pub chi2: f64,
+    #[serde(with = "crate::io::float")]
     pub p: f64,
 }
 

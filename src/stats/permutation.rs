@@ -32,7 +32,9 @@ pub enum PermutationMethod {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PermutationTest {
     /// median(a) − median(b).
+    #[serde(with = "crate::io::float")]
     pub observed_diff: f64,
+    #[serde(with = "crate::io::float")]
     pub p: f64,
     pub method: PermutationMethod,
     /// Splits enumerated, or resamples drawn.

@@ -1,13 +1,22 @@
-//! Figure helpers: each takes plain numbers and returns one SVG document drawn with `plotters`'
-//! SVG backend, or an error message the report prints in the figure's place. None of them reads
-//! files or knows a run directory's layout; the sections do that.
+//! The figure kinds, each one file holding its data and its drawing: [`lines`] (series of
+//! points), [`dots`] (one dot per seed with median and IQR), [`survival`] (Kaplan–Meier
+//! curves), [`grid`] (a region of attraction, cell by cell), [`spread`] (per-seed values beside
+//! a reference) and [`animation`] (a recorded episode). Each implements [`crate::doc::Plot`], so
+//! a result puts one in its document and the HTML renderer draws it; adding a kind is adding a
+//! file here. None reads files or knows a run directory.
+//!
+//! Every kind draws with [`crate::doc::palette`], writes no text smaller than
+//! [`palette::MIN_TEXT_PX`] on screen, and has one size ([`WIDE`] for charts, [`grid::SIZE`]
+//! for maps).
 
+pub mod animation;
 pub mod dots;
-pub mod heatmap;
+pub mod grid;
 pub mod lines;
 pub mod spread;
 pub mod survival;
 
+use crate::doc::palette::{self, Rgb};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::RGBColor;
@@ -15,8 +24,36 @@ use plotters::style::RGBColor;
 /// The chart type every line/dot figure draws on.
 pub type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// The frame the line and dot figures share: a white background, the title as caption, and
-/// axes over `x` × `y` with label areas `label_areas` = (x, y) px.
+/// A figure's SVG text, or why it could not be drawn.
+pub type Drawn = Result<String, String>;
+
+/// The size of every chart (lines, dots, survival, spread), px.
+pub const WIDE: (u32, u32) = (640, 360);
+
+/// A palette colour as plotters wants it.
+pub fn rgb(c: Rgb) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
+}
+
+/// The colour of series `i`.
+pub fn colour(i: usize) -> RGBColor {
+    rgb(palette::series(i))
+}
+
+/// A sans-serif font that shows `px` pixels high: plotters' SVG backend writes `font-size` as
+/// the style's size / 1.24, so ask for that much more.
+pub fn font(px: u32) -> TextStyle<'static> {
+    ("sans-serif", (px as f64 * 1.24).ceil()).into_font().color(&rgb(palette::INK))
+}
+
+/// Tick labels, axis descriptions, legends and in-plot labels, and the title, px.
+pub const TICK_PX: u32 = palette::MIN_TEXT_PX;
+pub const DESC_PX: u32 = 14;
+pub const LEGEND_PX: u32 = 13;
+pub const TITLE_PX: u32 = 16;
+
+/// The frame every chart shares: a white background, the title as caption, and axes over
+/// `x` × `y` with label areas `label_areas` = (x, y) px.
 pub fn frame<'a, 'b>(
     root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
     title: &str,
@@ -27,7 +64,7 @@ pub fn frame<'a, 'b>(
     let e = err(title);
     root.fill(&WHITE).map_err(&e)?;
     ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 16))
+        .caption(title, font(TITLE_PX))
         .margin(12)
         .x_label_area_size(label_areas.0)
         .y_label_area_size(label_areas.1)
@@ -35,29 +72,17 @@ pub fn frame<'a, 'b>(
         .map_err(&e)
 }
 
-/// A figure's SVG text, or why it could not be drawn.
-pub type Figure = Result<String, String>;
-
-/// Series colours, in order (the eight colour-blind-safe Okabe–Ito hues; the search has eight
-/// configurations).
-pub const SERIES: [RGBColor; 8] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(90, 90, 90),
-    RGBColor(0, 0, 0),
-];
-
-/// The colour of series `i`.
-pub fn colour(i: usize) -> RGBColor {
-    SERIES[i % SERIES.len()]
+/// The legend every multi-series chart draws, upper left.
+pub fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, title: &str) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .label_font(font(LEGEND_PX))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(err(title))
 }
-
-/// Default figure size, px.
-pub const SIZE: (u32, u32) = (640, 360);
 
 /// Map any plotters error to the message shown instead of the figure.
 pub fn err<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> String + '_ {
@@ -83,5 +108,28 @@ pub(crate) mod testutil {
     /// Count occurrences of an SVG element, e.g. `"<circle"`.
     pub fn count(svg: &str, tag: &str) -> usize {
         svg.matches(tag).count()
+    }
+
+    /// Every `font-size` in the drawing is at least the minimum.
+    pub fn assert_legible(svg: &str) {
+        for chunk in svg.split("font-size=\"").skip(1) {
+            let size: f64 = chunk[..chunk.find('"').unwrap()].parse().unwrap();
+            assert!(
+                size >= crate::doc::palette::MIN_TEXT_PX as f64,
+                "text {size} px in {}",
+                &chunk[..80.min(chunk.len())]
+            );
+        }
+    }
+
+    /// Every colour the drawing names is the palette's.
+    pub fn assert_palette(svg: &str) {
+        let ok: Vec<String> = crate::doc::palette::all().into_iter().map(crate::doc::palette::hex).collect();
+        for attr in ["fill=\"#", "stroke=\"#"] {
+            for chunk in svg.split(attr).skip(1) {
+                let c = format!("#{}", chunk[..6].to_ascii_lowercase());
+                assert!(ok.contains(&c), "colour {c} is not in the palette");
+            }
+        }
     }
 }

@@ -3,12 +3,19 @@
 //! as a step function. The estimate is `crate::stats::kaplan_meier`; runs that never reached
 //! threshold are censored at the budget, so a curve that ends below 1 says how many failed.
 
-use super::{colour, err, Figure, SIZE};
+use super::{colour, err, font, Drawn, DESC_PX, TICK_PX, WIDE};
 use crate::stats::{kaplan_meier, Observation};
 use plotters::prelude::*;
 
-/// Step-function vertices `(t, fraction solved)` from `(0, 0)` to the budget. `runs[i]` is
-/// `Some(t)` for a run that reached threshold at `t`, `None` for one censored at `budget`.
+/// One curve per `(name, runs)`; `runs[i]` is `Some(t)` for a run that reached threshold at
+/// `t`, `None` for one censored at `budget`.
+pub struct Survival {
+    pub title: String,
+    pub groups: Vec<(String, Vec<Option<f64>>)>,
+    pub budget: f64,
+}
+
+/// Step-function vertices `(t, fraction solved)` from `(0, 0)` to the budget.
 pub fn step_vertices(runs: &[Option<f64>], budget: f64) -> Vec<(f64, f64)> {
     let obs: Vec<Observation> = runs
         .iter()
@@ -30,47 +37,55 @@ pub fn step_vertices(runs: &[Option<f64>], budget: f64) -> Vec<(f64, f64)> {
     pts
 }
 
-/// Draw one curve per `(name, runs)`.
-pub fn curves(title: &str, groups: &[(String, Vec<Option<f64>>)], budget: f64) -> Figure {
-    if groups.is_empty() {
-        return Err(format!("{title}: no runs to plot"));
-    }
-    let mut buf = String::new();
-    {
-        let e = err(title);
-        let root = SVGBackend::with_string(&mut buf, SIZE).into_drawing_area();
-        let mut chart = super::frame(&root, title, (40, 56), 0f64..budget * 1.02, 0f64..1.05)?;
-        chart
-            .configure_mesh()
-            .x_desc("environment steps")
-            .y_desc("fraction of seeds at threshold")
-            .x_label_formatter(&|v| format!("{:.0}k", v / 1000.0))
-            .draw()
-            .map_err(&e)?;
-        for (i, (name, runs)) in groups.iter().enumerate() {
-            let c = colour(i);
-            chart
-                .draw_series(LineSeries::new(step_vertices(runs, budget), c.stroke_width(2)))
-                .map_err(&e)?
-                .label(name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+impl Survival {
+    fn draw(&self) -> Drawn {
+        let (title, budget) = (self.title.as_str(), self.budget);
+        if self.groups.is_empty() {
+            return Err(format!("{title}: no runs to plot"));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(&e)?;
-        root.present().map_err(&e)?;
+        let mut buf = String::new();
+        {
+            let e = err(title);
+            let root = SVGBackend::with_string(&mut buf, WIDE).into_drawing_area();
+            let mut chart = super::frame(&root, title, (44, 60), 0f64..budget * 1.02, 0f64..1.05)?;
+            chart
+                .configure_mesh()
+                .label_style(font(TICK_PX))
+                .axis_desc_style(font(DESC_PX))
+                .x_desc("environment steps")
+                .y_desc("fraction of seeds at threshold")
+                .x_label_formatter(&|v| format!("{:.0}k", v / 1000.0))
+                .draw()
+                .map_err(&e)?;
+            for (i, (name, runs)) in self.groups.iter().enumerate() {
+                let c = colour(i);
+                chart
+                    .draw_series(LineSeries::new(step_vertices(runs, budget), c.stroke_width(2)))
+                    .map_err(&e)?
+                    .label(name.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            }
+            super::legend(&mut chart, title)?;
+            root.present().map_err(&e)?;
+        }
+        Ok(buf)
     }
-    Ok(buf)
+}
+
+impl crate::doc::Plot for Survival {
+    fn kind(&self) -> &'static str {
+        "survival"
+    }
+    fn svg(&self) -> Drawn {
+        self.draw()
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::testutil::count;
+    use super::super::testutil::*;
     use super::*;
+    use crate::doc::Plot;
 
     #[test]
     fn the_curve_rises_by_the_fraction_at_risk_and_stays_below_one_for_censored_runs() {
@@ -89,8 +104,10 @@ mod tests {
             ("baseline".to_string(), vec![Some(60e3), Some(62e3), Some(65e3)]),
             ("no_clip".to_string(), vec![Some(120e3), None, None]),
         ];
-        let svg = curves("km", &groups, 150e3).unwrap();
+        let svg = Survival { title: "km".into(), groups, budget: 150e3 }.svg().unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("baseline") && svg.contains("no_clip"));
         assert!(count(&svg, "<polyline") >= 4);
+        assert_legible(&svg);
+        assert_palette(&svg);
     }
 }

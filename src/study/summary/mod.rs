@@ -8,7 +8,10 @@
 //! Sections appear only when their runs exist: search (seeds 100–103), seed study (baseline,
 //! seeds 0–15), ablations (each against the baseline's seeds 0–15), A/A (baseline seeds 16–31
 //! against 0–15), Kaplan–Meier curves, and the simulated false-positive rate of the
-//! permutation test.
+//! permutation test. [`layout`] lays the summary out as a document (`summary.md`, and the
+//! report's study sections with their figures).
+
+pub mod layout;
 
 use super::plan::{
     ablation_configs, baseline, search_configs, variant_configs, Family, AA_SEEDS, BASELINE, SEARCH_SEEDS,
@@ -35,14 +38,17 @@ pub const ALPHA: f64 = 0.05;
 pub struct SearchRow {
     pub config: String,
     pub label: String,
+    #[serde(with = "crate::io::float")]
     pub lr: f64,
     pub epochs: u32,
     pub minibatches: u32,
     pub adopted: bool,
     pub runs: usize,
     pub solved: usize,
+    #[serde(with = "crate::io::float")]
     pub median: f64,
     pub median_display: String,
+    #[serde(with = "crate::io::float")]
     pub iqr: [f64; 2],
 }
 
@@ -51,14 +57,20 @@ pub struct SeedStudy {
     pub config: String,
     pub runs: usize,
     pub solved: usize,
+    #[serde(with = "crate::io::float")]
     pub median: f64,
     pub median_display: String,
+    #[serde(with = "crate::io::float")]
     pub iqr: [f64; 2],
+    #[serde(with = "crate::io::float")]
     pub iqm: f64,
+    #[serde(with = "crate::io::float")]
     pub greedy_eval_median: f64,
+    #[serde(with = "crate::io::float")]
     pub greedy_eval_worst: f64,
     /// Median over runs of each numeric `extra` field (final σ, saturation, …).
     #[serde(default)]
+    #[serde(with = "crate::io::float")]
     pub extra_medians: BTreeMap<String, f64>,
 }
 
@@ -68,10 +80,13 @@ pub struct AblationRow {
     pub label: String,
     pub runs: usize,
     pub solved: usize,
+    #[serde(with = "crate::io::float")]
     pub median: f64,
     pub median_display: String,
+    #[serde(with = "crate::io::float")]
     pub iqm: f64,
     /// median / baseline median (censored values at budget + 1).
+    #[serde(with = "crate::io::float")]
     pub ratio: f64,
     /// "2.34×", or ">2.42×" when either median is censored (the ratio is then a bound).
     pub ratio_display: String,
@@ -79,6 +94,7 @@ pub struct AblationRow {
     pub ratio_ci: Option<RatioCi>,
     pub log_rank: Option<LogRank>,
     /// Median over runs of each numeric `extra` field (final σ, saturation, …).
+    #[serde(with = "crate::io::float")]
     pub extra_medians: BTreeMap<String, f64>,
 }
 
@@ -88,7 +104,9 @@ pub struct AaTest {
     pub against: String,
     pub runs: usize,
     pub solved: usize,
+    #[serde(with = "crate::io::float")]
     pub median: f64,
+    #[serde(with = "crate::io::float")]
     pub ratio: f64,
     pub permutation: PermutationTest,
     pub log_rank: LogRank,
@@ -104,6 +122,9 @@ pub struct KmCurve {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// `polebench-summary-1`; empty in files written before tags.
+    #[serde(default)]
+    pub format: String,
     pub trainer: String,
     pub family: Family,
     pub budget: u64,
@@ -123,7 +144,7 @@ pub struct Summary {
 }
 
 /// Read every valid run file of `family` under `dir`, in (config, seed) order.
-pub fn load_runs(dir: &Path, family: Family) -> Result<BTreeMap<(String, u64), RunRecord>> {
+pub fn load_runs(dir: &Path, family: Family) -> Result<Runs> {
     let specs: BTreeMap<String, _> =
         super::plan::all_configs(family).into_iter().map(|c| (c.name.clone(), c)).collect();
     let mut out = BTreeMap::new();
@@ -140,11 +161,10 @@ pub fn load_runs(dir: &Path, family: Family) -> Result<BTreeMap<(String, u64), R
     Ok(out)
 }
 
-fn group<'a>(
-    runs: &'a BTreeMap<(String, u64), RunRecord>,
-    config: &str,
-    seeds: &Range<u64>,
-) -> Vec<&'a RunRecord> {
+/// Every valid run file of one family, by (config, seed).
+pub type Runs = BTreeMap<(String, u64), RunRecord>;
+
+fn group<'a>(runs: &'a Runs, config: &str, seeds: &Range<u64>) -> Vec<&'a RunRecord> {
     runs.range((config.to_string(), seeds.start)..(config.to_string(), seeds.end)).map(|(_, r)| r).collect()
 }
 
@@ -182,9 +202,24 @@ fn extra_medians(g: &[&RunRecord]) -> BTreeMap<String, f64> {
     cols.into_iter().map(|(k, v)| (k, stats::median(&v))).collect()
 }
 
-/// Compute the summary of whatever runs of `family` exist under `dir`.
-pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
-    let runs = load_runs(dir, family)?;
+/// Planned runs of the sections shown that have no file, in the order they are noted.
+struct Missing<'a> {
+    runs: &'a Runs,
+    list: Vec<String>,
+}
+
+impl Missing<'_> {
+    fn note(&mut self, config: &str, seeds: &Range<u64>) {
+        for s in seeds.clone() {
+            if !self.runs.contains_key(&(config.to_string(), s)) {
+                self.list.push(format!("{config}/seed{s}"));
+            }
+        }
+    }
+}
+
+/// The one trainer and one budget of every run under `dir` (a study never mixes them).
+fn trainer_and_budget(dir: &Path, runs: &Runs) -> Result<(String, u64)> {
     let trainers: std::collections::BTreeSet<&str> = runs.values().map(|r| r.trainer.as_str()).collect();
     if trainers.len() > 1 {
         return Err(Error::invalid(
@@ -196,20 +231,13 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
     if budgets.len() > 1 {
         return Err(Error::invalid("run files", format!("{} mixes step budgets {budgets:?}", dir.display())));
     }
-    let trainer = trainers.into_iter().next().unwrap_or("none").to_string();
-    let budget = budgets.into_iter().next().unwrap_or(0);
-    let mut missing = Vec::new();
-    let mut note_missing = |config: &str, seeds: &Range<u64>| {
-        for s in seeds.clone() {
-            if !runs.contains_key(&(config.to_string(), s)) {
-                missing.push(format!("{config}/seed{s}"));
-            }
-        }
-    };
+    Ok((trainers.into_iter().next().unwrap_or("none").to_string(), budgets.into_iter().next().unwrap_or(0)))
+}
 
+fn search_rows(runs: &Runs, family: Family, missing: &mut Missing) -> Vec<SearchRow> {
     let mut search = Vec::new();
     for c in search_configs(family) {
-        let g = group(&runs, &c.name, &SEARCH_SEEDS);
+        let g = group(runs, &c.name, &SEARCH_SEEDS);
         if g.is_empty() {
             continue;
         }
@@ -230,113 +258,125 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
     }
     if !search.is_empty() {
         for c in search_configs(family) {
-            note_missing(&c.name, &SEARCH_SEEDS);
+            missing.note(&c.name, &SEARCH_SEEDS);
         }
     }
+    search
+}
+
+fn seed_study(base: &[&RunRecord]) -> Option<SeedStudy> {
+    if base.is_empty() {
+        return None;
+    }
+    let base_v = values(base);
+    let evals: Vec<f64> = base.iter().map(|r| r.greedy_eval_mean).collect();
+    Some(SeedStudy {
+        config: BASELINE.into(),
+        runs: base.len(),
+        solved: stats::solved_count(&censored(base)),
+        median: stats::median(&base_v),
+        median_display: stats::format_median(&censored(base)),
+        iqr: stats::iqr(&base_v),
+        iqm: stats::iqm(&base_v),
+        greedy_eval_median: stats::median(&evals),
+        greedy_eval_worst: evals.iter().copied().fold(f64::INFINITY, f64::min),
+        extra_medians: extra_medians(base),
+    })
+}
+
+fn km(config: &str, seeds: &Range<u64>, g: &[&RunRecord]) -> KmCurve {
+    KmCurve {
+        config: config.into(),
+        seeds: seeds_label(seeds),
+        points: stats::kaplan_meier(&observations(g)),
+    }
+}
+
+/// Each of `specs` against the baseline on the study's seeds (the baseline itself first when
+/// any has runs); test streams `k0 + i`.
+fn comparison_rows(
+    runs: &Runs,
+    family: Family,
+    specs: &[super::plan::ConfigSpec],
+    k0: u32,
+    missing: &mut Missing,
+    kaplan_meier: &mut Vec<KmCurve>,
+) -> Vec<AblationRow> {
+    let base = group(runs, BASELINE, &STUDY_SEEDS);
+    let mut rows = Vec::new();
+    if !base.is_empty() && specs.iter().any(|c| !group(runs, &c.name, &STUDY_SEEDS).is_empty()) {
+        rows.push(ablation_row(&baseline(family).name, "baseline", &base, &base, None));
+    }
+    for (i, c) in specs.iter().enumerate() {
+        let g = group(runs, &c.name, &STUDY_SEEDS);
+        if g.is_empty() {
+            continue;
+        }
+        missing.note(&c.name, &STUDY_SEEDS);
+        rows.push(ablation_row(&c.name, &c.label, &g, &base, Some(k0 + i as u32)));
+        kaplan_meier.push(km(&c.name, &STUDY_SEEDS, &g));
+    }
+    rows
+}
+
+fn aa_test(aa_runs: &[&RunRecord], base: &[&RunRecord]) -> Option<AaTest> {
+    if aa_runs.is_empty() || base.is_empty() {
+        return None;
+    }
+    let (v, base_v) = (values(aa_runs), values(base));
+    let permutation = stats::median_diff_test(&v, &base_v, STATS_SEED, 900, stats::permutation::MC_RESAMPLES);
+    let significant = permutation.p < ALPHA;
+    Some(AaTest {
+        seeds: seeds_label(&AA_SEEDS),
+        against: seeds_label(&STUDY_SEEDS),
+        runs: aa_runs.len(),
+        solved: stats::solved_count(&censored(aa_runs)),
+        median: stats::median(&v),
+        ratio: stats::median(&v) / stats::median(&base_v),
+        log_rank: stats::log_rank(&observations(aa_runs), &observations(base)),
+        permutation,
+        significant,
+    })
+}
+
+/// Compute the summary of whatever runs of `family` exist under `dir`.
+pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
+    let runs = load_runs(dir, family)?;
+    let (trainer, budget) = trainer_and_budget(dir, &runs)?;
+    let mut missing = Missing { runs: &runs, list: Vec::new() };
+    let search = search_rows(&runs, family, &mut missing);
 
     let base = group(&runs, BASELINE, &STUDY_SEEDS);
-    let base_v = values(&base);
     let mut kaplan_meier = Vec::new();
-    let seeds = (!base.is_empty()).then(|| {
-        let evals: Vec<f64> = base.iter().map(|r| r.greedy_eval_mean).collect();
-        SeedStudy {
-            config: BASELINE.into(),
-            runs: base.len(),
-            solved: stats::solved_count(&censored(&base)),
-            median: stats::median(&base_v),
-            median_display: stats::format_median(&censored(&base)),
-            iqr: stats::iqr(&base_v),
-            iqm: stats::iqm(&base_v),
-            greedy_eval_median: stats::median(&evals),
-            greedy_eval_worst: evals.iter().copied().fold(f64::INFINITY, f64::min),
-            extra_medians: extra_medians(&base),
-        }
-    });
+    let seeds = seed_study(&base);
     if seeds.is_some() {
-        note_missing(BASELINE, &STUDY_SEEDS);
-        kaplan_meier.push(KmCurve {
-            config: BASELINE.into(),
-            seeds: seeds_label(&STUDY_SEEDS),
-            points: stats::kaplan_meier(&observations(&base)),
-        });
+        missing.note(BASELINE, &STUDY_SEEDS);
+        kaplan_meier.push(km(BASELINE, &STUDY_SEEDS, &base));
     }
-
-    let mut ablations = Vec::new();
-    let ablation_specs = ablation_configs(family);
-    if !base.is_empty() && ablation_specs.iter().any(|c| !group(&runs, &c.name, &STUDY_SEEDS).is_empty()) {
-        ablations.push(ablation_row(&baseline(family).name, "baseline", &base, &base, None));
-    }
-    for (i, c) in ablation_specs.iter().enumerate() {
-        let g = group(&runs, &c.name, &STUDY_SEEDS);
-        if g.is_empty() {
-            continue;
-        }
-        note_missing(&c.name, &STUDY_SEEDS);
-        ablations.push(ablation_row(&c.name, &c.label, &g, &base, Some(i as u32)));
-        kaplan_meier.push(KmCurve {
-            config: c.name.clone(),
-            seeds: seeds_label(&STUDY_SEEDS),
-            points: stats::kaplan_meier(&observations(&g)),
-        });
-    }
-
+    let ablations =
+        comparison_rows(&runs, family, &ablation_configs(family), 0, &mut missing, &mut kaplan_meier);
     // Variants take k = 200 + i (permutation stream 300 + i, bootstrap 400 + i), disjoint from the
     // ablations', so adding them moves no ablation's figures.
-    let mut variants = Vec::new();
-    let variant_specs = variant_configs(family);
-    if !base.is_empty() && variant_specs.iter().any(|c| !group(&runs, &c.name, &STUDY_SEEDS).is_empty()) {
-        variants.push(ablation_row(&baseline(family).name, "baseline", &base, &base, None));
-    }
-    for (i, c) in variant_specs.iter().enumerate() {
-        let g = group(&runs, &c.name, &STUDY_SEEDS);
-        if g.is_empty() {
-            continue;
-        }
-        note_missing(&c.name, &STUDY_SEEDS);
-        variants.push(ablation_row(&c.name, &c.label, &g, &base, Some(200 + i as u32)));
-        kaplan_meier.push(KmCurve {
-            config: c.name.clone(),
-            seeds: seeds_label(&STUDY_SEEDS),
-            points: stats::kaplan_meier(&observations(&g)),
-        });
-    }
+    let variants =
+        comparison_rows(&runs, family, &variant_configs(family), 200, &mut missing, &mut kaplan_meier);
 
     let aa_runs = group(&runs, BASELINE, &AA_SEEDS);
-    let aa = (!aa_runs.is_empty() && !base.is_empty()).then(|| {
-        let v = values(&aa_runs);
-        let permutation =
-            stats::median_diff_test(&v, &base_v, STATS_SEED, 900, stats::permutation::MC_RESAMPLES);
-        let significant = permutation.p < ALPHA;
-        AaTest {
-            seeds: seeds_label(&AA_SEEDS),
-            against: seeds_label(&STUDY_SEEDS),
-            runs: aa_runs.len(),
-            solved: stats::solved_count(&censored(&aa_runs)),
-            median: stats::median(&v),
-            ratio: stats::median(&v) / stats::median(&base_v),
-            log_rank: stats::log_rank(&observations(&aa_runs), &observations(&base)),
-            permutation,
-            significant,
-        }
-    });
+    let aa = aa_test(&aa_runs, &base);
     if aa.is_some() {
-        note_missing(BASELINE, &AA_SEEDS);
-        kaplan_meier.push(KmCurve {
-            config: BASELINE.into(),
-            seeds: seeds_label(&AA_SEEDS),
-            points: stats::kaplan_meier(&observations(&aa_runs)),
-        });
+        missing.note(BASELINE, &AA_SEEDS);
+        kaplan_meier.push(km(BASELINE, &AA_SEEDS, &aa_runs));
     }
 
     // The null is simulated on the baseline's own values (both seed ranges when present), which
     // is data with the study's skew and censoring and no real difference.
     let false_positive_rate = (base.len() >= 2).then(|| {
-        let mut pooled = base_v.clone();
+        let mut pooled = values(&base);
         pooled.extend(values(&aa_runs));
         stats::false_positive_rate(&pooled, base.len(), ALPHA, FPR_EXPERIMENTS, FPR_RESAMPLES, STATS_SEED)
     });
 
     Ok(Summary {
+        format: crate::rundir::SUMMARY.format.into(),
         trainer,
         family,
         budget,
@@ -348,7 +388,7 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
         aa,
         kaplan_meier,
         false_positive_rate,
-        missing,
+        missing: missing.list,
     })
 }
 
@@ -411,10 +451,11 @@ fn definitions() -> Vec<String> {
     .collect()
 }
 
-/// Write `summary.json` and `summary.md` into `dir` (atomically).
+/// Write `summary.json` and `summary.md` into the family directory `dir` (atomically).
 pub fn write(dir: &Path, s: &Summary) -> Result<()> {
-    crate::io::write_json(&dir.join("summary.json"), s)?;
-    crate::io::write_atomic(&dir.join("summary.md"), super::markdown::render(s).as_bytes())
+    let json = dir.join(crate::rundir::SUMMARY.file);
+    crate::io::write_json(&json, s)?;
+    crate::io::write_atomic(&json.with_extension("md"), crate::doc::markdown::render(&s.doc()).as_bytes())
 }
 
 /// Whether the summary's runs came from the synthetic stand-in.

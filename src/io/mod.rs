@@ -2,6 +2,8 @@
 //! then renamed over the target), so an interrupted write never leaves a half-written result
 //! and never destroys the previous one.
 
+pub mod float;
+
 use crate::{Error, Result};
 use serde::de::DeserializeOwned;
 use serde::Serialize;

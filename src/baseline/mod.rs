@@ -1,16 +1,23 @@
-//! Everything `polebench lqr` reports, computed in one call: the design for one weighting, the
-//! doubling cross-check, nominal return, the basin of both control laws (bisection, coarse and
-//! fine grids), widened sweeps, and — for the study's weighting — the Q table and the R sweep.
-//! The result serialises to `runs/lqr_baseline.json`; its top-level keys `K`, `P`, `rho`,
-//! `sweeps`, `eigenvalues`, `return` and `basin` are a contract other tools read.
+//! The LQR baseline measured on the plant: everything `polebench lqr` reports, computed in one
+//! call — the design for one weighting ([`crate::lqr`]), the doubling cross-check, nominal
+//! return, the basin of both control laws (bisection, coarse and fine grids), widened sweeps,
+//! and, for the study's weighting, the Q table and the R sweep ([`sensitivity`]). It sits above
+//! [`crate::basin`], which runs its episodes; [`crate::lqr`] itself runs none.
+//!
+//! The result serialises to `RUNS/lqr_baseline.json` (format `polebench-lqr-baseline-1`); its
+//! top-level keys `K`, `P`, `rho`, `sweeps`, `eigenvalues`, `return` and `basin` are a contract
+//! other tools read. [`layout`] lays it out as a document.
 
-use super::sensitivity::{self, QRow, RSweep};
-use super::{design, doubling, mat, Lqr, Weights};
+pub mod layout;
+pub mod sensitivity;
+
 use crate::basin::{self, Axis, Bisection, GridScan, ReturnStats, WidenedSweep};
 use crate::control::Controller;
+use crate::lqr::{design, doubling, mat, riccati, Lqr, Weights};
 use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{Integrator, Params};
-use serde::Serialize;
+use sensitivity::{QRow, RSweep};
+use serde::{Deserialize, Serialize};
 
 /// What to compute.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,24 +54,26 @@ impl BaselineConfig {
 }
 
 /// The doubling solution compared with the recursion's.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CrossCheck {
-    pub method: &'static str,
+    pub method: String,
     pub iterations: u32,
     pub converged: bool,
     /// `max|P_recursion − P_doubling| / max|P_doubling|`.
+    #[serde(with = "crate::io::float")]
     pub p_rel_diff: f64,
     /// `max|K_recursion − K_doubling| / max|K_doubling|`.
+    #[serde(with = "crate::io::float")]
     pub k_rel_diff: f64,
 }
 
 /// Solve the same DARE by doubling and compare with `lqr`.
 pub fn cross_check(lqr: &Lqr) -> CrossCheck {
     let d = doubling::solve(&lqr.ad, &lqr.bd, &lqr.weights.q_matrix(), lqr.weights.r);
-    let kd = super::riccati::gain(&lqr.ad, &lqr.bd, lqr.weights.r, &d.p);
+    let kd = riccati::gain(&lqr.ad, &lqr.bd, lqr.weights.r, &d.p);
     let kdiff: mat::Vec4 = std::array::from_fn(|i| lqr.k[i] - kd[i]);
     CrossCheck {
-        method: "structured doubling",
+        method: "structured doubling".into(),
         iterations: d.iterations,
         converged: d.converged,
         p_rel_diff: mat::max_abs_diff(&lqr.p, &d.p) / mat::max_abs(&d.p),
@@ -73,7 +82,7 @@ pub fn cross_check(lqr: &Lqr) -> CrossCheck {
 }
 
 /// One axis of one controller's basin.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AxisBasin {
     pub bisection: Bisection,
     /// The whole bracket on a coarse grid.
@@ -84,16 +93,18 @@ pub struct AxisBasin {
 }
 
 /// The critical θ₀ against the termination limit.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ThetaBasin {
     pub bisection: Bisection,
+    #[serde(with = "crate::io::float")]
     pub theta_threshold: f64,
     /// `critical − theta_threshold`.
+    #[serde(with = "crate::io::float")]
     pub minus_threshold: Option<f64>,
 }
 
 /// One controller's basin on one plant.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ControllerBasin {
     pub controller: String,
     pub integrator: Integrator,
@@ -149,7 +160,7 @@ pub fn controller_basin<C: Controller + ?Sized>(
 
 /// The clipped law's bisections on the other plant, to show which plant the study's clipped
 /// figures belong to.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OtherPlant {
     pub controller: String,
     pub integrator: Integrator,
@@ -159,7 +170,7 @@ pub struct OtherPlant {
 }
 
 /// The basin section of the report.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BasinReport {
     pub bang_bang: ControllerBasin,
     pub clipped: ControllerBasin,
@@ -168,28 +179,35 @@ pub struct BasinReport {
 }
 
 /// Everything `polebench lqr` prints.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Baseline {
+    /// `polebench-lqr-baseline-1`; empty in files written before tags.
+    #[serde(default)]
+    pub format: String,
     pub weights: Weights,
-    #[serde(rename = "K")]
+    #[serde(rename = "K", with = "crate::io::float")]
     pub k: mat::Vec4,
-    #[serde(rename = "P")]
+    #[serde(rename = "P", with = "crate::io::float")]
     pub p: mat::Mat4,
+    #[serde(with = "crate::io::float")]
     pub rho: f64,
     pub sweeps: u32,
     pub converged: bool,
+    #[serde(with = "crate::io::float")]
     pub last_rel_change: f64,
+    #[serde(with = "crate::io::float")]
     pub predicted_sweeps: Option<f64>,
     /// `[re, im]` pairs, largest modulus first.
+    #[serde(with = "crate::io::float")]
     pub eigenvalues: Vec<[f64; 2]>,
     pub cross_check: CrossCheck,
     #[serde(rename = "return")]
     pub ret: ReturnStats,
     pub basin: BasinReport,
     pub widened: Vec<WidenedSweep>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub q_table: Option<Vec<QRow>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub r_sweep: Option<RSweep>,
 }
 
@@ -222,11 +240,16 @@ pub fn run(p: &Params, cfg: &BaselineConfig) -> Baseline {
     };
     let (q_table, r_sweep) = if cfg.sensitivity {
         (
-            Some(sensitivity::q_table(p, &sensitivity::study_q_rows(), cfg.sensitivity_episodes, cfg.seed)),
+            Some(sensitivity::q_table(
+                p,
+                &crate::lqr::sensitivity::study_q_rows(),
+                cfg.sensitivity_episodes,
+                cfg.seed,
+            )),
             Some(sensitivity::r_sweep(
                 p,
                 cfg.weights.q,
-                &sensitivity::STUDY_R,
+                &crate::lqr::sensitivity::STUDY_R,
                 cfg.sensitivity_episodes,
                 cfg.seed,
             )),
@@ -235,6 +258,7 @@ pub fn run(p: &Params, cfg: &BaselineConfig) -> Baseline {
         (None, None)
     };
     Baseline {
+        format: crate::rundir::LQR_BASELINE.format.into(),
         weights: cfg.weights,
         k: lqr.k,
         p: lqr.p,

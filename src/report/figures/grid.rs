@@ -1,0 +1,144 @@
+//! A region of attraction as a grid of cells: each initial condition either survived the
+//! episode or failed. Two colours, no interpolation, so what is drawn is what was measured.
+
+use super::{err, font, rgb, Drawn, DESC_PX, TICK_PX, TITLE_PX};
+use crate::doc::palette;
+use plotters::prelude::*;
+
+/// The size of every map, px.
+pub const SIZE: (u32, u32) = (480, 420);
+
+/// A measured grid: `survive[j][i]` is the outcome at `(xs[i], ys[j])`.
+pub struct Grid {
+    pub title: String,
+    pub x_desc: String,
+    pub y_desc: String,
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    pub survive: Vec<Vec<bool>>,
+}
+
+/// Cell edges halfway between grid points.
+fn edges(v: &[f64]) -> Vec<f64> {
+    let mut e = vec![v[0] - (v[1] - v[0]) / 2.0];
+    e.extend(v.windows(2).map(|w| (w[0] + w[1]) / 2.0));
+    e.push(v[v.len() - 1] + (v[v.len() - 1] - v[v.len() - 2]) / 2.0);
+    e
+}
+
+impl Grid {
+    /// Surviving points, and all points.
+    pub fn counts(&self) -> (usize, usize) {
+        let all = self.survive.iter().flatten();
+        (all.clone().filter(|&&b| b).count(), all.count())
+    }
+
+    fn draw(&self) -> Drawn {
+        let (title, nx, ny) = (self.title.as_str(), self.xs.len(), self.ys.len());
+        if nx < 2 || ny < 2 || self.survive.len() != ny || self.survive.iter().any(|r| r.len() != nx) {
+            return Err(format!(
+                "{title}: grid must be at least 2×2 with one row of outcomes per y ({nx}×{ny} given)"
+            ));
+        }
+        let (ex, ey) = (edges(&self.xs), edges(&self.ys));
+        let mut buf = String::new();
+        {
+            let e = err(title);
+            let root = SVGBackend::with_string(&mut buf, SIZE).into_drawing_area();
+            root.fill(&WHITE).map_err(&e)?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(title, font(TITLE_PX))
+                .margin(12)
+                .x_label_area_size(44)
+                .y_label_area_size(60)
+                .build_cartesian_2d(ex[0]..ex[nx], ey[0]..ey[ny])
+                .map_err(&e)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .label_style(font(TICK_PX))
+                .axis_desc_style(font(DESC_PX))
+                .x_desc(&self.x_desc)
+                .y_desc(&self.y_desc)
+                .draw()
+                .map_err(&e)?;
+            let cells = (0..ny).flat_map(|j| (0..nx).map(move |i| (i, j))).map(|(i, j)| {
+                let c = if self.survive[j][i] { palette::SURVIVE } else { palette::FAIL };
+                Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], rgb(c).filled())
+            });
+            chart.draw_series(cells).map_err(&e)?;
+            root.present().map_err(&e)?;
+        }
+        Ok(buf)
+    }
+}
+
+impl crate::doc::Plot for Grid {
+    fn kind(&self) -> &'static str {
+        "grid"
+    }
+    fn svg(&self) -> Drawn {
+        self.draw()
+    }
+}
+
+/// Maps side by side in one drawing (the README's LQR beside the median seed).
+pub struct Panels {
+    pub grids: Vec<Grid>,
+}
+
+impl crate::doc::Plot for Panels {
+    fn kind(&self) -> &'static str {
+        "grids"
+    }
+    fn svg(&self) -> Drawn {
+        let (w, h) = SIZE;
+        let n = self.grids.len() as u32;
+        let mut out = format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{h}\" viewBox=\"0 0 {0} {h}\">",
+            w * n
+        );
+        for (i, g) in self.grids.iter().enumerate() {
+            let inner = g.draw()?;
+            // Each panel is its own SVG document, moved into place.
+            out.push_str(&inner.replacen("<svg ", &format!("<svg x=\"{}\" y=\"0\" ", w * i as u32), 1));
+        }
+        out.push_str("</svg>");
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testutil::*;
+    use super::*;
+    use crate::doc::Plot;
+
+    fn grid(xs: Vec<f64>, ys: Vec<f64>, survive: Vec<Vec<bool>>) -> Grid {
+        Grid { title: "basin".into(), x_desc: "θ̇₀".into(), y_desc: "ẋ₀".into(), xs, ys, survive }
+    }
+
+    #[test]
+    fn one_cell_per_grid_point_in_the_right_colour() {
+        let xs: Vec<f64> = (0..5).map(|i| i as f64 * 0.5).collect();
+        let ys: Vec<f64> = (0..4).map(|i| i as f64).collect();
+        let survive: Vec<Vec<bool>> = ys.iter().map(|y| xs.iter().map(|x| x + y < 2.5).collect()).collect();
+        let g = grid(xs, ys, survive);
+        let (n_survive, n) = g.counts();
+        let svg = g.svg().unwrap();
+        assert_eq!(svg.matches("fill=\"#009E73\"").count(), n_survive);
+        assert_eq!(svg.matches("fill=\"#E6E6E6\"").count(), n - n_survive);
+        assert!(count(&svg, "<rect") >= 20);
+        assert_legible(&svg);
+        assert_palette(&svg);
+        assert!(grid(vec![0.0], vec![], vec![]).svg().is_err());
+    }
+
+    #[test]
+    fn panels_put_each_map_beside_the_last() {
+        let g = || grid(vec![0.0, 1.0], vec![0.0, 1.0], vec![vec![true, false], vec![true, true]]);
+        let svg = Panels { grids: vec![g(), g()] }.svg().unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("width=\"960\"") && svg.contains("<svg x=\"480\""));
+        assert_eq!(svg.matches("fill=\"#009E73\"").count(), 6);
+    }
+}

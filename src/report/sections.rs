@@ -1,0 +1,187 @@
+//! The report's sections, in reading order, each from one producer's typed result: the checks
+//! (`Checks`), the LQR baseline (`Baseline`), the discrete study's search, seed study and
+//! ablations and the continuous study (`Summary` with its run files for the figures), the
+//! comparison (`CompareReport`), the robust study (`RobustReport`) and the demo animations
+//! (`demo/*.svg`, `demo/picks.json`). A file that is missing, unreadable or of another format
+//! gives that section the note of the command that writes it; nothing else changes.
+
+use crate::baseline::Baseline;
+use crate::checks::Checks;
+use crate::compare::animations::Picks;
+use crate::compare::CompareReport;
+use crate::doc::{self, Block, Doc, Figure, Table};
+use crate::report::figures::animation::Animation;
+use crate::robust::RobustReport;
+use crate::rundir::{self, Read, RunDir, Spec};
+use crate::study::plan::Family;
+use crate::study::summary::layout::Part;
+use crate::study::summary::{load_runs, Runs, Summary};
+use serde::de::DeserializeOwned;
+
+/// One section of the page.
+pub struct Section {
+    pub id: &'static str,
+    pub heading: &'static str,
+    pub body: Doc,
+}
+
+/// The command that writes `spec`'s file into `rd`.
+fn command(rd: &RunDir, spec: &Spec) -> String {
+    spec.producer.replace("RUNS", &rd.root().display().to_string())
+}
+
+/// Read `spec`'s file at `path`: the value, or what is wrong with it (`None`: it is missing).
+fn read<T: DeserializeOwned>(path: &std::path::Path, spec: &Spec) -> Result<T, Option<String>> {
+    match rundir::read::<T>(path, spec) {
+        Read::Found(v) => Ok(v),
+        Read::Missing => Err(None),
+        Read::Outdated(tag) => Err(Some(format!(
+            "{}: format {tag} is not one this build reads ({}); rerun to refresh it",
+            path.display(),
+            spec.format
+        ))),
+        Read::Unreadable(e) => Err(Some(format!("could not read: {e}"))),
+    }
+}
+
+/// [`read`], with the section's note in place of a value it could not get.
+fn load<T: DeserializeOwned>(rd: &RunDir, path: &std::path::Path, spec: &Spec) -> Result<T, Doc> {
+    read(path, spec).map_err(|problem| doc::run_to_fill(&command(rd, spec), problem.as_deref()))
+}
+
+/// A producer's document without its title (the page's section heading stands for it).
+fn body(mut d: Doc) -> Doc {
+    if matches!(d.blocks.first(), Some(Block::Heading(1, _))) {
+        d.blocks.remove(0);
+    }
+    d
+}
+
+fn or_note(r: Result<Doc, Doc>) -> Doc {
+    r.unwrap_or_else(|note| note)
+}
+
+/// One study family: its summary and run files.
+struct Study {
+    summary: Result<Summary, Option<String>>,
+    runs: Result<Runs, String>,
+}
+
+fn study(rd: &RunDir, family: Family) -> Study {
+    let summary = read::<Summary>(&rd.summary(family), &rundir::SUMMARY);
+    let runs = load_runs(&rd.family(family), family).map_err(|e| e.to_string());
+    Study { summary, runs }
+}
+
+/// A part of a study; `discrete` for the continuous part's comparison.
+fn study_part(rd: &RunDir, s: &Study, part: Part, discrete: Option<&Summary>) -> Doc {
+    let sum = match &s.summary {
+        Ok(sum) => sum,
+        Err(problem) => return doc::run_to_fill(&part_command(rd, part), problem.as_deref()),
+    };
+    let empty = Runs::new();
+    let runs = s.runs.as_ref().unwrap_or(&empty);
+    let mut d = match sum.section(part, runs, discrete) {
+        Some(d) => d,
+        None => return doc::run_to_fill(&part_command(rd, part), None),
+    };
+    if let Err(e) = &s.runs {
+        d.blocks.insert(0, Block::Note(doc::Tone::Error, format!("figures left out: {e}")));
+    }
+    d
+}
+
+/// The command that fills one study part.
+fn part_command(rd: &RunDir, part: Part) -> String {
+    let runs = rd.root().display();
+    match part {
+        Part::Search => format!("polebench study --mode search --runs {runs}"),
+        Part::Seeds => format!("polebench study --mode seeds --runs {runs}"),
+        Part::Ablations => format!("polebench study --mode ablations --runs {runs}"),
+        Part::Continuous => format!("polebench study --family continuous --mode all --runs {runs}"),
+    }
+}
+
+/// The demo animations (LQR first, then the worst and the best seed, then any other) and the
+/// seeds they were chosen by.
+fn demo(rd: &RunDir) -> Doc {
+    let Ok(entries) = std::fs::read_dir(rd.demo_dir()) else {
+        return doc::run_to_fill(&command(rd, &rundir::DEMO_PICKS), None);
+    };
+    let mut names: Vec<String> = entries
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.strip_suffix(".svg").map(String::from))
+        .collect();
+    let rank =
+        |n: &String| rundir::DEMO_NAMES.iter().position(|o| o == n).unwrap_or(rundir::DEMO_NAMES.len());
+    names.sort_by_key(|n| (rank(n), n.clone()));
+    if names.is_empty() {
+        return doc::run_to_fill(&command(rd, &rundir::DEMO_PICKS), None);
+    }
+    let mut d = Doc::new();
+    let figures = names.iter().filter_map(|n| {
+        let svg = std::fs::read_to_string(rd.demo_svg(n)).ok()?;
+        let a = Animation { name: format!("demo/{n}.svg"), svg };
+        let caption = format!("**{n}** {}", a.outcome().unwrap_or_default());
+        Some(Figure::new(format!("demo-{n}"), caption, a))
+    });
+    d.figures(figures.collect());
+    match load::<Picks>(rd, &rd.demo_picks(), &rundir::DEMO_PICKS) {
+        Ok(p) => {
+            d.append(picks(&p));
+        }
+        Err(note) => {
+            d.append(note);
+        }
+    }
+    d
+}
+
+fn picks(p: &Picks) -> Doc {
+    let mut d = Doc::new();
+    d.para(format!(
+        "PPO seeds chosen by critical θ̇₀ (from {}). All three start at the exact origin with θ̇₀ = {} rad/s on \
+         CartPole-v1's plant.",
+        p.source,
+        doc::fmt::num(p.theta_dot0)
+    ));
+    let mut t = Table::new(["seed", "critical θ̇₀ (rad/s)", ""]);
+    for s in &p.seeds {
+        let role = if s.seed == p.worst {
+            "worst"
+        } else if s.seed == p.best {
+            "best"
+        } else {
+            ""
+        };
+        t.row([s.seed.to_string(), doc::fmt::sig(s.critical_theta_dot, 6), role.to_string()]);
+    }
+    d.table(t);
+    d
+}
+
+/// Every section, in reading order.
+pub fn all(rd: &RunDir) -> Vec<Section> {
+    let compare = load::<CompareReport>(rd, &rd.file(&rundir::COMPARE), &rundir::COMPARE);
+    let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS), &rundir::CHECKS).map(|c| body(c.doc()));
+    let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE), &rundir::LQR_BASELINE)
+        .map(|b| body(b.doc(&crate::plant::Params::default(), compare.is_err())));
+    let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST), &rundir::ROBUST).map(|r| body(r.doc()));
+    let (disc, cont) = (study(rd, Family::Discrete), study(rd, Family::Continuous));
+    let disc_summary = disc.summary.as_ref().ok();
+    vec![
+        Section { id: "checks", heading: "Checks", body: or_note(checks) },
+        Section { id: "lqr", heading: "LQR", body: or_note(lqr) },
+        Section { id: "search", heading: "PPO search", body: study_part(rd, &disc, Part::Search, None) },
+        Section { id: "seeds", heading: "Seed study", body: study_part(rd, &disc, Part::Seeds, None) },
+        Section { id: "ablations", heading: "Ablations", body: study_part(rd, &disc, Part::Ablations, None) },
+        Section {
+            id: "continuous",
+            heading: "Continuous",
+            body: study_part(rd, &cont, Part::Continuous, disc_summary),
+        },
+        Section { id: "compare", heading: "LQR against PPO", body: or_note(compare.map(|c| body(c.doc()))) },
+        Section { id: "robust", heading: "Robustness", body: or_note(robust) },
+        Section { id: "demo", heading: "Three controllers, one disturbance", body: demo(rd) },
+    ]
+}

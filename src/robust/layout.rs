@@ -1,0 +1,227 @@
+//! The robust study as a document: `robust.md`, what `study --mode robust` prints, and the
+//! report's robustness section. The answer in the study's own words; one row per training
+//! variant with median and 95 % bootstrap interval of nominal steps-to-threshold, critical θ̇₀
+//! and ẋ₀ (and as multiples of LQR's), ROA area ratio and failures at the headline width, each
+//! with its verdict against LQR and its p against the default variant; LQR's own figures last;
+//! failures at every width with a chart; the training side; the search. Read off a
+//! [`RobustReport`]; nothing here computes a statistic.
+
+use super::table::{headline_index, Measure, Row, Verdict, HEADLINE_WIDTH};
+use super::RobustReport;
+use crate::doc::fmt::{loadavg, p_value};
+use crate::doc::{Cell, Doc, Figure, Table, Tone};
+use crate::report::figures::lines::{Lines, Series};
+
+fn ci(m: &Measure, digits: usize) -> String {
+    format!("{:.d$} [{:.d$}, {:.d$}]", m.ci.median, m.ci.low, m.ci.high, d = digits)
+}
+
+fn vs_lqr(m: &Measure) -> String {
+    m.vs_lqr.map(|[r, lo, hi]| format!("{r:.2}× [{lo:.2}, {hi:.2}]")).unwrap_or_default()
+}
+
+fn p(m: &Measure) -> String {
+    m.vs_default.as_ref().map(|v| p_value(v.permutation.p)).unwrap_or_else(|| "—".into())
+}
+
+fn verdict(m: &Measure) -> Cell {
+    match m.verdict {
+        Some(Verdict::Short) => Cell::toned("short", Tone::Fail),
+        Some(Verdict::Matches) => Cell::toned("matches", Tone::Pass),
+        Some(Verdict::Exceeds) => Cell::toned("exceeds", Tone::Pass),
+        None => "—".into(),
+    }
+}
+
+fn label(r: &Row) -> String {
+    match &r.searched {
+        Some(s) => format!("{} (adopted by the {s} search)", r.label),
+        None => r.label.clone(),
+    }
+}
+
+impl RobustReport {
+    pub fn doc(&self) -> Doc {
+        let mut d = Doc::new();
+        let l = &self.lqr;
+        d.heading(1, "Robust policies");
+        d.para(format!(
+            "Can a learned policy earn LQR's basin, and what does it cost? Same PPO, same {}-step budget, each variant \
+             trained on seeds 0–15; every checkpoint measured by `compare` against bang-bang LQR (critical θ̇₀ {:.4} rad/s, \
+             ẋ₀ {:.4} m/s, {} ROA grid points survive, widened failures {}).",
+            self.budget,
+            l.theta_dot,
+            l.x_dot,
+            l.roa_points,
+            l.failures.iter().map(|f| f.to_string()).collect::<Vec<_>>().join("/")
+        ));
+        d.para(format!("**Answer.** {}", self.answer.statement));
+        d.table(self.headline_table());
+        d.para(
+            "Intervals: 95 % percentile bootstrap of the median over seeds; verdicts compare that interval with LQR's \
+             value (short = entirely on the worse side); p: permutation test against the default variant.",
+        );
+        self.widened_part(&mut d);
+        self.training_part(&mut d);
+        self.search_part(&mut d);
+        d.heading(2, "Definitions");
+        d.list(self.definitions.iter().cloned());
+        d.para(format!(
+            "Evaluation: {:.0} s wall on {} threads, load average at start {}.",
+            self.evaluation_wall_s,
+            self.threads,
+            loadavg(self.loadavg)
+        ));
+        d
+    }
+
+    fn headline_table(&self) -> Table {
+        let l = &self.lqr;
+        let h = headline_index(&l.widths);
+        let mut t = Table::new([
+            "variant".to_string(),
+            "solved (nominal)".into(),
+            "nominal steps-to-threshold, median [95% CI]".into(),
+            "p vs default".into(),
+            "critical θ̇₀ (rad/s)".into(),
+            "vs LQR".into(),
+            "verdict".into(),
+            "p".into(),
+            "critical ẋ₀ (m/s)".into(),
+            "vs LQR".into(),
+            "verdict".into(),
+            "p".into(),
+            "ROA area ratio to LQR".into(),
+            "verdict".into(),
+            "p".into(),
+            format!("failures at w = {HEADLINE_WIDTH:.1} (of {})", l.episodes),
+            "verdict".into(),
+            "p".into(),
+            "reaches LQR's basin".into(),
+        ]);
+        for r in &self.rows {
+            let s = &r.nominal_steps;
+            let mut cells: Vec<Cell> = vec![
+                label(r).into(),
+                format!("{}/{}", s.solved, s.runs).into(),
+                format!("{} [{:.0}, {:.0}]", s.median_display, s.measure.ci.low, s.measure.ci.high).into(),
+                p(&s.measure).into(),
+            ];
+            for m in [&r.theta_dot, &r.x_dot] {
+                cells.extend([ci(m, 3).into(), vs_lqr(m).into(), verdict(m), p(m).into()]);
+            }
+            cells.extend([ci(&r.roa_ratio, 2).into(), verdict(&r.roa_ratio), p(&r.roa_ratio).into()]);
+            match h {
+                Some(j) => cells.extend([
+                    ci(&r.failures[j], 1).into(),
+                    verdict(&r.failures[j]),
+                    p(&r.failures[j]).into(),
+                ]),
+                None => cells.extend(["—".into(), "—".into(), "—".into()]),
+            }
+            cells.push(if r.reaches_lqr {
+                Cell::toned("yes", Tone::Pass)
+            } else {
+                Cell::toned("no", Tone::Fail)
+            });
+            t.rows.push(cells);
+        }
+        let fail = h.map(|j| l.failures[j].to_string()).unwrap_or_default();
+        let mut lqr: Vec<Cell> = vec!["**LQR (bang-bang)**".into(), "—".into(), "0".into(), "".into()];
+        for v in [l.theta_dot, l.x_dot] {
+            lqr.extend([format!("{v:.3}").into(), "1.00×".into(), "".into(), "".into()]);
+        }
+        lqr.extend(["1.00".into(), "".into(), "".into(), fail.into(), "".into(), "".into(), "".into()]);
+        t.rows.push(lqr);
+        t
+    }
+
+    fn widened_part(&self, d: &mut Doc) {
+        let l = &self.lqr;
+        d.heading(2, format!("Failures out of {} episodes, initial velocities widened", l.episodes));
+        d.para("Median over seeds [95% CI]; the same initial states for every controller at each width.");
+        let head = std::iter::once("variant".to_string())
+            .chain(l.widths.iter().map(|x| format!("U(−{x:.1}, {x:.1})")));
+        let mut t = Table::new(head);
+        for r in &self.rows {
+            t.row(std::iter::once(r.config.clone()).chain(r.failures.iter().map(|f| ci(f, 1))));
+        }
+        t.row(std::iter::once("LQR".to_string()).chain(l.failures.iter().map(|f| f.to_string())));
+        d.table(t);
+        let mut series: Vec<Series> = self
+            .rows
+            .iter()
+            .map(|r| Series {
+                name: r.config.clone(),
+                points: l.widths.iter().zip(&r.failures).map(|(w, m)| (*w, m.ci.median)).collect(),
+            })
+            .collect();
+        series.push(Series {
+            name: "LQR".into(),
+            points: l.widths.iter().zip(&l.failures).map(|(w, f)| (*w, *f as f64)).collect(),
+        });
+        d.figure(Figure::new(
+            "robust-widened",
+            "Median failures over seeds for each training variant, and LQR's, as the initial velocities widen.",
+            Lines::failures_vs_width(series, Some(l.episodes)),
+        ));
+    }
+
+    fn training_part(&self, d: &mut Doc) {
+        d.heading(2, "Training side");
+        d.para(
+            "Medians over seeds: training-distribution steps-to-threshold (the study's training-window figure, which for \
+             widened or pushed training measures the harder training task, not the nominal one), greedy nominal return, \
+             final curriculum width, pushes applied, and the environment steps the nominal checks cost on top of the budget.",
+        );
+        let head = [
+            "variant",
+            "training-window steps-to-threshold",
+            "solved",
+            "greedy nominal return",
+            "final width",
+            "pushes",
+            "nominal-check env steps",
+        ];
+        let mut t = Table::new(head);
+        for r in &self.rows {
+            t.row([
+                r.config.clone(),
+                r.train_steps.median_display.clone(),
+                format!("{}/{}", r.train_steps.solved, r.train_steps.runs),
+                format!("{:.1}", r.nominal_return_median),
+                r.final_width_median.map(|x| format!("{x:.2}")).unwrap_or_else(|| "—".into()),
+                format!("{:.0}", r.pushes_median),
+                format!("{:.0}", r.nominal_check_env_steps_median),
+            ]);
+        }
+        d.table(t);
+    }
+
+    fn search_part(&self, d: &mut Doc) {
+        if self.search.is_empty() {
+            return;
+        }
+        d.heading(2, "Search (seeds 100–103)");
+        d.para("Adopted: the largest median ROA ratio among candidates nominally solving at least 3 of the 4 seeds.");
+        let mut t = Table::new([
+            "candidate",
+            "nominal solved",
+            "ROA ratio median",
+            "critical θ̇₀ median",
+            "critical ẋ₀ median",
+            "",
+        ]);
+        for c in &self.search {
+            t.row([
+                c.label.clone(),
+                format!("{}/{}", c.nominal_solved, c.seeds),
+                format!("{:.2}", c.roa_ratio_median),
+                format!("{:.3}", c.theta_dot_median),
+                format!("{:.3}", c.x_dot_median),
+                if c.adopted { "**adopted**".into() } else { String::new() },
+            ]);
+        }
+        d.table(t);
+    }
+}

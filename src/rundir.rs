@@ -1,0 +1,342 @@
+//! The run directory: the one owner of every path, file name and format tag under it. Every
+//! producer writes through a [`RunDir`] and every reader (the report, `compare`, the demo stage,
+//! `reproduce`) finds files through the same one, so a file is named in exactly one place.
+//!
+//! ```text
+//! RUNS/checks.json                                   polebench verify all --json
+//! RUNS/lqr_baseline.json                             polebench lqr (another weighting: lqr_q…_r….json)
+//! RUNS/study/<family>/<config>/seed<k>.{json,safetensors,csv}
+//! RUNS/study/<family>/summary.{json,md}              polebench study
+//! RUNS/study/discrete/robust/<variant>/…             polebench study --mode robust (runs, compare.json)
+//! RUNS/compare.{json,md}                             polebench compare
+//! RUNS/robust.{json,md}                              polebench study --mode robust
+//! RUNS/demo/{lqr,ppo_worst,ppo_best}.svg, picks.json  reproduce's demo stage
+//! RUNS/logs/<stage>.log                              reproduce
+//! RUNS/report.html                                   polebench report
+//! ```
+//!
+//! A study given only its own root (`polebench study --out X`) is [`RunDir::study_only`]: its
+//! studies go to `X/<family>/…` and the robust study's `robust.{json,md}` into `X` itself —
+//! inside the directory given, never above it.
+//!
+//! Each JSON result carries a `format` tag ([`Spec::format`]). [`read`] accepts the current tag
+//! and the earlier ones listed in [`Spec::readable`] (an untagged file is the layout from before
+//! tags, readable where `""` is listed); anything else is [`Read::Outdated`], which the report
+//! shows as "run X to fill this". Non-finite numbers are written as `"NaN"`, `"inf"`, `"-inf"`
+//! ([`crate::io::float`]); files older than that wrote `null`, which reads as NaN.
+
+use crate::study::plan::Family;
+use serde::de::DeserializeOwned;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// One kind of result file: its name, its format tag, the tags it still reads, and the command
+/// that writes it (what a reader is told to run when it is missing or outdated).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Spec {
+    pub file: &'static str,
+    pub format: &'static str,
+    /// Earlier tags whose layout the current types still read; `""` = no tag at all.
+    pub readable: &'static [&'static str],
+    pub producer: &'static str,
+}
+
+pub const CHECKS: Spec = Spec {
+    file: "checks.json",
+    format: "polebench-checks-1",
+    readable: &[""],
+    producer: "polebench verify all --json > RUNS/checks.json",
+};
+pub const LQR_BASELINE: Spec = Spec {
+    file: "lqr_baseline.json",
+    format: "polebench-lqr-baseline-1",
+    readable: &[""],
+    producer: "polebench lqr --runs RUNS",
+};
+pub const SUMMARY: Spec = Spec {
+    file: "summary.json",
+    format: "polebench-summary-1",
+    readable: &[""],
+    producer: "polebench study --runs RUNS",
+};
+pub const COMPARE: Spec = Spec {
+    file: "compare.json",
+    format: "polebench-compare-1",
+    readable: &[],
+    producer: "polebench compare --runs RUNS",
+};
+/// Version 2 spells non-finite numbers out; version 1 wrote them as `null`.
+pub const ROBUST: Spec = Spec {
+    file: "robust.json",
+    format: "polebench-robust-2",
+    readable: &["polebench-robust-1"],
+    producer: "polebench study --mode robust --runs RUNS",
+};
+pub const DEMO_PICKS: Spec = Spec {
+    file: "picks.json",
+    format: "polebench-demo-picks-1",
+    readable: &[""],
+    producer: "polebench reproduce --runs RUNS (its demo stage)",
+};
+
+/// The extensions of one training run's files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunFile {
+    Record,
+    Checkpoint,
+    Metrics,
+}
+
+impl RunFile {
+    pub fn ext(self) -> &'static str {
+        match self {
+            RunFile::Record => "json",
+            RunFile::Checkpoint => "safetensors",
+            RunFile::Metrics => "csv",
+        }
+    }
+}
+
+/// `seed<k>.<ext>`: one run's file name inside its configuration directory.
+pub fn seed_file(seed: u64, kind: RunFile) -> String {
+    format!("seed{seed}.{}", kind.ext())
+}
+
+/// The seed of a run file's name (`seed12.json` → 12), if it is one of `kind`.
+pub fn parse_seed_file(name: &str, kind: RunFile) -> Option<u64> {
+    name.strip_prefix("seed")?.strip_suffix(kind.ext())?.strip_suffix('.')?.parse().ok()
+}
+
+/// The demo animations, in the order the report shows them.
+pub const DEMO_NAMES: [&str; 3] = ["lqr", "ppo_worst", "ppo_best"];
+
+/// The configuration directory of the study baseline (the checkpoints `compare` reads).
+pub const BASELINE_CONFIG: &str = "baseline";
+
+/// A run directory.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RunDir {
+    root: PathBuf,
+    study: PathBuf,
+}
+
+impl RunDir {
+    /// `root` with its studies under `root/study`.
+    pub fn new(root: impl Into<PathBuf>) -> Self {
+        let root = root.into();
+        RunDir { study: root.join("study"), root }
+    }
+
+    /// A study root on its own (`study --out X`): studies in `X/<family>`, and every file the
+    /// study writes beside them inside `X`.
+    pub fn study_only(root: impl Into<PathBuf>) -> Self {
+        let root = root.into();
+        RunDir { study: root.clone(), root }
+    }
+
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// A top-level file of `spec`.
+    pub fn file(&self, spec: &Spec) -> PathBuf {
+        self.root.join(spec.file)
+    }
+
+    /// The Markdown beside a JSON result (`compare.json` → `compare.md`).
+    pub fn markdown_of(&self, spec: &Spec) -> PathBuf {
+        self.file(spec).with_extension("md")
+    }
+
+    /// Another LQR weighting's report, so it never replaces the baseline's.
+    pub fn lqr_weighting(&self, q: [f64; 4], r: f64) -> PathBuf {
+        self.root.join(format!("lqr_q{}_{}_{}_{}_r{}.json", q[0], q[1], q[2], q[3], r))
+    }
+
+    pub fn study_root(&self) -> &Path {
+        &self.study
+    }
+
+    pub fn family(&self, family: Family) -> PathBuf {
+        self.study.join(family.as_str())
+    }
+
+    pub fn config(&self, family: Family, config: &str) -> PathBuf {
+        self.family(family).join(config)
+    }
+
+    pub fn run_file(&self, family: Family, config: &str, seed: u64, kind: RunFile) -> PathBuf {
+        self.config(family, config).join(seed_file(seed, kind))
+    }
+
+    pub fn summary(&self, family: Family) -> PathBuf {
+        self.family(family).join(SUMMARY.file)
+    }
+
+    pub fn summary_markdown(&self, family: Family) -> PathBuf {
+        self.summary(family).with_extension("md")
+    }
+
+    /// The discrete baseline's checkpoints (what `compare` and the demo stage load).
+    pub fn baseline_checkpoints(&self) -> PathBuf {
+        self.config(Family::Discrete, BASELINE_CONFIG)
+    }
+
+    /// The robust study's runs, one directory per variant.
+    pub fn robust_runs(&self) -> PathBuf {
+        self.family(Family::Discrete).join("robust")
+    }
+
+    /// One robust variant's comparison with LQR (`search` = on the search seeds).
+    pub fn robust_compare(&self, variant: &str, search: bool) -> PathBuf {
+        let name = if search { "compare_search.json" } else { COMPARE.file };
+        self.robust_runs().join(variant).join(name)
+    }
+
+    pub fn demo_dir(&self) -> PathBuf {
+        self.root.join("demo")
+    }
+
+    pub fn demo_svg(&self, name: &str) -> PathBuf {
+        self.demo_dir().join(format!("{name}.svg"))
+    }
+
+    pub fn demo_picks(&self) -> PathBuf {
+        self.demo_dir().join(DEMO_PICKS.file)
+    }
+
+    pub fn logs(&self) -> PathBuf {
+        self.root.join("logs")
+    }
+
+    pub fn log(&self, stage: &str) -> PathBuf {
+        self.logs().join(format!("{}.log", stage.replace(' ', "_")))
+    }
+
+    pub fn report(&self) -> PathBuf {
+        self.root.join("report.html")
+    }
+}
+
+/// What reading one result file found.
+#[derive(Debug)]
+pub enum Read<T> {
+    Missing,
+    /// A format this build does not read (the tag found).
+    Outdated(String),
+    /// Present but not readable: the error, naming the file.
+    Unreadable(String),
+    Found(T),
+}
+
+#[derive(Deserialize)]
+struct Tag {
+    #[serde(default)]
+    format: Option<serde_json::Value>,
+}
+
+/// Whether `spec` reads a file tagged `tag` (`None` = untagged).
+pub fn accepts(spec: &Spec, tag: Option<&str>) -> bool {
+    let t = tag.unwrap_or("");
+    t == spec.format || spec.readable.contains(&t)
+}
+
+/// Read a result file of `spec` at `path`, checking its format tag first.
+pub fn read<T: DeserializeOwned>(path: &Path, spec: &Spec) -> Read<T> {
+    if !path.exists() {
+        return Read::Missing;
+    }
+    let tag: Tag = match crate::io::read_json(path) {
+        Ok(t) => t,
+        Err(e) => return Read::Unreadable(e.to_string()),
+    };
+    let text = match &tag.format {
+        None => None,
+        Some(serde_json::Value::String(s)) => Some(s.clone()),
+        Some(other) => return Read::Outdated(other.to_string()),
+    };
+    if !accepts(spec, text.as_deref()) {
+        return Read::Outdated(text.unwrap_or_else(|| "no format tag".into()));
+    }
+    match crate::io::read_json(path) {
+        Ok(v) => Read::Found(v),
+        Err(e) => Read::Unreadable(e.to_string()),
+    }
+}
+
+/// [`read`] as a `Result`: missing, outdated and unreadable files are errors naming the file.
+pub fn require<T: DeserializeOwned>(path: &Path, spec: &Spec) -> crate::Result<T> {
+    let fix = format!("; run `{}` to write it", spec.producer);
+    match read(path, spec) {
+        Read::Found(v) => Ok(v),
+        Read::Missing => Err(crate::Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::NotFound, format!("no such file{fix}")),
+        )),
+        Read::Outdated(tag) => Err(crate::Error::Corrupt {
+            path: path.into(),
+            detail: format!("format {tag} is not {}{fix}", spec.format),
+        }),
+        Read::Unreadable(e) => Err(crate::Error::Corrupt { path: path.into(), detail: e }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layout_is_the_documented_one_and_study_only_stays_inside_its_root() {
+        let r = RunDir::new("runs");
+        assert_eq!(r.file(&COMPARE), Path::new("runs/compare.json"));
+        assert_eq!(r.markdown_of(&ROBUST), Path::new("runs/robust.md"));
+        assert_eq!(r.summary_markdown(Family::Continuous), Path::new("runs/study/continuous/summary.md"));
+        assert_eq!(
+            r.run_file(Family::Discrete, "no_clip", 7, RunFile::Checkpoint),
+            Path::new("runs/study/discrete/no_clip/seed7.safetensors")
+        );
+        assert_eq!(
+            r.robust_compare("push_a1", true),
+            Path::new("runs/study/discrete/robust/push_a1/compare_search.json")
+        );
+        assert_eq!(r.demo_picks(), Path::new("runs/demo/picks.json"));
+        assert_eq!(r.log("discrete study"), Path::new("runs/logs/discrete_study.log"));
+        let x = RunDir::study_only("elsewhere/x");
+        assert_eq!(x.file(&ROBUST), Path::new("elsewhere/x/robust.json"));
+        assert_eq!(x.family(Family::Discrete), Path::new("elsewhere/x/discrete"));
+        assert_eq!(lqr_name(&r), "runs/lqr_q10_10_1_1_r0.1.json");
+        assert_eq!(parse_seed_file("seed12.json", RunFile::Record), Some(12));
+        assert_eq!(parse_seed_file("seed12.json.tmp", RunFile::Record), None);
+        assert_eq!(parse_seed_file("seedx.json", RunFile::Record), None);
+    }
+
+    fn lqr_name(r: &RunDir) -> String {
+        r.lqr_weighting([10.0, 10.0, 1.0, 1.0], 0.1).display().to_string()
+    }
+
+    #[test]
+    fn tags_decide_what_is_read() {
+        let dir = std::env::temp_dir().join(format!("polebench-rundir-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("robust.json");
+        assert!(matches!(read::<serde_json::Value>(&p, &ROBUST), Read::Missing));
+        for (text, ok) in [
+            (r#"{"format": "polebench-robust-2", "x": 1}"#, true),
+            (r#"{"format": "polebench-robust-1", "x": 1}"#, true),
+            (r#"{"format": "polebench-robust-0"}"#, false),
+            (r#"{"x": 1}"#, false),
+            (r#"{"format": 3}"#, false),
+        ] {
+            std::fs::write(&p, text).unwrap();
+            let r = read::<serde_json::Value>(&p, &ROBUST);
+            assert_eq!(matches!(r, Read::Found(_)), ok, "{text}: {r:?}");
+            assert_eq!(matches!(r, Read::Outdated(_)), !ok, "{text}");
+        }
+        assert!(accepts(&CHECKS, None) && !accepts(&COMPARE, None));
+        std::fs::write(&p, "{oops").unwrap();
+        assert!(matches!(read::<serde_json::Value>(&p, &ROBUST), Read::Unreadable(_)));
+        let e = require::<serde_json::Value>(&dir.join("compare.json"), &COMPARE).unwrap_err().to_string();
+        assert!(e.contains("compare.json") && e.contains("polebench compare"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
