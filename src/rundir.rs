@@ -241,8 +241,17 @@ pub fn accepts(spec: &Spec, tag: Option<&str>) -> bool {
     t == spec.format || spec.readable.contains(&t)
 }
 
-/// Read a result file of `spec` at `path`, checking its format tag first.
-pub fn read<T: DeserializeOwned>(path: &Path, spec: &Spec) -> Read<T> {
+/// A result type with a format tag: what it is written as, and where its tag lives.
+pub trait Tagged: DeserializeOwned {
+    const SPEC: Spec;
+    fn format_mut(&mut self) -> &mut String;
+}
+
+/// Read a result file of type `T` at `path`, checking its format tag first. A file of an
+/// earlier readable layout comes back as today's value, tagged with today's format, so writing
+/// it again writes today's layout.
+pub fn read<T: Tagged>(path: &Path) -> Read<T> {
+    let spec = &T::SPEC;
     if !path.exists() {
         return Read::Missing;
     }
@@ -258,16 +267,20 @@ pub fn read<T: DeserializeOwned>(path: &Path, spec: &Spec) -> Read<T> {
     if !accepts(spec, text.as_deref()) {
         return Read::Outdated(text.unwrap_or_else(|| "no format tag".into()));
     }
-    match crate::io::read_json(path) {
-        Ok(v) => Read::Found(v),
+    match crate::io::read_json::<T>(path) {
+        Ok(mut v) => {
+            *v.format_mut() = spec.format.to_string();
+            Read::Found(v)
+        }
         Err(e) => Read::Unreadable(e.to_string()),
     }
 }
 
 /// [`read`] as a `Result`: missing, outdated and unreadable files are errors naming the file.
-pub fn require<T: DeserializeOwned>(path: &Path, spec: &Spec) -> crate::Result<T> {
+pub fn require<T: Tagged>(path: &Path) -> crate::Result<T> {
+    let spec = &T::SPEC;
     let fix = format!("; run `{}` to write it", spec.producer);
-    match read(path, spec) {
+    match read::<T>(path) {
         Read::Found(v) => Ok(v),
         Read::Missing => Err(crate::Error::io(
             path,
@@ -278,6 +291,52 @@ pub fn require<T: DeserializeOwned>(path: &Path, spec: &Spec) -> crate::Result<T
             detail: format!("format {tag} is not {}{fix}", spec.format),
         }),
         Read::Unreadable(e) => Err(crate::Error::Corrupt { path: path.into(), detail: e }),
+    }
+}
+
+/// Keys whose values are measurements of the machine, not of the controllers: wall-clock
+/// times, load averages, thread counts. Two runs of the same study differ only there.
+pub const VOLATILE_KEYS: [&str; 6] =
+    ["wall_s", "evaluation_wall_s", "loadavg", "threads", "phases", "steps_per_s"];
+
+/// Where two versions of one result file hold different data, one line per difference,
+/// leaving out the differences the format history allows: a `format` tag added or bumped at the
+/// top level, a non-finite number written as `null` before and as `"NaN"`/`"inf"`/`"-inf"` now,
+/// and the [`VOLATILE_KEYS`]. Numbers are compared exactly (as parsed `f64`).
+pub fn data_differences(old: &serde_json::Value, new: &serde_json::Value) -> Vec<String> {
+    let mut out = Vec::new();
+    diff(old, new, "", &mut out);
+    out
+}
+
+fn diff(old: &serde_json::Value, new: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    use serde_json::Value as V;
+    match (old, new) {
+        (V::Object(a), V::Object(b)) => {
+            for (k, va) in a {
+                let p = format!("{path}/{k}");
+                match b.get(k) {
+                    _ if VOLATILE_KEYS.contains(&k.as_str()) => {}
+                    Some(vb) if path.is_empty() && k == "format" && va != vb => {}
+                    Some(vb) => diff(va, vb, &p, out),
+                    None => out.push(format!("{p}: missing now")),
+                }
+            }
+            for k in b.keys().filter(|k| !a.contains_key(*k)) {
+                if !(path.is_empty() && k == "format") && !VOLATILE_KEYS.contains(&k.as_str()) {
+                    out.push(format!("{path}/{k}: new field"));
+                }
+            }
+        }
+        (V::Array(a), V::Array(b)) if a.len() == b.len() => {
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                diff(x, y, &format!("{path}/{i}"), out);
+            }
+        }
+        (V::Null, V::String(s)) if ["NaN", "inf", "-inf"].contains(&s.as_str()) => {}
+        (V::Number(x), V::Number(y)) if x.as_f64() == y.as_f64() => {}
+        (a, b) if a == b => {}
+        (a, b) => out.push(format!("{path}: {a} then, {b} now")),
     }
 }
 
@@ -315,11 +374,46 @@ mod tests {
     }
 
     #[test]
+    fn only_the_allowed_differences_are_left_out() {
+        use serde_json::json;
+        let old = json!({"a": 1.5, "r": null, "wall_s": 3.0, "x": [1, 2], "s": {"p": 0.5}});
+        let new = json!({"format": "t-1", "a": 1.5, "r": "NaN", "wall_s": 9.0, "x": [1, 2], "s": {"p": 0.5}});
+        assert!(data_differences(&old, &new).is_empty());
+        let changed = json!({"a": 1.25, "r": "inf", "x": [1], "s": {"p": 0.5, "q": 1}});
+        let d = data_differences(&old, &changed);
+        assert_eq!(d, ["/a: 1.5 then, 1.25 now", "/x: [1,2] then, [1] now", "/s/q: new field"], "{d:?}");
+        assert_eq!(data_differences(&json!({"s": {"format": 1}}), &json!({"s": {"format": 2}})).len(), 1);
+    }
+
+    #[derive(Debug, Deserialize)]
+    struct Robustish {
+        #[serde(default)]
+        format: String,
+    }
+
+    impl Tagged for Robustish {
+        const SPEC: Spec = ROBUST;
+        fn format_mut(&mut self) -> &mut String {
+            &mut self.format
+        }
+    }
+
+    #[derive(Debug, Deserialize)]
+    struct Compareish {}
+
+    impl Tagged for Compareish {
+        const SPEC: Spec = COMPARE;
+        fn format_mut(&mut self) -> &mut String {
+            unreachable!("never found in this test")
+        }
+    }
+
+    #[test]
     fn tags_decide_what_is_read() {
         let dir = std::env::temp_dir().join(format!("polebench-rundir-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("robust.json");
-        assert!(matches!(read::<serde_json::Value>(&p, &ROBUST), Read::Missing));
+        assert!(matches!(read::<Robustish>(&p), Read::Missing));
         for (text, ok) in [
             (r#"{"format": "polebench-robust-2", "x": 1}"#, true),
             (r#"{"format": "polebench-robust-1", "x": 1}"#, true),
@@ -328,14 +422,18 @@ mod tests {
             (r#"{"format": 3}"#, false),
         ] {
             std::fs::write(&p, text).unwrap();
-            let r = read::<serde_json::Value>(&p, &ROBUST);
+            let r = read::<Robustish>(&p);
             assert_eq!(matches!(r, Read::Found(_)), ok, "{text}: {r:?}");
-            assert_eq!(matches!(r, Read::Outdated(_)), !ok, "{text}");
+            if let Read::Found(v) = r {
+                assert_eq!(v.format, ROBUST.format, "read as today's layout");
+                continue;
+            }
+            assert!(matches!(r, Read::Outdated(_)), "{text}");
         }
         assert!(accepts(&CHECKS, None) && !accepts(&COMPARE, None));
         std::fs::write(&p, "{oops").unwrap();
-        assert!(matches!(read::<serde_json::Value>(&p, &ROBUST), Read::Unreadable(_)));
-        let e = require::<serde_json::Value>(&dir.join("compare.json"), &COMPARE).unwrap_err().to_string();
+        assert!(matches!(read::<Robustish>(&p), Read::Unreadable(_)));
+        let e = require::<Compareish>(&dir.join("compare.json")).unwrap_err().to_string();
         assert!(e.contains("compare.json") && e.contains("polebench compare"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

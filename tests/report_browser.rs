@@ -58,7 +58,7 @@ fn real_schema_runs(dir: &Path) {
     // The real comparison on the two untrained checkpoints (coarse ROA grid to stay fast).
     polebench(&["compare", "--runs", ".", "--seeds", "3,5", "--roa-points", "11"], dir);
     let rd = RunDir::new(dir);
-    let compare: CompareReport = rundir::require(&rd.file(&rundir::COMPARE), &rundir::COMPARE).unwrap();
+    let compare: CompareReport = rundir::require(&rd.file(&rundir::COMPARE)).unwrap();
     polebench::io::write_json(&rd.file(&rundir::ROBUST), &robust_report(&compare)).unwrap();
     let lines = polebench::compare::animations::write(&rd).unwrap();
     assert_eq!(lines.len(), 3, "{lines:?}");

@@ -163,7 +163,7 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
     assert_eq!(again.answer, a.answer);
     // robust.json reads back (no NaN turned into null), through the run directory's reader
     let spec = polebench::rundir::ROBUST;
-    let back: robust::RobustReport = polebench::rundir::require(&runs.file(&spec), &spec).unwrap();
+    let back: robust::RobustReport = polebench::rundir::require(&runs.file(&spec)).unwrap();
     assert_eq!(js(&back.rows), js(&a.rows));
     std::fs::remove_dir_all(&base).unwrap();
 }

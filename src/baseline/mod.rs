@@ -211,6 +211,13 @@ pub struct Baseline {
     pub r_sweep: Option<RSweep>,
 }
 
+impl crate::rundir::Tagged for Baseline {
+    const SPEC: crate::rundir::Spec = crate::rundir::LQR_BASELINE;
+    fn format_mut(&mut self) -> &mut String {
+        &mut self.format
+    }
+}
+
 /// The study's widened-velocity widths.
 pub const WIDENED_W: [f64; 5] = [0.5, 1.0, 1.5, 2.0, 2.5];
 

@@ -96,6 +96,13 @@ pub struct Checks {
     pub groups: BTreeMap<String, Vec<Check>>,
 }
 
+impl crate::rundir::Tagged for Checks {
+    const SPEC: crate::rundir::Spec = crate::rundir::CHECKS;
+    fn format_mut(&mut self) -> &mut String {
+        &mut self.format
+    }
+}
+
 fn untagged() -> String {
     String::new()
 }

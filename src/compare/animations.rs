@@ -43,6 +43,13 @@ pub struct Picks {
     pub theta_dot0: f64,
 }
 
+impl crate::rundir::Tagged for Picks {
+    const SPEC: crate::rundir::Spec = crate::rundir::DEMO_PICKS;
+    fn format_mut(&mut self) -> &mut String {
+        &mut self.format
+    }
+}
+
 impl Picks {
     /// The worst and best of `seeds` (ties: the lower seed), or `None` when there are none.
     pub fn choose(source: &str, seeds: Vec<SeedCritical>) -> Option<Picks> {
@@ -87,7 +94,7 @@ pub fn by_bisection(runs: &RunDir) -> Result<Vec<SeedCritical>> {
 
 /// Choose the worst and best seeds: from `compare.json` if it is readable, else by bisection.
 pub fn pick(runs: &RunDir) -> Result<Picks> {
-    let from_file = match rundir::read::<CompareReport>(&runs.file(&rundir::COMPARE), &rundir::COMPARE) {
+    let from_file = match rundir::read::<CompareReport>(&runs.file(&rundir::COMPARE)) {
         Read::Found(r) => Picks::choose(rundir::COMPARE.file, from_compare(&r)),
         _ => None,
     };

@@ -211,6 +211,13 @@ pub struct CompareReport {
     pub timing: Timing,
 }
 
+impl crate::rundir::Tagged for CompareReport {
+    const SPEC: crate::rundir::Spec = crate::rundir::COMPARE;
+    fn format_mut(&mut self) -> &mut String {
+        &mut self.format
+    }
+}
+
 impl CompareReport {
     /// The JSON with the wall-clock fields cleared: what determinism compares.
     pub fn deterministic_json(&self) -> String {

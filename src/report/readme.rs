@@ -45,7 +45,7 @@ pub fn splice(text: &str, block: &str) -> Result<String> {
 /// Write `answer.md` and `roa.svg` into `out` (and the table into `readme`, if given).
 pub fn write(runs: &Path, out: &Path, readme: Option<&Path>) -> Result<Vec<PathBuf>> {
     let rd = RunDir::new(runs);
-    let r: CompareReport = rundir::require(&rd.file(&rundir::COMPARE), &rundir::COMPARE)?;
+    let r: CompareReport = rundir::require(&rd.file(&rundir::COMPARE))?;
     let table = table_markdown(&r, runs);
     let svg = r.answer_figure().plot.svg().map_err(Error::Numerical)?;
     // Check the README before writing anything, so a bad one leaves nothing half done.

@@ -12,11 +12,10 @@ use crate::compare::CompareReport;
 use crate::doc::{self, Block, Doc, Figure, Table};
 use crate::report::figures::animation::Animation;
 use crate::robust::RobustReport;
-use crate::rundir::{self, Read, RunDir, Spec};
+use crate::rundir::{self, Read, RunDir, Spec, Tagged};
 use crate::study::plan::Family;
 use crate::study::summary::layout::Part;
 use crate::study::summary::{load_runs, Runs, Summary};
-use serde::de::DeserializeOwned;
 
 /// One section of the page.
 pub struct Section {
@@ -31,8 +30,9 @@ fn command(rd: &RunDir, spec: &Spec) -> String {
 }
 
 /// Read `spec`'s file at `path`: the value, or what is wrong with it (`None`: it is missing).
-fn read<T: DeserializeOwned>(path: &std::path::Path, spec: &Spec) -> Result<T, Option<String>> {
-    match rundir::read::<T>(path, spec) {
+fn read<T: Tagged>(path: &std::path::Path) -> Result<T, Option<String>> {
+    let spec = &T::SPEC;
+    match rundir::read::<T>(path) {
         Read::Found(v) => Ok(v),
         Read::Missing => Err(None),
         Read::Outdated(tag) => Err(Some(format!(
@@ -45,8 +45,8 @@ fn read<T: DeserializeOwned>(path: &std::path::Path, spec: &Spec) -> Result<T, O
 }
 
 /// [`read`], with the section's note in place of a value it could not get.
-fn load<T: DeserializeOwned>(rd: &RunDir, path: &std::path::Path, spec: &Spec) -> Result<T, Doc> {
-    read(path, spec).map_err(|problem| doc::run_to_fill(&command(rd, spec), problem.as_deref()))
+fn load<T: Tagged>(rd: &RunDir, path: &std::path::Path) -> Result<T, Doc> {
+    read(path).map_err(|problem| doc::run_to_fill(&command(rd, &T::SPEC), problem.as_deref()))
 }
 
 /// A producer's document without its title (the page's section heading stands for it).
@@ -68,7 +68,7 @@ struct Study {
 }
 
 fn study(rd: &RunDir, family: Family) -> Study {
-    let summary = read::<Summary>(&rd.summary(family), &rundir::SUMMARY);
+    let summary = read::<Summary>(&rd.summary(family));
     let runs = load_runs(&rd.family(family), family).map_err(|e| e.to_string());
     Study { summary, runs }
 }
@@ -126,7 +126,7 @@ fn demo(rd: &RunDir) -> Doc {
         Some(Figure::new(format!("demo-{n}"), caption, a))
     });
     d.figures(figures.collect());
-    match load::<Picks>(rd, &rd.demo_picks(), &rundir::DEMO_PICKS) {
+    match load::<Picks>(rd, &rd.demo_picks()) {
         Ok(p) => {
             d.append(picks(&p));
         }
@@ -162,11 +162,11 @@ fn picks(p: &Picks) -> Doc {
 
 /// Every section, in reading order.
 pub fn all(rd: &RunDir) -> Vec<Section> {
-    let compare = load::<CompareReport>(rd, &rd.file(&rundir::COMPARE), &rundir::COMPARE);
-    let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS), &rundir::CHECKS).map(|c| body(c.doc()));
-    let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE), &rundir::LQR_BASELINE)
+    let compare = load::<CompareReport>(rd, &rd.file(&rundir::COMPARE));
+    let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS)).map(|c| body(c.doc()));
+    let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE))
         .map(|b| body(b.doc(&crate::plant::Params::default(), compare.is_err())));
-    let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST), &rundir::ROBUST).map(|r| body(r.doc()));
+    let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST)).map(|r| body(r.doc()));
     let (disc, cont) = (study(rd, Family::Discrete), study(rd, Family::Continuous));
     let disc_summary = disc.summary.as_ref().ok();
     vec![

@@ -46,6 +46,13 @@ pub struct RobustReport {
     pub loadavg: Option<[f64; 3]>,
 }
 
+impl crate::rundir::Tagged for RobustReport {
+    const SPEC: crate::rundir::Spec = crate::rundir::ROBUST;
+    fn format_mut(&mut self) -> &mut String {
+        &mut self.format
+    }
+}
+
 /// How to run.
 pub struct Options<'a> {
     /// Where everything goes: runs under its `study/discrete/robust/`, the report at its root.

@@ -319,17 +319,15 @@ fn fmt_steps(s: &Steps) -> String {
     format!("{} nominal steps-to-threshold (median, {}/{} solved)", s.median_display, s.solved, s.runs)
 }
 
-pub fn answer(rows: &[Row], lqr: &LqrFigures, budget: u64) -> Answer {
-    let h = headline_index(&lqr.widths);
-    let variants_reaching_lqr: Vec<String> =
-        rows.iter().filter(|r| r.reaches_lqr).map(|r| r.config.clone()).collect();
-    let mut checkpoints_reaching_lqr = Vec::new();
+/// Single checkpoints at least LQR's equal on all four basin figures (`h`: the headline width).
+fn checkpoints_reaching(rows: &[Row], lqr: &LqrFigures, h: Option<usize>) -> Vec<Checkpoint> {
+    let mut out = Vec::new();
     for r in rows {
         for s in &r.seeds {
             let fh = h.map(|j| s.failures[j]).unwrap_or(u32::MAX);
             let lh = h.map(|j| lqr.failures[j]).unwrap_or(0);
             if s.theta_dot >= lqr.theta_dot && s.x_dot >= lqr.x_dot && s.roa_ratio >= 1.0 && fh <= lh {
-                checkpoints_reaching_lqr.push(Checkpoint {
+                out.push(Checkpoint {
                     config: r.config.clone(),
                     seed: s.seed,
                     theta_dot: s.theta_dot,
@@ -341,85 +339,104 @@ pub fn answer(rows: &[Row], lqr: &LqrFigures, budget: u64) -> Answer {
             }
         }
     }
+    out
+}
+
+/// The headline failure count of a row and of LQR, as the statement prints them.
+fn headline_counts(r: &Row, lqr: &LqrFigures, h: Option<usize>) -> (String, String) {
+    let row = h.map(|j| format!("{:.0}", r.failures[j].ci.median)).unwrap_or_else(|| "–".into());
+    (row, h.map(|j| lqr.failures[j].to_string()).unwrap_or_else(|| "–".into()))
+}
+
+fn vs(m: &Measure) -> f64 {
+    m.vs_lqr.map(|v| v[0]).unwrap_or(f64::NAN)
+}
+
+/// The sentence on the variants that reach LQR's basin, or that none does.
+fn reaching_sentence(
+    rows: &[Row],
+    reaching: &[String],
+    lqr: &LqrFigures,
+    h: Option<usize>,
+    budget: u64,
+) -> String {
+    if reaching.is_empty() {
+        return "No learned variant reaches LQR's basin: every one falls short of it on at least one basin figure (the 95% interval of its median lies entirely on the worse side of LQR's value). ".into();
+    }
+    let mut st = String::new();
+    for r in rows.iter().filter(|r| reaching.contains(&r.config)) {
+        let (hl, lqr_h) = headline_counts(r, lqr, h);
+        st.push_str(&format!(
+            "`{}` reaches LQR's basin (no basin figure short of LQR's): critical θ̇₀ median {:.3} ({:.2}× LQR), ẋ₀ {:.3} ({:.2}×), ROA area ratio {:.2}, failures at w = 2.0 {hl} vs LQR {lqr_h}; it costs {} within the same {budget}-step budget. ",
+            r.config,
+            r.theta_dot.ci.median,
+            vs(&r.theta_dot),
+            r.x_dot.ci.median,
+            vs(&r.x_dot),
+            r.roa_ratio.ci.median,
+            fmt_steps(&r.nominal_steps),
+        ));
+    }
+    st
+}
+
+/// The sentences on the variant closest to LQR by ROA area: its figures, verdicts and seeds.
+fn closest_sentences(r: &Row, lqr: &LqrFigures, h: Option<usize>) -> String {
+    let (hl, lqr_h) = headline_counts(r, lqr, h);
+    let mut st = format!(
+        "Closest by ROA area: `{}`, ratio {:.2} [{:.2}, {:.2}], critical θ̇₀ {:.2}× and ẋ₀ {:.2}× LQR's, failures at w = 2.0 {hl} vs LQR {lqr_h}, at {}. ",
+        r.config,
+        r.roa_ratio.ci.median,
+        r.roa_ratio.ci.low,
+        r.roa_ratio.ci.high,
+        vs(&r.theta_dot),
+        vs(&r.x_dot),
+        fmt_steps(&r.nominal_steps),
+    );
+    let v = |m: &Measure| match m.verdict {
+        Some(Verdict::Exceeds) => "exceeds",
+        Some(Verdict::Matches) => "matches",
+        Some(Verdict::Short) => "short",
+        None => "—",
+    };
+    let n = r.seeds.len();
+    let count = |f: &dyn Fn(&SeedFigures) -> bool| r.seeds.iter().filter(|s| f(s)).count();
+    let best_roa = r.seeds.iter().map(|s| s.roa_ratio).fold(0.0, f64::max);
+    st.push_str(&format!(
+        "Against LQR its medians are: θ̇₀ {}, ẋ₀ {}, ROA {}, failures at w = 2.0 {}; of its {n} checkpoints, {} reach LQR's θ̇₀, {} its ẋ₀, {} its ROA area (best ratio {best_roa:.2}) and {} its failure count at w = 2.0. ",
+        v(&r.theta_dot),
+        v(&r.x_dot),
+        v(&r.roa_ratio),
+        h.map(|j| v(&r.failures[j])).unwrap_or("—"),
+        count(&|s| s.theta_dot >= lqr.theta_dot),
+        count(&|s| s.x_dot >= lqr.x_dot),
+        count(&|s| s.roa_ratio >= 1.0),
+        h.map(|j| count(&|s| s.failures[j] <= lqr.failures[j])).unwrap_or(0),
+    ));
+    st
+}
+
+pub fn answer(rows: &[Row], lqr: &LqrFigures, budget: u64) -> Answer {
+    let h = headline_index(&lqr.widths);
+    let variants_reaching_lqr: Vec<String> =
+        rows.iter().filter(|r| r.reaches_lqr).map(|r| r.config.clone()).collect();
+    let checkpoints_reaching_lqr = checkpoints_reaching(rows, lqr, h);
     let closest = rows
         .iter()
         .reduce(|a, b| if b.roa_ratio.ci.median > a.roa_ratio.ci.median { b } else { a })
         .map(|r| r.config.clone())
         .unwrap_or_default();
-    let mut st = String::new();
-    let hl = |r: &Row| h.map(|j| format!("{:.0}", r.failures[j].ci.median)).unwrap_or_else(|| "–".into());
-    let lqr_h = h.map(|j| lqr.failures[j].to_string()).unwrap_or_else(|| "–".into());
-    if variants_reaching_lqr.is_empty() {
-        st.push_str("No learned variant reaches LQR's basin: every one falls short of it on at least one basin figure (the 95% interval of its median lies entirely on the worse side of LQR's value). ");
-    } else {
-        for name in &variants_reaching_lqr {
-            let r = rows.iter().find(|r| &r.config == name).expect("row exists");
-            st.push_str(&format!(
-                "`{}` reaches LQR's basin (no basin figure short of LQR's): critical θ̇₀ median {:.3} ({:.2}× LQR), ẋ₀ {:.3} ({:.2}×), ROA area ratio {:.2}, failures at w = 2.0 {} vs LQR {}; it costs {} within the same {budget}-step budget. ",
-                r.config,
-                r.theta_dot.ci.median,
-                r.theta_dot.vs_lqr.map(|v| v[0]).unwrap_or(f64::NAN),
-                r.x_dot.ci.median,
-                r.x_dot.vs_lqr.map(|v| v[0]).unwrap_or(f64::NAN),
-                r.roa_ratio.ci.median,
-                hl(r),
-                lqr_h,
-                fmt_steps(&r.nominal_steps),
-            ));
-        }
-    }
+    let mut st = reaching_sentence(rows, &variants_reaching_lqr, lqr, h, budget);
     if let Some(r) = rows.iter().find(|r| r.config == closest) {
-        st.push_str(&format!(
-            "Closest by ROA area: `{}`, ratio {:.2} [{:.2}, {:.2}], critical θ̇₀ {:.2}× and ẋ₀ {:.2}× LQR's, failures at w = 2.0 {} vs LQR {}, at {}. ",
-            r.config,
-            r.roa_ratio.ci.median,
-            r.roa_ratio.ci.low,
-            r.roa_ratio.ci.high,
-            r.theta_dot.vs_lqr.map(|v| v[0]).unwrap_or(f64::NAN),
-            r.x_dot.vs_lqr.map(|v| v[0]).unwrap_or(f64::NAN),
-            hl(r),
-            lqr_h,
-            fmt_steps(&r.nominal_steps),
-        ));
-    }
-    if let Some(r) = rows.iter().find(|r| r.config == closest) {
-        let v = |m: &Measure| match m.verdict {
-            Some(Verdict::Exceeds) => "exceeds",
-            Some(Verdict::Matches) => "matches",
-            Some(Verdict::Short) => "short",
-            None => "—",
-        };
-        let n = r.seeds.len();
-        let count = |f: &dyn Fn(&SeedFigures) -> bool| r.seeds.iter().filter(|s| f(s)).count();
-        let best_roa = r.seeds.iter().map(|s| s.roa_ratio).fold(0.0, f64::max);
-        st.push_str(&format!(
-            "Against LQR its medians are: θ̇₀ {}, ẋ₀ {}, ROA {}, failures at w = 2.0 {}; of its {n} checkpoints, {} reach LQR's θ̇₀, {} its ẋ₀, {} its ROA area (best ratio {best_roa:.2}) and {} its failure count at w = 2.0. ",
-            v(&r.theta_dot),
-            v(&r.x_dot),
-            v(&r.roa_ratio),
-            h.map(|j| v(&r.failures[j])).unwrap_or("—"),
-            count(&|s| s.theta_dot >= lqr.theta_dot),
-            count(&|s| s.x_dot >= lqr.x_dot),
-            count(&|s| s.roa_ratio >= 1.0),
-            h.map(|j| count(&|s| s.failures[j] <= lqr.failures[j])).unwrap_or(0),
-        ));
+        st.push_str(&closest_sentences(r, lqr, h));
     }
     let n_ckpt: usize = rows.iter().map(|r| r.seeds.len()).sum();
+    let named: Vec<String> =
+        checkpoints_reaching_lqr.iter().map(|c| format!("{} seed {}", c.config, c.seed)).collect();
     st.push_str(&format!(
         "{} of {n_ckpt} single checkpoints are at least LQR's equal on all four basin figures{}.",
         checkpoints_reaching_lqr.len(),
-        if checkpoints_reaching_lqr.is_empty() {
-            String::new()
-        } else {
-            format!(
-                " ({})",
-                checkpoints_reaching_lqr
-                    .iter()
-                    .map(|c| format!("{} seed {}", c.config, c.seed))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        }
+        if named.is_empty() { String::new() } else { format!(" ({})", named.join(", ")) }
     ));
     Answer { variants_reaching_lqr, checkpoints_reaching_lqr, closest, statement: st }
 }

@@ -143,6 +143,13 @@ pub struct Summary {
     pub missing: Vec<String>,
 }
 
+impl crate::rundir::Tagged for Summary {
+    const SPEC: crate::rundir::Spec = crate::rundir::SUMMARY;
+    fn format_mut(&mut self) -> &mut String {
+        &mut self.format
+    }
+}
+
 /// Read every valid run file of `family` under `dir`, in (config, seed) order.
 pub fn load_runs(dir: &Path, family: Family) -> Result<Runs> {
     let specs: BTreeMap<String, _> =
