@@ -40,6 +40,20 @@ fn volatile_values(v: &Value, out: &mut Vec<Value>) {
     }
 }
 
+/// `checks.json`: the throughput checks (ids `T…`: steps per second with the load they ran
+/// under) measure the machine; take them out of every group. Returns how many were taken.
+fn drop_throughput_checks(v: &mut Value) -> usize {
+    let mut n = 0;
+    if let Some(groups) = v.as_object_mut() {
+        for list in groups.values_mut().filter_map(Value::as_array_mut) {
+            let before = list.len();
+            list.retain(|c| !c.get("id").and_then(Value::as_str).is_some_and(|id| id.starts_with('T')));
+            n += before - list.len();
+        }
+    }
+    n
+}
+
 /// What the allowed differences of a same-data JSON file were.
 fn allowed(old: &Value, new: &Value, new_text: &str) -> Vec<&'static str> {
     let mut why = Vec::new();
@@ -80,11 +94,16 @@ fn compare(old: &Path, new: &Path) -> Result<String, String> {
     }
     match ext {
         "json" => {
-            let va: Value = serde_json::from_slice(&a).map_err(|e| format!("OLD not JSON: {e}"))?;
-            let vb: Value = serde_json::from_slice(&b).map_err(|e| format!("NEW not JSON: {e}"))?;
+            let mut va: Value = serde_json::from_slice(&a).map_err(|e| format!("OLD not JSON: {e}"))?;
+            let mut vb: Value = serde_json::from_slice(&b).map_err(|e| format!("NEW not JSON: {e}"))?;
+            let timed = drop_throughput_checks(&mut va) + drop_throughput_checks(&mut vb);
             let d = data_differences(&va, &vb);
             if d.is_empty() {
-                Ok(format!("same data ({})", allowed(&va, &vb, &String::from_utf8_lossy(&b)).join(", ")))
+                let mut why = allowed(&va, &vb, &String::from_utf8_lossy(&b));
+                if timed > 0 {
+                    why.push("throughput checks T1, T2 left out");
+                }
+                Ok(format!("same data ({})", why.join(", ")))
             } else {
                 Err(format!("{} differences, first {}", d.len(), d[..d.len().min(3)].join("; ")))
             }

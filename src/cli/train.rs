@@ -119,7 +119,8 @@ pub fn run(args: Args) -> CliResult {
         cfg.budget = b;
     }
     cfg.validate().map_err(|e| CliError::Usage(e.to_string()))?;
-    let json_path = args.out.join(format!("seed{}.json", args.seed));
+    let json_path =
+        args.out.join(polebench::rundir::seed_file(args.seed, polebench::rundir::RunFile::Record));
     if json_path.exists() && !args.force {
         return Err(CliError::Usage(format!(
             "{} already exists (a finished run); pass --force to overwrite it",

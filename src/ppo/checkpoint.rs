@@ -205,11 +205,11 @@ pub fn write_run(dir: &Path, run: &RunResult) -> Result<RunPaths> {
         .policy
         .as_ref()
         .ok_or_else(|| Error::invalid("run result", "has no policy (was it read back from JSON?)"))?;
-    let stem = format!("seed{}", run.seed);
+    use crate::rundir::{seed_file, RunFile};
     let paths = RunPaths {
-        json: dir.join(format!("{stem}.json")),
-        checkpoint: dir.join(format!("{stem}.safetensors")),
-        csv: dir.join(format!("{stem}.csv")),
+        json: dir.join(seed_file(run.seed, RunFile::Record)),
+        checkpoint: dir.join(seed_file(run.seed, RunFile::Checkpoint)),
+        csv: dir.join(seed_file(run.seed, RunFile::Metrics)),
     };
     crate::io::write_atomic(&paths.checkpoint, &checkpoint_bytes(policy)?)?;
     crate::io::write_atomic(&paths.csv, to_csv(&run.metrics).as_bytes())?;

@@ -193,7 +193,7 @@ impl Job {
 
 /// `<config>/seed<k>.json`.
 pub fn run_path(config: &str, seed: u64) -> std::path::PathBuf {
-    std::path::Path::new(config).join(format!("seed{seed}.json"))
+    std::path::Path::new(config).join(crate::rundir::seed_file(seed, crate::rundir::RunFile::Record))
 }
 
 /// The runs of `mode`, in a fixed order: configurations in table order, seeds ascending,

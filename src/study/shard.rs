@@ -48,11 +48,7 @@ pub fn run_files(dir: &Path, family: Family) -> Result<RunFiles> {
         let Ok(entries) = std::fs::read_dir(&cdir) else { continue };
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().to_string();
-            let Some(seed) = name
-                .strip_prefix("seed")
-                .and_then(|s| s.strip_suffix(".json"))
-                .and_then(|s| s.parse::<u64>().ok())
-            else {
+            let Some(seed) = crate::rundir::parse_seed_file(&name, crate::rundir::RunFile::Record) else {
                 continue;
             };
             let path = e.path();

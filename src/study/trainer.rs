@@ -202,8 +202,11 @@ impl Trainer for PpoTrainer {
         let policy =
             r.policy.as_ref().ok_or_else(|| crate::Error::Numerical("training returned no policy".into()))?;
         let artifacts = vec![
-            ("safetensors".to_string(), crate::ppo::checkpoint_bytes(policy)?),
-            ("csv".to_string(), crate::ppo::metrics::to_csv(&r.metrics).into_bytes()),
+            (crate::rundir::RunFile::Checkpoint.ext().to_string(), crate::ppo::checkpoint_bytes(policy)?),
+            (
+                crate::rundir::RunFile::Metrics.ext().to_string(),
+                crate::ppo::metrics::to_csv(&r.metrics).into_bytes(),
+            ),
         ];
         let mut extra = serde_json::json!({
             "greedy_eval_min": r.greedy_eval_min,

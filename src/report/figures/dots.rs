@@ -38,8 +38,12 @@ fn bars(chart: &mut Chart<'_, '_>, x: f64, v: &[f64], title: &str) -> Result<(),
     Ok(())
 }
 
-impl Dots {
-    fn draw(&self) -> Drawn {
+impl crate::doc::Plot for Dots {
+    fn kind(&self) -> &'static str {
+        "dots"
+    }
+
+    fn svg(&self) -> Drawn {
         let title = self.title.as_str();
         if self.groups.iter().all(|g| g.runs.is_empty()) {
             return Err(format!("{title}: no runs to plot"));
@@ -48,11 +52,9 @@ impl Dots {
         let value = |r: &Option<f64>| r.unwrap_or(censored);
         let (y0, y1) = span(self.groups.iter().flat_map(|g| g.runs.iter().map(value)));
         let n = self.groups.len();
-        let mut buf = String::new();
-        {
+        super::svg_of(WIDE, title, |root| {
             let e = err(title);
-            let root = SVGBackend::with_string(&mut buf, WIDE).into_drawing_area();
-            let mut chart = super::frame(&root, title, (64, 76), -0.5f64..(n as f64 - 0.5), y0..y1)?;
+            let mut chart = super::frame(root, title, (64, 76), -0.5f64..(n as f64 - 0.5), y0..y1)?;
             chart
                 .configure_mesh()
                 .disable_x_mesh()
@@ -95,18 +97,8 @@ impl Dots {
                 let label = format!("{} ({solved}/{})", g.name, g.runs.len());
                 root.draw(&Text::new(label, (px, py + dy), style)).map_err(&e)?;
             }
-            root.present().map_err(&e)?;
-        }
-        Ok(buf)
-    }
-}
-
-impl crate::doc::Plot for Dots {
-    fn kind(&self) -> &'static str {
-        "dots"
-    }
-    fn svg(&self) -> Drawn {
-        self.draw()
+            Ok(())
+        })
     }
 }
 

@@ -32,8 +32,14 @@ impl Grid {
         let all = self.survive.iter().flatten();
         (all.clone().filter(|&&b| b).count(), all.count())
     }
+}
 
-    fn draw(&self) -> Drawn {
+impl crate::doc::Plot for Grid {
+    fn kind(&self) -> &'static str {
+        "grid"
+    }
+
+    fn svg(&self) -> Drawn {
         let (title, nx, ny) = (self.title.as_str(), self.xs.len(), self.ys.len());
         if nx < 2 || ny < 2 || self.survive.len() != ny || self.survive.iter().any(|r| r.len() != nx) {
             return Err(format!(
@@ -41,12 +47,10 @@ impl Grid {
             ));
         }
         let (ex, ey) = (edges(&self.xs), edges(&self.ys));
-        let mut buf = String::new();
-        {
+        super::svg_of(SIZE, title, |root| {
             let e = err(title);
-            let root = SVGBackend::with_string(&mut buf, SIZE).into_drawing_area();
             root.fill(&WHITE).map_err(&e)?;
-            let mut chart = ChartBuilder::on(&root)
+            let mut chart = ChartBuilder::on(root)
                 .caption(title, font(TITLE_PX))
                 .margin(12)
                 .x_label_area_size(44)
@@ -67,18 +71,8 @@ impl Grid {
                 Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], rgb(c).filled())
             });
             chart.draw_series(cells).map_err(&e)?;
-            root.present().map_err(&e)?;
-        }
-        Ok(buf)
-    }
-}
-
-impl crate::doc::Plot for Grid {
-    fn kind(&self) -> &'static str {
-        "grid"
-    }
-    fn svg(&self) -> Drawn {
-        self.draw()
+            Ok(())
+        })
     }
 }
 
@@ -99,7 +93,7 @@ impl crate::doc::Plot for Panels {
             w * n
         );
         for (i, g) in self.grids.iter().enumerate() {
-            let inner = g.draw()?;
+            let inner = crate::doc::Plot::svg(g)?;
             // Each panel is its own SVG document, moved into place.
             out.push_str(&inner.replacen("<svg ", &format!("<svg x=\"{}\" y=\"0\" ", w * i as u32), 1));
         }

@@ -39,19 +39,23 @@ impl Lines {
             series,
         }
     }
+}
 
-    fn draw(&self) -> Drawn {
+impl crate::doc::Plot for Lines {
+    fn kind(&self) -> &'static str {
+        "lines"
+    }
+
+    fn svg(&self) -> Drawn {
         let title = self.title.as_str();
         if self.series.iter().all(|s| s.points.is_empty()) {
             return Err(format!("{title}: no points to plot"));
         }
         let (x0, x1) = span(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
         let (y0, y1) = span(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-        let mut buf = String::new();
-        {
+        super::svg_of(WIDE, title, |root| {
             let e = err(title);
-            let root = SVGBackend::with_string(&mut buf, WIDE).into_drawing_area();
-            let mut chart = super::frame(&root, title, (44, 64), x0..x1, y0..y1)?;
+            let mut chart = super::frame(root, title, (44, 64), x0..x1, y0..y1)?;
             chart
                 .configure_mesh()
                 .label_style(font(TICK_PX))
@@ -72,18 +76,8 @@ impl Lines {
                 }
             }
             super::legend(&mut chart, title)?;
-            root.present().map_err(&e)?;
-        }
-        Ok(buf)
-    }
-}
-
-impl crate::doc::Plot for Lines {
-    fn kind(&self) -> &'static str {
-        "lines"
-    }
-    fn svg(&self) -> Drawn {
-        self.draw()
+            Ok(())
+        })
     }
 }
 

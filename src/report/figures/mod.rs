@@ -27,6 +27,20 @@ pub type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoor
 /// A figure's SVG text, or why it could not be drawn.
 pub type Drawn = Result<String, String>;
 
+/// The drawing area a figure draws on.
+pub type Root<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;
+
+/// One SVG document of `size` px: `draw` fills it, and any error is the figure's message.
+pub fn svg_of(size: (u32, u32), title: &str, draw: impl FnOnce(&Root<'_>) -> Result<(), String>) -> Drawn {
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(err(title))?;
+    }
+    Ok(buf)
+}
+
 /// The size of every chart (lines, dots, survival, spread), px.
 pub const WIDE: (u32, u32) = (640, 360);
 
@@ -55,7 +69,7 @@ pub const TITLE_PX: u32 = 16;
 /// The frame every chart shares: a white background, the title as caption, and axes over
 /// `x` × `y` with label areas `label_areas` = (x, y) px.
 pub fn frame<'a, 'b>(
-    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    root: &'a Root<'b>,
     title: &str,
     label_areas: (u32, u32),
     x: std::ops::Range<f64>,

@@ -22,19 +22,21 @@ pub struct Spread {
     pub cols: Vec<Column>,
 }
 
-impl Spread {
-    fn draw(&self) -> Drawn {
+impl crate::doc::Plot for Spread {
+    fn kind(&self) -> &'static str {
+        "spread"
+    }
+
+    fn svg(&self) -> Drawn {
         let (title, cols) = (self.title.as_str(), &self.cols);
         if cols.iter().all(|c| c.values.is_empty()) {
             return Err(format!("{title}: no values to plot"));
         }
         let (y0, y1) = span(cols.iter().flat_map(|c| c.values.iter().copied().chain([c.reference, 0.0])));
         let n = cols.len();
-        let mut buf = String::new();
-        {
+        super::svg_of(WIDE, title, |root| {
             let e = err(title);
-            let root = SVGBackend::with_string(&mut buf, WIDE).into_drawing_area();
-            let mut chart = super::frame(&root, title, (44, 64), -0.5f64..(n as f64 - 0.5), y0..y1)?;
+            let mut chart = super::frame(root, title, (44, 64), -0.5f64..(n as f64 - 0.5), y0..y1)?;
             let names: Vec<String> = cols.iter().map(|c| c.name.clone()).collect();
             chart
                 .configure_mesh()
@@ -74,18 +76,8 @@ impl Spread {
                 });
                 chart.draw_series(dots).map_err(&e)?;
             }
-            root.present().map_err(&e)?;
-        }
-        Ok(buf)
-    }
-}
-
-impl crate::doc::Plot for Spread {
-    fn kind(&self) -> &'static str {
-        "spread"
-    }
-    fn svg(&self) -> Drawn {
-        self.draw()
+            Ok(())
+        })
     }
 }
 

@@ -37,17 +37,19 @@ pub fn step_vertices(runs: &[Option<f64>], budget: f64) -> Vec<(f64, f64)> {
     pts
 }
 
-impl Survival {
-    fn draw(&self) -> Drawn {
+impl crate::doc::Plot for Survival {
+    fn kind(&self) -> &'static str {
+        "survival"
+    }
+
+    fn svg(&self) -> Drawn {
         let (title, budget) = (self.title.as_str(), self.budget);
         if self.groups.is_empty() {
             return Err(format!("{title}: no runs to plot"));
         }
-        let mut buf = String::new();
-        {
+        super::svg_of(WIDE, title, |root| {
             let e = err(title);
-            let root = SVGBackend::with_string(&mut buf, WIDE).into_drawing_area();
-            let mut chart = super::frame(&root, title, (44, 60), 0f64..budget * 1.02, 0f64..1.05)?;
+            let mut chart = super::frame(root, title, (44, 60), 0f64..budget * 1.02, 0f64..1.05)?;
             chart
                 .configure_mesh()
                 .label_style(font(TICK_PX))
@@ -66,18 +68,8 @@ impl Survival {
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
             }
             super::legend(&mut chart, title)?;
-            root.present().map_err(&e)?;
-        }
-        Ok(buf)
-    }
-}
-
-impl crate::doc::Plot for Survival {
-    fn kind(&self) -> &'static str {
-        "survival"
-    }
-    fn svg(&self) -> Drawn {
-        self.draw()
+            Ok(())
+        })
     }
 }
 
