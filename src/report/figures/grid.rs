@@ -26,6 +26,18 @@ fn edges(v: &[f64]) -> Vec<f64> {
     e
 }
 
+/// Runs of equal outcomes in one row: `(first, one past the last, outcome)`.
+pub fn runs(row: &[bool]) -> Vec<(usize, usize, bool)> {
+    let mut out: Vec<(usize, usize, bool)> = Vec::new();
+    for (i, &ok) in row.iter().enumerate() {
+        match out.last_mut() {
+            Some(last) if last.2 == ok => last.1 = i + 1,
+            _ => out.push((i, i + 1, ok)),
+        }
+    }
+    out
+}
+
 impl Grid {
     /// Surviving points, and all points.
     pub fn counts(&self) -> (usize, usize) {
@@ -66,10 +78,13 @@ impl crate::doc::Plot for Grid {
                 .y_desc(&self.y_desc)
                 .draw()
                 .map_err(&e)?;
-            let cells = (0..ny).flat_map(|j| (0..nx).map(move |i| (i, j))).map(|(i, j)| {
-                let c = if self.survive[j][i] { palette::SURVIVE } else { palette::FAIL };
-                Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], rgb(c).filled())
-            });
+            // One rectangle per run of equal outcomes along a row: the same picture, far fewer shapes.
+            let cells = (0..ny).flat_map(|j| runs(&self.survive[j]).into_iter().map(move |r| (j, r))).map(
+                |(j, (a, b, ok))| {
+                    let c = if ok { palette::SURVIVE } else { palette::FAIL };
+                    Rectangle::new([(ex[a], ey[j]), (ex[b], ey[j + 1])], rgb(c).filled())
+                },
+            );
             chart.draw_series(cells).map_err(&e)?;
             Ok(())
         })
@@ -120,9 +135,16 @@ mod tests {
         let g = grid(xs, ys, survive);
         let (n_survive, n) = g.counts();
         let svg = g.svg().unwrap();
-        assert_eq!(svg.matches("fill=\"#009E73\"").count(), n_survive);
-        assert_eq!(svg.matches("fill=\"#E6E6E6\"").count(), n - n_survive);
-        assert!(count(&svg, "<rect") >= 20);
+        // Row by row, one rectangle per run of equal outcomes, covering every grid point once.
+        let rows: Vec<Vec<(usize, usize, bool)>> = g.survive.iter().map(|r| runs(r)).collect();
+        let green: usize = rows.iter().flatten().filter(|r| r.2).count();
+        let grey: usize = rows.iter().flatten().filter(|r| !r.2).count();
+        assert_eq!(svg.matches("fill=\"#009E73\"").count(), green);
+        assert_eq!(svg.matches("fill=\"#E6E6E6\"").count(), grey);
+        let covered: usize = rows.iter().flatten().filter(|r| r.2).map(|r| r.1 - r.0).sum();
+        assert_eq!(covered, n_survive);
+        assert_eq!(rows.iter().flatten().map(|r| r.1 - r.0).sum::<usize>(), n);
+        assert_eq!(runs(&[true, true, false, true]), [(0, 2, true), (2, 3, false), (3, 4, true)]);
         assert_legible(&svg);
         assert_palette(&svg);
         assert!(grid(vec![0.0], vec![], vec![]).svg().is_err());
@@ -133,6 +155,6 @@ mod tests {
         let g = || grid(vec![0.0, 1.0], vec![0.0, 1.0], vec![vec![true, false], vec![true, true]]);
         let svg = Panels { grids: vec![g(), g()] }.svg().unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("width=\"960\"") && svg.contains("<svg x=\"480\""));
-        assert_eq!(svg.matches("fill=\"#009E73\"").count(), 6);
+        assert_eq!(svg.matches("fill=\"#009E73\"").count(), 4, "two runs per map");
     }
 }

@@ -1,0 +1,58 @@
+//! The README opens with what the program wrote: its answer block is `docs/answer.md`, and
+//! `polebench report --readme-figures` run on the full study's `compare.json` (kept as
+//! `tests/fixtures/legacy/compare.json`) writes exactly the committed `docs/answer.md` and
+//! `docs/roa.svg`, and the block, and nothing else in the README.
+
+use std::path::Path;
+use std::process::Command;
+
+const BEGIN: &str = "<!-- answer: written by `polebench report --readme-figures`; do not edit -->";
+const END: &str = "<!-- /answer -->";
+
+fn repo(rel: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)).unwrap()
+}
+
+fn block(readme: &str) -> &str {
+    let a = readme.find(BEGIN).expect("README has the answer block") + BEGIN.len() + 1;
+    &readme[a..readme.find(END).unwrap()]
+}
+
+#[test]
+fn the_readme_answer_is_the_programs_output() {
+    let (readme, answer) = (repo("README.md"), repo("docs/answer.md"));
+    assert_eq!(block(&readme), answer);
+    assert!(readme.find(BEGIN).unwrap() < readme.find("## Architecture").unwrap(), "the answer comes first");
+
+    let dir = std::env::temp_dir().join(format!("polebench-readme-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("runs")).unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/legacy/compare.json"),
+        dir.join("runs/compare.json"),
+    )
+    .unwrap();
+    let stale = readme.replace(&answer, "stale\n");
+    std::fs::write(dir.join("README.md"), &stale).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["report", "--runs", "runs", "--readme-figures", "docs", "--readme", "README.md"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |rel: &str| std::fs::read_to_string(dir.join(rel)).unwrap();
+    assert_eq!(read("docs/answer.md"), answer);
+    assert_eq!(read("docs/roa.svg"), repo("docs/roa.svg"));
+    assert_eq!(read("README.md"), readme);
+    // A README without the block is refused before anything is written.
+    std::fs::write(dir.join("README.md"), "# no block\n").unwrap();
+    std::fs::remove_dir_all(dir.join("docs")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["report", "--runs", "runs", "--readme-figures", "docs", "--readme", "README.md"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!dir.join("docs").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
