@@ -323,7 +323,8 @@ fn diff(old: &serde_json::Value, new: &serde_json::Value, path: &str, out: &mut 
                 }
             }
             for k in b.keys().filter(|k| !a.contains_key(*k)) {
-                if !(path.is_empty() && k == "format") && !VOLATILE_KEYS.contains(&k.as_str()) {
+                let allowed = VOLATILE_KEYS.contains(&k.as_str()) || (path.is_empty() && k == "format");
+                if !allowed {
                     out.push(format!("{path}/{k}: new field"));
                 }
             }
