@@ -382,7 +382,7 @@ mod tests {
         assert!(data_differences(&old, &new).is_empty());
         let changed = json!({"a": 1.25, "r": "inf", "x": [1], "s": {"p": 0.5, "q": 1}});
         let d = data_differences(&old, &changed);
-        assert_eq!(d, ["/a: 1.5 then, 1.25 now", "/x: [1,2] then, [1] now", "/s/q: new field"], "{d:?}");
+        assert_eq!(d, ["/a: 1.5 then, 1.25 now", "/s/q: new field", "/x: [1,2] then, [1] now"], "{d:?}");
         assert_eq!(data_differences(&json!({"s": {"format": 1}}), &json!({"s": {"format": 2}})).len(), 1);
     }
 

@@ -67,9 +67,12 @@ struct MergeArgs {
     dirs: Vec<PathBuf>,
     #[arg(long, value_enum, default_value = "discrete")]
     family: FamilyArg,
-    /// Study root to merge into.
-    #[arg(long, default_value = "runs/study")]
-    out: PathBuf,
+    /// Study root to merge into (default: runs/study).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run directory to merge into: its RUNS/study.
+    #[arg(long, conflicts_with = "out")]
+    runs: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -159,8 +162,8 @@ pub fn run(args: Args) -> CliResult {
 }
 
 /// The run directory `--runs` or `--out` names (`--out X`: a study root on its own).
-fn run_dir(a: &RunArgs) -> polebench::rundir::RunDir {
-    match (&a.runs, &a.out) {
+fn run_dir(runs: &Option<PathBuf>, out: &Option<PathBuf>) -> polebench::rundir::RunDir {
+    match (runs, out) {
         (Some(r), _) => polebench::rundir::RunDir::new(r),
         (None, Some(x)) => polebench::rundir::RunDir::study_only(x),
         (None, None) => polebench::rundir::RunDir::new("runs"),
@@ -183,7 +186,7 @@ fn run_study(a: RunArgs) -> CliResult {
             ));
         }
         return super::study_robust::run(
-            &run_dir(&a),
+            &run_dir(&a.runs, &a.out),
             family,
             a.jobs,
             a.force,
@@ -192,7 +195,7 @@ fn run_study(a: RunArgs) -> CliResult {
             trainer.as_ref(),
         );
     }
-    let dir = run_dir(&a).family(family);
+    let dir = run_dir(&a.runs, &a.out).family(family);
     let mut jobs = plan::plan(family, a.mode.into());
     if let Some(s) = shard {
         jobs = shard::select(&jobs, s);
@@ -240,7 +243,7 @@ fn run_study(a: RunArgs) -> CliResult {
 
 fn merge(m: MergeArgs) -> CliResult {
     let family: Family = m.family.into();
-    let out = m.out.join(family.as_str());
+    let out = run_dir(&m.runs, &m.out).family(family);
     runner::check_writable(&out)?;
     let dirs: Vec<PathBuf> = m.dirs.iter().map(|d| d.join(family.as_str())).collect();
     let n = shard::merge(&dirs, &out, family)?;

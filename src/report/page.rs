@@ -5,7 +5,9 @@ use crate::doc::html::esc;
 use std::fmt::Write;
 
 /// The inline stylesheet: no fonts to fetch, system-generic families only. Figures are shown at
-/// their own pixel size (never scaled down), so their text stays at the size it was drawn.
+/// their own pixel size (never scaled down), so their text stays at the size it was drawn. The
+/// text tones are darker shades of the palette's bluish green and vermillion (pass, fail) and
+/// orange (warnings), dark enough to read as text on white.
 pub const STYLE: &str = "body{font-family:sans-serif;max-width:1400px;margin:1.5em auto;padding:0 1em;color:#222;line-height:1.4}\
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}h3{margin-top:1.4em}h4{margin:1em 0 .3em}\
 nav a{margin-right:1em}table{border-collapse:collapse;margin:.5em 0;font-size:.9em;display:block;overflow-x:auto}\
