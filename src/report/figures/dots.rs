@@ -4,7 +4,7 @@
 //! the quantiles are `crate::stats`' (numpy's linear definition), the same as the study's tables.
 //! The budget is a dashed reference line.
 
-use super::{colour, err, font, rgb, span, Chart, Drawn, DESC_PX, TICK_PX, WIDE};
+use super::{colour, err, font, rgb, span, Chart, Drawn, TICK_PX, WIDE};
 use crate::doc::palette;
 use crate::stats::quantile::quantile_sorted as quantile;
 use plotters::prelude::*;
@@ -55,16 +55,9 @@ impl crate::doc::Plot for Dots {
         super::svg_of(WIDE, title, |root| {
             let e = err(title);
             let mut chart = super::frame(root, title, (64, 76), -0.5f64..(n as f64 - 0.5), y0..y1)?;
-            chart
-                .configure_mesh()
-                .disable_x_mesh()
-                .x_labels(0)
-                .label_style(font(TICK_PX))
-                .axis_desc_style(font(DESC_PX))
-                .y_desc("environment steps to threshold")
-                .y_label_formatter(&|v| format!("{v:.0}"))
-                .draw()
-                .map_err(&e)?;
+            let whole = |v: &f64| format!("{v:.0}");
+            let mut m = super::mesh(&mut chart, "", "environment steps to threshold");
+            m.disable_x_mesh().x_labels(0).y_label_formatter(&whole).draw().map_err(&e)?;
             if self.budget >= y0 && self.budget <= y1 {
                 let line = vec![(-0.5, self.budget), (n as f64 - 0.5, self.budget)];
                 let style = rgb(palette::REFERENCE).stroke_width(1);

@@ -1,7 +1,7 @@
 //! A region of attraction as a grid of cells: each initial condition either survived the
 //! episode or failed. Two colours, no interpolation, so what is drawn is what was measured.
 
-use super::{err, font, rgb, Drawn, DESC_PX, TICK_PX, TITLE_PX};
+use super::{err, font, rgb, Drawn, TITLE_PX};
 use crate::doc::palette;
 use plotters::prelude::*;
 
@@ -69,15 +69,7 @@ impl crate::doc::Plot for Grid {
                 .y_label_area_size(60)
                 .build_cartesian_2d(ex[0]..ex[nx], ey[0]..ey[ny])
                 .map_err(&e)?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .label_style(font(TICK_PX))
-                .axis_desc_style(font(DESC_PX))
-                .x_desc(&self.x_desc)
-                .y_desc(&self.y_desc)
-                .draw()
-                .map_err(&e)?;
+            super::mesh(&mut chart, &self.x_desc, &self.y_desc).disable_mesh().draw().map_err(&e)?;
             // One rectangle per run of equal outcomes along a row: the same picture, far fewer shapes.
             let cells = (0..ny).flat_map(|j| runs(&self.survive[j]).into_iter().map(move |r| (j, r))).map(
                 |(j, (a, b, ok))| {

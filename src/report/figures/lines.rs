@@ -2,7 +2,7 @@
 //! variants) and energy drift against time (two integrators). Sparse series (a sweep) get a
 //! marker at every point; dense ones (a time trace) are lines only.
 
-use super::{colour, err, font, span, Drawn, DESC_PX, TICK_PX, WIDE};
+use super::{colour, err, span, Drawn, WIDE};
 use plotters::prelude::*;
 
 /// A named series of `(x, y)` points.
@@ -56,14 +56,7 @@ impl crate::doc::Plot for Lines {
         super::svg_of(WIDE, title, |root| {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 64), x0..x1, y0..y1)?;
-            chart
-                .configure_mesh()
-                .label_style(font(TICK_PX))
-                .axis_desc_style(font(DESC_PX))
-                .x_desc(&self.x_desc)
-                .y_desc(&self.y_desc)
-                .draw()
-                .map_err(&e)?;
+            super::mesh(&mut chart, &self.x_desc, &self.y_desc).draw().map_err(&e)?;
             for (i, s) in self.series.iter().enumerate() {
                 let c = colour(i);
                 chart

@@ -86,6 +86,18 @@ pub fn frame<'a, 'b>(
         .map_err(&e)
 }
 
+/// The axes every chart shares, its styles applied: tick labels and descriptions at their sizes.
+pub type Mesh<'a, 'c, 'b> =
+    plotters::chart::MeshStyle<'a, 'c, RangedCoordf64, RangedCoordf64, SVGBackend<'b>>;
+
+/// `chart`'s mesh with the shared text styles and the axis descriptions; the caller adds what is
+/// particular to its kind and draws it.
+pub fn mesh<'a, 'b: 'a, 'c>(chart: &'c mut Chart<'a, 'b>, x_desc: &str, y_desc: &str) -> Mesh<'a, 'c, 'b> {
+    let mut m = chart.configure_mesh();
+    m.label_style(font(TICK_PX)).axis_desc_style(font(DESC_PX)).x_desc(x_desc).y_desc(y_desc);
+    m
+}
+
 /// The legend every multi-series chart draws, upper left.
 pub fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, title: &str) -> Result<(), String> {
     chart

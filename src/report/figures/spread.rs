@@ -2,7 +2,7 @@
 //! critical θ̇₀, critical ẋ₀) one dot per policy and a dashed line at the reference controller's
 //! value (LQR's), so a reader sees how many seeds fall short of it and by how much.
 
-use super::{colour, err, font, rgb, span, Drawn, DESC_PX, TICK_PX, WIDE};
+use super::{colour, err, font, rgb, span, Drawn, TICK_PX, WIDE};
 use crate::doc::palette;
 use plotters::prelude::*;
 
@@ -38,20 +38,13 @@ impl crate::doc::Plot for Spread {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 64), -0.5f64..(n as f64 - 0.5), y0..y1)?;
             let names: Vec<String> = cols.iter().map(|c| c.name.clone()).collect();
-            chart
-                .configure_mesh()
-                .disable_x_mesh()
-                .x_labels(n)
-                .label_style(font(TICK_PX))
-                .axis_desc_style(font(DESC_PX))
-                .x_label_formatter(&|x| {
-                    let i = x.round();
-                    let on_column = (x - i).abs() < 1e-6 && i >= 0.0;
-                    on_column.then(|| names.get(i as usize).cloned()).flatten().unwrap_or_default()
-                })
-                .y_desc(&self.y_desc)
-                .draw()
-                .map_err(&e)?;
+            let column = |x: &f64| {
+                let i = x.round();
+                let on_column = (x - i).abs() < 1e-6 && i >= 0.0;
+                on_column.then(|| names.get(i as usize).cloned()).flatten().unwrap_or_default()
+            };
+            let mut m = super::mesh(&mut chart, "", &self.y_desc);
+            m.disable_x_mesh().x_labels(n).x_label_formatter(&column).draw().map_err(&e)?;
             let line = rgb(palette::REFERENCE);
             for (i, c) in cols.iter().enumerate() {
                 let x = i as f64;

@@ -3,7 +3,7 @@
 //! as a step function. The estimate is `crate::stats::kaplan_meier`; runs that never reached
 //! threshold are censored at the budget, so a curve that ends below 1 says how many failed.
 
-use super::{colour, err, font, Drawn, DESC_PX, TICK_PX, WIDE};
+use super::{colour, err, Drawn, WIDE};
 use crate::stats::{kaplan_meier, Observation};
 use plotters::prelude::*;
 
@@ -50,15 +50,9 @@ impl crate::doc::Plot for Survival {
         super::svg_of(WIDE, title, |root| {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 60), 0f64..budget * 1.02, 0f64..1.05)?;
-            chart
-                .configure_mesh()
-                .label_style(font(TICK_PX))
-                .axis_desc_style(font(DESC_PX))
-                .x_desc("environment steps")
-                .y_desc("fraction of seeds at threshold")
-                .x_label_formatter(&|v| format!("{:.0}k", v / 1000.0))
-                .draw()
-                .map_err(&e)?;
+            let thousands = |v: &f64| format!("{:.0}k", v / 1000.0);
+            let mut m = super::mesh(&mut chart, "environment steps", "fraction of seeds at threshold");
+            m.x_label_formatter(&thousands).draw().map_err(&e)?;
             for (i, (name, runs)) in self.groups.iter().enumerate() {
                 let c = colour(i);
                 chart
