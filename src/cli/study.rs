@@ -37,9 +37,14 @@ struct RunArgs {
     /// core.
     #[arg(long, default_value_t = 1)]
     jobs: usize,
-    /// Study root; runs go to DIR/<family>/<config>/seed<k>.json.
-    #[arg(long, default_value = "runs/study")]
-    out: PathBuf,
+    /// Study root; runs go to DIR/<family>/<config>/seed<k>.json, and the robust study's
+    /// robust.{json,md} into DIR itself (default: runs/study, with those in runs).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run directory: studies in RUNS/study/<family>, robust.{json,md} in RUNS (same as the
+    /// default when RUNS is runs).
+    #[arg(long, conflicts_with = "out")]
+    runs: Option<PathBuf>,
     /// Run only slice i of n of the plan (0 ≤ i < n), e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT.
     #[arg(long)]
     shard: Option<String>,
@@ -66,10 +71,13 @@ struct MergeArgs {
     dirs: Vec<PathBuf>,
     #[arg(long, value_enum, default_value = "discrete")]
     family: Family,
-    /// Study root to merge into.
-    #[arg(long, default_value = "runs/study")]
-    out: PathBuf,
-    /// Overwrite different runs already in --out (by default a merge never does).
+    /// Study root to merge into (default: runs/study).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run directory to merge into: its RUNS/study.
+    #[arg(long, conflicts_with = "out")]
+    runs: Option<PathBuf>,
+    /// Overwrite different runs already in the target (by default a merge never does).
     #[arg(long)]
     force: bool,
 }
@@ -92,6 +100,15 @@ pub fn run(args: Args) -> CliResult {
     match args.sub {
         Some(Sub::Merge(m)) => merge(m),
         None => run_study(args.run),
+    }
+}
+
+/// The run directory `--runs` or `--out` names (`--out X`: a study root on its own).
+fn run_dir(runs: &Option<PathBuf>, out: &Option<PathBuf>) -> polebench::rundir::RunDir {
+    match (runs, out) {
+        (Some(r), _) => polebench::rundir::RunDir::new(r),
+        (None, Some(x)) => polebench::rundir::RunDir::study_only(x),
+        (None, None) => polebench::rundir::RunDir::new("runs"),
     }
 }
 
@@ -129,11 +146,11 @@ fn run_study(a: RunArgs) -> CliResult {
             ));
         }
         let ppo = PpoTrainer::new(a.family, a.engine, a.budget)?;
-        return super::study_robust::run(&a.out, a.family, a.jobs, a.force, &guard, &ppo);
+        return super::study_robust::run(&run_dir(&a.runs, &a.out), a.family, a.jobs, a.force, &guard, &ppo);
     }
     let trainer = trainer_for(&a)?;
     let opts = study::Options {
-        root: a.out.clone(),
+        root: run_dir(&a.runs, &a.out).study_root().to_path_buf(),
         family: a.family,
         mode: a.mode,
         shard,
@@ -149,20 +166,15 @@ fn run_study(a: RunArgs) -> CliResult {
 }
 
 fn merge(m: MergeArgs) -> CliResult {
-    let outcome = study::merge(&m.dirs, &m.out, m.family, m.force, &say, &warn)?;
+    let outcome = study::merge(&m.dirs, run_dir(&m.runs, &m.out).study_root(), m.family, m.force, &say, &warn)?;
     print_summary(&outcome)
 }
 
 fn print_summary(outcome: &study::Outcome) -> CliResult {
     let Some(s) = &outcome.summary else { return Ok(()) };
     let dir: &Path = &outcome.dir;
-    if s.family == Family::Discrete {
-        // keep the robust study's section, which lives at the end of the discrete summary
-        if let Some(root) = dir.parent() {
-            polebench::robust::reattach(root)?;
-        }
-    }
     print!("{}", study::markdown::render(s));
-    println!("\nwrote {} and {}", dir.join("summary.json").display(), dir.join("summary.md").display());
+    let json = dir.join(polebench::rundir::SUMMARY.file);
+    println!("\nwrote {} and {}", json.display(), json.with_extension("md").display());
     Ok(())
 }

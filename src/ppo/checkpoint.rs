@@ -229,11 +229,11 @@ pub struct RunPaths {
 impl RunPaths {
     /// `seed<N>.json`, `seed<N>.safetensors` and `seed<N>.csv` in `dir`.
     pub fn of(dir: &Path, seed: u64) -> RunPaths {
-        let stem = format!("seed{seed}");
+        use crate::rundir::{seed_file, RunFile};
         RunPaths {
-            json: dir.join(format!("{stem}.json")),
-            checkpoint: dir.join(format!("{stem}.safetensors")),
-            csv: dir.join(format!("{stem}.csv")),
+            json: dir.join(seed_file(seed, RunFile::Record)),
+            checkpoint: dir.join(seed_file(seed, RunFile::Checkpoint)),
+            csv: dir.join(seed_file(seed, RunFile::Metrics)),
         }
     }
 }

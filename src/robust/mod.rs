@@ -7,26 +7,26 @@
 //! permutation p-values against the default-trained variant, with the answer computed from the
 //! table ([`table`], [`markdown`]).
 //!
-//! Outputs: `<variant>/compare.json` per variant, `robust.json` and `robust.md` beside the
-//! study root (`runs/` for the default `--out runs/study`), and the robust section of
-//! `<study root>/discrete/summary.md`.
+//! Outputs, all through [`crate::rundir::RunDir`]: `<variant>/compare.json` per variant under
+//! `RUNS/study/discrete/robust/`, and `RUNS/robust.json` and `RUNS/robust.md` (the report as its
+//! own document, [`layout`]). Given only a study root (`study --out X`), both go inside `X`.
 
-pub mod markdown;
+pub mod layout;
 pub mod plan;
 pub mod table;
 pub mod training;
 
 use crate::compare::{self, CompareReport};
 use crate::ppo::Policy;
+use crate::rundir::{RunDir, RunFile};
 use crate::study::plan::{ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
 use crate::study::runner::{self, Existing};
 use crate::study::{PpoTrainer, RunRecord, Trainer};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
 
 /// `robust.json`'s format.
-pub const FORMAT: &str = "polebench-robust-1";
+pub const FORMAT: &str = crate::rundir::ROBUST.format;
 
 /// Everything the robust study reports.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,15 +41,24 @@ pub struct RobustReport {
     pub answer: table::Answer,
     /// ROA grid points per axis, widened widths and episodes used by every comparison.
     pub roa_points: u32,
+    #[serde(with = "crate::io::float")]
     pub evaluation_wall_s: f64,
     pub threads: usize,
+    #[serde(with = "crate::io::float")]
     pub loadavg: Option<[f64; 3]>,
+}
+
+impl crate::rundir::Tagged for RobustReport {
+    const SPEC: crate::rundir::Spec = crate::rundir::ROBUST;
+    fn format_mut(&mut self) -> &mut String {
+        &mut self.format
+    }
 }
 
 /// How to run.
 pub struct Options<'a> {
-    /// Study root (`runs/study`): runs go to `<root>/discrete/robust/`.
-    pub root: PathBuf,
+    /// Where everything goes: runs under its `study/discrete/robust/`, the report at its root.
+    pub runs: RunDir,
     pub jobs: usize,
     pub force: bool,
     pub progress: bool,
@@ -70,21 +79,8 @@ pub fn compare_options() -> compare::Options {
     o
 }
 
-/// `<root>/discrete/robust`.
-pub fn dir(root: &Path) -> PathBuf {
-    root.join(Family::Discrete.as_str()).join(plan::DIR)
-}
-
-/// Where `robust.json` / `robust.md` go: beside the study root.
-pub fn report_dir(root: &Path) -> PathBuf {
-    root.parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
 fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -> Result<usize> {
-    let d = dir(&o.root);
+    let d = o.runs.robust_runs();
     let mut guard = || {
         if !*guarded {
             (o.before_training)()?;
@@ -112,8 +108,8 @@ fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -
 type Loaded = (Vec<RunRecord>, Vec<(String, Policy)>);
 
 /// Records and checkpoints of one configuration on `seeds`, in seed order.
-fn load(root: &Path, spec: &ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
-    let d = dir(root);
+fn load(runs: &RunDir, spec: &ConfigSpec, seeds: std::ops::Range<u64>) -> Result<Loaded> {
+    let d = runs.robust_runs();
     let mut records = Vec::new();
     let mut policies = Vec::new();
     for seed in seeds {
@@ -126,7 +122,7 @@ fn load(root: &Path, spec: &ConfigSpec, seeds: std::ops::Range<u64>) -> Result<L
             }
             Existing::Corrupt(why) => return Err(Error::Corrupt { path, detail: why }),
         }
-        let policy = crate::ppo::load_checkpoint(&path.with_extension("safetensors"))?;
+        let policy = crate::ppo::load_checkpoint(&path.with_extension(RunFile::Checkpoint.ext()))?;
         policies.push((format!("{} seed {seed}", spec.name), policy));
     }
     Ok((records, policies))
@@ -136,7 +132,7 @@ fn evaluate(
     lqr: &crate::lqr::BangBang,
     policies: &[(String, Policy)],
     o: &Options,
-    out: &Path,
+    out: &std::path::Path,
 ) -> Result<CompareReport> {
     let rep = compare::run(lqr, policies, &o.compare);
     crate::io::write_json(out, &rep)?;
@@ -168,15 +164,14 @@ struct Searched {
 /// Compare every search candidate's seeds 100–103 with LQR and adopt one per group; the
 /// comparisons' wall time is added to `eval_s`.
 fn search(lqr: &crate::lqr::BangBang, o: &Options, eval_s: &mut f64) -> Result<Searched> {
-    let d = dir(&o.root);
     let mut search = Vec::new();
     let mut adopted = Vec::new();
     for g in plan::groups() {
         let mut scores = Vec::new();
         for c in &g.candidates {
-            let (records, policies) = load(&o.root, c, SEARCH_SEEDS)?;
+            let (records, policies) = load(&o.runs, c, SEARCH_SEEDS)?;
             let t0 = std::time::Instant::now();
-            let rep = evaluate(lqr, &policies, o, &d.join(&c.name).join("compare_search.json"))?;
+            let rep = evaluate(lqr, &policies, o, &o.runs.robust_compare(&c.name, true))?;
             *eval_s += t0.elapsed().as_secs_f64();
             scores.push(score(c, &table::seed_figures(&records, &rep)));
         }
@@ -217,7 +212,6 @@ pub fn run(ppo: &PpoTrainer, o: &Options) -> Result<RobustReport> {
 }
 
 fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
-    let d = dir(&o.root);
     let lqr =
         crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
     let mut guarded = false;
@@ -245,9 +239,9 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
     let mut lqr_fig = None;
     for (vi, (spec, searched)) in variants.iter().enumerate() {
         (o.say)(&format!("  comparing {} (16 checkpoints) with LQR", spec.name));
-        let (records, policies) = load(&o.root, spec, STUDY_SEEDS)?;
+        let (records, policies) = load(&o.runs, spec, STUDY_SEEDS)?;
         let t0 = std::time::Instant::now();
-        let rep = evaluate(&lqr, &policies, o, &d.join(&spec.name).join("compare.json"))?;
+        let rep = evaluate(&lqr, &policies, o, &o.runs.robust_compare(&spec.name, false))?;
         eval_s += t0.elapsed().as_secs_f64();
         let l = lqr_fig.get_or_insert_with(|| table::lqr_figures(&rep)).clone();
         let seeds = table::seed_figures(&records, &rep);
@@ -286,32 +280,9 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
     Ok(report)
 }
 
-/// `robust.json`, `robust.md` and the summary section.
+/// `robust.json` and `robust.md` (the report's own document), inside the run directory.
 pub fn write(o: &Options, rep: &RobustReport) -> Result<()> {
-    let rd = report_dir(&o.root);
-    crate::io::write_json(&rd.join("robust.json"), rep)?;
-    crate::io::write_atomic(&rd.join("robust.md"), markdown::render(rep).as_bytes())?;
-    attach(&o.root.join(Family::Discrete.as_str()), &markdown::section(rep))
-}
-
-/// Put `section` into `<family dir>/summary.md` (replacing an earlier robust section).
-pub fn attach(family_dir: &Path, section: &str) -> Result<()> {
-    let path = family_dir.join("summary.md");
-    let old = match std::fs::read_to_string(&path) {
-        Ok(s) => s,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
-        Err(e) => return Err(Error::io(&path, e)),
-    };
-    crate::io::write_atomic(&path, markdown::splice(&old, section).as_bytes())
-}
-
-/// The robust section last written under `family_dir`'s study root, if any: the study's
-/// summary calls this after rewriting `summary.md`, so the section survives a re-summary.
-pub fn reattach(root: &Path) -> Result<()> {
-    let path = report_dir(root).join("robust.json");
-    if !path.exists() {
-        return Ok(());
-    }
-    let rep: RobustReport = crate::io::read_json(&path)?;
-    attach(&root.join(Family::Discrete.as_str()), &markdown::section(&rep))
+    crate::io::write_json(&o.runs.file(&crate::rundir::ROBUST), rep)?;
+    let md = crate::doc::markdown::render(&rep.doc());
+    crate::io::write_atomic(&o.runs.markdown_of(&crate::rundir::ROBUST), md.as_bytes())
 }
