@@ -154,16 +154,30 @@ fn fnv(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
+type Pin = (u64, u64, f64, Option<u64>);
+
+/// `polebench train --seed 3 --budget 20480`, per instruction set (`kernels::isa()`, which
+/// decides the rounding): the parameters' FNV hash, the episode count, the greedy evaluation and
+/// steps-to-threshold. `avx512f` was recorded on main before the continuous family was added;
+/// `avx2+fma` on the same commit's code with `POLEBENCH_NO_AVX512=1`, and reproduced under
+/// valgrind, whose CPU has AVX2 and FMA but no AVX-512 (so the detection itself said no).
+const DISCRETE_PINS: [(&str, Pin); 2] = [
+    ("avx512f", (0x0508_4a65_d56e_d468, 208, 481.9, None)),
+    ("avx2+fma", (0x07fc_3662_3aa0_4310, 220, 374.77, None)),
+];
+
 #[test]
 fn discrete_path_is_pinned_bit_for_bit() {
-    // Recorded on main before the continuous family was added (`polebench train --seed 3
-    // --budget 20480`): the trained parameters, the greedy evaluation and the episode count.
     // Adding heads, engines and report fields must not move a single bit of the discrete run.
     let r = ppo::train(&Config { budget: 20 * 1024, ..Config::default() }, 3).unwrap();
     let p = r.policy.as_ref().unwrap();
     let bytes: Vec<u8> =
         p.actor.params().iter().chain(p.critic.params()).flat_map(|v| v.to_le_bytes()).collect();
     let got = (fnv(&bytes), r.episodes, r.greedy_eval_mean, r.steps_to_threshold);
-    println!("discrete seed 3, 20480 steps: {got:?}");
-    assert_eq!(got, (0x0508_4a65_d56e_d468, 208, 481.9, None));
+    let isa = polebench::nn::kernels::isa();
+    println!("discrete seed 3, 20480 steps, isa {isa}: {got:?}");
+    let want = DISCRETE_PINS.iter().find(|(i, _)| *i == isa).map(|p| p.1);
+    let want =
+        want.unwrap_or_else(|| panic!("no pin for instruction set {isa}: record {got:?} in DISCRETE_PINS"));
+    assert_eq!(got, want, "isa {isa}");
 }

@@ -14,16 +14,35 @@ fn sha256(bytes: &[u8]) -> String {
     String::from_utf8(out.stdout).unwrap().split_whitespace().next().unwrap().to_string()
 }
 
-/// `polebench train --seed 0 --budget 8192` on main before robust training was added
-/// (commit 8695044): the safetensors file's sha256.
-const PINNED_DEFAULT_8192_SEED0: &str = "ee6d42e015f589f1ccedd7bc69c03b301ab68e28d53355b930eb649de515c0a5";
+/// `polebench train --seed 0 --budget 8192`: the safetensors file's sha256, per instruction set
+/// (`kernels::isa()`). `avx512f` was recorded on main before robust training was added (commit
+/// 8695044); `avx2+fma` with `POLEBENCH_NO_AVX512=1` and reproduced under valgrind (a CPU with
+/// AVX2 and FMA but no AVX-512).
+const PINNED_DEFAULT_8192_SEED0: [(&str, &str); 2] = [
+    ("avx512f", "ee6d42e015f589f1ccedd7bc69c03b301ab68e28d53355b930eb649de515c0a5"),
+    ("avx2+fma", "90048a328f05f70b47c2b4b5d5b9acedbf6249f5bc093cd1db079327a5faae56"),
+];
+
+/// This instruction set's pin, or a failure saying what to record.
+fn pinned_sha256(got: &str) -> &'static str {
+    let isa = polebench::nn::kernels::isa();
+    let pin = PINNED_DEFAULT_8192_SEED0.iter().find(|(i, _)| *i == isa).map(|p| p.1);
+    pin.unwrap_or_else(|| {
+        panic!("no pin for instruction set {isa}: record {got} in PINNED_DEFAULT_8192_SEED0")
+    })
+}
 
 #[test]
 fn default_checkpoint_is_pinned_and_the_nominal_check_changes_no_weight() {
     let base = Config { budget: 8192, ..Config::default() };
     let a = ppo::train(&base, 0).unwrap();
     let bytes = checkpoint_bytes(a.policy.as_ref().unwrap()).unwrap();
-    assert_eq!(sha256(&bytes), PINNED_DEFAULT_8192_SEED0);
+    let sum = sha256(&bytes);
+    println!(
+        "default run, seed 0, 8192 steps, isa {}: checkpoint sha256 {sum}",
+        polebench::nn::kernels::isa()
+    );
+    assert_eq!(sum, pinned_sha256(&sum));
     assert!(a.robust.is_none());
     assert!(!serde_json::to_string(&a.config).unwrap().contains("nominal_check"));
 

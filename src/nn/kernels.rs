@@ -5,7 +5,15 @@
 //! register-blocked kernels (f32, widths a multiple of 16, picked at run time when the CPU has
 //! AVX-512F). `polebench bench ppo` times all three on the minibatch step; the fastest is the
 //! default. Each back end is deterministic; they differ from each other in rounding (FMA), so
-//! results are reproducible per machine, not across CPUs with different instruction sets.
+//! results are reproducible per instruction set ([`isa`]), not across CPUs with different ones.
+//!
+//! **`POLEBENCH_NO_AVX512=1`** makes this process run as it would on a CPU without AVX-512F
+//! (an AVX2-only AMD EPYC, say): [`avx512_available`] then answers false, read once, and every
+//! run-time choice below it — the back end, the AVX-512 builds of tanh, column sums, Adam and
+//! `forward_one` — takes its non-AVX-512 branch. Only the detection result changes; the dispatch
+//! is the same code. `matrixmultiply` is built without its own AVX-512 kernels (Cargo.toml) so
+//! that it, too, runs the FMA kernel an AVX2 CPU gets. `.ci/run` runs the kernel-dependent tests
+//! a second time this way, and the bit-for-bit pins in the tests are recorded per [`isa`].
 
 use super::Real;
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -32,8 +40,12 @@ fn code(b: Backend) -> u8 {
     }
 }
 
-/// Whether this CPU can run the AVX-512 kernels.
-pub fn avx512_available() -> bool {
+/// The environment variable that hides AVX-512 from this process (see the module docs).
+pub const NO_AVX512_VAR: &str = "POLEBENCH_NO_AVX512";
+
+/// Whether the CPU has AVX-512F, whatever [`NO_AVX512_VAR`] says (tests use it to exercise the
+/// AVX-512 kernels directly next to the dispatched path).
+pub fn avx512_detected() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx512f")
@@ -41,6 +53,43 @@ pub fn avx512_available() -> bool {
     #[cfg(not(target_arch = "x86_64"))]
     {
         false
+    }
+}
+
+/// Whether [`NO_AVX512_VAR`] asks to run without AVX-512: set to anything but empty or `0`.
+fn avx512_disabled_by_env() -> bool {
+    std::env::var_os(NO_AVX512_VAR).is_some_and(|v| !v.is_empty() && v != "0")
+}
+
+/// Whether the AVX-512 code paths are used: the CPU has AVX-512F and [`NO_AVX512_VAR`] is not
+/// set. Decided once per process, so one run never mixes instruction sets.
+pub fn avx512_available() -> bool {
+    static USE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *USE.get_or_init(|| avx512_detected() && !avx512_disabled_by_env())
+}
+
+/// The instruction set the default f32 arithmetic runs on, as far as it changes rounding:
+/// `"avx512f"` (this module's kernels), else the kernel `matrixmultiply` picks for this CPU —
+/// `"avx2+fma"`, `"avx"` or `"sse2"` on x86-64 — or the target architecture elsewhere. Results
+/// are bit-for-bit reproducible between machines with the same answer.
+pub fn isa() -> &'static str {
+    if avx512_available() {
+        return "avx512f";
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        // matrixmultiply's own order of preference for sgemm (sgemm_kernel.rs, `detect`).
+        if is_x86_feature_detected!("fma") && is_x86_feature_detected!("avx2") {
+            "avx2+fma"
+        } else if is_x86_feature_detected!("avx") {
+            "avx"
+        } else {
+            "sse2"
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        std::env::consts::ARCH
     }
 }
 
@@ -477,146 +526,214 @@ mod tests {
     use super::*;
     use rand::Rng;
 
-    /// Every back end against f64 portable loops, on the MLP's shapes and awkward ones.
+    /// `rows` through one named back end, called directly (not through the dispatch), or false
+    /// when this CPU cannot run it or the shape does not fit it.
+    #[allow(clippy::too_many_arguments)]
+    fn rows_on(
+        be: Backend,
+        (rows, inner, m): (usize, usize, usize),
+        a: &[f32],
+        (rsa, csa): (usize, usize),
+        b: &[f32],
+        c: &mut [f32],
+        acc: bool,
+    ) -> bool {
+        let (a, b, c) = (a.as_ptr(), b.as_ptr(), c.as_mut_ptr());
+        unsafe {
+            match be {
+                Backend::Portable => rows_portable(rows, inner, m, a, rsa, csa, b, m, c, m, acc),
+                Backend::MatrixMultiply => matrixmultiply::sgemm(
+                    rows,
+                    inner,
+                    m,
+                    1.0,
+                    a,
+                    rsa as isize,
+                    csa as isize,
+                    b,
+                    m as isize,
+                    1,
+                    if acc { 1.0 } else { 0.0 },
+                    c,
+                    m as isize,
+                    1,
+                ),
+                #[cfg(target_arch = "x86_64")]
+                Backend::Avx512 if avx512_detected() && m.is_multiple_of(16) => {
+                    avx512::rows(rows, inner, m, a, rsa, csa, b, m, c, m, acc, avx512::Epilogue::NONE)
+                }
+                _ => return false,
+            }
+        }
+        true
+    }
+
+    /// `dot` (C = A·Btᵀ, A `rows×inner`, Bt `m×inner`) through one named back end, as [`rows_on`].
+    fn dot_on(
+        be: Backend,
+        (rows, m, inner): (usize, usize, usize),
+        a: &[f32],
+        bt: &[f32],
+        c: &mut [f32],
+    ) -> bool {
+        let (a, bt, c) = (a.as_ptr(), bt.as_ptr(), c.as_mut_ptr());
+        unsafe {
+            match be {
+                Backend::Portable => dot_portable(rows, m, inner, a, inner, bt, inner, c, m, false),
+                Backend::MatrixMultiply => matrixmultiply::sgemm(
+                    rows,
+                    inner,
+                    m,
+                    1.0,
+                    a,
+                    inner as isize,
+                    1,
+                    bt,
+                    1,
+                    inner as isize,
+                    0.0,
+                    c,
+                    m as isize,
+                    1,
+                ),
+                #[cfg(target_arch = "x86_64")]
+                Backend::Avx512 if avx512_detected() && inner.is_multiple_of(16) => {
+                    avx512::dot(rows, m, inner, a, inner, bt, inner, c, m, false)
+                }
+                _ => return false,
+            }
+        }
+        true
+    }
+
+    /// max |got − want| / (1 + |want|).
+    fn rel_err(got: &[f32], want: &[f64]) -> f64 {
+        assert_eq!(got.len(), want.len());
+        got.iter().zip(want).fold(0.0f64, |m, (g, w)| m.max((*g as f64 - w).abs() / (1.0 + w.abs())))
+    }
+
+    const SHAPES: [(usize, usize, usize); 8] = [
+        (256, 64, 64),
+        (64, 256, 64),
+        (4, 256, 64),
+        (256, 4, 64),
+        (2, 256, 64),
+        (7, 33, 48),
+        (5, 3, 16),
+        (3, 5, 80),
+    ];
+
+    /// Every back end this CPU can run, each called directly, against f64 portable loops, on
+    /// the MLP's shapes and awkward ones. Portable and matrixmultiply run everywhere; AVX-512
+    /// wherever the CPU has it (even with `POLEBENCH_NO_AVX512` set, which only changes the
+    /// dispatch). A back end that was skipped is named in the output, never compared.
     #[test]
     fn backends_agree_with_f64_loops() {
         let mut rng = crate::rng::stream(2, crate::rng::Stream::Checks(44));
-        let mut worst = 0.0f64;
-        for &(rows, inner, m) in &[
-            (256, 64, 64),
-            (64, 256, 64),
-            (4, 256, 64),
-            (256, 4, 64),
-            (2, 256, 64),
-            (7, 33, 48),
-            (5, 3, 16),
-            (3, 5, 80),
-        ] {
-            let a: Vec<f32> = (0..rows * inner).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let b: Vec<f32> = (0..inner * m).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let c0: Vec<f32> = (0..rows * m).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let (a64, b64): (Vec<f64>, Vec<f64>) =
-                (a.iter().map(|&x| x as f64).collect(), b.iter().map(|&x| x as f64).collect());
+        let all = [Backend::Portable, Backend::MatrixMultiply, Backend::Avx512];
+        let (mut worst, mut compared) = ([0.0f64; 3], [0usize; 3]);
+        for &(rows, inner, m) in &SHAPES {
+            let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.0..1.0)).collect() };
+            let (a, b, c0) = (draw(rows * inner), draw(inner * m), draw(rows * m));
+            let wide = |v: &[f32]| -> Vec<f64> { v.iter().map(|&x| x as f64).collect() };
+            let (a64, b64) = (wide(&a), wide(&b));
             for &(transposed, acc) in &[(false, false), (true, true), (false, true)] {
                 // A as stored (rows×inner) or read transposed from an inner×rows array.
-                let (rsa, csa) = if transposed { (1, rows) } else { (inner, 1) };
-                let mut want: Vec<f64> = c0.iter().map(|&x| x as f64).collect();
+                let st = if transposed { (1, rows) } else { (inner, 1) };
+                let mut want = wide(&c0);
                 unsafe {
-                    rows_portable(
-                        rows,
-                        inner,
-                        m,
-                        a64.as_ptr(),
-                        rsa,
-                        csa,
-                        b64.as_ptr(),
-                        m,
-                        want.as_mut_ptr(),
-                        m,
-                        acc,
-                    )
+                    let (ap, bp, wp) = (a64.as_ptr(), b64.as_ptr(), want.as_mut_ptr());
+                    rows_portable(rows, inner, m, ap, st.0, st.1, bp, m, wp, m, acc)
                 };
-                for be in [Backend::Portable, Backend::MatrixMultiply, Backend::Avx512] {
+                for (k, &be) in all.iter().enumerate() {
                     let mut got = c0.clone();
-                    let f = |g: &mut Vec<f32>| unsafe {
-                        match be {
-                            Backend::Portable => rows_portable(
-                                rows,
-                                inner,
-                                m,
-                                a.as_ptr(),
-                                rsa,
-                                csa,
-                                b.as_ptr(),
-                                m,
-                                g.as_mut_ptr(),
-                                m,
-                                acc,
-                            ),
-                            Backend::MatrixMultiply => matrixmultiply::sgemm(
-                                rows,
-                                inner,
-                                m,
-                                1.0,
-                                a.as_ptr(),
-                                rsa as isize,
-                                csa as isize,
-                                b.as_ptr(),
-                                m as isize,
-                                1,
-                                if acc { 1.0 } else { 0.0 },
-                                g.as_mut_ptr(),
-                                m as isize,
-                                1,
-                            ),
-                            #[cfg(target_arch = "x86_64")]
-                            Backend::Avx512 if avx512_available() && m.is_multiple_of(16) => avx512::rows(
-                                rows,
-                                inner,
-                                m,
-                                a.as_ptr(),
-                                rsa,
-                                csa,
-                                b.as_ptr(),
-                                m,
-                                g.as_mut_ptr(),
-                                m,
-                                acc,
-                                avx512::Epilogue::NONE,
-                            ),
-                            _ => {}
-                        }
-                    };
-                    f(&mut got);
-                    for (g, w) in got.iter().zip(&want) {
-                        worst = worst.max((*g as f64 - w).abs() / (1.0 + w.abs()));
+                    if rows_on(be, (rows, inner, m), &a, st, &b, &mut got, acc) {
+                        worst[k] = worst[k].max(rel_err(&got, &want));
+                        compared[k] += 1;
                     }
                 }
             }
             // dot: Bt is m×inner; reuse `b` reshaped.
-            let bt = &b[..m * inner];
-            let bt64 = &b64[..m * inner];
             let mut want = vec![0.0f64; rows * m];
             unsafe {
-                dot_portable(
-                    rows,
-                    m,
-                    inner,
-                    a64.as_ptr(),
-                    inner,
-                    bt64.as_ptr(),
-                    inner,
-                    want.as_mut_ptr(),
-                    m,
-                    false,
-                )
+                let (ap, bp, wp) = (a64.as_ptr(), b64.as_ptr(), want.as_mut_ptr());
+                dot_portable(rows, m, inner, ap, inner, bp, inner, wp, m, false)
             };
-            #[cfg(target_arch = "x86_64")]
-            if avx512_available() && inner.is_multiple_of(16) {
-                let mut got = vec![0.0f32; rows * m];
-                unsafe {
-                    avx512::dot(
-                        rows,
-                        m,
-                        inner,
-                        a.as_ptr(),
-                        inner,
-                        bt.as_ptr(),
-                        inner,
-                        got.as_mut_ptr(),
-                        m,
-                        false,
-                    )
-                };
-                for (g, w) in got.iter().zip(&want) {
-                    worst = worst.max((*g as f64 - w).abs() / (1.0 + w.abs()));
+            for (k, &be) in all.iter().enumerate() {
+                let mut got = vec![f32::NAN; rows * m];
+                if dot_on(be, (rows, m, inner), &a, &b[..m * inner], &mut got) {
+                    worst[k] = worst[k].max(rel_err(&got, &want));
+                    compared[k] += 1;
                 }
             }
         }
-        println!(
-            "f32 back ends vs f64 loops: max |diff| / (1 + |ref|) = {worst:.2e} (AVX-512 available: {})",
-            avx512_available()
-        );
-        assert!(worst < 1e-5, "{worst:e}");
+        let line: Vec<String> = all
+            .iter()
+            .enumerate()
+            .map(|(k, be)| match compared[k] {
+                0 => format!("{be:?}: not run (no AVX-512F on this CPU)"),
+                n => format!("{be:?}: {:.2e} over {n} products", worst[k]),
+            })
+            .collect();
+        println!("f32 back ends vs f64 loops, max |diff| / (1 + |ref|): {}", line.join("; "));
+        // Portable and matrixmultiply run on every CPU; AVX-512 on every shape that fits it.
+        assert_eq!(&compared[..2], &[4 * SHAPES.len(); 2]);
+        let fits = 3 * SHAPES.len() + SHAPES.iter().filter(|s| s.1.is_multiple_of(16)).count();
+        assert_eq!(compared[2], if avx512_detected() { fits } else { 0 }, "{line:?}");
+        assert!(worst.iter().all(|w| *w < 1e-5), "{line:?}");
+    }
+
+    /// The dispatched entry points the MLP calls (whatever back end is in force in this
+    /// process: AVX-512, or matrixmultiply with `POLEBENCH_NO_AVX512=1` or on a CPU without it),
+    /// with their fused bias/tanh epilogues, against f64: a dense tanh layer forward and the
+    /// backward product through it.
+    #[test]
+    fn dispatched_dense_and_backprop_match_f64() {
+        let mut rng = crate::rng::stream(3, crate::rng::Stream::Checks(44));
+        for &(n, n_in, n_out) in &[(256, 64, 64), (37, 4, 64), (5, 64, 2), (9, 48, 32)] {
+            let mut draw = |k: usize| -> Vec<f32> { (0..k).map(|_| rng.random_range(-1.0..1.0)).collect() };
+            let (x, wt, bias) = (draw(n * n_in), draw(n_in * n_out), draw(n_out));
+            let mut out = vec![f32::NAN; n * n_out];
+            unsafe {
+                dense_f32(n, n_in, n_out, x.as_ptr(), wt.as_ptr(), bias.as_ptr(), out.as_mut_ptr(), true)
+            };
+            let mut want = vec![0.0f64; n * n_out];
+            for r in 0..n {
+                for o in 0..n_out {
+                    let s: f64 = (0..n_in).map(|k| x[r * n_in + k] as f64 * wt[k * n_out + o] as f64).sum();
+                    want[r * n_out + o] = (s + bias[o] as f64).tanh();
+                }
+            }
+            let e_fwd = rel_err(&out, &want);
+            // Backward into this layer's input: dprev = (Δ·W) ⊙ (1 − a²), W = wtᵀ (n_out×n_in).
+            let (delta, a) = (draw(n * n_out), draw(n * n_in));
+            let mut w = vec![0.0f32; n_out * n_in];
+            for k in 0..n_in {
+                for o in 0..n_out {
+                    w[o * n_in + k] = wt[k * n_out + o];
+                }
+            }
+            let mut dprev = vec![f32::NAN; n * n_in];
+            unsafe {
+                backprop_tanh_f32(n, n_out, n_in, delta.as_ptr(), w.as_ptr(), a.as_ptr(), dprev.as_mut_ptr())
+            };
+            let mut want = vec![0.0f64; n * n_in];
+            for r in 0..n {
+                for k in 0..n_in {
+                    let s: f64 =
+                        (0..n_out).map(|o| delta[r * n_out + o] as f64 * w[o * n_in + k] as f64).sum();
+                    let ak = a[r * n_in + k] as f64;
+                    want[r * n_in + k] = s * (1.0 - ak * ak);
+                }
+            }
+            let e_bwd = rel_err(&dprev, &want);
+            println!(
+                "dispatched ({:?}, isa {}) {n}×{n_in}→{n_out}: dense+tanh {e_fwd:.2e}, backprop {e_bwd:.2e}",
+                backend(),
+                isa()
+            );
+            assert!(e_fwd < 1e-5 && e_bwd < 1e-5, "{n}×{n_in}→{n_out}: {e_fwd:e} {e_bwd:e}");
+        }
+        assert_eq!(backend() == Backend::Avx512, avx512_available());
     }
 }

@@ -330,20 +330,44 @@ impl<T: Real> Mlp<T> {
 mod tests {
     use super::*;
 
-    /// The run-time-chosen `forward_one` against the portable loop, bit for bit.
+    /// `forward_one` on every CPU: the AVX-512 build against the portable loop bit for bit
+    /// wherever the CPU has AVX-512F (called directly, so `POLEBENCH_NO_AVX512` does not hide
+    /// it), the dispatched call against the loop bit for bit, and both against the same network
+    /// in f64 (libm tanh) to f32 precision, which holds whichever path the dispatch took.
     #[test]
     fn forward_one_dispatch_is_bit_identical() {
         let mut rng = crate::rng::stream(9, crate::rng::Stream::Checks(41));
         let net: Mlp<f32> = super::super::init::orthogonal_mlp(&[4, 64, 64, 2], 1.4, 0.5, &mut rng);
-        let mut bad = 0;
+        let net64: Mlp<f64> = net.cast();
+        let (mut bad, mut bad_avx512, mut worst) = (0u32, 0u32, 0.0f64);
+        let differ = |a: &[f32; 2], b: &[f32; 2]| {
+            (a[0].to_bits() != b[0].to_bits() || a[1].to_bits() != b[1].to_bits()) as u32
+        };
         for i in 0..2000 {
             let x: Vec<f32> = (0..4).map(|k| ((i * 7 + k * 13) % 101) as f32 / 10.0 - 5.0).collect();
-            let (mut a, mut b) = ([0f32; 2], [0f32; 2]);
-            net.forward_one(&x, &mut a);
-            net.forward_one_loop(&x, &mut b);
-            bad += (a[0].to_bits() != b[0].to_bits() || a[1].to_bits() != b[1].to_bits()) as u32;
+            let (mut dispatched, mut looped, mut wide) = ([0f32; 2], [0f32; 2], [0f64; 2]);
+            net.forward_one(&x, &mut dispatched);
+            net.forward_one_loop(&x, &mut looped);
+            bad += differ(&dispatched, &looped);
+            #[cfg(target_arch = "x86_64")]
+            if super::super::kernels::avx512_detected() {
+                let mut v = [0f32; 2];
+                // SAFETY: the CPU has AVX-512F (checked above).
+                unsafe { net.forward_one_avx512(&x, &mut v) };
+                bad_avx512 += differ(&v, &looped);
+            }
+            let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();
+            net64.forward_one(&x64, &mut wide);
+            for k in 0..2 {
+                worst = worst.max((dispatched[k] as f64 - wide[k]).abs() / (1.0 + wide[k].abs()));
+            }
         }
-        assert_eq!(bad, 0);
+        println!(
+            "forward_one: dispatched vs loop {bad} differ, AVX-512 build vs loop {bad_avx512} differ (run: {}), vs f64 {worst:.2e}",
+            super::super::kernels::avx512_detected()
+        );
+        assert_eq!((bad, bad_avx512), (0, 0));
+        assert!(worst < 1e-5, "forward_one vs f64: {worst:e}");
     }
 
     /// Backward against central differences of a fixed linear functional of the outputs, f64.
