@@ -108,16 +108,13 @@ fn jobs_and_shards_do_not_change_a_byte() {
     );
     assert_eq!(summarise(&merged), reference);
 
-    // the summary is what the write-up's tables need, and the A/A test is not significant
+    // the summary is what the write-up's tables need, with the synthetic trainer's known answers
     let s: summary::Summary = serde_json::from_slice(&reference.0).unwrap();
     assert_eq!(s.search.len(), 8);
     assert_eq!(s.search.iter().filter(|r| r.adopted).count(), 1);
     assert_eq!(s.ablations.len(), 5);
     assert!(s.missing.is_empty());
-    let aa = s.aa.as_ref().unwrap();
-    assert!(!aa.significant, "A/A p = {}", aa.permutation.p);
-    let fpr = s.false_positive_rate.as_ref().unwrap();
-    assert!(fpr.rate <= 0.05 + 3.0 * fpr.std_error.max(0.005), "{fpr:?}");
+    known_answers::check(&s, &one);
 
     for d in [one, many, merged].iter().chain(&shard_dirs) {
         std::fs::remove_dir_all(d).unwrap();
@@ -222,4 +219,129 @@ fn output_problems_are_clear_errors() {
         shard::merge(std::slice::from_ref(&b), &base.join("m2"), Family::Discrete).unwrap_err().to_string();
     assert!(e.contains("seed0.json"), "{e}");
     std::fs::remove_dir_all(&base).unwrap();
+}
+
+/// The summary's wiring against what the synthetic trainer is known to do: which groups it
+/// compares, in which direction, the effects it must recover, and p-values checked from both
+/// sides against an independent Monte-Carlo permutation test written here.
+mod known_answers {
+    use polebench::study::plan::{AA_SEEDS, BASELINE, SEARCH_SEEDS, STUDY_SEEDS};
+    use polebench::study::{summary, Family};
+    use rand::{Rng, SeedableRng};
+    use std::ops::Range;
+    use std::path::Path;
+
+    /// The factors `SyntheticTrainer` multiplies steps-to-threshold by (src/study/trainer.rs).
+    const EFFECTS: [(&str, f64); 4] =
+        [("no_adv_norm", 1.04), ("no_gae", 1.11), ("no_clip", 2.3), ("no_multi_epoch", 1.8)];
+
+    /// numpy's median, written independently of `stats::median`.
+    fn median(v: &[f64]) -> f64 {
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        let n = s.len();
+        if n % 2 == 1 {
+            s[n / 2]
+        } else {
+            0.5 * (s[n / 2 - 1] + s[n / 2])
+        }
+    }
+
+    /// Steps-to-threshold of one configuration on a seed range, a censored run at budget + 1.
+    fn group(dir: &Path, config: &str, seeds: Range<u64>) -> Vec<f64> {
+        let runs = summary::load_runs(dir, Family::Discrete).unwrap();
+        let v: Vec<f64> = seeds
+            .map(|s| {
+                let r = &runs[&(config.to_string(), s)];
+                r.steps_to_threshold.unwrap_or(r.budget + 1) as f64
+            })
+            .collect();
+        assert!(!v.is_empty());
+        v
+    }
+
+    /// Two-sided p of |median(a) − median(b)| by `draws` random relabellings (own generator,
+    /// not the summary's stream), with its standard error.
+    fn permutation_p(a: &[f64], b: &[f64], draws: usize) -> (f64, f64) {
+        let obs = (median(a) - median(b)).abs();
+        let mut pooled: Vec<f64> = a.iter().chain(b).copied().collect();
+        let mut rng = rand_chacha::ChaCha20Rng::seed_from_u64(20_240_518);
+        let mut extreme = 0usize;
+        for _ in 0..draws {
+            for i in (1..pooled.len()).rev() {
+                pooled.swap(i, rng.random_range(0..=i));
+            }
+            let d = (median(&pooled[..a.len()]) - median(&pooled[a.len()..])).abs();
+            extreme += (d >= obs * (1.0 - 1e-9)) as usize;
+        }
+        let p = (extreme + 1) as f64 / (draws + 1) as f64;
+        (p, (p * (1.0 - p) / draws as f64).sqrt().max(1.0 / draws as f64))
+    }
+
+    /// The summary's p agrees with the independent estimate within Monte-Carlo error.
+    fn same_p(what: &str, got: f64, a: &[f64], b: &[f64]) {
+        let (p, se) = permutation_p(a, b, 20_000);
+        println!("{what}: summary p = {got:.5}, independent p = {p:.5} ± {se:.5}");
+        // the summary's own 100 000 draws add at most half this error again
+        assert!((got - p).abs() <= 5.0 * se, "{what}: summary p {got} vs independent {p} ± {se}");
+    }
+
+    pub fn check(s: &summary::Summary, dir: &Path) {
+        // Search: every row is its own configuration on seeds 100–103, and the adopted one is
+        // the synthetic trainer's known best (lr 2e-3, 10 epochs: factor 1, every other > 1).
+        for row in &s.search {
+            assert_eq!(row.median, median(&group(dir, &row.config, SEARCH_SEEDS)), "{}", row.config);
+        }
+        let best = s.search.iter().min_by(|a, b| a.median.total_cmp(&b.median)).unwrap();
+        let adopted = s.search.iter().find(|r| r.adopted).unwrap();
+        assert_eq!((adopted.config.as_str(), best.config.as_str()), (BASELINE, BASELINE));
+
+        // Ablations: each config's seeds 0–15 over the baseline's seeds 0–15 (not the A/A or
+        // search seeds), the known factor inside the 95 % interval, slower (> 1) for the two
+        // large effects, and p from both sides.
+        let base = group(dir, BASELINE, STUDY_SEEDS);
+        let base_row = &s.ablations[0];
+        assert_eq!((base_row.config.as_str(), base_row.ratio), (BASELINE, 1.0));
+        assert_eq!(base_row.median, median(&base));
+        for (name, factor) in EFFECTS {
+            let row =
+                s.ablations.iter().find(|r| r.config == name).unwrap_or_else(|| panic!("no row {name}"));
+            let g = group(dir, name, STUDY_SEEDS);
+            assert_eq!(row.median, median(&g), "{name}: median of the wrong runs");
+            assert_eq!(
+                row.ratio,
+                median(&g) / median(&base),
+                "{name}: ratio of the wrong groups or direction"
+            );
+            let ci = row.ratio_ci.as_ref().unwrap();
+            println!("{name}: ratio {:.3} [{:.3}, {:.3}], known ×{factor}", row.ratio, ci.low, ci.high);
+            assert!(ci.low <= factor && factor <= ci.high, "{name}: ×{factor} outside {ci:?}");
+            let perm = row.permutation.as_ref().unwrap();
+            assert_eq!(perm.observed_diff, median(&g) - median(&base), "{name}: sign of the difference");
+            same_p(name, perm.p, &g, &base);
+            if factor > 1.5 {
+                assert!(
+                    ci.low > 1.0 && perm.p < 0.01,
+                    "{name}: a ×{factor} slow-down must be clear: {ci:?}, p {}",
+                    perm.p
+                );
+            }
+        }
+
+        // A/A: baseline seeds 16–31 against 0–15, a true null: p agrees with the independent
+        // estimate (so it is neither stuck at 1 nor at 0) and is not significant.
+        let aa = s.aa.as_ref().unwrap();
+        let twin = group(dir, BASELINE, AA_SEEDS);
+        assert_eq!(aa.median, median(&twin));
+        assert_eq!(aa.permutation.observed_diff, median(&twin) - median(&base));
+        same_p("A/A", aa.permutation.p, &twin, &base);
+        assert!(!aa.significant && aa.permutation.p < 1.0, "A/A p = {}", aa.permutation.p);
+
+        // False-positive rate of the permutation test on null data: at α to within four
+        // standard errors, from below as well as above (a test whose p were always 1 has rate 0).
+        let fpr = s.false_positive_rate.as_ref().unwrap();
+        let se = (0.05f64 * 0.95 / fpr.experiments as f64).sqrt();
+        println!("false-positive rate {:.4} ± {:.4} at α = {}", fpr.rate, fpr.std_error, fpr.alpha);
+        assert!((fpr.rate - fpr.alpha).abs() <= 4.0 * se, "{fpr:?}");
+    }
 }
