@@ -79,9 +79,15 @@ pub fn dynamics_throughput(d: &mut dyn Dynamics, seconds: f64) -> crate::Result<
     }
 }
 
-/// The 1-, 5- and 15-minute load averages, when the system exposes them.
+/// Where [`load_average`] reads from instead of /proc/loadavg when set: a file in the same format.
+/// For tests, which must see a busy (or an idle) machine whatever the real load is.
+pub const LOADAVG_FILE_VAR: &str = "POLEBENCH_LOADAVG_FILE";
+
+/// The 1-, 5- and 15-minute load averages, when the system exposes them (from /proc/loadavg, or
+/// the file [`LOADAVG_FILE_VAR`] names).
 pub fn load_average() -> Option<[f64; 3]> {
-    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    let path = std::env::var_os(LOADAVG_FILE_VAR).unwrap_or_else(|| "/proc/loadavg".into());
+    let text = std::fs::read_to_string(path).ok()?;
     let mut it = text.split_whitespace().map(|v| v.parse::<f64>().ok());
     Some([it.next()??, it.next()??, it.next()??])
 }

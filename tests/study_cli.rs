@@ -71,18 +71,32 @@ fn refusals_and_usage_errors() {
     assert_eq!(st.status.code(), Some(2));
     let err = String::from_utf8_lossy(&st.stderr);
     assert!(err.starts_with("error: ") && err.contains("--shard") && err.lines().count() == 1, "{err}");
-    // a load limit far below any load refuses, naming the load
-    let st = bin()
-        .args(["study", "--synthetic-trainer-not-ppo", "--max-load", "0.000001", "--out"])
-        .arg(&base)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&st.stderr);
-    if std::fs::read_to_string("/proc/loadavg").is_ok_and(|l| !l.starts_with("0.00 ")) {
-        assert_eq!(st.status.code(), Some(2), "{err}");
-        assert!(err.contains("load average") && err.contains("busiest process"), "{err}");
-        assert!(!base.exists(), "a refused study must not create its output directory");
+    // a load above the limit refuses, naming the load; the load is read from a file the test
+    // writes, so the refusal is tested on an idle machine too (where /proc/loadavg says 0.00)
+    let loadavg = std::env::temp_dir().join(format!("polebench-study-cli-loadavg-{}", std::process::id()));
+    for (load, refused) in [("3.25 2.00 1.00 3/512 999\n", true), ("0.00 0.00 0.00 1/512 999\n", false)] {
+        std::fs::write(&loadavg, load).unwrap();
+        let st = bin()
+            .args(["study", "--synthetic-trainer-not-ppo", "--mode", "seeds", "--max-load", "1.5", "--out"])
+            .arg(&base)
+            .env("POLEBENCH_LOADAVG_FILE", &loadavg)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        if refused {
+            assert_eq!(st.status.code(), Some(2), "{err}");
+            assert!(
+                err.contains("load average 3.25 is above the limit 1.50") && err.contains("busiest process"),
+                "{err}"
+            );
+            assert!(!base.exists(), "a refused study must not create its output directory");
+        } else {
+            assert!(st.status.success(), "load 0.00 under --max-load 1.5 must start: {err}");
+            assert!(base.join("discrete").join("summary.json").exists());
+        }
     }
+    std::fs::remove_file(&loadavg).unwrap();
+    std::fs::remove_dir_all(&base).unwrap();
     // an output directory that cannot exist
     std::fs::create_dir_all(&base).unwrap();
     std::fs::write(base.join("file"), "x").unwrap();
