@@ -1,18 +1,7 @@
-//! The plant's checks, asserted, and the golden fixture's writer.
+//! The plant's checks, asserted. (The golden fixture they compare with is written by
+//! `cargo run --release --example write_golden_fixture`, never by a test run.)
 
 use polebench::checks::env as env_checks;
-
-/// Regenerates `tests/fixtures/golden_trajectory.json` when `POLEBENCH_WRITE_GOLDEN=1`; the
-/// fixture is written once and committed, so this normally only reports that it did nothing.
-#[test]
-fn write_golden_fixture_on_request() {
-    if std::env::var("POLEBENCH_WRITE_GOLDEN").as_deref() == Ok("1") {
-        let file = env_checks::golden_file(2024);
-        let text = serde_json::to_string_pretty(&file).unwrap();
-        std::fs::write(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/golden_trajectory.json"), text)
-            .unwrap();
-    }
-}
 
 #[test]
 fn all_fourteen_env_checks_pass() {
