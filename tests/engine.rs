@@ -101,3 +101,24 @@ fn an_engine_error_ends_the_episode_with_that_error() {
     assert!(err.to_string().contains("non-finite"), "{err}");
     assert!(matches!(env.step_force_with(&mut engine, 0.0), Err(polebench::Error::EpisodeFinished)));
 }
+
+/// T1 (and T2 with the feature) are throughputs on a shared machine: reported as measurements,
+/// shown as "measured", and left out of the count of passed checks.
+#[test]
+fn throughput_is_a_measurement_not_a_passed_check() {
+    let checks = mj_checks::run_all(0.02);
+    let t1 = checks.iter().find(|c| c.id == "T1").unwrap();
+    assert!(t1.is_measurement() && t1.value.is_some_and(|v| v > 0.0), "{t1:?}");
+    let measured: Vec<&str> = checks.iter().filter(|c| c.is_measurement()).map(|c| c.id.as_str()).collect();
+    let want: &[&str] = if cfg!(feature = "mujoco") { &["T1", "T2"] } else { &["T1"] };
+    assert_eq!(measured, want);
+    let table = polebench::checks::table("verify mujoco", &checks);
+    let row = table.lines().find(|l| l.starts_with("T1 ")).unwrap();
+    assert!(row.ends_with("  measured"), "{row}");
+    let held = checks.len() - measured.len();
+    let tail = format!("/{held} checks passed");
+    assert!(
+        table.contains(&tail) && table.contains(&format!(", {} measurements", measured.len())),
+        "{table}"
+    );
+}

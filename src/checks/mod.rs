@@ -8,6 +8,9 @@ pub mod reference_traj;
 
 use serde::Serialize;
 
+/// The `bound` of a [`Check::measurement`]: there is none.
+pub const MEASUREMENT: &str = "none (a measurement)";
+
 /// One verification check and what it measured.
 #[derive(Clone, Debug, Serialize)]
 pub struct Check {
@@ -57,6 +60,26 @@ impl Check {
         }
     }
 
+    /// A figure measured in this run and reported, held to no bound (a throughput, say). It is
+    /// shown as "measured" and never counted as a passed check; `pass` says only that the
+    /// measurement produced a finite figure (a NaN still fails).
+    pub fn measurement(id: &str, what: &str, measured: String, value: f64) -> Self {
+        Check {
+            id: id.into(),
+            what: what.into(),
+            measured,
+            bound: MEASUREMENT.into(),
+            pass: value.is_finite(),
+            value: Some(value),
+            not_run: None,
+        }
+    }
+
+    /// Whether this is a [`Check::measurement`] rather than a check against a bound.
+    pub fn is_measurement(&self) -> bool {
+        self.bound == MEASUREMENT && self.not_run.is_none()
+    }
+
     /// A check that could not run in this build, saying why. Never counted as passed.
     pub fn not_run(id: &str, what: &str, reason: &str) -> Self {
         Check {
@@ -104,7 +127,9 @@ pub fn table(title: &str, checks: &[Check]) -> String {
             pad(&c.what, what_w),
             pad(&c.measured, meas_w),
             pad(&c.bound, bound_w),
-            if c.pass {
+            if c.pass && c.is_measurement() {
+                "measured"
+            } else if c.pass {
                 "pass"
             } else if c.not_run.is_some() {
                 "not run"
@@ -113,11 +138,15 @@ pub fn table(title: &str, checks: &[Check]) -> String {
             }
         );
     }
-    let passed = checks.iter().filter(|c| c.pass).count();
-    let not_run = checks.iter().filter(|c| c.not_run.is_some()).count();
-    out += &format!("{passed}/{} checks passed", checks.len());
+    let (measured, held): (Vec<&Check>, Vec<&Check>) = checks.iter().partition(|c| c.is_measurement());
+    let passed = held.iter().filter(|c| c.pass).count();
+    let not_run = held.iter().filter(|c| c.not_run.is_some()).count();
+    out += &format!("{passed}/{} checks passed", held.len());
     if not_run > 0 {
         out += &format!(", {not_run} not run");
+    }
+    if !measured.is_empty() {
+        out += &format!(", {} measurements", measured.len());
     }
     out += "\n";
     out

@@ -234,19 +234,14 @@ pub fn lqr_transfer_rust() -> Vec<Check> {
     ]
 }
 
-/// A throughput figure as a check: measured in this run, held only to being a positive number.
+/// A throughput figure measured in this run, with the load it was measured under: reported as a
+/// measurement, not a check (there is no bound a shared machine's throughput could be held to).
 pub fn throughput_check(id: &str, what: &str, steps_per_s: f64) -> Check {
     let load = crate::bench::load_average()
         .map(|l| format!(", load {:.2} {:.2} {:.2}, machine shared", l[0], l[1], l[2]))
         .unwrap_or_default();
-    Check::new(
-        id,
-        &format!("{what} throughput, one thread"),
-        format!("{steps_per_s:.0} steps/s{load}"),
-        "> 0 (a measurement, not a bound)",
-        steps_per_s.is_finite() && steps_per_s > 0.0,
-    )
-    .with_value(steps_per_s)
+    let what = format!("{what} throughput, one thread");
+    Check::measurement(id, &what, format!("{steps_per_s:.0} steps/s{load}"), steps_per_s)
 }
 
 #[cfg(feature = "mujoco")]
