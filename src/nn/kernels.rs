@@ -683,6 +683,24 @@ mod tests {
         assert!(worst.iter().all(|w| *w < 1e-5), "{line:?}");
     }
 
+    /// `POLEBENCH_NO_AVX512=1` hides AVX-512 (CI's second pass relies on it); unset, the
+    /// detection stands. Meaningful in both passes: each checks its own half.
+    #[test]
+    fn no_avx512_variable_hides_avx512() {
+        let hidden = std::env::var(NO_AVX512_VAR).as_deref() == Ok("1");
+        println!(
+            "{NO_AVX512_VAR} = 1: {hidden}; detected {}, used {}, isa {}",
+            avx512_detected(),
+            avx512_available(),
+            isa()
+        );
+        if hidden {
+            assert!(!avx512_available() && isa() != "avx512f" && backend() != Backend::Avx512);
+        } else if std::env::var_os(NO_AVX512_VAR).is_none() {
+            assert_eq!(avx512_available(), avx512_detected());
+        }
+    }
+
     /// The dispatched entry points the MLP calls (whatever back end is in force in this
     /// process: AVX-512, or matrixmultiply with `POLEBENCH_NO_AVX512=1` or on a CPU without it),
     /// with their fused bias/tanh epilogues, against f64: a dense tanh layer forward and the

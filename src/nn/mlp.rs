@@ -333,12 +333,14 @@ mod tests {
     /// `forward_one` on every CPU: the AVX-512 build against the portable loop bit for bit
     /// wherever the CPU has AVX-512F (called directly, so `POLEBENCH_NO_AVX512` does not hide
     /// it), the dispatched call against the loop bit for bit, and both against the same network
-    /// in f64 (libm tanh) to f32 precision, which holds whichever path the dispatch took.
+    /// in f64 through the batched `forward` (libm tanh, other code) to f32 precision, which holds
+    /// whichever path the dispatch took.
     #[test]
     fn forward_one_dispatch_is_bit_identical() {
         let mut rng = crate::rng::stream(9, crate::rng::Stream::Checks(41));
         let net: Mlp<f32> = super::super::init::orthogonal_mlp(&[4, 64, 64, 2], 1.4, 0.5, &mut rng);
         let net64: Mlp<f64> = net.cast();
+        let mut ws64 = Workspace::new(&net64, 1);
         let (mut bad, mut bad_avx512, mut worst) = (0u32, 0u32, 0.0f64);
         let differ = |a: &[f32; 2], b: &[f32; 2]| {
             (a[0].to_bits() != b[0].to_bits() || a[1].to_bits() != b[1].to_bits()) as u32
@@ -357,7 +359,8 @@ mod tests {
                 bad_avx512 += differ(&v, &looped);
             }
             let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();
-            net64.forward_one(&x64, &mut wide);
+            // the batched forward in f64: other code than forward_one's loop
+            wide.copy_from_slice(net64.forward(&x64, 1, &mut ws64));
             for k in 0..2 {
                 worst = worst.max((dispatched[k] as f64 - wide[k]).abs() / (1.0 + wide[k].abs()));
             }
