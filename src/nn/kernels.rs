@@ -178,12 +178,14 @@ pub unsafe fn dot_portable<T: Real>(
     }
 }
 
-/// `rows` product for f32 through the chosen back end.
+/// `rows` product for f32 through back end `be`: [`backend`] in the network, each in turn in the
+/// tests. AVX-512 falls back to portable loops where `m` is not a multiple of 16.
 ///
 /// # Safety
-/// As [`rows_portable`].
+/// As [`rows_portable`]; `Backend::Avx512` only on a CPU with AVX-512F ([`avx512_detected`]).
 #[allow(clippy::too_many_arguments)]
-pub unsafe fn rows_f32(
+pub unsafe fn rows_with(
+    be: Backend,
     rows: usize,
     inner: usize,
     m: usize,
@@ -196,7 +198,7 @@ pub unsafe fn rows_f32(
     ldc: usize,
     accumulate: bool,
 ) {
-    match backend() {
+    match be {
         #[cfg(target_arch = "x86_64")]
         Backend::Avx512 if m.is_multiple_of(16) => {
             avx512::rows(rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate, avx512::Epilogue::NONE)
@@ -221,12 +223,14 @@ pub unsafe fn rows_f32(
     }
 }
 
-/// `dot` product for f32 through the chosen back end.
+/// `dot` product for f32 through back end `be`, as [`rows_with`]. AVX-512 falls back to portable
+/// loops where `inner` is not a multiple of 16.
 ///
 /// # Safety
-/// As [`dot_portable`].
+/// As [`dot_portable`]; `Backend::Avx512` only on a CPU with AVX-512F ([`avx512_detected`]).
 #[allow(clippy::too_many_arguments)]
-pub unsafe fn dot_f32(
+pub unsafe fn dot_with(
+    be: Backend,
     rows: usize,
     m: usize,
     inner: usize,
@@ -238,7 +242,7 @@ pub unsafe fn dot_f32(
     ldc: usize,
     accumulate: bool,
 ) {
-    match backend() {
+    match be {
         #[cfg(target_arch = "x86_64")]
         Backend::Avx512 if inner.is_multiple_of(16) => {
             avx512::dot(rows, m, inner, a, lda, bt, ldbt, c, ldc, accumulate)
@@ -291,7 +295,7 @@ pub unsafe fn dense_f32(
     for row in o.chunks_exact_mut(n_out) {
         row.copy_from_slice(b);
     }
-    rows_f32(n, n_in, n_out, x, n_in, 1, wt, n_out, out, n_out, true);
+    rows_with(backend(), n, n_in, n_out, x, n_in, 1, wt, n_out, out, n_out, true);
     if tanh {
         super::tanh::tanh_in_place(o);
     }
@@ -317,7 +321,7 @@ pub unsafe fn backprop_tanh_f32(
         avx512::rows(n, n_out, n_in, delta, n_out, 1, w, n_in, dprev, n_in, false, ep);
         return;
     }
-    rows_f32(n, n_out, n_in, delta, n_out, 1, w, n_in, dprev, n_in, false);
+    rows_with(backend(), n, n_out, n_in, delta, n_out, 1, w, n_in, dprev, n_in, false);
     super::tanh::tanh_backward_in_place(
         std::slice::from_raw_parts_mut(dprev, n * n_in),
         std::slice::from_raw_parts(a, n * n_in),
@@ -526,9 +530,13 @@ mod tests {
     use super::*;
     use rand::Rng;
 
-    /// `rows` through one named back end, called directly (not through the dispatch), or false
-    /// when this CPU cannot run it or the shape does not fit it.
-    #[allow(clippy::too_many_arguments)]
+    /// Whether this CPU can run `be` on a product whose vector dimension is `width` without the
+    /// AVX-512 kernels falling back to portable loops (a fallback would compare portable twice).
+    fn runs(be: Backend, width: usize) -> bool {
+        be != Backend::Avx512 || (avx512_detected() && width.is_multiple_of(16))
+    }
+
+    /// `rows` through one named back end (not the dispatch), or false when it cannot run here.
     fn rows_on(
         be: Backend,
         (rows, inner, m): (usize, usize, usize),
@@ -539,33 +547,11 @@ mod tests {
         acc: bool,
     ) -> bool {
         let (a, b, c) = (a.as_ptr(), b.as_ptr(), c.as_mut_ptr());
-        unsafe {
-            match be {
-                Backend::Portable => rows_portable(rows, inner, m, a, rsa, csa, b, m, c, m, acc),
-                Backend::MatrixMultiply => matrixmultiply::sgemm(
-                    rows,
-                    inner,
-                    m,
-                    1.0,
-                    a,
-                    rsa as isize,
-                    csa as isize,
-                    b,
-                    m as isize,
-                    1,
-                    if acc { 1.0 } else { 0.0 },
-                    c,
-                    m as isize,
-                    1,
-                ),
-                #[cfg(target_arch = "x86_64")]
-                Backend::Avx512 if avx512_detected() && m.is_multiple_of(16) => {
-                    avx512::rows(rows, inner, m, a, rsa, csa, b, m, c, m, acc, avx512::Epilogue::NONE)
-                }
-                _ => return false,
-            }
+        // SAFETY: shapes as allocated by the caller; AVX-512 only where detected (`runs`).
+        runs(be, m) && {
+            unsafe { rows_with(be, rows, inner, m, a, rsa, csa, b, m, c, m, acc) };
+            true
         }
-        true
     }
 
     /// `dot` (C = A·Btᵀ, A `rows×inner`, Bt `m×inner`) through one named back end, as [`rows_on`].
@@ -577,33 +563,11 @@ mod tests {
         c: &mut [f32],
     ) -> bool {
         let (a, bt, c) = (a.as_ptr(), bt.as_ptr(), c.as_mut_ptr());
-        unsafe {
-            match be {
-                Backend::Portable => dot_portable(rows, m, inner, a, inner, bt, inner, c, m, false),
-                Backend::MatrixMultiply => matrixmultiply::sgemm(
-                    rows,
-                    inner,
-                    m,
-                    1.0,
-                    a,
-                    inner as isize,
-                    1,
-                    bt,
-                    1,
-                    inner as isize,
-                    0.0,
-                    c,
-                    m as isize,
-                    1,
-                ),
-                #[cfg(target_arch = "x86_64")]
-                Backend::Avx512 if avx512_detected() && inner.is_multiple_of(16) => {
-                    avx512::dot(rows, m, inner, a, inner, bt, inner, c, m, false)
-                }
-                _ => return false,
-            }
+        // SAFETY: as in `rows_on`.
+        runs(be, inner) && {
+            unsafe { dot_with(be, rows, m, inner, a, inner, bt, inner, c, m, false) };
+            true
         }
-        true
     }
 
     /// max |got − want| / (1 + |want|).

@@ -338,7 +338,13 @@ mod tests {
     #[test]
     fn forward_one_dispatch_is_bit_identical() {
         let mut rng = crate::rng::stream(9, crate::rng::Stream::Checks(41));
-        let net: Mlp<f32> = super::super::init::orthogonal_mlp(&[4, 64, 64, 2], 1.4, 0.5, &mut rng);
+        let mut net: Mlp<f32> = super::super::init::orthogonal_mlp(&[4, 64, 64, 2], 1.4, 0.5, &mut rng);
+        // Non-zero biases (initialisation leaves them at zero), so every term is exercised.
+        for l in 0..net.n_layers() {
+            for (i, b) in net.bias_mut(l).iter_mut().enumerate() {
+                *b = 0.05 * ((i % 7) as f32 - 3.0);
+            }
+        }
         let net64: Mlp<f64> = net.cast();
         let mut ws64 = Workspace::new(&net64, 1);
         let (mut bad, mut bad_avx512, mut worst) = (0u32, 0u32, 0.0f64);

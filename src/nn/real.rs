@@ -253,7 +253,8 @@ impl Real for f32 {
         ldc: usize,
         accumulate: bool,
     ) {
-        super::kernels::rows_f32(rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate)
+        use super::kernels::{backend, rows_with};
+        rows_with(backend(), rows, inner, m, a, rsa, csa, b, ldb, c, ldc, accumulate)
     }
     #[inline]
     unsafe fn dot(
@@ -268,7 +269,8 @@ impl Real for f32 {
         ldc: usize,
         accumulate: bool,
     ) {
-        super::kernels::dot_f32(rows, m, inner, a, lda, bt, ldbt, c, ldc, accumulate)
+        use super::kernels::{backend, dot_with};
+        dot_with(backend(), rows, m, inner, a, lda, bt, ldbt, c, ldc, accumulate)
     }
 }
 
