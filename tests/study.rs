@@ -340,8 +340,9 @@ mod known_answers {
         // False-positive rate of the permutation test on null data: at α to within four
         // standard errors, from below as well as above (a test whose p were always 1 has rate 0).
         let fpr = s.false_positive_rate.as_ref().unwrap();
-        let se = (0.05f64 * 0.95 / fpr.experiments as f64).sqrt();
+        let se = (summary::ALPHA * (1.0 - summary::ALPHA) / fpr.experiments as f64).sqrt();
         println!("false-positive rate {:.4} ± {:.4} at α = {}", fpr.rate, fpr.std_error, fpr.alpha);
-        assert!((fpr.rate - fpr.alpha).abs() <= 4.0 * se, "{fpr:?}");
+        assert_eq!(fpr.alpha, summary::ALPHA, "simulated at the wrong α");
+        assert!((fpr.rate - summary::ALPHA).abs() <= 4.0 * se, "{fpr:?}");
     }
 }
