@@ -13,6 +13,9 @@ use crate::plant::{energy, explicit_euler, semi_implicit_euler, Params, State};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// The `bound` of a [`Check::measurement`]: there is none.
+pub const MEASUREMENT: &str = "none (a measurement)";
+
 /// One verification check and what it measured.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Check {
@@ -60,6 +63,26 @@ impl Check {
             value: None,
             not_run: None,
         }
+    }
+
+    /// A figure measured in this run and reported, held to no bound (a throughput, say). It is
+    /// shown as "measured" and never counted as a passed check; `pass` says only that the
+    /// measurement produced a finite figure (a NaN still fails).
+    pub fn measurement(id: &str, what: &str, measured: String, value: f64) -> Self {
+        Check {
+            id: id.into(),
+            what: what.into(),
+            measured,
+            bound: MEASUREMENT.into(),
+            pass: value.is_finite(),
+            value: Some(value),
+            not_run: None,
+        }
+    }
+
+    /// Whether this is a [`Check::measurement`] rather than a check against a bound.
+    pub fn is_measurement(&self) -> bool {
+        self.bound == MEASUREMENT && self.not_run.is_none()
     }
 
     /// A check that could not run in this build, saying why. Never counted as passed.
@@ -139,16 +162,22 @@ impl Checks {
 fn result(c: &Check) -> Cell {
     match &c.not_run {
         Some(why) => Cell { text: "not run".into(), tone: Tone::NotRun, title: Some(why.clone()) },
+        // a measurement has no bound to pass: it is reported, never counted as a passed check
+        None if c.pass && c.is_measurement() => Cell::toned("measured", Tone::Plain),
         None if c.pass => Cell::toned("pass", Tone::Pass),
         None => Cell::toned("FAIL", Tone::Fail),
     }
 }
 
 fn group(d: &mut Doc, name: &str, list: &[Check]) {
-    let ran = list.iter().filter(|c| c.not_run.is_none()).count();
-    let passed = list.iter().filter(|c| c.pass).count();
-    let skipped = list.len() - ran;
-    let note = if skipped > 0 { format!(", {skipped} not run") } else { String::new() };
+    let (measured, held): (Vec<&Check>, Vec<&Check>) = list.iter().partition(|c| c.is_measurement());
+    let ran = held.iter().filter(|c| c.not_run.is_none()).count();
+    let passed = held.iter().filter(|c| c.pass).count();
+    let skipped = held.len() - ran;
+    let mut note = if skipped > 0 { format!(", {skipped} not run") } else { String::new() };
+    if !measured.is_empty() {
+        note += &format!(", {} measurements", measured.len());
+    }
     d.heading(2, format!("verify {name}: {passed} of {ran} run passed{note}"));
     let mut t = Table::new(["id", "what", "measured", "bound", "result"]);
     for c in list {
