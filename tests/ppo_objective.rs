@@ -208,12 +208,25 @@ fn learning_rate_anneal_first_and_last_update() {
 /// One environment stepped for 7 steps by a uniform policy under a critic that says V = 2
 /// everywhere: rewards, done flags and finished episodes.
 fn rollout(init: [f64; 4], max_steps: u32, bootstrap: bool) -> (Buffer, u64) {
-    let (actor, critic) = (constant_net::<f32>(&[0.0, 0.0]), constant_net::<f32>(&[2.0]));
-    let mut c =
-        Collector::new(1, &InitDist::Fixed(init), Integrator::Explicit, max_steps, 0, &actor, &critic, 1);
+    let cfg = Config {
+        num_envs: 1,
+        init: InitDist::Fixed(init),
+        integrator: Integrator::Explicit,
+        max_episode_steps: max_steps,
+        gamma: 0.9,
+        truncation_bootstrap: bootstrap,
+        ..Config::default()
+    };
+    let mut policy = ppo::Policy::init(&cfg, 0);
+    policy.actor = constant_net::<f32>(&[0.0, 0.0]);
+    policy.critic = constant_net::<f32>(&[2.0]);
+    let mut episodes = ppo::episodes::CartPoleV1;
+    let mut c = Collector::new(&cfg, 0, &policy, &mut episodes);
+    let engine_set = ppo::engine::EngineSet::new(cfg.engine).unwrap();
+    let mut engines = engine_set.make(1).unwrap();
     let mut buf = Buffer::new(1, 7, 1);
     let mut log = EpisodeLog::new(100, 475.0);
-    c.collect(&actor, &critic, &HEAD, 0.9, bootstrap, &mut buf, &mut log).unwrap();
+    c.collect(&policy, &mut buf, &mut log, &mut engines, &mut episodes).unwrap();
     (buf, log.episodes)
 }
 
@@ -283,7 +296,14 @@ fn params(r: &ppo::RunResult) -> Vec<f32> {
 fn no_clip_changes_the_update_and_never_clips() {
     let (clipped, free) = (
         ppo::train(&small(Config::default()), 2).unwrap(),
-        ppo::train(&small(Config { no_clip: true, ..Config::default() }), 2).unwrap(),
+        ppo::train(
+            &small(Config {
+                ablations: ppo::Ablations { no_clip: true, ..Default::default() },
+                ..Config::default()
+            }),
+            2,
+        )
+        .unwrap(),
     );
     let (c0, f0) = (&clipped.metrics[0], &free.metrics[0]);
     assert_eq!((c0.episodes, c0.mean_return), (f0.episodes, f0.mean_return), "the first rollout differs");
@@ -298,7 +318,10 @@ fn no_clip_changes_the_update_and_never_clips() {
 /// (standardised over that one minibatch) — where ten epochs of four move the ratio at once.
 #[test]
 fn no_multi_epoch_runs_one_epoch_of_one_minibatch() {
-    let one = Config { no_multi_epoch: true, ..Config::default() };
+    let one = Config {
+        ablations: ppo::Ablations { no_multi_epoch: true, ..Default::default() },
+        ..Config::default()
+    };
     assert_eq!(one.schedule(), (1, 1));
     let r = ppo::train(&small(one), 4).unwrap();
     for m in &r.metrics {
@@ -311,7 +334,14 @@ fn no_multi_epoch_runs_one_epoch_of_one_minibatch() {
 /// `no_gae` is GAE with λ = 1: bit for bit the run with `gae_lambda = 1`.
 #[test]
 fn no_gae_equals_lambda_one() {
-    let a = ppo::train(&small(Config { no_gae: true, ..Config::default() }), 5).unwrap();
+    let a = ppo::train(
+        &small(Config {
+            ablations: ppo::Ablations { no_gae: true, ..Default::default() },
+            ..Config::default()
+        }),
+        5,
+    )
+    .unwrap();
     let b = ppo::train(&small(Config { gae_lambda: 1.0, ..Config::default() }), 5).unwrap();
     let c = ppo::train(&small(Config::default()), 5).unwrap();
     assert_eq!(params(&a), params(&b));
@@ -330,8 +360,15 @@ fn no_gae_equals_lambda_one() {
 /// standardised run's is 0 to rounding.
 #[test]
 fn no_adv_norm_uses_raw_advantages() {
-    let one = Config { no_multi_epoch: true, ..Config::default() };
-    let raw = ppo::train(&small(Config { no_adv_norm: true, ..one.clone() }), 6).unwrap();
+    let one = Config {
+        ablations: ppo::Ablations { no_multi_epoch: true, ..Default::default() },
+        ..Config::default()
+    };
+    let raw = ppo::train(
+        &small(Config { ablations: ppo::Ablations { no_adv_norm: true, ..one.ablations }, ..one.clone() }),
+        6,
+    )
+    .unwrap();
     let std = ppo::train(&small(one), 6).unwrap();
     let (r0, s0) = (&raw.metrics[0], &std.metrics[0]);
     assert!(s0.policy_loss.abs() < 1e-6, "{s0:?}");

@@ -409,6 +409,7 @@ fn stale_temporaries_of_run_files_are_removed_and_nothing_else() {
         assert_eq!(dir.join(name).exists(), !gone, "{name}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
 
 /// The summary's wiring against what the synthetic trainer is known to do: which groups it
 /// compares, in which direction, the effects it must recover, and p-values checked from both

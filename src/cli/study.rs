@@ -166,7 +166,8 @@ fn run_study(a: RunArgs) -> CliResult {
 }
 
 fn merge(m: MergeArgs) -> CliResult {
-    let outcome = study::merge(&m.dirs, run_dir(&m.runs, &m.out).study_root(), m.family, m.force, &say, &warn)?;
+    let outcome =
+        study::merge(&m.dirs, run_dir(&m.runs, &m.out).study_root(), m.family, m.force, &say, &warn)?;
     print_summary(&outcome)
 }
 
