@@ -29,6 +29,7 @@
 //! | [`nn`] | f32/f64 MLP with hand-written forward and backward, orthogonal init, Adam, gradient clipping, fast tanh |
 //! | [`robust`] | robust training (widened, curriculum and pushed training starts, the nominal check) as implementations of PPO's episode seam ([`robust::training`]), and the robust study: every checkpoint through `compare`, medians with bootstrap intervals and permutation p-values against the default-trained PPO; `robust.json` |
 //! | [`compare`] | LQR against any set of trained policies on the basin: nominal return, bisection and grid, widened sweep with common random numbers, 2-D region of attraction, stochastic-policy basin; `compare.json` |
+//! | [`policy`] | policies read from files behind one batched interface: polebench checkpoints and (feature `onnx`) ONNX graphs from any framework, run by tract; the import convention (outputs, argmax ties, VecNormalize) and export |
 //! | [`ppo`] | PPO from scratch: config (each knob declared once), policy heads, rollout, GAE with the truncation bootstrap, update, `train`, one evaluation loop, checkpoints; where training episodes start and what disturbs them comes in through one seam, [`ppo::episodes`] |
 
 pub mod basin;
@@ -44,6 +45,7 @@ pub mod lqr;
 pub mod mujoco;
 pub mod nn;
 pub mod plant;
+pub mod policy;
 pub mod ppo;
 pub mod render;
 pub mod report;

@@ -1,9 +1,11 @@
 //! Subcommand definitions and dispatch. Each subcommand's printing lives in its own file.
 
+mod act;
 mod bench;
 mod bench_ppo;
 mod compare;
 mod controllers;
+mod export;
 mod lqr;
 mod render;
 mod report;
@@ -95,6 +97,10 @@ enum Command {
     Train(train::Args),
     /// LQR against every baseline checkpoint on the basin of attraction (writes compare.json/.md).
     Compare(compare::Args),
+    /// Export a checkpoint's greedy policy as ONNX (checked by importing it back first).
+    Export(export::Args),
+    /// A policy file's raw outputs and actions on given states (ONNX or checkpoint, one batch).
+    Act(act::Args),
     /// Run the whole study in order (verify, lqr, studies, compare, demos) and build the report.
     Reproduce(reproduce::Args),
 }
@@ -111,5 +117,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Train(a) => train::run(a),
         Command::Compare(a) => compare::run(a),
         Command::Reproduce(a) => reproduce::run(a),
+        Command::Export(a) => export::run(a),
+        Command::Act(a) => act::run(a),
     }
 }

@@ -1,0 +1,268 @@
+//! Policies read from files, behind one batched interface: polebench's own checkpoints
+//! (`.safetensors`, [`crate::ppo::load_checkpoint`]) and ONNX graphs exported by any framework
+//! (`.onnx`, [`onnx`], cargo feature `onnx`, on by default). Whatever the file, a policy maps a
+//! batch of plant states to a batch of raw network outputs ([`Outputs`]) in one call, and a
+//! [`Readout`] turns each row into a plant [`Action`]; a [`PolicyFile`] is also a [`Controller`]
+//! for code that steps one state at a time.
+//!
+//! The observation is always the float64 state cast to f32 in CartPole-v1's order
+//! `[x, ẋ, θ, θ̇]` (an ONNX file may add SB3 `VecNormalize` statistics, see [`onnx`]).
+
+#[cfg(feature = "onnx")]
+pub mod onnx;
+mod readout;
+
+pub use readout::{Readout, Squash};
+
+use crate::control::{Action, Controller};
+use crate::plant::State;
+use crate::ppo::Policy;
+use crate::{Error, Result};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Raw network outputs for a batch: `rows × width` f32, row-major, one row per state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outputs {
+    pub width: usize,
+    pub values: Vec<f32>,
+}
+
+impl Outputs {
+    /// Row `i` (the outputs for state `i`).
+    pub fn row(&self, i: usize) -> &[f32] {
+        &self.values[i * self.width..(i + 1) * self.width]
+    }
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.values.len().checked_div(self.width).unwrap_or(0)
+    }
+}
+
+/// What a policy file holds.
+enum Kind {
+    Checkpoint(Box<Policy>),
+    #[cfg(feature = "onnx")]
+    Onnx(Box<onnx::OnnxPolicy>),
+}
+
+/// A policy loaded from a file: a name for tables, a batched forward, the action rule.
+pub struct PolicyFile {
+    path: PathBuf,
+    label: String,
+    kind: Kind,
+    readout: Readout,
+    /// The first failure of a single-state [`Controller::act`] (which cannot return one).
+    fault: Mutex<Option<String>>,
+}
+
+/// Load a policy: `.onnx` as an ONNX graph, anything else as a polebench checkpoint. The label
+/// defaults to the file's stem.
+pub fn load(path: &Path) -> Result<PolicyFile> {
+    let is_onnx = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("onnx"));
+    let (kind, readout) = if is_onnx { load_onnx(path)? } else { load_checkpoint(path)? };
+    Ok(PolicyFile::new(path, kind, readout))
+}
+
+fn load_checkpoint(path: &Path) -> Result<(Kind, Readout)> {
+    let p = PolicyFile::from_checkpoint(crate::ppo::load_checkpoint(path)?, path)?;
+    Ok((p.kind, p.readout))
+}
+
+#[cfg(feature = "onnx")]
+fn load_onnx(path: &Path) -> Result<(Kind, Readout)> {
+    let p = onnx::OnnxPolicy::load(path)?;
+    let readout = p.readout();
+    Ok((Kind::Onnx(Box::new(p)), readout))
+}
+
+#[cfg(not(feature = "onnx"))]
+fn load_onnx(path: &Path) -> Result<(Kind, Readout)> {
+    Err(Error::invalid(
+        "policy file",
+        format!(
+            "{}: this polebench was built without the `onnx` feature (rebuild with default features to read ONNX policies)",
+            path.display()
+        ),
+    ))
+}
+
+impl PolicyFile {
+    fn new(path: &Path, kind: Kind, readout: Readout) -> PolicyFile {
+        let label = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        PolicyFile { path: path.to_path_buf(), label, kind, readout, fault: Mutex::new(None) }
+    }
+
+    /// A checkpoint already in memory (`path` names it). `Err` for a head the plant cannot run.
+    pub fn from_checkpoint(policy: Policy, path: &Path) -> Result<PolicyFile> {
+        let readout =
+            Readout::of_checkpoint(&policy).map_err(|detail| Error::Corrupt { path: path.into(), detail })?;
+        Ok(PolicyFile::new(path, Kind::Checkpoint(Box::new(policy)), readout))
+    }
+
+    /// The file it was read from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+    /// The name tables use (the file stem unless [`PolicyFile::with_label`] changed it).
+    pub fn label(&self) -> &str {
+        &self.label
+    }
+    /// The same policy under another name.
+    pub fn with_label(mut self, label: impl Into<String>) -> Self {
+        self.label = label.into();
+        self
+    }
+    /// How outputs become actions.
+    pub fn readout(&self) -> Readout {
+        self.readout
+    }
+    /// The checkpoint's policy, when the file is a polebench checkpoint.
+    pub fn checkpoint(&self) -> Option<&Policy> {
+        match &self.kind {
+            Kind::Checkpoint(p) => Some(p),
+            #[cfg(feature = "onnx")]
+            Kind::Onnx(_) => None,
+        }
+    }
+
+    /// One line saying what the file is and how its outputs are read.
+    pub fn describe(&self) -> String {
+        match &self.kind {
+            Kind::Checkpoint(p) => format!(
+                "{}: polebench checkpoint (seed {}, actor {:?}, {}); {}",
+                self.path.display(),
+                p.seed,
+                p.actor.sizes(),
+                p.head.spec(),
+                self.readout.describe()
+            ),
+            #[cfg(feature = "onnx")]
+            Kind::Onnx(p) => p.describe(),
+        }
+    }
+
+    /// The raw outputs for every state, in one runtime call (ONNX) or one pass (checkpoint).
+    /// A non-finite output is an error naming the file and the state.
+    pub fn outputs(&self, states: &[State]) -> Result<Outputs> {
+        let out = match &self.kind {
+            Kind::Checkpoint(p) => checkpoint_outputs(p, states),
+            #[cfg(feature = "onnx")]
+            Kind::Onnx(p) => return p.outputs(states),
+        };
+        Ok(out)
+    }
+
+    /// The action for every state (cleared and refilled), from one [`PolicyFile::outputs`] call.
+    pub fn act_batch(&self, states: &[State], actions: &mut Vec<Action>) -> Result<()> {
+        let out = self.outputs(states)?;
+        actions.clear();
+        actions.extend((0..states.len()).map(|i| self.readout.action(out.row(i))));
+        Ok(())
+    }
+
+    /// `Err` if a single-state [`Controller::act`] call failed since loading: callers that step
+    /// one state at a time check this after their episodes (the failed call acted with
+    /// [`Readout::fallback`] so the episode could finish, and its result must not be used).
+    pub fn check(&self) -> Result<()> {
+        match self.fault.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
+            None => Ok(()),
+            Some(detail) => Err(Error::Corrupt { path: self.path.clone(), detail: detail.clone() }),
+        }
+    }
+}
+
+/// The actor's outputs state by state with the same forward [`Policy`] acts with, so a
+/// checkpoint's batched outputs and its `Controller::act` agree to the bit.
+fn checkpoint_outputs(p: &Policy, states: &[State]) -> Outputs {
+    let width = p.head.n_outputs();
+    let mut values = vec![0.0f32; states.len() * width];
+    let mut obs = [0.0f32; 4];
+    for (s, row) in states.iter().zip(values.chunks_exact_mut(width)) {
+        crate::ppo::rollout::to_obs(s, &mut obs);
+        p.actor.forward_one(&obs, row);
+    }
+    Outputs { width, values }
+}
+
+impl Controller for PolicyFile {
+    fn name(&self) -> String {
+        self.label.clone()
+    }
+    fn act(&self, s: &State) -> Action {
+        if let Kind::Checkpoint(p) = &self.kind {
+            return p.act(s);
+        }
+        match self.outputs(std::slice::from_ref(s)) {
+            Ok(out) => self.readout.action(out.row(0)),
+            Err(e) => {
+                let mut fault = self.fault.lock().unwrap_or_else(|e| e.into_inner());
+                fault.get_or_insert_with(|| match e {
+                    Error::Corrupt { detail, .. } => detail,
+                    other => other.to_string(),
+                });
+                self.readout.fallback()
+            }
+        }
+    }
+}
+
+/// `n` states drawn uniformly from the box |x| ≤ 2.4, |ẋ| ≤ 3, |θ| ≤ 0.21, |θ̇| ≤ 3.5 (CartPole-v1's
+/// non-terminal region and the velocities its episodes reach), from `Stream::Checks(13)` under
+/// `seed`: what exports and cross-checks compare policies on.
+pub fn probe_states(n: usize, seed: u64) -> Vec<State> {
+    use rand::Rng;
+    const HALF_WIDTH: State = [2.4, 3.0, 0.21, 3.5];
+    let mut rng = crate::rng::stream(seed, crate::rng::Stream::Checks(13));
+    (0..n).map(|_| HALF_WIDTH.map(|h| rng.random_range(-h..h))).collect()
+}
+
+/// How two policies' outputs on the same states agree.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Agreement {
+    pub states: usize,
+    /// Largest |a − b| over every output of every state.
+    pub max_abs_diff: f64,
+    /// Largest |a − b| / max(1, |a|): the difference relative to the output's size (f32 has
+    /// about 7 significant digits, so two correct f32 forwards differ by ~1e-7 relative).
+    pub max_rel_diff: f64,
+    /// Largest |a| (the scale the differences are to be read against).
+    pub max_abs_output: f64,
+    /// Discrete readouts: states on which the two argmax actions differ (0 for a force).
+    pub action_mismatches: usize,
+    /// Discrete readouts: the smallest |logit₁ − logit₀| of `a` among the states whose actions
+    /// differ (how near a tie they were); `None` when none differ.
+    pub closest_mismatch_margin: Option<f64>,
+    /// Continuous readouts: largest difference of the two forces, newtons (0 for discrete).
+    pub max_force_diff: f64,
+}
+
+/// Compare outputs `a` and `b` (same states, both read with `readout`).
+pub fn agreement(readout: Readout, a: &Outputs, b: &Outputs) -> Agreement {
+    let n = a.rows().min(b.rows());
+    let diffs = || a.values.iter().zip(&b.values).map(|(x, y)| (*x as f64, (*x as f64 - *y as f64).abs()));
+    let mut out = Agreement {
+        states: n,
+        max_abs_diff: diffs().map(|(_, d)| d).fold(0.0, f64::max),
+        max_rel_diff: diffs().map(|(x, d)| d / x.abs().max(1.0)).fold(0.0, f64::max),
+        max_abs_output: a.values.iter().map(|x| (*x as f64).abs()).fold(0.0, f64::max),
+        action_mismatches: 0,
+        closest_mismatch_margin: None,
+        max_force_diff: 0.0,
+    };
+    for i in 0..n {
+        match (readout.action(a.row(i)), readout.action(b.row(i))) {
+            (Action::Force(fa), Action::Force(fb)) => {
+                out.max_force_diff = out.max_force_diff.max((fa - fb).abs())
+            }
+            (x, y) if x != y => {
+                out.action_mismatches += 1;
+                let margin = (a.row(i)[1] as f64 - a.row(i)[0] as f64).abs();
+                out.closest_mismatch_margin =
+                    Some(out.closest_mismatch_margin.map_or(margin, |c| c.min(margin)));
+            }
+            _ => {}
+        }
+    }
+    out
+}
