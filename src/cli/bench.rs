@@ -1,4 +1,4 @@
-//! `polebench bench [env|mujoco]`: throughput, printed with the load average it was measured under.
+//! `polebench bench [env|mujoco|ppo|onnx]`: throughput, printed with the load average it was measured under.
 
 use super::CliResult;
 use polebench::bench;
@@ -26,6 +26,8 @@ enum What {
     Mujoco,
     /// PPO: one minibatch step, and whole 150k-step training runs on one thread.
     Ppo,
+    /// An exported ONNX policy run by tract against the native forward, per state, by batch size.
+    Onnx,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -54,6 +56,7 @@ pub fn run(args: Args) -> CliResult {
         }
         What::Mujoco => mujoco(args.seconds, args.json, load)?,
         What::Ppo => super::bench_ppo::run(args.seconds, args.runs, args.json, load)?,
+        What::Onnx => super::bench_onnx::run(args.seconds, args.json, load)?,
     }
     Ok(())
 }

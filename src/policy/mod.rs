@@ -9,6 +9,8 @@
 //! `[x, ẋ, θ, θ̇]` (an ONNX file may add SB3 `VecNormalize` statistics, see [`onnx`]).
 
 #[cfg(feature = "onnx")]
+pub mod bench;
+#[cfg(feature = "onnx")]
 pub mod onnx;
 mod readout;
 
@@ -190,19 +192,20 @@ impl Controller for PolicyFile {
         self.label.clone()
     }
     fn act(&self, s: &State) -> Action {
-        if let Kind::Checkpoint(p) = &self.kind {
-            return p.act(s);
-        }
-        match self.outputs(std::slice::from_ref(s)) {
-            Ok(out) => self.readout.action(out.row(0)),
-            Err(e) => {
-                let mut fault = self.fault.lock().unwrap_or_else(|e| e.into_inner());
-                fault.get_or_insert_with(|| match e {
-                    Error::Corrupt { detail, .. } => detail,
-                    other => other.to_string(),
-                });
-                self.readout.fallback()
-            }
+        match &self.kind {
+            Kind::Checkpoint(p) => p.act(s),
+            #[cfg(feature = "onnx")]
+            Kind::Onnx(p) => match p.outputs(std::slice::from_ref(s)) {
+                Ok(out) => self.readout.action(out.row(0)),
+                Err(e) => {
+                    let mut fault = self.fault.lock().unwrap_or_else(|e| e.into_inner());
+                    fault.get_or_insert_with(|| match e {
+                        Error::Corrupt { detail, .. } => detail,
+                        other => other.to_string(),
+                    });
+                    self.readout.fallback()
+                }
+            },
         }
     }
 }
@@ -265,4 +268,54 @@ pub fn agreement(readout: Readout, a: &Outputs, b: &Outputs) -> Agreement {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[cfg(not(feature = "onnx"))]
+    #[test]
+    fn onnx_files_need_the_feature() {
+        let e = load(Path::new("policy.onnx")).err().expect("refused");
+        assert!(matches!(e, Error::InvalidInput { .. }), "{e}");
+        assert!(e.to_string().contains("without the `onnx` feature"), "{e}");
+    }
+
+    #[test]
+    fn checkpoint_batches_act_as_the_checkpoint_does() {
+        let mut p = Policy::init(&crate::ppo::Config::default(), 2);
+        for (i, v) in p.actor.params_mut().iter_mut().enumerate() {
+            *v += (i as f32 * 0.43).sin() * 0.2;
+        }
+        let native = p.clone();
+        let file = PolicyFile::from_checkpoint(p, Path::new("x.safetensors")).unwrap();
+        let states = probe_states(300, 4);
+        let mut actions = Vec::new();
+        file.act_batch(&states, &mut actions).unwrap();
+        for (s, a) in states.iter().zip(&actions) {
+            assert_eq!(*a, native.act(s));
+            assert_eq!(file.act(s), native.act(s));
+        }
+        assert!(actions.contains(&Action::Discrete(0)) && actions.contains(&Action::Discrete(1)));
+        file.check().unwrap();
+        assert!(file.describe().contains("polebench checkpoint (seed 2"), "{}", file.describe());
+    }
+
+    #[test]
+    fn agreement_counts_argmax_flips_and_force_gaps() {
+        let a = Outputs { width: 2, values: vec![0.0, 1.0, 2.0, 1.0, 0.5, 0.5] };
+        let b = Outputs { width: 2, values: vec![0.0, 1.0, 0.5, 1.0, 0.5, 0.5000001] };
+        let g = agreement(Readout::Logits, &a, &b);
+        assert_eq!((g.states, g.action_mismatches), (3, 2));
+        assert_eq!(g.max_abs_diff, 1.5);
+        assert_eq!(g.closest_mismatch_margin, Some(0.0));
+        let f = agreement(
+            Readout::Action(Squash::Clip),
+            &Outputs { width: 1, values: vec![0.2, 3.0] },
+            &Outputs { width: 1, values: vec![0.25, 2.0] },
+        );
+        assert_eq!(f.action_mismatches, 0);
+        assert!((f.max_force_diff - 0.5).abs() < 1e-6, "{}", f.max_force_diff);
+    }
 }

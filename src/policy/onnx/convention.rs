@@ -204,13 +204,15 @@ mod tests {
             ("epsilon", "1e-08"),
         ];
         let n = declared(&props(&good)).unwrap().norm.unwrap();
-        let mut obs = [1.0f32, 50.0, -0.5, 0.3];
+        let mut obs = [1.0f32, 50.0, -2.0, 0.3];
         n.apply(&mut obs);
         let want0 = ((1.0f64 - 0.1) / (1.5f64 + 1e-8).sqrt()) as f32;
         assert_eq!(obs[0], want0);
         assert_eq!(obs[1], 10.0, "clipped at clip_obs");
-        assert_eq!(obs[2], -5.0, "clipped at -clip_obs");
-        assert_eq!(obs[3], 0.0);
+        assert_eq!(obs[2], -10.0, "clipped at -clip_obs");
+        // The f32 observation is promoted, not the f64 state: 0.3f32 − 0.3 is 1.2e−8, not 0.
+        assert_eq!(obs[3], ((0.3f32 as f64 - 0.3) / (4.0f64 + 1e-8).sqrt()) as f32);
+        assert_ne!(obs[3], 0.0);
         for (key, value, needle) in [
             ("obs_mean", "[0.1, 0.2, 0.3]", "4 finite numbers"),
             ("obs_mean", "[NaN, 0, 0, 0]", "4 finite numbers"),
