@@ -307,3 +307,25 @@ fn a_nan_output_names_the_state_and_the_controller_reports_it() {
     let e = p.check().unwrap_err().to_string();
     assert!(e.contains("NaN on state"), "{e}");
 }
+
+#[test]
+fn without_metadata_the_output_width_decides() {
+    let two = policy::load(&write_model("plain2.onnx", mlp_graph(4, 2, Some("Tanh")), &[])).unwrap();
+    assert_eq!(two.readout(), Readout::Logits);
+    assert!(two.describe().contains("from the output shape"), "{}", two.describe());
+    let one = policy::load(&write_model("plain1.onnx", mlp_graph(4, 1, None), &[])).unwrap();
+    assert_eq!(one.readout(), Readout::Action(Squash::Clip));
+    // obs·w + 0.1 with w = sin(0.7 i): a large state saturates the clip at ±10 N.
+    let mut actions = Vec::new();
+    one.act_batch(&[[0.0; 4], [2.0, 3.0, 0.2, 3.0], [-2.0, -3.0, -0.2, -3.0]], &mut actions).unwrap();
+    let w: Vec<f64> = (0..4).map(|i| (i as f32 * 0.7).sin() as f64).collect();
+    assert_eq!(actions[0], Action::Force(10.0 * 0.1f32 as f64));
+    let u = 2.0 * w[0] + 3.0 * w[1] + 0.2 * w[2] + 3.0 * w[3] + 0.1;
+    assert_eq!(actions[1], Action::Force(10.0 * u.signum()), "u = {u}");
+    let tanh = write_model("tanh1.onnx", mlp_graph(4, 1, None), &[("polebench.output", "tanh_mean")]);
+    let t = policy::load(&tanh).unwrap();
+    assert_eq!(t.readout(), Readout::Action(Squash::Tanh));
+    let out = t.outputs(&[[0.0; 4]]).unwrap();
+    t.act_batch(&[[0.0; 4]], &mut actions).unwrap();
+    assert_eq!(actions[0], Action::Force(10.0 * (out.row(0)[0] as f64).tanh()));
+}

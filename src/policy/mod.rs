@@ -119,6 +119,14 @@ impl PolicyFile {
     pub fn readout(&self) -> Readout {
         self.readout
     }
+    /// The plant it drives: two discrete actions, or a force.
+    pub fn family(&self) -> crate::ppo::Family {
+        match self.readout {
+            Readout::Action(_) => crate::ppo::Family::Continuous,
+            Readout::Logits | Readout::QValues => crate::ppo::Family::Discrete,
+        }
+    }
+
     /// The checkpoint's policy, when the file is a polebench checkpoint.
     pub fn checkpoint(&self) -> Option<&Policy> {
         match &self.kind {

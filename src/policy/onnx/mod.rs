@@ -133,7 +133,8 @@ impl OnnxPolicy {
         let source = if self.declared {
             format!("declared by metadata {OUTPUT_KEY}")
         } else {
-            format!("from the output shape; no {OUTPUT_KEY} metadata")
+            let same = if self.readout.width() == 2 { "; Q-values would give the same actions" } else { "" };
+            format!("from the output shape, no {OUTPUT_KEY} metadata{same}")
         };
         let norm = match &self.norm {
             Some(n) => format!(
