@@ -1,10 +1,13 @@
 //! Subcommand definitions and dispatch. Each subcommand's printing lives in its own file.
 
+mod act;
 mod bench;
+mod bench_onnx;
 mod bench_ppo;
 mod compare;
 mod controllers;
 mod limit;
+mod export;
 mod lqr;
 mod render;
 mod report;
@@ -98,6 +101,10 @@ enum Command {
     Compare(compare::Args),
     /// The physical limit: the largest survivable disturbance, between a witness and a refutation.
     Limit(limit::Args),
+    /// Export a checkpoint's greedy policy as ONNX (checked by importing it back first).
+    Export(export::Args),
+    /// A policy file's raw outputs and actions on given states (ONNX or checkpoint, one batch).
+    Act(act::Args),
     /// Run the whole study in order (verify, lqr, studies, compare, demos) and build the report.
     Reproduce(reproduce::Args),
 }
@@ -115,5 +122,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Compare(a) => compare::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Limit(a) => limit::run(a),
+        Command::Export(a) => export::run(a),
+        Command::Act(a) => act::run(a),
     }
 }
