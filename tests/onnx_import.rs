@@ -149,8 +149,12 @@ fn outputs_do_not_depend_on_the_batch() {
 
 // ---- bad files ----
 
+/// One directory per test thread: tests run in parallel, and `refused` checks that loading wrote
+/// nothing into the directory, which a neighbour test writing its own models would break.
 fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("polebench-onnx-import-{}", std::process::id()));
+    let thread = std::thread::current();
+    let name = thread.name().unwrap_or("main").replace(':', "_");
+    let d = std::env::temp_dir().join(format!("polebench-onnx-import-{}/{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
