@@ -42,7 +42,7 @@ fn one_sample(r: f64, a: f64, clip: Option<f64>) -> (f64, [f64; 2], f64, f64) {
     let mb = MiniBatch { n: 1, obs: &[0.0; 4], act: &[1.0], logp_old: &logp_old, adv: &[a], ret: &[0.0] };
     let mut ws = Workspace::new(&actor, 1);
     let (mut d_out, mut grad) = ([0.0; 2], vec![0.0; actor.n_params()]);
-    let st = actor_loss_grad(&actor, &HEAD, &mut ws, &mb, clip, 0.0, &mut d_out, &mut grad, &mut []);
+    let st = actor_loss_grad(&actor, &HEAD, &mut ws, &mb, clip, 0.0, true, &mut d_out, &mut grad, &mut []);
     // The layout is [Wᵀ (4×2), b (2)]; with zero inputs the weight gradient is zero.
     assert!(grad[..8].iter().all(|&g| g == 0.0));
     (st.policy_loss, [grad[8], grad[9]], st.clip_frac, st.approx_kl)
@@ -85,7 +85,8 @@ fn clipped_surrogate_branches_and_ratio_direction_by_hand() {
     let mb = MiniBatch { n: 6, obs: &obs, act: &[1.0; 6], logp_old: &logp_old, adv: &adv, ret: &[0.0; 6] };
     let mut ws = Workspace::new(&actor, 6);
     let (mut d_out, mut grad) = ([0.0; 12], vec![0.0; actor.n_params()]);
-    let st = actor_loss_grad(&actor, &HEAD, &mut ws, &mb, Some(0.2), 0.1, &mut d_out, &mut grad, &mut []);
+    let st =
+        actor_loss_grad(&actor, &HEAD, &mut ws, &mb, Some(0.2), 0.1, true, &mut d_out, &mut grad, &mut []);
     let mean = |f: fn(&(f64, f64, f64, f64, f64)) -> f64| cases.iter().map(f).sum::<f64>() / 6.0;
     let entropy = -(0.25 * 0.25f64.ln() + 0.75 * 0.75f64.ln());
     assert!(close(st.policy_loss, mean(|c| c.2), 1e-12), "{st:?}");

@@ -333,6 +333,8 @@ mod avx512 {
     use std::arch::x86_64::*;
 
     /// One register block: `R` rows × `NV`·16 columns of C, accumulated over all of `inner`.
+    /// Each element of C receives its FMAs in `inner` order whatever the block shape, so the
+    /// shape changes speed, never bits.
     #[target_feature(enable = "avx512f")]
     #[allow(clippy::too_many_arguments)]
     unsafe fn block<const R: usize, const NV: usize>(
@@ -405,6 +407,14 @@ mod avx512 {
     macro_rules! dispatch {
         ($rr:expr, $nv:expr, $($args:expr),*) => {
             match ($rr, $nv) {
+                (6, 4) => block::<6, 4>($($args),*),
+                (6, 3) => block::<6, 3>($($args),*),
+                (6, 2) => block::<6, 2>($($args),*),
+                (6, 1) => block::<6, 1>($($args),*),
+                (5, 4) => block::<5, 4>($($args),*),
+                (5, 3) => block::<5, 3>($($args),*),
+                (5, 2) => block::<5, 2>($($args),*),
+                (5, 1) => block::<5, 1>($($args),*),
                 (4, 4) => block::<4, 4>($($args),*),
                 (4, 3) => block::<4, 3>($($args),*),
                 (4, 2) => block::<4, 2>($($args),*),
@@ -424,6 +434,10 @@ mod avx512 {
             }
         };
     }
+
+    /// Rows of C per register block: 6 × 4 accumulators plus 4 rows of B and a broadcast fill
+    /// 29 of the 32 vector registers, and each B row loaded is used by 6 FMAs.
+    const MAX_ROWS: usize = 6;
 
     /// Contraction length per pass (see [`rows`]).
     const INNER_CHUNK: usize = 64;
@@ -459,7 +473,7 @@ mod avx512 {
                 let nv = ((m - c0) / 16).min(4);
                 let mut r = 0;
                 while r < rows {
-                    let rr = (rows - r).min(4);
+                    let rr = (rows - r).min(MAX_ROWS);
                     let e = Epilogue {
                         bias: if ep.bias.is_null() || !first { std::ptr::null() } else { ep.bias.add(c0) },
                         tanh: ep.tanh && last,

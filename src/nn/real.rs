@@ -316,16 +316,27 @@ unsafe fn adam_avx512(
     super::adam::adam_loop(params, grad, m, v, k)
 }
 
-/// Row-by-row column sums: each column is added in row order, whatever the vector width.
+/// Row-by-row column sums: each column is added in row order from zero, whatever the vector
+/// width. Up to [`COL_BLOCK`] columns at a time are summed in a local array, which the compiler
+/// keeps in registers (summing into `out` chained every add through a store and a reload).
 #[inline(always)]
 fn col_sums_loop<T: Real>(x: &[T], m: usize, out: &mut [T]) {
-    out[..m].fill(T::ZERO);
-    for row in x.chunks_exact(m) {
-        for (g, &d) in out[..m].iter_mut().zip(row) {
-            *g += d;
+    let mut c0 = 0;
+    while c0 < m {
+        let w = (m - c0).min(COL_BLOCK);
+        let mut acc = [T::ZERO; COL_BLOCK];
+        for row in x.chunks_exact(m) {
+            for (g, &d) in acc[..w].iter_mut().zip(&row[c0..c0 + w]) {
+                *g += d;
+            }
         }
+        out[c0..c0 + w].copy_from_slice(&acc[..w]);
+        c0 += w;
     }
 }
+
+/// Columns summed together by [`col_sums_loop`]: four AVX-512 registers of f32.
+const COL_BLOCK: usize = 64;
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]

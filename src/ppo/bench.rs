@@ -65,7 +65,7 @@ pub fn minibatch_step(steps: usize, repeats: usize) -> MinibatchBench {
         for _ in 0..steps {
             normalise(&mut adv);
             let mb = MiniBatch { n: batch, obs: &obs, act: &act, logp_old: &logp, adv: &adv, ret: &ret };
-            actor_loss_grad(&actor, &head, &mut aws, &mb, Some(0.2), 0.01, &mut da, &mut ag, &mut []);
+            actor_loss_grad(&actor, &head, &mut aws, &mb, Some(0.2), 0.01, false, &mut da, &mut ag, &mut []);
             critic_loss_grad(&critic, &mut cws, &obs, &ret, batch, 0.5, &mut dc, &mut cg);
             clip_global_norm(&mut [&mut ag[..], &mut cg[..]], 0.5);
             aa.step(actor.params_mut(), &ag, 1e-4);

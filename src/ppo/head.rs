@@ -36,6 +36,24 @@ pub trait PolicyHead<T: Real>: Send + Sync {
         c_ent: T,
         d_out: &mut [T],
         d_params: &mut [T],
+    ) -> (T, T) {
+        self.backward_with(out, action, &mut |_| c_logp, c_ent, true, d_out, d_params)
+    }
+    /// [`PolicyHead::backward`] for a loss whose coefficient of log π depends on log π itself
+    /// (PPO's ratio): `c_logp` is called once with log π(action | out), which is computed once
+    /// for both (the same bits as [`PolicyHead::log_prob`]). With `entropy` false a head may skip
+    /// H and its gradient where they cost (the squashed Gaussian's quadrature; H then comes back
+    /// NaN): pass false only with `c_ent` zero.
+    #[allow(clippy::too_many_arguments)]
+    fn backward_with(
+        &self,
+        out: &[T],
+        action: &[T],
+        c_logp: &mut dyn FnMut(T) -> T,
+        c_ent: T,
+        entropy: bool,
+        d_out: &mut [T],
+        d_params: &mut [T],
     ) -> (T, T);
     /// The plant-facing action.
     fn to_control(&self, action: &[T]) -> Action;
@@ -133,18 +151,21 @@ impl<T: Real> PolicyHead<T> for Categorical {
         h
     }
 
-    fn backward(
+    /// H is cheap here and always computed (`entropy` is ignored).
+    fn backward_with(
         &self,
         out: &[T],
         action: &[T],
-        c_logp: T,
+        c_logp: &mut dyn FnMut(T) -> T,
         c_ent: T,
+        _entropy: bool,
         d_out: &mut [T],
         _d: &mut [T],
     ) -> (T, T) {
         let mut lp = [T::ZERO; 64];
         self.log_softmax(out, &mut lp);
         let a = action_index(action, self.n);
+        let c_logp = c_logp(lp[a]);
         // Each probability exponentiated once and used for both H and the gradient.
         let mut p = [T::ZERO; 64];
         let mut h = T::ZERO;
@@ -365,32 +386,38 @@ impl<T: Real> PolicyHead<T> for Gaussian<T> {
         h
     }
 
-    fn backward(
+    /// The squashed head's quadrature runs only with `entropy` (with `c_ent` zero its terms are
+    /// zeros added to sums that start at +0, so skipping them changes no bit).
+    fn backward_with(
         &self,
         out: &[T],
         action: &[T],
-        c_logp: T,
+        c_logp: &mut dyn FnMut(T) -> T,
         c_ent: T,
+        entropy: bool,
         d_out: &mut [T],
         d_params: &mut [T],
     ) -> (T, T) {
-        let (mut lp, mut h) = (T::ZERO, T::ZERO);
+        let lp = self.log_prob(out, action);
+        let c_logp = c_logp(lp);
+        let mut h = T::ZERO;
         for d in 0..self.dim {
             let inv_sigma = (-self.log_std[d]).exp();
             let z = (action[d] - out[d]) * inv_sigma;
-            lp -= T::from_f64(0.5) * z * z + self.log_std[d] + T::from_f64(HALF_LN_2PI);
             h += self.log_std[d] + T::from_f64(0.5 + HALF_LN_2PI);
             // ∂logN/∂μ = z/σ, ∂logN/∂logσ = z² − 1, ∂H/∂logσ = 1 (the correction is constant).
             d_out[d] = c_logp * z * inv_sigma;
             d_params[d] += c_logp * (z * z - T::ONE) + c_ent;
-            if self.tanh_squash {
-                lp -= T::from_f64(log_one_minus_tanh2(action[d].to_f64()).0);
+            if self.tanh_squash && entropy {
                 let sigma = self.log_std[d].to_f64().exp();
                 let (e, de_dmu, de_dls) = Self::squash_entropy_term(out[d].to_f64(), sigma);
                 h += T::from_f64(e);
                 d_out[d] += c_ent * T::from_f64(de_dmu);
                 d_params[d] += c_ent * T::from_f64(de_dls);
             }
+        }
+        if self.tanh_squash && !entropy {
+            h = T::from_f64(f64::NAN);
         }
         (lp, h)
     }

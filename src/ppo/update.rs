@@ -36,6 +36,8 @@ pub struct ActorStats {
 
 /// Actor loss `mean(max(−A·r, −A·clip(r, 1±ε))) − c_e·mean(H)` (no max/clip when `clip` is
 /// None) and its gradient: network parameters into `grad`, head parameters into `head_grad`.
+/// The entropy is computed where `ent_coef` is non-zero or `measure_entropy` asks for it (the
+/// metrics); otherwise a head may skip it and [`ActorStats::entropy`] is NaN.
 #[allow(clippy::too_many_arguments)]
 pub fn actor_loss_grad<T: Real>(
     actor: &Mlp<T>,
@@ -44,6 +46,7 @@ pub fn actor_loss_grad<T: Real>(
     mb: &MiniBatch<T>,
     clip: Option<f64>,
     ent_coef: f64,
+    measure_entropy: bool,
     d_out: &mut [T],
     grad: &mut [T],
     head_grad: &mut [T],
@@ -55,43 +58,51 @@ pub fn actor_loss_grad<T: Real>(
     head_grad.iter_mut().for_each(|g| *g = T::ZERO);
     let inv_n = 1.0 / n as f64;
     let c_ent = T::from_f64(-ent_coef * inv_n);
+    let entropy = ent_coef != 0.0 || measure_entropy;
     let mut s = ActorStats::default();
     for i in 0..n {
         let o = &out[i * n_out..(i + 1) * n_out];
         let a = &mb.act[i * ad..(i + 1) * ad];
-        let logp = head.log_prob(o, a).to_f64();
-        let log_ratio = logp - mb.logp_old[i].to_f64();
-        let ratio = log_ratio.exp();
-        let adv = mb.adv[i].to_f64();
-        let unclipped = -adv * ratio;
-        // ∂(sample loss)/∂ratio; zero where the clipped branch wins (it is flat in the ratio).
-        let (loss_i, dl_dratio) = match clip {
-            None => (unclipped, -adv),
-            Some(eps) => {
-                let clipped = -adv * ratio.clamp(1.0 - eps, 1.0 + eps);
-                if (ratio - 1.0).abs() > eps {
-                    s.clip_frac += 1.0;
-                }
-                if unclipped >= clipped {
-                    (unclipped, -adv)
-                } else {
-                    (clipped, 0.0)
-                }
-            }
-        };
-        s.policy_loss += loss_i;
-        s.approx_kl += (ratio - 1.0) - log_ratio;
-        let c_logp = T::from_f64(dl_dratio * ratio * inv_n);
-        let (_, h) = head.backward(o, a, c_logp, c_ent, &mut d_out[i * n_out..(i + 1) * n_out], head_grad);
+        let (logp_old, adv) = (mb.logp_old[i].to_f64(), mb.adv[i].to_f64());
+        // log π comes from the head's backward pass, which needs the coefficient it implies.
+        let mut c_logp = |logp: T| T::from_f64(surrogate(logp.to_f64(), logp_old, adv, clip, &mut s) * inv_n);
+        let d = &mut d_out[i * n_out..(i + 1) * n_out];
+        let (_, h) = head.backward_with(o, a, &mut c_logp, c_ent, entropy, d, head_grad);
         s.entropy += h.to_f64();
     }
     s.policy_loss *= inv_n;
     s.entropy *= inv_n;
     s.approx_kl *= inv_n;
     s.clip_frac *= inv_n;
-    s.total = s.policy_loss - ent_coef * s.entropy;
+    s.total = if ent_coef == 0.0 { s.policy_loss } else { s.policy_loss - ent_coef * s.entropy };
     actor.backward(n, d_out, ws, grad);
     s
+}
+
+/// One sample's clipped surrogate: adds its loss, KL estimate and clip indicator to `s` and
+/// returns ∂(sample loss)/∂log π = ∂loss/∂ratio · ratio.
+fn surrogate(logp: f64, logp_old: f64, adv: f64, clip: Option<f64>, s: &mut ActorStats) -> f64 {
+    let log_ratio = logp - logp_old;
+    let ratio = log_ratio.exp();
+    let unclipped = -adv * ratio;
+    // ∂(sample loss)/∂ratio; zero where the clipped branch wins (it is flat in the ratio).
+    let (loss_i, dl_dratio) = match clip {
+        None => (unclipped, -adv),
+        Some(eps) => {
+            let clipped = -adv * ratio.clamp(1.0 - eps, 1.0 + eps);
+            if (ratio - 1.0).abs() > eps {
+                s.clip_frac += 1.0;
+            }
+            if unclipped >= clipped {
+                (unclipped, -adv)
+            } else {
+                (clipped, 0.0)
+            }
+        }
+    };
+    s.policy_loss += loss_i;
+    s.approx_kl += (ratio - 1.0) - log_ratio;
+    dl_dratio * ratio
 }
 
 /// Critic loss `vf_coef · ½·mean((V − R)²)` and its gradient into `grad`; returns the
@@ -154,6 +165,9 @@ impl UpdateSettings {
 pub struct UpdateStats {
     pub policy_loss: f64,
     pub value_loss: f64,
+    /// With a non-zero entropy coefficient the mean over the minibatches (the entropy the loss
+    /// saw); with a zero one, measured once per update: the mean over the first minibatch,
+    /// before the update's first step (the squashed head's quadrature is not free).
     pub entropy: f64,
     pub approx_kl: f64,
     pub clip_frac: f64,
@@ -227,7 +241,8 @@ impl Learner {
         let mb = batch / set.minibatches;
         let ad = head.action_dim();
         let mut st = UpdateStats::default();
-        for _ in 0..set.epochs {
+        let mut first_entropy = f64::NAN;
+        for epoch in 0..set.epochs {
             // Fisher–Yates from the minibatch stream; the permutation restarts from identity
             // each epoch so it depends only on the draws.
             for (i, p) in self.perm.iter_mut().enumerate() {
@@ -238,6 +253,7 @@ impl Learner {
                 self.perm.swap(i, j);
             }
             for m in 0..set.minibatches {
+                let first = epoch == 0 && m == 0;
                 let idx = &self.perm[m * mb..(m + 1) * mb];
                 for (r, &i) in idx.iter().enumerate() {
                     self.mb_obs[r * OBS_DIM..(r + 1) * OBS_DIM]
@@ -265,6 +281,7 @@ impl Learner {
                     &batch_view,
                     set.clip,
                     set.ent_coef,
+                    first,
                     &mut self.d_actor,
                     &mut self.actor_grad,
                     &mut self.head_grad,
@@ -289,7 +306,10 @@ impl Learner {
                     self.head_adam.step(head.params_mut(), &self.head_grad, set.lr);
                 }
                 st.policy_loss += a.policy_loss;
-                st.entropy += a.entropy;
+                st.entropy += if set.ent_coef != 0.0 { a.entropy } else { 0.0 };
+                if first {
+                    first_entropy = a.entropy;
+                }
                 st.approx_kl += a.approx_kl;
                 st.clip_frac += a.clip_frac;
                 st.value_loss += v;
@@ -299,7 +319,7 @@ impl Learner {
         let k = (set.epochs * set.minibatches) as f64;
         st.policy_loss /= k;
         st.value_loss /= k;
-        st.entropy /= k;
+        st.entropy = if set.ent_coef != 0.0 { st.entropy / k } else { first_entropy };
         st.approx_kl /= k;
         st.clip_frac /= k;
         st.grad_norm /= k;
@@ -381,7 +401,18 @@ mod tests {
         for clip in [Some(0.2), None] {
             let mut grad = vec![0.0; actor.n_params()];
             let mb = MiniBatch { n, obs: &obs, act: &act, logp_old: &logp_old, adv: &adv, ret: &ret };
-            let st = actor_loss_grad(&actor, &head, &mut ws, &mb, clip, 0.01, &mut d_out, &mut grad, &mut []);
+            let st = actor_loss_grad(
+                &actor,
+                &head,
+                &mut ws,
+                &mb,
+                clip,
+                0.01,
+                true,
+                &mut d_out,
+                &mut grad,
+                &mut [],
+            );
             if clip.is_some() {
                 assert!(st.clip_frac > 0.1 && st.clip_frac < 0.9, "clip fraction {}", st.clip_frac);
             }
@@ -393,7 +424,7 @@ mod tests {
                 let mut ws = Workspace::new(&net, n);
                 let mut d = vec![0.0; n * 2];
                 let mut g = vec![0.0; net.n_params()];
-                actor_loss_grad(&net, &head, &mut ws, &mb, clip, 0.01, &mut d, &mut g, &mut []).total
+                actor_loss_grad(&net, &head, &mut ws, &mb, clip, 0.01, true, &mut d, &mut g, &mut []).total
             });
             report.push(format!(
                 "actor loss (clip {clip:?}, {} params): max rel err {worst:.2e}, max abs err / max|g| {scaled:.2e}",
@@ -455,7 +486,7 @@ mod tests {
                 let loss_grad = |net: &Mlp<f64>, h: &Gaussian<f64>, g: &mut [f64], hg: &mut [f64]| {
                     let mut ws = Workspace::new(net, n);
                     let mut d = vec![0.0; n];
-                    actor_loss_grad(net, h, &mut ws, &mb, clip, 0.05, &mut d, g, hg)
+                    actor_loss_grad(net, h, &mut ws, &mb, clip, 0.05, true, &mut d, g, hg)
                 };
                 let mut grad = vec![0.0; actor.n_params()];
                 let mut hgrad = vec![0.0; 1];
