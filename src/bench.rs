@@ -6,8 +6,13 @@ use crate::rng::{stream, Stream};
 use rand::{Rng, RngCore};
 use std::time::Instant;
 
-/// The reference CartPole-v1 (Python) measured on this machine: raw environment steps/s.
-pub const REFERENCE_ENV_STEPS_PER_S: f64 = 55_000.0;
+pub mod reference;
+pub mod scaling;
+
+/// The recorded reference CartPole-v1 (Python) figure, raw environment steps/s: where and when
+/// it was measured is [`reference::RECORDED_SOURCE`]; `bench env` measures gymnasium itself
+/// when it can ([`reference::reference`]).
+pub const REFERENCE_ENV_STEPS_PER_S: f64 = reference::RECORDED_STEPS_PER_S;
 
 /// Result of [`env_throughput`].
 #[derive(Clone, Debug, serde::Serialize)]
@@ -20,8 +25,13 @@ pub struct EnvThroughput {
 }
 
 /// Step one environment with uniformly random actions for at least `min_seconds`, resetting at
-/// every episode end, on the calling thread.
+/// every episode end, on the calling thread; the ratio is to [`REFERENCE_ENV_STEPS_PER_S`].
 pub fn env_throughput(min_seconds: f64) -> EnvThroughput {
+    env_throughput_against(min_seconds, REFERENCE_ENV_STEPS_PER_S)
+}
+
+/// [`env_throughput`] with the ratio taken to `reference_steps_per_s`.
+pub fn env_throughput_against(min_seconds: f64, reference_steps_per_s: f64) -> EnvThroughput {
     let mut env = Env::seeded(0);
     let mut acts = stream(0, Stream::Actions);
     env.reset();
@@ -49,7 +59,7 @@ pub fn env_throughput(min_seconds: f64) -> EnvThroughput {
                 episodes,
                 seconds,
                 steps_per_s,
-                ratio_to_reference: steps_per_s / REFERENCE_ENV_STEPS_PER_S,
+                ratio_to_reference: steps_per_s / reference_steps_per_s,
             };
         }
     }

@@ -105,3 +105,19 @@ fn refusals_and_usage_errors() {
     assert!(String::from_utf8_lossy(&st.stderr).contains("not writable"));
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+/// Without `--jobs` a study trains on as many threads as there are cores (as `reproduce`).
+#[test]
+fn jobs_default_to_the_cores() {
+    let out = tmp("jobs-default");
+    let st = bin()
+        .args(["study", "--synthetic-trainer-not-ppo", "--ignore-load", "--mode", "ablations", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let cores = std::thread::available_parallelism().unwrap().get();
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    assert!(stdout.contains(&format!(" to train on {cores} thread(s)")), "{stdout}");
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -1,4 +1,4 @@
-//! `polebench bench [env|mujoco|ppo|onnx]`: throughput, printed with the load average it was measured under.
+//! `polebench bench [env|mujoco|ppo|onnx|scaling]`: throughput, printed with the load average it was measured under.
 
 use super::CliResult;
 use polebench::bench;
@@ -17,6 +17,12 @@ pub struct Args {
     /// `bench ppo`: number of full training runs (seeds 0, 1, …) to time (1 to 100).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     runs: u64,
+    /// `bench scaling`: the same table on tiny work (checks its shape; the timings mean nothing).
+    #[arg(long)]
+    quick: bool,
+    /// `bench scaling`: also write the table as Markdown to this file (the README's scaling table).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -28,6 +34,9 @@ enum What {
     Ppo,
     /// An exported ONNX policy run by tract against the native forward, per state, by batch size.
     Onnx,
+    /// How cost grows: one run vs budget and width, study vs --jobs, compare vs grid and
+    /// checkpoints, env steps/s vs environments stepped together.
+    Scaling,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -36,27 +45,34 @@ pub fn run(args: Args) -> CliResult {
     }
     let load = bench::load_average();
     match args.what {
-        What::Env => {
-            let r = bench::env_throughput(args.seconds);
-            if args.json {
-                println!("{}", serde_json::json!({"env": r, "loadavg": load}));
-            } else {
-                println!("bench env: one environment, random actions, resets included, one thread");
-                println!("  {} steps ({} episodes) in {:.3} s", r.steps, r.episodes, r.seconds);
-                println!("  {:.0} steps/s", r.steps_per_s);
-                println!(
-                    "  {:.0}× the reference CartPole-v1 ({} steps/s on this machine)",
-                    r.ratio_to_reference,
-                    bench::REFERENCE_ENV_STEPS_PER_S
-                );
-                if let Some(l) = load {
-                    println!("  load average at start: {:.2} {:.2} {:.2}", l[0], l[1], l[2]);
-                }
-            }
-        }
+        What::Env => env(args.seconds, args.json, load)?,
         What::Mujoco => mujoco(args.seconds, args.json, load)?,
         What::Ppo => super::bench_ppo::run(args.seconds, args.runs, args.json, load)?,
         What::Onnx => super::bench_onnx::run(args.seconds, args.json, load)?,
+        What::Scaling => super::bench_scaling::run(args.quick, args.out.as_deref(), args.json)?,
+    }
+    Ok(())
+}
+
+/// `bench env`: the plant's raw step rate against gymnasium's CartPole-v1, measured now where a
+/// Python with gymnasium is found, else against the recorded figure, which says where it is from.
+fn env(seconds: f64, json: bool, load: Option<[f64; 3]>) -> CliResult {
+    let reference = bench::reference::reference(seconds);
+    let r = bench::env_throughput_against(seconds, reference.steps_per_s);
+    if json {
+        println!("{}", serde_json::json!({"env": r, "reference": reference, "loadavg": load}));
+        return Ok(());
+    }
+    println!("bench env: one environment, random actions, resets included, one thread");
+    println!("  {} steps ({} episodes) in {:.3} s", r.steps, r.episodes, r.seconds);
+    println!("  {:.0} steps/s", r.steps_per_s);
+    println!(
+        "  {:.0}× the reference CartPole-v1 at {:.0} steps/s",
+        r.ratio_to_reference, reference.steps_per_s
+    );
+    println!("  reference: {}", reference.source);
+    if let Some(l) = load {
+        println!("  load average at start: {:.2} {:.2} {:.2}", l[0], l[1], l[2]);
     }
     Ok(())
 }

@@ -4,6 +4,7 @@ mod act;
 mod bench;
 mod bench_onnx;
 mod bench_ppo;
+mod bench_scaling;
 mod compare;
 mod controllers;
 mod export;

@@ -71,7 +71,7 @@ fn has_subcommand(name: &str) -> bool {
 
 fn stages(a: &Args, rd: &RunDir) -> Vec<Stage> {
     let r = rd.root().display().to_string();
-    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = a.jobs.unwrap_or_else(polebench::study::sequence::default_jobs);
     let study = |family: Family, mode: &str| {
         let mut v: Vec<String> = ["study", "--family", family.as_str(), "--mode", mode, "--jobs"]
             .iter()

@@ -34,9 +34,9 @@ struct RunArgs {
     #[arg(long, value_enum, default_value = "rust")]
     engine: Engine,
     /// Runs trained at once (a local thread pool; results do not depend on it): 1 to four per
-    /// core.
-    #[arg(long, default_value_t = 1)]
-    jobs: usize,
+    /// core (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
     /// Study root; runs go to DIR/<family>/<config>/seed<k>.json, and the robust study's
     /// robust.{json,md} into DIR itself (default: runs/study, with those in runs).
     #[arg(long)]
@@ -134,7 +134,8 @@ fn warn(s: &str) {
 }
 
 fn run_study(a: RunArgs) -> CliResult {
-    study::sequence::check_jobs(a.jobs)?;
+    let jobs = a.jobs.unwrap_or_else(study::sequence::default_jobs);
+    study::sequence::check_jobs(jobs)?;
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
     trainer::check_engine(a.family, a.engine)?;
     let guard = guard(Limit::new(a.load.max_load)?, a.load.ignore_load);
@@ -146,7 +147,7 @@ fn run_study(a: RunArgs) -> CliResult {
             ));
         }
         let ppo = PpoTrainer::new(a.family, a.engine, a.budget)?;
-        return super::study_robust::run(&run_dir(&a.runs, &a.out), a.family, a.jobs, a.force, &guard, &ppo);
+        return super::study_robust::run(&run_dir(&a.runs, &a.out), a.family, jobs, a.force, &guard, &ppo);
     }
     let trainer = trainer_for(&a)?;
     let opts = study::Options {
@@ -154,7 +155,7 @@ fn run_study(a: RunArgs) -> CliResult {
         family: a.family,
         mode: a.mode,
         shard,
-        jobs: a.jobs,
+        jobs,
         force: a.force,
         progress: std::io::stderr().is_terminal(),
         load: &polebench::bench::load_average,

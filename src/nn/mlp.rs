@@ -62,17 +62,11 @@ impl<T: Real> Workspace<T> {
     }
 }
 
-/// `dst (cols×rows) = srcᵀ` for a row-major `rows×cols` `src`, in 8×8 tiles so that reads and
-/// writes both stay within a few cache lines (a copy: no arithmetic, no rounding).
+/// `dst (cols×rows) = srcᵀ` for a row-major `rows×cols` `src`.
 fn transpose<T: Copy>(src: &[T], rows: usize, cols: usize, dst: &mut [T]) {
-    const TILE: usize = 8;
-    for r0 in (0..rows).step_by(TILE) {
-        for c0 in (0..cols).step_by(TILE) {
-            for r in r0..(r0 + TILE).min(rows) {
-                for c in c0..(c0 + TILE).min(cols) {
-                    dst[c * rows + r] = src[r * cols + c];
-                }
-            }
+    for r in 0..rows {
+        for c in 0..cols {
+            dst[c * rows + r] = src[r * cols + c];
         }
     }
 }

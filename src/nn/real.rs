@@ -317,29 +317,63 @@ unsafe fn adam_avx512(
 }
 
 /// Row-by-row column sums: each column is added in row order from zero, whatever the vector
-/// width. Up to [`COL_BLOCK`] columns at a time are summed in a local array, which the compiler
-/// keeps in registers (summing into `out` chained every add through a store and a reload).
+/// width. Columns are summed `W` at a time in a fixed-size local array, which the compiler keeps
+/// in registers (summing into `out` chained every add through a store and a reload).
 #[inline(always)]
 fn col_sums_loop<T: Real>(x: &[T], m: usize, out: &mut [T]) {
     let mut c0 = 0;
     while c0 < m {
-        let w = (m - c0).min(COL_BLOCK);
-        let mut acc = [T::ZERO; COL_BLOCK];
-        for row in x.chunks_exact(m) {
-            for (g, &d) in acc[..w].iter_mut().zip(&row[c0..c0 + w]) {
-                *g += d;
-            }
-        }
-        out[c0..c0 + w].copy_from_slice(&acc[..w]);
-        c0 += w;
+        c0 += match m - c0 {
+            64.. => col_block::<T, 64>(x, m, c0, out),
+            16.. => col_block::<T, 16>(x, m, c0, out),
+            4.. => col_block::<T, 4>(x, m, c0, out),
+            _ => col_block::<T, 1>(x, m, c0, out),
+        };
     }
 }
 
-/// Columns summed together by [`col_sums_loop`]: four AVX-512 registers of f32.
-const COL_BLOCK: usize = 64;
+/// Sums of columns `c0 .. c0 + W` into `out`; returns `W`.
+#[inline(always)]
+fn col_block<T: Real, const W: usize>(x: &[T], m: usize, c0: usize, out: &mut [T]) -> usize {
+    let mut acc = [T::ZERO; W];
+    for row in x.chunks_exact(m) {
+        let cols: &[T; W] = row[c0..c0 + W].try_into().expect("W columns");
+        for (g, &d) in acc.iter_mut().zip(cols) {
+            *g += d;
+        }
+    }
+    out[c0..c0 + W].copy_from_slice(&acc);
+    W
+}
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn col_sums_avx512(x: &[f32], m: usize, out: &mut [f32]) {
     col_sums_loop(x, m, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The register-blocked column sums give the bits of adding each row into the output in
+    /// turn from zero (the order the gradient pins were recorded with), on the MLP's widths and
+    /// awkward ones, through the dispatched f32 path (AVX-512 where available).
+    #[test]
+    fn col_sums_match_row_by_row_addition_bit_for_bit() {
+        for m in [1usize, 2, 3, 16, 64, 65, 130] {
+            let rows = 257;
+            let x: Vec<f32> = (0..rows * m).map(|i| ((i * 7919 % 1009) as f32 - 504.0) * 1.37e-3).collect();
+            let mut want = vec![0.0f32; m];
+            for row in x.chunks_exact(m) {
+                for (w, &v) in want.iter_mut().zip(row) {
+                    *w += v;
+                }
+            }
+            let mut got = vec![f32::NAN; m];
+            <f32 as Real>::col_sums(&x, m, &mut got);
+            let same = got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "m = {m}: {got:?} vs {want:?}");
+        }
+    }
 }

@@ -536,4 +536,43 @@ mod tests {
             report.join("\n  ")
         );
     }
+
+    /// With a zero entropy coefficient the squashed head's quadrature may be skipped: the
+    /// gradients are the same bits as when the entropy is measured, the measured entropy is the
+    /// head's own `entropy` averaged over the samples, and the skipped one is NaN (not zero).
+    #[test]
+    fn skipping_the_squashed_entropy_changes_no_gradient_bit() {
+        use crate::ppo::head::Gaussian;
+        let mut rng = stream(13, Stream::Checks(44));
+        let n = 64;
+        let actor: Mlp<f32> = orthogonal_mlp(&[4, 64, 64, 1], 2f64.sqrt(), 1.0, &mut rng);
+        let head = Gaussian::<f32>::new(1, -0.7, true);
+        let obs: Vec<f32> = (0..n * 4).map(|_| rng.random_range(-0.5..0.5)).collect();
+        let act: Vec<f32> = (0..n).map(|_| rng.random_range(-1.5..1.5)).collect();
+        let adv: Vec<f32> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let logp_old: Vec<f32> = (0..n).map(|_| rng.random_range(-1.5..0.5)).collect();
+        let ret = vec![0.0f32; n];
+        let mb = MiniBatch { n, obs: &obs, act: &act, logp_old: &logp_old, adv: &adv, ret: &ret };
+        let mut ws = Workspace::new(&actor, n);
+        let run = |ws: &mut Workspace<f32>, measure: bool| {
+            let (mut d, mut g, mut hg) = (vec![0.0f32; n], vec![0.0f32; actor.n_params()], vec![0.0f32; 1]);
+            let st =
+                actor_loss_grad(&actor, &head, ws, &mb, Some(0.2), 0.0, measure, &mut d, &mut g, &mut hg);
+            (st, g, hg)
+        };
+        let (measured, g1, h1) = run(&mut ws, true);
+        let (skipped, g2, h2) = run(&mut ws, false);
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!((bits(&g1), bits(&h1)), (bits(&g2), bits(&h2)));
+        assert_eq!(measured.total.to_bits(), skipped.total.to_bits());
+        let out = actor.forward(&obs, n, &mut ws).to_vec();
+        let direct: f64 =
+            out.iter().map(|&mu| PolicyHead::<f32>::entropy(&head, &[mu]) as f64).sum::<f64>() / n as f64;
+        println!(
+            "squashed entropy measured {:.6} (direct {direct:.6}), skipped {}",
+            measured.entropy, skipped.entropy
+        );
+        assert!((measured.entropy - direct).abs() < 1e-6, "{} vs {direct}", measured.entropy);
+        assert!(skipped.entropy.is_nan());
+    }
 }

@@ -97,7 +97,12 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<Outcome> {
 /// The most worker threads a study runs at once: four per core this process may use. More
 /// only queue on the same cores (and each holds a run's buffers).
 pub fn max_jobs() -> usize {
-    4 * std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+    4 * default_jobs()
+}
+
+/// `--jobs` when it is not given: one per core this process may use (`study` and `reproduce`).
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }
 
 /// `--jobs` within 1 ..= [`max_jobs`].
