@@ -55,14 +55,16 @@ pub fn measure_gymnasium(seconds: f64) -> Result<Reference, String> {
     let from_env = std::env::var(PYTHON_VAR).ok().filter(|p| !p.is_empty());
     for python in from_env.into_iter().chain(["python3".to_string(), "python".to_string()]) {
         match run(&python, seconds) {
-            Ok((version, rate)) => return Ok(Reference {
-                steps_per_s: rate,
-                source: format!(
+            Ok((version, rate)) => {
+                return Ok(Reference {
+                    steps_per_s: rate,
+                    source: format!(
                     "gymnasium {version} CartPole-v1 raw step (unwrapped, random actions, resets included), \
                          measured now on this machine with `{python}`, one process"
                 ),
-                measured_now: true,
-            }),
+                    measured_now: true,
+                })
+            }
             Err(e) => tried.push(format!("{python}: {e}")),
         }
     }

@@ -197,13 +197,16 @@ fn run_time(budget: u64, width: usize) -> Result<RunTime> {
     Ok(RunTime { budget, width, wall_s: r.wall_s, cpu_s, update_s: r.timing.update_s })
 }
 
+/// One run's (wall, on-CPU) seconds.
+type RunSample = (f64, Option<f64>);
+
 /// `runs` seeds trained by `jobs` threads taking the next seed as they finish (as a study's
 /// worker pool does).
 fn study_time(jobs: usize, runs: u64, budget: u64) -> Result<StudyTime> {
     let next = std::sync::atomic::AtomicU64::new(0);
     let cfg = config(budget, 64);
     let start = Instant::now();
-    let per_thread: Vec<Result<Vec<(f64, Option<f64>)>>> = std::thread::scope(|s| {
+    let per_thread: Vec<Result<Vec<RunSample>>> = std::thread::scope(|s| {
         let workers: Vec<_> = (0..jobs)
             .map(|_| {
                 s.spawn(|| {
@@ -223,7 +226,7 @@ fn study_time(jobs: usize, runs: u64, budget: u64) -> Result<StudyTime> {
         workers.into_iter().map(|w| w.join().expect("a training thread panicked")).collect()
     });
     let wall_s = start.elapsed().as_secs_f64();
-    let all: Vec<(f64, Option<f64>)> = per_thread.into_iter().collect::<Result<Vec<_>>>()?.concat();
+    let all: Vec<RunSample> = per_thread.into_iter().collect::<Result<Vec<_>>>()?.concat();
     let n = all.len().max(1) as f64;
     let cpu: Option<f64> = all.iter().map(|r| r.1).sum();
     Ok(StudyTime {
