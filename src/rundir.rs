@@ -120,6 +120,17 @@ pub struct RunDir {
     study: PathBuf,
 }
 
+/// A weight as a file name shows it: as written (`10`, `0.1`) while that is short, else in
+/// exponent form (`1e300`, not 301 digits a file system refuses). Both read back exactly.
+fn weight_in_name(w: f64) -> String {
+    let plain = w.to_string();
+    if plain.len() <= 12 {
+        plain
+    } else {
+        format!("{w:e}")
+    }
+}
+
 impl RunDir {
     /// `root` with its studies under `root/study`.
     pub fn new(root: impl Into<PathBuf>) -> Self {
@@ -150,7 +161,8 @@ impl RunDir {
 
     /// Another LQR weighting's report, so it never replaces the baseline's.
     pub fn lqr_weighting(&self, q: [f64; 4], r: f64) -> PathBuf {
-        self.root.join(format!("lqr_q{}_{}_{}_{}_r{}.json", q[0], q[1], q[2], q[3], r))
+        let [a, b, c, d] = q.map(weight_in_name);
+        self.root.join(format!("lqr_q{a}_{b}_{c}_{d}_r{}.json", weight_in_name(r)))
     }
 
     pub fn study_root(&self) -> &Path {
@@ -365,6 +377,9 @@ mod tests {
         assert_eq!(x.file(&ROBUST), Path::new("elsewhere/x/robust.json"));
         assert_eq!(x.family(Family::Discrete), Path::new("elsewhere/x/discrete"));
         assert_eq!(lqr_name(&r), "runs/lqr_q10_10_1_1_r0.1.json");
+        // Issue 15: `lqr --q 1e300,…` failed on a 300-digit file name after computing everything.
+        let huge = r.lqr_weighting([1e300, 1.0, 1e-300, 0.000123456789012], 1e-20);
+        assert_eq!(huge, Path::new("runs/lqr_q1e300_1_1e-300_1.23456789012e-4_r1e-20.json"));
         assert_eq!(parse_seed_file("seed12.json", RunFile::Record), Some(12));
         assert_eq!(parse_seed_file("seed12.json.tmp", RunFile::Record), None);
         assert_eq!(parse_seed_file("seedx.json", RunFile::Record), None);

@@ -179,6 +179,8 @@ fn cli_writes_both_files_and_names_missing_or_corrupt_checkpoints() {
     assert!(!runs.join("compare.json").exists(), "nothing written on error");
     let out = polebench(&["compare", "--runs", r, "--seeds", "0,x"]);
     assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("error: --seeds: 'x' is not a seed") && err.lines().count() == 1, "{err}");
     let out = polebench(&["compare", "--runs", r, "--seeds", "0,1", "--roa-points", "5"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -187,5 +189,15 @@ fn cli_writes_both_files_and_names_missing_or_corrupt_checkpoints() {
         serde_json::from_str(&std::fs::read_to_string(runs.join("compare.json")).unwrap()).unwrap();
     assert_eq!(v["controllers"].as_array().unwrap().len(), 3);
     assert!(std::fs::read_to_string(runs.join("compare.md")).unwrap().starts_with("# LQR against PPO"));
+    // Issue 15: a continuous checkpoint among the discrete ones was evaluated on the discrete
+    // plant and compare.json overwritten; it is refused, naming the file, and nothing changes.
+    let before = std::fs::read(runs.join("compare.json")).unwrap();
+    let continuous = checkpoint_bytes(&Policy::init(&Config::continuous(), 1)).unwrap();
+    std::fs::write(load::checkpoint_path(&dir, 1), continuous).unwrap();
+    let out = polebench(&["compare", "--runs", r, "--seeds", "0,1", "--roa-points", "5"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("seed1.safetensors is a continuous-action policy") && err.lines().count() == 1, "{err}");
+    assert_eq!(std::fs::read(runs.join("compare.json")).unwrap(), before, "compare.json changed");
     std::fs::remove_dir_all(&runs).unwrap();
 }

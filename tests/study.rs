@@ -393,6 +393,10 @@ fn stale_temporaries_of_run_files_are_removed_and_nothing_else() {
         (format!(".summary.json.{dead}.tmp"), ancient, false),
         (format!(".seed4.txt.{dead}.tmp"), ancient, false),
         ("seed5.json".to_string(), ancient, false),
+        // The names `io::write_atomic` makes now: `.NAME.PID.RANDOM.tmp`.
+        (format!(".seed6.json.{dead}.Ab3xYz.tmp"), old, true),
+        (format!(".seed7.csv.{live}.Q9wErt.tmp"), old, false),
+        (format!("{}Zz0Zz0.tmp", polebench::io::temporary_prefix("seed8.safetensors")), ancient, true),
     ];
     for (name, mtime, _) in &files {
         std::fs::File::create(dir.join(name)).unwrap().set_modified(*mtime).unwrap();

@@ -105,3 +105,29 @@ fn refusals_and_usage_errors() {
     assert!(String::from_utf8_lossy(&st.stderr).contains("not writable"));
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+/// Issue 15: `study merge` left a killed writer's temporaries in the target for ever (a study
+/// on the same directory removed them; a merge did not).
+#[test]
+fn merge_removes_stale_temporaries_in_the_target() {
+    let base = tmp("merge-stale");
+    let shard = base.join("shard");
+    let st = bin()
+        .args(["study", "--synthetic-trainer-not-ppo", "--ignore-load", "--mode", "seeds", "--out"])
+        .arg(&shard)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let target = base.join("merged");
+    let cfg = target.join("discrete/baseline");
+    std::fs::create_dir_all(&cfg).unwrap();
+    let stale = cfg.join(".seed3.safetensors.4000000.AbCdEf.tmp"); // a PID above Linux's pid_max
+    let old = std::time::SystemTime::now() - std::time::Duration::from_secs(600);
+    std::fs::File::create(&stale).unwrap().set_modified(old).unwrap();
+    let st = bin().args(["study", "merge"]).arg(&shard).arg("--out").arg(&target).output().unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(st.status.success(), "{err}");
+    assert!(!stale.exists(), "the stale temporary is still there");
+    assert!(err.contains("removed") && err.contains(".seed3.safetensors.4000000.AbCdEf.tmp"), "{err}");
+    std::fs::remove_dir_all(&base).unwrap();
+}

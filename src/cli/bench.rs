@@ -17,6 +17,10 @@ pub struct Args {
     /// `bench ppo`: number of full training runs (seeds 0, 1, …) to time (1 to 100).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     runs: u64,
+    /// The load guard (`bench ppo` trains whole runs, so it refuses on a busy machine like
+    /// every command that trains).
+    #[command(flatten)]
+    load: super::LoadArgs,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -45,7 +49,7 @@ pub fn run(args: Args) -> CliResult {
                 println!("  {} steps ({} episodes) in {:.3} s", r.steps, r.episodes, r.seconds);
                 println!("  {:.0} steps/s", r.steps_per_s);
                 println!(
-                    "  {:.0}× the reference CartPole-v1 ({} steps/s on this machine)",
+                    "  {:.0}× a fixed reference of {} steps/s for the Python CartPole-v1 (a constant in this build, not measured in this run or on this machine)",
                     r.ratio_to_reference,
                     bench::REFERENCE_ENV_STEPS_PER_S
                 );
@@ -55,7 +59,10 @@ pub fn run(args: Args) -> CliResult {
             }
         }
         What::Mujoco => mujoco(args.seconds, args.json, load)?,
-        What::Ppo => super::bench_ppo::run(args.seconds, args.runs, args.json, load)?,
+        What::Ppo => {
+            let load = args.load.guard()?;
+            super::bench_ppo::run(args.seconds, args.runs, args.json, load)?
+        }
         What::Onnx => super::bench_onnx::run(args.seconds, args.json, load)?,
     }
     Ok(())

@@ -70,6 +70,8 @@ pub fn run(args: Args) -> CliResult {
     }
     let dir = RunDir::new(&args.runs).baseline_checkpoints();
     let policies = load::checkpoints(&dir, &seeds)?;
+    // The comparison takes minutes: find out now, not after it, that the results cannot be written.
+    polebench::study::runner::check_writable(&args.runs)?;
     let lqr = design(&Params::default(), &Weights::identity()).bang_bang();
     let mut opts = Options::default();
     opts.roa.points = args.roa_points;

@@ -77,12 +77,14 @@ pub fn run(args: Args) -> CliResult {
         fine_spacing: args.fine_spacing,
         ..BaselineConfig::study()
     };
+    // Where the report goes, and that it can go there, before the measurement (seconds of work).
+    let rd = RunDir::new(&args.runs);
+    let path = if is_study { rd.file(&rundir::LQR_BASELINE) } else { rd.lqr_weighting(q, r) };
+    polebench::study::runner::check_writable(&args.runs)?;
     let p = Params::default();
     let t0 = Instant::now();
     let report = baseline::run(&p, &cfg);
     let wall = t0.elapsed().as_secs_f64();
-    let rd = RunDir::new(&args.runs);
-    let path = if is_study { rd.file(&rundir::LQR_BASELINE) } else { rd.lqr_weighting(q, r) };
     polebench::io::write_json(&path, &report)?;
     if args.json {
         println!("{}", serde_json::to_string(&report).map_err(|e| CliError::Failed(e.to_string()))?);

@@ -24,7 +24,15 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> CliResult {
-    if args.runs.exists() && !args.runs.is_dir() {
+    // A report of a directory that is not there is a typo, not an empty study: say so rather
+    // than create it and write a page of empty sections.
+    if !args.runs.exists() {
+        return Err(CliError::Usage(format!(
+            "--runs {}: no such directory (give the run directory a command wrote, e.g. `polebench reproduce`'s runs)",
+            args.runs.display()
+        )));
+    }
+    if !args.runs.is_dir() {
         return Err(CliError::Usage(format!("--runs {}: not a directory", args.runs.display())));
     }
     if let Some(dir) = &args.readme_figures {

@@ -1,7 +1,8 @@
 //! The checkpoints a comparison runs on: `seed<k>.safetensors` for each requested seed in one
 //! directory (by default `runs/study/discrete/baseline`). Every missing file is named in one
 //! error, so a partly finished study says exactly what is left; a file that does not load, or
-//! whose stored seed disagrees with its name, is an error naming that file.
+//! whose stored seed disagrees with its name, or that is not a discrete-action policy, is an
+//! error naming that file.
 
 use crate::ppo::{load_checkpoint, Policy};
 use crate::rundir::{seed_file, RunDir, RunFile};
@@ -42,6 +43,17 @@ pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, Policy)>> {
         .map(|&s| {
             let path = checkpoint_path(dir, s);
             let policy = load_checkpoint(&path)?;
+            // The comparison runs the discrete plant; a continuous policy would be evaluated on
+            // the wrong plant (render refuses the same mismatch).
+            if !matches!(policy.config.head, crate::ppo::HeadConfig::Categorical { .. }) {
+                return Err(Error::invalid(
+                    "checkpoint",
+                    format!(
+                        "{} is a continuous-action policy; compare runs the discrete seed study's checkpoints only",
+                        path.display()
+                    ),
+                ));
+            }
             if policy.seed != s {
                 return Err(Error::Corrupt {
                     path,

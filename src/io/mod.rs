@@ -11,27 +11,36 @@ use std::io::Write;
 use std::path::Path;
 
 /// Write `bytes` to `path` atomically, creating parent directories as needed.
+///
+/// The temporary is created exclusively (`O_EXCL`, never through a symlink) in the target's
+/// directory by `tempfile`, named `.NAME.PID.RANDOM.tmp`: the random part makes the name
+/// unpredictable, and the PID lets a later run tell a dead writer's leftover from a live one's
+/// (see `study::runner::remove_stale_temporaries`). It is synced, then renamed over `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let name = path
         .file_name()
         .ok_or_else(|| Error::invalid("output path", format!("{} has no file name", path.display())))?;
-    let tmp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(path, e));
-    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let prefix = temporary_prefix(&name.to_string_lossy());
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // What `File::create` gives (0666 less the umask), not tempfile's private 0600.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
+    tmp.write_all(bytes).and_then(|()| tmp.as_file().sync_all()).map_err(|e| Error::io(path, e))?;
+    // On failure the temporary is dropped, which removes it.
+    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
+}
+
+/// `.NAME.PID.`: the start of every temporary [`write_atomic`] makes for a file `NAME`.
+pub fn temporary_prefix(name: &str) -> String {
+    format!(".{name}.{}.", std::process::id())
 }
 
 /// Serialise `value` as pretty JSON and write it atomically.
@@ -68,6 +77,26 @@ mod tests {
         assert!(matches!(read_json::<Vec<i32>>(&dir.join("missing.json")), Err(Error::Io { .. })));
         std::fs::write(&path, "{not json").unwrap();
         assert!(matches!(read_json::<Vec<i32>>(&path), Err(Error::Corrupt { .. })));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Issue 15: the temporary was `.NAME.PID.tmp`, opened following symlinks, so a link
+    /// planted at the next name made a write land outside the directory given.
+    #[cfg(unix)]
+    #[test]
+    fn a_planted_symlink_at_the_old_temporary_name_is_not_followed() {
+        let dir = std::env::temp_dir().join(format!("polebench-io-link-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("out")).unwrap();
+        let outside = dir.join("outside.txt");
+        std::fs::write(&outside, "untouched").unwrap();
+        let planted = dir.join(format!("out/.x.svg.{}.tmp", std::process::id()));
+        std::os::unix::fs::symlink(&outside, &planted).unwrap();
+        write_atomic(&dir.join("out/x.svg"), b"<svg/>").unwrap();
+        assert_eq!(std::fs::read_to_string(&outside).unwrap(), "untouched");
+        assert_eq!(std::fs::read(dir.join("out/x.svg")).unwrap(), b"<svg/>");
+        // Only the result and the planted link (left alone) are in the directory.
+        assert_eq!(std::fs::read_dir(dir.join("out")).unwrap().count(), 2);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -122,7 +122,13 @@ fn demo(rd: &RunDir) -> Doc {
     let figures = names.iter().filter_map(|n| {
         let svg = std::fs::read_to_string(rd.demo_svg(n)).ok()?;
         let a = Animation { name: format!("demo/{n}.svg"), svg };
-        let caption = format!("**{n}** {}", a.outcome().unwrap_or_default());
+        let removed = a.removed();
+        let cleaned = if removed.is_empty() {
+            String::new()
+        } else {
+            format!(" (removed from the file, not shown: {})", removed.join(", "))
+        };
+        let caption = format!("**{n}** {}{cleaned}", a.outcome().unwrap_or_default());
         Some(Figure::new(format!("demo-{n}"), caption, a))
     });
     d.figures(figures.collect());

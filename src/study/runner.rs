@@ -254,7 +254,7 @@ fn remove_if_present(path: &Path) -> Result<()> {
 /// Remove the temporaries of run files that a killed process left in `dir`, and return them.
 ///
 /// The rule: only names of the pattern `crate::io::write_atomic` gives a run file's temporary,
-/// `.seed<k>.<json|safetensors|csv>.<pid>.tmp`, and of those only one last modified at least
+/// `.seed<k>.<json|safetensors|csv>.<pid>[.<random>].tmp`, and of those only one last modified at least
 /// [`STALE_AFTER_DEAD`] ago whose `<pid>` is not a live process on this host, or one last
 /// modified at least [`STALE_AFTER`] ago whatever its PID (on a shared filesystem the writer may
 /// be another host's; one atomic write takes seconds, not minutes).
@@ -281,11 +281,13 @@ pub const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(3600
 /// Age after which a run file's temporary whose PID is not alive here is removed.
 pub const STALE_AFTER_DEAD: std::time::Duration = std::time::Duration::from_secs(60);
 
-/// The PID in a run file's temporary name `.seed<k>.<ext>.<pid>.tmp`, if it is one.
+/// The PID in a run file's temporary name, if it is one: `.seed<k>.<ext>.<pid>.<random>.tmp`
+/// as `crate::io::write_atomic` makes it, or `.seed<k>.<ext>.<pid>.tmp` as earlier builds did.
 fn temporary_pid(name: &str) -> Option<u32> {
     let rest = name.strip_prefix(".seed")?.strip_suffix(".tmp")?;
     let (seed, rest) = rest.split_once('.')?;
-    let (ext, pid) = rest.split_once('.')?;
+    let (ext, rest) = rest.split_once('.')?;
+    let pid = rest.split_once('.').map_or(rest, |(pid, _random)| pid);
     let known = ext == "json" || super::shard::ARTIFACTS.contains(&ext);
     (seed.parse::<u64>().is_ok() && known).then(|| pid.parse().ok()).flatten()
 }

@@ -122,6 +122,12 @@ pub fn merge(
 ) -> Result<Outcome> {
     let dir = root.join(family.as_str());
     let dirs: Vec<PathBuf> = shards.iter().map(|d| d.join(family.as_str())).collect();
+    // Like a study on this directory: what a killed writer left is removed, never merged past.
+    for spec in super::plan::all_configs(family) {
+        for path in super::runner::remove_stale_temporaries(&dir.join(&spec.name)) {
+            warn(&format!("note: removed {}, left by an interrupted write", path.display()));
+        }
+    }
     let n = shard::merge(&dirs, &dir, family, force)?;
     say(&format!("merged {n} runs from {} directories into {}", dirs.len(), dir.display()));
     let summary = summarise(&dir, family, warn)?;

@@ -1,6 +1,7 @@
 //! A recorded episode as an animated SVG (drawn by [`crate::render::svg`] from the trajectory
-//! the demo stage recorded), shown as it was written. The figure only checks that it holds one
-//! SVG document, so a file that is something else is reported rather than inlined.
+//! the demo stage recorded), read from a file and so inlined only after [`super::svg_clean`]
+//! has kept what a drawing needs: a file that is not one SVG document is reported rather than
+//! inlined, and a script, handler or link in one is removed (and said so in the caption).
 
 use super::Drawn;
 
@@ -11,10 +12,14 @@ pub struct Animation {
 }
 
 impl Animation {
-    /// The outcome line `render` puts in the SVG's `<title>`, if any.
-    pub fn outcome(&self) -> Option<&str> {
-        let (_, rest) = self.svg.split_once("<title>")?;
-        Some(rest.split_once("</title>")?.0)
+    /// The outcome line `render` puts in the SVG's `<title>` (as text, entities decoded), if any.
+    pub fn outcome(&self) -> Option<String> {
+        super::svg_clean::clean(&self.svg).ok()?.title
+    }
+
+    /// What cleaning removes from the file (`<script>`, `onload=`, …); empty for a clean file.
+    pub fn removed(&self) -> Vec<String> {
+        super::svg_clean::clean(&self.svg).map(|c| c.removed).unwrap_or_default()
     }
 }
 
@@ -23,12 +28,7 @@ impl crate::doc::Plot for Animation {
         "animation"
     }
     fn svg(&self) -> Drawn {
-        let text = self.svg.trim();
-        if text.starts_with("<svg") && text.ends_with("</svg>") {
-            Ok(text.to_string())
-        } else {
-            Err(format!("{} is not an SVG document", self.name))
-        }
+        super::svg_clean::clean(&self.svg).map(|c| c.svg).map_err(|e| format!("{} is {e}", self.name))
     }
 }
 
@@ -41,11 +41,11 @@ mod tests {
     fn only_svg_documents_are_shown() {
         let a = Animation {
             name: "lqr.svg".into(),
-            svg: "<svg><title>survives 500 steps</title></svg>\n".into(),
+            svg: "<svg xmlns=\"http://www.w3.org/2000/svg\"><title>survives 500 steps</title></svg>\n".into(),
         };
-        assert_eq!(a.outcome(), Some("survives 500 steps"));
-        assert!(a.svg().unwrap().ends_with("</svg>"));
+        assert_eq!(a.outcome().as_deref(), Some("survives 500 steps"));
+        assert!(a.svg().unwrap().ends_with("</svg>") && a.removed().is_empty());
         let b = Animation { name: "x.svg".into(), svg: "GIF89a".into() };
-        assert_eq!(b.svg().unwrap_err(), "x.svg is not an SVG document");
+        assert!(b.svg().unwrap_err().starts_with("x.svg is not an SVG document"));
     }
 }

@@ -1,7 +1,7 @@
 //! The figure kinds, each one file holding its data and its drawing: [`lines`] (series of
 //! points), [`dots`] (one dot per seed with median and IQR), [`survival`] (Kaplan–Meier
 //! curves), [`grid`] (a region of attraction, cell by cell), [`spread`] (per-seed values beside
-//! a reference) and [`animation`] (a recorded episode). Each implements [`crate::doc::Plot`], so
+//! a reference) and [`animation`] (a recorded episode, cleaned by [`svg_clean`]). Each implements [`crate::doc::Plot`], so
 //! a result puts one in its document and the HTML renderer draws it; adding a kind is adding a
 //! file here. None reads files or knows a run directory.
 //!
@@ -15,6 +15,7 @@ pub mod grid;
 pub mod lines;
 pub mod spread;
 pub mod survival;
+pub mod svg_clean;
 
 use crate::doc::palette::{self, Rgb};
 use plotters::coord::types::RangedCoordf64;
