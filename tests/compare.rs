@@ -197,7 +197,10 @@ fn cli_writes_both_files_and_names_missing_or_corrupt_checkpoints() {
     let out = polebench(&["compare", "--runs", r, "--seeds", "0,1", "--roa-points", "5"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("seed1.safetensors is a continuous-action policy") && err.lines().count() == 1, "{err}");
+    assert!(
+        err.contains("seed1.safetensors is a continuous-action policy") && err.lines().count() == 1,
+        "{err}"
+    );
     assert_eq!(std::fs::read(runs.join("compare.json")).unwrap(), before, "compare.json changed");
     std::fs::remove_dir_all(&runs).unwrap();
 }

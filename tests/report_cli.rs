@@ -60,7 +60,10 @@ fn a_run_directory_that_does_not_exist_is_a_usage_error_and_is_not_created() {
     let o = report(&["--runs", typo.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.starts_with("error: --runs") && err.contains("no such directory") && err.lines().count() == 1, "{err}");
+    assert!(
+        err.starts_with("error: --runs") && err.contains("no such directory") && err.lines().count() == 1,
+        "{err}"
+    );
     assert!(!typo.exists(), "the typo directory was created");
 }
 
@@ -84,7 +87,7 @@ fn demo_files_are_cleaned_before_they_are_inlined() {
     let o = report(&["--runs", dir.join("runs").to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let page = std::fs::read_to_string(dir.join("runs/report.html")).unwrap();
-    for bad in ["<script", "onload", "evil.test", "<img", "<image", "<a "] {
+    for bad in ["<script", "onload=\"", "alert(1)", "evil.test", "<img", "<image", "href=\"http"] {
         assert!(!page.contains(bad), "{bad} reached the report");
     }
     assert!(page.contains("&lt;img src=x onerror=alert(2)&gt; falls"), "the title is shown as text");

@@ -14,18 +14,73 @@ const SVG_NS: &str = "http://www.w3.org/2000/svg";
 /// Elements kept: shapes, groups, text and declarative animation. No `a`, `use`, `image`,
 /// `foreignObject`, `script`, `style`, `iframe`.
 const ELEMENTS: &[&str] = &[
-    "svg", "g", "rect", "line", "polyline", "polygon", "circle", "ellipse", "path", "text", "tspan",
-    "title", "desc", "animate", "animateTransform", "set",
+    "svg",
+    "g",
+    "rect",
+    "line",
+    "polyline",
+    "polygon",
+    "circle",
+    "ellipse",
+    "path",
+    "text",
+    "tspan",
+    "title",
+    "desc",
+    "animate",
+    "animateTransform",
+    "set",
 ];
 
 /// Attributes kept (none in a namespace, so no `xlink:href`; no `href`, `style` or `on…`).
 const ATTRIBUTES: &[&str] = &[
-    "class", "id", "viewBox", "width", "height", "role", "x", "y", "x1", "y1", "x2", "y2", "cx", "cy",
-    "r", "rx", "ry", "points", "d", "fill", "stroke", "stroke-width", "stroke-dasharray",
-    "stroke-linecap", "stroke-linejoin", "opacity", "fill-opacity", "stroke-opacity", "transform",
-    "text-anchor", "dominant-baseline", "font-family", "font-size", "font-weight", "overflow",
-    "preserveAspectRatio", "attributeName", "type", "calcMode", "dur", "repeatCount", "values",
-    "keyTimes", "begin", "from", "to", "by",
+    "class",
+    "id",
+    "viewBox",
+    "width",
+    "height",
+    "role",
+    "x",
+    "y",
+    "x1",
+    "y1",
+    "x2",
+    "y2",
+    "cx",
+    "cy",
+    "r",
+    "rx",
+    "ry",
+    "points",
+    "d",
+    "fill",
+    "stroke",
+    "stroke-width",
+    "stroke-dasharray",
+    "stroke-linecap",
+    "stroke-linejoin",
+    "opacity",
+    "fill-opacity",
+    "stroke-opacity",
+    "transform",
+    "text-anchor",
+    "dominant-baseline",
+    "font-family",
+    "font-size",
+    "font-weight",
+    "overflow",
+    "preserveAspectRatio",
+    "attributeName",
+    "type",
+    "calcMode",
+    "dur",
+    "repeatCount",
+    "values",
+    "keyTimes",
+    "begin",
+    "from",
+    "to",
+    "by",
 ];
 
 /// What an animation element may change (not `href`, so no link is made by animating one).
@@ -119,7 +174,7 @@ mod tests {
 
     #[test]
     fn a_clean_drawing_keeps_its_shapes_text_and_animation() {
-        let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10" width="10" height="10" role="img"><title>falls at step 12 &amp; more</title><g class="pole"><line x1="0" y1="0" x2="1" y2="1" stroke="#000"/><animateTransform attributeName="transform" type="rotate" calcMode="discrete" dur="1.00s" repeatCount="indefinite" values="0;1"/></g><text x="1" y="2">θ &lt; 12°</text></svg>"#;
+        let svg = r##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10" width="10" height="10" role="img"><title>falls at step 12 &amp; more</title><g class="pole"><line x1="0" y1="0" x2="1" y2="1" stroke="#000"/><animateTransform attributeName="transform" type="rotate" calcMode="discrete" dur="1.00s" repeatCount="indefinite" values="0;1"/></g><text x="1" y="2">θ &lt; 12°</text></svg>"##;
         let c = clean(svg).unwrap();
         assert!(c.removed.is_empty(), "{:?}", c.removed);
         assert_eq!(c.svg, svg);
@@ -130,11 +185,24 @@ mod tests {
     fn scripts_handlers_links_styles_and_foreign_content_are_removed() {
         let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" onload="alert(1)"><script>alert(2)</script><style>@import url(http://x.test/a.css);</style><a href="http://x.test"><rect/></a><image xlink:href="http://x.test/i.png"/><rect fill="url(http://x.test/p)" style="x" onclick="y"/><set attributeName="href" to="javascript:alert(3)"/><foreignObject><div xmlns="http://www.w3.org/1999/xhtml">hi</div></foreignObject><text>ok</text></svg>"#;
         let c = clean(svg).unwrap();
-        for bad in ["script", "alert", "onload", "onclick", "href", "http", "style", "@import", "foreignObject", "<a", "image"] {
+        for bad in [
+            "script",
+            "alert",
+            "onload",
+            "onclick",
+            "href",
+            "x.test",
+            "style",
+            "@import",
+            "foreignObject",
+            "<a",
+            "image",
+        ] {
             assert!(!c.svg.contains(bad), "{bad} survived: {}", c.svg);
         }
         assert!(c.svg.contains("<text>ok</text>"), "{}", c.svg);
-        for r in ["onload=", "<script>", "<style>", "<a>", "<image>", "style=", "onclick=", "<foreignObject>"] {
+        for r in ["onload=", "<script>", "<style>", "<a>", "<image>", "style=", "onclick=", "<foreignObject>"]
+        {
             assert!(c.removed.iter().any(|x| x == r), "{r} not listed in {:?}", c.removed);
         }
     }
