@@ -256,7 +256,10 @@ fn run_file_seed() -> (Vec<u8>, polebench::study::plan::ConfigSpec) {
         loadavg: Some([0.5, 0.25, 0.125]),
         spec: job.config.clone(),
         extra: out.extra,
-    };
+        artifacts: Default::default(),
+        checksum: None,
+    }
+    .sealed();
     (serde_json::to_vec_pretty(&record).unwrap(), job.config)
 }
 
@@ -281,11 +284,12 @@ fn replace_leaf(value: &mut serde_json::Value, n: &mut usize, v: &serde_json::Va
 fn run_file_loader() {
     let (seed, spec) = run_file_seed();
     let load = |bytes: &[u8]| {
-        if let Ok(r) = serde_json::from_slice::<RunRecord>(bytes) {
+        if let Ok(r) = RunRecord::parse(bytes) {
             let _ = r.check(Family::Discrete, &spec, 0);
         }
     };
     load(&seed);
+    assert!(RunRecord::parse(&seed).is_ok(), "the sealed seed record is read");
     fuzz("run file (mutated bytes)", cases(1500), edits(), |e| {
         load(&mutate(&seed, &e));
         Ok(())

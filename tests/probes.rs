@@ -4,7 +4,8 @@
 //! names (2 for usage, 1 otherwise), one line `error: …` that contains what is wrong, no panic,
 //! within the hang limit, and that directory byte-for-byte as it was.
 //!
-//! Commands covered here: train, study, study merge, rollout, render, bench, verify.
+//! Commands covered here: train, study, study merge, rollout, render, bench, verify, report,
+//! lqr, compare, reproduce, act.
 
 use polebench::study::plan::{plan, Mode};
 use polebench::study::{runner, Family, SyntheticTrainer};
@@ -30,6 +31,11 @@ fn probe(args: &str, code: i32, needle: &'static str, setup: fn(&Path)) -> Probe
 }
 
 fn none(_: &Path) {}
+
+/// A file committed under tests/fixtures.
+fn fixture(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(rel)
+}
 
 fn write(d: &Path, name: &str, bytes: &[u8]) {
     let p = d.join(name);
@@ -141,7 +147,15 @@ fn probes() -> Vec<Probe> {
         probe("study merge {d}/a {d}/b --out {d}/m", 2, "different contents", |d| {
             synthetic_study(&d.join("a"), 150_000, 1);
             synthetic_study(&d.join("b"), 150_000, 1);
+            // A different run, checksummed as the program would have written it.
             let p = d.join("b/discrete/baseline/seed0.json");
+            let mut r = polebench::study::RunRecord::parse(&std::fs::read(&p).unwrap()).unwrap();
+            r.wall_s = 2.0;
+            std::fs::write(p, serde_json::to_vec_pretty(&r.sealed()).unwrap()).unwrap();
+        }),
+        probe("study merge {d}/a --out {d}/m", 1, "checksum", |d| {
+            synthetic_study(&d.join("a"), 150_000, 1);
+            let p = d.join("a/discrete/baseline/seed0.json");
             let text = std::fs::read_to_string(&p).unwrap().replace("\"wall_s\": 0.0", "\"wall_s\": 2.0");
             std::fs::write(p, text).unwrap();
         }),
@@ -199,9 +213,48 @@ fn probes() -> Vec<Probe> {
         probe("bench ppo --runs 0", 2, "--runs", none),
         probe("bench ppo --runs 1000000", 2, "--runs", none),
         probe("bench bogus", 2, "bogus", none),
+        probe("bench ppo --max-load -1", 2, "--max-load", none),
         // ---- verify
         probe("verify bogus", 2, "bogus", none),
         probe("verify env --nonsense", 2, "--nonsense", none),
+        // ---- report
+        probe("report --runs {d}/typo", 2, "no such directory", none),
+        probe("report --runs {d}/afile", 2, "not a directory", |d| write(d, "afile", b"x")),
+        probe("report --runs {d} --readme-figures {d}/docs", 1, "compare.json", none),
+        probe("report --runs {d} --readme-figures {d}/docs --readme {d}/R.md", 2, "README", |d| {
+            write(d, "compare.json", &std::fs::read(fixture("legacy/compare.json")).unwrap());
+            write(d, "R.md", b"# no answer block\n");
+        }),
+        probe("report --readme {d}/R.md", 2, "--readme-figures", none),
+        // ---- lqr
+        probe("lqr --q 1,1,1 --runs {d}", 2, "--q", none),
+        probe("lqr --q 1,1,1,-1 --runs {d}", 2, "--q", none),
+        probe("lqr --q 1,1,1,nan --runs {d}", 2, "--q", none),
+        probe("lqr --r 0 --runs {d}", 2, "--r", none),
+        probe("lqr --r x --runs {d}", 2, "--r", none),
+        probe("lqr --fine-spacing 1 --runs {d}", 2, "--fine-spacing", none),
+        probe("lqr --q 1e300,1,1,1 --runs {d}/afile", 2, "not writable", |d| write(d, "afile", b"x")),
+        // ---- compare
+        probe("compare --runs {d} --seeds 0-9999", 2, "--seeds", none),
+        probe("compare --runs {d} --seeds 5-2", 2, "--seeds", none),
+        probe("compare --runs {d} --seeds ,", 2, "names no seed", none),
+        probe("compare --runs {d} --roa-points 2", 2, "--roa-points", none),
+        probe("compare --runs {d} --seeds 0", 1, "1 of 1 checkpoints missing", none),
+        probe("compare --runs {d} --seeds 0", 2, "continuous-action", |d| {
+            let c = polebench::ppo::Config::continuous();
+            let bytes = polebench::ppo::checkpoint_bytes(&polebench::ppo::Policy::init(&c, 0)).unwrap();
+            write(d, "study/discrete/baseline/seed0.safetensors", &bytes);
+        }),
+        probe("compare --runs {d} --seeds 0", 1, "seed0.safetensors", |d| {
+            write(d, "study/discrete/baseline/seed0.safetensors", b"not a checkpoint")
+        }),
+        // ---- reproduce
+        probe("reproduce --jobs 0 --runs {d}/r", 2, "--jobs", none),
+        probe("reproduce --runs {d}/afile", 2, "not a directory", |d| write(d, "afile", b"x")),
+        probe("reproduce --max-load nan --runs {d}/r", 2, "--max-load", none),
+        // ---- a missing required argument is named
+        probe("rollout --actions 0", 2, "--state", none),
+        probe("act", 2, "--policy", none),
     ]
 }
 
@@ -288,7 +341,7 @@ fn run(p: &Probe) -> Result<(), String> {
 #[test]
 fn bad_inputs_get_one_line_the_right_exit_code_and_change_nothing() {
     let probes = probes();
-    assert!(probes.len() >= 40, "{} probes", probes.len());
+    assert!(probes.len() >= 80, "{} probes", probes.len());
     let next = std::sync::atomic::AtomicUsize::new(0);
     let failures = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|s| {

@@ -61,3 +61,80 @@ fn bad_flags_are_usage_errors() {
     }
     std::fs::remove_file(&f).unwrap();
 }
+
+/// The children of `pid` whose command line contains `word`.
+fn children_running(pid: u32, word: &str) -> Vec<u32> {
+    let Ok(entries) = std::fs::read_dir("/proc") else { return Vec::new() };
+    entries
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|p| {
+            let stat = std::fs::read_to_string(format!("/proc/{p}/stat")).unwrap_or_default();
+            let ppid =
+                stat.rsplit_once(')').and_then(|(_, r)| r.split_whitespace().nth(1)?.parse::<u32>().ok());
+            let cmd = std::fs::read(format!("/proc/{p}/cmdline")).unwrap_or_default();
+            ppid == Some(pid) && String::from_utf8_lossy(&cmd).contains(word)
+        })
+        .collect()
+}
+
+fn listing(d: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![d.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push((p.display().to_string(), std::fs::read(&p).unwrap_or_default()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Issue 15: SIGTERM to `reproduce` left its running stage going; it finished later and wrote
+/// into the run directory after `reproduce` had exited. Now the stage is stopped with the same
+/// signal and waited for, nothing half written is left, and nothing changes afterwards.
+#[test]
+fn sigterm_stops_the_running_stage_and_leaves_nothing_behind() {
+    let dir = std::env::temp_dir().join(format!("polebench-reproduce-sig-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let runs = dir.join("quick");
+    // The real trainer: its study stage runs for minutes, long enough to be caught mid-way.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["reproduce", "--quick", "--jobs", "1", "--ignore-load", "--runs"])
+        .arg(&runs)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    let stage = loop {
+        if let Some(&p) = children_running(child.id(), "study").first() {
+            break p;
+        }
+        assert!(child.try_wait().unwrap().is_none(), "reproduce ended before its study stage");
+        assert!(t0.elapsed().as_secs() < 600, "no study stage started");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    // SAFETY: kill(2) on our own child's PID.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("interrupted by SIGTERM during stage discrete study"), "{stdout}");
+    assert!(
+        !std::path::Path::new(&format!("/proc/{stage}")).exists(),
+        "the study stage (pid {stage}) still runs"
+    );
+    let after = listing(&runs);
+    let temporaries: Vec<&String> = after.iter().map(|(p, _)| p).filter(|p| p.ends_with(".tmp")).collect();
+    assert!(temporaries.is_empty(), "left behind: {temporaries:?}");
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    assert!(listing(&runs) == after, "the run directory changed after reproduce exited");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -212,7 +212,18 @@ fn output_problems_are_clear_errors() {
     run(&t, &b, &jobs, 1).unwrap();
     let p = b.join("baseline/seed0.json");
     let text = std::fs::read_to_string(&p).unwrap().replace("\"wall_s\": 0.0", "\"wall_s\": 1.0");
-    std::fs::write(&p, text).unwrap();
+    std::fs::write(&p, &text).unwrap();
+    // edited by hand: the checksum says so
+    let e = shard::merge(&[a.clone(), b.clone()], &base.join("m"), Family::Discrete, false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("seed0.json") && e.contains("checksum"), "{e}");
+    // a different run written as the program writes it: the two shards disagree
+    let r = polebench::study::RunRecord::parse(&std::fs::read(&p).unwrap()).unwrap_err();
+    assert!(r.contains("checksum"));
+    let mut record: polebench::study::RunRecord = serde_json::from_str(&text).unwrap();
+    record.wall_s = 1.0;
+    std::fs::write(&p, serde_json::to_vec_pretty(&record.sealed()).unwrap()).unwrap();
     let e = shard::merge(&[a.clone(), b.clone()], &base.join("m"), Family::Discrete, false)
         .unwrap_err()
         .to_string();
@@ -539,4 +550,91 @@ mod known_answers {
         assert_eq!(fpr.alpha, summary::ALPHA, "simulated at the wrong α");
         assert!((fpr.rate - summary::ALPHA).abs() <= 4.0 * se, "{fpr:?}");
     }
+}
+
+/// Issue 15 and 18: run files carried no integrity check, so a digit changed in one that kept a
+/// valid value went silently into `summary.json`, and resume never looked at the checkpoint.
+/// Format 2 run files carry their own checksum and their checkpoint's and metrics'; resume
+/// names the damaged file and recomputes the run, the summary refuses it, and a format 1 file
+/// (no checksum) is still read.
+#[test]
+fn damaged_run_files_and_checkpoints_are_found_on_resume_and_named() {
+    let jobs = seeds_jobs(4);
+    let dir = tmp("checksums");
+    let t = Named("ppo", 150_000);
+    assert_eq!(run(&t, &dir, &jobs, 1).unwrap(), 4);
+    let before = walk_bytes(&dir);
+    let p = |s: u64, ext: &str| dir.join(format!("baseline/seed{s}.{ext}"));
+    // A changed digit that keeps the file valid JSON and the record consistent.
+    let text = std::fs::read_to_string(p(1, "json")).unwrap();
+    let at = text.find("\"env_steps\": ").unwrap() + "\"env_steps\": ".len();
+    let digit = text.as_bytes()[at];
+    assert!(digit.is_ascii_digit());
+    let flipped = if digit == b'9' { '8' } else { (digit + 1) as char };
+    let changed = format!("{}{flipped}{}", &text[..at], &text[at + 1..]);
+    std::fs::write(p(1, "json"), changed).unwrap();
+    let e = summary::summarise(&dir, Family::Discrete).unwrap_err().to_string();
+    assert!(e.contains("seed1.json") && e.contains("checksum"), "{e}");
+    // A damaged checkpoint beside an intact run file.
+    let mut ckpt = std::fs::read(p(2, "safetensors")).unwrap();
+    ckpt[3] ^= 1;
+    std::fs::write(p(2, "safetensors"), ckpt).unwrap();
+    let prepared = runner::prepare(&dir, Family::Discrete, &jobs, &t, false).unwrap();
+    let broken: Vec<(String, String)> = prepared
+        .corrupt
+        .iter()
+        .map(|(path, why)| (path.file_name().unwrap().to_string_lossy().to_string(), why.clone()))
+        .collect();
+    assert_eq!(broken.len(), 2, "{broken:?}");
+    assert!(broken[0].0 == "seed1.json" && broken[0].1.contains("checksum"), "{broken:?}");
+    assert!(
+        broken[1].0 == "seed2.json" && broken[1].1.contains("seed2.safetensors does not match"),
+        "{broken:?}"
+    );
+    assert_eq!(run(&t, &dir, &jobs, 1).unwrap(), 2);
+    assert_eq!(walk_bytes(&dir), before, "recomputed to the same bytes");
+    // A format 1 run file (before checksums) is still read as done.
+    let mut old: serde_json::Value = serde_json::from_slice(&std::fs::read(p(3, "json")).unwrap()).unwrap();
+    let m = old.as_object_mut().unwrap();
+    m.insert("format".into(), 1.into());
+    m.remove("checksum");
+    m.remove("artifacts");
+    std::fs::write(p(3, "json"), serde_json::to_vec_pretty(&old).unwrap()).unwrap();
+    let prepared = runner::prepare(&dir, Family::Discrete, &jobs, &t, false).unwrap();
+    assert!(prepared.corrupt.is_empty() && prepared.done == 4, "{:?}", prepared.corrupt);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 15: a non-finite number in a run file was written as `null` and could not be read back.
+#[test]
+fn a_run_file_with_non_finite_numbers_reads_back() {
+    let jobs = seeds_jobs(1);
+    let t = SyntheticTrainer { budget: 150_000 };
+    let out = t.run(Family::Discrete, &jobs[0].config, 0).unwrap();
+    let record = polebench::study::RunRecord {
+        format: polebench::study::trainer::RUN_FORMAT,
+        trainer: t.name().into(),
+        family: Family::Discrete,
+        config: jobs[0].config.name.clone(),
+        seed: 0,
+        budget: t.budget(),
+        steps_to_threshold: out.steps_to_threshold,
+        solved: out.solved,
+        greedy_eval_mean: f64::NAN,
+        env_steps: out.env_steps,
+        wall_s: f64::INFINITY,
+        loadavg: Some([f64::NAN, 0.0, 1.0]),
+        spec: jobs[0].config.clone(),
+        extra: out.extra,
+        artifacts: Default::default(),
+        checksum: None,
+    }
+    .sealed();
+    let bytes = serde_json::to_vec_pretty(&record).unwrap();
+    assert!(String::from_utf8_lossy(&bytes).contains("\"greedy_eval_mean\": \"NaN\""));
+    let back = polebench::study::RunRecord::parse(&bytes).unwrap();
+    assert!(
+        back.greedy_eval_mean.is_nan() && back.wall_s == f64::INFINITY && back.loadavg.unwrap()[0].is_nan()
+    );
+    back.check(Family::Discrete, &jobs[0].config, 0).unwrap();
 }

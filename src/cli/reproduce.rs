@@ -9,6 +9,10 @@
 //! A stage whose command this build does not have is skipped with a note, so the list can name
 //! stages that other branches add. One progress line on a terminal; plain lines otherwise.
 //!
+//! SIGINT or SIGTERM stops the run: the signal is sent on to the running stage, `reproduce`
+//! waits for it to exit, removes what it left half written (its temporaries, the verify
+//! capture) and exits 1 naming the stage; nothing writes into the run directory after that.
+//!
 //! `--quick` writes to its own directory (default `runs/quick`) so its small study never mixes
 //! with the full one: the seed study only (baseline, 16 seeds) at a 70 000-step budget.
 
@@ -18,7 +22,46 @@ use polebench::study::plan::{self, Family, Mode};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+/// The signal that asked `reproduce` to stop (0 while none has).
+type Stop = Arc<AtomicUsize>;
+
+/// Catch SIGINT and SIGTERM into `Stop` instead of dying at once, so the running stage can be
+/// stopped too (a SIGTERM sent to `reproduce` alone would leave it running, orphaned).
+fn catch_signals() -> Result<Stop, CliError> {
+    let stop = Stop::default();
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
+            .map_err(|e| CliError::Failed(format!("cannot catch signal {sig}: {e}")))?;
+    }
+    Ok(stop)
+}
+
+fn signal_name(sig: usize) -> &'static str {
+    match sig as i32 {
+        signal_hook::consts::SIGINT => "SIGINT",
+        signal_hook::consts::SIGTERM => "SIGTERM",
+        _ => "a signal",
+    }
+}
+
+/// Send `sig` to the stage, wait for it, and remove what it left half written under `runs`.
+fn stop_stage(child: &mut std::process::Child, sig: usize, runs: &RunDir, capture: Option<&Path>) -> String {
+    // SAFETY: kill(2) on the PID of a child this process has not yet waited for, so the PID
+    // cannot have been reused by another process.
+    unsafe {
+        libc::kill(child.id() as libc::pid_t, sig as libc::c_int);
+    }
+    let _ = child.wait();
+    if let Some(t) = capture {
+        let _ = std::fs::remove_file(t);
+    }
+    let removed = polebench::io::remove_temporaries_of(runs.root(), child.id());
+    format!("stopped it (pid {}) and removed {} temporary file(s)", child.id(), removed.len())
+}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -168,16 +211,24 @@ fn tail(path: &Path, n: usize) -> String {
     lines[lines.len().saturating_sub(n)..].join(" | ")
 }
 
+/// What every stage shares: the run directory, the progress line, the stop signal.
+#[derive(Clone, Copy)]
+struct Pipeline<'a> {
+    runs: &'a RunDir,
+    bar: &'a indicatif::ProgressBar,
+    stop: &'a Stop,
+}
+
 /// Run one command stage; returns its last output line (the stage's own summary).
 fn run_command(
     args: &[String],
     capture: Option<&Path>,
     study: Option<(Family, Mode)>,
-    runs: &RunDir,
     log: &Path,
-    bar: &indicatif::ProgressBar,
     name: &str,
+    pipeline: &Pipeline,
 ) -> Result<String, CliError> {
+    let Pipeline { runs, bar, stop } = *pipeline;
     let exe =
         std::env::current_exe().map_err(|e| CliError::Failed(format!("cannot find this program: {e}")))?;
     let logf = std::fs::File::create(log).map_err(|e| CliError::Failed(format!("{}: {e}", log.display())))?;
@@ -200,6 +251,15 @@ fn run_command(
     let status = loop {
         if let Some(st) = child.try_wait().map_err(|e| CliError::Failed(e.to_string()))? {
             break st;
+        }
+        let sig = stop.load(Ordering::SeqCst);
+        if sig != 0 {
+            let what = stop_stage(&mut child, sig, runs, tmp.as_deref());
+            return Err(CliError::Failed(format!(
+                "interrupted by {} during stage {name} (`polebench {}`): {what}",
+                signal_name(sig),
+                args.join(" ")
+            )));
         }
         if let Some((dir, n)) = &planned {
             bar.set_message(format!("{name}: {}/{n} runs", runs_done(dir).min(*n)));
@@ -236,12 +296,13 @@ pub fn run(a: Args) -> CliResult {
     if root.exists() && !root.is_dir() {
         return Err(CliError::Usage(format!("--runs {}: not a directory", root.display())));
     }
+    // Every flag checked before the run directory is created.
+    let limit = polebench::guard::Limit::new(a.load.max_load)?;
     let runs = RunDir::new(&root);
     let logs = runs.logs();
     std::fs::create_dir_all(&logs).map_err(|e| {
         CliError::Usage(format!("--runs {}: cannot create {}: {e}", root.display(), logs.display()))
     })?;
-    let limit = polebench::guard::Limit::new(a.load.max_load)?;
     polebench::guard::wait_then_guard(limit, a.load.ignore_load, LOAD_WAIT, |l| {
         eprintln!(
             "reproduce: 1-minute load average {l:.2} is above {:.2}; waiting up to {} s for it to fall \
@@ -250,6 +311,7 @@ pub fn run(a: Args) -> CliResult {
             LOAD_WAIT.as_secs()
         )
     })?;
+    let stop = catch_signals()?;
     let list = stages(&a, &runs);
     let terminal = std::io::stderr().is_terminal();
     let bar = if terminal {
@@ -290,7 +352,8 @@ pub fn run(a: Args) -> CliResult {
         let log = runs.log(st.name);
         let result = match &st.work {
             Work::Command { args, capture, study } => {
-                run_command(args, capture.as_deref(), *study, &runs, &log, &bar, st.name)
+                let pipeline = Pipeline { runs: &runs, bar: &bar, stop: &stop };
+                run_command(args, capture.as_deref(), *study, &log, st.name, &pipeline)
             }
             Work::Demo => demo(&runs),
             Work::Report => {
@@ -313,6 +376,16 @@ pub fn run(a: Args) -> CliResult {
             }
         }
         bar.inc(1);
+        // A signal during a stage run in this process (demo, report) stops before the next.
+        let sig = stop.load(Ordering::SeqCst);
+        if sig != 0 {
+            bar.finish_and_clear();
+            return Err(CliError::Failed(format!(
+                "interrupted by {} after stage {}; the run directory holds what the finished stages wrote",
+                signal_name(sig),
+                st.name
+            )));
+        }
     }
     bar.finish_and_clear();
     let report = runs.report();

@@ -43,6 +43,53 @@ pub fn temporary_prefix(name: &str) -> String {
     format!(".{name}.{}.", std::process::id())
 }
 
+/// The PID in the name of a temporary [`write_atomic`] made (`.NAME.PID.RANDOM.tmp`), or an
+/// earlier build made (`.NAME.PID.tmp`), if `name` is one.
+pub fn temporary_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?.strip_suffix(".tmp")?;
+    let (head, last) = rest.rsplit_once('.')?;
+    let current = head.rsplit_once('.').and_then(|(_, pid)| pid.parse().ok());
+    current.or_else(|| last.parse().ok())
+}
+
+/// Remove, anywhere under `dir`, the temporaries a process `pid` (now dead) left; returns them.
+pub fn remove_temporaries_of(dir: &Path, pid: u32) -> Vec<std::path::PathBuf> {
+    let mut removed = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries.flatten() {
+            let path = e.path();
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                stack.push(path);
+            } else if temporary_pid(&e.file_name().to_string_lossy()) == Some(pid)
+                && std::fs::remove_file(&path).is_ok()
+            {
+                removed.push(path);
+            }
+        }
+    }
+    removed
+}
+
+/// FNV-1a 64 of `bytes`, continuing from `h` (start with [`FNV_OFFSET`]): the checksum the
+/// checkpoints and the run files carry. It detects damage, not tampering.
+pub fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// FNV-1a 64's starting value.
+pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// `bytes`' FNV-1a 64 as 16 hex digits.
+pub fn fnv1a_hex(bytes: &[u8]) -> String {
+    format!("{:016x}", fnv1a(FNV_OFFSET, bytes))
+}
+
 /// Serialise `value` as pretty JSON and write it atomically.
 pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
     let mut text = serde_json::to_string_pretty(value)
@@ -78,6 +125,18 @@ mod tests {
         std::fs::write(&path, "{not json").unwrap();
         assert!(matches!(read_json::<Vec<i32>>(&path), Err(Error::Corrupt { .. })));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn temporary_names_give_their_pid() {
+        assert_eq!(
+            temporary_pid(&format!("{}Ab3xYz.tmp", temporary_prefix("seed1.json"))),
+            Some(std::process::id())
+        );
+        assert_eq!(temporary_pid(".report.html.77.tmp"), Some(77));
+        assert_eq!(temporary_pid(".seed1.json.77.Q9wErt.tmp"), Some(77));
+        assert_eq!(temporary_pid("seed1.json"), None);
+        assert_eq!(temporary_pid(".x.tmp"), None);
     }
 
     /// Issue 15: the temporary was `.NAME.PID.tmp`, opened following symlinks, so a link

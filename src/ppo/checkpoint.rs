@@ -10,6 +10,7 @@ use super::config::Config;
 use super::head;
 use super::metrics::to_csv;
 use super::train::{Policy, RunResult};
+use crate::io::fnv1a;
 use crate::nn::Mlp;
 use crate::{Error, Result};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
@@ -34,14 +35,6 @@ struct Meta {
     action_spec: String,
     /// FNV-1a 64 of this JSON with `checksum` empty, then of each tensor's bytes in name order.
     checksum: String,
-}
-
-fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
 }
 
 fn le_bytes(v: &[f32]) -> Vec<u8> {

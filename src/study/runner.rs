@@ -27,13 +27,19 @@ pub fn existing(dir: &Path, family: Family, job: &Job) -> Existing {
     if !path.exists() {
         return Existing::Missing;
     }
-    match crate::io::read_json::<RunRecord>(&path) {
-        Ok(r) => match r.check(family, &job.config, job.seed) {
-            Ok(()) => Existing::Valid(Box::new(r)),
-            Err(why) => Existing::Corrupt(why),
-        },
-        Err(Error::Corrupt { detail, .. }) => Existing::Corrupt(detail),
-        Err(e) => Existing::Corrupt(e.to_string()),
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) => return Existing::Corrupt(format!("cannot be read ({e})")),
+    };
+    // The record's own checksum, then what it says about its checkpoint and metrics.
+    let checked = RunRecord::parse(&bytes).and_then(|r| {
+        r.check(family, &job.config, job.seed)?;
+        r.check_artifacts(&path)?;
+        Ok(r)
+    });
+    match checked {
+        Ok(r) => Existing::Valid(Box::new(r)),
+        Err(why) => Existing::Corrupt(why),
     }
 }
 
@@ -206,7 +212,10 @@ pub fn execute(
                 loadavg,
                 spec: job.config.clone(),
                 extra: out.extra,
-            };
+                artifacts: artifacts.iter().map(|(e, b)| (e.clone(), crate::io::fnv1a_hex(b))).collect(),
+                checksum: None,
+            }
+            .sealed();
             if let Err(why) = record.check(family, &job.config, job.seed) {
                 return Err(Error::Numerical(format!(
                     "trainer returned an inconsistent run for {}: {why}",
@@ -284,10 +293,9 @@ pub const STALE_AFTER_DEAD: std::time::Duration = std::time::Duration::from_secs
 /// The PID in a run file's temporary name, if it is one: `.seed<k>.<ext>.<pid>.<random>.tmp`
 /// as `crate::io::write_atomic` makes it, or `.seed<k>.<ext>.<pid>.tmp` as earlier builds did.
 fn temporary_pid(name: &str) -> Option<u32> {
-    let rest = name.strip_prefix(".seed")?.strip_suffix(".tmp")?;
+    let rest = name.strip_prefix(".seed")?;
     let (seed, rest) = rest.split_once('.')?;
-    let (ext, rest) = rest.split_once('.')?;
-    let pid = rest.split_once('.').map_or(rest, |(pid, _random)| pid);
+    let ext = rest.split_once('.')?.0;
     let known = ext == "json" || super::shard::ARTIFACTS.contains(&ext);
-    (seed.parse::<u64>().is_ok() && known).then(|| pid.parse().ok()).flatten()
+    (seed.parse::<u64>().is_ok() && known).then(|| crate::io::temporary_pid(name)).flatten()
 }

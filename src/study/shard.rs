@@ -163,12 +163,12 @@ fn collect(shards: &[PathBuf], family: Family) -> Result<Collected> {
             return Err(Error::invalid("merge input", format!("{} is not a directory", dir.display())));
         }
         for (key, (path, bytes)) in run_files(dir, family)? {
-            let record: RunRecord = serde_json::from_slice(&bytes).map_err(|e| Error::Corrupt {
-                path: path.clone(),
-                detail: format!("not a valid run file: {e}"),
-            })?;
-            record
-                .check(family, &specs[&key.0], key.1)
+            let record = RunRecord::parse(&bytes)
+                .and_then(|r| {
+                    r.check(family, &specs[&key.0], key.1)?;
+                    r.check_artifacts(&path)?;
+                    Ok(r)
+                })
                 .map_err(|why| Error::Corrupt { path: path.clone(), detail: why })?;
             let unit = read_unit(&path, bytes)?;
             if let Some((first, _, prev)) = all.get(&key) {

@@ -39,8 +39,12 @@ pub trait Trainer: Sync {
     fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome>;
 }
 
-/// Version of the run-file layout.
-pub const RUN_FORMAT: u32 = 1;
+/// Version of the run-file layout. Format 2 adds `artifacts` and `checksum` and writes a
+/// non-finite number as a string; format 1 files (no checksum) are still read.
+pub const RUN_FORMAT: u32 = 2;
+
+/// The run-file format before checksums.
+pub const RUN_FORMAT_UNCHECKED: u32 = 1;
 
 /// The per-run file `runs/study/<family>/<config>/seed<k>.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,22 +57,81 @@ pub struct RunRecord {
     pub budget: u64,
     pub steps_to_threshold: Option<u64>,
     pub solved: bool,
+    #[serde(with = "crate::io::float")]
     pub greedy_eval_mean: f64,
     pub env_steps: u64,
+    #[serde(with = "crate::io::float")]
     pub wall_s: f64,
     /// /proc/loadavg (1, 5, 15 min) when this run started.
+    #[serde(with = "crate::io::float")]
     pub loadavg: Option<[f64; 3]>,
     /// The full configuration the run was trained with.
     pub spec: ConfigSpec,
     pub extra: serde_json::Value,
+    /// FNV-1a 64 (hex) of each file beside the run file, by extension (`safetensors`, `csv`),
+    /// so a damaged or swapped checkpoint is found on resume (format 2).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub artifacts: std::collections::BTreeMap<String, String>,
+    /// FNV-1a 64 (hex) of this record as compact JSON without `checksum` (format 2): a digit
+    /// changed in the file is found before it reaches a summary.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checksum: Option<String>,
 }
 
 impl RunRecord {
+    /// This record's checksum, computed (whatever `checksum` holds now).
+    pub fn computed_checksum(&self) -> String {
+        let bare = RunRecord { checksum: None, ..self.clone() };
+        crate::io::fnv1a_hex(&serde_json::to_vec(&bare).expect("a run record serialises"))
+    }
+
+    /// The record with its checksum set (what the runner writes).
+    pub fn sealed(mut self) -> Self {
+        self.checksum = Some(self.computed_checksum());
+        self
+    }
+
+    /// Parse a run file's bytes and, for format 2, verify its checksum; `Err` says what is wrong.
+    pub fn parse(bytes: &[u8]) -> std::result::Result<RunRecord, String> {
+        let r: RunRecord =
+            serde_json::from_slice(bytes).map_err(|e| format!("not a valid run file ({e})"))?;
+        if r.format == RUN_FORMAT {
+            match &r.checksum {
+                None => return Err("has no checksum (format 2 run files carry one)".into()),
+                Some(c) if *c != r.computed_checksum() => {
+                    return Err(format!(
+                        "does not match its checksum {c}: the file was changed after it was written"
+                    ))
+                }
+                Some(_) => {}
+            }
+        }
+        Ok(r)
+    }
+
+    /// Whether the files beside the run file `json_path` are the ones its checksums name.
+    pub fn check_artifacts(&self, json_path: &std::path::Path) -> std::result::Result<(), String> {
+        for (ext, want) in &self.artifacts {
+            let path = json_path.with_extension(ext);
+            let name = path.file_name().unwrap_or_default().to_string_lossy().into_owned();
+            let bytes = std::fs::read(&path).map_err(|e| format!("its {name} cannot be read ({e})"))?;
+            if crate::io::fnv1a_hex(&bytes) != *want {
+                return Err(format!(
+                    "its {name} does not match the checksum the run file holds (damaged or replaced)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Whether this record is internally consistent and is the run `(family, spec, seed)`;
     /// `Err` says what is wrong.
     pub fn check(&self, family: Family, spec: &ConfigSpec, seed: u64) -> std::result::Result<(), String> {
-        if self.format != RUN_FORMAT {
-            return Err(format!("run-file format {} (expected {RUN_FORMAT})", self.format));
+        if self.format != RUN_FORMAT && self.format != RUN_FORMAT_UNCHECKED {
+            return Err(format!(
+                "run-file format {} (this build reads {RUN_FORMAT_UNCHECKED} and {RUN_FORMAT})",
+                self.format
+            ));
         }
         if self.family != family || self.config != spec.name || self.seed != seed {
             return Err(format!(

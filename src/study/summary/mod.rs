@@ -157,10 +157,8 @@ pub fn load_runs(dir: &Path, family: Family) -> Result<Runs> {
     let mut out = BTreeMap::new();
     for (key, (path, bytes)) in super::shard::run_files(dir, family)? {
         let fix = "; rerun `polebench study` to recompute it";
-        let r: RunRecord = serde_json::from_slice(&bytes).map_err(|e| Error::Corrupt {
-            path: path.clone(),
-            detail: format!("not a valid run file ({e}){fix}"),
-        })?;
+        let r = RunRecord::parse(&bytes)
+            .map_err(|why| Error::Corrupt { path: path.clone(), detail: format!("{why}{fix}") })?;
         r.check(family, &specs[&key.0], key.1)
             .map_err(|why| Error::Corrupt { path: path.clone(), detail: format!("{why}{fix}") })?;
         out.insert(key, r);
