@@ -18,7 +18,13 @@ const FD_STEP: f64 = 1e-6;
 
 /// Run all eight checks for `Q = I₄`, `R = 1`.
 pub fn run_all() -> Vec<Check> {
-    let p = Params::default();
+    run_all_on(&Params::default())
+}
+
+/// The eight checks on the plant `p` (another plant than CartPole-v1's is how a test sees a
+/// check fail for real: L7 measures whether the bang-bang law still balances it).
+pub fn run_all_on(p: &Params) -> Vec<Check> {
+    let p = *p;
     let w = Weights::identity();
     vec![
         check_l1(&p),

@@ -13,6 +13,10 @@ pub struct Args {
     /// Print the checks as JSON.
     #[arg(long)]
     json: bool,
+    /// Run the LQR checks on a plant whose push is this many newtons instead of 10 (for the
+    /// tests: a plant the bang-bang law cannot hold makes L7 fail, and the command with it).
+    #[arg(long, hide = true)]
+    perturb_force_mag: Option<f64>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -31,7 +35,14 @@ pub fn run(args: Args) -> CliResult {
         groups.insert("env".to_string(), checks::env::run_all());
     }
     if matches!(args.group, Group::Lqr | Group::All) {
-        groups.insert("lqr".to_string(), checks::lqr::run_all());
+        let checks = match args.perturb_force_mag {
+            Some(f) if f.is_finite() && f > 0.0 => {
+                checks::lqr::run_all_on(&polebench::plant::Params { force_mag: f, ..Default::default() })
+            }
+            Some(f) => return Err(CliError::Usage(format!("--perturb-force-mag is {f} (need a force > 0)"))),
+            None => checks::lqr::run_all(),
+        };
+        groups.insert("lqr".to_string(), checks);
     }
     if matches!(args.group, Group::Mujoco | Group::All) {
         groups.insert("mujoco".to_string(), checks::mujoco::run_all(1.0));

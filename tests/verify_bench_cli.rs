@@ -1,0 +1,51 @@
+//! `verify` and `bench` from the command line (issue 18: neither had a CLI test). `verify`
+//! exits 1 and names the check when one fails — seen for real by running the LQR checks on a
+//! plant whose push is too weak for the bang-bang law to hold — and 0 when all pass; `bench
+//! ppo` trains whole runs, so it refuses on a busy machine like every command that trains.
+
+use std::process::Command;
+
+fn polebench(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_polebench")).args(args).output().unwrap()
+}
+
+#[test]
+fn verify_exits_one_naming_the_check_that_failed() {
+    let o = polebench(&["verify", "lqr", "--perturb-force-mag", "0.5"]);
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(1), "{out}\n{err}");
+    assert!(
+        err.starts_with("error: checks failed: ") && err.contains("L7") && err.lines().count() == 1,
+        "{err}"
+    );
+    assert!(out.contains("L7"), "{out}");
+    let o = polebench(&["verify", "lqr", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v.to_string().contains("L7"));
+    let o = polebench(&["verify", "lqr", "--perturb-force-mag", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bench_ppo_refuses_on_a_busy_machine_and_bench_env_says_what_it_measured() {
+    let loadavg = std::env::temp_dir().join(format!("polebench-bench-loadavg-{}", std::process::id()));
+    std::fs::write(&loadavg, "99.00 50.00 20.00 3/512 999\n").unwrap();
+    let t0 = std::time::Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["bench", "ppo", "--seconds", "0.1"])
+        .env("POLEBENCH_LOADAVG_FILE", &loadavg)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("load average 99.00 is above the limit") && err.lines().count() == 1, "{err}");
+    assert!(t0.elapsed().as_secs() < 30, "it trained before refusing");
+    std::fs::remove_file(&loadavg).unwrap();
+    // bench env does not train (no guard) and claims nothing about this machine it did not measure.
+    let o = polebench(&["bench", "env", "--seconds", "0.05"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("steps/s") && out.contains("load average at start"), "{out}");
+    assert!(!out.contains("steps/s on this machine") && out.contains("not measured in this run"), "{out}");
+}
