@@ -138,8 +138,12 @@ fn cli_train_contract_and_usage_errors() {
         assert_eq!(err.trim().lines().count(), 1, "{text}: {err}");
         assert!(err.starts_with("error: ") && err.contains(needle), "{text}: {err}");
     }
-    let (code, _, _) = polebench(&["train", "--budget", "10", "--out", d]);
-    assert_eq!(code, 2);
+    let (code, _, err) = polebench(&["train", "--budget", "10", "--out", d]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("'budget'") && err.trim().lines().count() == 1,
+        "{err}"
+    );
     for args in [&["train", "--bogus"][..], &["train", "--seed", "x"][..]] {
         let (code, _, err) = polebench(args);
         assert_eq!(code, 2, "{args:?}");

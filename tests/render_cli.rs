@@ -125,23 +125,29 @@ fn a_ppo_checkpoint_renders_and_acts_as_the_loaded_policy() {
         if e.survived { "survives 500 steps".to_string() } else { format!("falls at step {}", e.steps) };
     assert!(printed.contains(&expect) && printed.contains("PPO seed 7"), "{printed} vs {expect}");
     // The wrong family for the checkpoint's head, and a missing --ckpt, are usage errors.
-    for args in [
-        vec![
-            "--controller",
-            "ppo",
-            "--ckpt",
-            ckpt.to_str().unwrap(),
-            "--family",
-            "continuous",
-            "-o",
-            "y.svg",
-        ],
-        vec!["--controller", "ppo", "-o", "y.svg"],
+    for (args, message) in [
+        (
+            vec![
+                "--controller",
+                "ppo",
+                "--ckpt",
+                ckpt.to_str().unwrap(),
+                "--family",
+                "continuous",
+                "-o",
+                "y.svg",
+            ],
+            "--family discrete",
+        ),
+        (vec!["--controller", "ppo", "-o", "y.svg"], "needs --ckpt"),
     ] {
         let o = render(&args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
-        assert!(err.contains("--family discrete") || err.contains("needs --ckpt"), "{err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(message) && err.lines().count() == 1,
+            "{message}: {err}"
+        );
     }
     assert!(!std::path::Path::new("y.svg").exists());
 }

@@ -119,6 +119,19 @@ mod tests {
         Grid { title: "basin".into(), x_desc: "θ̇₀".into(), y_desc: "ẋ₀".into(), xs, ys, survive }
     }
 
+    /// Issue 15: chart titles on the region-of-attraction maps were escaped twice
+    /// (`&amp;lt;`). A title is escaped once, where the SVG is written.
+    #[test]
+    fn a_title_is_escaped_once() {
+        let mut g = grid(vec![0.0, 1.0], vec![0.0, 1.0], vec![vec![true, false], vec![false, true]]);
+        g.title = "LQR < PPO & \"seed 3\"".into();
+        let svg = g.svg().unwrap();
+        assert!(svg.contains("LQR &lt; PPO &amp;"), "{svg}");
+        assert!(!svg.contains("&amp;lt;") && !svg.contains("&amp;amp;"), "escaped twice");
+        let page = crate::doc::html::figure(&crate::doc::Figure::new("roa", "map", g));
+        assert!(page.contains("LQR &lt; PPO &amp;") && !page.contains("&amp;lt;"));
+    }
+
     #[test]
     fn one_cell_per_grid_point_in_the_right_colour() {
         let xs: Vec<f64> = (0..5).map(|i| i as f64 * 0.5).collect();
