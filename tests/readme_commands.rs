@@ -18,10 +18,16 @@ fn command_lines(readme: &str) -> Vec<(usize, Vec<String>)> {
 fn lines_of(readme: &str) -> Vec<(usize, Vec<String>, bool)> {
     let mut out = Vec::new();
     let mut in_block = false;
+    let mut shell = true;
     let mut pending: Option<(usize, String)> = None;
     for (i, line) in readme.lines().enumerate() {
-        if line.trim_start().starts_with("```") {
+        if let Some(info) = line.trim_start().strip_prefix("```") {
+            // Shell blocks (and unlabelled ones) hold command lines; a Python block does not.
+            shell = in_block || matches!(info.trim(), "" | "sh" | "bash" | "console");
             in_block = !in_block;
+            continue;
+        }
+        if in_block && !shell {
             continue;
         }
         if in_block {
@@ -108,7 +114,7 @@ fn the_extraction_finds_each_kind_of_line() {
     let text = "x `polebench study --mode robust` y\n```sh\ncargo run --release -- lqr --q 1,1,1,1   # c\n\
                 polebench study --mode all \\\n    --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT\n\
                 parallel -j4 polebench study --shard {}/4 ::: 0 1\ncargo run --release --example e\n```\n\
-                `polebench study merge DIR…`\n";
+                `polebench study merge DIR…`\n```python\nimport polebench\n```\n";
     let got: Vec<Vec<String>> = command_lines(text).into_iter().map(|(_, a)| a).collect();
     let want: Vec<Vec<&str>> = vec![
         vec!["study", "--mode", "robust"],
