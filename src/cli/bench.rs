@@ -23,6 +23,10 @@ pub struct Args {
     /// `bench scaling`: also write the table as Markdown to this file (the README's scaling table).
     #[arg(long)]
     out: Option<std::path::PathBuf>,
+    /// The load guard (`bench ppo` trains whole runs, so it refuses on a busy machine like
+    /// every command that trains).
+    #[command(flatten)]
+    load: super::LoadArgs,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -47,7 +51,10 @@ pub fn run(args: Args) -> CliResult {
     match args.what {
         What::Env => env(args.seconds, args.json, load)?,
         What::Mujoco => mujoco(args.seconds, args.json, load)?,
-        What::Ppo => super::bench_ppo::run(args.seconds, args.runs, args.json, load)?,
+        What::Ppo => {
+            let load = args.load.guard()?;
+            super::bench_ppo::run(args.seconds, args.runs, args.json, load)?
+        }
         What::Onnx => super::bench_onnx::run(args.seconds, args.json, load)?,
         What::Scaling => super::bench_scaling::run(args.quick, args.out.as_deref(), args.json)?,
     }

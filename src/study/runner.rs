@@ -27,13 +27,19 @@ pub fn existing(dir: &Path, family: Family, job: &Job) -> Existing {
     if !path.exists() {
         return Existing::Missing;
     }
-    match crate::io::read_json::<RunRecord>(&path) {
-        Ok(r) => match r.check(family, &job.config, job.seed) {
-            Ok(()) => Existing::Valid(Box::new(r)),
-            Err(why) => Existing::Corrupt(why),
-        },
-        Err(Error::Corrupt { detail, .. }) => Existing::Corrupt(detail),
-        Err(e) => Existing::Corrupt(e.to_string()),
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) => return Existing::Corrupt(format!("cannot be read ({e})")),
+    };
+    // The record's own checksum, then what it says about its checkpoint and metrics.
+    let checked = RunRecord::parse(&bytes).and_then(|r| {
+        r.check(family, &job.config, job.seed)?;
+        r.check_artifacts(&path)?;
+        Ok(r)
+    });
+    match checked {
+        Ok(r) => Existing::Valid(Box::new(r)),
+        Err(why) => Existing::Corrupt(why),
     }
 }
 
@@ -206,7 +212,10 @@ pub fn execute(
                 loadavg,
                 spec: job.config.clone(),
                 extra: out.extra,
-            };
+                artifacts: artifacts.iter().map(|(e, b)| (e.clone(), crate::io::fnv1a_hex(b))).collect(),
+                checksum: None,
+            }
+            .sealed();
             if let Err(why) = record.check(family, &job.config, job.seed) {
                 return Err(Error::Numerical(format!(
                     "trainer returned an inconsistent run for {}: {why}",
@@ -254,7 +263,7 @@ fn remove_if_present(path: &Path) -> Result<()> {
 /// Remove the temporaries of run files that a killed process left in `dir`, and return them.
 ///
 /// The rule: only names of the pattern `crate::io::write_atomic` gives a run file's temporary,
-/// `.seed<k>.<json|safetensors|csv>.<pid>.tmp`, and of those only one last modified at least
+/// `.seed<k>.<json|safetensors|csv>.<pid>[.<random>].tmp`, and of those only one last modified at least
 /// [`STALE_AFTER_DEAD`] ago whose `<pid>` is not a live process on this host, or one last
 /// modified at least [`STALE_AFTER`] ago whatever its PID (on a shared filesystem the writer may
 /// be another host's; one atomic write takes seconds, not minutes).
@@ -281,11 +290,12 @@ pub const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(3600
 /// Age after which a run file's temporary whose PID is not alive here is removed.
 pub const STALE_AFTER_DEAD: std::time::Duration = std::time::Duration::from_secs(60);
 
-/// The PID in a run file's temporary name `.seed<k>.<ext>.<pid>.tmp`, if it is one.
+/// The PID in a run file's temporary name, if it is one: `.seed<k>.<ext>.<pid>.<random>.tmp`
+/// as `crate::io::write_atomic` makes it, or `.seed<k>.<ext>.<pid>.tmp` as earlier builds did.
 fn temporary_pid(name: &str) -> Option<u32> {
-    let rest = name.strip_prefix(".seed")?.strip_suffix(".tmp")?;
+    let rest = name.strip_prefix(".seed")?;
     let (seed, rest) = rest.split_once('.')?;
-    let (ext, pid) = rest.split_once('.')?;
+    let ext = rest.split_once('.')?.0;
     let known = ext == "json" || super::shard::ARTIFACTS.contains(&ext);
-    (seed.parse::<u64>().is_ok() && known).then(|| pid.parse().ok()).flatten()
+    (seed.parse::<u64>().is_ok() && known).then(|| crate::io::temporary_pid(name)).flatten()
 }
