@@ -55,8 +55,8 @@ pub const LQR_BASELINE: Spec = Spec {
 };
 pub const SUMMARY: Spec = Spec {
     file: "summary.json",
-    format: "polebench-summary-1",
-    readable: &[""],
+    format: "polebench-summary-2",
+    readable: &["polebench-summary-1", ""],
     producer: "polebench study --runs RUNS",
 };
 pub const COMPARE: Spec = Spec {

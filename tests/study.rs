@@ -248,6 +248,51 @@ impl Trainer for Named {
     }
 }
 
+/// The synthetic trainer with one search candidate three times faster than the rest.
+struct Favouring(&'static str);
+
+impl Trainer for Favouring {
+    fn name(&self) -> &str {
+        polebench::study::trainer::SYNTHETIC_NAME
+    }
+    fn budget(&self) -> u64 {
+        150_000
+    }
+    fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> polebench::Result<TrainOutcome> {
+        let mut out = SyntheticTrainer { budget: 150_000 }.run(family, spec, seed)?;
+        if spec.name == self.0 {
+            out.steps_to_threshold = Some(out.steps_to_threshold.unwrap_or(60_000) / 3);
+            out.solved = true;
+            out.env_steps = out.steps_to_threshold.unwrap();
+        }
+        Ok(out)
+    }
+}
+
+/// The search table's `adopted` mark follows the data, not the name "baseline": with
+/// `lr2.5e-3_ep4` made the fastest candidate, it is the one adopted, and the summary warns that
+/// the study's comparisons use another configuration.
+#[test]
+fn the_search_adopts_the_fastest_candidate_by_the_data() {
+    let dir = tmp("adopt");
+    let fast = "lr2.5e-3_ep4";
+    run(&Favouring(fast), &dir, &plan(Family::Discrete, Mode::Search), 2).unwrap();
+    let s = summary::summarise(&dir, Family::Discrete).unwrap();
+    let adopted: Vec<&str> = s.search.iter().filter(|r| r.adopted).map(|r| r.config.as_str()).collect();
+    assert_eq!(adopted, vec![fast]);
+    let md = polebench::doc::markdown::render(&s.doc());
+    assert!(md.contains(&format!("the search's data adopt `{fast}`")), "{md}");
+    // the plain synthetic trainer's known best is the baseline (factor 1, every other above)
+    let plain = tmp("adopt-plain");
+    run(&Counting::new(), &plain, &plan(Family::Discrete, Mode::Search), 2).unwrap();
+    let s = summary::summarise(&plain, Family::Discrete).unwrap();
+    let adopted: Vec<&str> = s.search.iter().filter(|r| r.adopted).map(|r| r.config.as_str()).collect();
+    assert_eq!(adopted, vec!["baseline"]);
+    for d in [dir, plain] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
 fn seeds_jobs(n: usize) -> Vec<polebench::study::plan::Job> {
     plan(Family::Discrete, Mode::Seeds).into_iter().take(n).collect()
 }
@@ -476,6 +521,100 @@ mod known_answers {
         assert!((got - p).abs() <= 5.0 * se, "{what}: summary p {got} vs independent {p} ± {se}");
     }
 
+    /// Runs as observed: first passage, or censored at the steps the run took.
+    fn observed(dir: &Path, config: &str, seeds: Range<u64>) -> Vec<(f64, bool)> {
+        let runs = summary::load_runs(dir, Family::Discrete).unwrap();
+        seeds
+            .map(|s| {
+                let r = &runs[&(config.to_string(), s)];
+                (r.steps_to_threshold.unwrap_or(r.env_steps) as f64, r.steps_to_threshold.is_some())
+            })
+            .collect()
+    }
+
+    /// The censoring-aware figures against what the synthetic runs are known to be: unsolved
+    /// runs stop at 149 504 (146 whole updates), every comparison's tests are Holm-adjusted as
+    /// one family, RMST and P(slower) have closed forms when every censoring is at the end, and
+    /// n = 16 seeds of 16 always keep the full ranking.
+    fn censor_true(s: &summary::Summary, dir: &Path) {
+        let ran = 149_504.0;
+        let base = observed(dir, BASELINE, STUDY_SEEDS);
+        let mut raw = Vec::new();
+        for (name, factor) in EFFECTS {
+            let row = s.ablations.iter().find(|r| r.config == name).unwrap();
+            let g = observed(dir, name, STUDY_SEEDS);
+            let f = row.censor_true.as_ref().unwrap();
+            let censored = g.iter().filter(|o| !o.1).count();
+            assert_eq!(f.censored_at, (censored > 0).then_some(ran), "{name}: censored at the steps run");
+            assert_eq!(f.tau, ran, "{name}: τ is the steps the runs took");
+            // with 16 runs, Q3 weighs sorted positions 11 and 12: a censored run there marks it
+            assert_eq!(f.iqr[1].is_exact(), censored < 4, "{name}: {:?} with {censored} censored", f.iqr[1]);
+            assert_eq!(f.median.is_exact(), 2 * censored < g.len(), "{name}: {:?}", f.median);
+            // RMST with every censoring at τ (after every event) is the mean of min(T, τ)
+            let mean = g.iter().map(|o| o.0.min(ran)).sum::<f64>() / g.len() as f64;
+            assert!(
+                (f.rmst.estimate - mean).abs() < 1e-9 * mean,
+                "{name}: RMST {} vs {mean}",
+                f.rmst.estimate
+            );
+            let e = row.effects.as_ref().unwrap();
+            // P(slower): U/(n·m), ties ½, a censored run slower than every solved one
+            let score = |a: &(f64, bool), b: &(f64, bool)| match (a.1, b.1) {
+                (false, false) => 0.5,
+                (false, true) => 1.0,
+                (true, false) => 0.0,
+                _ => (a.0 > b.0) as u8 as f64 + 0.5 * (a.0 == b.0) as u8 as f64,
+            };
+            let u: f64 = g.iter().flat_map(|a| base.iter().map(move |b| score(a, b))).sum();
+            let want = u / (g.len() * base.len()) as f64;
+            assert!((e.improvement.interval.estimate - want).abs() < 1e-12, "{name}: P(slower)");
+            // the censor-true ratio interval holds the known factor (an end that censoring only
+            // bounds from below holds everything above it)
+            let (lo, hi) = (&e.ratio.low, &e.ratio.high);
+            println!(
+                "{name}: censor-true ratio {:?} [{lo:?}, {hi:?}], RMST ratio {:?}",
+                e.ratio.point, e.rmst_ratio
+            );
+            assert!(lo.value <= factor && (factor <= hi.value || !hi.is_exact()), "{name}: ×{factor}");
+            assert!(e.log_rank.p >= e.log_rank.floor, "{name}: p below the permutation floor");
+            if factor > 1.5 {
+                assert!(
+                    lo.value > 1.0 && e.rmst_ratio.low > 1.0 && e.log_rank.p < 0.01,
+                    "{name}: clear slow-down"
+                );
+                assert!(e.improvement.interval.low > 0.75, "{name}: {:?}", e.improvement);
+            }
+            raw.push((row.permutation.as_ref().unwrap().p, e.log_rank.p, e.holm.clone().unwrap()));
+        }
+        // Holm over the family of 2 × 4 tests, recomputed here: sorted ascending, (m − i)·p,
+        // running maximum, capped at 1
+        let testing = s.testing.as_ref().unwrap();
+        assert_eq!((testing.tests, testing.family.len()), (8, 4));
+        let mut sorted: Vec<f64> = raw.iter().flat_map(|r| [r.0, r.1]).collect();
+        sorted.sort_by(f64::total_cmp);
+        let mut adjusted = std::collections::HashMap::new();
+        let mut running = 0.0_f64;
+        for (i, p) in sorted.iter().enumerate() {
+            running = running.max(((8 - i) as f64 * p).min(1.0));
+            adjusted.entry(p.to_bits()).or_insert(running);
+        }
+        for (perm, lr, holm) in &raw {
+            assert_eq!(holm.median_test, adjusted[&perm.to_bits()]);
+            assert_eq!(holm.log_rank, adjusted[&lr.to_bits()]);
+            assert!(holm.median_test >= *perm && holm.log_rank >= *lr);
+        }
+        // the seed count: at n = 16 every ablation's subsample is all its runs, so the ranking
+        // is always the full one; the baseline draws 16 of its 32
+        let sc = s.seed_count.as_ref().unwrap();
+        assert_eq!((sc.baseline_runs, sc.ablations.len()), (32, 4));
+        let sixteen = sc.result.rows.iter().find(|r| r.n == 16).unwrap();
+        assert_eq!(sixteen.ranking_kept, 1.0);
+        let four = sc.result.rows.iter().find(|r| r.n == 4).unwrap();
+        assert!(four.ranking_kept < 1.0, "4 seeds must sometimes reorder the two small effects");
+        let clip = sc.ablations.iter().position(|a| a == "no_clip").unwrap();
+        assert!(sixteen.sign_flipped[clip] < 0.01, "×2.3 never flips at 16 seeds: {sixteen:?}");
+    }
+
     pub fn check(s: &summary::Summary, dir: &Path) {
         // Search: every row is its own configuration on seeds 100–103, and the adopted one is
         // the synthetic trainer's known best (lr 2e-3, 10 epochs: factor 1, every other > 1).
@@ -517,6 +656,8 @@ mod known_answers {
                 );
             }
         }
+
+        censor_true(s, dir);
 
         // A/A: baseline seeds 16–31 against 0–15, a true null: p agrees with the independent
         // estimate (so it is neither stuck at 1 nor at 0) and is not significant.

@@ -55,7 +55,7 @@ pub struct SeedCount {
 }
 
 /// Order of two medians: by value, a lower bound above an exact figure of the same value.
-fn order(a: &Bounded, b: &Bounded) -> Ordering {
+pub fn order(a: &Bounded, b: &Bounded) -> Ordering {
     let rank = |k: BoundKind| match k {
         BoundKind::Less | BoundKind::AtMost => 0,
         BoundKind::Exact => 1,

@@ -130,12 +130,15 @@ impl Trainer for SyntheticTrainer {
         let mut rng = crate::rng::stream(seed, crate::rng::Stream::Checks(9000 + family as u32));
         let noise: f64 = (0..12).map(|_| rng.random::<f64>()).sum::<f64>() - 6.0; // ≈ N(0, 1)
         let steps = (62_000.0 * factor * (0.05 * noise * factor).exp()).round() as u64;
-        let reached = (steps <= self.budget).then_some(steps);
+        // Like PPO, it trains in whole 1024-step updates, so an unsolved run stops short of the
+        // budget (149 504 of 150 000): the censoring the statistics must use.
+        let ran = if self.budget >= 1024 { self.budget / 1024 * 1024 } else { self.budget };
+        let reached = (steps <= ran).then_some(steps);
         Ok(TrainOutcome {
             steps_to_threshold: reached,
             solved: reached.is_some(),
             greedy_eval_mean: if reached.is_some() { 500.0 } else { 200.0 + 10.0 * noise },
-            env_steps: reached.unwrap_or(self.budget),
+            env_steps: reached.unwrap_or(ran),
             wall_s: 0.0,
             extra: match family {
                 Family::Discrete => serde_json::json!({}),

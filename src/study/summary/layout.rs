@@ -5,6 +5,7 @@
 //! the summary (or, for the figures, from the runs it was computed from); nothing here computes a
 //! statistic, so a new statistic is a field of [`Summary`], its computation, and its row here.
 
+use super::effects_layout as fx;
 use super::{is_synthetic, AblationRow, Runs, SeedStudy, Summary};
 use crate::doc::fmt::{p_value, steps};
 use crate::doc::{Doc, Figure, Table, Tone};
@@ -38,7 +39,7 @@ enum Which {
 }
 
 /// A permutation p, marked as a bound when no Monte-Carlo resample was as extreme.
-fn perm(t: &Option<PermutationTest>) -> String {
+pub(super) fn perm(t: &Option<PermutationTest>) -> String {
     match t {
         Some(t) if t.extreme == 0 && t.method == PermutationMethod::MonteCarlo => {
             format!("≤{}", p_value(t.p))
@@ -78,6 +79,9 @@ impl Summary {
         self.seeds_part(&mut d, None);
         self.comparison_part(&mut d, Which::Ablations);
         self.comparison_part(&mut d, Which::Variants);
+        if let Some(c) = &self.seed_count {
+            fx::seed_count_part(&mut d, c, false);
+        }
         self.km_part(&mut d);
         d.heading(2, "Definitions");
         d.list(self.definitions.iter().cloned());
@@ -103,6 +107,9 @@ impl Summary {
                     "ablations",
                     "Steps to threshold, ablations",
                 );
+                if let Some(c) = &self.seed_count {
+                    fx::seed_count_part(&mut d, c, true);
+                }
             }
             Part::Continuous => {
                 self.versus_part(&mut d, discrete);
@@ -110,6 +117,9 @@ impl Summary {
                 self.comparison_part(&mut d, Which::Variants);
                 let both = [Which::Ablations, Which::Variants];
                 self.comparison_figures(&mut d, runs, &both, "continuous", "Steps to threshold, continuous");
+                if let Some(c) = &self.seed_count {
+                    fx::seed_count_part(&mut d, c, true);
+                }
             }
         }
         (d.blocks.len() > before).then_some(d)
@@ -117,6 +127,14 @@ impl Summary {
 
     fn budget_for_figures(&self) -> f64 {
         (if self.budget > 0 { self.budget } else { DEFAULT_BUDGET }) as f64
+    }
+
+    /// Where the Kaplan–Meier figures censor an unsolved run: the steps runs took (τ), or the
+    /// budget for a summary that predates it.
+    fn censoring_for_figures(&self) -> f64 {
+        let groups = self.seeds.iter().filter_map(|b| b.censor_true.as_ref());
+        let rows = self.ablations.iter().chain(&self.variants).filter_map(|r| r.censor_true.as_ref());
+        groups.chain(rows).map(|f| f.tau).find(|t| *t > 0.0).unwrap_or_else(|| self.budget_for_figures())
     }
 
     fn preamble(&self, d: &mut Doc) {
@@ -158,11 +176,15 @@ impl Summary {
             ),
             Dots { title: title.into(), groups, budget },
         ));
+        let censor = self.censoring_for_figures();
         d.figure(Figure::new(
             format!("{id}-km"),
-            "Fraction of seeds that have reached threshold by each environment step (1 − S(t)); runs that never got \
-             there are censored at the budget, so a curve that ends below 1 says how many failed.",
-            Survival { title: format!("{title}: Kaplan–Meier"), groups: km, budget },
+            format!(
+                "Fraction of seeds that have reached threshold by each environment step (1 − S(t)), shaded: its \
+                 pointwise 95% exponential-Greenwood band (lifelines' convention). Runs that never got there are \
+                 censored at the {censor:.0} steps they ran, so a curve that ends below 1 says how many failed."
+            ),
+            Survival { title: format!("{title}: Kaplan–Meier"), groups: km, budget: censor },
         ));
     }
 
@@ -192,11 +214,26 @@ impl Summary {
                 r.minibatches.to_string(),
                 format!("{}/{}", r.solved, r.runs),
                 r.median_display.clone(),
-                format!("[{}, {}]", steps(r.iqr[0]), steps(r.iqr[1])),
+                match &r.censor_true_iqr {
+                    Some([lo, hi]) => format!("[{}, {}]", fx::steps_b(lo), fx::steps_b(hi)),
+                    None => format!("[{}, {}]", steps(r.iqr[0]), steps(r.iqr[1])),
+                },
                 if r.adopted { "**adopted**".into() } else { String::new() },
             ]);
         }
         d.table(t);
+        if let Some(a) = self.search.iter().find(|r| r.adopted) {
+            if a.config != BASELINE {
+                d.note(
+                    Tone::Warn,
+                    format!(
+                        "the search's data adopt `{}` (lowest median), but the plan's seed study and ablations use \
+                         `{BASELINE}`; their comparisons are against a configuration the search did not pick.",
+                        a.config
+                    ),
+                );
+            }
+        }
         if let Some(runs) = runs {
             let groups = self
                 .search
@@ -215,6 +252,10 @@ impl Summary {
         let Some(b) = &self.seeds else { return };
         d.heading(2, format!("Seed study ({BASELINE}, seeds {})", seeds_label(&STUDY_SEEDS)));
         d.table(seed_table(&[(None, b)]));
+        if let Some(f) = &b.censor_true {
+            d.para("Censoring-aware figures (censored runs at the steps they ran; see the definitions):");
+            d.table(fx::figures_table(&[(b.config.clone(), format!("{}/{}", b.solved, b.runs), f)]));
+        }
         self.aa_part(d);
         if let Some(runs) = runs {
             let mut groups =
@@ -239,7 +280,8 @@ impl Summary {
                 "median steps",
                 "ratio",
                 "permutation p",
-                "log-rank p",
+                "log-rank p (permutation)",
+                "log-rank p (χ²)",
                 "significant at 0.05",
             ]);
             t.row([
@@ -249,11 +291,12 @@ impl Summary {
                 steps(a.median),
                 format!("{:.3}×", a.ratio),
                 p_value(a.permutation.p),
+                a.log_rank_permutation.as_ref().map(|l| p_value(l.p)).unwrap_or_default(),
                 p_value(a.log_rank.p),
                 if a.significant {
-                    "**yes: the test or the runs are suspect**".into()
+                    "**yes**: a valid test does this in 5% of A/A comparisons; look at the runs".into()
                 } else {
-                    "no, as it must not be".to_string()
+                    "no (a valid test rejects 5% of A/A comparisons)".to_string()
                 },
             ]);
             d.table(t);
@@ -262,7 +305,9 @@ impl Summary {
             d.heading(2, "False-positive rate of the permutation test");
             d.para(format!(
                 "{} simulated null experiments, two groups of {} drawn with replacement from {} pooled baseline runs, {} \
-                 resamples per test: rejection rate at α = {} is {:.4} ± {:.4} (binomial standard error).",
+                 resamples per test: rejection rate at α = {} is {:.4} ± {:.4} (binomial standard error). Both groups \
+                 come from one pool, so they are exchangeable and the permutation test is exact by construction: \
+                 this checks the implementation, not the test's robustness to groups of unequal shape.",
                 f.experiments, f.group_size, f.pooled_size, f.resamples_per_test, f.alpha, f.rate, f.std_error
             ));
         }
@@ -282,9 +327,27 @@ impl Summary {
                 "Variants (another action head, seeds 0–15, against the baseline's seeds 0–15)",
             ),
         };
-        if !rows.is_empty() {
-            d.heading(2, heading);
-            d.table(comparison_table(rows, what));
+        if rows.is_empty() {
+            return;
+        }
+        d.heading(2, heading);
+        if let (Some(t), Which::Ablations) = (&self.testing, which) {
+            fx::testing_para(d, t);
+        }
+        d.table(comparison_table(rows, what));
+        let figures: Vec<(String, String, &super::effects::GroupFigures)> = rows
+            .iter()
+            .filter_map(|r| {
+                Some((r.config.clone(), format!("{}/{}", r.solved, r.runs), r.censor_true.as_ref()?))
+            })
+            .collect();
+        if !figures.is_empty() {
+            d.para(format!("Censoring-aware figures per {what} (censored runs at the steps they ran):"));
+            d.table(fx::figures_table(&figures));
+        }
+        if let Some(t) = fx::claims_table(rows) {
+            d.para(format!("The write-up's figures ({}) against this study:", super::claims::SOURCE));
+            d.table(t);
         }
     }
 
@@ -338,7 +401,11 @@ impl Summary {
             return;
         }
         d.heading(2, "Kaplan–Meier: fraction of runs solved by step s");
-        d.para("Unsolved runs are censored at the budget. Each curve as (step, fraction solved) at its event steps:");
+        d.para(format!(
+            "Unsolved runs are censored at the {:.0} steps they ran. Each curve as (step, fraction solved) at its \
+             event steps:",
+            self.censoring_for_figures()
+        ));
         d.list(self.kaplan_meier.iter().map(|c| {
             let pts: Vec<String> = c
                 .points
@@ -380,8 +447,11 @@ fn seed_table(rows: &[(Option<&str>, &SeedStudy)]) -> Table {
             seeds_label(&STUDY_SEEDS),
             format!("{}/{}", b.solved, b.runs),
             b.median_display.clone(),
-            format!("[{}, {}]", steps(b.iqr[0]), steps(b.iqr[1])),
-            steps(b.iqm),
+            b.censor_true.as_ref().map_or_else(
+                || format!("[{}, {}]", steps(b.iqr[0]), steps(b.iqr[1])),
+                |f| format!("[{}, {}]", fx::steps_b(&f.iqr[0]), fx::steps_b(&f.iqr[1])),
+            ),
+            b.censor_true.as_ref().map_or_else(|| steps(b.iqm), |f| fx::steps_b(&f.iqm.point)),
             format!("{:.1}", b.greedy_eval_median),
             format!("{:.1}", b.greedy_eval_worst),
         ]);
@@ -397,19 +467,9 @@ fn seed_table(rows: &[(Option<&str>, &SeedStudy)]) -> Table {
 fn comparison_table(rows: &[AblationRow], what: &str) -> Table {
     let extra: std::collections::BTreeSet<&String> =
         rows.iter().flat_map(|r| r.extra_medians.keys()).collect();
-    let mut head: Vec<String> = [
-        "config",
-        what,
-        "solved",
-        "steps median",
-        "IQM",
-        "vs baseline",
-        "95% CI of ratio",
-        "permutation p",
-        "log-rank p",
-    ]
-    .map(String::from)
-    .to_vec();
+    let mut head: Vec<String> =
+        ["config", what, "solved", "steps median", "IQM", "vs baseline"].map(String::from).to_vec();
+    head.extend(fx::COMPARISON_HEAD.map(String::from));
     head.extend(extra.iter().map(|k| format!("{} (median)", extra_label(k))));
     let mut t = Table::new(head);
     for r in rows {
@@ -418,12 +478,10 @@ fn comparison_table(rows: &[AblationRow], what: &str) -> Table {
             r.label.clone(),
             format!("{}/{}", r.solved, r.runs),
             r.median_display.clone(),
-            steps(r.iqm),
+            r.censor_true.as_ref().map_or_else(|| steps(r.iqm), |f| fx::steps_b(&f.iqm.point)),
             r.ratio_display.clone(),
-            r.ratio_ci.as_ref().map(|c| format!("[{:.2}, {:.2}]", c.low, c.high)).unwrap_or_default(),
-            perm(&r.permutation),
-            r.log_rank.as_ref().map(|l| p_value(l.p)).unwrap_or_default(),
         ];
+        cells.extend(fx::comparison_cells(r));
         cells.extend(
             extra.iter().map(|k| r.extra_medians.get(*k).map(|v| format!("{v:.4}")).unwrap_or_default()),
         );

@@ -11,6 +11,9 @@
 //! permutation test. [`layout`] lays the summary out as a document (`summary.md`, and the
 //! report's study sections with their figures).
 
+pub mod claims;
+pub mod effects;
+mod effects_layout;
 pub mod layout;
 
 use super::plan::{
@@ -19,9 +22,11 @@ use super::plan::{
 };
 use super::trainer::{RunRecord, SYNTHETIC_NAME};
 use crate::stats::{
-    self, Censored, FalsePositiveRate, KmPoint, LogRank, Observation, PermutationTest, RatioCi,
+    self, Censored, FalsePositiveRate, KmPoint, LogRank, Observation, PermutationLogRank, PermutationTest,
+    RatioCi,
 };
 use crate::{Error, Result};
+use effects::{GroupFigures, SeedCountTable, Testing};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -50,6 +55,9 @@ pub struct SearchRow {
     pub median_display: String,
     #[serde(with = "crate::io::float")]
     pub iqr: [f64; 2],
+    /// The IQR with censored runs at the steps they ran, ends marked (format 2 on).
+    #[serde(default)]
+    pub censor_true_iqr: Option<[stats::Bounded; 2]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -72,6 +80,9 @@ pub struct SeedStudy {
     #[serde(default)]
     #[serde(with = "crate::io::float")]
     pub extra_medians: BTreeMap<String, f64>,
+    /// Censored runs at the steps they ran, bounds marked (format 2 on).
+    #[serde(default)]
+    pub censor_true: Option<GroupFigures>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -88,7 +99,8 @@ pub struct AblationRow {
     /// median / baseline median (censored values at budget + 1).
     #[serde(with = "crate::io::float")]
     pub ratio: f64,
-    /// "2.34×", or ">2.42×" when either median is censored (the ratio is then a bound).
+    /// The censor-true ratio of medians: "2.34×", "> 2.41×" when the ablation's median is a
+    /// lower bound, "< …" when the baseline's is, "undetermined" when both are.
     pub ratio_display: String,
     pub permutation: Option<PermutationTest>,
     pub ratio_ci: Option<RatioCi>,
@@ -96,6 +108,15 @@ pub struct AblationRow {
     /// Median over runs of each numeric `extra` field (final σ, saturation, …).
     #[serde(with = "crate::io::float")]
     pub extra_medians: BTreeMap<String, f64>,
+    /// This group's figures with censored runs at the steps they ran (format 2 on).
+    #[serde(default)]
+    pub censor_true: Option<GroupFigures>,
+    /// The censoring-aware comparison with the baseline (not on the baseline's own row).
+    #[serde(default)]
+    pub effects: Option<effects::Effects>,
+    /// The write-up's figure for this configuration and what this study says about it.
+    #[serde(default)]
+    pub claim: Option<claims::Claim>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -111,6 +132,9 @@ pub struct AaTest {
     pub permutation: PermutationTest,
     pub log_rank: LogRank,
     pub significant: bool,
+    /// The log-rank statistic referred to its permutation distribution (format 2 on).
+    #[serde(default)]
+    pub log_rank_permutation: Option<PermutationLogRank>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -122,7 +146,8 @@ pub struct KmCurve {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
-    /// `polebench-summary-1`; empty in files written before tags.
+    /// `polebench-summary-2` (`-1` and untagged files are still read: their new fields are
+    /// absent); empty in files written before tags.
     #[serde(default)]
     pub format: String,
     pub trainer: String,
@@ -139,6 +164,12 @@ pub struct Summary {
     pub aa: Option<AaTest>,
     pub kaplan_meier: Vec<KmCurve>,
     pub false_positive_rate: Option<FalsePositiveRate>,
+    /// The primary test and the family the Holm adjustment covers (format 2 on).
+    #[serde(default)]
+    pub testing: Option<Testing>,
+    /// How many seeds the ablations' claims need (format 2 on).
+    #[serde(default)]
+    pub seed_count: Option<SeedCountTable>,
     /// Planned runs of the sections shown that have no file (a partial study).
     pub missing: Vec<String>,
 }
@@ -185,10 +216,6 @@ fn values(g: &[&RunRecord]) -> Vec<f64> {
 
 fn observations(g: &[&RunRecord]) -> Vec<Observation> {
     g.iter().map(|r| Observation::from_run(r.steps_to_threshold, r.budget)).collect()
-}
-
-fn majority_censored(g: &[&RunRecord]) -> bool {
-    2 * (g.len() - stats::solved_count(&censored(g))) > g.len()
 }
 
 fn seeds_label(r: &Range<u64>) -> String {
@@ -241,27 +268,51 @@ fn trainer_and_budget(dir: &Path, runs: &Runs) -> Result<(String, u64)> {
     Ok((trainers.into_iter().next().unwrap_or("none").to_string(), budgets.into_iter().next().unwrap_or(0)))
 }
 
+/// The median as printed: censored runs at the steps they ran, "> …" when one reaches it.
+fn median_display(g: &[&RunRecord]) -> String {
+    if g.is_empty() {
+        return "–".into();
+    }
+    format!("{:.0}", effects::sample(g).median())
+}
+
+/// The candidate the search's data adopt: the lowest censor-true median (a bound above an exact
+/// figure of the same value), then the most runs solved, then table order.
+fn adopted(medians: &[(stats::Bounded, usize)]) -> Option<usize> {
+    (0..medians.len()).min_by(|&i, &j| {
+        let ((mi, si), (mj, sj)) = (&medians[i], &medians[j]);
+        stats::seeds::order(mi, mj).then(sj.cmp(si)).then(i.cmp(&j))
+    })
+}
+
 fn search_rows(runs: &Runs, family: Family, missing: &mut Missing) -> Vec<SearchRow> {
     let mut search = Vec::new();
+    let mut medians = Vec::new();
     for c in search_configs(family) {
         let g = group(runs, &c.name, &SEARCH_SEEDS);
         if g.is_empty() {
             continue;
         }
         let v = values(&g);
+        let solved = stats::solved_count(&censored(&g));
+        medians.push((effects::sample(&g).median(), solved));
         search.push(SearchRow {
             config: c.name.clone(),
             label: c.label.clone(),
             lr: c.lr,
             epochs: c.epochs,
             minibatches: c.minibatches,
-            adopted: c.name == BASELINE,
+            adopted: false,
             runs: g.len(),
-            solved: stats::solved_count(&censored(&g)),
+            solved,
             median: stats::median(&v),
-            median_display: stats::format_median(&censored(&g)),
+            median_display: median_display(&g),
             iqr: stats::iqr(&v),
+            censor_true_iqr: Some(effects::sample(&g).iqr()),
         });
+    }
+    if let Some(best) = adopted(&medians) {
+        search[best].adopted = true;
     }
     if !search.is_empty() {
         for c in search_configs(family) {
@@ -271,7 +322,7 @@ fn search_rows(runs: &Runs, family: Family, missing: &mut Missing) -> Vec<Search
     search
 }
 
-fn seed_study(base: &[&RunRecord]) -> Option<SeedStudy> {
+fn seed_study(base: &[&RunRecord], figures: Option<GroupFigures>) -> Option<SeedStudy> {
     if base.is_empty() {
         return None;
     }
@@ -282,12 +333,13 @@ fn seed_study(base: &[&RunRecord]) -> Option<SeedStudy> {
         runs: base.len(),
         solved: stats::solved_count(&censored(base)),
         median: stats::median(&base_v),
-        median_display: stats::format_median(&censored(base)),
+        median_display: median_display(base),
         iqr: stats::iqr(&base_v),
         iqm: stats::iqm(&base_v),
         greedy_eval_median: stats::median(&evals),
         greedy_eval_worst: evals.iter().copied().fold(f64::INFINITY, f64::min),
         extra_medians: extra_medians(base),
+        censor_true: figures,
     })
 }
 
@@ -299,28 +351,42 @@ fn km(config: &str, seeds: &Range<u64>, g: &[&RunRecord]) -> KmCurve {
     }
 }
 
+/// What every row of a family's summary shares.
+struct Ctx<'a> {
+    runs: &'a Runs,
+    family: Family,
+    /// The RMST horizon ([`effects::tau`]).
+    tau: f64,
+}
+
+impl Ctx<'_> {
+    /// The censor-true figures of `config` on `seeds`.
+    fn figures(&self, config: &str, g: &[&RunRecord], aa: bool) -> GroupFigures {
+        effects::group_figures(&effects::sample(g), self.tau, effects::group_stream(self.family, config, aa))
+    }
+}
+
 /// Each of `specs` against the baseline on the study's seeds (the baseline itself first when
 /// any has runs); test streams `k0 + i`.
 fn comparison_rows(
-    runs: &Runs,
-    family: Family,
+    cx: &Ctx,
     specs: &[super::plan::ConfigSpec],
     k0: u32,
     missing: &mut Missing,
     kaplan_meier: &mut Vec<KmCurve>,
 ) -> Vec<AblationRow> {
-    let base = group(runs, BASELINE, &STUDY_SEEDS);
+    let base = group(cx.runs, BASELINE, &STUDY_SEEDS);
     let mut rows = Vec::new();
-    if !base.is_empty() && specs.iter().any(|c| !group(runs, &c.name, &STUDY_SEEDS).is_empty()) {
-        rows.push(ablation_row(&baseline(family).name, "baseline", &base, &base, None));
+    if !base.is_empty() && specs.iter().any(|c| !group(cx.runs, &c.name, &STUDY_SEEDS).is_empty()) {
+        rows.push(ablation_row(cx, &baseline(cx.family).name, "baseline", &base, &base, None));
     }
     for (i, c) in specs.iter().enumerate() {
-        let g = group(runs, &c.name, &STUDY_SEEDS);
+        let g = group(cx.runs, &c.name, &STUDY_SEEDS);
         if g.is_empty() {
             continue;
         }
         missing.note(&c.name, &STUDY_SEEDS);
-        rows.push(ablation_row(&c.name, &c.label, &g, &base, Some(k0 + i as u32)));
+        rows.push(ablation_row(cx, &c.name, &c.label, &g, &base, Some(k0 + i as u32)));
         kaplan_meier.push(km(&c.name, &STUDY_SEEDS, &g));
     }
     rows
@@ -341,6 +407,13 @@ fn aa_test(aa_runs: &[&RunRecord], base: &[&RunRecord]) -> Option<AaTest> {
         median: stats::median(&v),
         ratio: stats::median(&v) / stats::median(&base_v),
         log_rank: stats::log_rank(&observations(aa_runs), &observations(base)),
+        log_rank_permutation: Some(stats::permutation_log_rank(
+            effects::sample(aa_runs).observations(),
+            effects::sample(base).observations(),
+            STATS_SEED,
+            901,
+            stats::permutation::MC_RESAMPLES,
+        )),
         permutation,
         significant,
     })
@@ -353,22 +426,25 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
     let mut missing = Missing { runs: &runs, list: Vec::new() };
     let search = search_rows(&runs, family, &mut missing);
 
+    let cx = Ctx { runs: &runs, family, tau: effects::tau(&runs) };
     let base = group(&runs, BASELINE, &STUDY_SEEDS);
     let mut kaplan_meier = Vec::new();
-    let seeds = seed_study(&base);
+    let seeds = seed_study(&base, (!base.is_empty()).then(|| cx.figures(BASELINE, &base, false)));
     if seeds.is_some() {
         missing.note(BASELINE, &STUDY_SEEDS);
         kaplan_meier.push(km(BASELINE, &STUDY_SEEDS, &base));
     }
-    let ablations =
-        comparison_rows(&runs, family, &ablation_configs(family), 0, &mut missing, &mut kaplan_meier);
+    let mut ablations = comparison_rows(&cx, &ablation_configs(family), 0, &mut missing, &mut kaplan_meier);
     // Variants take k = 200 + i (permutation stream 300 + i, bootstrap 400 + i), disjoint from the
     // ablations', so adding them moves no ablation's figures.
-    let variants =
-        comparison_rows(&runs, family, &variant_configs(family), 200, &mut missing, &mut kaplan_meier);
+    let mut variants = comparison_rows(&cx, &variant_configs(family), 200, &mut missing, &mut kaplan_meier);
+    // One family: every comparison with the baseline in this summary, both tests of each.
+    let testing =
+        effects::adjust(&mut ablations.iter_mut().chain(variants.iter_mut()).collect::<Vec<_>>(), ALPHA);
 
     let aa_runs = group(&runs, BASELINE, &AA_SEEDS);
     let aa = aa_test(&aa_runs, &base);
+    let seed_count = seed_count(&runs, family, &aa_runs);
     if aa.is_some() {
         missing.note(BASELINE, &AA_SEEDS);
         kaplan_meier.push(km(BASELINE, &AA_SEEDS, &aa_runs));
@@ -395,11 +471,30 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
         aa,
         kaplan_meier,
         false_positive_rate,
+        testing,
+        seed_count,
         missing: missing.list,
     })
 }
 
+/// The seed-count table: the baseline on seeds 0–31 (0–15 without the A/A runs) against each
+/// ablation on seeds 0–15.
+fn seed_count(runs: &Runs, family: Family, aa_runs: &[&RunRecord]) -> Option<SeedCountTable> {
+    let seeds = if aa_runs.is_empty() { STUDY_SEEDS } else { STUDY_SEEDS.start..AA_SEEDS.end };
+    let base = group(runs, BASELINE, &seeds);
+    let ablations: Vec<(String, Vec<&RunRecord>)> = ablation_configs(family)
+        .into_iter()
+        .map(|c| {
+            let g = group(runs, &c.name, &STUDY_SEEDS);
+            (c.name, g)
+        })
+        .filter(|(_, g)| !g.is_empty())
+        .collect();
+    effects::seed_count_table(&base, seeds_label(&seeds), &ablations)
+}
+
 fn ablation_row(
+    cx: &Ctx,
     config: &str,
     label: &str,
     g: &[&RunRecord],
@@ -409,7 +504,9 @@ fn ablation_row(
     let v = values(g);
     let bv = values(base);
     let ratio = stats::median(&v) / stats::median(&bv);
-    let bound = majority_censored(g) || majority_censored(base);
+    let (sg, sb) = (effects::sample(g), effects::sample(base));
+    let effects = k.map(|k| effects::effects(&sg, &sb, cx.tau, k));
+    let claim = effects.as_ref().and_then(|e| claims::judge(cx.family, config, &e.ratio));
     let (permutation, ratio_ci, log_rank) = match k {
         Some(k) => (
             Some(stats::median_diff_test(&v, &bv, STATS_SEED, 100 + k, stats::permutation::MC_RESAMPLES)),
@@ -431,27 +528,38 @@ fn ablation_row(
         runs: g.len(),
         solved: stats::solved_count(&censored(g)),
         median: stats::median(&v),
-        median_display: stats::format_median(&censored(g)),
+        median_display: median_display(g),
         iqm: stats::iqm(&v),
         ratio,
-        ratio_display: format!("{}{ratio:.2}×", if bound { ">" } else { "" }),
+        ratio_display: sg.median().ratio(&sb.median()).display_with(|r| format!("{r:.2}×")),
         permutation,
         ratio_ci,
         log_rank,
         extra_medians: extra_medians(g),
+        censor_true: Some(cx.figures(config, g, false)),
+        effects,
+        claim,
     }
 }
 
 fn definitions() -> Vec<String> {
     [
-        "steps-to-threshold: environment steps until the mean of the last 100 episode returns first reaches 475; a run that never does enters every statistic as budget + 1 (censored)",
-        "median and IQR: numpy's default linear-interpolation quantiles; a median is shown as >budget when more than half the runs are censored",
-        "IQM: mean of the values left after dropping floor(n/4) from each end",
-        "permutation p: two-sided, |difference of medians|; exhaustive (p = extreme/splits) when C(n1+n2, n1) <= 1e6, else 100000 seeded Monte-Carlo relabellings with p = (extreme + 1)/(N + 1)",
-        "ratio CI: 95% percentile bootstrap of median ratio, 10000 replicates, each group resampled with replacement; when more than half of either group is censored (ratio shown as >r) the ratio and its interval are lower bounds",
-        "log-rank p is identical for two ablations whose runs all solve after every baseline run (or never): the statistic then depends only on the baseline events",
-        "Kaplan-Meier: fraction of runs solved by step s = 1 - S(s), unsolved runs censored at the budget; log-rank p from chi-square(1) = erfc(sqrt(chi2/2))",
-        "false-positive rate: both groups drawn with replacement from the pooled baseline runs, permutation test with 2000 resamples each, fraction with p < 0.05",
+        "steps-to-threshold: environment steps until the mean of the last 100 episode returns first reaches 475",
+        "censoring: a run that never reaches threshold is censored at the environment steps it actually ran (PPO: 146 updates × 1024 = 149504, not the nominal budget); every figure such a run reaches is printed as the bound it is: \"> x\" (strictly above x), \"≥ x\", \"< x\" (a ratio whose baseline median is a bound), or \"undetermined\"",
+        "median, IQR (steps median, IQR columns): numpy's default linear-interpolation quantiles of the runs with censored runs at their bound; marked \"> x\" when a censored run has weight in the interpolation (so a median is a bound from exactly half the runs censored on). The JSON keys median, iqr, iqm, ratio and ratio_ci keep the published figures, with censored runs at budget + 1",
+        "IQM: mean of the values left after dropping floor(n/4) from each end (scipy.stats.trim_mean(x, 0.25)); its 95% interval is rliable's stratified percentile bootstrap (10000 resamples of the group's runs); marked as above",
+        "KM median: the first step at which the Kaplan-Meier fraction unsolved S(t) is <= 1/2; its 95% interval is where the exponential-Greenwood (log-log) bands reach 1/2 (lifelines' median_survival_times of the confidence interval); \"> x\" when a curve never reaches 1/2 by its last run. It and the type-7 median disagree exactly when half the runs are censored",
+        "RMST: restricted mean time to threshold, the area under S(t) from 0 to tau, i.e. the mean of min(steps-to-threshold, tau), with tau the most steps any run of the family took; it uses a censored run for exactly what was observed and needs no bound. Interval: 95% percentile bootstrap, 10000 replicates. RMST ratio: ablation over baseline at the same tau, both groups resampled independently",
+        "vs baseline: median ratio with censored runs at their bound (\"> r\" when the ablation's median is a bound); 95% CI of ratio: percentile bootstrap of that ratio, 10000 replicates, each group resampled with replacement; an end is marked when censored replicates reach it, and printed with as many decimals as it takes to show on which side of 1 it lies",
+        "P(slower): probability of improvement (rliable): P(a run of the ablation takes longer than a baseline run), the Mann-Whitney U/(n·m) with ties 1/2 and a censored run slower than any run solved by its bound (Gehan); 95% stratified-bootstrap interval",
+        "permutation p (median test, the primary test): two-sided, |difference of medians| with censored runs at budget + 1; exhaustive (p = extreme/splits) when C(n1+n2, n1) <= 1e6, else 100000 seeded Monte-Carlo relabellings with p = (extreme + 1)/(N + 1), so it can never fall below 1/(N + 1) (printed \"≤ p\" when no relabelling was as extreme)",
+        "log-rank p (permutation, secondary test): the log-rank statistic referred to the same relabellings (100000 Monte Carlo, floor 1/(N + 1) ≈ 1.0e-5) instead of chi-square(1), whose asymptotic p (still in the JSON, log_rank.p) can fall below anything 32 runs can produce (the exact floor is 2/C(32,16) ≈ 3.3e-9). Two ablations whose runs all solve after every baseline run (or never) get the same statistic",
+        "Holm p: Holm's step-down adjustment (statsmodels multipletests method='holm') over one declared family: both tests of every comparison with the baseline in this summary (ablations and variants); a comparison is significant where its Holm-adjusted p < 0.05",
+        "write-up verdict: not reproduced only where the 95% CI of the ratio excludes the write-up's figure; reproduced where it contains that figure and excludes 1; inconclusive where it contains both",
+        "seed count: for n = 4, 6, 8, 12, 16, 10000 draws of n runs without replacement from the baseline's runs (seeds 0-31 when the A/A runs exist) and from each ablation's 16; the share of draws whose ablation ranking by median equals the full-sample ranking, and per ablation the share whose effect (ablation median against baseline median) has the opposite sign to the full sample's (binomial standard error at most 0.005)",
+        "Kaplan-Meier: fraction of runs solved by step s = 1 - S(s), unsolved runs censored at the steps they ran",
+        "A/A test: the baseline on seeds 16-31 against seeds 0-15, a true null; a valid test at 0.05 rejects 5% of such comparisons, so one significant A/A result is expected one time in twenty and is no proof of a fault",
+        "false-positive rate: both groups drawn with replacement from the pooled baseline runs, permutation test with 2000 resamples each, fraction with p < 0.05. The groups are exchangeable by construction, which makes the permutation test exact: this checks the implementation, not the test's robustness to groups of unequal shape",
     ]
     .iter()
     .map(|s| s.to_string())
