@@ -115,6 +115,11 @@ fn jobs_and_shards_do_not_change_a_byte() {
     assert_eq!(s.ablations.len(), 5);
     assert!(s.missing.is_empty());
     known_answers::check(&s, &one);
+    // summary.md prints censored figures as the bound at the steps run, never the budget, and
+    // declares its primary test and Holm family
+    let md = String::from_utf8(reference.1.clone()).unwrap();
+    assert!(md.contains("> 149504") && !md.contains(">150000") && !md.contains("150001"), "{md}");
+    assert!(md.contains("Primary test: the two-sided permutation test") && md.contains("family of 8 tests"));
 
     for d in [one, many, merged].iter().chain(&shard_dirs) {
         std::fs::remove_dir_all(d).unwrap();

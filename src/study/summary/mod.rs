@@ -56,7 +56,7 @@ pub struct SearchRow {
     #[serde(with = "crate::io::float")]
     pub iqr: [f64; 2],
     /// The IQR with censored runs at the steps they ran, ends marked (format 2 on).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub censor_true_iqr: Option<[stats::Bounded; 2]>,
 }
 
@@ -81,7 +81,7 @@ pub struct SeedStudy {
     #[serde(with = "crate::io::float")]
     pub extra_medians: BTreeMap<String, f64>,
     /// Censored runs at the steps they ran, bounds marked (format 2 on).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub censor_true: Option<GroupFigures>,
 }
 
@@ -109,13 +109,13 @@ pub struct AblationRow {
     #[serde(with = "crate::io::float")]
     pub extra_medians: BTreeMap<String, f64>,
     /// This group's figures with censored runs at the steps they ran (format 2 on).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub censor_true: Option<GroupFigures>,
     /// The censoring-aware comparison with the baseline (not on the baseline's own row).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub effects: Option<effects::Effects>,
     /// The write-up's figure for this configuration and what this study says about it.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub claim: Option<claims::Claim>,
 }
 
@@ -133,7 +133,7 @@ pub struct AaTest {
     pub log_rank: LogRank,
     pub significant: bool,
     /// The log-rank statistic referred to its permutation distribution (format 2 on).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub log_rank_permutation: Option<PermutationLogRank>,
 }
 
@@ -165,10 +165,10 @@ pub struct Summary {
     pub kaplan_meier: Vec<KmCurve>,
     pub false_positive_rate: Option<FalsePositiveRate>,
     /// The primary test and the family the Holm adjustment covers (format 2 on).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub testing: Option<Testing>,
     /// How many seeds the ablations' claims need (format 2 on).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed_count: Option<SeedCountTable>,
     /// Planned runs of the sections shown that have no file (a partial study).
     pub missing: Vec<String>,
@@ -214,8 +214,11 @@ fn values(g: &[&RunRecord]) -> Vec<f64> {
     stats::censored_values(&censored(g))
 }
 
+/// Runs as Kaplan–Meier and the log-rank test see them: an unsolved run censored at the steps it
+/// ran (every event is at or before that, so the curve and the tests are those of censoring at
+/// the budget).
 fn observations(g: &[&RunRecord]) -> Vec<Observation> {
-    g.iter().map(|r| Observation::from_run(r.steps_to_threshold, r.budget)).collect()
+    effects::sample(g).observations().to_vec()
 }
 
 fn seeds_label(r: &Range<u64>) -> String {
