@@ -124,7 +124,7 @@ mod tests {
             assert!(u.0 == c.0 && l.0 == c.0 && l.1 <= c.1 && c.1 <= u.1, "{u:?} {l:?} {c:?}");
         }
         // at t = 10: S = 0.75, band exp(−exp(log(−log S) ± z·σ/log S)) on S
-        let (s, z, var) = (0.75_f64, 1.959_963_984_540_054, 1.0 / 12.0);
+        let (s, z, var) = (0.75_f64, 1.959_963_984_540_054_f64, 1.0_f64 / 12.0);
         let w = z * var.sqrt() / s.ln();
         let band = |sign: f64| (-((-s.ln()).ln() + sign * w).exp()).exp();
         let at10 = |edge: &[(f64, f64)]| edge.iter().find(|p| p.0 == 10.0 && p.1 > 0.0).unwrap().1;
