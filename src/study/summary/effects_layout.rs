@@ -154,7 +154,7 @@ pub fn claims_table(rows: &[AblationRow]) -> Option<Table> {
 }
 
 /// The seed-count table, and (for the report) its figure.
-pub fn seed_count_part(d: &mut Doc, s: &SeedCountTable, figure: bool) {
+pub fn seed_count_part(d: &mut Doc, s: &SeedCountTable, figure: Option<&str>) {
     d.heading(2, "How many seeds does a claim need?");
     d.para(format!(
         "Each row draws n runs without replacement from the baseline's {} runs (seeds {}) and n from each \
@@ -180,7 +180,7 @@ pub fn seed_count_part(d: &mut Doc, s: &SeedCountTable, figure: bool) {
         t.row(cells);
     }
     d.table(t);
-    if figure {
+    if let Some(family) = figure {
         let mut series = vec![Series {
             name: "ranking kept".into(),
             points: s.result.rows.iter().map(|r| (r.n as f64, r.ranking_kept)).collect(),
@@ -199,7 +199,7 @@ pub fn seed_count_part(d: &mut Doc, s: &SeedCountTable, figure: bool) {
         };
         let draws = s.result.rows.first().map_or(0, |r| r.draws);
         d.figure(Figure::new(
-            "seed-count",
+            format!("{family}-seed-count"),
             format!(
                 "For each n, the share of {draws} draws of n seeds per configuration (without replacement) whose \
                  ablation ranking by median equals the full study's, and the share in which each ablation's \

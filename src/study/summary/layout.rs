@@ -80,7 +80,7 @@ impl Summary {
         self.comparison_part(&mut d, Which::Ablations);
         self.comparison_part(&mut d, Which::Variants);
         if let Some(c) = &self.seed_count {
-            fx::seed_count_part(&mut d, c, false);
+            fx::seed_count_part(&mut d, c, None);
         }
         self.km_part(&mut d);
         d.heading(2, "Definitions");
@@ -108,7 +108,7 @@ impl Summary {
                     "Steps to threshold, ablations",
                 );
                 if let Some(c) = &self.seed_count {
-                    fx::seed_count_part(&mut d, c, true);
+                    fx::seed_count_part(&mut d, c, Some(self.family.as_str()));
                 }
             }
             Part::Continuous => {
@@ -118,7 +118,7 @@ impl Summary {
                 let both = [Which::Ablations, Which::Variants];
                 self.comparison_figures(&mut d, runs, &both, "continuous", "Steps to threshold, continuous");
                 if let Some(c) = &self.seed_count {
-                    fx::seed_count_part(&mut d, c, true);
+                    fx::seed_count_part(&mut d, c, Some(self.family.as_str()));
                 }
             }
         }
