@@ -10,6 +10,7 @@
 //! RUNS/study/discrete/robust/<variant>/…             polebench study --mode robust (runs, compare.json)
 //! RUNS/compare.{json,md}                             polebench compare
 //! RUNS/robust.{json,md}                              polebench study --mode robust
+//! RUNS/limit.{json,md}, limit/<axis>_witness.json     polebench limit
 //! RUNS/demo/{lqr,ppo_worst,ppo_best}.svg, picks.json  reproduce's demo stage
 //! RUNS/logs/<stage>.log                              reproduce
 //! RUNS/report.html                                   polebench report
@@ -71,6 +72,13 @@ pub const ROBUST: Spec = Spec {
     format: "polebench-robust-2",
     readable: &["polebench-robust-1"],
     producer: "polebench study --mode robust --runs RUNS",
+};
+/// The physical limit (issue 19); its witnesses sit in `RUNS/limit/` ([`RunDir::limit_witness`]).
+pub const LIMIT: Spec = Spec {
+    file: "limit.json",
+    format: "polebench-limit-1",
+    readable: &[],
+    producer: "polebench limit --runs RUNS",
 };
 pub const DEMO_PICKS: Spec = Spec {
     file: "picks.json",
@@ -191,6 +199,11 @@ impl RunDir {
     pub fn robust_compare(&self, variant: &str, search: bool) -> PathBuf {
         let name = if search { "compare_search.json" } else { COMPARE.file };
         self.robust_runs().join(variant).join(name)
+    }
+
+    /// The witness of one axis of the physical limit (`theta_dot`, `x_dot`, `theta`).
+    pub fn limit_witness(&self, axis: &str) -> PathBuf {
+        self.root.join(format!("limit/{axis}_witness.json"))
     }
 
     pub fn demo_dir(&self) -> PathBuf {
@@ -360,6 +373,8 @@ mod tests {
             Path::new("runs/study/discrete/robust/push_a1/compare_search.json")
         );
         assert_eq!(r.demo_picks(), Path::new("runs/demo/picks.json"));
+        assert_eq!(r.file(&LIMIT), Path::new("runs/limit.json"));
+        assert_eq!(r.limit_witness("x_dot"), Path::new("runs/limit/x_dot_witness.json"));
         assert_eq!(r.log("discrete study"), Path::new("runs/logs/discrete_study.log"));
         let x = RunDir::study_only("elsewhere/x");
         assert_eq!(x.file(&ROBUST), Path::new("elsewhere/x/robust.json"));

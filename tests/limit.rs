@@ -234,3 +234,72 @@ fn cli_writes_report_and_witness_that_read_back() {
         .contains("# The physical limit"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The `<section id="ID">` of a report page.
+fn section<'a>(page: &'a str, id: &str) -> &'a str {
+    let at = page.find(&format!("<section id=\"{id}\"")).unwrap_or_else(|| panic!("no section {id}"));
+    &page[at..at + page[at..].find("</section>").unwrap()]
+}
+
+#[test]
+fn the_report_shows_the_limit_and_every_basin_figure_as_a_fraction_of_it() {
+    use polebench::compare::CompareReport;
+    use polebench::rundir;
+    let d = tmp("report");
+    std::fs::create_dir_all(&d).unwrap();
+    // What `compare` really wrote on the full study (tests/fixtures/legacy/README.md), on the
+    // 51×51 grid the limit classifies by default.
+    std::fs::copy(fixture("legacy/compare.json"), d.join("compare.json")).unwrap();
+    let opts = limit::LimitOptions {
+        axes: vec!["theta_dot".into()],
+        track: TrackOptions { theta_cells: 80, rate_cells: 120, widths: vec![40], ..TrackOptions::default() },
+        mpc_cost: false,
+        ..Default::default()
+    };
+    let (report, ws) = limit::run(&opts, &|_| {}).unwrap();
+    limit::write(&d, &report, &ws).unwrap();
+    let c: CompareReport = rundir::require(&d.join("compare.json")).unwrap();
+    let f = limit::fractions::of_compare(&report, &c, "limit.json").unwrap();
+    // Two computations of LQR's region: compare's episodes and the limit's own classification.
+    let g = report.roa.as_ref().unwrap();
+    assert_eq!(c.roa.lqr.surviving_points, g.lqr_points);
+    assert_eq!(f.lqr.roa, Some([g.lqr_fraction_low.unwrap(), g.lqr_fraction_high.unwrap()]));
+    let a = report.axis(Axis::ThetaDot).unwrap();
+    let lqr = c.critical.theta_dot.lqr.critical.unwrap();
+    assert_eq!(f.lqr.theta_dot, Some([lqr / a.upper, lqr / a.lower]));
+    let med = c.critical.theta_dot.ppo_median;
+    assert_eq!(f.ppo_median.theta_dot, Some([med / a.upper, med / a.lower]));
+    assert_eq!((f.x_dot, f.lqr.x_dot), (None, None), "ẋ₀ was not computed");
+    for (p, m) in f.ppo.iter().zip(&c.roa.ppo) {
+        let n = m.surviving_points as f64;
+        assert_eq!(
+            p.roa,
+            Some([n / (g.witnessed + g.undecided) as f64, n / g.witnessed as f64]),
+            "{}",
+            p.label
+        );
+    }
+    let pct = |x: f64| format!("{:.1} %", 100.0 * x);
+    let (lqr_pct, med_pct) = (pct(lqr / a.lower), pct(med / a.lower));
+    assert_eq!((lqr_pct.as_str(), med_pct.as_str()), ("97.6 %", "48.8 %"));
+
+    let page = polebench::report::build(&d);
+    let s = section(&page, "limit");
+    for id in ["limit-witness-theta_dot", "limit-refutation", "limit-roa-lqr", "limit-roa-median"] {
+        assert!(s.contains(&format!("data-figure=\"{id}\"")), "figure {id} missing");
+    }
+    assert!(s.contains(&format!("<td>{lqr_pct}</td>")) && s.contains(&format!("<td>{med_pct}</td>")), "{s}");
+    let cmp = section(&page, "compare");
+    assert!(cmp.contains(&format!("LQR {lqr_pct} · PPO median {med_pct}")), "{cmp}");
+    assert!(cmp.contains("area / physical limit"));
+
+    // A policy claiming a start the limit refutes is a contradiction, reported, not a fraction.
+    let mut bad = c.clone();
+    let refuted = g.rows.iter().position(|r| r.starts_with('R')).unwrap();
+    bad.roa.ppo[0].survive[refuted].replace_range(0..1, "1");
+    assert!(limit::fractions::of_compare(&report, &bad, "limit.json").is_err());
+    polebench::io::write_json(&d.join("compare.json"), &bad).unwrap();
+    let page = polebench::report::build(&d);
+    assert!(section(&page, "compare").contains("fraction of the physical limit left out"));
+    let _ = std::fs::remove_dir_all(&d);
+}

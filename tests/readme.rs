@@ -1,6 +1,6 @@
 //! The README opens with what the program wrote: its answer block is `docs/answer.md`, and
 //! `polebench report --readme-figures` run on the full study's `compare.json` (kept as
-//! `tests/fixtures/legacy/compare.json`) writes exactly the committed `docs/answer.md` and
+//! `tests/fixtures/legacy/compare.json`, with the limit of `tests/fixtures/limit.json`) writes exactly the committed `docs/answer.md` and
 //! `docs/roa.svg`, and the block, and nothing else in the README.
 
 use std::path::Path;
@@ -30,6 +30,13 @@ fn the_readme_answer_is_the_programs_output() {
     std::fs::copy(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/legacy/compare.json"),
         dir.join("runs/compare.json"),
+    )
+    .unwrap();
+    // The physical limit beside it (`tests/fixtures/limit.json`, written by `polebench limit` on 2026-12-16, branch limitb, 47.7 s at load average 15): the answer's
+    // fractions of the limit come from it.
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/limit.json"),
+        dir.join("runs/limit.json"),
     )
     .unwrap();
     let stale = readme.replace(&answer, "stale\n");

@@ -55,7 +55,9 @@ fn real_schema_runs(dir: &Path) {
         let path = dir.join(format!("study/discrete/baseline/seed{seed}.safetensors"));
         std::fs::write(path, polebench::ppo::checkpoint_bytes(&policy).unwrap()).unwrap();
     }
-    // The real comparison on the two untrained checkpoints (coarse ROA grid to stay fast).
+    // The physical limit on the comparison's grid, then the real comparison on the two untrained
+    // checkpoints (coarse ROA grid to stay fast), which reads the limit for its fractions.
+    polebench(&["limit", "--runs", ".", "--roa-points", "11"], dir);
     polebench(&["compare", "--runs", ".", "--seeds", "3,5", "--roa-points", "11"], dir);
     let rd = RunDir::new(dir);
     let compare: CompareReport = rundir::require(&rd.file(&rundir::COMPARE)).unwrap();
@@ -132,6 +134,12 @@ const EXPECTED: &[&str] = &[
     "compare-roa-worst",
     "compare-roa-median",
     "compare-roa-best",
+    "limit-witness-theta_dot",
+    "limit-witness-x_dot",
+    "limit-witness-theta",
+    "limit-refutation",
+    "limit-roa-lqr",
+    "limit-roa-median",
     "robust-widened",
     "demo-lqr",
     "demo-ppo_worst",
@@ -147,6 +155,7 @@ const OLD_TABLES: &[(&str, u64)] = &[
     ("ablations", 1),
     ("continuous", 3),
     ("compare", 6),
+    ("limit", 2),
     ("robust", 1),
     ("demo", 1),
 ];
@@ -290,7 +299,7 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     assert_eq!(probe["resources"], json!([]), "the page fetched resources; it must be self-contained");
     assert_eq!(probe["nodata"], 0, "every section has data in this run directory");
     assert_eq!(probe["figerrors"], 0, "a figure could not be drawn");
-    assert_eq!(probe["sections"], 9);
+    assert_eq!(probe["sections"], 10);
     let figures = probe["figures"].as_array().unwrap();
     for name in EXPECTED {
         let f =

@@ -18,16 +18,22 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     let o = reproduce(&args);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
-    let stages = ["verify", "lqr", "discrete study", "compare", "continuous study", "demo renders", "report"];
+    let stages =
+        ["verify", "lqr", "limit", "discrete study", "compare", "continuous study", "demo renders", "report"];
     let mut at = 0;
     for (i, s) in stages.iter().enumerate() {
-        let tag = format!("[{}/7] {s}:", i + 1);
+        let tag = format!("[{}/8] {s}:", i + 1);
         let pos = out.find(&tag).unwrap_or_else(|| panic!("no line for {s} in\n{out}"));
         assert!(pos >= at, "{s} out of order in\n{out}");
         at = pos;
     }
-    assert!(out.contains("[4/7] compare: skipped, needs trained checkpoints"), "{out}");
-    assert!(!out.contains("[5/7] continuous study: skipped"), "{out}");
+    assert!(out.contains("[5/8] compare: skipped, needs trained checkpoints"), "{out}");
+    assert!(!out.contains("[6/8] continuous study: skipped"), "{out}");
+    // The limit wrote its result and witnesses through the run directory, and the report drew it.
+    let limit: polebench::limit::LimitReport =
+        polebench::rundir::require(&runs.join("limit.json")).expect("limit.json reads back");
+    assert_eq!(limit.axes.len(), 3);
+    assert!(limit.roa.is_some() && runs.join("limit/theta_dot_witness.json").exists());
     // No checkpoints from the stand-in trainer: the LQR demo is drawn and the PPO pair says why not.
     assert!(out.contains("PPO demos skipped"), "{out}");
     assert!(runs.join("demo/lqr.svg").exists());
@@ -38,10 +44,15 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     }
     let page = std::fs::read_to_string(runs.join("report.html")).unwrap();
     assert!(page.contains("data-figure=\"seeds-dots\"") && page.contains("data-figure=\"demo-lqr\""));
+    assert!(
+        page.contains("data-figure=\"limit-roa\"") && page.contains("data-figure=\"limit-witness-x_dot\"")
+    );
 
     // Resume: the study finds all 16 seed-study runs done and trains none.
     let o = reproduce(&args);
     assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("[3/8] limit: done") && out.contains("already done"), "{out}");
     let log = std::fs::read_to_string(runs.join("logs/discrete_study.log")).unwrap();
     assert!(log.contains("16 already done, 0 to train"), "{log}");
     std::fs::remove_dir_all(&dir).unwrap();

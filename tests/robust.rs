@@ -185,6 +185,19 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
         md.starts_with("# Robust policies") && md.contains("**Answer.**") && md.contains(&a.answer.statement)
     );
     assert!(!runs.summary_markdown(polebench::study::Family::Discrete).exists());
+    // The report's robustness section reads what the study wrote: each variant's row carries
+    // its own critical θ̇₀ interval, as measured above.
+    let page = polebench::report::build(&base);
+    let at = page.find("<section id=\"robust\"").expect("a robustness section");
+    let section = &page[at..at + page[at..].find("</section>").unwrap()];
+    assert!(!section.contains("class=\"nodata\""), "{section}");
+    for r in &a.rows {
+        let m = &r.theta_dot.ci;
+        let cell = format!("<td>{:.3} [{:.3}, {:.3}]</td>", m.median, m.low, m.high);
+        let row =
+            section.split("<tr>").find(|row| row.contains(&format!("<td>{}", r.label))).expect("the row");
+        assert!(row.contains(&cell), "{}: {cell} not in {row}", r.label);
+    }
     // resume: nothing trains, the same table
     let again = robust::run(&trainer, &opts).unwrap();
     assert_eq!(guards.load(Ordering::SeqCst), 1);

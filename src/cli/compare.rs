@@ -92,8 +92,13 @@ pub fn run(args: Args) -> CliResult {
         bar.set_message(next.copied().unwrap_or("writing"));
     });
     bar.finish_and_clear();
-    let md = polebench::doc::markdown::render(&report.doc());
     let rd = RunDir::new(&args.runs);
+    let mut report = report;
+    // With `DIR/limit.json` there (`polebench limit`), every figure also as a fraction of it.
+    if let Some(problem) = polebench::limit::fractions::attach(&mut report, &rd) {
+        eprintln!("compare: fractions of the physical limit left out: {problem}");
+    }
+    let md = polebench::doc::markdown::render(&report.doc());
     let (json_path, md_path) = (rd.file(&rundir::COMPARE), rd.markdown_of(&rundir::COMPARE));
     polebench::io::write_json(&json_path, &report)?;
     polebench::io::write_atomic(&md_path, md.as_bytes())?;

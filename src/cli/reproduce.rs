@@ -1,6 +1,7 @@
 //! `polebench reproduce [--quick] [--runs DIR] [--jobs N] [--ignore-load]`: every stage of the
-//! study in order — verify all → lqr → discrete study → compare → continuous study → demo
-//! renders → report — ending with the report's path.
+//! study in order — verify all → lqr → physical limit → discrete study → compare → continuous
+//! study → demo renders → report — ending with the report's path. The limit comes before
+//! `compare` so that the comparison's tables carry each figure as a fraction of it.
 //!
 //! Each command stage runs this same binary as a child process (so a stage is exactly the
 //! command the README documents, with its output kept in `RUNS/logs/<stage>.log`), and the
@@ -52,6 +53,11 @@ enum Work {
         args: Vec<String>,
         capture: Option<PathBuf>,
         study: Option<(Family, Mode)>,
+    },
+    /// Run `polebench ARGS…` unless `done` already holds a result this build reads.
+    Resumable {
+        args: Vec<String>,
+        done: PathBuf,
     },
     Demo,
     Report,
@@ -112,6 +118,16 @@ fn stages(a: &Args, rd: &RunDir) -> Vec<Stage> {
                 study: None,
             },
             unavailable: None,
+        },
+        Stage {
+            // Every axis and the full region-of-attraction grid: about 11 s on two loaded
+            // cores (load average 10), so `--quick` runs it whole too.
+            name: "limit",
+            work: Work::Resumable {
+                args: vec!["limit".into(), "--runs".into(), r.clone()],
+                done: rd.file(&rundir::LIMIT),
+            },
+            unavailable: missing("limit"),
         },
         Stage {
             name: "discrete study",
@@ -292,6 +308,12 @@ pub fn run(a: Args) -> CliResult {
             Work::Command { args, capture, study } => {
                 run_command(args, capture.as_deref(), *study, &runs, &log, &bar, st.name)
             }
+            Work::Resumable { args, done } => match rundir::read::<polebench::limit::LimitReport>(done) {
+                rundir::Read::Found(_) => {
+                    Ok(format!("already done: {} (delete it to recompute)", done.display()))
+                }
+                _ => run_command(args, None, None, &runs, &log, &bar, st.name),
+            },
             Work::Demo => demo(&runs),
             Work::Report => {
                 let page = polebench::report::build(&root);

@@ -77,6 +77,9 @@ impl CompareReport {
         ));
         d.heading(2, "The answer");
         d.table(self.answer());
+        if let Some(l) = &self.limit {
+            d.para(l.note());
+        }
         self.critical_part(&mut d);
         self.widened_part(&mut d);
         self.demo_part(&mut d);
@@ -127,6 +130,9 @@ impl CompareReport {
         ]);
         t.row(axis_row("θ̇₀", "rad/s", &self.critical.theta_dot));
         t.row(axis_row("ẋ₀", "m/s", &self.critical.x_dot));
+        if let Some(l) = &self.limit {
+            l.critical_column(&mut t);
+        }
         d.table(t);
         let col = |name: &str, a: &AxisRow| Column {
             name: name.into(),
@@ -248,6 +254,9 @@ impl CompareReport {
                 m.mirror_mismatch.to_string(),
             ]);
         }
+        if let Some(l) = &self.limit {
+            l.area_column(&mut t);
+        }
         d.table(t);
         d.para(format!(
             "Area ratio PPO / LQR: median {}, range [{}, {}]. {} as text (θ̇₀ →, ẋ₀ ↑, `#` survives):",
@@ -315,6 +324,9 @@ impl CompareReport {
                 self.widened.iter().map(|w| w.ppo[i].to_string()).collect::<Vec<_>>().join(" / "),
             ]);
         }
+        if let Some(l) = &self.limit {
+            l.per_policy_columns(&mut t);
+        }
         d.table(t);
     }
 }
@@ -354,6 +366,9 @@ impl CompareReport {
             format!("{:.2}", crate::stats::median(&areas)),
             best,
         ]);
+        if let Some(l) = &self.limit {
+            l.answer_columns(&mut t);
+        }
         t
     }
 

@@ -47,6 +47,10 @@
 //!               theta_dot_median, x_dot_median, theta_dot_greedy_median, x_dot_greedy_median }
 //!   StochAxis = { greedy|null, stochastic|null, bisection: basin::Bisection,
 //!                 p_survive_at_greedy_critical }
+//! limit:     OfLimit | absent  // each figure as a fraction of the physical limit (limit.json)
+//!   OfLimit = { source, theta_dot: [lower, upper]|null, x_dot: [..]|null, roa_area: [..]|null,
+//!               lqr: Fractions, ppo: [Fractions], ppo_median: Fractions }
+//!   Fractions = { label, theta_dot: [low, high]|null, x_dot: [..]|null, roa: [..]|null }
 //! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s },
 //!              loadavg: [1, 5, 15 min] | null, threads }
 //!   Pick = { label, seed|null, value }
@@ -57,6 +61,7 @@ pub mod axis;
 pub mod demo;
 pub mod layout;
 pub mod load;
+pub mod of_limit;
 pub mod roa;
 pub mod stochastic;
 pub mod widened;
@@ -209,6 +214,9 @@ pub struct CompareReport {
     pub roa: Roa,
     pub stochastic: Stochastic,
     pub timing: Timing,
+    /// Every figure as a fraction of the physical limit, when `limit.json` was there to read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit: Option<of_limit::OfLimit>,
 }
 
 impl crate::rundir::Tagged for CompareReport {
@@ -314,5 +322,6 @@ pub fn run_with_progress<L: Controller + ?Sized>(
             loadavg,
             threads: rayon::current_num_threads(),
         },
+        limit: None,
     }
 }

@@ -10,7 +10,8 @@
 //!
 //! [`roa`] does the same on `compare`'s (θ̇₀, ẋ₀) grid, and [`mpc`] is the receding-horizon
 //! controller that gets close to the limit. [`run`] strings them together into a
-//! [`LimitReport`]; [`markdown::render`] prints it.
+//! [`LimitReport`]; [`markdown::render`] prints it, [`layout`] lays it out as the report's
+//! section, and [`fractions`] turns `compare`'s figures into fractions of it.
 //!
 //! ## `RUNS/limit.json` (format `polebench-limit-1`)
 //! ```text
@@ -28,7 +29,9 @@
 //! the 500 actions, the 500 states and the `polebench rollout` command that replays them.
 
 pub mod axis;
+pub mod fractions;
 pub mod interval;
+pub mod layout;
 pub mod markdown;
 pub mod mpc;
 pub mod pole;
@@ -51,18 +54,21 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The JSON's `format` value.
-pub const FORMAT: &str = "polebench-limit-1";
+pub const FORMAT: &str = crate::rundir::LIMIT.format;
 
-/// Every file name this module writes, relative to the run directory, in one place.
+/// Every file name this module writes, relative to the run directory (the names themselves are
+/// [`crate::rundir`]'s).
 pub mod files {
     use super::witness::axis_name;
     use crate::basin::Axis;
+    use crate::rundir::{RunDir, LIMIT};
 
-    pub const JSON: &str = "limit.json";
+    pub const JSON: &str = LIMIT.file;
     pub const MARKDOWN: &str = "limit.md";
     /// The witness of one axis.
     pub fn witness(axis: Axis) -> String {
-        format!("limit/{}_witness.json", axis_name(axis))
+        let p = RunDir::new("").limit_witness(axis_name(axis));
+        p.display().to_string()
     }
 }
 
@@ -145,6 +151,13 @@ pub struct LimitReport {
     pub roa: Option<RoaLimit>,
     pub mpc_cost: Option<MpcCost>,
     pub timing: Timing,
+}
+
+impl crate::rundir::Tagged for LimitReport {
+    const SPEC: crate::rundir::Spec = crate::rundir::LIMIT;
+    fn format_mut(&mut self) -> &mut String {
+        &mut self.format
+    }
 }
 
 impl LimitReport {
@@ -274,30 +287,23 @@ pub fn write(runs: &Path, report: &LimitReport, witnesses: &[(Axis, Witness)]) -
     for (_, w) in witnesses {
         w.verify()?;
     }
+    let rd = crate::rundir::RunDir::new(runs);
     let mut paths = Vec::new();
     for (axis, w) in witnesses {
-        let path = runs.join(files::witness(*axis));
+        let path = rd.limit_witness(witness::axis_name(*axis));
         crate::io::write_json(&path, w)?;
         paths.push(path);
     }
     // The JSON last: once it is there, everything it names is there too.
-    let md = runs.join(files::MARKDOWN);
+    let md = rd.markdown_of(&crate::rundir::LIMIT);
     crate::io::write_atomic(&md, markdown::render(report).as_bytes())?;
-    let json = runs.join(files::JSON);
+    let json = rd.file(&crate::rundir::LIMIT);
     crate::io::write_json(&json, report)?;
     paths.extend([md, json]);
     Ok(paths)
 }
 
-/// Read `RUNS/limit.json` back, refusing another format.
+/// Read `RUNS/limit.json` back through the run directory's reader, refusing another format.
 pub fn read(runs: &Path) -> Result<LimitReport> {
-    let path = runs.join(files::JSON);
-    let r: LimitReport = crate::io::read_json(&path)?;
-    if r.format != FORMAT {
-        return Err(crate::Error::Corrupt {
-            path,
-            detail: format!("format '{}' (expected '{FORMAT}')", r.format),
-        });
-    }
-    Ok(r)
+    crate::rundir::require(&crate::rundir::RunDir::new(runs).file(&crate::rundir::LIMIT))
 }

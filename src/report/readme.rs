@@ -1,7 +1,8 @@
 //! The README's answer, written from a run directory's `compare.json`: the short table (LQR
 //! against the median and the best PPO seed on nominal return, critical θ̇₀ and ẋ₀, and
 //! region-of-attraction area) as `answer.md`, and LQR's region of attraction beside the
-//! median-area seed's as `roa.svg`. With a README given, the table also replaces the block
+//! median-area seed's as `roa.svg`; with a `limit.json` beside it, the table also shows the
+//! physical limit and each figure as a fraction of it. With a README given, the table also replaces the block
 //! between its [`BEGIN`] and [`END`] markers, so the README shows what the program wrote.
 //! `polebench report --runs RUNS --readme-figures docs --readme README.md` regenerates all three.
 
@@ -28,6 +29,9 @@ pub fn table_markdown(r: &CompareReport, runs: &Path) -> String {
         r.integrator,
         r.crate_version
     ));
+    if let Some(l) = &r.limit {
+        d.para(l.note());
+    }
     markdown::render(&d)
 }
 
@@ -45,7 +49,11 @@ pub fn splice(text: &str, block: &str) -> Result<String> {
 /// Write `answer.md` and `roa.svg` into `out` (and the table into `readme`, if given).
 pub fn write(runs: &Path, out: &Path, readme: Option<&Path>) -> Result<Vec<PathBuf>> {
     let rd = RunDir::new(runs);
-    let r: CompareReport = rundir::require(&rd.file(&rundir::COMPARE))?;
+    let mut r: CompareReport = rundir::require(&rd.file(&rundir::COMPARE))?;
+    // The physical limit's columns, when `polebench limit` wrote one beside the comparison.
+    if let Some(problem) = crate::limit::fractions::attach(&mut r, &rd) {
+        return Err(Error::invalid("fraction of the physical limit", problem));
+    }
     let table = table_markdown(&r, runs);
     let svg = r.answer_figure().plot.svg().map_err(Error::Numerical)?;
     // Check the README before writing anything, so a bad one leaves nothing half done.

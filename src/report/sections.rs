@@ -1,7 +1,8 @@
 //! The report's sections, in reading order, each from one producer's typed result: the checks
 //! (`Checks`), the LQR baseline (`Baseline`), the discrete study's search, seed study and
 //! ablations and the continuous study (`Summary` with its run files for the figures), the
-//! comparison (`CompareReport`), the robust study (`RobustReport`) and the demo animations
+//! comparison (`CompareReport`), the physical limit (`LimitReport` and its witnesses, with
+//! `compare`'s figures as fractions of it), the robust study (`RobustReport`) and the demo animations
 //! (`demo/*.svg`, `demo/picks.json`). A file that is missing, unreadable or of another format
 //! gives that section the note of the command that writes it; nothing else changes.
 
@@ -9,7 +10,8 @@ use crate::baseline::Baseline;
 use crate::checks::Checks;
 use crate::compare::animations::Picks;
 use crate::compare::CompareReport;
-use crate::doc::{self, Block, Doc, Figure, Table};
+use crate::doc::{self, Block, Doc, Figure, Table, Tone};
+use crate::limit::{LimitReport, Witness};
 use crate::report::figures::animation::Animation;
 use crate::robust::RobustReport;
 use crate::rundir::{self, Read, RunDir, Spec, Tagged};
@@ -160,9 +162,46 @@ fn picks(p: &Picks) -> Doc {
     d
 }
 
+/// The witnesses `l` names that read back and replay bit for bit; a note for each that does not.
+fn witnesses(rd: &RunDir, l: &LimitReport) -> (Vec<(String, Witness)>, Vec<String>) {
+    let (mut ok, mut bad) = (Vec::new(), Vec::new());
+    for a in &l.axes {
+        let path = rd.limit_witness(&a.axis);
+        match crate::io::read_json::<Witness>(&path).and_then(|w| w.verify().map(|()| w)) {
+            Ok(w) => ok.push((a.axis.clone(), w)),
+            Err(e) => bad.push(format!("witness of {} left out: {e}", a.axis)),
+        }
+    }
+    (ok, bad)
+}
+
+/// The limit's section.
+fn limit(rd: &RunDir, l: &LimitReport, compare: Option<&CompareReport>) -> Doc {
+    let (ws, bad) = witnesses(rd, l);
+    let mut d = body(l.doc(&ws, compare));
+    for (i, b) in bad.into_iter().enumerate() {
+        d.blocks.insert(i, Block::Note(Tone::Error, b));
+    }
+    d
+}
+
+/// `c` with its figures as fractions of the limit, when `compare` did not already have them.
+fn with_limit(mut c: CompareReport, rd: &RunDir) -> Doc {
+    let problem = crate::limit::fractions::attach(&mut c, rd);
+    let mut d = body(c.doc());
+    if let Some(p) = problem {
+        d.blocks.insert(0, Block::Note(Tone::Error, format!("fraction of the physical limit left out: {p}")));
+    }
+    d
+}
+
 /// Every section, in reading order.
 pub fn all(rd: &RunDir) -> Vec<Section> {
     let compare = load::<CompareReport>(rd, &rd.file(&rundir::COMPARE));
+    let limit_doc = or_note(
+        load::<LimitReport>(rd, &rd.file(&rundir::LIMIT)).map(|l| limit(rd, &l, compare.as_ref().ok())),
+    );
+    let compare = compare.map(|c| with_limit(c, rd));
     let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS)).map(|c| body(c.doc()));
     let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE))
         .map(|b| body(b.doc(&crate::plant::Params::default(), compare.is_err())));
@@ -180,7 +219,8 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
             heading: "Continuous",
             body: study_part(rd, &cont, Part::Continuous, disc_summary),
         },
-        Section { id: "compare", heading: "LQR against PPO", body: or_note(compare.map(|c| body(c.doc()))) },
+        Section { id: "compare", heading: "LQR against PPO", body: or_note(compare) },
+        Section { id: "limit", heading: "The physical limit", body: limit_doc },
         Section { id: "robust", heading: "Robustness", body: or_note(robust) },
         Section { id: "demo", heading: "Three controllers, one disturbance", body: demo(rd) },
     ]

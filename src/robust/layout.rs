@@ -225,3 +225,64 @@ impl RobustReport {
         d.table(t);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! On what `study --mode robust` really wrote on the full study (commit 45fa963,
+    //! `tests/fixtures/legacy/robust.json`), not on a hand-made report.
+    use super::*;
+    use crate::report::figures::testutil::{assert_drawn_as, polylines};
+
+    fn written() -> RobustReport {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/legacy/robust.json");
+        crate::rundir::require(&path).unwrap()
+    }
+
+    #[test]
+    fn the_headline_table_shows_each_variants_own_figures_in_their_columns() {
+        let r = written();
+        let d = r.doc();
+        let t = d.tables().next().unwrap();
+        let col = |name: &str| t.head.iter().position(|h| h == name).unwrap();
+        let (td, xd) = (col("critical θ̇₀ (rad/s)"), col("critical ẋ₀ (m/s)"));
+        let roa = col("ROA area ratio to LQR");
+        assert_eq!(t.rows.len(), r.rows.len() + 1, "one row per variant and LQR's");
+        for (row, v) in t.rows.iter().zip(&r.rows) {
+            assert!(row[0].text.starts_with(&v.label), "{} in the row of {}", row[0].text, v.label);
+            for (c, m, digits) in [(td, &v.theta_dot, 3), (xd, &v.x_dot, 3), (roa, &v.roa_ratio, 2)] {
+                let want = format!("{:.d$} [{:.d$}, {:.d$}]", m.ci.median, m.ci.low, m.ci.high, d = digits);
+                assert_eq!(row[c].text, want, "{}: column {}", v.label, t.head[c]);
+            }
+        }
+        let lqr = t.rows.last().unwrap();
+        assert_eq!(lqr[td].text, format!("{:.3}", r.lqr.theta_dot));
+        assert_eq!(lqr[xd].text, format!("{:.3}", r.lqr.x_dot));
+        // The variants differ, so a column filled from the wrong figure cannot pass.
+        assert_ne!(r.rows[0].theta_dot.ci.median, r.rows[0].x_dot.ci.median);
+    }
+
+    #[test]
+    fn the_widened_chart_draws_every_variants_medians_at_their_coordinates() {
+        let r = written();
+        let d = r.doc();
+        let fig = d.figure_list().find(|f| f.id == "robust-widened").expect("the widened figure");
+        let svg = fig.plot.svg().unwrap();
+        let lines = polylines(&svg);
+        let widths = &r.lqr.widths;
+        let mut data: Vec<(f64, f64)> = r
+            .rows
+            .iter()
+            .flat_map(|v| widths.iter().zip(&v.failures).map(|(w, m)| (*w, m.ci.median)))
+            .collect();
+        data.extend(widths.iter().zip(&r.lqr.failures).map(|(w, f)| (*w, *f as f64)));
+        // Series i is drawn in colour i; all of them on one pair of axes, so fit one map to all.
+        let mut screen = Vec::new();
+        for i in 0..=r.rows.len() {
+            let c = crate::doc::palette::hex(crate::doc::palette::series(i));
+            let line =
+                lines.iter().find(|(s, p)| *s == c && p.len() == widths.len()).expect("a series' line");
+            screen.extend(line.1.iter().copied());
+        }
+        assert_drawn_as(&data, &screen, 1.5);
+    }
+}

@@ -103,6 +103,41 @@ mod tests {
     }
 
     #[test]
+    fn a_series_increasing_in_data_is_drawn_increasing_at_its_coordinates() {
+        // Convex in one series and concave in the other, so that swapping the axes (which
+        // keeps a rising line rising) still breaks the straight-line map from data to screen.
+        let convex: Vec<(f64, f64)> = (1..=6).map(|k| (k as f64, (k * k) as f64)).collect();
+        let concave: Vec<(f64, f64)> = (1..=6).map(|k| (k as f64, 10.0 * (k as f64).sqrt())).collect();
+        let s = vec![
+            Series { name: "convex".into(), points: convex.clone() },
+            Series { name: "concave".into(), points: concave.clone() },
+        ];
+        let svg = Lines::failures_vs_width(s, None).svg().unwrap();
+        let lines = polylines(&svg);
+        let circles = circles(&svg);
+        for (i, data) in [convex, concave].iter().enumerate() {
+            let c = crate::doc::palette::hex(crate::doc::palette::series(i));
+            let line =
+                lines.iter().find(|(s, p)| *s == c && p.len() == data.len()).expect("the series' line");
+            assert_drawn_as(data, &line.1, 1.5);
+            let marks: Vec<(f64, f64)> = circles.iter().filter(|m| m.2 == c).map(|m| (m.0, m.1)).collect();
+            assert_drawn_as(data, &marks, 1.5);
+        }
+        // Both series share the axes: the convex one ends higher on screen (smaller y).
+        let end = |i: usize| {
+            lines
+                .iter()
+                .filter(|(s, p)| {
+                    *s == crate::doc::palette::hex(crate::doc::palette::series(i)) && p.len() == 6
+                })
+                .map(|l| l.1[5].1)
+                .next()
+                .unwrap()
+        };
+        assert!(end(0) < end(1));
+    }
+
+    #[test]
     fn energy_chart_draws_dense_series_without_markers() {
         let s = vec![Series {
             name: "explicit".into(),

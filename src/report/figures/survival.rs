@@ -85,6 +85,20 @@ mod tests {
     }
 
     #[test]
+    fn a_rising_curve_is_drawn_rising_at_its_coordinates() {
+        // Unequal steps in time and in fraction, so that a swapped or mirrored axis shows.
+        let runs = vec![Some(10e3), Some(20e3), Some(20e3), Some(70e3), None];
+        let budget = 100e3;
+        let data = step_vertices(&runs, budget);
+        let svg = Survival { title: "km".into(), groups: vec![("g".into(), runs)], budget }.svg().unwrap();
+        let c = crate::doc::palette::hex(crate::doc::palette::series(0));
+        let drawn = polylines(&svg).into_iter().find(|(s, p)| *s == c && p.len() == data.len());
+        let (_, screen) = drawn.expect("the group's curve");
+        // Vertical steps repeat x and horizontal ones repeat y: fit each axis on its own points.
+        assert_drawn_as(&data, &screen, 1.5);
+    }
+
+    #[test]
     fn one_line_and_one_legend_entry_per_group() {
         let groups = vec![
             ("baseline".to_string(), vec![Some(60e3), Some(62e3), Some(65e3)]),
