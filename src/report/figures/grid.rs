@@ -211,7 +211,9 @@ mod tests {
         for (i, j) in [(2usize, 0usize), (0, 3), (1, 2)] {
             let survive = (0..4).map(|r| (0..3).map(|c| (c, r) == (i, j)).collect()).collect();
             let svg = grid(xs.clone(), ys.clone(), survive).svg().unwrap();
-            let all = cells_of(&svg);
+            // The cells only: the drawing's white background is a rectangle too.
+            let all: Vec<_> =
+                cells_of(&svg).into_iter().filter(|c| c.4 == "#009E73" || c.4 == "#E6E6E6").collect();
             let green: Vec<_> = all.iter().filter(|c| c.4 == "#009E73").collect();
             assert_eq!(green.len(), 1, "{all:?}");
             let (l, t, r, b) = (green[0].0, green[0].1, green[0].2, green[0].3);
