@@ -1,6 +1,7 @@
 //! `polebench reproduce [--quick] [--runs DIR] [--jobs N] [--ignore-load]`: every stage of the
-//! study in order — verify all → lqr → discrete study → compare → continuous study → demo
-//! renders → report — ending with the report's path.
+//! study in order — verify all → lqr → physical limit → discrete study → compare → continuous
+//! study → demo renders → report — ending with the report's path. The limit comes before
+//! `compare` so that the comparison's tables carry each figure as a fraction of it.
 //!
 //! Each command stage runs this same binary as a child process (so a stage is exactly the
 //! command the README documents, with its output kept in `RUNS/logs/<stage>.log`), and the
@@ -96,6 +97,11 @@ enum Work {
         capture: Option<PathBuf>,
         study: Option<(Family, Mode)>,
     },
+    /// Run `polebench ARGS…` unless `done` already holds a result this build reads.
+    Resumable {
+        args: Vec<String>,
+        done: PathBuf,
+    },
     Demo,
     Report,
 }
@@ -155,6 +161,16 @@ fn stages(a: &Args, rd: &RunDir) -> Vec<Stage> {
                 study: None,
             },
             unavailable: None,
+        },
+        Stage {
+            // Every axis and the full region-of-attraction grid: about 11 s on two loaded
+            // cores (load average 10), so `--quick` runs it whole too.
+            name: "limit",
+            work: Work::Resumable {
+                args: vec!["limit".into(), "--runs".into(), r.clone()],
+                done: rd.file(&rundir::LIMIT),
+            },
+            unavailable: missing("limit"),
         },
         Stage {
             name: "discrete study",
@@ -355,6 +371,12 @@ pub fn run(a: Args) -> CliResult {
                 let pipeline = Pipeline { runs: &runs, bar: &bar, stop: &stop };
                 run_command(args, capture.as_deref(), *study, &log, st.name, &pipeline)
             }
+            Work::Resumable { args, done } => match rundir::read::<polebench::limit::LimitReport>(done) {
+                rundir::Read::Found(_) => {
+                    Ok(format!("already done: {} (delete it to recompute)", done.display()))
+                }
+                _ => run_command(args, None, None, &runs, &log, &bar, st.name),
+            },
             Work::Demo => demo(&runs),
             Work::Report => {
                 let page = polebench::report::build(&root);
