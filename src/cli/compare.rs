@@ -1,10 +1,19 @@
-//! `polebench compare [--runs DIR] [--seeds LIST] [--json]`: LQR (bang-bang, Q = I, R = 1)
-//! against the baseline checkpoints of the discrete seed study on the basin of attraction; prints
-//! the comparison's document (or the JSON) and writes `DIR/compare.json` and `DIR/compare.md`
-//! atomically.
+//! `polebench compare [--runs DIR] [--seeds LIST] [--policy F [--label NAME]]… [--zoo DIR] [--json]`:
+//! LQR (bang-bang, Q = I, R = 1) against the baseline checkpoints of the discrete seed study and
+//! any policy files given (polebench checkpoints or ONNX from any framework; a zoo directory's
+//! manifest, every sha256 checked first) on the basin of attraction; prints the comparison's
+//! document (or the JSON) and writes `DIR/compare.json` and `DIR/compare.md` atomically.
+//!
+//! With no `--policy`/`--zoo`, the baseline seeds (`--seeds`, default 0–15) must all exist. With
+//! them, `--seeds` given must exist too; left out, whichever of seeds 0–15 exist join in (none,
+//! in an empty run directory: LQR against the given policies alone). Everything is loaded and
+//! checked before anything runs, and a policy whose network gives a non-finite output on any
+//! state the comparison visits fails the command before anything is written.
 
 use super::{CliError, CliResult};
-use polebench::compare::{self, load, Options};
+use polebench::compare::{self, by_label, load, Options};
+use polebench::policy::PolicyFile;
+use std::collections::BTreeMap;
 use polebench::lqr::{design, Weights};
 use polebench::plant::Params;
 use polebench::rundir::{self, RunDir};
@@ -16,9 +25,21 @@ pub struct Args {
     /// Run directory: checkpoints are read from DIR/study/discrete/baseline, results written to DIR.
     #[arg(long, default_value = "runs")]
     runs: PathBuf,
-    /// Seeds to compare: a list and/or ranges, e.g. `0-15` or `0,2,5-7` (at most 256 seeds).
-    #[arg(long, default_value = "0-15")]
-    seeds: String,
+    /// Seeds to compare: a list and/or ranges, e.g. `0-15` or `0,2,5-7` (at most 256 seeds;
+    /// default 0-15, and with --policy/--zoo only those of 0-15 that exist).
+    #[arg(long)]
+    seeds: Option<String>,
+    /// A policy file to compare as well: an ONNX graph (`.onnx`) or a polebench checkpoint;
+    /// repeat for more.
+    #[arg(long = "policy", value_name = "FILE")]
+    policies: Vec<PathBuf>,
+    /// The name of the `--policy` given in the same position (default: the file's stem).
+    #[arg(long = "label", value_name = "NAME")]
+    labels: Vec<String>,
+    /// A zoo directory: DIR/manifest.json's policies, each file's sha256 checked, labelled by
+    /// their manifest names.
+    #[arg(long, value_name = "DIR")]
+    zoo: Option<PathBuf>,
     /// Points per axis of the region-of-attraction grid over [−5, 5]² (odd keeps 0 on the grid).
     #[arg(long, default_value_t = compare::RoaOptions::default().points)]
     roa_points: u32,
@@ -63,37 +84,99 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, CliError> {
     Ok(seeds)
 }
 
+/// The default `--seeds`.
+const DEFAULT_SEEDS: &str = "0-15";
+
+/// Every policy the comparison runs, loaded and checked: baseline checkpoints, `--policy`
+/// files, the zoo.
+fn policies(args: &Args) -> Result<Vec<(String, PolicyFile)>, CliError> {
+    if args.labels.len() > args.policies.len() {
+        return Err(CliError::Usage(format!(
+            "{} --label given for {} --policy: each --label names the --policy in its position",
+            args.labels.len(),
+            args.policies.len()
+        )));
+    }
+    let dir = RunDir::new(&args.runs).baseline_checkpoints();
+    let imported = !args.policies.is_empty() || args.zoo.is_some();
+    let mut out = match (&args.seeds, imported) {
+        (Some(text), _) => load::as_files(&dir, load::checkpoints(&dir, &parse_seeds(text)?)?)?,
+        (None, false) => load::as_files(&dir, load::checkpoints(&dir, &parse_seeds(DEFAULT_SEEDS)?)?)?,
+        (None, true) => load::present_checkpoints(&dir, &parse_seeds(DEFAULT_SEEDS)?)?,
+    };
+    for (i, path) in args.policies.iter().enumerate() {
+        let mut p = polebench::policy::load(path)?;
+        if let Some(l) = args.labels.get(i) {
+            p = p.with_label(l.clone());
+        }
+        out.push((p.label().to_string(), p));
+    }
+    if let Some(z) = &args.zoo {
+        out.extend(load::zoo(z)?.1);
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for (label, p) in &out {
+        if label.trim().is_empty() {
+            return Err(CliError::Usage(format!("{}: empty label (give one with --label)", p.path().display())));
+        }
+        if !seen.insert(label.as_str()) {
+            return Err(CliError::Usage(format!(
+                "label '{label}' names two policies (the second: {}); give distinct --label values",
+                p.path().display()
+            )));
+        }
+        if p.family() != polebench::ppo::Family::Discrete {
+            return Err(CliError::Usage(format!(
+                "{}: {} — compare runs CartPole-v1's two discrete actions (argmax of logits or Q-values)",
+                p.path().display(),
+                p.readout().describe()
+            )));
+        }
+    }
+    if out.is_empty() {
+        return Err(CliError::Usage("no policy to compare (give --policy, --zoo or train the study)".into()));
+    }
+    // A network that is non-finite on ordinary states fails here, in one call, not after the run.
+    let probe = polebench::policy::probe_states(1024, 0);
+    for (_, p) in &out {
+        p.outputs(&probe)?;
+    }
+    Ok(out)
+}
+
 pub fn run(args: Args) -> CliResult {
-    let seeds = parse_seeds(&args.seeds)?;
     if !(3..=401).contains(&args.roa_points) {
         return Err(CliError::Usage(format!("--roa-points is {} (need 3..=401)", args.roa_points)));
     }
-    let dir = RunDir::new(&args.runs).baseline_checkpoints();
-    let policies = load::checkpoints(&dir, &seeds)?;
+    let rd = RunDir::new(&args.runs);
+    if args.runs.exists() && !args.runs.is_dir() {
+        return Err(CliError::Usage(format!("--runs {}: not a directory", args.runs.display())));
+    }
+    let policies = policies(&args)?;
+    let inputs: BTreeMap<String, by_label::Input> =
+        policies.iter().map(|(l, p)| (l.clone(), by_label::Input::of(p))).collect();
+    if !args.json {
+        for (label, p) in &policies {
+            println!("{label}: {}", p.describe());
+        }
+    }
     let lqr = design(&Params::default(), &Weights::identity()).bang_bang();
     let mut opts = Options::default();
     opts.roa.points = args.roa_points;
-    // A bar on a terminal only; piped output stays clean.
-    let bar = if std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(compare::PHASES.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} · {msg} · {elapsed}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b.set_message(compare::PHASES[0]);
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    let report = compare::run_with_progress(&lqr, &policies, &opts, &|finished| {
+    let bar = progress_bar();
+    let mut report = compare::run_with_progress(&lqr, &policies, &opts, &|finished| {
         bar.inc(1);
         let next =
             compare::PHASES.iter().position(|p| *p == finished).and_then(|i| compare::PHASES.get(i + 1));
         bar.set_message(next.copied().unwrap_or("writing"));
     });
     bar.finish_and_clear();
+    // A single-state call that failed acted with a fallback; its results must not be written.
+    for (_, p) in &policies {
+        p.check()?;
+    }
+    report.set_inputs(&inputs);
     let md = polebench::doc::markdown::render(&report.doc());
-    let rd = RunDir::new(&args.runs);
     let (json_path, md_path) = (rd.file(&rundir::COMPARE), rd.markdown_of(&rundir::COMPARE));
     polebench::io::write_json(&json_path, &report)?;
     polebench::io::write_atomic(&md_path, md.as_bytes())?;
@@ -104,4 +187,18 @@ pub fn run(args: Args) -> CliResult {
         println!("\nwrote {} and {}", json_path.display(), md_path.display());
     }
     Ok(())
+}
+
+/// A bar on a terminal only; piped output stays clean.
+fn progress_bar() -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(compare::PHASES.len() as u64);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} · {msg} · {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b.set_message(compare::PHASES[0]);
+    b
 }

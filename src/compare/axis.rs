@@ -3,12 +3,11 @@
 //! monotone near its edge, the smallest failing value on a grid from 0 up to the bisection's
 //! failing end (which bounds it: that end is known to fail).
 
-use super::{spread, Pick};
+use super::{spread, Contender, Pick};
 use crate::basin::{self, Axis, Bisection, GridScan};
 use crate::control::Controller;
 use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{Integrator, Params};
-use crate::ppo::Policy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -70,9 +69,9 @@ pub fn critical<C: Controller + ?Sized>(
 }
 
 /// [`critical`] for LQR and every policy along `axis`.
-pub fn row<L: Controller + ?Sized>(
+pub fn row<L: Controller + ?Sized, P: Contender>(
     lqr: &L,
-    policies: &[(String, Policy)],
+    policies: &[(String, P)],
     p: &Params,
     integ: Integrator,
     axis: Axis,
@@ -81,7 +80,7 @@ pub fn row<L: Controller + ?Sized>(
     let lqr_c = critical(lqr, lqr.name(), None, p, integ, axis, spacing);
     let ppo: Vec<Critical> = policies
         .par_iter()
-        .map(|(label, pol)| critical(pol, label.clone(), Some(pol.seed), p, integ, axis, spacing))
+        .map(|(label, pol)| critical(pol, label.clone(), pol.seed(), p, integ, axis, spacing))
         .collect();
     let values: Vec<f64> = ppo.iter().map(|c| c.critical.unwrap_or(0.0)).collect();
     let (ppo_median, ppo_best, ppo_worst) = spread(&values, policies, true);

@@ -8,7 +8,6 @@ use crate::basin::{self, Axis};
 use crate::control::Controller;
 use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{Integrator, Params};
-use crate::ppo::Policy;
 use serde::{Deserialize, Serialize};
 
 /// One controller's episode.
@@ -57,9 +56,9 @@ fn row<C: Controller + ?Sized>(
 }
 
 /// LQR, then the worst and the best policy of `theta_dot` (the critical-θ̇₀ row).
-pub fn run<L: Controller + ?Sized>(
+pub fn run<L: Controller + ?Sized, P: super::Contender>(
     lqr: &L,
-    policies: &[(String, Policy)],
+    policies: &[(String, P)],
     theta_dot: &AxisRow,
     p: &Params,
     integ: Integrator,

@@ -75,6 +75,7 @@ impl CompareReport {
             self.nominal.ppo.len(),
             self.integrator
         ));
+        self.inputs_part(&mut d);
         d.heading(2, "The answer");
         d.table(self.answer());
         self.critical_part(&mut d);
@@ -259,9 +260,29 @@ impl CompareReport {
         d.pre(ascii_map(&roa.lqr));
     }
 
+    /// What each policy file was and how its outputs were read (when the files are known).
+    fn inputs_part(&self, d: &mut Doc) {
+        let known: Vec<_> =
+            self.policies.iter().filter_map(|(l, f)| f.input.as_ref().map(|i| (l, i))).collect();
+        if known.is_empty() {
+            return;
+        }
+        d.heading(2, "Policies and how they were read");
+        let mut t = Table::new(["policy", "file", "format", "output", "rule", "normalisation"]);
+        for (label, i) in known {
+            let file = format!("`{}`", i.file);
+            t.row([label, &file, &i.format, &i.output, &i.rule, &i.normalisation].map(|s| s.to_string()));
+        }
+        d.table(t);
+    }
+
     fn stochastic_part(&self, d: &mut Doc) {
         let st = &self.stochastic;
         d.heading(2, "Greedy against stochastic (sampling) policy");
+        if st.ppo.is_empty() {
+            d.para("No policy here samples: imported files are read greedily only.");
+            return;
+        }
         d.para(format!("{}.", st.definition));
         let head = [
             "policy",

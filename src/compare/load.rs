@@ -52,3 +52,126 @@ pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, Policy)>> {
         })
         .collect()
 }
+
+/// The zoo manifest's format tag this build reads.
+pub const ZOO_FORMAT: &str = "polebench-zoo/1";
+
+/// The manifest of a policy zoo (`zoo/manifest.json`): the fields polebench reads; the file
+/// holds more (hyperparameters, versions, timings), see `zoo/README.md`.
+#[derive(Clone, Debug, serde::Deserialize)]
+pub struct ZooManifest {
+    pub format: String,
+    pub fixed_starts: FixedStarts,
+    pub policies: Vec<ZooPolicy>,
+}
+
+/// The start states the zoo script set into gymnasium's `env.unwrapped.state`.
+#[derive(Clone, Debug, serde::Deserialize)]
+pub struct FixedStarts {
+    pub protocol: String,
+    pub states: Vec<crate::plant::State>,
+}
+
+/// One trained policy of the zoo, with what the zoo script measured in gymnasium.
+#[derive(Clone, Debug, serde::Deserialize)]
+pub struct ZooPolicy {
+    pub name: String,
+    /// Relative to the zoo directory.
+    pub file: String,
+    pub sha256: String,
+    pub algorithm: String,
+    pub library: String,
+    pub seed: u64,
+    pub greedy_mean_return: f64,
+    pub greedy_returns: Vec<f64>,
+    pub fixed_start_returns: Vec<f64>,
+}
+
+impl ZooPolicy {
+    /// The family a leaderboard row gathers seeds under: library and algorithm (`sb3 dqn`).
+    pub fn family(&self) -> String {
+        format!("{} {}", self.library, self.algorithm)
+    }
+}
+
+/// Read `dir/manifest.json`, checking its format tag and that every file it names stays
+/// inside `dir`.
+pub fn zoo_manifest(dir: &Path) -> Result<ZooManifest> {
+    let path = dir.join("manifest.json");
+    let m: ZooManifest = crate::io::read_json(&path)?;
+    let corrupt = |detail: String| Error::Corrupt { path: path.clone(), detail };
+    if m.format != ZOO_FORMAT {
+        return Err(corrupt(format!("format '{}', expected '{ZOO_FORMAT}'", m.format)));
+    }
+    if m.policies.is_empty() {
+        return Err(corrupt("lists no policies".into()));
+    }
+    for p in &m.policies {
+        let rel = Path::new(&p.file);
+        if rel.is_absolute() || rel.components().any(|c| !matches!(c, std::path::Component::Normal(_))) {
+            return Err(corrupt(format!("policy '{}': file '{}' is not a plain path inside {}", p.name, p.file, dir.display())));
+        }
+    }
+    let mut names: Vec<&str> = m.policies.iter().map(|p| p.name.as_str()).collect();
+    names.sort_unstable();
+    if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+        return Err(corrupt(format!("policy name '{}' appears twice", w[0])));
+    }
+    Ok(m)
+}
+
+/// Lower-case hex SHA-256 of `bytes`.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Check every file's SHA-256 against the manifest, all before any is loaded: the first
+/// mismatch (or unreadable file) is an error naming the file, the expected and the actual hash.
+pub fn verify_zoo(dir: &Path, m: &ZooManifest) -> Result<()> {
+    for p in &m.policies {
+        let path = dir.join(&p.file);
+        let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, e))?;
+        let actual = sha256_hex(&bytes);
+        if !actual.eq_ignore_ascii_case(&p.sha256) {
+            return Err(Error::Corrupt {
+                path,
+                detail: format!("sha256 mismatch: manifest expects {}, file has {actual}", p.sha256),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A zoo: the manifest, checked, and every policy loaded, labelled by its manifest name.
+pub fn zoo(dir: &Path) -> Result<(ZooManifest, Vec<(String, crate::policy::PolicyFile)>)> {
+    let m = zoo_manifest(dir)?;
+    verify_zoo(dir, &m)?;
+    let loaded = m
+        .policies
+        .iter()
+        .map(|p| Ok((p.name.clone(), crate::policy::load(&dir.join(&p.file))?.with_label(p.name.clone()))))
+        .collect::<Result<Vec<_>>>()?;
+    Ok((m, loaded))
+}
+
+/// The baseline checkpoints of `seeds` that exist in `dir`, as policy files (for comparisons
+/// that bring their own policies and take whatever the study has finished besides).
+pub fn present_checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, crate::policy::PolicyFile)>> {
+    let here: Vec<u64> = seeds.iter().copied().filter(|&s| checkpoint_path(dir, s).is_file()).collect();
+    if here.is_empty() {
+        return Ok(Vec::new());
+    }
+    as_files(dir, checkpoints(dir, &here)?)
+}
+
+/// Loaded checkpoints as policy files under the same labels.
+pub fn as_files(dir: &Path, loaded: Vec<(String, Policy)>) -> Result<Vec<(String, crate::policy::PolicyFile)>> {
+    loaded
+        .into_iter()
+        .map(|(label, p)| {
+            let path = checkpoint_path(dir, p.seed);
+            Ok((label.clone(), crate::policy::PolicyFile::from_checkpoint(p, &path)?.with_label(label)))
+        })
+        .collect()
+}

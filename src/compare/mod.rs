@@ -26,7 +26,7 @@
 //! options: { nominal_episodes, state_seed, widened_episodes, widths[], grid_spacing,
 //!            demo_theta_dot0, roa: { from, to, points }, stochastic: { episodes, iterations } },
 //! controllers: [label, ...]                       // LQR first, then the policies in order
-//! nominal:   { lqr: ReturnStats, ppo: [{label, seed, stats: ReturnStats}],
+//! nominal:   { lqr: ReturnStats, ppo: [{label, seed|null, stats: ReturnStats}],
 //!              ppo_median, ppo_best: Pick, ppo_worst: Pick }       // on stats.mean
 //! critical:  { theta_dot: AxisRow, x_dot: AxisRow }
 //!   AxisRow = { lqr: Critical, ppo: [Critical], ppo_median, ppo_best: Pick, ppo_worst: Pick,
@@ -42,11 +42,15 @@
 //!   Map = { label, seed|null, survive: ["0110…", ...] (row j ↔ ys[j], char i ↔ xs[i],
 //!           '1' = survives 500 steps), surviving_points, area, ratio_to_lqr,
 //!           mirror_mismatch }   // points whose outcome differs from that at (−θ̇₀, −ẋ₀)
-//! stochastic: { definition, episodes, iterations,
+//! stochastic: { definition, episodes, iterations,           // checkpoints only (they sample)
 //!               ppo: [{ label, seed, theta_dot: StochAxis, x_dot: StochAxis }],
 //!               theta_dot_median, x_dot_median, theta_dot_greedy_median, x_dot_greedy_median }
 //!   StochAxis = { greedy|null, stochastic|null, bisection: basin::Bisection,
 //!                 p_survive_at_greedy_critical }
+//! policies:  { <label>: { seed|null, input: { file, format, output, rule, normalisation,
+//!               describe }|null, nominal_mean, nominal_min, critical_theta_dot, critical_x_dot,
+//!               roa_area, roa_ratio_to_lqr, widened_failures[], stochastic_theta_dot,
+//!               stochastic_x_dot } }              // the same figures, by label (by_label.rs)
 //! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s },
 //!              loadavg: [1, 5, 15 min] | null, threads }
 //!   Pick = { label, seed|null, value }
@@ -54,6 +58,7 @@
 
 pub mod animations;
 pub mod axis;
+pub mod by_label;
 pub mod demo;
 pub mod layout;
 pub mod load;
@@ -64,6 +69,7 @@ pub mod widened;
 use crate::basin::{self, ReturnStats};
 use crate::control::Controller;
 use crate::plant::{Integrator, Params};
+use crate::policy::PolicyFile;
 use crate::ppo::Policy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -74,6 +80,33 @@ pub use demo::{Demo, DemoRow};
 pub use roa::{Map, Roa, RoaOptions};
 pub use stochastic::{Stochastic, StochasticOptions};
 pub use widened::WidenedRow;
+
+/// What a comparison needs of a policy besides its actions: the seed it was trained with, when
+/// polebench knows it, and the checkpoint whose head can sample, for the stochastic basin (an
+/// imported ONNX file is greedy only). Every polebench [`Policy`] is one, and so is every
+/// [`PolicyFile`] (a checkpoint or an ONNX graph).
+pub trait Contender: Controller {
+    fn seed(&self) -> Option<u64>;
+    fn sampler(&self) -> Option<&Policy>;
+}
+
+impl Contender for Policy {
+    fn seed(&self) -> Option<u64> {
+        Some(self.seed)
+    }
+    fn sampler(&self) -> Option<&Policy> {
+        Some(self)
+    }
+}
+
+impl Contender for PolicyFile {
+    fn seed(&self) -> Option<u64> {
+        self.checkpoint().map(|p| p.seed)
+    }
+    fn sampler(&self) -> Option<&Policy> {
+        self.checkpoint()
+    }
+}
 
 /// The JSON's `format` value.
 pub const FORMAT: &str = crate::rundir::COMPARE.format;
@@ -124,7 +157,7 @@ pub struct Pick {
 
 /// Median, best and worst of one figure over the policies (`higher_is_better` picks which end
 /// is "best"). Ties go to the earlier policy, so the pick does not depend on scheduling.
-pub fn spread(values: &[f64], policies: &[(String, Policy)], higher_is_better: bool) -> (f64, Pick, Pick) {
+pub fn spread<P: Contender>(values: &[f64], policies: &[(String, P)], higher_is_better: bool) -> (f64, Pick, Pick) {
     let pick = |want_high: bool| {
         let mut best = 0;
         for (i, v) in values.iter().enumerate() {
@@ -133,7 +166,7 @@ pub fn spread(values: &[f64], policies: &[(String, Policy)], higher_is_better: b
                 best = i;
             }
         }
-        Pick { label: policies[best].0.clone(), seed: Some(policies[best].1.seed), value: values[best] }
+        Pick { label: policies[best].0.clone(), seed: policies[best].1.seed(), value: values[best] }
     };
     (crate::stats::median(values), pick(higher_is_better), pick(!higher_is_better))
 }
@@ -142,7 +175,8 @@ pub fn spread(values: &[f64], policies: &[(String, Policy)], higher_is_better: b
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NominalPolicy {
     pub label: String,
-    pub seed: u64,
+    /// `null` for an imported policy whose training seed polebench does not know.
+    pub seed: Option<u64>,
     pub stats: ReturnStats,
 }
 
@@ -209,6 +243,9 @@ pub struct CompareReport {
     pub roa: Roa,
     pub stochastic: Stochastic,
     pub timing: Timing,
+    /// Each policy's figures under its label (absent from files written before it existed).
+    #[serde(default)]
+    pub policies: std::collections::BTreeMap<String, by_label::Figures>,
 }
 
 impl crate::rundir::Tagged for CompareReport {
@@ -219,6 +256,13 @@ impl crate::rundir::Tagged for CompareReport {
 }
 
 impl CompareReport {
+    /// Record what each policy's file was and how it was read (`inputs` by label).
+    pub fn set_inputs(&mut self, inputs: &std::collections::BTreeMap<String, by_label::Input>) {
+        for (label, f) in self.policies.iter_mut() {
+            f.input = inputs.get(label).cloned();
+        }
+    }
+
     /// The JSON with the wall-clock fields cleared: what determinism compares.
     pub fn deterministic_json(&self) -> String {
         let mut r = self.clone();
@@ -229,7 +273,7 @@ impl CompareReport {
 
 /// Compare `lqr` with every policy on CartPole-v1's explicit-Euler plant. Needs at least one
 /// policy. Deterministic: every parallel loop collects in index order.
-pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts: &Options) -> CompareReport {
+pub fn run<L: Controller + ?Sized, P: Contender>(lqr: &L, policies: &[(String, P)], opts: &Options) -> CompareReport {
     run_with_progress(lqr, policies, opts, &|_| {})
 }
 
@@ -244,9 +288,9 @@ pub const PHASES: [&str; 6] = [
 ];
 
 /// [`run`], calling `done(phase)` as each of [`PHASES`] finishes (for a progress bar).
-pub fn run_with_progress<L: Controller + ?Sized>(
+pub fn run_with_progress<L: Controller + ?Sized, P: Contender>(
     lqr: &L,
-    policies: &[(String, Policy)],
+    policies: &[(String, P)],
     opts: &Options,
     done: &dyn Fn(&str),
 ) -> CompareReport {
@@ -270,7 +314,7 @@ pub fn run_with_progress<L: Controller + ?Sized>(
         .par_iter()
         .map(|(label, pol)| NominalPolicy {
             label: label.clone(),
-            seed: pol.seed,
+            seed: pol.seed(),
             stats: basin::nominal_return(pol, &p, integ, opts.nominal_episodes, opts.state_seed),
         })
         .collect();
@@ -295,7 +339,7 @@ pub fn run_with_progress<L: Controller + ?Sized>(
 
     let mut controllers = vec![lqr.name()];
     controllers.extend(policies.iter().map(|(l, _)| l.clone()));
-    CompareReport {
+    let mut report = CompareReport {
         format: FORMAT.into(),
         crate_version: env!("CARGO_PKG_VERSION").into(),
         integrator: integ.to_string(),
@@ -314,5 +358,8 @@ pub fn run_with_progress<L: Controller + ?Sized>(
             loadavg,
             threads: rayon::current_num_threads(),
         },
-    }
+        policies: Default::default(),
+    };
+    report.policies = by_label::figures(&report, &Default::default());
+    report
 }

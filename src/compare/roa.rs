@@ -10,10 +10,10 @@
 //! exactly), which makes that comparison exact.
 
 use crate::basin;
+use super::Contender;
 use crate::control::Controller;
 use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{Integrator, Params};
-use crate::ppo::Policy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -120,9 +120,9 @@ fn map(label: String, seed: Option<u64>, grid: &[Vec<bool>], cell_area: f64, lqr
 }
 
 /// LQR's map and every policy's, with the area ratios.
-pub fn run<L: Controller + ?Sized>(
+pub fn run<L: Controller + ?Sized, P: Contender>(
     lqr: &L,
-    policies: &[(String, Policy)],
+    policies: &[(String, P)],
     p: &Params,
     integ: Integrator,
     opts: &RoaOptions,
@@ -135,7 +135,7 @@ pub fn run<L: Controller + ?Sized>(
     let ppo: Vec<Map> = policies
         .par_iter()
         .map(|(label, pol)| {
-            map(label.clone(), Some(pol.seed), &outcomes(pol, p, integ, &vals), cell_area, lp)
+            map(label.clone(), pol.seed(), &outcomes(pol, p, integ, &vals), cell_area, lp)
         })
         .collect();
     let ratios: Vec<f64> = ppo.iter().filter_map(|m| m.ratio_to_lqr).collect();

@@ -136,9 +136,10 @@ fn axis(
     StochAxis { greedy, stochastic: bisection.critical, bisection, p_survive_at_greedy_critical: p_at }
 }
 
-/// The stochastic basin of every policy on both axes; `greedy` supplies the greedy figures.
-pub fn run(
-    policies: &[(String, Policy)],
+/// The stochastic basin of every policy that can sample (a polebench checkpoint; an imported
+/// file is greedy only and left out) on both axes; `greedy` supplies the greedy figures.
+pub fn run<P: super::Contender>(
+    policies: &[(String, P)],
     greedy: &CriticalTable,
     p: &Params,
     integ: Integrator,
@@ -147,11 +148,14 @@ pub fn run(
     let ppo: Vec<StochPolicy> = policies
         .par_iter()
         .enumerate()
-        .map(|(i, (label, pol))| StochPolicy {
-            label: label.clone(),
-            seed: pol.seed,
-            theta_dot: axis(pol, greedy.theta_dot.ppo[i].critical, p, integ, Axis::ThetaDot, o),
-            x_dot: axis(pol, greedy.x_dot.ppo[i].critical, p, integ, Axis::XDot, o),
+        .filter_map(|(i, (label, c))| {
+            let pol = c.sampler()?;
+            Some(StochPolicy {
+                label: label.clone(),
+                seed: pol.seed,
+                theta_dot: axis(pol, greedy.theta_dot.ppo[i].critical, p, integ, Axis::ThetaDot, o),
+                x_dot: axis(pol, greedy.x_dot.ppo[i].critical, p, integ, Axis::XDot, o),
+            })
         })
         .collect();
     let med = |f: &dyn Fn(&StochPolicy) -> Option<f64>| {

@@ -4,11 +4,10 @@
 //! numbers, so a difference in failure counts is a difference between controllers and not
 //! between samples. The states' FNV-1a fingerprint is recorded so a reader can check it.
 
-use super::{spread, Options, Pick};
+use super::{spread, Contender, Options, Pick};
 use crate::basin;
 use crate::control::Controller;
 use crate::plant::{Integrator, Params, State};
-use crate::ppo::Policy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -46,9 +45,9 @@ pub fn states_fnv(states: &[State]) -> String {
 }
 
 /// Every width of `opts.widths` for LQR and every policy.
-pub fn rows<L: Controller + ?Sized>(
+pub fn rows<L: Controller + ?Sized, P: Contender>(
     lqr: &L,
-    policies: &[(String, Policy)],
+    policies: &[(String, P)],
     p: &Params,
     integ: Integrator,
     opts: &Options,

@@ -41,6 +41,9 @@ impl Outputs {
     }
 }
 
+/// [`PolicyFile::normalisation`] of a file without `VecNormalize` statistics.
+pub const NO_NORMALISATION: &str = "none (observation = state as f32)";
+
 /// What a policy file holds.
 enum Kind {
     Checkpoint(Box<Policy>),
@@ -133,6 +136,22 @@ impl PolicyFile {
             Kind::Checkpoint(p) => Some(p),
             #[cfg(feature = "onnx")]
             Kind::Onnx(_) => None,
+        }
+    }
+
+    /// How observations are prepared before the network sees them, in words: the state cast to
+    /// f32, or that followed by the file's `VecNormalize` statistics.
+    pub fn normalisation(&self) -> String {
+        match &self.kind {
+            Kind::Checkpoint(_) => NO_NORMALISATION.into(),
+            #[cfg(feature = "onnx")]
+            Kind::Onnx(p) => match p.normalisation() {
+                None => NO_NORMALISATION.into(),
+                Some(n) => format!(
+                    "VecNormalize: clip((obs − mean) / √(var + ε), ±{}), mean {:?}, var {:?}, ε {:e}",
+                    n.clip_obs, n.mean, n.var, n.epsilon
+                ),
+            },
         }
     }
 
