@@ -10,13 +10,17 @@
 
 use polebench::control::{Action, Controller};
 use polebench::plant::State;
-use polebench::policy::onnx::export::{batch_value, float_tensor, int_attribute, model_of, node};
+use polebench::policy::onnx::export::{batch_value, model_of};
 use polebench::policy::onnx::OnnxPolicy;
 use polebench::policy::{self, Readout, Squash};
 use polebench::Error;
 use prost::Message;
 use std::path::{Path, PathBuf};
 use tract_onnx::pb;
+
+#[path = "common/onnx_craft.rs"]
+mod onnx_craft;
+use onnx_craft::mlp_graph;
 
 /// Two f32 runtimes, different summation orders and tanh implementations: a few 1e-7 apart is
 /// expected (onnxruntime itself is 1.7e-6 from a float64 evaluation on these files).
@@ -160,24 +164,6 @@ fn dir() -> PathBuf {
 }
 
 /// obs [batch, width] → Gemm(W [out, width], transB) → `op` (if any) → output [batch, out].
-fn mlp_graph(width: usize, out: usize, tail: Option<&str>) -> pb::GraphProto {
-    let w: Vec<f32> = (0..out * width).map(|i| (i as f32 * 0.7).sin()).collect();
-    let mut gemm = node("Gemm", "gemm", &["obs", "w", "b"], if tail.is_some() { "h" } else { "y" });
-    gemm.attribute.push(int_attribute("transB", 1));
-    let mut nodes = vec![gemm];
-    if let Some(op) = tail {
-        nodes.push(node(op, "tail", &["h"], "y"));
-    }
-    pb::GraphProto {
-        node: nodes,
-        name: "g".into(),
-        initializer: vec![float_tensor("w", &[out, width], &w), float_tensor("b", &[out], &vec![0.1; out])],
-        input: vec![batch_value("obs", width)],
-        output: vec![batch_value("y", out)],
-        ..Default::default()
-    }
-}
-
 fn write(name: &str, bytes: &[u8]) -> PathBuf {
     let path = dir().join(name);
     std::fs::write(&path, bytes).unwrap();

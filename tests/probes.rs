@@ -4,7 +4,7 @@
 //! names (2 for usage, 1 otherwise), one line `error: …` that contains what is wrong, no panic,
 //! within the hang limit, and that directory byte-for-byte as it was.
 //!
-//! Commands covered here: train, study, study merge, rollout, render, bench, verify.
+//! Commands covered here: train, study, study merge, rollout, render, bench, verify, compare.
 
 use polebench::study::plan::{plan, Mode};
 use polebench::study::{runner, Family, SyntheticTrainer};
@@ -12,6 +12,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+#[cfg(feature = "onnx")]
+#[path = "common/onnx_craft.rs"]
+mod onnx_craft;
 
 /// A probe that has not exited by then is a hang (a probe's refusal takes milliseconds).
 const HANG: Duration = Duration::from_secs(60);
@@ -76,6 +80,68 @@ fn crafted_checkpoint(hidden: &[usize], with_tensors: bool) -> Vec<u8> {
 }
 
 fn probes() -> Vec<Probe> {
+    let mut all = general_probes();
+    #[cfg(feature = "onnx")]
+    all.extend(compare_probes());
+    all
+}
+
+/// A zoo policy file, for probes that need a valid ONNX graph.
+#[cfg(feature = "onnx")]
+fn zoo_file(d: &Path, name: &str) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("zoo/policies/sb3_ppo_seed0.onnx");
+    write(d, name, &std::fs::read(src).unwrap());
+}
+
+#[cfg(feature = "onnx")]
+fn crafted_onnx(d: &Path, name: &str, width: usize, out: usize, tail: Option<&str>) {
+    use prost::Message;
+    let model = polebench::policy::onnx::export::model_of(onnx_craft::mlp_graph(width, out, tail), vec![]);
+    write(d, name, &model.encode_to_vec());
+}
+
+/// The committed zoo copied into `d/z`, then `edit` applied to the copy's manifest text.
+#[cfg(feature = "onnx")]
+fn zoo_copy(d: &Path, edit: fn(String) -> String) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("zoo");
+    let text = std::fs::read_to_string(src.join("manifest.json")).unwrap();
+    let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for p in m["policies"].as_array().unwrap() {
+        let f = p["file"].as_str().unwrap();
+        write(d, &format!("z/{f}"), &std::fs::read(src.join(f)).unwrap());
+    }
+    write(d, "z/manifest.json", edit(text).as_bytes());
+}
+
+/// `compare` with bad policy files and zoos: each refused before anything runs or is written.
+#[cfg(feature = "onnx")]
+fn compare_probes() -> Vec<Probe> {
+    const R: &str = "compare --runs {d}/r --roa-points 5";
+    let p = |rest: &str, code, needle, setup| probe(&format!("{R} {rest}"), code, needle, setup);
+    vec![
+        p("--policy {d}/text.onnx", 1, "text.onnx: not an ONNX model", |d| write(d, "text.onnx", b"not onnx\n")),
+        p("--policy {d}/missing.onnx", 1, "missing.onnx", none),
+        p("--policy {d}/w6.onnx", 1, "expected [batch, 4]", |d| crafted_onnx(d, "w6.onnx", 6, 2, None)),
+        p("--policy {d}/op.onnx", 1, "Frobnicate", |d| crafted_onnx(d, "op.onnx", 4, 2, Some("Frobnicate"))),
+        p("--policy {d}/sqrt.onnx", 1, "sqrt.onnx: output NaN on state", |d| {
+            crafted_onnx(d, "sqrt.onnx", 4, 2, Some("Sqrt"))
+        }),
+        p("--policy {d}/force.onnx", 2, "two discrete actions", |d| crafted_onnx(d, "force.onnx", 4, 1, None)),
+        p("--policy {d}/a.onnx --label x --label y", 2, "--label", |d| zoo_file(d, "a.onnx")),
+        p("--policy {d}/a.onnx --policy {d}/a.onnx", 2, "names two policies", |d| zoo_file(d, "a.onnx")),
+        p("--policy {d}/a.onnx --seeds 0-3", 1, "4 of 4 checkpoints missing", |d| zoo_file(d, "a.onnx")),
+        p("--zoo {d}/nothing", 1, "manifest.json", none),
+        p("--zoo {d}/z", 1, "sha256 mismatch: manifest expects", |d| {
+            zoo_copy(d, |t| t.replacen("\"sha256\": \"a", "\"sha256\": \"b", 1))
+        }),
+        p("--zoo {d}/z", 1, "not a plain path", |d| {
+            zoo_copy(d, |t| t.replacen("\"file\": \"policies/", "\"file\": \"../", 1))
+        }),
+        p("--zoo {d}/z", 1, "polebench-zoo/1", |d| zoo_copy(d, |t| t.replacen("polebench-zoo/1", "zoo/9", 1))),
+    ]
+}
+
+fn general_probes() -> Vec<Probe> {
     vec![
         // ---- train: every bound of the config file, the flags, the output directory
         probe("train --config {d}/c.toml", 2, "'window'", |d| {
