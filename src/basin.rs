@@ -18,11 +18,16 @@
 //! Scans run episodes in parallel with rayon and collect in index order, so every figure is
 //! identical whatever the thread count.
 
+pub mod batch;
+pub mod lockstep;
+
+pub use batch::{EpisodeSpec, Runner};
+pub use lockstep::{Found, Knob, Search, Verdict};
+
 use crate::control::Controller;
 use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{step, InitDist, Integrator, Params, State};
 use crate::rng::{stream, Stream};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// What happened in one episode.
@@ -81,7 +86,8 @@ impl Axis {
         s[self.index()] = v;
         s
     }
-    fn index(self) -> usize {
+    /// The state component this axis sets.
+    pub fn index(self) -> usize {
         match self {
             Axis::XDot => 1,
             Axis::Theta => 2,
@@ -207,13 +213,10 @@ pub fn grid_outcomes<C: Controller + ?Sized>(
     max_steps: u32,
 ) -> Vec<(f64, bool)> {
     let n = points.max(2);
-    (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let v = from + (to - from) * (i as f64 / (n - 1) as f64);
-            (v, episode(controller, params, integrator, axis.state(v), max_steps).survived)
-        })
-        .collect()
+    let vals: Vec<f64> = (0..n).map(|i| from + (to - from) * (i as f64 / (n - 1) as f64)).collect();
+    let specs: Vec<EpisodeSpec> = vals.iter().map(|&v| EpisodeSpec::nominal(axis.state(v))).collect();
+    let out = Runner::new(integrator, max_steps).with_params(params).run_or_single(controller, &specs);
+    vals.into_iter().zip(out).map(|(v, o)| (v, o.survived)).collect()
 }
 
 /// Scan `axis` on a grid and summarise where it fails and how often the outcome flips.
@@ -279,11 +282,9 @@ pub fn widened_sweep<C: Controller + ?Sized>(
     n: usize,
     seed: u64,
 ) -> WidenedSweep {
-    let states = widened_states(w, n, seed);
-    let failures = states
-        .par_iter()
-        .filter(|s| !episode(controller, params, integrator, **s, MAX_EPISODE_STEPS).survived)
-        .count();
+    let specs: Vec<EpisodeSpec> = widened_states(w, n, seed).into_iter().map(EpisodeSpec::nominal).collect();
+    let out = Runner::new(integrator, MAX_EPISODE_STEPS).with_params(params).run_or_single(controller, &specs);
+    let failures = out.iter().filter(|o| !o.survived).count();
     WidenedSweep { w, episodes: n as u32, failures: failures as u32, seed }
 }
 
@@ -318,9 +319,9 @@ pub fn nominal_return<C: Controller + ?Sized>(
 ) -> ReturnStats {
     let dist = InitDist::default();
     let mut rng = stream(seed, Stream::EnvReset(0));
-    let states: Vec<State> = (0..episodes).map(|_| dist.sample(&mut rng)).collect();
-    let outcomes: Vec<EpisodeOutcome> =
-        states.par_iter().map(|s| episode(controller, params, integrator, *s, MAX_EPISODE_STEPS)).collect();
+    let specs: Vec<EpisodeSpec> = (0..episodes).map(|_| EpisodeSpec::nominal(dist.sample(&mut rng))).collect();
+    let outcomes =
+        Runner::new(integrator, MAX_EPISODE_STEPS).with_params(params).run_or_single(controller, &specs);
     let n = outcomes.len().max(1) as f64;
     let mut peaks: Vec<f64> = outcomes.iter().map(|o| o.max_abs_x).collect();
     peaks.sort_by(f64::total_cmp);

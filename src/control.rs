@@ -1,7 +1,16 @@
-//! The `Controller` trait shared by every controller polebench compares: the LQR laws and the
-//! trained policies. A controller maps the full state to an action and nothing else.
+//! The `Controller` trait shared by every controller polebench compares: the LQR laws, the
+//! trained policies and the imported ones. A controller maps the full state to an action and
+//! nothing else.
+//!
+//! Two entry points: [`Controller::act`], one state at a time (infallible, for code that steps
+//! one episode), and [`Controller::act_batch`], every live episode of a batched evaluation in one
+//! call (fallible: an imported network can fail or return NaN, and that must reach the caller as
+//! an error naming the file, not as a panic or a silently wrong action). The default
+//! `act_batch` loops over `act`; policies with a real batched forward override it, and every
+//! override gives, row for row, the bits `act` gives on that state.
 
 use crate::plant::{Params, State};
+use crate::Result;
 
 /// What a controller asks the plant to do.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,4 +38,13 @@ pub trait Controller: Sync {
     fn name(&self) -> String;
     /// The action for state `s`.
     fn act(&self, s: &State) -> Action;
+    /// The action for every state of a batch: `out[i]` for `states[i]` (`out` is as long as
+    /// `states`). The default calls [`Controller::act`] row by row and never fails.
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+        for (s, a) in states.iter().zip(out.iter_mut()) {
+            *a = self.act(s);
+        }
+        Ok(())
+    }
 }
+

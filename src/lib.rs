@@ -16,6 +16,7 @@
 //! | [`lqr`] | the LQR design: linearisation, exact discretisation, the Riccati recursion by hand, a doubling cross-check, gain, closed-loop eigenvalues, the bang-bang and clipped controllers, the weightings and gain rotation; no episode code |
 //! | [`baseline`] | the LQR baseline measured on the plant (return, basin, widened sweeps, Q and R tables): `lqr_baseline.json` and its document |
 //! | [`basin`] | episodes from exact states, critical-disturbance bisection, fine grid scans, widened sweeps, nominal return; for any `Controller` and either integrator |
+//! | [`profile`] | the robustness profile of any controller: one bisection per axis (initial state, model mismatch, actuation, sensor noise, pushes) on `plant::perturbed`, batched |
 //! | [`rng`] | named, seeded ChaCha8 streams; no global RNG anywhere |
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`io`] | atomic writes (temp file + rename), reads that say what is wrong, non-finite numbers in JSON |
@@ -53,6 +54,7 @@ pub mod nn;
 pub mod plant;
 pub mod policy;
 pub mod ppo;
+pub mod profile;
 pub mod render;
 pub mod report;
 pub mod rng;

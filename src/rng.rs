@@ -29,6 +29,9 @@ pub enum Stream {
     NominalCheck(u32),
     /// Robust training's random pushes on environment `i` of a vectorised rollout.
     Push(u32),
+    /// Episode `i` of a robustness-profile measurement under a perturbed plant: its sensor
+    /// noise and the time and sign of its push (`crate::plant::perturbed`).
+    Perturbed(u32),
 }
 
 impl Stream {
@@ -44,6 +47,7 @@ impl Stream {
             Stream::BasinSampling(i) => (5 << 32) | u64::from(i),
             Stream::NominalCheck(i) => (6 << 32) | u64::from(i),
             Stream::Push(i) => (7 << 32) | u64::from(i),
+            Stream::Perturbed(i) => (8 << 32) | u64::from(i),
         }
     }
 }
@@ -53,6 +57,16 @@ pub fn stream(seed: u64, which: Stream) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(which.id());
     rng
+}
+
+/// One standard normal draw by Box–Muller from two uniforms, cosine branch only (the second
+/// variate is dropped so that every draw consumes the stream identically).
+#[inline]
+pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    use rand::Rng;
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]: ln is finite
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 #[cfg(test)]

@@ -79,22 +79,32 @@ pub struct Roa {
     pub ratio_max: Option<f64>,
 }
 
-/// Outcomes on the grid, row-major (`[j][i]` ↔ ẋ₀ = vals[j], θ̇₀ = vals[i]).
+/// Outcomes on the grid, row-major (`[j][i]` ↔ ẋ₀ = vals[j], θ̇₀ = vals[i]), run as batches.
 pub fn outcomes<C: Controller + ?Sized>(
     c: &C,
     p: &Params,
     integ: Integrator,
     vals: &[f64],
 ) -> Vec<Vec<bool>> {
+    let runner = basin::Runner::new(integ, MAX_EPISODE_STEPS).with_params(p);
+    let flat: Vec<bool> = runner.run_or_single(c, &starts(vals)).iter().map(|o| o.survived).collect();
+    flat.chunks(vals.len()).map(|r| r.to_vec()).collect()
+}
+
+/// [`outcomes`] with `runner`, failing if the controller's batched call fails.
+pub fn try_outcomes<C: Controller + ?Sized>(
+    c: &C,
+    runner: &basin::Runner,
+    vals: &[f64],
+) -> crate::Result<Vec<Vec<bool>>> {
+    let flat = runner.survives(c, &starts(vals))?;
+    Ok(flat.chunks(vals.len()).map(|r| r.to_vec()).collect())
+}
+
+/// The grid's starts, row-major.
+fn starts(vals: &[f64]) -> Vec<basin::EpisodeSpec> {
     let n = vals.len();
-    let flat: Vec<bool> = (0..n * n)
-        .into_par_iter()
-        .map(|k| {
-            let (j, i) = (k / n, k % n);
-            basin::episode(c, p, integ, [0.0, vals[j], 0.0, vals[i]], MAX_EPISODE_STEPS).survived
-        })
-        .collect();
-    flat.chunks(n).map(|r| r.to_vec()).collect()
+    (0..n * n).map(|k| basin::EpisodeSpec::nominal([0.0, vals[k / n], 0.0, vals[k % n]])).collect()
 }
 
 fn map(label: String, seed: Option<u64>, grid: &[Vec<bool>], cell_area: f64, lqr_points: Option<u32>) -> Map {

@@ -4,16 +4,9 @@
 //! scale by the gain. Biases start at zero. Normals come from Box–Muller on the seeded stream.
 
 use super::{Mlp, Real};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-/// One standard normal (Box–Muller, cosine branch only, so one draw pair per value: simple and
-/// reproducible).
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]: ln is finite
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
+use crate::rng::standard_normal as normal;
 
 /// A `rows×cols` row-major matrix with orthonormal rows (if rows ≤ cols) or columns, × gain.
 pub fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {

@@ -8,8 +8,10 @@ pub mod init;
 pub mod kernels;
 pub mod mlp;
 pub mod real;
+pub mod rows;
 pub mod tanh;
 
 pub use adam::{clip_global_norm, linear_anneal, Adam};
 pub use mlp::{Mlp, Workspace};
 pub use real::Real;
+pub use rows::RowScratch;

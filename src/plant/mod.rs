@@ -9,10 +9,12 @@
 pub mod batch;
 pub mod engine;
 pub mod env;
+pub mod perturbed;
 pub mod reference;
 pub mod text;
 
 pub use env::{Env, InitDist, Step};
+pub use perturbed::{Perturbation, PerturbedPlant};
 
 /// `[x, ẋ, θ, θ̇]`.
 pub type State = [f64; 4];

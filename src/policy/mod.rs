@@ -165,10 +165,9 @@ impl PolicyFile {
 
     /// The action for every state (cleared and refilled), from one [`PolicyFile::outputs`] call.
     pub fn act_batch(&self, states: &[State], actions: &mut Vec<Action>) -> Result<()> {
-        let out = self.outputs(states)?;
         actions.clear();
-        actions.extend((0..states.len()).map(|i| self.readout.action(out.row(i))));
-        Ok(())
+        actions.resize(states.len(), self.readout.fallback());
+        Controller::act_batch(self, states, actions)
     }
 
     /// `Err` if a single-state [`Controller::act`] call failed since loading: callers that step
@@ -182,22 +181,39 @@ impl PolicyFile {
     }
 }
 
-/// The actor's outputs state by state with the same forward [`Policy`] acts with, so a
-/// checkpoint's batched outputs and its `Controller::act` agree to the bit.
+/// The actor's outputs in one batched forward, bit-identical per row to the `forward_one`
+/// that [`Policy`]'s `Controller::act` uses, so a checkpoint's batched outputs and its
+/// single-state actions agree to the bit.
 fn checkpoint_outputs(p: &Policy, states: &[State]) -> Outputs {
     let width = p.head.n_outputs();
-    let mut values = vec![0.0f32; states.len() * width];
-    let mut obs = [0.0f32; 4];
-    for (s, row) in states.iter().zip(values.chunks_exact_mut(width)) {
-        crate::ppo::rollout::to_obs(s, &mut obs);
-        p.actor.forward_one(&obs, row);
+    let mut obs = Vec::with_capacity(states.len() * 4);
+    for s in states {
+        obs.extend(s.map(|v| v as f32));
     }
+    let mut scratch = crate::nn::RowScratch::default();
+    let values = p.actor.forward_rows(&obs, states.len(), &mut scratch).to_vec();
     Outputs { width, values }
 }
 
 impl Controller for PolicyFile {
     fn name(&self) -> String {
         self.label.clone()
+    }
+    /// One [`PolicyFile::outputs`] call for the whole batch (one ONNX inference); a non-finite
+    /// output is an error naming the file and the state, for checkpoints as for ONNX graphs.
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+        let y = self.outputs(states)?;
+        if let Some(bad) = y.values.iter().position(|v| !v.is_finite()) {
+            let i = bad / y.width.max(1);
+            return Err(Error::Corrupt {
+                path: self.path.clone(),
+                detail: format!("output {} on state {:?}, expected finite {}", y.values[bad], states[i], self.readout.as_str()),
+            });
+        }
+        for (i, a) in out.iter_mut().enumerate().take(states.len()) {
+            *a = self.readout.action(y.row(i));
+        }
+        Ok(())
     }
     fn act(&self, s: &State) -> Action {
         match &self.kind {

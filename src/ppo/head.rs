@@ -306,14 +306,7 @@ impl<T: Real> Gaussian<T> {
     }
 }
 
-/// One standard normal draw by Box–Muller from two uniforms (the second variate is dropped so
-/// that each draw consumes the stream identically).
-#[inline]
-fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
-    let u2: f64 = rng.random();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
+use crate::rng::standard_normal;
 
 impl<T: Real> PolicyHead<T> for Gaussian<T> {
     fn n_outputs(&self) -> usize {

@@ -124,6 +124,25 @@ impl Controller for Policy {
         self.greedy(s, &mut a[..ad]);
         self.head.to_control(&a[..ad])
     }
+    /// All states through one batched forward ([`Mlp::forward_rows`], bit-identical per row to
+    /// the `forward_one` that [`Policy::act`] uses), then the same greedy readout.
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+        let mut obs = Vec::with_capacity(states.len() * OBS_DIM);
+        for s in states {
+            let mut o = [0.0f32; OBS_DIM];
+            to_obs(s, &mut o);
+            obs.extend_from_slice(&o);
+        }
+        let mut scratch = crate::nn::RowScratch::default();
+        let y = self.actor.forward_rows(&obs, states.len(), &mut scratch);
+        let (w, ad) = (self.head.n_outputs(), self.head.action_dim());
+        let mut a = [0.0f32; 8];
+        for (row, act) in y.chunks_exact(w).zip(out.iter_mut()) {
+            self.head.greedy(row, &mut a[..ad]);
+            *act = self.head.to_control(&a[..ad]);
+        }
+        Ok(())
+    }
 }
 
 /// Everything a run produced.

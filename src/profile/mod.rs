@@ -1,0 +1,285 @@
+//! The robustness profile of one controller: one bisection per axis a control engineer asks
+//! about, every figure the largest perturbation the controller survives (500 steps without
+//! termination on the exact CartPole-v1 plant) with the protocol stated beside it:
+//!
+//! - the initial θ̇₀, ẋ₀ and θ₀ from the exact origin (`compare`'s bisection: [0, 4], 60
+//!   halvings) and the area of the 2-D region of attraction on `compare`'s grid;
+//! - model mismatch: pole length, pole mass, cart mass and gravity scaled up and down;
+//! - actuation: the smallest fraction of the 10 N force and the largest action delay survived;
+//! - sensor noise σ and the size of a random θ̇ push at which half of 200 episodes survive.
+//!
+//! [`measure`] is the entry point; every axis of one controller is searched in lockstep
+//! ([`crate::basin::lockstep`]), one batched controller call per time step for all of its live
+//! episodes. The disturbances are [`crate::plant::perturbed`]'s. Axes are in [`axes`]; the
+//! document is [`layout`]'s.
+//!
+//! ## The `Profile` JSON (format `polebench-profile-1`)
+//! ```text
+//! format, controller, options: Options,
+//! axes: [{ id, label, unit, direction ("up"|"down"), protocol, knob, bracket [survive, fail],
+//!          iterations, episodes, need, verdict ("found"|"survives_bracket"|"fails_easy_end"),
+//!          value|null, survived, failed, halvings, ends_survivors [a, b], survivors }],
+//! roa: { extent, points, surviving_points, area, cell_area },
+//! cost: { episodes, steps, batch_calls, wall_s }
+//! ```
+//! `value` is the figure: the last value survived when the bracket was valid, the fail end when
+//! even that survived (a bound: the verdict says so), `null` when the nominal end failed.
+
+pub mod axes;
+pub mod layout;
+
+use crate::basin::{self, Found, Knob, Runner, Search, Verdict};
+use crate::compare::RoaOptions;
+use crate::control::{Action, Controller};
+use crate::plant::State;
+use crate::Result;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+pub use axes::{AxisDef, Direction};
+
+/// The JSON's `format` value.
+pub const FORMAT: &str = "polebench-profile-1";
+
+/// How finely and how widely to measure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Options {
+    /// Halvings of the single-episode parametric axes.
+    pub iterations: u32,
+    /// Episodes per test of the noise and push axes (the issue's 200).
+    pub noisy_episodes: u32,
+    /// Halvings of the noise and push axes.
+    pub noisy_iterations: u32,
+    /// Seed of the noise and push streams.
+    pub seed: u64,
+    /// Start of every axis other than the three initial-state ones.
+    #[serde(with = "crate::io::float")]
+    pub start: State,
+    /// Scale factors are searched over [1, max_factor] and [1/max_factor, 1].
+    #[serde(with = "crate::io::float")]
+    pub max_factor: f64,
+    pub max_delay: u32,
+    #[serde(with = "crate::io::float")]
+    pub max_noise: f64,
+    #[serde(with = "crate::io::float")]
+    pub max_push: f64,
+    /// The region-of-attraction grid (`compare`'s).
+    pub roa: RoaOptions,
+    /// Episodes per parallel batch; `None` runs each round as one batch on one thread (one
+    /// controller call per time step — what a Python policy is promised).
+    pub chunk: Option<usize>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            iterations: 30,
+            noisy_episodes: 200,
+            noisy_iterations: 12,
+            seed: 0,
+            start: [0.0; 4],
+            max_factor: 20.0,
+            max_delay: 50,
+            max_noise: 1.0,
+            max_push: 4.0,
+            roa: RoaOptions::default(),
+            chunk: Some(256),
+        }
+    }
+}
+
+impl Options {
+    /// The batch runner these options describe.
+    pub fn runner(&self) -> Runner {
+        Runner { seed: self.seed, chunk: self.chunk, ..Runner::cartpole_v1() }
+    }
+}
+
+/// One axis's figure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AxisFigure {
+    pub id: String,
+    pub label: String,
+    pub unit: String,
+    pub direction: Direction,
+    pub protocol: String,
+    pub knob: Knob,
+    #[serde(with = "crate::io::float")]
+    pub bracket: (f64, f64),
+    pub iterations: u32,
+    pub episodes: u32,
+    pub need: u32,
+    pub verdict: Verdict,
+    /// The figure (see the module doc).
+    #[serde(with = "crate::io::float")]
+    pub value: Option<f64>,
+    #[serde(with = "crate::io::float")]
+    pub survived: f64,
+    #[serde(with = "crate::io::float")]
+    pub failed: f64,
+    pub halvings: u32,
+    pub ends_survivors: (u32, u32),
+    pub survivors: u32,
+}
+
+impl AxisFigure {
+    fn new(def: &AxisDef, f: &Found) -> Self {
+        let s = &def.search;
+        AxisFigure {
+            id: def.id.into(),
+            label: def.label.into(),
+            unit: def.unit.into(),
+            direction: def.direction,
+            protocol: def.protocol(),
+            knob: s.knob,
+            bracket: s.bracket,
+            iterations: s.iterations,
+            episodes: s.episodes,
+            need: s.need,
+            verdict: f.verdict,
+            value: match f.verdict {
+                Verdict::Found => Some(f.survived),
+                Verdict::SurvivesBracket => Some(s.bracket.1),
+                Verdict::FailsEasyEnd => None,
+            },
+            survived: f.survived,
+            failed: f.failed,
+            halvings: f.iterations,
+            ends_survivors: f.ends_survivors,
+            survivors: f.survivors,
+        }
+    }
+}
+
+/// The region of attraction's size on the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoaArea {
+    #[serde(with = "crate::io::float")]
+    pub extent: f64,
+    pub points: u32,
+    pub surviving_points: u32,
+    #[serde(with = "crate::io::float")]
+    pub cell_area: f64,
+    #[serde(with = "crate::io::float")]
+    pub area: f64,
+}
+
+/// What one profile cost.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Cost {
+    /// Controller calls (`act_batch`) and the states they were given (= plant steps).
+    pub batch_calls: u64,
+    pub steps: u64,
+    #[serde(with = "crate::io::float")]
+    pub wall_s: f64,
+}
+
+/// A controller's robustness profile.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Profile {
+    pub format: String,
+    pub controller: String,
+    pub options: Options,
+    pub axes: Vec<AxisFigure>,
+    pub roa: RoaArea,
+    pub cost: Cost,
+}
+
+impl Profile {
+    /// The figure of axis `id`, if that axis is in the profile and has one.
+    pub fn value(&self, id: &str) -> Option<f64> {
+        self.axes.iter().find(|a| a.id == id).and_then(|a| a.value)
+    }
+    /// The axis `id`.
+    pub fn axis(&self, id: &str) -> Option<&AxisFigure> {
+        self.axes.iter().find(|a| a.id == id)
+    }
+}
+
+/// Figures measured elsewhere in the same run that a profile reuses instead of re-measuring
+/// (`compare` has the θ̇₀ and ẋ₀ bisections and the grid already).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Known<'a> {
+    pub theta_dot0: Option<&'a Found>,
+    pub x_dot0: Option<&'a Found>,
+    /// Surviving points on `Options::roa`'s grid.
+    pub roa_surviving_points: Option<u32>,
+}
+
+/// Counts the controller calls and states of a measurement.
+struct Counting<'a, C: ?Sized> {
+    inner: &'a C,
+    calls: AtomicU64,
+    steps: AtomicU64,
+}
+
+impl<C: Controller + ?Sized> Controller for Counting<'_, C> {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+    fn act(&self, s: &State) -> Action {
+        self.inner.act(s)
+    }
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        self.steps.fetch_add(states.len() as u64, Ordering::Relaxed);
+        self.inner.act_batch(states, out)
+    }
+}
+
+/// The robustness profile of `c`: every axis of [`axes::all`] and the region of attraction.
+pub fn measure<C: Controller + ?Sized>(c: &C, opts: &Options) -> Result<Profile> {
+    measure_with(c, opts, Known::default())
+}
+
+/// [`measure`], reusing what `known` already has.
+pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known) -> Result<Profile> {
+    let start = Instant::now();
+    let counted = Counting { inner: c, calls: AtomicU64::new(0), steps: AtomicU64::new(0) };
+    let defs = axes::all(opts);
+    let reused = |id: &str| match id {
+        "theta_dot0" => known.theta_dot0,
+        "x_dot0" => known.x_dot0,
+        _ => None,
+    };
+    let todo: Vec<Search> = defs.iter().filter(|d| reused(d.id).is_none()).map(|d| d.search).collect();
+    let mut fresh = basin::lockstep::bisect(&counted, &opts.runner(), &todo)?.into_iter();
+    let mut axes = Vec::with_capacity(defs.len());
+    for d in &defs {
+        let f = match reused(d.id) {
+            Some(f) => *f,
+            None => fresh.next().ok_or_else(|| crate::Error::Numerical("profile: a search went missing".into()))?,
+        };
+        axes.push(AxisFigure::new(d, &f));
+    }
+    let vals = opts.roa.values();
+    let cell_area = (vals[1] - vals[0]) * (vals[1] - vals[0]);
+    let surviving_points = match known.roa_surviving_points {
+        Some(n) => n,
+        None => crate::compare::roa::try_outcomes(&counted, &opts.runner(), &vals)?
+            .iter()
+            .flatten()
+            .filter(|&&b| b)
+            .count() as u32,
+    };
+    let roa = RoaArea {
+        extent: opts.roa.extent,
+        points: vals.len() as u32,
+        surviving_points,
+        cell_area,
+        area: surviving_points as f64 * cell_area,
+    };
+    Ok(Profile {
+        format: FORMAT.into(),
+        controller: c.name(),
+        options: opts.clone(),
+        axes,
+        roa,
+        cost: Cost {
+            batch_calls: counted.calls.load(Ordering::Relaxed),
+            steps: counted.steps.load(Ordering::Relaxed),
+            wall_s: start.elapsed().as_secs_f64(),
+        },
+    })
+}
