@@ -46,6 +46,7 @@ pub mod doc;
 pub mod error;
 pub mod guard;
 pub mod io;
+pub mod leaderboard;
 pub mod limit;
 pub mod lqr;
 #[cfg(feature = "mujoco")]

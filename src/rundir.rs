@@ -10,6 +10,7 @@
 //! RUNS/study/discrete/robust/<variant>/…             polebench study --mode robust (runs, compare.json)
 //! RUNS/compare.{json,md}                             polebench compare
 //! RUNS/robust.{json,md}                              polebench study --mode robust
+//! RUNS/leaderboard.{json,md}                         polebench leaderboard
 //! RUNS/demo/{lqr,ppo_worst,ppo_best}.svg, picks.json  reproduce's demo stage
 //! RUNS/logs/<stage>.log                              reproduce
 //! RUNS/report.html                                   polebench report
@@ -71,6 +72,12 @@ pub const ROBUST: Spec = Spec {
     format: "polebench-robust-2",
     readable: &["polebench-robust-1"],
     producer: "polebench study --mode robust --runs RUNS",
+};
+pub const LEADERBOARD: Spec = Spec {
+    file: "leaderboard.json",
+    format: "polebench-leaderboard-1",
+    readable: &[],
+    producer: "polebench leaderboard --runs RUNS --zoo zoo",
 };
 pub const DEMO_PICKS: Spec = Spec {
     file: "picks.json",

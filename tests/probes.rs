@@ -4,7 +4,8 @@
 //! names (2 for usage, 1 otherwise), one line `error: …` that contains what is wrong, no panic,
 //! within the hang limit, and that directory byte-for-byte as it was.
 //!
-//! Commands covered here: train, study, study merge, rollout, render, bench, verify, compare.
+//! Commands covered here: train, study, study merge, rollout, render, bench, verify, compare,
+//! leaderboard.
 
 use polebench::study::plan::{plan, Mode};
 use polebench::study::{runner, Family, SyntheticTrainer};
@@ -138,6 +139,18 @@ fn compare_probes() -> Vec<Probe> {
             zoo_copy(d, |t| t.replacen("\"file\": \"policies/", "\"file\": \"../", 1))
         }),
         p("--zoo {d}/z", 1, "polebench-zoo/1", |d| zoo_copy(d, |t| t.replacen("polebench-zoo/1", "zoo/9", 1))),
+        // ---- leaderboard: the zoo and the README are checked before anything is measured
+        probe("leaderboard --runs {d}/r --zoo {d}/z", 1, "sha256 mismatch", |d| {
+            zoo_copy(d, |t| t.replacen("\"sha256\": \"a", "\"sha256\": \"b", 1))
+        }),
+        probe("leaderboard --runs {d}/r --zoo {d}/nothing", 1, "manifest.json", none),
+        probe("leaderboard --runs {d}/r --readme {d}/README.md", 2, "block to fill", |d| {
+            write(d, "README.md", b"# no markers\n")
+        }),
+        probe("leaderboard --runs {d}/r --readme {d}/missing.md", 1, "missing.md", none),
+        probe("leaderboard --runs {d}/r --iterations 0", 2, "--iterations", none),
+        probe("leaderboard --runs {d}/r --roa-points 1000", 2, "--roa-points", none),
+        probe("leaderboard --runs {d}/afile", 2, "not a directory", |d| write(d, "afile", b"x")),
     ]
 }
 

@@ -62,6 +62,8 @@ fn real_schema_runs(dir: &Path) {
     polebench::io::write_json(&rd.file(&rundir::ROBUST), &robust_report(&compare)).unwrap();
     let lines = polebench::compare::animations::write(&rd).unwrap();
     assert_eq!(lines.len(), 3, "{lines:?}");
+    let small = ["--iterations", "4", "--noisy-episodes", "4", "--roa-points", "5"];
+    polebench(&[&["leaderboard", "--runs", "."][..], &small].concat(), dir);
 }
 
 /// A robust study's result with two variants of four seeds each, made by the robust study's own
@@ -118,6 +120,7 @@ fn robust_report(compare: &CompareReport) -> RobustReport {
 
 const EXPECTED: &[&str] = &[
     "checks-energy",
+    "leaderboard",
     "search-dots",
     "search-km",
     "seeds-dots",
@@ -290,7 +293,7 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     assert_eq!(probe["resources"], json!([]), "the page fetched resources; it must be self-contained");
     assert_eq!(probe["nodata"], 0, "every section has data in this run directory");
     assert_eq!(probe["figerrors"], 0, "a figure could not be drawn");
-    assert_eq!(probe["sections"], 9);
+    assert_eq!(probe["sections"], 10);
     let figures = probe["figures"].as_array().unwrap();
     for name in EXPECTED {
         let f =

@@ -18,26 +18,29 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     let o = reproduce(&args);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
-    let stages = ["verify", "lqr", "discrete study", "compare", "continuous study", "demo renders", "report"];
+    let stages =
+        ["verify", "lqr", "discrete study", "compare", "continuous study", "demo renders", "leaderboard", "report"];
     let mut at = 0;
     for (i, s) in stages.iter().enumerate() {
-        let tag = format!("[{}/7] {s}:", i + 1);
+        let tag = format!("[{}/8] {s}:", i + 1);
         let pos = out.find(&tag).unwrap_or_else(|| panic!("no line for {s} in\n{out}"));
         assert!(pos >= at, "{s} out of order in\n{out}");
         at = pos;
     }
-    assert!(out.contains("[4/7] compare: skipped, needs trained checkpoints"), "{out}");
-    assert!(!out.contains("[5/7] continuous study: skipped"), "{out}");
+    assert!(out.contains("[4/8] compare: skipped, needs trained checkpoints"), "{out}");
+    assert!(!out.contains("[5/8] continuous study: skipped"), "{out}");
     // No checkpoints from the stand-in trainer: the LQR demo is drawn and the PPO pair says why not.
     assert!(out.contains("PPO demos skipped"), "{out}");
     assert!(runs.join("demo/lqr.svg").exists());
     let last = out.lines().last().unwrap();
     assert!(last.ends_with(&format!("report: {}", runs.join("report.html").display())), "{last}");
-    for f in ["checks.json", "lqr_baseline.json", "study/discrete/summary.json", "report.html"] {
+    for f in ["checks.json", "lqr_baseline.json", "study/discrete/summary.json", "leaderboard.json", "report.html"] {
         assert!(runs.join(f).exists(), "{f} missing");
     }
     let page = std::fs::read_to_string(runs.join("report.html")).unwrap();
     assert!(page.contains("data-figure=\"seeds-dots\"") && page.contains("data-figure=\"demo-lqr\""));
+    // The leaderboard stage ran on LQR alone (no checkpoints, no zoo in a stand-in run) and said so.
+    assert!(page.contains("data-figure=\"leaderboard\"") && page.contains("zoo rows left out"), "{out}");
 
     // Resume: the study finds all 16 seed-study runs done and trains none.
     let o = reproduce(&args);

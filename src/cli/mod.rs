@@ -7,6 +7,7 @@ mod bench_ppo;
 mod compare;
 mod controllers;
 mod export;
+mod leaderboard;
 mod limit;
 mod lqr;
 mod render;
@@ -99,6 +100,8 @@ enum Command {
     Train(train::Args),
     /// LQR against every baseline checkpoint on the basin of attraction (writes compare.json/.md).
     Compare(compare::Args),
+    /// Every controller family on the robustness profile, as ratios to LQR (writes leaderboard.json/.md).
+    Leaderboard(leaderboard::Args),
     /// The physical limit: the largest survivable disturbance, between a witness and a refutation.
     Limit(limit::Args),
     /// Export a checkpoint's greedy policy as ONNX (checked by importing it back first).
@@ -122,6 +125,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Compare(a) => compare::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Limit(a) => limit::run(a),
+        Command::Leaderboard(a) => leaderboard::run(a),
         Command::Export(a) => export::run(a),
         Command::Act(a) => act::run(a),
     }

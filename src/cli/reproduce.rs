@@ -1,6 +1,6 @@
 //! `polebench reproduce [--quick] [--runs DIR] [--jobs N] [--ignore-load]`: every stage of the
 //! study in order — verify all → lqr → discrete study → compare → continuous study → demo
-//! renders → report — ending with the report's path.
+//! renders → leaderboard → report — ending with the report's path.
 //!
 //! Each command stage runs this same binary as a child process (so a stage is exactly the
 //! command the README documents, with its output kept in `RUNS/logs/<stage>.log`), and the
@@ -147,8 +147,30 @@ fn stages(a: &Args, rd: &RunDir) -> Vec<Stage> {
             unavailable: None,
         },
         Stage { name: "demo renders", work: Work::Demo, unavailable: None },
+        Stage {
+            name: "leaderboard",
+            work: Work::Command { args: leaderboard_args(a, &r), capture: None, study: None },
+            unavailable: missing("leaderboard"),
+        },
         Stage { name: "report", work: Work::Report, unavailable: None },
     ]
+}
+
+/// The zoo the leaderboard stage reads, relative to where `reproduce` runs (the repository).
+const ZOO: &str = "zoo";
+
+/// The leaderboard stage's command: the zoo's rows when `zoo/manifest.json` is here (the
+/// leaderboard notes their absence otherwise; the stand-in trainer's test runs leave them out
+/// too), and smaller searches with `--quick`.
+fn leaderboard_args(a: &Args, runs: &str) -> Vec<String> {
+    let mut v: Vec<String> = vec!["leaderboard".into(), "--runs".into(), runs.into()];
+    if Path::new(ZOO).join("manifest.json").is_file() && !a.synthetic_trainer_not_ppo {
+        v.extend(["--zoo".into(), ZOO.into()]);
+    }
+    if a.quick {
+        v.extend(["--iterations", "12", "--noisy-episodes", "40", "--roa-points", "21"].map(String::from));
+    }
+    v
 }
 
 /// Valid-looking run files of a study so far (for the progress line only).

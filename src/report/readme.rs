@@ -33,13 +33,18 @@ pub fn table_markdown(r: &CompareReport, runs: &Path) -> String {
 
 /// `text` with the block between the markers replaced by `block`.
 pub fn splice(text: &str, block: &str) -> Result<String> {
-    let (Some(a), Some(b)) = (text.find(BEGIN), text.find(END)) else {
-        return Err(Error::invalid("README", format!("it has no `{BEGIN}` … `{END}` block to fill")));
+    splice_between(text, BEGIN, END, block)
+}
+
+/// `text` with the block between markers `begin` and `end` replaced by `block`.
+pub fn splice_between(text: &str, begin: &str, end: &str, block: &str) -> Result<String> {
+    let (Some(a), Some(b)) = (text.find(begin), text.find(end)) else {
+        return Err(Error::invalid("README", format!("it has no `{begin}` … `{end}` block to fill")));
     };
     if b < a {
-        return Err(Error::invalid("README", "its answer markers are in the wrong order"));
+        return Err(Error::invalid("README", "its markers are in the wrong order"));
     }
-    Ok(format!("{}{BEGIN}\n{block}{END}{}", &text[..a], &text[b + END.len()..]))
+    Ok(format!("{}{begin}\n{block}{end}{}", &text[..a], &text[b + end.len()..]))
 }
 
 /// Write `answer.md` and `roa.svg` into `out` (and the table into `readme`, if given).

@@ -1,7 +1,8 @@
 //! The report's sections, in reading order, each from one producer's typed result: the checks
 //! (`Checks`), the LQR baseline (`Baseline`), the discrete study's search, seed study and
 //! ablations and the continuous study (`Summary` with its run files for the figures), the
-//! comparison (`CompareReport`), the robust study (`RobustReport`) and the demo animations
+//! comparison (`CompareReport`), the robust study (`RobustReport`), the leaderboard
+//! (`Leaderboard`) and the demo animations
 //! (`demo/*.svg`, `demo/picks.json`). A file that is missing, unreadable or of another format
 //! gives that section the note of the command that writes it; nothing else changes.
 
@@ -167,6 +168,8 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
     let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE))
         .map(|b| body(b.doc(&crate::plant::Params::default(), compare.is_err())));
     let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST)).map(|r| body(r.doc()));
+    let leaderboard =
+        load::<crate::leaderboard::Leaderboard>(rd, &rd.file(&rundir::LEADERBOARD)).map(|l| body(l.doc()));
     let (disc, cont) = (study(rd, Family::Discrete), study(rd, Family::Continuous));
     let disc_summary = disc.summary.as_ref().ok();
     vec![
@@ -182,6 +185,7 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
         },
         Section { id: "compare", heading: "LQR against PPO", body: or_note(compare.map(|c| body(c.doc()))) },
         Section { id: "robust", heading: "Robustness", body: or_note(robust) },
+        Section { id: "leaderboard", heading: "Leaderboard", body: or_note(leaderboard) },
         Section { id: "demo", heading: "Three controllers, one disturbance", body: demo(rd) },
     ]
 }

@@ -13,6 +13,7 @@ pub mod animation;
 pub mod dots;
 pub mod grid;
 pub mod lines;
+pub mod ratios;
 pub mod spread;
 pub mod survival;
 

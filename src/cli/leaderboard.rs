@@ -1,0 +1,99 @@
+//! `polebench leaderboard [--runs DIR] [--zoo DIR] [--readme FILE] [--json]`: every controller
+//! family (LQR under three weightings, the study's PPO seeds, the robust study's closest variant,
+//! each zoo algorithm) measured on the whole robustness profile; writes `DIR/leaderboard.json`
+//! and `DIR/leaderboard.md` atomically and, with `--readme`, the README's leaderboard block.
+//! Everything is loaded and checked (zoo sha256s, the README's markers) before anything runs.
+
+use super::{CliError, CliResult};
+use polebench::leaderboard::{self, layout};
+use polebench::profile;
+use polebench::rundir::{self, RunDir};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Run directory: checkpoints read from it, the leaderboard written into it.
+    #[arg(long, default_value = "runs")]
+    runs: PathBuf,
+    /// A zoo directory (DIR/manifest.json, every sha256 checked): one row per algorithm.
+    #[arg(long, value_name = "DIR")]
+    zoo: Option<PathBuf>,
+    /// Also replace the leaderboard block of this README (between its markers).
+    #[arg(long, value_name = "FILE")]
+    readme: Option<PathBuf>,
+    /// Halvings of the single-episode model-mismatch and actuation axes (1 to 60).
+    #[arg(long, default_value_t = profile::Options::default().iterations)]
+    iterations: u32,
+    /// Episodes per test of the noise and push axes (1 to 2000).
+    #[arg(long, default_value_t = profile::Options::default().noisy_episodes)]
+    noisy_episodes: u32,
+    /// Points per axis of the region-of-attraction grid (3 to 401).
+    #[arg(long, default_value_t = profile::Options::default().roa.points)]
+    roa_points: u32,
+    /// Print the leaderboard as JSON instead of tables.
+    #[arg(long)]
+    json: bool,
+}
+
+fn options(a: &Args) -> Result<profile::Options, CliError> {
+    let bound = |name: &str, v: u32, lo: u32, hi: u32| {
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(CliError::Usage(format!("--{name} is {v} (need {lo}..={hi})")))
+        }
+    };
+    let mut o = profile::Options {
+        iterations: bound("iterations", a.iterations, 1, 60)?,
+        noisy_episodes: bound("noisy-episodes", a.noisy_episodes, 1, 2000)?,
+        ..profile::Options::default()
+    };
+    o.roa.points = bound("roa-points", a.roa_points, 3, 401)?;
+    Ok(o)
+}
+
+pub fn run(a: Args) -> CliResult {
+    let opts = options(&a)?;
+    if a.runs.exists() && !a.runs.is_dir() {
+        return Err(CliError::Usage(format!("--runs {}: not a directory", a.runs.display())));
+    }
+    let rd = RunDir::new(&a.runs);
+    // The README is checked before the hours of measuring, and written only after them.
+    let readme_text = match &a.readme {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| CliError::Failed(format!("{}: {e}", p.display())))?;
+            polebench::report::readme::splice_between(&text, layout::BEGIN, layout::END, "")?;
+            Some((p, text))
+        }
+        None => None,
+    };
+    let gathered = leaderboard::gather(&rd, a.zoo.as_deref())?;
+    let quiet = a.json;
+    let board = leaderboard::build(&gathered, &opts, &|line| {
+        if !quiet {
+            eprintln!("leaderboard: {line}");
+        }
+    })?;
+    let (json_path, md_path) = (rd.file(&rundir::LEADERBOARD), rd.markdown_of(&rundir::LEADERBOARD));
+    let md = polebench::doc::markdown::render(&board.doc());
+    let spliced = match &readme_text {
+        Some((p, text)) => {
+            let block = board.readme_block(&json_path.display().to_string());
+            Some((p, polebench::report::readme::splice_between(text, layout::BEGIN, layout::END, &block)?))
+        }
+        None => None,
+    };
+    polebench::io::write_json(&json_path, &board)?;
+    polebench::io::write_atomic(&md_path, md.as_bytes())?;
+    if let Some((p, text)) = &spliced {
+        polebench::io::write_atomic(p, text.as_bytes())?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&board).map_err(|e| CliError::Failed(e.to_string()))?);
+    } else {
+        print!("{md}");
+        let readme = spliced.map(|(p, _)| format!(" and {}", p.display())).unwrap_or_default();
+        println!("\nwrote {} and {}{readme}", json_path.display(), md_path.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,190 @@
+//! The leaderboard as a document (what `polebench leaderboard` prints, `leaderboard.md` holds
+//! and the report's section shows), its figure, and the README block with the answer to "is the
+//! basin deficit PPO's, or common to deep RL?" — every sentence computed from the figures.
+
+use super::{Kind, Leaderboard, Row, ROA_AREA};
+use crate::doc::fmt::{loadavg, sig};
+use crate::doc::{Doc, Figure, Table};
+use crate::report::figures::ratios::{Ratios, Series};
+
+/// The README markers between which [`Leaderboard::readme_block`] goes.
+pub const BEGIN: &str = "<!-- leaderboard: written by `polebench leaderboard --readme README.md`; do not edit -->";
+pub const END: &str = "<!-- /leaderboard -->";
+
+fn ratio_text(median: Option<f64>, lo: Option<f64>, hi: Option<f64>) -> String {
+    match (median, lo, hi) {
+        (Some(m), Some(a), Some(b)) if a == b => sig(m, 2),
+        (Some(m), Some(a), Some(b)) => format!("{} [{}–{}]", sig(m, 2), sig(a, 2), sig(b, 2)),
+        _ => "—".into(),
+    }
+}
+
+fn axis_name(label: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        label.to_string()
+    } else {
+        format!("{label} ({unit})")
+    }
+}
+
+impl Leaderboard {
+    fn reference_row(&self) -> Option<&Row> {
+        self.rows.first().filter(|r| r.kind == Kind::Lqr)
+    }
+
+    fn axis_index(&self, id: &str) -> Option<usize> {
+        self.axes.iter().position(|a| a.id == id)
+    }
+
+    /// The table: one line per axis, LQR's figure, then each family's ratio median [range].
+    pub fn table(&self) -> Table {
+        let mut head = vec!["axis".to_string(), format!("{} (figure)", self.reference)];
+        head.extend(self.rows.iter().skip(1).map(|r| r.family.clone()));
+        let mut t = Table::new(head);
+        let Some(reference) = self.reference_row() else { return t };
+        for (i, a) in self.axes.iter().enumerate() {
+            let mut cells = vec![axis_name(&a.label, &a.unit), sig(reference.cells[i].median, 4)];
+            cells.extend(self.rows.iter().skip(1).map(|r| {
+                let c = &r.cells[i];
+                ratio_text(c.ratio_median, c.ratio_min, c.ratio_max)
+            }));
+            t.row(cells);
+        }
+        t
+    }
+
+    /// The answer sentences, computed from the rows.
+    pub fn answer(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let Some(roa) = self.axis_index(ROA_AREA) else { return out };
+        let deep: Vec<&Row> = self.rows.iter().filter(|r| r.kind != Kind::Lqr).collect();
+        if deep.is_empty() {
+            out.push("No learned policy was measured: the question needs the study's checkpoints or the zoo.".into());
+            return out;
+        }
+        let below: Vec<&&Row> = deep.iter().filter(|r| r.cells[roa].ratio_median.is_some_and(|m| m < 1.0)).collect();
+        let each = deep
+            .iter()
+            .map(|r| format!("{} {}", r.family, r.cells[roa].ratio_median.map_or("—".into(), |m| sig(m, 2))))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let zoo = deep.iter().filter(|r| r.kind == Kind::Zoo).count();
+        out.push(if below.len() == deep.len() && zoo > 0 {
+            format!(
+                "The basin deficit is not PPO's alone: every learned family here — polebench's PPO and all {zoo} zoo \
+                 algorithms — has a median region-of-attraction area below LQR's (median ratio to LQR: {each})."
+            )
+        } else if zoo == 0 {
+            format!("No zoo was measured, so the question stays open here (median area ratio to LQR: {each}).")
+        } else {
+            format!(
+                "{} of {} learned families have a median region-of-attraction area below LQR's (median ratio to LQR: {each}).",
+                below.len(),
+                deep.len()
+            )
+        });
+        out.extend(self.lqr_fragile());
+        out
+    }
+
+    /// Where some learned family's median beats LQR's (ratio > 1): LQR's own weak axes.
+    fn lqr_fragile(&self) -> Option<String> {
+        let Some(reference) = self.reference_row() else { return None };
+        let mut items = Vec::new();
+        for (i, a) in self.axes.iter().enumerate() {
+            let better: Vec<String> = self
+                .rows
+                .iter()
+                .filter(|r| r.kind != Kind::Lqr && r.cells[i].ratio_median.is_some_and(|m| m > 1.0))
+                .map(|r| format!("{} ×{}", r.family, sig(r.cells[i].ratio_median.unwrap_or(f64::NAN), 2)))
+                .collect();
+            if !better.is_empty() {
+                let lqr = sig(reference.cells[i].median, 3);
+                items.push(format!("{} (LQR {lqr}; {})", axis_name(&a.label, &a.unit), better.join(", ")));
+            }
+        }
+        Some(if items.is_empty() {
+            "No learned family's median beats LQR on any axis.".into()
+        } else {
+            format!("Where LQR is the fragile one (a learned family's median beats it): {}.", items.join("; "))
+        })
+    }
+
+    /// The per-axis dot plot, LQR = 1.
+    pub fn figure(&self) -> Figure {
+        let series = self
+            .rows
+            .iter()
+            .skip(1)
+            .map(|r| Series {
+                name: r.family.clone(),
+                ratios: r
+                    .cells
+                    .iter()
+                    .map(|c| Some((c.ratio_median?, c.ratio_min?, c.ratio_max?)))
+                    .collect(),
+            })
+            .collect();
+        let plot = Ratios {
+            title: "Robustness per axis, ratio to LQR".into(),
+            reference: "LQR".into(),
+            axes: self.axes.iter().map(|a| a.label.clone()).collect(),
+            series,
+        };
+        Figure::new(
+            "leaderboard",
+            format!("Each family's median (dot) and range over seeds (line) of the ratio to {}; > 1 is more robust.", self.reference),
+            plot,
+        )
+    }
+
+    /// The whole leaderboard.
+    pub fn doc(&self) -> Doc {
+        let mut d = Doc::new();
+        d.heading(1, "Leaderboard: every controller family against LQR, axis by axis");
+        d.para(format!(
+            "Ratios to {} oriented so that > 1 is more robust: figure / LQR's where larger is better, LQR's / figure \
+             where smaller is (the scale-down factors and the force fraction); a member failing at an axis's nominal \
+             end counts as 0. Each cell: median [min–max] over the family's seeds.",
+            self.reference
+        ));
+        d.table(self.table());
+        d.list(self.answer());
+        d.figure(self.figure());
+        for n in &self.notes {
+            d.note(crate::doc::Tone::NoData, n.clone());
+        }
+        d.heading(2, "Families");
+        let mut t = Table::new(["family", "members", "profile wall time (s)"]);
+        for f in &self.families {
+            let wall: f64 = f.members.iter().map(|m| m.profile.cost.wall_s).sum();
+            t.row([f.name.clone(), f.members.iter().map(|m| m.label.as_str()).collect::<Vec<_>>().join(", "), format!("{wall:.1}")]);
+        }
+        d.table(t);
+        d.heading(2, "Protocols");
+        d.list(self.axes.iter().map(|a| format!("**{}**: {}", axis_name(&a.label, &a.unit), a.protocol)));
+        d.para(format!(
+            "Measured in {:.1} s on {} threads, load average {} (polebench {}).",
+            self.timing.wall_s,
+            self.timing.threads,
+            loadavg(self.timing.loadavg),
+            self.crate_version
+        ));
+        d
+    }
+
+    /// The README's block: the table, the answer, and where it came from (`source` names the file).
+    pub fn readme_block(&self, source: &str) -> String {
+        let mut d = Doc::new();
+        d.table(self.table());
+        d.list(self.answer());
+        let notes = if self.notes.is_empty() { String::new() } else { format!(" {}", self.notes.join("; ")) };
+        d.para(format!(
+            "Written by `polebench leaderboard` from `{source}` (polebench {}, {:.0} s, load average {}).{notes}",
+            self.crate_version,
+            self.timing.wall_s,
+            loadavg(self.timing.loadavg)
+        ));
+        crate::doc::markdown::render(&d)
+    }
+}
