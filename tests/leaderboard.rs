@@ -54,7 +54,7 @@ fn the_command_writes_the_board_and_the_readme_block_from_the_same_figures() {
     }
     let text = std::fs::read_to_string(&readme).unwrap();
     assert!(text.starts_with("# x\n\n") && text.ends_with("\n\nrest\n") && !text.contains("\nold\n"));
-    let block = board.readme_block(&RunDir::new(&runs).file(&rundir::LEADERBOARD).display().to_string());
+    let block = board.readme_block();
     assert!(text.contains(&block), "the README holds the block the board writes");
     assert!(block.contains("region-of-attraction area") && block.contains("sb3 dqn (5 seeds)"));
     let md = std::fs::read_to_string(RunDir::new(&runs).markdown_of(&rundir::LEADERBOARD)).unwrap();

@@ -1,4 +1,4 @@
-//! `polebench bench [env|mujoco|ppo|onnx]`: throughput, printed with the load average it was measured under.
+//! `polebench bench [env|mujoco|ppo|onnx|import]`: throughput, printed with the load average it was measured under.
 
 use super::CliResult;
 use polebench::bench;
@@ -17,6 +17,10 @@ pub struct Args {
     /// `bench ppo`: number of full training runs (seeds 0, 1, …) to time (1 to 100).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     runs: u64,
+    /// `bench import`: the discrete checkpoint to profile natively and as ONNX
+    /// (default runs/study/discrete/baseline/seed0.safetensors).
+    #[arg(long, value_name = "FILE")]
+    ckpt: Option<std::path::PathBuf>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -28,6 +32,8 @@ enum What {
     Ppo,
     /// An exported ONNX policy run by tract against the native forward, per state, by batch size.
     Onnx,
+    /// One checkpoint's whole robustness profile, native against its ONNX export (target ≤ 2×).
+    Import,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -57,6 +63,10 @@ pub fn run(args: Args) -> CliResult {
         What::Mujoco => mujoco(args.seconds, args.json, load)?,
         What::Ppo => super::bench_ppo::run(args.seconds, args.runs, args.json, load)?,
         What::Onnx => super::bench_onnx::run(args.seconds, args.json, load)?,
+        What::Import => {
+            let ckpt = args.ckpt.clone().unwrap_or_else(super::bench_import::default_ckpt);
+            super::bench_import::run(&ckpt, args.json, load)?
+        }
     }
     Ok(())
 }

@@ -78,7 +78,7 @@ pub fn run(a: Args) -> CliResult {
     let md = polebench::doc::markdown::render(&board.doc());
     let spliced = match &readme_text {
         Some((p, text)) => {
-            let block = board.readme_block(&json_path.display().to_string());
+            let block = board.readme_block();
             Some((p, polebench::report::readme::splice_between(text, layout::BEGIN, layout::END, &block)?))
         }
         None => None,

@@ -173,16 +173,19 @@ impl Leaderboard {
         d
     }
 
-    /// The README's block: the table, the answer, and where it came from (`source` names the file).
-    pub fn readme_block(&self, source: &str) -> String {
+    /// The README's block: the table, the answer, and how it was made (the same bytes for the
+    /// same leaderboard, so a test can check the README against a kept `leaderboard.json`).
+    pub fn readme_block(&self) -> String {
         let mut d = Doc::new();
         d.table(self.table());
         d.list(self.answer());
-        let notes = if self.notes.is_empty() { String::new() } else { format!(" {}", self.notes.join("; ")) };
+        let notes = if self.notes.is_empty() { String::new() } else { format!(" {}.", self.notes.join("; ")) };
         d.para(format!(
-            "Written by `polebench leaderboard` from `{source}` (polebench {}, {:.0} s, load average {}).{notes}",
+            "Written by `polebench leaderboard --readme README.md` (polebench {}; {} controllers profiled in {:.0} s              on {} threads, load average {}).{notes}",
             self.crate_version,
+            self.families.iter().map(|f| f.members.len()).sum::<usize>(),
             self.timing.wall_s,
+            self.timing.threads,
             loadavg(self.timing.loadavg)
         ));
         crate::doc::markdown::render(&d)

@@ -23,6 +23,8 @@
 //! timing: { wall_s, loadavg|null, threads }
 //! ```
 
+#[cfg(feature = "onnx")]
+pub mod bench;
 pub mod gather;
 pub mod layout;
 

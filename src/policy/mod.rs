@@ -105,6 +105,14 @@ impl PolicyFile {
         Ok(PolicyFile::new(path, Kind::Checkpoint(Box::new(policy)), readout))
     }
 
+    /// An ONNX model held in memory (`path` names it in messages), e.g. a checkpoint just exported.
+    #[cfg(feature = "onnx")]
+    pub fn from_onnx_bytes(bytes: &[u8], path: &Path) -> Result<PolicyFile> {
+        let p = onnx::OnnxPolicy::from_bytes(bytes, path)?;
+        let readout = p.readout();
+        Ok(PolicyFile::new(path, Kind::Onnx(Box::new(p)), readout))
+    }
+
     /// The file it was read from.
     pub fn path(&self) -> &Path {
         &self.path

@@ -1,0 +1,57 @@
+//! `polebench bench import [--ckpt F]`: one checkpoint's robustness profile measured natively
+//! and through its own ONNX export (tract), both times, their ratio (target ≤ 2×) and the load
+//! average, and every figure on which the two profiles differ (both values).
+
+use super::{CliError, CliResult};
+use std::path::{Path, PathBuf};
+
+/// The checkpoint timed when `--ckpt` is not given.
+pub fn default_ckpt() -> PathBuf {
+    polebench::rundir::RunDir::new("runs").baseline_checkpoints().join("seed0.safetensors")
+}
+
+#[cfg(not(feature = "onnx"))]
+pub fn run(_ckpt: &Path, _json: bool, _load: Option<[f64; 3]>) -> CliResult {
+    Err(CliError::Usage("bench import: this polebench was built without the `onnx` feature".into()))
+}
+
+#[cfg(feature = "onnx")]
+pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
+    let policy = polebench::ppo::load_checkpoint(ckpt)?;
+    if policy.config.head != (polebench::ppo::HeadConfig::Categorical { n: 2 }) {
+        return Err(CliError::Usage(format!("{}: bench import times a discrete checkpoint", ckpt.display())));
+    }
+    // The quick reproduce's profile: every axis, smaller searches.
+    let mut opts = polebench::profile::Options { iterations: 12, noisy_episodes: 40, ..Default::default() };
+    opts.roa.points = 21;
+    let c = polebench::leaderboard::bench::imported_vs_native(&policy, &opts)?;
+    let after = polebench::bench::load_average();
+    if json {
+        let v = serde_json::json!({"import": c, "options": opts, "loadavg": load, "loadavg_after": after});
+        println!("{v}");
+    } else {
+        let cpu = |s: Option<f64>| s.map(|s| format!(", {s:.2} s CPU")).unwrap_or_default();
+        println!(
+            "bench import: {}'s robustness profile (iterations 12, 40 noisy episodes, ROA 21×21; {} states in {} batched calls)",
+            ckpt.display(),
+            c.steps,
+            c.batch_calls
+        );
+        println!("  native checkpoint: {:.2} s wall{}", c.native_wall_s, cpu(c.native_cpu_s));
+        println!("  its ONNX export (tract): {:.2} s wall{}", c.onnx_wall_s, cpu(c.onnx_cpu_s));
+        println!("  ONNX / native: {:.2}× (target ≤ 2×)", c.ratio);
+        if c.differing.is_empty() {
+            println!("  the two profiles agree on every figure");
+        }
+        for (id, a, b) in &c.differing {
+            let v = |x: &Option<f64>| x.map_or("none".to_string(), |x| format!("{x:.17}"));
+            println!("  {id} differs: native {}, ONNX {} (see `leaderboard::bench`)", v(a), v(b));
+        }
+        for (when, l) in [("start", load), ("end", after)] {
+            if let Some(l) = l {
+                println!("  load average at {when}: {:.2} {:.2} {:.2} (machine shared)", l[0], l[1], l[2]);
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,78 @@
+//! What judging an imported policy costs: one checkpoint's whole robustness profile measured
+//! twice, natively and through its own ONNX export run by tract, with the wall and process CPU
+//! time of each, and where the two profiles differ. The export is the same network on the same
+//! plant, but tract sums in another order than the native f32 forward, so an output may differ
+//! in its last bits; a 60-halving bisection walks right up to the edge of the survive set,
+//! where such a bit can flip one argmax and move the figure. The differences are reported with
+//! both values, not hidden. The target is ONNX ≤ 2× native.
+
+use crate::policy::PolicyFile;
+use crate::ppo::Policy;
+use crate::profile::{self, Profile};
+use crate::Result;
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+/// The two timings and their agreement.
+#[derive(Clone, Debug, Serialize)]
+pub struct ImportCost {
+    pub native_wall_s: f64,
+    pub onnx_wall_s: f64,
+    /// Process CPU time (all threads), from `/proc/self/stat` at 100 ticks/s; `None` elsewhere.
+    pub native_cpu_s: Option<f64>,
+    pub onnx_cpu_s: Option<f64>,
+    /// ONNX / native, wall clock.
+    pub ratio: f64,
+    pub steps: u64,
+    pub batch_calls: u64,
+    /// Axes (and `roa_area`) whose figure differs: (id, native, ONNX).
+    pub differing: Vec<(String, Option<f64>, Option<f64>)>,
+}
+
+/// User + system CPU seconds of this process (Linux, USER_HZ = 100).
+pub fn process_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are the 12th and 13th.
+    let rest = &text[text.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+fn timed(p: &PolicyFile, opts: &profile::Options) -> Result<(Profile, f64, Option<f64>)> {
+    let (t, c) = (Instant::now(), process_cpu_seconds());
+    let prof = profile::measure(p, opts)?;
+    let cpu = c.zip(process_cpu_seconds()).map(|(a, b)| b - a);
+    Ok((prof, t.elapsed().as_secs_f64(), cpu))
+}
+
+/// Profile `policy` natively and through its ONNX export with `opts`.
+pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<ImportCost> {
+    let name = Path::new("(bench checkpoint)");
+    let native = PolicyFile::from_checkpoint(policy.clone(), name)?;
+    let bytes = crate::policy::onnx::export::export(policy, name)?.bytes;
+    let onnx = PolicyFile::from_onnx_bytes(&bytes, Path::new("(its ONNX export)"))?;
+    let (a, native_wall_s, native_cpu_s) = timed(&native, opts)?;
+    let (b, onnx_wall_s, onnx_cpu_s) = timed(&onnx, opts)?;
+    let mut differing: Vec<_> = a
+        .axes
+        .iter()
+        .zip(&b.axes)
+        .filter(|(x, y)| x.value != y.value)
+        .map(|(x, y)| (x.id.clone(), x.value, y.value))
+        .collect();
+    if a.roa.area != b.roa.area {
+        differing.push((super::ROA_AREA.into(), Some(a.roa.area), Some(b.roa.area)));
+    }
+    Ok(ImportCost {
+        native_wall_s,
+        onnx_wall_s,
+        native_cpu_s,
+        onnx_cpu_s,
+        ratio: onnx_wall_s / native_wall_s,
+        steps: b.cost.steps,
+        batch_calls: b.cost.batch_calls,
+        differing,
+    })
+}
