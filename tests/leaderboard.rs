@@ -43,7 +43,12 @@ fn the_command_writes_the_board_and_the_readme_block_from_the_same_figures() {
     // The reference row is 1 wherever LQR has a positive figure.
     for (a, c) in board.axes.iter().zip(&board.rows[0].cells) {
         if c.median > 0.0 {
-            assert_eq!((c.ratio_median, c.ratio_min, c.ratio_max), (Some(1.0), Some(1.0), Some(1.0)), "{}", a.id);
+            assert_eq!(
+                (c.ratio_median, c.ratio_min, c.ratio_max),
+                (Some(1.0), Some(1.0), Some(1.0)),
+                "{}",
+                a.id
+            );
         } else {
             assert_eq!(c.ratio_median, None, "{}", a.id);
         }
@@ -79,8 +84,24 @@ fn profile_figures_match_compares_bisection_for_the_same_controllers() {
             let b = basin::bisect_study(c.as_ref(), &p, Integrator::Explicit, axis);
             assert_eq!(prof.value(id), b.critical, "{label} {id}");
         }
-        let grid = polebench::compare::roa::outcomes(c.as_ref(), &p, Integrator::Explicit, &opts.roa.values());
+        let grid =
+            polebench::compare::roa::outcomes(c.as_ref(), &p, Integrator::Explicit, &opts.roa.values());
         let area = grid.iter().flatten().filter(|&&s| s).count() as f64 * (0.2f64 * 0.2);
         assert!((prof.roa.area - area).abs() < 1e-9, "{label}: {} vs {area}", prof.roa.area);
     }
+}
+
+#[test]
+fn the_readme_holds_a_program_written_leaderboard_with_every_axis_filled() {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let a = readme.find(layout::BEGIN).expect("README has the leaderboard block") + layout::BEGIN.len();
+    let block = &readme[a..readme.find(layout::END).unwrap()];
+    let rows: Vec<&str> = block.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| axis")).collect();
+    assert_eq!(rows.len(), 16, "{block}");
+    for r in &rows {
+        let cells: Vec<&str> = r.trim_matches('|').split(" | ").map(str::trim).collect();
+        assert!(cells.len() >= 6 && cells.iter().all(|c| !c.is_empty()), "{r}");
+    }
+    assert!(block.contains("Written by `polebench leaderboard --readme README.md`"), "{block}");
+    assert!(block.contains("sb3 dqn") && block.contains("polebench PPO"), "{block}");
 }

@@ -120,14 +120,18 @@ fn compare_probes() -> Vec<Probe> {
     const R: &str = "compare --runs {d}/r --roa-points 5";
     let p = |rest: &str, code, needle, setup| probe(&format!("{R} {rest}"), code, needle, setup);
     vec![
-        p("--policy {d}/text.onnx", 1, "text.onnx: not an ONNX model", |d| write(d, "text.onnx", b"not onnx\n")),
+        p("--policy {d}/text.onnx", 1, "text.onnx: not an ONNX model", |d| {
+            write(d, "text.onnx", b"not onnx\n")
+        }),
         p("--policy {d}/missing.onnx", 1, "missing.onnx", none),
         p("--policy {d}/w6.onnx", 1, "expected [batch, 4]", |d| crafted_onnx(d, "w6.onnx", 6, 2, None)),
         p("--policy {d}/op.onnx", 1, "Frobnicate", |d| crafted_onnx(d, "op.onnx", 4, 2, Some("Frobnicate"))),
         p("--policy {d}/sqrt.onnx", 1, "sqrt.onnx: output NaN on state", |d| {
             crafted_onnx(d, "sqrt.onnx", 4, 2, Some("Sqrt"))
         }),
-        p("--policy {d}/force.onnx", 2, "two discrete actions", |d| crafted_onnx(d, "force.onnx", 4, 1, None)),
+        p("--policy {d}/force.onnx", 2, "two discrete actions", |d| {
+            crafted_onnx(d, "force.onnx", 4, 1, None)
+        }),
         p("--policy {d}/a.onnx --label x --label y", 2, "--label", |d| zoo_file(d, "a.onnx")),
         p("--policy {d}/a.onnx --policy {d}/a.onnx", 2, "names two policies", |d| zoo_file(d, "a.onnx")),
         p("--policy {d}/a.onnx --seeds 0-3", 1, "4 of 4 checkpoints missing", |d| zoo_file(d, "a.onnx")),
@@ -138,7 +142,9 @@ fn compare_probes() -> Vec<Probe> {
         p("--zoo {d}/z", 1, "not a plain path", |d| {
             zoo_copy(d, |t| t.replacen("\"file\": \"policies/", "\"file\": \"../", 1))
         }),
-        p("--zoo {d}/z", 1, "polebench-zoo/1", |d| zoo_copy(d, |t| t.replacen("polebench-zoo/1", "zoo/9", 1))),
+        p("--zoo {d}/z", 1, "polebench-zoo/1", |d| {
+            zoo_copy(d, |t| t.replacen("polebench-zoo/1", "zoo/9", 1))
+        }),
         // ---- leaderboard: the zoo and the README are checked before anything is measured
         probe("leaderboard --runs {d}/r --zoo {d}/z", 1, "sha256 mismatch", |d| {
             zoo_copy(d, |t| t.replacen("\"sha256\": \"a", "\"sha256\": \"b", 1))

@@ -18,8 +18,16 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     let o = reproduce(&args);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
-    let stages =
-        ["verify", "lqr", "discrete study", "compare", "continuous study", "demo renders", "leaderboard", "report"];
+    let stages = [
+        "verify",
+        "lqr",
+        "discrete study",
+        "compare",
+        "continuous study",
+        "demo renders",
+        "leaderboard",
+        "report",
+    ];
     let mut at = 0;
     for (i, s) in stages.iter().enumerate() {
         let tag = format!("[{}/8] {s}:", i + 1);
@@ -34,7 +42,9 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     assert!(runs.join("demo/lqr.svg").exists());
     let last = out.lines().last().unwrap();
     assert!(last.ends_with(&format!("report: {}", runs.join("report.html").display())), "{last}");
-    for f in ["checks.json", "lqr_baseline.json", "study/discrete/summary.json", "leaderboard.json", "report.html"] {
+    for f in
+        ["checks.json", "lqr_baseline.json", "study/discrete/summary.json", "leaderboard.json", "report.html"]
+    {
         assert!(runs.join(f).exists(), "{f} missing");
     }
     let page = std::fs::read_to_string(runs.join("report.html")).unwrap();

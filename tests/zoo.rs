@@ -98,7 +98,10 @@ fn polebench_scores_500_wherever_gymnasium_does() {
             assert_eq!(ours, 500.0, "{label}: gymnasium 500.0, polebench {ours}");
         } else {
             // Different start states (see the module doc): printed, not compared.
-            println!("{label}: gymnasium mean {} (its seeds), polebench mean {ours} (its seeds)", entry.greedy_mean_return);
+            println!(
+                "{label}: gymnasium mean {} (its seeds), polebench mean {ours} (its seeds)",
+                entry.greedy_mean_return
+            );
         }
     }
     assert_eq!(perfect, 18);

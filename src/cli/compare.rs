@@ -12,11 +12,11 @@
 
 use super::{CliError, CliResult};
 use polebench::compare::{self, by_label, load, Options};
-use polebench::policy::PolicyFile;
-use std::collections::BTreeMap;
 use polebench::lqr::{design, Weights};
 use polebench::plant::Params;
+use polebench::policy::PolicyFile;
 use polebench::rundir::{self, RunDir};
+use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -117,7 +117,10 @@ fn policies(args: &Args) -> Result<Vec<(String, PolicyFile)>, CliError> {
     let mut seen = std::collections::BTreeSet::new();
     for (label, p) in &out {
         if label.trim().is_empty() {
-            return Err(CliError::Usage(format!("{}: empty label (give one with --label)", p.path().display())));
+            return Err(CliError::Usage(format!(
+                "{}: empty label (give one with --label)",
+                p.path().display()
+            )));
         }
         if !seen.insert(label.as_str()) {
             return Err(CliError::Usage(format!(

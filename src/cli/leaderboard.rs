@@ -3,6 +3,7 @@
 //! each zoo algorithm) measured on the whole robustness profile; writes `DIR/leaderboard.json`
 //! and `DIR/leaderboard.md` atomically and, with `--readme`, the README's leaderboard block.
 //! Everything is loaded and checked (zoo sha256s, the README's markers) before anything runs.
+//! `--rewrite` measures nothing and lays out an existing `leaderboard.json` again.
 
 use super::{CliError, CliResult};
 use polebench::leaderboard::{self, layout};
@@ -30,6 +31,10 @@ pub struct Args {
     /// Points per axis of the region-of-attraction grid (3 to 401).
     #[arg(long, default_value_t = profile::Options::default().roa.points)]
     roa_points: u32,
+    /// Measure nothing: rewrite leaderboard.md (and the README block with --readme) from the
+    /// run directory's existing leaderboard.json.
+    #[arg(long)]
+    rewrite: bool,
     /// Print the leaderboard as JSON instead of tables.
     #[arg(long)]
     json: bool,
@@ -61,19 +66,24 @@ pub fn run(a: Args) -> CliResult {
     // The README is checked before the hours of measuring, and written only after them.
     let readme_text = match &a.readme {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| CliError::Failed(format!("{}: {e}", p.display())))?;
+            let text =
+                std::fs::read_to_string(p).map_err(|e| CliError::Failed(format!("{}: {e}", p.display())))?;
             polebench::report::readme::splice_between(&text, layout::BEGIN, layout::END, "")?;
             Some((p, text))
         }
         None => None,
     };
-    let gathered = leaderboard::gather(&rd, a.zoo.as_deref())?;
-    let quiet = a.json;
-    let board = leaderboard::build(&gathered, &opts, &|line| {
-        if !quiet {
-            eprintln!("leaderboard: {line}");
-        }
-    })?;
+    let board = if a.rewrite {
+        rundir::require::<leaderboard::Leaderboard>(&rd.file(&rundir::LEADERBOARD))?
+    } else {
+        let gathered = leaderboard::gather(&rd, a.zoo.as_deref())?;
+        let quiet = a.json;
+        leaderboard::build(&gathered, &opts, &|line| {
+            if !quiet {
+                eprintln!("leaderboard: {line}");
+            }
+        })?
+    };
     let (json_path, md_path) = (rd.file(&rundir::LEADERBOARD), rd.markdown_of(&rundir::LEADERBOARD));
     let md = polebench::doc::markdown::render(&board.doc());
     let spliced = match &readme_text {
@@ -83,7 +93,9 @@ pub fn run(a: Args) -> CliResult {
         }
         None => None,
     };
-    polebench::io::write_json(&json_path, &board)?;
+    if !a.rewrite {
+        polebench::io::write_json(&json_path, &board)?;
+    }
     polebench::io::write_atomic(&md_path, md.as_bytes())?;
     if let Some((p, text)) = &spliced {
         polebench::io::write_atomic(p, text.as_bytes())?;
@@ -93,7 +105,8 @@ pub fn run(a: Args) -> CliResult {
     } else {
         print!("{md}");
         let readme = spliced.map(|(p, _)| format!(" and {}", p.display())).unwrap_or_default();
-        println!("\nwrote {} and {}{readme}", json_path.display(), md_path.display());
+        let json = if a.rewrite { String::new() } else { format!("{} and ", json_path.display()) };
+        println!("\nwrote {json}{}{readme}", md_path.display());
     }
     Ok(())
 }

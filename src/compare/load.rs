@@ -109,7 +109,12 @@ pub fn zoo_manifest(dir: &Path) -> Result<ZooManifest> {
     for p in &m.policies {
         let rel = Path::new(&p.file);
         if rel.is_absolute() || rel.components().any(|c| !matches!(c, std::path::Component::Normal(_))) {
-            return Err(corrupt(format!("policy '{}': file '{}' is not a plain path inside {}", p.name, p.file, dir.display())));
+            return Err(corrupt(format!(
+                "policy '{}': file '{}' is not a plain path inside {}",
+                p.name,
+                p.file,
+                dir.display()
+            )));
         }
     }
     let mut names: Vec<&str> = m.policies.iter().map(|p| p.name.as_str()).collect();
@@ -166,7 +171,10 @@ pub fn present_checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, cra
 }
 
 /// Loaded checkpoints as policy files under the same labels.
-pub fn as_files(dir: &Path, loaded: Vec<(String, Policy)>) -> Result<Vec<(String, crate::policy::PolicyFile)>> {
+pub fn as_files(
+    dir: &Path,
+    loaded: Vec<(String, Policy)>,
+) -> Result<Vec<(String, crate::policy::PolicyFile)>> {
     loaded
         .into_iter()
         .map(|(label, p)| {

@@ -157,7 +157,11 @@ pub struct Pick {
 
 /// Median, best and worst of one figure over the policies (`higher_is_better` picks which end
 /// is "best"). Ties go to the earlier policy, so the pick does not depend on scheduling.
-pub fn spread<P: Contender>(values: &[f64], policies: &[(String, P)], higher_is_better: bool) -> (f64, Pick, Pick) {
+pub fn spread<P: Contender>(
+    values: &[f64],
+    policies: &[(String, P)],
+    higher_is_better: bool,
+) -> (f64, Pick, Pick) {
     let pick = |want_high: bool| {
         let mut best = 0;
         for (i, v) in values.iter().enumerate() {
@@ -273,7 +277,11 @@ impl CompareReport {
 
 /// Compare `lqr` with every policy on CartPole-v1's explicit-Euler plant. Needs at least one
 /// policy. Deterministic: every parallel loop collects in index order.
-pub fn run<L: Controller + ?Sized, P: Contender>(lqr: &L, policies: &[(String, P)], opts: &Options) -> CompareReport {
+pub fn run<L: Controller + ?Sized, P: Contender>(
+    lqr: &L,
+    policies: &[(String, P)],
+    opts: &Options,
+) -> CompareReport {
     run_with_progress(lqr, policies, opts, &|_| {})
 }
 

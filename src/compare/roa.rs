@@ -9,8 +9,8 @@
 //! The grid is symmetric about 0 by construction (`xᵢ = e·(2i − (n−1))/(n−1)`, so `x₍ₙ₋₁₋ᵢ₎ = −xᵢ`
 //! exactly), which makes that comparison exact.
 
-use crate::basin;
 use super::Contender;
+use crate::basin;
 use crate::control::Controller;
 use crate::plant::env::MAX_EPISODE_STEPS;
 use crate::plant::{Integrator, Params};
@@ -144,9 +144,7 @@ pub fn run<L: Controller + ?Sized, P: Contender>(
     let lp = Some(lqr_map.surviving_points);
     let ppo: Vec<Map> = policies
         .par_iter()
-        .map(|(label, pol)| {
-            map(label.clone(), pol.seed(), &outcomes(pol, p, integ, &vals), cell_area, lp)
-        })
+        .map(|(label, pol)| map(label.clone(), pol.seed(), &outcomes(pol, p, integ, &vals), cell_area, lp))
         .collect();
     let ratios: Vec<f64> = ppo.iter().filter_map(|m| m.ratio_to_lqr).collect();
     let (ratio_median, ratio_min, ratio_max) = if ratios.is_empty() {

@@ -153,7 +153,9 @@ pub fn gather(rd: &RunDir, zoo: Option<&Path>) -> Result<Gathered> {
     }
     match zoo {
         Some(z) => sources.extend(zoo_sources(z)?),
-        None => notes.push("zoo rows left out: no zoo given (`--zoo zoo`; reproduce passes it when zoo/ exists)".into()),
+        None => notes.push(
+            "zoo rows left out: no zoo given (`--zoo zoo`; reproduce passes it when zoo/ exists)".into(),
+        ),
     }
     Ok(Gathered { sources, notes })
 }

@@ -8,7 +8,8 @@ use crate::doc::{Doc, Figure, Table};
 use crate::report::figures::ratios::{Ratios, Series};
 
 /// The README markers between which [`Leaderboard::readme_block`] goes.
-pub const BEGIN: &str = "<!-- leaderboard: written by `polebench leaderboard --readme README.md`; do not edit -->";
+pub const BEGIN: &str =
+    "<!-- leaderboard: written by `polebench leaderboard --readme README.md`; do not edit -->";
 pub const END: &str = "<!-- /leaderboard -->";
 
 fn ratio_text(median: Option<f64>, lo: Option<f64>, hi: Option<f64>) -> String {
@@ -59,10 +60,14 @@ impl Leaderboard {
         let Some(roa) = self.axis_index(ROA_AREA) else { return out };
         let deep: Vec<&Row> = self.rows.iter().filter(|r| r.kind != Kind::Lqr).collect();
         if deep.is_empty() {
-            out.push("No learned policy was measured: the question needs the study's checkpoints or the zoo.".into());
+            out.push(
+                "No learned policy was measured: the question needs the study's checkpoints or the zoo."
+                    .into(),
+            );
             return out;
         }
-        let below: Vec<&&Row> = deep.iter().filter(|r| r.cells[roa].ratio_median.is_some_and(|m| m < 1.0)).collect();
+        let below: Vec<&&Row> =
+            deep.iter().filter(|r| r.cells[roa].ratio_median.is_some_and(|m| m < 1.0)).collect();
         let each = deep
             .iter()
             .map(|r| format!("{} {}", r.family, r.cells[roa].ratio_median.map_or("—".into(), |m| sig(m, 2))))
@@ -71,8 +76,9 @@ impl Leaderboard {
         let zoo = deep.iter().filter(|r| r.kind == Kind::Zoo).count();
         out.push(if below.len() == deep.len() && zoo > 0 {
             format!(
-                "The basin deficit is not PPO's alone: every learned family here — polebench's PPO and all {zoo} zoo \
-                 algorithms — has a median region-of-attraction area below LQR's (median ratio to LQR: {each})."
+                "The basin deficit is not PPO's alone: all {} learned families here, polebench's own and the {zoo} zoo \
+                 algorithms, have a median region-of-attraction area below LQR's (median ratio to LQR: {each}).",
+                deep.len()
             )
         } else if zoo == 0 {
             format!("No zoo was measured, so the question stays open here (median area ratio to LQR: {each}).")
@@ -96,7 +102,7 @@ impl Leaderboard {
                 .rows
                 .iter()
                 .filter(|r| r.kind != Kind::Lqr && r.cells[i].ratio_median.is_some_and(|m| m > 1.0))
-                .map(|r| format!("{} ×{}", r.family, sig(r.cells[i].ratio_median.unwrap_or(f64::NAN), 2)))
+                .map(|r| format!("{} ×{}", r.family, sig(r.cells[i].ratio_median.unwrap_or(f64::NAN), 3)))
                 .collect();
             if !better.is_empty() {
                 let lqr = sig(reference.cells[i].median, 3);
@@ -106,7 +112,10 @@ impl Leaderboard {
         Some(if items.is_empty() {
             "No learned family's median beats LQR on any axis.".into()
         } else {
-            format!("Where LQR is the fragile one (a learned family's median beats it): {}.", items.join("; "))
+            format!(
+                "Where LQR is the fragile one (a learned family's median beats it): {}.",
+                items.join("; ")
+            )
         })
     }
 
@@ -118,11 +127,7 @@ impl Leaderboard {
             .skip(1)
             .map(|r| Series {
                 name: r.family.clone(),
-                ratios: r
-                    .cells
-                    .iter()
-                    .map(|c| Some((c.ratio_median?, c.ratio_min?, c.ratio_max?)))
-                    .collect(),
+                ratios: r.cells.iter().map(|c| Some((c.ratio_median?, c.ratio_min?, c.ratio_max?))).collect(),
             })
             .collect();
         let plot = Ratios {
@@ -158,7 +163,11 @@ impl Leaderboard {
         let mut t = Table::new(["family", "members", "profile wall time (s)"]);
         for f in &self.families {
             let wall: f64 = f.members.iter().map(|m| m.profile.cost.wall_s).sum();
-            t.row([f.name.clone(), f.members.iter().map(|m| m.label.as_str()).collect::<Vec<_>>().join(", "), format!("{wall:.1}")]);
+            t.row([
+                f.name.clone(),
+                f.members.iter().map(|m| m.label.as_str()).collect::<Vec<_>>().join(", "),
+                format!("{wall:.1}"),
+            ]);
         }
         d.table(t);
         d.heading(2, "Protocols");
@@ -179,9 +188,10 @@ impl Leaderboard {
         let mut d = Doc::new();
         d.table(self.table());
         d.list(self.answer());
-        let notes = if self.notes.is_empty() { String::new() } else { format!(" {}.", self.notes.join("; ")) };
+        let notes =
+            if self.notes.is_empty() { String::new() } else { format!(" {}.", self.notes.join("; ")) };
         d.para(format!(
-            "Written by `polebench leaderboard --readme README.md` (polebench {}; {} controllers profiled in {:.0} s              on {} threads, load average {}).{notes}",
+            "Written by `polebench leaderboard --readme README.md` (polebench {}; {} controllers profiled in {:.0} s on {} threads, load average {}).{notes}",
             self.crate_version,
             self.families.iter().map(|f| f.members.len()).sum::<usize>(),
             self.timing.wall_s,

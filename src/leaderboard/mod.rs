@@ -198,8 +198,11 @@ fn spread(v: &[f64]) -> (f64, f64, f64) {
 fn cell(f: &Family, axis: &AxisInfo, lqr: &Profile) -> Cell {
     let l = figure(lqr, &axis.id);
     let raw: Vec<f64> = f.members.iter().map(|m| figure(&m.profile, &axis.id).unwrap_or(0.0)).collect();
-    let ratios: Vec<f64> =
-        f.members.iter().filter_map(|m| oriented_ratio(figure(&m.profile, &axis.id), l, axis.direction)).collect();
+    let ratios: Vec<f64> = f
+        .members
+        .iter()
+        .filter_map(|m| oriented_ratio(figure(&m.profile, &axis.id), l, axis.direction))
+        .collect();
     let (median, min, max) = spread(&raw);
     let r = (!ratios.is_empty()).then(|| spread(&ratios));
     Cell {

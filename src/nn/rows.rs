@@ -89,7 +89,15 @@ fn layer<T: Real>(wt: &[T], bias: &[T], n_in: usize, n_out: usize, x: &[T], y: &
             }
         }
         for r in 0..BLOCK {
-            plain(wt, bias, n_in, n_out, full, &xb[r * n_in..(r + 1) * n_in], &mut yb[r * n_out..(r + 1) * n_out]);
+            plain(
+                wt,
+                bias,
+                n_in,
+                n_out,
+                full,
+                &xb[r * n_in..(r + 1) * n_in],
+                &mut yb[r * n_out..(r + 1) * n_out],
+            );
         }
     }
     for (xr, yr) in xs.remainder().chunks_exact(n_in).zip(ys.into_remainder().chunks_exact_mut(n_out)) {
@@ -120,15 +128,17 @@ mod tests {
         fn check<T: Real>(net: &Mlp<T>) {
             let mut scratch = RowScratch::default();
             for n in [0usize, 1, 3, 4, 5, 17, 64, 67] {
-                let x: Vec<T> =
-                    (0..n * 4).map(|i| T::from_f64(((i as f64) * 0.731).sin() * 2.5)).collect();
+                let x: Vec<T> = (0..n * 4).map(|i| T::from_f64(((i as f64) * 0.731).sin() * 2.5)).collect();
                 let out = net.forward_rows(&x, n, &mut scratch).to_vec();
                 let w = *net.sizes().last().unwrap();
                 assert_eq!(out.len(), n * w);
                 for r in 0..n {
                     let mut one = vec![T::ZERO; w];
                     net.forward_one(&x[r * 4..r * 4 + 4], &mut one);
-                    let same = one.iter().zip(&out[r * w..(r + 1) * w]).all(|(a, b)| a.to_f64().to_bits() == b.to_f64().to_bits());
+                    let same = one
+                        .iter()
+                        .zip(&out[r * w..(r + 1) * w])
+                        .all(|(a, b)| a.to_f64().to_bits() == b.to_f64().to_bits());
                     assert!(same, "row {r} of {n}: {one:?} vs {:?}", &out[r * w..(r + 1) * w]);
                 }
             }

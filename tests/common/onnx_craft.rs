@@ -23,4 +23,3 @@ pub fn mlp_graph(width: usize, out: usize, tail: Option<&str>) -> pb::GraphProto
         ..Default::default()
     }
 }
-

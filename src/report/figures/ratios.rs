@@ -50,7 +50,15 @@ impl crate::doc::Plot for Ratios {
         }
         let (x0, x1) = bounds(&self.series);
         let n = self.axes.len() as f64;
-        let clamp = |v: f64| if v <= 0.0 { x0 } else if !v.is_finite() { x1 } else { v.log10().clamp(x0, x1) };
+        let clamp = |v: f64| {
+            if v <= 0.0 {
+                x0
+            } else if !v.is_finite() {
+                x1
+            } else {
+                v.log10().clamp(x0, x1)
+            }
+        };
         super::svg_of(SIZE, title, |root| {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 170), x0..x1, -0.5..(n - 0.5))?;
@@ -60,7 +68,11 @@ impl crate::doc::Plot for Ratios {
                 ((y - y.round()).abs() < 1e-6).then(|| names.get(i).cloned()).flatten().unwrap_or_default()
             };
             let ratio = |x: &f64| format!("{}", crate::doc::fmt::sig(10f64.powf(*x), 2));
-            let mut m = super::mesh(&mut chart, &format!("ratio to {} (log scale; > 1 more robust)", self.reference), "");
+            let mut m = super::mesh(
+                &mut chart,
+                &format!("ratio to {} (log scale; > 1 more robust)", self.reference),
+                "",
+            );
             m.disable_y_mesh()
                 .y_labels(self.axes.len())
                 .y_label_formatter(&row)
@@ -80,7 +92,9 @@ impl crate::doc::Plot for Ratios {
                     let Some((med, lo, hi)) = r else { continue };
                     let y = n - 1.0 - ai as f64 + dy;
                     let seg = vec![(clamp(*lo), y), (clamp(*hi), y)];
-                    chart.draw_series(std::iter::once(PathElement::new(seg, c.stroke_width(1)))).map_err(&e)?;
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(seg, c.stroke_width(1))))
+                        .map_err(&e)?;
                     let edge = *med <= 0.0 || !med.is_finite();
                     let dot = if edge { c.stroke_width(2) } else { c.filled() };
                     chart.draw_series(std::iter::once(Circle::new((clamp(*med), y), 3, dot))).map_err(&e)?;
@@ -121,7 +135,10 @@ mod tests {
             axes: vec!["θ̇₀".into(), "delay".into(), "area".into()],
             series: vec![
                 Series { name: "A".into(), ratios: vec![Some((0.3, 0.1, 0.5)), Some((2.0, 1.0, 4.0)), None] },
-                Series { name: "B".into(), ratios: vec![Some((0.0, 0.0, 0.2)), Some((1.0, 1.0, 1.0)), Some((0.05, 0.01, 0.1))] },
+                Series {
+                    name: "B".into(),
+                    ratios: vec![Some((0.0, 0.0, 0.2)), Some((1.0, 1.0, 1.0)), Some((0.05, 0.01, 0.1))],
+                },
             ],
         };
         let svg = r.svg().unwrap();
@@ -130,6 +147,8 @@ mod tests {
         assert!(svg.contains("θ̇₀") && svg.contains("delay") && svg.contains("LQR = 1"));
         assert_legible(&svg);
         assert_palette(&svg);
-        assert!(Ratios { title: "e".into(), reference: "LQR".into(), axes: vec![], series: vec![] }.svg().is_err());
+        assert!(Ratios { title: "e".into(), reference: "LQR".into(), axes: vec![], series: vec![] }
+            .svg()
+            .is_err());
     }
 }
