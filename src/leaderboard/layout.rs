@@ -95,7 +95,7 @@ impl Leaderboard {
 
     /// Where some learned family's median beats LQR's (ratio > 1): LQR's own weak axes.
     fn lqr_fragile(&self) -> Option<String> {
-        let Some(reference) = self.reference_row() else { return None };
+        let reference = self.reference_row()?;
         let mut items = Vec::new();
         for (i, a) in self.axes.iter().enumerate() {
             let better: Vec<String> = self

@@ -67,7 +67,7 @@ impl crate::doc::Plot for Ratios {
                 let i = (n - 1.0 - y.round()) as usize;
                 ((y - y.round()).abs() < 1e-6).then(|| names.get(i).cloned()).flatten().unwrap_or_default()
             };
-            let ratio = |x: &f64| format!("{}", crate::doc::fmt::sig(10f64.powf(*x), 2));
+            let ratio = |x: &f64| crate::doc::fmt::sig(10f64.powf(*x), 2);
             let mut m = super::mesh(
                 &mut chart,
                 &format!("ratio to {} (log scale; > 1 more robust)", self.reference),
