@@ -71,6 +71,17 @@ def episodes(
     """One episode from each start, every live episode advanced together: ``policy`` is called
     once per time step with their observations ``(k, 4)``. Returns ``(survived, steps)``."""
 
+def robustness(
+    policy: Callable[[npt.NDArray[Any]], npt.ArrayLike],
+    float64_obs: bool = False,
+    noisy_episodes: int = 200,
+    noisy_iterations: int = 12,
+    seed: int = 0,
+    roa_surviving_points: Optional[int] = None,
+) -> str:
+    """The core's robustness profile of ``policy`` as JSON (format ``polebench-profile-1``): every
+    axis searched in lockstep in Rust, ``policy`` called once per time step."""
+
 def widened_states(width: float, n: int, seed: int) -> npt.NDArray[np.float64]:
     """The start states ``polebench compare``'s widened sweep uses, ``(n, 4)``."""
 

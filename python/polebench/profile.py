@@ -1,25 +1,26 @@
 """``polebench.profile``: how large a disturbance a policy survives, measured as ``polebench
 compare`` measures it, for any Python callable.
 
-Today's figures (the robustness profile of model mismatch, noise, delay and pushes comes with
-the core's batched profile): the critical θ̇₀, ẋ₀ and θ₀ — each a bisection from the exact origin
-over ``compare``'s bracket and iteration count, survive = no termination in 500 steps — the
-widened-start failures on ``compare``'s own start states, and the 2-D region of attraction over
-(θ̇₀, ẋ₀). Episodes are batched: the policy is called once per time step with the observations of
-every live episode (the bisections of the three axes advance in lockstep).
+Every episode runs in Rust (``polebench::basin`` and ``polebench::profile``, the code behind the
+CLI): the critical θ̇₀, ẋ₀ and θ₀ — each a bisection from the exact origin over ``compare``'s
+bracket and iteration count, survive = no termination in 500 steps — the widened-start failures on
+``compare``'s own start states, the 2-D region of attraction over (θ̇₀, ẋ₀), and the robustness
+profile: pole length, pole mass, cart mass and gravity scaled both ways, the force fraction, the
+action delay, the sensor noise σ and the push size at which half of 200 episodes survive, each with
+its protocol. Episodes are batched: the policy is called once per time step with the observations
+of every live episode (all axes of the profile advance in lockstep).
 """
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Union
+from typing import Any, Callable, Dict, Optional, Union
 
 import numpy as np
 
 from . import _core
-
-AXES = {"theta_dot": 3, "x_dot": 1, "theta": 2}
 
 PolicyLike = Union[Callable[[np.ndarray], Any], str, "os.PathLike[str]"]
 
@@ -51,6 +52,14 @@ class Profile:
     roa_values: np.ndarray
     #: ``roa[j, i]``: the episode from ẋ₀ = values[j], θ̇₀ = values[i] survives 500 steps.
     roa: np.ndarray = field(repr=False)
+    #: The core's robustness profile (``polebench-profile-1``): ``axes`` with each figure, its
+    #: verdict, bracket ends and protocol; ``roa``; ``cost``.
+    robustness: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def figures(self) -> Dict[str, Optional[float]]:
+        """Axis id → figure (``None`` when the nominal end already failed)."""
+        return {a["id"]: a["value"] for a in self.robustness.get("axes", [])}
 
     @property
     def roa_area(self) -> float:
@@ -71,6 +80,7 @@ class Profile:
             "roa": self.roa.astype(int).tolist(),
             "roa_surviving_points": int(self.roa.sum()),
             "roa_area": self.roa_area,
+            "profile": self.robustness,
         }
 
 
@@ -82,49 +92,28 @@ def _as_callable(policy: PolicyLike) -> Callable[[np.ndarray], Any]:
     return policy
 
 
-def _on_axis(index: int, values: List[float]) -> np.ndarray:
-    s = np.zeros((len(values), 4))
-    s[:, index] = values
-    return s
+def _bisection(axis: Dict[str, Any], name: str) -> Bisection:
+    """The profile's record of an initial-state axis as ``basin::Bisection`` writes it."""
+    bracket = tuple(axis["bracket"])
+    if axis["verdict"] == "found":
+        return Bisection(name, bracket, axis["halvings"], axis["survived"], axis["survived"], axis["failed"])
+    return Bisection(name, bracket, 0, None, bracket[0], bracket[1])
 
 
-def _bisect_all(policy, proto, float64_obs: bool) -> Dict[str, Bisection]:
-    """``basin::bisect_with`` for every axis at once: one batch of episodes per round."""
-    lo0, hi0 = proto["bracket"]
-    names = list(AXES)
-    idx = [AXES[a] for a in names]
-    ends = np.vstack([_on_axis(i, [lo0, hi0]) for i in idx])
-    ok, _ = _core.episodes(policy, ends, proto["max_steps"], float64_obs)
-    valid = [bool(ok[2 * k]) and not bool(ok[2 * k + 1]) for k in range(len(names))]
-    lo, hi = [lo0] * len(names), [hi0] * len(names)
-    live = [k for k in range(len(names)) if valid[k]]
-    for _ in range(proto["iterations"] if live else 0):
-        mids = [0.5 * (lo[k] + hi[k]) for k in live]
-        starts = np.vstack([_on_axis(idx[k], [m]) for k, m in zip(live, mids)])
-        ok, _ = _core.episodes(policy, starts, proto["max_steps"], float64_obs)
-        for k, m, survived in zip(live, mids, ok):
-            if survived:
-                lo[k] = m
-            else:
-                hi[k] = m
-    return {
-        a: Bisection(a, tuple(proto["bracket"]), proto["iterations"] if valid[k] else 0,
-                     lo[k] if valid[k] else None, lo[k], hi[k])
-        for k, a in enumerate(names)
-    }
-
-
-def profile(policy: PolicyLike, *, float64_obs: bool = False) -> Profile:
+def profile(
+    policy: PolicyLike, *, float64_obs: bool = False, noisy_episodes: int = 200, noisy_iterations: int = 12
+) -> Profile:
     """Measure ``policy`` — a callable mapping float32 observations ``(n, 4)`` to actions ``(n,)``
     (ints 0/1, or floats as forces in newtons), or a polebench checkpoint path — on the exact
     CartPole-v1 plant with ``polebench compare``'s protocol.
 
     ``float64_obs=True`` hands the policy the float64 states instead (what polebench's own LQR
     controller reads; a float32 observation rounds the state before the policy sees it).
+    ``noisy_episodes`` / ``noisy_iterations``: episodes per test and halvings of the sensor-noise
+    and push axes (``compare``'s defaults: 200 and 12).
     """
     fn = _as_callable(policy)
     proto = _core.protocol()
-    b = _bisect_all(fn, proto, float64_obs)
     n, seed = proto["widened_episodes"], proto["state_seed"]
     widened: Dict[float, int] = {}
     for w in proto["widths"]:
@@ -135,4 +124,7 @@ def profile(policy: PolicyLike, *, float64_obs: bool = False) -> Profile:
     grid = np.zeros((values.size**2, 4))
     grid[:, 1], grid[:, 3] = xd.ravel(), td.ravel()
     ok, _ = _core.episodes(fn, grid, proto["max_steps"], float64_obs)
-    return Profile(b["theta_dot"], b["x_dot"], b["theta"], widened, n, values, ok.reshape(values.size, values.size))
+    robust = json.loads(_core.robustness(fn, float64_obs, noisy_episodes, noisy_iterations, 0, int(ok.sum())))
+    axes = {a["id"]: a for a in robust["axes"]}
+    b = {name: _bisection(axes[key], name) for name, key in (("theta_dot", "theta_dot0"), ("x_dot", "x_dot0"), ("theta", "theta0"))}
+    return Profile(b["theta_dot"], b["x_dot"], b["theta"], widened, n, values, ok.reshape(values.size, values.size), robust)

@@ -22,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lqr::lqr, m)?)?;
     m.add_function(wrap_pyfunction!(policy::load_policy, m)?)?;
     m.add_function(wrap_pyfunction!(profile::episodes, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::robustness, m)?)?;
     m.add_function(wrap_pyfunction!(profile::widened_states, m)?)?;
     m.add_function(wrap_pyfunction!(profile::protocol, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

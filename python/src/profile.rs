@@ -1,39 +1,121 @@
-//! The batched episode loop behind `polebench.profile`: episodes of a Python policy from exact
-//! start states on CartPole-v1, every live episode advanced together so that the policy is
-//! called once per time step with all of their observations, never once per episode step. Also
-//! the measurement protocol the CLI's `compare` uses (bracket, iterations, widths, grid), read
-//! from the crate so that the Python side does not restate it.
+//! The core of `polebench.profile`: a Python callable as a polebench [`Controller`] whose
+//! batched call hands it every live episode's observations as one `(k, 4)` array — so the
+//! episodes, bisections, perturbed plants and the whole robustness profile run in Rust
+//! (`polebench::basin`, `polebench::profile`) with the GIL released, and the callable is called
+//! exactly once per time step, never once per episode step. Also the measurement protocol the
+//! CLI's `compare` uses (bracket, iterations, widths, grid), read from the crate so that the
+//! Python side does not restate it.
 
-use crate::errors::invalid;
+use crate::errors::{guarded, invalid};
 use crate::vec_env::{actions_u8, array1};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
-use polebench::basin;
-use polebench::plant::{explicit_euler, Params, State};
+use polebench::basin::{self, EpisodeSpec, Runner};
+use polebench::control::{Action, Controller};
+use polebench::plant::State;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Mutex;
 
-/// The policy's answer for `k` observations as forces: integers are CartPole-v1's actions (0/1),
-/// floats are forces in newtons.
-fn forces(py: Python<'_>, out: &Bound<'_, PyAny>, k: usize, p: &Params) -> PyResult<Vec<f64>> {
-    let (a, kind) = array1(py, out, k, "policy output")?;
-    if kind != 'f' {
-        return Ok(actions_u8(py, &a, k)?.into_iter().map(|u| p.action_force(u)).collect());
+/// A Python policy seen as a controller. The first Python exception it raised is kept so that
+/// it reaches the caller as itself, not as a polebench message about it.
+struct PyController {
+    policy: Py<PyAny>,
+    float64_obs: bool,
+    error: Mutex<Option<PyErr>>,
+}
+
+impl PyController {
+    fn new(policy: &Bound<'_, PyAny>, float64_obs: bool) -> Self {
+        PyController { policy: policy.clone().unbind(), float64_obs, error: Mutex::new(None) }
     }
-    let f: Vec<f64> = a.call_method1("astype", ("float64",))?.extract()?;
-    match f.iter().position(|v| !v.is_finite()) {
-        Some(i) => {
-            Err(invalid("policy output", format!("force {} for observation {i} (must be finite)", f[i])))
+
+    /// The policy's actions for `states`: integers are CartPole-v1's actions (0/1), floats are
+    /// forces in newtons (finite).
+    fn call(&self, py: Python<'_>, states: &[State], out: &mut [Action]) -> PyResult<()> {
+        let k = states.len();
+        let flat: Vec<f64> = states.iter().flatten().copied().collect();
+        let obs = if self.float64_obs {
+            PyArray1::from_vec(py, flat).reshape([k, 4])?.into_any()
+        } else {
+            let f32s: Vec<f32> = flat.iter().map(|&v| v as f32).collect();
+            PyArray1::from_vec(py, f32s).reshape([k, 4])?.into_any()
+        };
+        let answer = self.policy.bind(py).call1((obs,))?;
+        let (a, kind) = array1(py, &answer, k, "policy output")?;
+        if kind != 'f' {
+            for (o, u) in out.iter_mut().zip(actions_u8(py, &a, k)?) {
+                *o = Action::Discrete(u);
+            }
+            return Ok(());
         }
-        None => Ok(f),
+        let f: Vec<f64> = a.call_method1("astype", ("float64",))?.extract()?;
+        if let Some(i) = f.iter().position(|v| !v.is_finite()) {
+            return Err(invalid("policy output", format!("force {} for observation {i} (must be finite)", f[i])));
+        }
+        for (o, v) in out.iter_mut().zip(f) {
+            *o = Action::Force(v);
+        }
+        Ok(())
     }
+
+    /// The kept exception, if the policy raised one.
+    fn take_error(&self) -> Option<PyErr> {
+        self.error.lock().unwrap_or_else(|e| e.into_inner()).take()
+    }
+}
+
+impl Controller for PyController {
+    fn name(&self) -> String {
+        Python::attach(|py| {
+            self.policy.bind(py).repr().map(|r| r.to_string()).unwrap_or_else(|_| "python policy".into())
+        })
+    }
+    fn act(&self, s: &State) -> Action {
+        let mut a = [Action::Discrete(0)];
+        // Single-state calls are never made by the batched runner; a failure is kept anyway.
+        let _ = self.act_batch(std::slice::from_ref(s), &mut a);
+        a[0]
+    }
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> polebench::Result<()> {
+        Python::attach(|py| match self.call(py, states, out) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                let msg = e.to_string();
+                self.error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+                Err(polebench::Error::invalid("policy", msg))
+            }
+        })
+    }
+}
+
+/// Run `f` on `policy` as a controller with the GIL released; the policy's own exception comes
+/// back as itself.
+fn with_policy<T: Send>(
+    py: Python<'_>,
+    policy: &Bound<'_, PyAny>,
+    float64_obs: bool,
+    f: impl FnOnce(&PyController) -> polebench::Result<T> + Send,
+) -> PyResult<T> {
+    let c = PyController::new(policy, float64_obs);
+    let r = guarded(py, || f(&c));
+    match c.take_error() {
+        Some(e) => Err(e),
+        None => r,
+    }
+}
+
+/// One batch on one thread: one policy call per time step with every live episode.
+fn runner(max_steps: u32) -> Runner {
+    Runner { chunk: None, max_steps, ..Runner::cartpole_v1() }
 }
 
 /// `(survived, steps)` per episode.
 type Outcomes<'py> = (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<u32>>);
 
 /// One episode of `policy` from each row of `starts` (float64 `(m, 4)`), at most `max_steps`
-/// steps, stopping at CartPole-v1's termination test. `policy` receives the live episodes'
-/// observations as one `(k, 4)` array (float32, or float64 states with `float64_obs`).
+/// steps, stopping at CartPole-v1's termination test: `polebench::basin::Runner` with every
+/// episode in one batch, so `policy` receives the live episodes' observations as one `(k, 4)`
+/// array per time step (float32, or float64 states with `float64_obs`).
 /// Returns `(survived, steps)`.
 #[pyfunction]
 #[pyo3(signature = (policy, starts, max_steps = 500, float64_obs = false))]
@@ -47,36 +129,45 @@ pub fn episodes<'py>(
     if starts.shape()[1] != 4 {
         return Err(invalid("starts", format!("shape {:?} (expected (m, 4))", starts.shape())));
     }
-    let p = Params::default();
-    let mut states: Vec<State> =
-        starts.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect();
-    let m = states.len();
-    let (mut survived, mut steps) = (vec![true; m], vec![max_steps; m]);
-    let mut live: Vec<usize> = (0..m).collect();
-    for t in 1..=max_steps {
-        if live.is_empty() {
-            break;
-        }
-        let flat: Vec<f64> = live.iter().flat_map(|&i| states[i]).collect();
-        let obs = if float64_obs {
-            PyArray1::from_vec(py, flat).reshape([live.len(), 4])?.into_any()
-        } else {
-            let f32s: Vec<f32> = flat.iter().map(|&v| v as f32).collect();
-            PyArray1::from_vec(py, f32s).reshape([live.len(), 4])?.into_any()
-        };
-        let f = forces(py, &policy.call1((obs,))?, live.len(), &p)?;
-        let mut k = 0;
-        live.retain(|&i| {
-            states[i] = explicit_euler(&p, &states[i], f[k]);
-            k += 1;
-            let fell = p.is_terminal(&states[i]);
-            if fell {
-                (survived[i], steps[i]) = (false, t);
-            }
-            !fell
-        });
-    }
+    let specs: Vec<EpisodeSpec> = starts
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| EpisodeSpec::nominal([r[0], r[1], r[2], r[3]]))
+        .collect();
+    let out = with_policy(py, policy, float64_obs, |c| runner(max_steps).run(c, &specs))?;
+    let survived = out.iter().map(|o| o.survived).collect();
+    let steps = out.iter().map(|o| o.steps).collect();
     Ok((PyArray1::from_vec(py, survived), PyArray1::from_vec(py, steps)))
+}
+
+/// `polebench::profile::measure` of `policy` (every axis of the robustness profile, searched in
+/// lockstep in Rust), as the profile's JSON (format `polebench-profile-1`). `roa_surviving_points`
+/// reuses a region of attraction already measured on the default grid.
+#[pyfunction]
+#[pyo3(signature = (policy, float64_obs = false, noisy_episodes = 200, noisy_iterations = 12, seed = 0, roa_surviving_points = None))]
+pub fn robustness(
+    py: Python<'_>,
+    policy: &Bound<'_, PyAny>,
+    float64_obs: bool,
+    noisy_episodes: u32,
+    noisy_iterations: u32,
+    seed: u64,
+    roa_surviving_points: Option<u32>,
+) -> PyResult<String> {
+    if noisy_episodes == 0 {
+        return Err(invalid("noisy_episodes", "0 (need at least 1)"));
+    }
+    let opts = polebench::profile::Options {
+        noisy_episodes,
+        noisy_iterations,
+        seed,
+        chunk: None,
+        ..Default::default()
+    };
+    let known = polebench::profile::Known { roa_surviving_points, ..Default::default() };
+    let p = with_policy(py, policy, float64_obs, |c| polebench::profile::measure_with(c, &opts, known))?;
+    serde_json::to_string(&p).map_err(|e| invalid("profile", e.to_string()))
 }
 
 /// `basin::widened_states(width, n, seed)`: the start states `compare`'s widened sweep gives

@@ -83,3 +83,36 @@ def test_batched_calls_and_bad_policies():
         polebench._core.episodes(lambda o: 1 / 0, np.zeros((1, 4)))
     with pytest.raises(ValueError, match="invalid policy"):
         profile(42)
+
+
+def _axes(p) -> dict:
+    return {a["id"]: (a["verdict"], a["value"], a["survived"], a["failed"]) for a in p["axes"]}
+
+
+def test_robustness_profile_runs_on_the_core_and_equals_compare(compared):
+    path, cli = compared
+    lqr = profile(polebench.lqr().bang_bang, float64_obs=True)
+    assert lqr.figures["theta_dot0"] == cli["critical"]["theta_dot"]["lqr"]["critical"]  # 2.169320341729921
+    assert _axes(lqr.robustness) == _axes(cli["profile"]["lqr"])
+    assert lqr.robustness["roa"]["surviving_points"] == cli["roa"]["lqr"]["surviving_points"]
+    assert lqr.robustness["format"] == "polebench-profile-1"
+    ids = set(lqr.figures)
+    assert {"length_up", "masscart_down", "gravity_up", "force_fraction", "delay", "noise_sigma", "push"} <= ids
+    assert all(a["protocol"] for a in lqr.robustness["axes"])
+    ckpt = profile(str(path))
+    assert _axes(ckpt.robustness) == _axes(cli["profile"]["ppo"][0])
+
+
+def test_robustness_calls_the_policy_once_per_step():
+    sizes = []
+
+    def counting(obs):
+        sizes.append(len(obs))
+        return polebench.lqr().bang_bang(obs)
+
+    prof = json.loads(polebench._core.robustness(counting, True, 20, 3))
+    assert len(sizes) == prof["cost"]["batch_calls"] and sum(sizes) == prof["cost"]["steps"]
+    # The first round runs both ends of every axis together: far more than one episode per call.
+    assert max(sizes) >= 2 * 20
+    with pytest.raises(ZeroDivisionError):
+        polebench._core.robustness(lambda o: 1 / 0)

@@ -88,7 +88,7 @@ impl Runner {
     pub fn run_or_single<C: Controller + ?Sized>(&self, c: &C, specs: &[EpisodeSpec]) -> Vec<EpisodeOutcome> {
         match self.run(c, specs) {
             Ok(out) => out,
-            Err(_) => match self.run(&OneByOne(c), specs) {
+            Err(_) => match self.run(&Single(c), specs) {
                 Ok(out) => out,
                 Err(_) => unreachable!("the default act_batch never fails"),
             },
@@ -142,9 +142,9 @@ impl Runner {
 }
 
 /// A controller seen through its single-state `act` only (the default `act_batch`).
-struct OneByOne<'a, C: ?Sized>(&'a C);
+pub struct Single<'a, C: ?Sized>(pub &'a C);
 
-impl<C: Controller + ?Sized> Controller for OneByOne<'_, C> {
+impl<C: Controller + ?Sized> Controller for Single<'_, C> {
     fn name(&self) -> String {
         self.0.name()
     }

@@ -83,15 +83,19 @@ impl CompareReport {
         self.roa_part(&mut d);
         self.stochastic_part(&mut d);
         self.per_policy_part(&mut d);
+        if let Some(p) = &self.profile {
+            p.doc_part(&mut d);
+        }
         let t = &self.timing;
         d.para(format!(
-            "Wall time {:.2} s (nominal {:.2}, critical {:.2}, widened {:.2}, ROA {:.2}, stochastic {:.2}) on {} threads, load average {}.",
+            "Wall time {:.2} s (nominal {:.2}, critical {:.2}, widened {:.2}, ROA {:.2}, stochastic {:.2}, profile {:.2}) on {} threads, load average {}.",
             t.wall_s,
             t.phases.nominal_s,
             t.phases.critical_s,
             t.phases.widened_s,
             t.phases.roa_s,
             t.phases.stochastic_s,
+            t.phases.profile_s,
             t.threads,
             loadavg(t.loadavg)
         ));

@@ -47,7 +47,12 @@
 //!               theta_dot_median, x_dot_median, theta_dot_greedy_median, x_dot_greedy_median }
 //!   StochAxis = { greedy|null, stochastic|null, bisection: basin::Bisection,
 //!                 p_survive_at_greedy_critical }
-//! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s },
+//! profile:   { lqr: Profile, ppo: [Profile], rows: [{ id, label, direction, lqr|null, lqr_verdict,
+//!              ppo_median|null, ppo_min|null, ppo_max|null, median_ratio_to_lqr|null, ppo_bounds,
+//!              ppo_missing }] }   // crate::profile's `polebench-profile-1` documents; absent in
+//!                                 // files written before the profile existed
+//! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s,
+//!              profile_s },
 //!              loadavg: [1, 5, 15 min] | null, threads }
 //!   Pick = { label, seed|null, value }
 //! ```
@@ -57,6 +62,7 @@ pub mod axis;
 pub mod demo;
 pub mod layout;
 pub mod load;
+pub mod profile;
 pub mod roa;
 pub mod stochastic;
 pub mod widened;
@@ -71,6 +77,7 @@ use std::time::Instant;
 
 pub use axis::{AxisRow, Critical};
 pub use demo::{Demo, DemoRow};
+pub use profile::{ProfileRow, ProfileSection};
 pub use roa::{Map, Roa, RoaOptions};
 pub use stochastic::{Stochastic, StochasticOptions};
 pub use widened::WidenedRow;
@@ -96,6 +103,9 @@ pub struct Options {
     pub demo_theta_dot0: f64,
     pub roa: RoaOptions,
     pub stochastic: StochasticOptions,
+    /// The robustness profile of every controller (`None`: not measured). Its grid is `roa`.
+    #[serde(default)]
+    pub profile: Option<crate::profile::Options>,
 }
 
 impl Default for Options {
@@ -109,6 +119,7 @@ impl Default for Options {
             demo_theta_dot0: 1.5,
             roa: RoaOptions::default(),
             stochastic: StochasticOptions::default(),
+            profile: Some(crate::profile::Options::default()),
         }
     }
 }
@@ -179,6 +190,8 @@ pub struct Phases {
     pub roa_s: f64,
     #[serde(with = "crate::io::float")]
     pub stochastic_s: f64,
+    #[serde(default, with = "crate::io::float")]
+    pub profile_s: f64,
 }
 
 /// Wall time of the whole comparison and the load it ran under.
@@ -208,6 +221,9 @@ pub struct CompareReport {
     pub demo: Demo,
     pub roa: Roa,
     pub stochastic: Stochastic,
+    /// The robustness profile of every controller (absent from files written before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<ProfileSection>,
     pub timing: Timing,
 }
 
@@ -223,6 +239,11 @@ impl CompareReport {
     pub fn deterministic_json(&self) -> String {
         let mut r = self.clone();
         r.timing = Timing { wall_s: 0.0, phases: Phases::default(), loadavg: None, threads: 0 };
+        if let Some(p) = &mut r.profile {
+            for prof in std::iter::once(&mut p.lqr).chain(p.ppo.iter_mut()) {
+                prof.cost.wall_s = 0.0;
+            }
+        }
         serde_json::to_string(&r).expect("serialisable")
     }
 }
@@ -234,13 +255,14 @@ pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts:
 }
 
 /// The phases [`run_with_progress`] reports, in order.
-pub const PHASES: [&str; 6] = [
+pub const PHASES: [&str; 7] = [
     "nominal return",
     "critical values",
     "widened sweep",
     "demo",
     "region of attraction",
     "stochastic basin",
+    "robustness profile",
 ];
 
 /// [`run`], calling `done(phase)` as each of [`PHASES`] finishes (for a progress bar).
@@ -292,6 +314,9 @@ pub fn run_with_progress<L: Controller + ?Sized>(
     clock(&mut phases.roa_s);
     let stochastic = stochastic::run(policies, &critical, &p, integ, &opts.stochastic);
     clock(&mut phases.stochastic_s);
+    let profile =
+        opts.profile.as_ref().map(|po| profile::run(lqr, policies, &critical, &roa, &opts.roa, po));
+    clock(&mut phases.profile_s);
 
     let mut controllers = vec![lqr.name()];
     controllers.extend(policies.iter().map(|(l, _)| l.clone()));
@@ -308,6 +333,7 @@ pub fn run_with_progress<L: Controller + ?Sized>(
         demo,
         roa,
         stochastic,
+        profile,
         timing: Timing {
             wall_s: start.elapsed().as_secs_f64(),
             phases,

@@ -50,7 +50,11 @@ impl<T: Real> Mlp<T> {
             next.resize(n * n_out, T::ZERO);
             layer(self.weight_t(l), self.bias(l), n_in, n_out, &cur[..n * n_in], &mut next[..]);
             if l + 1 < layers {
-                T::act_tanh_slice(&mut next[..]);
+                // Element by element, as `forward_one` does: the slice version's AVX-512 kernel
+                // rounds differently (FMA, rcp14).
+                for v in next.iter_mut() {
+                    *v = v.act_tanh();
+                }
             }
             std::mem::swap(&mut cur, &mut next);
         }

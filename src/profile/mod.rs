@@ -28,7 +28,7 @@
 pub mod axes;
 pub mod layout;
 
-use crate::basin::{self, Found, Knob, Runner, Search, Verdict};
+use crate::basin::{self, Bisection, Found, Knob, Runner, Search, Verdict};
 use crate::compare::RoaOptions;
 use crate::control::{Action, Controller};
 use crate::plant::State;
@@ -41,6 +41,13 @@ pub use axes::{AxisDef, Direction};
 
 /// The JSON's `format` value.
 pub const FORMAT: &str = "polebench-profile-1";
+
+/// The parametric axes start from the corner `(0.05, 0.05, 0.05, 0.05)` of CartPole-v1's
+/// reset box, not the exact origin: from the origin the linearised loop under a bang-bang law
+/// only chatters, with an amplitude proportional to the force, so a weaker actuator, a heavier
+/// cart or less gravity is survived down to nothing (measured: LQR survives force fraction 0
+/// and every mass factor in [0.05, 20] from the origin), which says nothing about recovery.
+pub const RESET_CORNER: f64 = 0.05;
 
 /// How finely and how widely to measure.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -78,7 +85,7 @@ impl Default for Options {
             noisy_episodes: 200,
             noisy_iterations: 12,
             seed: 0,
-            start: [0.0; 4],
+            start: [RESET_CORNER; 4],
             max_factor: 20.0,
             max_delay: 50,
             max_noise: 1.0,
@@ -198,13 +205,26 @@ impl Profile {
 }
 
 /// Figures measured elsewhere in the same run that a profile reuses instead of re-measuring
-/// (`compare` has the θ̇₀ and ẋ₀ bisections and the grid already).
+/// (`compare` has the θ̇₀ and ẋ₀ bisections and the grid already). A bisection whose bracket
+/// was invalid is measured again (its record does not say which end failed).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Known<'a> {
-    pub theta_dot0: Option<&'a Found>,
-    pub x_dot0: Option<&'a Found>,
+    pub theta_dot0: Option<&'a Bisection>,
+    pub x_dot0: Option<&'a Bisection>,
     /// Surviving points on `Options::roa`'s grid.
     pub roa_surviving_points: Option<u32>,
+}
+
+/// A valid single-episode bisection record as a search result.
+fn found_of(b: &Bisection) -> Option<Found> {
+    Some(Found {
+        verdict: Verdict::Found,
+        survived: b.critical?,
+        failed: b.hi,
+        iterations: b.iterations,
+        ends_survivors: (1, 0),
+        survivors: 1,
+    })
 }
 
 /// Counts the controller calls and states of a measurement.
@@ -228,6 +248,19 @@ impl<C: Controller + ?Sized> Controller for Counting<'_, C> {
     }
 }
 
+/// [`measure_with`] for the infallible callers (`compare`): if the controller's batched call
+/// fails, the profile is measured through its single-state `act` (a file policy records the
+/// failure for its `check()`).
+pub fn measure_or_single<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known) -> Profile {
+    match measure_with(c, opts, known) {
+        Ok(p) => p,
+        Err(_) => match measure_with(&basin::batch::Single(c), opts, known) {
+            Ok(p) => p,
+            Err(_) => unreachable!("the default act_batch never fails"),
+        },
+    }
+}
+
 /// The robustness profile of `c`: every axis of [`axes::all`] and the region of attraction.
 pub fn measure<C: Controller + ?Sized>(c: &C, opts: &Options) -> Result<Profile> {
     measure_with(c, opts, Known::default())
@@ -239,8 +272,8 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
     let counted = Counting { inner: c, calls: AtomicU64::new(0), steps: AtomicU64::new(0) };
     let defs = axes::all(opts);
     let reused = |id: &str| match id {
-        "theta_dot0" => known.theta_dot0,
-        "x_dot0" => known.x_dot0,
+        "theta_dot0" => known.theta_dot0.and_then(found_of),
+        "x_dot0" => known.x_dot0.and_then(found_of),
         _ => None,
     };
     let todo: Vec<Search> = defs.iter().filter(|d| reused(d.id).is_none()).map(|d| d.search).collect();
@@ -248,7 +281,7 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
     let mut axes = Vec::with_capacity(defs.len());
     for d in &defs {
         let f = match reused(d.id) {
-            Some(f) => *f,
+            Some(f) => f,
             None => fresh.next().ok_or_else(|| crate::Error::Numerical("profile: a search went missing".into()))?,
         };
         axes.push(AxisFigure::new(d, &f));

@@ -1,0 +1,162 @@
+//! The robustness profile ([`crate::profile`]) of LQR and of every policy, as a section of the
+//! comparison: each controller's [`Profile`] (its θ̇₀ and ẋ₀ figures are this comparison's own
+//! bisections and its area this comparison's grid, reused, not re-measured), and one row per
+//! axis with LQR's figure beside the policies' median and range.
+
+use super::{CriticalTable, Roa};
+use crate::basin::Verdict;
+use crate::control::Controller;
+use crate::doc::fmt::{fixed, sig};
+use crate::doc::{Doc, Table};
+use crate::ppo::Policy;
+use crate::profile::{self, Known, Profile};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// One axis over every controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProfileRow {
+    pub id: String,
+    pub label: String,
+    pub direction: profile::Direction,
+    #[serde(with = "crate::io::float")]
+    pub lqr: Option<f64>,
+    pub lqr_verdict: Verdict,
+    /// Median, smallest and largest over the policies with a figure.
+    #[serde(with = "crate::io::float")]
+    pub ppo_median: Option<f64>,
+    #[serde(with = "crate::io::float")]
+    pub ppo_min: Option<f64>,
+    #[serde(with = "crate::io::float")]
+    pub ppo_max: Option<f64>,
+    #[serde(with = "crate::io::float")]
+    pub median_ratio_to_lqr: Option<f64>,
+    /// Policies whose figure is a bound (the whole bracket survived).
+    pub ppo_bounds: u32,
+    /// Policies without a figure (the nominal end failed).
+    pub ppo_missing: u32,
+}
+
+/// The `profile` key of `compare.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProfileSection {
+    pub lqr: Profile,
+    pub ppo: Vec<Profile>,
+    pub rows: Vec<ProfileRow>,
+}
+
+/// Profile LQR and every policy, reusing `critical` and `roa` (the same grid: `opts.roa` is
+/// replaced by the comparison's).
+pub fn run<L: Controller + ?Sized>(
+    lqr: &L,
+    policies: &[(String, Policy)],
+    critical: &CriticalTable,
+    roa: &Roa,
+    grid: &super::RoaOptions,
+    opts: &profile::Options,
+) -> ProfileSection {
+    let opts = profile::Options { roa: *grid, ..opts.clone() };
+    let known = |td, xd, points| Known { theta_dot0: Some(td), x_dot0: Some(xd), roa_surviving_points: Some(points) };
+    let mut lqr_p = profile::measure_or_single(
+        lqr,
+        &opts,
+        known(&critical.theta_dot.lqr.bisection, &critical.x_dot.lqr.bisection, roa.lqr.surviving_points),
+    );
+    lqr_p.controller = critical.theta_dot.lqr.label.clone();
+    let ppo: Vec<Profile> = policies
+        .par_iter()
+        .enumerate()
+        .map(|(i, (label, pol))| {
+            let k = known(
+                &critical.theta_dot.ppo[i].bisection,
+                &critical.x_dot.ppo[i].bisection,
+                roa.ppo[i].surviving_points,
+            );
+            let mut p = profile::measure_or_single(pol, &opts, k);
+            p.controller = label.clone();
+            p
+        })
+        .collect();
+    let rows = lqr_p.axes.iter().map(|a| row(a, &ppo)).collect();
+    ProfileSection { lqr: lqr_p, ppo, rows }
+}
+
+fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {
+    let figs: Vec<&profile::AxisFigure> = ppo.iter().filter_map(|p| p.axis(&a.id)).collect();
+    let values: Vec<f64> = figs.iter().filter_map(|f| f.value).collect();
+    let some = |v: f64| if values.is_empty() { None } else { Some(v) };
+    let median = some(crate::stats::median(&values));
+    ProfileRow {
+        id: a.id.clone(),
+        label: a.label.clone(),
+        direction: a.direction,
+        lqr: a.value,
+        lqr_verdict: a.verdict,
+        ppo_median: median,
+        ppo_min: some(values.iter().copied().fold(f64::INFINITY, f64::min)),
+        ppo_max: some(values.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+        median_ratio_to_lqr: match (median, a.value) {
+            (Some(m), Some(l)) if l != 0.0 => Some(m / l),
+            _ => None,
+        },
+        ppo_bounds: figs.iter().filter(|f| f.verdict == Verdict::SurvivesBracket).count() as u32,
+        ppo_missing: figs.iter().filter(|f| f.value.is_none()).count() as u32,
+    }
+}
+
+impl ProfileSection {
+    /// The section of the comparison's document.
+    pub fn doc_part(&self, d: &mut Doc) {
+        d.heading(2, "Robustness profile");
+        d.para(
+            "One bisection per axis and controller, survive = 500 steps without termination. The \
+             initial-state figures start from the exact origin (the critical values above); every other axis \
+             starts from the corner (0.05, 0.05, 0.05, 0.05) of CartPole-v1's reset box. `≥`/`≤`: the whole \
+             bracket survived (a bound, not a figure). Each axis's protocol is in LQR's profile below and in \
+             `compare.json` (`profile`).",
+        );
+        let mut t = Table::new([
+            "axis",
+            "direction",
+            "LQR",
+            "PPO median",
+            "PPO range",
+            "median / LQR",
+            "PPO bounds / missing",
+        ]);
+        for (r, a) in self.rows.iter().zip(&self.lqr.axes) {
+            t.row([
+                r.label.clone(),
+                format!("{:?}", r.direction).to_lowercase(),
+                profile::layout::figure(a),
+                fixed(r.ppo_median, 4),
+                match (r.ppo_min, r.ppo_max) {
+                    (Some(a), Some(b)) => format!("{} – {}", sig(a, 4), sig(b, 4)),
+                    _ => "—".into(),
+                },
+                fixed(r.median_ratio_to_lqr, 2),
+                format!("{} / {}", r.ppo_bounds, r.ppo_missing),
+            ]);
+        }
+        let areas: Vec<f64> = self.ppo.iter().map(|p| p.roa.area).collect();
+        t.row([
+            "region of attraction area".to_string(),
+            String::new(),
+            sig(self.lqr.roa.area, 4),
+            format!("{:.4}", crate::stats::median(&areas)),
+            String::new(),
+            String::new(),
+            String::new(),
+        ]);
+        d.table(t);
+        let steps: u64 = self.ppo.iter().map(|p| p.cost.steps).sum::<u64>() + self.lqr.cost.steps;
+        d.para(format!(
+            "Cost: LQR's profile {:.2} s ({} plant steps); one policy's {:.2} s median ({} steps in all profiles).",
+            self.lqr.cost.wall_s,
+            self.lqr.cost.steps,
+            crate::stats::median(&self.ppo.iter().map(|p| p.cost.wall_s).collect::<Vec<_>>()),
+            steps
+        ));
+        d.append(self.lqr.doc());
+    }
+}

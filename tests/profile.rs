@@ -1,0 +1,184 @@
+//! The robustness profile and the batched evaluation under it: lockstep bisection against the
+//! sequential one (bit for bit), batched episodes against one-at-a-time episodes, the profile's
+//! figures re-simulated at both ends of their brackets by plain loops written here, and a NaN
+//! policy reported as an error naming its file.
+
+use polebench::basin::{self, Axis, EpisodeSpec, Knob, Runner, Search, Verdict};
+use polebench::control::{Action, Controller};
+use polebench::lqr::{design, BangBang, Weights};
+use polebench::plant::{explicit_euler, Params, State};
+use polebench::policy::PolicyFile;
+use polebench::ppo::{load_checkpoint, Config, Policy};
+use polebench::profile::{self, Options};
+use std::collections::VecDeque;
+use std::path::PathBuf;
+
+fn lqr() -> BangBang {
+    design(&Params::default(), &Weights::identity()).bang_bang()
+}
+
+/// Seed 3 of a quick baseline study (`reproduce --quick`, main ca28507): a trained policy whose
+/// basin is smaller than LQR's, as the study's policies are.
+fn trained() -> Policy {
+    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/quick_baseline_seed3.safetensors");
+    load_checkpoint(&f).unwrap()
+}
+
+const AXES: [Axis; 3] = [Axis::ThetaDot, Axis::XDot, Axis::Theta];
+
+/// Every axis bisected in lockstep gives the sequential `bisect_study` record to the bit, for
+/// LQR (whose θ̇₀ is the write-up's 2.169320…) and for a trained checkpoint.
+#[test]
+fn lockstep_bisection_equals_sequential_bits() {
+    fn check<C: Controller>(c: &C) -> Vec<basin::Bisection> {
+        let searches: Vec<Search> = AXES
+            .iter()
+            .map(|&a| Search::single(Knob::Start(a), basin::STUDY_BRACKET, basin::STUDY_ITERATIONS, [0.0; 4]))
+            .collect();
+        let found = basin::lockstep::bisect(c, &Runner::cartpole_v1(), &searches).unwrap();
+        let mut out = Vec::new();
+        for (a, f) in AXES.iter().zip(&found) {
+            let lock = f.bisection(*a, basin::STUDY_BRACKET);
+            let seq = basin::bisect_study(c, &Params::default(), polebench::plant::Integrator::Explicit, *a);
+            assert_eq!(lock.critical.map(f64::to_bits), seq.critical.map(f64::to_bits), "{} {a:?}", c.name());
+            assert_eq!((lock.lo.to_bits(), lock.hi.to_bits()), (seq.lo.to_bits(), seq.hi.to_bits()));
+            assert_eq!(lock, seq);
+            out.push(lock);
+        }
+        out
+    }
+    let l = check(&lqr());
+    assert_eq!(l[0].critical, Some(2.169320341729921));
+    let p = check(&trained());
+    assert!(p[0].critical.is_some(), "{p:?}");
+}
+
+/// A batch of episodes (starts spread over the basin, so they end at many different steps and
+/// the batch is compacted many times) gives each episode's outcome as `basin::episode` does.
+#[test]
+fn batched_episodes_equal_single_episodes() {
+    let pol = trained();
+    let starts: Vec<State> = (0..97)
+        .map(|i| {
+            let t = i as f64;
+            [0.3 * (t * 0.7).sin(), 2.0 * (t * 0.31).cos(), 0.1 * (t * 1.3).sin(), 3.0 * (t * 0.53).sin()]
+        })
+        .collect();
+    let specs: Vec<EpisodeSpec> = starts.iter().map(|&s| EpisodeSpec::nominal(s)).collect();
+    for chunk in [None, Some(8)] {
+        let runner = Runner { chunk, ..Runner::cartpole_v1() };
+        let out = runner.run(&pol, &specs).unwrap();
+        let mut steps = Vec::new();
+        for (s, o) in starts.iter().zip(&out) {
+            let one = basin::episode(&pol, &Params::default(), polebench::plant::Integrator::Explicit, *s, 500);
+            assert_eq!(*o, one, "start {s:?}");
+            steps.push(o.steps);
+        }
+        steps.sort();
+        steps.dedup();
+        assert!(steps.len() > 10, "the starts should end at many different steps: {steps:?}");
+    }
+}
+
+/// One episode from `start` on `p`, with a delay of `k` (the first choice held for the first
+/// k steps), written out here without the crate's perturbed plant.
+fn plain_survives<C: Controller>(c: &C, p: &Params, k: usize, start: State) -> bool {
+    let mut s: State = start;
+    let mut queue: VecDeque<Action> = VecDeque::new();
+    for _ in 0..500 {
+        let a = c.act(&s);
+        if queue.is_empty() {
+            queue.extend(std::iter::repeat_n(a, k));
+        }
+        queue.push_back(a);
+        let applied = queue.pop_front().unwrap();
+        let f = match applied {
+            Action::Discrete(1) => p.force_mag,
+            Action::Discrete(_) => -p.force_mag,
+            Action::Force(f) => f,
+        };
+        s = explicit_euler(p, &s, f);
+        if s[0].abs() > p.x_threshold || s[2].abs() > p.theta_threshold {
+            return false;
+        }
+    }
+    true
+}
+
+/// LQR's profile: every single-episode parametric figure whose bracket was valid survives at its
+/// last-survived value and fails at its last-failed value when re-simulated by the plain loop
+/// above on constants built here (not through `Perturbation`); the θ̇₀ figure is compare's.
+#[test]
+fn lqr_profile_brackets_resimulate() {
+    let c = lqr();
+    let opts = Options { noisy_episodes: 20, noisy_iterations: 5, ..Options::default() };
+    let prof = profile::measure(&c, &opts).unwrap();
+    assert_eq!(prof.format, "polebench-profile-1");
+    assert_eq!(prof.value("theta_dot0"), Some(2.169320341729921));
+    let plant = |id: &str, v: f64| -> (Params, usize) {
+        let mut p = Params::default();
+        let mut k = 0;
+        match id.split('_').next().unwrap() {
+            "length" => {
+                p.length = 0.5 * v;
+                p.polemass_length = p.masspole * p.length;
+            }
+            "masspole" => {
+                p.masspole = 0.1 * v;
+                p.total_mass = p.masspole + p.masscart;
+                p.polemass_length = p.masspole * p.length;
+            }
+            "masscart" => {
+                p.masscart = 1.0 * v;
+                p.total_mass = p.masspole + p.masscart;
+            }
+            "gravity" => p.gravity = 9.8 * v,
+            "force" => p.force_mag = 10.0 * v,
+            "delay" => k = v as usize,
+            other => panic!("{other}"),
+        }
+        (p, k)
+    };
+    let mut checked = 0;
+    for a in &prof.axes {
+        assert!(!a.protocol.is_empty());
+        if a.episodes != 1 || matches!(a.knob, Knob::Start(_)) {
+            continue;
+        }
+        let (p, k) = plant(&a.id, a.bracket.0);
+        assert!(plain_survives(&c, &p, k, opts.start), "{}: nominal end", a.id);
+        if a.verdict == Verdict::Found {
+            let (p, k) = plant(&a.id, a.survived);
+            assert!(plain_survives(&c, &p, k, opts.start), "{} survives at {}", a.id, a.survived);
+            let (p, k) = plant(&a.id, a.failed);
+            assert!(!plain_survives(&c, &p, k, opts.start), "{} fails at {}", a.id, a.failed);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 1, "{:#?}", prof.axes);
+    let delay = prof.axis("delay").unwrap();
+    assert_eq!(delay.failed - delay.survived, 1.0, "{delay:?}");
+    // The noise figure: half of the episodes survive at it (and fewer just above).
+    let noise = prof.axis("noise_sigma").unwrap();
+    if noise.verdict == Verdict::Found {
+        assert!(noise.survivors >= noise.need);
+    }
+    assert!(prof.cost.batch_calls > 0 && prof.cost.steps >= prof.cost.batch_calls);
+    let json = serde_json::to_string(&prof).unwrap();
+    let back: profile::Profile = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, prof);
+    let md = polebench::doc::markdown::render(&prof.doc());
+    println!("{md}");
+    assert!(md.contains("Robustness profile") && md.contains("action delay"), "{md}");
+}
+
+/// A policy whose network returns NaN: the profile is an error naming the file, not a panic.
+#[test]
+fn nan_policy_is_an_error_naming_the_file() {
+    let mut p = Policy::init(&Config::default(), 1);
+    p.actor.params_mut()[0] = f32::NAN;
+    let file = PolicyFile::from_checkpoint(p, std::path::Path::new("broken-policy.safetensors")).unwrap();
+    let e = profile::measure(&file, &Options::default()).err().expect("refused");
+    let msg = e.to_string();
+    assert!(msg.contains("broken-policy.safetensors") && msg.contains("NaN"), "{msg}");
+}
