@@ -157,7 +157,7 @@ impl Leaderboard {
         d.list(self.answer());
         d.figure(self.figure());
         for n in &self.notes {
-            d.note(crate::doc::Tone::NoData, n.clone());
+            d.note(crate::doc::Tone::Warn, n.clone());
         }
         d.heading(2, "Families");
         let mut t = Table::new(["family", "members", "profile wall time (s)"]);
