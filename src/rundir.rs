@@ -11,6 +11,7 @@
 //! RUNS/compare.{json,md}                             polebench compare
 //! RUNS/robust.{json,md}                              polebench study --mode robust
 //! RUNS/limit.{json,md}, limit/<axis>_witness.json     polebench limit
+//! RUNS/leaderboard.{json,md}                         polebench leaderboard
 //! RUNS/demo/{lqr,ppo_worst,ppo_best}.svg, picks.json  reproduce's demo stage
 //! RUNS/logs/<stage>.log                              reproduce
 //! RUNS/report.html                                   polebench report
@@ -79,6 +80,12 @@ pub const LIMIT: Spec = Spec {
     format: "polebench-limit-1",
     readable: &[],
     producer: "polebench limit --runs RUNS",
+};
+pub const LEADERBOARD: Spec = Spec {
+    file: "leaderboard.json",
+    format: "polebench-leaderboard-1",
+    readable: &[],
+    producer: "polebench leaderboard --runs RUNS --zoo zoo",
 };
 pub const DEMO_PICKS: Spec = Spec {
     file: "picks.json",

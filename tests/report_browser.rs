@@ -64,6 +64,8 @@ fn real_schema_runs(dir: &Path) {
     polebench::io::write_json(&rd.file(&rundir::ROBUST), &robust_report(&compare)).unwrap();
     let lines = polebench::compare::animations::write(&rd).unwrap();
     assert_eq!(lines.len(), 3, "{lines:?}");
+    let small = ["--iterations", "4", "--noisy-episodes", "4", "--roa-points", "5"];
+    polebench(&[&["leaderboard", "--runs", "."][..], &small].concat(), dir);
 }
 
 /// A robust study's result with two variants of four seeds each, made by the robust study's own
@@ -120,6 +122,7 @@ fn robust_report(compare: &CompareReport) -> RobustReport {
 
 const EXPECTED: &[&str] = &[
     "checks-energy",
+    "leaderboard",
     "search-dots",
     "search-km",
     "seeds-dots",

@@ -18,17 +18,26 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     let o = reproduce(&args);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
-    let stages =
-        ["verify", "lqr", "limit", "discrete study", "compare", "continuous study", "demo renders", "report"];
+    let stages = [
+        "verify",
+        "lqr",
+        "limit",
+        "discrete study",
+        "compare",
+        "continuous study",
+        "demo renders",
+        "leaderboard",
+        "report",
+    ];
     let mut at = 0;
     for (i, s) in stages.iter().enumerate() {
-        let tag = format!("[{}/8] {s}:", i + 1);
+        let tag = format!("[{}/9] {s}:", i + 1);
         let pos = out.find(&tag).unwrap_or_else(|| panic!("no line for {s} in\n{out}"));
         assert!(pos >= at, "{s} out of order in\n{out}");
         at = pos;
     }
-    assert!(out.contains("[5/8] compare: skipped, needs trained checkpoints"), "{out}");
-    assert!(!out.contains("[6/8] continuous study: skipped"), "{out}");
+    assert!(out.contains("[5/9] compare: skipped, needs trained checkpoints"), "{out}");
+    assert!(!out.contains("[6/9] continuous study: skipped"), "{out}");
     // The limit wrote its result and witnesses through the run directory, and the report drew it.
     let limit: polebench::limit::LimitReport =
         polebench::rundir::require(&runs.join("limit.json")).expect("limit.json reads back");
@@ -39,7 +48,9 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     assert!(runs.join("demo/lqr.svg").exists());
     let last = out.lines().last().unwrap();
     assert!(last.ends_with(&format!("report: {}", runs.join("report.html").display())), "{last}");
-    for f in ["checks.json", "lqr_baseline.json", "study/discrete/summary.json", "report.html"] {
+    for f in
+        ["checks.json", "lqr_baseline.json", "study/discrete/summary.json", "leaderboard.json", "report.html"]
+    {
         assert!(runs.join(f).exists(), "{f} missing");
     }
     let page = std::fs::read_to_string(runs.join("report.html")).unwrap();
@@ -47,12 +58,14 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     assert!(
         page.contains("data-figure=\"limit-roa\"") && page.contains("data-figure=\"limit-witness-x_dot\"")
     );
+    // The leaderboard stage ran on LQR alone (no checkpoints, no zoo in a stand-in run) and said so.
+    assert!(page.contains("data-figure=\"leaderboard\"") && page.contains("zoo rows left out"), "{out}");
 
     // Resume: the study finds all 16 seed-study runs done and trains none.
     let o = reproduce(&args);
     assert!(o.status.success());
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("[3/8] limit: done") && out.contains("already done"), "{out}");
+    assert!(out.contains("[3/9] limit: done") && out.contains("already done"), "{out}");
     let log = std::fs::read_to_string(runs.join("logs/discrete_study.log")).unwrap();
     assert!(log.contains("16 already done, 0 to train"), "{log}");
     std::fs::remove_dir_all(&dir).unwrap();

@@ -1,4 +1,4 @@
-//! `polebench bench [env|mujoco|ppo|onnx|scaling]`: throughput, printed with the load average it was measured under.
+//! `polebench bench [env|mujoco|ppo|onnx|scaling|import]`: throughput, printed with the load average it was measured under.
 
 use super::CliResult;
 use polebench::bench;
@@ -27,6 +27,10 @@ pub struct Args {
     /// every command that trains).
     #[command(flatten)]
     load: super::LoadArgs,
+    /// `bench import`: the discrete checkpoint to profile natively and as ONNX
+    /// (default runs/study/discrete/baseline/seed0.safetensors).
+    #[arg(long, value_name = "FILE")]
+    ckpt: Option<std::path::PathBuf>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -41,6 +45,8 @@ enum What {
     /// How cost grows: one run vs budget and width, study vs --jobs, compare vs grid and
     /// checkpoints, env steps/s vs environments stepped together.
     Scaling,
+    /// One checkpoint's whole robustness profile, native against its ONNX export (target ≤ 2×).
+    Import,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -56,6 +62,10 @@ pub fn run(args: Args) -> CliResult {
             super::bench_ppo::run(args.seconds, args.runs, args.json, load)?
         }
         What::Onnx => super::bench_onnx::run(args.seconds, args.json, load)?,
+        What::Import => {
+            let ckpt = args.ckpt.clone().unwrap_or_else(super::bench_import::default_ckpt);
+            super::bench_import::run(&ckpt, args.json, load)?
+        }
         What::Scaling => super::bench_scaling::run(args.quick, args.out.as_deref(), args.json)?,
     }
     Ok(())

@@ -2,12 +2,14 @@
 
 mod act;
 mod bench;
+mod bench_import;
 mod bench_onnx;
 mod bench_ppo;
 mod bench_scaling;
 mod compare;
 mod controllers;
 mod export;
+mod leaderboard;
 mod limit;
 mod lqr;
 mod render;
@@ -100,6 +102,8 @@ enum Command {
     Train(train::Args),
     /// LQR against every baseline checkpoint on the basin of attraction (writes compare.json/.md).
     Compare(compare::Args),
+    /// Every controller family on the robustness profile, as ratios to LQR (writes leaderboard.json/.md).
+    Leaderboard(leaderboard::Args),
     /// The physical limit: the largest survivable disturbance, between a witness and a refutation.
     Limit(limit::Args),
     /// Export a checkpoint's greedy policy as ONNX (checked by importing it back first).
@@ -123,6 +127,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Compare(a) => compare::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Limit(a) => limit::run(a),
+        Command::Leaderboard(a) => leaderboard::run(a),
         Command::Export(a) => export::run(a),
         Command::Act(a) => act::run(a),
     }

@@ -26,7 +26,7 @@
 //! options: { nominal_episodes, state_seed, widened_episodes, widths[], grid_spacing,
 //!            demo_theta_dot0, roa: { from, to, points }, stochastic: { episodes, iterations } },
 //! controllers: [label, ...]                       // LQR first, then the policies in order
-//! nominal:   { lqr: ReturnStats, ppo: [{label, seed, stats: ReturnStats}],
+//! nominal:   { lqr: ReturnStats, ppo: [{label, seed|null, stats: ReturnStats}],
 //!              ppo_median, ppo_best: Pick, ppo_worst: Pick }       // on stats.mean
 //! critical:  { theta_dot: AxisRow, x_dot: AxisRow }
 //!   AxisRow = { lqr: Critical, ppo: [Critical], ppo_median, ppo_best: Pick, ppo_worst: Pick,
@@ -42,7 +42,7 @@
 //!   Map = { label, seed|null, survive: ["0110…", ...] (row j ↔ ys[j], char i ↔ xs[i],
 //!           '1' = survives 500 steps), surviving_points, area, ratio_to_lqr,
 //!           mirror_mismatch }   // points whose outcome differs from that at (−θ̇₀, −ẋ₀)
-//! stochastic: { definition, episodes, iterations,
+//! stochastic: { definition, episodes, iterations,           // checkpoints only (they sample)
 //!               ppo: [{ label, seed, theta_dot: StochAxis, x_dot: StochAxis }],
 //!               theta_dot_median, x_dot_median, theta_dot_greedy_median, x_dot_greedy_median }
 //!   StochAxis = { greedy|null, stochastic|null, bisection: basin::Bisection,
@@ -51,17 +51,28 @@
 //!   OfLimit = { source, theta_dot: [lower, upper]|null, x_dot: [..]|null, roa_area: [..]|null,
 //!               lqr: Fractions, ppo: [Fractions], ppo_median: Fractions }
 //!   Fractions = { label, theta_dot: [low, high]|null, x_dot: [..]|null, roa: [..]|null }
-//! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s },
+//! policies:  { <label>: { seed|null, input: { file, format, output, rule, normalisation,
+//!               describe }|null, nominal_mean, nominal_min, critical_theta_dot, critical_x_dot,
+//!               roa_area, roa_ratio_to_lqr, widened_failures[], stochastic_theta_dot,
+//!               stochastic_x_dot } }              // the same figures, by label (by_label.rs)
+//! profile:   { lqr: Profile, ppo: [Profile], rows: [{ id, label, direction, lqr|null, lqr_verdict,
+//!              ppo_median|null, ppo_min|null, ppo_max|null, median_ratio_to_lqr|null, ppo_bounds,
+//!              ppo_missing }] }   // crate::profile's `polebench-profile-1` documents; absent in
+//!                                 // files written before the profile existed
+//! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s,
+//!              profile_s },
 //!              loadavg: [1, 5, 15 min] | null, threads }
 //!   Pick = { label, seed|null, value }
 //! ```
 
 pub mod animations;
 pub mod axis;
+pub mod by_label;
 pub mod demo;
 pub mod layout;
 pub mod load;
 pub mod of_limit;
+pub mod profile;
 pub mod roa;
 pub mod stochastic;
 pub mod widened;
@@ -69,6 +80,7 @@ pub mod widened;
 use crate::basin::{self, ReturnStats};
 use crate::control::Controller;
 use crate::plant::{Integrator, Params};
+use crate::policy::PolicyFile;
 use crate::ppo::Policy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -76,9 +88,37 @@ use std::time::Instant;
 
 pub use axis::{AxisRow, Critical};
 pub use demo::{Demo, DemoRow};
+pub use profile::{ProfileRow, ProfileSection};
 pub use roa::{Map, Roa, RoaOptions};
 pub use stochastic::{Stochastic, StochasticOptions};
 pub use widened::WidenedRow;
+
+/// What a comparison needs of a policy besides its actions: the seed it was trained with, when
+/// polebench knows it, and the checkpoint whose head can sample, for the stochastic basin (an
+/// imported ONNX file is greedy only). Every polebench [`Policy`] is one, and so is every
+/// [`PolicyFile`] (a checkpoint or an ONNX graph).
+pub trait Contender: Controller {
+    fn seed(&self) -> Option<u64>;
+    fn sampler(&self) -> Option<&Policy>;
+}
+
+impl Contender for Policy {
+    fn seed(&self) -> Option<u64> {
+        Some(self.seed)
+    }
+    fn sampler(&self) -> Option<&Policy> {
+        Some(self)
+    }
+}
+
+impl Contender for PolicyFile {
+    fn seed(&self) -> Option<u64> {
+        self.checkpoint().map(|p| p.seed)
+    }
+    fn sampler(&self) -> Option<&Policy> {
+        self.checkpoint()
+    }
+}
 
 /// The JSON's `format` value.
 pub const FORMAT: &str = crate::rundir::COMPARE.format;
@@ -101,6 +141,9 @@ pub struct Options {
     pub demo_theta_dot0: f64,
     pub roa: RoaOptions,
     pub stochastic: StochasticOptions,
+    /// The robustness profile of every controller (`None`: not measured). Its grid is `roa`.
+    #[serde(default)]
+    pub profile: Option<crate::profile::Options>,
 }
 
 impl Default for Options {
@@ -114,6 +157,7 @@ impl Default for Options {
             demo_theta_dot0: 1.5,
             roa: RoaOptions::default(),
             stochastic: StochasticOptions::default(),
+            profile: Some(crate::profile::Options::default()),
         }
     }
 }
@@ -129,7 +173,11 @@ pub struct Pick {
 
 /// Median, best and worst of one figure over the policies (`higher_is_better` picks which end
 /// is "best"). Ties go to the earlier policy, so the pick does not depend on scheduling.
-pub fn spread(values: &[f64], policies: &[(String, Policy)], higher_is_better: bool) -> (f64, Pick, Pick) {
+pub fn spread<P: Contender>(
+    values: &[f64],
+    policies: &[(String, P)],
+    higher_is_better: bool,
+) -> (f64, Pick, Pick) {
     let pick = |want_high: bool| {
         let mut best = 0;
         for (i, v) in values.iter().enumerate() {
@@ -138,7 +186,7 @@ pub fn spread(values: &[f64], policies: &[(String, Policy)], higher_is_better: b
                 best = i;
             }
         }
-        Pick { label: policies[best].0.clone(), seed: Some(policies[best].1.seed), value: values[best] }
+        Pick { label: policies[best].0.clone(), seed: policies[best].1.seed(), value: values[best] }
     };
     (crate::stats::median(values), pick(higher_is_better), pick(!higher_is_better))
 }
@@ -147,7 +195,8 @@ pub fn spread(values: &[f64], policies: &[(String, Policy)], higher_is_better: b
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NominalPolicy {
     pub label: String,
-    pub seed: u64,
+    /// `null` for an imported policy whose training seed polebench does not know.
+    pub seed: Option<u64>,
     pub stats: ReturnStats,
 }
 
@@ -184,6 +233,8 @@ pub struct Phases {
     pub roa_s: f64,
     #[serde(with = "crate::io::float")]
     pub stochastic_s: f64,
+    #[serde(default, with = "crate::io::float")]
+    pub profile_s: f64,
 }
 
 /// Wall time of the whole comparison and the load it ran under.
@@ -213,10 +264,16 @@ pub struct CompareReport {
     pub demo: Demo,
     pub roa: Roa,
     pub stochastic: Stochastic,
+    /// The robustness profile of every controller (absent from files written before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<ProfileSection>,
     pub timing: Timing,
     /// Every figure as a fraction of the physical limit, when `limit.json` was there to read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limit: Option<of_limit::OfLimit>,
+    /// Each policy's figures under its label (absent from files written before it existed).
+    #[serde(default)]
+    pub policies: std::collections::BTreeMap<String, by_label::Figures>,
 }
 
 impl crate::rundir::Tagged for CompareReport {
@@ -227,34 +284,51 @@ impl crate::rundir::Tagged for CompareReport {
 }
 
 impl CompareReport {
+    /// Record what each policy's file was and how it was read (`inputs` by label).
+    pub fn set_inputs(&mut self, inputs: &std::collections::BTreeMap<String, by_label::Input>) {
+        for (label, f) in self.policies.iter_mut() {
+            f.input = inputs.get(label).cloned();
+        }
+    }
+
     /// The JSON with the wall-clock fields cleared: what determinism compares.
     pub fn deterministic_json(&self) -> String {
         let mut r = self.clone();
         r.timing = Timing { wall_s: 0.0, phases: Phases::default(), loadavg: None, threads: 0 };
+        if let Some(p) = &mut r.profile {
+            for prof in std::iter::once(&mut p.lqr).chain(p.ppo.iter_mut()) {
+                prof.cost.wall_s = 0.0;
+            }
+        }
         serde_json::to_string(&r).expect("serialisable")
     }
 }
 
 /// Compare `lqr` with every policy on CartPole-v1's explicit-Euler plant. Needs at least one
 /// policy. Deterministic: every parallel loop collects in index order.
-pub fn run<L: Controller + ?Sized>(lqr: &L, policies: &[(String, Policy)], opts: &Options) -> CompareReport {
+pub fn run<L: Controller + ?Sized, P: Contender>(
+    lqr: &L,
+    policies: &[(String, P)],
+    opts: &Options,
+) -> CompareReport {
     run_with_progress(lqr, policies, opts, &|_| {})
 }
 
 /// The phases [`run_with_progress`] reports, in order.
-pub const PHASES: [&str; 6] = [
+pub const PHASES: [&str; 7] = [
     "nominal return",
     "critical values",
     "widened sweep",
     "demo",
     "region of attraction",
     "stochastic basin",
+    "robustness profile",
 ];
 
 /// [`run`], calling `done(phase)` as each of [`PHASES`] finishes (for a progress bar).
-pub fn run_with_progress<L: Controller + ?Sized>(
+pub fn run_with_progress<L: Controller + ?Sized, P: Contender>(
     lqr: &L,
-    policies: &[(String, Policy)],
+    policies: &[(String, P)],
     opts: &Options,
     done: &dyn Fn(&str),
 ) -> CompareReport {
@@ -278,7 +352,7 @@ pub fn run_with_progress<L: Controller + ?Sized>(
         .par_iter()
         .map(|(label, pol)| NominalPolicy {
             label: label.clone(),
-            seed: pol.seed,
+            seed: pol.seed(),
             stats: basin::nominal_return(pol, &p, integ, opts.nominal_episodes, opts.state_seed),
         })
         .collect();
@@ -300,10 +374,12 @@ pub fn run_with_progress<L: Controller + ?Sized>(
     clock(&mut phases.roa_s);
     let stochastic = stochastic::run(policies, &critical, &p, integ, &opts.stochastic);
     clock(&mut phases.stochastic_s);
+    let profile = opts.profile.as_ref().map(|po| profile::run(lqr, policies, &critical, &roa, &opts.roa, po));
+    clock(&mut phases.profile_s);
 
     let mut controllers = vec![lqr.name()];
     controllers.extend(policies.iter().map(|(l, _)| l.clone()));
-    CompareReport {
+    let mut report = CompareReport {
         format: FORMAT.into(),
         crate_version: env!("CARGO_PKG_VERSION").into(),
         integrator: integ.to_string(),
@@ -316,6 +392,7 @@ pub fn run_with_progress<L: Controller + ?Sized>(
         demo,
         roa,
         stochastic,
+        profile,
         timing: Timing {
             wall_s: start.elapsed().as_secs_f64(),
             phases,
@@ -323,5 +400,8 @@ pub fn run_with_progress<L: Controller + ?Sized>(
             threads: rayon::current_num_threads(),
         },
         limit: None,
-    }
+        policies: Default::default(),
+    };
+    report.policies = by_label::figures(&report, &Default::default());
+    report
 }
