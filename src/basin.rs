@@ -283,7 +283,8 @@ pub fn widened_sweep<C: Controller + ?Sized>(
     seed: u64,
 ) -> WidenedSweep {
     let specs: Vec<EpisodeSpec> = widened_states(w, n, seed).into_iter().map(EpisodeSpec::nominal).collect();
-    let out = Runner::new(integrator, MAX_EPISODE_STEPS).with_params(params).run_or_single(controller, &specs);
+    let out =
+        Runner::new(integrator, MAX_EPISODE_STEPS).with_params(params).run_or_single(controller, &specs);
     let failures = out.iter().filter(|o| !o.survived).count();
     WidenedSweep { w, episodes: n as u32, failures: failures as u32, seed }
 }
@@ -319,7 +320,8 @@ pub fn nominal_return<C: Controller + ?Sized>(
 ) -> ReturnStats {
     let dist = InitDist::default();
     let mut rng = stream(seed, Stream::EnvReset(0));
-    let specs: Vec<EpisodeSpec> = (0..episodes).map(|_| EpisodeSpec::nominal(dist.sample(&mut rng))).collect();
+    let specs: Vec<EpisodeSpec> =
+        (0..episodes).map(|_| EpisodeSpec::nominal(dist.sample(&mut rng))).collect();
     let outcomes =
         Runner::new(integrator, MAX_EPISODE_STEPS).with_params(params).run_or_single(controller, &specs);
     let n = outcomes.len().max(1) as f64;

@@ -47,4 +47,3 @@ pub trait Controller: Sync {
         Ok(())
     }
 }
-

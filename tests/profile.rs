@@ -70,7 +70,8 @@ fn batched_episodes_equal_single_episodes() {
         let out = runner.run(&pol, &specs).unwrap();
         let mut steps = Vec::new();
         for (s, o) in starts.iter().zip(&out) {
-            let one = basin::episode(&pol, &Params::default(), polebench::plant::Integrator::Explicit, *s, 500);
+            let one =
+                basin::episode(&pol, &Params::default(), polebench::plant::Integrator::Explicit, *s, 500);
             assert_eq!(*o, one, "start {s:?}");
             steps.push(o.steps);
         }

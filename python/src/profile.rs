@@ -50,7 +50,10 @@ impl PyController {
         }
         let f: Vec<f64> = a.call_method1("astype", ("float64",))?.extract()?;
         if let Some(i) = f.iter().position(|v| !v.is_finite()) {
-            return Err(invalid("policy output", format!("force {} for observation {i} (must be finite)", f[i])));
+            return Err(invalid(
+                "policy output",
+                format!("force {} for observation {i} (must be finite)", f[i]),
+            ));
         }
         for (o, v) in out.iter_mut().zip(f) {
             *o = Action::Force(v);

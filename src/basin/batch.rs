@@ -100,7 +100,15 @@ impl Runner {
         let mut plants: Vec<PerturbedPlant> = specs
             .iter()
             .map(|e| {
-                PerturbedPlant::new(&e.perturbation, &self.params, self.integrator, e.s0, self.seed, e.stream, self.max_steps)
+                PerturbedPlant::new(
+                    &e.perturbation,
+                    &self.params,
+                    self.integrator,
+                    e.s0,
+                    self.seed,
+                    e.stream,
+                    self.max_steps,
+                )
             })
             .collect();
         let mut out: Vec<EpisodeOutcome> = specs

@@ -179,14 +179,16 @@ pub fn bisect<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search
     loop {
         let live: Vec<usize> = (0..searches.len())
             .filter(|&i| {
-                found[i].verdict == Verdict::Found && !searches[i].done(found[i].survived, found[i].failed, round)
+                found[i].verdict == Verdict::Found
+                    && !searches[i].done(found[i].survived, found[i].failed, round)
             })
             .collect();
         if live.is_empty() {
             return Ok(found);
         }
         specs.clear();
-        let mids: Vec<f64> = live.iter().map(|&i| searches[i].mid(found[i].survived, found[i].failed)).collect();
+        let mids: Vec<f64> =
+            live.iter().map(|&i| searches[i].mid(found[i].survived, found[i].failed)).collect();
         for (&i, &m) in live.iter().zip(&mids) {
             searches[i].specs(m, &mut specs);
         }

@@ -314,8 +314,7 @@ pub fn run_with_progress<L: Controller + ?Sized>(
     clock(&mut phases.roa_s);
     let stochastic = stochastic::run(policies, &critical, &p, integ, &opts.stochastic);
     clock(&mut phases.stochastic_s);
-    let profile =
-        opts.profile.as_ref().map(|po| profile::run(lqr, policies, &critical, &roa, &opts.roa, po));
+    let profile = opts.profile.as_ref().map(|po| profile::run(lqr, policies, &critical, &roa, &opts.roa, po));
     clock(&mut phases.profile_s);
 
     let mut controllers = vec![lqr.name()];

@@ -56,7 +56,8 @@ pub fn run<L: Controller + ?Sized>(
     opts: &profile::Options,
 ) -> ProfileSection {
     let opts = profile::Options { roa: *grid, ..opts.clone() };
-    let known = |td, xd, points| Known { theta_dot0: Some(td), x_dot0: Some(xd), roa_surviving_points: Some(points) };
+    let known =
+        |td, xd, points| Known { theta_dot0: Some(td), x_dot0: Some(xd), roa_surviving_points: Some(points) };
     let mut lqr_p = profile::measure_or_single(
         lqr,
         &opts,

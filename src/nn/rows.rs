@@ -70,6 +70,9 @@ const LANES: usize = 16;
 /// each weight vector is loaded once per block of rows; the remainders take the plain loop.
 #[inline(always)]
 fn layer<T: Real>(wt: &[T], bias: &[T], n_in: usize, n_out: usize, x: &[T], y: &mut [T]) {
+    if n_out < LANES {
+        return narrow(wt, bias, n_in, n_out, x, y);
+    }
     let full = n_out - n_out % LANES;
     let mut xs = x.chunks_exact(BLOCK * n_in);
     let mut ys = y.chunks_exact_mut(BLOCK * n_out);
@@ -93,7 +96,48 @@ fn layer<T: Real>(wt: &[T], bias: &[T], n_in: usize, n_out: usize, x: &[T], y: &
             }
         }
         for r in 0..BLOCK {
-            plain(wt, bias, n_in, n_out, full, &xb[r * n_in..(r + 1) * n_in], &mut yb[r * n_out..(r + 1) * n_out]);
+            plain(
+                wt,
+                bias,
+                n_in,
+                n_out,
+                full,
+                &xb[r * n_in..(r + 1) * n_in],
+                &mut yb[r * n_out..(r + 1) * n_out],
+            );
+        }
+    }
+    for (xr, yr) in xs.remainder().chunks_exact(n_in).zip(ys.into_remainder().chunks_exact_mut(n_out)) {
+        plain(wt, bias, n_in, n_out, 0, xr, yr);
+    }
+}
+
+/// A layer narrower than [`LANES`] (the two logits): [`LANES`] rows at a time with the rows in
+/// the lanes — the block's inputs transposed once, then each output of all rows accumulated
+/// together, still in order of `k`.
+#[inline(always)]
+fn narrow<T: Real>(wt: &[T], bias: &[T], n_in: usize, n_out: usize, x: &[T], y: &mut [T]) {
+    let mut xt = vec![T::ZERO; n_in * LANES];
+    let mut xs = x.chunks_exact(LANES * n_in);
+    let mut ys = y.chunks_exact_mut(LANES * n_out);
+    for (xb, yb) in (&mut xs).zip(&mut ys) {
+        for (r, row) in xb.chunks_exact(n_in).enumerate() {
+            for (k, &v) in row.iter().enumerate() {
+                xt[k * LANES + r] = v;
+            }
+        }
+        for o in 0..n_out {
+            let mut acc = [bias[o]; LANES];
+            for k in 0..n_in {
+                let w = wt[k * n_out + o];
+                let col: &[T; LANES] = xt[k * LANES..(k + 1) * LANES].try_into().expect("lanes");
+                for l in 0..LANES {
+                    acc[l] += col[l] * w;
+                }
+            }
+            for (r, v) in acc.iter().enumerate() {
+                yb[r * n_out + o] = *v;
+            }
         }
     }
     for (xr, yr) in xs.remainder().chunks_exact(n_in).zip(ys.into_remainder().chunks_exact_mut(n_out)) {
@@ -124,15 +168,17 @@ mod tests {
         fn check<T: Real>(net: &Mlp<T>) {
             let mut scratch = RowScratch::default();
             for n in [0usize, 1, 3, 4, 5, 17, 64, 67] {
-                let x: Vec<T> =
-                    (0..n * 4).map(|i| T::from_f64(((i as f64) * 0.731).sin() * 2.5)).collect();
+                let x: Vec<T> = (0..n * 4).map(|i| T::from_f64(((i as f64) * 0.731).sin() * 2.5)).collect();
                 let out = net.forward_rows(&x, n, &mut scratch).to_vec();
                 let w = *net.sizes().last().unwrap();
                 assert_eq!(out.len(), n * w);
                 for r in 0..n {
                     let mut one = vec![T::ZERO; w];
                     net.forward_one(&x[r * 4..r * 4 + 4], &mut one);
-                    let same = one.iter().zip(&out[r * w..(r + 1) * w]).all(|(a, b)| a.to_f64().to_bits() == b.to_f64().to_bits());
+                    let same = one
+                        .iter()
+                        .zip(&out[r * w..(r + 1) * w])
+                        .all(|(a, b)| a.to_f64().to_bits() == b.to_f64().to_bits());
                     assert!(same, "row {r} of {n}: {one:?} vs {:?}", &out[r * w..(r + 1) * w]);
                 }
             }

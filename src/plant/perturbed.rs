@@ -231,8 +231,15 @@ mod tests {
         let cases = reference_cases().unwrap();
         assert!(cases.len() >= 5);
         for c in &cases {
-            let mut plant =
-                PerturbedPlant::new(&Perturbation::default(), &Params::default(), Integrator::Explicit, c.init, 7, 0, 500);
+            let mut plant = PerturbedPlant::new(
+                &Perturbation::default(),
+                &Params::default(),
+                Integrator::Explicit,
+                c.init,
+                7,
+                0,
+                500,
+            );
             for (t, &a) in c.actions.iter().enumerate() {
                 assert_eq!(bits(&plant.observe()), bits(plant.state()), "{} step {t}", c.name);
                 let terminal = plant.step(Action::Discrete(a));
@@ -249,9 +256,17 @@ mod tests {
         let c = &reference_cases().unwrap()[0];
         for k in [1u32, 3] {
             let pert = Perturbation { delay: k, ..Perturbation::default() };
-            let mut late = PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, c.init, 0, 0, 500);
-            let mut nominal =
-                PerturbedPlant::new(&Perturbation::default(), &Params::default(), Integrator::Explicit, c.init, 0, 0, 500);
+            let mut late =
+                PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, c.init, 0, 0, 500);
+            let mut nominal = PerturbedPlant::new(
+                &Perturbation::default(),
+                &Params::default(),
+                Integrator::Explicit,
+                c.init,
+                0,
+                0,
+                500,
+            );
             for t in 0..60 {
                 late.observe();
                 late.step(Action::Discrete(c.actions[t]));
@@ -268,14 +283,25 @@ mod tests {
     #[test]
     fn factors_noise_and_push_do_what_they_say() {
         assert_eq!(Perturbation::default().params(), Params::default());
-        let p = Perturbation { length: 2.0, masspole: 3.0, masscart: 0.5, gravity: 0.5, force: 0.25, ..Default::default() }
-            .params();
-        assert_eq!((p.length, p.masspole, p.masscart, p.gravity, p.force_mag), (1.0, 0.30000000000000004, 0.5, 4.9, 2.5));
+        let p = Perturbation {
+            length: 2.0,
+            masspole: 3.0,
+            masscart: 0.5,
+            gravity: 0.5,
+            force: 0.25,
+            ..Default::default()
+        }
+        .params();
+        assert_eq!(
+            (p.length, p.masspole, p.masscart, p.gravity, p.force_mag),
+            (1.0, 0.30000000000000004, 0.5, 4.9, 2.5)
+        );
         assert_eq!((p.total_mass, p.polemass_length), (0.30000000000000004 + 0.5, 0.30000000000000004 * 1.0));
 
         let noisy = |sigma: f64| {
             let pert = Perturbation { noise_sigma: sigma, ..Default::default() };
-            let mut plant = PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, [0.0; 4], 3, 5, 500);
+            let mut plant =
+                PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, [0.0; 4], 3, 5, 500);
             let o = plant.observe();
             (o, *plant.state())
         };
@@ -287,7 +313,8 @@ mod tests {
         }
 
         let pert = Perturbation { push: 0.7, ..Default::default() };
-        let mut plant = PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, [0.0; 4], 3, 5, 500);
+        let mut plant =
+            PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, [0.0; 4], 3, 5, 500);
         let mut jumps = Vec::new();
         for t in 1..=500u32 {
             let before = plant.state()[3];

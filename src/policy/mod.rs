@@ -207,7 +207,12 @@ impl Controller for PolicyFile {
             let i = bad / y.width.max(1);
             return Err(Error::Corrupt {
                 path: self.path.clone(),
-                detail: format!("output {} on state {:?}, expected finite {}", y.values[bad], states[i], self.readout.as_str()),
+                detail: format!(
+                    "output {} on state {:?}, expected finite {}",
+                    y.values[bad],
+                    states[i],
+                    self.readout.as_str()
+                ),
             });
         }
         for (i, a) in out.iter_mut().enumerate().take(states.len()) {

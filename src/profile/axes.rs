@@ -99,7 +99,19 @@ pub fn all(opts: &Options) -> Vec<AxisDef> {
         def("gravity_down", "gravity ×", "", Down, single(Knob::Gravity, (1.0, 1.0 / opts.max_factor))),
         def("force_fraction", "force, fraction of 10 N", "", Down, single(Knob::Force, (1.0, 0.0))),
         def("delay", "action delay", "steps", Up, single(Knob::Delay, (0.0, opts.max_delay as f64))),
-        def("noise_sigma", "sensor noise σ (half of episodes survive)", "", Up, noisy(Knob::Noise, (0.0, opts.max_noise))),
-        def("push", "θ̇ push a (half of episodes survive)", "rad/s", Up, noisy(Knob::Push, (0.0, opts.max_push))),
+        def(
+            "noise_sigma",
+            "sensor noise σ (half of episodes survive)",
+            "",
+            Up,
+            noisy(Knob::Noise, (0.0, opts.max_noise)),
+        ),
+        def(
+            "push",
+            "θ̇ push a (half of episodes survive)",
+            "rad/s",
+            Up,
+            noisy(Knob::Push, (0.0, opts.max_push)),
+        ),
     ]
 }

@@ -282,7 +282,9 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
     for d in &defs {
         let f = match reused(d.id) {
             Some(f) => f,
-            None => fresh.next().ok_or_else(|| crate::Error::Numerical("profile: a search went missing".into()))?,
+            None => fresh
+                .next()
+                .ok_or_else(|| crate::Error::Numerical("profile: a search went missing".into()))?,
         };
         axes.push(AxisFigure::new(d, &f));
     }
