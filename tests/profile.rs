@@ -179,7 +179,7 @@ fn nan_policy_is_an_error_naming_the_file() {
     let mut p = Policy::init(&Config::default(), 1);
     p.actor.params_mut()[0] = f32::NAN;
     let file = PolicyFile::from_checkpoint(p, std::path::Path::new("broken-policy.safetensors")).unwrap();
-    let e = profile::measure(&file, &Options::default()).err().expect("refused");
+    let Err(e) = profile::measure(&file, &Options::default()) else { panic!("refused") };
     let msg = e.to_string();
     assert!(msg.contains("broken-policy.safetensors") && msg.contains("NaN"), "{msg}");
 }

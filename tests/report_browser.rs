@@ -304,7 +304,7 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     assert_eq!(probe["resources"], json!([]), "the page fetched resources; it must be self-contained");
     assert_eq!(probe["nodata"], 0, "every section has data in this run directory");
     assert_eq!(probe["figerrors"], 0, "a figure could not be drawn");
-    assert_eq!(probe["sections"], 10);
+    assert_eq!(probe["sections"], 11);
     let figures = probe["figures"].as_array().unwrap();
     for name in EXPECTED {
         let f =

@@ -142,7 +142,7 @@ pub struct Options {
     pub roa: RoaOptions,
     pub stochastic: StochasticOptions,
     /// The robustness profile of every controller (`None`: not measured). Its grid is `roa`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub profile: Option<crate::profile::Options>,
 }
 
@@ -272,7 +272,7 @@ pub struct CompareReport {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limit: Option<of_limit::OfLimit>,
     /// Each policy's figures under its label (absent from files written before it existed).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub policies: std::collections::BTreeMap<String, by_label::Figures>,
 }
 
