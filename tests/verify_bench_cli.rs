@@ -47,5 +47,9 @@ fn bench_ppo_refuses_on_a_busy_machine_and_bench_env_says_what_it_measured() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.contains("steps/s") && out.contains("load average at start"), "{out}");
-    assert!(!out.contains("steps/s on this machine") && (out.contains("measured now") || out.contains("not on this machine now")), "{out}");
+    assert!(
+        !out.contains("steps/s on this machine")
+            && (out.contains("measured now") || out.contains("not on this machine now")),
+        "{out}"
+    );
 }

@@ -62,7 +62,7 @@ pub fn run(args: Args) -> CliResult {
     if args.json {
         println!("{}", serde_json::to_string(&report).map_err(|e| CliError::Failed(e.to_string()))?);
     } else {
-        print!("{}", limit::markdown::render(&report));
+        print!("{}", report.markdown());
         let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
         println!("\nwrote {}", names.join(", "));
     }

@@ -257,6 +257,12 @@ fn cost_part(d: &mut Doc, c: &super::MpcCost) {
 }
 
 impl LimitReport {
+    /// `limit.md` and what `polebench limit` prints: the section's document in Markdown (its
+    /// figures left out, as the Markdown renderer does for every document).
+    pub fn markdown(&self) -> String {
+        crate::doc::markdown::render(&self.doc(&[], None))
+    }
+
     /// The section: `witnesses` are the files the axes name (those that could be read and
     /// replayed), `compare` the comparison the fractions and maps are drawn from.
     pub fn doc(&self, witnesses: &[(String, Witness)], compare: Option<&CompareReport>) -> Doc {

@@ -10,7 +10,7 @@
 //!
 //! [`roa`] does the same on `compare`'s (θ̇₀, ẋ₀) grid, and [`mpc`] is the receding-horizon
 //! controller that gets close to the limit. [`run`] strings them together into a
-//! [`LimitReport`]; [`markdown::render`] prints it, [`layout`] lays it out as the report's
+//! [`LimitReport`]; [`LimitReport::markdown`] prints it, [`layout`] lays it out as the report's
 //! section, and [`fractions`] turns `compare`'s figures into fractions of it.
 //!
 //! ## `RUNS/limit.json` (format `polebench-limit-1`)
@@ -32,7 +32,6 @@ pub mod axis;
 pub mod fractions;
 pub mod interval;
 pub mod layout;
-pub mod markdown;
 pub mod mpc;
 pub mod pole;
 pub mod refute;
@@ -296,7 +295,7 @@ pub fn write(runs: &Path, report: &LimitReport, witnesses: &[(Axis, Witness)]) -
     }
     // The JSON last: once it is there, everything it names is there too.
     let md = rd.markdown_of(&crate::rundir::LIMIT);
-    crate::io::write_atomic(&md, markdown::render(report).as_bytes())?;
+    crate::io::write_atomic(&md, report.markdown().as_bytes())?;
     let json = rd.file(&crate::rundir::LIMIT);
     crate::io::write_json(&json, report)?;
     paths.extend([md, json]);
