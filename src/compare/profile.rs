@@ -84,8 +84,8 @@ pub fn run<L: Controller + ?Sized, P: super::Contender>(
 fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {
     let figs: Vec<&profile::AxisFigure> = ppo.iter().filter_map(|p| p.axis(&a.id)).collect();
     let values: Vec<f64> = figs.iter().filter_map(|f| f.value).collect();
-    let some = |v: f64| if values.is_empty() { None } else { Some(v) };
-    let median = some(crate::stats::median(&values));
+    let range = crate::stats::quantile::median_range(&values);
+    let median = range.map(|r| r.0);
     ProfileRow {
         id: a.id.clone(),
         label: a.label.clone(),
@@ -93,8 +93,8 @@ fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {
         lqr: a.value,
         lqr_verdict: a.verdict,
         ppo_median: median,
-        ppo_min: some(values.iter().copied().fold(f64::INFINITY, f64::min)),
-        ppo_max: some(values.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+        ppo_min: range.map(|r| r.1),
+        ppo_max: range.map(|r| r.2),
         median_ratio_to_lqr: match (median, a.value) {
             (Some(m), Some(l)) if l != 0.0 => Some(m / l),
             _ => None,

@@ -147,14 +147,7 @@ pub fn run<L: Controller + ?Sized, P: Contender>(
         .map(|(label, pol)| map(label.clone(), pol.seed(), &outcomes(pol, p, integ, &vals), cell_area, lp))
         .collect();
     let ratios: Vec<f64> = ppo.iter().filter_map(|m| m.ratio_to_lqr).collect();
-    let (ratio_median, ratio_min, ratio_max) = if ratios.is_empty() {
-        (None, None, None)
-    } else {
-        (
-            Some(crate::stats::median(&ratios)),
-            ratios.iter().copied().reduce(f64::min),
-            ratios.iter().copied().reduce(f64::max),
-        )
-    };
+    let range = crate::stats::quantile::median_range(&ratios);
+    let (ratio_median, ratio_min, ratio_max) = (range.map(|r| r.0), range.map(|r| r.1), range.map(|r| r.2));
     Roa { xs: vals.clone(), ys: vals, cell_area, lqr: lqr_map, ppo, ratio_median, ratio_min, ratio_max }
 }

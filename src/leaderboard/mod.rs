@@ -30,6 +30,7 @@ pub mod layout;
 
 use crate::control::Controller;
 use crate::profile::{self, Direction, Profile};
+use crate::stats::quantile::median_range;
 use crate::Result;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -188,12 +189,6 @@ pub fn axes(opts: &profile::Options) -> Vec<AxisInfo> {
     out
 }
 
-fn spread(v: &[f64]) -> (f64, f64, f64) {
-    let min = v.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    (crate::stats::median(v), min, max)
-}
-
 /// One family's cell on `axis`, against the reference profile `lqr`.
 fn cell(f: &Family, axis: &AxisInfo, lqr: &Profile) -> Cell {
     let l = figure(lqr, &axis.id);
@@ -203,8 +198,9 @@ fn cell(f: &Family, axis: &AxisInfo, lqr: &Profile) -> Cell {
         .iter()
         .filter_map(|m| oriented_ratio(figure(&m.profile, &axis.id), l, axis.direction))
         .collect();
-    let (median, min, max) = spread(&raw);
-    let r = (!ratios.is_empty()).then(|| spread(&ratios));
+    // `rows` keeps only families with members, and every member has a (possibly 0) figure.
+    let (median, min, max) = median_range(&raw).expect("a family has members");
+    let r = median_range(&ratios);
     Cell {
         median,
         min,

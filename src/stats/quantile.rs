@@ -27,6 +27,14 @@ pub fn median(values: &[f64]) -> f64 {
     quantile(values, 0.5)
 }
 
+/// The median, smallest and largest value, or `None` for no values: the "median [min–max]" that
+/// compare, its profile table and the leaderboard print over seeds.
+pub fn median_range(values: &[f64]) -> Option<(f64, f64, f64)> {
+    let min = values.iter().copied().reduce(f64::min)?;
+    let max = values.iter().copied().reduce(f64::max)?;
+    Some((median(values), min, max))
+}
+
 /// The interquartile range as the pair [Q1, Q3].
 pub fn iqr(values: &[f64]) -> [f64; 2] {
     let mut v = values.to_vec();
