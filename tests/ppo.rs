@@ -162,12 +162,14 @@ type Pin = (u64, u64, f64, Option<u64>);
 
 /// `polebench train --seed 3 --budget 20480`, per instruction set (`kernels::isa()`, which
 /// decides the rounding): the parameters' FNV hash, the episode count, the greedy evaluation and
-/// steps-to-threshold. `avx512f` was recorded on main before the continuous family was added;
-/// `avx2+fma` on the same commit's code with `POLEBENCH_NO_AVX512=1`, and reproduced under
-/// valgrind, whose CPU has AVX2 and FMA but no AVX-512 (so the detection itself said no).
+/// steps-to-threshold. Re-recorded by the `perf` branch of issue 17 (on main 379db70 plus its
+/// kernels: the lane-parallel gradient-norm sum, the categorical head's probabilities from the
+/// log-sum-exp's exponentials, the shorter AVX-512 tanh polynomial) by running this test, which
+/// prints what it got: `avx512f` natively on the AVX-512 Xeon, `avx2+fma` on the same machine
+/// with `POLEBENCH_NO_AVX512=1`.
 const DISCRETE_PINS: [(&str, Pin); 2] = [
-    ("avx512f", (0x0508_4a65_d56e_d468, 208, 481.9, None)),
-    ("avx2+fma", (0x07fc_3662_3aa0_4310, 220, 374.77, None)),
+    ("avx512f", (0xe4ed_3cb3_9cfd_1125, 201, 486.6, None)),
+    ("avx2+fma", (0x46e5_5e2c_e482_3284, 197, 463.5, None)),
 ];
 
 #[test]

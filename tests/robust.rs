@@ -16,12 +16,12 @@ fn sha256(bytes: &[u8]) -> String {
 }
 
 /// `polebench train --seed 0 --budget 8192`: the safetensors file's sha256, per instruction set
-/// (`kernels::isa()`). `avx512f` was recorded on main before robust training was added (commit
-/// 8695044); `avx2+fma` with `POLEBENCH_NO_AVX512=1` and reproduced under valgrind (a CPU with
-/// AVX2 and FMA but no AVX-512).
+/// (`kernels::isa()`). Re-recorded by the `perf` branch of issue 17 (main 379db70 plus its
+/// kernels) by running this test, which prints the sum it got: `avx512f` natively on the
+/// AVX-512 Xeon, `avx2+fma` on the same machine with `POLEBENCH_NO_AVX512=1`.
 const PINNED_DEFAULT_8192_SEED0: [(&str, &str); 2] = [
-    ("avx512f", "ee6d42e015f589f1ccedd7bc69c03b301ab68e28d53355b930eb649de515c0a5"),
-    ("avx2+fma", "90048a328f05f70b47c2b4b5d5b9acedbf6249f5bc093cd1db079327a5faae56"),
+    ("avx512f", "a82434b251f55c7f54ad8f2938406e698ea11a98066c55d5814e0e6aca29143d"),
+    ("avx2+fma", "7931e71fd438344fbf3b715be8868fdc8e3dbcff3756de9d181999cfbe3e17fb"),
 ];
 
 /// This instruction set's pin, or a failure saying what to record.

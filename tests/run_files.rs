@@ -2,12 +2,36 @@
 //! tests/fixtures/robust_run_seed2.toml`, commit 45fa963): a robust run with every robust
 //! section, a widened start distribution and an ablation switch set. The checkpoint still loads
 //! (its checksum covers the configuration's serialised form, so one key out of place would
-//! refuse it), the run file reads back to the same bytes, and training the same configuration
-//! again gives the same checkpoint bytes and the same run but for its wall-clock fields.
+//! refuse it) and the run file reads back to the same bytes. Training the same configuration
+//! again gave those very bytes until issue 17's kernels changed the rounding of training; the
+//! retrained run is now pinned per instruction set below instead (the old files still test
+//! reading what an earlier version wrote, which is what they are for).
 
 use polebench::ppo::{checkpoint_bytes, load_checkpoint, Config};
 use polebench::robust::training::{self, Trained};
+use sha2::{Digest, Sha256};
 use std::path::Path;
+
+/// Retraining `robust_run_seed2.toml` at seed 2: sha256 of the checkpoint bytes and of the
+/// run's deterministic JSON, per instruction set (`kernels::isa()`). Recorded by the `perf`
+/// branch of issue 17 (main 379db70 plus its kernels) by running this test, which prints what it
+/// got: `avx512f` natively on the AVX-512 Xeon, `avx2+fma` there with `POLEBENCH_NO_AVX512=1`.
+const RETRAINED_SEED2: [(&str, (&str, &str)); 2] = [
+    (
+        "avx512f",
+        (
+            "92d269c3e23cf6ddca1a1374b91efc498679f20216827232cf71f85fc9b182d8",
+            "f8f53ccd98d525207e29bd8efae90dc227cc27cc123e07a16a5504921789fb2f",
+        ),
+    ),
+    (
+        "avx2+fma",
+        (
+            "2846d2ab4b820dea62bc0409877cee125263bf81f09c5b80bb0cc7b1501ed545",
+            "796916cdbe20da95d38fec24a4c78325d15a171ae0e60731bbdf64bfa1b9ae88",
+        ),
+    ),
+];
 
 fn fixture(name: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
@@ -30,6 +54,15 @@ fn a_robust_run_written_before_loads_reads_back_and_retrains_to_the_same_bytes()
     let config = Config::from_toml_file(&toml).unwrap();
     assert_eq!(&config, c);
     let new = training::train(&config, 2).unwrap();
-    assert_eq!(checkpoint_bytes(new.policy.as_ref().unwrap()).unwrap(), ckpt);
-    assert_eq!(new.deterministic_json(), old.deterministic_json());
+    let hex = |b: &[u8]| format!("{:x}", Sha256::digest(b));
+    let got = (
+        hex(&checkpoint_bytes(new.policy.as_ref().unwrap()).unwrap()),
+        hex(new.deterministic_json().as_bytes()),
+    );
+    let isa = polebench::nn::kernels::isa();
+    println!("retrained robust_run_seed2, isa {isa}: {got:?}");
+    let want = RETRAINED_SEED2.iter().find(|(i, _)| *i == isa).map(|p| p.1);
+    let want =
+        want.unwrap_or_else(|| panic!("no pin for instruction set {isa}: record {got:?} in RETRAINED_SEED2"));
+    assert_eq!((got.0.as_str(), got.1.as_str()), want, "isa {isa}");
 }

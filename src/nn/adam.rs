@@ -62,14 +62,7 @@ pub fn adam_loop<T: Real>(params: &mut [T], grad: &[T], m: &mut [T], v: &mut [T]
 /// (PyTorch's `clip_grad_norm_`: factor `max_norm / (norm + 1e-6)` when it is below 1).
 /// Returns the norm before clipping.
 pub fn clip_global_norm<T: Real>(grads: &mut [&mut [T]], max_norm: f64) -> f64 {
-    let mut sq = 0.0f64;
-    for g in grads.iter() {
-        let mut part = T::ZERO;
-        for &x in g.iter() {
-            part += x * x;
-        }
-        sq += part.to_f64();
-    }
+    let sq: f64 = grads.iter().map(|g| sum_of_squares(g).to_f64()).sum();
     let norm = sq.sqrt();
     let coef = max_norm / (norm + 1e-6);
     if coef < 1.0 {
@@ -81,6 +74,36 @@ pub fn clip_global_norm<T: Real>(grads: &mut [&mut [T]], max_norm: f64) -> f64 {
         }
     }
     norm
+}
+
+/// Partial sums kept side by side in [`sum_of_squares`]: two AVX-512 vectors of f32 (four AVX2
+/// ones), enough independent chains to hide the add latency on either.
+const SQ_LANES: usize = 32;
+
+/// `Σ x²` with element `i` added into partial sum `i mod SQ_LANES`, the partial sums then
+/// combined in a fixed pairwise tree. A single running sum was a 4-cycle dependency chain per
+/// element (≈ 6 µs of a 160 µs minibatch step for 9 000 parameters); this order is fixed by
+/// the code, not by the vector width, and forms no FMA, so it gives the same bits on every
+/// instruction set.
+pub fn sum_of_squares<T: Real>(g: &[T]) -> T {
+    let mut acc = [T::ZERO; SQ_LANES];
+    let mut chunks = g.chunks_exact(SQ_LANES);
+    for c in &mut chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a += x * x;
+        }
+    }
+    for (a, &x) in acc.iter_mut().zip(chunks.remainder()) {
+        *a += x * x;
+    }
+    let mut width = SQ_LANES;
+    while width > 1 {
+        width /= 2;
+        for i in 0..width {
+            acc[i] += acc[i + width];
+        }
+    }
+    acc[0]
 }
 
 /// The learning rate for update `k` (0-based) of `total`: CleanRL's `lr · (1 − k/total)`.
@@ -105,6 +128,20 @@ mod tests {
         ];
         for (a, b) in p.iter().zip(want) {
             assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+    }
+
+    /// The lane-parallel sum against an f64 sum of the same values (to f32 rounding), on
+    /// lengths on and off the lane count, and exactly for sums that are exact in f32.
+    #[test]
+    fn sum_of_squares_matches_f64() {
+        for n in [0usize, 1, 31, 32, 33, 4673, 4481] {
+            let g: Vec<f32> = (0..n).map(|i| ((i * 7919 % 1013) as f32 - 506.0) * 1e-3).collect();
+            let want: f64 = g.iter().map(|&x| (x as f64) * (x as f64)).sum();
+            let got = sum_of_squares(&g) as f64;
+            assert!((got - want).abs() <= 1e-6 * want.max(1e-30), "n = {n}: {got} vs {want}");
+            let ones = vec![1.0f32; n];
+            assert_eq!(sum_of_squares(&ones), n as f32);
         }
     }
 

@@ -31,9 +31,13 @@ pub fn fast_tanh(x: f32) -> f32 {
     (e - 1.0) / (e + 1.0)
 }
 
-/// Apply [`fast_tanh`] in place: a plain loop the compiler turns into SIMD, compiled a second
-/// time for AVX-512 and chosen at run time. Only IEEE-exact operations are involved (no FMA is
-/// formed), so both versions give the same bits.
+/// tanh over a slice, in place. Without AVX-512 this is [`fast_tanh`] element by element (a
+/// plain loop the compiler turns into SIMD; no FMA is formed, so it gives `fast_tanh`'s bits on
+/// every instruction set). With AVX-512 it is the intrinsics kernel below, which is *not*
+/// bit-identical to `fast_tanh`: its polynomial is shorter and runs in FMA, and the division is
+/// `rcp14` plus a Newton step. Both errors against f64 `tanh` are measured in this module's test
+/// ([`max_abs_error`]); code that must match `forward_one` bit for bit (the batched basin rows)
+/// calls `fast_tanh` itself.
 #[inline]
 pub fn tanh_in_place(v: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
@@ -52,9 +56,10 @@ fn tanh_loop(v: &mut [f32]) {
     }
 }
 
-/// The same algorithm sixteen lanes at a time with AVX-512 intrinsics, the polynomial in FMA
-/// and the final division replaced by `rcp14` plus one Newton step (the division was most of
-/// the cost). Its error is measured separately in the test.
+/// The same reduction sixteen lanes at a time with AVX-512 intrinsics, the final division
+/// replaced by `rcp14` plus one Newton step (the division was most of the cost) and `2^f`
+/// evaluated directly as a degree-6 polynomial in FMA (see [`tanh16`]). Its error is measured
+/// separately in the test.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn tanh_avx512(v: &mut [f32]) {
@@ -73,6 +78,18 @@ unsafe fn tanh_avx512(v: &mut [f32]) {
     }
 }
 
+/// `(ln 2)^k / k!` for k = 0..=6: the Taylor coefficients of `2^f` (rounded to f32).
+#[cfg(target_arch = "x86_64")]
+const EXP2_TAYLOR: [f32; 7] = [
+    1.0,
+    0.693_147_2,
+    0.240_226_5,
+    0.055_504_11,
+    0.009_618_129,
+    0.001_333_355_8,
+    0.000_154_035_3,
+];
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
@@ -85,10 +102,14 @@ pub(crate) unsafe fn tanh16(x: std::arch::x86_64::__m512) -> std::arch::x86_64::
     let shifted = _mm512_add_ps(t, s(ROUND_MAGIC));
     let n = _mm512_sub_ps(shifted, s(ROUND_MAGIC));
     let ni = _mm512_sub_epi32(_mm512_castps_si512(shifted), _mm512_set1_epi32(ROUND_MAGIC.to_bits() as i32));
-    let g = _mm512_mul_ps(_mm512_sub_ps(t, n), s(std::f32::consts::LN_2));
-    let mut q = s(1.0 / 5040.0);
-    for c in [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0] {
-        q = _mm512_fmadd_ps(q, g, s(c));
+    // 2^f for |f| ≤ ½ straight from f: the Taylor series of e^{f·ln2} to f⁶ (coefficients
+    // (ln2)^k/k!), whose truncation is below 1.2e−7 relative, i.e. 6e−8 in tanh (|∂tanh/∂e·e| ≤ ½).
+    // Against the scalar path's degree 7 in g = f·ln2 this drops the multiply by ln2 and one FMA
+    // (2 of 24 vector operations; tanh is about a tenth of a minibatch step).
+    let f = _mm512_sub_ps(t, n);
+    let mut q = s(EXP2_TAYLOR[6]);
+    for &c in EXP2_TAYLOR[..6].iter().rev() {
+        q = _mm512_fmadd_ps(q, f, s(c));
     }
     let scale = _mm512_castsi512_ps(_mm512_slli_epi32::<23>(_mm512_add_epi32(ni, _mm512_set1_epi32(127))));
     let e = _mm512_mul_ps(q, scale);
@@ -166,5 +187,27 @@ mod tests {
         tanh_in_place(&mut v);
         assert!(v[0].is_nan() && fast_tanh(f32::NAN).is_nan());
         assert!((v[1] + v[2]).abs() < 1e-7 && (v[1] as f64 - 0.5f64.tanh()).abs() < 5e-7);
+    }
+
+    /// The AVX-512 kernel called directly wherever the CPU has it (so the `POLEBENCH_NO_AVX512`
+    /// pass checks it too), against f64 `tanh` on the same dense grid, with a masked tail.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn avx512_kernel_error_is_bounded() {
+        if !super::super::kernels::avx512_detected() {
+            println!("tanh16: not run (no AVX-512F on this CPU)");
+            return;
+        }
+        let n = 4_000_001;
+        let xs: Vec<f32> = (0..n).map(|i| -12.0 + 24.0 * (i as f32 / (n - 1) as f32)).collect();
+        let mut ys = xs.clone();
+        // SAFETY: the CPU has AVX-512F (checked above).
+        unsafe { tanh_avx512(&mut ys) };
+        let (worst, at) = xs.iter().zip(&ys).fold((0.0f64, 0.0f32), |w, (&x, &y)| {
+            let e = (y as f64 - (x as f64).tanh()).abs();
+            if e > w.0 || e.is_nan() { (e, x) } else { w }
+        });
+        println!("tanh16 (AVX-512) max abs error vs f64 tanh over [-12, 12] (4e6 points): {worst:.3e} at x = {at}");
+        assert!(worst < 3e-7, "tanh16 error {worst:e} at {at}");
     }
 }

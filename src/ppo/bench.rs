@@ -119,6 +119,9 @@ pub struct PpoBench {
     pub backends: Vec<MinibatchBench>,
     /// Whole training runs: per seed, the discrete family, then the continuous variants.
     pub runs: Vec<RunBench>,
+    /// The step on the back end in use, part by part (None where the thread's CPU clock is
+    /// unreadable).
+    pub parts: Option<super::step_parts::StepParts>,
 }
 
 /// The minibatch step on every back end (each calibrated so its blocks last about
@@ -138,6 +141,8 @@ pub fn measure(seconds: f64, runs: u64) -> Result<PpoBench> {
         backends.push(minibatch_step(steps, 5));
     }
     kernels::set_backend(chosen);
+    // Blocks of ~40 ms on-CPU per part at today's ~15 µs per product.
+    let parts = super::step_parts::measure(((seconds / 2.0).clamp(0.1, 10.0) * 5000.0) as usize);
     let minibatch = backends.iter().find(|m| m.backend == chosen).unwrap_or(&backends[0]).clone();
     let cont = Config::continuous();
     let mut tanh = cont.clone();
@@ -155,7 +160,7 @@ pub fn measure(seconds: f64, runs: u64) -> Result<PpoBench> {
             rows.push(training_run_with(cfg, seed, what)?);
         }
     }
-    Ok(PpoBench { minibatch, backends, runs: rows })
+    Ok(PpoBench { minibatch, backends, runs: rows, parts })
 }
 
 /// One full default training run on the calling thread.

@@ -71,6 +71,16 @@ impl Categorical {
     /// Log-softmax of the logits into `lp` (at most 64 actions; see config validation).
     #[inline]
     fn log_softmax<T: Real>(&self, out: &[T], lp: &mut [T; 64]) {
+        let mut e = [T::ZERO; 64];
+        let lse = self.exp_shifted(out, &mut e).1;
+        for i in 0..self.n {
+            lp[i] = out[i] - lse;
+        }
+    }
+
+    /// `e_i = exp(l_i − max)` into `e`; returns `(Σ e_i, log-sum-exp)`.
+    #[inline]
+    fn exp_shifted<T: Real>(&self, out: &[T], e: &mut [T; 64]) -> (T, T) {
         let mut max = out[0];
         for &l in &out[1..self.n] {
             if l > max {
@@ -78,12 +88,23 @@ impl Categorical {
             }
         }
         let mut sum = T::ZERO;
-        for &l in &out[..self.n] {
-            sum += (l - max).exp();
+        for (ei, &l) in e.iter_mut().zip(&out[..self.n]) {
+            *ei = (l - max).exp();
+            sum += *ei;
         }
-        let lse = max + sum.ln();
+        (sum, max + sum.ln())
+    }
+
+    /// Log-softmax into `lp` and the probabilities into `p`, the latter as `e_i / Σ e` from the
+    /// exponentials the log-sum-exp already took: the training loss's backward pass needs both,
+    /// and `exp(lp_i)` cost a second libm call per action per sample (a few % of a step).
+    #[inline]
+    fn softmax_both<T: Real>(&self, out: &[T], lp: &mut [T; 64], p: &mut [T; 64]) {
+        let (sum, lse) = self.exp_shifted(out, p);
+        let inv = T::ONE / sum;
         for i in 0..self.n {
             lp[i] = out[i] - lse;
+            p[i] *= inv;
         }
     }
 }
@@ -162,15 +183,12 @@ impl<T: Real> PolicyHead<T> for Categorical {
         d_out: &mut [T],
         _d: &mut [T],
     ) -> (T, T) {
-        let mut lp = [T::ZERO; 64];
-        self.log_softmax(out, &mut lp);
+        let (mut lp, mut p) = ([T::ZERO; 64], [T::ZERO; 64]);
+        self.softmax_both(out, &mut lp, &mut p);
         let a = action_index(action, self.n);
         let c_logp = c_logp(lp[a]);
-        // Each probability exponentiated once and used for both H and the gradient.
-        let mut p = [T::ZERO; 64];
         let mut h = T::ZERO;
         for j in 0..self.n {
-            p[j] = lp[j].exp();
             h -= p[j] * lp[j];
         }
         // ∂logπ_a/∂l_j = [j = a] − p_j ;  ∂H/∂l_j = −p_j (log p_j + H).

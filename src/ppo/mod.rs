@@ -33,6 +33,7 @@ pub mod head;
 pub mod metrics;
 pub mod request;
 pub mod rollout;
+pub mod step_parts;
 pub mod train;
 pub mod update;
 
