@@ -69,12 +69,15 @@ fn print_parts(p: &polebench::ppo::step_parts::StepParts, step_cpu_ms: Option<f6
     let peak = p.fma_peak_gflops;
     println!(
         "  the step part by part (on-CPU µs per call, best of 5 blocks; one core's FMA peak {}):",
-        peak.map(|g| format!("{g:.0} GFLOP/s, 12 independent AVX-512 FMA chains")).unwrap_or("not measured".into())
+        peak.map(|g| format!("{g:.0} GFLOP/s, 12 independent AVX-512 FMA chains"))
+            .unwrap_or("not measured".into())
     );
     let step_us = step_cpu_ms.map(|m| m * 1e3);
     for part in &p.parts {
         let share = match (step_us, part.per_step) {
-            (Some(s), k) if k > 0 => format!(", ×{k} per step = {:.0} % of the step", 100.0 * k as f64 * part.us / s),
+            (Some(s), k) if k > 0 => {
+                format!(", ×{k} per step = {:.0} % of the step", 100.0 * k as f64 * part.us / s)
+            }
             _ => String::new(),
         };
         let rate = part.gflops.map(|g| {
@@ -88,7 +91,8 @@ fn print_parts(p: &polebench::ppo::step_parts::StepParts, step_cpu_ms: Option<f6
     };
     let products = total(&|w| w.starts_with("64×64"));
     let nets = total(&|w| w.starts_with("actor") || w.starts_with("critic"));
-    let tanh_cost = p.parts.iter().find(|q| q.what.starts_with("tanh")).map(|q| 4.0 * q.us).unwrap_or(f64::NAN);
+    let tanh_cost =
+        p.parts.iter().find(|q| q.what.starts_with("tanh")).map(|q| 4.0 * q.us).unwrap_or(f64::NAN);
     if let Some(s) = step_us {
         println!(
             "    limits: the six 64×64 products {:.0} % of the step, the four tanh layers ≈{:.0} % (inside them), \

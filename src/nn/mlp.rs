@@ -62,13 +62,10 @@ impl<T: Real> Workspace<T> {
     }
 }
 
-/// `dst (cols×rows) = srcᵀ` for a row-major `rows×cols` `src`.
-fn transpose<T: Copy>(src: &[T], rows: usize, cols: usize, dst: &mut [T]) {
-    for r in 0..rows {
-        for c in 0..cols {
-            dst[c * rows + r] = src[r * cols + c];
-        }
-    }
+/// `dst (cols×rows) = srcᵀ` for a row-major `rows×cols` `src` ([`Real::transpose`]: gathers
+/// sixteen at a time with AVX-512; exact either way).
+fn transpose<T: Real>(src: &[T], rows: usize, cols: usize, dst: &mut [T]) {
+    T::transpose(src, rows, cols, dst)
 }
 
 impl<T: Real> Mlp<T> {

@@ -107,6 +107,12 @@ pub trait Real:
             *x *= Self::ONE - y * y;
         }
     }
+    /// `dst (cols×rows) = srcᵀ` for a row-major `rows×cols` `src`: a copy, so every
+    /// implementation gives the same bits.
+    #[inline]
+    fn transpose(src: &[Self], rows: usize, cols: usize, dst: &mut [Self]) {
+        transpose_loop(src, rows, cols, dst)
+    }
     fn exp(self) -> Self;
     fn ln(self) -> Self;
     fn sqrt(self) -> Self;
@@ -197,6 +203,18 @@ impl Real for f32 {
             return;
         }
         col_sums_loop(x, m, out)
+    }
+    #[inline]
+    fn transpose(src: &[Self], rows: usize, cols: usize, dst: &mut [Self]) {
+        assert!(src.len() >= rows * cols && dst.len() >= rows * cols);
+        // Gather offsets are i32 element indices: the whole matrix must be addressable by them.
+        #[cfg(target_arch = "x86_64")]
+        if super::kernels::avx512_available() && rows.is_multiple_of(16) && rows * cols < 1 << 28 {
+            // SAFETY: the CPU has AVX-512F (checked above); both slices hold rows×cols values.
+            unsafe { transpose_avx512(src, rows, cols, dst) };
+            return;
+        }
+        transpose_loop(src, rows, cols, dst)
     }
     #[inline]
     fn adam_update(
@@ -316,6 +334,37 @@ unsafe fn adam_avx512(
     super::adam::adam_loop(params, grad, m, v, k)
 }
 
+/// The plain transpose: one element at a time.
+#[inline(always)]
+fn transpose_loop<T: Copy>(src: &[T], rows: usize, cols: usize, dst: &mut [T]) {
+    for r in 0..rows {
+        for c in 0..cols {
+            dst[c * rows + r] = src[r * cols + c];
+        }
+    }
+}
+
+/// Each output row (one input column) built sixteen source rows at a time by one gather: the
+/// scalar loop spent ~2.5 µs per 64×64 weight in every backward pass, ~3 % of a step.
+/// `rows` must be a multiple of 16 and `rows × cols` below 2²⁸ (i32 offsets).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn transpose_avx512(src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) {
+    use std::arch::x86_64::*;
+    let step = cols as i32;
+    let idx = _mm512_mullo_epi32(
+        _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+        _mm512_set1_epi32(step),
+    );
+    let (s, d) = (src.as_ptr(), dst.as_mut_ptr());
+    for c in 0..cols {
+        for r0 in (0..rows).step_by(16) {
+            let v = _mm512_i32gather_ps::<4>(idx, s.add(r0 * cols + c));
+            _mm512_storeu_ps(d.add(c * rows + r0), v);
+        }
+    }
+}
+
 /// Row-by-row column sums: each column is added in row order from zero, whatever the vector
 /// width. Columns are summed `W` at a time in a fixed-size local array, which the compiler keeps
 /// in registers (summing into `out` chained every add through a store and a reload).
@@ -359,6 +408,19 @@ mod tests {
     /// The register-blocked column sums give the bits of adding each row into the output in
     /// turn from zero (the order the gradient pins were recorded with), on the MLP's widths and
     /// awkward ones, through the dispatched f32 path (AVX-512 where available).
+    /// The dispatched transpose (gathers with AVX-512 where the shape fits) against the plain
+    /// loop, bit for bit, on the MLP's weight shapes and awkward ones.
+    #[test]
+    fn transpose_matches_the_loop() {
+        for (rows, cols) in [(64usize, 64usize), (64, 2), (2, 64), (16, 1), (48, 33), (5, 7)] {
+            let src: Vec<f32> = (0..rows * cols).map(|i| i as f32 * 0.37 - 11.0).collect();
+            let (mut got, mut want) = (vec![f32::NAN; rows * cols], vec![0.0f32; rows * cols]);
+            <f32 as Real>::transpose(&src, rows, cols, &mut got);
+            transpose_loop(&src, rows, cols, &mut want);
+            assert!(got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "{rows}×{cols}");
+        }
+    }
+
     #[test]
     fn col_sums_match_row_by_row_addition_bit_for_bit() {
         for m in [1usize, 2, 3, 16, 64, 65, 130] {

@@ -80,15 +80,8 @@ unsafe fn tanh_avx512(v: &mut [f32]) {
 
 /// `(ln 2)^k / k!` for k = 0..=6: the Taylor coefficients of `2^f` (rounded to f32).
 #[cfg(target_arch = "x86_64")]
-const EXP2_TAYLOR: [f32; 7] = [
-    1.0,
-    0.693_147_2,
-    0.240_226_5,
-    0.055_504_11,
-    0.009_618_129,
-    0.001_333_355_8,
-    0.000_154_035_3,
-];
+const EXP2_TAYLOR: [f32; 7] =
+    [1.0, 0.693_147_2, 0.240_226_5, 0.055_504_11, 0.009_618_129, 0.001_333_355_8, 0.000_154_035_3];
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
@@ -205,9 +198,15 @@ mod tests {
         unsafe { tanh_avx512(&mut ys) };
         let (worst, at) = xs.iter().zip(&ys).fold((0.0f64, 0.0f32), |w, (&x, &y)| {
             let e = (y as f64 - (x as f64).tanh()).abs();
-            if e > w.0 || e.is_nan() { (e, x) } else { w }
+            if e > w.0 || e.is_nan() {
+                (e, x)
+            } else {
+                w
+            }
         });
-        println!("tanh16 (AVX-512) max abs error vs f64 tanh over [-12, 12] (4e6 points): {worst:.3e} at x = {at}");
+        println!(
+            "tanh16 (AVX-512) max abs error vs f64 tanh over [-12, 12] (4e6 points): {worst:.3e} at x = {at}"
+        );
         assert!(worst < 3e-7, "tanh16 error {worst:e} at {at}");
     }
 }

@@ -80,11 +80,27 @@ pub fn measure(reps: usize) -> Option<StepParts> {
     let t = cpu_time(reps, || unsafe { backprop_tanh_f32(n, 64, 64, hp, wp, hp, op) });
     add("64×64 input gradient Δ·W ⊙ (1 − a²)", 2, Some(product), t)?;
     add("tanh over 256×64 alone", 0, None, cpu_time(reps, || tanh::tanh_in_place(&mut out)))?;
-    add("actor forward (4-64-64-2)", 1, None, cpu_time(reps, || drop(actor.forward(&x, n, &mut aws))))?;
+    add(
+        "actor forward (4-64-64-2)",
+        1,
+        None,
+        cpu_time(reps, || {
+            std::hint::black_box(actor.forward(&x, n, &mut aws));
+        }),
+    )?;
     add("actor backward", 1, None, cpu_time(reps, || actor.backward(n, &d2, &mut aws, &mut ag)))?;
-    add("critic forward (4-64-64-1)", 1, None, cpu_time(reps, || drop(critic.forward(&x, n, &mut cws))))?;
+    add(
+        "critic forward (4-64-64-1)",
+        1,
+        None,
+        cpu_time(reps, || {
+            std::hint::black_box(critic.forward(&x, n, &mut cws));
+        }),
+    )?;
     add("critic backward", 1, None, cpu_time(reps, || critic.backward(n, &d1, &mut cws, &mut cg)))?;
-    let t = cpu_time(reps, || drop(clip_global_norm(&mut [&mut ag[..], &mut cg[..]], f64::MAX)));
+    let t = cpu_time(reps, || {
+        std::hint::black_box(clip_global_norm(&mut [&mut ag[..], &mut cg[..]], f64::MAX));
+    });
     add("global gradient-norm clip", 1, None, t)?;
     let t = cpu_time(reps, || {
         aa.step(actor.params_mut(), &ag, 0.0);
@@ -102,7 +118,9 @@ pub fn fma_peak_gflops() -> Option<f64> {
     if crate::nn::kernels::avx512_available() {
         let iters = 1_000_000;
         // SAFETY: the CPU has AVX-512F (checked above).
-        let s = cpu_time(20, || drop(std::hint::black_box(unsafe { fma_chains(iters) })))?;
+        let s = cpu_time(20, || {
+            std::hint::black_box(unsafe { fma_chains(iters) });
+        })?;
         return Some((iters * 12 * 16 * 2) as f64 / s / 1e9);
     }
     None
