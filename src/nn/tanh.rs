@@ -81,7 +81,7 @@ unsafe fn tanh_avx512(v: &mut [f32]) {
 /// `(ln 2)^k / k!` for k = 0..=6: the Taylor coefficients of `2^f` (rounded to f32).
 #[cfg(target_arch = "x86_64")]
 const EXP2_TAYLOR: [f32; 7] =
-    [1.0, 0.693_147_2, 0.240_226_5, 0.055_504_11, 0.009_618_129, 0.001_333_355_8, 0.000_154_035_3];
+    [1.0, std::f32::consts::LN_2, 0.240_226_5, 0.055_504_11, 0.009_618_129, 0.001_333_355_8, 0.000_154_035_3];
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
