@@ -37,7 +37,16 @@ fn the_command_writes_the_board_and_the_readme_block_from_the_same_figures() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let board: Leaderboard = rundir::require(&RunDir::new(&runs).file(&rundir::LEADERBOARD)).unwrap();
     let kinds: Vec<Kind> = board.rows.iter().map(|r| r.kind).collect();
-    assert_eq!(kinds, [[Kind::Lqr; 3].as_slice(), &[Kind::Zoo; 4]].concat());
+    assert_eq!(kinds, [[Kind::Lqr; 3].as_slice(), &[Kind::Mpc], &[Kind::Zoo; 4]].concat());
+    // The receding-horizon family's cost per step, from this run's profiles; and no limit file
+    // to divide by here, said so.
+    let cost = board.notes.iter().find(|n| n.starts_with("MPC, horizon 4")).expect("a cost note");
+    assert!(cost.contains("µs") && cost.contains("against LQR"), "{cost}");
+    assert!(
+        board.notes.iter().any(|n| n.starts_with("no fraction of the physical limit")),
+        "{:?}",
+        board.notes
+    );
     assert_eq!(board.axes.len(), 16);
     assert!(board.notes.iter().any(|n| n.contains("polebench PPO left out")), "{:?}", board.notes);
     // The reference row is 1 wherever LQR has a positive figure.
@@ -54,7 +63,7 @@ fn the_command_writes_the_board_and_the_readme_block_from_the_same_figures() {
         }
     }
     // Zoo rows: five seeds each, labelled by manifest name.
-    for r in &board.rows[3..] {
+    for r in &board.rows[4..] {
         assert_eq!(r.members.len(), 5, "{}", r.family);
     }
     let text = std::fs::read_to_string(&readme).unwrap();

@@ -303,3 +303,108 @@ fn the_report_shows_the_limit_and_every_basin_figure_as_a_fraction_of_it() {
     assert!(section(&page, "compare").contains("fraction of the physical limit left out"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The receding-horizon controller's robustness profile (a cheap horizon, tiny budgets): every
+/// single-episode figure whose bracket was valid survives at its last-survived value and fails
+/// at its last-failed one when the controller is re-run through a plain episode loop here, on
+/// constants built here (the profile's lockstep runner and `Perturbation` are not used), and
+/// its θ̇₀ figure is `basin`'s sequential bisection.
+#[test]
+fn mpc_profile_brackets_resimulate_through_a_plain_loop() {
+    use polebench::basin::{bisect, Knob, Verdict};
+    use polebench::control::{Action, Controller};
+    use polebench::plant::{explicit_euler, State};
+    let mpc = Mpc::new(2).unwrap();
+    let opts = polebench::profile::Options {
+        iterations: 8,
+        noisy_episodes: 4,
+        noisy_iterations: 2,
+        roa: polebench::compare::RoaOptions { points: 5, ..Default::default() },
+        ..Default::default()
+    };
+    let prof = polebench::profile::measure(&mpc, &opts).unwrap();
+    let plain = |id: &str, v: f64, start: State| -> bool {
+        let mut p = Params::default();
+        let mut delay = 0;
+        match id.split('_').next().unwrap() {
+            "length" => {
+                p.length = 0.5 * v;
+                p.polemass_length = p.masspole * p.length;
+            }
+            "masscart" => {
+                p.masscart = v;
+                p.total_mass = p.masspole + p.masscart;
+            }
+            "gravity" => p.gravity = 9.8 * v,
+            "force" => p.force_mag = 10.0 * v,
+            "delay" => delay = v as usize,
+            other => panic!("{other}"),
+        }
+        let mut queue = std::collections::VecDeque::new();
+        let mut s = start;
+        for _ in 0..500 {
+            let a = mpc.act(&s);
+            if queue.is_empty() {
+                queue.extend(std::iter::repeat_n(a, delay));
+            }
+            queue.push_back(a);
+            let f = match queue.pop_front().unwrap() {
+                Action::Discrete(a) => {
+                    if a == 1 {
+                        p.force_mag
+                    } else {
+                        -p.force_mag
+                    }
+                }
+                Action::Force(f) => f,
+            };
+            s = explicit_euler(&p, &s, f);
+            if s[0].abs() > p.x_threshold || s[2].abs() > p.theta_threshold {
+                return false;
+            }
+        }
+        true
+    };
+    let mut checked = 0;
+    for a in &prof.axes {
+        let ours =
+            ["length", "masscart", "gravity", "force", "delay"].contains(&a.id.split('_').next().unwrap());
+        if a.episodes != 1 || matches!(a.knob, Knob::Start(_)) || !ours || a.verdict != Verdict::Found {
+            continue;
+        }
+        assert!(plain(&a.id, a.survived, opts.start), "{} survives at {}", a.id, a.survived);
+        assert!(!plain(&a.id, a.failed, opts.start), "{} fails at {}", a.id, a.failed);
+        checked += 1;
+    }
+    assert!(checked >= 4, "{:#?}", prof.axes);
+    let td = prof.axis("theta_dot0").unwrap();
+    let seq = bisect(
+        &mpc,
+        &Params::default(),
+        Integrator::Explicit,
+        Axis::ThetaDot,
+        td.bracket,
+        td.iterations,
+        500,
+    );
+    assert_eq!(seq.critical, td.value, "θ̇₀: profile against the sequential bisection");
+}
+
+/// The ẋ₀ refutation's own search is what `polebench limit` uses on that axis, and only there.
+#[test]
+fn the_x_dot_axis_has_its_own_deeper_refutation() {
+    let o = limit::AxisOptions::default();
+    assert!(o.refute_options(Axis::XDot).max_depth > o.refute.max_depth);
+    assert_eq!(o.refute_options(Axis::ThetaDot), &o.refute);
+    // Files written before the field existed read back with it absent (the shared search).
+    let mut json = serde_json::to_value(&o).unwrap();
+    json.as_object_mut().unwrap().remove("x_dot_refute");
+    let old: limit::AxisOptions = serde_json::from_value(json).unwrap();
+    assert_eq!(old.refute_options(Axis::XDot), &o.refute);
+    // Deeper is only ever tighter, never unsound: with the full-size track bound the ẋ₀ search
+    // must still leave the committed witness's start open.
+    let tb = TrackBound::build(&TrackOptions::default()).unwrap();
+    let deep = RefuteOptions { max_states: 300_000, ..*o.refute_options(Axis::XDot) };
+    let r = refute(witness("x_dot").start, &deep, Some(&tb), Some(Axis::XDot));
+    assert!(!r.refuted && r.open > 0, "refuted the ẋ₀ witness's start: {r:?}");
+}

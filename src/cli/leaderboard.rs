@@ -1,5 +1,5 @@
-//! `polebench leaderboard [--runs DIR] [--zoo DIR] [--readme FILE] [--json]`: every controller
-//! family (LQR under three weightings, the study's PPO seeds, the robust study's closest variant,
+//! `polebench leaderboard [--runs DIR] [--zoo DIR] [--readme FILE] [--mpc-horizon H] [--json]`: every
+//! controller family (LQR under three weightings, the receding-horizon controller, the study's PPO seeds, the robust study's closest variant,
 //! each zoo algorithm) measured on the whole robustness profile; writes `DIR/leaderboard.json`
 //! and `DIR/leaderboard.md` atomically and, with `--readme`, the README's leaderboard block.
 //! Everything is loaded and checked (zoo sha256s, the README's markers) before anything runs.
@@ -31,6 +31,10 @@ pub struct Args {
     /// Points per axis of the region-of-attraction grid (3 to 401).
     #[arg(long, default_value_t = profile::Options::default().roa.points)]
     roa_points: u32,
+    /// Horizon of the receding-horizon controller's family (0 leaves it out; `polebench limit`
+    /// uses 7, which costs about ten times as much per step).
+    #[arg(long, default_value_t = polebench::limit::board::HORIZON)]
+    mpc_horizon: u32,
     /// Measure nothing: rewrite leaderboard.md (and the README block with --readme) from the
     /// run directory's existing leaderboard.json.
     #[arg(long)]
@@ -57,6 +61,20 @@ fn options(a: &Args) -> Result<profile::Options, CliError> {
     Ok(o)
 }
 
+/// The receding-horizon family, right after the LQR rows (or a note that it was left out).
+fn add_mpc(g: &mut leaderboard::Gathered, horizon: u32) -> Result<(), CliError> {
+    if horizon == 0 {
+        g.notes.push("MPC left out (--mpc-horizon 0)".into());
+        return Ok(());
+    }
+    if horizon > 8 {
+        return Err(CliError::Usage(format!("--mpc-horizon is {horizon} (need 0..=8)")));
+    }
+    let at = g.sources.iter().take_while(|s| s.kind == leaderboard::Kind::Lqr).count();
+    g.sources.insert(at, polebench::limit::board::source(horizon)?);
+    Ok(())
+}
+
 pub fn run(a: Args) -> CliResult {
     let opts = options(&a)?;
     if a.runs.exists() && !a.runs.is_dir() {
@@ -76,13 +94,22 @@ pub fn run(a: Args) -> CliResult {
     let board = if a.rewrite {
         rundir::require::<leaderboard::Leaderboard>(&rd.file(&rundir::LEADERBOARD))?
     } else {
-        let gathered = leaderboard::gather(&rd, a.zoo.as_deref())?;
+        let mut gathered = leaderboard::gather(&rd, a.zoo.as_deref())?;
+        add_mpc(&mut gathered, a.mpc_horizon)?;
         let quiet = a.json;
-        leaderboard::build(&gathered, &opts, &|line| {
+        let mut board = leaderboard::build(&gathered, &opts, &|line| {
             if !quiet {
                 eprintln!("leaderboard: {line}");
             }
-        })?
+        })?;
+        board.notes.extend(polebench::limit::board::cost_note(&board.families, board.timing.loadavg));
+        let limit = polebench::limit::fractions::read_limit(&rd);
+        let source = rd.file(&rundir::LIMIT).display().to_string();
+        board.notes.push(match limit {
+            Ok(l) => polebench::limit::fractions::leaderboard_note(&board, &l, &source),
+            Err(why) => why,
+        });
+        board
     };
     let (json_path, md_path) = (rd.file(&rundir::LEADERBOARD), rd.markdown_of(&rundir::LEADERBOARD));
     let md = polebench::doc::markdown::render(&board.doc());

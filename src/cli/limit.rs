@@ -1,4 +1,5 @@
-//! `polebench limit [--axis theta_dot|x_dot|theta|roa|all] [--runs DIR] [--roa-points N] [--json]`:
+//! `polebench limit [--axis theta_dot|x_dot|theta|roa|all] [--runs DIR] [--roa-points N]
+//! [--x-dot-depth K] [--x-dot-states N] [--json]`:
 //! bracket the physically achievable basin between a witness and a refutation, write
 //! `DIR/limit.json`, `DIR/limit.md` and the witnesses atomically, and print the tables (or the
 //! JSON).
@@ -19,6 +20,13 @@ pub struct Args {
     /// Points per axis of the region-of-attraction grid over [−5, 5]² (compare's default: 51).
     #[arg(long, default_value_t = limit::RoaLimitOptions::default().points)]
     roa_points: u32,
+    /// Depth K of the ẋ₀ refutation's exhaustive search (reproduce uses the default; 80 tightens
+    /// the upper end further at minutes of search).
+    #[arg(long)]
+    x_dot_depth: Option<u32>,
+    /// States the ẋ₀ refutation may expand per search before it gives up.
+    #[arg(long)]
+    x_dot_states: Option<u64>,
     /// Print the report as JSON instead of tables.
     #[arg(long)]
     json: bool,
@@ -43,6 +51,19 @@ fn options(args: &Args) -> Result<LimitOptions, CliError> {
         return Err(CliError::Usage(format!("--roa-points is {} (need 3..=401)", args.roa_points)));
     }
     o.roa_grid.points = args.roa_points;
+    let x = o.axis.x_dot_refute.get_or_insert(o.axis.refute);
+    if let Some(d) = args.x_dot_depth {
+        if !(1..=400).contains(&d) {
+            return Err(CliError::Usage(format!("--x-dot-depth is {d} (need 1..=400)")));
+        }
+        x.max_depth = d;
+    }
+    if let Some(n) = args.x_dot_states {
+        if !(1..=1_000_000_000).contains(&n) {
+            return Err(CliError::Usage(format!("--x-dot-states is {n} (need 1..=1000000000)")));
+        }
+        x.max_states = n;
+    }
     Ok(o)
 }
 

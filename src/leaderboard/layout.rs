@@ -58,7 +58,7 @@ impl Leaderboard {
     pub fn answer(&self) -> Vec<String> {
         let mut out = Vec::new();
         let Some(roa) = self.axis_index(ROA_AREA) else { return out };
-        let deep: Vec<&Row> = self.rows.iter().filter(|r| r.kind != Kind::Lqr).collect();
+        let deep: Vec<&Row> = self.rows.iter().filter(|r| r.kind.learned()).collect();
         if deep.is_empty() {
             out.push(
                 "No learned policy was measured: the question needs the study's checkpoints or the zoo."
@@ -101,7 +101,7 @@ impl Leaderboard {
             let better: Vec<String> = self
                 .rows
                 .iter()
-                .filter(|r| r.kind != Kind::Lqr && r.cells[i].ratio_median.is_some_and(|m| m > 1.0))
+                .filter(|r| r.kind.learned() && r.cells[i].ratio_median.is_some_and(|m| m > 1.0))
                 .map(|r| format!("{} ×{}", r.family, sig(r.cells[i].ratio_median.unwrap_or(f64::NAN), 3)))
                 .collect();
             if !better.is_empty() {

@@ -16,7 +16,7 @@
 //! ```text
 //! format, crate_version, reference (the LQR the ratios divide by), options: profile::Options,
 //! axes: [{ id, label, unit, direction ("up"|"down"), protocol }],     // the profile's, then roa_area
-//! rows: [{ family, kind ("lqr"|"polebench_ppo"|"robust"|"zoo"), members: [label...],
+//! rows: [{ family, kind ("lqr"|"polebench_ppo"|"robust"|"zoo"|"mpc"), members: [label...],
 //!          cells: [{ median, min, max, ratio_median, ratio_min, ratio_max, with_ratio }] }]  // ↔ axes
 //! families: [{ name, kind, members: [{ label, seed|null, profile: profile::Profile }] }]
 //! notes: [text...]                       // rows left out and why
@@ -51,6 +51,15 @@ pub enum Kind {
     PolebenchPpo,
     Robust,
     Zoo,
+    /// The receding-horizon controller ([`crate::limit::board`]): solved for, not learned.
+    Mpc,
+}
+
+impl Kind {
+    /// Trained rather than solved for: the families the answer sentences are about.
+    pub fn learned(self) -> bool {
+        matches!(self, Kind::PolebenchPpo | Kind::Robust | Kind::Zoo)
+    }
 }
 
 /// One column: a profile axis, or the region-of-attraction area.

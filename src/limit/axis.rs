@@ -38,6 +38,12 @@ pub struct AxisOptions {
     pub refute_iterations: u32,
     /// Brute-force cross-check of the refutation when its horizon is at most this.
     pub brute_force_max_steps: u32,
+    /// The ẋ₀ axis's own search, deeper than `refute`: there the track's end binds late, and
+    /// every step the exact search resolves before the track bound takes over tightens the
+    /// bound (measured: depth 40 → 2.8265, 60 → 2.8163, 80 → 2.7939 m/s). `None` (files
+    /// written before it existed): `refute`.
+    #[serde(default)]
+    pub x_dot_refute: Option<RefuteOptions>,
 }
 
 impl Default for AxisOptions {
@@ -55,6 +61,24 @@ impl Default for AxisOptions {
             },
             refute_iterations: 48,
             brute_force_max_steps: 16,
+            // Depth 60 costs about what depth 40 did (the open branches close by then); depth
+            // 80 is `polebench limit --axis x_dot --x-dot-depth 80` (minutes, not seconds).
+            x_dot_refute: Some(RefuteOptions {
+                max_depth: 60,
+                max_states: 4_000_000,
+                pole_bound: true,
+                track_bound: true,
+            }),
+        }
+    }
+}
+
+impl AxisOptions {
+    /// The refutation search used on `axis`.
+    pub fn refute_options(&self, axis: Axis) -> &RefuteOptions {
+        match (axis, &self.x_dot_refute) {
+            (Axis::XDot, Some(r)) => r,
+            _ => &self.refute,
         }
     }
 }
@@ -193,8 +217,9 @@ fn upper_bound(
     track: Option<&TrackBound>,
     from: f64,
 ) -> Result<(f64, Refutation)> {
+    let search = opts.refute_options(axis);
     let refuted = |v: f64| {
-        let r = refute(axis.state(v), &opts.refute, track, Some(axis));
+        let r = refute(axis.state(v), search, track, Some(axis));
         (r.refuted && r.covers_larger).then_some(r)
     };
     let end = bracket_end(axis);

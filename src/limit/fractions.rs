@@ -95,3 +95,111 @@ pub fn attach(c: &mut CompareReport, rd: &RunDir) -> Option<String> {
         Err(e) => Some(e.to_string()),
     }
 }
+
+/// `rd`'s `limit.json`, or a sentence saying why there is none to divide by.
+pub fn read_limit(rd: &RunDir) -> std::result::Result<LimitReport, String> {
+    let path = rd.file(&rundir::LIMIT);
+    match rundir::read::<LimitReport>(&path) {
+        Read::Found(l) => Ok(l),
+        Read::Missing => Err(format!(
+            "no fraction of the physical limit: no {} (run `polebench limit --runs {}`)",
+            path.display(),
+            rd.root().display()
+        )),
+        Read::Outdated(tag) => Err(format!(
+            "no fraction of the physical limit: {} has format {tag}, not one this build reads",
+            path.display()
+        )),
+        Read::Unreadable(e) => Err(format!("no fraction of the physical limit: {e}")),
+    }
+}
+
+/// The limit's achievable area, if its grid is the one of `roa` (same points and extent).
+fn area_on(l: &LimitReport, roa: &crate::compare::RoaOptions) -> Option<[f64; 2]> {
+    let g = l.roa.as_ref()?;
+    let same = g.xs.len() == roa.points as usize && g.xs.first() == Some(&-roa.extent);
+    same.then_some([g.area_low, g.area_high])
+}
+
+/// The leaderboard's basin figures — each family's median θ̇₀, ẋ₀ and region-of-attraction
+/// area — as fractions of the limit: one sentence for the leaderboard's notes.
+pub fn leaderboard_note(
+    board: &crate::leaderboard::Leaderboard,
+    limit: &LimitReport,
+    source: &str,
+) -> String {
+    use crate::compare::of_limit::pct;
+    let area = area_on(limit, &board.options.roa);
+    let columns = [
+        ("theta_dot0", "θ̇₀", interval(limit, Axis::ThetaDot)),
+        ("x_dot0", "ẋ₀", interval(limit, Axis::XDot)),
+        (crate::leaderboard::ROA_AREA, "ROA area", area),
+    ];
+    let mut parts = Vec::new();
+    for (id, name, bracket) in columns {
+        let Some(i) = board.axes.iter().position(|a| a.id == id) else { continue };
+        let Some(b) = bracket else {
+            parts.push(format!("{name}: not in the limit file (or on another grid)"));
+            continue;
+        };
+        let each: Vec<String> = board
+            .rows
+            .iter()
+            .map(|r| format!("{} {}", r.family, pct(of(Some(r.cells[i].median), Some(b)))))
+            .collect();
+        parts.push(format!("{name} [{:.6}, {:.6}]: {}", b[0], b[1], each.join(", ")));
+    }
+    format!(
+        "Fraction of the physical limit (each family's median over the limit's [witness, refutation], from {source}): {}",
+        parts.join("; ")
+    )
+}
+
+/// The robust study's basin figures — each variant's median critical θ̇₀ and ẋ₀ and its
+/// median area (ROA ratio × LQR's area) — as fractions of the limit, LQR's last; or a note
+/// saying why there is no limit to divide by.
+pub fn robust_doc(
+    r: &crate::robust::RobustReport,
+    limit: std::result::Result<&LimitReport, &str>,
+) -> crate::doc::Doc {
+    use crate::compare::of_limit::pct;
+    use crate::doc::{Doc, Table, Tone};
+    let mut d = Doc::new();
+    d.heading(2, "Fraction of the physical limit");
+    let l = match limit {
+        Ok(l) => l,
+        Err(why) => {
+            d.note(Tone::Warn, why.to_string());
+            return d;
+        }
+    };
+    let (td, xd) = (interval(l, Axis::ThetaDot), interval(l, Axis::XDot));
+    let grid = crate::compare::RoaOptions { points: r.lqr.roa_points, ..Default::default() };
+    let area = area_on(l, &grid);
+    let mut t = Table::new(["variant", "critical θ̇₀ / limit", "critical ẋ₀ / limit", "ROA area / limit"]);
+    for row in &r.rows {
+        let a = row.roa_ratio.ci.median * r.lqr.roa_area;
+        t.row([
+            row.label.clone(),
+            pct(of(Some(row.theta_dot.ci.median), td)),
+            pct(of(Some(row.x_dot.ci.median), xd)),
+            pct(of(Some(a), area)),
+        ]);
+    }
+    t.row([
+        "LQR (bang-bang)".to_string(),
+        pct(of(Some(r.lqr.theta_dot), td)),
+        pct(of(Some(r.lqr.x_dot), xd)),
+        pct(of(Some(r.lqr.roa_area), area)),
+    ]);
+    d.para(format!(
+        "Each median (over seeds) divided by the physical limit's [witness, refutation] interval from `limit.json` \
+         (θ̇₀ {}, ẋ₀ {}, area {}): the fraction is bracketed because the limit is. — means the limit file has no figure \
+         for that column (or its grid is not the study's).",
+        crate::compare::of_limit::interval(td, 6),
+        crate::compare::of_limit::interval(xd, 6),
+        crate::compare::of_limit::interval(area, 2),
+    ));
+    d.table(t);
+    d
+}

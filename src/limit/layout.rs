@@ -97,6 +97,16 @@ fn certificates(d: &mut Doc, a: &AxisLimit) {
             b.sequences, b.steps, b.survivors
         ));
     }
+    if a.axis == "x_dot" {
+        items.push(
+            "What limits the gap: the refutation's depth K. The search follows every sequence exactly for K steps and \
+             hands each open state to the track bound, whose grid of (θ, θ̇) cells lets the abstract pole lean back a \
+             little sooner than any real one can; the later the hand-over, the less that free authority is worth, \
+             but the open states to follow grow with K (`polebench limit --axis x_dot --x-dot-depth K`). On the lower \
+             side, no witness search tried beats the receding-horizon controller's own start."
+                .to_string(),
+        );
+    }
     items.push(format!("Wall time {:.1} s.", a.wall_s));
     d.list(items);
 }

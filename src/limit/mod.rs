@@ -29,6 +29,7 @@
 //! the 500 actions, the 500 states and the `polebench rollout` command that replays them.
 
 pub mod axis;
+pub mod board;
 pub mod fractions;
 pub mod interval;
 pub mod layout;

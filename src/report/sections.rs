@@ -212,7 +212,12 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
     let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS)).map(|c| body(c.doc()));
     let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE))
         .map(|b| body(b.doc(&crate::plant::Params::default(), compare.is_err())));
-    let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST)).map(|r| body(r.doc()));
+    let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST)).map(|r| {
+        let mut d = body(r.doc());
+        let limit = crate::limit::fractions::read_limit(rd);
+        d.append(crate::limit::fractions::robust_doc(&r, limit.as_ref().map_err(String::as_str)));
+        d
+    });
     let leaderboard =
         load::<crate::leaderboard::Leaderboard>(rd, &rd.file(&rundir::LEADERBOARD)).map(|l| body(l.doc()));
     let (disc, cont) = (study(rd, Family::Discrete), study(rd, Family::Continuous));

@@ -283,6 +283,9 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
 /// `robust.json` and `robust.md` (the report's own document), inside the run directory.
 pub fn write(o: &Options, rep: &RobustReport) -> Result<()> {
     crate::io::write_json(&o.runs.file(&crate::rundir::ROBUST), rep)?;
-    let md = crate::doc::markdown::render(&rep.doc());
+    let mut doc = rep.doc();
+    let limit = crate::limit::fractions::read_limit(&o.runs);
+    doc.append(crate::limit::fractions::robust_doc(rep, limit.as_ref().map_err(String::as_str)));
+    let md = crate::doc::markdown::render(&doc);
     crate::io::write_atomic(&o.runs.markdown_of(&crate::rundir::ROBUST), md.as_bytes())
 }
