@@ -16,6 +16,7 @@ before and after; the figures are only as good as the machine was quiet.
 from __future__ import annotations
 
 import argparse
+import datetime
 import os
 import platform
 import time
@@ -47,6 +48,24 @@ def measure(step: Callable[[object], object], actions: List[object], seconds: fl
             return now - w0, time.process_time() - c0, calls
         if now - t < 0.05:
             chunk *= 2
+
+
+def machine() -> str:
+    """The CPU model and the instruction-set extensions that decide which kernels run."""
+    info: Dict[str, str] = {}
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:  # the first processor's block is enough
+                if not line.strip():
+                    break
+                key, _, value = line.partition(":")
+                info[key.strip()] = value.strip()
+    except OSError:
+        pass
+    flags = set(info.get("flags", "").split())
+    isa = [name for flag, name in [("avx512f", "AVX-512F"), ("avx2", "AVX2"), ("fma", "FMA")] if flag in flags]
+    model = info.get("model name") or platform.processor() or "unknown CPU"
+    return f"{model}, {platform.machine()} ({', '.join(isa) or 'no AVX'}), {os.cpu_count()} logical CPUs"
 
 
 def vector_actions(n: int, dtype=np.int64) -> List[np.ndarray]:
@@ -101,8 +120,10 @@ def main() -> None:
         envpool_version = None
 
     load0 = os.getloadavg()
+    print(f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC on {machine()}")
     print(f"polebench {polebench.__version__}, gymnasium {gym.__version__}, numpy {np.__version__}, "
-          f"envpool {envpool_version or 'not installed'}; Python {platform.python_version()} on {os.cpu_count()} cores")
+          f"envpool {envpool_version or 'not installed (pip install envpool for its row)'}; "
+          f"Python {platform.python_version()}")
     print(f"load average before: {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}\n")
 
     rows: Dict[str, Dict[int, Tuple[float, float]]] = {}

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # CI for the Python module: make a virtualenv with maturin, pytest, gymnasium and numpy from
-# PyPI; build the CLI (the parity tests call it) and the abi3 wheel; install the wheel; run the
-# pytest suite. Prints how long each part took. torch and stable-baselines3 are not installed,
-# so their tests report themselves skipped.
+# PyPI (the versions pinned in requirements-ci.txt); build the CLI (the parity tests call it)
+# and the abi3 wheel; install the wheel; run the pytest suite. Prints how long each part took.
+# torch and stable-baselines3 are not installed, so their tests report themselves skipped.
 #
 #   python/ci.sh            (from anywhere; .ci/run calls it after `cargo test --release`)
 #
 # POLEBENCH_VENV chooses the virtualenv (default target/venv-python, inside the ignored target/);
-# the wheel is built in the root's target/ so that it reuses the crates `cargo test` compiled.
+# python/ is a member of the root workspace (one Cargo.lock, one target/, the same features for
+# the shared crates), so the wheel's build reuses every crate `cargo test --release` compiled.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -33,7 +34,7 @@ report() {
 
 make_venv() {
     [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-    "$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.9.4,<2" pytest gymnasium numpy
+    "$venv/bin/pip" install --quiet --disable-pip-version-check -r "$here/requirements-ci.txt"
 }
 
 build_cli() {

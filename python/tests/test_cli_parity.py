@@ -64,3 +64,23 @@ def test_rollout_equals_cli(polebench_bin):
             _, _, term, trunc, _ = env.step(a)
             assert env.state.tolist() == cli["states"][t]
             assert (term, trunc) == (cli["terminated"][t], cli["truncated"][t])
+
+
+@pytest.mark.parametrize("family", ["discrete", "continuous"])
+def test_checkpoint_acts_as_the_cli_acts(polebench_bin, tmp_path, family):
+    """Same seed, same bits through either front end: a checkpoint the CLI trained (seed 3) gives
+    `load_policy` the actions (or forces) that `polebench act --json` gives on the same states."""
+    run = subprocess.run(
+        [polebench_bin, "train", "--budget", "2048", "--seed", "3", "--family", family,
+         "--out", str(tmp_path), "--ignore-load", "--json"],
+        check=True, capture_output=True, text=True,
+    )
+    path = json.loads(run.stdout)["checkpoint"]
+    # float32 states, so that both front ends feed the network the same numbers.
+    obs = (np.random.default_rng(5).uniform(-1, 1, (300, 4)) * [2.4, 3, 0.21, 3]).astype(np.float32)
+    states = tmp_path / "states.json"
+    states.write_text(json.dumps(obs.astype(np.float64).tolist()))
+    cli = cli_json(polebench_bin, "act", "--policy", path, "--states", str(states))
+    ours = polebench.load_policy(path)(obs)
+    key = "actions" if family == "discrete" else "forces"
+    assert ours.tolist() == cli[key]

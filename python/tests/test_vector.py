@@ -150,3 +150,21 @@ def test_bad_input_is_a_clear_python_error_and_changes_nothing():
         env.reset(options={"state": [0.0, np.inf, 0.0, 0.0]})
     with pytest.raises(ValueError, match="reset_mask"):
         env.reset(options={"reset_mask": np.zeros(3, dtype=bool)})
+
+
+def test_environment_i_does_not_depend_on_the_batch_size():
+    """Same seed, same bits whatever the batch: the first 4 environments of a 64-environment batch
+    run exactly as a 4-environment batch does under the same actions, autoresets included."""
+    small, large = polebench.VectorCartPole(4), polebench.VectorCartPole(64)
+    o_small, _ = small.reset(seed=11)
+    o_large, _ = large.reset(seed=11)
+    rng = np.random.default_rng(2)
+    ended = 0
+    for t in range(600):
+        a = rng.integers(0, 2, 64)
+        o_small, r_small, te, tr, _ = small.step(a[:4])
+        o_large, r_large, te_l, tr_l, _ = large.step(a)
+        assert bits(o_small) == bits(o_large[:4]) and bits(r_small) == bits(r_large[:4]), f"step {t}"
+        assert bits(te) == bits(te_l[:4]) and bits(tr) == bits(tr_l[:4]), f"step {t}"
+        ended += int((te | tr).sum())
+    assert ended > 20  # random actions end many episodes: the autoresets were exercised
