@@ -209,7 +209,12 @@ fn learning_rate_anneal_first_and_last_update() {
 /// One environment stepped for 7 steps by a uniform policy under a critic that says V = 2
 /// everywhere: rewards, done flags and finished episodes.
 fn rollout(init: [f64; 4], max_steps: u32, bootstrap: bool) -> (Buffer, u64) {
+    rollout_with(init, max_steps, bootstrap, ppo::Ablations::default())
+}
+
+fn rollout_with(init: [f64; 4], max_steps: u32, bootstrap: bool, ablations: ppo::Ablations) -> (Buffer, u64) {
     let cfg = Config {
+        ablations,
         num_envs: 1,
         init: InitDist::Fixed(init),
         integrator: Integrator::Explicit,
@@ -260,6 +265,27 @@ fn truncation_bootstrap_and_gae_on_a_rollout_by_hand() {
     assert_eq!(episodes, 7);
     assert_eq!(fell.done, [true; 7]);
     assert_eq!(fell.rew, [1.0; 7]);
+}
+
+/// The `no_bootstrap` ablation is exactly `truncation_bootstrap = false`: on the by-hand rollout
+/// above the cut steps earn 1 instead of 1 + 0.9·2, the fall is untouched; and it is left out of
+/// a configuration's serialised form when off, so files written before it are unchanged.
+#[test]
+fn no_bootstrap_ablation_switches_the_truncation_bootstrap_off() {
+    let on = ppo::Ablations { no_bootstrap: true, ..Default::default() };
+    let (cut, episodes) = rollout_with([0.0; 4], 3, true, on);
+    assert_eq!(episodes, 2);
+    assert_eq!(cut.done, [false, false, true, false, false, true, false]);
+    assert_eq!(cut.rew, [1.0; 7]);
+    let (with, _) = rollout([0.0; 4], 3, true);
+    assert_ne!(with.rew, cut.rew);
+    let plain = serde_json::to_string(&Config::default()).unwrap();
+    assert!(!plain.contains("no_bootstrap"), "{plain}");
+    let cfg = Config { ablations: on, ..Config::default() };
+    let text = serde_json::to_string(&cfg).unwrap();
+    assert!(text.contains("\"no_bootstrap\":true"));
+    let back: Config = serde_json::from_str(&text).unwrap();
+    assert!(back.ablations.no_bootstrap && !back.bootstraps_truncation() && cfg.truncation_bootstrap);
 }
 
 /// GAE on a two-environment buffer (indexed [t·2 + k]) by hand, γ 0.9, λ 0.5. Environment 0:

@@ -82,8 +82,8 @@ fn jobs_and_shards_do_not_change_a_byte() {
     let one = tmp("one");
     let many = tmp("many");
     let t = Counting::new();
-    assert_eq!(run(&t, &one, &jobs, 1).unwrap(), 128);
-    assert_eq!(run(&t, &many, &jobs, 4).unwrap(), 128);
+    assert_eq!(run(&t, &one, &jobs, 1).unwrap(), 144);
+    assert_eq!(run(&t, &many, &jobs, 4).unwrap(), 144);
     assert_eq!(files(&one), files(&many));
     let reference = summarise(&one);
     assert_eq!(reference, summarise(&many));
@@ -98,13 +98,13 @@ fn jobs_and_shards_do_not_change_a_byte() {
         }
     });
     let merged = tmp("merged");
-    assert_eq!(shard::merge(&shard_dirs, &merged, Family::Discrete, false).unwrap(), 128);
+    assert_eq!(shard::merge(&shard_dirs, &merged, Family::Discrete, false).unwrap(), 144);
     assert_eq!(files(&merged), files(&one));
     assert_eq!(summarise(&merged), reference);
     // merging again, or merging a directory into itself, changes nothing
     assert_eq!(
         shard::merge(&[merged.clone(), shard_dirs[0].clone()], &merged, Family::Discrete, false).unwrap(),
-        128
+        144
     );
     assert_eq!(summarise(&merged), reference);
 
@@ -112,14 +112,14 @@ fn jobs_and_shards_do_not_change_a_byte() {
     let s: summary::Summary = serde_json::from_slice(&reference.0).unwrap();
     assert_eq!(s.search.len(), 8);
     assert_eq!(s.search.iter().filter(|r| r.adopted).count(), 1);
-    assert_eq!(s.ablations.len(), 5);
+    assert_eq!(s.ablations.len(), 6);
     assert!(s.missing.is_empty());
     known_answers::check(&s, &one);
     // summary.md prints censored figures as the bound at the steps run, never the budget, and
     // declares its primary test and Holm family
     let md = String::from_utf8(reference.1.clone()).unwrap();
     assert!(md.contains("> 149504") && !md.contains(">150000") && !md.contains("150001"), "{md}");
-    assert!(md.contains("Primary test: the two-sided permutation test") && md.contains("family of 8 tests"));
+    assert!(md.contains("Primary test: the two-sided permutation test") && md.contains("family of 10 tests"));
 
     for d in [one, many, merged].iter().chain(&shard_dirs) {
         std::fs::remove_dir_all(d).unwrap();
@@ -487,8 +487,13 @@ mod known_answers {
     use std::path::Path;
 
     /// The factors `SyntheticTrainer` multiplies steps-to-threshold by (src/study/trainer.rs).
-    const EFFECTS: [(&str, f64); 4] =
-        [("no_adv_norm", 1.04), ("no_gae", 1.11), ("no_clip", 2.3), ("no_multi_epoch", 1.8)];
+    const EFFECTS: [(&str, f64); 5] = [
+        ("no_adv_norm", 1.04),
+        ("no_gae", 1.11),
+        ("no_clip", 2.3),
+        ("no_multi_epoch", 1.8),
+        ("no_bootstrap", 1.2),
+    ];
 
     /// numpy's median, written independently of `stats::median`.
     fn median(v: &[f64]) -> f64 {
@@ -606,16 +611,16 @@ mod known_answers {
             }
             raw.push((row.permutation.as_ref().unwrap().p, e.log_rank.p, e.holm.clone().unwrap()));
         }
-        // Holm over the family of 2 × 4 tests, recomputed here: sorted ascending, (m − i)·p,
+        // Holm over the family of 2 × 5 tests, recomputed here: sorted ascending, (m − i)·p,
         // running maximum, capped at 1
         let testing = s.testing.as_ref().unwrap();
-        assert_eq!((testing.tests, testing.family.len()), (8, 4));
+        assert_eq!((testing.tests, testing.family.len()), (10, 5));
         let mut sorted: Vec<f64> = raw.iter().flat_map(|r| [r.0, r.1]).collect();
         sorted.sort_by(f64::total_cmp);
         let mut adjusted = std::collections::HashMap::new();
         let mut running = 0.0_f64;
         for (i, p) in sorted.iter().enumerate() {
-            running = running.max(((8 - i) as f64 * p).min(1.0));
+            running = running.max(((10 - i) as f64 * p).min(1.0));
             adjusted.entry(p.to_bits()).or_insert(running);
         }
         for (perm, lr, holm) in &raw {
@@ -626,7 +631,7 @@ mod known_answers {
         // the seed count: at n = 16 every ablation's subsample is all its runs, so the ranking
         // is always the full one; the baseline draws 16 of its 32
         let sc = s.seed_count.as_ref().unwrap();
-        assert_eq!((sc.baseline_runs, sc.ablations.len()), (32, 4));
+        assert_eq!((sc.baseline_runs, sc.ablations.len()), (32, 5));
         let sixteen = sc.result.rows.iter().find(|r| r.n == 16).unwrap();
         assert_eq!(sixteen.ranking_kept, 1.0);
         let four = sc.result.rows.iter().find(|r| r.n == 4).unwrap();

@@ -58,6 +58,9 @@ impl Baseline {
         t.row(["gain K (u = −Kx, x = [x, ẋ, θ, θ̇])".into(), vec4(&self.k, 6)]);
         t.row(["closed-loop spectral radius ρ(Ad − Bd K)".to_string(), format!("{:.6}", self.rho)]);
         t.row(["closed-loop eigenvalues".to_string(), eig.join(", ")]);
+        if let Some(o) = &self.open_loop {
+            t.row(["open loop: free cart-pole divergence rate".to_string(), o.describe()]);
+        }
         t.row([
             "Riccati recursion".to_string(),
             format!(

@@ -205,6 +205,10 @@ pub struct Baseline {
     pub ret: ReturnStats,
     pub basin: BasinReport,
     pub widened: Vec<WidenedSweep>,
+    /// The free cart-pole's divergence rate √(g/D) beside the linearisations' eigenvalues
+    /// (absent from files written before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub open_loop: Option<crate::lqr::open_loop::OpenLoop>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub q_table: Option<Vec<QRow>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -279,6 +283,7 @@ pub fn run(p: &Params, cfg: &BaselineConfig) -> Baseline {
         ret: basin::nominal_return(&bb, p, ex, cfg.episodes, cfg.seed),
         basin,
         widened: WIDENED_W.iter().map(|&w| basin::widened_sweep(&bb, p, ex, w, 200, cfg.seed)).collect(),
+        open_loop: Some(crate::lqr::open_loop::open_loop(p)),
         q_table,
         r_sweep,
     }

@@ -1,5 +1,6 @@
-//! The plant's fourteen checks: the write-up's thirteen (1, 2a, 2b, 3, 4a–4e, 5a–5b, 6, 7) and
-//! check 8, bit-for-bit equality with the reference CartPole-v1 trajectories.
+//! The plant's fifteen checks: the write-up's thirteen (1, 2a, 2b, 3, 4a–4e, 5a–5b, 6, 7),
+//! check 8, bit-for-bit equality with the reference CartPole-v1 trajectories, and measurement 9,
+//! the explicit-vs-semi-implicit gap ([`super::integrator_gap`]).
 
 use super::reference_traj::{golden_fixture, reference_cases, GoldenFile};
 use super::Check;
@@ -13,7 +14,7 @@ use rand::Rng;
 /// Seed of every check's private random stream, so the checks measure the same thing each run.
 const CHECK_SEED: u64 = 1983;
 
-/// Run all fourteen checks.
+/// Run all fifteen checks.
 pub fn run_all() -> Vec<Check> {
     let mut out = vec![check_lagrangian(), check_energy_momentum().0, check_energy_momentum().1];
     out.push(check_divergence_rate());
@@ -23,6 +24,7 @@ pub fn run_all() -> Vec<Check> {
     out.push(check_random_policy(10_000));
     out.push(check_golden());
     out.push(check_reference());
+    out.push(super::integrator_gap::check(CHECK_SEED));
     out
 }
 

@@ -4,6 +4,7 @@
 //! format-tagged, laid out by [`Checks::doc`] for the terminal and the report alike.
 
 pub mod env;
+pub mod integrator_gap;
 pub mod lqr;
 pub mod mujoco;
 pub mod reference_traj;

@@ -7,6 +7,7 @@
 //! cross-check; [`eigen`] gives the closed-loop eigenvalues and spectral radius; [`controllers`]
 //! turns `K` into a [`crate::control::Controller`]; [`sensitivity`] holds the weightings the study
 //! sweeps and how far the gain's direction turns; [`mat`] is the 4×4 arithmetic all of them share.
+//! [`open_loop`] measures the uncontrolled plant's divergence rate against √(g/D).
 //! [`design`] strings the pieces together. Nothing here runs an episode: the baseline measured on
 //! the plant is [`crate::baseline`].
 
@@ -15,6 +16,7 @@ pub mod doubling;
 pub mod eigen;
 pub mod linearise;
 pub mod mat;
+pub mod open_loop;
 pub mod riccati;
 pub mod sensitivity;
 

@@ -106,6 +106,13 @@ pub struct Ablations {
     /// No multi-epoch minibatching: one epoch over one full-batch minibatch.
     #[arg(long)]
     pub no_multi_epoch: bool,
+    /// No truncation bootstrap: a step cut by the time limit earns its reward only, as if the
+    /// episode had failed there (the same as `truncation_bootstrap = false`).
+    // Left out of the serialised form when off, so configurations, checkpoints and run files
+    // written before the switch existed are byte-for-byte unchanged.
+    #[arg(long)]
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub no_bootstrap: bool,
 }
 
 impl Ablations {
@@ -116,6 +123,7 @@ impl Ablations {
             no_adv_norm: self.no_adv_norm || other.no_adv_norm,
             no_clip: self.no_clip || other.no_clip,
             no_multi_epoch: self.no_multi_epoch || other.no_multi_epoch,
+            no_bootstrap: self.no_bootstrap || other.no_bootstrap,
         }
     }
 }
@@ -337,6 +345,11 @@ impl Config {
     /// Number of updates the budget allows (CleanRL's `total_timesteps // batch_size`).
     pub fn num_updates(&self) -> usize {
         (self.budget / self.batch_size() as u64) as usize
+    }
+    /// Whether a truncated step gets γ·V(s_final) added to its reward: `truncation_bootstrap`,
+    /// unless the `no_bootstrap` ablation is on.
+    pub fn bootstraps_truncation(&self) -> bool {
+        self.truncation_bootstrap && !self.ablations.no_bootstrap
     }
     /// λ actually used (`no_gae` makes it 1: GAE(γ, 1) is the Monte-Carlo advantage).
     pub fn lambda(&self) -> f64 {

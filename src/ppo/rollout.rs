@@ -105,7 +105,7 @@ impl Collector {
             rng: stream(seed, Stream::Actions),
             action: vec![0.0; policy.head.action_dim()],
             gamma: config.gamma,
-            bootstrap: config.truncation_bootstrap,
+            bootstrap: config.bootstraps_truncation(),
             global_step: 0,
         }
     }

@@ -158,6 +158,8 @@ pub fn ablation_configs(family: Family) -> Vec<ConfigSpec> {
     ];
     if family == Family::Discrete {
         v.push(with("no_multi_epoch", "no multi-epoch (1 epoch)", |a| a.no_multi_epoch = true));
+        // the write-up's "no combined done" decision, measured: the time-limit cut treated as a fall
+        v.push(with("no_bootstrap", "no truncation bootstrap", |a| a.no_bootstrap = true));
     }
     v
 }
@@ -254,9 +256,9 @@ mod tests {
         let d = Family::Discrete;
         assert_eq!(plan(d, Mode::Search).len(), 32);
         assert_eq!(plan(d, Mode::Seeds).len(), 16);
-        assert_eq!(plan(d, Mode::Ablations).len(), 16 + 64);
+        assert_eq!(plan(d, Mode::Ablations).len(), 16 + 80);
         assert_eq!(plan(d, Mode::Aa).len(), 32);
-        assert_eq!(plan(d, Mode::All).len(), 128);
+        assert_eq!(plan(d, Mode::All).len(), 144);
         assert_eq!(plan(Family::Continuous, Mode::All).len(), 8 + 16 + 32 + 48 + 16);
         assert_eq!(plan(Family::Continuous, Mode::Seeds).len(), 16 + 32);
         let t = &variant_configs(Family::Continuous)[0];
@@ -275,6 +277,7 @@ mod tests {
                 a.no_adv_norm != b.no_adv_norm,
                 a.no_clip != b.no_clip,
                 a.no_multi_epoch != b.no_multi_epoch,
+                a.no_bootstrap != b.no_bootstrap,
             ];
             assert_eq!(diffs.iter().filter(|&&x| x).count(), 1, "{}", c.name);
             let b = baseline(d);

@@ -185,7 +185,8 @@ impl Trainer for SyntheticTrainer {
         // so that the tables have something to show.
         let mut factor = (2e-3 / spec.lr).powf(0.3) * (10.0 / f64::from(spec.epochs)).powf(0.4);
         let a = spec.switches.ablations;
-        for (on, f) in [(a.no_adv_norm, 1.04), (a.no_gae, 1.11), (a.no_clip, 2.3), (a.no_multi_epoch, 1.8)] {
+        for (on, f) in [(a.no_adv_norm, 1.04), (a.no_gae, 1.11), (a.no_clip, 2.3), (a.no_multi_epoch, 1.8), (a.no_bootstrap, 1.2)]
+        {
             if on {
                 factor *= f;
             }
@@ -203,13 +204,27 @@ impl Trainer for SyntheticTrainer {
             greedy_eval_mean: if reached.is_some() { 500.0 } else { 200.0 + 10.0 * noise },
             env_steps: reached.unwrap_or(ran),
             wall_s: 0.0,
-            extra: match family {
-                Family::Discrete => serde_json::json!({}),
-                Family::Continuous => serde_json::json!({ "final_sigma": 0.13 / factor }),
-            },
+            extra: synthetic_extra(family, factor, steps, reached.unwrap_or(ran)),
             artifacts: Vec::new(),
         })
     }
+}
+
+/// The synthetic run's extra columns: the continuous family's σ, and a nominal check that
+/// passes at 30 % of the window's steps (in whole 1024-step updates), censored where the run
+/// stopped, as PPO's is.
+fn synthetic_extra(family: Family, factor: f64, steps: u64, stopped: u64) -> serde_json::Value {
+    let nominal = (steps as f64 * 0.3 / 1024.0).ceil() as u64 * 1024;
+    let record = NominalCheckRecord {
+        steps_to_threshold: (nominal <= stopped).then_some(nominal),
+        env_steps: 20 * 200 * (nominal / 1024),
+        wall_s: 0.0,
+    };
+    let mut extra = serde_json::json!({ NOMINAL_CHECK_KEY: record });
+    if family == Family::Continuous {
+        extra["final_sigma"] = (0.13 / factor).into();
+    }
+    extra
 }
 
 /// The real trainer: [`crate::ppo::train`] with the plan's configuration applied on top of a
@@ -328,7 +343,82 @@ impl Trainer for PpoTrainer {
         self.base.budget
     }
     fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> Result<TrainOutcome> {
-        let r = crate::ppo::train(&self.config_for_family(family, spec), seed)?;
-        PpoTrainer::outcome(&r, None)
+        let (r, check) = train_with_nominal_check(&self.config_for_family(family, spec), seed)?;
+        let mut out = PpoTrainer::outcome(&r, None)?;
+        out.extra[NOMINAL_CHECK_KEY] = serde_json::to_value(check).expect("serialisable");
+        Ok(out)
+    }
+}
+
+/// The key of a run file's `extra` that holds its [`NominalCheckRecord`].
+pub const NOMINAL_CHECK_KEY: &str = "nominal_check";
+
+/// The second endpoint of a study run: the first update after which robust training's nominal
+/// check ([`crate::ppo::episodes::NominalCheck`], default settings: 20 episodes of the current
+/// stochastic policy from fixed CartPole-v1 starts, mean return ≥ 475) passed, and what the
+/// check cost. The check is made after every update until it first passes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NominalCheckRecord {
+    /// Global step of the first update whose check passed (None: never, within the run).
+    pub steps_to_threshold: Option<u64>,
+    /// Environment steps the checks took (not counted in the training budget).
+    pub env_steps: u64,
+    /// Wall time of the checks.
+    #[serde(with = "crate::io::float")]
+    pub wall_s: f64,
+}
+
+impl NominalCheckRecord {
+    /// The record a run file holds, if it has one (run files written before the check have none).
+    pub fn of(r: &RunRecord) -> Option<NominalCheckRecord> {
+        serde_json::from_value(r.extra.get(NOMINAL_CHECK_KEY)?.clone()).ok()
+    }
+}
+
+/// Train `config` exactly as [`crate::ppo::train`] does, measuring the nominal check after every
+/// update. The check is switched on in the episodes only, never in the configuration the policy
+/// (and so its checkpoint) carries, and it draws from its own streams: the trained weights and
+/// the checkpoint's bytes are those of the run without it.
+pub fn train_with_nominal_check(
+    config: &crate::ppo::Config,
+    seed: u64,
+) -> Result<(crate::ppo::RunResult, NominalCheckRecord)> {
+    use crate::robust::training::{NominalCheck, RobustEpisodes};
+    if !config.episodes.is_cartpole_v1() {
+        return Err(crate::Error::invalid("config", "the seed study's runs have no robust-training sections"));
+    }
+    let mut checked = config.clone();
+    checked.episodes.nominal_check = Some(NominalCheck::default());
+    let mut episodes = RobustEpisodes::new(&checked, seed);
+    let mut clock = crate::ppo::clock::Stopwatch::start();
+    let run = crate::ppo::train_with(config, seed, &mut episodes, &mut clock)?;
+    let t = episodes.into_trace().unwrap_or_default();
+    let record = NominalCheckRecord {
+        steps_to_threshold: t.nominal_steps_to_threshold,
+        env_steps: t.nominal_check_env_steps,
+        wall_s: t.nominal_check_s,
+    };
+    Ok((run, record))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The invariant the second endpoint rests on: a run with the nominal check gives the same
+    /// checkpoint bytes and the same training metrics as one without, while the check did run.
+    #[test]
+    fn the_nominal_check_leaves_the_trained_weights_unchanged() {
+        let config = crate::ppo::Config { budget: 3 * 1024, eval_episodes: 2, ..Default::default() };
+        let plain = crate::ppo::train(&config, 5).unwrap();
+        let (checked, record) = train_with_nominal_check(&config, 5).unwrap();
+        let bytes = |r: &crate::ppo::RunResult| crate::ppo::checkpoint_bytes(r.policy.as_ref().unwrap()).unwrap();
+        assert!(bytes(&plain) == bytes(&checked), "checkpoint bytes differ with the check on");
+        let json = |r: &crate::ppo::RunResult| serde_json::to_string(&r.without_wall_clock().metrics).unwrap();
+        assert_eq!(json(&plain), json(&checked));
+        // three updates, 20 episodes after each (none can pass 475 this early)
+        assert!(record.steps_to_threshold.is_none() && record.env_steps >= 3 * 20 * 8, "{record:?}");
+        let out = PpoTrainer::outcome(&checked, None).unwrap();
+        assert!(out.extra.get(NOMINAL_CHECK_KEY).is_none(), "outcome alone adds no check");
     }
 }

@@ -134,6 +134,13 @@ pub fn testing_para(d: &mut Doc, t: &Testing) {
         t.family.join(", "),
         t.alpha
     ));
+    if t.family.iter().any(|c| c == "no_bootstrap") {
+        d.para(format!(
+            "The family's size changed: the no_bootstrap ablation joined it, so it holds {} tests where it held {}              before, and every other comparison's Holm p is adjusted for the larger family.",
+            t.tests,
+            t.tests - 2
+        ));
+    }
 }
 
 /// The write-up's figures and the verdicts on them.
@@ -208,4 +215,53 @@ pub fn seed_count_part(d: &mut Doc, s: &SeedCountTable, figure: Option<&str>) {
             lines,
         ));
     }
+}
+
+/// The second endpoint beside the window's, per configuration.
+pub fn endpoint_part(d: &mut Doc, e: &super::endpoint::Endpoint) {
+    d.heading(2, "Second endpoint: the nominal check's first passage");
+    let unchecked: usize = e.rows.iter().map(|r| r.runs - r.checked).sum();
+    d.para(format!(
+        "After every update, {} episodes of the current stochastic policy from fixed CartPole-v1 starts (robust \
+         training's nominal check, its own random streams, so the trained weights are those of a run without it); \
+         the endpoint is the global step of the first update whose {}-episode mean return is ≥ {}. The window \
+         endpoint (mean of the last 100 training returns) is shown for the same runs.{}",
+        e.episodes,
+        e.episodes,
+        e.threshold,
+        if unchecked > 0 {
+            format!(" {unchecked} run files predate the check and are left out of this table.")
+        } else {
+            String::new()
+        }
+    ));
+    let mut t = Table::new([
+        "config",
+        "runs checked",
+        "window solved",
+        "window median",
+        "check solved",
+        "check median",
+        "check ratio [95% CI]",
+        "median lag (window − check)",
+        "check cost, env steps (median)",
+        "greedy return (median)",
+        "Δ return vs baseline",
+    ]);
+    for r in &e.rows {
+        t.row([
+            r.config.clone(),
+            format!("{}/{}", r.checked, r.runs),
+            r.window_solved.to_string(),
+            steps_b(&r.window_median),
+            r.nominal_solved.to_string(),
+            steps_b(&r.nominal_median),
+            r.nominal_ratio.as_ref().map_or("–".into(), |c| format!("{:.2} {}", c.point, ratio_ci_cell(c))),
+            r.lag_median.map_or("–".into(), |l| format!("{l:.0}")),
+            format!("{:.0}", r.check_env_steps_median),
+            format!("{:.1}", r.greedy_return_median),
+            r.greedy_return_diff.map_or("–".into(), |x| format!("{x:+.1}")),
+        ]);
+    }
+    d.table(t);
 }

@@ -79,6 +79,7 @@ impl Summary {
         self.seeds_part(&mut d, None);
         self.comparison_part(&mut d, Which::Ablations);
         self.comparison_part(&mut d, Which::Variants);
+        self.endpoint_part(&mut d);
         if let Some(c) = &self.seed_count {
             fx::seed_count_part(&mut d, c, None);
         }
@@ -107,6 +108,7 @@ impl Summary {
                     "ablations",
                     "Steps to threshold, ablations",
                 );
+                self.endpoint_part(&mut d);
                 if let Some(c) = &self.seed_count {
                     fx::seed_count_part(&mut d, c, Some(self.family.as_str()));
                 }
@@ -117,6 +119,7 @@ impl Summary {
                 self.comparison_part(&mut d, Which::Variants);
                 let both = [Which::Ablations, Which::Variants];
                 self.comparison_figures(&mut d, runs, &both, "continuous", "Steps to threshold, continuous");
+                self.endpoint_part(&mut d);
                 if let Some(c) = &self.seed_count {
                     fx::seed_count_part(&mut d, c, Some(self.family.as_str()));
                 }
@@ -310,6 +313,13 @@ impl Summary {
                  this checks the implementation, not the test's robustness to groups of unequal shape.",
                 f.experiments, f.group_size, f.pooled_size, f.resamples_per_test, f.alpha, f.rate, f.std_error
             ));
+        }
+    }
+
+    /// The second endpoint's table, when the runs carry the nominal check.
+    fn endpoint_part(&self, d: &mut Doc) {
+        if let Some(e) = &self.nominal_check {
+            fx::endpoint_part(d, e);
         }
     }
 

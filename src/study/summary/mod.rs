@@ -14,6 +14,7 @@
 pub mod claims;
 pub mod effects;
 mod effects_layout;
+pub mod endpoint;
 pub mod layout;
 
 use super::plan::{
@@ -170,6 +171,10 @@ pub struct Summary {
     /// How many seeds the ablations' claims need (format 2 on).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed_count: Option<SeedCountTable>,
+    /// The second endpoint, the nominal check's first passage, beside the window's (present
+    /// when any run file carries the check).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_check: Option<endpoint::Endpoint>,
     /// Planned runs of the sections shown that have no file (a partial study).
     pub missing: Vec<String>,
 }
@@ -443,6 +448,7 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
     let testing =
         effects::adjust(&mut ablations.iter_mut().chain(variants.iter_mut()).collect::<Vec<_>>(), ALPHA);
 
+    let nominal_check = nominal_endpoint(&runs, family, &base);
     let aa_runs = group(&runs, BASELINE, &AA_SEEDS);
     let aa = aa_test(&aa_runs, &base);
     let seed_count = seed_count(&runs, family, &aa_runs);
@@ -474,8 +480,23 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
         false_positive_rate,
         testing,
         seed_count,
+        nominal_check,
         missing: missing.list,
     })
+}
+
+/// The second endpoint for the baseline, the ablations and the variants on the study's seeds
+/// (comparison numbers as in their tables: ablations from 0, variants from 200).
+fn nominal_endpoint(runs: &Runs, family: Family, base: &[&RunRecord]) -> Option<endpoint::Endpoint> {
+    let numbered = |specs: Vec<super::plan::ConfigSpec>, k0: u32| {
+        specs.into_iter().enumerate().map(move |(i, c)| {
+            let g = group(runs, &c.name, &STUDY_SEEDS);
+            (c.name, g, k0 + i as u32)
+        })
+    };
+    let configs: Vec<_> =
+        numbered(ablation_configs(family), 0).chain(numbered(variant_configs(family), 200)).collect();
+    endpoint::table(base, &configs)
 }
 
 /// The seed-count table: the baseline on seeds 0–31 (0–15 without the A/A runs) against each
@@ -558,6 +579,9 @@ fn definitions() -> Vec<String> {
         "Holm p: Holm's step-down adjustment (statsmodels multipletests method='holm') over one declared family: both tests of every comparison with the baseline in this summary (ablations and variants); a comparison is significant where its Holm-adjusted p < 0.05",
         "write-up verdict: not reproduced only where the 95% CI of the ratio excludes the write-up's figure; reproduced where it contains that figure and excludes 1; inconclusive where it contains both",
         "seed count: for n = 4, 6, 8, 12, 16, 10000 draws of n runs without replacement from the baseline's runs (seeds 0-31 when the A/A runs exist) and from each ablation's 16; the share of draws whose ablation ranking by median equals the full-sample ranking, and per ablation the share whose effect (ablation median against baseline median) has the opposite sign to the full sample's (binomial standard error at most 0.005)",
+        "second endpoint (nominal check): after every update, 20 episodes of the current stochastic policy from 20 fixed CartPole-v1 starts (robust training's nominal check, drawn from its own streams, so the trained weights are those of the run without it); its first passage is the global step of the first update whose mean return is >= 475, censored where the run stopped (a run stops when the window passes, so a check slower than the window is censored there). check median: censor-true median as above; check ratio: its median over the baseline's, percentile bootstrap (10000, stream 6000 + k); median lag: median over runs where both passed of window steps - check steps; check cost: environment steps the checks took, outside the training budget. Run files written before the check have none and are left out of that table",
+        "greedy return, delta vs baseline: median over runs of the final greedy evaluation's mean return, and its difference from the baseline's median (the write-up's claim for no_bootstrap is about 100 points of final return)",
+        "no_bootstrap (discrete ablation): the truncation bootstrap switched off, so a step cut by the 500-step limit earns its reward only, as if the pole had fallen there; every other setting is the baseline's",
         "Kaplan-Meier: fraction of runs solved by step s = 1 - S(s), unsolved runs censored at the steps they ran",
         "A/A test: the baseline on seeds 16-31 against seeds 0-15, a true null; a valid test at 0.05 rejects 5% of such comparisons, so one significant A/A result is expected one time in twenty and is no proof of a fault",
         "false-positive rate: both groups drawn with replacement from the pooled baseline runs, permutation test with 2000 resamples each, fraction with p < 0.05. The groups are exchangeable by construction, which makes the permutation test exact: this checks the implementation, not the test's robustness to groups of unequal shape",
