@@ -168,7 +168,10 @@ fn cli_json_has_the_contract_keys() {
     let o = &v["open_loop"];
     let rate = (9.8f64 / (0.5 * (4.0 / 3.0 - 0.1 / 1.1))).sqrt();
     assert!((o["closed_form"].as_f64().unwrap() - rate).abs() < 1e-12, "{o}");
-    assert!(o["continuous_diff"].as_f64().unwrap().abs() < 1e-9 && o["discrete_diff"].as_f64().unwrap().abs() < 1e-9);
+    assert!(
+        o["continuous_diff"].as_f64().unwrap().abs() < 1e-9
+            && o["discrete_diff"].as_f64().unwrap().abs() < 1e-9
+    );
     let written = std::fs::read_dir(&dir).unwrap().count();
     assert_eq!(written, 1);
     std::fs::remove_dir_all(&dir).unwrap();

@@ -48,5 +48,9 @@ fn integrator_gap_matches_an_independent_derivation() {
     assert!(((got - want) / want).abs() < 1e-12, "check 9 {got} vs re-derived {want}");
     assert!(c.measured.contains("write-up 7.8e-3 rad (3.7 %)"), "{}", c.measured);
     // the share is of the 12° failure angle
-    assert!(c.measured.contains(&format!("{:.2} %", 100.0 * want / (12.0f64).to_radians())), "{}", c.measured);
+    assert!(
+        c.measured.contains(&format!("{:.2} %", 100.0 * want / (12.0f64).to_radians())),
+        "{}",
+        c.measured
+    );
 }

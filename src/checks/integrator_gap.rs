@@ -37,7 +37,9 @@ fn theta_after(p: &Params, step: fn(&Params, &State, f64) -> State, s: &State, s
 
 /// Mean over `starts` of |θ_explicit − θ_semi-implicit| after `steps` steps.
 pub fn mean_gap(p: &Params, starts: &[State], steps: usize) -> f64 {
-    let gap = |s: &State| (theta_after(p, explicit_euler, s, steps) - theta_after(p, semi_implicit_euler, s, steps)).abs();
+    let gap = |s: &State| {
+        (theta_after(p, explicit_euler, s, steps) - theta_after(p, semi_implicit_euler, s, steps)).abs()
+    };
     starts.iter().map(gap).sum::<f64>() / starts.len() as f64
 }
 

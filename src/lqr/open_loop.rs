@@ -40,7 +40,8 @@ pub fn open_loop(p: &Params) -> OpenLoop {
     let closed_form = (p.gravity / linearise::effective_length(p)).sqrt();
     let (ac, _) = linearise::continuous(p);
     let (ad, _) = linearise::discrete(p);
-    let continuous_eigenvalue = eigen::eigenvalues(&ac).iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    let continuous_eigenvalue =
+        eigen::eigenvalues(&ac).iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     let discrete_eigenvalue = eigen::eigenvalues(&ad)[0].re;
     let discrete_rate = (discrete_eigenvalue - 1.0) / p.tau;
     OpenLoop {
@@ -64,10 +65,10 @@ impl OpenLoop {
             self.closed_form,
             self.closed_form - WRITE_UP_RATE,
             self.continuous_eigenvalue,
-            -self.continuous_diff,
+            -self.continuous_diff + 0.0,
             self.discrete_eigenvalue,
             self.discrete_rate,
-            -self.discrete_diff,
+            -self.discrete_diff + 0.0,
             self.discrete_log_rate
         )
     }

@@ -185,8 +185,13 @@ impl Trainer for SyntheticTrainer {
         // so that the tables have something to show.
         let mut factor = (2e-3 / spec.lr).powf(0.3) * (10.0 / f64::from(spec.epochs)).powf(0.4);
         let a = spec.switches.ablations;
-        for (on, f) in [(a.no_adv_norm, 1.04), (a.no_gae, 1.11), (a.no_clip, 2.3), (a.no_multi_epoch, 1.8), (a.no_bootstrap, 1.2)]
-        {
+        for (on, f) in [
+            (a.no_adv_norm, 1.04),
+            (a.no_gae, 1.11),
+            (a.no_clip, 2.3),
+            (a.no_multi_epoch, 1.8),
+            (a.no_bootstrap, 1.2),
+        ] {
             if on {
                 factor *= f;
             }
@@ -385,7 +390,10 @@ pub fn train_with_nominal_check(
 ) -> Result<(crate::ppo::RunResult, NominalCheckRecord)> {
     use crate::robust::training::{NominalCheck, RobustEpisodes};
     if !config.episodes.is_cartpole_v1() {
-        return Err(crate::Error::invalid("config", "the seed study's runs have no robust-training sections"));
+        return Err(crate::Error::invalid(
+            "config",
+            "the seed study's runs have no robust-training sections",
+        ));
     }
     let mut checked = config.clone();
     checked.episodes.nominal_check = Some(NominalCheck::default());
@@ -412,9 +420,11 @@ mod tests {
         let config = crate::ppo::Config { budget: 3 * 1024, eval_episodes: 2, ..Default::default() };
         let plain = crate::ppo::train(&config, 5).unwrap();
         let (checked, record) = train_with_nominal_check(&config, 5).unwrap();
-        let bytes = |r: &crate::ppo::RunResult| crate::ppo::checkpoint_bytes(r.policy.as_ref().unwrap()).unwrap();
+        let bytes =
+            |r: &crate::ppo::RunResult| crate::ppo::checkpoint_bytes(r.policy.as_ref().unwrap()).unwrap();
         assert!(bytes(&plain) == bytes(&checked), "checkpoint bytes differ with the check on");
-        let json = |r: &crate::ppo::RunResult| serde_json::to_string(&r.without_wall_clock().metrics).unwrap();
+        let json =
+            |r: &crate::ppo::RunResult| serde_json::to_string(&r.without_wall_clock().metrics).unwrap();
         assert_eq!(json(&plain), json(&checked));
         // three updates, 20 episodes after each (none can pass 475 this early)
         assert!(record.steps_to_threshold.is_none() && record.env_steps >= 3 * 20 * 8, "{record:?}");

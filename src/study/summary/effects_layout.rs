@@ -220,7 +220,7 @@ pub fn seed_count_part(d: &mut Doc, s: &SeedCountTable, figure: Option<&str>) {
 /// The second endpoint beside the window's, per configuration.
 pub fn endpoint_part(d: &mut Doc, e: &super::endpoint::Endpoint) {
     d.heading(2, "Second endpoint: the nominal check's first passage");
-    let unchecked: usize = e.rows.iter().map(|r| r.runs - r.checked).sum();
+    let unchecked = e.unchecked;
     d.para(format!(
         "After every update, {} episodes of the current stochastic policy from fixed CartPole-v1 starts (robust \
          training's nominal check, its own random streams, so the trained weights are those of a run without it); \

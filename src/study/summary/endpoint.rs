@@ -54,6 +54,8 @@ pub struct Endpoint {
     pub episodes: usize,
     #[serde(with = "crate::io::float")]
     pub threshold: f64,
+    /// Runs on the study's seeds whose files predate the check (left out of the rows).
+    pub unchecked: usize,
     pub rows: Vec<EndpointRow>,
 }
 
@@ -91,18 +93,29 @@ fn row(
     g: &[&RunRecord],
     base: &[(&RunRecord, NominalCheckRecord)],
     k: Option<u32>,
-) -> EndpointRow {
+) -> Option<EndpointRow> {
     let c = checked(g);
+    if c.is_empty() {
+        return None;
+    }
     let nominal = nominal_sample(&c);
     let window = window_sample(&c);
     let base_nominal = nominal_sample(base);
     let nominal_ratio = k.filter(|_| !base.is_empty()).map(|k| {
+        // both samples are non-empty here
         let stream = NOMINAL_RATIO_STREAM + k;
-        stats::median_ratio_ci_bounded(&nominal, &base_nominal, LEVEL, BOOTSTRAP_REPLICATES, super::STATS_SEED, stream)
+        stats::median_ratio_ci_bounded(
+            &nominal,
+            &base_nominal,
+            LEVEL,
+            BOOTSTRAP_REPLICATES,
+            super::STATS_SEED,
+            stream,
+        )
     });
     let costs: Vec<f64> = c.iter().map(|(_, n)| n.env_steps as f64).collect();
     let greedy = greedy_median(&c);
-    EndpointRow {
+    Some(EndpointRow {
         config: config.into(),
         runs: g.len(),
         checked: c.len(),
@@ -115,21 +128,22 @@ fn row(
         check_env_steps_median: stats::median(&costs),
         greedy_return_median: greedy,
         greedy_return_diff: k.filter(|_| !base.is_empty()).map(|_| greedy - greedy_median(base)),
-    }
+    })
 }
 
 /// The endpoint table for the baseline and each of `configs` (name, runs, comparison number),
 /// or None when no run carries the check.
 pub fn table(base: &[&RunRecord], configs: &[(String, Vec<&RunRecord>, u32)]) -> Option<Endpoint> {
     let b = checked(base);
-    let mut rows = vec![row(super::BASELINE, base, &b, None)];
-    rows.extend(configs.iter().map(|(name, g, k)| row(name, g, &b, Some(*k))));
-    rows.retain(|r| r.runs > 0);
-    if rows.iter().all(|r| r.checked == 0) {
+    let mut rows: Vec<EndpointRow> = row(super::BASELINE, base, &b, None).into_iter().collect();
+    rows.extend(configs.iter().filter_map(|(name, g, k)| row(name, g, &b, Some(*k))));
+    if rows.is_empty() {
         return None;
     }
+    let all = base.len() + configs.iter().map(|(_, g, _)| g.len()).sum::<usize>();
+    let unchecked = all - rows.iter().map(|r| r.checked).sum::<usize>();
     let check = crate::ppo::episodes::NominalCheck::default();
-    Some(Endpoint { episodes: check.episodes, threshold: check.threshold, rows })
+    Some(Endpoint { episodes: check.episodes, threshold: check.threshold, unchecked, rows })
 }
 
 #[cfg(test)]
@@ -178,7 +192,10 @@ mod tests {
         let t = table(&b, &[("x".into(), a, 0)]).unwrap();
         let (r0, r1) = (&t.rows[0], &t.rows[1]);
         // baseline: window 50000, 60000, >149504 → median 60000; nominal 10240, 20480, 30720
-        assert_eq!((r0.window_median, r0.nominal_median), (Bounded::exact(60_000.0), Bounded::exact(20_480.0)));
+        assert_eq!(
+            (r0.window_median, r0.nominal_median),
+            (Bounded::exact(60_000.0), Bounded::exact(20_480.0))
+        );
         // lags 39520, 39760 → 39640
         assert_eq!(r0.lag_median, Some(39_640.0));
         assert_eq!((r0.window_solved, r0.nominal_solved, r0.checked), (2, 3, 3));
@@ -196,5 +213,11 @@ mod tests {
         let mut r = run(Some(1), Some(1), 1, 1.0);
         r.extra = serde_json::json!({});
         assert!(table(&[&r], &[]).is_none());
+        // an ablation checked, the baseline not: its row alone, without a ratio, and the
+        // baseline's run counted as unchecked
+        let a = run(Some(1), Some(1), 1, 1.0);
+        let t = table(&[&r], &[("x".into(), vec![&a], 0)]).unwrap();
+        assert_eq!((t.rows.len(), t.unchecked), (1, 1));
+        assert!(t.rows[0].nominal_ratio.is_none() && t.rows[0].greedy_return_diff.is_none());
     }
 }
