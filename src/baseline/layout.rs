@@ -318,8 +318,10 @@ mod tests {
         assert!(md.contains(&format!("{crit:.6}")));
         let doc = b.doc(&p, true);
         let rows: Vec<usize> = doc.tables().map(|t| t.rows.len()).collect();
-        // design, P, basin (2 laws × 2 plants), grid scans (2 laws × 2 axes × 2 grids), widened, Q, R
-        assert_eq!(rows, [7, 4, 4, 8, 5, 4, 5]);
+        // design (with the open loop), P, basin (2 laws × 2 plants), grid scans (2 laws × 2 axes ×
+        // 2 grids), widened, Q, R
+        assert_eq!(rows, [8, 4, 4, 8, 5, 4, 5]);
+        assert!(md.contains("| open loop: free cart-pole divergence rate | √(g/D) = 3.971852"), "{md}");
         assert!(
             md.contains("## Q sensitivity") && md.contains("pole only") && md.contains("## R sensitivity")
         );
