@@ -58,6 +58,9 @@ impl Baseline {
         t.row(["gain K (u = −Kx, x = [x, ẋ, θ, θ̇])".into(), vec4(&self.k, 6)]);
         t.row(["closed-loop spectral radius ρ(Ad − Bd K)".to_string(), format!("{:.6}", self.rho)]);
         t.row(["closed-loop eigenvalues".to_string(), eig.join(", ")]);
+        if let Some(o) = &self.open_loop {
+            t.row(["open loop: free cart-pole divergence rate".to_string(), o.describe()]);
+        }
         t.row([
             "Riccati recursion".to_string(),
             format!(
@@ -315,8 +318,10 @@ mod tests {
         assert!(md.contains(&format!("{crit:.6}")));
         let doc = b.doc(&p, true);
         let rows: Vec<usize> = doc.tables().map(|t| t.rows.len()).collect();
-        // design, P, basin (2 laws × 2 plants), grid scans (2 laws × 2 axes × 2 grids), widened, Q, R
-        assert_eq!(rows, [7, 4, 4, 8, 5, 4, 5]);
+        // design (with the open loop), P, basin (2 laws × 2 plants), grid scans (2 laws × 2 axes ×
+        // 2 grids), widened, Q, R
+        assert_eq!(rows, [8, 4, 4, 8, 5, 4, 5]);
+        assert!(md.contains("| open loop: free cart-pole divergence rate | √(g/D) = 3.971852"), "{md}");
         assert!(
             md.contains("## Q sensitivity") && md.contains("pole only") && md.contains("## R sensitivity")
         );
