@@ -20,6 +20,7 @@
 
 pub mod batch;
 pub mod lockstep;
+pub mod schedule;
 
 pub use batch::{EpisodeSpec, Runner};
 pub use lockstep::{Found, Knob, Search, Verdict};

@@ -183,3 +183,56 @@ fn nan_policy_is_an_error_naming_the_file() {
     let msg = e.to_string();
     assert!(msg.contains("broken-policy.safetensors") && msg.contains("NaN"), "{msg}");
 }
+
+/// Counts the states a controller is asked about.
+struct Steps<'a, C: ?Sized>(&'a C, std::sync::atomic::AtomicU64);
+
+impl<C: Controller + ?Sized> Controller for Steps<'_, C> {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+    fn act(&self, s: &State) -> Action {
+        self.0.act(s)
+    }
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> polebench::Result<()> {
+        self.1.fetch_add(states.len() as u64, std::sync::atomic::Ordering::Relaxed);
+        self.0.act_batch(states, out)
+    }
+}
+
+/// The scheduler under the profile (opening episodes shared between searches, a midpoint's
+/// remaining episodes dropped once it has lost, every search on its own clock, the noisy axes in
+/// parallel groups) returns every search's record exactly as the round-by-round reference
+/// `bisect_rounds` does — verdicts, both ends' survivor counts, the last survived and failed
+/// values to the bit, the survivors at the figure — on every profile axis, for LQR and for a
+/// trained checkpoint, and through the single-state `act` too; while stepping fewer states.
+#[test]
+fn scheduled_profile_equals_round_by_round_reference() {
+    let opts = Options { noisy_episodes: 24, noisy_iterations: 6, iterations: 10, ..Options::default() };
+    let searches: Vec<Search> = profile::axes::all(&opts).iter().map(|d| d.search).collect();
+    let (l, p) = (lqr(), trained());
+    for c in [&l as &dyn Controller, &p] {
+        let counted = |c: &dyn Controller, run: &dyn Fn(&dyn Controller) -> Vec<basin::Found>| {
+            let s = Steps(c, Default::default());
+            let found = run(&s);
+            (found, s.1.into_inner())
+        };
+        let one = Runner { chunk: None, ..opts.runner() };
+        let (reference, ref_steps) =
+            counted(c, &|c| basin::lockstep::bisect_rounds(c, &one, &searches).unwrap());
+        let single = basin::batch::Single(c);
+        for (what, ctl, chunk) in
+            [("batched", c, None), ("grouped", c, Some(256)), ("single-state", &single as &dyn Controller, None)]
+        {
+            let r = Runner { chunk, ..opts.runner() };
+            let (found, steps) = counted(ctl, &|c| basin::lockstep::bisect(c, &r, &searches).unwrap());
+            assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{} {what}", c.name());
+            assert!(steps < ref_steps, "{} {what}: {steps} states, the reference {ref_steps}", c.name());
+        }
+        let noisy: Vec<&basin::Found> = reference.iter().filter(|f| f.ends_survivors.0 > 1).collect();
+        assert!(
+            noisy.iter().any(|f| f.verdict == Verdict::Found && f.survivors < 24),
+            "the noisy axes should reach a partial survival: {noisy:?}"
+        );
+    }
+}

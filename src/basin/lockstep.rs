@@ -16,6 +16,7 @@ use super::{Axis, Bisection};
 use crate::control::Controller;
 use crate::plant::{Perturbation, State};
 use crate::Result;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// What one search varies.
@@ -82,11 +83,11 @@ impl Search {
         out.extend((0..self.episodes).map(|e| self.knob.episode(v, self.start, e)));
     }
 
-    fn done(&self, lo: f64, hi: f64, round: u32) -> bool {
+    pub(super) fn done(&self, lo: f64, hi: f64, round: u32) -> bool {
         round >= self.iterations || (self.knob.integer() && (hi - lo).abs() <= 1.0)
     }
 
-    fn mid(&self, lo: f64, hi: f64) -> f64 {
+    pub(super) fn mid(&self, lo: f64, hi: f64) -> f64 {
         if self.knob.integer() {
             (0.5 * (lo + hi)).floor()
         } else {
@@ -142,8 +143,36 @@ impl Found {
     }
 }
 
-/// Run every search of `searches` on `c`, one batch per round.
+/// Run every search of `searches` on `c`, each on its own clock in one batch
+/// ([`super::schedule`]). With `runner.chunk` set, the searches of many episodes per test (the
+/// noise and push axes) each run as their own batch and the single-episode ones as one more,
+/// in parallel — groups fixed by the list, so the figures do not depend on the threads. The
+/// figures are [`bisect_rounds`]'s (tested).
 pub fn bisect<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
+    if runner.chunk.is_none() {
+        return super::schedule::run(c, runner, searches);
+    }
+    let mut groups: Vec<Vec<usize>> = vec![(0..searches.len()).filter(|&i| searches[i].episodes == 1).collect()];
+    groups.extend((0..searches.len()).filter(|&i| searches[i].episodes != 1).map(|i| vec![i]));
+    let parts = groups
+        .par_iter()
+        .map(|g| {
+            let mine: Vec<Search> = g.iter().map(|&i| searches[i]).collect();
+            super::schedule::run(c, runner, &mine)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut out: Vec<Option<Found>> = vec![None; searches.len()];
+    for (g, found) in groups.iter().zip(parts) {
+        for (&i, f) in g.iter().zip(found) {
+            out[i] = Some(f);
+        }
+    }
+    Ok(out.into_iter().flatten().collect())
+}
+
+/// The reference: every search advanced one halving per round, each round's episodes as one
+/// [`Runner::run`] batch (both ends first, then one midpoint per live search per round).
+pub fn bisect_rounds<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
     let mut specs = Vec::new();
     for s in searches {
         s.specs(s.bracket.0, &mut specs);

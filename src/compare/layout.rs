@@ -64,11 +64,47 @@ impl Roa {
     }
 }
 
+/// How the comparison's text names its policies, by what they are: polebench's own PPO
+/// checkpoints ("PPO seed"), or imported files and mixtures ("policy"), so that a zoo or an
+/// ONNX file is not called a PPO seed.
+pub struct Words {
+    /// Heading: "PPO" or "trained policies".
+    pub title: &'static str,
+    /// Before "median"/"best"/"worst": "PPO" or "policy".
+    pub group: &'static str,
+    /// One of them in a sentence: "PPO seed" or "policy".
+    pub member: &'static str,
+    /// Several in a sentence: "PPO seeds" or "policies".
+    pub members: &'static str,
+    /// After a count or "best": "seeds"/"seed" or "policies"/"policy".
+    pub short: &'static str,
+    pub short_one: &'static str,
+}
+
 impl CompareReport {
+    /// [`Words`] for this comparison's policies (a file written before `policies` existed holds
+    /// checkpoints only).
+    pub fn words(&self) -> Words {
+        let all_ppo = self.policies.values().all(|f| f.input.as_ref().is_none_or(|i| i.format != "onnx"));
+        if all_ppo {
+            Words { title: "PPO", group: "PPO", member: "PPO seed", members: "PPO seeds", short: "seeds", short_one: "seed" }
+        } else {
+            Words {
+                title: "trained policies",
+                group: "policy",
+                member: "policy",
+                members: "policies",
+                short: "policies",
+                short_one: "policy",
+            }
+        }
+    }
+
     /// The whole comparison.
     pub fn doc(&self) -> Doc {
         let mut d = Doc::new();
-        d.heading(1, "LQR against PPO on the basin of attraction");
+        let w = self.words();
+        d.heading(1, format!("LQR against {} on the basin of attraction", w.title));
         d.para(format!(
             "{} against {} policies, greedy actions, {} plant, CartPole-v1's termination test, 500 steps.",
             self.controllers[0],
@@ -88,7 +124,7 @@ impl CompareReport {
         self.stochastic_part(&mut d);
         self.per_policy_part(&mut d);
         if let Some(p) = &self.profile {
-            p.doc_part(&mut d);
+            p.doc_part(&mut d, &w);
         }
         let t = &self.timing;
         d.para(format!(
@@ -107,20 +143,20 @@ impl CompareReport {
     }
 
     fn critical_part(&self, d: &mut Doc) {
-        let (o, nm) = (&self.options, &self.nominal);
+        let (o, nm, w) = (&self.options, &self.nominal, self.words());
         d.heading(2, "Nominal return and critical disturbance");
         d.para(format!(
             "Nominal return: mean over {} episodes from CartPole-v1's reset distribution. Critical disturbance: bisection \
              from the exact origin on [0, 4], 60 halvings; grid = smallest failing value on a grid of spacing {} from 0 \
-             to the bisection's failing end (LQR / PPO median).",
-            o.nominal_episodes, o.grid_spacing
+             to the bisection's failing end (LQR / {} median).",
+            o.nominal_episodes, o.grid_spacing, w.group
         ));
         let mut t = Table::new([
             "",
             "LQR",
-            "PPO median",
-            "PPO best",
-            "PPO worst",
+            &format!("{} median", w.group),
+            &format!("{} best", w.group),
+            &format!("{} worst", w.group),
             "median / LQR",
             "grid smallest failing",
         ]);
@@ -151,11 +187,11 @@ impl CompareReport {
         let below = |c: &Column| c.values.iter().filter(|v| **v < c.reference).count();
         let counts: Vec<String> = cols
             .iter()
-            .map(|c| format!("{}: {} of {} seeds below LQR", c.name, below(c), c.values.len()))
+            .map(|c| format!("{}: {} of {} {} below LQR", c.name, below(c), c.values.len(), w.short))
             .collect();
         d.figure(Figure::new(
             "compare-spread",
-            format!("One dot per PPO seed (bisection); dashed line: LQR's value. {}.", counts.join("; ")),
+            format!("One dot per {} (bisection); dashed line: LQR's value. {}.", w.member, counts.join("; ")),
             Spread {
                 title: "Critical disturbance per seed".into(),
                 y_desc: "critical value".into(),
@@ -166,7 +202,9 @@ impl CompareReport {
     }
 
     fn widened_part(&self, d: &mut Doc) {
-        let o = &self.options;
+        let (o, w) = (&self.options, self.words());
+        let (med, best, worst) =
+            (format!("{} median", w.group), format!("{} best", w.group), format!("{} worst", w.group));
         d.heading(2, format!("Failures out of {} episodes, initial velocities widened", o.widened_episodes));
         d.para(format!(
             "The same {} initial states for every controller at each width (velocities from U(−w, w), positions from \
@@ -174,7 +212,7 @@ impl CompareReport {
             o.widened_episodes, o.state_seed
         ));
         let mut t =
-            Table::new(["velocities", "LQR", "PPO median", "PPO best", "PPO worst", "states (FNV-1a)"]);
+            Table::new(["velocities", "LQR", &med, &best, &worst, "states (FNV-1a)"]);
         for w in &self.widened {
             t.row([
                 format!("U(−{0:.1}, {0:.1})", w.width),
@@ -192,12 +230,15 @@ impl CompareReport {
         };
         let all = vec![
             series("LQR", &|w| w.lqr as f64),
-            series("PPO median", &|w| w.ppo_median),
-            series("PPO worst", &|w| w.ppo_worst.value),
+            series(&med, &|w| w.ppo_median),
+            series(&worst, &|w| w.ppo_worst.value),
         ];
         d.figure(Figure::new(
             "compare-widened",
-            "Failures against the half-width w: LQR, the median over PPO seeds, and the worst seed at each width.",
+            format!(
+                "Failures against the half-width w: LQR, the median over the {}, and the worst {} at each width.",
+                w.members, w.short_one
+            ),
             Lines::failures_vs_width(all, self.widened.first().map(|w| w.episodes)),
         ));
     }
@@ -228,7 +269,7 @@ impl CompareReport {
     }
 
     fn roa_part(&self, d: &mut Doc) {
-        let roa = &self.roa;
+        let (roa, w) = (&self.roa, self.words());
         d.heading(2, "Region of attraction over (θ̇₀, ẋ₀)");
         let (first, last) = (roa.xs[0], roa.xs[roa.xs.len() - 1]);
         d.para(format!(
@@ -264,7 +305,8 @@ impl CompareReport {
         }
         d.table(t);
         d.para(format!(
-            "Area ratio PPO / LQR: median {}, range [{}, {}]. {} as text (θ̇₀ →, ẋ₀ ↑, `#` survives):",
+            "Area ratio {} / LQR: median {}, range [{}, {}]. {} as text (θ̇₀ →, ẋ₀ ↑, `#` survives):",
+            w.group,
             fixed(roa.ratio_median, 3),
             fixed(roa.ratio_min, 3),
             fixed(roa.ratio_max, 3),
@@ -361,9 +403,9 @@ impl CompareReport {
     /// nominal return, critical θ̇₀ and ẋ₀, and region-of-attraction area.
     pub fn answer(&self) -> Table {
         let (nm, td, xd, roa) = (&self.nominal, &self.critical.theta_dot, &self.critical.x_dot, &self.roa);
-        let n = self.nominal.ppo.len();
+        let (n, w) = (self.nominal.ppo.len(), self.words());
         let mut t =
-            Table::new(["", "LQR (bang-bang)", &format!("PPO, median of {n} seeds"), "PPO, best seed"]);
+            Table::new(["", "LQR (bang-bang)", &format!("{}, median of {n} {}", w.group, w.short), &format!("{}, best {}", w.group, w.short_one)]);
         t.row([
             format!("nominal return ({} episodes)", self.options.nominal_episodes),
             format!("{:.1}", nm.lqr.mean),

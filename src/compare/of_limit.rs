@@ -67,10 +67,14 @@ pub fn interval(v: Option<[f64; 2]>, digits: usize) -> String {
     }
 }
 
-/// `value` as a fraction of `[lower, upper]`.
+/// `value` as a fraction of `[lower, upper]` ([`crate::limit::fraction_of_limit`], the one
+/// place that divides by a limit), when both exist and the interval is positive.
 pub fn of(value: Option<f64>, limit: Option<[f64; 2]>) -> Option<Bracket> {
     let (v, [lo, hi]) = (value?, limit?);
-    (v.is_finite() && lo > 0.0 && hi >= lo).then(|| [v / hi, v / lo])
+    (v.is_finite() && lo > 0.0 && hi >= lo).then(|| {
+        let (low, high) = crate::limit::fraction_of_limit(v, lo, hi);
+        [low, high]
+    })
 }
 
 /// Append a column: `head`, then one cell per row (rows past the end of `cells` get none).

@@ -28,8 +28,14 @@ pub struct ProfileRow {
     pub ppo_min: Option<f64>,
     #[serde(with = "crate::io::float")]
     pub ppo_max: Option<f64>,
+    /// The PPO median over LQR's figure, raw (> 1 is *worse* on the down axes).
     #[serde(with = "crate::io::float")]
     pub median_ratio_to_lqr: Option<f64>,
+    /// The median over the policies of [`profile::oriented_ratio`] (> 1: more robust than LQR
+    /// in either direction; a policy without a figure counts as 0) — the leaderboard's
+    /// `ratio_median` for the same controllers. Absent in files written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "crate::io::float")]
+    pub oriented_ratio_median: Option<f64>,
     /// Policies whose figure is a bound (the whole bracket survived).
     pub ppo_bounds: u32,
     /// Policies without a figure (the nominal end failed).
@@ -99,6 +105,11 @@ fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {
             (Some(m), Some(l)) if l != 0.0 => Some(m / l),
             _ => None,
         },
+        oriented_ratio_median: {
+            let r: Vec<f64> =
+                figs.iter().filter_map(|f| profile::oriented_ratio(f.value, a.value, a.direction)).collect();
+            crate::stats::quantile::median_range(&r).map(|r| r.0)
+        },
         ppo_bounds: figs.iter().filter(|f| f.verdict == Verdict::SurvivesBracket).count() as u32,
         ppo_missing: figs.iter().filter(|f| f.value.is_none()).count() as u32,
     }
@@ -106,23 +117,28 @@ fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {
 
 impl ProfileSection {
     /// The section of the comparison's document.
-    pub fn doc_part(&self, d: &mut Doc) {
+    pub fn doc_part(&self, d: &mut Doc, w: &super::layout::Words) {
         d.heading(2, "Robustness profile");
         d.para(
             "One bisection per axis and controller, survive = 500 steps without termination. The \
              initial-state figures start from the exact origin (the critical values above); every other axis \
              starts from the corner (0.05, 0.05, 0.05, 0.05) of CartPole-v1's reset box. `≥`/`≤`: the whole \
              bracket survived (a bound, not a figure). Each axis's protocol is in LQR's profile below and in \
-             `compare.json` (`profile`).",
+             `compare.json` (`profile`). \"vs LQR\": the median over the policies of each one's figure against \
+             LQR's, oriented so that > 1 is more robust than LQR on every axis (the figure over LQR's where larger \
+             is better, LQR's over the figure where smaller is: the scale-down factors and the force fraction; a \
+             policy without a figure counts as 0) — the leaderboard's ratio.",
         );
+        let (med, range, bounds) =
+            (format!("{} median", w.group), format!("{} range", w.group), format!("{} bounds / missing", w.group));
         let mut t = Table::new([
             "axis",
             "direction",
             "LQR",
-            "PPO median",
-            "PPO range",
-            "median / LQR",
-            "PPO bounds / missing",
+            &med,
+            &range,
+            "vs LQR (> 1: more robust)",
+            &bounds,
         ]);
         for (r, a) in self.rows.iter().zip(&self.lqr.axes) {
             t.row([
@@ -134,7 +150,7 @@ impl ProfileSection {
                     (Some(a), Some(b)) => format!("{} – {}", sig(a, 4), sig(b, 4)),
                     _ => "—".into(),
                 },
-                fixed(r.median_ratio_to_lqr, 2),
+                fixed(r.oriented_ratio_median, 2),
                 format!("{} / {}", r.ppo_bounds, r.ppo_missing),
             ]);
         }

@@ -32,9 +32,11 @@ use crate::control::Controller;
 use crate::profile::{self, Direction, Profile};
 use crate::stats::quantile::median_range;
 use crate::Result;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
+pub use crate::profile::oriented_ratio;
 pub use gather::{gather, Gathered, Source};
 
 /// The JSON's `format` value.
@@ -148,16 +150,6 @@ pub fn figure(p: &Profile, id: &str) -> Option<f64> {
     }
 }
 
-/// `v` against LQR's `l`, oriented so that > 1 is more robust than LQR.
-pub fn oriented_ratio(v: Option<f64>, l: Option<f64>, dir: Direction) -> Option<f64> {
-    let l = l.filter(|l| *l > 0.0)?;
-    Some(match (v, dir) {
-        (None, _) => 0.0,
-        (Some(v), Direction::Up) => v / l,
-        (Some(v), Direction::Down) => l / v,
-    })
-}
-
 /// The columns of a leaderboard measured with `opts`.
 pub fn axes(opts: &profile::Options) -> Vec<AxisInfo> {
     let mut out: Vec<AxisInfo> = profile::axes::all(opts)
@@ -231,19 +223,28 @@ pub fn rows(families: &[Family], axes: &[AxisInfo], lqr: &Profile) -> Vec<Row> {
 pub fn build(g: &Gathered, opts: &profile::Options, say: &dyn Fn(&str)) -> Result<Leaderboard> {
     let start = Instant::now();
     let loadavg = crate::bench::load_average();
-    let mut families = Vec::new();
-    for src in &g.sources {
-        let t = Instant::now();
-        let members = src
-            .members
-            .iter()
-            .map(|(label, seed, c)| {
-                let profile = profile::measure(c.as_ref() as &dyn Controller, opts)?;
-                Ok(Member { label: label.clone(), seed: *seed, profile })
-            })
-            .collect::<Result<Vec<_>>>()?;
-        say(&format!("{}: {} profiled in {:.1} s", src.name, members.len(), t.elapsed().as_secs_f64()));
-        families.push(Family { name: src.name.clone(), kind: src.kind, members });
+    // Every member of every family in parallel (each profile is deterministic on its own, and
+    // the results are collected in list order), then summarised family by family.
+    let jobs: Vec<(usize, &gather::Entry)> =
+        g.sources.iter().enumerate().flat_map(|(i, s)| s.members.iter().map(move |m| (i, m))).collect();
+    let measured = jobs
+        .par_iter()
+        .map(|&(i, (label, seed, c))| {
+            let profile = profile::measure(c.as_ref() as &dyn Controller, opts)?;
+            Ok((i, Member { label: label.clone(), seed: *seed, profile }))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut families: Vec<Family> = g
+        .sources
+        .iter()
+        .map(|s| Family { name: s.name.clone(), kind: s.kind, members: Vec::new() })
+        .collect();
+    for (i, m) in measured {
+        families[i].members.push(m);
+    }
+    for f in &families {
+        let cpu: f64 = f.members.iter().map(|m| m.profile.cost.wall_s).sum();
+        say(&format!("{}: {} profiled ({cpu:.1} s of profile time, in parallel)", f.name, f.members.len()));
     }
     let lqr = families
         .first()

@@ -204,6 +204,20 @@ impl Profile {
     }
 }
 
+/// `v` against LQR's `l` on an axis pushed in `dir`, oriented so that > 1 is more robust than
+/// LQR: `v / l` where a larger value is better, `l / v` where a smaller one is (scale-down
+/// factors, the force fraction). A controller without a figure (its nominal end fails) counts
+/// as 0; without a positive LQR figure there is no ratio. The leaderboard's cells and
+/// `compare`'s profile table both read their ratios from here.
+pub fn oriented_ratio(v: Option<f64>, l: Option<f64>, dir: Direction) -> Option<f64> {
+    let l = l.filter(|l| *l > 0.0)?;
+    Some(match (v, dir) {
+        (None, _) => 0.0,
+        (Some(v), Direction::Up) => v / l,
+        (Some(v), Direction::Down) => l / v,
+    })
+}
+
 /// Figures measured elsewhere in the same run that a profile reuses instead of re-measuring
 /// (`compare` has the θ̇₀ and ẋ₀ bisections and the grid already). A bisection whose bracket
 /// was invalid is measured again (its record does not say which end failed).
