@@ -229,6 +229,12 @@ fn scheduled_profile_equals_round_by_round_reference() {
             assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{} {what}", c.name());
             assert!(steps < ref_steps, "{} {what}: {steps} states, the reference {ref_steps}", c.name());
         }
+        // A grid stepped in the same batch (as the profile's region of attraction is) changes
+        // no search and gets each start's own outcome.
+        let grid = polebench::compare::roa::starts(&polebench::compare::RoaOptions { extent: 5.0, points: 9 }.values());
+        let (found, plain) = basin::schedule::run_with(c, &opts.runner(), &searches, &grid).unwrap();
+        assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{} with a grid", c.name());
+        assert_eq!(plain, one.survives(c, &grid).unwrap(), "{}", c.name());
         let noisy: Vec<&basin::Found> = reference.iter().filter(|f| f.ends_survivors.0 > 1).collect();
         assert!(
             noisy.iter().any(|f| f.verdict == Verdict::Found && f.survivors < 24),

@@ -16,7 +16,6 @@ use super::{Axis, Bisection};
 use crate::control::Controller;
 use crate::plant::{Perturbation, State};
 use crate::Result;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// What one search varies.
@@ -143,31 +142,12 @@ impl Found {
     }
 }
 
-/// Run every search of `searches` on `c`, each on its own clock in one batch
-/// ([`super::schedule`]). With `runner.chunk` set, the searches of many episodes per test (the
-/// noise and push axes) each run as their own batch and the single-episode ones as one more,
-/// in parallel — groups fixed by the list, so the figures do not depend on the threads. The
-/// figures are [`bisect_rounds`]'s (tested).
+/// Run every search of `searches` on `c`, each on its own clock, all of them in one batch: one
+/// controller call per step for every live episode of every search ([`super::schedule`]; the
+/// runner's `chunk` does not split it — callers with many controllers run those in parallel,
+/// and an ONNX runtime's cost is per call). The figures are [`bisect_rounds`]'s (tested).
 pub fn bisect<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
-    if runner.chunk.is_none() {
-        return super::schedule::run(c, runner, searches);
-    }
-    let mut groups: Vec<Vec<usize>> = vec![(0..searches.len()).filter(|&i| searches[i].episodes == 1).collect()];
-    groups.extend((0..searches.len()).filter(|&i| searches[i].episodes != 1).map(|i| vec![i]));
-    let parts = groups
-        .par_iter()
-        .map(|g| {
-            let mine: Vec<Search> = g.iter().map(|&i| searches[i]).collect();
-            super::schedule::run(c, runner, &mine)
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let mut out: Vec<Option<Found>> = vec![None; searches.len()];
-    for (g, found) in groups.iter().zip(parts) {
-        for (&i, f) in g.iter().zip(found) {
-            out[i] = Some(f);
-        }
-    }
-    Ok(out.into_iter().flatten().collect())
+    super::schedule::run(c, runner, searches)
 }
 
 /// The reference: every search advanced one halving per round, each round's episodes as one

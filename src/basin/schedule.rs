@@ -47,11 +47,13 @@ struct Test {
     settled: bool,
 }
 
-/// One episode in the batch and the tests it counts for (several when shared).
+/// One episode in the batch, the tests it counts for (several when shared) and the plain
+/// episodes (outside any search) whose outcome it is.
 struct Episode {
     plant: PerturbedPlant,
     t: u32,
     tests: Vec<usize>,
+    plain: Vec<usize>,
 }
 
 /// An episode's identity for sharing: its start, its perturbation and — only when it draws
@@ -78,6 +80,8 @@ struct Scheduler<'a> {
     decided: Vec<usize>,
     /// The episodes queued since the last step, by [`key`], for sharing.
     queued: HashMap<Vec<u64>, usize>,
+    /// Whether each plain episode survived.
+    plain: Vec<bool>,
 }
 
 impl Scheduler<'_> {
@@ -97,25 +101,24 @@ impl Scheduler<'_> {
             self.decided.push(ti);
         }
         for e in 0..s.episodes {
-            let spec = s.knob.episode(v, s.start, e);
-            let k = key(&spec);
-            if let Some(&at) = self.queued.get(&k) {
-                self.live[at].tests.push(ti);
-                continue;
-            }
-            let r = self.runner;
-            let plant = PerturbedPlant::new(
-                &spec.perturbation,
-                &r.params,
-                r.integrator,
-                spec.s0,
-                r.seed,
-                spec.stream,
-                r.max_steps,
-            );
-            self.queued.insert(k, self.live.len());
-            self.live.push(Episode { plant, t: 0, tests: vec![ti] });
+            let at = self.queue(&s.knob.episode(v, s.start, e));
+            self.live[at].tests.push(ti);
         }
+    }
+
+    /// The index in `live` of an episode `spec` that starts at the next step: a new one, or
+    /// one identical to it queued since the last step.
+    fn queue(&mut self, spec: &EpisodeSpec) -> usize {
+        let k = key(spec);
+        if let Some(&at) = self.queued.get(&k) {
+            return at;
+        }
+        let r = self.runner;
+        let plant =
+            PerturbedPlant::new(&spec.perturbation, &r.params, r.integrator, spec.s0, r.seed, spec.stream, r.max_steps);
+        self.queued.insert(k, self.live.len());
+        self.live.push(Episode { plant, t: 0, tests: Vec::new(), plain: Vec::new() });
+        self.live.len() - 1
     }
 
     /// Count one episode's outcome in test `ti`.
@@ -206,13 +209,16 @@ impl Scheduler<'_> {
                 for &ti in &e.tests {
                     self.count(ti, !terminal);
                 }
+                for &p in &e.plain {
+                    self.plain[p] = !terminal;
+                }
                 return false;
             }
             true
         });
         if !self.decided.is_empty() {
             // Episodes whose every test is decided (a settled failure) have nothing left to say.
-            live.retain(|e| e.tests.iter().any(|&ti| !self.tests[ti].settled));
+            live.retain(|e| !e.plain.is_empty() || e.tests.iter().any(|&ti| !self.tests[ti].settled));
         }
         self.live = live;
         self.queued.clear();
@@ -223,6 +229,17 @@ impl Scheduler<'_> {
 
 /// Every search of `searches` on `c` (see the module doc); results in the same order.
 pub fn run<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
+    Ok(run_with(c, runner, searches, &[])?.0)
+}
+
+/// [`run`], with the episodes of `plain` (a grid, say) stepped in the same batch from the first
+/// step; also returns whether each of them survived.
+pub fn run_with<C: Controller + ?Sized>(
+    c: &C,
+    runner: &Runner,
+    searches: &[Search],
+    plain: &[EpisodeSpec],
+) -> Result<(Vec<Found>, Vec<bool>)> {
     let found = searches
         .iter()
         .map(|s| Found {
@@ -243,7 +260,12 @@ pub fn run<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) 
         live: Vec::new(),
         decided: Vec::new(),
         queued: HashMap::new(),
+        plain: vec![true; plain.len()],
     };
+    for (p, spec) in plain.iter().enumerate() {
+        let at = sch.queue(spec);
+        sch.live[at].plain.push(p);
+    }
     for i in 0..searches.len() {
         sch.spawn(i, Role::Easy);
         sch.spawn(i, Role::Hard);
@@ -253,5 +275,5 @@ pub fn run<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) 
     while !sch.live.is_empty() {
         sch.step(c, &mut obs, &mut actions)?;
     }
-    Ok(sch.found)
+    Ok((sch.found, sch.plain))
 }

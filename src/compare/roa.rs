@@ -102,7 +102,7 @@ pub fn try_outcomes<C: Controller + ?Sized>(
 }
 
 /// The grid's starts, row-major.
-fn starts(vals: &[f64]) -> Vec<basin::EpisodeSpec> {
+pub fn starts(vals: &[f64]) -> Vec<basin::EpisodeSpec> {
     let n = vals.len();
     (0..n * n).map(|k| basin::EpisodeSpec::nominal([0.0, vals[k / n], 0.0, vals[k % n]])).collect()
 }

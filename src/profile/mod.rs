@@ -291,7 +291,14 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
         _ => None,
     };
     let todo: Vec<Search> = defs.iter().filter(|d| reused(d.id).is_none()).map(|d| d.search).collect();
-    let mut fresh = basin::lockstep::bisect(&counted, &opts.runner(), &todo)?.into_iter();
+    // The grid's episodes join the searches' batch when they are to be measured here.
+    let vals = opts.roa.values();
+    let grid = match known.roa_surviving_points {
+        Some(_) => Vec::new(),
+        None => crate::compare::roa::starts(&vals),
+    };
+    let (fresh, grid_survived) = basin::schedule::run_with(&counted, &opts.runner(), &todo, &grid)?;
+    let mut fresh = fresh.into_iter();
     let mut axes = Vec::with_capacity(defs.len());
     for d in &defs {
         let f = match reused(d.id) {
@@ -302,15 +309,10 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
         };
         axes.push(AxisFigure::new(d, &f));
     }
-    let vals = opts.roa.values();
     let cell_area = (vals[1] - vals[0]) * (vals[1] - vals[0]);
     let surviving_points = match known.roa_surviving_points {
         Some(n) => n,
-        None => crate::compare::roa::try_outcomes(&counted, &opts.runner(), &vals)?
-            .iter()
-            .flatten()
-            .filter(|&&b| b)
-            .count() as u32,
+        None => grid_survived.iter().filter(|&&b| b).count() as u32,
     };
     let roa = RoaArea {
         extent: opts.roa.extent,
