@@ -221,9 +221,11 @@ fn scheduled_profile_equals_round_by_round_reference() {
         let (reference, ref_steps) =
             counted(c, &|c| basin::lockstep::bisect_rounds(c, &one, &searches).unwrap());
         let single = basin::batch::Single(c);
-        for (what, ctl, chunk) in
-            [("batched", c, None), ("grouped", c, Some(256)), ("single-state", &single as &dyn Controller, None)]
-        {
+        for (what, ctl, chunk) in [
+            ("batched", c, None),
+            ("grouped", c, Some(256)),
+            ("single-state", &single as &dyn Controller, None),
+        ] {
             let r = Runner { chunk, ..opts.runner() };
             let (found, steps) = counted(ctl, &|c| basin::lockstep::bisect(c, &r, &searches).unwrap());
             assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{} {what}", c.name());
@@ -231,7 +233,9 @@ fn scheduled_profile_equals_round_by_round_reference() {
         }
         // A grid stepped in the same batch (as the profile's region of attraction is) changes
         // no search and gets each start's own outcome.
-        let grid = polebench::compare::roa::starts(&polebench::compare::RoaOptions { extent: 5.0, points: 9 }.values());
+        let grid = polebench::compare::roa::starts(
+            &polebench::compare::RoaOptions { extent: 5.0, points: 9 }.values(),
+        );
         let (found, plain) = basin::schedule::run_with(c, &opts.runner(), &searches, &grid).unwrap();
         assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{} with a grid", c.name());
         assert_eq!(plain, one.survives(c, &grid).unwrap(), "{}", c.name());

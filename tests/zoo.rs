@@ -127,3 +127,29 @@ fn a_changed_byte_is_a_sha256_mismatch_naming_the_file_and_both_hashes() {
     assert!(e.contains(&m.policies[7].file) && e.contains(&m.policies[7].sha256), "{e}");
     assert!(e.contains(&load::sha256_hex(&bytes)) && !e.contains('\n'), "{e}");
 }
+
+/// The profile and the leaderboard step every live episode of a controller in one batch whose
+/// size changes every step; their zoo figures equal the one-episode-at-a-time ones only if a
+/// state's outputs do not depend on which states share its call. For every zoo file, 600 states
+/// over the basin's range give the same bits in one call as in calls of 1, 7, 64 and 256.
+#[test]
+fn zoo_outputs_do_not_depend_on_the_batch() {
+    let states: Vec<polebench::plant::State> = (0..600)
+        .map(|i| {
+            let t = i as f64;
+            [2.0 * (t * 0.37).sin(), 3.0 * (t * 0.71).cos(), 0.2 * (t * 1.13).sin(), 4.0 * (t * 0.29).sin()]
+        })
+        .collect();
+    let (_, files) = zoo();
+    files.par_iter().for_each(|(label, p)| {
+        let whole = p.outputs(&states).unwrap().values;
+        for chunk in [1, 7, 64, 256] {
+            let pieces: Vec<f32> = states.chunks(chunk).flat_map(|c| p.outputs(c).unwrap().values).collect();
+            let differ = pieces.iter().zip(&whole).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+            assert_eq!(
+                differ, 0,
+                "{label}: batch {chunk}: {differ} outputs differ in their bits from one batch of 600"
+            );
+        }
+    });
+}

@@ -152,7 +152,11 @@ pub fn bisect<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search
 
 /// The reference: every search advanced one halving per round, each round's episodes as one
 /// [`Runner::run`] batch (both ends first, then one midpoint per live search per round).
-pub fn bisect_rounds<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
+pub fn bisect_rounds<C: Controller + ?Sized>(
+    c: &C,
+    runner: &Runner,
+    searches: &[Search],
+) -> Result<Vec<Found>> {
     let mut specs = Vec::new();
     for s in searches {
         s.specs(s.bracket.0, &mut specs);

@@ -95,7 +95,14 @@ impl Scheduler<'_> {
             Role::Mid(m) => m,
         };
         let ti = self.tests.len();
-        self.tests.push(Test { search: i, role, pending: s.episodes, survived: 0, failed: 0, settled: false });
+        self.tests.push(Test {
+            search: i,
+            role,
+            pending: s.episodes,
+            survived: 0,
+            failed: 0,
+            settled: false,
+        });
         if s.episodes == 0 {
             self.tests[ti].settled = true;
             self.decided.push(ti);
@@ -114,8 +121,15 @@ impl Scheduler<'_> {
             return at;
         }
         let r = self.runner;
-        let plant =
-            PerturbedPlant::new(&spec.perturbation, &r.params, r.integrator, spec.s0, r.seed, spec.stream, r.max_steps);
+        let plant = PerturbedPlant::new(
+            &spec.perturbation,
+            &r.params,
+            r.integrator,
+            spec.s0,
+            r.seed,
+            spec.stream,
+            r.max_steps,
+        );
         self.queued.insert(k, self.live.len());
         self.live.push(Episode { plant, t: 0, tests: Vec::new(), plain: Vec::new() });
         self.live.len() - 1
@@ -193,7 +207,12 @@ impl Scheduler<'_> {
     }
 
     /// One step of every live episode through one controller call.
-    fn step<C: Controller + ?Sized>(&mut self, c: &C, obs: &mut Vec<crate::plant::State>, actions: &mut Vec<Action>) -> Result<()> {
+    fn step<C: Controller + ?Sized>(
+        &mut self,
+        c: &C,
+        obs: &mut Vec<crate::plant::State>,
+        actions: &mut Vec<Action>,
+    ) -> Result<()> {
         obs.clear();
         obs.extend(self.live.iter_mut().map(|e| e.plant.observe()));
         actions.resize(obs.len(), Action::Discrete(0));

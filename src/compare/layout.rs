@@ -87,7 +87,14 @@ impl CompareReport {
     pub fn words(&self) -> Words {
         let all_ppo = self.policies.values().all(|f| f.input.as_ref().is_none_or(|i| i.format != "onnx"));
         if all_ppo {
-            Words { title: "PPO", group: "PPO", member: "PPO seed", members: "PPO seeds", short: "seeds", short_one: "seed" }
+            Words {
+                title: "PPO",
+                group: "PPO",
+                member: "PPO seed",
+                members: "PPO seeds",
+                short: "seeds",
+                short_one: "seed",
+            }
         } else {
             Words {
                 title: "trained policies",
@@ -211,8 +218,7 @@ impl CompareReport {
              U(−0.05, 0.05), seed {}; their FNV-1a hash shown).",
             o.widened_episodes, o.state_seed
         ));
-        let mut t =
-            Table::new(["velocities", "LQR", &med, &best, &worst, "states (FNV-1a)"]);
+        let mut t = Table::new(["velocities", "LQR", &med, &best, &worst, "states (FNV-1a)"]);
         for w in &self.widened {
             t.row([
                 format!("U(−{0:.1}, {0:.1})", w.width),
@@ -404,8 +410,12 @@ impl CompareReport {
     pub fn answer(&self) -> Table {
         let (nm, td, xd, roa) = (&self.nominal, &self.critical.theta_dot, &self.critical.x_dot, &self.roa);
         let (n, w) = (self.nominal.ppo.len(), self.words());
-        let mut t =
-            Table::new(["", "LQR (bang-bang)", &format!("{}, median of {n} {}", w.group, w.short), &format!("{}, best {}", w.group, w.short_one)]);
+        let mut t = Table::new([
+            "",
+            "LQR (bang-bang)",
+            &format!("{}, median of {n} {}", w.group, w.short),
+            &format!("{}, best {}", w.group, w.short_one),
+        ]);
         t.row([
             format!("nominal return ({} episodes)", self.options.nominal_episodes),
             format!("{:.1}", nm.lqr.mean),

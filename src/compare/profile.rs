@@ -129,17 +129,13 @@ impl ProfileSection {
              is better, LQR's over the figure where smaller is: the scale-down factors and the force fraction; a \
              policy without a figure counts as 0) — the leaderboard's ratio.",
         );
-        let (med, range, bounds) =
-            (format!("{} median", w.group), format!("{} range", w.group), format!("{} bounds / missing", w.group));
-        let mut t = Table::new([
-            "axis",
-            "direction",
-            "LQR",
-            &med,
-            &range,
-            "vs LQR (> 1: more robust)",
-            &bounds,
-        ]);
+        let (med, range, bounds) = (
+            format!("{} median", w.group),
+            format!("{} range", w.group),
+            format!("{} bounds / missing", w.group),
+        );
+        let mut t =
+            Table::new(["axis", "direction", "LQR", &med, &range, "vs LQR (> 1: more robust)", &bounds]);
         for (r, a) in self.rows.iter().zip(&self.lqr.axes) {
             t.row([
                 r.label.clone(),
