@@ -208,10 +208,12 @@ impl<C: Controller + ?Sized> Controller for Steps<'_, C> {
 /// trained checkpoint, and through the single-state `act` too; while stepping fewer states.
 #[test]
 fn scheduled_profile_equals_round_by_round_reference() {
-    let opts = Options { noisy_episodes: 24, noisy_iterations: 6, iterations: 10, ..Options::default() };
-    let searches: Vec<Search> = profile::axes::all(&opts).iter().map(|d| d.search).collect();
+    // Few noisy episodes make a midpoint with exactly `need` survivors likely (the edge of the
+    // settled-failure rule); more make a partial survival at the figure likely.
     let (l, p) = (lqr(), trained());
-    for c in [&l as &dyn Controller, &p] {
+    for (c, noisy_episodes) in [(&l as &dyn Controller, 24), (&p, 24), (&l, 5), (&p, 5)] {
+        let opts = Options { noisy_episodes, noisy_iterations: 6, iterations: 10, ..Options::default() };
+        let searches: Vec<Search> = profile::axes::all(&opts).iter().map(|d| d.search).collect();
         let counted = |c: &dyn Controller, run: &dyn Fn(&dyn Controller) -> Vec<basin::Found>| {
             let s = Steps(c, Default::default());
             let found = run(&s);
@@ -241,7 +243,7 @@ fn scheduled_profile_equals_round_by_round_reference() {
         assert_eq!(plain, one.survives(c, &grid).unwrap(), "{}", c.name());
         let noisy: Vec<&basin::Found> = reference.iter().filter(|f| f.ends_survivors.0 > 1).collect();
         assert!(
-            noisy.iter().any(|f| f.verdict == Verdict::Found && f.survivors < 24),
+            noisy.iter().any(|f| f.verdict == Verdict::Found && f.survivors < noisy_episodes),
             "the noisy axes should reach a partial survival: {noisy:?}"
         );
     }
