@@ -82,11 +82,11 @@ impl Search {
         out.extend((0..self.episodes).map(|e| self.knob.episode(v, self.start, e)));
     }
 
-    fn done(&self, lo: f64, hi: f64, round: u32) -> bool {
+    pub(super) fn done(&self, lo: f64, hi: f64, round: u32) -> bool {
         round >= self.iterations || (self.knob.integer() && (hi - lo).abs() <= 1.0)
     }
 
-    fn mid(&self, lo: f64, hi: f64) -> f64 {
+    pub(super) fn mid(&self, lo: f64, hi: f64) -> f64 {
         if self.knob.integer() {
             (0.5 * (lo + hi)).floor()
         } else {
@@ -142,8 +142,21 @@ impl Found {
     }
 }
 
-/// Run every search of `searches` on `c`, one batch per round.
+/// Run every search of `searches` on `c`, each on its own clock, all of them in one batch: one
+/// controller call per step for every live episode of every search ([`super::schedule`]; the
+/// runner's `chunk` does not split it — callers with many controllers run those in parallel,
+/// and an ONNX runtime's cost is per call). The figures are [`bisect_rounds`]'s (tested).
 pub fn bisect<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
+    super::schedule::run(c, runner, searches)
+}
+
+/// The reference: every search advanced one halving per round, each round's episodes as one
+/// [`Runner::run`] batch (both ends first, then one midpoint per live search per round).
+pub fn bisect_rounds<C: Controller + ?Sized>(
+    c: &C,
+    runner: &Runner,
+    searches: &[Search],
+) -> Result<Vec<Found>> {
     let mut specs = Vec::new();
     for s in searches {
         s.specs(s.bracket.0, &mut specs);

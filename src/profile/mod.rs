@@ -204,6 +204,20 @@ impl Profile {
     }
 }
 
+/// `v` against LQR's `l` on an axis pushed in `dir`, oriented so that > 1 is more robust than
+/// LQR: `v / l` where a larger value is better, `l / v` where a smaller one is (scale-down
+/// factors, the force fraction). A controller without a figure (its nominal end fails) counts
+/// as 0; without a positive LQR figure there is no ratio. The leaderboard's cells and
+/// `compare`'s profile table both read their ratios from here.
+pub fn oriented_ratio(v: Option<f64>, l: Option<f64>, dir: Direction) -> Option<f64> {
+    let l = l.filter(|l| *l > 0.0)?;
+    Some(match (v, dir) {
+        (None, _) => 0.0,
+        (Some(v), Direction::Up) => v / l,
+        (Some(v), Direction::Down) => l / v,
+    })
+}
+
 /// Figures measured elsewhere in the same run that a profile reuses instead of re-measuring
 /// (`compare` has the θ̇₀ and ẋ₀ bisections and the grid already). A bisection whose bracket
 /// was invalid is measured again (its record does not say which end failed).
@@ -277,7 +291,14 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
         _ => None,
     };
     let todo: Vec<Search> = defs.iter().filter(|d| reused(d.id).is_none()).map(|d| d.search).collect();
-    let mut fresh = basin::lockstep::bisect(&counted, &opts.runner(), &todo)?.into_iter();
+    // The grid's episodes join the searches' batch when they are to be measured here.
+    let vals = opts.roa.values();
+    let grid = match known.roa_surviving_points {
+        Some(_) => Vec::new(),
+        None => crate::compare::roa::starts(&vals),
+    };
+    let (fresh, grid_survived) = basin::schedule::run_with(&counted, &opts.runner(), &todo, &grid)?;
+    let mut fresh = fresh.into_iter();
     let mut axes = Vec::with_capacity(defs.len());
     for d in &defs {
         let f = match reused(d.id) {
@@ -288,15 +309,10 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
         };
         axes.push(AxisFigure::new(d, &f));
     }
-    let vals = opts.roa.values();
     let cell_area = (vals[1] - vals[0]) * (vals[1] - vals[0]);
     let surviving_points = match known.roa_surviving_points {
         Some(n) => n,
-        None => crate::compare::roa::try_outcomes(&counted, &opts.runner(), &vals)?
-            .iter()
-            .flatten()
-            .filter(|&&b| b)
-            .count() as u32,
+        None => grid_survived.iter().filter(|&&b| b).count() as u32,
     };
     let roa = RoaArea {
         extent: opts.roa.extent,
