@@ -19,12 +19,15 @@ pub const CANDLE_MS: f64 = 3.3;
 pub const BURN_MS: f64 = 4.6;
 pub const HANDWRITTEN_FAST_TANH_MS: f64 = 0.55;
 
-/// Seconds this thread has been on a CPU (`/proc/thread-self/schedstat`, nanoseconds), so
-/// that figures taken on a shared machine can be read next to the time the work really had.
+/// Seconds this thread has been on a CPU (`CLOCK_THREAD_CPUTIME_ID`), so that figures taken on
+/// a shared machine can be read next to the time the work really had. This clock includes the
+/// running time slice; `/proc/thread-self/schedstat` (used before) only advances at scheduler
+/// events, so a block of a few milliseconds could read as zero.
 pub fn thread_cpu_seconds() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns * 1e-9)
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `t` is a valid, writable timespec; the call only writes it.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    (rc == 0).then(|| t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9)
 }
 
 #[derive(Clone, Debug, Serialize)]

@@ -30,8 +30,8 @@ pub struct StepParts {
     pub fma_peak_gflops: Option<f64>,
 }
 
-/// Best-of-5 on-CPU seconds per call of `f`, `reps` calls per block. The thread's CPU clock
-/// advances in scheduler ticks, so blocks must last tens of milliseconds.
+/// Best-of-5 on-CPU seconds per call of `f`, `reps` calls per block (blocks of a few
+/// milliseconds at least, so the clock's own cost stays negligible).
 fn cpu_time<F: FnMut()>(reps: usize, mut f: F) -> Option<f64> {
     let mut best = f64::INFINITY;
     for _ in 0..5 {
@@ -99,6 +99,8 @@ pub fn measure(reps: usize) -> Option<StepParts> {
     )?;
     add("critic backward", 1, None, cpu_time(reps, || critic.backward(n, &d1, &mut cws, &mut cg)))?;
     let t = cpu_time(reps, || {
+        // The gradients pass through `black_box` so the pure sum is not hoisted out of the loop.
+        let (ag, cg) = (std::hint::black_box(&mut ag), std::hint::black_box(&mut cg));
         std::hint::black_box(clip_global_norm(&mut [&mut ag[..], &mut cg[..]], f64::MAX));
     });
     add("global gradient-norm clip", 1, None, t)?;
@@ -119,9 +121,13 @@ pub fn fma_peak_gflops() -> Option<f64> {
         let iters = 1_000_000;
         // SAFETY: the CPU has AVX-512F (checked above).
         let s = cpu_time(20, || {
-            std::hint::black_box(unsafe { fma_chains(iters) });
+            // `black_box` on the argument: the chains are a pure function of it, and a
+            // constant argument let the compiler hoist the call out of the timing loop.
+            std::hint::black_box(unsafe { fma_chains(std::hint::black_box(iters)) });
         })?;
-        return Some((iters * 12 * 16 * 2) as f64 / s / 1e9);
+        let gflops = (iters * 12 * 16 * 2) as f64 / s / 1e9;
+        // A CPU clock that did not advance gives no figure rather than an infinite one.
+        return gflops.is_finite().then_some(gflops);
     }
     None
 }
