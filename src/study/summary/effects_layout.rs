@@ -136,7 +136,7 @@ pub fn testing_para(d: &mut Doc, t: &Testing) {
     ));
     if t.family.iter().any(|c| c == "no_bootstrap") {
         d.para(format!(
-            "The family's size changed: the no_bootstrap ablation joined it, so it holds {} tests where it held {}              before, and every other comparison's Holm p is adjusted for the larger family.",
+            "The family's size changed: the no_bootstrap ablation joined it, so it holds {} tests where it held {} before, and every other comparison's Holm p is adjusted for the larger family.",
             t.tests,
             t.tests - 2
         ));
