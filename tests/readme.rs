@@ -1,7 +1,7 @@
 //! The README opens with what the program wrote: its answer block is `docs/answer.md`, and
-//! `polebench report --readme-figures` run on the full study's `compare.json` (kept as
-//! `tests/fixtures/legacy/compare.json`, with the limit of `tests/fixtures/limit.json`) writes exactly the committed `docs/answer.md` and
-//! `docs/roa.svg`, and the block, and nothing else in the README.
+//! `polebench report --readme-figures` run on the full `reproduce`'s `compare.json` and
+//! `limit.json` (kept as `tests/fixtures/answer/`) writes exactly the committed `docs/answer.md`
+//! and `docs/roa.svg`, and the block, and nothing else in the README.
 
 use std::path::Path;
 use std::process::Command;
@@ -28,14 +28,14 @@ fn the_readme_answer_is_the_programs_output() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("runs")).unwrap();
     std::fs::copy(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/legacy/compare.json"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/answer/compare.json"),
         dir.join("runs/compare.json"),
     )
     .unwrap();
-    // The physical limit beside it (`tests/fixtures/limit.json`, written by `polebench limit` on 2026-12-16, branch limitb, 47.7 s at load average 15): the answer's
-    // fractions of the limit come from it.
+    // Both files are from one full `reproduce` (main e0634d8, 2026-12-16 14:09 UTC, 208 s at load
+    // average 1.2): the answer's fractions of the limit come from its limit.json.
     std::fs::copy(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/limit.json"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/answer/limit.json"),
         dir.join("runs/limit.json"),
     )
     .unwrap();

@@ -37,9 +37,21 @@ pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
             c.steps,
             c.batch_calls
         );
-        println!("  native checkpoint: {:.2} s wall{}", c.native_wall_s, cpu(c.native_cpu_s));
-        println!("  its ONNX export (tract): {:.2} s wall{}", c.onnx_wall_s, cpu(c.onnx_cpu_s));
-        println!("  ONNX / native: {:.2}× (target ≤ 2×)", c.ratio);
+        let all = |v: &[f64]| v.iter().map(|s| format!("{s:.3}")).collect::<Vec<_>>().join(", ");
+        println!("  each profiled {} times, alternating; the fastest of each is kept", c.repeats);
+        println!(
+            "  native checkpoint: {:.3} s wall{} (all: {})",
+            c.native_wall_s,
+            cpu(c.native_cpu_s),
+            all(&c.native_wall_s_all)
+        );
+        println!(
+            "  its ONNX export (tract): {:.3} s wall{} (all: {})",
+            c.onnx_wall_s,
+            cpu(c.onnx_cpu_s),
+            all(&c.onnx_wall_s_all)
+        );
+        println!("  ONNX / native: {:.2}× of the fastest (target ≤ 2×)", c.ratio);
         if c.differing.is_empty() {
             println!("  the two profiles agree on every figure");
         }

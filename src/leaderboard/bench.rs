@@ -14,15 +14,27 @@ use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
+/// Native and ONNX profiles are timed this many times each, alternating, and the fastest of
+/// each kept: one profile lasts a few tenths of a second, where a shared VM's scheduling noise
+/// moved a single native/ONNX pair's ratio by ±25 % between back-to-back runs.
+pub const REPEATS: usize = 5;
+
 /// The two timings and their agreement.
 #[derive(Clone, Debug, Serialize)]
 pub struct ImportCost {
+    /// The fastest of [`REPEATS`] native profiles, wall clock.
     pub native_wall_s: f64,
+    /// The fastest of [`REPEATS`] ONNX profiles, wall clock.
     pub onnx_wall_s: f64,
-    /// Process CPU time (all threads), from `/proc/self/stat` at 100 ticks/s; `None` elsewhere.
+    /// How many times each was timed, and every wall time, in the order measured.
+    pub repeats: usize,
+    pub native_wall_s_all: Vec<f64>,
+    pub onnx_wall_s_all: Vec<f64>,
+    /// Process CPU time (all threads) of the fastest repeat, from `/proc/self/stat` at 100
+    /// ticks/s; `None` elsewhere.
     pub native_cpu_s: Option<f64>,
     pub onnx_cpu_s: Option<f64>,
-    /// ONNX / native, wall clock.
+    /// ONNX / native, the fastest wall clock of each.
     pub ratio: f64,
     pub steps: u64,
     pub batch_calls: u64,
@@ -53,8 +65,18 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
     let native = PolicyFile::from_checkpoint(policy.clone(), name)?;
     let bytes = crate::policy::onnx::export::export(policy, name)?.bytes;
     let onnx = PolicyFile::from_onnx_bytes(&bytes, Path::new("(its ONNX export)"))?;
-    let (a, native_wall_s, native_cpu_s) = timed(&native, opts)?;
-    let (b, onnx_wall_s, onnx_cpu_s) = timed(&onnx, opts)?;
+    let (mut native_runs, mut onnx_runs) = (Vec::new(), Vec::new());
+    for _ in 0..REPEATS {
+        native_runs.push(timed(&native, opts)?);
+        onnx_runs.push(timed(&onnx, opts)?);
+    }
+    let walls = |runs: &[(Profile, f64, Option<f64>)]| runs.iter().map(|r| r.1).collect::<Vec<_>>();
+    let (native_wall_s_all, onnx_wall_s_all) = (walls(&native_runs), walls(&onnx_runs));
+    let fastest = |runs: Vec<(Profile, f64, Option<f64>)>| {
+        runs.into_iter().min_by(|x, y| x.1.total_cmp(&y.1)).expect("REPEATS > 0")
+    };
+    let (a, native_wall_s, native_cpu_s) = fastest(native_runs);
+    let (b, onnx_wall_s, onnx_cpu_s) = fastest(onnx_runs);
     let mut differing: Vec<_> = a
         .axes
         .iter()
@@ -68,6 +90,9 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
     Ok(ImportCost {
         native_wall_s,
         onnx_wall_s,
+        repeats: REPEATS,
+        native_wall_s_all,
+        onnx_wall_s_all,
         native_cpu_s,
         onnx_cpu_s,
         ratio: onnx_wall_s / native_wall_s,
