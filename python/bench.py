@@ -19,13 +19,30 @@ import argparse
 import datetime
 import os
 import platform
+import sys
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
 import gymnasium as gym
 import numpy as np
 
-import polebench
+
+def _import_polebench():
+    """The installed module. Python puts this script's directory (python/) first on the path, and
+    python/polebench there is the source package without its compiled `_core` unless
+    `maturin develop` built it in place; after `pip install ./python` that copy is the wrong one."""
+    try:
+        import polebench as module
+    except ModuleNotFoundError as e:
+        here = os.path.dirname(os.path.abspath(__file__))
+        if e.name != "polebench._core" or here not in sys.path:
+            raise
+        sys.path.remove(here)
+        import polebench as module
+    return module
+
+
+polebench = _import_polebench()
 
 TARGET_4096 = 20e6  # steps/s the issue asks for at 4096 environments
 TARGET_RATIO = 30.0  # × envpool at every size
