@@ -107,6 +107,14 @@ fn balance_action(s: &State) -> u8 {
 
 /// Checks 4a–4d: the termination and truncation contracts.
 pub fn check_contracts() -> Vec<Check> {
+    let mut out = check_truncation();
+    out.push(check_reward());
+    out.push(check_bounds());
+    out
+}
+
+/// Checks 4a and 4b, on one episode: truncation at step 500, then stepping it is an error.
+fn check_truncation() -> Vec<Check> {
     let mut out = Vec::new();
 
     // 4a: truncation fires at exactly step 500, never before, with terminated false.
@@ -152,8 +160,11 @@ pub fn check_contracts() -> Vec<Check> {
         "all true",
         after_truncation && after_termination && never_reset,
     ));
+    out
+}
 
-    // 4c: reward 1.0 on every step, the terminal one included, over 200 random episodes.
+/// Check 4c: reward 1.0 on every step, the terminal one included, over 200 random episodes.
+fn check_reward() -> Check {
     let mut env3 = Env::seeded(CHECK_SEED + 1);
     let mut act = stream(CHECK_SEED, Stream::Checks(4));
     let (mut steps_seen, mut bad_rewards, mut terminal_rewards) = (0u64, 0u64, 0.0);
@@ -173,15 +184,17 @@ pub fn check_contracts() -> Vec<Check> {
             }
         }
     }
-    out.push(Check::new(
+    Check::new(
         "4c",
         "reward 1.0 on every step incl. terminal (200 random episodes)",
         format!("{bad_rewards} of {steps_seen} steps ≠ 1.0; terminal rewards sum {terminal_rewards}"),
         "0; = 200",
         bad_rewards == 0 && terminal_rewards == 200.0,
-    ));
+    )
+}
 
-    // 4d: the bounds are strict and sit exactly at |x| = 2.4 and |θ| = 12·2π/360.
+/// Check 4d: the bounds are strict and sit exactly at |x| = 2.4 and |θ| = 12·2π/360.
+fn check_bounds() -> Check {
     let p = Params::default();
     let xt = p.x_threshold;
     let tt = p.theta_threshold;
@@ -206,14 +219,13 @@ pub fn check_contracts() -> Vec<Check> {
         }
         prev = st.obs;
     };
-    out.push(Check::new(
+    Check::new(
         "4d",
         "bounds |x| > 2.4, |θ| > 12° (strict; threshold = 0.20943951023931953)",
         format!("on edge live {edge_ok}, one ulp past terminal {past_ok}, constants {thr_ok}, episode {episode_ok}"),
         "all true",
         edge_ok && past_ok && thr_ok && episode_ok,
-    ));
-    out
+    )
 }
 
 /// Check 4e: action 1 pushes toward +x, so bang-bang on θ + 0.5·θ̇ balances for 500 steps.
