@@ -200,6 +200,9 @@ fn cli_rejects_bad_input_and_writes_nothing() {
         vec!["limit", "--axis", "sideways", "--runs", runs],
         vec!["limit", "--roa-points", "2", "--runs", runs],
         vec!["limit", "--roa-points", "many", "--runs", runs],
+        vec!["limit", "--axis", "x_dot", "--x-dot-depth", "0", "--runs", runs],
+        vec!["limit", "--axis", "x_dot", "--x-dot-depth", "401", "--runs", runs],
+        vec!["limit", "--axis", "x_dot", "--x-dot-states", "0", "--runs", runs],
     ] {
         let (code, out, err) = polebench(&args);
         assert_eq!(code, 2, "{args:?}: {out}{err}");

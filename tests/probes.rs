@@ -161,6 +161,7 @@ fn compare_probes() -> Vec<Probe> {
         probe("leaderboard --runs {d}/r --readme {d}/missing.md", 1, "missing.md", none),
         probe("leaderboard --runs {d}/r --iterations 0", 2, "--iterations", none),
         probe("leaderboard --runs {d}/r --roa-points 1000", 2, "--roa-points", none),
+        probe("leaderboard --runs {d}/r --mpc-horizon 9", 2, "--mpc-horizon", none),
         probe("leaderboard --runs {d}/afile", 2, "not a directory", |d| write(d, "afile", b"x")),
     ]
 }
