@@ -9,6 +9,8 @@ pub mod kernels;
 pub mod mlp;
 pub mod real;
 pub mod rows;
+#[cfg(target_arch = "x86_64")]
+mod rows_avx512;
 pub mod tanh;
 
 pub use adam::{clip_global_norm, linear_anneal, Adam};

@@ -113,6 +113,18 @@ pub trait Real:
     fn transpose(src: &[Self], rows: usize, cols: usize, dst: &mut [Self]) {
         transpose_loop(src, rows, cols, dst)
     }
+    /// One layer of [`super::Mlp::forward_rows`] for the `n` rows of `x` into `y`, through a SIMD
+    /// kernel that has [`super::Mlp::forward_one`]'s bits, when this type has one for this CPU.
+    /// `false` (nothing written) means there is none and the portable loop runs.
+    #[inline]
+    fn rows_layer_exact(
+        _layer: &super::rows::Layer<'_, Self>,
+        _n: usize,
+        _x: &[Self],
+        _y: &mut [Self],
+    ) -> bool {
+        false
+    }
     fn exp(self) -> Self;
     fn ln(self) -> Self;
     fn sqrt(self) -> Self;
@@ -203,6 +215,17 @@ impl Real for f32 {
             return;
         }
         col_sums_loop(x, m, out)
+    }
+    #[inline]
+    fn rows_layer_exact(layer: &super::rows::Layer<'_, Self>, n: usize, x: &[Self], y: &mut [Self]) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if super::kernels::avx512_available() {
+            // SAFETY: the CPU has AVX-512F (checked above).
+            unsafe { super::rows_avx512::layer(layer, n, x, y) };
+            return true;
+        }
+        let _ = (layer, n, x, y);
+        false
     }
     #[inline]
     fn transpose(src: &[Self], rows: usize, cols: usize, dst: &mut [Self]) {

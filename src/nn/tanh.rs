@@ -5,9 +5,9 @@
 //! from exponent bits. Its maximum absolute error is measured in this module's test.
 
 /// Beyond |x| = 9, tanh is 1 to within 3e−8, below half an f32 ulp at 1.
-const CLAMP: f32 = 9.0;
+pub(super) const CLAMP: f32 = 9.0;
 /// Adding then subtracting 1.5·2²³ rounds an f32 of magnitude < 2²² to the nearest integer.
-const ROUND_MAGIC: f32 = 12_582_912.0;
+pub(super) const ROUND_MAGIC: f32 = 12_582_912.0;
 
 /// tanh(x) to within a few 1e−7 absolute (see the test for the measured bound).
 #[inline(always)]

@@ -1,0 +1,212 @@
+//! The AVX-512 layer of [`super::Mlp::forward_rows`] for `f32`, with exactly the arithmetic of
+//! [`super::Mlp::forward_one`]: each output is its bias plus `x[k]·w[k][o]` added in order of `k`
+//! (a multiply then an add, never a fused multiply-add), then [`super::tanh::fast_tanh`]'s
+//! operations sixteen lanes at a time ([`fast_tanh16`]). Every lane does what the scalar code
+//! does to one element, so the bits are the portable loop's (tested in `rows`).
+//!
+//! Why this is faster than the portable loop the compiler vectorises: [`ROWS`] rows × [`VECS`]
+//! output vectors are sixteen independent accumulator chains held in registers (the portable
+//! loop keeps four, so every add waits for the previous one), the tanh runs on the accumulators
+//! before they are stored, and the narrow output layer puts sixteen rows in the lanes.
+
+use super::rows::Layer;
+use super::tanh::{CLAMP, ROUND_MAGIC};
+use std::arch::x86_64::*;
+
+/// f32 lanes of one AVX-512 vector.
+const LANES: usize = 16;
+/// Rows accumulated together: each weight vector loaded serves this many rows.
+const ROWS: usize = 4;
+/// Output vectors accumulated together per row (64 outputs: a 4-64-64 network's hidden width).
+const VECS: usize = 4;
+/// Output layers at most this wide take [`narrow`] (sixteen rows in the lanes).
+const NARROW: usize = 4;
+
+/// `y = x·wt + bias` for the `n` rows of `x` (`n × n_in`), then [`fast_tanh16`] if the layer
+/// says so; `wt` is `n_in × n_out`, `y` is `n × n_out`, all row-major.
+///
+/// # Safety
+/// The CPU has AVX-512F.
+#[target_feature(enable = "avx512f")]
+pub(super) unsafe fn layer(layer: &Layer<'_, f32>, n: usize, x: &[f32], y: &mut [f32]) {
+    let Layer { wt, bias, n_in, n_out, tanh } = *layer;
+    assert!(wt.len() >= n_in * n_out && bias.len() >= n_out && x.len() >= n * n_in && y.len() >= n * n_out);
+    let (x, y) = (x.as_ptr(), y.as_mut_ptr());
+    let mut done = 0;
+    if (1..=NARROW).contains(&n_out) && n_in > 0 && n_in * LANES <= i32::MAX as usize {
+        done = n - n % LANES;
+        narrow(wt, bias, n_in, n_out, done, x, y, tanh);
+    }
+    let whole = done + (n - done) / ROWS * ROWS;
+    let mut r = done;
+    while r < whole {
+        wide::<ROWS>(wt.as_ptr(), bias.as_ptr(), n_in, n_out, x.add(r * n_in), y.add(r * n_out), tanh);
+        r += ROWS;
+    }
+    while r < n {
+        wide::<1>(wt.as_ptr(), bias.as_ptr(), n_in, n_out, x.add(r * n_in), y.add(r * n_out), tanh);
+        r += 1;
+    }
+}
+
+/// `R` rows of any width: the outputs in groups of up to [`VECS`] vectors, the last vector
+/// masked when `n_out` is not a multiple of [`LANES`].
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn wide<const R: usize>(
+    wt: *const f32,
+    bias: *const f32,
+    n_in: usize,
+    n_out: usize,
+    x: *const f32,
+    y: *mut f32,
+    tanh: bool,
+) {
+    let vectors = n_out.div_ceil(LANES);
+    let mut v0 = 0;
+    while v0 < vectors {
+        let g = (vectors - v0).min(VECS);
+        let o0 = v0 * LANES;
+        let tail = n_out - (o0 + (g - 1) * LANES);
+        let last: __mmask16 = if tail >= LANES { !0 } else { ((1u32 << tail) - 1) as __mmask16 };
+        let at = Block { wt: wt.add(o0), bias: bias.add(o0), n_in, n_out, x, y: y.add(o0), last };
+        match g {
+            1 => block::<R, 1>(at, tanh),
+            2 => block::<R, 2>(at, tanh),
+            3 => block::<R, 3>(at, tanh),
+            _ => block::<R, VECS>(at, tanh),
+        }
+        v0 += g;
+    }
+}
+
+/// Where one block's operands are: its first output column already added to `wt`, `bias`, `y`.
+#[derive(Clone, Copy)]
+struct Block {
+    wt: *const f32,
+    bias: *const f32,
+    n_in: usize,
+    n_out: usize,
+    x: *const f32,
+    y: *mut f32,
+    /// Lanes of the block's last vector that are outputs.
+    last: __mmask16,
+}
+
+/// `R` rows × `G` output vectors, `R·G` accumulators in registers, each summed in order of `k`.
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn block<const R: usize, const G: usize>(b: Block, tanh: bool) {
+    let mask = |g: usize| if g + 1 == G { b.last } else { !0 };
+    let mut acc = [[_mm512_setzero_ps(); G]; R];
+    for g in 0..G {
+        let v = _mm512_maskz_loadu_ps(mask(g), b.bias.add(g * LANES));
+        for a in acc.iter_mut() {
+            a[g] = v;
+        }
+    }
+    for k in 0..b.n_in {
+        let mut w = [_mm512_setzero_ps(); G];
+        for (g, wg) in w.iter_mut().enumerate() {
+            *wg = _mm512_maskz_loadu_ps(mask(g), b.wt.add(k * b.n_out + g * LANES));
+        }
+        for (r, a) in acc.iter_mut().enumerate() {
+            let xr = _mm512_set1_ps(*b.x.add(r * b.n_in + k));
+            for g in 0..G {
+                a[g] = _mm512_add_ps(a[g], _mm512_mul_ps(xr, w[g]));
+            }
+        }
+    }
+    for (r, a) in acc.iter().enumerate() {
+        for (g, &v) in a.iter().enumerate() {
+            let v = if tanh { fast_tanh16(v) } else { v };
+            _mm512_mask_storeu_ps(b.y.add(r * b.n_out + g * LANES), mask(g), v);
+        }
+    }
+}
+
+/// The first `n` rows (a multiple of [`LANES`]) of a layer at most [`NARROW`] wide: sixteen rows
+/// in the lanes, each input column gathered once and used for every output.
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn narrow(
+    wt: &[f32],
+    bias: &[f32],
+    n_in: usize,
+    n_out: usize,
+    n: usize,
+    x: *const f32,
+    y: *mut f32,
+    tanh: bool,
+) {
+    let mut r = 0;
+    while r < n {
+        let (xb, yb) = (x.add(r * n_in), y.add(r * n_out));
+        match n_out {
+            1 => narrow_block::<1>(wt, bias, n_in, xb, yb, tanh),
+            2 => narrow_block::<2>(wt, bias, n_in, xb, yb, tanh),
+            3 => narrow_block::<3>(wt, bias, n_in, xb, yb, tanh),
+            _ => narrow_block::<NARROW>(wt, bias, n_in, xb, yb, tanh), // n_out = 4
+        }
+        r += LANES;
+    }
+}
+
+/// Sixteen rows of an `O`-wide layer, output `o` of row `l` in lane `l` of accumulator `o`.
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn narrow_block<const O: usize>(
+    wt: &[f32],
+    bias: &[f32],
+    n_in: usize,
+    x: *const f32,
+    y: *mut f32,
+    tanh: bool,
+) {
+    let step = n_in as i32;
+    let rows = _mm512_mullo_epi32(
+        _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+        _mm512_set1_epi32(step),
+    );
+    let mut acc: [__m512; O] = std::array::from_fn(|o| _mm512_set1_ps(bias[o]));
+    for k in 0..n_in {
+        let col = _mm512_i32gather_ps::<4>(rows, x.add(k));
+        for (o, a) in acc.iter_mut().enumerate() {
+            *a = _mm512_add_ps(*a, _mm512_mul_ps(col, _mm512_set1_ps(*wt.get_unchecked(k * O + o))));
+        }
+    }
+    let mut lanes = [[0.0f32; LANES]; O];
+    for (o, a) in acc.iter().enumerate() {
+        let v = if tanh { fast_tanh16(*a) } else { *a };
+        _mm512_storeu_ps(lanes[o].as_mut_ptr(), v);
+    }
+    for l in 0..LANES {
+        for (o, lane) in lanes.iter().enumerate() {
+            *y.add(l * O + o) = lane[l];
+        }
+    }
+}
+
+/// [`super::tanh::fast_tanh`] on sixteen lanes: the same operations in the same order (separate
+/// multiplies and adds, a true division), so every lane has the scalar function's bits. Unlike
+/// [`super::tanh::tanh16`], which trades exactness for speed.
+#[target_feature(enable = "avx512f")]
+#[inline]
+pub(super) unsafe fn fast_tanh16(x: __m512) -> __m512 {
+    let s = _mm512_set1_ps;
+    // `f32::clamp`: NaN passes (max/min return their second operand when either is NaN).
+    let x = _mm512_min_ps(s(CLAMP), _mm512_max_ps(s(-CLAMP), x));
+    let t = _mm512_mul_ps(x, s(2.885_39));
+    let shifted = _mm512_add_ps(t, s(ROUND_MAGIC));
+    let n = _mm512_sub_ps(shifted, s(ROUND_MAGIC));
+    let ni = _mm512_sub_epi32(_mm512_castps_si512(shifted), _mm512_set1_epi32(ROUND_MAGIC.to_bits() as i32));
+    let g = _mm512_mul_ps(_mm512_sub_ps(t, n), s(std::f32::consts::LN_2));
+    // fast_tanh's Horner form from the innermost term out: q ← c + g·q.
+    let mut q = s(1.0 / 5040.0);
+    for c in [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0] {
+        q = _mm512_add_ps(s(c), _mm512_mul_ps(g, q));
+    }
+    let scale = _mm512_castsi512_ps(_mm512_slli_epi32::<23>(_mm512_add_epi32(ni, _mm512_set1_epi32(127))));
+    let e = _mm512_mul_ps(q, scale);
+    _mm512_div_ps(_mm512_sub_ps(e, s(1.0)), _mm512_add_ps(e, s(1.0)))
+}
