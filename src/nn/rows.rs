@@ -70,6 +70,22 @@ impl<T: Real> Mlp<T> {
     }
 }
 
+impl Mlp<f32> {
+    /// [`Mlp::forward_rows`] with this thread's own buffers, kept between calls (an evaluation
+    /// makes one call per plant step, and allocating and zeroing two buffers each time was a
+    /// measurable part of it); `read` gets the `n × out` outputs.
+    pub fn forward_rows_pooled<R>(&self, x: &[f32], n: usize, read: impl FnOnce(&[f32]) -> R) -> R {
+        thread_local! {
+            static SCRATCH: std::cell::RefCell<RowScratch<f32>> = std::cell::RefCell::default();
+        }
+        SCRATCH.with(|s| match s.try_borrow_mut() {
+            Ok(mut scratch) => read(self.forward_rows(x, n, &mut scratch)),
+            // Called again from inside `read`: that call gets buffers of its own.
+            Err(_) => read(self.forward_rows(x, n, &mut RowScratch::default())),
+        })
+    }
+}
+
 /// One layer as [`Mlp::forward_rows`] runs it: `y = x·wt + bias`, then tanh if `tanh`.
 #[derive(Clone, Copy, Debug)]
 pub struct Layer<'a, T> {

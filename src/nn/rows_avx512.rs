@@ -32,13 +32,11 @@ pub(super) unsafe fn layer(layer: &Layer<'_, f32>, n: usize, x: &[f32], y: &mut 
     let Layer { wt, bias, n_in, n_out, tanh } = *layer;
     assert!(wt.len() >= n_in * n_out && bias.len() >= n_out && x.len() >= n * n_in && y.len() >= n * n_out);
     let (x, y) = (x.as_ptr(), y.as_mut_ptr());
-    let mut done = 0;
     if (1..=NARROW).contains(&n_out) && n_in > 0 && n_in * LANES <= i32::MAX as usize {
-        done = n - n % LANES;
-        narrow(wt, bias, n_in, n_out, done, x, y, tanh);
+        return narrow(wt, bias, n_in, n_out, n, x, y, tanh);
     }
-    let whole = done + (n - done) / ROWS * ROWS;
-    let mut r = done;
+    let whole = n / ROWS * ROWS;
+    let mut r = 0;
     while r < whole {
         wide::<ROWS>(wt.as_ptr(), bias.as_ptr(), n_in, n_out, x.add(r * n_in), y.add(r * n_out), tanh);
         r += ROWS;
@@ -125,8 +123,8 @@ unsafe fn block<const R: usize, const G: usize>(b: Block, tanh: bool) {
     }
 }
 
-/// The first `n` rows (a multiple of [`LANES`]) of a layer at most [`NARROW`] wide: sixteen rows
-/// in the lanes, each input column gathered once and used for every output.
+/// A layer at most [`NARROW`] wide: sixteen rows in the lanes (the last block masked), each input
+/// column gathered once and used for every output.
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
 unsafe fn narrow(
@@ -141,18 +139,19 @@ unsafe fn narrow(
 ) {
     let mut r = 0;
     while r < n {
-        let (xb, yb) = (x.add(r * n_in), y.add(r * n_out));
+        let (xb, yb, rows) = (x.add(r * n_in), y.add(r * n_out), (n - r).min(LANES));
         match n_out {
-            1 => narrow_block::<1>(wt, bias, n_in, xb, yb, tanh),
-            2 => narrow_block::<2>(wt, bias, n_in, xb, yb, tanh),
-            3 => narrow_block::<3>(wt, bias, n_in, xb, yb, tanh),
-            _ => narrow_block::<NARROW>(wt, bias, n_in, xb, yb, tanh), // n_out = 4
+            1 => narrow_block::<1>(wt, bias, n_in, xb, yb, rows, tanh),
+            2 => narrow_block::<2>(wt, bias, n_in, xb, yb, rows, tanh),
+            3 => narrow_block::<3>(wt, bias, n_in, xb, yb, rows, tanh),
+            _ => narrow_block::<NARROW>(wt, bias, n_in, xb, yb, rows, tanh), // n_out = 4
         }
         r += LANES;
     }
 }
 
-/// Sixteen rows of an `O`-wide layer, output `o` of row `l` in lane `l` of accumulator `o`.
+/// `rows` ≤ 16 rows of an `O`-wide layer, output `o` of row `l` in lane `l` of accumulator `o`
+/// (lanes past `rows` neither read nor written).
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn narrow_block<const O: usize>(
@@ -161,16 +160,17 @@ unsafe fn narrow_block<const O: usize>(
     n_in: usize,
     x: *const f32,
     y: *mut f32,
+    rows: usize,
     tanh: bool,
 ) {
-    let step = n_in as i32;
-    let rows = _mm512_mullo_epi32(
+    let offsets = _mm512_mullo_epi32(
         _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-        _mm512_set1_epi32(step),
+        _mm512_set1_epi32(n_in as i32),
     );
+    let live: __mmask16 = if rows >= LANES { !0 } else { ((1u32 << rows) - 1) as __mmask16 };
     let mut acc: [__m512; O] = std::array::from_fn(|o| _mm512_set1_ps(bias[o]));
     for k in 0..n_in {
-        let col = _mm512_i32gather_ps::<4>(rows, x.add(k));
+        let col = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), live, offsets, x.add(k));
         for (o, a) in acc.iter_mut().enumerate() {
             *a = _mm512_add_ps(*a, _mm512_mul_ps(col, _mm512_set1_ps(*wt.get_unchecked(k * O + o))));
         }
@@ -180,7 +180,7 @@ unsafe fn narrow_block<const O: usize>(
         let v = if tanh { fast_tanh16(*a) } else { *a };
         _mm512_storeu_ps(lanes[o].as_mut_ptr(), v);
     }
-    for l in 0..LANES {
+    for l in 0..rows {
         for (o, lane) in lanes.iter().enumerate() {
             *y.add(l * O + o) = lane[l];
         }

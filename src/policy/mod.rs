@@ -217,8 +217,7 @@ fn checkpoint_outputs(p: &Policy, states: &[State]) -> Outputs {
     for s in states {
         obs.extend(s.map(|v| v as f32));
     }
-    let mut scratch = crate::nn::RowScratch::default();
-    let values = p.actor.forward_rows(&obs, states.len(), &mut scratch).to_vec();
+    let values = p.actor.forward_rows_pooled(&obs, states.len(), <[f32]>::to_vec);
     Outputs { width, values }
 }
 

@@ -133,14 +133,14 @@ impl Controller for Policy {
             to_obs(s, &mut o);
             obs.extend_from_slice(&o);
         }
-        let mut scratch = crate::nn::RowScratch::default();
-        let y = self.actor.forward_rows(&obs, states.len(), &mut scratch);
         let (w, ad) = (self.head.n_outputs(), self.head.action_dim());
-        let mut a = [0.0f32; 8];
-        for (row, act) in y.chunks_exact(w).zip(out.iter_mut()) {
-            self.head.greedy(row, &mut a[..ad]);
-            *act = self.head.to_control(&a[..ad]);
-        }
+        self.actor.forward_rows_pooled(&obs, states.len(), |y| {
+            let mut a = [0.0f32; 8];
+            for (row, act) in y.chunks_exact(w).zip(out.iter_mut()) {
+                self.head.greedy(row, &mut a[..ad]);
+                *act = self.head.to_control(&a[..ad]);
+            }
+        });
         Ok(())
     }
 }
