@@ -102,7 +102,7 @@ impl Leaderboard {
                 .rows
                 .iter()
                 .filter(|r| r.kind.learned() && r.cells[i].ratio_median.is_some_and(|m| m > 1.0))
-                .map(|r| format!("{} ×{}", r.family, sig(r.cells[i].ratio_median.unwrap_or(f64::NAN), 3)))
+                .map(|r| format!("{} ×{}", r.family, above_one(r.cells[i].ratio_median.unwrap_or(f64::NAN))))
                 .collect();
             if !better.is_empty() {
                 let lqr = sig(reference.cells[i].median, 3);
@@ -199,5 +199,26 @@ impl Leaderboard {
             loadavg(self.timing.loadavg)
         ));
         crate::doc::markdown::render(&d)
+    }
+}
+
+/// A ratio above 1 with as many significant digits as it takes to print above 1 (at most 7):
+/// a win of 0.03 % must not read "×1.00".
+fn above_one(ratio: f64) -> String {
+    (3..=7)
+        .map(|d| sig(ratio, d))
+        .find(|s| s.parse::<f64>().is_ok_and(|v| v > 1.0))
+        .unwrap_or_else(|| sig(ratio, 7))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::above_one;
+
+    #[test]
+    fn a_marginal_win_prints_above_one() {
+        assert_eq!(above_one(1.07), "1.07");
+        assert_eq!(above_one(1.0003), "1.0003");
+        assert_eq!(above_one(1.004), "1.004");
     }
 }

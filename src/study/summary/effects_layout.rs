@@ -87,9 +87,9 @@ pub fn figures_table(rows: &[(String, String, &GroupFigures)]) -> Table {
 pub const COMPARISON_HEAD: [&str; 7] = [
     "95% CI of ratio",
     "permutation p",
-    "Holm p",
+    "Holm p (permutation)",
     "log-rank p (permutation)",
-    "Holm p",
+    "Holm p (log-rank)",
     "RMST ratio [95% CI]",
     "P(slower) [95% CI]",
 ];
