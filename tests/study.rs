@@ -174,8 +174,9 @@ fn an_interrupted_study_keeps_what_finished() {
     let e = run(&t, &dir, &jobs, 1).unwrap_err();
     assert!(e.to_string().contains("injected failure"));
     let written = files(&dir).len();
-    // one thread, plan order: everything before the failing run is on disk, nothing after it
-    let position = jobs.iter().position(|j| j.config.name == "no_gae" && j.seed == 5).unwrap();
+    // one thread, the runner's order: everything before the failing run is on disk, nothing after it
+    let order = runner::longest_first(&jobs);
+    let position = order.iter().position(|j| j.config.name == "no_gae" && j.seed == 5).unwrap();
     assert_eq!(written, position);
     // no temporary files left behind
     for entry in walk(&dir) {
@@ -307,6 +308,85 @@ fn the_search_adopts_the_fastest_candidate_by_the_data() {
     for d in [dir, plain] {
         std::fs::remove_dir_all(d).unwrap();
     }
+}
+
+/// The synthetic trainer whose first run waits until every other run has finished (or gives
+/// up after a minute): it passes only when a worker that finishes never waits behind another's
+/// queue, which is what keeps both cores busy to the end of a study.
+struct FirstWaitsForTheRest {
+    inner: SyntheticTrainer,
+    others: usize,
+    finished: AtomicUsize,
+}
+
+impl Trainer for FirstWaitsForTheRest {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn budget(&self) -> u64 {
+        self.inner.budget()
+    }
+    fn run(&self, family: Family, spec: &ConfigSpec, seed: u64) -> polebench::Result<TrainOutcome> {
+        if seed == 0 {
+            let start = std::time::Instant::now();
+            while self.finished.load(Ordering::SeqCst) < self.others {
+                if start.elapsed() > std::time::Duration::from_secs(60) {
+                    return Err(polebench::Error::Numerical(format!(
+                        "{} of {} other runs finished while the first one ran",
+                        self.finished.load(Ordering::SeqCst),
+                        self.others
+                    )));
+                }
+                std::thread::sleep(std::time::Duration::from_millis(2));
+            }
+        }
+        let out = self.inner.run(family, spec, seed);
+        self.finished.fetch_add(1, Ordering::SeqCst);
+        out
+    }
+}
+
+#[test]
+fn a_free_worker_takes_the_next_run_while_another_is_busy() {
+    let jobs = seeds_jobs(12);
+    assert_eq!(jobs[0].seed, 0);
+    let dir = tmp("free-worker");
+    let t = FirstWaitsForTheRest {
+        inner: SyntheticTrainer { budget: 150_000 },
+        others: jobs.len() - 1,
+        finished: AtomicUsize::new(0),
+    };
+    assert_eq!(run(&t, &dir, &jobs, 2).unwrap(), jobs.len());
+    assert_eq!(files(&dir).len(), jobs.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn runs_start_longest_first_and_each_once() {
+    let jobs = plan(Family::Discrete, Mode::All);
+    let order = runner::longest_first(&jobs);
+    let passes = |j: &polebench::study::plan::Job| {
+        if j.config.switches.ablations.no_multi_epoch {
+            1
+        } else {
+            j.config.epochs
+        }
+    };
+    assert_eq!(order.len(), jobs.len());
+    assert!(order.windows(2).all(|w| passes(w[0]) >= passes(w[1])), "not longest first");
+    assert_eq!(passes(order[0]), 10);
+    assert!(order.last().unwrap().config.switches.ablations.no_multi_epoch);
+    // each job once, and equal costs in the plan's order
+    for (i, j) in order.iter().enumerate() {
+        assert_eq!(order.iter().filter(|k| **k == *j).count(), 1);
+        if let Some(k) = order.get(i + 1).filter(|k| passes(k) == passes(j)) {
+            let at = |x: &polebench::study::plan::Job| jobs.iter().position(|y| y == x).unwrap();
+            assert!(at(j) < at(k), "equal costs out of plan order");
+        }
+    }
+    let tanh = plan(Family::Continuous, Mode::All);
+    let first = runner::longest_first(&tanh)[0];
+    assert!(first.config.switches.tanh_squash, "the continuous study starts with a tanh-squashed run");
 }
 
 fn seeds_jobs(n: usize) -> Vec<polebench::study::plan::Job> {

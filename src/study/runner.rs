@@ -9,8 +9,9 @@
 use super::plan::{Family, Job};
 use super::trainer::{RunRecord, Trainer};
 use crate::{Error, Result};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// What is on disk for one planned run.
 #[derive(Clone, Debug, PartialEq)]
@@ -168,6 +169,12 @@ pub struct Options<'a> {
 
 /// Train every job in `todo` and write its file under `dir`. Returns the number trained. On the
 /// first failure no new runs are started; runs already written stay written.
+///
+/// Scheduling: the jobs form one queue, longest expected first ([`longest_first`]), and each of
+/// the `opts.jobs` workers takes the next job whenever it finishes one. (A rayon `par_iter` over
+/// the jobs instead hands each worker contiguous pieces that it runs to the end unsplit: in
+/// main's full reproduce one worker sat idle for the last 29 s of the discrete study's 88 s.)
+/// The order changes only when each file is written, never what it holds.
 pub fn execute(
     trainer: &dyn Trainer,
     family: Family,
@@ -175,65 +182,112 @@ pub fn execute(
     todo: &[Job],
     opts: &Options,
 ) -> Result<usize> {
-    let bar = if opts.progress {
-        let b = indicatif::ProgressBar::new(todo.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:30} {pos}/{len} runs · {elapsed} elapsed · ETA {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = progress_bar(opts.progress, todo.len());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .build()
         .map_err(|e| Error::Numerical(format!("cannot start {} worker threads: {e}", opts.jobs)))?;
-    let result = pool.install(|| {
-        todo.par_iter().try_for_each(|job| {
-            let loadavg = (opts.load)();
-            let mut out = trainer.run(family, &job.config, job.seed)?;
-            let run_file = dir.join(job.rel_path());
-            let artifacts = std::mem::take(&mut out.artifacts);
-            let record = RunRecord {
-                format: super::trainer::RUN_FORMAT,
-                trainer: trainer.name().to_string(),
-                family,
-                config: job.config.name.clone(),
-                seed: job.seed,
-                budget: trainer.budget(),
-                steps_to_threshold: out.steps_to_threshold,
-                solved: out.solved,
-                greedy_eval_mean: out.greedy_eval_mean,
-                env_steps: out.env_steps,
-                wall_s: out.wall_s,
-                loadavg,
-                spec: job.config.clone(),
-                extra: out.extra,
-                artifacts: artifacts.iter().map(|(e, b)| (e.clone(), crate::io::fnv1a_hex(b))).collect(),
-                checksum: None,
+    let queue = longest_first(todo);
+    let next = AtomicUsize::new(0);
+    let failure: Mutex<Option<Error>> = Mutex::new(None);
+    let failed = || failure.lock().map_or(true, |f| f.is_some());
+    let worker = || {
+        while !failed() {
+            let Some(job) = queue.get(next.fetch_add(1, Ordering::Relaxed)) else { return };
+            match train_and_write(trainer, family, dir, job, opts) {
+                Ok(()) => bar.inc(1),
+                Err(e) => {
+                    if let Ok(mut f) = failure.lock() {
+                        f.get_or_insert(e);
+                    }
+                }
             }
-            .sealed();
-            if let Err(why) = record.check(family, &job.config, job.seed) {
-                return Err(Error::Numerical(format!(
-                    "trainer returned an inconsistent run for {}: {why}",
-                    job.rel_path().display()
-                )));
-            }
-            let mut json = serde_json::to_vec_pretty(&record)
-                .map_err(|e| Error::Numerical(format!("cannot serialise a run file: {e}")))?;
-            json.push(b'\n');
-            let artifacts: Vec<(&str, &[u8])> =
-                artifacts.iter().map(|(e, b)| (e.as_str(), b.as_slice())).collect();
-            write_unit(&run_file, &artifacts, &json)?;
-            bar.inc(1);
-            Ok(())
-        })
+        }
+    };
+    // Inside the pool, so that a trainer's own rayon work runs on these threads too.
+    pool.scope(|s| {
+        for _ in 0..opts.jobs.max(1) {
+            s.spawn(|_| worker());
+        }
     });
     bar.finish_and_clear();
-    result.map(|()| todo.len())
+    match failure.into_inner() {
+        Ok(None) => Ok(todo.len()),
+        Ok(Some(e)) => Err(e),
+        Err(_) => Err(Error::Numerical("a study worker panicked".into())),
+    }
+}
+
+/// The jobs in the order a study starts them: the most update passes per run first (so the
+/// last runs, which leave a worker idle when they finish unevenly, are the short ones), the
+/// plan's order among equals. Passes per run are the epochs (one without multi-epoch
+/// minibatching); a tanh-squashed run costs about a tenth more (its log-density correction).
+pub fn longest_first(todo: &[Job]) -> Vec<&Job> {
+    let cost = |j: &Job| {
+        let a = &j.config.switches;
+        let passes = if a.ablations.no_multi_epoch { 1.0 } else { f64::from(j.config.epochs) };
+        passes * if a.tanh_squash { 1.1 } else { 1.0 }
+    };
+    let mut order: Vec<&Job> = todo.iter().collect();
+    // stable: equal costs keep the plan's order
+    order.sort_by(|a, b| cost(b).total_cmp(&cost(a)));
+    order
+}
+
+fn progress_bar(show: bool, len: usize) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(len as u64);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs · {elapsed} elapsed · ETA {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b
+}
+
+/// Train one job and write its run file (with its checkpoint and metrics) under `dir`.
+fn train_and_write(
+    trainer: &dyn Trainer,
+    family: Family,
+    dir: &Path,
+    job: &Job,
+    opts: &Options,
+) -> Result<()> {
+    let loadavg = (opts.load)();
+    let mut out = trainer.run(family, &job.config, job.seed)?;
+    let run_file = dir.join(job.rel_path());
+    let artifacts = std::mem::take(&mut out.artifacts);
+    let record = RunRecord {
+        format: super::trainer::RUN_FORMAT,
+        trainer: trainer.name().to_string(),
+        family,
+        config: job.config.name.clone(),
+        seed: job.seed,
+        budget: trainer.budget(),
+        steps_to_threshold: out.steps_to_threshold,
+        solved: out.solved,
+        greedy_eval_mean: out.greedy_eval_mean,
+        env_steps: out.env_steps,
+        wall_s: out.wall_s,
+        loadavg,
+        spec: job.config.clone(),
+        extra: out.extra,
+        artifacts: artifacts.iter().map(|(e, b)| (e.clone(), crate::io::fnv1a_hex(b))).collect(),
+        checksum: None,
+    }
+    .sealed();
+    if let Err(why) = record.check(family, &job.config, job.seed) {
+        return Err(Error::Numerical(format!(
+            "trainer returned an inconsistent run for {}: {why}",
+            job.rel_path().display()
+        )));
+    }
+    let mut json = serde_json::to_vec_pretty(&record)
+        .map_err(|e| Error::Numerical(format!("cannot serialise a run file: {e}")))?;
+    json.push(b'\n');
+    let artifacts: Vec<(&str, &[u8])> = artifacts.iter().map(|(e, b)| (e.as_str(), b.as_slice())).collect();
+    write_unit(&run_file, &artifacts, &json)
 }
 
 /// Write one run's files so that a run file never stands beside another run's checkpoint or
