@@ -145,6 +145,79 @@ mod tests {
         }
     }
 
+    /// The f32 update training runs (dispatched: the AVX-512 kernel, or `adam_loop` with
+    /// `POLEBENCH_NO_AVX512=1` or without AVX-512F) and the AVX-512 kernel called directly
+    /// wherever the CPU has it, against f64 Adam on the same gradients over 50 steps, on a
+    /// length with a masked tail and gradients spanning six decades (zeros included).
+    #[test]
+    fn f32_adam_paths_match_f64_adam() {
+        let n = 4673;
+        let grad_at = |t: usize, i: usize| -> f64 {
+            let u = ((i * 7919 + t * 104_729) % 2003) as f64 / 2003.0 - 0.5;
+            if i % 97 == 0 {
+                0.0
+            } else {
+                u * 10f64.powi(-((i % 6) as i32))
+            }
+        };
+        let p0: Vec<f64> = (0..n).map(|i| ((i * 31 % 101) as f64 - 50.0) * 0.01).collect();
+        let mut want = p0.clone();
+        let mut a64 = Adam::<f64>::new(n, 1e-5);
+        let mut p32: Vec<f32> = p0.iter().map(|&x| x as f32).collect();
+        let mut a32 = Adam::<f32>::new(n, 1e-5);
+        #[cfg(target_arch = "x86_64")]
+        let direct = crate::nn::kernels::avx512_detected();
+        #[cfg(not(target_arch = "x86_64"))]
+        let direct = false;
+        let (mut d32, mut m, mut v) = (p32.clone(), vec![0f32; n], vec![0f32; n]);
+        // `adam_loop` in f32 beside the kernel: the kernel's own deviation, below f32's.
+        let (mut l32, mut lm, mut lv) = (p32.clone(), vec![0f32; n], vec![0f32; n]);
+        for t in 0..50 {
+            let g64: Vec<f64> = (0..n).map(|i| grad_at(t, i)).collect();
+            let g32: Vec<f32> = g64.iter().map(|&g| g as f32).collect();
+            let lr = 2.5e-4 * (1.0 - t as f64 / 60.0);
+            a64.step(&mut want, &g64, lr);
+            a32.step(&mut p32, &g32, lr);
+            #[cfg(target_arch = "x86_64")]
+            if direct {
+                // The constants `Adam::step` forms for f32 at step t + 1.
+                let (bc1, bc2) = (1.0 - 0.9f64.powi(t as i32 + 1), 1.0 - 0.999f64.powi(t as i32 + 1));
+                let (b1, b2) = (0.9f32, 0.999f32);
+                let k = AdamConsts {
+                    b1,
+                    b2,
+                    c1: 1.0 - b1,
+                    c2: 1.0 - b2,
+                    step: (lr / bc1) as f32,
+                    inv_sqrt_bc2: (1.0 / bc2.sqrt()) as f32,
+                    eps: 1e-5,
+                };
+                // SAFETY: the CPU has AVX-512F (checked above).
+                unsafe { crate::nn::real::adam_avx512(&mut d32, &g32, &mut m, &mut v, &k) };
+                adam_loop(&mut l32, &g32, &mut lm, &mut lv, &k);
+            }
+        }
+        // Deviation in units of the distance the parameters travelled (≈ 50 steps of lr).
+        let err = |got: &[f32]| {
+            got.iter().zip(&want).zip(&p0).fold(0.0f64, |w, ((&g, &x), &x0)| {
+                w.max((g as f64 - x).abs() / (x - x0).abs().max(1e-3))
+            })
+        };
+        let (e_disp, e_direct) = (err(&p32), if direct { err(&d32) } else { f64::NAN });
+        // Kernel against the f32 loop, per unit of travel (the loop's own f64 deviation is
+        // e_disp's size; a wrong reciprocal or moment would show at 1e-3 and above).
+        let kernel_vs_loop = d32.iter().zip(&l32).zip(&p0).fold(0.0f64, |w, ((&a, &b), &x0)| {
+            w.max((a as f64 - b as f64).abs() / (b as f64 - x0).abs().max(1e-3))
+        });
+        println!(
+            "Adam f32 vs f64 over 50 steps, max |diff| / max(|travel|, 1e-3): dispatched {e_disp:.2e}, AVX-512 kernel {} (vs the f32 loop {})",
+            if direct { format!("{e_direct:.2e}") } else { "not run (no AVX-512F)".into() },
+            if direct { format!("{kernel_vs_loop:.2e}") } else { "-".into() }
+        );
+        assert!(e_disp < 1e-3, "dispatched Adam: {e_disp:e}");
+        assert!(!direct || (e_direct < 1e-3 && kernel_vs_loop < 1e-3), "AVX-512 Adam: {e_direct:e} {kernel_vs_loop:e}");
+    }
+
     #[test]
     fn clipping_is_joint_over_all_vectors() {
         let mut a = vec![3.0f64];

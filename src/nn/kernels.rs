@@ -286,7 +286,7 @@ pub unsafe fn dense_f32(
 ) {
     #[cfg(target_arch = "x86_64")]
     if backend() == Backend::Avx512 && n_out.is_multiple_of(16) {
-        let ep = avx512::Epilogue { bias, tanh, dtanh: std::ptr::null() };
+        let ep = avx512::Epilogue { bias, tanh, ..avx512::Epilogue::NONE };
         avx512::rows(n, n_in, n_out, x, n_in, 1, wt, n_out, out, n_out, false, ep);
         return;
     }
@@ -317,7 +317,7 @@ pub unsafe fn backprop_tanh_f32(
 ) {
     #[cfg(target_arch = "x86_64")]
     if backend() == Backend::Avx512 && n_in.is_multiple_of(16) {
-        let ep = avx512::Epilogue { bias: std::ptr::null(), tanh: false, dtanh: a };
+        let ep = avx512::Epilogue { dtanh: a, ..avx512::Epilogue::NONE };
         avx512::rows(n, n_out, n_in, delta, n_out, 1, w, n_in, dprev, n_in, false, ep);
         return;
     }
@@ -325,6 +325,36 @@ pub unsafe fn backprop_tanh_f32(
     super::tanh::tanh_backward_in_place(
         std::slice::from_raw_parts_mut(dprev, n * n_in),
         std::slice::from_raw_parts(a, n * n_in),
+    );
+}
+
+/// A wide layer's weight and bias gradients: `dwt (n_in×n_out) = Xᵀ·Δ` and `db = Σ_r Δ[r]`
+/// (X `n×n_in`, Δ `n×n_out`). With AVX-512 and `n_out` a multiple of 16 the bias gradient is
+/// summed inside the product from the Δ rows it loads, in the same order as
+/// [`Real::col_sums`](super::Real::col_sums), so the same bits without a second pass over Δ.
+///
+/// # Safety
+/// All row-contiguous with the shapes above; `dwt` and `db` alias nothing.
+pub unsafe fn weight_bias_grad_f32(
+    n: usize,
+    n_in: usize,
+    n_out: usize,
+    x: *const f32,
+    delta: *const f32,
+    dwt: *mut f32,
+    db: *mut f32,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if backend() == Backend::Avx512 && n_out.is_multiple_of(16) {
+        let ep = avx512::Epilogue { colsum: db, ..avx512::Epilogue::NONE };
+        avx512::rows(n_in, n, n_out, x, 1, n_in, delta, n_out, dwt, n_out, false, ep);
+        return;
+    }
+    rows_with(backend(), n_in, n, n_out, x, 1, n_in, delta, n_out, dwt, n_out, false);
+    <f32 as super::Real>::col_sums(
+        std::slice::from_raw_parts(delta, n * n_out),
+        n_out,
+        std::slice::from_raw_parts_mut(db, n_out),
     );
 }
 
@@ -337,7 +367,7 @@ mod avx512 {
     /// shape changes speed, never bits.
     #[target_feature(enable = "avx512f")]
     #[allow(clippy::too_many_arguments)]
-    unsafe fn block<const R: usize, const NV: usize>(
+    unsafe fn block<const R: usize, const NV: usize, const BSUM: bool>(
         inner: usize,
         a: *const f32,
         rsa: usize,
@@ -363,11 +393,23 @@ mod avx512 {
                 }
             }
         }
+        // B's column sums (BSUM): added in `inner` order, as `col_sums` adds rows, so the same bits.
+        let mut bsum = [_mm512_setzero_ps(); NV];
+        if BSUM && ep.colsum_acc {
+            for (v, x) in bsum.iter_mut().enumerate() {
+                *x = _mm512_loadu_ps(ep.colsum.add(16 * v));
+            }
+        }
         for j in 0..inner {
             let brow = b.add(j * ldb);
             let mut bv = [_mm512_setzero_ps(); NV];
             for (v, x) in bv.iter_mut().enumerate() {
                 *x = _mm512_loadu_ps(brow.add(16 * v));
+            }
+            if BSUM {
+                for (x, y) in bsum.iter_mut().zip(&bv) {
+                    *x = _mm512_add_ps(*x, *y);
+                }
             }
             for (r, row) in acc.iter_mut().enumerate() {
                 let x = _mm512_set1_ps(*a.add(r * rsa + j * csa));
@@ -380,11 +422,16 @@ mod avx512 {
             for (v, x) in row.iter().enumerate() {
                 let mut y = if ep.tanh { crate::nn::tanh::tanh16(*x) } else { *x };
                 if !ep.dtanh.is_null() {
-                    // y · (1 − a²), the same operations as the portable loop (no FMA).
+                    // y · (1 − a²), with 1 − a² as one FMA (the portable loop's 1 − a·a rounds twice).
                     let a = _mm512_loadu_ps(ep.dtanh.add(r * ldc + 16 * v));
-                    y = _mm512_mul_ps(y, _mm512_sub_ps(_mm512_set1_ps(1.0), _mm512_mul_ps(a, a)));
+                    y = _mm512_mul_ps(y, _mm512_fnmadd_ps(a, a, _mm512_set1_ps(1.0)));
                 }
                 _mm512_storeu_ps(c.add(r * ldc + 16 * v), y);
+            }
+        }
+        if BSUM {
+            for (v, x) in bsum.iter().enumerate() {
+                _mm512_storeu_ps(ep.colsum.add(16 * v), *x);
             }
         }
     }
@@ -398,39 +445,75 @@ mod avx512 {
         pub tanh: bool,
         /// Tanh outputs laid out like C: multiply the result by `1 − a²` (backprop through tanh).
         pub dtanh: *const f32,
+        /// Also write B's column sums over the contraction here (`m` values): a weight
+        /// gradient's bias gradient, summed from the Δ rows the product loads anyway.
+        pub colsum: *mut f32,
+        /// Add to what `colsum` holds instead of starting from zero (later contraction chunks).
+        pub colsum_acc: bool,
     }
 
     impl Epilogue {
-        pub const NONE: Epilogue = Epilogue { bias: std::ptr::null(), tanh: false, dtanh: std::ptr::null() };
+        pub const NONE: Epilogue = Epilogue {
+            bias: std::ptr::null(),
+            tanh: false,
+            dtanh: std::ptr::null(),
+            colsum: std::ptr::null_mut(),
+            colsum_acc: false,
+        };
     }
 
     macro_rules! dispatch {
         ($rr:expr, $nv:expr, $($args:expr),*) => {
             match ($rr, $nv) {
-                (6, 4) => block::<6, 4>($($args),*),
-                (6, 3) => block::<6, 3>($($args),*),
-                (6, 2) => block::<6, 2>($($args),*),
-                (6, 1) => block::<6, 1>($($args),*),
-                (5, 4) => block::<5, 4>($($args),*),
-                (5, 3) => block::<5, 3>($($args),*),
-                (5, 2) => block::<5, 2>($($args),*),
-                (5, 1) => block::<5, 1>($($args),*),
-                (4, 4) => block::<4, 4>($($args),*),
-                (4, 3) => block::<4, 3>($($args),*),
-                (4, 2) => block::<4, 2>($($args),*),
-                (4, 1) => block::<4, 1>($($args),*),
-                (3, 4) => block::<3, 4>($($args),*),
-                (3, 3) => block::<3, 3>($($args),*),
-                (3, 2) => block::<3, 2>($($args),*),
-                (3, 1) => block::<3, 1>($($args),*),
-                (2, 4) => block::<2, 4>($($args),*),
-                (2, 3) => block::<2, 3>($($args),*),
-                (2, 2) => block::<2, 2>($($args),*),
-                (2, 1) => block::<2, 1>($($args),*),
-                (1, 4) => block::<1, 4>($($args),*),
-                (1, 3) => block::<1, 3>($($args),*),
-                (1, 2) => block::<1, 2>($($args),*),
-                _ => block::<1, 1>($($args),*),
+                (6, 4) => block::<6, 4, false>($($args),*),
+                (6, 3) => block::<6, 3, false>($($args),*),
+                (6, 2) => block::<6, 2, false>($($args),*),
+                (6, 1) => block::<6, 1, false>($($args),*),
+                (5, 4) => block::<5, 4, false>($($args),*),
+                (5, 3) => block::<5, 3, false>($($args),*),
+                (5, 2) => block::<5, 2, false>($($args),*),
+                (5, 1) => block::<5, 1, false>($($args),*),
+                (4, 4) => block::<4, 4, false>($($args),*),
+                (4, 3) => block::<4, 3, false>($($args),*),
+                (4, 2) => block::<4, 2, false>($($args),*),
+                (4, 1) => block::<4, 1, false>($($args),*),
+                (3, 4) => block::<3, 4, false>($($args),*),
+                (3, 3) => block::<3, 3, false>($($args),*),
+                (3, 2) => block::<3, 2, false>($($args),*),
+                (3, 1) => block::<3, 1, false>($($args),*),
+                (2, 4) => block::<2, 4, false>($($args),*),
+                (2, 3) => block::<2, 3, false>($($args),*),
+                (2, 2) => block::<2, 2, false>($($args),*),
+                (2, 1) => block::<2, 1, false>($($args),*),
+                (1, 4) => block::<1, 4, false>($($args),*),
+                (1, 3) => block::<1, 3, false>($($args),*),
+                (1, 2) => block::<1, 2, false>($($args),*),
+                _ => block::<1, 1, false>($($args),*),
+            }
+        };
+    }
+
+    /// The first row block of a product that also sums B's columns: at most 4 rows, so the
+    /// column sums' accumulators still fit in registers beside the block's.
+    macro_rules! dispatch_bsum {
+        ($rr:expr, $nv:expr, $($args:expr),*) => {
+            match ($rr, $nv) {
+                (4, 4) => block::<4, 4, true>($($args),*),
+                (4, 3) => block::<4, 3, true>($($args),*),
+                (4, 2) => block::<4, 2, true>($($args),*),
+                (4, 1) => block::<4, 1, true>($($args),*),
+                (3, 4) => block::<3, 4, true>($($args),*),
+                (3, 3) => block::<3, 3, true>($($args),*),
+                (3, 2) => block::<3, 2, true>($($args),*),
+                (3, 1) => block::<3, 1, true>($($args),*),
+                (2, 4) => block::<2, 4, true>($($args),*),
+                (2, 3) => block::<2, 3, true>($($args),*),
+                (2, 2) => block::<2, 2, true>($($args),*),
+                (2, 1) => block::<2, 1, true>($($args),*),
+                (1, 4) => block::<1, 4, true>($($args),*),
+                (1, 3) => block::<1, 3, true>($($args),*),
+                (1, 2) => block::<1, 2, true>($($args),*),
+                _ => block::<1, 1, true>($($args),*),
             }
         };
     }
@@ -473,7 +556,9 @@ mod avx512 {
                 let nv = ((m - c0) / 16).min(4);
                 let mut r = 0;
                 while r < rows {
-                    let rr = (rows - r).min(MAX_ROWS);
+                    // The column sums ride along with the first row block only.
+                    let bsum = r == 0 && !ep.colsum.is_null();
+                    let rr = (rows - r).min(if bsum { 4 } else { MAX_ROWS });
                     let e = Epilogue {
                         bias: if ep.bias.is_null() || !first { std::ptr::null() } else { ep.bias.add(c0) },
                         tanh: ep.tanh && last,
@@ -482,22 +567,16 @@ mod avx512 {
                         } else {
                             ep.dtanh.add(r * ldc + c0)
                         },
+                        colsum: if bsum { ep.colsum.add(c0) } else { std::ptr::null_mut() },
+                        colsum_acc: !first,
                     };
                     let acc = if first { accumulate } else { true };
-                    dispatch!(
-                        rr,
-                        nv,
-                        kc,
-                        a_j.add(r * rsa),
-                        rsa,
-                        csa,
-                        b_j.add(c0),
-                        ldb,
-                        c.add(r * ldc + c0),
-                        ldc,
-                        acc,
-                        e
-                    );
+                    let (a_r, b_c, c_rc) = (a_j.add(r * rsa), b_j.add(c0), c.add(r * ldc + c0));
+                    if bsum {
+                        dispatch_bsum!(rr, nv, kc, a_r, rsa, csa, b_c, ldb, c_rc, ldc, acc, e);
+                    } else {
+                        dispatch!(rr, nv, kc, a_r, rsa, csa, b_c, ldb, c_rc, ldc, acc, e);
+                    }
                     r += rr;
                 }
                 c0 += 16 * nv;
@@ -506,7 +585,37 @@ mod avx512 {
         }
     }
 
-    /// `inner` must be a multiple of 16.
+    /// Lane `i` of the result is the sum of the 16 lanes of `v[i]`: four levels of pairwise
+    /// adds over interleaved halves (45 operations for 16 sums, against 16 × 8 for one
+    /// horizontal reduction each).
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    unsafe fn sums16(v: &[__m512; 16]) -> __m512 {
+        // Level 1: per 128-bit lane, [v₂ᵢ, v₂ᵢ₊₁, v₂ᵢ, v₂ᵢ₊₁] partial sums.
+        let mut t = [_mm512_setzero_ps(); 8];
+        for (i, x) in t.iter_mut().enumerate() {
+            let (a, b) = (v[2 * i], v[2 * i + 1]);
+            *x = _mm512_add_ps(_mm512_unpacklo_ps(a, b), _mm512_unpackhi_ps(a, b));
+        }
+        // Level 2: per 128-bit lane, [v₄ⱼ, v₄ⱼ₊₁, v₄ⱼ₊₂, v₄ⱼ₊₃], each that lane's sum.
+        let mut u = [_mm512_setzero_ps(); 4];
+        for (j, x) in u.iter_mut().enumerate() {
+            let (p, q) = (_mm512_castps_pd(t[2 * j]), _mm512_castps_pd(t[2 * j + 1]));
+            let lo = _mm512_castpd_ps(_mm512_unpacklo_pd(p, q));
+            let hi = _mm512_castpd_ps(_mm512_unpackhi_pd(p, q));
+            *x = _mm512_add_ps(lo, hi);
+        }
+        // Levels 3 and 4: add 128-bit lanes (0 + 1, 2 + 3), then once more across the halves.
+        let half = |x: __m512, y: __m512| {
+            _mm512_add_ps(_mm512_shuffle_f32x4::<0x88>(x, y), _mm512_shuffle_f32x4::<0xDD>(x, y))
+        };
+        let w0 = half(u[0], u[1]);
+        let w1 = half(u[2], u[3]);
+        half(w0, w1)
+    }
+
+    /// `inner` must be a multiple of 16. Sixteen rows of C per pass: each row's products fold
+    /// into one vector of partial sums, and [`sums16`] finishes the sixteen together.
     #[target_feature(enable = "avx512f")]
     #[allow(clippy::too_many_arguments)]
     pub unsafe fn dot(
@@ -521,20 +630,28 @@ mod avx512 {
         ldc: usize,
         accumulate: bool,
     ) {
-        for r in 0..rows {
-            let arow = a.add(r * lda);
+        let mut r0 = 0;
+        while r0 < rows {
+            let rr = (rows - r0).min(16);
             for o in 0..m {
                 let brow = bt.add(o * ldbt);
-                let mut s = _mm512_setzero_ps();
-                let mut j = 0;
-                while j < inner {
-                    s = _mm512_fmadd_ps(_mm512_loadu_ps(arow.add(j)), _mm512_loadu_ps(brow.add(j)), s);
-                    j += 16;
+                let mut v = [_mm512_setzero_ps(); 16];
+                for (i, x) in v.iter_mut().enumerate().take(rr) {
+                    let arow = a.add((r0 + i) * lda);
+                    let mut j = 0;
+                    while j < inner {
+                        *x = _mm512_fmadd_ps(_mm512_loadu_ps(arow.add(j)), _mm512_loadu_ps(brow.add(j)), *x);
+                        j += 16;
+                    }
                 }
-                let cp = c.add(r * ldc + o);
-                let v = _mm512_reduce_add_ps(s);
-                *cp = if accumulate { *cp + v } else { v };
+                let mut s = [0f32; 16];
+                _mm512_storeu_ps(s.as_mut_ptr(), sums16(&v));
+                for (i, &si) in s.iter().enumerate().take(rr) {
+                    let cp = c.add((r0 + i) * ldc + o);
+                    *cp = if accumulate { *cp + si } else { si };
+                }
             }
+            r0 += rr;
         }
     }
 }
@@ -590,8 +707,9 @@ mod tests {
         got.iter().zip(want).fold(0.0f64, |m, (g, w)| m.max((*g as f64 - w).abs() / (1.0 + w.abs())))
     }
 
-    const SHAPES: [(usize, usize, usize); 8] = [
+    const SHAPES: [(usize, usize, usize); 9] = [
         (256, 64, 64),
+        (37, 64, 16),
         (64, 256, 64),
         (4, 256, 64),
         (256, 4, 64),
@@ -659,6 +777,44 @@ mod tests {
         let fits = 3 * SHAPES.len() + SHAPES.iter().filter(|s| s.1.is_multiple_of(16)).count();
         assert_eq!(compared[2], if avx512_detected() { fits } else { 0 }, "{line:?}");
         assert!(worst.iter().all(|w| *w < 1e-5), "{line:?}");
+    }
+
+    /// The fused weight-and-bias gradient (AVX-512: column sums inside the product) against
+    /// f64 sums, and bit for bit against the same back end's product plus `col_sums` run
+    /// separately: shapes with one and several contraction chunks, row counts off the block
+    /// height and widths with 1–4 vectors per column block.
+    #[test]
+    fn weight_bias_grad_matches_separate_passes_and_f64() {
+        let mut rng = crate::rng::stream(4, crate::rng::Stream::Checks(44));
+        for &(n, n_in, n_out) in &[(256, 64, 64), (256, 4, 64), (37, 5, 48), (300, 3, 80), (9, 1, 16)] {
+            let mut draw = |k: usize| -> Vec<f32> { (0..k).map(|_| rng.random_range(-1.0..1.0)).collect() };
+            let (x, delta) = (draw(n * n_in), draw(n * n_out));
+            let (mut dwt, mut db) = (vec![f32::NAN; n_in * n_out], vec![f32::NAN; n_out]);
+            <f32 as super::super::Real>::weight_bias_grad(n, n_in, n_out, &x, &delta, &mut dwt, &mut db);
+            let (mut sep_w, mut sep_b) = (vec![f32::NAN; n_in * n_out], vec![f32::NAN; n_out]);
+            unsafe {
+                let (xp, dp) = (x.as_ptr(), delta.as_ptr());
+                rows_with(backend(), n_in, n, n_out, xp, 1, n_in, dp, n_out, sep_w.as_mut_ptr(), n_out, false)
+            };
+            <f32 as super::super::Real>::col_sums(&delta, n_out, &mut sep_b);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&dwt), bits(&sep_w), "dW {n}×{n_in}→{n_out}");
+            assert_eq!(bits(&db), bits(&sep_b), "db {n}×{n_in}→{n_out}");
+            let mut want_w = vec![0.0f64; n_in * n_out];
+            let mut want_b = vec![0.0f64; n_out];
+            for r in 0..n {
+                for o in 0..n_out {
+                    let d = delta[r * n_out + o] as f64;
+                    want_b[o] += d;
+                    for k in 0..n_in {
+                        want_w[k * n_out + o] += x[r * n_in + k] as f64 * d;
+                    }
+                }
+            }
+            let (ew, eb) = (rel_err(&dwt, &want_w), rel_err(&db, &want_b));
+            println!("weight_bias_grad ({:?}) {n}×{n_in}→{n_out}: vs f64 dW {ew:.2e}, db {eb:.2e}; separate passes: same bits", backend());
+            assert!(ew < 1e-5 && eb < 1e-5, "{n}×{n_in}→{n_out}: {ew:e} {eb:e}");
+        }
     }
 
     /// `POLEBENCH_NO_AVX512=1` hides AVX-512 (CI's second pass relies on it); unset, the

@@ -224,25 +224,12 @@ impl<T: Real> Mlp<T> {
                     )
                 };
                 transpose(dw, s.n_out, s.n_in, &mut grad[s.w..s.b]);
+                T::col_sums(delta, s.n_out, &mut grad[s.b..s.b + s.n_out]);
             } else {
-                // dWᵀ (i×o) = Xᵀ (i×n) · Δ (n×o).
-                unsafe {
-                    T::rows(
-                        s.n_in,
-                        n,
-                        s.n_out,
-                        input.as_ptr(),
-                        1,
-                        s.n_in,
-                        delta.as_ptr(),
-                        s.n_out,
-                        grad[s.w..].as_mut_ptr(),
-                        s.n_out,
-                        false,
-                    )
-                };
+                // dWᵀ (i×o) = Xᵀ (i×n) · Δ (n×o), and the bias gradient Σ_r Δ[r] beside it.
+                let (dwt, db) = grad[s.w..s.b + s.n_out].split_at_mut(s.n_in * s.n_out);
+                T::weight_bias_grad(n, s.n_in, s.n_out, input, delta, dwt, db);
             }
-            T::col_sums(delta, s.n_out, &mut grad[s.b..s.b + s.n_out]);
             if l == 0 {
                 break;
             }

@@ -100,6 +100,16 @@ pub trait Real:
     fn col_sums(x: &[Self], m: usize, out: &mut [Self]) {
         col_sums_loop(x, m, out)
     }
+    /// A wide layer's `dwt (n_in×n_out) = Xᵀ·Δ` and bias gradient `db = Σ_r Δ[r]`.
+    #[inline]
+    fn weight_bias_grad(n: usize, n_in: usize, n_out: usize, x: &[Self], delta: &[Self], dwt: &mut [Self], db: &mut [Self]) {
+        assert!(x.len() >= n * n_in && delta.len() >= n * n_out && dwt.len() >= n_in * n_out);
+        // SAFETY: the slices hold the shapes asserted above.
+        unsafe {
+            Self::rows(n_in, n, n_out, x.as_ptr(), 1, n_in, delta.as_ptr(), n_out, dwt.as_mut_ptr(), n_out, false)
+        };
+        Self::col_sums(&delta[..n * n_out], n_out, &mut db[..n_out]);
+    }
     /// `d ← d·(1 − a²)` elementwise.
     #[inline]
     fn tanh_backward_slice(d: &mut [Self], a: &[Self]) {
@@ -203,6 +213,23 @@ impl Real for f32 {
             return;
         }
         col_sums_loop(x, m, out)
+    }
+    #[inline]
+    fn weight_bias_grad(n: usize, n_in: usize, n_out: usize, x: &[Self], delta: &[Self], dwt: &mut [Self], db: &mut [Self]) {
+        assert!(x.len() >= n * n_in && delta.len() >= n * n_out && dwt.len() >= n_in * n_out);
+        assert!(db.len() >= n_out);
+        // SAFETY: the slices hold the shapes asserted above.
+        unsafe {
+            super::kernels::weight_bias_grad_f32(
+                n,
+                n_in,
+                n_out,
+                x.as_ptr(),
+                delta.as_ptr(),
+                dwt.as_mut_ptr(),
+                db.as_mut_ptr(),
+            )
+        }
     }
     #[inline]
     fn transpose(src: &[Self], rows: usize, cols: usize, dst: &mut [Self]) {
@@ -321,17 +348,43 @@ impl Real for f64 {
     }
 }
 
-/// [`super::adam::adam_loop`] compiled for AVX-512 (same bits: no FMA is formed).
+/// Adam's elementwise update in AVX-512 intrinsics: [`super::adam::adam_loop`]'s formula, not
+/// its bits (FMA and an approximate reciprocal; tested against f64 Adam in `adam.rs`).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn adam_avx512(
+pub(crate) unsafe fn adam_avx512(
     params: &mut [f32],
     grad: &[f32],
     m: &mut [f32],
     v: &mut [f32],
     k: &super::adam::AdamConsts<f32>,
 ) {
-    super::adam::adam_loop(params, grad, m, v, k)
+    // The moments in FMA, and the division by `√v̂ + eps` as `rcp14` plus one Newton step
+    // (relative error ≈ 2⁻²³): `vdivps` and `vsqrtps` share one unpipelined divider, and the
+    // two were most of Adam's cost (≈ 3 % of a minibatch step). The square root stays exact.
+    // The last partial vector runs the same formula under a mask.
+    use std::arch::x86_64::*;
+    let n = params.len();
+    assert!(grad.len() == n && m.len() == n && v.len() == n);
+    let s = _mm512_set1_ps;
+    let (b1, b2, c1, c2) = (s(k.b1), s(k.b2), s(k.c1), s(k.c2));
+    let (step, inv_sqrt_bc2, eps, two) = (s(k.step), s(k.inv_sqrt_bc2), s(k.eps), s(2.0));
+    let (pp, gp, mp, vp) = (params.as_mut_ptr(), grad.as_ptr(), m.as_mut_ptr(), v.as_mut_ptr());
+    let mut i = 0;
+    while i < n {
+        let mask: __mmask16 = if n - i >= 16 { 0xffff } else { ((1u32 << (n - i)) - 1) as __mmask16 };
+        let g = _mm512_maskz_loadu_ps(mask, gp.add(i));
+        let mi = _mm512_fmadd_ps(c1, g, _mm512_mul_ps(b1, _mm512_maskz_loadu_ps(mask, mp.add(i))));
+        let vi = _mm512_fmadd_ps(_mm512_mul_ps(c2, g), g, _mm512_mul_ps(b2, _mm512_maskz_loadu_ps(mask, vp.add(i))));
+        let d = _mm512_fmadd_ps(_mm512_sqrt_ps(vi), inv_sqrt_bc2, eps);
+        let r = _mm512_rcp14_ps(d);
+        let r = _mm512_mul_ps(r, _mm512_fnmadd_ps(d, r, two));
+        let p = _mm512_fnmadd_ps(_mm512_mul_ps(step, mi), r, _mm512_maskz_loadu_ps(mask, pp.add(i)));
+        _mm512_mask_storeu_ps(mp.add(i), mask, mi);
+        _mm512_mask_storeu_ps(vp.add(i), mask, vi);
+        _mm512_mask_storeu_ps(pp.add(i), mask, p);
+        i += 16;
+    }
 }
 
 /// The plain transpose: one element at a time.

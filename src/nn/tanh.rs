@@ -92,9 +92,9 @@ pub(crate) unsafe fn tanh16(x: std::arch::x86_64::__m512) -> std::arch::x86_64::
     // NaN stays NaN: max/min return their second operand when either is NaN.
     let x = _mm512_min_ps(s(CLAMP), _mm512_max_ps(s(-CLAMP), x));
     let t = _mm512_mul_ps(x, s(2.885_39));
-    let shifted = _mm512_add_ps(t, s(ROUND_MAGIC));
-    let n = _mm512_sub_ps(shifted, s(ROUND_MAGIC));
-    let ni = _mm512_sub_epi32(_mm512_castps_si512(shifted), _mm512_set1_epi32(ROUND_MAGIC.to_bits() as i32));
+    // n = t rounded to the nearest integer (ties to even, as the scalar path's magic-number
+    // addition; 0x08 = nearest, no precision exception): one instruction instead of two.
+    let n = _mm512_roundscale_ps::<0x08>(t);
     // 2^f for |f| ≤ ½ straight from f: the Taylor series of e^{f·ln2} to f⁶ (coefficients
     // (ln2)^k/k!), whose truncation is below 1.2e−7 relative, i.e. 6e−8 in tanh (|∂tanh/∂e·e| ≤ ½).
     // Against the scalar path's degree 7 in g = f·ln2 this drops the multiply by ln2 and one FMA
@@ -104,8 +104,10 @@ pub(crate) unsafe fn tanh16(x: std::arch::x86_64::__m512) -> std::arch::x86_64::
     for &c in EXP2_TAYLOR[..6].iter().rev() {
         q = _mm512_fmadd_ps(q, f, s(c));
     }
-    let scale = _mm512_castsi512_ps(_mm512_slli_epi32::<23>(_mm512_add_epi32(ni, _mm512_set1_epi32(127))));
-    let e = _mm512_mul_ps(q, scale);
+    // e = q·2ⁿ exactly (|n| ≤ 26: no overflow or underflow), one `scalef` where building 2ⁿ
+    // from exponent bits took an integer subtract, add, shift and a multiply. The same bits as
+    // that construction; tanh was ≈ 12 % of a minibatch step and is bound by the vector ops.
+    let e = _mm512_scalef_ps(q, n);
     let num = _mm512_sub_ps(e, s(1.0));
     let den = _mm512_add_ps(e, s(1.0));
     let r = _mm512_rcp14_ps(den);
