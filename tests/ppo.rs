@@ -162,13 +162,13 @@ type Pin = (u64, u64, f64, Option<u64>);
 
 /// `polebench train --seed 3 --budget 20480`, per instruction set (`kernels::isa()`, which
 /// decides the rounding): the parameters' FNV hash, the episode count, the greedy evaluation and
-/// steps-to-threshold. Re-recorded by the `perf` branch of issue 17 (on main 379db70 plus its
-/// kernels: the lane-parallel gradient-norm sum, the categorical head's probabilities from the
-/// log-sum-exp's exponentials, the shorter AVX-512 tanh polynomial) by running this test, which
-/// prints what it got: `avx512f` natively on the AVX-512 Xeon, `avx2+fma` on the same machine
-/// with `POLEBENCH_NO_AVX512=1`.
+/// steps-to-threshold. Recorded by running this test, which prints what it got: `avx512f`
+/// natively on the AVX-512 Xeon, `avx2+fma` on the same machine with `POLEBENCH_NO_AVX512=1`.
+/// `avx2+fma` by the `perf` branch of issue 17 (main 379db70 plus its kernels); `avx512f`
+/// re-recorded by the `trainfast` branch (main d074138 plus its AVX-512 Adam, narrow-layer dot
+/// product and one-FMA 1 − a², which change AVX-512 rounding only).
 const DISCRETE_PINS: [(&str, Pin); 2] = [
-    ("avx512f", (0xe4ed_3cb3_9cfd_1125, 201, 486.6, None)),
+    ("avx512f", (0xfb61_fce9_065c_b7a9, 204, 455.8, None)),
     ("avx2+fma", (0x46e5_5e2c_e482_3284, 197, 463.5, None)),
 ];
 

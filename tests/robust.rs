@@ -16,11 +16,12 @@ fn sha256(bytes: &[u8]) -> String {
 }
 
 /// `polebench train --seed 0 --budget 8192`: the safetensors file's sha256, per instruction set
-/// (`kernels::isa()`). Re-recorded by the `perf` branch of issue 17 (main 379db70 plus its
-/// kernels) by running this test, which prints the sum it got: `avx512f` natively on the
-/// AVX-512 Xeon, `avx2+fma` on the same machine with `POLEBENCH_NO_AVX512=1`.
+/// (`kernels::isa()`), recorded by running this test, which prints the sum it got: `avx512f`
+/// natively on the AVX-512 Xeon, `avx2+fma` on the same machine with `POLEBENCH_NO_AVX512=1`.
+/// `avx2+fma` by the `perf` branch of issue 17 (main 379db70 plus its kernels), `avx512f`
+/// re-recorded by the `trainfast` branch (main d074138 plus its AVX-512 kernels).
 const PINNED_DEFAULT_8192_SEED0: [(&str, &str); 2] = [
-    ("avx512f", "a82434b251f55c7f54ad8f2938406e698ea11a98066c55d5814e0e6aca29143d"),
+    ("avx512f", "3520cef85e88cba959002d7538282e424e39b60bbe48f2795ad059be5dddf53c"),
     ("avx2+fma", "7931e71fd438344fbf3b715be8868fdc8e3dbcff3756de9d181999cfbe3e17fb"),
 ];
 

@@ -13,15 +13,17 @@ use sha2::{Digest, Sha256};
 use std::path::Path;
 
 /// Retraining `robust_run_seed2.toml` at seed 2: sha256 of the checkpoint bytes and of the
-/// run's deterministic JSON, per instruction set (`kernels::isa()`). Recorded by the `perf`
-/// branch of issue 17 (main 379db70 plus its kernels) by running this test, which prints what it
-/// got: `avx512f` natively on the AVX-512 Xeon, `avx2+fma` there with `POLEBENCH_NO_AVX512=1`.
+/// run's deterministic JSON, per instruction set (`kernels::isa()`), recorded by running this
+/// test, which prints what it got: `avx512f` natively on the AVX-512 Xeon, `avx2+fma` there with
+/// `POLEBENCH_NO_AVX512=1`. `avx2+fma` by the `perf` branch of issue 17 (main 379db70 plus its
+/// kernels), `avx512f` re-recorded by the `trainfast` branch (main d074138 plus its AVX-512
+/// kernels).
 const RETRAINED_SEED2: [(&str, (&str, &str)); 2] = [
     (
         "avx512f",
         (
-            "92d269c3e23cf6ddca1a1374b91efc498679f20216827232cf71f85fc9b182d8",
-            "f8f53ccd98d525207e29bd8efae90dc227cc27cc123e07a16a5504921789fb2f",
+            "a7f9fef8c134cdb5965f1b9c43dce37b74574b6dbbb382767c71d31b0e62e45b",
+            "e06ab74a18df23b63f9b40357f611a43f3899da6ef68d1e75a777394c5c2825d",
         ),
     ),
     (

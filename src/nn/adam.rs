@@ -199,9 +199,10 @@ mod tests {
         }
         // Deviation in units of the distance the parameters travelled (≈ 50 steps of lr).
         let err = |got: &[f32]| {
-            got.iter().zip(&want).zip(&p0).fold(0.0f64, |w, ((&g, &x), &x0)| {
-                w.max((g as f64 - x).abs() / (x - x0).abs().max(1e-3))
-            })
+            got.iter()
+                .zip(&want)
+                .zip(&p0)
+                .fold(0.0f64, |w, ((&g, &x), &x0)| w.max((g as f64 - x).abs() / (x - x0).abs().max(1e-3)))
         };
         let (e_disp, e_direct) = (err(&p32), if direct { err(&d32) } else { f64::NAN });
         // Kernel against the f32 loop, per unit of travel (the loop's own f64 deviation is
@@ -215,7 +216,10 @@ mod tests {
             if direct { format!("{kernel_vs_loop:.2e}") } else { "-".into() }
         );
         assert!(e_disp < 1e-3, "dispatched Adam: {e_disp:e}");
-        assert!(!direct || (e_direct < 1e-3 && kernel_vs_loop < 1e-3), "AVX-512 Adam: {e_direct:e} {kernel_vs_loop:e}");
+        assert!(
+            !direct || (e_direct < 1e-3 && kernel_vs_loop < 1e-3),
+            "AVX-512 Adam: {e_direct:e} {kernel_vs_loop:e}"
+        );
     }
 
     #[test]

@@ -102,11 +102,31 @@ pub trait Real:
     }
     /// A wide layer's `dwt (n_in×n_out) = Xᵀ·Δ` and bias gradient `db = Σ_r Δ[r]`.
     #[inline]
-    fn weight_bias_grad(n: usize, n_in: usize, n_out: usize, x: &[Self], delta: &[Self], dwt: &mut [Self], db: &mut [Self]) {
+    fn weight_bias_grad(
+        n: usize,
+        n_in: usize,
+        n_out: usize,
+        x: &[Self],
+        delta: &[Self],
+        dwt: &mut [Self],
+        db: &mut [Self],
+    ) {
         assert!(x.len() >= n * n_in && delta.len() >= n * n_out && dwt.len() >= n_in * n_out);
         // SAFETY: the slices hold the shapes asserted above.
         unsafe {
-            Self::rows(n_in, n, n_out, x.as_ptr(), 1, n_in, delta.as_ptr(), n_out, dwt.as_mut_ptr(), n_out, false)
+            Self::rows(
+                n_in,
+                n,
+                n_out,
+                x.as_ptr(),
+                1,
+                n_in,
+                delta.as_ptr(),
+                n_out,
+                dwt.as_mut_ptr(),
+                n_out,
+                false,
+            )
         };
         Self::col_sums(&delta[..n * n_out], n_out, &mut db[..n_out]);
     }
@@ -215,7 +235,15 @@ impl Real for f32 {
         col_sums_loop(x, m, out)
     }
     #[inline]
-    fn weight_bias_grad(n: usize, n_in: usize, n_out: usize, x: &[Self], delta: &[Self], dwt: &mut [Self], db: &mut [Self]) {
+    fn weight_bias_grad(
+        n: usize,
+        n_in: usize,
+        n_out: usize,
+        x: &[Self],
+        delta: &[Self],
+        dwt: &mut [Self],
+        db: &mut [Self],
+    ) {
         assert!(x.len() >= n * n_in && delta.len() >= n * n_out && dwt.len() >= n_in * n_out);
         assert!(db.len() >= n_out);
         // SAFETY: the slices hold the shapes asserted above.
@@ -375,7 +403,11 @@ pub(crate) unsafe fn adam_avx512(
         let mask: __mmask16 = if n - i >= 16 { 0xffff } else { ((1u32 << (n - i)) - 1) as __mmask16 };
         let g = _mm512_maskz_loadu_ps(mask, gp.add(i));
         let mi = _mm512_fmadd_ps(c1, g, _mm512_mul_ps(b1, _mm512_maskz_loadu_ps(mask, mp.add(i))));
-        let vi = _mm512_fmadd_ps(_mm512_mul_ps(c2, g), g, _mm512_mul_ps(b2, _mm512_maskz_loadu_ps(mask, vp.add(i))));
+        let vi = _mm512_fmadd_ps(
+            _mm512_mul_ps(c2, g),
+            g,
+            _mm512_mul_ps(b2, _mm512_maskz_loadu_ps(mask, vp.add(i))),
+        );
         let d = _mm512_fmadd_ps(_mm512_sqrt_ps(vi), inv_sqrt_bc2, eps);
         let r = _mm512_rcp14_ps(d);
         let r = _mm512_mul_ps(r, _mm512_fnmadd_ps(d, r, two));
