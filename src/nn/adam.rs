@@ -154,7 +154,7 @@ mod tests {
         let n = 4673;
         let grad_at = |t: usize, i: usize| -> f64 {
             let u = ((i * 7919 + t * 104_729) % 2003) as f64 / 2003.0 - 0.5;
-            if i % 97 == 0 {
+            if i.is_multiple_of(97) {
                 0.0
             } else {
                 u * 10f64.powi(-((i % 6) as i32))
