@@ -203,9 +203,32 @@ impl OnnxPolicy {
         let input = Tensor::from_shape(&[n, 4], obs)?;
         let out = state.run(tvec!(input.into_tvalue()))?;
         let values = out[0].try_as_plain_ram()?.as_slice::<f32>()?.to_vec();
+        drop(out);
         self.states.lock().unwrap_or_else(|e| e.into_inner()).push(state);
+        clear_upper_vector_state();
         Ok(values)
     }
+}
+
+/// tract-linalg 0.23's AVX/AVX-512 assembly kernels (matrix products, tanh) return without
+/// `vzeroupper`, leaving the upper halves of the vector registers dirty. Until something clears
+/// them, every legacy-SSE instruction — all of polebench's scalar f64 code: the plant, the RNG,
+/// libm's callers — pays a false dependency on those upper bits: measured on this machine
+/// (`examples`-style loop, 16-state batches), 200 scalar `ln`/`cos`/`sin` rounds took 5.6 µs after
+/// a tract call followed by `vzeroupper` and 98–103 µs without it, and the robustness profile
+/// spent most of its ONNX-side excess there. One `vzeroupper` per runtime call removes it.
+fn clear_upper_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX (checked above), the only requirement of `vzeroupper`.
+        unsafe { zero_upper() }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn zero_upper() {
+    std::arch::x86_64::_mm256_zeroupper();
 }
 
 /// Type the graph for float32 `[batch, 4]` with a symbolic batch, optimise it, and return the
