@@ -130,13 +130,25 @@ fn torch_continuous_action_is_clipped_to_ten_newtons() {
 }
 
 /// A state's output must not depend on which other states share its batch (the basin will
-/// batch all live episodes together): batches of 1, 7, 64 and 1 000 give the same bits.
+/// batch all live episodes together): batches of 1 to 5 (the exact-size plans up to
+/// `onnx::SMALL`, one state padded to two, and the first batch past them), 7 and 64 give the
+/// bits of one call on all 1 000 states, for the PyTorch file and for a polebench export.
 #[test]
 fn outputs_do_not_depend_on_the_batch() {
-    let p = policy::load(&fixture("onnx_torch_policy.onnx")).unwrap();
+    let torch = policy::load(&fixture("onnx_torch_policy.onnx")).unwrap();
     let states = states_of(&expected("onnx_torch_policy"));
-    let whole = p.outputs(&states).unwrap();
-    for chunk in [1, 7, 64] {
+    same_bits_in_every_batch(&torch, &states);
+    let ours = polebench::ppo::Policy::init(&polebench::ppo::Config::default(), 3);
+    let name = Path::new("(exported)");
+    let bytes = polebench::policy::onnx::export::export(&ours, name).unwrap().bytes;
+    let exported = policy::PolicyFile::from_onnx_bytes(&bytes, name).unwrap();
+    same_bits_in_every_batch(&exported, &polebench::policy::probe_states(1000, 5));
+}
+
+fn same_bits_in_every_batch(p: &policy::PolicyFile, states: &[State]) {
+    const _: () = assert!(polebench::policy::onnx::SMALL < 5);
+    let whole = p.outputs(states).unwrap();
+    for chunk in [1, 2, 3, 4, 5, 7, 64] {
         let mut pieces = Vec::new();
         for c in states.chunks(chunk) {
             pieces.extend(p.outputs(c).unwrap().values);

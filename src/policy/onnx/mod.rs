@@ -6,7 +6,10 @@
 //! - **Input**: one float32 tensor `[batch, 4]`, the observation `[x, ẋ, θ, θ̇]` in CartPole-v1's
 //!   order: the float64 plant state cast to f32. The batch dimension is dynamic: the runtime
 //!   model is optimised once for a symbolic batch, and [`OnnxPolicy::outputs`] runs a whole
-//!   batch of states in one call.
+//!   batch of states in one call. Batches of at most [`SMALL`] states run on plans typed for
+//!   that exact batch (built on first use; one state is padded to two), which cost tract about
+//!   1–1.5 µs less per call; the basin's late steps are mostly such batches. Every plan gives a
+//!   row the same bits whatever else is in its batch (tested).
 //! - **Output**: exactly one float tensor, read as (see [`Readout`]):
 //!   - `[batch, 2]`: action logits or Q-values; action = argmax, a tie going to the lower index
 //!     (action 0, push −x), as polebench's categorical head decides;
@@ -50,7 +53,7 @@ use prost::Message;
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 use tract_onnx::pb;
 use tract_onnx::prelude::*;
 use tract_onnx::tract_hir::internal::{bail, DimLike};
@@ -58,12 +61,49 @@ use tract_onnx::tract_hir::internal::{bail, DimLike};
 type Plan = Arc<TypedRunnableModel>;
 type PlanState = TypedSimpleState;
 
+/// The largest batch run on a plan typed for its exact size.
+pub const SMALL: usize = 4;
+
+/// A runnable plan and the run states kept between its calls, so that a call does not rebuild
+/// the plan's buffers.
+struct Pool {
+    plan: Plan,
+    states: Mutex<Vec<PlanState>>,
+}
+
+impl Pool {
+    fn new(plan: Plan) -> Pool {
+        Pool { plan, states: Mutex::new(Vec::new()) }
+    }
+
+    /// One runtime call on the `[rows, 4]` observations `obs`; the first `keep` rows' outputs.
+    fn run(&self, obs: &[f32], keep: usize) -> TractResult<Vec<f32>> {
+        let pooled = self.states.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        let mut state = match pooled {
+            Some(s) => s,
+            None => self.plan.spawn()?,
+        };
+        let input = Tensor::from_shape(&[obs.len() / 4, 4], obs)?;
+        let out = state.run(tvec!(input.into_tvalue()))?;
+        let all = out[0].try_as_plain_ram()?.as_slice::<f32>()?;
+        let values = all[..all.len() / (obs.len() / 4) * keep].to_vec();
+        drop(out);
+        self.states.lock().unwrap_or_else(|e| e.into_inner()).push(state);
+        clear_upper_vector_state();
+        Ok(values)
+    }
+}
+
 /// An ONNX policy, optimised for a dynamic batch and ready to run.
 pub struct OnnxPolicy {
     path: PathBuf,
-    plan: Plan,
-    /// Run states kept between calls, so a call does not rebuild the plan's buffers.
-    states: Mutex<Vec<PlanState>>,
+    /// The plan for any batch (symbolic batch dimension).
+    any: Pool,
+    /// `small[n - 2]`: the plan for exactly `n` states, 2 ≤ n ≤ [`SMALL`], once first needed
+    /// (`None` if the graph did not type for that size: `any` then runs such batches too).
+    small: [OnceLock<Option<Pool>>; SMALL - 1],
+    /// The graph, kept to build the small plans.
+    model: pb::ModelProto,
     signature: Signature,
     readout: Readout,
     /// `true` when `polebench.output` (or `polebench.action_squash`) named the readout.
@@ -97,8 +137,9 @@ impl OnnxPolicy {
             [model.producer_name.as_str(), model.producer_version.as_str()].join(" ").trim().to_string();
         Ok(OnnxPolicy {
             path: path.into(),
-            plan,
-            states: Mutex::new(Vec::new()),
+            any: Pool::new(plan),
+            small: Default::default(),
+            model,
             signature,
             readout,
             declared: declared.readout.is_some(),
@@ -193,20 +234,27 @@ impl OnnxPolicy {
         Ok(Outputs { width, values })
     }
 
-    /// One runtime call on `n` observations, with a run state from the pool.
+    /// One runtime call on `n` observations: on the exact-size plan when `n` ≤ [`SMALL`] (one
+    /// observation repeated to make two: tract's one-row plan sums in another order), else on
+    /// the plan for any batch.
     fn run(&self, obs: &[f32], n: usize) -> TractResult<Vec<f32>> {
-        let pooled = self.states.lock().unwrap_or_else(|e| e.into_inner()).pop();
-        let mut state = match pooled {
-            Some(s) => s,
-            None => self.plan.spawn()?,
-        };
-        let input = Tensor::from_shape(&[n, 4], obs)?;
-        let out = state.run(tvec!(input.into_tvalue()))?;
-        let values = out[0].try_as_plain_ram()?.as_slice::<f32>()?.to_vec();
-        drop(out);
-        self.states.lock().unwrap_or_else(|e| e.into_inner()).push(state);
-        clear_upper_vector_state();
-        Ok(values)
+        if n > SMALL {
+            return self.any.run(obs, n);
+        }
+        let rows = n.max(2);
+        let built = self.small[rows - 2].get_or_init(|| {
+            let width = self.readout.width();
+            match guarded(|| optimise_for(&tract_onnx::onnx(), &self.model, Some(rows))) {
+                Ok((plan, w)) if w == width => Some(Pool::new(plan)),
+                _ => None,
+            }
+        });
+        let Some(pool) = built else { return self.any.run(obs, n) };
+        if n == 1 {
+            let twice: Vec<f32> = obs.iter().chain(obs).copied().collect();
+            return pool.run(&twice, 1);
+        }
+        pool.run(obs, n)
     }
 }
 
@@ -234,9 +282,21 @@ unsafe fn zero_upper() {
 /// Type the graph for float32 `[batch, 4]` with a symbolic batch, optimise it, and return the
 /// runnable plan with its output width.
 fn optimise(onnx: &tract_onnx::Onnx, model: &pb::ModelProto) -> TractResult<(Plan, usize)> {
+    optimise_for(onnx, model, None)
+}
+
+/// [`optimise`] for exactly `rows` states, or (`None`) for a symbolic batch.
+fn optimise_for(
+    onnx: &tract_onnx::Onnx,
+    model: &pb::ModelProto,
+    rows: Option<usize>,
+) -> TractResult<(Plan, usize)> {
     let mut inference = onnx.model_for_proto_model(model)?;
-    let batch = inference.sym("batch");
-    let fact = InferenceFact::dt_shape(f32::datum_type(), [batch.to_dim(), 4.to_dim()]);
+    let batch = match rows {
+        Some(n) => n.to_dim(),
+        None => inference.sym("batch").to_dim(),
+    };
+    let fact = InferenceFact::dt_shape(f32::datum_type(), [batch.clone(), 4.to_dim()]);
     inference = inference.with_input_fact(0, fact)?;
     let typed = inference.into_optimized()?;
     let out = typed.output_fact(0)?;
@@ -245,7 +305,7 @@ fn optimise(onnx: &tract_onnx::Onnx, model: &pb::ModelProto) -> TractResult<(Pla
     }
     let dims: Vec<TDim> = out.shape.iter().cloned().collect();
     let width = match dims.as_slice() {
-        [b, w] if *b == batch.to_dim() => w.to_usize().ok(),
+        [b, w] if *b == batch => w.to_usize().ok(),
         _ => None,
     };
     let Some(width) = width else {
