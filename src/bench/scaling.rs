@@ -240,7 +240,9 @@ fn study_time(jobs: usize, runs: u64, budget: u64) -> Result<StudyTime> {
 
 /// Why 2 jobs are not twice as fast, read off the two study rows: runs waiting for a CPU
 /// (wall above on-CPU time: other processes, or more threads than free cores), runs slower on
-/// the CPU when two share the machine (shared L3 and memory, clock), or an odd run count.
+/// the CPU when two share the machine, or an odd run count. The cause of an on-CPU slow-down is
+/// not measurable on a VM without hardware counters (this one's `perf stat` has none), so the
+/// note states the figure and no cause.
 pub fn study_note(rows: &[StudyTime]) -> String {
     let (Some(one), Some(two)) = (rows.iter().find(|r| r.jobs == 1), rows.iter().find(|r| r.jobs == 2))
     else {
@@ -259,7 +261,7 @@ pub fn study_note(rows: &[StudyTime]) -> String {
         let slower = c2 / c1 - 1.0;
         if slower > 0.05 {
             why.push(format!(
-                "a run needed {:.0} % more on-CPU time beside a second one (shared L3 and memory, clock)",
+                "a run needed {:.0} % more on-CPU time beside a second one (cause not measured: the host's other tenants, shared cache or clock)",
                 100.0 * slower
             ));
         }
