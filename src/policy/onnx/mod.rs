@@ -130,7 +130,7 @@ impl OnnxPolicy {
         let metadata: BTreeMap<String, String> =
             model.metadata_props.iter().map(|e| (e.key.clone(), e.value.clone())).collect();
         let declared = convention::declared(&metadata).map_err(corrupt)?;
-        let (plan, width) = guarded(|| optimise(&onnx, &model))
+        let (plan, width) = guarded(|| optimise(&onnx, &model, None))
             .map_err(|e| corrupt(format!("the graph does not run on float32 [batch, 4]: {e}")))?;
         let readout = convention::readout(width, declared.readout).map_err(corrupt)?;
         let producer =
@@ -244,7 +244,7 @@ impl OnnxPolicy {
         let rows = n.max(2);
         let built = self.small[rows - 2].get_or_init(|| {
             let width = self.readout.width();
-            match guarded(|| optimise_for(&tract_onnx::onnx(), &self.model, Some(rows))) {
+            match guarded(|| optimise(&tract_onnx::onnx(), &self.model, Some(rows))) {
                 Ok((plan, w)) if w == width => Some(Pool::new(plan)),
                 _ => None,
             }
@@ -279,14 +279,9 @@ unsafe fn zero_upper() {
     std::arch::x86_64::_mm256_zeroupper();
 }
 
-/// Type the graph for float32 `[batch, 4]` with a symbolic batch, optimise it, and return the
-/// runnable plan with its output width.
-fn optimise(onnx: &tract_onnx::Onnx, model: &pb::ModelProto) -> TractResult<(Plan, usize)> {
-    optimise_for(onnx, model, None)
-}
-
-/// [`optimise`] for exactly `rows` states, or (`None`) for a symbolic batch.
-fn optimise_for(
+/// Type the graph for float32 `[batch, 4]`, with `batch` exactly `rows` states or (`None`)
+/// symbolic, optimise it, and return the runnable plan with its output width.
+fn optimise(
     onnx: &tract_onnx::Onnx,
     model: &pb::ModelProto,
     rows: Option<usize>,
