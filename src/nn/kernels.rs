@@ -362,6 +362,23 @@ pub unsafe fn weight_bias_grad_f32(
 mod avx512 {
     use std::arch::x86_64::*;
 
+    /// Runs `$body` once for each accumulator `(r, v)` of an `R × NV` block (R ≤ 6, NV ≤ 4)
+    /// with `r` and `v` literal constants. Every index into the accumulator array is then known
+    /// at compile time, so the array lives in registers; a loop over it whose body is long (the
+    /// tanh) is not unrolled by the compiler and kept the whole block in a stack array, stored
+    /// and reloaded around every prologue and epilogue (most of the cost of the short products).
+    macro_rules! each_acc {
+        ($R:ident, $NV:ident, |$r:ident, $v:ident| $body:expr) => {
+            each_acc!(@rows $R, $NV, $r, $v, $body; 0 1 2 3 4 5)
+        };
+        (@rows $R:ident, $NV:ident, $r:ident, $v:ident, $body:expr; $($ri:tt)*) => {{
+            $( if $ri < $R { each_acc!(@vecs $NV, $ri, $r, $v, $body; 0 1 2 3); } )*
+        }};
+        (@vecs $NV:ident, $ri:tt, $r:ident, $v:ident, $body:expr; $($vi:tt)*) => {
+            $( if $vi < $NV { let ($r, $v): (usize, usize) = ($ri, $vi); $body; } )*
+        };
+    }
+
     /// One register block: `R` rows × `NV`·16 columns of C, accumulated over all of `inner`.
     /// Each element of C receives its FMAs in `inner` order whatever the block shape, so the
     /// shape changes speed, never bits.
@@ -379,19 +396,12 @@ mod avx512 {
         accumulate: bool,
         ep: Epilogue,
     ) {
+        const { assert!(R <= MAX_ROWS && NV <= 4, "each_acc! covers 6 rows × 4 vectors") };
         let mut acc = [[_mm512_setzero_ps(); NV]; R];
         if !ep.bias.is_null() {
-            for row in acc.iter_mut() {
-                for (v, x) in row.iter_mut().enumerate() {
-                    *x = _mm512_loadu_ps(ep.bias.add(16 * v));
-                }
-            }
+            each_acc!(R, NV, |r, v| acc[r][v] = _mm512_loadu_ps(ep.bias.add(16 * v)));
         } else if accumulate {
-            for (r, row) in acc.iter_mut().enumerate() {
-                for (v, x) in row.iter_mut().enumerate() {
-                    *x = _mm512_loadu_ps(c.add(r * ldc + 16 * v));
-                }
-            }
+            each_acc!(R, NV, |r, v| acc[r][v] = _mm512_loadu_ps(c.add(r * ldc + 16 * v)));
         }
         // B's column sums (BSUM): added in `inner` order, as `col_sums` adds rows, so the same bits.
         let mut bsum = [_mm512_setzero_ps(); NV];
@@ -418,16 +428,20 @@ mod avx512 {
                 }
             }
         }
-        for (r, row) in acc.iter().enumerate() {
-            for (v, x) in row.iter().enumerate() {
-                let mut y = if ep.tanh { crate::nn::tanh::tanh16(*x) } else { *x };
-                if !ep.dtanh.is_null() {
-                    // y · (1 − a²), with 1 − a² as one FMA (the portable loop's 1 − a·a rounds twice).
-                    let a = _mm512_loadu_ps(ep.dtanh.add(r * ldc + 16 * v));
-                    y = _mm512_mul_ps(y, _mm512_fnmadd_ps(a, a, _mm512_set1_ps(1.0)));
-                }
-                _mm512_storeu_ps(c.add(r * ldc + 16 * v), y);
+        // Each accumulator is finished and stored in turn, so it leaves its register at once: the
+        // tanh needs temporaries of its own beside the block's accumulators.
+        let at = |r: usize, v: usize| c.add(r * ldc + 16 * v);
+        match (ep.tanh, ep.dtanh.is_null()) {
+            (false, true) => each_acc!(R, NV, |r, v| _mm512_storeu_ps(at(r, v), acc[r][v])),
+            (true, true) => {
+                each_acc!(R, NV, |r, v| _mm512_storeu_ps(at(r, v), crate::nn::tanh::tanh16(acc[r][v])))
             }
+            (tanh, false) => each_acc!(R, NV, |r, v| {
+                let y = if tanh { crate::nn::tanh::tanh16(acc[r][v]) } else { acc[r][v] };
+                // y · (1 − a²), with 1 − a² as one FMA (the portable loop's 1 − a·a rounds twice).
+                let a = _mm512_loadu_ps(ep.dtanh.add(r * ldc + 16 * v));
+                _mm512_storeu_ps(at(r, v), _mm512_mul_ps(y, _mm512_fnmadd_ps(a, a, _mm512_set1_ps(1.0))))
+            }),
         }
         if BSUM {
             for (v, x) in bsum.iter().enumerate() {
