@@ -629,7 +629,8 @@ mod avx512 {
     }
 
     /// `inner` must be a multiple of 16. Sixteen rows of C per pass: each row's products fold
-    /// into one vector of partial sums, and [`sums16`] finishes the sixteen together.
+    /// into one vector of partial sums per output, and [`sums16`] finishes the sixteen rows of
+    /// an output together. Up to four outputs share one pass over the A rows ([`dot_rows`]).
     #[target_feature(enable = "avx512f")]
     #[allow(clippy::too_many_arguments)]
     pub unsafe fn dot(
@@ -647,25 +648,54 @@ mod avx512 {
         let mut r0 = 0;
         while r0 < rows {
             let rr = (rows - r0).min(16);
-            for o in 0..m {
-                let brow = bt.add(o * ldbt);
-                let mut v = [_mm512_setzero_ps(); 16];
-                for (i, x) in v.iter_mut().enumerate().take(rr) {
-                    let arow = a.add((r0 + i) * lda);
-                    let mut j = 0;
-                    while j < inner {
-                        *x = _mm512_fmadd_ps(_mm512_loadu_ps(arow.add(j)), _mm512_loadu_ps(brow.add(j)), *x);
-                        j += 16;
-                    }
+            let mut o = 0;
+            while o < m {
+                let (a_r, bt_o, c_ro) = (a.add(r0 * lda), bt.add(o * ldbt), c.add(r0 * ldc + o));
+                let args = (rr, inner, a_r, lda, bt_o, ldbt, c_ro, ldc, accumulate);
+                match m - o {
+                    1 => dot_rows::<1>(args),
+                    2 => dot_rows::<2>(args),
+                    3 => dot_rows::<3>(args),
+                    _ => dot_rows::<4>(args),
                 }
-                let mut s = [0f32; 16];
-                _mm512_storeu_ps(s.as_mut_ptr(), sums16(&v));
-                for (i, &si) in s.iter().enumerate().take(rr) {
-                    let cp = c.add((r0 + i) * ldc + o);
-                    *cp = if accumulate { *cp + si } else { si };
-                }
+                o += (m - o).min(4);
             }
             r0 += rr;
+        }
+    }
+
+    /// `dot_rows`' operands: rows (≤ 16), inner, A, lda, Bt, ldbt, C, ldc, accumulate.
+    type DotArgs = (usize, usize, *const f32, usize, *const f32, usize, *mut f32, usize, bool);
+
+    /// `O` outputs of up to 16 rows, each A row's vectors loaded once for all `O` outputs
+    /// (the narrow actor layer has two). Every output's partial sums receive the same FMAs in
+    /// the same order as with one output per pass, so the grouping changes speed, never bits.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    unsafe fn dot_rows<const O: usize>((rr, inner, a, lda, bt, ldbt, c, ldc, accumulate): DotArgs) {
+        let mut v = [[_mm512_setzero_ps(); 16]; O];
+        for i in 0..rr {
+            let arow = a.add(i * lda);
+            let mut x = [_mm512_setzero_ps(); O];
+            let mut j = 0;
+            while j < inner {
+                let av = _mm512_loadu_ps(arow.add(j));
+                for (o, xo) in x.iter_mut().enumerate() {
+                    *xo = _mm512_fmadd_ps(av, _mm512_loadu_ps(bt.add(o * ldbt + j)), *xo);
+                }
+                j += 16;
+            }
+            for (vo, xo) in v.iter_mut().zip(x) {
+                vo[i] = xo;
+            }
+        }
+        for (o, vo) in v.iter().enumerate() {
+            let mut s = [0f32; 16];
+            _mm512_storeu_ps(s.as_mut_ptr(), sums16(vo));
+            for (i, &si) in s.iter().enumerate().take(rr) {
+                let cp = c.add(i * ldc + o);
+                *cp = if accumulate { *cp + si } else { si };
+            }
         }
     }
 }
@@ -715,10 +745,13 @@ mod tests {
         }
     }
 
-    /// max |got − want| / (1 + |want|).
+    /// max |got − want| / (1 + |want|), infinite where `got` is NaN (an element never written:
+    /// the outputs start as NaN), which `f64::max` alone would skip.
     fn rel_err(got: &[f32], want: &[f64]) -> f64 {
         assert_eq!(got.len(), want.len());
-        got.iter().zip(want).fold(0.0f64, |m, (g, w)| m.max((*g as f64 - w).abs() / (1.0 + w.abs())))
+        let err =
+            |g: f32, w: f64| if g.is_nan() { f64::INFINITY } else { (g as f64 - w).abs() / (1.0 + w.abs()) };
+        got.iter().zip(want).fold(0.0f64, |m, (g, w)| m.max(err(*g, *w)))
     }
 
     const SHAPES: [(usize, usize, usize); 9] = [
@@ -829,6 +862,170 @@ mod tests {
             println!("weight_bias_grad ({:?}) {n}×{n_in}→{n_out}: vs f64 dW {ew:.2e}, db {eb:.2e}; separate passes: same bits", backend());
             assert!(ew < 1e-5 && eb < 1e-5, "{n}×{n_in}→{n_out}: {ew:e} {eb:e}");
         }
+    }
+
+    /// One product `C = A·B` (A `rows×inner`, B `inner×m`) and every epilogue the kernels fuse
+    /// into it, in f64: `(plain, + bias then tanh, ⊙ (1 − a²), accumulated onto c0, B's column sums)`.
+    #[allow(clippy::type_complexity)]
+    fn epilogues_f64(
+        (rows, inner, m): (usize, usize, usize),
+        a: &[f32],
+        b: &[f32],
+        bias: &[f32],
+        t: &[f32],
+        c0: &[f32],
+    ) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut plain = vec![0.0f64; rows * m];
+        for r in 0..rows {
+            for j in 0..inner {
+                for o in 0..m {
+                    plain[r * m + o] += a[r * inner + j] as f64 * b[j * m + o] as f64;
+                }
+            }
+        }
+        let at = |i: usize| (i % m, plain[i]);
+        let tanh = (0..rows * m).map(|i| at(i)).map(|(o, p)| (p + bias[o] as f64).tanh()).collect();
+        let dtanh = (0..rows * m).map(|i| plain[i] * (1.0 - (t[i] as f64).powi(2))).collect();
+        let acc = (0..rows * m).map(|i| plain[i] + c0[i] as f64).collect();
+        let colsum = (0..m).map(|o| (0..inner).map(|j| b[j * m + o] as f64).sum()).collect();
+        (plain, tanh, dtanh, acc, colsum)
+    }
+
+    /// The AVX-512 `rows` kernel called directly (wherever the CPU has AVX-512F, so under
+    /// `POLEBENCH_NO_AVX512=1` too) with each of its epilogues — plain, bias + tanh, the tanh
+    /// derivative factor, accumulation, B's column sums — against f64, on every register-block
+    /// shape: row counts 1–13 (every block height 1–6 as a remainder, the 4-row column-sum
+    /// block), widths of 1–8 vectors (1–4 per column block, several column blocks) and
+    /// contractions of 1–130 (several 64-long chunks, ragged last chunk). A as stored and read
+    /// transposed. Bounds (measured: 3.4e−6 and 2.3e−6): 1e−5 relative for the products and
+    /// column sums, 5e−6 after the tanh.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn avx512_rows_epilogues_match_f64_on_every_block_shape() {
+        if !avx512_detected() {
+            println!("AVX-512 rows epilogues: not run (no AVX-512F on this CPU)");
+            return;
+        }
+        let mut rng = crate::rng::stream(6, crate::rng::Stream::Checks(44));
+        let (mut worst, mut worst_tanh, mut products) = (0.0f64, 0.0f64, 0usize);
+        for rows in 1..=13 {
+            for &m in &[16, 32, 48, 64, 80, 128] {
+                for &inner in &[1, 2, 4, 17, 64, 65, 130] {
+                    let mut draw =
+                        |k: usize| -> Vec<f32> { (0..k).map(|_| rng.random_range(-1.0..1.0)).collect() };
+                    let (a, b, bias, t, c0) =
+                        (draw(rows * inner), draw(inner * m), draw(m), draw(rows * m), draw(rows * m));
+                    let mut at = vec![0.0f32; rows * inner]; // A transposed: inner×rows
+                    for r in 0..rows {
+                        for j in 0..inner {
+                            at[j * rows + r] = a[r * inner + j];
+                        }
+                    }
+                    let (plain, tanh, dtanh, acc, colsum) =
+                        epilogues_f64((rows, inner, m), &a, &b, &bias, &t, &c0);
+                    let none = avx512::Epilogue::NONE;
+                    let run = |(rsa, csa): (usize, usize),
+                               src: &[f32],
+                               init: &[f32],
+                               accumulate: bool,
+                               ep: avx512::Epilogue| {
+                        let mut c = init.to_vec();
+                        // SAFETY: the CPU has AVX-512F (checked above); every buffer has the named shape.
+                        unsafe {
+                            avx512::rows(
+                                rows,
+                                inner,
+                                m,
+                                src.as_ptr(),
+                                rsa,
+                                csa,
+                                b.as_ptr(),
+                                m,
+                                c.as_mut_ptr(),
+                                m,
+                                accumulate,
+                                ep,
+                            )
+                        };
+                        c
+                    };
+                    let nan = vec![f32::NAN; rows * m];
+                    for (strides, src) in [((inner, 1), &a), ((1, rows), &at)] {
+                        let mut db = vec![f32::NAN; m];
+                        let got = run(
+                            strides,
+                            src,
+                            &nan,
+                            false,
+                            avx512::Epilogue { colsum: db.as_mut_ptr(), ..none },
+                        );
+                        worst = worst.max(rel_err(&got, &plain)).max(rel_err(&db, &colsum));
+                        worst = worst.max(rel_err(&run(strides, src, &c0, true, none), &acc));
+                        let ep = avx512::Epilogue { dtanh: t.as_ptr(), ..none };
+                        worst = worst.max(rel_err(&run(strides, src, &nan, false, ep), &dtanh));
+                        let ep = avx512::Epilogue { bias: bias.as_ptr(), tanh: true, ..none };
+                        worst_tanh = worst_tanh.max(rel_err(&run(strides, src, &nan, false, ep), &tanh));
+                        products += 4;
+                    }
+                }
+            }
+        }
+        println!("AVX-512 rows epilogues vs f64 over {products} products: products and column sums {worst:.2e} relative, after bias + tanh {worst_tanh:.2e}");
+        assert!(worst < 1e-5 && worst_tanh < 5e-6, "{worst:e} {worst_tanh:e}");
+    }
+
+    /// The AVX-512 `dot` kernel called directly against f64 for 1–6 outputs (one to four per
+    /// pass over A, and a remainder pass), row counts on and off its 16-row groups and
+    /// contractions of 1–5 vectors, overwriting and accumulating. Bound: 2e−6 relative.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn avx512_dot_matches_f64_for_every_output_grouping() {
+        if !avx512_detected() {
+            println!("AVX-512 dot: not run (no AVX-512F on this CPU)");
+            return;
+        }
+        let mut rng = crate::rng::stream(7, crate::rng::Stream::Checks(44));
+        let (mut worst, mut products) = (0.0f64, 0usize);
+        for &rows in &[1, 2, 15, 16, 17, 33, 256] {
+            for m in 1..=6 {
+                for &inner in &[16, 32, 64, 80] {
+                    let mut draw =
+                        |k: usize| -> Vec<f32> { (0..k).map(|_| rng.random_range(-1.0..1.0)).collect() };
+                    let (a, bt, c0) = (draw(rows * inner), draw(m * inner), draw(rows * m));
+                    for accumulate in [false, true] {
+                        let mut want: Vec<f64> =
+                            c0.iter().map(|&x| if accumulate { x as f64 } else { 0.0 }).collect();
+                        for r in 0..rows {
+                            for o in 0..m {
+                                want[r * m + o] += (0..inner)
+                                    .map(|j| a[r * inner + j] as f64 * bt[o * inner + j] as f64)
+                                    .sum::<f64>();
+                            }
+                        }
+                        let mut got = if accumulate { c0.clone() } else { vec![f32::NAN; rows * m] };
+                        // SAFETY: the CPU has AVX-512F (checked above); every buffer has the named shape.
+                        unsafe {
+                            avx512::dot(
+                                rows,
+                                m,
+                                inner,
+                                a.as_ptr(),
+                                inner,
+                                bt.as_ptr(),
+                                inner,
+                                got.as_mut_ptr(),
+                                m,
+                                accumulate,
+                            )
+                        };
+                        worst = worst.max(rel_err(&got, &want));
+                        products += 1;
+                    }
+                }
+            }
+        }
+        println!("AVX-512 dot vs f64 over {products} products: {worst:.2e} relative");
+        assert!(worst < 2e-6, "{worst:e}");
     }
 
     /// `POLEBENCH_NO_AVX512=1` hides AVX-512 (CI's second pass relies on it); unset, the
