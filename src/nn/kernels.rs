@@ -883,8 +883,7 @@ mod tests {
                 }
             }
         }
-        let at = |i: usize| (i % m, plain[i]);
-        let tanh = (0..rows * m).map(|i| at(i)).map(|(o, p)| (p + bias[o] as f64).tanh()).collect();
+        let tanh = (0..rows * m).map(|i| (plain[i] + bias[i % m] as f64).tanh()).collect();
         let dtanh = (0..rows * m).map(|i| plain[i] * (1.0 - (t[i] as f64).powi(2))).collect();
         let acc = (0..rows * m).map(|i| plain[i] + c0[i] as f64).collect();
         let colsum = (0..m).map(|o| (0..inner).map(|j| b[j * m + o] as f64).sum()).collect();
