@@ -6,6 +6,7 @@
 //! so buffers and checkpoints do not depend on the head.
 
 use super::config::HeadConfig;
+use super::update::{ActorStats, MiniBatch};
 use crate::control::Action;
 use crate::nn::Real;
 use rand::Rng;
@@ -55,6 +56,23 @@ pub trait PolicyHead<T: Real>: Send + Sync {
         d_out: &mut [T],
         d_params: &mut [T],
     ) -> (T, T);
+    /// The per-sample loop of [`super::update::actor_loss_grad`] over a whole minibatch in one
+    /// call, where this head has a vector kernel for this scalar on this CPU: ∂loss/∂out into
+    /// `d_out` (`c_ent` as in [`PolicyHead::backward_with`], each log π term weighted 1/n) and
+    /// each sample's surrogate loss, KL estimate, clip indicator and entropy added into `s`
+    /// (sums, not yet means). Returns false, having written nothing, where there is none; the
+    /// per-sample loop then runs.
+    fn surrogate_batch(
+        &self,
+        _out: &[T],
+        _mb: &MiniBatch<T>,
+        _clip: Option<f64>,
+        _c_ent: T,
+        _d_out: &mut [T],
+        _s: &mut ActorStats,
+    ) -> bool {
+        false
+    }
     /// The plant-facing action.
     fn to_control(&self, action: &[T]) -> Action;
     /// A description of the action space, stored in and checked against checkpoints.
@@ -107,6 +125,23 @@ impl Categorical {
             p[i] *= inv;
         }
     }
+}
+
+/// `s` as f32 values when `T` is f32: the vector kernels are f32 only, while the heads are
+/// generic so that the gradient check can run them in f64.
+#[cfg(target_arch = "x86_64")]
+fn as_f32<T: 'static>(s: &[T]) -> Option<&[f32]> {
+    // SAFETY: T is f32 (same type id), so the slice's memory holds s.len() f32 values.
+    (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f32>())
+        .then(|| unsafe { std::slice::from_raw_parts(s.as_ptr().cast(), s.len()) })
+}
+
+/// [`as_f32`] for a mutable slice.
+#[cfg(target_arch = "x86_64")]
+fn as_f32_mut<T: 'static>(s: &mut [T]) -> Option<&mut [f32]> {
+    // SAFETY: as in `as_f32`; the borrow of `s` is moved into the result.
+    (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f32>())
+        .then(|| unsafe { std::slice::from_raw_parts_mut(s.as_mut_ptr().cast(), s.len()) })
 }
 
 fn action_index<T: Real>(action: &[T], n: usize) -> usize {
@@ -197,6 +232,50 @@ impl<T: Real> PolicyHead<T> for Categorical {
             d_out[j] = c_logp * (ind - p[j]) - c_ent * p[j] * (lp[j] + h);
         }
         (lp[a], h)
+    }
+
+    /// With AVX-512, sixteen samples per vector ([`super::categorical_avx512`]).
+    fn surrogate_batch(
+        &self,
+        out: &[T],
+        mb: &MiniBatch<T>,
+        clip: Option<f64>,
+        c_ent: T,
+        d_out: &mut [T],
+        s: &mut ActorStats,
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if crate::nn::kernels::avx512_available() {
+            let (n, k) = (mb.n, self.n);
+            let d = as_f32_mut(&mut d_out[..n * k]);
+            let ins = (
+                as_f32(&out[..n * k]),
+                as_f32(&mb.act[..n]),
+                as_f32(&mb.logp_old[..n]),
+                as_f32(&mb.adv[..n]),
+            );
+            if let (Some(d), (Some(out), Some(act), Some(logp_old), Some(adv))) = (d, ins) {
+                let b = super::categorical_avx512::Batch {
+                    n_act: k,
+                    out,
+                    act,
+                    logp_old,
+                    adv,
+                    clip: clip.map(|e| e as f32),
+                    inv_n: (1.0 / n as f64) as f32,
+                    c_ent: c_ent.to_f64() as f32,
+                };
+                // SAFETY: the CPU has AVX-512F (checked above).
+                let sums = unsafe { super::categorical_avx512::ppo_loss(&b, d) };
+                s.policy_loss += sums.loss;
+                s.approx_kl += sums.approx_kl;
+                s.clip_frac += sums.clipped;
+                s.entropy += sums.entropy;
+                return true;
+            }
+        }
+        let _ = (out, mb, clip, c_ent, d_out, s);
+        false
     }
 
     fn to_control(&self, action: &[T]) -> Action {

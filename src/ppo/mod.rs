@@ -22,6 +22,8 @@
 //! | [`bench`] | speed of the minibatch step and of whole runs |
 
 pub mod bench;
+#[cfg(target_arch = "x86_64")]
+pub mod categorical_avx512;
 pub mod checkpoint;
 pub mod clock;
 pub mod config;

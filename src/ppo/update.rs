@@ -52,23 +52,14 @@ pub fn actor_loss_grad<T: Real>(
     head_grad: &mut [T],
 ) -> ActorStats {
     let n = mb.n;
-    let n_out = head.n_outputs();
-    let ad = head.action_dim();
     let out = actor.forward(mb.obs, n, ws);
     head_grad.iter_mut().for_each(|g| *g = T::ZERO);
     let inv_n = 1.0 / n as f64;
     let c_ent = T::from_f64(-ent_coef * inv_n);
     let entropy = ent_coef != 0.0 || measure_entropy;
     let mut s = ActorStats::default();
-    for i in 0..n {
-        let o = &out[i * n_out..(i + 1) * n_out];
-        let a = &mb.act[i * ad..(i + 1) * ad];
-        let (logp_old, adv) = (mb.logp_old[i].to_f64(), mb.adv[i].to_f64());
-        // log π comes from the head's backward pass, which needs the coefficient it implies.
-        let mut c_logp = |logp: T| T::from_f64(surrogate(logp.to_f64(), logp_old, adv, clip, &mut s) * inv_n);
-        let d = &mut d_out[i * n_out..(i + 1) * n_out];
-        let (_, h) = head.backward_with(o, a, &mut c_logp, c_ent, entropy, d, head_grad);
-        s.entropy += h.to_f64();
+    if !head.surrogate_batch(out, mb, clip, c_ent, d_out, &mut s) {
+        per_sample_terms(head, out, mb, clip, c_ent, entropy, d_out, head_grad, &mut s);
     }
     s.policy_loss *= inv_n;
     s.entropy *= inv_n;
@@ -77,6 +68,35 @@ pub fn actor_loss_grad<T: Real>(
     s.total = if ent_coef == 0.0 { s.policy_loss } else { s.policy_loss - ent_coef * s.entropy };
     actor.backward(n, d_out, ws, grad);
     s
+}
+
+/// The loss terms sample by sample through [`PolicyHead::backward_with`] (log π and its
+/// coefficient in f64): ∂loss/∂out into `d_out`, head gradients into `head_grad`, per-sample sums
+/// into `s`. What every head without a batch kernel runs, and the reference for those kernels.
+#[allow(clippy::too_many_arguments)]
+fn per_sample_terms<T: Real>(
+    head: &dyn PolicyHead<T>,
+    out: &[T],
+    mb: &MiniBatch<T>,
+    clip: Option<f64>,
+    c_ent: T,
+    entropy: bool,
+    d_out: &mut [T],
+    head_grad: &mut [T],
+    s: &mut ActorStats,
+) {
+    let (n_out, ad) = (head.n_outputs(), head.action_dim());
+    let inv_n = 1.0 / mb.n as f64;
+    for i in 0..mb.n {
+        let o = &out[i * n_out..(i + 1) * n_out];
+        let a = &mb.act[i * ad..(i + 1) * ad];
+        let (logp_old, adv) = (mb.logp_old[i].to_f64(), mb.adv[i].to_f64());
+        // log π comes from the head's backward pass, which needs the coefficient it implies.
+        let mut c_logp = |logp: T| T::from_f64(surrogate(logp.to_f64(), logp_old, adv, clip, s) * inv_n);
+        let d = &mut d_out[i * n_out..(i + 1) * n_out];
+        let (_, h) = head.backward_with(o, a, &mut c_logp, c_ent, entropy, d, head_grad);
+        s.entropy += h.to_f64();
+    }
 }
 
 /// One sample's clipped surrogate: adds its loss, KL estimate and clip indicator to `s` and
@@ -535,6 +555,94 @@ mod tests {
             "gradient check, analytic vs central finite differences (f64, h = 1e-5):\n  {}",
             report.join("\n  ")
         );
+    }
+
+    /// The categorical head's batch kernel (AVX-512, called directly wherever the CPU has it)
+    /// and the dispatched f32 path (the kernel, or the per-sample loop with
+    /// `POLEBENCH_NO_AVX512=1`) against the per-sample path in f64 on the same f32 logits: 2 and 5
+    /// actions, a full minibatch and one with a masked tail, logits up to ±30 apart, ratios on
+    /// both sides of the clip range, with and without the clip.
+    #[test]
+    fn categorical_batch_kernel_matches_the_f64_per_sample_path() {
+        let mut rng = stream(14, Stream::Checks(46));
+        #[cfg(target_arch = "x86_64")]
+        let direct = crate::nn::kernels::avx512_detected();
+        #[cfg(not(target_arch = "x86_64"))]
+        let direct = false;
+        let (mut worst_d, mut worst_stat) = ([0.0f64; 2], [0.0f64; 2]);
+        for (k, n, spread) in [(2usize, 256usize, 3.0f32), (2, 37, 30.0), (5, 256, 4.0), (5, 19, 12.0)] {
+            let head = Categorical { n: k };
+            let out: Vec<f32> = (0..n * k).map(|_| rng.random_range(-spread..spread)).collect();
+            let act: Vec<f32> = (0..n).map(|_| rng.random_range(0..k) as f32).collect();
+            let adv: Vec<f32> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let logp_old: Vec<f32> = (0..n)
+                .map(|i| {
+                    let lp = PolicyHead::<f32>::log_prob(&head, &out[i * k..(i + 1) * k], &act[i..i + 1]);
+                    lp + rng.random_range(-0.4..0.4)
+                })
+                .collect();
+            let wide = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
+            let (out64, act64, adv64, lp64) = (wide(&out), wide(&act), wide(&adv), wide(&logp_old));
+            for clip in [Some(0.2), None] {
+                let c_ent = -0.01 / n as f64;
+                let mb64 = MiniBatch { n, obs: &[], act: &act64, logp_old: &lp64, adv: &adv64, ret: &[] };
+                let (mut d64, mut s64) = (vec![0.0f64; n * k], ActorStats::default());
+                per_sample_terms(&head, &out64, &mb64, clip, c_ent, true, &mut d64, &mut [], &mut s64);
+                let mb = MiniBatch { n, obs: &[], act: &act, logp_old: &logp_old, adv: &adv, ret: &[] };
+                let mut runs = Vec::new();
+                let (mut d, mut s) = (vec![0.0f32; n * k], ActorStats::default());
+                if !PolicyHead::<f32>::surrogate_batch(&head, &out, &mb, clip, c_ent as f32, &mut d, &mut s) {
+                    per_sample_terms(&head, &out, &mb, clip, c_ent as f32, true, &mut d, &mut [], &mut s);
+                }
+                runs.push((0, d, s));
+                #[cfg(target_arch = "x86_64")]
+                if direct {
+                    use crate::ppo::categorical_avx512::{ppo_loss, Batch};
+                    let clip = clip.map(|e| e as f32);
+                    let b = Batch {
+                        n_act: k,
+                        out: &out,
+                        act: &act,
+                        logp_old: &logp_old,
+                        adv: &adv,
+                        clip,
+                        inv_n: 1.0 / n as f32,
+                        c_ent: c_ent as f32,
+                    };
+                    let mut d = vec![0.0f32; n * k];
+                    // SAFETY: the CPU has AVX-512F (checked above).
+                    let sums = unsafe { ppo_loss(&b, &mut d) };
+                    let s = ActorStats {
+                        policy_loss: sums.loss,
+                        entropy: sums.entropy,
+                        approx_kl: sums.approx_kl,
+                        clip_frac: sums.clipped,
+                        total: 0.0,
+                    };
+                    runs.push((1, d, s));
+                }
+                let dmax = d64.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                for (which, d, s) in runs {
+                    let err_d =
+                        d.iter().zip(&d64).fold(0.0f64, |m, (&a, &b)| m.max((a as f64 - b).abs())) / dmax;
+                    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-3);
+                    let err_s = rel(s.policy_loss, s64.policy_loss)
+                        .max(rel(s.entropy, s64.entropy))
+                        .max(rel(s.approx_kl, s64.approx_kl));
+                    assert_eq!(s.clip_frac, s64.clip_frac, "{k} actions, {n} samples, clip {clip:?}");
+                    worst_d[which] = worst_d[which].max(err_d);
+                    worst_stat[which] = worst_stat[which].max(err_s);
+                }
+            }
+        }
+        println!(
+            "categorical loss terms vs the f64 per-sample path: dispatched f32 max |Δd|/max|d| {:.2e}, sums rel {:.2e}; AVX-512 kernel direct {}",
+            worst_d[0],
+            worst_stat[0],
+            if direct { format!("{:.2e}, {:.2e}", worst_d[1], worst_stat[1]) } else { "not run (no AVX-512F)".into() }
+        );
+        assert!(worst_d[0] < 3e-6 && worst_stat[0] < 1.5e-5, "dispatched: {worst_d:?} {worst_stat:?}");
+        assert!(worst_d[1] < 3e-6 && worst_stat[1] < 1.5e-5, "direct: {worst_d:?} {worst_stat:?}");
     }
 
     /// With a zero entropy coefficient the squashed head's quadrature may be skipped: the
