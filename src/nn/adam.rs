@@ -21,6 +21,13 @@ impl<T: Real> Adam<T> {
 
     /// One step at learning rate `lr`.
     pub fn step(&mut self, params: &mut [T], grad: &[T], lr: f64) {
+        self.step_scaled(params, grad, T::ONE, lr)
+    }
+
+    /// One step on the gradient `grad · scale`, the product rounded as storing it would round
+    /// it (so the bits are those of scaling `grad` first and then calling [`Adam::step`]): the
+    /// gradient-norm clip's scaling without its own pass over the gradient.
+    pub fn step_scaled(&mut self, params: &mut [T], grad: &[T], scale: T, lr: f64) {
         assert!(params.len() == self.m.len() && grad.len() == self.m.len());
         self.t += 1;
         let bc1 = 1.0 - self.beta1.powi(self.t);
@@ -30,7 +37,7 @@ impl<T: Real> Adam<T> {
         let step = T::from_f64(lr / bc1);
         let inv_sqrt_bc2 = T::from_f64(1.0 / bc2.sqrt());
         let eps = T::from_f64(self.eps);
-        let k = AdamConsts { b1, b2, c1, c2, step, inv_sqrt_bc2, eps };
+        let k = AdamConsts { b1, b2, c1, c2, step, inv_sqrt_bc2, eps, grad_scale: scale };
         T::adam_update(params, grad, &mut self.m, &mut self.v, &k);
     }
 }
@@ -45,6 +52,8 @@ pub struct AdamConsts<T> {
     pub step: T,
     pub inv_sqrt_bc2: T,
     pub eps: T,
+    /// What each gradient component is multiplied by first (1, or the norm clip's factor).
+    pub grad_scale: T,
 }
 
 /// The elementwise Adam update (IEEE-exact operations only, so every vector width gives the
@@ -52,6 +61,7 @@ pub struct AdamConsts<T> {
 #[inline(always)]
 pub fn adam_loop<T: Real>(params: &mut [T], grad: &[T], m: &mut [T], v: &mut [T], k: &AdamConsts<T>) {
     for (((p, &g), m), v) in params.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut()) {
+        let g = g * k.grad_scale;
         *m = k.b1 * *m + k.c1 * g;
         *v = k.b2 * *v + k.c2 * g * g;
         *p -= k.step * *m / (v.sqrt() * k.inv_sqrt_bc2 + k.eps);
@@ -62,11 +72,8 @@ pub fn adam_loop<T: Real>(params: &mut [T], grad: &[T], m: &mut [T], v: &mut [T]
 /// (PyTorch's `clip_grad_norm_`: factor `max_norm / (norm + 1e-6)` when it is below 1).
 /// Returns the norm before clipping.
 pub fn clip_global_norm<T: Real>(grads: &mut [&mut [T]], max_norm: f64) -> f64 {
-    let sq: f64 = grads.iter().map(|g| sum_of_squares(g).to_f64()).sum();
-    let norm = sq.sqrt();
-    let coef = max_norm / (norm + 1e-6);
-    if coef < 1.0 {
-        let c = T::from_f64(coef);
+    let (norm, scale) = global_norm_scale(grads.iter().map(|g| &**g), max_norm);
+    if let Some(c) = scale {
         for g in grads.iter_mut() {
             for x in g.iter_mut() {
                 *x *= c;
@@ -74,6 +81,18 @@ pub fn clip_global_norm<T: Real>(grads: &mut [&mut [T]], max_norm: f64) -> f64 {
         }
     }
     norm
+}
+
+/// The joint L2 norm of the gradient vectors and the factor [`clip_global_norm`] would scale
+/// them by (none where it would leave them alone), for [`Adam::step_scaled`].
+pub fn global_norm_scale<'a, T: Real>(
+    grads: impl IntoIterator<Item = &'a [T]>,
+    max_norm: f64,
+) -> (f64, Option<T>) {
+    let sq: f64 = grads.into_iter().map(|g| sum_of_squares(g).to_f64()).sum();
+    let norm = sq.sqrt();
+    let coef = max_norm / (norm + 1e-6);
+    (norm, (coef < 1.0).then(|| T::from_f64(coef)))
 }
 
 /// Partial sums kept side by side in [`sum_of_squares`]: two AVX-512 vectors of f32 (four AVX2
@@ -191,6 +210,7 @@ mod tests {
                     step: (lr / bc1) as f32,
                     inv_sqrt_bc2: (1.0 / bc2.sqrt()) as f32,
                     eps: 1e-5,
+                    grad_scale: 1.0,
                 };
                 // SAFETY: the CPU has AVX-512F (checked above).
                 unsafe { crate::nn::real::adam_avx512(&mut d32, &g32, &mut m, &mut v, &k) };
@@ -220,6 +240,31 @@ mod tests {
             !direct || (e_direct < 1e-3 && kernel_vs_loop < 1e-3),
             "AVX-512 Adam: {e_direct:e} {kernel_vs_loop:e}"
         );
+    }
+
+    /// Scaling inside the step gives the bits of clipping first and stepping after, through the
+    /// dispatched f32 path (the AVX-512 kernel where available), for a clip that scales and one
+    /// that does not.
+    #[test]
+    fn scaled_step_is_clip_then_step_bit_for_bit() {
+        let n = 1000;
+        let g: Vec<f32> = (0..n).map(|i| ((i * 7919 % 2003) as f32 / 2003.0 - 0.5) * 0.3).collect();
+        let p0: Vec<f32> = (0..n).map(|i| ((i * 31 % 101) as f32 - 50.0) * 0.01).collect();
+        for max_norm in [0.5, 1e9] {
+            let (mut a, mut b) = (Adam::<f32>::new(n, 1e-5), Adam::<f32>::new(n, 1e-5));
+            let (mut pa, mut pb) = (p0.clone(), p0.clone());
+            for t in 0..3 {
+                let gt: Vec<f32> = g.iter().map(|&x| x * (t + 1) as f32).collect();
+                let mut clipped = gt.clone();
+                let na = clip_global_norm(&mut [&mut clipped[..]], max_norm);
+                a.step(&mut pa, &clipped, 1e-3);
+                let (nb, scale) = global_norm_scale([&gt[..]], max_norm);
+                assert_eq!(scale.is_some(), max_norm < 1.0);
+                b.step_scaled(&mut pb, &gt, scale.unwrap_or(1.0), 1e-3);
+                assert_eq!(na, nb);
+                assert!(pa.iter().zip(&pb).all(|(x, y)| x.to_bits() == y.to_bits()), "max norm {max_norm}");
+            }
+        }
     }
 
     #[test]

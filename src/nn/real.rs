@@ -412,26 +412,33 @@ pub(crate) unsafe fn adam_avx512(
 ) {
     // The moments in FMA, and the division by `√v̂ + eps` as `rcp14` plus one Newton step
     // (relative error ≈ 2⁻²³): `vdivps` and `vsqrtps` share one unpipelined divider, and the
-    // two were most of Adam's cost (≈ 3 % of a minibatch step). The square root stays exact.
-    // The last partial vector runs the same formula under a mask.
+    // two were most of Adam's cost (≈ 3 % of a minibatch step). The square root likewise, as
+    // `v·rsqrt14(v)` with one Newton step (zero where v is). The gradient is first scaled by
+    // `grad_scale` (rounded as a stored product would be). The last partial vector runs the
+    // same formula under a mask.
     use std::arch::x86_64::*;
     let n = params.len();
     assert!(grad.len() == n && m.len() == n && v.len() == n);
     let s = _mm512_set1_ps;
     let (b1, b2, c1, c2) = (s(k.b1), s(k.b2), s(k.c1), s(k.c2));
     let (step, inv_sqrt_bc2, eps, two) = (s(k.step), s(k.inv_sqrt_bc2), s(k.eps), s(2.0));
+    let (grad_scale, half, three_halves) = (s(k.grad_scale), s(0.5), s(1.5));
     let (pp, gp, mp, vp) = (params.as_mut_ptr(), grad.as_ptr(), m.as_mut_ptr(), v.as_mut_ptr());
     let mut i = 0;
     while i < n {
         let mask: __mmask16 = if n - i >= 16 { 0xffff } else { ((1u32 << (n - i)) - 1) as __mmask16 };
-        let g = _mm512_maskz_loadu_ps(mask, gp.add(i));
+        let g = _mm512_mul_ps(_mm512_maskz_loadu_ps(mask, gp.add(i)), grad_scale);
         let mi = _mm512_fmadd_ps(c1, g, _mm512_mul_ps(b1, _mm512_maskz_loadu_ps(mask, mp.add(i))));
         let vi = _mm512_fmadd_ps(
             _mm512_mul_ps(c2, g),
             g,
             _mm512_mul_ps(b2, _mm512_maskz_loadu_ps(mask, vp.add(i))),
         );
-        let d = _mm512_fmadd_ps(_mm512_sqrt_ps(vi), inv_sqrt_bc2, eps);
+        let positive = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(vi, _mm512_setzero_ps());
+        let y = _mm512_rsqrt14_ps(vi);
+        let y =
+            _mm512_mul_ps(y, _mm512_fnmadd_ps(_mm512_mul_ps(half, vi), _mm512_mul_ps(y, y), three_halves));
+        let d = _mm512_fmadd_ps(_mm512_maskz_mul_ps(positive, vi, y), inv_sqrt_bc2, eps);
         let r = _mm512_rcp14_ps(d);
         let r = _mm512_mul_ps(r, _mm512_fnmadd_ps(d, r, two));
         let p = _mm512_fnmadd_ps(_mm512_mul_ps(step, mi), r, _mm512_maskz_loadu_ps(mask, pp.add(i)));

@@ -7,7 +7,8 @@
 use super::config::Config;
 use super::head::PolicyHead;
 use super::rollout::{Buffer, OBS_DIM};
-use crate::nn::{clip_global_norm, Adam, Mlp, Real, Workspace};
+use crate::nn::adam::global_norm_scale;
+use crate::nn::{Adam, Mlp, Real, Workspace};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -276,9 +277,15 @@ impl Learner {
                 let first = epoch == 0 && m == 0;
                 let idx = &self.perm[m * mb..(m + 1) * mb];
                 for (r, &i) in idx.iter().enumerate() {
-                    self.mb_obs[r * OBS_DIM..(r + 1) * OBS_DIM]
-                        .copy_from_slice(&buf.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
-                    self.mb_act[r * ad..(r + 1) * ad].copy_from_slice(&buf.act[i * ad..(i + 1) * ad]);
+                    // Fixed-size and single-float copies inline; a slice copy of run-time length
+                    // was a `memmove` call per sample.
+                    let obs: &[f32; OBS_DIM] = buf.obs[i * OBS_DIM..][..OBS_DIM].try_into().expect("OBS_DIM");
+                    self.mb_obs[r * OBS_DIM..][..OBS_DIM].copy_from_slice(obs);
+                    if ad == 1 {
+                        self.mb_act[r] = buf.act[i];
+                    } else {
+                        self.mb_act[r * ad..(r + 1) * ad].copy_from_slice(&buf.act[i * ad..(i + 1) * ad]);
+                    }
                     self.mb_logp[r] = buf.logp[i];
                     self.mb_adv[r] = adv[i];
                     self.mb_ret[r] = ret[i];
@@ -316,14 +323,14 @@ impl Learner {
                     &mut self.d_critic,
                     &mut self.critic_grad,
                 );
-                let norm = clip_global_norm(
-                    &mut [&mut self.actor_grad[..], &mut self.head_grad[..], &mut self.critic_grad[..]],
-                    set.max_grad_norm,
-                );
-                self.actor_adam.step(actor.params_mut(), &self.actor_grad, set.lr);
-                self.critic_adam.step(critic.params_mut(), &self.critic_grad, set.lr);
+                // The clip's scaling happens inside Adam's pass (the same bits as scaling first).
+                let grads = [&self.actor_grad[..], &self.head_grad[..], &self.critic_grad[..]];
+                let (norm, scale) = global_norm_scale(grads, set.max_grad_norm);
+                let scale = scale.unwrap_or(1.0);
+                self.actor_adam.step_scaled(actor.params_mut(), &self.actor_grad, scale, set.lr);
+                self.critic_adam.step_scaled(critic.params_mut(), &self.critic_grad, scale, set.lr);
                 if !self.head_grad.is_empty() {
-                    self.head_adam.step(head.params_mut(), &self.head_grad, set.lr);
+                    self.head_adam.step_scaled(head.params_mut(), &self.head_grad, scale, set.lr);
                 }
                 st.policy_loss += a.policy_loss;
                 st.entropy += if set.ent_coef != 0.0 { a.entropy } else { 0.0 };
