@@ -165,10 +165,10 @@ type Pin = (u64, u64, f64, Option<u64>);
 /// steps-to-threshold. Recorded by running this test, which prints what it got: `avx512f`
 /// natively on the AVX-512 Xeon, `avx2+fma` on the same machine with `POLEBENCH_NO_AVX512=1`.
 /// `avx2+fma` by the `perf` branch of issue 17 (main 379db70 plus its kernels); `avx512f`
-/// re-recorded by the `trainfast` branch (main d074138 plus its AVX-512 Adam, narrow-layer dot
-/// product and one-FMA 1 − a², which change AVX-512 rounding only).
+/// re-recorded by the `head` branch (main 273cb90 plus its AVX-512 categorical loss terms and
+/// Adam square root, which change AVX-512 rounding only).
 const DISCRETE_PINS: [(&str, Pin); 2] = [
-    ("avx512f", (0xfb61_fce9_065c_b7a9, 204, 455.8, None)),
+    ("avx512f", (0x963d_aa47_ed98_3401, 202, 464.94, None)),
     ("avx2+fma", (0x46e5_5e2c_e482_3284, 197, 463.5, None)),
 ];
 

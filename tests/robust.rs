@@ -19,9 +19,9 @@ fn sha256(bytes: &[u8]) -> String {
 /// (`kernels::isa()`), recorded by running this test, which prints the sum it got: `avx512f`
 /// natively on the AVX-512 Xeon, `avx2+fma` on the same machine with `POLEBENCH_NO_AVX512=1`.
 /// `avx2+fma` by the `perf` branch of issue 17 (main 379db70 plus its kernels), `avx512f`
-/// re-recorded by the `trainfast` branch (main d074138 plus its AVX-512 kernels).
+/// re-recorded by the `head` branch (main 273cb90 plus its AVX-512 categorical loss and Adam).
 const PINNED_DEFAULT_8192_SEED0: [(&str, &str); 2] = [
-    ("avx512f", "3520cef85e88cba959002d7538282e424e39b60bbe48f2795ad059be5dddf53c"),
+    ("avx512f", "7214e372e4d907597f40910ed57e8dd729a999f6c3113d6ec7e3a710acd45899"),
     ("avx2+fma", "7931e71fd438344fbf3b715be8868fdc8e3dbcff3756de9d181999cfbe3e17fb"),
 ];
 

@@ -16,14 +16,14 @@ use std::path::Path;
 /// run's deterministic JSON, per instruction set (`kernels::isa()`), recorded by running this
 /// test, which prints what it got: `avx512f` natively on the AVX-512 Xeon, `avx2+fma` there with
 /// `POLEBENCH_NO_AVX512=1`. `avx2+fma` by the `perf` branch of issue 17 (main 379db70 plus its
-/// kernels), `avx512f` re-recorded by the `trainfast` branch (main d074138 plus its AVX-512
-/// kernels).
+/// kernels), `avx512f` re-recorded by the `head` branch (main 273cb90 plus its AVX-512
+/// categorical loss and Adam).
 const RETRAINED_SEED2: [(&str, (&str, &str)); 2] = [
     (
         "avx512f",
         (
-            "a7f9fef8c134cdb5965f1b9c43dce37b74574b6dbbb382767c71d31b0e62e45b",
-            "e06ab74a18df23b63f9b40357f611a43f3899da6ef68d1e75a777394c5c2825d",
+            "63be6b178e61515e270456c9104eae2326097eedd69152981c23f4d05cbcfced",
+            "73fd3e9f08014c3c184592814019d52949ae4fdd8a6c1a9af2bd35c79c1469c8",
         ),
     ),
     (
