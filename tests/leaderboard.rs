@@ -87,7 +87,8 @@ fn profile_figures_match_compares_bisection_for_the_same_controllers() {
         .flat_map(|s| s.members.iter().take(2))
         .collect();
     assert_eq!(picked.len(), 5);
-    for (label, _, c) in picked {
+    for e in picked {
+        let (label, c) = (&e.label, &e.controller);
         let prof = polebench::profile::measure(c.as_ref(), &opts).unwrap();
         for (id, axis) in [("theta_dot0", Axis::ThetaDot), ("x_dot0", Axis::XDot)] {
             let b = basin::bisect_study(c.as_ref(), &p, Integrator::Explicit, axis);

@@ -10,6 +10,9 @@
 //! A stage whose command this build does not have is skipped with a note, so the list can name
 //! stages that other branches add. One progress line on a terminal; plain lines otherwise.
 //!
+//! Each stage's line gives its wall time and the CPU time it used (this process and its child
+//! together) as a share of wall × cores, so a stage that leaves a core idle shows.
+//!
 //! SIGINT or SIGTERM stops the run: the signal is sent on to the running stage, `reproduce`
 //! waits for it to exit, removes what it left half written (its temporaries, the verify
 //! capture) and exits 1 naming the stage; nothing writes into the run directory after that.
@@ -378,8 +381,10 @@ pub fn run(a: Args) -> CliResult {
     ));
     let t0 = Instant::now();
     let mut failed = Vec::new();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     for (i, st) in list.iter().enumerate() {
         let t = Instant::now();
+        let cpu0 = StageCpu::now();
         bar.set_message(st.name.to_string());
         let head = format!("[{}/{}] {}", i + 1, list.len(), st.name);
         if let Some(why) = &st.unavailable {
@@ -414,10 +419,11 @@ pub fn run(a: Args) -> CliResult {
                 ))
             }
         };
+        let use_ = cpu0.since(t.elapsed().as_secs_f64(), cores);
         match result {
-            Ok(note) => say(format!("{head}: done in {:.1} s — {note}", t.elapsed().as_secs_f64())),
+            Ok(note) => say(format!("{head}: done in {:.1} s{use_} — {note}", t.elapsed().as_secs_f64())),
             Err(e) => {
-                say(format!("{head}: FAILED in {:.1} s — {e}", t.elapsed().as_secs_f64()));
+                say(format!("{head}: FAILED in {:.1} s{use_} — {e}", t.elapsed().as_secs_f64()));
                 failed.push(st.name);
                 // Without the study nothing downstream has data; the report still shows what exists.
             }
@@ -441,6 +447,42 @@ pub fn run(a: Args) -> CliResult {
         Ok(())
     } else {
         Err(CliError::Failed(format!("stages failed: {} (see {})", failed.join(", "), logs.display())))
+    }
+}
+
+/// CPU seconds (user + system) so far of this process and of every child it has waited for
+/// (getrusage's RUSAGE_SELF and RUSAGE_CHILDREN): a stage's difference is the CPU it used,
+/// whether it ran here (demo, report) or as a child, which `reproduce` waits for.
+#[derive(Clone, Copy)]
+struct StageCpu(Option<f64>);
+
+impl StageCpu {
+    fn now() -> StageCpu {
+        let one = |who: libc::c_int| {
+            // SAFETY: an all-zero rusage is a valid value of this plain C struct.
+            let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+            // SAFETY: getrusage writes one rusage into the struct this frame owns.
+            (unsafe { libc::getrusage(who, &mut u) } == 0).then(|| {
+                let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+                tv(u.ru_utime) + tv(u.ru_stime)
+            })
+        };
+        StageCpu(one(libc::RUSAGE_SELF).zip(one(libc::RUSAGE_CHILDREN)).map(|(a, b)| a + b))
+    }
+
+    /// ", CPU c s = p % of wall × cores" for a stage that began at `self` and lasted `wall_s`
+    /// (nothing where getrusage failed): below 100 % a core sat idle for part of the stage.
+    fn since(self, wall_s: f64, cores: usize) -> String {
+        match (self.0, StageCpu::now().0) {
+            (Some(a), Some(b)) if wall_s > 0.0 => {
+                let cpu = b - a;
+                format!(
+                    ", CPU {cpu:.1} s = {:.0} % of {wall_s:.1} s × {cores} cores",
+                    100.0 * cpu / (wall_s * cores as f64)
+                )
+            }
+            _ => String::new(),
+        }
     }
 }
 

@@ -57,7 +57,10 @@
 //!               stochastic_x_dot } }              // the same figures, by label (by_label.rs)
 //! profile:   { lqr: Profile, ppo: [Profile], rows: [{ id, label, direction, lqr|null, lqr_verdict,
 //!              ppo_median|null, ppo_min|null, ppo_max|null, median_ratio_to_lqr|null, ppo_bounds,
-//!              ppo_missing }] }   // crate::profile's `polebench-profile-1` documents; absent in
+//!              ppo_missing }],
+//!              ppo_sha256: [hex|null] }  // ↔ ppo: the SHA-256 of each policy's file as read
+//!                                 // (null: not from a file; the key is absent in older files)
+//!                                 // crate::profile's `polebench-profile-1` documents; absent in
 //!                                 // files written before the profile existed
 //! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s,
 //!              profile_s },
@@ -100,6 +103,11 @@ pub use widened::WidenedRow;
 pub trait Contender: Controller {
     fn seed(&self) -> Option<u64>;
     fn sampler(&self) -> Option<&Policy>;
+    /// The file the policy was read from, if any: its bytes' SHA-256 goes into `compare.json`
+    /// beside the profile, so that a later stage can tell that it would measure the same thing.
+    fn file(&self) -> Option<&std::path::Path> {
+        None
+    }
 }
 
 impl Contender for Policy {
@@ -117,6 +125,9 @@ impl Contender for PolicyFile {
     }
     fn sampler(&self) -> Option<&Policy> {
         self.checkpoint()
+    }
+    fn file(&self) -> Option<&std::path::Path> {
+        Some(self.path())
     }
 }
 

@@ -48,6 +48,11 @@ pub struct ProfileSection {
     pub lqr: Profile,
     pub ppo: Vec<Profile>,
     pub rows: Vec<ProfileRow>,
+    /// ↔ `ppo`: the SHA-256 (hex) of the file each policy was read from, hashed when this
+    /// comparison ran; `None` for a policy not read from a file. The leaderboard reuses a
+    /// profile only for a file with the same digest. Empty in files written before it existed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ppo_sha256: Vec<Option<String>>,
 }
 
 /// Profile LQR and every policy, reusing `critical` and `roa` (the same grid: `opts.roa` is
@@ -84,7 +89,13 @@ pub fn run<L: Controller + ?Sized, P: super::Contender>(
         })
         .collect();
     let rows = lqr_p.axes.iter().map(|a| row(a, &ppo)).collect();
-    ProfileSection { lqr: lqr_p, ppo, rows }
+    let ppo_sha256 = policies.iter().map(|(_, pol)| file_sha256(pol.file())).collect();
+    ProfileSection { lqr: lqr_p, ppo, rows, ppo_sha256 }
+}
+
+/// The SHA-256 of `file`'s bytes (`None` without a file, or when it cannot be read now).
+pub fn file_sha256(file: Option<&std::path::Path>) -> Option<String> {
+    std::fs::read(file?).ok().map(|b| super::load::sha256_hex(&b))
 }
 
 fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {

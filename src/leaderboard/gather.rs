@@ -10,6 +10,7 @@
 //!
 //! A family that is not there is left out with a note saying why and what fills it.
 
+use super::reuse::Prior;
 use super::Kind;
 use crate::compare::load;
 use crate::control::Controller;
@@ -18,10 +19,24 @@ use crate::plant::Params;
 use crate::robust::RobustReport;
 use crate::rundir::{self, seed_file, RunDir, RunFile};
 use crate::Result;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// A measured controller: label, training seed if it has one, the controller.
-pub type Entry = (String, Option<u64>, Box<dyn Controller>);
+/// A measured controller.
+pub struct Entry {
+    pub label: String,
+    /// The training seed, if it has one.
+    pub seed: Option<u64>,
+    pub controller: Box<dyn Controller>,
+    /// The file it was read from, if any (what [`super::reuse`] checks by digest).
+    pub file: Option<PathBuf>,
+}
+
+impl Entry {
+    /// A controller that was not read from a file.
+    pub fn built(label: impl Into<String>, controller: Box<dyn Controller>) -> Entry {
+        Entry { label: label.into(), seed: None, controller, file: None }
+    }
+}
 
 /// One family's controllers.
 pub struct Source {
@@ -30,10 +45,12 @@ pub struct Source {
     pub members: Vec<Entry>,
 }
 
-/// Every family found, and the families left out with why.
+/// Every family found, the families left out with why, and the profiles the run directory
+/// already holds (see [`super::reuse`]).
 pub struct Gathered {
     pub sources: Vec<Source>,
     pub notes: Vec<String>,
+    pub prior: Prior,
 }
 
 /// The seeds of the discrete study whose checkpoints the PPO row takes.
@@ -54,7 +71,7 @@ fn lqr_sources() -> Vec<Source> {
         .into_iter()
         .map(|(name, w)| {
             let c: Box<dyn Controller> = Box::new(design(&p, &w).bang_bang());
-            Source { name: name.into(), kind: Kind::Lqr, members: vec![(name.into(), None, c)] }
+            Source { name: name.into(), kind: Kind::Lqr, members: vec![Entry::built(name, c)] }
         })
         .collect()
 }
@@ -63,9 +80,11 @@ fn boxed(files: Vec<(String, crate::policy::PolicyFile)>) -> Vec<Entry> {
     use crate::compare::Contender;
     files
         .into_iter()
-        .map(|(l, f)| {
-            let seed = f.seed();
-            (l, seed, Box::new(f) as Box<dyn Controller>)
+        .map(|(label, f)| Entry {
+            label,
+            seed: f.seed(),
+            file: Some(f.path().to_path_buf()),
+            controller: Box::new(f),
         })
         .collect()
 }
@@ -135,7 +154,8 @@ fn zoo_sources(dir: &Path) -> Result<Vec<Source>> {
     Ok(out)
 }
 
-/// Every family the leaderboard has in `rd` and, if given, the zoo at `zoo`.
+/// Every family the leaderboard has in `rd` and, if given, the zoo at `zoo`, with the profiles
+/// `rd`'s `compare.json` already holds.
 pub fn gather(rd: &RunDir, zoo: Option<&Path>) -> Result<Gathered> {
     let mut sources = lqr_sources();
     let mut notes = Vec::new();
@@ -157,5 +177,5 @@ pub fn gather(rd: &RunDir, zoo: Option<&Path>) -> Result<Gathered> {
             "zoo rows left out: no zoo given (`--zoo zoo`; reproduce passes it when zoo/ exists)".into(),
         ),
     }
-    Ok(Gathered { sources, notes })
+    Ok(Gathered { sources, notes, prior: Prior::of_run(rd) })
 }

@@ -163,10 +163,21 @@ impl Leaderboard {
         let mut t = Table::new(["family", "members", "profile wall time (s)"]);
         for f in &self.families {
             let wall: f64 = f.members.iter().map(|m| m.profile.cost.wall_s).sum();
+            // A reused profile's time was spent by the stage that measured it; say which.
+            let reused: Vec<&str> =
+                f.members.iter().filter_map(|m| m.reused.as_ref()).map(|r| r.file.as_str()).collect();
+            let wall = match reused.first() {
+                Some(file) => format!(
+                    "{wall:.1} ({} of {} measured by the stage that wrote {file})",
+                    reused.len(),
+                    f.members.len()
+                ),
+                None => format!("{wall:.1}"),
+            };
             t.row([
                 f.name.clone(),
                 f.members.iter().map(|m| m.label.as_str()).collect::<Vec<_>>().join(", "),
-                format!("{wall:.1}"),
+                wall,
             ]);
         }
         d.table(t);

@@ -18,26 +18,29 @@
 //! axes: [{ id, label, unit, direction ("up"|"down"), protocol }],     // the profile's, then roa_area
 //! rows: [{ family, kind ("lqr"|"polebench_ppo"|"robust"|"zoo"|"mpc"), members: [label...],
 //!          cells: [{ median, min, max, ratio_median, ratio_min, ratio_max, with_ratio }] }]  // ↔ axes
-//! families: [{ name, kind, members: [{ label, seed|null, profile: profile::Profile }] }]
+//! families: [{ name, kind, members: [{ label, seed|null, profile: profile::Profile,
 //! notes: [text...]                       // rows left out and why
-//! timing: { wall_s, loadavg|null, threads }
+//!          reused: { file, key, sha256 } | absent,  // the profile came from another stage (reuse)
+//!          measured: { start_s, wall_s, expected_s } | absent }  // its slot in the queue
+//! timing: { wall_s, loadavg|null, threads, reused }
 //! ```
 
 #[cfg(feature = "onnx")]
 pub mod bench;
 pub mod gather;
 pub mod layout;
+pub mod queue;
+pub mod reuse;
 
 use crate::control::Controller;
 use crate::profile::{self, Direction, Profile};
 use crate::stats::quantile::median_range;
 use crate::Result;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 pub use crate::profile::oriented_ratio;
-pub use gather::{gather, Gathered, Source};
+pub use gather::{gather, Entry, Gathered, Source};
 
 /// The JSON's `format` value.
 pub const FORMAT: &str = crate::rundir::LEADERBOARD.format;
@@ -109,6 +112,26 @@ pub struct Member {
     pub label: String,
     pub seed: Option<u64>,
     pub profile: Profile,
+    /// Where this run took the profile from instead of measuring it ([`reuse`]); absent when
+    /// it was measured here.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reused: Option<reuse::Reused>,
+    /// When this run measured it; absent when reused (and in files written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured: Option<Measured>,
+}
+
+/// A member's place in the measuring queue ([`queue`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Measured {
+    /// Seconds from the start of the queue to this member's start, and its profile's wall time.
+    #[serde(with = "crate::io::float")]
+    pub start_s: f64,
+    #[serde(with = "crate::io::float")]
+    pub wall_s: f64,
+    /// The probe's estimate that ordered the queue (longest first), seconds.
+    #[serde(with = "crate::io::float")]
+    pub expected_s: f64,
 }
 
 /// One family with every member's profile.
@@ -127,6 +150,9 @@ pub struct Timing {
     #[serde(with = "crate::io::float")]
     pub loadavg: Option<[f64; 3]>,
     pub threads: usize,
+    /// Members whose profile was reused from another stage of the run ([`reuse`]).
+    #[serde(default)]
+    pub reused: usize,
 }
 
 /// Everything `polebench leaderboard` reports (`leaderboard.json`; see the module doc).
@@ -227,33 +253,70 @@ pub fn rows(families: &[Family], axes: &[AxisInfo], lqr: &Profile) -> Vec<Row> {
         .collect()
 }
 
-/// Measure every gathered controller's profile with `opts` and summarise; `say` hears one line
-/// per family. The first family must be the reference LQR (as [`gather`] returns it).
-pub fn build(g: &Gathered, opts: &profile::Options, say: &dyn Fn(&str)) -> Result<Leaderboard> {
-    let start = Instant::now();
-    let loadavg = crate::bench::load_average();
-    // Every member of every family in parallel (each profile is deterministic on its own, and
-    // the results are collected in list order), then summarised family by family.
-    let jobs: Vec<(usize, &gather::Entry)> =
+/// Every member's profile: reused from `g.prior` where it holds the same measurement, the
+/// rest measured with `opts` on one longest-first queue. Returns them in member order per
+/// family and how many were reused.
+fn profiles(g: &Gathered, opts: &profile::Options) -> Result<(Vec<Family>, usize)> {
+    let entries: Vec<(usize, &gather::Entry)> =
         g.sources.iter().enumerate().flat_map(|(i, s)| s.members.iter().map(move |m| (i, m))).collect();
-    let measured = jobs
-        .par_iter()
-        .map(|&(i, (label, seed, c))| {
-            let profile = profile::measure(c.as_ref() as &dyn Controller, opts)?;
-            Ok((i, Member { label: label.clone(), seed: *seed, profile }))
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let reused: Vec<Option<(Profile, reuse::Reused)>> =
+        entries.iter().map(|(_, e)| g.prior.find(e, opts)).collect();
+    let expected: Vec<f64> = entries
+        .iter()
+        .zip(&reused)
+        .map(
+            |((_, e), r)| {
+                if r.is_some() {
+                    0.0
+                } else {
+                    queue::expected_cost(e.controller.as_ref(), &opts.start)
+                }
+            },
+        )
+        .collect();
+    let order: Vec<usize> =
+        queue::longest_first(&expected).into_iter().filter(|&i| reused[i].is_none()).collect();
+    let measured = queue::run(&order, rayon::current_num_threads(), entries.len(), |i| {
+        profile::measure(entries[i].1.controller.as_ref() as &dyn Controller, opts)
+    });
     let mut families: Vec<Family> = g
         .sources
         .iter()
         .map(|s| Family { name: s.name.clone(), kind: s.kind, members: Vec::new() })
         .collect();
-    for (i, m) in measured {
-        families[i].members.push(m);
+    let count = reused.iter().filter(|r| r.is_some()).count();
+    for (k, ((fam, e), (prior, fresh))) in entries.iter().zip(reused.into_iter().zip(measured)).enumerate() {
+        let (profile, reused, measured) = match (prior, fresh) {
+            (Some((p, r)), _) => (p, Some(r), None),
+            (None, Some((p, slot))) => (
+                p?,
+                None,
+                Some(Measured { start_s: slot.start_s, wall_s: slot.wall_s, expected_s: expected[k] }),
+            ),
+            (None, None) => {
+                return Err(crate::Error::Numerical("leaderboard: a profile went missing".into()))
+            }
+        };
+        families[*fam].members.push(Member {
+            label: e.label.clone(),
+            seed: e.seed,
+            profile,
+            reused,
+            measured,
+        });
     }
+    Ok((families, count))
+}
+
+/// Measure every gathered controller's profile with `opts` (or reuse one the run directory
+/// already holds, see [`reuse`]) and summarise; `say` hears one line per family. The first
+/// family must be the reference LQR (as [`gather`] returns it).
+pub fn build(g: &Gathered, opts: &profile::Options, say: &dyn Fn(&str)) -> Result<Leaderboard> {
+    let start = Instant::now();
+    let loadavg = crate::bench::load_average();
+    let (families, reused) = profiles(g, opts)?;
     for f in &families {
-        let cpu: f64 = f.members.iter().map(|m| m.profile.cost.wall_s).sum();
-        say(&format!("{}: {} profiled ({cpu:.1} s of profile time, in parallel)", f.name, f.members.len()));
+        say(&family_line(f));
     }
     let lqr = families
         .first()
@@ -275,8 +338,28 @@ pub fn build(g: &Gathered, opts: &profile::Options, say: &dyn Fn(&str)) -> Resul
             wall_s: start.elapsed().as_secs_f64(),
             loadavg,
             threads: rayon::current_num_threads(),
+            reused,
         },
     })
+}
+
+/// What `build` says of one family: how many profiles it measured and in how much profile
+/// time, and how many it reused from where.
+fn family_line(f: &Family) -> String {
+    let (reused, fresh): (Vec<&Member>, Vec<&Member>) = f.members.iter().partition(|m| m.reused.is_some());
+    let mut parts = Vec::new();
+    if !fresh.is_empty() {
+        let cpu: f64 = fresh.iter().map(|m| m.profile.cost.wall_s).sum();
+        parts.push(format!("{} profiled ({cpu:.1} s of profile time, on one queue)", fresh.len()));
+    }
+    if let Some(r) = reused.first().and_then(|m| m.reused.as_ref()) {
+        parts.push(format!(
+            "{} reused from {} (the same checkpoint bytes by SHA-256, the same options and crate version)",
+            reused.len(),
+            r.file
+        ));
+    }
+    format!("{}: {}", f.name, parts.join(", "))
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@
 
 use super::Mpc;
 use crate::control::Controller;
-use crate::leaderboard::{Family, Kind, Source};
+use crate::leaderboard::{Entry, Family, Kind, Source};
 use crate::Result;
 
 /// The horizon the leaderboard profiles (`polebench leaderboard --mpc-horizon`).
@@ -23,7 +23,7 @@ pub fn source(h: u32) -> Result<Source> {
     Ok(Source {
         name: format!("MPC, horizon {h} (nominal model inside)"),
         kind: Kind::Mpc,
-        members: vec![(label, None, Box::new(m) as Box<dyn Controller>)],
+        members: vec![Entry::built(label, Box::new(m) as Box<dyn Controller>)],
     })
 }
 
