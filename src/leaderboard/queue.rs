@@ -94,7 +94,7 @@ pub fn run<T: Send>(
     };
     std::thread::scope(|s| {
         for _ in 0..workers.max(1) {
-            s.spawn(|| worker());
+            s.spawn(worker);
         }
     });
     done.into_inner().unwrap_or_else(|e| e.into_inner())
