@@ -133,13 +133,14 @@ mod tests {
     }
 
     #[test]
-    fn with_two_workers_every_job_is_taken_once_in_the_queues_order() {
-        // Which worker takes a job depends on the scheduler; the order jobs are taken in does
-        // not: the longest first, then the rest by expected cost.
+    fn with_two_workers_each_job_is_taken_exactly_once() {
+        // Which worker takes a job, and in which order two concurrent takes count, depends on
+        // the scheduler (the order itself is tested on one worker above).
         let costs = [5.0, 6.0, 40.0, 7.0, 1.0];
         let taken = AtomicUsize::new(0);
         let out = run(&longest_first(&costs), 2, costs.len(), |_| taken.fetch_add(1, Ordering::SeqCst));
-        let rank: Vec<usize> = out.iter().map(|o| o.as_ref().unwrap().0).collect();
-        assert_eq!(rank, [3, 2, 0, 1, 4]);
+        let mut ranks: Vec<usize> = out.iter().map(|o| o.as_ref().unwrap().0).collect();
+        ranks.sort_unstable();
+        assert_eq!(ranks, [0, 1, 2, 3, 4]);
     }
 }
