@@ -27,12 +27,13 @@ pub fn source(h: u32) -> Result<Source> {
     })
 }
 
-/// Profile wall time per plant step (µs) of each member of `f`, their median.
+/// Profile wall time per plant step (µs) of each member of `f` measured in this run, their
+/// median (a reused profile's time was spent by another stage, under its load).
 fn us_per_step(f: &Family) -> Option<f64> {
     let per: Vec<f64> = f
         .members
         .iter()
-        .filter(|m| m.profile.cost.steps > 0)
+        .filter(|m| m.profile.cost.steps > 0 && m.reused.is_none())
         .map(|m| m.profile.cost.wall_s * 1e6 / m.profile.cost.steps as f64)
         .collect();
     (!per.is_empty()).then(|| crate::stats::median(&per))
