@@ -10,7 +10,7 @@
 
 use super::Mpc;
 use crate::control::Controller;
-use crate::leaderboard::{Family, Kind, Source};
+use crate::leaderboard::{Entry, Family, Kind, Source};
 use crate::Result;
 
 /// The horizon the leaderboard profiles (`polebench leaderboard --mpc-horizon`).
@@ -23,16 +23,17 @@ pub fn source(h: u32) -> Result<Source> {
     Ok(Source {
         name: format!("MPC, horizon {h} (nominal model inside)"),
         kind: Kind::Mpc,
-        members: vec![(label, None, Box::new(m) as Box<dyn Controller>)],
+        members: vec![Entry::built(label, Box::new(m) as Box<dyn Controller>)],
     })
 }
 
-/// Profile wall time per plant step (µs) of each member of `f`, their median.
+/// Profile wall time per plant step (µs) of each member of `f` measured in this run, their
+/// median (a reused profile's time was spent by another stage, under its load).
 fn us_per_step(f: &Family) -> Option<f64> {
     let per: Vec<f64> = f
         .members
         .iter()
-        .filter(|m| m.profile.cost.steps > 0)
+        .filter(|m| m.profile.cost.steps > 0 && m.reused.is_none())
         .map(|m| m.profile.cost.wall_s * 1e6 / m.profile.cost.steps as f64)
         .collect();
     (!per.is_empty()).then(|| crate::stats::median(&per))
