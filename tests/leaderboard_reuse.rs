@@ -76,11 +76,16 @@ fn compares_profiles_are_reused_only_for_the_same_bytes_options_and_version() {
     assert_ne!(before, after);
     let changed = board(&runs, &[]);
     assert_eq!(reused(&changed), [true, false]);
-    // Another crate version, or a compare.json without the digests (an older build's): nothing reused.
+    // Another crate version, other sources, or a compare.json without the digests (an older
+    // build's): nothing reused.
     let path = RunDir::new(&runs).file(&rundir::COMPARE);
     let original: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let mut v = original.clone();
     v["crate_version"] = "0.0.0-other".into();
+    std::fs::write(&path, serde_json::to_vec(&v).unwrap()).unwrap();
+    assert_eq!(reused(&board(&runs, &[])), [false, false]);
+    let mut v = original.clone();
+    v["profile"]["source_digest"] = "0000000000000000".into();
     std::fs::write(&path, serde_json::to_vec(&v).unwrap()).unwrap();
     assert_eq!(reused(&board(&runs, &[])), [false, false]);
     let mut v = original;

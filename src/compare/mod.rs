@@ -58,8 +58,9 @@
 //! profile:   { lqr: Profile, ppo: [Profile], rows: [{ id, label, direction, lqr|null, lqr_verdict,
 //!              ppo_median|null, ppo_min|null, ppo_max|null, median_ratio_to_lqr|null, ppo_bounds,
 //!              ppo_missing }],
-//!              ppo_sha256: [hex|null] }  // ↔ ppo: the SHA-256 of each policy's file as read
+//!              ppo_sha256: [hex|null],  // ↔ ppo: the SHA-256 of each policy's file as read
 //!                                 // (null: not from a file; the key is absent in older files)
+//!              source_digest }   // the measuring build's sources (build.rs), absent in older files
 //!                                 // crate::profile's `polebench-profile-1` documents; absent in
 //!                                 // files written before the profile existed
 //! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s,

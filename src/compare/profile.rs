@@ -53,7 +53,15 @@ pub struct ProfileSection {
     /// profile only for a file with the same digest. Empty in files written before it existed.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub ppo_sha256: Vec<Option<String>>,
+    /// The digest of the sources of the build that measured these profiles
+    /// ([`SOURCE_DIGEST`]); the leaderboard reuses them only from the same code. Absent in files
+    /// written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source_digest: Option<String>,
 }
+
+/// This build's source digest (build.rs: FNV-1a over `src/`, `Cargo.toml`, `Cargo.lock`).
+pub const SOURCE_DIGEST: &str = env!("POLEBENCH_SOURCE_DIGEST");
 
 /// Profile LQR and every policy, reusing `critical` and `roa` (the same grid: `opts.roa` is
 /// replaced by the comparison's).
@@ -90,7 +98,7 @@ pub fn run<L: Controller + ?Sized, P: super::Contender>(
         .collect();
     let rows = lqr_p.axes.iter().map(|a| row(a, &ppo)).collect();
     let ppo_sha256 = policies.iter().map(|(_, pol)| file_sha256(pol.file())).collect();
-    ProfileSection { lqr: lqr_p, ppo, rows, ppo_sha256 }
+    ProfileSection { lqr: lqr_p, ppo, rows, ppo_sha256, source_digest: Some(SOURCE_DIGEST.into()) }
 }
 
 /// The SHA-256 of `file`'s bytes (`None` without a file, or when it cannot be read now).

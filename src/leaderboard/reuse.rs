@@ -3,7 +3,8 @@
 //! (`compare.json`'s `profile.ppo`) with the profile options the leaderboard uses by default;
 //! a leaderboard member takes such a profile only when all of these hold:
 //!
-//! - the file was written by this crate version (`crate_version`);
+//! - the file was written by this crate version (`crate_version`) built from the same sources
+//!   (`profile.source_digest`: a file from any other build, or without the key, reuses nothing);
 //! - the profile is in this build's profile format and was measured under exactly the
 //!   leaderboard's options (`profile.options`, the grid included);
 //! - it is the member's label, and the member's file has now the SHA-256 `compare` recorded for
@@ -52,8 +53,11 @@ impl Prior {
 
     /// The profiles of one comparison `report` read from `source`.
     pub fn of_compare(report: CompareReport, source: PathBuf) -> Prior {
-        let Some(section) = report.profile.filter(|_| report.crate_version == env!("CARGO_PKG_VERSION"))
-        else {
+        let same_code = |s: &crate::compare::ProfileSection| {
+            report.crate_version == env!("CARGO_PKG_VERSION")
+                && s.source_digest.as_deref() == Some(crate::compare::profile::SOURCE_DIGEST)
+        };
+        let Some(section) = report.profile.filter(same_code) else {
             return Prior::default();
         };
         let profiles = section
