@@ -46,4 +46,11 @@ pub trait Controller: Sync {
         }
         Ok(())
     }
+    /// What one `act_batch` call costs beyond the states it carries, in states' worth of work
+    /// (0: nothing worth saving a call for). A batched evaluation may step up to this many
+    /// extra episodes per call to need fewer calls ([`crate::basin::schedule`]'s speculative
+    /// midpoints); it never changes a figure, only what the figures cost.
+    fn call_overhead_states(&self) -> usize {
+        0
+    }
 }

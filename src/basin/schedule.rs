@@ -1,7 +1,7 @@
 //! The engine under [`super::lockstep::bisect`]: every search of one controller advances on its
 //! own clock inside one batch. All live episodes of all searches go to the controller in one
 //! `act_batch` call per step; when a search's test is decided its next test's episodes join the
-//! batch at the next step, without waiting for the other searches' 500-step rounds. Three things
+//! batch at the next step, without waiting for the other searches' 500-step rounds. Five things
 //! cut the work without touching a figure:
 //!
 //! - **Shared episodes.** The opening tests of many searches are the same episode (every scale
@@ -14,6 +14,17 @@
 //!   surviving midpoint's count is the figure's `survivors`.)
 //! - **No rounds.** A search no longer waits for the slowest search of its round, so the
 //!   batches are larger and fewer (what an ONNX runtime's per-call cost asks for).
+//! - **Speculative midpoints**, for controllers whose call costs more than a state
+//!   ([`Controller::call_overhead_states`]: tract's ONNX graphs). A bisection's tests run one
+//!   after another, so the 60-halving single-episode searches of the profile's initial-state
+//!   axes keep one to three states alive for thousands of steps after everything else is done,
+//!   one call each. While the batch stays within that overhead, a search also runs the
+//!   midpoints that follow each outcome of the one in flight, up to [`MAX_LEVELS`] levels; when
+//!   a test is decided the branch it rules out is cancelled (never counted) and the other one
+//!   is already under way. The tests whose outcomes are applied are exactly the sequential
+//!   bisection's, in its order, so every record is the same; only the calls are fewer.
+//! - **Repeated values.** A bisection whose ends have met in floating point tests the same
+//!   value again; that test's survivors are already known.
 //!
 //! Each episode is the one [`EpisodeSpec`] describes, stepped exactly as [`Runner`] steps it, so
 //! whenever the controller's batched actions equal its single-state ones row for row (the
@@ -45,6 +56,15 @@ struct Test {
     survived: u32,
     failed: u32,
     settled: bool,
+    /// A speculative test whose outcome turned out not to be needed: never counted.
+    cancelled: bool,
+}
+
+/// A midpoint test in flight and, when speculating, the tests that follow it on each outcome:
+/// `next[0]` if it survives, `next[1]` if it fails.
+struct Node {
+    test: usize,
+    next: [Option<Box<Node>>; 2],
 }
 
 /// One episode in the batch, the tests it counts for (several when shared) and the plain
@@ -68,6 +88,9 @@ fn key(e: &EpisodeSpec) -> Vec<u64> {
     k
 }
 
+/// The deepest speculation: a search keeps at most 2^MAX_LEVELS − 1 midpoints in flight.
+const MAX_LEVELS: u32 = 6;
+
 struct Scheduler<'a> {
     runner: &'a Runner,
     searches: &'a [Search],
@@ -82,12 +105,21 @@ struct Scheduler<'a> {
     queued: HashMap<Vec<u64>, usize>,
     /// Whether each plain episode survived.
     plain: Vec<bool>,
+    /// Each search's midpoint tests in flight (see [`Node`]).
+    trees: Vec<Option<Box<Node>>>,
+    /// The controller's [`Controller::call_overhead_states`]: the batch size up to which
+    /// speculative midpoints are stepped.
+    budget: usize,
+    /// Each search's counted tests: survivors by the tested value's bits.
+    known: Vec<HashMap<u64, u32>>,
+    /// A speculative test was cancelled since the batch was last pruned.
+    pruned: bool,
 }
 
 impl Scheduler<'_> {
     /// Queue the episodes of test `role` of search `i`, sharing those identical to an episode
     /// queued since the last step (the episodes that start together).
-    fn spawn(&mut self, i: usize, role: Role) {
+    fn spawn(&mut self, i: usize, role: Role) -> usize {
         let s = &self.searches[i];
         let v = match role {
             Role::Easy => s.bracket.0,
@@ -95,6 +127,21 @@ impl Scheduler<'_> {
             Role::Mid(m) => m,
         };
         let ti = self.tests.len();
+        if let Some(&k) = self.known[i].get(&v.to_bits()) {
+            // This very test was counted before (a bisection whose ends have met in floating
+            // point tests the same value again): the same episodes, the same outcome.
+            self.tests.push(Test {
+                search: i,
+                role,
+                pending: 0,
+                survived: k,
+                failed: 0,
+                settled: true,
+                cancelled: false,
+            });
+            self.decided.push(ti);
+            return ti;
+        }
         self.tests.push(Test {
             search: i,
             role,
@@ -102,6 +149,7 @@ impl Scheduler<'_> {
             survived: 0,
             failed: 0,
             settled: false,
+            cancelled: false,
         });
         if s.episodes == 0 {
             self.tests[ti].settled = true;
@@ -111,6 +159,7 @@ impl Scheduler<'_> {
             let at = self.queue(&s.knob.episode(v, s.start, e));
             self.live[at].tests.push(ti);
         }
+        ti
     }
 
     /// The index in `live` of an episode `spec` that starts at the next step: a new one, or
@@ -152,7 +201,15 @@ impl Scheduler<'_> {
         let lost = matches!(t.role, Role::Mid(_)) && t.failed + need > episodes;
         if t.pending == 0 || lost {
             t.settled = true;
+            let (i, role, k) = (t.search, t.role, t.survived);
             self.decided.push(ti);
+            let s = &self.searches[i];
+            let v = match role {
+                Role::Easy => s.bracket.0,
+                Role::Hard => s.bracket.1,
+                Role::Mid(m) => m,
+            };
+            self.known[i].insert(v.to_bits(), k);
         }
     }
 
@@ -169,40 +226,105 @@ impl Scheduler<'_> {
         }
     }
 
-    /// Record decided test `ti` and start its search's next test, if there is one.
+    /// Record decided test `ti` and keep its search's next tests in flight.
     fn decide(&mut self, ti: usize) {
+        if self.tests[ti].cancelled {
+            return;
+        }
         let (i, role, k) = (self.tests[ti].search, self.tests[ti].role, self.tests[ti].survived);
         let s = self.searches[i];
-        let f = &mut self.found[i];
-        match role {
-            Role::Easy | Role::Hard => {
-                let ends = &mut self.ends[i];
-                if role == Role::Easy {
-                    ends.0 = Some(k);
-                } else {
-                    ends.1 = Some(k);
-                }
-                let (Some(easy), Some(hard)) = *ends else { return };
-                // The arithmetic of the round-by-round bisection, in the same order.
-                f.verdict = match (easy >= s.need, hard >= s.need) {
-                    (false, _) => Verdict::FailsEasyEnd,
-                    (true, true) => Verdict::SurvivesBracket,
-                    (true, false) => Verdict::Found,
-                };
-                (f.ends_survivors, f.survivors) = ((easy, hard), easy);
+        if role == Role::Easy || role == Role::Hard {
+            let ends = &mut self.ends[i];
+            if role == Role::Easy {
+                ends.0 = Some(k);
+            } else {
+                ends.1 = Some(k);
             }
-            Role::Mid(m) => {
-                if k >= s.need {
-                    (f.survived, f.survivors) = (m, k);
-                } else {
-                    f.failed = m;
-                }
-                f.iterations += 1;
-            }
+            let (Some(easy), Some(hard)) = *ends else { return };
+            let f = &mut self.found[i];
+            // The arithmetic of the round-by-round bisection, in the same order.
+            f.verdict = match (easy >= s.need, hard >= s.need) {
+                (false, _) => Verdict::FailsEasyEnd,
+                (true, true) => Verdict::SurvivesBracket,
+                (true, false) => Verdict::Found,
+            };
+            (f.ends_survivors, f.survivors) = ((easy, hard), easy);
         }
-        if f.verdict == Verdict::Found && !s.done(f.survived, f.failed, f.iterations) {
-            let m = s.mid(f.survived, f.failed);
-            self.spawn(i, Role::Mid(m));
+        self.advance(i);
+        if self.found[i].verdict == Verdict::Found {
+            let f = self.found[i];
+            let mut root = self.trees[i].take();
+            let levels = self.levels(i);
+            self.extend(i, &mut root, (f.survived, f.failed, f.iterations), levels);
+            self.trees[i] = root;
+        }
+    }
+
+    /// How many levels of midpoints search `i` keeps in flight: one (the test needed next),
+    /// and more while a full tree of them keeps the batch within the controller's per-call
+    /// overhead (an extra state costs less than the call it may save).
+    fn levels(&self, i: usize) -> u32 {
+        let n = self.searches[i].episodes as usize;
+        let mut levels = 1;
+        while levels < MAX_LEVELS && self.live.len() + n * ((2 << levels) - 1) <= self.budget {
+            levels += 1;
+        }
+        levels
+    }
+
+    /// Apply the decided midpoints at the root of search `i`'s tree in bisection order, each as
+    /// the round-by-round bisection does, cancelling the branch each outcome rules out.
+    fn advance(&mut self, i: usize) {
+        while let Some(root) = self.trees[i].take() {
+            let t = &self.tests[root.test];
+            let Role::Mid(m) = t.role else { unreachable!("a tree holds midpoints only") };
+            if !t.settled {
+                self.trees[i] = Some(root);
+                return;
+            }
+            let (k, need) = (t.survived, self.searches[i].need);
+            let f = &mut self.found[i];
+            if k >= need {
+                (f.survived, f.survivors) = (m, k);
+            } else {
+                f.failed = m;
+            }
+            f.iterations += 1;
+            let [on_survive, on_fail] = root.next;
+            let (keep, drop) = if k >= need { (on_survive, on_fail) } else { (on_fail, on_survive) };
+            if let Some(d) = drop {
+                self.cancel(&d);
+            }
+            self.trees[i] = keep;
+        }
+    }
+
+    /// Fill `slot`, the midpoint applied to `at` = (survived, failed, halvings), and `levels − 1`
+    /// levels of the midpoints that follow it, stopping where the bisection would be done.
+    fn extend(&mut self, i: usize, slot: &mut Option<Box<Node>>, at: (f64, f64, u32), levels: u32) {
+        let s = self.searches[i];
+        if levels == 0 || s.done(at.0, at.1, at.2) {
+            return;
+        }
+        let m = s.mid(at.0, at.1);
+        let mut node = match slot.take() {
+            Some(n) => n,
+            None => Box::new(Node { test: self.spawn(i, Role::Mid(m)), next: [None, None] }),
+        };
+        let [mut on_survive, mut on_fail] = std::mem::take(&mut node.next);
+        self.extend(i, &mut on_survive, (m, at.1, at.2 + 1), levels - 1);
+        self.extend(i, &mut on_fail, (at.0, m, at.2 + 1), levels - 1);
+        node.next = [on_survive, on_fail];
+        *slot = Some(node);
+    }
+
+    /// A speculative branch that will not be needed: its tests are never counted.
+    fn cancel(&mut self, n: &Node) {
+        let t = &mut self.tests[n.test];
+        (t.settled, t.cancelled) = (true, true);
+        self.pruned = true;
+        for next in n.next.iter().flatten() {
+            self.cancel(next);
         }
     }
 
@@ -235,13 +357,18 @@ impl Scheduler<'_> {
             }
             true
         });
-        if !self.decided.is_empty() {
-            // Episodes whose every test is decided (a settled failure) have nothing left to say.
-            live.retain(|e| !e.plain.is_empty() || e.tests.iter().any(|&ti| !self.tests[ti].settled));
-        }
+        let decided = !self.decided.is_empty();
         self.live = live;
         self.queued.clear();
         self.resolve();
+        if decided || self.pruned {
+            // Episodes whose every test is decided (a settled failure, a speculative test already
+            // counted) or cancelled have nothing left to say.
+            let tests = &self.tests;
+            self.live.retain(|e| !e.plain.is_empty() || e.tests.iter().any(|&ti| !tests[ti].settled));
+            self.queued.clear();
+            self.pruned = false;
+        }
         Ok(())
     }
 }
@@ -280,6 +407,10 @@ pub fn run_with<C: Controller + ?Sized>(
         decided: Vec::new(),
         queued: HashMap::new(),
         plain: vec![true; plain.len()],
+        trees: (0..searches.len()).map(|_| None).collect(),
+        pruned: false,
+        budget: c.call_overhead_states(),
+        known: vec![HashMap::new(); searches.len()],
     };
     for (p, spec) in plain.iter().enumerate() {
         let at = sch.queue(spec);

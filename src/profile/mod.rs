@@ -260,6 +260,9 @@ impl<C: Controller + ?Sized> Controller for Counting<'_, C> {
         self.steps.fetch_add(states.len() as u64, Ordering::Relaxed);
         self.inner.act_batch(states, out)
     }
+    fn call_overhead_states(&self) -> usize {
+        self.inner.call_overhead_states()
+    }
 }
 
 /// [`measure_with`] for the infallible callers (`compare`): if the controller's batched call
