@@ -23,8 +23,9 @@
 //!   a test is decided the branch it rules out is cancelled (never counted) and the other one
 //!   is already under way. The tests whose outcomes are applied are exactly the sequential
 //!   bisection's, in its order, so every record is the same; only the calls are fewer.
-//! - **Repeated values.** A bisection whose ends have met in floating point tests the same
-//!   value again; that test's survivors are already known.
+//! - **Repeated values**, with speculation: a bisection whose ends have met in floating point
+//!   tests the same value again; that test's survivors are already known. (Without a budget
+//!   every test runs, so a native controller's batches and recorded costs are as they were.)
 //!
 //! Each episode is the one [`EpisodeSpec`] describes, stepped exactly as [`Runner`] steps it, so
 //! whenever the controller's batched actions equal its single-state ones row for row (the
@@ -110,7 +111,9 @@ struct Scheduler<'a> {
     /// The controller's [`Controller::call_overhead_states`]: the batch size up to which
     /// speculative midpoints are stepped.
     budget: usize,
-    /// Each search's counted tests: survivors by the tested value's bits.
+    /// Each search's counted tests: survivors by the tested value's bits. Kept only with a
+    /// budget (empty otherwise), so that a controller without a per-call cost is scheduled
+    /// exactly as before speculation existed, call for call (its recorded costs unchanged).
     known: Vec<HashMap<u64, u32>>,
     /// A speculative test was cancelled since the batch was last pruned.
     pruned: bool,
@@ -127,7 +130,7 @@ impl Scheduler<'_> {
             Role::Mid(m) => m,
         };
         let ti = self.tests.len();
-        if let Some(&k) = self.known[i].get(&v.to_bits()) {
+        if let Some(&k) = self.known.get(i).and_then(|known| known.get(&v.to_bits())) {
             // This very test was counted before (a bisection whose ends have met in floating
             // point tests the same value again): the same episodes, the same outcome.
             self.tests.push(Test {
@@ -209,7 +212,9 @@ impl Scheduler<'_> {
                 Role::Hard => s.bracket.1,
                 Role::Mid(m) => m,
             };
-            self.known[i].insert(v.to_bits(), k);
+            if let Some(known) = self.known.get_mut(i) {
+                known.insert(v.to_bits(), k);
+            }
         }
     }
 
@@ -397,6 +402,7 @@ pub fn run_with<C: Controller + ?Sized>(
             survivors: 0,
         })
         .collect();
+    let budget = c.call_overhead_states();
     let mut sch = Scheduler {
         runner,
         searches,
@@ -409,8 +415,8 @@ pub fn run_with<C: Controller + ?Sized>(
         plain: vec![true; plain.len()],
         trees: (0..searches.len()).map(|_| None).collect(),
         pruned: false,
-        budget: c.call_overhead_states(),
-        known: vec![HashMap::new(); searches.len()],
+        budget,
+        known: vec![HashMap::new(); if budget > 0 { searches.len() } else { 0 }],
     };
     for (p, spec) in plain.iter().enumerate() {
         let at = sch.queue(spec);
