@@ -355,17 +355,7 @@ pub fn run(a: Args) -> CliResult {
     let stop = catch_signals()?;
     let list = stages(&a, &runs);
     let terminal = std::io::stderr().is_terminal();
-    let bar = if terminal {
-        let b = indicatif::ProgressBar::new(list.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:20} stage {pos}/{len} · {elapsed} · {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b.enable_steady_tick(Duration::from_millis(200));
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = progress_bar(list.len(), terminal);
     let say = |line: String| {
         if terminal {
             bar.println(line);
@@ -392,33 +382,7 @@ pub fn run(a: Args) -> CliResult {
             bar.inc(1);
             continue;
         }
-        let log = runs.log(st.name);
-        let result = match &st.work {
-            Work::Command { args, capture, study } => {
-                let pipeline = Pipeline { runs: &runs, bar: &bar, stop: &stop };
-                run_command(args, capture.as_deref(), *study, &log, st.name, &pipeline)
-            }
-            Work::Resumable { args, done } => match rundir::read::<polebench::limit::LimitReport>(done) {
-                rundir::Read::Found(_) => {
-                    Ok(format!("already done: {} (delete it to recompute)", done.display()))
-                }
-                _ => {
-                    let pipeline = Pipeline { runs: &runs, bar: &bar, stop: &stop };
-                    run_command(args, None, None, &log, st.name, &pipeline)
-                }
-            },
-            Work::Demo => demo(&runs),
-            Work::Report => {
-                let page = polebench::report::build(&root);
-                let out = runs.report();
-                polebench::io::write_atomic(&out, page.as_bytes())?;
-                Ok(format!(
-                    "{} figures, {} sections with no data",
-                    page.matches("data-figure=").count(),
-                    page.matches("class=\"nodata\"").count()
-                ))
-            }
-        };
+        let result = run_stage(st, &root, &Pipeline { runs: &runs, bar: &bar, stop: &stop });
         let use_ = cpu0.since(t.elapsed().as_secs_f64(), cores);
         match result {
             Ok(note) => say(format!("{head}: done in {:.1} s{use_} — {note}", t.elapsed().as_secs_f64())),
@@ -447,6 +411,47 @@ pub fn run(a: Args) -> CliResult {
         Ok(())
     } else {
         Err(CliError::Failed(format!("stages failed: {} (see {})", failed.join(", "), logs.display())))
+    }
+}
+
+/// The stage counter: drawn on a terminal, hidden otherwise (plain lines go to stdout).
+fn progress_bar(stages: usize, terminal: bool) -> indicatif::ProgressBar {
+    if !terminal {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(stages as u64);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{bar:20} stage {pos}/{len} · {elapsed} · {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b.enable_steady_tick(Duration::from_millis(200));
+    b
+}
+
+/// Do one available stage's work; its summary line on success.
+fn run_stage(st: &Stage, root: &Path, pipeline: &Pipeline) -> Result<String, CliError> {
+    let runs = pipeline.runs;
+    let log = runs.log(st.name);
+    match &st.work {
+        Work::Command { args, capture, study } => {
+            run_command(args, capture.as_deref(), *study, &log, st.name, pipeline)
+        }
+        Work::Resumable { args, done } => match rundir::read::<polebench::limit::LimitReport>(done) {
+            rundir::Read::Found(_) => {
+                Ok(format!("already done: {} (delete it to recompute)", done.display()))
+            }
+            _ => run_command(args, None, None, &log, st.name, pipeline),
+        },
+        Work::Demo => demo(runs),
+        Work::Report => {
+            let page = polebench::report::build(root);
+            polebench::io::write_atomic(&runs.report(), page.as_bytes())?;
+            Ok(format!(
+                "{} figures, {} sections with no data",
+                page.matches("data-figure=").count(),
+                page.matches("class=\"nodata\"").count()
+            ))
+        }
     }
 }
 

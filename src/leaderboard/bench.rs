@@ -36,8 +36,12 @@ pub struct ImportCost {
     pub onnx_cpu_s: Option<f64>,
     /// ONNX / native, the fastest wall clock of each.
     pub ratio: f64,
+    /// The ONNX profile's states and calls (speculative midpoints make them differ from the
+    /// native profile's, below).
     pub steps: u64,
     pub batch_calls: u64,
+    pub native_steps: u64,
+    pub native_batch_calls: u64,
     /// Axes (and `roa_area`) whose figure differs: (id, native, ONNX).
     pub differing: Vec<(String, Option<f64>, Option<f64>)>,
 }
@@ -98,6 +102,8 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
         ratio: onnx_wall_s / native_wall_s,
         steps: b.cost.steps,
         batch_calls: b.cost.batch_calls,
+        native_steps: a.cost.steps,
+        native_batch_calls: a.cost.batch_calls,
         differing,
     })
 }

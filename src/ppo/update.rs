@@ -245,6 +245,36 @@ impl Learner {
         }
     }
 
+    /// Fisher–Yates from the minibatch stream; the permutation restarts from identity each epoch
+    /// so it depends only on the draws.
+    fn shuffle(&mut self, batch: usize, rng: &mut ChaCha8Rng) {
+        for (i, p) in self.perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        for i in (1..batch).rev() {
+            let j = rng.random_range(0..=i);
+            self.perm.swap(i, j);
+        }
+    }
+
+    /// Copy the samples at positions `at` of the permutation into the minibatch buffers.
+    fn gather(&mut self, buf: &Buffer, adv: &[f32], ret: &[f32], at: std::ops::Range<usize>, ad: usize) {
+        for (r, &i) in self.perm[at].iter().enumerate() {
+            // Fixed-size and single-float copies inline; a slice copy of run-time length was a
+            // `memmove` call per sample.
+            let obs: &[f32; OBS_DIM] = buf.obs[i * OBS_DIM..][..OBS_DIM].try_into().expect("OBS_DIM");
+            self.mb_obs[r * OBS_DIM..][..OBS_DIM].copy_from_slice(obs);
+            if ad == 1 {
+                self.mb_act[r] = buf.act[i];
+            } else {
+                self.mb_act[r * ad..(r + 1) * ad].copy_from_slice(&buf.act[i * ad..(i + 1) * ad]);
+            }
+            self.mb_logp[r] = buf.logp[i];
+            self.mb_adv[r] = adv[i];
+            self.mb_ret[r] = ret[i];
+        }
+    }
+
     /// One PPO update on `buf` with advantages `adv` and returns `ret`.
     #[allow(clippy::too_many_arguments)]
     pub fn update(
@@ -264,32 +294,10 @@ impl Learner {
         let mut st = UpdateStats::default();
         let mut first_entropy = f64::NAN;
         for epoch in 0..set.epochs {
-            // Fisher–Yates from the minibatch stream; the permutation restarts from identity
-            // each epoch so it depends only on the draws.
-            for (i, p) in self.perm.iter_mut().enumerate() {
-                *p = i;
-            }
-            for i in (1..batch).rev() {
-                let j = rng.random_range(0..=i);
-                self.perm.swap(i, j);
-            }
+            self.shuffle(batch, rng);
             for m in 0..set.minibatches {
                 let first = epoch == 0 && m == 0;
-                let idx = &self.perm[m * mb..(m + 1) * mb];
-                for (r, &i) in idx.iter().enumerate() {
-                    // Fixed-size and single-float copies inline; a slice copy of run-time length
-                    // was a `memmove` call per sample.
-                    let obs: &[f32; OBS_DIM] = buf.obs[i * OBS_DIM..][..OBS_DIM].try_into().expect("OBS_DIM");
-                    self.mb_obs[r * OBS_DIM..][..OBS_DIM].copy_from_slice(obs);
-                    if ad == 1 {
-                        self.mb_act[r] = buf.act[i];
-                    } else {
-                        self.mb_act[r * ad..(r + 1) * ad].copy_from_slice(&buf.act[i * ad..(i + 1) * ad]);
-                    }
-                    self.mb_logp[r] = buf.logp[i];
-                    self.mb_adv[r] = adv[i];
-                    self.mb_ret[r] = ret[i];
-                }
+                self.gather(buf, adv, ret, m * mb..(m + 1) * mb, ad);
                 if set.adv_norm {
                     normalise(&mut self.mb_adv[..mb]);
                 }
