@@ -354,7 +354,7 @@ fn family_line(f: &Family) -> String {
     }
     if let Some(r) = reused.first().and_then(|m| m.reused.as_ref()) {
         parts.push(format!(
-            "{} reused from {} (the same checkpoint bytes by SHA-256, the same options and crate version)",
+            "{} reused from {} (the same checkpoint bytes by SHA-256, the same options, crate version and sources)",
             reused.len(),
             r.file
         ));
