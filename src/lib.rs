@@ -17,6 +17,7 @@
 //! | [`baseline`] | the LQR baseline measured on the plant (return, basin, widened sweeps, Q and R tables): `lqr_baseline.json` and its document |
 //! | [`basin`] | episodes from exact states, critical-disturbance bisection, fine grid scans, widened sweeps, nominal return; for any `Controller` and either integrator |
 //! | [`profile`] | the robustness profile of any controller: one bisection per axis (initial state, model mismatch, actuation, sensor noise, pushes) on `plant::perturbed`, batched |
+//! | [`progress`] | progress bars, drawn on a terminal only |
 //! | [`rng`] | named, seeded ChaCha8 streams; no global RNG anywhere |
 //! | [`bench`] | throughput measurements printed by `polebench bench` |
 //! | [`io`] | atomic writes (temp file + rename), reads that say what is wrong, non-finite numbers in JSON |
@@ -56,6 +57,7 @@ pub mod plant;
 pub mod policy;
 pub mod ppo;
 pub mod profile;
+pub mod progress;
 pub mod render;
 pub mod report;
 pub mod rng;

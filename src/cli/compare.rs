@@ -200,14 +200,8 @@ pub fn run(args: Args) -> CliResult {
 
 /// A bar on a terminal only; piped output stays clean.
 fn progress_bar() -> indicatif::ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let b = indicatif::ProgressBar::new(compare::PHASES.len() as u64);
-    b.set_style(
-        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} · {msg} · {elapsed}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let show = std::io::stderr().is_terminal();
+    let b = polebench::progress::bar(show, compare::PHASES.len(), "{bar:30} {pos}/{len} · {msg} · {elapsed}");
     b.set_message(compare::PHASES[0]);
     b
 }

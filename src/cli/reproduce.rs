@@ -416,15 +416,10 @@ pub fn run(a: Args) -> CliResult {
 
 /// The stage counter: drawn on a terminal, hidden otherwise (plain lines go to stdout).
 fn progress_bar(stages: usize, terminal: bool) -> indicatif::ProgressBar {
-    if !terminal {
-        return indicatif::ProgressBar::hidden();
+    let b = polebench::progress::bar(terminal, stages, "{bar:20} stage {pos}/{len} · {elapsed} · {msg}");
+    if terminal {
+        b.enable_steady_tick(Duration::from_millis(200));
     }
-    let b = indicatif::ProgressBar::new(stages as u64);
-    b.set_style(
-        indicatif::ProgressStyle::with_template("{bar:20} stage {pos}/{len} · {elapsed} · {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    b.enable_steady_tick(Duration::from_millis(200));
     b
 }
 

@@ -235,15 +235,7 @@ pub fn longest_first(todo: &[Job]) -> Vec<&Job> {
 }
 
 fn progress_bar(show: bool, len: usize) -> indicatif::ProgressBar {
-    if !show {
-        return indicatif::ProgressBar::hidden();
-    }
-    let b = indicatif::ProgressBar::new(len as u64);
-    b.set_style(
-        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs · {elapsed} elapsed · ETA {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    b
+    crate::progress::bar(show, len, "{bar:30} {pos}/{len} runs · {elapsed} elapsed · ETA {eta}")
 }
 
 /// Train one job and write its run file (with its checkpoint and metrics) under `dir`.
