@@ -48,6 +48,17 @@ enum Role {
     Mid(f64),
 }
 
+impl Role {
+    /// The knob's value this test of search `s` runs at.
+    fn value(self, s: &Search) -> f64 {
+        match self {
+            Role::Easy => s.bracket.0,
+            Role::Hard => s.bracket.1,
+            Role::Mid(m) => m,
+        }
+    }
+}
+
 /// One test in flight.
 struct Test {
     search: usize,
@@ -124,11 +135,7 @@ impl Scheduler<'_> {
     /// queued since the last step (the episodes that start together).
     fn spawn(&mut self, i: usize, role: Role) -> usize {
         let s = &self.searches[i];
-        let v = match role {
-            Role::Easy => s.bracket.0,
-            Role::Hard => s.bracket.1,
-            Role::Mid(m) => m,
-        };
+        let v = role.value(s);
         let ti = self.tests.len();
         if let Some(&k) = self.known.get(i).and_then(|known| known.get(&v.to_bits())) {
             // This very test was counted before (a bisection whose ends have met in floating
@@ -206,14 +213,8 @@ impl Scheduler<'_> {
             t.settled = true;
             let (i, role, k) = (t.search, t.role, t.survived);
             self.decided.push(ti);
-            let s = &self.searches[i];
-            let v = match role {
-                Role::Easy => s.bracket.0,
-                Role::Hard => s.bracket.1,
-                Role::Mid(m) => m,
-            };
             if let Some(known) = self.known.get_mut(i) {
-                known.insert(v.to_bits(), k);
+                known.insert(role.value(&self.searches[i]).to_bits(), k);
             }
         }
     }

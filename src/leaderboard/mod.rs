@@ -261,18 +261,14 @@ fn profiles(g: &Gathered, opts: &profile::Options) -> Result<(Vec<Family>, usize
         g.sources.iter().enumerate().flat_map(|(i, s)| s.members.iter().map(move |m| (i, m))).collect();
     let reused: Vec<Option<(Profile, reuse::Reused)>> =
         entries.iter().map(|(_, e)| g.prior.find(e, opts)).collect();
+    // A reused profile is not measured, so it needs no probe.
     let expected: Vec<f64> = entries
         .iter()
         .zip(&reused)
-        .map(
-            |((_, e), r)| {
-                if r.is_some() {
-                    0.0
-                } else {
-                    queue::expected_cost(e.controller.as_ref(), &opts.start)
-                }
-            },
-        )
+        .map(|((_, e), r)| match r {
+            Some(_) => 0.0,
+            None => queue::expected_cost(e.controller.as_ref(), &opts.start),
+        })
         .collect();
     let order: Vec<usize> =
         queue::longest_first(&expected).into_iter().filter(|&i| reused[i].is_none()).collect();
