@@ -6,6 +6,7 @@ use crate::rng::{stream, Stream};
 use rand::{Rng, RngCore};
 use std::time::Instant;
 
+pub mod cpu;
 pub mod reference;
 pub mod scaling;
 

@@ -18,8 +18,9 @@
 //! | [`basin`] | episodes from exact states, critical-disturbance bisection, fine grid scans, widened sweeps, nominal return; for any `Controller` and either integrator |
 //! | [`profile`] | the robustness profile of any controller: one bisection per axis (initial state, model mismatch, actuation, sensor noise, pushes) on `plant::perturbed`, batched |
 //! | [`progress`] | progress bars, drawn on a terminal only |
+//! | [`queue`] | one longest-first work queue (the study's runs, the leaderboard's members), results by job |
 //! | [`rng`] | named, seeded ChaCha8 streams; no global RNG anywhere |
-//! | [`bench`] | throughput measurements printed by `polebench bench` |
+//! | [`bench`] | throughput measurements printed by `polebench bench`; the process's CPU clock ([`bench::cpu`]) |
 //! | [`io`] | atomic writes (temp file + rename), reads that say what is wrong, non-finite numbers in JSON |
 //! | [`rundir`] | the run directory: every path, file name and format tag under it; reads that check the tag |
 //! | [`doc`] | the document model every result lays itself out in, with its Markdown and HTML renderers and the one palette |
@@ -58,6 +59,7 @@ pub mod policy;
 pub mod ppo;
 pub mod profile;
 pub mod progress;
+pub mod queue;
 pub mod render;
 pub mod report;
 pub mod rng;

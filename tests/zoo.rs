@@ -57,6 +57,8 @@ fn every_zoo_file_gives_gymnasiums_returns_from_the_twenty_fixed_starts() {
     let mut imperfect = 0;
     for (entry, (label, p)) in m.policies.iter().zip(&policies) {
         assert_eq!(&entry.name, label);
+        // The digest recorded at loading is the manifest's (written by the zoo's Python script).
+        assert_eq!(p.sha256(), Some(entry.sha256.to_ascii_lowercase().as_str()), "{label}");
         let ours = fixed_start_returns(&m, p, Integrator::Explicit);
         assert_eq!(ours, entry.fixed_start_returns, "{label}: polebench (left) vs gymnasium (right)");
         if entry.fixed_start_returns.iter().any(|&r| r < 500.0) {

@@ -100,8 +100,8 @@ fn policies(args: &Args) -> Result<Vec<(String, PolicyFile)>, CliError> {
     let dir = RunDir::new(&args.runs).baseline_checkpoints();
     let imported = !args.policies.is_empty() || args.zoo.is_some();
     let mut out = match (&args.seeds, imported) {
-        (Some(text), _) => load::as_files(&dir, load::checkpoints(&dir, &parse_seeds(text)?)?)?,
-        (None, false) => load::as_files(&dir, load::checkpoints(&dir, &parse_seeds(DEFAULT_SEEDS)?)?)?,
+        (Some(text), _) => load::checkpoints(&dir, &parse_seeds(text)?)?,
+        (None, false) => load::checkpoints(&dir, &parse_seeds(DEFAULT_SEEDS)?)?,
         (None, true) => load::present_checkpoints(&dir, &parse_seeds(DEFAULT_SEEDS)?)?,
     };
     for (i, path) in args.policies.iter().enumerate() {

@@ -458,16 +458,8 @@ struct StageCpu(Option<f64>);
 
 impl StageCpu {
     fn now() -> StageCpu {
-        let one = |who: libc::c_int| {
-            // SAFETY: an all-zero rusage is a valid value of this plain C struct.
-            let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-            // SAFETY: getrusage writes one rusage into the struct this frame owns.
-            (unsafe { libc::getrusage(who, &mut u) } == 0).then(|| {
-                let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-                tv(u.ru_utime) + tv(u.ru_stime)
-            })
-        };
-        StageCpu(one(libc::RUSAGE_SELF).zip(one(libc::RUSAGE_CHILDREN)).map(|(a, b)| a + b))
+        use polebench::bench::cpu;
+        StageCpu(cpu::process_seconds().zip(cpu::children_seconds()).map(|(a, b)| a + b))
     }
 
     /// ", CPU c s = p % of wall × cores" for a stage that began at `self` and lasted `wall_s`

@@ -4,7 +4,7 @@
 //! whose stored seed disagrees with its name, or that is not a discrete-action policy, is an
 //! error naming that file.
 
-use crate::ppo::{load_checkpoint, Policy};
+use crate::policy::PolicyFile;
 use crate::rundir::{seed_file, RunDir, RunFile};
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -19,8 +19,9 @@ pub fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
     dir.join(seed_file(seed, RunFile::Checkpoint))
 }
 
-/// Load `seeds` from `dir`, labelled "PPO seed k", in the order given.
-pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, Policy)>> {
+/// Load `seeds` from `dir` as policy files, labelled "PPO seed k", in the order given (each
+/// file read once; its SHA-256 recorded, [`crate::policy::PolicyFile::sha256`]).
+pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, PolicyFile)>> {
     if seeds.is_empty() {
         return Err(Error::invalid("seeds", "no seeds to compare"));
     }
@@ -42,10 +43,11 @@ pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, Policy)>> {
         .iter()
         .map(|&s| {
             let path = checkpoint_path(dir, s);
-            let policy = load_checkpoint(&path)?;
+            let file = crate::policy::load(&path)?;
             // The comparison runs the discrete plant; a continuous policy would be evaluated on
             // the wrong plant (render refuses the same mismatch).
-            if !matches!(policy.config.head, crate::ppo::HeadConfig::Categorical { .. }) {
+            let policy = file.checkpoint().filter(|p| matches!(p.config.head, crate::ppo::HeadConfig::Categorical { .. }));
+            let Some(policy) = policy else {
                 return Err(Error::invalid(
                     "checkpoint",
                     format!(
@@ -53,14 +55,15 @@ pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, Policy)>> {
                         path.display()
                     ),
                 ));
-            }
+            };
             if policy.seed != s {
                 return Err(Error::Corrupt {
                     path,
                     detail: format!("checkpoint says seed {}, its name says seed {s}", policy.seed),
                 });
             }
-            Ok((format!("PPO seed {s}"), policy))
+            let label = format!("PPO seed {s}");
+            Ok((label.clone(), file.with_label(label)))
         })
         .collect()
 }
@@ -137,61 +140,57 @@ pub fn zoo_manifest(dir: &Path) -> Result<ZooManifest> {
     Ok(m)
 }
 
-/// Lower-case hex SHA-256 of `bytes`.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    use sha2::Digest;
-    sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
-}
+pub use crate::io::sha256_hex;
 
 /// Check every file's SHA-256 against the manifest, all before any is loaded: the first
 /// mismatch (or unreadable file) is an error naming the file, the expected and the actual hash.
 pub fn verify_zoo(dir: &Path, m: &ZooManifest) -> Result<()> {
-    for p in &m.policies {
-        let path = dir.join(&p.file);
-        let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, e))?;
-        let actual = sha256_hex(&bytes);
-        if !actual.eq_ignore_ascii_case(&p.sha256) {
-            return Err(Error::Corrupt {
-                path,
-                detail: format!("sha256 mismatch: manifest expects {}, file has {actual}", p.sha256),
-            });
-        }
-    }
-    Ok(())
+    verified_bytes(dir, m).map(drop)
 }
 
-/// A zoo: the manifest, checked, and every policy loaded, labelled by its manifest name.
+/// Every policy file's bytes, in manifest order, each checked against its SHA-256 (see
+/// [`verify_zoo`]).
+fn verified_bytes(dir: &Path, m: &ZooManifest) -> Result<Vec<Vec<u8>>> {
+    m.policies
+        .iter()
+        .map(|p| {
+            let path = dir.join(&p.file);
+            let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, e))?;
+            let actual = sha256_hex(&bytes);
+            if !actual.eq_ignore_ascii_case(&p.sha256) {
+                return Err(Error::Corrupt {
+                    path,
+                    detail: format!("sha256 mismatch: manifest expects {}, file has {actual}", p.sha256),
+                });
+            }
+            Ok(bytes)
+        })
+        .collect()
+}
+
+/// A zoo: the manifest, checked, and every policy loaded from the bytes whose digests were
+/// checked (each file is read once), labelled by its manifest name.
 pub fn zoo(dir: &Path) -> Result<(ZooManifest, Vec<(String, crate::policy::PolicyFile)>)> {
     let m = zoo_manifest(dir)?;
-    verify_zoo(dir, &m)?;
+    let files = verified_bytes(dir, &m)?;
     let loaded = m
         .policies
         .iter()
-        .map(|p| Ok((p.name.clone(), crate::policy::load(&dir.join(&p.file))?.with_label(p.name.clone()))))
+        .zip(&files)
+        .map(|(p, bytes)| {
+            let file = crate::policy::from_file_bytes(bytes, &dir.join(&p.file))?;
+            Ok((p.name.clone(), file.with_label(p.name.clone())))
+        })
         .collect::<Result<Vec<_>>>()?;
     Ok((m, loaded))
 }
 
 /// The baseline checkpoints of `seeds` that exist in `dir`, as policy files (for comparisons
 /// that bring their own policies and take whatever the study has finished besides).
-pub fn present_checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, crate::policy::PolicyFile)>> {
+pub fn present_checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, PolicyFile)>> {
     let here: Vec<u64> = seeds.iter().copied().filter(|&s| checkpoint_path(dir, s).is_file()).collect();
     if here.is_empty() {
         return Ok(Vec::new());
     }
-    as_files(dir, checkpoints(dir, &here)?)
-}
-
-/// Loaded checkpoints as policy files under the same labels.
-pub fn as_files(
-    dir: &Path,
-    loaded: Vec<(String, Policy)>,
-) -> Result<Vec<(String, crate::policy::PolicyFile)>> {
-    loaded
-        .into_iter()
-        .map(|(label, p)| {
-            let path = checkpoint_path(dir, p.seed);
-            Ok((label.clone(), crate::policy::PolicyFile::from_checkpoint(p, &path)?.with_label(label)))
-        })
-        .collect()
+    checkpoints(dir, &here)
 }

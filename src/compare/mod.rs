@@ -104,9 +104,10 @@ pub use widened::WidenedRow;
 pub trait Contender: Controller {
     fn seed(&self) -> Option<u64>;
     fn sampler(&self) -> Option<&Policy>;
-    /// The file the policy was read from, if any: its bytes' SHA-256 goes into `compare.json`
-    /// beside the profile, so that a later stage can tell that it would measure the same thing.
-    fn file(&self) -> Option<&std::path::Path> {
+    /// The SHA-256 of the bytes the policy was read from, if it was read from a file: it goes
+    /// into `compare.json` beside the profile, so that a later stage can tell that it would
+    /// measure the same thing.
+    fn sha256(&self) -> Option<&str> {
         None
     }
 }
@@ -127,8 +128,8 @@ impl Contender for PolicyFile {
     fn sampler(&self) -> Option<&Policy> {
         self.checkpoint()
     }
-    fn file(&self) -> Option<&std::path::Path> {
-        Some(self.path())
+    fn sha256(&self) -> Option<&str> {
+        PolicyFile::sha256(self)
     }
 }
 

@@ -97,13 +97,8 @@ pub fn run<L: Controller + ?Sized, P: super::Contender>(
         })
         .collect();
     let rows = lqr_p.axes.iter().map(|a| row(a, &ppo)).collect();
-    let ppo_sha256 = policies.iter().map(|(_, pol)| file_sha256(pol.file())).collect();
+    let ppo_sha256 = policies.iter().map(|(_, pol)| pol.sha256().map(String::from)).collect();
     ProfileSection { lqr: lqr_p, ppo, rows, ppo_sha256, source_digest: Some(SOURCE_DIGEST.into()) }
-}
-
-/// The SHA-256 of `file`'s bytes (`None` without a file, or when it cannot be read now).
-pub fn file_sha256(file: Option<&std::path::Path>) -> Option<String> {
-    std::fs::read(file?).ok().map(|b| super::load::sha256_hex(&b))
 }
 
 fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {

@@ -90,6 +90,13 @@ pub fn fnv1a_hex(bytes: &[u8]) -> String {
     format!("{:016x}", fnv1a(FNV_OFFSET, bytes))
 }
 
+/// Lower-case hex SHA-256 of `bytes`: what identifies a policy file's contents (zoo manifests,
+/// `compare.json`, the leaderboard's reuse).
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
 /// Serialise `value` as pretty JSON and write it atomically.
 pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
     let mut text = serde_json::to_string_pretty(value)

@@ -30,8 +30,8 @@ pub struct ImportCost {
     pub repeats: usize,
     pub native_wall_s_all: Vec<f64>,
     pub onnx_wall_s_all: Vec<f64>,
-    /// Process CPU time (all threads) of the fastest repeat, from `/proc/self/stat` at 100
-    /// ticks/s; `None` elsewhere.
+    /// Process CPU time (all threads) of the fastest repeat ([`crate::bench::cpu`]); `None`
+    /// where it cannot be read.
     pub native_cpu_s: Option<f64>,
     pub onnx_cpu_s: Option<f64>,
     /// ONNX / native, the fastest wall clock of each.
@@ -46,20 +46,10 @@ pub struct ImportCost {
     pub differing: Vec<(String, Option<f64>, Option<f64>)>,
 }
 
-/// User + system CPU seconds of this process (Linux, USER_HZ = 100).
-pub fn process_cpu_seconds() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the parenthesised command name; utime and stime are the 12th and 13th.
-    let rest = &text[text.rfind(')')? + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
-    Some(ticks / 100.0)
-}
-
 fn timed(p: &PolicyFile, opts: &profile::Options) -> Result<(Profile, f64, Option<f64>)> {
-    let (t, c) = (Instant::now(), process_cpu_seconds());
+    let (t, c) = (Instant::now(), crate::bench::cpu::process_seconds());
     let prof = profile::measure(p, opts)?;
-    let cpu = c.zip(process_cpu_seconds()).map(|(a, b)| b - a);
+    let cpu = c.zip(crate::bench::cpu::process_seconds()).map(|(a, b)| b - a);
     Ok((prof, t.elapsed().as_secs_f64(), cpu))
 }
 

@@ -19,7 +19,7 @@ use crate::plant::Params;
 use crate::robust::RobustReport;
 use crate::rundir::{self, seed_file, RunDir, RunFile};
 use crate::Result;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A measured controller.
 pub struct Entry {
@@ -27,14 +27,15 @@ pub struct Entry {
     /// The training seed, if it has one.
     pub seed: Option<u64>,
     pub controller: Box<dyn Controller>,
-    /// The file it was read from, if any (what [`super::reuse`] checks by digest).
-    pub file: Option<PathBuf>,
+    /// The SHA-256 of the bytes it was loaded from, if it was read from a file (what
+    /// [`super::reuse`] matches).
+    pub sha256: Option<String>,
 }
 
 impl Entry {
     /// A controller that was not read from a file.
     pub fn built(label: impl Into<String>, controller: Box<dyn Controller>) -> Entry {
-        Entry { label: label.into(), seed: None, controller, file: None }
+        Entry { label: label.into(), seed: None, controller, sha256: None }
     }
 }
 
@@ -83,7 +84,7 @@ fn boxed(files: Vec<(String, crate::policy::PolicyFile)>) -> Vec<Entry> {
         .map(|(label, f)| Entry {
             label,
             seed: f.seed(),
-            file: Some(f.path().to_path_buf()),
+            sha256: f.sha256().map(String::from),
             controller: Box::new(f),
         })
         .collect()

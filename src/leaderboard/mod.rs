@@ -34,6 +34,7 @@ pub mod reuse;
 
 use crate::control::Controller;
 use crate::profile::{self, Direction, Profile};
+use crate::queue::Nested;
 use crate::stats::quantile::median_range;
 use crate::Result;
 use serde::{Deserialize, Serialize};
@@ -271,10 +272,12 @@ fn profiles(g: &Gathered, opts: &profile::Options) -> Result<(Vec<Family>, usize
         })
         .collect();
     let order: Vec<usize> =
-        queue::longest_first(&expected).into_iter().filter(|&i| reused[i].is_none()).collect();
-    let measured = queue::run(&order, rayon::current_num_threads(), entries.len(), |i| {
-        profile::measure(entries[i].1.controller.as_ref() as &dyn Controller, opts)
-    });
+        crate::queue::longest_first(&expected).into_iter().filter(|&i| reused[i].is_none()).collect();
+    let measure = |i: usize| profile::measure(entries[i].1.controller.as_ref() as &dyn Controller, opts);
+    // Every member is measured even after one fails; the first failure in member order is reported.
+    let never = |_: &Result<Profile>| false;
+    let measured =
+        crate::queue::run(&order, rayon::current_num_threads(), entries.len(), Nested::Own, measure, never);
     let mut families: Vec<Family> = g
         .sources
         .iter()

@@ -7,8 +7,11 @@
 //!   (`profile.source_digest`: a file from any other build, or without the key, reuses nothing);
 //! - the profile is in this build's profile format and was measured under exactly the
 //!   leaderboard's options (`profile.options`, the grid included);
-//! - it is the member's label, and the member's file has now the SHA-256 `compare` recorded for
-//!   the file it read (`profile.ppo_sha256`; a file without that key reuses nothing).
+//! - it is the member's label, and the bytes the member was loaded from have the SHA-256
+//!   `compare` recorded for the bytes it loaded (`profile.ppo_sha256`; a file without that key
+//!   reuses nothing). Both digests are taken when the file is read
+//!   ([`crate::policy::PolicyFile::sha256`]), so they name what was measured, even if the file
+//!   changes later.
 //!
 //! The figures are then the same by construction: a profile is a deterministic function of the
 //! controller (its file's bytes), the options and the code. The reused profile keeps its own
@@ -81,7 +84,7 @@ impl Prior {
     }
 
     /// The profile `e` would measure under `opts`, if one is here: same label, same options,
-    /// and `e`'s file has the recorded digest now.
+    /// and `e` was loaded from bytes of the recorded digest.
     pub fn find(&self, e: &Entry, opts: &profile::Options) -> Option<(Profile, Reused)> {
         let candidates: Vec<usize> = (0..self.profiles.len())
             .filter(|&i| self.profiles[i].0.controller == e.label && self.profiles[i].0.options == *opts)
@@ -89,12 +92,12 @@ impl Prior {
         if candidates.is_empty() {
             return None;
         }
-        let now = crate::compare::profile::file_sha256(e.file.as_deref())?;
-        let (p, _, at) = candidates.into_iter().map(|i| &self.profiles[i]).find(|c| c.1 == now)?;
+        let loaded = e.sha256.as_deref()?;
+        let (p, _, at) = candidates.into_iter().map(|i| &self.profiles[i]).find(|c| c.1 == loaded)?;
         let reused = Reused {
             file: self.source.display().to_string(),
             key: format!("profile.ppo[{at}]"),
-            sha256: now,
+            sha256: loaded.to_string(),
         };
         Some((p.clone(), reused))
     }

@@ -57,32 +57,49 @@ pub struct PolicyFile {
     label: String,
     kind: Kind,
     readout: Readout,
+    /// The SHA-256 of the bytes it was read from (`None` for a policy built in memory): what
+    /// identifies the input of its measurements without reading the file again.
+    sha256: Option<String>,
     /// The first failure of a single-state [`Controller::act`] (which cannot return one).
     fault: Mutex<Option<String>>,
 }
 
 /// Load a policy: `.onnx` as an ONNX graph, anything else as a polebench checkpoint. The label
-/// defaults to the file's stem.
+/// defaults to the file's stem; the file is read once, and the SHA-256 of what was read is
+/// recorded ([`PolicyFile::sha256`]).
 pub fn load(path: &Path) -> Result<PolicyFile> {
-    let is_onnx = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("onnx"));
-    let (kind, readout) = if is_onnx { load_onnx(path)? } else { load_checkpoint(path)? };
-    Ok(PolicyFile::new(path, kind, readout))
+    // A build without ONNX support says so before it reads anything.
+    #[cfg(not(feature = "onnx"))]
+    if is_onnx(path) {
+        return from_onnx(&[], path);
+    }
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    from_file_bytes(&bytes, path)
 }
 
-fn load_checkpoint(path: &Path) -> Result<(Kind, Readout)> {
-    let p = PolicyFile::from_checkpoint(crate::ppo::load_checkpoint(path)?, path)?;
-    Ok((p.kind, p.readout))
+/// A policy from the bytes of the file at `path` (read by the caller, e.g. to check a
+/// manifest's digest first), as [`load`] makes it.
+pub fn from_file_bytes(bytes: &[u8], path: &Path) -> Result<PolicyFile> {
+    let mut p = if is_onnx(path) {
+        from_onnx(bytes, path)?
+    } else {
+        PolicyFile::from_checkpoint(crate::ppo::checkpoint::policy_from_bytes(bytes, path)?, path)?
+    };
+    p.sha256 = Some(crate::io::sha256_hex(bytes));
+    Ok(p)
+}
+
+fn is_onnx(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("onnx"))
 }
 
 #[cfg(feature = "onnx")]
-fn load_onnx(path: &Path) -> Result<(Kind, Readout)> {
-    let p = onnx::OnnxPolicy::load(path)?;
-    let readout = p.readout();
-    Ok((Kind::Onnx(Box::new(p)), readout))
+fn from_onnx(bytes: &[u8], path: &Path) -> Result<PolicyFile> {
+    PolicyFile::from_onnx_bytes(bytes, path)
 }
 
 #[cfg(not(feature = "onnx"))]
-fn load_onnx(path: &Path) -> Result<(Kind, Readout)> {
+fn from_onnx(_: &[u8], path: &Path) -> Result<PolicyFile> {
     Err(Error::invalid(
         "policy file",
         format!(
@@ -95,7 +112,7 @@ fn load_onnx(path: &Path) -> Result<(Kind, Readout)> {
 impl PolicyFile {
     fn new(path: &Path, kind: Kind, readout: Readout) -> PolicyFile {
         let label = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        PolicyFile { path: path.to_path_buf(), label, kind, readout, fault: Mutex::new(None) }
+        PolicyFile { path: path.to_path_buf(), label, kind, readout, sha256: None, fault: Mutex::new(None) }
     }
 
     /// A checkpoint already in memory (`path` names it). `Err` for a head the plant cannot run.
@@ -116,6 +133,11 @@ impl PolicyFile {
     /// The file it was read from.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+    /// The SHA-256 (lower-case hex) of the bytes it was loaded from; `None` when it was built
+    /// from a policy or model already in memory.
+    pub fn sha256(&self) -> Option<&str> {
+        self.sha256.as_deref()
     }
     /// The name tables use (the file stem unless [`PolicyFile::with_label`] changed it).
     pub fn label(&self) -> &str {
@@ -347,6 +369,35 @@ pub fn agreement(readout: Readout, a: &Outputs, b: &Outputs) -> Agreement {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// coreutils' `sha256sum` of `path`: a digest computed outside this crate.
+    fn sha256sum(path: &Path) -> String {
+        let out = std::process::Command::new("sha256sum").arg(path).output().expect("sha256sum runs");
+        String::from_utf8(out.stdout).unwrap().split_whitespace().next().unwrap().to_string()
+    }
+
+    #[test]
+    fn a_loaded_file_records_the_sha256_of_the_bytes_it_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let policy = Policy::init(&crate::ppo::Config::default(), 3);
+        let ckpt = dir.path().join("p.safetensors");
+        std::fs::write(&ckpt, crate::ppo::checkpoint_bytes(&policy).unwrap()).unwrap();
+        let mut files = vec![(ckpt.clone(), sha256sum(&ckpt))];
+        #[cfg(feature = "onnx")]
+        {
+            let onnx = dir.path().join("p.onnx");
+            std::fs::write(&onnx, onnx::export::export(&policy, &ckpt).unwrap().bytes).unwrap();
+            files.push((onnx.clone(), sha256sum(&onnx)));
+        }
+        for (path, expected) in files {
+            let loaded = load(&path).unwrap();
+            // Changed after loading: the digest still names the bytes that were loaded.
+            std::fs::write(&path, b"other bytes").unwrap();
+            assert_eq!(loaded.sha256(), Some(expected.as_str()), "{}", path.display());
+        }
+        // Built in memory: no file bytes, no digest.
+        assert_eq!(PolicyFile::from_checkpoint(policy, &ckpt).unwrap().sha256(), None);
+    }
 
     #[cfg(not(feature = "onnx"))]
     #[test]

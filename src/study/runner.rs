@@ -8,10 +8,9 @@
 
 use super::plan::{Family, Job};
 use super::trainer::{RunRecord, Trainer};
+use crate::queue::{self, Nested};
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 /// What is on disk for one planned run.
 #[derive(Clone, Debug, PartialEq)]
@@ -170,11 +169,9 @@ pub struct Options<'a> {
 /// Train every job in `todo` and write its file under `dir`. Returns the number trained. On the
 /// first failure no new runs are started; runs already written stay written.
 ///
-/// Scheduling: the jobs form one queue, longest expected first ([`longest_first`]), and each of
-/// the `opts.jobs` workers takes the next job whenever it finishes one. (A rayon `par_iter` over
-/// the jobs instead hands each worker contiguous pieces that it runs to the end unsplit: in
-/// main's full reproduce one worker sat idle for the last 29 s of the discrete study's 88 s.)
-/// The order changes only when each file is written, never what it holds.
+/// Scheduling: the jobs form one queue ([`crate::queue`]), longest expected first
+/// ([`longest_first`]), and each of the `opts.jobs` workers takes the next job whenever it
+/// finishes one. The order changes only when each file is written, never what it holds.
 pub fn execute(
     trainer: &dyn Trainer,
     family: Family,
@@ -187,34 +184,25 @@ pub fn execute(
         .num_threads(opts.jobs.max(1))
         .build()
         .map_err(|e| Error::Numerical(format!("cannot start {} worker threads: {e}", opts.jobs)))?;
-    let queue = longest_first(todo);
-    let next = AtomicUsize::new(0);
-    let failure: Mutex<Option<Error>> = Mutex::new(None);
-    let failed = || failure.lock().map_or(true, |f| f.is_some());
-    let worker = || {
-        while !failed() {
-            let Some(job) = queue.get(next.fetch_add(1, Ordering::Relaxed)) else { return };
-            match train_and_write(trainer, family, dir, job, opts) {
-                Ok(()) => bar.inc(1),
-                Err(e) => {
-                    if let Ok(mut f) = failure.lock() {
-                        f.get_or_insert(e);
-                    }
-                }
-            }
+    let work = |i: usize| {
+        let r = train_and_write(trainer, family, dir, &todo[i], opts);
+        if r.is_ok() {
+            bar.inc(1);
         }
+        r
     };
-    // Inside the pool, so that a trainer's own rayon work runs on these threads too.
-    pool.scope(|s| {
-        for _ in 0..opts.jobs.max(1) {
-            s.spawn(|_| worker());
-        }
-    });
+    // The workers are the pool's threads, so that a trainer's own rayon work runs on them too.
+    let done = queue::run(&order(todo), opts.jobs, todo.len(), Nested::Shared(&pool), work, Result::is_err);
     bar.finish_and_clear();
-    match failure.into_inner() {
-        Ok(None) => Ok(todo.len()),
-        Ok(Some(e)) => Err(e),
-        Err(_) => Err(Error::Numerical("a study worker panicked".into())),
+    // The failure that finished first, as the one that stopped the queue.
+    let first_failure = done
+        .into_iter()
+        .flatten()
+        .filter_map(|(r, slot)| r.err().map(|e| (slot.start_s + slot.wall_s, e)))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    match first_failure {
+        None => Ok(todo.len()),
+        Some((_, e)) => Err(e),
     }
 }
 
@@ -223,15 +211,17 @@ pub fn execute(
 /// plan's order among equals. Passes per run are the epochs (one without multi-epoch
 /// minibatching); a tanh-squashed run costs about a tenth more (its log-density correction).
 pub fn longest_first(todo: &[Job]) -> Vec<&Job> {
+    order(todo).into_iter().map(|i| &todo[i]).collect()
+}
+
+/// [`longest_first`] as indices into `todo`.
+fn order(todo: &[Job]) -> Vec<usize> {
     let cost = |j: &Job| {
         let a = &j.config.switches;
         let passes = if a.ablations.no_multi_epoch { 1.0 } else { f64::from(j.config.epochs) };
         passes * if a.tanh_squash { 1.1 } else { 1.0 }
     };
-    let mut order: Vec<&Job> = todo.iter().collect();
-    // stable: equal costs keep the plan's order
-    order.sort_by(|a, b| cost(b).total_cmp(&cost(a)));
-    order
+    queue::longest_first(&todo.iter().map(cost).collect::<Vec<f64>>())
 }
 
 fn progress_bar(show: bool, len: usize) -> indicatif::ProgressBar {
