@@ -58,17 +58,20 @@ pub trait PolicyHead<T: Real>: Send + Sync {
     ) -> (T, T);
     /// The per-sample loop of [`super::update::actor_loss_grad`] over a whole minibatch in one
     /// call, where this head has a vector kernel for this scalar on this CPU: ∂loss/∂out into
-    /// `d_out` (`c_ent` as in [`PolicyHead::backward_with`], each log π term weighted 1/n) and
-    /// each sample's surrogate loss, KL estimate, clip indicator and entropy added into `s`
-    /// (sums, not yet means). Returns false, having written nothing, where there is none; the
-    /// per-sample loop then runs.
+    /// `d_out` and ∂loss/∂(head params) added into `d_params` (`c_ent` and `entropy` as in
+    /// [`PolicyHead::backward_with`], each log π term weighted 1/n) and each sample's surrogate
+    /// loss, KL estimate, clip indicator and entropy added into `s` (sums, not yet means).
+    /// Returns false, having written nothing, where there is none; the per-sample loop then runs.
+    #[allow(clippy::too_many_arguments)]
     fn surrogate_batch(
         &self,
         _out: &[T],
         _mb: &MiniBatch<T>,
         _clip: Option<f64>,
         _c_ent: T,
+        _entropy: bool,
         _d_out: &mut [T],
+        _d_params: &mut [T],
         _s: &mut ActorStats,
     ) -> bool {
         false
@@ -142,6 +145,44 @@ fn as_f32_mut<T: 'static>(s: &mut [T]) -> Option<&mut [f32]> {
     // SAFETY: as in `as_f32`; the borrow of `s` is moved into the result.
     (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f32>())
         .then(|| unsafe { std::slice::from_raw_parts_mut(s.as_mut_ptr().cast(), s.len()) })
+}
+
+/// A minibatch's per-sample inputs to a vector loss kernel, as f32.
+#[cfg(target_arch = "x86_64")]
+struct F32Batch<'a> {
+    out: &'a [f32],
+    act: &'a [f32],
+    logp_old: &'a [f32],
+    adv: &'a [f32],
+    d_out: &'a mut [f32],
+}
+
+/// The first `mb.n` samples' outputs (`n_out` each), actions, old log π and advantages, and
+/// `d_out` for them, as f32 slices when `T` is f32.
+#[cfg(target_arch = "x86_64")]
+fn f32_batch<'a, T: Real>(
+    out: &'a [T],
+    mb: &'a MiniBatch<T>,
+    n_out: usize,
+    d_out: &'a mut [T],
+) -> Option<F32Batch<'a>> {
+    let n = mb.n;
+    Some(F32Batch {
+        out: as_f32(&out[..n * n_out])?,
+        act: as_f32(&mb.act[..n])?,
+        logp_old: as_f32(&mb.logp_old[..n])?,
+        adv: as_f32(&mb.adv[..n])?,
+        d_out: as_f32_mut(&mut d_out[..n * n_out])?,
+    })
+}
+
+/// Add a vector kernel's per-sample sums into `s`.
+#[cfg(target_arch = "x86_64")]
+fn add_sums(s: &mut ActorStats, sums: super::surrogate_avx512::Sums) {
+    s.policy_loss += sums.loss;
+    s.approx_kl += sums.approx_kl;
+    s.clip_frac += sums.clipped;
+    s.entropy += sums.entropy;
 }
 
 fn action_index<T: Real>(action: &[T], n: usize) -> usize {
@@ -241,36 +282,26 @@ impl<T: Real> PolicyHead<T> for Categorical {
         mb: &MiniBatch<T>,
         clip: Option<f64>,
         c_ent: T,
+        _entropy: bool,
         d_out: &mut [T],
+        _d_params: &mut [T],
         s: &mut ActorStats,
     ) -> bool {
         #[cfg(target_arch = "x86_64")]
         if crate::nn::kernels::avx512_available() {
-            let (n, k) = (mb.n, self.n);
-            let d = as_f32_mut(&mut d_out[..n * k]);
-            let ins = (
-                as_f32(&out[..n * k]),
-                as_f32(&mb.act[..n]),
-                as_f32(&mb.logp_old[..n]),
-                as_f32(&mb.adv[..n]),
-            );
-            if let (Some(d), (Some(out), Some(act), Some(logp_old), Some(adv))) = (d, ins) {
+            if let Some(f) = f32_batch(out, mb, self.n, d_out) {
                 let b = super::categorical_avx512::Batch {
-                    n_act: k,
-                    out,
-                    act,
-                    logp_old,
-                    adv,
+                    n_act: self.n,
+                    out: f.out,
+                    act: f.act,
+                    logp_old: f.logp_old,
+                    adv: f.adv,
                     clip: clip.map(|e| e as f32),
-                    inv_n: (1.0 / n as f64) as f32,
+                    inv_n: (1.0 / mb.n as f64) as f32,
                     c_ent: c_ent.to_f64() as f32,
                 };
                 // SAFETY: the CPU has AVX-512F (checked above).
-                let sums = unsafe { super::categorical_avx512::ppo_loss(&b, d) };
-                s.policy_loss += sums.loss;
-                s.approx_kl += sums.approx_kl;
-                s.clip_frac += sums.clipped;
-                s.entropy += sums.entropy;
+                add_sums(s, unsafe { super::categorical_avx512::ppo_loss(&b, f.d_out) });
                 return true;
             }
         }
@@ -311,7 +342,7 @@ pub struct Gaussian<T> {
 }
 
 /// ½·ln(2π).
-const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
+pub(super) const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
 
 /// `log(1 − tanh²u)` and `d/du` of it (= −2·tanh u), without cancellation for large |u|:
 /// `1 − tanh²u = 4e^{−2|u|}/(1 + e^{−2|u|})²`, so the log is `2(ln 2 − |u| − ln(1 + e^{−2|u|}))`.
@@ -510,6 +541,52 @@ impl<T: Real> PolicyHead<T> for Gaussian<T> {
             h = T::from_f64(f64::NAN);
         }
         (lp, h)
+    }
+
+    /// With AVX-512, sixteen samples per vector ([`super::gaussian_avx512`]), for one dimension
+    /// and where the squashed head's entropy has no gradient (`c_ent` zero; otherwise the
+    /// minibatch runs per sample). Where that entropy is measured all the same (the metrics) it is
+    /// [`PolicyHead::entropy`] per sample beside the kernel, so that measuring it changes no bit
+    /// of the gradients, as on the per-sample path.
+    fn surrogate_batch(
+        &self,
+        out: &[T],
+        mb: &MiniBatch<T>,
+        clip: Option<f64>,
+        c_ent: T,
+        entropy: bool,
+        d_out: &mut [T],
+        d_params: &mut [T],
+        s: &mut ActorStats,
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if crate::nn::kernels::avx512_available() && self.dim == 1 && !(self.tanh_squash && c_ent != T::ZERO)
+        {
+            if let Some(f) = f32_batch(out, mb, 1, d_out) {
+                let b = super::gaussian_avx512::Batch {
+                    mean: f.out,
+                    act: f.act,
+                    logp_old: f.logp_old,
+                    adv: f.adv,
+                    log_std: self.log_std[0].to_f64() as f32,
+                    tanh_squash: self.tanh_squash,
+                    clip: clip.map(|e| e as f32),
+                    inv_n: (1.0 / mb.n as f64) as f32,
+                    c_ent: c_ent.to_f64() as f32,
+                };
+                // SAFETY: the CPU has AVX-512F (checked above).
+                let mut t = unsafe { super::gaussian_avx512::ppo_loss(&b, f.d_out) };
+                if self.tanh_squash && entropy {
+                    t.sums.entropy =
+                        out[..mb.n].iter().map(|mu| self.entropy(std::slice::from_ref(mu)).to_f64()).sum();
+                }
+                add_sums(s, t.sums);
+                d_params[0] += T::from_f64(t.d_log_std);
+                return true;
+            }
+        }
+        let _ = (out, mb, clip, c_ent, entropy, d_out, d_params, s);
+        false
     }
 
     fn to_control(&self, action: &[T]) -> Action {

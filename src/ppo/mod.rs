@@ -10,6 +10,8 @@
 //! | [`request`] | a front end's request for one run (`polebench train`'s flags) → a [`Config`] |
 //! | [`episodes`] | the seam: where training episodes start and what disturbs them; CartPole-v1's default |
 //! | [`head`] | categorical and Gaussian policy heads |
+//! | `surrogate_avx512` | the clipped surrogate, exp and log sixteen samples at a time, for the heads' loss kernels |
+//! | `categorical_avx512`, `gaussian_avx512` | each head's loss over a whole minibatch in AVX-512 |
 //! | [`rollout`] | stepping the environments in lockstep into a [`rollout::Buffer`] |
 //! | [`gae`] | advantages and returns |
 //! | [`update`] | the clipped-surrogate update with its hand-written gradients |
@@ -31,11 +33,15 @@ pub mod engine;
 pub mod episodes;
 pub mod eval;
 pub mod gae;
+#[cfg(target_arch = "x86_64")]
+pub mod gaussian_avx512;
 pub mod head;
 pub mod metrics;
 pub mod request;
 pub mod rollout;
 pub mod step_parts;
+#[cfg(target_arch = "x86_64")]
+pub mod surrogate_avx512;
 pub mod train;
 pub mod update;
 

@@ -59,7 +59,7 @@ pub fn actor_loss_grad<T: Real>(
     let c_ent = T::from_f64(-ent_coef * inv_n);
     let entropy = ent_coef != 0.0 || measure_entropy;
     let mut s = ActorStats::default();
-    if !head.surrogate_batch(out, mb, clip, c_ent, d_out, &mut s) {
+    if !head.surrogate_batch(out, mb, clip, c_ent, entropy, d_out, head_grad, &mut s) {
         per_sample_terms(head, out, mb, clip, c_ent, entropy, d_out, head_grad, &mut s);
     }
     s.policy_loss *= inv_n;
@@ -572,6 +572,121 @@ mod tests {
         );
     }
 
+    /// One minibatch's loss terms without the network: ∂loss/∂out, the head's gradient, the sums.
+    type Terms<T> = (Vec<T>, Vec<T>, ActorStats);
+
+    /// The inputs of one loss-terms comparison, in f32 (the f64 reference widens them).
+    struct Case<'a> {
+        n_out: usize,
+        out: &'a [f32],
+        act: &'a [f32],
+        logp_old: &'a [f32],
+        adv: &'a [f32],
+        clip: Option<f64>,
+        c_ent: f64,
+        entropy: bool,
+    }
+
+    impl Case<'_> {
+        fn n(&self) -> usize {
+            self.adv.len()
+        }
+
+        /// The per-sample path in f64 on the same (widened) inputs.
+        fn reference(&self, head: &dyn PolicyHead<f64>) -> Terms<f64> {
+            let wide = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
+            let (out, act, adv, lp) = (wide(self.out), wide(self.act), wide(self.adv), wide(self.logp_old));
+            let mb = MiniBatch { n: self.n(), obs: &[], act: &act, logp_old: &lp, adv: &adv, ret: &[] };
+            let (mut d, mut hg, mut s) =
+                (vec![0.0; out.len()], vec![0.0; head.params().len()], ActorStats::default());
+            per_sample_terms(head, &out, &mb, self.clip, self.c_ent, self.entropy, &mut d, &mut hg, &mut s);
+            (d, hg, s)
+        }
+
+        /// What training runs in f32: the head's batch kernel where it has one, else per sample.
+        fn dispatched(&self, head: &dyn PolicyHead<f32>) -> Terms<f32> {
+            let mb = MiniBatch {
+                n: self.n(),
+                obs: &[],
+                act: self.act,
+                logp_old: self.logp_old,
+                adv: self.adv,
+                ret: &[],
+            };
+            let (mut d, mut hg, mut s) =
+                (vec![0.0; self.out.len()], vec![0.0; head.params().len()], ActorStats::default());
+            let c_ent = self.c_ent as f32;
+            if !head.surrogate_batch(self.out, &mb, self.clip, c_ent, self.entropy, &mut d, &mut hg, &mut s) {
+                per_sample_terms(
+                    head,
+                    self.out,
+                    &mb,
+                    self.clip,
+                    c_ent,
+                    self.entropy,
+                    &mut d,
+                    &mut hg,
+                    &mut s,
+                );
+            }
+            (d, hg, s)
+        }
+
+        /// `got`'s largest errors against `want`: [∂out as a fraction of max|∂out|, the head's
+        /// gradient relative, the loss, KL and entropy sums relative]. The clip counts must agree
+        /// exactly, and an entropy is NaN (skipped) in both or in neither.
+        fn deviation(&self, got: &Terms<f32>, want: &Terms<f64>) -> [f64; 3] {
+            let what = format!(
+                "{} outputs, {} samples, clip {:?}, entropy {}",
+                self.n_out,
+                self.n(),
+                self.clip,
+                self.entropy
+            );
+            let (s, w) = (&got.2, &want.2);
+            assert_eq!(s.clip_frac, w.clip_frac, "{what}");
+            assert_eq!(
+                s.entropy.is_nan(),
+                w.entropy.is_nan(),
+                "{what}: entropy {} vs {}",
+                s.entropy,
+                w.entropy
+            );
+            let dmax = want.0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let err_d =
+                got.0.iter().zip(&want.0).fold(0.0f64, |m, (&a, &b)| m.max((a as f64 - b).abs())) / dmax;
+            let rel = |a: f64, b: f64| if b.is_nan() { 0.0 } else { (a - b).abs() / b.abs().max(1e-3) };
+            let err_p = got.1.iter().zip(&want.1).fold(0.0f64, |m, (&a, &b)| m.max(rel(a as f64, b)));
+            let err_s = rel(s.policy_loss, w.policy_loss)
+                .max(rel(s.entropy, w.entropy))
+                .max(rel(s.approx_kl, w.approx_kl));
+            [err_d, err_p, err_s]
+        }
+    }
+
+    /// Elementwise maximum of two error triples.
+    fn worse(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [a[0].max(b[0]), a[1].max(b[1]), a[2].max(b[2])]
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    fn direct_kernel_runs() -> bool {
+        crate::nn::kernels::avx512_detected()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    fn direct_kernel_runs() -> bool {
+        false
+    }
+
+    /// An error triple for the report, or why there is none.
+    fn shown(e: [f64; 3], ran: bool) -> String {
+        if ran {
+            format!("max |Δd|/max|d| {:.2e}, head gradient rel {:.2e}, sums rel {:.2e}", e[0], e[1], e[2])
+        } else {
+            "not run (no AVX-512F)".into()
+        }
+    }
+
     /// The categorical head's batch kernel (AVX-512, called directly wherever the CPU has it)
     /// and the dispatched f32 path (the kernel, or the per-sample loop with
     /// `POLEBENCH_NO_AVX512=1`) against the per-sample path in f64 on the same f32 logits: 2 and 5
@@ -580,11 +695,8 @@ mod tests {
     #[test]
     fn categorical_batch_kernel_matches_the_f64_per_sample_path() {
         let mut rng = stream(14, Stream::Checks(46));
-        #[cfg(target_arch = "x86_64")]
-        let direct = crate::nn::kernels::avx512_detected();
-        #[cfg(not(target_arch = "x86_64"))]
-        let direct = false;
-        let (mut worst_d, mut worst_stat) = ([0.0f64; 2], [0.0f64; 2]);
+        let direct = direct_kernel_runs();
+        let (mut worst, mut worst_direct) = ([0.0f64; 3], [0.0f64; 3]);
         for (k, n, spread) in [(2usize, 256usize, 3.0f32), (2, 37, 30.0), (5, 256, 4.0), (5, 19, 12.0)] {
             let head = Categorical { n: k };
             let out: Vec<f32> = (0..n * k).map(|_| rng.random_range(-spread..spread)).collect();
@@ -596,33 +708,31 @@ mod tests {
                     lp + rng.random_range(-0.4..0.4)
                 })
                 .collect();
-            let wide = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
-            let (out64, act64, adv64, lp64) = (wide(&out), wide(&act), wide(&adv), wide(&logp_old));
             for clip in [Some(0.2), None] {
-                let c_ent = -0.01 / n as f64;
-                let mb64 = MiniBatch { n, obs: &[], act: &act64, logp_old: &lp64, adv: &adv64, ret: &[] };
-                let (mut d64, mut s64) = (vec![0.0f64; n * k], ActorStats::default());
-                per_sample_terms(&head, &out64, &mb64, clip, c_ent, true, &mut d64, &mut [], &mut s64);
-                let mb = MiniBatch { n, obs: &[], act: &act, logp_old: &logp_old, adv: &adv, ret: &[] };
-                let mut runs = Vec::new();
-                let (mut d, mut s) = (vec![0.0f32; n * k], ActorStats::default());
-                if !PolicyHead::<f32>::surrogate_batch(&head, &out, &mb, clip, c_ent as f32, &mut d, &mut s) {
-                    per_sample_terms(&head, &out, &mb, clip, c_ent as f32, true, &mut d, &mut [], &mut s);
-                }
-                runs.push((0, d, s));
+                let case = Case {
+                    n_out: k,
+                    out: &out,
+                    act: &act,
+                    logp_old: &logp_old,
+                    adv: &adv,
+                    clip,
+                    c_ent: -0.01 / n as f64,
+                    entropy: true,
+                };
+                let want = case.reference(&head);
+                worst = worse(worst, case.deviation(&case.dispatched(&head), &want));
                 #[cfg(target_arch = "x86_64")]
                 if direct {
                     use crate::ppo::categorical_avx512::{ppo_loss, Batch};
-                    let clip = clip.map(|e| e as f32);
                     let b = Batch {
                         n_act: k,
                         out: &out,
                         act: &act,
                         logp_old: &logp_old,
                         adv: &adv,
-                        clip,
+                        clip: clip.map(|e| e as f32),
                         inv_n: 1.0 / n as f32,
-                        c_ent: c_ent as f32,
+                        c_ent: case.c_ent as f32,
                     };
                     let mut d = vec![0.0f32; n * k];
                     // SAFETY: the CPU has AVX-512F (checked above).
@@ -634,30 +744,99 @@ mod tests {
                         clip_frac: sums.clipped,
                         total: 0.0,
                     };
-                    runs.push((1, d, s));
-                }
-                let dmax = d64.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                for (which, d, s) in runs {
-                    let err_d =
-                        d.iter().zip(&d64).fold(0.0f64, |m, (&a, &b)| m.max((a as f64 - b).abs())) / dmax;
-                    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-3);
-                    let err_s = rel(s.policy_loss, s64.policy_loss)
-                        .max(rel(s.entropy, s64.entropy))
-                        .max(rel(s.approx_kl, s64.approx_kl));
-                    assert_eq!(s.clip_frac, s64.clip_frac, "{k} actions, {n} samples, clip {clip:?}");
-                    worst_d[which] = worst_d[which].max(err_d);
-                    worst_stat[which] = worst_stat[which].max(err_s);
+                    worst_direct = worse(worst_direct, case.deviation(&(d, vec![], s), &want));
                 }
             }
         }
         println!(
-            "categorical loss terms vs the f64 per-sample path: dispatched f32 max |Δd|/max|d| {:.2e}, sums rel {:.2e}; AVX-512 kernel direct {}",
-            worst_d[0],
-            worst_stat[0],
-            if direct { format!("{:.2e}, {:.2e}", worst_d[1], worst_stat[1]) } else { "not run (no AVX-512F)".into() }
+            "categorical loss terms vs the f64 per-sample path: dispatched f32 {}; AVX-512 kernel direct {}",
+            shown(worst, true),
+            shown(worst_direct, direct)
         );
-        assert!(worst_d[0] < 3e-6 && worst_stat[0] < 1.5e-5, "dispatched: {worst_d:?} {worst_stat:?}");
-        assert!(worst_d[1] < 3e-6 && worst_stat[1] < 1.5e-5, "direct: {worst_d:?} {worst_stat:?}");
+        assert!(worst[0] < 3e-6 && worst[2] < 1.5e-5, "dispatched: {worst:?}");
+        assert!(worst_direct[0] < 3e-6 && worst_direct[2] < 1.5e-5, "direct: {worst_direct:?}");
+    }
+
+    /// The same for the Gaussian head, clipped (with an entropy coefficient) and tanh-squashed
+    /// (without one, its entropy measured and skipped): ∂loss/∂μ, ∂loss/∂log σ and the sums,
+    /// means spread over ±1.5 and draws up to 3σ and (squashed) |u| up to 4 from them, two σ.
+    #[test]
+    fn gaussian_batch_kernel_matches_the_f64_per_sample_path() {
+        use crate::ppo::head::Gaussian;
+        let mut rng = stream(15, Stream::Checks(47));
+        let direct = direct_kernel_runs();
+        let (mut worst, mut worst_direct) = ([0.0f64; 3], [0.0f64; 3]);
+        for (squash, n, log_std) in
+            [(false, 256usize, -1.0f32), (false, 37, -0.3), (true, 256, -1.0), (true, 19, -0.3)]
+        {
+            let mut head = Gaussian::<f32>::new(1, log_std as f64, squash);
+            head.log_std[0] = log_std;
+            let mut head64 = Gaussian::<f64>::new(1, log_std as f64, squash);
+            head64.log_std[0] = log_std as f64;
+            let sigma = (log_std as f64).exp() as f32;
+            let out: Vec<f32> = (0..n).map(|_| rng.random_range(-1.5..1.5)).collect();
+            let act: Vec<f32> = out.iter().map(|m| m + 3.0 * sigma * rng.random_range(-1.0..1.0)).collect();
+            let adv: Vec<f32> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let logp_old: Vec<f32> = (0..n)
+                .map(|i| head.log_prob(&out[i..i + 1], &act[i..i + 1]) + rng.random_range(-0.4..0.4))
+                .collect();
+            let settings: &[(f64, bool)] =
+                if squash { &[(0.0, true), (0.0, false)] } else { &[(-0.01 / n as f64, true)] };
+            for (clip, &(c_ent, entropy)) in
+                [Some(0.2), None].into_iter().flat_map(|c| settings.iter().map(move |s| (c, s)))
+            {
+                let case = Case {
+                    n_out: 1,
+                    out: &out,
+                    act: &act,
+                    logp_old: &logp_old,
+                    adv: &adv,
+                    clip,
+                    c_ent,
+                    entropy,
+                };
+                let want = case.reference(&head64);
+                worst = worse(worst, case.deviation(&case.dispatched(&head), &want));
+                #[cfg(target_arch = "x86_64")]
+                if direct {
+                    use crate::ppo::gaussian_avx512::{ppo_loss, Batch};
+                    let b = Batch {
+                        mean: &out,
+                        act: &act,
+                        logp_old: &logp_old,
+                        adv: &adv,
+                        log_std,
+                        tanh_squash: squash,
+                        clip: clip.map(|e| e as f32),
+                        inv_n: 1.0 / n as f32,
+                        c_ent: c_ent as f32,
+                    };
+                    let mut d = vec![0.0f32; n];
+                    // SAFETY: the CPU has AVX-512F (checked above).
+                    let t = unsafe { ppo_loss(&b, &mut d) };
+                    let s = ActorStats {
+                        policy_loss: t.sums.loss,
+                        // The kernel leaves the squashed entropy to the head (NaN here).
+                        entropy: if squash && entropy { want.2.entropy } else { t.sums.entropy },
+                        approx_kl: t.sums.approx_kl,
+                        clip_frac: t.sums.clipped,
+                        total: 0.0,
+                    };
+                    worst_direct =
+                        worse(worst_direct, case.deviation(&(d, vec![t.d_log_std as f32], s), &want));
+                }
+            }
+        }
+        println!(
+            "gaussian loss terms vs the f64 per-sample path: dispatched f32 {}; AVX-512 kernel direct {}",
+            shown(worst, true),
+            shown(worst_direct, direct)
+        );
+        // Bounds about 3× what was measured (6.6e−7, 8.7e−7 and 2.6e−6 at worst, the per-sample
+        // f32 path included).
+        for (e, what) in [(worst, "dispatched"), (worst_direct, "direct")] {
+            assert!(e[0] < 2e-6 && e[1] < 2.5e-6 && e[2] < 8e-6, "{what}: {e:?}");
+        }
     }
 
     /// With a zero entropy coefficient the squashed head's quadrature may be skipped: the
