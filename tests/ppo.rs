@@ -172,18 +172,53 @@ const DISCRETE_PINS: [(&str, Pin); 2] = [
     ("avx2+fma", (0x46e5_5e2c_e482_3284, 197, 463.5, None)),
 ];
 
-#[test]
-fn discrete_path_is_pinned_bit_for_bit() {
-    // Adding heads, engines and report fields must not move a single bit of the discrete run.
-    let r = ppo::train(&Config { budget: 20 * 1024, ..Config::default() }, 3).unwrap();
+/// `polebench train --family continuous --seed 3 --budget 20480`, clipped and tanh-squashed, per
+/// instruction set, as [`DISCRETE_PINS`]. Recorded on main 09c0bde (the `cont` branch's AVX-512
+/// Gaussian loss kernel); the `avx2+fma` pins are the bits main d4784e1 gave before that kernel
+/// (its checkpoints' SHA-256 equal the new binary's under `POLEBENCH_NO_AVX512=1`).
+const CONTINUOUS_PINS: [(&str, bool, Pin); 4] = [
+    ("avx512f", false, (18_000_807_455_167_497_063, 212, 213.9, None)),
+    ("avx512f", true, (951_216_105_041_750_456, 241, 383.56, None)),
+    ("avx2+fma", false, (6_393_213_312_648_200_489, 219, 143.42, None)),
+    ("avx2+fma", true, (5_719_938_765_147_569_255, 224, 500.0, None)),
+];
+
+/// Train `config` on seed 3 and return its pin and this CPU's instruction set.
+fn pin_of(config: &Config) -> (Pin, &'static str) {
+    let r = ppo::train(config, 3).unwrap();
     let p = r.policy.as_ref().unwrap();
     let bytes: Vec<u8> =
         p.actor.params().iter().chain(p.critic.params()).flat_map(|v| v.to_le_bytes()).collect();
-    let got = (fnv(&bytes), r.episodes, r.greedy_eval_mean, r.steps_to_threshold);
-    let isa = polebench::nn::kernels::isa();
+    ((fnv(&bytes), r.episodes, r.greedy_eval_mean, r.steps_to_threshold), polebench::nn::kernels::isa())
+}
+
+#[test]
+fn discrete_path_is_pinned_bit_for_bit() {
+    // Adding heads, engines and report fields must not move a single bit of the discrete run.
+    let (got, isa) = pin_of(&Config { budget: 20 * 1024, ..Config::default() });
     println!("discrete seed 3, 20480 steps, isa {isa}: {got:?}");
     let want = DISCRETE_PINS.iter().find(|(i, _)| *i == isa).map(|p| p.1);
     let want =
         want.unwrap_or_else(|| panic!("no pin for instruction set {isa}: record {got:?} in DISCRETE_PINS"));
     assert_eq!(got, want, "isa {isa}");
+}
+
+#[test]
+fn continuous_paths_are_pinned_bit_for_bit() {
+    // The Gaussian heads' loss has its own kernels per instruction set: a change to either (or to
+    // the shared surrogate code) that moves a bit shows here.
+    let mut wrong = Vec::new();
+    for tanh in [false, true] {
+        let mut c = Config { budget: 20 * 1024, ..Config::continuous() };
+        if let ppo::HeadConfig::Gaussian { tanh_squash, .. } = &mut c.head {
+            *tanh_squash = tanh;
+        }
+        let (got, isa) = pin_of(&c);
+        println!("continuous (tanh squash {tanh}) seed 3, 20480 steps, isa {isa}: {got:?}");
+        let want = CONTINUOUS_PINS.iter().find(|(i, t, _)| *i == isa && *t == tanh).map(|p| p.2);
+        if want != Some(got) {
+            wrong.push(format!("isa {isa}, tanh squash {tanh}: got {got:?}, pinned {want:?}"));
+        }
+    }
+    assert!(wrong.is_empty(), "record in CONTINUOUS_PINS what differs: {wrong:#?}");
 }
