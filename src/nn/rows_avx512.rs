@@ -10,7 +10,7 @@
 //! before they are stored, and the narrow output layer puts sixteen rows in the lanes.
 
 use super::rows::Layer;
-use super::tanh::{CLAMP, ROUND_MAGIC};
+use super::tanh::CLAMP;
 use std::arch::x86_64::*;
 
 /// f32 lanes of one AVX-512 vector.
@@ -188,8 +188,17 @@ unsafe fn narrow_block<const O: usize>(
 }
 
 /// [`super::tanh::fast_tanh`] on sixteen lanes: the same operations in the same order (separate
-/// multiplies and adds, a true division), so every lane has the scalar function's bits. Unlike
+/// multiplies and adds, a true division), so every lane has the scalar function's bits — checked
+/// for every one of the 2^32 f32 inputs by `fast_tanh16_is_fast_tanh_everywhere` below. Unlike
 /// [`super::tanh::tanh16`], which trades exactness for speed.
+///
+/// The division stays `vdivps`. A correctly rounded quotient without it exists — `rcp14`, two
+/// Newton steps to the correctly rounded reciprocal (with one more ulp where `den`'s mantissa is
+/// all ones, Markstein's exception, which this domain reaches at `den = 2 − 2⁻²³`) and
+/// Markstein's correction `q₀ + (num − q₀·den)·y`: exact on all 2^32 inputs — but it is twelve
+/// vector operations against `vdivps`'s three (the divider works beside the FP ports), and a
+/// 4-64-64-2 forward at batch 64 measured 5–10 % slower with it (even a one-Newton-step
+/// version, which is not exact, was slower).
 #[target_feature(enable = "avx512f")]
 #[inline]
 pub(super) unsafe fn fast_tanh16(x: __m512) -> __m512 {
@@ -197,16 +206,79 @@ pub(super) unsafe fn fast_tanh16(x: __m512) -> __m512 {
     // `f32::clamp`: NaN passes (max/min return their second operand when either is NaN).
     let x = _mm512_min_ps(s(CLAMP), _mm512_max_ps(s(-CLAMP), x));
     let t = _mm512_mul_ps(x, s(2.885_39));
-    let shifted = _mm512_add_ps(t, s(ROUND_MAGIC));
-    let n = _mm512_sub_ps(shifted, s(ROUND_MAGIC));
-    let ni = _mm512_sub_epi32(_mm512_castps_si512(shifted), _mm512_set1_epi32(ROUND_MAGIC.to_bits() as i32));
+    // The nearest integer, ties to even, as the scalar path's `(t + 1.5·2²³) − 1.5·2²³` rounds
+    // it (|t| < 27; 0x08 = nearest, no precision exception): one instruction instead of two.
+    let n = _mm512_roundscale_ps::<0x08>(t);
     let g = _mm512_mul_ps(_mm512_sub_ps(t, n), s(std::f32::consts::LN_2));
     // fast_tanh's Horner form from the innermost term out: q ← c + g·q.
     let mut q = s(1.0 / 5040.0);
     for c in [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0] {
         q = _mm512_add_ps(s(c), _mm512_mul_ps(g, q));
     }
-    let scale = _mm512_castsi512_ps(_mm512_slli_epi32::<23>(_mm512_add_epi32(ni, _mm512_set1_epi32(127))));
-    let e = _mm512_mul_ps(q, scale);
+    // q·2ⁿ: a product by a power of two whose result is normal (|n| ≤ 26, q ∈ [0.7, 1.5]) is
+    // exact, so `scalef` gives the bits of the scalar path's multiply by 2ⁿ built from exponent
+    // bits, in one instruction instead of four.
+    let e = _mm512_scalef_ps(q, n);
     _mm512_div_ps(_mm512_sub_ps(e, s(1.0)), _mm512_add_ps(e, s(1.0)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tanh::fast_tanh;
+    use super::*;
+    use rayon::prelude::*;
+
+    /// Inputs per work item of the exhaustive check (on the stack, three times, in L1).
+    const CHUNK: u32 = 1 << 10;
+
+    /// Inputs of `start..start + CHUNK` (bit patterns) on which [`fast_tanh16`] and the scalar
+    /// [`fast_tanh`] differ (NaN counts as equal to NaN), and the first such input.
+    ///
+    /// # Safety
+    /// The CPU has AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    unsafe fn mismatches(start: u32) -> (u64, Option<u32>) {
+        let mut xs = [0.0f32; CHUNK as usize];
+        for (i, x) in xs.iter_mut().enumerate() {
+            *x = f32::from_bits(start + i as u32);
+        }
+        // A plain loop the compiler vectorises: IEEE operations one for one (no FMA is formed),
+        // so every element is `fast_tanh`'s, as in the portable forward.
+        let mut want = [0.0f32; CHUNK as usize];
+        for (w, &x) in want.iter_mut().zip(&xs) {
+            *w = fast_tanh(x);
+        }
+        let mut got = [0.0f32; CHUNK as usize];
+        for (x, y) in xs.chunks_exact(LANES).zip(got.chunks_exact_mut(LANES)) {
+            _mm512_storeu_ps(y.as_mut_ptr(), fast_tanh16(_mm512_loadu_ps(x.as_ptr())));
+        }
+        let mut bad = (0, None);
+        for ((&x, &w), &g) in xs.iter().zip(&want).zip(&got) {
+            if w.to_bits() != g.to_bits() && !(w.is_nan() && g.is_nan()) {
+                bad.0 += 1;
+                bad.1 = bad.1.or(Some(x.to_bits()));
+            }
+        }
+        bad
+    }
+
+    /// Every one of the 2^32 f32 bit patterns (both signs, subnormals, the clamped range,
+    /// infinities, every NaN): the sixteen-lane tanh, whose rounding to an integer and scaling
+    /// by 2ⁿ are other instructions than the scalar code's, has the bits of the scalar
+    /// `fast_tanh`. Without AVX-512F there is nothing to check.
+    #[test]
+    fn fast_tanh16_is_fast_tanh_everywhere() {
+        if !super::super::kernels::avx512_detected() {
+            println!("fast_tanh16: not run (no AVX-512F on this CPU)");
+            return;
+        }
+        let chunks = (1u64 << 32) / CHUNK as u64;
+        let (bad, first) = (0..chunks as u32)
+            .into_par_iter()
+            // SAFETY: the CPU has AVX-512F (checked above).
+            .map(|c| unsafe { mismatches(c * CHUNK) })
+            .reduce(|| (0, None), |a, b| (a.0 + b.0, a.1.or(b.1)));
+        println!("fast_tanh16: all 2^32 f32 inputs checked against fast_tanh, {bad} differ");
+        assert_eq!(bad, 0, "first differing input: {:?}", first.map(|b| (b, f32::from_bits(b))));
+    }
 }
