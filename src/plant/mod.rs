@@ -9,6 +9,7 @@
 pub mod batch;
 pub mod engine;
 pub mod env;
+pub mod noise;
 pub mod perturbed;
 pub mod reference;
 pub mod text;

@@ -27,11 +27,11 @@
 //! and sign first, so the draws are the same at every σ and every `a` (common random numbers:
 //! a survival fraction is then a deterministic function of σ or `a`).
 
+use super::noise::Normals;
 use super::{step, Integrator, Params, State};
 use crate::control::Action;
-use crate::rng::{standard_normal, stream, Stream};
+use crate::rng::{stream, Stream};
 use rand::Rng;
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -106,7 +106,7 @@ impl Perturbation {
     }
 }
 
-/// One episode's plant: the true state, the actions waiting out the delay, the noise stream and
+/// One episode's plant: the true state, the actions waiting out the delay, the noise draws and
 /// the pending push.
 #[derive(Clone, Debug)]
 pub struct PerturbedPlant {
@@ -117,7 +117,9 @@ pub struct PerturbedPlant {
     delay: usize,
     queue: VecDeque<Action>,
     noise_sigma: f64,
-    rng: Option<ChaCha8Rng>,
+    /// The stream's normals after the push's draws (read from [`super::noise`]'s shared table:
+    /// the numbers drawing them here would give), when σ ≠ 0.
+    noise: Option<Normals>,
     /// `(step, signed size)` of the push still to come.
     push: Option<(u32, f64)>,
     state: State,
@@ -147,6 +149,10 @@ impl PerturbedPlant {
             }
             _ => None,
         };
+        let noise = match &rng {
+            Some(r) if pert.noise_sigma != 0.0 => Some(Normals::of(seed, episode, r)),
+            _ => None,
+        };
         PerturbedPlant {
             params: pert.params_on(base),
             integrator,
@@ -154,7 +160,7 @@ impl PerturbedPlant {
             delay: pert.delay as usize,
             queue: VecDeque::with_capacity(pert.delay as usize + 1),
             noise_sigma: pert.noise_sigma,
-            rng,
+            noise,
             push,
             state: s0,
             t: 0,
@@ -179,16 +185,16 @@ impl PerturbedPlant {
                 self.push = None;
             }
         }
-        match (&mut self.rng, self.noise_sigma != 0.0) {
-            (Some(r), true) => {
+        match &mut self.noise {
+            Some(z) => {
                 let sigma = self.noise_sigma;
                 let mut o = self.state;
                 for v in o.iter_mut() {
-                    *v += sigma * standard_normal(r);
+                    *v += sigma * z.next();
                 }
                 o
             }
-            _ => self.state,
+            None => self.state,
         }
     }
 
@@ -326,5 +332,50 @@ mod tests {
         }
         assert_eq!(jumps.len(), 1, "{jumps:?}");
         assert!(jumps[0].0 <= 250 && (jumps[0].1.abs() - 0.7).abs() < 1e-12, "{jumps:?}");
+    }
+
+    /// The observations read from the shared table of normals equal those of drawing each
+    /// normal from the episode's own stream (what the plant did before the table), bit for bit,
+    /// over a whole 500-step episode (2000 normals, many table blocks), with and without a push
+    /// drawn first, for two episodes and two seeds, each plant built twice (the second reads
+    /// what the first drew).
+    #[test]
+    fn noise_is_the_streams_own_draws() {
+        for (seed, episode, push) in [(0u64, 0u32, 0.0), (0, 17, 0.4), (11, 3, 0.0), (11, 3, 0.4)] {
+            let pert = Perturbation { noise_sigma: 0.05, push, ..Default::default() };
+            for _ in 0..2 {
+                let mut r = stream(seed, Stream::Perturbed(episode));
+                let at = if push != 0.0 {
+                    let at: u32 = r.random_range(1..=250);
+                    let sign = if r.random::<bool>() { 1.0 } else { -1.0 };
+                    Some((at, sign * push))
+                } else {
+                    None
+                };
+                let mut plant = PerturbedPlant::new(
+                    &pert,
+                    &Params::default(),
+                    Integrator::Explicit,
+                    [0.01; 4],
+                    seed,
+                    episode,
+                    500,
+                );
+                assert_eq!(plant.push, at);
+                for t in 0..500u32 {
+                    let seen = plant.observe();
+                    let s = *plant.state();
+                    for i in 0..4 {
+                        let want = s[i] + 0.05 * crate::rng::standard_normal(&mut r);
+                        assert_eq!(
+                            seen[i].to_bits(),
+                            want.to_bits(),
+                            "seed {seed} episode {episode} step {t}"
+                        );
+                    }
+                    plant.step(Action::Discrete((t % 2) as u8));
+                }
+            }
+        }
     }
 }
