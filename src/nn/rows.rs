@@ -198,10 +198,9 @@ mod tests {
     use super::*;
 
     /// Batch sizes on and around every block size: the portable loop's 4 rows and 16-row narrow
-    /// blocks, and the AVX-512 kernel's 4-row blocks, 16-row narrow groups and 64-row spans of
-    /// four groups.
-    const BATCHES: [usize; 24] =
-        [0, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 32, 33, 47, 48, 63, 64, 65, 67, 100, 128, 145];
+    /// blocks, and the AVX-512 kernel's 4-row blocks and 16-row narrow blocks.
+    const BATCHES: [usize; 22] =
+        [0, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 32, 33, 47, 48, 63, 64, 65, 67, 100];
 
     /// Networks whose layers take every code path: 64 wide (one group of four output vectors),
     /// widths off the 16-lane vector (masked last vector), wider than four vectors (a group and a

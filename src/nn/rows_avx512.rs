@@ -7,8 +7,7 @@
 //! Why this is faster than the portable loop the compiler vectorises: [`ROWS`] rows × [`VECS`]
 //! output vectors are sixteen independent accumulator chains held in registers (the portable
 //! loop keeps four, so every add waits for the previous one), the tanh runs on the accumulators
-//! before they are stored, and the narrow output layer puts sixteen rows in the lanes, four
-//! groups of sixteen at a time (independent add chains).
+//! before they are stored, and the narrow output layer puts sixteen rows in the lanes.
 
 use super::rows::Layer;
 use super::tanh::CLAMP;
@@ -124,9 +123,8 @@ unsafe fn block<const R: usize, const G: usize>(b: Block, tanh: bool) {
     }
 }
 
-/// A layer at most [`NARROW`] wide: sixteen rows in the lanes (the last group masked), up to
-/// [`GROUPS`] groups of sixteen rows at a time, each input column gathered once per group and
-/// used for every output.
+/// A layer at most [`NARROW`] wide: sixteen rows in the lanes (the last block masked), each input
+/// column gathered once and used for every output.
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
 unsafe fn narrow(
@@ -139,91 +137,52 @@ unsafe fn narrow(
     y: *mut f32,
     tanh: bool,
 ) {
-    let span = GROUPS * LANES;
     let mut r = 0;
     while r < n {
-        let at =
-            Narrow { wt, bias, n_in, x: x.add(r * n_in), y: y.add(r * n_out), rows: (n - r).min(span), tanh };
+        let (xb, yb, rows) = (x.add(r * n_in), y.add(r * n_out), (n - r).min(LANES));
         match n_out {
-            1 => narrow_groups::<1>(at),
-            2 => narrow_groups::<2>(at),
-            3 => narrow_groups::<3>(at),
-            _ => narrow_groups::<NARROW>(at), // n_out = 4
+            1 => narrow_block::<1>(wt, bias, n_in, xb, yb, rows, tanh),
+            2 => narrow_block::<2>(wt, bias, n_in, xb, yb, rows, tanh),
+            3 => narrow_block::<3>(wt, bias, n_in, xb, yb, rows, tanh),
+            _ => narrow_block::<NARROW>(wt, bias, n_in, xb, yb, rows, tanh), // n_out = 4
         }
-        r += span;
+        r += LANES;
     }
 }
 
-/// Sixteen-row groups a narrow block sums together. One group's sum over `k` is one chain of
-/// dependent adds per output (the two logits: two chains, each add waiting for the last);
-/// four groups keep eight independent chains in flight. Each lane still adds in order of `k`.
-const GROUPS: usize = 4;
-
-/// Where one narrow block's operands are: `rows` ≤ [`GROUPS`]·16 rows from `x` and `y`.
-#[derive(Clone, Copy)]
-struct Narrow<'a> {
-    wt: &'a [f32],
-    bias: &'a [f32],
+/// `rows` ≤ 16 rows of an `O`-wide layer, output `o` of row `l` in lane `l` of accumulator `o`
+/// (lanes past `rows` neither read nor written).
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn narrow_block<const O: usize>(
+    wt: &[f32],
+    bias: &[f32],
     n_in: usize,
     x: *const f32,
     y: *mut f32,
     rows: usize,
     tanh: bool,
-}
-
-/// [`narrow_block`] with as many groups as `at.rows` fills.
-#[target_feature(enable = "avx512f")]
-#[inline]
-unsafe fn narrow_groups<const O: usize>(at: Narrow<'_>) {
-    match at.rows.div_ceil(LANES) {
-        1 => narrow_block::<O, 1>(at),
-        2 => narrow_block::<O, 2>(at),
-        3 => narrow_block::<O, 3>(at),
-        _ => narrow_block::<O, GROUPS>(at),
-    }
-}
-
-/// `at.rows` rows (more than `16·(G − 1)`, at most `16·G`) of an `O`-wide layer, output `o` of
-/// row `16·g + l` in lane `l` of accumulator `[g][o]` (lanes past `rows` neither read nor
-/// written).
-#[target_feature(enable = "avx512f")]
-#[inline]
-unsafe fn narrow_block<const O: usize, const G: usize>(at: Narrow<'_>) {
-    let Narrow { wt, bias, n_in, x, y, rows, tanh } = at;
+) {
     let offsets = _mm512_mullo_epi32(
         _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
         _mm512_set1_epi32(n_in as i32),
     );
-    let in_group = |g: usize| (rows - g * LANES).min(LANES);
-    let live: [__mmask16; G] = std::array::from_fn(|g| match in_group(g) {
-        LANES => !0,
-        r => ((1u32 << r) - 1) as __mmask16,
-    });
-    let mut acc: [[__m512; O]; G] = [std::array::from_fn(|o| _mm512_set1_ps(bias[o])); G];
+    let live: __mmask16 = if rows >= LANES { !0 } else { ((1u32 << rows) - 1) as __mmask16 };
+    let mut acc: [__m512; O] = std::array::from_fn(|o| _mm512_set1_ps(bias[o]));
     for k in 0..n_in {
-        for (g, ag) in acc.iter_mut().enumerate() {
-            let col = _mm512_mask_i32gather_ps::<4>(
-                _mm512_setzero_ps(),
-                live[g],
-                offsets,
-                x.add(g * LANES * n_in + k),
-            );
-            for (o, a) in ag.iter_mut().enumerate() {
-                *a = _mm512_add_ps(*a, _mm512_mul_ps(col, _mm512_set1_ps(*wt.get_unchecked(k * O + o))));
-            }
+        let col = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), live, offsets, x.add(k));
+        for (o, a) in acc.iter_mut().enumerate() {
+            *a = _mm512_add_ps(*a, _mm512_mul_ps(col, _mm512_set1_ps(*wt.get_unchecked(k * O + o))));
         }
     }
-    for (g, ag) in acc.iter().enumerate() {
-        let mut lanes = [[0.0f32; LANES]; O];
-        for (o, a) in ag.iter().enumerate() {
-            let v = if tanh { fast_tanh16(*a) } else { *a };
-            _mm512_storeu_ps(lanes[o].as_mut_ptr(), v);
-        }
-        let yg = y.add(g * LANES * O);
-        for l in 0..in_group(g) {
-            for (o, lane) in lanes.iter().enumerate() {
-                *yg.add(l * O + o) = lane[l];
-            }
+    let mut lanes = [[0.0f32; LANES]; O];
+    for (o, a) in acc.iter().enumerate() {
+        let v = if tanh { fast_tanh16(*a) } else { *a };
+        _mm512_storeu_ps(lanes[o].as_mut_ptr(), v);
+    }
+    for l in 0..rows {
+        for (o, lane) in lanes.iter().enumerate() {
+            *y.add(l * O + o) = lane[l];
         }
     }
 }
