@@ -94,7 +94,7 @@ impl Normals {
 
     /// The next normal.
     #[inline]
-    pub fn next(&mut self) -> f64 {
+    pub fn draw(&mut self) -> f64 {
         if self.at == BLOCK {
             self.at_block += 1;
             self.block = lock(&self.stream).block(self.at_block);
@@ -140,10 +140,10 @@ mod tests {
                         // Two readers of one stream, the second starting late and cloned midway.
                         let mut a = Normals::of(seed, e, &r);
                         let mut b = Normals::of(seed, e, &r);
-                        let got_a: Vec<f64> = (0..n).map(|_| a.next()).collect();
-                        let mut got_b: Vec<f64> = (0..n / 2).map(|_| b.next()).collect();
+                        let got_a: Vec<f64> = (0..n).map(|_| a.draw()).collect();
+                        let mut got_b: Vec<f64> = (0..n / 2).map(|_| b.draw()).collect();
                         let mut c = b.clone();
-                        got_b.extend((n / 2..n).map(|_| c.next()));
+                        got_b.extend((n / 2..n).map(|_| c.draw()));
                         for (i, w) in want.iter().enumerate() {
                             assert_eq!(w.to_bits(), got_a[i].to_bits(), "{seed} {e} {skip} #{i}");
                             assert_eq!(w.to_bits(), got_b[i].to_bits(), "{seed} {e} {skip} #{i}");

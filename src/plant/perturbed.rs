@@ -190,7 +190,7 @@ impl PerturbedPlant {
                 let sigma = self.noise_sigma;
                 let mut o = self.state;
                 for v in o.iter_mut() {
-                    *v += sigma * z.next();
+                    *v += sigma * z.draw();
                 }
                 o
             }
