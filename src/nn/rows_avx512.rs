@@ -265,11 +265,12 @@ mod tests {
     /// Every one of the 2^32 f32 bit patterns (both signs, subnormals, the clamped range,
     /// infinities, every NaN): the sixteen-lane tanh, whose rounding to an integer and scaling
     /// by 2ⁿ are other instructions than the scalar code's, has the bits of the scalar
-    /// `fast_tanh`. Without AVX-512F there is nothing to check.
+    /// `fast_tanh`. Without AVX-512F there is nothing to check, and CI's `POLEBENCH_NO_AVX512`
+    /// pass skips it too (10 s of CPU to check the same kernel on the same CPU again).
     #[test]
     fn fast_tanh16_is_fast_tanh_everywhere() {
-        if !super::super::kernels::avx512_detected() {
-            println!("fast_tanh16: not run (no AVX-512F on this CPU)");
+        if !super::super::kernels::avx512_available() {
+            println!("fast_tanh16: not run (no AVX-512F on this CPU, or POLEBENCH_NO_AVX512 set)");
             return;
         }
         let chunks = (1u64 << 32) / CHUNK as u64;
