@@ -144,26 +144,57 @@ pub fn bisect<C: Controller + ?Sized>(
 
 /// The bisection itself, on any survive test along `axis` (a greedy episode for [`bisect`]; a
 /// survival-probability estimate for a stochastic policy in `compare`), so that every critical
-/// value in the crate comes from this one loop.
+/// value in the crate comes from this one loop ([`bisect_side_by_side`]'s, one axis at a time).
 pub fn bisect_with(
     axis: Axis,
     bracket: (f64, f64),
     iterations: u32,
     survives: impl Fn(f64) -> bool,
 ) -> Bisection {
-    let (mut lo, mut hi) = bracket;
-    if !survives(lo) || survives(hi) {
-        return Bisection { axis, bracket, iterations: 0, critical: None, lo, hi };
-    }
+    let one = bisect_side_by_side(&[(axis, bracket)], iterations, |tests| {
+        tests.iter().map(|&(_, v)| survives(v)).collect()
+    });
+    one[0]
+}
+
+/// Several bisections advanced together, one halving per round: `survive_all` gets each round's
+/// tests at once (both ends of every bracket first, then the midpoint of every valid bisection),
+/// as `(axis, value)` in search order, and answers them in the same order — so one batch of
+/// episodes can serve every axis. A bracket is valid when its low end survives and its high end
+/// fails; then `mid = 0.5·(lo + hi)` keeps the half whose end survives, `iterations` times.
+pub fn bisect_side_by_side(
+    searches: &[(Axis, (f64, f64))],
+    iterations: u32,
+    mut survive_all: impl FnMut(&[(Axis, f64)]) -> Vec<bool>,
+) -> Vec<Bisection> {
+    let ends: Vec<(Axis, f64)> = searches.iter().flat_map(|&(a, (lo, hi))| [(a, lo), (a, hi)]).collect();
+    let ok = survive_all(&ends);
+    let mut open: Vec<Option<(f64, f64)>> =
+        searches.iter().enumerate().map(|(i, &(_, b))| (ok[2 * i] && !ok[2 * i + 1]).then_some(b)).collect();
     for _ in 0..iterations {
-        let mid = 0.5 * (lo + hi);
-        if survives(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
+        let live: Vec<(usize, (Axis, f64))> = open
+            .iter()
+            .enumerate()
+            .filter_map(|(i, o)| o.map(|(lo, hi)| (i, (searches[i].0, 0.5 * (lo + hi)))))
+            .collect();
+        if live.is_empty() {
+            break;
+        }
+        let mids: Vec<(Axis, f64)> = live.iter().map(|l| l.1).collect();
+        for (&(i, (_, mid)), ok) in live.iter().zip(survive_all(&mids)) {
+            if let Some((lo, hi)) = &mut open[i] {
+                *(if ok { lo } else { hi }) = mid;
+            }
         }
     }
-    Bisection { axis, bracket, iterations, critical: Some(lo), lo, hi }
+    searches
+        .iter()
+        .zip(open)
+        .map(|(&(axis, bracket), o)| match o {
+            Some((lo, hi)) => Bisection { axis, bracket, iterations, critical: Some(lo), lo, hi },
+            None => Bisection { axis, bracket, iterations: 0, critical: None, lo: bracket.0, hi: bracket.1 },
+        })
+        .collect()
 }
 
 /// The study's bisection: bracket [0, 4], 60 iterations, 500 steps.

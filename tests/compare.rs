@@ -134,6 +134,98 @@ fn report_is_thread_count_independent_and_has_the_schema() {
     assert_eq!(centre, "1");
 }
 
+/// A trained checkpoint (seed 3 of a quick baseline study), whose sampled episodes survive from
+/// some starts and fall from others.
+fn trained() -> Policy {
+    let f = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/quick_baseline_seed3.safetensors");
+    polebench::ppo::load_checkpoint(&f).unwrap()
+}
+
+/// The stochastic basin batches every episode of a round through one forward per step; its
+/// records must be the one-episode-at-a-time ones: `bisect_with` on `survivors` (each episode
+/// through `Sampled::act`), and the survival fraction at the greedy critical value likewise.
+#[test]
+fn batched_stochastic_basin_equals_the_sequential_one() {
+    let pol = trained();
+    let (p, integ) = (Params::default(), Integrator::Explicit);
+    let o = StochasticOptions { episodes: 5, iterations: 6 };
+    let starts: Vec<State> = [0.0, 0.8, 1.6, 2.4].iter().map(|&v| Axis::ThetaDot.state(v)).collect();
+    let batched = compare::stochastic::survivors_each(&pol, &p, integ, &starts, o.episodes);
+    let single: Vec<u32> =
+        starts.iter().map(|&s| compare::stochastic::survivors(&pol, &p, integ, s, o.episodes)).collect();
+    assert_eq!(batched, single);
+    assert!(single.iter().any(|&k| k > 0) && single.iter().any(|&k| k < o.episodes), "{single:?}");
+
+    let pols = vec![("trained".to_string(), pol.clone())];
+    let greedy = compare::run(&lqr(), &pols, &Options { profile: None, ..small() }).critical;
+    let st = compare::stochastic::run(&pols, &greedy, &p, integ, &o);
+    let need = o.episodes.div_ceil(2);
+    for (axis, got, g) in [
+        (Axis::ThetaDot, &st.ppo[0].theta_dot, greedy.theta_dot.ppo[0].critical),
+        (Axis::XDot, &st.ppo[0].x_dot, greedy.x_dot.ppo[0].critical),
+    ] {
+        let survivors = |v: f64| compare::stochastic::survivors(&pol, &p, integ, axis.state(v), o.episodes);
+        let own = basin::bisect_with(axis, basin::STUDY_BRACKET, o.iterations, |v| survivors(v) >= need);
+        assert_eq!(got.bisection, own, "{axis:?}");
+        assert_eq!(got.p_survive_at_greedy_critical, g.map(|g| survivors(g) as f64 / o.episodes as f64));
+    }
+}
+
+/// Several bisections side by side give each one's sequential record (LQR's greedy episodes).
+#[test]
+fn side_by_side_bisections_equal_sequential_ones() {
+    let (c, p) = (lqr(), Params::default());
+    let searches = [(Axis::ThetaDot, (0.0, 4.0)), (Axis::XDot, (0.0, 4.0)), (Axis::Theta, (0.5, 0.6))];
+    let ep = |a: Axis, v: f64| {
+        basin::episode(&c, &p, Integrator::Explicit, a.state(v), MAX_EPISODE_STEPS).survived
+    };
+    let together =
+        basin::bisect_side_by_side(&searches, 30, |tests| tests.iter().map(|&(a, v)| ep(a, v)).collect());
+    for ((a, bracket), got) in searches.iter().zip(&together) {
+        let (mut lo, mut hi) = *bracket;
+        // The loop written out here: valid when the low end survives and the high end fails.
+        let want = if ep(*a, lo) && !ep(*a, hi) {
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                if ep(*a, mid) {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            (Some(lo), lo, hi, 30)
+        } else {
+            (None, bracket.0, bracket.1, 0)
+        };
+        assert_eq!((got.critical, got.lo, got.hi, got.iterations), want, "{a:?}");
+    }
+    assert!(together[0].critical.is_some() && together[2].critical.is_none());
+}
+
+/// With a profile, `compare` takes its critical bisections and its region of attraction from the
+/// profiles' batches; without one it runs them itself. Both give the same sections.
+#[test]
+fn critical_and_roa_from_the_profiles_equal_their_own_measurement() {
+    let pols = vec![
+        ("trained".to_string(), trained()),
+        ("untrained".to_string(), Policy::init(&Config::default(), 1)),
+    ];
+    let prof = polebench::profile::Options {
+        noisy_episodes: 4,
+        noisy_iterations: 2,
+        iterations: 4,
+        ..Default::default()
+    };
+    let with = compare::run(&lqr(), &pols, &Options { profile: Some(prof), ..small() });
+    let without = compare::run(&lqr(), &pols, &Options { profile: None, ..small() });
+    assert!(with.profile.is_some() && without.profile.is_none());
+    assert_eq!(with.critical, without.critical);
+    assert_eq!(with.roa, without.roa);
+    assert_eq!(with.stochastic, without.stochastic);
+    assert!(with.critical.theta_dot.ppo[0].critical.is_some(), "the trained policy survives the origin");
+}
+
 #[test]
 fn stochastic_episodes_are_seeded_and_differ_from_greedy() {
     let pol = Policy::init(&Config::default(), 5);

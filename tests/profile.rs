@@ -311,3 +311,35 @@ fn speculative_midpoints_change_no_record() {
     assert_eq!(with.roa, without.roa);
     assert!(with.cost.batch_calls < without.cost.batch_calls, "{:?} {:?}", with.cost, without.cost);
 }
+
+/// `compare` reads its critical bisections and its region of attraction from the profiles, so
+/// they must be the episodes `compare` ran itself before: the profile's θ̇₀ and ẋ₀ axes as
+/// `basin::bisect_study` records, and its grid as `compare::roa::outcomes` (for LQR and a trained
+/// checkpoint, bit for bit).
+#[test]
+fn profile_origin_axes_and_grid_equal_the_comparisons_own() {
+    let (l, p) = (lqr(), trained());
+    let grid = polebench::compare::RoaOptions { extent: 5.0, points: 11 };
+    let opts =
+        Options { noisy_episodes: 6, noisy_iterations: 3, iterations: 6, roa: grid, ..Options::default() };
+    for c in [&l as &dyn Controller, &p] {
+        let (prof, survived) = profile::measure_or_single(c, &opts);
+        for (id, axis) in [("theta_dot0", Axis::ThetaDot), ("x_dot0", Axis::XDot)] {
+            let own =
+                basin::bisect_study(c, &Params::default(), polebench::plant::Integrator::Explicit, axis);
+            assert_eq!(prof.axis(id).unwrap().bisection(axis), own, "{} {id}", c.name());
+        }
+        let own = polebench::compare::roa::outcomes(
+            c,
+            &Params::default(),
+            polebench::plant::Integrator::Explicit,
+            &grid.values(),
+        );
+        assert_eq!(survived, own.concat(), "{} grid", c.name());
+        assert!(
+            survived.contains(&true) && survived.contains(&false),
+            "{}: a grid with both outcomes",
+            c.name()
+        );
+    }
+}

@@ -44,7 +44,9 @@ pub struct AxisRow {
     pub grid_ppo_median: f64,
 }
 
-/// Bisection, then the grid over `[0, hi]` where `hi` is the bisection's failing end.
+/// The bisection (`known`, or the study's bisection run here), then the grid over `[0, hi]`
+/// where `hi` is the bisection's failing end.
+#[allow(clippy::too_many_arguments)]
 pub fn critical<C: Controller + ?Sized>(
     c: &C,
     label: String,
@@ -53,8 +55,9 @@ pub fn critical<C: Controller + ?Sized>(
     integ: Integrator,
     axis: Axis,
     spacing: f64,
+    known: Option<Bisection>,
 ) -> Critical {
-    let bisection = basin::bisect_study(c, p, integ, axis);
+    let bisection = known.unwrap_or_else(|| basin::bisect_study(c, p, integ, axis));
     let top = bisection.hi.max(spacing);
     let points = ((top / spacing).ceil() as u32 + 1).max(2);
     let grid = basin::grid_scan(c, p, integ, axis, 0.0, top, points, MAX_EPISODE_STEPS);
@@ -68,7 +71,8 @@ pub fn critical<C: Controller + ?Sized>(
     }
 }
 
-/// [`critical`] for LQR and every policy along `axis`.
+/// [`critical`] for LQR and every policy along `axis`; `known` holds the bisections when they
+/// were measured already (LQR's, then each policy's: the profiles' θ̇₀ and ẋ₀ axes).
 pub fn row<L: Controller + ?Sized, P: Contender>(
     lqr: &L,
     policies: &[(String, P)],
@@ -76,11 +80,17 @@ pub fn row<L: Controller + ?Sized, P: Contender>(
     integ: Integrator,
     axis: Axis,
     spacing: f64,
+    known: Option<(Bisection, Vec<Bisection>)>,
 ) -> AxisRow {
-    let lqr_c = critical(lqr, lqr.name(), None, p, integ, axis, spacing);
+    let (lqr_b, ppo_b) = match known {
+        Some((l, ps)) => (Some(l), ps.into_iter().map(Some).collect()),
+        None => (None, vec![None; policies.len()]),
+    };
+    let lqr_c = critical(lqr, lqr.name(), None, p, integ, axis, spacing, lqr_b);
     let ppo: Vec<Critical> = policies
         .par_iter()
-        .map(|(label, pol)| critical(pol, label.clone(), pol.seed(), p, integ, axis, spacing))
+        .zip(ppo_b)
+        .map(|((label, pol), b)| critical(pol, label.clone(), pol.seed(), p, integ, axis, spacing, b))
         .collect();
     let values: Vec<f64> = ppo.iter().map(|c| c.critical.unwrap_or(0.0)).collect();
     let (ppo_median, ppo_best, ppo_worst) = spread(&values, policies, true);

@@ -64,7 +64,9 @@
 //!                                 // crate::profile's `polebench-profile-1` documents; absent in
 //!                                 // files written before the profile existed
 //! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s,
-//!              profile_s },
+//!              profile_s },     // with a profile, profile_s includes the critical bisections
+//!                               // and the grid's episodes (they run in the profiles' batches):
+//!                               // critical_s is the grid scans, roa_s the maps' assembly
 //!              loadavg: [1, 5, 15 min] | null, threads }
 //!   Pick = { label, seed|null, value }
 //! ```
@@ -329,12 +331,12 @@ pub fn run<L: Controller + ?Sized, P: Contender>(
 /// The phases [`run_with_progress`] reports, in order.
 pub const PHASES: [&str; 7] = [
     "nominal return",
+    "robustness profile",
     "critical values",
     "widened sweep",
     "demo",
     "region of attraction",
     "stochastic basin",
-    "robustness profile",
 ];
 
 /// [`run`], calling `done(phase)` as each of [`PHASES`] finishes (for a progress bar).
@@ -373,21 +375,32 @@ pub fn run_with_progress<L: Controller + ?Sized, P: Contender>(
     let nominal = Nominal { lqr: lqr_nominal, ppo: ppo_nominal, ppo_median, ppo_best, ppo_worst };
     clock(&mut phases.nominal_s);
 
+    // The profiles first: their θ̇₀/ẋ₀ axes and grid are the critical bisections and the region
+    // of attraction below, the same episodes run once (see `profile::measure`).
+    let measured = opts.profile.as_ref().map(|po| profile::measure(lqr, policies, &opts.roa, po));
+    clock(&mut phases.profile_s);
+    let known = |id, axis| measured.as_ref().map(|m| m.bisections(id, axis));
+    let (td, xd) = (basin::Axis::ThetaDot, basin::Axis::XDot);
     let critical = CriticalTable {
-        theta_dot: axis::row(lqr, policies, &p, integ, basin::Axis::ThetaDot, opts.grid_spacing),
-        x_dot: axis::row(lqr, policies, &p, integ, basin::Axis::XDot, opts.grid_spacing),
+        theta_dot: axis::row(lqr, policies, &p, integ, td, opts.grid_spacing, known("theta_dot0", td)),
+        x_dot: axis::row(lqr, policies, &p, integ, xd, opts.grid_spacing, known("x_dot0", xd)),
     };
     clock(&mut phases.critical_s);
     let widened = widened::rows(lqr, policies, &p, integ, opts);
     clock(&mut phases.widened_s);
     let demo = demo::run(lqr, policies, &critical.theta_dot, &p, integ, opts.demo_theta_dot0);
     clock(&mut phases.demo_s);
-    let roa = roa::run(lqr, policies, &p, integ, &opts.roa);
+    let roa = match &measured {
+        Some(m) => {
+            let (lqr_grid, ppo_grids) = m.grids();
+            roa::of_outcomes(&lqr.name(), policies, &opts.roa, lqr_grid, &ppo_grids)
+        }
+        None => roa::run(lqr, policies, &p, integ, &opts.roa),
+    };
     clock(&mut phases.roa_s);
     let stochastic = stochastic::run(policies, &critical, &p, integ, &opts.stochastic);
     clock(&mut phases.stochastic_s);
-    let profile = opts.profile.as_ref().map(|po| profile::run(lqr, policies, &critical, &roa, &opts.roa, po));
-    clock(&mut phases.profile_s);
+    let profile = measured.map(|m| m.section(policies));
 
     let mut controllers = vec![lqr.name()];
     controllers.extend(policies.iter().map(|(l, _)| l.clone()));

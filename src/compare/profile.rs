@@ -1,14 +1,14 @@
 //! The robustness profile ([`crate::profile`]) of LQR and of every policy, as a section of the
-//! comparison: each controller's [`Profile`] (its θ̇₀ and ẋ₀ figures are this comparison's own
-//! bisections and its area this comparison's grid, reused, not re-measured), and one row per
-//! axis with LQR's figure beside the policies' median and range.
+//! comparison: each controller's [`Profile`] (measured first: its θ̇₀ and ẋ₀ axes are this
+//! comparison's critical bisections and its grid this comparison's region of attraction, which
+//! read them from here), and one row per axis with LQR's figure beside the policies' median and
+//! range.
 
-use super::{CriticalTable, Roa};
-use crate::basin::Verdict;
+use crate::basin::{Axis, Bisection, Verdict};
 use crate::control::Controller;
 use crate::doc::fmt::{fixed, sig};
 use crate::doc::{Doc, Table};
-use crate::profile::{self, Known, Profile};
+use crate::profile::{self, Profile};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -63,42 +63,64 @@ pub struct ProfileSection {
 /// This build's source digest (build.rs: FNV-1a over `src/`, `Cargo.toml`, `Cargo.lock`).
 pub const SOURCE_DIGEST: &str = env!("POLEBENCH_SOURCE_DIGEST");
 
-/// Profile LQR and every policy, reusing `critical` and `roa` (the same grid: `opts.roa` is
-/// replaced by the comparison's).
-pub fn run<L: Controller + ?Sized, P: super::Contender>(
+/// Every controller's profile, with the grid's outcomes (row-major), LQR first.
+pub struct Measured {
+    pub lqr: (Profile, Vec<bool>),
+    pub ppo: Vec<(Profile, Vec<bool>)>,
+}
+
+/// Profile LQR and every policy on the comparison's grid (`opts.roa` is replaced by `grid`).
+/// The profiles' θ̇₀ and ẋ₀ axes are the comparison's critical bisections (bracket [0, 4], 60
+/// halvings, one greedy episode from the exact origin) and their grid is its region of
+/// attraction: the same episodes, so the comparison reads them from here
+/// ([`Measured::bisections`], [`Measured::grids`]) instead of running them a second time, and
+/// they share the profile's batches (one controller call per step for all of them).
+pub fn measure<L: Controller + ?Sized, P: super::Contender>(
     lqr: &L,
     policies: &[(String, P)],
-    critical: &CriticalTable,
-    roa: &Roa,
     grid: &super::RoaOptions,
     opts: &profile::Options,
-) -> ProfileSection {
+) -> Measured {
     let opts = profile::Options { roa: *grid, ..opts.clone() };
-    let known =
-        |td, xd, points| Known { theta_dot0: Some(td), x_dot0: Some(xd), roa_surviving_points: Some(points) };
-    let mut lqr_p = profile::measure_or_single(
-        lqr,
-        &opts,
-        known(&critical.theta_dot.lqr.bisection, &critical.x_dot.lqr.bisection, roa.lqr.surviving_points),
+    let (lqr_p, ppo) = rayon::join(
+        || profile::measure_or_single(lqr, &opts),
+        || {
+            policies
+                .par_iter()
+                .map(|(label, pol)| {
+                    let (mut p, g) = profile::measure_or_single(pol, &opts);
+                    p.controller = label.clone();
+                    (p, g)
+                })
+                .collect()
+        },
     );
-    lqr_p.controller = critical.theta_dot.lqr.label.clone();
-    let ppo: Vec<Profile> = policies
-        .par_iter()
-        .enumerate()
-        .map(|(i, (label, pol))| {
-            let k = known(
-                &critical.theta_dot.ppo[i].bisection,
-                &critical.x_dot.ppo[i].bisection,
-                roa.ppo[i].surviving_points,
-            );
-            let mut p = profile::measure_or_single(pol, &opts, k);
-            p.controller = label.clone();
-            p
-        })
-        .collect();
-    let rows = lqr_p.axes.iter().map(|a| row(a, &ppo)).collect();
-    let ppo_sha256 = policies.iter().map(|(_, pol)| file_sha256(pol.file())).collect();
-    ProfileSection { lqr: lqr_p, ppo, rows, ppo_sha256, source_digest: Some(SOURCE_DIGEST.into()) }
+    Measured { lqr: lqr_p, ppo }
+}
+
+impl Measured {
+    /// The profile axis `id`'s bisection along `axis`: LQR's, then each policy's.
+    pub fn bisections(&self, id: &str, axis: Axis) -> (Bisection, Vec<Bisection>) {
+        let of = |p: &Profile| match p.axis(id) {
+            Some(a) => a.bisection(axis),
+            None => unreachable!("every profile has the initial-state axes"),
+        };
+        (of(&self.lqr.0), self.ppo.iter().map(|(p, _)| of(p)).collect())
+    }
+
+    /// The grid's outcomes: LQR's, then each policy's.
+    pub fn grids(&self) -> (&[bool], Vec<&[bool]>) {
+        (&self.lqr.1, self.ppo.iter().map(|(_, g)| g.as_slice()).collect())
+    }
+
+    /// The `profile` section, with one row per axis.
+    pub fn section<P: super::Contender>(self, policies: &[(String, P)]) -> ProfileSection {
+        let lqr_p = self.lqr.0;
+        let ppo: Vec<Profile> = self.ppo.into_iter().map(|(p, _)| p).collect();
+        let rows = lqr_p.axes.iter().map(|a| row(a, &ppo)).collect();
+        let ppo_sha256 = policies.iter().map(|(_, pol)| file_sha256(pol.file())).collect();
+        ProfileSection { lqr: lqr_p, ppo, rows, ppo_sha256, source_digest: Some(SOURCE_DIGEST.into()) }
+    }
 }
 
 /// The SHA-256 of `file`'s bytes (`None` without a file, or when it cannot be read now).

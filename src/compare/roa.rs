@@ -107,21 +107,22 @@ pub fn starts(vals: &[f64]) -> Vec<basin::EpisodeSpec> {
     (0..n * n).map(|k| basin::EpisodeSpec::nominal([0.0, vals[k / n], 0.0, vals[k % n]])).collect()
 }
 
-fn map(label: String, seed: Option<u64>, grid: &[Vec<bool>], cell_area: f64, lqr_points: Option<u32>) -> Map {
-    let n = grid.len();
-    let surviving_points = grid.iter().flatten().filter(|&&b| b).count() as u32;
-    let mut mirror_mismatch = 0;
-    for j in 0..n {
-        for i in 0..n {
-            if grid[j][i] != grid[n - 1 - j][n - 1 - i] {
-                mirror_mismatch += 1;
-            }
-        }
-    }
+/// One map from the grid's outcomes, row-major (`n × n`). The mirror of point `k` is point
+/// `n² − 1 − k` (both indices reflected).
+fn map(
+    label: String,
+    seed: Option<u64>,
+    grid: &[bool],
+    n: usize,
+    cell_area: f64,
+    lqr_points: Option<u32>,
+) -> Map {
+    let surviving_points = grid.iter().filter(|&&b| b).count() as u32;
+    let mirror_mismatch = grid.iter().zip(grid.iter().rev()).filter(|(a, b)| a != b).count() as u32;
     Map {
         label,
         seed,
-        survive: grid.iter().map(|r| r.iter().map(|&b| if b { '1' } else { '0' }).collect()).collect(),
+        survive: grid.chunks(n).map(|r| r.iter().map(|&b| if b { '1' } else { '0' }).collect()).collect(),
         surviving_points,
         area: surviving_points as f64 * cell_area,
         ratio_to_lqr: lqr_points.filter(|&l| l > 0).map(|l| surviving_points as f64 / l as f64),
@@ -129,7 +130,7 @@ fn map(label: String, seed: Option<u64>, grid: &[Vec<bool>], cell_area: f64, lqr
     }
 }
 
-/// LQR's map and every policy's, with the area ratios.
+/// LQR's map and every policy's, with the area ratios, each grid run here.
 pub fn run<L: Controller + ?Sized, P: Contender>(
     lqr: &L,
     policies: &[(String, P)],
@@ -138,13 +139,32 @@ pub fn run<L: Controller + ?Sized, P: Contender>(
     opts: &RoaOptions,
 ) -> Roa {
     let vals = opts.values();
+    let lqr_grid: Vec<bool> = outcomes(lqr, p, integ, &vals).concat();
+    let ppo: Vec<Vec<bool>> =
+        policies.par_iter().map(|(_, pol)| outcomes(pol, p, integ, &vals).concat()).collect();
+    let ppo_grids: Vec<&[bool]> = ppo.iter().map(|g| g.as_slice()).collect();
+    of_outcomes(&lqr.name(), policies, opts, &lqr_grid, &ppo_grids)
+}
+
+/// LQR's map and every policy's from their grids' outcomes (row-major on `opts.values()`, as
+/// [`starts`] orders them), with the area ratios.
+pub fn of_outcomes<P: Contender>(
+    lqr: &str,
+    policies: &[(String, P)],
+    opts: &RoaOptions,
+    lqr_grid: &[bool],
+    ppo_grids: &[&[bool]],
+) -> Roa {
+    let vals = opts.values();
+    let n = vals.len();
     let step = vals[1] - vals[0];
     let cell_area = step * step;
-    let lqr_map = map(lqr.name(), None, &outcomes(lqr, p, integ, &vals), cell_area, None);
+    let lqr_map = map(lqr.to_string(), None, lqr_grid, n, cell_area, None);
     let lp = Some(lqr_map.surviving_points);
     let ppo: Vec<Map> = policies
-        .par_iter()
-        .map(|(label, pol)| map(label.clone(), pol.seed(), &outcomes(pol, p, integ, &vals), cell_area, lp))
+        .iter()
+        .zip(ppo_grids)
+        .map(|((label, pol), g)| map(label.clone(), pol.seed(), g, n, cell_area, lp))
         .collect();
     let ratios: Vec<f64> = ppo.iter().filter_map(|m| m.ratio_to_lqr).collect();
     let range = crate::stats::quantile::median_range(&ratios);

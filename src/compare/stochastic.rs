@@ -16,7 +16,7 @@ use super::CriticalTable;
 use crate::basin::{self, Axis, Bisection};
 use crate::control::{Action, Controller};
 use crate::plant::env::MAX_EPISODE_STEPS;
-use crate::plant::{Integrator, Params, State};
+use crate::plant::{step, Integrator, Params, State};
 use crate::ppo::rollout::{to_obs, OBS_DIM};
 use crate::ppo::Policy;
 use crate::rng::{stream, Stream};
@@ -119,22 +119,100 @@ pub struct Stochastic {
     pub x_dot_greedy_median: f64,
 }
 
-fn axis(
+/// Sampled episodes from every start of `starts`, `episodes` of each — episode `k` of every start
+/// on stream `BasinSampling(k)` of the policy's seed, as [`Sampled`] — stepped together: one
+/// batched forward per step for every live episode ([`crate::nn::Mlp::forward_rows_pooled`],
+/// each row the bits of the `forward_one` that [`Sampled::act`] uses), each episode sampling from
+/// its own generator. Returns the survivors of each start: [`survivors`]'s counts (tested).
+pub fn survivors_each(
     policy: &Policy,
-    greedy: Option<f64>,
     p: &Params,
     integ: Integrator,
-    ax: Axis,
-    o: &StochasticOptions,
-) -> StochAxis {
-    let need = o.episodes.div_ceil(2);
-    let bisection = basin::bisect_with(ax, basin::STUDY_BRACKET, o.iterations, |v| {
-        survivors(policy, p, integ, ax.state(v), o.episodes) >= need
-    });
-    let p_at =
-        greedy.map(|g| survivors(policy, p, integ, ax.state(g), o.episodes) as f64 / o.episodes as f64);
-    StochAxis { greedy, stochastic: bisection.critical, bisection, p_survive_at_greedy_critical: p_at }
+    starts: &[State],
+    episodes: u32,
+) -> Vec<u32> {
+    struct Live {
+        start: usize,
+        s: State,
+        rng: ChaCha8Rng,
+    }
+    let mut live: Vec<Live> = starts
+        .iter()
+        .enumerate()
+        .flat_map(|(start, &s)| {
+            (0..episodes).map(move |k| Live { start, s, rng: stream(policy.seed, Stream::BasinSampling(k)) })
+        })
+        .collect();
+    let mut survived = vec![episodes; starts.len()];
+    let head = &policy.head;
+    let (w, ad) = (head.n_outputs(), head.action_dim());
+    let mut obs = Vec::with_capacity(live.len() * OBS_DIM);
+    for _ in 0..MAX_EPISODE_STEPS {
+        if live.is_empty() {
+            break;
+        }
+        obs.clear();
+        for e in &live {
+            let mut o = [0.0f32; OBS_DIM];
+            to_obs(&e.s, &mut o);
+            obs.extend_from_slice(&o);
+        }
+        policy.actor.forward_rows_pooled(&obs, live.len(), |y| {
+            let mut a = [0.0f32; 8];
+            for (e, row) in live.iter_mut().zip(y.chunks_exact(w)) {
+                head.sample(row, &mut e.rng, &mut a[..ad]);
+                e.s = step(p, integ, &e.s, head.to_control(&a[..ad]).force(p));
+            }
+        });
+        // CartPole-v1's test after each step, as `basin::episode` applies it.
+        live.retain(|e| {
+            let fell = p.is_terminal(&e.s);
+            if fell {
+                survived[e.start] -= 1;
+            }
+            !fell
+        });
+    }
+    survived
 }
+
+/// Both axes of one policy, bisected side by side so that each round's episodes (both axes'
+/// tests, and in the first round the tests at the greedy critical values too) are one batch.
+fn axes(
+    policy: &Policy,
+    greedy: [Option<f64>; 2],
+    p: &Params,
+    integ: Integrator,
+    o: &StochasticOptions,
+) -> [StochAxis; 2] {
+    let need = o.episodes.div_ceil(2);
+    let at_greedy: Vec<State> = AXES.iter().zip(greedy).filter_map(|(ax, g)| Some(ax.state(g?))).collect();
+    // The first round (the brackets' ends) also runs the tests at the greedy critical values.
+    let mut p_at: Option<Vec<u32>> = None;
+    let searches = AXES.map(|ax| (ax, basin::STUDY_BRACKET));
+    let bisections = basin::bisect_side_by_side(&searches, o.iterations, |tests| {
+        let mut starts: Vec<State> = tests.iter().map(|&(ax, v)| ax.state(v)).collect();
+        let first = p_at.is_none();
+        if first {
+            starts.extend(&at_greedy);
+        }
+        let mut counts = survivors_each(policy, p, integ, &starts, o.episodes);
+        if first {
+            p_at = Some(counts.split_off(tests.len()));
+        }
+        counts.into_iter().map(|k| k >= need).collect()
+    });
+    let mut p_at = p_at.unwrap_or_default().into_iter().map(|k| k as f64 / o.episodes as f64);
+    std::array::from_fn(|i| StochAxis {
+        greedy: greedy[i],
+        stochastic: bisections[i].critical,
+        bisection: bisections[i],
+        p_survive_at_greedy_critical: greedy[i].and_then(|_| p_at.next()),
+    })
+}
+
+/// The two axes of the stochastic basin, in the JSON's order.
+const AXES: [Axis; 2] = [Axis::ThetaDot, Axis::XDot];
 
 /// The stochastic basin of every policy that can sample (a polebench checkpoint; an imported
 /// file is greedy only and left out) on both axes; `greedy` supplies the greedy figures.
@@ -150,12 +228,9 @@ pub fn run<P: super::Contender>(
         .enumerate()
         .filter_map(|(i, (label, c))| {
             let pol = c.sampler()?;
-            Some(StochPolicy {
-                label: label.clone(),
-                seed: pol.seed,
-                theta_dot: axis(pol, greedy.theta_dot.ppo[i].critical, p, integ, Axis::ThetaDot, o),
-                x_dot: axis(pol, greedy.x_dot.ppo[i].critical, p, integ, Axis::XDot, o),
-            })
+            let [theta_dot, x_dot] =
+                axes(pol, [greedy.theta_dot.ppo[i].critical, greedy.x_dot.ppo[i].critical], p, integ, o);
+            Some(StochPolicy { label: label.clone(), seed: pol.seed, theta_dot, x_dot })
         })
         .collect();
     let med = |f: &dyn Fn(&StochPolicy) -> Option<f64>| {

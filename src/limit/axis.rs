@@ -263,7 +263,8 @@ pub fn axis_limit(
     let name = axis_name(axis);
     let (lqr, _) = lqr_law();
     let mpc = Mpc::new(opts.mpc_horizon)?;
-    let seeds = [seed(&lqr, axis, opts.controller_iterations), seed(&mpc, axis, opts.controller_iterations)];
+    let it = opts.controller_iterations;
+    let seeds: [_; 2] = rayon::join(|| seed(&lqr, axis, it), || seed(&mpc, axis, it)).into();
     let mut best: Witness =
         seeds.iter().filter_map(|s| s.1.clone()).max_by(|a, b| a.value.total_cmp(&b.value)).ok_or_else(
             || crate::Error::Numerical(format!("limit on {name}: no controller survives the origin")),

@@ -49,6 +49,7 @@ pub use witness::Witness;
 use crate::basin::Axis;
 use crate::control::Controller;
 use crate::Result;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -241,21 +242,30 @@ pub fn run(opts: &LimitOptions, progress: &dyn Fn(&str)) -> Result<(LimitReport,
         None
     };
     let tb = track.as_ref().map(|t| &t.0);
+    // The axes and the grid are independent, and the ẋ₀ axis's searches run one after another
+    // (each bisection step needs the last): all of them at once keep every core busy. Each
+    // collects in order, so the report is the same as computed one by one.
+    let mut parts: Vec<&str> = axes.iter().map(|&a| witness::axis_name(a)).collect();
+    if opts.roa {
+        parts.push("roa");
+    }
+    progress(&parts.join(", "));
+    let (per_axis, roa) = rayon::join(
+        || {
+            axes.par_iter()
+                .map(|&axis| axis::axis_limit(axis, &opts.axis, if axis == Axis::XDot { tb } else { None }))
+                .collect::<Vec<_>>()
+        },
+        || opts.roa.then(|| roa::run(&opts.roa_grid, tb)),
+    );
     let mut limits = Vec::new();
     let mut witnesses = Vec::new();
-    for axis in axes {
-        progress(witness::axis_name(axis));
-        let bound = if axis == Axis::XDot { tb } else { None };
-        let (limit, w) = axis::axis_limit(axis, &opts.axis, bound)?;
+    for (axis, r) in axes.iter().zip(per_axis) {
+        let (limit, w) = r?;
         limits.push(limit);
-        witnesses.push((axis, w));
+        witnesses.push((*axis, w));
     }
-    let roa = if opts.roa {
-        progress("roa");
-        Some(roa::run(&opts.roa_grid, tb)?)
-    } else {
-        None
-    };
+    let roa = roa.transpose()?;
     let mpc_cost = if opts.mpc_cost {
         progress("mpc cost");
         Some(mpc_cost(opts.axis.mpc_horizon)?)

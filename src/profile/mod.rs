@@ -28,7 +28,7 @@
 pub mod axes;
 pub mod layout;
 
-use crate::basin::{self, Bisection, Found, Knob, Runner, Search, Verdict};
+use crate::basin::{self, Axis, Bisection, Found, Knob, Runner, Search, Verdict};
 use crate::compare::RoaOptions;
 use crate::control::{Action, Controller};
 use crate::plant::State;
@@ -131,6 +131,21 @@ pub struct AxisFigure {
 }
 
 impl AxisFigure {
+    /// This axis's search result as the study's [`Bisection`] record along `axis`: for the
+    /// initial-state axes from the origin, the record `basin::bisect_study` gives (the same
+    /// tests, the same arithmetic).
+    pub fn bisection(&self, axis: Axis) -> Bisection {
+        let f = Found {
+            verdict: self.verdict,
+            survived: self.survived,
+            failed: self.failed,
+            iterations: self.halvings,
+            ends_survivors: self.ends_survivors,
+            survivors: self.survivors,
+        };
+        f.bisection(axis, self.bracket)
+    }
+
     fn new(def: &AxisDef, f: &Found) -> Self {
         let s = &def.search;
         AxisFigure {
@@ -218,29 +233,6 @@ pub fn oriented_ratio(v: Option<f64>, l: Option<f64>, dir: Direction) -> Option<
     })
 }
 
-/// Figures measured elsewhere in the same run that a profile reuses instead of re-measuring
-/// (`compare` has the θ̇₀ and ẋ₀ bisections and the grid already). A bisection whose bracket
-/// was invalid is measured again (its record does not say which end failed).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Known<'a> {
-    pub theta_dot0: Option<&'a Bisection>,
-    pub x_dot0: Option<&'a Bisection>,
-    /// Surviving points on `Options::roa`'s grid.
-    pub roa_surviving_points: Option<u32>,
-}
-
-/// A valid single-episode bisection record as a search result.
-fn found_of(b: &Bisection) -> Option<Found> {
-    Some(Found {
-        verdict: Verdict::Found,
-        survived: b.critical?,
-        failed: b.hi,
-        iterations: b.iterations,
-        ends_survivors: (1, 0),
-        survivors: 1,
-    })
-}
-
 /// Counts the controller calls and states of a measurement.
 struct Counting<'a, C: ?Sized> {
     inner: &'a C,
@@ -265,13 +257,14 @@ impl<C: Controller + ?Sized> Controller for Counting<'_, C> {
     }
 }
 
-/// [`measure_with`] for the infallible callers (`compare`): if the controller's batched call
-/// fails, the profile is measured through its single-state `act` (a file policy records the
-/// failure for its `check()`).
-pub fn measure_or_single<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known) -> Profile {
-    match measure_with(c, opts, known) {
+/// [`measure`] for the infallible callers (`compare`), with the grid's outcomes (row-major, as
+/// [`crate::compare::roa::starts`] orders them): if the controller's batched call fails, the
+/// profile is measured through its single-state `act` (a file policy records the failure for its
+/// `check()`).
+pub fn measure_or_single<C: Controller + ?Sized>(c: &C, opts: &Options) -> (Profile, Vec<bool>) {
+    match measure_with_grid(c, opts) {
         Ok(p) => p,
-        Err(_) => match measure_with(&basin::batch::Single(c), opts, known) {
+        Err(_) => match measure_with_grid(&basin::batch::Single(c), opts) {
             Ok(p) => p,
             Err(_) => unreachable!("the default act_batch never fails"),
         },
@@ -280,43 +273,22 @@ pub fn measure_or_single<C: Controller + ?Sized>(c: &C, opts: &Options, known: K
 
 /// The robustness profile of `c`: every axis of [`axes::all`] and the region of attraction.
 pub fn measure<C: Controller + ?Sized>(c: &C, opts: &Options) -> Result<Profile> {
-    measure_with(c, opts, Known::default())
+    Ok(measure_with_grid(c, opts)?.0)
 }
 
-/// [`measure`], reusing what `known` already has.
-pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known) -> Result<Profile> {
+/// [`measure`], and whether each point of the grid survived (row-major).
+pub fn measure_with_grid<C: Controller + ?Sized>(c: &C, opts: &Options) -> Result<(Profile, Vec<bool>)> {
     let start = Instant::now();
     let counted = Counting { inner: c, calls: AtomicU64::new(0), steps: AtomicU64::new(0) };
     let defs = axes::all(opts);
-    let reused = |id: &str| match id {
-        "theta_dot0" => known.theta_dot0.and_then(found_of),
-        "x_dot0" => known.x_dot0.and_then(found_of),
-        _ => None,
-    };
-    let todo: Vec<Search> = defs.iter().filter(|d| reused(d.id).is_none()).map(|d| d.search).collect();
-    // The grid's episodes join the searches' batch when they are to be measured here.
+    let searches: Vec<Search> = defs.iter().map(|d| d.search).collect();
+    // The grid's episodes join the searches' batch.
     let vals = opts.roa.values();
-    let grid = match known.roa_surviving_points {
-        Some(_) => Vec::new(),
-        None => crate::compare::roa::starts(&vals),
-    };
-    let (fresh, grid_survived) = basin::schedule::run_with(&counted, &opts.runner(), &todo, &grid)?;
-    let mut fresh = fresh.into_iter();
-    let mut axes = Vec::with_capacity(defs.len());
-    for d in &defs {
-        let f = match reused(d.id) {
-            Some(f) => f,
-            None => fresh
-                .next()
-                .ok_or_else(|| crate::Error::Numerical("profile: a search went missing".into()))?,
-        };
-        axes.push(AxisFigure::new(d, &f));
-    }
+    let grid = crate::compare::roa::starts(&vals);
+    let (found, grid_survived) = basin::schedule::run_with(&counted, &opts.runner(), &searches, &grid)?;
+    let axes = defs.iter().zip(&found).map(|(d, f)| AxisFigure::new(d, f)).collect();
     let cell_area = (vals[1] - vals[0]) * (vals[1] - vals[0]);
-    let surviving_points = match known.roa_surviving_points {
-        Some(n) => n,
-        None => grid_survived.iter().filter(|&&b| b).count() as u32,
-    };
+    let surviving_points = grid_survived.iter().filter(|&&b| b).count() as u32;
     let roa = RoaArea {
         extent: opts.roa.extent,
         points: vals.len() as u32,
@@ -324,7 +296,7 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
         cell_area,
         area: surviving_points as f64 * cell_area,
     };
-    Ok(Profile {
+    let profile = Profile {
         format: FORMAT.into(),
         controller: c.name(),
         options: opts.clone(),
@@ -335,5 +307,6 @@ pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known)
             steps: counted.steps.load(Ordering::Relaxed),
             wall_s: start.elapsed().as_secs_f64(),
         },
-    })
+    };
+    Ok((profile, grid_survived))
 }
