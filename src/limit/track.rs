@@ -365,29 +365,26 @@ impl TrackBound {
     }
 
     /// The best lower bound, over the windows, on the mean `x` of a window ahead of `s`
-    /// (toward +x), with its window; `None` when `s` is off the grid.
+    /// (toward +x), with its window (the last of equal ones); `None` when `s` is off the grid.
     pub fn lower_mean_x(&self, s: &State) -> Option<WindowBound> {
-        self.window_bounds(s)?.into_iter().max_by(|a, b| a.mean_x.total_cmp(&b.mean_x))
+        self.window_bounds(s)?.max_by(|a, b| a.mean_x.total_cmp(&b.mean_x))
     }
 
-    /// The lower bound of every window ahead of `s`; `None` when `s` is off the grid.
-    pub fn window_bounds(&self, s: &State) -> Option<Vec<WindowBound>> {
+    /// The lower bound of every window ahead of `s`, in window order; `None` when `s` is off the
+    /// grid. An iterator, not a vector: the searches ask this of every state they reach, twice
+    /// (the state and its mirror), and allocating the list each time was a tenth of their time.
+    pub fn window_bounds(&self, s: &State) -> Option<impl Iterator<Item = WindowBound> + '_> {
         let c = self.theta.locate(s[2])? * self.rate.n + self.rate.locate(s[3])?;
         let k = l43(&self.params);
         let w_now = s[1] + k * s[3] / s[2].cos();
         let z_now = s[0] + k * inv_gd(s[2]);
-        let bounds = self
-            .windows
-            .iter()
-            .map(|win| {
-                let v = win.values[c] as f64;
-                let kbar = win.remaining as f64 - (win.width as f64 - 1.0) / 2.0;
-                let mean_x =
-                    if v.is_infinite() { v } else { z_now + self.params.tau * w_now * kbar + v - MARGIN };
-                WindowBound { mean_x, remaining: win.remaining, width: win.width }
-            })
-            .collect();
-        Some(bounds)
+        let tau = self.params.tau;
+        Some(self.windows.iter().map(move |win| {
+            let v = win.values[c] as f64;
+            let kbar = win.remaining as f64 - (win.width as f64 - 1.0) / 2.0;
+            let mean_x = if v.is_infinite() { v } else { z_now + tau * w_now * kbar + v - MARGIN };
+            WindowBound { mean_x, remaining: win.remaining, width: win.width }
+        }))
     }
 
     /// A proof that every sequence from `s` leaves the track (or drops the pole), if the

@@ -131,8 +131,10 @@ pub fn beam<C: Controller + ?Sized>(
         if children.is_empty() {
             return None;
         }
-        // Lowest cost first; ties keep the enumeration order, so the beam is deterministic.
-        children.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        // Lowest cost first; ties keep the enumeration order, so the beam is deterministic. The
+        // order is total ((parent, action) is unique per child), so an unstable sort on both
+        // cores gives the one order a stable sort would.
+        children.par_sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
         let mut seen = HashSet::new();
         let mut kept_states = Vec::with_capacity(opts.width);
         let mut kept_links = Vec::with_capacity(opts.width);
