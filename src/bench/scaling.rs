@@ -131,7 +131,11 @@ pub struct CompareTime {
     pub grid: u32,
     pub checkpoints: usize,
     pub wall_s: f64,
+    /// The region-of-attraction phase: only the maps' assembly since the grid's episodes run in
+    /// the profiles' batches (`profile_s`).
     pub roa_s: f64,
+    /// The robustness profiles, the grid's episodes and the critical bisections with them.
+    pub profile_s: f64,
     pub threads: usize,
 }
 
@@ -309,6 +313,7 @@ fn compare_times(plan: &Plan) -> Result<Vec<CompareTime>> {
             checkpoints: k,
             wall_s: r.timing.wall_s,
             roa_s: r.timing.phases.roa_s,
+            profile_s: r.timing.phases.profile_s,
             threads: r.timing.threads,
         });
     }
@@ -391,12 +396,12 @@ impl Scaling {
         }
         d.table(t);
         d.para(self.study_note.clone());
-        let mut t = Table::new(["compare", "wall s", "ROA s", "threads"]);
+        let mut t = Table::new(["compare", "wall s", "profiles + ROA grid s", "threads"]);
         for c in &self.compare {
             t.row([
                 format!("{}² grid, {} checkpoints", c.grid, c.checkpoints),
                 format!("{:.3}", c.wall_s),
-                format!("{:.3}", c.roa_s),
+                format!("{:.3}", c.profile_s + c.roa_s),
                 c.threads.to_string(),
             ]);
         }
