@@ -6,7 +6,7 @@
 //! so buffers and checkpoints do not depend on the head.
 
 use super::config::HeadConfig;
-use super::update::{ActorStats, MiniBatch};
+use super::update::{ActorStats, MiniBatch, SurrogateGrads, SurrogateInputs};
 use crate::control::Action;
 use crate::nn::Real;
 use rand::Rng;
@@ -62,18 +62,7 @@ pub trait PolicyHead<T: Real>: Send + Sync {
     /// [`PolicyHead::backward_with`], each log π term weighted 1/n) and each sample's surrogate
     /// loss, KL estimate, clip indicator and entropy added into `s` (sums, not yet means).
     /// Returns false, having written nothing, where there is none; the per-sample loop then runs.
-    #[allow(clippy::too_many_arguments)]
-    fn surrogate_batch(
-        &self,
-        _out: &[T],
-        _mb: &MiniBatch<T>,
-        _clip: Option<f64>,
-        _c_ent: T,
-        _entropy: bool,
-        _d_out: &mut [T],
-        _d_params: &mut [T],
-        _s: &mut ActorStats,
-    ) -> bool {
+    fn surrogate_batch(&self, _x: &SurrogateInputs<'_, T>, _g: &mut SurrogateGrads<'_, T>) -> bool {
         false
     }
     /// The plant-facing action.
@@ -276,20 +265,11 @@ impl<T: Real> PolicyHead<T> for Categorical {
     }
 
     /// With AVX-512, sixteen samples per vector ([`super::categorical_avx512`]).
-    fn surrogate_batch(
-        &self,
-        out: &[T],
-        mb: &MiniBatch<T>,
-        clip: Option<f64>,
-        c_ent: T,
-        _entropy: bool,
-        d_out: &mut [T],
-        _d_params: &mut [T],
-        s: &mut ActorStats,
-    ) -> bool {
+    fn surrogate_batch(&self, x: &SurrogateInputs<'_, T>, g: &mut SurrogateGrads<'_, T>) -> bool {
+        let SurrogateInputs { out, mb, clip, c_ent, .. } = *x;
         #[cfg(target_arch = "x86_64")]
         if crate::nn::kernels::avx512_available() {
-            if let Some(f) = f32_batch(out, mb, self.n, d_out) {
+            if let Some(f) = f32_batch(out, mb, self.n, g.d_out) {
                 let b = super::categorical_avx512::Batch {
                     n_act: self.n,
                     out: f.out,
@@ -301,11 +281,11 @@ impl<T: Real> PolicyHead<T> for Categorical {
                     c_ent: c_ent.to_f64() as f32,
                 };
                 // SAFETY: the CPU has AVX-512F (checked above).
-                add_sums(s, unsafe { super::categorical_avx512::ppo_loss(&b, f.d_out) });
+                add_sums(g.s, unsafe { super::categorical_avx512::ppo_loss(&b, f.d_out) });
                 return true;
             }
         }
-        let _ = (out, mb, clip, c_ent, d_out, s);
+        let _ = (out, mb, clip, c_ent, g);
         false
     }
 
@@ -548,21 +528,12 @@ impl<T: Real> PolicyHead<T> for Gaussian<T> {
     /// minibatch runs per sample). Where that entropy is measured all the same (the metrics) it is
     /// [`PolicyHead::entropy`] per sample beside the kernel, so that measuring it changes no bit
     /// of the gradients, as on the per-sample path.
-    fn surrogate_batch(
-        &self,
-        out: &[T],
-        mb: &MiniBatch<T>,
-        clip: Option<f64>,
-        c_ent: T,
-        entropy: bool,
-        d_out: &mut [T],
-        d_params: &mut [T],
-        s: &mut ActorStats,
-    ) -> bool {
+    fn surrogate_batch(&self, x: &SurrogateInputs<'_, T>, g: &mut SurrogateGrads<'_, T>) -> bool {
+        let SurrogateInputs { out, mb, clip, c_ent, entropy } = *x;
         #[cfg(target_arch = "x86_64")]
         if crate::nn::kernels::avx512_available() && self.dim == 1 && !(self.tanh_squash && c_ent != T::ZERO)
         {
-            if let Some(f) = f32_batch(out, mb, 1, d_out) {
+            if let Some(f) = f32_batch(out, mb, 1, g.d_out) {
                 let b = super::gaussian_avx512::Batch {
                     mean: f.out,
                     act: f.act,
@@ -580,12 +551,12 @@ impl<T: Real> PolicyHead<T> for Gaussian<T> {
                     t.sums.entropy =
                         out[..mb.n].iter().map(|mu| self.entropy(std::slice::from_ref(mu)).to_f64()).sum();
                 }
-                add_sums(s, t.sums);
-                d_params[0] += T::from_f64(t.d_log_std);
+                add_sums(g.s, t.sums);
+                g.d_params[0] += T::from_f64(t.d_log_std);
                 return true;
             }
         }
-        let _ = (out, mb, clip, c_ent, entropy, d_out, d_params, s);
+        let _ = (out, mb, clip, c_ent, entropy, g);
         false
     }
 

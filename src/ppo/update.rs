@@ -23,6 +23,25 @@ pub struct MiniBatch<'a, T> {
     pub ret: &'a [T],
 }
 
+/// What one minibatch's clipped-surrogate terms are computed from: the actor's outputs, the
+/// minibatch, the clip range, the entropy coefficient (already weighted 1/n) and whether H is
+/// needed ([`PolicyHead::backward_with`]'s `entropy`).
+#[derive(Clone, Copy)]
+pub struct SurrogateInputs<'a, T> {
+    pub out: &'a [T],
+    pub mb: &'a MiniBatch<'a, T>,
+    pub clip: Option<f64>,
+    pub c_ent: T,
+    pub entropy: bool,
+}
+
+/// Where those terms go: ∂loss/∂out, ∂loss/∂(head params) (added) and the per-sample sums.
+pub struct SurrogateGrads<'a, T> {
+    pub d_out: &'a mut [T],
+    pub d_params: &'a mut [T],
+    pub s: &'a mut ActorStats,
+}
+
 /// Diagnostics of the actor loss on one minibatch.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ActorStats {
@@ -59,8 +78,10 @@ pub fn actor_loss_grad<T: Real>(
     let c_ent = T::from_f64(-ent_coef * inv_n);
     let entropy = ent_coef != 0.0 || measure_entropy;
     let mut s = ActorStats::default();
-    if !head.surrogate_batch(out, mb, clip, c_ent, entropy, d_out, head_grad, &mut s) {
-        per_sample_terms(head, out, mb, clip, c_ent, entropy, d_out, head_grad, &mut s);
+    let x = SurrogateInputs { out, mb, clip, c_ent, entropy };
+    let mut g = SurrogateGrads { d_out, d_params: head_grad, s: &mut s };
+    if !head.surrogate_batch(&x, &mut g) {
+        per_sample_terms(head, &x, &mut g);
     }
     s.policy_loss *= inv_n;
     s.entropy *= inv_n;
@@ -74,18 +95,13 @@ pub fn actor_loss_grad<T: Real>(
 /// The loss terms sample by sample through [`PolicyHead::backward_with`] (log π and its
 /// coefficient in f64): ∂loss/∂out into `d_out`, head gradients into `head_grad`, per-sample sums
 /// into `s`. What every head without a batch kernel runs, and the reference for those kernels.
-#[allow(clippy::too_many_arguments)]
 fn per_sample_terms<T: Real>(
     head: &dyn PolicyHead<T>,
-    out: &[T],
-    mb: &MiniBatch<T>,
-    clip: Option<f64>,
-    c_ent: T,
-    entropy: bool,
-    d_out: &mut [T],
-    head_grad: &mut [T],
-    s: &mut ActorStats,
+    x: &SurrogateInputs<'_, T>,
+    g: &mut SurrogateGrads<'_, T>,
 ) {
+    let SurrogateInputs { out, mb, clip, c_ent, entropy } = *x;
+    let SurrogateGrads { d_out, d_params: head_grad, s } = g;
     let (n_out, ad) = (head.n_outputs(), head.action_dim());
     let inv_n = 1.0 / mb.n as f64;
     for i in 0..mb.n {
@@ -599,7 +615,14 @@ mod tests {
             let mb = MiniBatch { n: self.n(), obs: &[], act: &act, logp_old: &lp, adv: &adv, ret: &[] };
             let (mut d, mut hg, mut s) =
                 (vec![0.0; out.len()], vec![0.0; head.params().len()], ActorStats::default());
-            per_sample_terms(head, &out, &mb, self.clip, self.c_ent, self.entropy, &mut d, &mut hg, &mut s);
+            let x = SurrogateInputs {
+                out: &out,
+                mb: &mb,
+                clip: self.clip,
+                c_ent: self.c_ent,
+                entropy: self.entropy,
+            };
+            per_sample_terms(head, &x, &mut SurrogateGrads { d_out: &mut d, d_params: &mut hg, s: &mut s });
             (d, hg, s)
         }
 
@@ -616,18 +639,10 @@ mod tests {
             let (mut d, mut hg, mut s) =
                 (vec![0.0; self.out.len()], vec![0.0; head.params().len()], ActorStats::default());
             let c_ent = self.c_ent as f32;
-            if !head.surrogate_batch(self.out, &mb, self.clip, c_ent, self.entropy, &mut d, &mut hg, &mut s) {
-                per_sample_terms(
-                    head,
-                    self.out,
-                    &mb,
-                    self.clip,
-                    c_ent,
-                    self.entropy,
-                    &mut d,
-                    &mut hg,
-                    &mut s,
-                );
+            let x = SurrogateInputs { out: self.out, mb: &mb, clip: self.clip, c_ent, entropy: self.entropy };
+            let mut g = SurrogateGrads { d_out: &mut d, d_params: &mut hg, s: &mut s };
+            if !head.surrogate_batch(&x, &mut g) {
+                per_sample_terms(head, &x, &mut g);
             }
             (d, hg, s)
         }
