@@ -343,3 +343,30 @@ fn profile_origin_axes_and_grid_equal_the_comparisons_own() {
         );
     }
 }
+
+/// A region of attraction the caller already measured (the Python module's
+/// `roa_surviving_points`) is taken as given: the profile equals a full measurement outside its
+/// cost, and its grid's episodes are not run again.
+#[test]
+fn a_known_region_of_attraction_is_reused_not_remeasured() {
+    let c = lqr();
+    let opts = Options {
+        noisy_episodes: 8,
+        noisy_iterations: 4,
+        iterations: 10,
+        roa: polebench::compare::RoaOptions { extent: 5.0, points: 11 },
+        ..Options::default()
+    };
+    let full = profile::measure(&c, &opts).unwrap();
+    let known = profile::Known { roa_surviving_points: Some(full.roa.surviving_points) };
+    let reused = profile::measure_with(&c, &opts, known).unwrap();
+    assert!(full.roa.surviving_points > 0, "the grid must have survivors for the check to mean anything");
+    assert_eq!(serde_json::to_value(&full.axes).unwrap(), serde_json::to_value(&reused.axes).unwrap());
+    assert_eq!(serde_json::to_value(&full.roa).unwrap(), serde_json::to_value(&reused.roa).unwrap());
+    assert!(reused.cost.steps < full.cost.steps, "{} vs {} steps", reused.cost.steps, full.cost.steps);
+    let other = profile::Known { roa_surviving_points: Some(full.roa.surviving_points + 1) };
+    assert_eq!(
+        profile::measure_with(&c, &opts, other).unwrap().roa.surviving_points,
+        full.roa.surviving_points + 1
+    );
+}

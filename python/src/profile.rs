@@ -168,7 +168,7 @@ pub fn robustness(
         chunk: None,
         ..Default::default()
     };
-    let known = polebench::profile::Known { roa_surviving_points, ..Default::default() };
+    let known = polebench::profile::Known { roa_surviving_points };
     let p = with_policy(py, policy, float64_obs, |c| polebench::profile::measure_with(c, &opts, known))?;
     serde_json::to_string(&p).map_err(|e| invalid("profile", e.to_string()))
 }

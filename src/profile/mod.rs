@@ -276,19 +276,45 @@ pub fn measure<C: Controller + ?Sized>(c: &C, opts: &Options) -> Result<Profile>
     Ok(measure_with_grid(c, opts)?.0)
 }
 
+/// What a caller has already measured with the same options, so that it is not measured again.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Known {
+    /// Surviving points on `Options::roa`'s grid (the Python module's `roa_surviving_points`).
+    pub roa_surviving_points: Option<u32>,
+}
+
 /// [`measure`], and whether each point of the grid survived (row-major).
 pub fn measure_with_grid<C: Controller + ?Sized>(c: &C, opts: &Options) -> Result<(Profile, Vec<bool>)> {
+    measure_known(c, opts, Known::default())
+}
+
+/// [`measure`] with what `known` already holds taken from it instead of measured.
+pub fn measure_with<C: Controller + ?Sized>(c: &C, opts: &Options, known: Known) -> Result<Profile> {
+    Ok(measure_known(c, opts, known)?.0)
+}
+
+/// [`measure_with`], and the grid's outcomes where the grid was measured here (empty where
+/// `known` gave its count).
+fn measure_known<C: Controller + ?Sized>(
+    c: &C,
+    opts: &Options,
+    known: Known,
+) -> Result<(Profile, Vec<bool>)> {
     let start = Instant::now();
     let counted = Counting { inner: c, calls: AtomicU64::new(0), steps: AtomicU64::new(0) };
     let defs = axes::all(opts);
     let searches: Vec<Search> = defs.iter().map(|d| d.search).collect();
-    // The grid's episodes join the searches' batch.
+    // The grid's episodes join the searches' batch when they are to be measured here.
     let vals = opts.roa.values();
-    let grid = crate::compare::roa::starts(&vals);
+    let grid = match known.roa_surviving_points {
+        Some(_) => Vec::new(),
+        None => crate::compare::roa::starts(&vals),
+    };
     let (found, grid_survived) = basin::schedule::run_with(&counted, &opts.runner(), &searches, &grid)?;
     let axes = defs.iter().zip(&found).map(|(d, f)| AxisFigure::new(d, f)).collect();
     let cell_area = (vals[1] - vals[0]) * (vals[1] - vals[0]);
-    let surviving_points = grid_survived.iter().filter(|&&b| b).count() as u32;
+    let surviving_points =
+        known.roa_surviving_points.unwrap_or_else(|| grid_survived.iter().filter(|&&b| b).count() as u32);
     let roa = RoaArea {
         extent: opts.roa.extent,
         points: vals.len() as u32,
