@@ -300,20 +300,15 @@ mod tests {
             return;
         }
         let xs: Vec<f32> = (1..=4000).map(|i| (i as f32 - 2000.5) * 1e-3).chain([1e-6, -3e-5, 2.0]).collect();
+        /// The estimate as training computes it: from the ratio the kernel already has.
+        #[target_feature(enable = "avx512f")]
+        unsafe fn kl(v: __m512) -> __m512 {
+            expm1_minus_x(v, exp_ps(v))
+        }
         let mut worst = 0.0f64;
-        for x in xs.chunks(16) {
-            let mut buf = [0f32; 16];
-            buf[..x.len()].copy_from_slice(x);
-            let mut res = [0f32; 16];
-            // SAFETY: the CPU has AVX-512F (checked above).
-            unsafe {
-                let v = _mm512_loadu_ps(buf.as_ptr());
-                _mm512_storeu_ps(res.as_mut_ptr(), expm1_minus_x(v, exp_ps(v)));
-            }
-            for (&x, &g) in buf.iter().zip(&res).take(x.len()) {
-                let want = (x as f64).exp_m1() - x as f64;
-                worst = worst.max((g as f64 - want).abs() / want);
-            }
+        for (&x, &g) in xs.iter().zip(&lanes(&xs, kl)) {
+            let want = (x as f64).exp_m1() - x as f64;
+            worst = worst.max((g as f64 - want).abs() / want);
         }
         println!("vector (eˣ − 1) − x vs f64: max relative error {worst:.2e}");
         assert!(worst < 2e-6, "{worst:e}");
