@@ -370,3 +370,30 @@ fn a_known_region_of_attraction_is_reused_not_remeasured() {
         full.roa.surviving_points + 1
     );
 }
+
+/// The argmax screen (`nn::screen`: greedy actions from a fused forward where its error bound
+/// decides them) changes no figure: a trained checkpoint's whole profile, grid included, through
+/// `PolicyFile` with the screen equals the one through the exact forward alone, record for
+/// record; and the screen did decide the states (where the CPU has AVX-512; elsewhere both
+/// sides take the exact forward).
+#[test]
+fn screened_profile_equals_the_exact_forwards() {
+    let path = std::path::Path::new("tests/fixtures/quick_baseline_seed3.safetensors");
+    let screened = PolicyFile::from_checkpoint(trained(), path).unwrap();
+    let exact = PolicyFile::from_checkpoint(trained(), path).unwrap().screened(false);
+    assert!(exact.screen_counts().is_none());
+    let opts = Options { noisy_episodes: 24, noisy_iterations: 6, iterations: 12, ..Options::default() };
+    let (a, grid_a) = profile::measure_with_grid(&screened, &opts).unwrap();
+    let (b, grid_b) = profile::measure_with_grid(&exact, &opts).unwrap();
+    assert_eq!(format!("{:?}", a.axes), format!("{:?}", b.axes));
+    assert_eq!(format!("{:?}", a.roa), format!("{:?}", b.roa));
+    assert_eq!(grid_a, grid_b);
+    assert_eq!((a.cost.batch_calls, a.cost.steps), (b.cost.batch_calls, b.cost.steps));
+    match screened.screen_counts() {
+        Some((bound, decided, undecided)) => {
+            println!("screened profile: B = {bound:.3e}, {decided} states decided, {undecided} left to the exact forward");
+            assert!(decided > 100 * undecided, "{decided} decided, {undecided} not");
+        }
+        None => println!("screened profile: no screen on this CPU (no AVX-512F, or POLEBENCH_NO_AVX512 set)"),
+    }
+}

@@ -25,18 +25,23 @@ pub fn run(seconds: f64, json: bool, load: Option<[f64; 3]>) -> CliResult {
         "bench onnx: actor 4-64-64-2, one thread, best of {} blocks per figure",
         polebench::policy::bench::BLOCKS
     );
-    println!("| batch | native ns/state | ONNX (tract) ns/state | ONNX / native |");
-    println!("|---:|---:|---:|---:|");
+    println!("| batch | native ns/state | ONNX (tract) ns/state | ONNX / native | greedy actions ns/state: exact, screened (decided) |");
+    println!("|---:|---:|---:|---:|---:|");
     for r in &rows {
         let cpu = |c: Option<f64>| c.map(|c| format!(" ({c:.0} on-CPU)")).unwrap_or_default();
+        let screened = match (r.greedy_screened_ns_per_state, r.screen_decided) {
+            (Some(ns), Some(f)) => format!("{ns:.0} ({:.1} %)", 100.0 * f),
+            _ => "no screen (no AVX-512)".into(),
+        };
         println!(
-            "| {} | {:.0}{} | {:.0}{} | {:.2} |",
+            "| {} | {:.0}{} | {:.0}{} | {:.2} | {:.0}, {screened} |",
             r.batch,
             r.native_ns_per_state,
             cpu(r.native_cpu_ns_per_state),
             r.onnx_ns_per_state,
             cpu(r.onnx_cpu_ns_per_state),
-            r.ratio
+            r.ratio,
+            r.greedy_exact_ns_per_state,
         );
     }
     for (when, l) in [("start", load), ("end", load_after)] {

@@ -11,6 +11,7 @@ pub mod real;
 pub mod rows;
 #[cfg(target_arch = "x86_64")]
 mod rows_avx512;
+pub mod screen;
 pub mod tanh;
 
 pub use adam::{clip_global_norm, linear_anneal, Adam};

@@ -29,37 +29,155 @@ const NARROW: usize = 4;
 /// The CPU has AVX-512F.
 #[target_feature(enable = "avx512f")]
 pub(super) unsafe fn layer(layer: &Layer<'_, f32>, n: usize, x: &[f32], y: &mut [f32]) {
+    layer_with::<EXACT>(layer, n, x, y)
+}
+
+/// How a kernel computes `acc + x·w` and the hidden tanh: [`EXACT`] is `forward_one`'s
+/// arithmetic; the other two are for [`super::screen`], which bounds how far they can move the
+/// outputs.
+pub(super) type Arith = u8;
+/// A multiply then an add, and [`fast_tanh16`]: the bits of the portable loop.
+pub(super) const EXACT: Arith = 0;
+/// A multiply then an add, and [`super::tanh::tanh16`] (FMA polynomial, no division; within
+/// [`super::screen::TANH16_ERROR`] of tanh).
+pub(super) const EXACT_SUMS: Arith = 1;
+/// One fused multiply-add (one rounding instead of two), and [`super::tanh::tanh16`].
+pub(super) const FUSED: Arith = 2;
+
+/// [`layer`] with the arithmetic `A` (see [`Arith`]).
+///
+/// # Safety
+/// The CPU has AVX-512F.
+#[target_feature(enable = "avx512f")]
+pub(super) unsafe fn layer_as<const A: Arith>(layer: &Layer<'_, f32>, n: usize, x: &[f32], y: &mut [f32]) {
+    layer_with::<A>(layer, n, x, y)
+}
+
+/// `acc + x·w` as the arithmetic `A` computes it.
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn mul_add<const A: Arith>(acc: __m512, x: __m512, w: __m512) -> __m512 {
+    if A == FUSED {
+        _mm512_fmadd_ps(x, w, acc)
+    } else {
+        _mm512_add_ps(acc, _mm512_mul_ps(x, w))
+    }
+}
+
+/// The hidden activation as the arithmetic `A` computes it.
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn activation<const A: Arith>(v: __m512) -> __m512 {
+    if A == EXACT {
+        fast_tanh16(v)
+    } else {
+        super::tanh::tanh16(v)
+    }
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn layer_with<const A: Arith>(layer: &Layer<'_, f32>, n: usize, x: &[f32], y: &mut [f32]) {
     let Layer { wt, bias, n_in, n_out, tanh } = *layer;
     assert!(wt.len() >= n_in * n_out && bias.len() >= n_out && x.len() >= n * n_in && y.len() >= n * n_out);
     let (x, y) = (x.as_ptr(), y.as_mut_ptr());
     if (1..=NARROW).contains(&n_out) && n_in > 0 && n_in * LANES <= i32::MAX as usize {
-        return narrow(wt, bias, n_in, n_out, n, x, y, tanh);
+        return narrow::<A>(wt, bias, n_in, n_out, n, x, y, tanh);
     }
+    rows_of::<A>(layer, n, x, |r| Out::Store(y.add(r * n_out)), tanh);
+}
+
+/// A hidden layer and the output difference after it, for [`super::screen`]: `d[r] += Σ_o u[o]
+/// · tanh16(y[r][o])` where `y` is the layer's fused sums (`hidden.tanh` must be set), the dot
+/// product taken from the registers the sums are in (a multiply, `VECS − 1` fused multiply-adds
+/// and a sixteen-lane tree sum per group of [`VECS`] vectors, then one add per group: at most
+/// `n_out + 10` roundings per term, however wide). `d` holds the output bias on entry.
+///
+/// # Safety
+/// The CPU has AVX-512F.
+#[target_feature(enable = "avx512f")]
+pub(super) unsafe fn hidden_difference(
+    hidden: &Layer<'_, f32>,
+    u: &[f32],
+    n: usize,
+    x: &[f32],
+    d: &mut [f32],
+) {
+    let Layer { wt, bias, n_in, n_out, tanh } = *hidden;
+    assert!(tanh && wt.len() >= n_in * n_out && bias.len() >= n_out && u.len() >= n_out);
+    assert!(x.len() >= n * n_in && d.len() >= n);
+    let (x, u, d) = (x.as_ptr(), u.as_ptr(), d.as_mut_ptr());
+    rows_of::<FUSED>(hidden, n, x, |r| Out::Dot { u, d: d.add(r) }, true);
+}
+
+/// Every row of a layer at least [`NARROW`] wide, [`ROWS`] at a time; `out(r)` is where row
+/// `r`'s results go.
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn rows_of<const A: Arith>(
+    layer: &Layer<'_, f32>,
+    n: usize,
+    x: *const f32,
+    out: impl Fn(usize) -> Out,
+    tanh: bool,
+) {
+    let Layer { wt, bias, n_in, n_out, .. } = *layer;
+    let at = |r: usize| Rows {
+        wt: wt.as_ptr(),
+        bias: bias.as_ptr(),
+        n_in,
+        n_out,
+        x: x.add(r * n_in),
+        out: out(r),
+    };
     let whole = n / ROWS * ROWS;
     let mut r = 0;
     while r < whole {
-        wide::<ROWS>(wt.as_ptr(), bias.as_ptr(), n_in, n_out, x.add(r * n_in), y.add(r * n_out), tanh);
+        wide::<ROWS, A>(at(r), tanh);
         r += ROWS;
     }
     while r < n {
-        wide::<1>(wt.as_ptr(), bias.as_ptr(), n_in, n_out, x.add(r * n_in), y.add(r * n_out), tanh);
+        wide::<1, A>(at(r), tanh);
         r += 1;
     }
+}
+
+/// Where a block of rows' results go.
+#[derive(Clone, Copy)]
+enum Out {
+    /// Row `r`'s output `o` to `y[r·n_out + o]`.
+    Store(*mut f32),
+    /// Row `r`'s outputs dotted with `u` and added to `d[r]`.
+    Dot { u: *const f32, d: *mut f32 },
+}
+
+impl Out {
+    /// The same sink from output column `o0` on.
+    unsafe fn at_column(self, o0: usize) -> Out {
+        match self {
+            Out::Store(y) => Out::Store(y.add(o0)),
+            Out::Dot { u, d } => Out::Dot { u: u.add(o0), d },
+        }
+    }
+}
+
+/// A block of rows' operands, their first row already added to `x` and `out`.
+#[derive(Clone, Copy)]
+struct Rows {
+    wt: *const f32,
+    bias: *const f32,
+    n_in: usize,
+    n_out: usize,
+    x: *const f32,
+    out: Out,
 }
 
 /// `R` rows of any width: the outputs in groups of up to [`VECS`] vectors, the last vector
 /// masked when `n_out` is not a multiple of [`LANES`].
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn wide<const R: usize>(
-    wt: *const f32,
-    bias: *const f32,
-    n_in: usize,
-    n_out: usize,
-    x: *const f32,
-    y: *mut f32,
-    tanh: bool,
-) {
+unsafe fn wide<const R: usize, const A: Arith>(rows: Rows, tanh: bool) {
+    let Rows { wt, bias, n_in, n_out, x, out } = rows;
     let vectors = n_out.div_ceil(LANES);
     let mut v0 = 0;
     while v0 < vectors {
@@ -67,18 +185,18 @@ unsafe fn wide<const R: usize>(
         let o0 = v0 * LANES;
         let tail = n_out - (o0 + (g - 1) * LANES);
         let last: __mmask16 = if tail >= LANES { !0 } else { ((1u32 << tail) - 1) as __mmask16 };
-        let at = Block { wt: wt.add(o0), bias: bias.add(o0), n_in, n_out, x, y: y.add(o0), last };
+        let at = Block { wt: wt.add(o0), bias: bias.add(o0), n_in, n_out, x, out: out.at_column(o0), last };
         match g {
-            1 => block::<R, 1>(at, tanh),
-            2 => block::<R, 2>(at, tanh),
-            3 => block::<R, 3>(at, tanh),
-            _ => block::<R, VECS>(at, tanh),
+            1 => block::<R, 1, A>(at, tanh),
+            2 => block::<R, 2, A>(at, tanh),
+            3 => block::<R, 3, A>(at, tanh),
+            _ => block::<R, VECS, A>(at, tanh),
         }
         v0 += g;
     }
 }
 
-/// Where one block's operands are: its first output column already added to `wt`, `bias`, `y`.
+/// Where one block's operands are: its first output column already added to `wt`, `bias`, `out`.
 #[derive(Clone, Copy)]
 struct Block {
     wt: *const f32,
@@ -86,7 +204,7 @@ struct Block {
     n_in: usize,
     n_out: usize,
     x: *const f32,
-    y: *mut f32,
+    out: Out,
     /// Lanes of the block's last vector that are outputs.
     last: __mmask16,
 }
@@ -94,7 +212,7 @@ struct Block {
 /// `R` rows × `G` output vectors, `R·G` accumulators in registers, each summed in order of `k`.
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn block<const R: usize, const G: usize>(b: Block, tanh: bool) {
+unsafe fn block<const R: usize, const G: usize, const A: Arith>(b: Block, tanh: bool) {
     let mask = |g: usize| if g + 1 == G { b.last } else { !0 };
     let mut acc = [[_mm512_setzero_ps(); G]; R];
     for g in 0..G {
@@ -111,14 +229,35 @@ unsafe fn block<const R: usize, const G: usize>(b: Block, tanh: bool) {
         for (r, a) in acc.iter_mut().enumerate() {
             let xr = _mm512_set1_ps(*b.x.add(r * b.n_in + k));
             for g in 0..G {
-                a[g] = _mm512_add_ps(a[g], _mm512_mul_ps(xr, w[g]));
+                a[g] = mul_add::<A>(a[g], xr, w[g]);
             }
         }
     }
-    for (r, a) in acc.iter().enumerate() {
-        for (g, &v) in a.iter().enumerate() {
-            let v = if tanh { fast_tanh16(v) } else { v };
-            _mm512_mask_storeu_ps(b.y.add(r * b.n_out + g * LANES), mask(g), v);
+    if tanh {
+        for a in acc.iter_mut() {
+            for v in a.iter_mut() {
+                *v = activation::<A>(*v);
+            }
+        }
+    }
+    match b.out {
+        Out::Store(y) => {
+            for (r, a) in acc.iter().enumerate() {
+                for (g, &v) in a.iter().enumerate() {
+                    _mm512_mask_storeu_ps(y.add(r * b.n_out + g * LANES), mask(g), v);
+                }
+            }
+        }
+        Out::Dot { u, d } => {
+            // Masked lanes are zero in `acc` (zero bias and weights, tanh(0) = 0) and in `u`.
+            let u: [__m512; G] = std::array::from_fn(|g| _mm512_maskz_loadu_ps(mask(g), u.add(g * LANES)));
+            for (r, a) in acc.iter().enumerate() {
+                let mut t = _mm512_mul_ps(a[0], u[0]);
+                for g in 1..G {
+                    t = _mm512_fmadd_ps(a[g], u[g], t);
+                }
+                *d.add(r) += _mm512_reduce_add_ps(t);
+            }
         }
     }
 }
@@ -127,7 +266,7 @@ unsafe fn block<const R: usize, const G: usize>(b: Block, tanh: bool) {
 /// column gathered once and used for every output.
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn narrow(
+unsafe fn narrow<const A: Arith>(
     wt: &[f32],
     bias: &[f32],
     n_in: usize,
@@ -141,10 +280,10 @@ unsafe fn narrow(
     while r < n {
         let (xb, yb, rows) = (x.add(r * n_in), y.add(r * n_out), (n - r).min(LANES));
         match n_out {
-            1 => narrow_block::<1>(wt, bias, n_in, xb, yb, rows, tanh),
-            2 => narrow_block::<2>(wt, bias, n_in, xb, yb, rows, tanh),
-            3 => narrow_block::<3>(wt, bias, n_in, xb, yb, rows, tanh),
-            _ => narrow_block::<NARROW>(wt, bias, n_in, xb, yb, rows, tanh), // n_out = 4
+            1 => narrow_block::<1, A>(wt, bias, n_in, xb, yb, rows, tanh),
+            2 => narrow_block::<2, A>(wt, bias, n_in, xb, yb, rows, tanh),
+            3 => narrow_block::<3, A>(wt, bias, n_in, xb, yb, rows, tanh),
+            _ => narrow_block::<NARROW, A>(wt, bias, n_in, xb, yb, rows, tanh), // n_out = 4
         }
         r += LANES;
     }
@@ -154,7 +293,7 @@ unsafe fn narrow(
 /// (lanes past `rows` neither read nor written).
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn narrow_block<const O: usize>(
+unsafe fn narrow_block<const O: usize, const A: Arith>(
     wt: &[f32],
     bias: &[f32],
     n_in: usize,
@@ -172,12 +311,12 @@ unsafe fn narrow_block<const O: usize>(
     for k in 0..n_in {
         let col = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), live, offsets, x.add(k));
         for (o, a) in acc.iter_mut().enumerate() {
-            *a = _mm512_add_ps(*a, _mm512_mul_ps(col, _mm512_set1_ps(*wt.get_unchecked(k * O + o))));
+            *a = mul_add::<A>(*a, col, _mm512_set1_ps(*wt.get_unchecked(k * O + o)));
         }
     }
     let mut lanes = [[0.0f32; LANES]; O];
     for (o, a) in acc.iter().enumerate() {
-        let v = if tanh { fast_tanh16(*a) } else { *a };
+        let v = if tanh { activation::<A>(*a) } else { *a };
         _mm512_storeu_ps(lanes[o].as_mut_ptr(), v);
     }
     for l in 0..rows {

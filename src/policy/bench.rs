@@ -24,6 +24,14 @@ pub struct BatchCost {
     pub onnx_cpu_ns_per_state: Option<f64>,
     /// ONNX / native, wall clock.
     pub ratio: f64,
+    /// The greedy actions of the native policy ([`PolicyFile`]'s `act_batch`), from the exact
+    /// forward alone.
+    pub greedy_exact_ns_per_state: f64,
+    /// The same actions through the argmax screen ([`crate::nn::screen`]); `None` where it
+    /// cannot be built (no AVX-512).
+    pub greedy_screened_ns_per_state: Option<f64>,
+    /// The fraction of these states the screen decided without the exact forward.
+    pub screen_decided: Option<f64>,
 }
 
 /// Timed blocks per figure; the best is kept.
@@ -34,6 +42,7 @@ pub const BLOCKS: usize = 5;
 pub fn measure(policy: &Policy, batches: &[usize], seconds: f64) -> Result<Vec<BatchCost>> {
     let name = Path::new("(bench policy)");
     let native = PolicyFile::from_checkpoint(policy.clone(), name)?;
+    let exact = PolicyFile::from_checkpoint(policy.clone(), name)?.screened(false);
     let onnx = OnnxPolicy::from_bytes(&export::export(policy, name)?.bytes, name)?;
     let per_figure = seconds / (2 * batches.len().max(1)) as f64;
     batches
@@ -42,6 +51,16 @@ pub fn measure(policy: &Policy, batches: &[usize], seconds: f64) -> Result<Vec<B
             let states = probe_states(batch, 0);
             let (native_ns, native_cpu) = time(per_figure, batch, || native.outputs(&states).map(|_| ()))?;
             let (onnx_ns, onnx_cpu) = time(per_figure, batch, || onnx.outputs(&states).map(|_| ()))?;
+            let mut actions = Vec::new();
+            let (exact_ns, _) = time(per_figure / 2.0, batch, || exact.act_batch(&states, &mut actions))?;
+            let before = native.screen_counts();
+            let (screened_ns, _) = time(per_figure / 2.0, batch, || native.act_batch(&states, &mut actions))?;
+            let decided = match (before, native.screen_counts()) {
+                (Some((_, d0, u0)), Some((_, d1, u1))) => {
+                    Some((d1 - d0) as f64 / ((d1 - d0) + (u1 - u0)).max(1) as f64)
+                }
+                _ => None,
+            };
             Ok(BatchCost {
                 batch,
                 native_ns_per_state: native_ns,
@@ -49,6 +68,9 @@ pub fn measure(policy: &Policy, batches: &[usize], seconds: f64) -> Result<Vec<B
                 native_cpu_ns_per_state: native_cpu,
                 onnx_cpu_ns_per_state: onnx_cpu,
                 ratio: onnx_ns / native_ns,
+                greedy_exact_ns_per_state: exact_ns,
+                greedy_screened_ns_per_state: decided.map(|_| screened_ns),
+                screen_decided: decided,
             })
         })
         .collect()

@@ -17,6 +17,7 @@ mod readout;
 pub use readout::{Readout, Squash};
 
 use crate::control::{Action, Controller};
+use crate::nn::screen::Argmax2;
 use crate::plant::State;
 use crate::ppo::Policy;
 use crate::{Error, Result};
@@ -62,6 +63,9 @@ pub struct PolicyFile {
     sha256: Option<String>,
     /// The first failure of a single-state [`Controller::act`] (which cannot return one).
     fault: Mutex<Option<String>>,
+    /// A checkpoint's argmax screen: batched greedy actions from a fused forward where its
+    /// error bound decides them, the exact forward elsewhere (the same actions either way).
+    screen: Option<Argmax2>,
 }
 
 /// Load a policy: `.onnx` as an ONNX graph, anything else as a polebench checkpoint. The label
@@ -112,14 +116,48 @@ fn from_onnx(_: &[u8], path: &Path) -> Result<PolicyFile> {
 impl PolicyFile {
     fn new(path: &Path, kind: Kind, readout: Readout) -> PolicyFile {
         let label = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        PolicyFile { path: path.to_path_buf(), label, kind, readout, sha256: None, fault: Mutex::new(None) }
+        PolicyFile {
+            path: path.to_path_buf(),
+            label,
+            kind,
+            readout,
+            sha256: None,
+            fault: Mutex::new(None),
+            screen: None,
+        }
     }
 
     /// A checkpoint already in memory (`path` names it). `Err` for a head the plant cannot run.
     pub fn from_checkpoint(policy: Policy, path: &Path) -> Result<PolicyFile> {
         let readout =
             Readout::of_checkpoint(&policy).map_err(|detail| Error::Corrupt { path: path.into(), detail })?;
-        Ok(PolicyFile::new(path, Kind::Checkpoint(Box::new(policy)), readout))
+        let screen = match readout {
+            Readout::Logits => Argmax2::new(&policy.actor),
+            _ => None,
+        };
+        let mut file = PolicyFile::new(path, Kind::Checkpoint(Box::new(policy)), readout);
+        file.screen = screen;
+        Ok(file)
+    }
+
+    /// The same policy with its batched greedy actions always from the exact forward (`false`),
+    /// or screened where a screen can be built (`true`, how it is loaded): the actions are the
+    /// same; tests and `bench onnx` compare the two.
+    pub fn screened(mut self, on: bool) -> Self {
+        self.screen = match (&self.kind, on, self.readout) {
+            (Kind::Checkpoint(p), true, Readout::Logits) => Argmax2::new(&p.actor),
+            _ => None,
+        };
+        self
+    }
+
+    /// The argmax screen's bound `B` and its rows decided and left to the exact forward so far
+    /// (`None` without a screen).
+    pub fn screen_counts(&self) -> Option<(f64, u64, u64)> {
+        self.screen.as_ref().map(|s| {
+            let (decided, undecided) = s.counts();
+            (s.bound(), decided, undecided)
+        })
     }
 
     /// An ONNX model held in memory (`path` names it in messages), e.g. a checkpoint just exported.
@@ -251,13 +289,10 @@ fn checkpoint_outputs(p: &Policy, states: &[State]) -> Outputs {
     Outputs { width, values }
 }
 
-impl Controller for PolicyFile {
-    fn name(&self) -> String {
-        self.label.clone()
-    }
-    /// One [`PolicyFile::outputs`] call for the whole batch (one ONNX inference); a non-finite
-    /// output is an error naming the file and the state, for checkpoints as for ONNX graphs.
-    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+impl PolicyFile {
+    /// [`Controller::act_batch`] from the exact outputs: a non-finite output is an error naming
+    /// the file and the state.
+    fn act_exact(&self, states: &[State], out: &mut [Action]) -> Result<()> {
         let y = self.outputs(states)?;
         if let Some(bad) = y.values.iter().position(|v| !v.is_finite()) {
             let i = bad / y.width.max(1);
@@ -275,6 +310,48 @@ impl Controller for PolicyFile {
             *a = self.readout.action(y.row(i));
         }
         Ok(())
+    }
+
+    /// [`Controller::act_batch`] through the argmax screen: the rows it decides take its action,
+    /// the others (near-ties, and any row whose forward is not finite) the exact path's, with
+    /// that path's checks. Where the screen decides, the exact outputs are finite (its hidden
+    /// activations are, and its weights are bounded), so no error is hidden.
+    fn act_screened(&self, screen: &Argmax2, states: &[State], out: &mut [Action]) -> Result<()> {
+        let mut obs = Vec::with_capacity(states.len() * 4);
+        for s in states {
+            obs.extend(s.map(|v| v as f32));
+        }
+        let mut verdicts = Vec::with_capacity(states.len());
+        screen.decide(&obs, states.len(), &mut verdicts);
+        let rest: Vec<usize> = (0..states.len()).filter(|&i| verdicts[i].is_none()).collect();
+        if !rest.is_empty() {
+            let rest_states: Vec<State> = rest.iter().map(|&i| states[i]).collect();
+            let mut rest_actions = vec![self.readout.fallback(); rest.len()];
+            self.act_exact(&rest_states, &mut rest_actions)?;
+            for (&i, a) in rest.iter().zip(rest_actions) {
+                out[i] = a;
+            }
+        }
+        for (a, v) in out.iter_mut().zip(&verdicts) {
+            if let Some(one) = *v {
+                *a = Action::Discrete(u8::from(one));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Controller for PolicyFile {
+    fn name(&self) -> String {
+        self.label.clone()
+    }
+    /// One [`PolicyFile::outputs`] call for the whole batch (one ONNX inference); a non-finite
+    /// output is an error naming the file and the state, for checkpoints as for ONNX graphs.
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+        match &self.screen {
+            Some(screen) => self.act_screened(screen, states, out),
+            None => self.act_exact(states, out),
+        }
     }
     /// tract costs about 7 µs per inference call and 190 ns per state ([`bench::measure`], 16
     /// December 2026): a call is worth some 37 states, fewer once each extra state's plant step
