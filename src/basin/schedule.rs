@@ -128,6 +128,8 @@ struct Scheduler<'a> {
     known: Vec<HashMap<u64, u32>>,
     /// A speculative test was cancelled since the batch was last pruned.
     pruned: bool,
+    /// Whether each live episode's last step ended it (kept between steps).
+    terminal: Vec<bool>,
 }
 
 impl Scheduler<'_> {
@@ -347,9 +349,15 @@ impl Scheduler<'_> {
         c.act_batch(obs, &mut actions[..obs.len()])?;
         let max = self.runner.max_steps;
         let mut live = std::mem::take(&mut self.live);
+        // Every plant steps in a loop of its own, apart from the bookkeeping below: a step is a
+        // chain of dependent divisions, and a short loop body lets the processor run several
+        // episodes' chains at once.
+        let mut terminal = std::mem::take(&mut self.terminal);
+        terminal.clear();
+        terminal.extend(live.iter_mut().zip(actions.iter()).map(|(e, &a)| e.plant.step(a)));
         let mut k = 0;
         live.retain_mut(|e| {
-            let terminal = e.plant.step(actions[k]);
+            let terminal = terminal[k];
             k += 1;
             e.t += 1;
             if terminal || e.t >= max {
@@ -365,6 +373,7 @@ impl Scheduler<'_> {
         });
         let decided = !self.decided.is_empty();
         self.live = live;
+        self.terminal = terminal;
         self.queued.clear();
         self.resolve();
         if decided || self.pruned {
@@ -416,6 +425,7 @@ pub fn run_with<C: Controller + ?Sized>(
         plain: vec![true; plain.len()],
         trees: (0..searches.len()).map(|_| None).collect(),
         pruned: false,
+        terminal: Vec::new(),
         budget,
         known: vec![HashMap::new(); if budget > 0 { searches.len() } else { 0 }],
     };

@@ -41,7 +41,8 @@ pub(super) const EXACT: Arith = 0;
 /// A multiply then an add, and [`super::tanh::tanh16`] (FMA polynomial, no division; within
 /// [`super::screen::TANH16_ERROR`] of tanh).
 pub(super) const EXACT_SUMS: Arith = 1;
-/// One fused multiply-add (one rounding instead of two), and [`super::tanh::tanh16`].
+/// One fused multiply-add (one rounding instead of two), and [`super::tanh::tanh16_rough`]
+/// (within [`super::screen::TANH16_ROUGH_ERROR`] of tanh).
 pub(super) const FUSED: Arith = 2;
 
 /// [`layer`] with the arithmetic `A` (see [`Arith`]).
@@ -68,10 +69,10 @@ unsafe fn mul_add<const A: Arith>(acc: __m512, x: __m512, w: __m512) -> __m512 {
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn activation<const A: Arith>(v: __m512) -> __m512 {
-    if A == EXACT {
-        fast_tanh16(v)
-    } else {
-        super::tanh::tanh16(v)
+    match A {
+        EXACT => fast_tanh16(v),
+        EXACT_SUMS => super::tanh::tanh16(v),
+        _ => super::tanh::tanh16_rough(v),
     }
 }
 
@@ -88,7 +89,7 @@ unsafe fn layer_with<const A: Arith>(layer: &Layer<'_, f32>, n: usize, x: &[f32]
 }
 
 /// A hidden layer and the output difference after it, for [`super::screen`]: `d[r] += Σ_o u[o]
-/// · tanh16(y[r][o])` where `y` is the layer's fused sums (`hidden.tanh` must be set), the dot
+/// · tanh16_rough(y[r][o])` where `y` is the layer's fused sums (`hidden.tanh` must be set), the dot
 /// product taken from the registers the sums are in (a multiply, `VECS − 1` fused multiply-adds
 /// and a sixteen-lane tree sum per group of [`VECS`] vectors, then one add per group: at most
 /// `n_out + 10` roundings per term, however wide). `d` holds the output bias on entry.

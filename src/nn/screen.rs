@@ -36,9 +36,15 @@ use std::sync::atomic::{AtomicU64, Ordering};
 pub const FAST_TANH_ERROR: f64 = 1e-6;
 
 /// The same for [`super::tanh::tanh16`] (an FMA polynomial and `rcp14` plus a Newton step, no
-/// division), the screen's activation: cheaper than the exact forward's, and the difference
-/// between the two is part of the bound.
+/// division), the screen's first-layer activation: cheaper than the exact forward's, and the
+/// difference between the two is part of the bound (multiplied by the later weights, so it must
+/// be small).
 pub const TANH16_ERROR: f64 = 1e-6;
+
+/// The same for [`super::tanh::tanh16_rough`], the screen's activation after the first layer,
+/// four operations cheaper than `tanh16` (the largest measured is below 8e−5). Its difference
+/// from the exact forward's reaches `d` through the output difference's weights alone.
+pub const TANH16_ROUGH_ERROR: f64 = 1e-4;
 
 /// The unit roundoff of f32 (round to nearest).
 const U: f64 = 1.0 / (1u64 << 24) as f64;
@@ -63,13 +69,15 @@ fn gamma(m: usize) -> f64 {
 ///   where the exact forward has `fast_tanh`: `δ = ε₁₆ + ε` (each is within its bound of tanh);
 /// - a later hidden unit `i` with `n` inputs: the exact sum is within `γ_{n+1}(|b_i| + Σ_k
 ///   |w_ki|)` of the real sum `z*(a)` (`fast_tanh`'s outputs are in [−1, 1]), the fused one
-///   within `γ_n(|b_i| + m·Σ_k |w_ki|)` of `z*(a′)`, where `m = 1 + ε₁₆` bounds `tanh16`'s
-///   outputs (it may round a little past ±1); `|z*(a′) − z*(a)| ≤ Σ_k |w_ki|·δ_k`; each of the
-///   `3n` operations may add [`UNDERFLOW`]; tanh is 1-Lipschitz, and `tanh16` at the one point
-///   and `fast_tanh` at the other are within [`TANH16_ERROR`] and [`FAST_TANH_ERROR`] of it; and
-///   no two activations differ by more than `1 + m`;
+///   within `γ_n(|b_i| + m·Σ_k |w_ki|)` of `z*(a′)`, where `m = 1 + ε′` bounds the screen's
+///   previous activations (`tanh16` after the first layer, `tanh16_rough` after later ones: they
+///   may round a little past ±1, by at most their error bound ε′); `|z*(a′) − z*(a)| ≤
+///   Σ_k |w_ki|·δ_k`; each of the `3n` operations may add [`UNDERFLOW`]; tanh is 1-Lipschitz, and
+///   `tanh16_rough` at the one point and `fast_tanh` at the other are within
+///   [`TANH16_ROUGH_ERROR`] and [`FAST_TANH_ERROR`] of it; and no two activations differ by more
+///   than `2 + ε′`;
 /// - the output difference, `d′ = c + Σ_k u_k·a′_k` with `c` and `u_k` the f32-rounded `b₁ − b₀`
-///   and `v₁ₖ − v₀ₖ`: within `γ_{n+10}(|c| + m·Σ|u_k|)` of its real value (no term passes more
+///   and `v₁ₖ − v₀ₖ`, `m` bounding the last hidden activations: within `γ_{n+10}(|c| + m·Σ|u_k|)` of its real value (no term passes more
 ///   than `n + 10` roundings, see [`super::rows_avx512::hidden_difference`]), which is within
 ///   `|c − (b₁ − b₀)| + m·Σ|u_k − (v₁ₖ − v₀ₖ)|` (the differences computed exactly in f64) of the
 ///   real difference at `a′`, which is within `Σ|v₁ₖ − v₀ₖ|·δ_k` of the one at `a`; each exact
@@ -83,9 +91,10 @@ pub fn error_bound(net: &Mlp<f32>) -> Option<f64> {
         return None;
     }
     let abs = |v: f32| (v as f64).abs();
-    let tanh_gap = TANH16_ERROR + FAST_TANH_ERROR;
-    let m = 1.0 + TANH16_ERROR;
-    let mut delta = vec![tanh_gap; net.sizes()[1]];
+    // The largest magnitude of the screen's activations so far, and how far each may be from
+    // the exact forward's.
+    let mut m = 1.0 + TANH16_ERROR;
+    let mut delta = vec![TANH16_ERROR + FAST_TANH_ERROR; net.sizes()[1]];
     for l in 1..layers - 1 {
         let (n_in, n_out) = (net.sizes()[l], net.sizes()[l + 1]);
         let (wt, bias) = (net.weight_t(l), net.bias(l));
@@ -100,9 +109,10 @@ pub fn error_bound(net: &Mlp<f32>) -> Option<f64> {
             }
             let rounding = gamma(n_in + 1) * (abs(b) + s) + gamma(n_in) * (abs(b) + m * s);
             let z = rounding + carried + (3 * n_in) as f64 * UNDERFLOW;
-            next.push((z + tanh_gap).min(1.0 + m));
+            next.push((z + TANH16_ROUGH_ERROR + FAST_TANH_ERROR).min(2.0 + TANH16_ROUGH_ERROR));
         }
         delta = next;
+        m = 1.0 + TANH16_ROUGH_ERROR;
     }
     let n = net.sizes()[layers - 1];
     let (wt, bias) = (net.weight_t(layers - 1), net.bias(layers - 1));
@@ -386,20 +396,23 @@ mod tests {
         run(xs, ys)
     }
 
-    /// `tanh16` on every input (a multiple of 16 of them).
+    /// `tanh16`, or `tanh16_rough` if `rough`, on every input (a multiple of 16 of them).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn vector_outputs(xs: &[f32], ys: &mut [f32]) {
+    unsafe fn vector_outputs(xs: &[f32], ys: &mut [f32], rough: bool) {
+        use super::super::tanh::{tanh16, tanh16_rough};
         use std::arch::x86_64::{_mm512_loadu_ps, _mm512_storeu_ps};
         for (x, y) in xs.chunks_exact(16).zip(ys.chunks_exact_mut(16)) {
-            _mm512_storeu_ps(y.as_mut_ptr(), super::super::tanh::tanh16(_mm512_loadu_ps(x.as_ptr())));
+            let v = _mm512_loadu_ps(x.as_ptr());
+            _mm512_storeu_ps(y.as_mut_ptr(), if rough { tanh16_rough(v) } else { tanh16(v) });
         }
     }
 
-    /// Patterns `start..start + ITEM`: the worst errors of `fast_tanh` and of `tanh16` (where
-    /// `vector`, i.e. the CPU has AVX-512F; otherwise zero). An item whose exponent bits are all
-    /// ones holds an infinity at most (its first pattern) and NaNs, which are skipped.
-    fn item(start: u32, vector: bool) -> (Worst, Worst) {
+    /// Patterns `start..start + ITEM`: the worst errors of `fast_tanh`, `tanh16` and
+    /// `tanh16_rough` (the last two where `vector`, i.e. the CPU has AVX-512F; otherwise zero).
+    /// An item whose exponent bits are all ones holds an infinity at most (its first pattern) and
+    /// NaNs, which are skipped.
+    fn item(start: u32, vector: bool) -> [Worst; 3] {
         let mut xs: Vec<f32> = (start..=start + (ITEM - 1)).map(f32::from_bits).collect();
         if xs[0].is_infinite() || xs[0].is_nan() {
             xs.truncate(usize::from(xs[0].is_infinite()));
@@ -411,27 +424,32 @@ mod tests {
         let t = ((xs[0] as f64).tanh(), (xs[ends.1] as f64).tanh());
         let mut ys = vec![0.0f32; xs.len()];
         scalar_outputs(&xs, &mut ys);
-        let w_scalar = bracketed(&xs, &ys, ends, t, 0.0);
+        let scalar = bracketed(&xs, &ys, ends, t, 0.0);
         if !vector || !xs.len().is_multiple_of(16) {
-            // Only the lone infinity is not a multiple of 16: tanh16 clamps it like every input
-            // beyond ±9, which the neighbouring items cover.
-            return (w_scalar, Worst::default());
+            // Only the lone infinity is not a multiple of 16: the vector functions clamp it like
+            // every input beyond ±9, which the neighbouring items cover.
+            return [scalar, Worst::default(), Worst::default()];
         }
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `vector` is set only where the CPU has AVX-512F.
-        unsafe {
-            vector_outputs(&xs, &mut ys)
-        };
-        // tanh16 may round a little past ±1; its error bound limits how far (the screen's bound
-        // takes 1 + TANH16_ERROR as the largest magnitude of its activations).
-        (w_scalar, bracketed(&xs, &ys, ends, t, TANH16_ERROR))
+        // The vector functions may round a little past ±1; their error bounds limit how far (the
+        // screen's bound takes 1 + ε′ as the largest magnitude of its activations).
+        let mut vector_worst = [(TANH16_ERROR, false), (TANH16_ROUGH_ERROR, true)]
+            .map(|(slack, rough)| {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: `vector` is set only where the CPU has AVX-512F.
+                unsafe {
+                    vector_outputs(&xs, &mut ys, rough)
+                };
+                bracketed(&xs, &ys, ends, t, slack)
+            })
+            .into_iter();
+        [scalar, vector_worst.next().unwrap_or_default(), vector_worst.next().unwrap_or_default()]
     }
 
     /// Every f32 input (both signs, subnormals, the clamped range, infinities): `fast_tanh`, the
-    /// exact forward's activation, and `tanh16`, the screen's, are within [`FAST_TANH_ERROR`] and
-    /// [`TANH16_ERROR`] of f64 `tanh` — the two constants [`error_bound`] relies on — and
-    /// `fast_tanh` never leaves [−1, 1]. `tanh16` is AVX-512 code, checked where the CPU has it
-    /// (the screen exists only there).
+    /// exact forward's activation, and `tanh16` and `tanh16_rough`, the screen's, are within
+    /// [`FAST_TANH_ERROR`], [`TANH16_ERROR`] and [`TANH16_ROUGH_ERROR`] of f64 `tanh` — the
+    /// constants [`error_bound`] relies on — and `fast_tanh` never leaves [−1, 1]. The other two
+    /// are AVX-512 code, checked where the CPU has it (the screen exists only there).
     #[test]
     fn tanh_errors_are_below_their_bounds_everywhere() {
         #[cfg(target_arch = "x86_64")]
@@ -439,25 +457,20 @@ mod tests {
         #[cfg(not(target_arch = "x86_64"))]
         let vector = false;
         let items = ((1u64 << 32) / ITEM as u64) as u32;
-        let (s, v) = (0..items)
+        let worst = (0..items)
             .into_par_iter()
             .map(|i| item(i * ITEM, vector))
-            .reduce(Default::default, |a, b| (a.0.merge(b.0), a.1.merge(b.1)));
-        let (e, at) = (s.0 + REFERENCE_ERROR, s.1);
-        println!("fast_tanh: largest |error| against f64 tanh over all 2^32 f32 inputs ≤ {e:.3e} (near {at}); bound {FAST_TANH_ERROR:e}");
-        assert!(
-            e <= FAST_TANH_ERROR,
-            "fast_tanh error {e:e} near {at} (infinite: an output outside [−1, 1])"
-        );
-        if vector {
-            let (e, at) = (v.0 + REFERENCE_ERROR, v.1);
-            println!("tanh16: largest |error| against f64 tanh over all 2^32 f32 inputs ≤ {e:.3e} (near {at}); bound {TANH16_ERROR:e}");
-            assert!(
-                e <= TANH16_ERROR,
-                "tanh16 error {e:e} near {at} (infinite: an output beyond 1 + its bound)"
-            );
-        } else {
-            println!("tanh16: not checked (no AVX-512F on this CPU)");
+            .reduce(Default::default, |a, b| [0, 1, 2].map(|k| a[k].merge(b[k])));
+        let checks =
+            [("fast_tanh", FAST_TANH_ERROR), ("tanh16", TANH16_ERROR), ("tanh16_rough", TANH16_ROUGH_ERROR)];
+        for (k, (name, bound)) in checks.into_iter().enumerate() {
+            if k > 0 && !vector {
+                println!("{name}: not checked (no AVX-512F on this CPU)");
+                continue;
+            }
+            let (e, at) = (worst[k].0 + REFERENCE_ERROR, worst[k].1);
+            println!("{name}: largest |error| against f64 tanh over all 2^32 f32 inputs ≤ {e:.3e} (near {at}); bound {bound:e}");
+            assert!(e <= bound, "{name} error {e:e} near {at} (infinite: an output beyond ±(1 + its bound))");
         }
     }
 

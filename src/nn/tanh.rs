@@ -87,6 +87,28 @@ const EXP2_TAYLOR: [f32; 7] =
 #[target_feature(enable = "avx512f")]
 #[inline]
 pub(crate) unsafe fn tanh16(x: std::arch::x86_64::__m512) -> std::arch::x86_64::__m512 {
+    tanh16_with::<6, true>(x)
+}
+
+/// A cheaper [`tanh16`] for [`super::screen`]'s later hidden layers, whose error bound can
+/// afford about 1e−4: `2^f` to degree 4 (truncation below 4.3e−5 relative) and `rcp14` without
+/// the Newton step (2⁻¹⁴ relative), four vector operations fewer. Its error over every f32 is
+/// checked in `screen`'s tests against `screen::TANH16_ROUGH_ERROR`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+pub(crate) unsafe fn tanh16_rough(x: std::arch::x86_64::__m512) -> std::arch::x86_64::__m512 {
+    tanh16_with::<4, false>(x)
+}
+
+/// The sixteen-lane tanh with `2^f` to degree `DEGREE` and, if `NEWTON`, one Newton step on
+/// the reciprocal.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn tanh16_with<const DEGREE: usize, const NEWTON: bool>(
+    x: std::arch::x86_64::__m512,
+) -> std::arch::x86_64::__m512 {
     use std::arch::x86_64::*;
     let s = _mm512_set1_ps;
     // NaN stays NaN: max/min return their second operand when either is NaN.
@@ -100,8 +122,8 @@ pub(crate) unsafe fn tanh16(x: std::arch::x86_64::__m512) -> std::arch::x86_64::
     // Against the scalar path's degree 7 in g = f·ln2 this drops the multiply by ln2 and one FMA
     // (2 of 24 vector operations; tanh is about a tenth of a minibatch step).
     let f = _mm512_sub_ps(t, n);
-    let mut q = s(EXP2_TAYLOR[6]);
-    for &c in EXP2_TAYLOR[..6].iter().rev() {
+    let mut q = s(EXP2_TAYLOR[DEGREE]);
+    for &c in EXP2_TAYLOR[..DEGREE].iter().rev() {
         q = _mm512_fmadd_ps(q, f, s(c));
     }
     // e = q·2ⁿ exactly (|n| ≤ 26: no overflow or underflow), one `scalef` where building 2ⁿ
@@ -111,7 +133,7 @@ pub(crate) unsafe fn tanh16(x: std::arch::x86_64::__m512) -> std::arch::x86_64::
     let num = _mm512_sub_ps(e, s(1.0));
     let den = _mm512_add_ps(e, s(1.0));
     let r = _mm512_rcp14_ps(den);
-    let r = _mm512_mul_ps(r, _mm512_fnmadd_ps(den, r, s(2.0)));
+    let r = if NEWTON { _mm512_mul_ps(r, _mm512_fnmadd_ps(den, r, s(2.0))) } else { r };
     _mm512_mul_ps(num, r)
 }
 
