@@ -317,24 +317,37 @@ impl PolicyFile {
     /// that path's checks. Where the screen decides, the exact outputs are finite (its hidden
     /// activations are, and its weights are bounded), so no error is hidden.
     fn act_screened(&self, screen: &Argmax2, states: &[State], out: &mut [Action]) -> Result<()> {
-        let mut obs = Vec::with_capacity(states.len() * 4);
-        for s in states {
-            obs.extend(s.map(|v| v as f32));
+        thread_local! {
+            // A profile makes one call per plant step: its buffers are kept between calls.
+            static BUFFERS: std::cell::RefCell<(Vec<f32>, Vec<Option<bool>>)> = std::cell::RefCell::default();
         }
-        let mut verdicts = Vec::with_capacity(states.len());
-        screen.decide(&obs, states.len(), &mut verdicts);
-        let rest: Vec<usize> = (0..states.len()).filter(|&i| verdicts[i].is_none()).collect();
+        let rest = BUFFERS.with(|b| {
+            let mut guard = b.try_borrow_mut();
+            let mut own = Default::default();
+            let (obs, verdicts) = match guard.as_deref_mut() {
+                Ok(pair) => pair,
+                Err(_) => &mut own,
+            };
+            obs.clear();
+            for s in states {
+                obs.extend(s.map(|v| v as f32));
+            }
+            screen.decide(obs, states.len(), verdicts);
+            let mut rest = Vec::new();
+            for (i, (a, v)) in out.iter_mut().zip(verdicts.iter()).enumerate() {
+                match *v {
+                    Some(one) => *a = Action::Discrete(u8::from(one)),
+                    None => rest.push(i),
+                }
+            }
+            rest
+        });
         if !rest.is_empty() {
             let rest_states: Vec<State> = rest.iter().map(|&i| states[i]).collect();
             let mut rest_actions = vec![self.readout.fallback(); rest.len()];
             self.act_exact(&rest_states, &mut rest_actions)?;
             for (&i, a) in rest.iter().zip(rest_actions) {
                 out[i] = a;
-            }
-        }
-        for (a, v) in out.iter_mut().zip(&verdicts) {
-            if let Some(one) = *v {
-                *a = Action::Discrete(u8::from(one));
             }
         }
         Ok(())
