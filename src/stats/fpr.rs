@@ -8,6 +8,7 @@
 
 use crate::rng::{stream, Stream};
 use rand::Rng;
+use rayon::prelude::*;
 
 /// The estimate and how it was made.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -33,18 +34,20 @@ pub fn false_positive_rate(
     resamples_per_test: usize,
     seed: u64,
 ) -> FalsePositiveRate {
+    // The groups are drawn from one stream in experiment order, so they are drawn first, in
+    // that order; the tests then run in parallel (each has its own stream, and only the count
+    // of rejections is kept, so how they are spread over threads changes nothing).
     let mut draw = stream(seed, Stream::Stats(u32::MAX));
-    let mut rejections = 0usize;
-    for e in 0..experiments {
-        let a: Vec<f64> = (0..group_size).map(|_| pooled[draw.random_range(0..pooled.len())]).collect();
-        let b: Vec<f64> = (0..group_size).map(|_| pooled[draw.random_range(0..pooled.len())]).collect();
+    let mut group =
+        || -> Vec<f64> { (0..group_size).map(|_| pooled[draw.random_range(0..pooled.len())]).collect() };
+    let groups: Vec<(Vec<f64>, Vec<f64>)> = (0..experiments).map(|_| (group(), group())).collect();
+    let rejections = groups
+        .par_iter()
+        .enumerate()
         // each experiment's permutations come from their own stream so the estimate does not
         // depend on how many draws earlier experiments used
-        let t = super::median_diff_test(&a, &b, seed, e as u32, resamples_per_test);
-        if t.p < alpha {
-            rejections += 1;
-        }
-    }
+        .filter(|(e, (a, b))| super::median_diff_test(a, b, seed, *e as u32, resamples_per_test).p < alpha)
+        .count();
     let rate = rejections as f64 / experiments as f64;
     FalsePositiveRate {
         alpha,

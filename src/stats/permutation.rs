@@ -53,12 +53,43 @@ pub fn binomial(n: u64, k: u64) -> u128 {
     c
 }
 
-/// Median of values[idx] for the given indices (scratch reused by the caller).
-fn median_of(values: &[f64], idx: impl Iterator<Item = usize>, scratch: &mut Vec<f64>) -> f64 {
-    scratch.clear();
-    scratch.extend(idx.map(|i| values[i]));
-    scratch.sort_unstable_by(f64::total_cmp);
-    super::quantile::quantile_sorted(scratch, 0.5)
+/// The pooled sample in ascending order, from which each relabelling's two medians are read
+/// without sorting: walking the pool upwards and sending each value to its group leaves both
+/// groups sorted, so each median is `quantile_sorted` of the very array a sort would give (the
+/// order is `total_cmp`'s, a total order, so equal keys are equal bits) and so the same bits.
+/// One pass over n values replaces two sorts per relabelling.
+pub(crate) struct Ascending {
+    values: Vec<f64>,
+    /// `index[r]`: the pooled index of the r-th smallest value.
+    index: Vec<usize>,
+    /// Scratch for the two groups' sorted values.
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Ascending {
+    pub(crate) fn new(pooled: &[f64]) -> Self {
+        let mut index: Vec<usize> = (0..pooled.len()).collect();
+        index.sort_by(|&i, &j| pooled[i].total_cmp(&pooled[j]));
+        let values = index.iter().map(|&i| pooled[i]).collect();
+        let n = pooled.len();
+        Ascending { values, index, a: vec![0.0; n], b: vec![0.0; n] }
+    }
+
+    /// (median of group a, median of group b), pooled index i being in a when `in_a[i]`.
+    pub(crate) fn medians(&mut self, in_a: &[bool]) -> (f64, f64) {
+        let (mut na, mut nb) = (0, 0);
+        // Both slots are written and one count advances: no branch on the label.
+        for (&v, &i) in self.values.iter().zip(&self.index) {
+            let m = usize::from(in_a[i]);
+            self.a[na] = v;
+            self.b[nb] = v;
+            na += m;
+            nb += 1 - m;
+        }
+        let q = super::quantile::quantile_sorted;
+        (q(&self.a[..na], 0.5), q(&self.b[..nb], 0.5))
+    }
 }
 
 /// |d| ≥ |obs| up to a relative 1e-9 (see the module text).
@@ -94,11 +125,13 @@ pub fn median_diff_test(a: &[f64], b: &[f64], seed: u64, k: u32, mc_resamples: u
 
 /// Count, over `resamples` random relabellings, how many are at least as extreme as `obs`.
 fn monte_carlo(pooled: &[f64], n1: usize, obs: f64, seed: u64, k: u32, resamples: usize) -> u64 {
-    let mut scratch = Vec::with_capacity(pooled.len());
+    let mut asc = Ascending::new(pooled);
+    let mut in_a = vec![false; pooled.len()];
     let mut extreme = 0u64;
     for_each_random_split(pooled.len(), n1, seed, k, resamples, |perm| {
-        let ma = median_of(pooled, perm[..n1].iter().copied(), &mut scratch);
-        let mb = median_of(pooled, perm[n1..].iter().copied(), &mut scratch);
+        in_a.iter_mut().for_each(|f| *f = false);
+        perm[..n1].iter().for_each(|&i| in_a[i] = true);
+        let (ma, mb) = asc.medians(&in_a);
         if at_least(ma - mb, obs) {
             extreme += 1;
         }
@@ -108,12 +141,10 @@ fn monte_carlo(pooled: &[f64], n1: usize, obs: f64, seed: u64, k: u32, resamples
 
 /// Enumerate every split of the pooled indices, returning (extreme, total).
 fn exhaustive(pooled: &[f64], n1: usize, obs: f64) -> (u64, u64) {
-    let scratch = &mut Vec::with_capacity(pooled.len());
-    let n = pooled.len();
+    let mut asc = Ascending::new(pooled);
     let (mut extreme, mut total) = (0u64, 0u64);
-    for_each_split(n, n1, |chosen, in_a| {
-        let ma = median_of(pooled, chosen.iter().copied(), scratch);
-        let mb = median_of(pooled, (0..n).filter(|&i| !in_a[i]), scratch);
+    for_each_split(pooled.len(), n1, |_, in_a| {
+        let (ma, mb) = asc.medians(in_a);
         total += 1;
         if at_least(ma - mb, obs) {
             extreme += 1;
@@ -216,6 +247,44 @@ mod tests {
         // their complements {4,5,6}, {3,5,6}; every other split has |Δ| ≤ 2. So p = 4/20.
         let t = median_diff_test(&[1.0, 2.0, 3.0], &[4.0, 5.0, 6.0], 0, 0, 0);
         assert_eq!((t.extreme, t.draws), (4, 20));
+    }
+
+    /// The medians read off the ascending pool are the bits that sorting each group gives: on
+    /// data with ties (censored runs share budget + 1), for every relabelling drawn with equal and
+    /// unequal groups, and for every split of a small pool with signed zeros and odd sizes.
+    #[test]
+    fn ascending_pool_medians_equal_sorted_group_medians_bit_for_bit() {
+        let sorted_median = |mut v: Vec<f64>| {
+            v.sort_unstable_by(f64::total_cmp);
+            crate::stats::quantile::quantile_sorted(&v, 0.5)
+        };
+        let bits = |m: (f64, f64)| (m.0.to_bits(), m.1.to_bits());
+        let pooled: Vec<f64> = (0..32)
+            .map(|i| match i % 5 {
+                0 => 150_001.0,
+                1 => 60_000.0 + (i % 3) as f64,
+                _ => 58_000.0 + 137.5 * ((i * 13) % 17) as f64,
+            })
+            .collect();
+        let mut asc = Ascending::new(&pooled);
+        let mut in_a = vec![false; pooled.len()];
+        for n1 in [16, 13] {
+            for_each_random_split(pooled.len(), n1, 3, 9, 2_000, |perm| {
+                in_a.iter_mut().for_each(|f| *f = false);
+                perm[..n1].iter().for_each(|&i| in_a[i] = true);
+                let group = |idx: &[usize]| idx.iter().map(|&i| pooled[i]).collect::<Vec<f64>>();
+                let want = (sorted_median(group(&perm[..n1])), sorted_median(group(&perm[n1..])));
+                assert_eq!(bits(asc.medians(&in_a)), bits(want), "{perm:?}");
+            });
+        }
+        let small = [0.0, -0.0, 3.0, 3.0, 1.5, -2.0, 7.0];
+        let mut asc = Ascending::new(&small);
+        for_each_split(small.len(), 3, |_, in_a| {
+            let group =
+                |side: bool| (0..small.len()).filter(|&i| in_a[i] == side).map(|i| small[i]).collect();
+            let want = (sorted_median(group(true)), sorted_median(group(false)));
+            assert_eq!(bits(asc.medians(in_a)), bits(want), "{in_a:?}");
+        });
     }
 
     #[test]

@@ -90,7 +90,12 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<Outcome> {
         ));
         return Ok(Outcome { dir, trained, summary: None });
     }
-    let summary = summarise(&dir, o.family, o.warn)?;
+    // The summary's own parallel pieces use as many threads as the runs did.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.jobs)
+        .build()
+        .map_err(|e| Error::Numerical(format!("cannot start {} worker threads: {e}", o.jobs)))?;
+    let summary = pool.install(|| summarise(&dir, o.family, o.warn))?;
     Ok(Outcome { dir, trained, summary: Some(summary) })
 }
 

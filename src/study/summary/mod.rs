@@ -28,6 +28,7 @@ use crate::stats::{
 };
 use crate::{Error, Result};
 use effects::{GroupFigures, SeedCountTable, Testing};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -373,29 +374,41 @@ impl Ctx<'_> {
 }
 
 /// Each of `specs` against the baseline on the study's seeds (the baseline itself first when
-/// any has runs); test streams `k0 + i`.
-fn comparison_rows(
-    cx: &Ctx,
+/// any has runs); test streams `k0 + i`. The rows are computed in parallel (each draws only
+/// from its own streams) and returned in table order.
+fn comparison_rows(cx: &Ctx, specs: &[super::plan::ConfigSpec], k0: u32) -> Vec<AblationRow> {
+    let base = group(cx.runs, BASELINE, &STUDY_SEEDS);
+    let groups: Vec<(u32, &super::plan::ConfigSpec, Vec<&RunRecord>)> = (0..)
+        .zip(specs)
+        .map(|(i, c)| (k0 + i, c, group(cx.runs, &c.name, &STUDY_SEEDS)))
+        .filter(|(_, _, g)| !g.is_empty())
+        .collect();
+    let baseline_row = || {
+        (!base.is_empty() && !groups.is_empty())
+            .then(|| ablation_row(cx, &baseline(cx.family).name, "baseline", &base, &base, None))
+    };
+    let rows = || -> Vec<AblationRow> {
+        groups.par_iter().map(|(k, c, g)| ablation_row(cx, &c.name, &c.label, g, &base, Some(*k))).collect()
+    };
+    let (first, rows) = rayon::join(baseline_row, rows);
+    first.into_iter().chain(rows).collect()
+}
+
+/// What [`comparison_rows`] of `specs` adds to the missing runs and the Kaplan–Meier curves, in
+/// table order.
+fn note_comparisons(
+    runs: &Runs,
     specs: &[super::plan::ConfigSpec],
-    k0: u32,
     missing: &mut Missing,
     kaplan_meier: &mut Vec<KmCurve>,
-) -> Vec<AblationRow> {
-    let base = group(cx.runs, BASELINE, &STUDY_SEEDS);
-    let mut rows = Vec::new();
-    if !base.is_empty() && specs.iter().any(|c| !group(cx.runs, &c.name, &STUDY_SEEDS).is_empty()) {
-        rows.push(ablation_row(cx, &baseline(cx.family).name, "baseline", &base, &base, None));
-    }
-    for (i, c) in specs.iter().enumerate() {
-        let g = group(cx.runs, &c.name, &STUDY_SEEDS);
-        if g.is_empty() {
-            continue;
+) {
+    for c in specs {
+        let g = group(runs, &c.name, &STUDY_SEEDS);
+        if !g.is_empty() {
+            missing.note(&c.name, &STUDY_SEEDS);
+            kaplan_meier.push(km(&c.name, &STUDY_SEEDS, &g));
         }
-        missing.note(&c.name, &STUDY_SEEDS);
-        rows.push(ablation_row(cx, &c.name, &c.label, &g, &base, Some(k0 + i as u32)));
-        kaplan_meier.push(km(&c.name, &STUDY_SEEDS, &g));
     }
-    rows
 }
 
 fn aa_test(aa_runs: &[&RunRecord], base: &[&RunRecord]) -> Option<AaTest> {
@@ -429,47 +442,71 @@ fn aa_test(aa_runs: &[&RunRecord], base: &[&RunRecord]) -> Option<AaTest> {
 pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
     let runs = load_runs(dir, family)?;
     let (trainer, budget) = trainer_and_budget(dir, &runs)?;
-    let mut missing = Missing { runs: &runs, list: Vec::new() };
-    let search = search_rows(&runs, family, &mut missing);
-
-    let cx = Ctx { runs: &runs, family, tau: effects::tau(&runs) };
     let base = group(&runs, BASELINE, &STUDY_SEEDS);
-    let mut kaplan_meier = Vec::new();
-    let seeds = seed_study(&base, (!base.is_empty()).then(|| cx.figures(BASELINE, &base, false)));
-    if seeds.is_some() {
-        missing.note(BASELINE, &STUDY_SEEDS);
-        kaplan_meier.push(km(BASELINE, &STUDY_SEEDS, &base));
-    }
-    let mut ablations = comparison_rows(&cx, &ablation_configs(family), 0, &mut missing, &mut kaplan_meier);
+    let aa_runs = group(&runs, BASELINE, &AA_SEEDS);
+    // The null simulation is the largest single piece of arithmetic and reads only the
+    // baseline's values, so it runs beside the tables (each piece draws from its own named
+    // streams, so running them at once changes no figure).
+    let (false_positive_rate, mut summary) =
+        rayon::join(|| null_rate(&base, &aa_runs), || tables(&runs, family, &base, &aa_runs));
+    summary.trainer = trainer;
+    summary.budget = budget;
+    summary.false_positive_rate = false_positive_rate;
+    Ok(summary)
+}
+
+/// The simulated false-positive rate of the permutation test. The null is simulated on the
+/// baseline's own values (both seed ranges when present), which is data with the study's skew
+/// and censoring and no real difference.
+fn null_rate(base: &[&RunRecord], aa_runs: &[&RunRecord]) -> Option<FalsePositiveRate> {
+    (base.len() >= 2).then(|| {
+        let mut pooled = values(base);
+        pooled.extend(values(aa_runs));
+        stats::false_positive_rate(&pooled, base.len(), ALPHA, FPR_EXPERIMENTS, FPR_RESAMPLES, STATS_SEED)
+    })
+}
+
+/// Every section of the summary but the false-positive rate (and with no trainer or budget).
+/// Its sections are independent pieces of arithmetic, each drawing from its own named streams,
+/// so they are computed at once; the missing runs and the curves are then listed in order.
+fn tables(runs: &Runs, family: Family, base: &[&RunRecord], aa_runs: &[&RunRecord]) -> Summary {
+    let cx = Ctx { runs, family, tau: effects::tau(runs) };
+    let (ablation_specs, variant_specs) = (ablation_configs(family), variant_configs(family));
+    let seed_figures = || seed_study(base, (!base.is_empty()).then(|| cx.figures(BASELINE, base, false)));
+    let comparisons = || {
+        rayon::join(|| comparison_rows(&cx, &ablation_specs, 0), || comparison_rows(&cx, &variant_specs, 200))
+    };
+    let others = || {
+        let aa_and_count = || rayon::join(|| aa_test(aa_runs, base), || seed_count(runs, family, aa_runs));
+        rayon::join(aa_and_count, || nominal_endpoint(runs, family, base))
+    };
     // Variants take k = 200 + i (permutation stream 300 + i, bootstrap 400 + i), disjoint from the
     // ablations', so adding them moves no ablation's figures.
-    let mut variants = comparison_rows(&cx, &variant_configs(family), 200, &mut missing, &mut kaplan_meier);
+    let (seeds, ((mut ablations, mut variants), ((aa, seed_count), nominal_check))) =
+        rayon::join(seed_figures, || rayon::join(comparisons, others));
     // One family: every comparison with the baseline in this summary, both tests of each.
     let testing =
         effects::adjust(&mut ablations.iter_mut().chain(variants.iter_mut()).collect::<Vec<_>>(), ALPHA);
 
-    let nominal_check = nominal_endpoint(&runs, family, &base);
-    let aa_runs = group(&runs, BASELINE, &AA_SEEDS);
-    let aa = aa_test(&aa_runs, &base);
-    let seed_count = seed_count(&runs, family, &aa_runs);
+    let mut missing = Missing { runs, list: Vec::new() };
+    let search = search_rows(runs, family, &mut missing);
+    let mut kaplan_meier = Vec::new();
+    if seeds.is_some() {
+        missing.note(BASELINE, &STUDY_SEEDS);
+        kaplan_meier.push(km(BASELINE, &STUDY_SEEDS, base));
+    }
+    note_comparisons(runs, &ablation_specs, &mut missing, &mut kaplan_meier);
+    note_comparisons(runs, &variant_specs, &mut missing, &mut kaplan_meier);
     if aa.is_some() {
         missing.note(BASELINE, &AA_SEEDS);
-        kaplan_meier.push(km(BASELINE, &AA_SEEDS, &aa_runs));
+        kaplan_meier.push(km(BASELINE, &AA_SEEDS, aa_runs));
     }
 
-    // The null is simulated on the baseline's own values (both seed ranges when present), which
-    // is data with the study's skew and censoring and no real difference.
-    let false_positive_rate = (base.len() >= 2).then(|| {
-        let mut pooled = values(&base);
-        pooled.extend(values(&aa_runs));
-        stats::false_positive_rate(&pooled, base.len(), ALPHA, FPR_EXPERIMENTS, FPR_RESAMPLES, STATS_SEED)
-    });
-
-    Ok(Summary {
+    Summary {
         format: crate::rundir::SUMMARY.format.into(),
-        trainer,
+        trainer: String::new(),
         family,
-        budget,
+        budget: 0,
         definitions: definitions(),
         search,
         seeds,
@@ -477,12 +514,12 @@ pub fn summarise(dir: &Path, family: Family) -> Result<Summary> {
         variants,
         aa,
         kaplan_meier,
-        false_positive_rate,
+        false_positive_rate: None,
         testing,
         seed_count,
         nominal_check,
         missing: missing.list,
-    })
+    }
 }
 
 /// The second endpoint for the baseline, the ablations and the variants on the study's seeds
