@@ -79,6 +79,8 @@ struct Pooled {
     obs: Vec<Observation>,
     /// `obs` index ranges sharing a time, ascending.
     ties: Vec<std::ops::Range<usize>>,
+    /// The events in each of `ties` (whatever the labelling).
+    events: Vec<f64>,
 }
 
 impl Pooled {
@@ -95,7 +97,8 @@ impl Pooled {
                 start = i;
             }
         }
-        (Pooled { obs, ties }, tagged.iter().map(|t| t.1).collect())
+        let events = ties.iter().map(|r| r.clone().filter(|&i| obs[i].event).count() as f64).collect();
+        (Pooled { obs, ties, events }, tagged.iter().map(|t| t.1).collect())
     }
 
     /// χ² of the labelling `in_a` (indices into the sorted pool), with the arithmetic of
@@ -104,9 +107,16 @@ impl Pooled {
         let mut n1 = in_a.iter().filter(|&&f| f).count() as f64;
         let mut n = self.obs.len() as f64;
         let (mut o1, mut e1, mut var) = (0.0, 0.0, 0.0);
-        for r in &self.ties {
-            let d1 = r.clone().filter(|&i| in_a[i] && self.obs[i].event).count() as f64;
-            let d = r.clone().filter(|&i| self.obs[i].event).count() as f64;
+        for (r, &d) in self.ties.iter().zip(&self.events) {
+            // One pass over the time's runs: how many are in group a, and how many of those are
+            // events (counts, so the same f64 whatever order they are counted in).
+            let (mut in_group, mut events) = (0usize, 0usize);
+            for i in r.clone() {
+                let a = usize::from(in_a[i]);
+                in_group += a;
+                events += a & usize::from(self.obs[i].event);
+            }
+            let d1 = events as f64;
             if d > 0.0 {
                 let n2 = n - n1;
                 o1 += d1;
@@ -115,7 +125,7 @@ impl Pooled {
                     var += d * (n1 / n) * (n2 / n) * (n - d) / (n - 1.0);
                 }
             }
-            n1 -= r.clone().filter(|&i| in_a[i]).count() as f64;
+            n1 -= in_group as f64;
             n -= r.len() as f64;
         }
         if var > 0.0 {
