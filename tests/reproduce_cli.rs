@@ -96,8 +96,11 @@ fn children_running(pid: u32, word: &str) -> Vec<u32> {
             let stat = std::fs::read_to_string(format!("/proc/{p}/stat")).unwrap_or_default();
             let ppid =
                 stat.rsplit_once(')').and_then(|(_, r)| r.split_whitespace().nth(1)?.parse::<u32>().ok());
+            // An argument after the program's path: the path itself may contain the word (a
+            // checkout under a directory named `study`).
             let cmd = std::fs::read(format!("/proc/{p}/cmdline")).unwrap_or_default();
-            ppid == Some(pid) && String::from_utf8_lossy(&cmd).contains(word)
+            let mut args = cmd.split(|&b| b == 0).skip(1);
+            ppid == Some(pid) && args.any(|a| a == word.as_bytes())
         })
         .collect()
 }
