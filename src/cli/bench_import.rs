@@ -54,7 +54,14 @@ pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
             cpu(c.onnx_cpu_s),
             all(&c.onnx_wall_s_all)
         );
-        println!("  ONNX / native: {:.2}× of the fastest (target ≤ 2×)", c.ratio);
+        println!(
+            "  native checkpoint, every action from the exact forward (no argmax screen): {:.3} s wall",
+            c.native_exact_wall_s
+        );
+        println!(
+            "  ONNX / native: {:.2}× of the fastest (target ≤ 2×); ONNX / native exact forward: {:.2}×",
+            c.ratio, c.ratio_to_exact
+        );
         if c.differing.is_empty() {
             println!("  the two profiles agree on every figure");
         }

@@ -1,6 +1,8 @@
 //! What judging an imported policy costs: one checkpoint's whole robustness profile measured
-//! twice, natively and through its own ONNX export run by tract, with the wall and process CPU
-//! time of each, and where the two profiles differ. The export is the same network on the same
+//! natively and through its own ONNX export run by tract, with the wall and process CPU time of
+//! each, and where the two profiles differ; and natively once more with every action from the
+//! exact forward (no argmax screen, which only a native checkpoint has), the like-for-like
+//! comparison of the two forwards. The export is the same network on the same
 //! plant, but tract sums in another order than the native f32 forward, so an output may differ
 //! in its last bits; a 60-halving bisection walks right up to the edge of the survive set,
 //! where such a bit can flip one argmax and move the figure. The differences are reported with
@@ -36,6 +38,12 @@ pub struct ImportCost {
     pub onnx_cpu_s: Option<f64>,
     /// ONNX / native, the fastest wall clock of each.
     pub ratio: f64,
+    /// The fastest of [`REPEATS`] native profiles with every action from the exact forward (no
+    /// argmax screen, [`PolicyFile::screened`]): the like-for-like comparison of tract with the
+    /// native forward it runs the same network as.
+    pub native_exact_wall_s: f64,
+    /// ONNX / that native profile.
+    pub ratio_to_exact: f64,
     /// The ONNX profile's states and calls (speculative midpoints make them differ from the
     /// native profile's, below).
     pub steps: u64,
@@ -57,12 +65,14 @@ fn timed(p: &PolicyFile, opts: &profile::Options) -> Result<(Profile, f64, Optio
 pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<ImportCost> {
     let name = Path::new("(bench checkpoint)");
     let native = PolicyFile::from_checkpoint(policy.clone(), name)?;
+    let exact = PolicyFile::from_checkpoint(policy.clone(), name)?.screened(false);
     let bytes = crate::policy::onnx::export::export(policy, name)?.bytes;
     let onnx = PolicyFile::from_onnx_bytes(&bytes, Path::new("(its ONNX export)"))?;
-    let (mut native_runs, mut onnx_runs) = (Vec::new(), Vec::new());
+    let (mut native_runs, mut onnx_runs, mut exact_wall_s) = (Vec::new(), Vec::new(), f64::INFINITY);
     for _ in 0..REPEATS {
         native_runs.push(timed(&native, opts)?);
         onnx_runs.push(timed(&onnx, opts)?);
+        exact_wall_s = exact_wall_s.min(timed(&exact, opts)?.1);
     }
     let walls = |runs: &[(Profile, f64, Option<f64>)]| runs.iter().map(|r| r.1).collect::<Vec<_>>();
     let (native_wall_s_all, onnx_wall_s_all) = (walls(&native_runs), walls(&onnx_runs));
@@ -90,6 +100,8 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
         native_cpu_s,
         onnx_cpu_s,
         ratio: onnx_wall_s / native_wall_s,
+        native_exact_wall_s: exact_wall_s,
+        ratio_to_exact: onnx_wall_s / exact_wall_s,
         steps: b.cost.steps,
         batch_calls: b.cost.batch_calls,
         native_steps: a.cost.steps,
