@@ -10,6 +10,7 @@ use crate::compare::{self, Options, RoaOptions, StochasticOptions};
 use crate::doc::{fmt, Doc, Table};
 use crate::nn::kernels;
 use crate::plant::batch::{Autoreset, Batch, ChaChaStarts, StepOut};
+use crate::policy::PolicyFile;
 use crate::ppo::bench::thread_cpu_seconds;
 use crate::ppo::{train, Config, Policy};
 use crate::rng::{stream, Stream};
@@ -295,7 +296,8 @@ fn compare_options(points: u32, quick: bool) -> Options {
 }
 
 /// compare on every grid with the first checkpoint count, then every further count on the
-/// middle grid; the checkpoints are copies of one trained policy (each costs the same).
+/// middle grid; the checkpoints are copies of one trained policy (each costs the same), as
+/// policy files like those `compare` reads.
 fn compare_times(plan: &Plan) -> Result<Vec<CompareTime>> {
     let trained = train(&config(plan.compare_budget, 64), 0)?.policy.expect("a trained policy");
     let lqr =
@@ -305,8 +307,18 @@ fn compare_times(plan: &Plan) -> Result<Vec<CompareTime>> {
     cases.extend(plan.checkpoints.iter().skip(1).map(|&k| (mid, k)));
     let mut out = Vec::new();
     for (grid, k) in cases {
-        let policies: Vec<(String, Policy)> =
-            (0..k).map(|i| (format!("copy {i}"), Policy { seed: i as u64, ..trained.clone() })).collect();
+        // As `compare` loads the study's checkpoints: policy files, whose greedy actions go
+        // through the argmax screen where the CPU has AVX-512.
+        let policies = (0..k)
+            .map(|i| {
+                let label = format!("copy {i}");
+                let file = PolicyFile::from_checkpoint(
+                    Policy { seed: i as u64, ..trained.clone() },
+                    label.as_ref(),
+                )?;
+                Ok((label, file))
+            })
+            .collect::<Result<Vec<_>>>()?;
         let r = compare::run(&lqr, &policies, &compare_options(grid, plan.quick));
         out.push(CompareTime {
             grid,

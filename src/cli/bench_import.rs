@@ -62,6 +62,12 @@ pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
             "  ONNX / native: {:.2}× of the fastest (target ≤ 2×); ONNX / native exact forward: {:.2}×",
             c.ratio, c.ratio_to_exact
         );
+        if let (Some(b), Some(d), Some(u)) = (c.screen_bound, c.screen_decided, c.screen_undecided) {
+            println!(
+                "  argmax screen (native): B = {b:.3e}; {d} states decided, {u} ({:.2} %) left to the exact forward",
+                100.0 * u as f64 / (d + u).max(1) as f64
+            );
+        }
         if c.differing.is_empty() {
             println!("  the two profiles agree on every figure");
         }

@@ -44,6 +44,11 @@ pub struct ImportCost {
     pub native_exact_wall_s: f64,
     /// ONNX / that native profile.
     pub ratio_to_exact: f64,
+    /// The screened native profiles' argmax screen over all [`REPEATS`]: its bound `B` and the
+    /// states it decided and left to the exact forward (`None` without a screen: no AVX-512).
+    pub screen_bound: Option<f64>,
+    pub screen_decided: Option<u64>,
+    pub screen_undecided: Option<u64>,
     /// The ONNX profile's states and calls (speculative midpoints make them differ from the
     /// native profile's, below).
     pub steps: u64,
@@ -102,6 +107,9 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
         ratio: onnx_wall_s / native_wall_s,
         native_exact_wall_s: exact_wall_s,
         ratio_to_exact: onnx_wall_s / exact_wall_s,
+        screen_bound: native.screen_counts().map(|c| c.0),
+        screen_decided: native.screen_counts().map(|c| c.1),
+        screen_undecided: native.screen_counts().map(|c| c.2),
         steps: b.cost.steps,
         batch_calls: b.cost.batch_calls,
         native_steps: a.cost.steps,
