@@ -5,10 +5,12 @@
 //! product and every sum separately, so that batched and single-state evaluations agree to the
 //! bit. That is two vector operations per multiply-add where a fused multiply-add is one, and it
 //! was three quarters of `compare`. But a greedy episode reads only *which* output is larger, and
-//! that rarely depends on the last bits. So [`Argmax2::decide`] computes the first layer exactly,
-//! the other hidden layers with fused multiply-adds, and the difference of the two outputs
-//! `d′ = out′[1] − out′[0]` directly (one output column, also fused), and compares it with a
-//! bound `B` on `|d′ − (out[1] − out[0])|`, where `out` is the exact forward's output:
+//! that rarely depends on the last bits. So [`Argmax2::decide`] computes the first layer's sums
+//! as the exact forward does (its inputs are not bounded, so fused sums' error could not be),
+//! the other hidden layers' with fused multiply-adds, every activation with a cheaper tanh, and
+//! the difference of the two outputs `d′ = out′[1] − out′[0]` directly (one output column, taken
+//! from the registers the last hidden layer is in), and compares it with a bound `B` on
+//! `|d′ − (out[1] − out[0])|`, where `out` is the exact forward's output:
 //!
 //! - `d′ > B` proves `out[1] > out[0]` (action 1), `d′ < −B` proves `out[1] < out[0]` (action 0);
 //! - otherwise the row is left undecided and the caller runs the exact forward on it.
@@ -16,9 +18,10 @@
 //! `B` depends only on the weights, from standard floating-point error analysis (Higham,
 //! *Accuracy and Stability of Numerical Algorithms*, §3.1: a recursive sum of `n` rounded
 //! products is within `γ_{n+1} Σ|terms|` of the real sum, `γ_m = m·u/(1 − m·u)`, `u = 2⁻²⁴`), the
-//! hidden activations being in [−1, 1], tanh being 1-Lipschitz, and the largest error of
-//! [`super::tanh::fast_tanh`] against tanh over every f32 ([`FAST_TANH_ERROR`], proved over all
-//! 2^32 inputs by a test). It is derived step by step in [`error_bound`]. NaN anywhere makes
+//! hidden activations being bounded, tanh being 1-Lipschitz, and the largest errors of the three
+//! tanh approximations involved over every f32 ([`FAST_TANH_ERROR`], [`TANH16_ERROR`],
+//! [`TANH16_ROUGH_ERROR`], each checked over all 2^32 inputs by a test). It is derived step by
+//! step in [`error_bound`]. NaN anywhere makes
 //! `d′` NaN, which neither comparison passes, so such rows go to the exact path (and its
 //! checks) too.
 
