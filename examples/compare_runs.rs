@@ -1,0 +1,160 @@
+//! Are two run directories the same data? `cargo run --release --example compare_runs OLD NEW`
+//! walks every result file of OLD and compares it with the same file in NEW: JSON field by field
+//! ([`polebench::rundir::data_differences`]: a format tag added or bumped, non-finite numbers
+//! spelled out and machine measurements — wall time, load, threads — are the only differences
+//! it allows), checkpoints byte for byte, metric CSVs column by column except `steps_per_s`.
+//! Markdown, SVG, HTML and logs are documents, not data, and are not compared. Prints one line
+//! per file and a tally; exits 1 if any file differs or is missing.
+
+use polebench::rundir::{data_differences, VOLATILE_KEYS};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+fn files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let mut entries: Vec<PathBuf> = entries.flatten().map(|e| e.path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            files(&p, out);
+        } else {
+            out.push(p);
+        }
+    }
+}
+
+/// The values under volatile keys, in document order.
+fn volatile_values(v: &Value, out: &mut Vec<Value>) {
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                if VOLATILE_KEYS.contains(&k.as_str()) {
+                    out.push(x.clone());
+                } else {
+                    volatile_values(x, out);
+                }
+            }
+        }
+        Value::Array(a) => a.iter().for_each(|x| volatile_values(x, out)),
+        _ => {}
+    }
+}
+
+/// `checks.json`: the throughput checks (ids `T…`: steps per second with the load they ran
+/// under) measure the machine; take them out of every group. Returns how many were taken.
+fn drop_throughput_checks(v: &mut Value) -> usize {
+    let mut n = 0;
+    if let Some(groups) = v.as_object_mut() {
+        for list in groups.values_mut().filter_map(Value::as_array_mut) {
+            let before = list.len();
+            list.retain(|c| !c.get("id").and_then(Value::as_str).is_some_and(|id| id.starts_with('T')));
+            n += before - list.len();
+        }
+    }
+    n
+}
+
+/// What the allowed differences of a same-data JSON file were.
+fn allowed(old: &Value, new: &Value, new_text: &str) -> Vec<&'static str> {
+    let mut why = Vec::new();
+    if old.get("format") != new.get("format") {
+        why.push("format tag");
+    }
+    if ["\"NaN\"", "\"inf\"", "\"-inf\""].iter().any(|t| new_text.contains(t)) {
+        why.push("non-finite spelled out");
+    }
+    let (mut va, mut vb) = (Vec::new(), Vec::new());
+    volatile_values(old, &mut va);
+    volatile_values(new, &mut vb);
+    if va != vb {
+        why.push("machine measurements");
+    }
+    if why.is_empty() {
+        why.push("layout only");
+    }
+    why
+}
+
+fn csv_without_volatile(text: &str) -> Vec<Vec<String>> {
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    let keep: Vec<bool> =
+        rows.first().map_or(vec![], |h| h.iter().map(|c| !VOLATILE_KEYS.contains(c)).collect());
+    rows.iter()
+        .map(|r| r.iter().zip(&keep).filter(|(_, k)| **k).map(|(c, _)| c.to_string()).collect())
+        .collect()
+}
+
+/// `Ok(note)` for the same data, `Err(why)` otherwise.
+fn compare(old: &Path, new: &Path) -> Result<String, String> {
+    let ext = old.extension().and_then(|e| e.to_str()).unwrap_or("");
+    let a = std::fs::read(old).map_err(|e| format!("unreadable: {e}"))?;
+    let b = std::fs::read(new).map_err(|_| "missing in NEW".to_string())?;
+    if a == b {
+        return Ok("identical bytes".into());
+    }
+    match ext {
+        "json" => {
+            let mut va: Value = serde_json::from_slice(&a).map_err(|e| format!("OLD not JSON: {e}"))?;
+            let mut vb: Value = serde_json::from_slice(&b).map_err(|e| format!("NEW not JSON: {e}"))?;
+            let timed = drop_throughput_checks(&mut va) + drop_throughput_checks(&mut vb);
+            let d = data_differences(&va, &vb);
+            if d.is_empty() {
+                let mut why = allowed(&va, &vb, &String::from_utf8_lossy(&b));
+                if timed > 0 {
+                    why.push("throughput checks T1, T2 left out");
+                }
+                Ok(format!("same data ({})", why.join(", ")))
+            } else {
+                Err(format!("{} differences, first {}", d.len(), d[..d.len().min(3)].join("; ")))
+            }
+        }
+        "csv" => {
+            let same = csv_without_volatile(&String::from_utf8_lossy(&a))
+                == csv_without_volatile(&String::from_utf8_lossy(&b));
+            same.then(|| "same data (steps_per_s differs)".to_string()).ok_or_else(|| "metrics differ".into())
+        }
+        _ => Err("bytes differ".into()),
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [old, new] = args.as_slice() else {
+        eprintln!("usage: compare_runs OLD NEW");
+        std::process::exit(2);
+    };
+    let (old, new) = (Path::new(old), Path::new(new));
+    let mut all = Vec::new();
+    files(old, &mut all);
+    let mut tally: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut bad = 0;
+    for f in &all {
+        let rel = f.strip_prefix(old).unwrap();
+        let ext = f.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !["json", "safetensors", "csv"].contains(&ext) {
+            *tally.entry(format!("{ext}: document, not compared")).or_default() += 1;
+            continue;
+        }
+        match compare(f, &new.join(rel)) {
+            Ok(note) => {
+                let quiet = rel.components().count() > 3 && note == "identical bytes";
+                if !quiet {
+                    println!("{:<60} {note}", rel.display());
+                }
+                *tally.entry(format!("{ext}: {note}")).or_default() += 1;
+            }
+            Err(why) => {
+                bad += 1;
+                println!("{:<60} DIFFERENT: {why}", rel.display());
+                *tally.entry(format!("{ext}: DIFFERENT")).or_default() += 1;
+            }
+        }
+    }
+    println!("\ntally:");
+    for (k, n) in &tally {
+        println!("  {n:>5}  {k}");
+    }
+    if bad > 0 {
+        std::process::exit(1);
+    }
+}
