@@ -96,6 +96,7 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
     if a.roa.area != b.roa.area {
         differing.push((super::ROA_AREA.into(), Some(a.roa.area), Some(b.roa.area)));
     }
+    let screen = native.screen_counts();
     Ok(ImportCost {
         native_wall_s,
         onnx_wall_s,
@@ -107,9 +108,9 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
         ratio: onnx_wall_s / native_wall_s,
         native_exact_wall_s: exact_wall_s,
         ratio_to_exact: onnx_wall_s / exact_wall_s,
-        screen_bound: native.screen_counts().map(|c| c.0),
-        screen_decided: native.screen_counts().map(|c| c.1),
-        screen_undecided: native.screen_counts().map(|c| c.2),
+        screen_bound: screen.map(|c| c.0),
+        screen_decided: screen.map(|c| c.1),
+        screen_undecided: screen.map(|c| c.2),
         steps: b.cost.steps,
         batch_calls: b.cost.batch_calls,
         native_steps: a.cost.steps,

@@ -131,13 +131,7 @@ impl PolicyFile {
     pub fn from_checkpoint(policy: Policy, path: &Path) -> Result<PolicyFile> {
         let readout =
             Readout::of_checkpoint(&policy).map_err(|detail| Error::Corrupt { path: path.into(), detail })?;
-        let screen = match readout {
-            Readout::Logits => Argmax2::new(&policy.actor),
-            _ => None,
-        };
-        let mut file = PolicyFile::new(path, Kind::Checkpoint(Box::new(policy)), readout);
-        file.screen = screen;
-        Ok(file)
+        Ok(PolicyFile::new(path, Kind::Checkpoint(Box::new(policy)), readout).screened(true))
     }
 
     /// The same policy with its batched greedy actions always from the exact forward (`false`),
@@ -282,11 +276,16 @@ const ONNX_CALL_OVERHEAD_STATES: usize = 24;
 fn checkpoint_outputs(p: &Policy, states: &[State]) -> Outputs {
     let width = p.head.n_outputs();
     let mut obs = Vec::with_capacity(states.len() * 4);
+    checkpoint_observations(states, &mut obs);
+    let values = p.actor.forward_rows_pooled(&obs, states.len(), <[f32]>::to_vec);
+    Outputs { width, values }
+}
+
+/// What a checkpoint's actor sees: each state cast to f32, appended to `obs` row by row.
+fn checkpoint_observations(states: &[State], obs: &mut Vec<f32>) {
     for s in states {
         obs.extend(s.map(|v| v as f32));
     }
-    let values = p.actor.forward_rows_pooled(&obs, states.len(), <[f32]>::to_vec);
-    Outputs { width, values }
 }
 
 impl PolicyFile {
@@ -329,9 +328,7 @@ impl PolicyFile {
                 Err(_) => &mut own,
             };
             obs.clear();
-            for s in states {
-                obs.extend(s.map(|v| v as f32));
-            }
+            checkpoint_observations(states, obs);
             screen.decide(obs, states.len(), verdicts);
             let mut rest = Vec::new();
             for (i, (a, v)) in out.iter_mut().zip(verdicts.iter()).enumerate() {
