@@ -29,7 +29,7 @@ const NARROW: usize = 4;
 /// The CPU has AVX-512F.
 #[target_feature(enable = "avx512f")]
 pub(super) unsafe fn layer(layer: &Layer<'_, f32>, n: usize, x: &[f32], y: &mut [f32]) {
-    layer_with::<EXACT>(layer, n, x, y)
+    layer_as::<EXACT>(layer, n, x, y)
 }
 
 /// How a kernel computes `acc + x·w` and the hidden tanh: [`EXACT`] is `forward_one`'s
@@ -51,7 +51,13 @@ pub(super) const FUSED: Arith = 2;
 /// The CPU has AVX-512F.
 #[target_feature(enable = "avx512f")]
 pub(super) unsafe fn layer_as<const A: Arith>(layer: &Layer<'_, f32>, n: usize, x: &[f32], y: &mut [f32]) {
-    layer_with::<A>(layer, n, x, y)
+    let Layer { wt, bias, n_in, n_out, tanh } = *layer;
+    assert!(wt.len() >= n_in * n_out && bias.len() >= n_out && x.len() >= n * n_in && y.len() >= n * n_out);
+    let (x, y) = (x.as_ptr(), y.as_mut_ptr());
+    if (1..=NARROW).contains(&n_out) && n_in > 0 && n_in * LANES <= i32::MAX as usize {
+        return narrow::<A>(wt, bias, n_in, n_out, n, x, y, tanh);
+    }
+    rows_of::<A>(layer, n, x, |r| Out::Store(y.add(r * n_out)), tanh);
 }
 
 /// `acc + x·w` as the arithmetic `A` computes it.
@@ -74,18 +80,6 @@ unsafe fn activation<const A: Arith>(v: __m512) -> __m512 {
         EXACT_SUMS => super::tanh::tanh16(v),
         _ => super::tanh::tanh16_rough(v),
     }
-}
-
-#[target_feature(enable = "avx512f")]
-#[inline]
-unsafe fn layer_with<const A: Arith>(layer: &Layer<'_, f32>, n: usize, x: &[f32], y: &mut [f32]) {
-    let Layer { wt, bias, n_in, n_out, tanh } = *layer;
-    assert!(wt.len() >= n_in * n_out && bias.len() >= n_out && x.len() >= n * n_in && y.len() >= n * n_out);
-    let (x, y) = (x.as_ptr(), y.as_mut_ptr());
-    if (1..=NARROW).contains(&n_out) && n_in > 0 && n_in * LANES <= i32::MAX as usize {
-        return narrow::<A>(wt, bias, n_in, n_out, n, x, y, tanh);
-    }
-    rows_of::<A>(layer, n, x, |r| Out::Store(y.add(r * n_out)), tanh);
 }
 
 /// A hidden layer and the output difference after it, for [`super::screen`]: `d[r] += Σ_o u[o]
@@ -111,8 +105,8 @@ pub(super) unsafe fn hidden_difference(
     rows_of::<FUSED>(hidden, n, x, |r| Out::Dot { u, d: d.add(r) }, true);
 }
 
-/// Every row of a layer at least [`NARROW`] wide, [`ROWS`] at a time; `out(r)` is where row
-/// `r`'s results go.
+/// Every row of a layer, [`ROWS`] at a time, with the outputs across the lanes (any width:
+/// [`layer_as`] sends the narrow ones to [`narrow`] first); `out(r)` is where row `r`'s results go.
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn rows_of<const A: Arith>(
