@@ -12,6 +12,7 @@ pub mod rows;
 #[cfg(target_arch = "x86_64")]
 mod rows_avx512;
 pub mod screen;
+pub mod screen_reference;
 pub mod tanh;
 
 pub use adam::{clip_global_norm, linear_anneal, Adam};

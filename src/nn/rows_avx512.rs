@@ -44,6 +44,10 @@ pub(super) const EXACT_SUMS: Arith = 1;
 /// One fused multiply-add (one rounding instead of two), and [`super::tanh::tanh16_rough`]
 /// (within [`super::screen::TANH16_ROUGH_ERROR`] of tanh).
 pub(super) const FUSED: Arith = 2;
+/// [`EXACT_SUMS`]' sums and ReLU, `max(0, v)` (exact; NaN passes), for [`super::chain`].
+pub(super) const EXACT_SUMS_RELU: Arith = 3;
+/// [`FUSED`]'s sums and ReLU.
+pub(super) const FUSED_RELU: Arith = 4;
 
 /// [`layer`] with the arithmetic `A` (see [`Arith`]).
 ///
@@ -64,7 +68,7 @@ pub(super) unsafe fn layer_as<const A: Arith>(layer: &Layer<'_, f32>, n: usize, 
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn mul_add<const A: Arith>(acc: __m512, x: __m512, w: __m512) -> __m512 {
-    if A == FUSED {
+    if A == FUSED || A == FUSED_RELU {
         _mm512_fmadd_ps(x, w, acc)
     } else {
         _mm512_add_ps(acc, _mm512_mul_ps(x, w))
@@ -78,6 +82,8 @@ unsafe fn activation<const A: Arith>(v: __m512) -> __m512 {
     match A {
         EXACT => fast_tanh16(v),
         EXACT_SUMS => super::tanh::tanh16(v),
+        // `max` returns its second operand when either is NaN: a NaN sum stays NaN.
+        EXACT_SUMS_RELU | FUSED_RELU => _mm512_max_ps(_mm512_setzero_ps(), v),
         _ => super::tanh::tanh16_rough(v),
     }
 }

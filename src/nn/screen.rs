@@ -50,14 +50,14 @@ pub const TANH16_ERROR: f64 = 1e-6;
 pub const TANH16_ROUGH_ERROR: f64 = 1e-4;
 
 /// The unit roundoff of f32 (round to nearest).
-const U: f64 = 1.0 / (1u64 << 24) as f64;
+pub(super) const U: f64 = 1.0 / (1u64 << 24) as f64;
 
 /// Half the smallest positive subnormal f32, 2⁻¹⁵⁰: the absolute error a product or fused
 /// multiply-add whose result underflows may add beyond the relative model.
 const UNDERFLOW: f64 = 1.0 / (1u128 << 100) as f64 / (1u64 << 50) as f64;
 
 /// Higham's `γ_m = m·u / (1 − m·u)`: a bound on `|∏(1 + δᵢ) − 1|` over `m` roundings.
-fn gamma(m: usize) -> f64 {
+pub(super) fn gamma(m: usize) -> f64 {
     let mu = m as f64 * U;
     mu / (1.0 - mu)
 }
@@ -144,20 +144,41 @@ pub fn error_bound(net: &Mlp<f32>) -> Option<f64> {
 
 /// The output layer as one column `out[1] − out[0]`: weights `u_k = v₁ₖ − v₀ₖ` and bias
 /// `c = b₁ − b₀`, each rounded to f32 (the rounding is part of [`error_bound`]).
-fn output_difference(net: &Mlp<f32>) -> ([f32; 1], Vec<f32>) {
+pub(super) fn output_difference(net: &Mlp<f32>) -> ([f32; 1], Vec<f32>) {
     let last = net.n_layers() - 1;
     let (wt, bias) = (net.weight_t(last), net.bias(last));
     let u = wt.chunks_exact(2).map(|v| v[1] - v[0]).collect();
     ([bias[1] - bias[0]], u)
 }
 
-/// A network's argmax screen: its weights, the output difference column and the bound `B`.
+/// The hidden activation of a network a screen runs: tanh (polebench's own networks, and most
+/// exported policies) or ReLU (e.g. Stable-Baselines3's DQN).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Activation {
+    Tanh,
+    Relu,
+}
+
+/// What the screen's answer must equal, and so what its bound covers.
+#[derive(Debug)]
+enum Reference {
+    /// polebench's exact forward ([`Mlp::forward_one`]): one bound for every row
+    /// ([`error_bound`]).
+    Exact(f64),
+    /// Another f32 implementation of the network (any summation order, with or without fused
+    /// multiply-adds): a bound per row, linear in that row's magnitudes
+    /// ([`super::screen_reference::row_bound_coefficients`]).
+    Any(Vec<f64>),
+}
+
+/// A network's argmax screen: its weights, the output difference column and the bound.
 #[derive(Debug)]
 pub struct Argmax2 {
     net: Mlp<f32>,
+    activation: Activation,
     diff_bias: [f32; 1],
     diff_wt: Vec<f32>,
-    bound: f64,
+    reference: Reference,
     decided: AtomicU64,
     undecided: AtomicU64,
 }
@@ -166,24 +187,43 @@ impl Argmax2 {
     /// The screen of `net`, or `None` where it cannot help: no AVX-512 (the fused kernels are
     /// AVX-512 code; elsewhere the exact forward is used as before), or no [`error_bound`].
     pub fn new(net: &Mlp<f32>) -> Option<Argmax2> {
+        let bound = error_bound(net)?;
+        Argmax2::with(net, Activation::Tanh, Reference::Exact(bound))
+    }
+
+    /// The screen of `net` (its hidden layers' activation `activation`) against any other f32
+    /// forward of it whose tanh is within `reference_tanh_error` of tanh (e.g. tract's): its
+    /// decisions are that forward's `out[1] > out[0]`. `None` as for [`Argmax2::new`], or where
+    /// [`super::screen_reference::row_bound_coefficients`] finds no bound.
+    pub fn against_any_f32(net: &Mlp<f32>, activation: Activation, reference_tanh_error: f64) -> Option<Argmax2> {
+        let coefficients =
+            super::screen_reference::row_bound_coefficients(net, activation, reference_tanh_error)?;
+        Argmax2::with(net, activation, Reference::Any(coefficients))
+    }
+
+    fn with(net: &Mlp<f32>, activation: Activation, reference: Reference) -> Option<Argmax2> {
         if !super::kernels::avx512_available() {
             return None;
         }
-        let bound = error_bound(net)?;
         let (diff_bias, diff_wt) = output_difference(net);
         Some(Argmax2 {
             net: net.clone(),
+            activation,
             diff_bias,
             diff_wt,
-            bound,
+            reference,
             decided: AtomicU64::new(0),
             undecided: AtomicU64::new(0),
         })
     }
 
-    /// `B`: a row is decided when `|d′| > B`.
+    /// `B`: a row is decided when `|d′| > B`. For a screen against any f32 forward, whose bound
+    /// grows with each row's magnitudes, the part every row has (a row of zeros').
     pub fn bound(&self) -> f64 {
-        self.bound
+        match &self.reference {
+            Reference::Exact(b) => *b,
+            Reference::Any(c) => c[0],
+        }
     }
 
     /// Rows decided and left undecided so far, over every call.
@@ -191,16 +231,16 @@ impl Argmax2 {
         (self.decided.load(Ordering::Relaxed), self.undecided.load(Ordering::Relaxed))
     }
 
-    /// For each of the `n` rows of `x` (`n × inputs`): `Some(out[1] > out[0])` of the exact
+    /// For each of the `n` rows of `x` (`n × inputs`): `Some(out[1] > out[0])` of the reference
     /// forward where the screen proves it, `None` where the caller must run that forward.
     pub fn decide(&self, x: &[f32], n: usize, verdicts: &mut Vec<Option<bool>>) {
         verdicts.clear();
-        self.differences(x, n, |d| {
-            verdicts.extend(d.iter().map(|&d| {
-                let d = d as f64;
-                if d > self.bound {
+        self.rows(x, n, |d, bound| {
+            verdicts.extend((0..n).map(|r| {
+                let (d, b) = (d[r] as f64, bound(r));
+                if d > b {
                     Some(true)
-                } else if d < -self.bound {
+                } else if d < -b {
                     Some(false)
                 } else {
                     None
@@ -212,28 +252,58 @@ impl Argmax2 {
         self.decided.fetch_add(n as u64 - undecided, Ordering::Relaxed);
     }
 
-    /// `d′` for every row, read by `read` from this thread's buffers (kept between calls, as
-    /// [`Mlp::forward_rows_pooled`] keeps its own).
-    fn differences<R>(&self, x: &[f32], n: usize, read: impl FnOnce(&[f32]) -> R) -> R {
+    /// `d′` and the bound of every row (NaN where the row is beyond what the bound covers): what
+    /// [`Argmax2::decide`] compares, for tests.
+    #[cfg(test)]
+    pub(crate) fn differences_and_bounds(&self, x: &[f32], n: usize) -> (Vec<f32>, Vec<f64>) {
+        self.rows(x, n, |d, bound| (d.to_vec(), (0..n).map(bound).collect()))
+    }
+
+    /// `read(d′, bound)` for the `n` rows of `x`, from this thread's buffers (kept between calls,
+    /// as [`Mlp::forward_rows_pooled`] keeps its own).
+    fn rows<R>(&self, x: &[f32], n: usize, read: impl FnOnce(&[f32], &dyn Fn(usize) -> f64) -> R) -> R {
         thread_local! {
-            static SCRATCH: std::cell::RefCell<[Vec<f32>; 3]> = std::cell::RefCell::default();
+            static SCRATCH: std::cell::RefCell<[Vec<f32>; 4]> = std::cell::RefCell::default();
         }
-        SCRATCH.with(|s| match s.try_borrow_mut() {
-            Ok(mut bufs) => read(self.differences_into(x, n, &mut bufs)),
-            Err(_) => read(self.differences_into(x, n, &mut Default::default())),
+        let inputs = self.net.sizes()[0];
+        SCRATCH.with(|s| {
+            let mut guard = s.try_borrow_mut();
+            let mut own = Default::default();
+            let bufs = match guard.as_deref_mut() {
+                Ok(b) => b,
+                Err(_) => &mut own,
+            };
+            let [a, b, d, maxima] = bufs;
+            let d = self.differences_into(x, n, [a, b, d], maxima);
+            match &self.reference {
+                Reference::Exact(bound) => read(d, &|_| *bound),
+                Reference::Any(c) => read(d, &|r| {
+                    let row = &x[r * inputs..(r + 1) * inputs];
+                    let at = |l: usize| maxima[l * n + r];
+                    super::screen_reference::row_bound(c, row, self.net.n_layers() - 1, at)
+                }),
+            }
         })
     }
 
     #[cfg(not(target_arch = "x86_64"))]
-    fn differences_into<'b>(&self, _: &[f32], _: usize, _: &'b mut [Vec<f32>; 3]) -> &'b [f32] {
+    fn differences_into<'b>(&self, _: &[f32], _: usize, _: [&'b mut Vec<f32>; 3], _: &mut Vec<f32>) -> &'b [f32] {
         unreachable!("Argmax2::new returns None without AVX-512")
     }
 
+    /// `d′` for every row; with ReLU, also every hidden layer's largest activation of every row
+    /// in `maxima` (`maxima[l·n + r]`, what the bound against any f32 forward scales with).
     #[cfg(target_arch = "x86_64")]
-    fn differences_into<'b>(&self, x: &[f32], n: usize, bufs: &'b mut [Vec<f32>; 3]) -> &'b [f32] {
+    fn differences_into<'b>(
+        &self,
+        x: &[f32],
+        n: usize,
+        [a, b, d]: [&'b mut Vec<f32>; 3],
+        maxima: &mut Vec<f32>,
+    ) -> &'b [f32] {
+        use super::rows_avx512::{EXACT_SUMS_RELU, FUSED_RELU};
         let sizes = self.net.sizes();
         assert!(x.len() >= n * sizes[0], "{} inputs for {n} rows of {}", x.len(), sizes[0]);
-        let [a, b, d] = bufs;
         let widest = sizes.iter().max().copied().unwrap_or(1);
         for buf in [&mut *a, &mut *b, &mut *d] {
             // Every element read is written first: the buffers only grow.
@@ -244,28 +314,36 @@ impl Argmax2 {
         let d = &mut d[..n];
         d.fill(self.diff_bias[0]);
         let hidden = self.net.n_layers() - 1;
+        let relu = self.activation == Activation::Relu;
+        maxima.clear();
         let (mut cur, mut next): (&mut Vec<f32>, &mut Vec<f32>) = (a, b);
         cur[..n * sizes[0]].copy_from_slice(&x[..n * sizes[0]]);
         for l in 0..hidden {
             let (n_in, n_out) = (sizes[l], sizes[l + 1]);
             let at = Layer { wt: self.net.weight_t(l), bias: self.net.bias(l), n_in, n_out, tanh: true };
-            let x = &cur[..n * n_in];
-            // SAFETY: an `Argmax2` exists only where AVX-512F is available (checked in `new`).
+            let (x, y) = (&cur[..n * n_in], &mut next[..n * n_out]);
+            // SAFETY: an `Argmax2` exists only where AVX-512F is available (checked in `with`).
             unsafe {
-                if l == 0 {
-                    // Its inputs are not bounded, so fused sums' error could not be: the exact
-                    // forward's sums (and `tanh16`).
-                    layer_as::<EXACT_SUMS>(&at, n, x, &mut next[..n * n_out]);
-                } else if l + 1 < hidden {
-                    layer_as::<FUSED>(&at, n, x, &mut next[..n * n_out]);
-                } else {
-                    hidden_difference(&at, &self.diff_wt, n, x, d);
-                    return d;
+                // The first layer's inputs are not bounded, so fused sums' error could not be: the
+                // exact forward's sums (and `tanh16`).
+                match (l, relu) {
+                    (0, false) => layer_as::<EXACT_SUMS>(&at, n, x, y),
+                    (0, true) => layer_as::<EXACT_SUMS_RELU>(&at, n, x, y),
+                    (_, true) => layer_as::<FUSED_RELU>(&at, n, x, y),
+                    _ if l + 1 < hidden => layer_as::<FUSED>(&at, n, x, y),
+                    _ => {
+                        hidden_difference(&at, &self.diff_wt, n, x, d);
+                        return d;
+                    }
                 }
+            }
+            if relu {
+                maxima.extend(y.chunks_exact(n_out).map(|row| row.iter().fold(0.0f32, |m, &v| m.max(v))));
             }
             std::mem::swap(&mut cur, &mut next);
         }
-        // One hidden layer: the difference column as a one-output fused layer.
+        // One tanh hidden layer, or ReLU (whose maxima needed the activations stored): the
+        // difference column as a one-output fused layer.
         let n_in = sizes[hidden];
         let at = Layer { wt: &self.diff_wt, bias: &self.diff_bias, n_in, n_out: 1, tanh: false };
         // SAFETY: as above.
@@ -275,23 +353,23 @@ impl Argmax2 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use rayon::prelude::*;
 
     /// Bit patterns per work item of the exhaustive check.
-    const ITEM: u32 = 1 << 12;
+    pub(crate) const ITEM: u32 = 1 << 12;
     /// Where f64 `tanh` moves by at most this across a range of consecutive inputs, every
     /// `tanh(x)` inside lies between its values at the ends (tanh is increasing), so the error
     /// of every output in the range is bounded by its distance to the farther end: the figure
     /// reported is an upper estimate, at most this much above the true largest error.
     const BRACKET: f64 = 1e-8;
     /// glibc's f64 `tanh` is within an ulp (2.2e−16 near 1): far below this.
-    const REFERENCE_ERROR: f64 = 1e-15;
+    pub(crate) const REFERENCE_ERROR: f64 = 1e-15;
 
     /// Largest error so far and an input where it is (a NaN error is the largest).
     #[derive(Clone, Copy, Debug, Default)]
-    struct Worst(f64, f32);
+    pub(crate) struct Worst(pub(crate) f64, pub(crate) f32);
 
     impl Worst {
         fn with(self, e: f64, x: f32) -> Worst {
@@ -301,7 +379,7 @@ mod tests {
                 self
             }
         }
-        fn merge(self, o: Worst) -> Worst {
+        pub(crate) fn merge(self, o: Worst) -> Worst {
             self.with(o.0, o.1)
         }
     }
@@ -345,7 +423,7 @@ mod tests {
     /// `t_lo = tanh(xs[lo])` and `t_hi = tanh(xs[hi])`: bracketed where tanh moves little over
     /// the range, halved (sharing the midpoint) where it moves more. An output outside
     /// [−1 − `slack`, 1 + `slack`], or NaN, counts as an infinite error.
-    fn bracketed(
+    pub(crate) fn bracketed(
         xs: &[f32],
         ys: &[f32],
         (lo, hi): (usize, usize),
@@ -529,7 +607,7 @@ mod tests {
             let (mut worst, mut decided, mut rows) = (0.0f64, 0usize, 0usize);
             for n in [1, 3, 4, 5, 16, 17, 67, 1000] {
                 let x = observations(n);
-                let d = screen.differences(&x, n, <[f32]>::to_vec);
+                let (d, _) = screen.differences_and_bounds(&x, n);
                 let mut verdicts = Vec::new();
                 screen.decide(&x, n, &mut verdicts);
                 for r in 0..n {

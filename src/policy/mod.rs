@@ -63,8 +63,9 @@ pub struct PolicyFile {
     sha256: Option<String>,
     /// The first failure of a single-state [`Controller::act`] (which cannot return one).
     fault: Mutex<Option<String>>,
-    /// A checkpoint's argmax screen: batched greedy actions from a fused forward where its
-    /// error bound decides them, the exact forward elsewhere (the same actions either way).
+    /// The argmax screen: batched greedy actions from a fused forward where its error bound
+    /// decides them, the exact forward (a checkpoint's, or tract's for an ONNX MLP) elsewhere —
+    /// the same actions either way.
     screen: Option<Argmax2>,
 }
 
@@ -140,6 +141,8 @@ impl PolicyFile {
     pub fn screened(mut self, on: bool) -> Self {
         self.screen = match (&self.kind, on, self.readout) {
             (Kind::Checkpoint(p), true, Readout::Logits) => Argmax2::new(&p.actor),
+            #[cfg(feature = "onnx")]
+            (Kind::Onnx(p), true, _) => p.argmax_screen(),
             _ => None,
         };
         self
@@ -159,7 +162,7 @@ impl PolicyFile {
     pub fn from_onnx_bytes(bytes: &[u8], path: &Path) -> Result<PolicyFile> {
         let p = onnx::OnnxPolicy::from_bytes(bytes, path)?;
         let readout = p.readout();
-        Ok(PolicyFile::new(path, Kind::Onnx(Box::new(p)), readout))
+        Ok(PolicyFile::new(path, Kind::Onnx(Box::new(p)), readout).screened(true))
     }
 
     /// The file it was read from.
@@ -289,6 +292,16 @@ fn checkpoint_observations(states: &[State], obs: &mut Vec<f32>) {
 }
 
 impl PolicyFile {
+    /// What the network sees for `states`, appended to `obs`: the states cast to f32, and for an
+    /// ONNX file normalised as it says — the observations its runtime is given.
+    fn observations_into(&self, states: &[State], obs: &mut Vec<f32>) {
+        match &self.kind {
+            Kind::Checkpoint(_) => checkpoint_observations(states, obs),
+            #[cfg(feature = "onnx")]
+            Kind::Onnx(p) => obs.extend(p.observations(states)),
+        }
+    }
+
     /// [`Controller::act_batch`] from the exact outputs: a non-finite output is an error naming
     /// the file and the state.
     fn act_exact(&self, states: &[State], out: &mut [Action]) -> Result<()> {
@@ -328,7 +341,7 @@ impl PolicyFile {
                 Err(_) => &mut own,
             };
             obs.clear();
-            checkpoint_observations(states, obs);
+            self.observations_into(states, obs);
             screen.decide(obs, states.len(), verdicts);
             let mut rest = Vec::new();
             for (i, (a, v)) in out.iter_mut().zip(verdicts.iter()).enumerate() {

@@ -39,6 +39,7 @@
 //! gives the state). tract is called inside `catch_unwind`: a graph that makes it panic is an
 //! error too (its panic message still reaches stderr through the default hook).
 
+pub mod chain;
 mod convention;
 pub mod export;
 mod graph;
@@ -147,6 +148,15 @@ impl OnnxPolicy {
             metadata,
             producer,
         })
+    }
+
+    /// The argmax screen of a graph that is a plain MLP read as logits or Q-values, whose
+    /// decisions are this runtime's argmax ([`chain::screen_of`]); `None` for any other graph.
+    pub fn argmax_screen(&self) -> Option<crate::nn::screen::Argmax2> {
+        match self.readout {
+            Readout::Logits | Readout::QValues => chain::screen_of(&self.model),
+            Readout::Action(_) => None,
+        }
     }
 
     /// How the output is read.
