@@ -397,3 +397,32 @@ fn screened_profile_equals_the_exact_forwards() {
         None => println!("screened profile: no screen on this CPU (no AVX-512F, or POLEBENCH_NO_AVX512 set)"),
     }
 }
+
+/// A zoo member's whole profile is the same through the argmax screen as through tract alone,
+/// for a tanh member (PPO) and a ReLU one (DQN, Q-values): every axis, the region of
+/// attraction, the grid and the calls; and the screen decided most states. Where the CPU has no
+/// AVX-512 both sides run tract.
+#[cfg(feature = "onnx")]
+#[test]
+fn a_zoo_members_screened_profile_equals_tracts() {
+    for member in ["sb3_ppo_seed0", "sb3_dqn_seed0"] {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("zoo/policies/{member}.onnx"));
+        let screened = polebench::policy::load(&path).unwrap();
+        let exact = polebench::policy::load(&path).unwrap().screened(false);
+        assert!(exact.screen_counts().is_none());
+        let opts = Options { noisy_episodes: 16, noisy_iterations: 5, iterations: 10, ..Options::default() };
+        let (a, grid_a) = profile::measure_with_grid(&screened, &opts).unwrap();
+        let (b, grid_b) = profile::measure_with_grid(&exact, &opts).unwrap();
+        assert_eq!(format!("{:?}", a.axes), format!("{:?}", b.axes), "{member}");
+        assert_eq!(format!("{:?}", a.roa), format!("{:?}", b.roa), "{member}");
+        assert_eq!(grid_a, grid_b, "{member}");
+        assert_eq!((a.cost.batch_calls, a.cost.steps), (b.cost.batch_calls, b.cost.steps), "{member}");
+        match screened.screen_counts() {
+            Some((bound, decided, undecided)) => {
+                println!("{member}: B ≥ {bound:.3e}, {decided} states decided, {undecided} left to tract");
+                assert!(decided > 4 * undecided, "{member}: {decided} decided, {undecided} not");
+            }
+            None => println!("{member}: no screen on this CPU (no AVX-512F, or POLEBENCH_NO_AVX512 set)"),
+        }
+    }
+}

@@ -29,6 +29,7 @@
 use super::rows::Layer;
 #[cfg(target_arch = "x86_64")]
 use super::rows_avx512::{hidden_difference, layer_as, EXACT_SUMS, FUSED};
+use super::screen_reference::RowBound;
 use super::Mlp;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -167,8 +168,8 @@ enum Reference {
     Exact(f64),
     /// Another f32 implementation of the network (any summation order, with or without fused
     /// multiply-adds): a bound per row, linear in that row's magnitudes
-    /// ([`super::screen_reference::row_bound_coefficients`]).
-    Any(Vec<f64>),
+    /// ([`super::screen_reference::RowBound::of`]).
+    Any(RowBound),
 }
 
 /// A network's argmax screen: its weights, the output difference column and the bound.
@@ -194,11 +195,10 @@ impl Argmax2 {
     /// The screen of `net` (its hidden layers' activation `activation`) against any other f32
     /// forward of it whose tanh is within `reference_tanh_error` of tanh (e.g. tract's): its
     /// decisions are that forward's `out[1] > out[0]`. `None` as for [`Argmax2::new`], or where
-    /// [`super::screen_reference::row_bound_coefficients`] finds no bound.
+    /// [`RowBound::of`] finds no bound.
     pub fn against_any_f32(net: &Mlp<f32>, activation: Activation, reference_tanh_error: f64) -> Option<Argmax2> {
-        let coefficients =
-            super::screen_reference::row_bound_coefficients(net, activation, reference_tanh_error)?;
-        Argmax2::with(net, activation, Reference::Any(coefficients))
+        let bound = RowBound::of(net, activation, reference_tanh_error)?;
+        Argmax2::with(net, activation, Reference::Any(bound))
     }
 
     fn with(net: &Mlp<f32>, activation: Activation, reference: Reference) -> Option<Argmax2> {
@@ -222,7 +222,7 @@ impl Argmax2 {
     pub fn bound(&self) -> f64 {
         match &self.reference {
             Reference::Exact(b) => *b,
-            Reference::Any(c) => c[0],
+            Reference::Any(b) => b.constant,
         }
     }
 
@@ -263,7 +263,7 @@ impl Argmax2 {
     /// as [`Mlp::forward_rows_pooled`] keeps its own).
     fn rows<R>(&self, x: &[f32], n: usize, read: impl FnOnce(&[f32], &dyn Fn(usize) -> f64) -> R) -> R {
         thread_local! {
-            static SCRATCH: std::cell::RefCell<[Vec<f32>; 4]> = std::cell::RefCell::default();
+            static SCRATCH: std::cell::RefCell<([Vec<f32>; 3], Vec<f64>)> = std::cell::RefCell::default();
         }
         let inputs = self.net.sizes()[0];
         SCRATCH.with(|s| {
@@ -273,33 +273,31 @@ impl Argmax2 {
                 Ok(b) => b,
                 Err(_) => &mut own,
             };
-            let [a, b, d, maxima] = bufs;
-            let d = self.differences_into(x, n, [a, b, d], maxima);
+            let ([a, b, d], dots) = bufs;
+            let d = self.differences_into(x, n, [a, b, d], dots);
             match &self.reference {
                 Reference::Exact(bound) => read(d, &|_| *bound),
-                Reference::Any(c) => read(d, &|r| {
-                    let row = &x[r * inputs..(r + 1) * inputs];
-                    let at = |l: usize| maxima[l * n + r];
-                    super::screen_reference::row_bound(c, row, self.net.n_layers() - 1, at)
-                }),
+                Reference::Any(bound) => {
+                    read(d, &|r| bound.of_row(&x[r * inputs..(r + 1) * inputs], |l| dots[l * n + r]))
+                }
             }
         })
     }
 
     #[cfg(not(target_arch = "x86_64"))]
-    fn differences_into<'b>(&self, _: &[f32], _: usize, _: [&'b mut Vec<f32>; 3], _: &mut Vec<f32>) -> &'b [f32] {
+    fn differences_into<'b>(&self, _: &[f32], _: usize, _: [&'b mut Vec<f32>; 3], _: &mut Vec<f64>) -> &'b [f32] {
         unreachable!("Argmax2::new returns None without AVX-512")
     }
 
-    /// `d′` for every row; with ReLU, also every hidden layer's largest activation of every row
-    /// in `maxima` (`maxima[l·n + r]`, what the bound against any f32 forward scales with).
+    /// `d′` for every row; with ReLU, also `dots[l·n + r]`, hidden layer `l`'s activations of row
+    /// `r` weighed by the per-row bound's coefficients ([`RowBound::layer_dot`]).
     #[cfg(target_arch = "x86_64")]
     fn differences_into<'b>(
         &self,
         x: &[f32],
         n: usize,
         [a, b, d]: [&'b mut Vec<f32>; 3],
-        maxima: &mut Vec<f32>,
+        dots: &mut Vec<f64>,
     ) -> &'b [f32] {
         use super::rows_avx512::{EXACT_SUMS_RELU, FUSED_RELU};
         let sizes = self.net.sizes();
@@ -315,7 +313,7 @@ impl Argmax2 {
         d.fill(self.diff_bias[0]);
         let hidden = self.net.n_layers() - 1;
         let relu = self.activation == Activation::Relu;
-        maxima.clear();
+        dots.clear();
         let (mut cur, mut next): (&mut Vec<f32>, &mut Vec<f32>) = (a, b);
         cur[..n * sizes[0]].copy_from_slice(&x[..n * sizes[0]]);
         for l in 0..hidden {
@@ -337,12 +335,12 @@ impl Argmax2 {
                     }
                 }
             }
-            if relu {
-                maxima.extend(y.chunks_exact(n_out).map(|row| row.iter().fold(0.0f32, |m, &v| m.max(v))));
+            if let (true, Reference::Any(bound)) = (relu, &self.reference) {
+                dots.extend(y.chunks_exact(n_out).map(|row| bound.layer_dot(l, row)));
             }
             std::mem::swap(&mut cur, &mut next);
         }
-        // One tanh hidden layer, or ReLU (whose maxima needed the activations stored): the
+        // One tanh hidden layer, or ReLU (whose dots needed the activations stored): the
         // difference column as a one-output fused layer.
         let n_in = sizes[hidden];
         let at = Layer { wt: &self.diff_wt, bias: &self.diff_bias, n_in, n_out: 1, tanh: false };

@@ -21,9 +21,10 @@ use tract_onnx::prelude::tract_linalg;
 
 /// An upper bound on `|tract_tanh(x) − tanh(x)|` over every f32 `x`, for the kernel named
 /// [`TRACT_TANH_KERNEL`]. Measured over all 2^32 f32 inputs through a one-node tract graph
-/// against f64 `tanh` (`tract_tanh_error_over_every_f32`, run 17 December 2026: largest
-/// ≤ 2.4e−7 … see that test's output); `tract_tanh_stays_within_its_bound` checks a dense
-/// sample on every test run.
+/// against f64 `tanh` (`tract_tanh_error_over_every_f32`, run 17 December 2026 04:05 UTC on
+/// this project's AVX-512 host, 9 s): largest ≤ 5.960e−7, beyond the kernel's clamp at ±7.5
+/// (`1 − tanh(7.5)` is 6.1e−7). `tract_tanh_stays_within_its_bound` checks a dense sample on
+/// every test run.
 pub const TRACT_TANH_ERROR: f64 = 1e-6;
 
 /// The tract f32 tanh kernel [`TRACT_TANH_ERROR`] was measured for.
