@@ -405,9 +405,12 @@ fn screened_profile_equals_the_exact_forwards() {
 #[cfg(feature = "onnx")]
 #[test]
 fn a_zoo_members_screened_profile_equals_tracts() {
-    for member in ["sb3_ppo_seed0", "sb3_dqn_seed0"] {
+    // How many states the screen must decide per state it leaves to tract: the ReLU bound scales
+    // with the activations of 256-wide layers and leaves about a quarter of DQN's states.
+    for (member, ratio) in [("sb3_ppo_seed0", 100), ("sb3_dqn_seed0", 2)] {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("zoo/policies/{member}.onnx"));
-        let screened = polebench::policy::load(&path).unwrap();
+        // DQN's ReLU screen is not used by default (slower than tract there): forced on.
+        let screened = polebench::policy::load(&path).unwrap().screened_everywhere();
         let exact = polebench::policy::load(&path).unwrap().screened(false);
         assert!(exact.screen_counts().is_none());
         let opts = Options { noisy_episodes: 16, noisy_iterations: 5, iterations: 10, ..Options::default() };
@@ -420,7 +423,7 @@ fn a_zoo_members_screened_profile_equals_tracts() {
         match screened.screen_counts() {
             Some((bound, decided, undecided)) => {
                 println!("{member}: B ≥ {bound:.3e}, {decided} states decided, {undecided} left to tract");
-                assert!(decided > 4 * undecided, "{member}: {decided} decided, {undecided} not");
+                assert!(decided > ratio * undecided, "{member}: {decided} decided, {undecided} not");
             }
             None => println!("{member}: no screen on this CPU (no AVX-512F, or POLEBENCH_NO_AVX512 set)"),
         }

@@ -24,6 +24,12 @@
 //! step in [`error_bound`]. NaN anywhere makes
 //! `d′` NaN, which neither comparison passes, so such rows go to the exact path (and its
 //! checks) too.
+//!
+//! [`Argmax2::against_any_f32`] builds the same screen against another runtime's forward of the
+//! network (tract's, for ONNX policies that are plain MLPs), tanh or ReLU: its first layer's sums
+//! are then not the reference's, so the bound is per row, `B = β₀ + ⟨τ_x, |x|⟩ + Σ_l ⟨τ_l, a_l⟩`
+//! (the ReLU activations `a_l` being the screen's own), derived in
+//! [`super::screen_reference::RowBound::of`].
 
 #[cfg(target_arch = "x86_64")]
 use super::rows::Layer;
@@ -196,7 +202,11 @@ impl Argmax2 {
     /// forward of it whose tanh is within `reference_tanh_error` of tanh (e.g. tract's): its
     /// decisions are that forward's `out[1] > out[0]`. `None` as for [`Argmax2::new`], or where
     /// [`RowBound::of`] finds no bound.
-    pub fn against_any_f32(net: &Mlp<f32>, activation: Activation, reference_tanh_error: f64) -> Option<Argmax2> {
+    pub fn against_any_f32(
+        net: &Mlp<f32>,
+        activation: Activation,
+        reference_tanh_error: f64,
+    ) -> Option<Argmax2> {
         let bound = RowBound::of(net, activation, reference_tanh_error)?;
         Argmax2::with(net, activation, Reference::Any(bound))
     }
@@ -285,7 +295,13 @@ impl Argmax2 {
     }
 
     #[cfg(not(target_arch = "x86_64"))]
-    fn differences_into<'b>(&self, _: &[f32], _: usize, _: [&'b mut Vec<f32>; 3], _: &mut Vec<f64>) -> &'b [f32] {
+    fn differences_into<'b>(
+        &self,
+        _: &[f32],
+        _: usize,
+        _: [&'b mut Vec<f32>; 3],
+        _: &mut Vec<f64>,
+    ) -> &'b [f32] {
         unreachable!("Argmax2::new returns None without AVX-512")
     }
 

@@ -22,9 +22,7 @@
 //! `β₀`, `τ` computed at construction ([`RowBound::of`]). A row then costs one dot product per
 //! ReLU layer beside the forward pass.
 
-use super::screen::{
-    gamma, output_difference, Activation, TANH16_ERROR, TANH16_ROUGH_ERROR,
-};
+use super::screen::{gamma, output_difference, Activation, TANH16_ERROR, TANH16_ROUGH_ERROR};
 use super::Mlp;
 
 /// The smallest normal f32, 2⁻¹²⁶. A runtime may treat subnormal operands as zero (tract's
@@ -40,6 +38,11 @@ const WEIGHT_LIMIT: f64 = 1e6;
 
 /// Rows whose `X` or `M_l` exceed this (or are NaN) are left undecided.
 const ROW_LIMIT: f64 = 1e24;
+
+/// `v ≤ limit`, false for NaN.
+fn within(v: f64, limit: f64) -> bool {
+    v <= limit
+}
 
 /// The per-row bound `B = β₀ + ⟨τ_x, |x|⟩ + Σ_l ⟨τ_l, a_l⟩` ([`RowBound::of`]).
 #[derive(Clone, Debug)]
@@ -122,7 +125,8 @@ impl RowBound {
             }
         }
         let enlarge = |v: f64| v * (1.0 + 1e-9);
-        let all_finite = bound.is_finite() && input.iter().chain(taus.iter().flatten()).all(|v| v.is_finite());
+        let all_finite =
+            bound.is_finite() && input.iter().chain(taus.iter().flatten()).all(|v| v.is_finite());
         all_finite.then(|| RowBound {
             constant: enlarge(bound),
             input: input.into_iter().map(enlarge).collect(),
@@ -141,7 +145,7 @@ impl RowBound {
         let (g_diff, g) = (gamma(n + 10), gamma(n + 1));
         let v_abs = |k: usize| abs(wt[2 * k]) + abs(wt[2 * k + 1]);
         let v_sum: f64 = (0..n).map(v_abs).sum();
-        if !(abs(bias[0]).max(abs(bias[1])) + v_sum <= WEIGHT_LIMIT) {
+        if !within(abs(bias[0]).max(abs(bias[1])) + v_sum, WEIGHT_LIMIT) {
             return None;
         }
         let sum_u: f64 = u.iter().map(|&v| abs(v)).sum();
@@ -184,7 +188,7 @@ impl RowBound {
         }
         for (i, &w_sum) in w_sums.iter().enumerate() {
             let b = (bias[i] as f64).abs();
-            if !(b + w_sum <= WEIGHT_LIMIT) {
+            if !within(b + w_sum, WEIGHT_LIMIT) {
                 return None;
             }
             let both = sens.screen[i] + sens.reference[i];
@@ -201,7 +205,7 @@ impl RowBound {
         let mut b = self.constant;
         for (&t, &v) in self.input.iter().zip(x) {
             let v = (v as f64).abs();
-            if !(v <= ROW_LIMIT) {
+            if !within(v, ROW_LIMIT) {
                 return f64::NAN;
             }
             b += t * v;

@@ -138,11 +138,22 @@ impl PolicyFile {
     /// The same policy with its batched greedy actions always from the exact forward (`false`),
     /// or screened where a screen can be built (`true`, how it is loaded): the actions are the
     /// same; tests and `bench onnx` compare the two.
-    pub fn screened(mut self, on: bool) -> Self {
+    pub fn screened(self, on: bool) -> Self {
+        self.with_screen(on, false)
+    }
+
+    /// [`PolicyFile::screened`]`(true)`, also where the screen is proved but measured slower than
+    /// the exact forward (an ONNX ReLU network, see [`onnx::chain::screen_of`]): for tests.
+    pub fn screened_everywhere(self) -> Self {
+        self.with_screen(true, true)
+    }
+
+    #[cfg_attr(not(feature = "onnx"), allow(unused_variables))]
+    fn with_screen(mut self, on: bool, even_slower: bool) -> Self {
         self.screen = match (&self.kind, on, self.readout) {
             (Kind::Checkpoint(p), true, Readout::Logits) => Argmax2::new(&p.actor),
             #[cfg(feature = "onnx")]
-            (Kind::Onnx(p), true, _) => p.argmax_screen(),
+            (Kind::Onnx(p), true, _) => p.argmax_screen(even_slower),
             _ => None,
         };
         self

@@ -37,11 +37,20 @@ pub fn tract_tanh_kernel() -> Option<&'static str> {
 }
 
 /// The screen for `model` read with a two-output argmax readout, or `None`: not a plain MLP
-/// ([`mlp_of`]), a tanh network on a host whose tract tanh is not the kernel measured, tract's
-/// lossy bf16 matrix kernel enabled, or no screen for the network ([`Argmax2::against_any_f32`]).
-pub fn screen_of(model: &pb::ModelProto) -> Option<Argmax2> {
+/// ([`mlp_of`]), a ReLU network unless `relu_too`, a tanh network on a host whose tract tanh is
+/// not the kernel measured, tract's lossy bf16 matrix kernel enabled, or no screen for the
+/// network ([`Argmax2::against_any_f32`]).
+///
+/// Why ReLU networks are screened only on request (tests): the zoo's are DQN's 4-256-256-2, and
+/// there the screen does not pay. Its fused 256 × 256 layer costs about what tract's does, and
+/// its bound, scaling with the activations, decides 78 % of a profile's states, so tract still
+/// runs nearly every step. Measured 17 December 2026 04:25 UTC (`sb3_dqn_seed0`, default
+/// profile options, three interleaved runs each, load 2.4): 2.58–2.76 s through tract alone,
+/// 4.51–4.83 s screened (1 186 377 states decided, 336 418 left); `sb3_ppo_seed0` in the same
+/// session 0.52–0.55 s against 0.26–0.28 s screened.
+pub fn screen_of(model: &pb::ModelProto, relu_too: bool) -> Option<Argmax2> {
     let (net, activation) = mlp_of(model)?;
-    if tract_linalg::knobs::TRACT_AMX_BF16.get() {
+    if tract_linalg::knobs::TRACT_AMX_BF16.get() || (activation == Activation::Relu && !relu_too) {
         return None;
     }
     if activation == Activation::Tanh && tract_tanh_kernel() != Some(TRACT_TANH_KERNEL) {
@@ -56,7 +65,8 @@ pub fn screen_of(model: &pb::ModelProto) -> Option<Argmax2> {
 /// `Add(·, b)`, every `act` the same `Tanh` or `Relu`, two outputs. `None` for anything else.
 pub fn mlp_of(model: &pb::ModelProto) -> Option<(Mlp<f32>, Activation)> {
     let graph = model.graph.as_ref()?;
-    let init: HashMap<&str, &pb::TensorProto> = graph.initializer.iter().map(|t| (t.name.as_str(), t)).collect();
+    let init: HashMap<&str, &pb::TensorProto> =
+        graph.initializer.iter().map(|t| (t.name.as_str(), t)).collect();
     let [output] = graph.output.as_slice() else { return None };
     let mut x = graph.input.iter().find(|i| !init.contains_key(i.name.as_str()))?.name.as_str();
     let (mut layers, mut activation, mut activations) = (Vec::new(), None, 0);
@@ -117,7 +127,13 @@ fn layer_of(
     let (w_name, b_name, trans_b) = match (node.op_type.as_str(), add) {
         ("Gemm", None) => {
             let plain = int("transA", 0) == 0 && float("alpha") == 1.0 && float("beta") == 1.0;
-            if !plain || node.input.len() > 3 || node.attribute.iter().any(|a| !["transA", "transB", "alpha", "beta"].contains(&a.name.as_str())) {
+            if !plain
+                || node.input.len() > 3
+                || node
+                    .attribute
+                    .iter()
+                    .any(|a| !["transA", "transB", "alpha", "beta"].contains(&a.name.as_str()))
+            {
                 return None;
             }
             (node.input.get(1)?, node.input.get(2), int("transB", 0) == 1)
@@ -133,7 +149,8 @@ fn layer_of(
     let (w, dims) = floats(init.get(w_name.as_str())?)?;
     let [rows, cols] = dims[..] else { return None };
     let (n_out, n_in) = if trans_b { (rows, cols) } else { (cols, rows) };
-    let w_out_in = if trans_b { w } else { (0..n_out * n_in).map(|j| w[(j % n_in) * n_out + j / n_in]).collect() };
+    let w_out_in =
+        if trans_b { w } else { (0..n_out * n_in).map(|j| w[(j % n_in) * n_out + j / n_in]).collect() };
     let bias = match b_name.filter(|n| !n.is_empty()) {
         None => vec![0.0; n_out],
         Some(name) => {
@@ -177,7 +194,9 @@ mod tests {
         let shape = [(ITEM / 64) as usize, 64];
         let value = |name: &str| {
             let mut v = export::batch_value(name, 64);
-            if let Some(pb::type_proto::Value::TensorType(t)) = v.r#type.as_mut().and_then(|t| t.value.as_mut()) {
+            if let Some(pb::type_proto::Value::TensorType(t)) =
+                v.r#type.as_mut().and_then(|t| t.value.as_mut())
+            {
                 t.shape = None;
             }
             v
@@ -190,7 +209,8 @@ mod tests {
         };
         let model = export::model_of(graph, Vec::new());
         let fact = InferenceFact::dt_shape(f32::datum_type(), shape);
-        let typed = tract_onnx::onnx().model_for_proto_model(&model).unwrap().with_input_fact(0, fact).unwrap();
+        let typed =
+            tract_onnx::onnx().model_for_proto_model(&model).unwrap().with_input_fact(0, fact).unwrap();
         typed.into_optimized().unwrap().into_runnable().unwrap().spawn().unwrap()
     }
 
@@ -244,7 +264,10 @@ mod tests {
     #[test]
     fn tract_tanh_stays_within_its_bound() {
         if tract_tanh_kernel() != Some(TRACT_TANH_KERNEL) {
-            println!("tract's tanh here is {:?}, not the kernel measured: no tanh screen, nothing to check", tract_tanh_kernel());
+            println!(
+                "tract's tanh here is {:?}, not the kernel measured: no tanh screen, nothing to check",
+                tract_tanh_kernel()
+            );
             return;
         }
         let items = ((1u64 << 32) / ITEM as u64) as u32;
@@ -263,7 +286,9 @@ mod tests {
     fn graphs() -> Vec<(String, Vec<u8>)> {
         use prost::Message;
         let mut graphs = Vec::new();
-        for (i, (sizes, op)) in [(&[4, 64, 64, 2], "Tanh"), (&[4, 256, 256, 2], "Relu")].into_iter().enumerate() {
+        for (i, (sizes, op)) in
+            [(&[4, 64, 64, 2], "Tanh"), (&[4, 256, 256, 2], "Relu")].into_iter().enumerate()
+        {
             for gain in [1.0, 1.4, 4.0] {
                 let mut rng = crate::rng::stream(5, crate::rng::Stream::Checks(80 + i as u32));
                 let mut policy = crate::ppo::Policy::init(&crate::ppo::Config::default(), 1);
@@ -281,7 +306,10 @@ mod tests {
         }
         for member in ["sb3_ppo_seed0", "sb3_dqn_seed0"] {
             let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("zoo/policies/{member}.onnx"));
-            graphs.push((member.into(), std::fs::read(path).expect("the zoo's policies are in the repository")));
+            graphs.push((
+                member.into(),
+                std::fs::read(path).expect("the zoo's policies are in the repository"),
+            ));
         }
         graphs
     }
@@ -305,7 +333,7 @@ mod tests {
         }
         for (name, bytes) in graphs() {
             let p = OnnxPolicy::from_bytes(&bytes, Path::new(&name)).unwrap();
-            let screen = p.argmax_screen().expect("a screen for a plain two-output MLP");
+            let screen = p.argmax_screen(true).expect("a screen for a plain two-output MLP");
             let (mut worst, mut decided, mut rows) = (0.0f64, 0usize, 0usize);
             for n in [1, 3, 4, 5, 16, 17, 67, 1000] {
                 let states = states(n);

@@ -151,10 +151,11 @@ impl OnnxPolicy {
     }
 
     /// The argmax screen of a graph that is a plain MLP read as logits or Q-values, whose
-    /// decisions are this runtime's argmax ([`chain::screen_of`]); `None` for any other graph.
-    pub fn argmax_screen(&self) -> Option<crate::nn::screen::Argmax2> {
+    /// decisions are this runtime's argmax ([`chain::screen_of`]; ReLU networks only with
+    /// `relu_too`); `None` for any other graph.
+    pub fn argmax_screen(&self, relu_too: bool) -> Option<crate::nn::screen::Argmax2> {
         match self.readout {
-            Readout::Logits | Readout::QValues => chain::screen_of(&self.model),
+            Readout::Logits | Readout::QValues => chain::screen_of(&self.model, relu_too),
             Readout::Action(_) => None,
         }
     }
