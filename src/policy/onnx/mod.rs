@@ -15,6 +15,10 @@
 //!     (action 0, push −x), as polebench's categorical head decides;
 //!   - `[batch, 1]`: a continuous command a; force = 10·clip(a, −1, 1) N, or 10·tanh(a) N when
 //!     the file says its output is the pre-squash mean of a tanh-squashed Gaussian.
+//! - **Greedy batches of plain MLPs**: a graph that is `Gemm` (or `MatMul` + `Add`) layers with
+//!   `Tanh` between them, read as logits or Q-values, acts in batches through the argmax screen
+//!   ([`chain`]): a fused native forward decides the rows it can prove tract's argmax for, tract
+//!   runs the rest. The actions are tract's either way; [`OnnxPolicy::outputs`] is always tract.
 //! - **Detection**: the output's width comes from the graph, typed with the symbolic batch.
 //!   The metadata property `polebench.output` = `logits` | `q_values` | `action` | `tanh_mean`,
 //!   when present, names the output and must agree with the width; `polebench.action_squash` =
