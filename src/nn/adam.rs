@@ -1,13 +1,13 @@
 //! Adam with PyTorch's bias correction and `eps` added after the square root, a linear
 //! learning-rate schedule and global gradient-norm clipping. Buffers are allocated once.
 
-use super::Real;
+use super::{aligned_zeros, Aligned, Real};
 
 /// Adam state for one flat parameter vector.
 #[derive(Clone, Debug)]
 pub struct Adam<T> {
-    m: Vec<T>,
-    v: Vec<T>,
+    m: Aligned<T>,
+    v: Aligned<T>,
     t: i32,
     pub beta1: f64,
     pub beta2: f64,
@@ -16,7 +16,7 @@ pub struct Adam<T> {
 
 impl<T: Real> Adam<T> {
     pub fn new(n: usize, eps: f64) -> Self {
-        Adam { m: vec![T::ZERO; n], v: vec![T::ZERO; n], t: 0, beta1: 0.9, beta2: 0.999, eps }
+        Adam { m: aligned_zeros(n), v: aligned_zeros(n), t: 0, beta1: 0.9, beta2: 0.999, eps }
     }
 
     /// One step at learning rate `lr`.

@@ -7,7 +7,7 @@
 //! Forward keeps every layer's output in a [`Workspace`]; backward reads them to produce the
 //! gradient of any loss whose derivative with respect to the outputs the caller supplies.
 
-use super::Real;
+use super::{aligned_zeros, Aligned, Real};
 
 /// Where one layer's weights and bias sit in the flat parameter vector.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,7 +26,7 @@ const NARROW: usize = 16;
 pub struct Mlp<T> {
     sizes: Vec<usize>,
     spans: Vec<Span>,
-    params: Vec<T>,
+    params: Aligned<T>,
 }
 
 /// Buffers for one forward/backward pass over up to `capacity` samples.
@@ -34,11 +34,11 @@ pub struct Mlp<T> {
 pub struct Workspace<T> {
     capacity: usize,
     /// `acts[0]` is the input, `acts[l + 1]` the output of layer `l` (after tanh if hidden).
-    acts: Vec<Vec<T>>,
-    delta: Vec<T>,
-    delta_prev: Vec<T>,
+    acts: Vec<Aligned<T>>,
+    delta: Aligned<T>,
+    delta_prev: Aligned<T>,
     /// A weight in `out×in` form, or a narrow layer's gradient before transposition.
-    scratch: Vec<T>,
+    scratch: Aligned<T>,
 }
 
 impl<T: Real> Workspace<T> {
@@ -48,10 +48,10 @@ impl<T: Real> Workspace<T> {
         let largest = net.spans.iter().map(|s| s.n_in * s.n_out).max().unwrap_or(1);
         Workspace {
             capacity,
-            acts: net.sizes.iter().map(|&w| vec![T::ZERO; w * capacity]).collect(),
-            delta: vec![T::ZERO; widest * capacity],
-            delta_prev: vec![T::ZERO; widest * capacity],
-            scratch: vec![T::ZERO; largest],
+            acts: net.sizes.iter().map(|&w| aligned_zeros(w * capacity)).collect(),
+            delta: aligned_zeros(widest * capacity),
+            delta_prev: aligned_zeros(widest * capacity),
+            scratch: aligned_zeros(largest),
         }
     }
 
@@ -79,7 +79,7 @@ impl<T: Real> Mlp<T> {
             spans.push(Span { w: at, b: at + n_in * n_out, n_in, n_out });
             at += n_in * n_out + n_out;
         }
-        Mlp { sizes: sizes.to_vec(), spans, params: vec![T::ZERO; at] }
+        Mlp { sizes: sizes.to_vec(), spans, params: aligned_zeros(at) }
     }
 
     /// Layer widths, input first.
@@ -136,7 +136,7 @@ impl<T: Real> Mlp<T> {
         Mlp {
             sizes: self.sizes.clone(),
             spans: self.spans.clone(),
-            params: self.params.iter().map(|p| U::from_f64(p.to_f64())).collect(),
+            params: Aligned::from_iter(64, self.params.iter().map(|p| U::from_f64(p.to_f64()))),
         }
     }
 

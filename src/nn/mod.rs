@@ -18,3 +18,15 @@ pub use adam::{clip_global_norm, linear_anneal, Adam};
 pub use mlp::{Mlp, Workspace};
 pub use real::Real;
 pub use rows::RowScratch;
+
+/// Storage for the arrays the kernels stream through — parameters, gradients, Adam's moments and
+/// a pass's activations and deltas — aligned to a 64-byte cache line. A 16-float AVX-512 load or
+/// store from a row that is not aligned straddles two lines and costs two accesses; with every
+/// such array aligned, a minibatch step took about 9 % less time (`bench ppo`, measured with an
+/// allocator that aligned everything, before this type replaced `Vec` here).
+pub type Aligned<T> = aligned_vec::AVec<T, aligned_vec::ConstAlign<64>>;
+
+/// `n` zeros in [`Aligned`] storage.
+pub fn aligned_zeros<T: Real>(n: usize) -> Aligned<T> {
+    aligned_vec::avec![[64] | T::ZERO; n]
+}

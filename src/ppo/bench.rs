@@ -7,7 +7,7 @@ use super::head::Categorical;
 use super::update::{actor_loss_grad, critic_loss_grad, normalise, MiniBatch};
 use crate::nn::init::orthogonal_mlp;
 use crate::nn::kernels::{self, Backend};
-use crate::nn::{clip_global_norm, Adam, Mlp, Workspace};
+use crate::nn::{aligned_zeros, clip_global_norm, Adam, Aligned, Mlp, Workspace};
 use crate::rng::{stream, Stream};
 use crate::Result;
 use rand::Rng;
@@ -52,15 +52,16 @@ pub fn minibatch_step(steps: usize, repeats: usize) -> MinibatchBench {
     let mut actor: Mlp<f32> = orthogonal_mlp(&[4, 64, 64, 2], g, 0.01, &mut rng);
     let mut critic: Mlp<f32> = orthogonal_mlp(&[4, 64, 64, 1], g, 1.0, &mut rng);
     let head = Categorical { n: 2 };
-    let obs: Vec<f32> = (0..batch * 4).map(|_| rng.random_range(-0.2..0.2)).collect();
+    // Aligned as the learner's minibatch buffers are.
+    let obs = Aligned::from_iter(64, (0..batch * 4).map(|_| rng.random_range(-0.2f32..0.2)));
     let act: Vec<f32> = (0..batch).map(|_| rng.random_range(0..2) as f32).collect();
     let logp: Vec<f32> = (0..batch).map(|_| -(2f32.ln()) + rng.random_range(-0.1..0.1)).collect();
     let mut adv: Vec<f32> = (0..batch).map(|_| rng.random_range(-1.0..1.0)).collect();
     let ret: Vec<f32> = (0..batch).map(|_| rng.random_range(0.0..60.0)).collect();
     let (mut aws, mut cws) = (Workspace::new(&actor, batch), Workspace::new(&critic, batch));
-    let (mut ag, mut cg) = (vec![0.0; actor.n_params()], vec![0.0; critic.n_params()]);
+    let (mut ag, mut cg) = (aligned_zeros(actor.n_params()), aligned_zeros(critic.n_params()));
     let (mut aa, mut ca) = (Adam::new(actor.n_params(), 1e-5), Adam::new(critic.n_params(), 1e-5));
-    let (mut da, mut dc) = (vec![0.0; batch * 2], vec![0.0; batch]);
+    let (mut da, mut dc) = (aligned_zeros(batch * 2), aligned_zeros(batch));
     let (mut best, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..repeats {
         let t = Instant::now();

@@ -7,7 +7,7 @@
 use super::bench::thread_cpu_seconds;
 use crate::nn::init::orthogonal_mlp;
 use crate::nn::kernels::{backend, backprop_tanh_f32, dense_f32, rows_with};
-use crate::nn::{clip_global_norm, tanh, Adam, Mlp, Workspace};
+use crate::nn::{aligned_zeros, clip_global_norm, tanh, Adam, Aligned, Mlp, Workspace};
 use serde::Serialize;
 
 /// One part of the step and its cost.
@@ -44,9 +44,10 @@ fn cpu_time<F: FnMut()>(reps: usize, mut f: F) -> Option<f64> {
     Some(best)
 }
 
-/// Deterministic values in ±`scale` (no RNG needed: only the timing is of interest).
-fn fill(n: usize, scale: f32) -> Vec<f32> {
-    (0..n).map(|i| ((i * 37 % 101) as f32 / 101.0 - 0.5) * 2.0 * scale).collect()
+/// Deterministic values in ±`scale` (no RNG needed: only the timing is of interest), aligned
+/// as the training buffers are.
+fn fill(n: usize, scale: f32) -> Aligned<f32> {
+    Aligned::from_iter(64, (0..n).map(|i| ((i * 37 % 101) as f32 / 101.0 - 0.5) * 2.0 * scale))
 }
 
 /// Measure the parts with `reps` calls per block (at least a few thousand for stable figures).
@@ -57,10 +58,10 @@ pub fn measure(reps: usize) -> Option<StepParts> {
     let mut actor: Mlp<f32> = orthogonal_mlp(&[4, 64, 64, 2], g, 0.01, &mut rng);
     let mut critic: Mlp<f32> = orthogonal_mlp(&[4, 64, 64, 1], g, 1.0, &mut rng);
     let (x, h, w, b) = (fill(n * 4, 0.2), fill(n * 64, 0.9), fill(64 * 64, 0.15), fill(64, 0.01));
-    let mut out = vec![0f32; n * 64];
+    let mut out = aligned_zeros::<f32>(n * 64);
     let (mut aws, mut cws) = (Workspace::new(&actor, n), Workspace::new(&critic, n));
     let (d2, d1) = (fill(n * 2, 1e-3), fill(n, 1e-3));
-    let (mut ag, mut cg) = (vec![0.0; actor.n_params()], vec![0.0; critic.n_params()]);
+    let (mut ag, mut cg) = (aligned_zeros(actor.n_params()), aligned_zeros(critic.n_params()));
     let (mut aa, mut ca) = (Adam::new(actor.n_params(), 1e-5), Adam::new(critic.n_params(), 1e-5));
     let product = 2.0 * (n * 64 * 64) as f64;
     let mut parts = Vec::new();

@@ -8,7 +8,7 @@ use super::config::Config;
 use super::head::PolicyHead;
 use super::rollout::{Buffer, OBS_DIM};
 use crate::nn::adam::global_norm_scale;
-use crate::nn::{Adam, Mlp, Real, Workspace};
+use crate::nn::{aligned_zeros, Adam, Aligned, Mlp, Real, Workspace};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -215,20 +215,20 @@ pub struct UpdateStats {
 pub struct Learner {
     actor_ws: Workspace<f32>,
     critic_ws: Workspace<f32>,
-    actor_grad: Vec<f32>,
-    critic_grad: Vec<f32>,
+    actor_grad: Aligned<f32>,
+    critic_grad: Aligned<f32>,
     head_grad: Vec<f32>,
     actor_adam: Adam<f32>,
     critic_adam: Adam<f32>,
     head_adam: Adam<f32>,
     perm: Vec<usize>,
-    mb_obs: Vec<f32>,
+    mb_obs: Aligned<f32>,
     mb_act: Vec<f32>,
     mb_logp: Vec<f32>,
     mb_adv: Vec<f32>,
     mb_ret: Vec<f32>,
-    d_actor: Vec<f32>,
-    d_critic: Vec<f32>,
+    d_actor: Aligned<f32>,
+    d_critic: Aligned<f32>,
 }
 
 impl Learner {
@@ -244,20 +244,20 @@ impl Learner {
         Learner {
             actor_ws: Workspace::new(actor, mb),
             critic_ws: Workspace::new(critic, mb),
-            actor_grad: vec![0.0; actor.n_params()],
-            critic_grad: vec![0.0; critic.n_params()],
+            actor_grad: aligned_zeros(actor.n_params()),
+            critic_grad: aligned_zeros(critic.n_params()),
             head_grad: vec![0.0; head.params().len()],
             actor_adam: Adam::new(actor.n_params(), adam_eps),
             critic_adam: Adam::new(critic.n_params(), adam_eps),
             head_adam: Adam::new(head.params().len(), adam_eps),
             perm: (0..batch).collect(),
-            mb_obs: vec![0.0; mb * OBS_DIM],
+            mb_obs: aligned_zeros(mb * OBS_DIM),
             mb_act: vec![0.0; mb * ad],
             mb_logp: vec![0.0; mb],
             mb_adv: vec![0.0; mb],
             mb_ret: vec![0.0; mb],
-            d_actor: vec![0.0; mb * head.n_outputs()],
-            d_critic: vec![0.0; mb],
+            d_actor: aligned_zeros(mb * head.n_outputs()),
+            d_critic: aligned_zeros(mb),
         }
     }
 
