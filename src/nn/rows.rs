@@ -7,16 +7,23 @@
 //! network's layers take [`super::rows_avx512`]'s kernel instead of this module's loops (the
 //! same operations sixteen lanes at a time, more of them in flight; see [`Real::rows_layer_exact`]).
 
-use super::{Mlp, Real};
+use super::{Aligned, Mlp, Real};
 
 /// Rows processed together: four rows share each weight vector while it is in registers.
 const BLOCK: usize = 4;
 
-/// Reusable activation buffers for [`Mlp::forward_rows`].
-#[derive(Clone, Debug, Default)]
+/// Reusable activation buffers for [`Mlp::forward_rows`], cache-line aligned as the network's
+/// parameters are (see [`Aligned`]).
+#[derive(Clone, Debug)]
 pub struct RowScratch<T> {
-    a: Vec<T>,
-    b: Vec<T>,
+    a: Aligned<T>,
+    b: Aligned<T>,
+}
+
+impl<T> Default for RowScratch<T> {
+    fn default() -> Self {
+        RowScratch { a: Aligned::new(64), b: Aligned::new(64) }
+    }
 }
 
 impl<T: Real> Mlp<T> {

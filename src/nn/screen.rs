@@ -29,7 +29,7 @@
 use super::rows::Layer;
 #[cfg(target_arch = "x86_64")]
 use super::rows_avx512::{hidden_difference, layer_as, EXACT_SUMS, FUSED};
-use super::Mlp;
+use super::{Aligned, Mlp};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// An upper bound on `|fast_tanh(x) − tanh(x)|` over every f32 `x` (infinities included): the
@@ -144,10 +144,10 @@ pub fn error_bound(net: &Mlp<f32>) -> Option<f64> {
 
 /// The output layer as one column `out[1] − out[0]`: weights `u_k = v₁ₖ − v₀ₖ` and bias
 /// `c = b₁ − b₀`, each rounded to f32 (the rounding is part of [`error_bound`]).
-fn output_difference(net: &Mlp<f32>) -> ([f32; 1], Vec<f32>) {
+fn output_difference(net: &Mlp<f32>) -> ([f32; 1], Aligned<f32>) {
     let last = net.n_layers() - 1;
     let (wt, bias) = (net.weight_t(last), net.bias(last));
-    let u = wt.chunks_exact(2).map(|v| v[1] - v[0]).collect();
+    let u = Aligned::from_iter(64, wt.chunks_exact(2).map(|v| v[1] - v[0]));
     ([bias[1] - bias[0]], u)
 }
 
@@ -156,7 +156,7 @@ fn output_difference(net: &Mlp<f32>) -> ([f32; 1], Vec<f32>) {
 pub struct Argmax2 {
     net: Mlp<f32>,
     diff_bias: [f32; 1],
-    diff_wt: Vec<f32>,
+    diff_wt: Aligned<f32>,
     bound: f64,
     decided: AtomicU64,
     undecided: AtomicU64,
@@ -216,21 +216,21 @@ impl Argmax2 {
     /// [`Mlp::forward_rows_pooled`] keeps its own).
     fn differences<R>(&self, x: &[f32], n: usize, read: impl FnOnce(&[f32]) -> R) -> R {
         thread_local! {
-            static SCRATCH: std::cell::RefCell<[Vec<f32>; 3]> = std::cell::RefCell::default();
+            static SCRATCH: std::cell::RefCell<[Aligned<f32>; 3]> = std::cell::RefCell::new(scratch());
         }
         SCRATCH.with(|s| match s.try_borrow_mut() {
             Ok(mut bufs) => read(self.differences_into(x, n, &mut bufs)),
-            Err(_) => read(self.differences_into(x, n, &mut Default::default())),
+            Err(_) => read(self.differences_into(x, n, &mut scratch())),
         })
     }
 
     #[cfg(not(target_arch = "x86_64"))]
-    fn differences_into<'b>(&self, _: &[f32], _: usize, _: &'b mut [Vec<f32>; 3]) -> &'b [f32] {
+    fn differences_into<'b>(&self, _: &[f32], _: usize, _: &'b mut [Aligned<f32>; 3]) -> &'b [f32] {
         unreachable!("Argmax2::new returns None without AVX-512")
     }
 
     #[cfg(target_arch = "x86_64")]
-    fn differences_into<'b>(&self, x: &[f32], n: usize, bufs: &'b mut [Vec<f32>; 3]) -> &'b [f32] {
+    fn differences_into<'b>(&self, x: &[f32], n: usize, bufs: &'b mut [Aligned<f32>; 3]) -> &'b [f32] {
         let sizes = self.net.sizes();
         assert!(x.len() >= n * sizes[0], "{} inputs for {n} rows of {}", x.len(), sizes[0]);
         let [a, b, d] = bufs;
@@ -244,7 +244,7 @@ impl Argmax2 {
         let d = &mut d[..n];
         d.fill(self.diff_bias[0]);
         let hidden = self.net.n_layers() - 1;
-        let (mut cur, mut next): (&mut Vec<f32>, &mut Vec<f32>) = (a, b);
+        let (mut cur, mut next): (&mut Aligned<f32>, &mut Aligned<f32>) = (a, b);
         cur[..n * sizes[0]].copy_from_slice(&x[..n * sizes[0]]);
         for l in 0..hidden {
             let (n_in, n_out) = (sizes[l], sizes[l + 1]);
@@ -272,6 +272,11 @@ impl Argmax2 {
         unsafe { layer_as::<FUSED>(&at, n, &cur[..n * n_in], d) };
         d
     }
+}
+
+/// Empty buffers for [`Argmax2::differences`], cache-line aligned like the weights they meet.
+fn scratch() -> [Aligned<f32>; 3] {
+    [Aligned::new(64), Aligned::new(64), Aligned::new(64)]
 }
 
 #[cfg(test)]
