@@ -36,7 +36,7 @@ use super::rows::Layer;
 #[cfg(target_arch = "x86_64")]
 use super::rows_avx512::{hidden_difference, layer_as, EXACT_SUMS, FUSED};
 use super::screen_reference::RowBound;
-use super::Mlp;
+use super::{Aligned, Mlp};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// An upper bound on `|fast_tanh(x) − tanh(x)|` over every f32 `x` (infinities included): the
@@ -151,10 +151,10 @@ pub fn error_bound(net: &Mlp<f32>) -> Option<f64> {
 
 /// The output layer as one column `out[1] − out[0]`: weights `u_k = v₁ₖ − v₀ₖ` and bias
 /// `c = b₁ − b₀`, each rounded to f32 (the rounding is part of [`error_bound`]).
-pub(super) fn output_difference(net: &Mlp<f32>) -> ([f32; 1], Vec<f32>) {
+pub(super) fn output_difference(net: &Mlp<f32>) -> ([f32; 1], Aligned<f32>) {
     let last = net.n_layers() - 1;
     let (wt, bias) = (net.weight_t(last), net.bias(last));
-    let u = wt.chunks_exact(2).map(|v| v[1] - v[0]).collect();
+    let u = Aligned::from_iter(64, wt.chunks_exact(2).map(|v| v[1] - v[0]));
     ([bias[1] - bias[0]], u)
 }
 
@@ -184,7 +184,7 @@ pub struct Argmax2 {
     net: Mlp<f32>,
     activation: Activation,
     diff_bias: [f32; 1],
-    diff_wt: Vec<f32>,
+    diff_wt: Aligned<f32>,
     reference: Reference,
     decided: AtomicU64,
     undecided: AtomicU64,
@@ -273,12 +273,12 @@ impl Argmax2 {
     /// as [`Mlp::forward_rows_pooled`] keeps its own).
     fn rows<R>(&self, x: &[f32], n: usize, read: impl FnOnce(&[f32], &dyn Fn(usize) -> f64) -> R) -> R {
         thread_local! {
-            static SCRATCH: std::cell::RefCell<([Vec<f32>; 3], Vec<f64>)> = std::cell::RefCell::default();
+            static SCRATCH: std::cell::RefCell<([Aligned<f32>; 3], Vec<f64>)> = std::cell::RefCell::new((scratch(), Vec::new()));
         }
         let inputs = self.net.sizes()[0];
         SCRATCH.with(|s| {
             let mut guard = s.try_borrow_mut();
-            let mut own = Default::default();
+            let mut own = (scratch(), Vec::new());
             let bufs = match guard.as_deref_mut() {
                 Ok(b) => b,
                 Err(_) => &mut own,
@@ -299,7 +299,7 @@ impl Argmax2 {
         &self,
         _: &[f32],
         _: usize,
-        _: [&'b mut Vec<f32>; 3],
+        _: [&'b mut Aligned<f32>; 3],
         _: &mut Vec<f64>,
     ) -> &'b [f32] {
         unreachable!("Argmax2::new returns None without AVX-512")
@@ -312,7 +312,7 @@ impl Argmax2 {
         &self,
         x: &[f32],
         n: usize,
-        [a, b, d]: [&'b mut Vec<f32>; 3],
+        [a, b, d]: [&'b mut Aligned<f32>; 3],
         dots: &mut Vec<f64>,
     ) -> &'b [f32] {
         use super::rows_avx512::{EXACT_SUMS_RELU, FUSED_RELU};
@@ -330,7 +330,7 @@ impl Argmax2 {
         let hidden = self.net.n_layers() - 1;
         let relu = self.activation == Activation::Relu;
         dots.clear();
-        let (mut cur, mut next): (&mut Vec<f32>, &mut Vec<f32>) = (a, b);
+        let (mut cur, mut next): (&mut Aligned<f32>, &mut Aligned<f32>) = (a, b);
         cur[..n * sizes[0]].copy_from_slice(&x[..n * sizes[0]]);
         for l in 0..hidden {
             let (n_in, n_out) = (sizes[l], sizes[l + 1]);
@@ -364,6 +364,11 @@ impl Argmax2 {
         unsafe { layer_as::<FUSED>(&at, n, &cur[..n * n_in], d) };
         d
     }
+}
+
+/// Empty buffers for [`Argmax2::rows`], cache-line aligned like the weights they meet.
+fn scratch() -> [Aligned<f32>; 3] {
+    [Aligned::new(64), Aligned::new(64), Aligned::new(64)]
 }
 
 #[cfg(test)]
