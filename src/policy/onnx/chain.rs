@@ -361,4 +361,51 @@ mod tests {
             assert!(decided * 2 > rows, "{name}: the screen decided only {decided} of {rows} rows");
         }
     }
+
+    /// Only plain two-output MLPs get a screen: the fixtures' continuous policy (one output) and
+    /// graphs changed off the plain form (a Gemm with `alpha` ≠ 1, two layers with no activation
+    /// between them, a Sigmoid) get none; the VecNormalize fixture gets one, and its screened
+    /// batch acts as tract does on the normalised observations.
+    #[test]
+    fn only_plain_mlps_get_a_screen() {
+        use prost::Message;
+        let fixture = |name: &str| {
+            std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)).unwrap()
+        };
+        let screen =
+            |bytes: &[u8]| OnnxPolicy::from_bytes(bytes, Path::new("x.onnx")).unwrap().argmax_screen(true);
+        assert!(screen(&fixture("onnx_torch_continuous.onnx")).is_none(), "one output");
+        let plain = pb::ModelProto::decode(fixture("onnx_torch_policy.onnx").as_slice()).unwrap();
+        assert!(mlp_of(&plain).is_some());
+        let changed = |f: &dyn Fn(&mut Vec<pb::NodeProto>)| {
+            let mut m = plain.clone();
+            f(&mut m.graph.as_mut().unwrap().node);
+            mlp_of(&m).is_none()
+        };
+        assert!(changed(&|nodes| nodes[2]
+            .attribute
+            .iter_mut()
+            .filter(|a| a.name == "alpha")
+            .for_each(|a| a.f = 0.5)));
+        assert!(changed(&|nodes| {
+            let tanh = nodes.remove(1);
+            nodes[1].input[0] = tanh.input[0].clone();
+        }));
+        assert!(changed(&|nodes| nodes[1].op_type = "Sigmoid".into()));
+        let bytes = fixture("onnx_torch_vecnormalize.onnx");
+        let file = crate::policy::from_file_bytes(&bytes, Path::new("v.onnx")).unwrap();
+        if file.screen_counts().is_none() {
+            println!("no screen on this CPU (no AVX-512F, or POLEBENCH_NO_AVX512 set)");
+            return;
+        }
+        let exact = crate::policy::from_file_bytes(&bytes, Path::new("v.onnx")).unwrap().screened(false);
+        let states = states(500);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        file.act_batch(&states, &mut a).unwrap();
+        exact.act_batch(&states, &mut b).unwrap();
+        assert_eq!(a, b);
+        let (_, decided, undecided) = file.screen_counts().unwrap();
+        println!("VecNormalize fixture: {decided} of 500 decided, {undecided} left to tract");
+        assert!(decided > 400, "{decided} decided");
+    }
 }
