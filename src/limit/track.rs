@@ -162,12 +162,19 @@ struct Transition {
     dw: f64,
 }
 
-/// The bound's values for one window, one per cell (rounded down to f32).
+/// The bound's values for one window, one per cell (rounded down to f32), as the programme
+/// makes them.
 #[derive(Clone, Debug)]
 struct Window {
+    end: WindowEnd,
+    values: Vec<f32>,
+}
+
+/// Which window a value is for.
+#[derive(Clone, Copy, Debug)]
+struct WindowEnd {
     width: u32,
     remaining: u32,
-    values: Vec<f32>,
 }
 
 /// Which end of the track every sequence runs into.
@@ -206,7 +213,11 @@ pub struct TrackBound {
     pub rate_bound: f64,
     pub options: TrackOptions,
     dead: Vec<bool>,
-    windows: Vec<Window>,
+    windows: Vec<WindowEnd>,
+    /// Every window's value of cell `c` at `values[c·windows.len()..][..windows.len()]`: a
+    /// query reads all windows of one cell, and with one table per window (each larger than
+    /// L2) that was a cache miss per window.
+    values: Vec<f32>,
 }
 
 /// `4l/3`, the pole's effective length in the identity.
@@ -254,15 +265,21 @@ impl TrackBound {
             options: opts.clone(),
             dead: vec![],
             windows: vec![],
+            values: vec![],
         };
         let n = theta.n * rate.n;
         let (dead, trans): (Vec<bool>, Vec<[Option<Transition>; 2]>) =
             (0..n).into_par_iter().map(|c| bound.cell(c / rate.n, c % rate.n)).unzip();
         bound.dead = dead;
-        for &w in &opts.widths {
-            let windows = bound.programme(&trans, w);
-            bound.windows.extend(windows);
-        }
+        let tables: Vec<Window> = opts.widths.iter().flat_map(|&w| bound.programme(&trans, w)).collect();
+        bound.windows = tables.iter().map(|t| t.end).collect();
+        let mut values = vec![0.0; n * tables.len()];
+        values.par_chunks_mut(tables.len().max(1)).enumerate().for_each(|(c, cell)| {
+            for (v, t) in cell.iter_mut().zip(&tables) {
+                *v = t.values[c];
+            }
+        });
+        bound.values = values;
         Ok(bound)
     }
 
@@ -346,7 +363,8 @@ impl TrackBound {
             if remaining >= o.remaining_from
                 && (remaining - o.remaining_from).is_multiple_of(o.remaining_step)
             {
-                kept.push(Window { width: w, remaining, values: v.iter().map(|&x| down32(x)).collect() });
+                let end = WindowEnd { width: w, remaining };
+                kept.push(Window { end, values: v.iter().map(|&x| down32(x)).collect() });
             }
         }
         kept
@@ -379,8 +397,9 @@ impl TrackBound {
         let w_now = s[1] + k * s[3] / s[2].cos();
         let z_now = s[0] + k * inv_gd(s[2]);
         let tau = self.params.tau;
-        Some(self.windows.iter().map(move |win| {
-            let v = win.values[c] as f64;
+        let values = &self.values[c * self.windows.len()..][..self.windows.len()];
+        Some(self.windows.iter().zip(values).map(move |(win, &v)| {
+            let v = v as f64;
             let kbar = win.remaining as f64 - (win.width as f64 - 1.0) / 2.0;
             let mean_x = if v.is_infinite() { v } else { z_now + tau * w_now * kbar + v - MARGIN };
             WindowBound { mean_x, remaining: win.remaining, width: win.width }

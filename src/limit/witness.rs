@@ -45,10 +45,15 @@ impl Default for BeamOptions {
     }
 }
 
-/// The study's LQR (Q = I, R = 1): its bang-bang law and its cost-to-go matrix.
+/// The study's LQR (Q = I, R = 1): its bang-bang law and its cost-to-go matrix, designed once
+/// per process (every beam search asks for them, and designing again, Riccati sweeps and
+/// eigenvalues, was a tenth of the limit's time; the design is deterministic).
 pub fn lqr_law() -> (BangBang, Mat4) {
-    let d = lqr::design(&Params::default(), &lqr::Weights::identity());
-    (d.bang_bang(), d.p)
+    static LAW: std::sync::OnceLock<(BangBang, Mat4)> = std::sync::OnceLock::new();
+    *LAW.get_or_init(|| {
+        let d = lqr::design(&Params::default(), &lqr::Weights::identity());
+        (d.bang_bang(), d.p)
+    })
 }
 
 /// `sᵀPs`.
