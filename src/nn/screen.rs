@@ -599,6 +599,36 @@ pub(crate) mod tests {
         nets
     }
 
+    /// The per-row claim of a screen against a reference forward, tallied over a test's rows.
+    #[derive(Default)]
+    pub(crate) struct RowCheck {
+        worst: f64,
+        decided: usize,
+        rows: usize,
+    }
+
+    impl RowCheck {
+        /// One row: `d′` within `bound` of the reference's `out[1] − out[0]`, and a decided row
+        /// with the reference's action.
+        pub(crate) fn row(&mut self, at: &str, d: f32, out: [f32; 2], bound: f64, verdict: Option<bool>) {
+            let gap = (d as f64 - (out[1] as f64 - out[0] as f64)).abs();
+            assert!(gap <= bound, "{at}: |d′ − d_ref| = {gap:e} > B = {bound:e}");
+            self.worst = self.worst.max(gap / bound);
+            if let Some(one) = verdict {
+                assert_eq!(one, out[1] > out[0], "{at}");
+                self.decided += 1;
+            }
+            self.rows += 1;
+        }
+
+        /// Print the worst gap and the rows decided; most rows must be decided.
+        pub(crate) fn report(&self, name: &str, bound: &str) {
+            let (worst, decided, rows) = (self.worst, self.decided, self.rows);
+            println!("{name}: {bound}, worst |d′ − d_ref| = {worst:.2e}·B, {decided} of {rows} rows decided");
+            assert!(decided * 2 > rows, "{name}: the screen decided only {decided} of {rows} rows");
+        }
+    }
+
     /// Observations over and beyond CartPole's: uniform in the box the study's states fill, every
     /// 13th row scaled by 40 (first-layer sums far into tanh's clamp).
     fn observations(n: usize) -> Vec<f32> {
@@ -623,7 +653,7 @@ pub(crate) mod tests {
         }
         for (name, net) in networks() {
             let screen = Argmax2::new(&net).expect("a screen for a finite two-output network");
-            let (mut worst, mut decided, mut rows) = (0.0f64, 0usize, 0usize);
+            let mut check = RowCheck::default();
             for n in [1, 3, 4, 5, 16, 17, 67, 1000] {
                 let x = observations(n);
                 let (d, _) = screen.differences_and_bounds(&x, n);
@@ -632,26 +662,10 @@ pub(crate) mod tests {
                 for r in 0..n {
                     let mut out = [0.0f32; 2];
                     net.forward_one(&x[4 * r..4 * r + 4], &mut out);
-                    let exact = out[1] as f64 - out[0] as f64;
-                    let gap = (d[r] as f64 - exact).abs();
-                    assert!(
-                        gap <= screen.bound(),
-                        "{name}, row {r} of {n}: |d′ − d| = {gap:e} > B = {:e}",
-                        screen.bound()
-                    );
-                    worst = worst.max(gap / screen.bound());
-                    if let Some(one) = verdicts[r] {
-                        assert_eq!(one, out[1] > out[0], "{name}, row {r} of {n}");
-                        decided += 1;
-                    }
-                    rows += 1;
+                    check.row(&format!("{name}, row {r} of {n}"), d[r], out, screen.bound(), verdicts[r]);
                 }
             }
-            println!(
-                "{name}: B = {:.3e}, worst |d′ − d| = {worst:.2e}·B, {decided} of {rows} rows decided",
-                screen.bound()
-            );
-            assert!(decided * 2 > rows, "{name}: the screen decided only {decided} of {rows} rows");
+            check.report(&name, &format!("B = {:.3e}", screen.bound()));
         }
     }
 

@@ -181,7 +181,7 @@ fn floats(t: &pb::TensorProto) -> Option<(Vec<f32>, Vec<usize>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nn::screen::tests::{bracketed, Worst, ITEM, REFERENCE_ERROR};
+    use crate::nn::screen::tests::{bracketed, RowCheck, Worst, ITEM, REFERENCE_ERROR};
     use crate::plant::State;
     use crate::policy::onnx::{export, OnnxPolicy};
     use rayon::prelude::*;
@@ -334,7 +334,7 @@ mod tests {
         for (name, bytes) in graphs() {
             let p = OnnxPolicy::from_bytes(&bytes, Path::new(&name)).unwrap();
             let screen = p.argmax_screen(true).expect("a screen for a plain two-output MLP");
-            let (mut worst, mut decided, mut rows) = (0.0f64, 0usize, 0usize);
+            let mut check = RowCheck::default();
             for n in [1, 3, 4, 5, 16, 17, 67, 1000] {
                 let states = states(n);
                 let obs = p.observations(&states);
@@ -343,22 +343,11 @@ mod tests {
                 screen.decide(&obs, n, &mut verdicts);
                 let out = p.outputs(&states).unwrap();
                 for r in 0..n {
-                    let (t, b) = (out.row(r), bounds[r]);
-                    let gap = (d[r] as f64 - (t[1] as f64 - t[0] as f64)).abs();
-                    assert!(gap <= b, "{name}, row {r} of {n}: |d′ − d_tract| = {gap:e} > B = {b:e}");
-                    worst = worst.max(gap / b);
-                    if let Some(one) = verdicts[r] {
-                        assert_eq!(one, t[1] > t[0], "{name}, row {r} of {n}");
-                        decided += 1;
-                    }
-                    rows += 1;
+                    let t = [out.row(r)[0], out.row(r)[1]];
+                    check.row(&format!("{name}, row {r} of {n} (tract)"), d[r], t, bounds[r], verdicts[r]);
                 }
             }
-            println!(
-                "{name}: B ≥ {:.3e}, worst |d′ − d_tract| = {worst:.2e}·B, {decided} of {rows} rows decided",
-                screen.bound()
-            );
-            assert!(decided * 2 > rows, "{name}: the screen decided only {decided} of {rows} rows");
+            check.report(&name, &format!("B ≥ {:.3e}", screen.bound()));
         }
     }
 
