@@ -1,6 +1,7 @@
 //! `polebench bench import [--ckpt F]`: one checkpoint's robustness profile measured natively
-//! and through its own ONNX export (tract), both times, their ratio (target ≤ 2×) and the load
-//! average, and every figure on which the two profiles differ (both values).
+//! and through its own ONNX export (tract behind the argmax screen, and tract alone), the times,
+//! their ratios (target ≤ 2×) and the load average, and every figure on which the two profiles
+//! differ (both values).
 
 use super::{CliError, CliResult};
 use std::path::{Path, PathBuf};
@@ -49,7 +50,7 @@ pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
             all(&c.native_wall_s_all)
         );
         println!(
-            "  its ONNX export (tract): {:.3} s wall{} (all: {})",
+            "  its ONNX export (tract behind the argmax screen, as the leaderboard judges it): {:.3} s wall{} (all: {})",
             c.onnx_wall_s,
             cpu(c.onnx_cpu_s),
             all(&c.onnx_wall_s_all)
@@ -58,13 +59,21 @@ pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
             "  native checkpoint, every action from the exact forward (no argmax screen): {:.3} s wall",
             c.native_exact_wall_s
         );
+        println!("  its ONNX export, every action from tract (no screen): {:.3} s wall", c.onnx_tract_wall_s);
         println!(
-            "  ONNX / native: {:.2}× of the fastest (target ≤ 2×); ONNX / native exact forward: {:.2}×",
-            c.ratio, c.ratio_to_exact
+            "  ONNX / native: {:.2}× of the fastest (target ≤ 2×); ONNX / native exact forward: {:.2}×; \
+             tract alone / native exact forward alone: {:.2}×",
+            c.ratio, c.ratio_to_exact, c.ratio_tract_to_exact
         );
         if let (Some(b), Some(d), Some(u)) = (c.screen_bound, c.screen_decided, c.screen_undecided) {
             println!(
                 "  argmax screen (native): B = {b:.3e}; {d} states decided, {u} ({:.2} %) left to the exact forward",
+                100.0 * u as f64 / (d + u).max(1) as f64
+            );
+        }
+        if let (Some(d), Some(u)) = (c.onnx_screen_decided, c.onnx_screen_undecided) {
+            println!(
+                "  argmax screen (ONNX, proved against tract's arithmetic): {d} states decided, {u} ({:.2} %) left to tract",
                 100.0 * u as f64 / (d + u).max(1) as f64
             );
         }

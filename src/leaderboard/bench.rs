@@ -1,9 +1,10 @@
 //! What judging an imported policy costs: one checkpoint's whole robustness profile measured
-//! natively and through its own ONNX export run by tract, with the wall and process CPU time of
-//! each, and where the two profiles differ; and natively once more with every action from the
-//! exact forward (no argmax screen, which only a native checkpoint has), the like-for-like
-//! comparison of the two forwards. The export is the same network on the same
-//! plant, but tract sums in another order than the native f32 forward, so an output may differ
+//! natively and through its own ONNX export as the leaderboard judges it (tract behind the
+//! argmax screen proved against tract's arithmetic, [`crate::nn::screen_reference`]), with the
+//! wall and process CPU time of each, and where the two profiles differ; and once more each way
+//! with every action from the forward alone (no screen: the native exact forward, and tract for
+//! every state), the like-for-like comparison of the two forwards. The export is the same
+//! network on the same plant, but tract sums in another order than the native f32 forward, so an output may differ
 //! in its last bits; a 60-halving bisection walks right up to the edge of the survive set,
 //! where such a bit can flip one argmax and move the figure. The differences are reported with
 //! both values, not hidden. The target is ONNX ≤ 2× native.
@@ -44,6 +45,14 @@ pub struct ImportCost {
     pub native_exact_wall_s: f64,
     /// ONNX / that native profile.
     pub ratio_to_exact: f64,
+    /// The fastest of [`REPEATS`] ONNX profiles with every action from tract (no screen), and
+    /// its ratio to the native exact forward's: the two forwards alone.
+    pub onnx_tract_wall_s: f64,
+    pub ratio_tract_to_exact: f64,
+    /// The screened ONNX profiles' screen over all [`REPEATS`]: states it decided and left to
+    /// tract (`None` without a screen).
+    pub onnx_screen_decided: Option<u64>,
+    pub onnx_screen_undecided: Option<u64>,
     /// The screened native profiles' argmax screen over all [`REPEATS`]: its bound `B` and the
     /// states it decided and left to the exact forward (`None` without a screen: no AVX-512).
     pub screen_bound: Option<f64>,
@@ -73,11 +82,14 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
     let exact = PolicyFile::from_checkpoint(policy.clone(), name)?.screened(false);
     let bytes = crate::policy::onnx::export::export(policy, name)?.bytes;
     let onnx = PolicyFile::from_onnx_bytes(&bytes, Path::new("(its ONNX export)"))?;
-    let (mut native_runs, mut onnx_runs, mut exact_wall_s) = (Vec::new(), Vec::new(), f64::INFINITY);
+    let tract = PolicyFile::from_onnx_bytes(&bytes, Path::new("(its ONNX export)"))?.screened(false);
+    let (mut native_runs, mut onnx_runs) = (Vec::new(), Vec::new());
+    let (mut exact_wall_s, mut tract_wall_s) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..REPEATS {
         native_runs.push(timed(&native, opts)?);
         onnx_runs.push(timed(&onnx, opts)?);
         exact_wall_s = exact_wall_s.min(timed(&exact, opts)?.1);
+        tract_wall_s = tract_wall_s.min(timed(&tract, opts)?.1);
     }
     let walls = |runs: &[(Profile, f64, Option<f64>)]| runs.iter().map(|r| r.1).collect::<Vec<_>>();
     let (native_wall_s_all, onnx_wall_s_all) = (walls(&native_runs), walls(&onnx_runs));
@@ -96,7 +108,7 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
     if a.roa.area != b.roa.area {
         differing.push((super::ROA_AREA.into(), Some(a.roa.area), Some(b.roa.area)));
     }
-    let screen = native.screen_counts();
+    let (screen, onnx_screen) = (native.screen_counts(), onnx.screen_counts());
     Ok(ImportCost {
         native_wall_s,
         onnx_wall_s,
@@ -108,6 +120,10 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
         ratio: onnx_wall_s / native_wall_s,
         native_exact_wall_s: exact_wall_s,
         ratio_to_exact: onnx_wall_s / exact_wall_s,
+        onnx_tract_wall_s: tract_wall_s,
+        ratio_tract_to_exact: tract_wall_s / exact_wall_s,
+        onnx_screen_decided: onnx_screen.map(|c| c.1),
+        onnx_screen_undecided: onnx_screen.map(|c| c.2),
         screen_bound: screen.map(|c| c.0),
         screen_decided: screen.map(|c| c.1),
         screen_undecided: screen.map(|c| c.2),
