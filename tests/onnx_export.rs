@@ -286,3 +286,42 @@ fn bad_export_and_act_requests_are_one_line_errors_that_write_nothing() {
     assert!(stdout.contains("\"actions\":["), "{stdout}");
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `bench import`'s measurement on the trained fixture, with small profile options: the native
+/// and exported profiles agree to within tract's summation order (a bisection that walks to the
+/// edge of the survive set may end a few 1e−9 apart; this fixture's θ̇₀ and ẋ₀ do, and the
+/// report names them), the export is timed both as the leaderboard
+/// judges it and with tract for every action (each ratio is the quotient of its two times), and
+/// the ONNX screen's counts are its own: present exactly where the screens exist (AVX-512), with
+/// most states decided.
+#[test]
+fn bench_import_times_the_export_judged_and_through_tract_alone() {
+    let p = polebench::ppo::load_checkpoint(&fixture("quick_baseline_seed3.safetensors")).unwrap();
+    let mut opts = polebench::profile::Options {
+        iterations: 4,
+        noisy_episodes: 4,
+        noisy_iterations: 2,
+        ..Default::default()
+    };
+    opts.roa.points = 5;
+    let c = polebench::leaderboard::bench::imported_vs_native(&p, &opts).unwrap();
+    for (id, native, onnx) in &c.differing {
+        let (a, b) = (native.unwrap(), onnx.unwrap());
+        assert!((a - b).abs() <= 1e-7 * a.abs(), "{id}: native {a}, ONNX {b}");
+    }
+    for t in [c.native_wall_s, c.onnx_wall_s, c.native_exact_wall_s, c.onnx_tract_wall_s] {
+        assert!(t.is_finite() && t > 0.0, "{t}");
+    }
+    assert_eq!(c.ratio_tract_to_exact, c.onnx_tract_wall_s / c.native_exact_wall_s);
+    assert_eq!(c.ratio_to_exact, c.onnx_wall_s / c.native_exact_wall_s);
+    let json = serde_json::to_value(&c).unwrap();
+    for key in ["onnx_tract_wall_s", "ratio_tract_to_exact", "onnx_screen_decided", "onnx_screen_undecided"] {
+        assert!(json.get(key).is_some(), "bench import's JSON has no {key}");
+    }
+    let screens = polebench::nn::kernels::avx512_available();
+    assert_eq!(c.onnx_screen_decided.is_some(), screens);
+    assert_eq!(c.screen_decided.is_some(), screens);
+    if let (Some(d), Some(u)) = (c.onnx_screen_decided, c.onnx_screen_undecided) {
+        assert!(d > 10 * u, "the ONNX screen decided {d} states and left {u}");
+    }
+}
