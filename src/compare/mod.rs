@@ -362,15 +362,20 @@ pub fn run_with_progress<L: Controller + ?Sized, P: Contender>(
         phase += 1;
     };
 
-    let lqr_nominal = basin::nominal_return(lqr, &p, integ, opts.nominal_episodes, opts.state_seed);
-    let ppo_nominal: Vec<NominalPolicy> = policies
-        .par_iter()
-        .map(|(label, pol)| NominalPolicy {
-            label: label.clone(),
-            seed: pol.seed(),
-            stats: basin::nominal_return(pol, &p, integ, opts.nominal_episodes, opts.state_seed),
-        })
-        .collect();
+    // LQR's episodes beside the policies', not before them on one thread.
+    let (lqr_nominal, ppo_nominal): (_, Vec<NominalPolicy>) = rayon::join(
+        || basin::nominal_return(lqr, &p, integ, opts.nominal_episodes, opts.state_seed),
+        || {
+            policies
+                .par_iter()
+                .map(|(label, pol)| NominalPolicy {
+                    label: label.clone(),
+                    seed: pol.seed(),
+                    stats: basin::nominal_return(pol, &p, integ, opts.nominal_episodes, opts.state_seed),
+                })
+                .collect()
+        },
+    );
     let means: Vec<f64> = ppo_nominal.iter().map(|n| n.stats.mean).collect();
     let (ppo_median, ppo_best, ppo_worst) = spread(&means, policies, true);
     let nominal = Nominal { lqr: lqr_nominal, ppo: ppo_nominal, ppo_median, ppo_best, ppo_worst };

@@ -53,16 +53,27 @@ pub fn rows<L: Controller + ?Sized, P: Contender>(
     opts: &Options,
 ) -> Vec<WidenedRow> {
     let (n, seed) = (opts.widened_episodes, opts.state_seed);
+    // Every (width, controller) sweep in one parallel pass, LQR as controller 0: one pass per
+    // width left LQR's sweep alone on one thread and each width's last sweeps waiting for their
+    // slowest, five times. Each sweep is deterministic, so the counts are the same either way.
+    let per_width = policies.len() + 1;
+    let failures: Vec<u32> = (0..opts.widths.len() * per_width)
+        .into_par_iter()
+        .map(|k| {
+            let w = opts.widths[k / per_width];
+            match k % per_width {
+                0 => basin::widened_sweep(lqr, p, integ, w, n, seed).failures,
+                i => basin::widened_sweep(&policies[i - 1].1, p, integ, w, n, seed).failures,
+            }
+        })
+        .collect();
     opts.widths
         .iter()
-        .map(|&w| {
-            // Every sweep below regenerates exactly these states from (w, n, seed).
+        .zip(failures.chunks_exact(per_width))
+        .map(|(&w, counts)| {
+            // Every sweep above regenerated exactly these states from (w, n, seed).
             let states = basin::widened_states(w, n, seed);
-            let lqr_f = basin::widened_sweep(lqr, p, integ, w, n, seed).failures;
-            let ppo: Vec<u32> = policies
-                .par_iter()
-                .map(|(_, pol)| basin::widened_sweep(pol, p, integ, w, n, seed).failures)
-                .collect();
+            let ppo = counts[1..].to_vec();
             let as_f: Vec<f64> = ppo.iter().map(|&f| f as f64).collect();
             let (ppo_median, ppo_best, ppo_worst) = spread(&as_f, policies, false);
             WidenedRow {
@@ -70,7 +81,7 @@ pub fn rows<L: Controller + ?Sized, P: Contender>(
                 episodes: n as u32,
                 seed,
                 states_fnv: states_fnv(&states),
-                lqr: lqr_f,
+                lqr: counts[0],
                 ppo,
                 ppo_median,
                 ppo_best,
