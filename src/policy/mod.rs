@@ -309,7 +309,7 @@ impl PolicyFile {
         match &self.kind {
             Kind::Checkpoint(_) => checkpoint_observations(states, obs),
             #[cfg(feature = "onnx")]
-            Kind::Onnx(p) => obs.extend(p.observations(states)),
+            Kind::Onnx(p) => p.observations_into(states, obs),
         }
     }
 

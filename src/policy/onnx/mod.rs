@@ -211,11 +211,19 @@ impl OnnxPolicy {
 
     /// The observations the network sees for `states` (cast, then normalised if the file says).
     pub fn observations(&self, states: &[State]) -> Vec<f32> {
-        let mut obs: Vec<f32> = states.iter().flat_map(|s| s.map(|v| v as f32)).collect();
-        if let Some(n) = &self.norm {
-            obs.chunks_exact_mut(4).for_each(|o| n.apply(o));
-        }
+        let mut obs = Vec::with_capacity(4 * states.len());
+        self.observations_into(states, &mut obs);
         obs
+    }
+
+    /// [`OnnxPolicy::observations`] appended to `obs`: the screened batches keep one buffer
+    /// between calls.
+    pub fn observations_into(&self, states: &[State], obs: &mut Vec<f32>) {
+        let start = obs.len();
+        obs.extend(states.iter().flat_map(|s| s.map(|v| v as f32)));
+        if let Some(n) = &self.norm {
+            obs[start..].chunks_exact_mut(4).for_each(|o| n.apply(o));
+        }
     }
 
     /// The raw outputs for every state in one runtime call; a non-finite output is an error
