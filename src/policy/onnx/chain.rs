@@ -13,7 +13,7 @@
 //! kernel no tanh network is screened. ReLU is `max(x, 0)`, exact.
 
 use crate::nn::screen::{Activation, Argmax2};
-use crate::nn::Mlp;
+use crate::nn::{Mlp, Real};
 use std::collections::HashMap;
 use tract_onnx::pb;
 use tract_onnx::pb::tensor_proto::DataType;
@@ -149,8 +149,13 @@ fn layer_of(
     let (w, dims) = floats(init.get(w_name.as_str())?)?;
     let [rows, cols] = dims[..] else { return None };
     let (n_out, n_in) = if trans_b { (rows, cols) } else { (cols, rows) };
-    let w_out_in =
-        if trans_b { w } else { (0..n_out * n_in).map(|j| w[(j % n_in) * n_out + j / n_in]).collect() };
+    let w_out_in = if trans_b {
+        w
+    } else {
+        let mut t = vec![0.0; w.len()];
+        <f32 as Real>::transpose(&w, n_in, n_out, &mut t);
+        t
+    };
     let bias = match b_name.filter(|n| !n.is_empty()) {
         None => vec![0.0; n_out],
         Some(name) => {
@@ -348,6 +353,75 @@ mod tests {
                 }
             }
             check.report(&name, &format!("B ≥ {:.3e}", screen.bound()));
+        }
+    }
+
+    /// The fixture's network with every weight stored `in × out` instead, written as a `Gemm`
+    /// with `transB` 0 and as a `MatMul` and an `Add`: tract reads each as the same network (the
+    /// same outputs as the original within float32 rounding), and so does [`mlp_of`] (the same
+    /// weights to the bit).
+    #[test]
+    fn gemm_in_either_layout_and_matmul_add_are_read_as_one_network() {
+        use prost::Message;
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/onnx_torch_policy.onnx");
+        let plain = pb::ModelProto::decode(std::fs::read(path).unwrap().as_slice()).unwrap();
+        let want = mlp_of(&plain).expect("the fixture is a plain MLP");
+        let rewritten = |matmul: bool| {
+            let mut m = plain.clone();
+            let g = m.graph.as_mut().unwrap();
+            let mut nodes = Vec::new();
+            for node in std::mem::take(&mut g.node) {
+                if node.op_type != "Gemm" {
+                    nodes.push(node);
+                    continue;
+                }
+                assert!(node.attribute.iter().any(|a| a.name == "transB" && a.i == 1), "{}", node.name);
+                let t = g.initializer.iter_mut().find(|t| t.name == node.input[1]).unwrap();
+                let (w, dims) = floats(t).unwrap();
+                let (o, i) = (dims[0], dims[1]);
+                // W[k][j] (in × out) = W_torch[j][k], written out by index.
+                let w_in_out: Vec<f32> = (0..i * o).map(|at| w[(at % o) * i + at / o]).collect();
+                t.raw_data = w_in_out.iter().flat_map(|v| v.to_le_bytes()).collect();
+                t.float_data.clear();
+                t.dims = vec![i as i64, o as i64];
+                if matmul {
+                    let mid = format!("{}.matmul", node.output[0]);
+                    let (x, w, b) = (node.input[0].clone(), node.input[1].clone(), node.input[2].clone());
+                    let op = |op: &str, input: Vec<String>, output: String| pb::NodeProto {
+                        op_type: op.into(),
+                        name: format!("{output}.{op}"),
+                        input,
+                        output: vec![output],
+                        ..Default::default()
+                    };
+                    nodes.push(op("MatMul", vec![x, w], mid.clone()));
+                    nodes.push(op("Add", vec![mid, b], node.output[0].clone()));
+                } else {
+                    let mut gemm = node.clone();
+                    gemm.attribute.retain(|a| a.name != "transB");
+                    nodes.push(gemm);
+                }
+            }
+            g.node = nodes;
+            m
+        };
+        let states = states(200);
+        let outputs = |m: &pb::ModelProto| {
+            OnnxPolicy::from_bytes(&m.encode_to_vec(), Path::new("x.onnx")).unwrap().outputs(&states).unwrap()
+        };
+        let reference = outputs(&plain);
+        for matmul in [false, true] {
+            let m = rewritten(matmul);
+            let got = outputs(&m);
+            for r in 0..states.len() {
+                for (a, b) in got.row(r).iter().zip(reference.row(r)) {
+                    assert!(
+                        (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
+                        "matmul {matmul}, row {r}: {a} against {b}"
+                    );
+                }
+            }
+            assert_eq!(mlp_of(&m), Some(want.clone()), "matmul {matmul}");
         }
     }
 
