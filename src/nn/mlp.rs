@@ -7,7 +7,7 @@
 //! Forward keeps every layer's output in a [`Workspace`]; backward reads them to produce the
 //! gradient of any loss whose derivative with respect to the outputs the caller supplies.
 
-use super::{aligned_zeros, Aligned, Real};
+use super::{aligned_zeros, Aligned, Real, CACHE_LINE};
 
 /// Where one layer's weights and bias sit in the flat parameter vector.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -136,7 +136,7 @@ impl<T: Real> Mlp<T> {
         Mlp {
             sizes: self.sizes.clone(),
             spans: self.spans.clone(),
-            params: Aligned::from_iter(64, self.params.iter().map(|p| U::from_f64(p.to_f64()))),
+            params: Aligned::from_iter(CACHE_LINE, self.params.iter().map(|p| U::from_f64(p.to_f64()))),
         }
     }
 

@@ -25,9 +25,13 @@ pub use rows::RowScratch;
 /// store from a row that is not aligned straddles two lines and costs two accesses; with every
 /// such array aligned, a minibatch step took about 9 % less time (`bench ppo`, measured with an
 /// allocator that aligned everything, before this type replaced `Vec` here).
-pub type Aligned<T> = aligned_vec::AVec<T, aligned_vec::ConstAlign<64>>;
+pub type Aligned<T> = aligned_vec::AVec<T, aligned_vec::ConstAlign<CACHE_LINE>>;
+
+/// The alignment of [`Aligned`] storage, in bytes: the argument its constructors take (which
+/// must agree with the type's).
+pub const CACHE_LINE: usize = 64;
 
 /// `n` zeros in [`Aligned`] storage.
 pub fn aligned_zeros<T: Real>(n: usize) -> Aligned<T> {
-    aligned_vec::avec![[64] | T::ZERO; n]
+    aligned_vec::avec![[CACHE_LINE] | T::ZERO; n]
 }

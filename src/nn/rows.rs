@@ -7,7 +7,7 @@
 //! network's layers take [`super::rows_avx512`]'s kernel instead of this module's loops (the
 //! same operations sixteen lanes at a time, more of them in flight; see [`Real::rows_layer_exact`]).
 
-use super::{Aligned, Mlp, Real};
+use super::{Aligned, Mlp, Real, CACHE_LINE};
 
 /// Rows processed together: four rows share each weight vector while it is in registers.
 const BLOCK: usize = 4;
@@ -22,7 +22,7 @@ pub struct RowScratch<T> {
 
 impl<T> Default for RowScratch<T> {
     fn default() -> Self {
-        RowScratch { a: Aligned::new(64), b: Aligned::new(64) }
+        RowScratch { a: Aligned::new(CACHE_LINE), b: Aligned::new(CACHE_LINE) }
     }
 }
 

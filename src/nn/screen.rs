@@ -36,7 +36,7 @@ use super::rows::Layer;
 #[cfg(target_arch = "x86_64")]
 use super::rows_avx512::{hidden_difference, layer_as, EXACT_SUMS, FUSED};
 use super::screen_reference::RowBound;
-use super::{Aligned, Mlp};
+use super::{Aligned, Mlp, CACHE_LINE};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// An upper bound on `|fast_tanh(x) − tanh(x)|` over every f32 `x` (infinities included): the
@@ -154,7 +154,7 @@ pub fn error_bound(net: &Mlp<f32>) -> Option<f64> {
 pub(super) fn output_difference(net: &Mlp<f32>) -> ([f32; 1], Aligned<f32>) {
     let last = net.n_layers() - 1;
     let (wt, bias) = (net.weight_t(last), net.bias(last));
-    let u = Aligned::from_iter(64, wt.chunks_exact(2).map(|v| v[1] - v[0]));
+    let u = Aligned::from_iter(CACHE_LINE, wt.chunks_exact(2).map(|v| v[1] - v[0]));
     ([bias[1] - bias[0]], u)
 }
 
@@ -368,7 +368,7 @@ impl Argmax2 {
 
 /// Empty buffers for [`Argmax2::rows`], cache-line aligned like the weights they meet.
 fn scratch() -> [Aligned<f32>; 3] {
-    [Aligned::new(64), Aligned::new(64), Aligned::new(64)]
+    [Aligned::new(CACHE_LINE), Aligned::new(CACHE_LINE), Aligned::new(CACHE_LINE)]
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@ use super::head::Categorical;
 use super::update::{actor_loss_grad, critic_loss_grad, normalise, MiniBatch};
 use crate::nn::init::orthogonal_mlp;
 use crate::nn::kernels::{self, Backend};
-use crate::nn::{aligned_zeros, clip_global_norm, Adam, Aligned, Mlp, Workspace};
+use crate::nn::{aligned_zeros, clip_global_norm, Adam, Aligned, Mlp, Workspace, CACHE_LINE};
 use crate::rng::{stream, Stream};
 use crate::Result;
 use rand::Rng;
@@ -53,7 +53,7 @@ pub fn minibatch_step(steps: usize, repeats: usize) -> MinibatchBench {
     let mut critic: Mlp<f32> = orthogonal_mlp(&[4, 64, 64, 1], g, 1.0, &mut rng);
     let head = Categorical { n: 2 };
     // Aligned as the learner's minibatch buffers are.
-    let obs = Aligned::from_iter(64, (0..batch * 4).map(|_| rng.random_range(-0.2f32..0.2)));
+    let obs = Aligned::from_iter(CACHE_LINE, (0..batch * 4).map(|_| rng.random_range(-0.2f32..0.2)));
     let act: Vec<f32> = (0..batch).map(|_| rng.random_range(0..2) as f32).collect();
     let logp: Vec<f32> = (0..batch).map(|_| -(2f32.ln()) + rng.random_range(-0.1..0.1)).collect();
     let mut adv: Vec<f32> = (0..batch).map(|_| rng.random_range(-1.0..1.0)).collect();

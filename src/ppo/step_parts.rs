@@ -7,7 +7,7 @@
 use super::bench::thread_cpu_seconds;
 use crate::nn::init::orthogonal_mlp;
 use crate::nn::kernels::{backend, backprop_tanh_f32, dense_f32, rows_with};
-use crate::nn::{aligned_zeros, clip_global_norm, tanh, Adam, Aligned, Mlp, Workspace};
+use crate::nn::{aligned_zeros, clip_global_norm, tanh, Adam, Aligned, Mlp, Workspace, CACHE_LINE};
 use serde::Serialize;
 
 /// One part of the step and its cost.
@@ -47,7 +47,7 @@ fn cpu_time<F: FnMut()>(reps: usize, mut f: F) -> Option<f64> {
 /// Deterministic values in ±`scale` (no RNG needed: only the timing is of interest), aligned
 /// as the training buffers are.
 fn fill(n: usize, scale: f32) -> Aligned<f32> {
-    Aligned::from_iter(64, (0..n).map(|i| ((i * 37 % 101) as f32 / 101.0 - 0.5) * 2.0 * scale))
+    Aligned::from_iter(CACHE_LINE, (0..n).map(|i| ((i * 37 % 101) as f32 / 101.0 - 0.5) * 2.0 * scale))
 }
 
 /// Measure the parts with `reps` calls per block (at least a few thousand for stable figures).
