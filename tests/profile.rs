@@ -249,6 +249,109 @@ fn scheduled_profile_equals_round_by_round_reference() {
     }
 }
 
+/// Always the same discrete action: from the reset corner it fails within a few dozen steps,
+/// before most pushes land.
+struct Constant(u8);
+
+impl Controller for Constant {
+    fn name(&self) -> String {
+        format!("always {}", self.0)
+    }
+    fn act(&self, _: &State) -> Action {
+        Action::Discrete(self.0)
+    }
+}
+
+/// Counts the states a controller is asked about and keeps their bit patterns.
+struct Seen<'a>(&'a dyn Controller, std::sync::Mutex<(u64, std::collections::HashSet<[u64; 4]>)>);
+
+impl<'a> Seen<'a> {
+    fn new(c: &'a dyn Controller) -> Self {
+        Seen(c, Default::default())
+    }
+    fn count(&self) -> u64 {
+        self.1.lock().unwrap().0
+    }
+    fn states(&self) -> std::collections::HashSet<[u64; 4]> {
+        self.1.lock().unwrap().1.clone()
+    }
+}
+
+impl Controller for Seen<'_> {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+    fn act(&self, s: &State) -> Action {
+        self.0.act(s)
+    }
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> polebench::Result<()> {
+        let mut seen = self.1.lock().unwrap();
+        seen.0 += states.len() as u64;
+        seen.1.extend(states.iter().map(|s| s.map(f64::to_bits)));
+        self.0.act_batch(states, out)
+    }
+}
+
+/// Pushed episodes that the scheduler starts from their unpushed twin's recorded prefix at the
+/// step before their push — waiting for the twin when queued beside it, resumed at once when
+/// queued after it has passed that step (a push bisection's later midpoints), and resumed at the
+/// twin's last step where the twin failed first (a constant action) — each survive exactly when
+/// the same episode stepped alone from the start does, through the same states (the set of
+/// states the controller is asked about is the same), with and without a delay, beside pushed
+/// episodes with noise (which share nothing) and the unpushed twins themselves (so that both
+/// ways step every state of the twins' whole episodes). The push bisection's record is the round-by-round
+/// reference's, and the scheduler steps fewer states than stepping every prefix.
+#[test]
+fn pushed_episodes_resumed_from_their_twins_prefix_end_as_alone() {
+    use polebench::plant::Perturbation;
+    let (l, p, always) = (lqr(), trained(), Constant(1));
+    let start = [profile::RESET_CORNER; 4];
+    let runner = Options::default().runner();
+    let mut plain = Vec::new();
+    for stream in 0..60 {
+        for (push, delay, noise_sigma) in
+            [(2.2, 0, 0.0), (1.0, 0, 0.0), (0.8, 2, 0.0), (2.2, 0, 0.02), (0.0, 0, 0.0), (0.0, 2, 0.0)]
+        {
+            let perturbation = Perturbation { push, delay, noise_sigma, ..Perturbation::default() };
+            plain.push(EpisodeSpec { s0: start, perturbation, stream });
+        }
+    }
+    let search =
+        Search { knob: Knob::Push, bracket: (0.0, 3.0), iterations: 6, start, episodes: 30, need: 15 };
+    for c in [&l as &dyn Controller, &p, &always] {
+        let (found, survived) = basin::schedule::run_with(c, &runner, &[search], &plain).unwrap();
+        let alone = Steps(c, Default::default());
+        let want = Runner { chunk: None, ..runner }.survives(&alone, &plain).unwrap();
+        assert_eq!(survived, want, "{}", c.name());
+        let one = Runner { chunk: None, ..runner };
+        let reference = basin::lockstep::bisect_rounds(c, &one, &[search]).unwrap();
+        assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{}", c.name());
+        // Every state the controller is asked about, and how many: the same set of states both
+        // ways (the prefixes' states are asked once, not once per episode), so that every
+        // resumed episode went through exactly the states it goes through alone.
+        let (scheduled, alone_seen) = (Seen::new(c), Seen::new(c));
+        basin::schedule::run_with(&scheduled, &runner, &[], &plain).unwrap();
+        Runner { chunk: None, ..runner }.survives(&alone_seen, &plain).unwrap();
+        let (fewer, all) = (scheduled.count(), alone.1.into_inner());
+        assert_eq!(all, alone_seen.count());
+        assert!(scheduled.states() == alone_seen.states(), "{}: the states asked about differ", c.name());
+        let survivors = want.iter().filter(|&&s| s).count();
+        println!(
+            "{}: {survivors} of {} survive; {fewer} states scheduled, {all} alone",
+            c.name(),
+            want.len()
+        );
+        if c.name() != always.name() {
+            assert!(
+                survivors > 0 && survivors < want.len(),
+                "{}: every episode had the same outcome",
+                c.name()
+            );
+            assert!(fewer < all, "{}: {fewer} states scheduled, {all} alone", c.name());
+        }
+    }
+}
+
 /// A controller given a chosen per-call overhead (how many speculative episodes the scheduler
 /// may add to a batch), counting its calls.
 struct Overhead<'a>(&'a dyn Controller, usize, std::sync::atomic::AtomicU64);

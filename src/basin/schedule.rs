@@ -1,7 +1,7 @@
 //! The engine under [`super::lockstep::bisect`]: every search of one controller advances on its
 //! own clock inside one batch. All live episodes of all searches go to the controller in one
 //! `act_batch` call per step; when a search's test is decided its next test's episodes join the
-//! batch at the next step, without waiting for the other searches' 500-step rounds. Five things
+//! batch at the next step, without waiting for the other searches' 500-step rounds. Six things
 //! cut the work without touching a figure:
 //!
 //! - **Shared episodes.** The opening tests of many searches are the same episode (every scale
@@ -26,6 +26,16 @@
 //! - **Repeated values**, with speculation: a bisection whose ends have met in floating point
 //!   tests the same value again; that test's survivors are already known. (Without a budget
 //!   every test runs, so a native controller's batches and recorded costs are as they were.)
+//! - **Pushed episodes resumed at their push.** Until its push lands, a pushed episode without
+//!   noise is its unpushed twin step for step (the push time, 1 to 250, and sign are drawn when
+//!   it is made; nothing else is), so the profile's push axis — 200 episodes at each tested size,
+//!   every one the nominal plant from the reset corner until its push — stepped the same prefix
+//!   thousands of times. The twin now runs once, in the batch, and records its plant after each
+//!   step up to the last a push can land on ([`Prefix`]); a pushed episode starts from the
+//!   record at the step before its push, or waits for the twin to get there. Its states, its
+//!   actions and its outcome are the ones it had when it stepped the prefix itself, whenever the
+//!   controller's actions do not depend on the rest of the batch (the condition below); only
+//!   the states stepped, and so a profile's recorded `steps`, are fewer.
 //!
 //! Each episode is the one [`EpisodeSpec`] describes, stepped exactly as [`Runner`] steps it, so
 //! whenever the controller's batched actions equal its single-state ones row for row (the
@@ -35,7 +45,7 @@
 use super::batch::{EpisodeSpec, Runner};
 use super::lockstep::{Found, Search, Verdict};
 use crate::control::{Action, Controller};
-use crate::plant::PerturbedPlant;
+use crate::plant::{Perturbation, PerturbedPlant};
 use crate::Result;
 use std::collections::HashMap;
 
@@ -86,6 +96,32 @@ struct Episode {
     t: u32,
     tests: Vec<usize>,
     plain: Vec<usize>,
+    /// The [`Prefix`] this episode is recording, while it is.
+    records: Option<usize>,
+}
+
+/// An unpushed, noise-free episode's plant after each of its first steps, recorded as it runs,
+/// for the pushed episodes that are its twins until their pushes land (see the module doc).
+struct Prefix {
+    /// The plant after 0, 1, 2, … steps, each before that step's observation: up to the step
+    /// before the last a push can land on, or the last before the episode ended.
+    after: Vec<PerturbedPlant>,
+    /// Nothing more will be recorded.
+    ended: bool,
+}
+
+/// A pushed episode waiting for its [`Prefix`] to reach step `from`, the one before its push.
+struct Waiting {
+    prefix: usize,
+    from: u32,
+    episode: Episode,
+}
+
+/// Where a queued episode is: in the batch, or waiting for its prefix.
+#[derive(Clone, Copy)]
+enum Slot {
+    Live(usize),
+    Waiting(usize),
 }
 
 /// An episode's identity for sharing: its start, its perturbation and — only when it draws
@@ -114,7 +150,12 @@ struct Scheduler<'a> {
     /// Tests decided during the current step, resolved after it.
     decided: Vec<usize>,
     /// The episodes queued since the last step, by [`key`], for sharing.
-    queued: HashMap<Vec<u64>, usize>,
+    queued: HashMap<Vec<u64>, Slot>,
+    /// The recorded prefixes, and each one's index by its episode's [`key`].
+    prefixes: Vec<Prefix>,
+    prefix_of: HashMap<Vec<u64>, usize>,
+    /// Pushed episodes waiting for their prefixes.
+    waiting: Vec<Waiting>,
     /// Whether each plain episode survived.
     plain: Vec<bool>,
     /// Each search's midpoint tests in flight (see [`Node`]).
@@ -169,14 +210,22 @@ impl Scheduler<'_> {
         }
         for e in 0..s.episodes {
             let at = self.queue(&s.knob.episode(v, s.start, e));
-            self.live[at].tests.push(ti);
+            self.episode_mut(at).tests.push(ti);
         }
         ti
     }
 
-    /// The index in `live` of an episode `spec` that starts at the next step: a new one, or
-    /// one identical to it queued since the last step.
-    fn queue(&mut self, spec: &EpisodeSpec) -> usize {
+    fn episode_mut(&mut self, at: Slot) -> &mut Episode {
+        match at {
+            Slot::Live(i) => &mut self.live[i],
+            Slot::Waiting(i) => &mut self.waiting[i].episode,
+        }
+    }
+
+    /// Where an episode `spec` that starts at the next step is: a new one, or one identical to
+    /// it queued since the last step. A pushed, noise-free one starts from its twin's
+    /// [`Prefix`] at the step before its push, or waits for the twin to reach it.
+    fn queue(&mut self, spec: &EpisodeSpec) -> Slot {
         let k = key(spec);
         if let Some(&at) = self.queued.get(&k) {
             return at;
@@ -191,9 +240,84 @@ impl Scheduler<'_> {
             spec.stream,
             r.max_steps,
         );
-        self.queued.insert(k, self.live.len());
-        self.live.push(Episode { plant, t: 0, tests: Vec::new(), plain: Vec::new() });
-        self.live.len() - 1
+        let mut episode = Episode { plant, t: 0, tests: Vec::new(), plain: Vec::new(), records: None };
+        let at = match self.prefix_for(spec, &episode.plant) {
+            Some((prefix, from)) if !self.reached(prefix, from) => {
+                self.waiting.push(Waiting { prefix, from, episode });
+                Slot::Waiting(self.waiting.len() - 1)
+            }
+            Some((prefix, from)) => {
+                self.resume(&mut episode, prefix, from);
+                self.live.push(episode);
+                Slot::Live(self.live.len() - 1)
+            }
+            None => {
+                self.live.push(episode);
+                Slot::Live(self.live.len() - 1)
+            }
+        };
+        self.queued.insert(k, at);
+        at
+    }
+
+    /// For a pushed episode without noise whose push lands after its first step: the prefix of
+    /// its unpushed twin (recorded from the next step on if it is new) and the step before its
+    /// push. `None` for every other episode.
+    fn prefix_for(&mut self, spec: &EpisodeSpec, plant: &PerturbedPlant) -> Option<(usize, u32)> {
+        let at = plant.push_step().filter(|&at| at >= 2 && spec.perturbation.noise_sigma == 0.0)?;
+        let twin = EpisodeSpec { perturbation: Perturbation { push: 0.0, ..spec.perturbation }, ..*spec };
+        let k = key(&twin);
+        if let Some(&prefix) = self.prefix_of.get(&k) {
+            return Some((prefix, at - 1));
+        }
+        let Slot::Live(recorder) = self.queue(&twin) else { unreachable!("an unpushed episode never waits") };
+        let prefix = self.prefixes.len();
+        self.prefixes.push(Prefix { after: Vec::new(), ended: false });
+        self.prefix_of.insert(k, prefix);
+        // Queued since the last step, the twin has not stepped yet: its plant is the start.
+        self.record(prefix, Some(self.live[recorder].plant.clone()));
+        self.live[recorder].records = (!self.prefixes[prefix].ended).then_some(prefix);
+        Some((prefix, at - 1))
+    }
+
+    /// Add `after` (the recorder's plant after one more step; `None`: the episode ended) to
+    /// `prefix`, which ends once it holds every step a push can start from.
+    fn record(&mut self, prefix: usize, after: Option<PerturbedPlant>) {
+        // Push times are drawn from 1..=max(max_steps / 2, 1) (`PerturbedPlant::new`).
+        let last_from = (self.runner.max_steps / 2).max(1) - 1;
+        let p = &mut self.prefixes[prefix];
+        match after {
+            Some(plant) => p.after.push(plant),
+            None => p.ended = true,
+        }
+        p.ended |= p.after.len() > last_from as usize;
+    }
+
+    /// Whether `prefix` can resume an episode at step `from`.
+    fn reached(&self, prefix: usize, from: u32) -> bool {
+        let p = &self.prefixes[prefix];
+        p.ended || p.after.len() > from as usize
+    }
+
+    /// `e` carried on from its twin's prefix at step `from` — or, where the twin ended before it,
+    /// at the twin's last step, from which `e`, still its twin there, ends at the same step.
+    fn resume(&self, e: &mut Episode, prefix: usize, from: u32) {
+        let after = &self.prefixes[prefix].after;
+        let step = (from as usize).min(after.len() - 1);
+        e.plant = e.plant.resumed_from(&after[step]);
+        e.t = step as u32;
+    }
+
+    /// The waiting episodes whose prefixes have reached their step join the batch there.
+    fn wake(&mut self) {
+        for mut w in std::mem::take(&mut self.waiting) {
+            if self.reached(w.prefix, w.from) {
+                self.resume(&mut w.episode, w.prefix, w.from);
+                self.live.push(w.episode);
+            } else {
+                self.waiting.push(w);
+            }
+        }
     }
 
     /// Count one episode's outcome in test `ti`.
@@ -360,6 +484,13 @@ impl Scheduler<'_> {
             let terminal = terminal[k];
             k += 1;
             e.t += 1;
+            if let Some(p) = e.records {
+                let ended = terminal || e.t >= max;
+                self.record(p, (!ended).then(|| e.plant.clone()));
+                if self.prefixes[p].ended {
+                    e.records = None;
+                }
+            }
             if terminal || e.t >= max {
                 for &ti in &e.tests {
                     self.count(ti, !terminal);
@@ -374,13 +505,18 @@ impl Scheduler<'_> {
         let decided = !self.decided.is_empty();
         self.live = live;
         self.terminal = terminal;
+        if !self.waiting.is_empty() {
+            self.wake();
+        }
         self.queued.clear();
         self.resolve();
         if decided || self.pruned {
             // Episodes whose every test is decided (a settled failure, a speculative test already
-            // counted) or cancelled have nothing left to say.
+            // counted) or cancelled have nothing left to say, but for a prefix still recording.
             let tests = &self.tests;
-            self.live.retain(|e| !e.plain.is_empty() || e.tests.iter().any(|&ti| !tests[ti].settled));
+            let open = |e: &Episode| !e.plain.is_empty() || e.tests.iter().any(|&ti| !tests[ti].settled);
+            self.live.retain(|e| e.records.is_some() || open(e));
+            self.waiting.retain(|w| open(&w.episode));
             self.queued.clear();
             self.pruned = false;
         }
@@ -422,6 +558,9 @@ pub fn run_with<C: Controller + ?Sized>(
         live: Vec::new(),
         decided: Vec::new(),
         queued: HashMap::new(),
+        prefixes: Vec::new(),
+        prefix_of: HashMap::new(),
+        waiting: Vec::new(),
         plain: vec![true; plain.len()],
         trees: (0..searches.len()).map(|_| None).collect(),
         pruned: false,
@@ -431,7 +570,7 @@ pub fn run_with<C: Controller + ?Sized>(
     };
     for (p, spec) in plain.iter().enumerate() {
         let at = sch.queue(spec);
-        sch.live[at].plain.push(p);
+        sch.episode_mut(at).plain.push(p);
     }
     for i in 0..searches.len() {
         sch.spawn(i, Role::Easy);
@@ -439,8 +578,10 @@ pub fn run_with<C: Controller + ?Sized>(
     }
     sch.resolve();
     let (mut obs, mut actions) = (Vec::new(), Vec::new());
+    // A waiting episode's prefix is still recording, so its recorder is in the batch.
     while !sch.live.is_empty() {
         sch.step(c, &mut obs, &mut actions)?;
     }
+    debug_assert!(sch.waiting.is_empty());
     Ok((sch.found, sch.plain))
 }

@@ -176,6 +176,33 @@ impl PerturbedPlant {
         &self.state
     }
 
+    /// The step whose observation this episode's push lands on (counted from 1, as drawn), while
+    /// it is still to come.
+    pub fn push_step(&self) -> Option<u32> {
+        self.push.map(|(at, _)| at)
+    }
+
+    /// This episode carried on from `twin`: the same episode without its push (neither draws
+    /// noise), some steps in and before this episode's push lands. Until its push lands, an
+    /// episode without noise is its unpushed twin step for step — the push is its only
+    /// difference, and its draws were taken when it was made — so the result is this episode
+    /// at `twin`'s step: `twin`'s state, clock and waiting actions, with this push still to come.
+    ///
+    /// # Panics
+    /// If either draws noise, `twin` has a push, their plants differ, or the push has passed.
+    pub fn resumed_from(&self, twin: &PerturbedPlant) -> PerturbedPlant {
+        assert!(self.noise.is_none() && twin.noise.is_none() && twin.push.is_none(), "not noise-free twins");
+        assert!(
+            self.params == twin.params
+                && self.integrator == twin.integrator
+                && self.force == twin.force
+                && self.delay == twin.delay,
+            "not the same plant"
+        );
+        assert!(self.push.is_none_or(|(at, _)| twin.t < at), "the push has landed by step {}", twin.t);
+        PerturbedPlant { push: self.push, ..twin.clone() }
+    }
+
     /// What the controller sees before the next step: the push (if it is due) is applied first,
     /// then the state is returned with fresh sensor noise (σ = 0: the state itself).
     pub fn observe(&mut self) -> State {
@@ -377,5 +404,54 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A pushed episode resumed from its unpushed twin at any step before its push lands —
+    /// with a delay (the waiting actions come from the twin) and without, for pushes early and
+    /// late — is, from there to the end, the episode stepped alone from the start: the same
+    /// observation and true state at every step, bit for bit, and the same termination.
+    /// Resuming once the push has landed is refused.
+    #[test]
+    fn a_pushed_episode_resumed_from_its_twin_is_the_episode_itself() {
+        // Actions from the observation alone (a push-sensitive law), so a wrong state shows.
+        let law = |o: &State| Action::Discrete((o[2] + 0.3 * o[3] > 0.0) as u8);
+        let base = Params::default();
+        let mut resumed_steps = 0;
+        for (delay, episode) in [(0u32, 0u32), (0, 9), (2, 4), (3, 31)] {
+            let pushed = Perturbation { push: 0.9, delay, ..Default::default() };
+            let twin_pert = Perturbation { push: 0.0, ..pushed };
+            let make = |p: &Perturbation| {
+                PerturbedPlant::new(p, &base, Integrator::Explicit, [0.02; 4], 5, episode, 500)
+            };
+            let at = make(&pushed).push_step().unwrap();
+            for from in [0, at / 2, at - 1] {
+                let (mut alone, mut twin) = (make(&pushed), make(&twin_pert));
+                for _ in 0..from {
+                    let (a, b) = (law(&alone.observe()), law(&twin.observe()));
+                    assert_eq!(alone.step(a), twin.step(b));
+                }
+                let mut resumed = make(&pushed).resumed_from(&twin);
+                for t in from..500 {
+                    let (o, r) = (alone.observe(), resumed.observe());
+                    assert_eq!(bits(&o), bits(&r), "delay {delay} episode {episode} from {from} step {t}");
+                    let (a, b) = (alone.step(law(&o)), resumed.step(law(&r)));
+                    assert_eq!(bits(alone.state()), bits(resumed.state()));
+                    assert_eq!(a, b);
+                    resumed_steps += 1;
+                    if a {
+                        break;
+                    }
+                }
+            }
+            // Past the push, the twin is not this episode any more.
+            let mut twin = make(&twin_pert);
+            for _ in 0..at {
+                let a = law(&twin.observe());
+                twin.step(a);
+            }
+            let late = std::panic::catch_unwind(|| make(&pushed).resumed_from(&twin));
+            assert!(late.is_err(), "resumed after the push landed");
+        }
+        assert!(resumed_steps > 1000, "{resumed_steps} steps compared");
     }
 }
