@@ -189,10 +189,13 @@ impl PerturbedPlant {
     /// at `twin`'s step: `twin`'s state, clock and waiting actions, with this push still to come.
     ///
     /// # Panics
-    /// If either draws noise, `twin` has a push, their plants differ, or the push has passed.
+    /// If either draws noise, `twin` has a push, or the push has passed (and, in debug builds,
+    /// if their plants differ).
     pub fn resumed_from(&self, twin: &PerturbedPlant) -> PerturbedPlant {
         assert!(self.noise.is_none() && twin.noise.is_none() && twin.push.is_none(), "not noise-free twins");
-        assert!(
+        // Checked in debug builds only: the scheduler pairs episodes by their perturbations'
+        // bits, so their plants agree by construction (and `==` would refuse a NaN factor).
+        debug_assert!(
             self.params == twin.params
                 && self.integrator == twin.integrator
                 && self.force == twin.force

@@ -190,7 +190,10 @@ pub struct RoaArea {
 /// What one profile cost.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Cost {
-    /// Controller calls (`act_batch`) and the states they were given (= plant steps).
+    /// Controller calls (`act_batch`) and the states they were given (= plant steps; the
+    /// prefix pushed episodes share with their unpushed twin is stepped once, see
+    /// [`crate::basin::schedule`]; profiles measured before commit 0ffad0a count it for every
+    /// pushed episode, so more states for the same figures).
     pub batch_calls: u64,
     pub steps: u64,
     #[serde(with = "crate::io::float")]
