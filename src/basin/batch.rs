@@ -97,7 +97,7 @@ impl Runner {
 
     /// The episodes of `specs` as one batch.
     fn one_batch<C: Controller + ?Sized>(&self, c: &C, specs: &[EpisodeSpec]) -> Result<Vec<EpisodeOutcome>> {
-        let mut plants: Vec<PerturbedPlant> = specs
+        let plants: Vec<PerturbedPlant> = specs
             .iter()
             .map(|e| {
                 PerturbedPlant::new(
@@ -121,22 +121,26 @@ impl Runner {
                 ret: self.max_steps as f64,
             })
             .collect();
-        let mut live: Vec<usize> = (0..specs.len()).collect();
+        // Each live episode's index in `out` beside its plant, stepped by `step_all`.
+        let mut live: Vec<(usize, PerturbedPlant)> = plants.into_iter().enumerate().collect();
         let mut obs: Vec<State> = Vec::with_capacity(specs.len());
         let mut actions: Vec<Action> = vec![Action::Discrete(0); specs.len()];
+        let (mut terminal, mut trig) = (Vec::with_capacity(specs.len()), Vec::with_capacity(specs.len()));
         for t in 1..=self.max_steps {
             if live.is_empty() {
                 break;
             }
             obs.clear();
-            obs.extend(live.iter().map(|&i| plants[i].observe()));
+            obs.extend(live.iter_mut().map(|(_, p)| p.observe()));
             c.act_batch(&obs, &mut actions[..live.len()])?;
+            terminal.clear();
+            PerturbedPlant::step_all(&mut live, |(_, p)| p, &actions, &mut terminal, &mut trig);
             let mut k = 0;
-            live.retain(|&i| {
-                let terminal = plants[i].step(actions[k]);
+            live.retain(|(i, plant)| {
+                let terminal = terminal[k];
                 k += 1;
-                let s = plants[i].state();
-                let o = &mut out[i];
+                let s = plant.state();
+                let o = &mut out[*i];
                 o.peak_abs_theta = o.peak_abs_theta.max(s[2].abs());
                 o.max_abs_x = o.max_abs_x.max(s[0].abs());
                 if terminal {

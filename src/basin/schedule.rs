@@ -171,6 +171,8 @@ struct Scheduler<'a> {
     pruned: bool,
     /// Whether each live episode's last step ended it (kept between steps).
     terminal: Vec<bool>,
+    /// [`PerturbedPlant::step_all`]'s forces and trigonometry (kept between steps).
+    trig: Vec<[f64; 3]>,
 }
 
 impl Scheduler<'_> {
@@ -473,12 +475,12 @@ impl Scheduler<'_> {
         c.act_batch(obs, &mut actions[..obs.len()])?;
         let max = self.runner.max_steps;
         let mut live = std::mem::take(&mut self.live);
-        // Every plant steps in a loop of its own, apart from the bookkeeping below: a step is a
-        // chain of dependent divisions, and a short loop body lets the processor run several
-        // episodes' chains at once.
+        // Every plant steps apart from the bookkeeping below, in `step_all`'s two passes: a step
+        // is a chain of dependent divisions, and a loop body without a call lets the processor
+        // run several episodes' chains at once.
         let mut terminal = std::mem::take(&mut self.terminal);
         terminal.clear();
-        terminal.extend(live.iter_mut().zip(actions.iter()).map(|(e, &a)| e.plant.step(a)));
+        PerturbedPlant::step_all(&mut live, |e| &mut e.plant, actions, &mut terminal, &mut self.trig);
         let mut k = 0;
         live.retain_mut(|e| {
             let terminal = terminal[k];
@@ -565,6 +567,7 @@ pub fn run_with<C: Controller + ?Sized>(
         trees: (0..searches.len()).map(|_| None).collect(),
         pruned: false,
         terminal: Vec::new(),
+        trig: Vec::new(),
         budget,
         known: vec![HashMap::new(); if budget > 0 { searches.len() } else { 0 }],
     };

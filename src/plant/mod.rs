@@ -126,10 +126,14 @@ impl Params {
 /// Closed-form `(ẍ, θ̈)` for force `force`, in the reference's operation order.
 #[inline]
 pub fn accelerations(p: &Params, s: &State, force: f64) -> (f64, f64) {
-    let theta = s[2];
+    accelerations_at(p, s, force, s[2].sin(), s[2].cos())
+}
+
+/// [`accelerations`] given `sin θ` and `cos θ` (the same operations after them): for stepping
+/// many plants with the trigonometry of all of them taken first ([`PerturbedPlant::step_all`]).
+#[inline]
+pub fn accelerations_at(p: &Params, s: &State, force: f64, sintheta: f64, costheta: f64) -> (f64, f64) {
     let theta_dot = s[3];
-    let costheta = theta.cos();
-    let sintheta = theta.sin();
     let temp = (force + p.polemass_length * (theta_dot * theta_dot) * sintheta) / p.total_mass;
     let thetaacc = (p.gravity * sintheta - costheta * temp)
         / (p.length * (4.0 / 3.0 - p.masspole * (costheta * costheta) / p.total_mass));
@@ -147,7 +151,12 @@ pub fn derivative(p: &Params, s: &State, force: f64) -> State {
 /// One CartPole-v1 step: every update uses the old state, so `s' = s + τ·f(s, F)` exactly.
 #[inline]
 pub fn explicit_euler(p: &Params, s: &State, force: f64) -> State {
-    let (xacc, thetaacc) = accelerations(p, s, force);
+    explicit_euler_at(p, s, force, s[2].sin(), s[2].cos())
+}
+
+#[inline]
+fn explicit_euler_at(p: &Params, s: &State, force: f64, sintheta: f64, costheta: f64) -> State {
+    let (xacc, thetaacc) = accelerations_at(p, s, force, sintheta, costheta);
     [s[0] + p.tau * s[1], s[1] + p.tau * xacc, s[2] + p.tau * s[3], s[3] + p.tau * thetaacc]
 }
 
@@ -155,7 +164,12 @@ pub fn explicit_euler(p: &Params, s: &State, force: f64) -> State {
 /// positions with the new velocities.
 #[inline]
 pub fn semi_implicit_euler(p: &Params, s: &State, force: f64) -> State {
-    let (xacc, thetaacc) = accelerations(p, s, force);
+    semi_implicit_euler_at(p, s, force, s[2].sin(), s[2].cos())
+}
+
+#[inline]
+fn semi_implicit_euler_at(p: &Params, s: &State, force: f64, sintheta: f64, costheta: f64) -> State {
+    let (xacc, thetaacc) = accelerations_at(p, s, force, sintheta, costheta);
     let x_dot = s[1] + p.tau * xacc;
     let theta_dot = s[3] + p.tau * thetaacc;
     [s[0] + p.tau * x_dot, x_dot, s[2] + p.tau * theta_dot, theta_dot]
@@ -164,9 +178,22 @@ pub fn semi_implicit_euler(p: &Params, s: &State, force: f64) -> State {
 /// One step of `integrator`.
 #[inline]
 pub fn step(p: &Params, integrator: Integrator, s: &State, force: f64) -> State {
+    step_at(p, integrator, s, force, s[2].sin(), s[2].cos())
+}
+
+/// [`step`] given `sin θ` and `cos θ` of `s` (see [`accelerations_at`]).
+#[inline]
+pub fn step_at(
+    p: &Params,
+    integrator: Integrator,
+    s: &State,
+    force: f64,
+    sintheta: f64,
+    costheta: f64,
+) -> State {
     match integrator {
-        Integrator::Explicit => explicit_euler(p, s, force),
-        Integrator::SemiImplicit => semi_implicit_euler(p, s, force),
+        Integrator::Explicit => explicit_euler_at(p, s, force, sintheta, costheta),
+        Integrator::SemiImplicit => semi_implicit_euler_at(p, s, force, sintheta, costheta),
     }
 }
 

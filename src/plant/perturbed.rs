@@ -28,7 +28,7 @@
 //! a survival fraction is then a deterministic function of σ or `a`).
 
 use super::noise::Normals;
-use super::{step, Integrator, Params, State};
+use super::{step_at, Integrator, Params, State};
 use crate::control::Action;
 use crate::rng::{stream, Stream};
 use rand::Rng;
@@ -231,6 +231,42 @@ impl PerturbedPlant {
     /// Apply the controller's choice for the last observation (after the delay) for one step;
     /// `true` when the new state is terminal under CartPole-v1's test.
     pub fn step(&mut self, chosen: Action) -> bool {
+        let force = self.applied_force(chosen);
+        let theta = self.state[2];
+        self.step_with(force, theta.sin(), theta.cos())
+    }
+
+    /// [`PerturbedPlant::step`] on the plant of every item of `items` (`plant` reaches it) with
+    /// the matching action of `actions`, each one's termination appended to `terminal`: the same
+    /// operations on each plant, in two passes — every plant's force, sin θ and cos θ first
+    /// (into `trig`), then the arithmetic. The second pass has no call in it, so the processor
+    /// overlaps many plants' chains of dependent divisions; stepped one at a time, the library's
+    /// sine and cosine stood between one plant's chain and the next.
+    pub fn step_all<T>(
+        items: &mut [T],
+        plant: impl Fn(&mut T) -> &mut PerturbedPlant,
+        actions: &[Action],
+        terminal: &mut Vec<bool>,
+        trig: &mut Vec<[f64; 3]>,
+    ) {
+        trig.clear();
+        trig.extend(items.iter_mut().zip(actions).map(|(item, &a)| {
+            let p = plant(item);
+            let force = p.applied_force(a);
+            let theta = p.state[2];
+            [force, theta.sin(), theta.cos()]
+        }));
+        terminal.extend(
+            items
+                .iter_mut()
+                .zip(trig.iter())
+                .map(|(item, &[force, sin, cos])| plant(item).step_with(force, sin, cos)),
+        );
+    }
+
+    /// The force of this step: the action chosen `delay` steps ago (see the module doc).
+    #[inline(always)]
+    fn applied_force(&mut self, chosen: Action) -> f64 {
         let applied = if self.delay == 0 {
             chosen
         } else {
@@ -240,11 +276,16 @@ impl PerturbedPlant {
             self.queue.push_back(chosen);
             self.queue.pop_front().unwrap_or(chosen)
         };
-        let force = match applied {
+        match applied {
             Action::Discrete(a) => self.params.action_force(a),
             Action::Force(f) => f * self.force,
-        };
-        self.state = step(&self.params, self.integrator, &self.state, force);
+        }
+    }
+
+    /// The step under `force`, given sin θ and cos θ of the current state.
+    #[inline(always)]
+    fn step_with(&mut self, force: f64, sintheta: f64, costheta: f64) -> bool {
+        self.state = step_at(&self.params, self.integrator, &self.state, force, sintheta, costheta);
         self.t += 1;
         self.params.is_terminal(&self.state)
     }
