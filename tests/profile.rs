@@ -299,8 +299,8 @@ impl Controller for Seen<'_> {
 /// the same episode stepped alone from the start does, through the same states (the set of
 /// states the controller is asked about is the same), with and without a delay, beside pushed
 /// episodes with noise (which share nothing) and the unpushed twins themselves (so that both
-/// ways step every state of the twins' whole episodes). The push bisection's record is the round-by-round
-/// reference's, and the scheduler steps fewer states than stepping every prefix.
+/// ways step every state of the twins' whole episodes). The push bisection's record is the
+/// round-by-round reference's, and the scheduler steps fewer states than stepping every prefix.
 #[test]
 fn pushed_episodes_resumed_from_their_twins_prefix_end_as_alone() {
     use polebench::plant::Perturbation;
@@ -318,23 +318,21 @@ fn pushed_episodes_resumed_from_their_twins_prefix_end_as_alone() {
     }
     let search =
         Search { knob: Knob::Push, bracket: (0.0, 3.0), iterations: 6, start, episodes: 30, need: 15 };
+    let one = Runner { chunk: None, ..runner };
     for c in [&l as &dyn Controller, &p, &always] {
         let (found, survived) = basin::schedule::run_with(c, &runner, &[search], &plain).unwrap();
-        let alone = Steps(c, Default::default());
-        let want = Runner { chunk: None, ..runner }.survives(&alone, &plain).unwrap();
+        let alone = Seen::new(c);
+        let want = one.survives(&alone, &plain).unwrap();
         assert_eq!(survived, want, "{}", c.name());
-        let one = Runner { chunk: None, ..runner };
         let reference = basin::lockstep::bisect_rounds(c, &one, &[search]).unwrap();
         assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{}", c.name());
         // Every state the controller is asked about, and how many: the same set of states both
         // ways (the prefixes' states are asked once, not once per episode), so that every
         // resumed episode went through exactly the states it goes through alone.
-        let (scheduled, alone_seen) = (Seen::new(c), Seen::new(c));
+        let scheduled = Seen::new(c);
         basin::schedule::run_with(&scheduled, &runner, &[], &plain).unwrap();
-        Runner { chunk: None, ..runner }.survives(&alone_seen, &plain).unwrap();
-        let (fewer, all) = (scheduled.count(), alone.1.into_inner());
-        assert_eq!(all, alone_seen.count());
-        assert!(scheduled.states() == alone_seen.states(), "{}: the states asked about differ", c.name());
+        let (fewer, all) = (scheduled.count(), alone.count());
+        assert!(scheduled.states() == alone.states(), "{}: the states asked about differ", c.name());
         let survivors = want.iter().filter(|&&s| s).count();
         println!(
             "{}: {survivors} of {} survive; {fewer} states scheduled, {all} alone",

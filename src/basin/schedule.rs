@@ -45,6 +45,7 @@
 use super::batch::{EpisodeSpec, Runner};
 use super::lockstep::{Found, Search, Verdict};
 use crate::control::{Action, Controller};
+use crate::plant::perturbed::last_push_step;
 use crate::plant::{Perturbation, PerturbedPlant};
 use crate::Result;
 use std::collections::HashMap;
@@ -285,8 +286,8 @@ impl Scheduler<'_> {
     /// Add `after` (the recorder's plant after one more step; `None`: the episode ended) to
     /// `prefix`, which ends once it holds every step a push can start from.
     fn record(&mut self, prefix: usize, after: Option<PerturbedPlant>) {
-        // Push times are drawn from 1..=max(max_steps / 2, 1) (`PerturbedPlant::new`).
-        let last_from = (self.runner.max_steps / 2).max(1) - 1;
+        // A push landing on step `at` resumes from the plant after `at − 1` steps.
+        let last_from = last_push_step(self.runner.max_steps) - 1;
         let p = &mut self.prefixes[prefix];
         match after {
             Some(plant) => p.after.push(plant),
@@ -486,14 +487,14 @@ impl Scheduler<'_> {
             let terminal = terminal[k];
             k += 1;
             e.t += 1;
+            let ended = terminal || e.t >= max;
             if let Some(p) = e.records {
-                let ended = terminal || e.t >= max;
                 self.record(p, (!ended).then(|| e.plant.clone()));
                 if self.prefixes[p].ended {
                     e.records = None;
                 }
             }
-            if terminal || e.t >= max {
+            if ended {
                 for &ti in &e.tests {
                     self.count(ti, !terminal);
                 }

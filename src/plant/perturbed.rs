@@ -106,6 +106,12 @@ impl Perturbation {
     }
 }
 
+/// The latest step a push can land on in an episode of `max_steps` steps: push times are drawn
+/// from `1..=` it.
+pub fn last_push_step(max_steps: u32) -> u32 {
+    (max_steps / 2).max(1)
+}
+
 /// One episode's plant: the true state, the actions waiting out the delay, the noise draws and
 /// the pending push.
 #[derive(Clone, Debug)]
@@ -143,7 +149,7 @@ impl PerturbedPlant {
         let mut rng = random.then(|| stream(seed, Stream::Perturbed(episode)));
         let push = match (&mut rng, pert.push != 0.0) {
             (Some(r), true) => {
-                let at = r.random_range(1..=(max_steps / 2).max(1));
+                let at = r.random_range(1..=last_push_step(max_steps));
                 let sign = if r.random::<bool>() { 1.0 } else { -1.0 };
                 Some((at, sign * pert.push))
             }
