@@ -1,8 +1,16 @@
 //! Are two run directories the same data? `cargo run --release --example compare_runs OLD NEW`
 //! walks every result file of OLD and compares it with the same file in NEW: JSON field by field
-//! ([`polebench::rundir::data_differences`]: a format tag added or bumped, non-finite numbers
-//! spelled out and machine measurements — wall time, load, threads — are the only differences
-//! it allows), checkpoints byte for byte, metric CSVs column by column except `steps_per_s`.
+//! ([`polebench::rundir::data_differences`]), checkpoints byte for byte, metric CSVs column by
+//! column except `steps_per_s`. The differences it allows, each named in its line:
+//! - a format tag added or bumped, and non-finite numbers spelled out;
+//! - machine measurements ([`VOLATILE_KEYS`]: wall times, load averages, threads);
+//! - what is derived from them: a run record's `checksum` (over its own fields, wall times
+//!   included) and its `artifacts` hash of the metrics CSV (whose `steps_per_s` is a wall time;
+//!   the CSV itself is compared);
+//! - `source_digest`, the identity of the code a profile was measured by;
+//! - the run directory's own path inside a string (OLD's path read as NEW's);
+//! - `notes`, prose written from the data beside it (with the run's timings in it).
+//!
 //! Markdown, SVG, HTML and logs are documents, not data, and are not compared. Prints one line
 //! per file and a tally; exits 1 if any file differs or is missing.
 
@@ -54,6 +62,42 @@ fn drop_throughput_checks(v: &mut Value) -> usize {
     n
 }
 
+/// Keys a run of the same code may hold other values under, beyond the machine measurements:
+/// values derived from those measurements, the code's identity, and prose.
+const DERIVED_KEYS: [&str; 4] = ["checksum", "artifacts", "source_digest", "notes"];
+
+/// Take the [`DERIVED_KEYS`] out of both documents wherever either has them; returns which
+/// differed.
+fn drop_derived(old: &mut Value, new: &mut Value, out: &mut Vec<&'static str>) {
+    match (old, new) {
+        (Value::Object(a), Value::Object(b)) => {
+            for k in DERIVED_KEYS {
+                let (x, y) = (a.remove(k), b.remove(k));
+                if x != y && !out.contains(&k) {
+                    out.push(k);
+                }
+            }
+            for (k, x) in a.iter_mut() {
+                if let Some(y) = b.get_mut(k) {
+                    drop_derived(x, y, out);
+                }
+            }
+        }
+        (Value::Array(a), Value::Array(b)) => a.iter_mut().zip(b).for_each(|(x, y)| drop_derived(x, y, out)),
+        _ => {}
+    }
+}
+
+/// `v` with every string's `from` (a run directory's path) read as `to`.
+fn moved(v: &Value, from: &str, to: &str) -> Value {
+    match v {
+        Value::String(s) => Value::String(s.replace(from, to)),
+        Value::Array(a) => Value::Array(a.iter().map(|x| moved(x, from, to)).collect()),
+        Value::Object(m) => Value::Object(m.iter().map(|(k, x)| (k.clone(), moved(x, from, to))).collect()),
+        other => other.clone(),
+    }
+}
+
 /// What the allowed differences of a same-data JSON file were.
 fn allowed(old: &Value, new: &Value, new_text: &str) -> Vec<&'static str> {
     let mut why = Vec::new();
@@ -69,9 +113,6 @@ fn allowed(old: &Value, new: &Value, new_text: &str) -> Vec<&'static str> {
     if va != vb {
         why.push("machine measurements");
     }
-    if why.is_empty() {
-        why.push("layout only");
-    }
     why
 }
 
@@ -84,8 +125,8 @@ fn csv_without_volatile(text: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// `Ok(note)` for the same data, `Err(why)` otherwise.
-fn compare(old: &Path, new: &Path) -> Result<String, String> {
+/// `Ok(note)` for the same data, `Err(why)` otherwise; `roots` are the two run directories.
+fn compare(old: &Path, new: &Path, roots: (&str, &str)) -> Result<String, String> {
     let ext = old.extension().and_then(|e| e.to_str()).unwrap_or("");
     let a = std::fs::read(old).map_err(|e| format!("unreadable: {e}"))?;
     let b = std::fs::read(new).map_err(|_| "missing in NEW".to_string())?;
@@ -94,14 +135,25 @@ fn compare(old: &Path, new: &Path) -> Result<String, String> {
     }
     match ext {
         "json" => {
-            let mut va: Value = serde_json::from_slice(&a).map_err(|e| format!("OLD not JSON: {e}"))?;
+            let va: Value = serde_json::from_slice(&a).map_err(|e| format!("OLD not JSON: {e}"))?;
             let mut vb: Value = serde_json::from_slice(&b).map_err(|e| format!("NEW not JSON: {e}"))?;
+            let mut va = moved(&va, roots.0, roots.1);
             let timed = drop_throughput_checks(&mut va) + drop_throughput_checks(&mut vb);
+            let mut derived = Vec::new();
+            drop_derived(&mut va, &mut vb, &mut derived);
             let d = data_differences(&va, &vb);
             if d.is_empty() {
                 let mut why = allowed(&va, &vb, &String::from_utf8_lossy(&b));
+                let layout_only = why.is_empty();
                 if timed > 0 {
                     why.push("throughput checks T1, T2 left out");
+                }
+                why.extend(derived);
+                if roots.0 != roots.1 && String::from_utf8_lossy(&a).contains(roots.0) {
+                    why.push("run directory's path");
+                }
+                if layout_only && why.is_empty() {
+                    why.push("layout only");
                 }
                 Ok(format!("same data ({})", why.join(", ")))
             } else {
@@ -135,7 +187,8 @@ fn main() {
             *tally.entry(format!("{ext}: document, not compared")).or_default() += 1;
             continue;
         }
-        match compare(f, &new.join(rel)) {
+        let roots = (old.to_str().unwrap_or_default(), new.to_str().unwrap_or_default());
+        match compare(f, &new.join(rel), roots) {
             Ok(note) => {
                 let quiet = rel.components().count() > 3 && note == "identical bytes";
                 if !quiet {

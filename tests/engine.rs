@@ -5,16 +5,17 @@
 use polebench::checks::mujoco as mj_checks;
 use polebench::plant::engine::{Dynamics, RustPlant};
 use polebench::plant::{explicit_euler, semi_implicit_euler, Env, Integrator, Params};
+use polebench_plants::checks::mujoco as plant_checks;
 
 #[test]
 fn energy_table_on_the_rust_plant_reproduces_the_semi_implicit_row() {
-    let ((s50, s500), (e50, e500)) = mj_checks::energy_table_rust();
+    let ((s50, s500), (e50, e500)) = plant_checks::energy_table_rust();
     assert!((s50 - 6.69).abs() <= 0.01, "semi-implicit 50 steps: {s50}");
     assert!((s500 - 9.85).abs() <= 0.01, "semi-implicit 500 steps: {s500}");
     // Explicit Euler's drift grows without bound; semi-implicit's stays bounded.
     assert!(e500 > 10.0 * s500, "explicit {e500} vs semi-implicit {s500}");
     assert!(e500 > 5.0 * e50, "explicit drift grows: {e50} then {e500}");
-    for c in mj_checks::energy_checks_rust() {
+    for c in plant_checks::energy_checks_rust() {
         assert!(c.pass, "check {} failed: {} measured {} (bound {})", c.id, c.what, c.measured, c.bound);
     }
 }
@@ -23,14 +24,14 @@ fn energy_table_on_the_rust_plant_reproduces_the_semi_implicit_row() {
 fn energy_drift_of_an_exact_integrator_is_zero() {
     // The drift measure itself: a "step" that returns its input conserves energy exactly.
     let p = Params::default();
-    let (a, b) = mj_checks::energy_drift(|s| Ok(*s), |s| Ok(polebench::plant::energy(&p, s))).unwrap();
+    let (a, b) = plant_checks::energy_drift(|s| Ok(*s), |s| Ok(polebench::plant::energy(&p, s))).unwrap();
     assert_eq!((a, b), (0.0, 0.0));
 }
 
 #[test]
 fn one_step_gap_on_visited_states_reproduces_the_study() {
-    let states = mj_checks::visited_states(300);
-    let c = mj_checks::gap_check_rust(&states);
+    let states = plant_checks::visited_states(300);
+    let c = plant_checks::gap_check_rust(&states);
     assert!(c.pass, "{}: {}", c.what, c.measured);
     // The gap is τ²·|θ̈| exactly in real arithmetic; check the median against that form.
     let p = Params::default();

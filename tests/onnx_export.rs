@@ -318,7 +318,7 @@ fn bench_import_times_the_export_judged_and_through_tract_alone() {
     for key in ["onnx_tract_wall_s", "ratio_tract_to_exact", "onnx_screen_decided", "onnx_screen_undecided"] {
         assert!(json.get(key).is_some(), "bench import's JSON has no {key}");
     }
-    let screens = polebench::nn::kernels::avx512_available();
+    let screens = polebench::nn::isa::avx512_available();
     assert_eq!(c.onnx_screen_decided.is_some(), screens);
     assert_eq!(c.screen_decided.is_some(), screens);
     if let (Some(d), Some(u)) = (c.onnx_screen_decided, c.onnx_screen_undecided) {

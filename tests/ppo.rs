@@ -160,7 +160,7 @@ fn fnv(bytes: &[u8]) -> u64 {
 
 type Pin = (u64, u64, f64, Option<u64>);
 
-/// `polebench train --seed 3 --budget 20480`, per instruction set (`kernels::isa()`, which
+/// `polebench train --seed 3 --budget 20480`, per instruction set (`nn::isa::isa()`, which
 /// decides the rounding): the parameters' FNV hash, the episode count, the greedy evaluation and
 /// steps-to-threshold. Recorded by running this test, which prints what it got: `avx512f`
 /// natively on the AVX-512 Xeon, `avx2+fma` on the same machine with `POLEBENCH_NO_AVX512=1`.
@@ -189,7 +189,7 @@ fn pin_of(config: &Config) -> (Pin, &'static str) {
     let p = r.policy.as_ref().unwrap();
     let bytes: Vec<u8> =
         p.actor.params().iter().chain(p.critic.params()).flat_map(|v| v.to_le_bytes()).collect();
-    ((fnv(&bytes), r.episodes, r.greedy_eval_mean, r.steps_to_threshold), polebench::nn::kernels::isa())
+    ((fnv(&bytes), r.episodes, r.greedy_eval_mean, r.steps_to_threshold), polebench::nn::isa::isa())
 }
 
 #[test]

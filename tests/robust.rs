@@ -3,8 +3,8 @@
 //! what their rules say and are deterministic.
 
 use polebench::ppo::episodes::Settings;
+use polebench::ppo::robust::{self as training, Curriculum, NominalCheck, Push};
 use polebench::ppo::{checkpoint_bytes, Config};
-use polebench::robust::training::{self, Curriculum, NominalCheck, Push};
 
 fn sha256(bytes: &[u8]) -> String {
     // coreutils' sha256sum: an implementation independent of this crate
@@ -16,7 +16,7 @@ fn sha256(bytes: &[u8]) -> String {
 }
 
 /// `polebench train --seed 0 --budget 8192`: the safetensors file's sha256, per instruction set
-/// (`kernels::isa()`), recorded by running this test, which prints the sum it got: `avx512f`
+/// (`nn::isa::isa()`), recorded by running this test, which prints the sum it got: `avx512f`
 /// natively on the AVX-512 Xeon, `avx2+fma` on the same machine with `POLEBENCH_NO_AVX512=1`.
 /// `avx2+fma` by the `perf` branch of issue 17 (main 379db70 plus its kernels), `avx512f`
 /// re-recorded by the `head` branch (main 273cb90 plus its AVX-512 categorical loss and Adam).
@@ -27,7 +27,7 @@ const PINNED_DEFAULT_8192_SEED0: [(&str, &str); 2] = [
 
 /// This instruction set's pin, or a failure saying what to record.
 fn pinned_sha256(got: &str) -> &'static str {
-    let isa = polebench::nn::kernels::isa();
+    let isa = polebench::nn::isa::isa();
     let pin = PINNED_DEFAULT_8192_SEED0.iter().find(|(i, _)| *i == isa).map(|p| p.1);
     pin.unwrap_or_else(|| {
         panic!("no pin for instruction set {isa}: record {got} in PINNED_DEFAULT_8192_SEED0")
@@ -40,10 +40,7 @@ fn default_checkpoint_is_pinned_and_the_nominal_check_changes_no_weight() {
     let a = training::train(&base, 0).unwrap();
     let bytes = checkpoint_bytes(a.policy.as_ref().unwrap()).unwrap();
     let sum = sha256(&bytes);
-    println!(
-        "default run, seed 0, 8192 steps, isa {}: checkpoint sha256 {sum}",
-        polebench::nn::kernels::isa()
-    );
+    println!("default run, seed 0, 8192 steps, isa {}: checkpoint sha256 {sum}", polebench::nn::isa::isa());
     assert_eq!(sum, pinned_sha256(&sum));
     assert!(a.robust.is_none());
     assert!(!serde_json::to_string(&a.config).unwrap().contains("nominal_check"));
@@ -185,7 +182,7 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
     assert!(
         md.starts_with("# Robust policies") && md.contains("**Answer.**") && md.contains(&a.answer.statement)
     );
-    assert!(!runs.summary_markdown(polebench::study::Family::Discrete).exists());
+    assert!(!runs.summary_markdown(polebench::study::Family::Discrete.as_str()).exists());
     // The report's robustness section reads what the study wrote: each variant's row carries
     // its own critical θ̇₀ interval, as measured above.
     let page = polebench::report::build(&base);

@@ -7,13 +7,13 @@
 //! retrained run is now pinned per instruction set below instead (the old files still test
 //! reading what an earlier version wrote, which is what they are for).
 
+use polebench::ppo::robust::{self as training, Trained};
 use polebench::ppo::{checkpoint_bytes, load_checkpoint, Config};
-use polebench::robust::training::{self, Trained};
 use sha2::{Digest, Sha256};
 use std::path::Path;
 
 /// Retraining `robust_run_seed2.toml` at seed 2: sha256 of the checkpoint bytes and of the
-/// run's deterministic JSON, per instruction set (`kernels::isa()`), recorded by running this
+/// run's deterministic JSON, per instruction set (`nn::isa::isa()`), recorded by running this
 /// test, which prints what it got: `avx512f` natively on the AVX-512 Xeon, `avx2+fma` there with
 /// `POLEBENCH_NO_AVX512=1`. `avx2+fma` by the `perf` branch of issue 17 (main 379db70 plus its
 /// kernels), `avx512f` re-recorded by the `head` branch (main 273cb90 plus its AVX-512
@@ -61,7 +61,7 @@ fn a_robust_run_written_before_loads_reads_back_and_retrains_to_the_same_bytes()
         hex(&checkpoint_bytes(new.policy.as_ref().unwrap()).unwrap()),
         hex(new.deterministic_json().as_bytes()),
     );
-    let isa = polebench::nn::kernels::isa();
+    let isa = polebench::nn::isa::isa();
     println!("retrained robust_run_seed2, isa {isa}: {got:?}");
     let want = RETRAINED_SEED2.iter().find(|(i, _)| *i == isa).map(|p| p.1);
     let want =

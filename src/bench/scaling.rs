@@ -5,16 +5,17 @@
 //! prints it, with the machine, the load average before and after, and the date beside it.
 //! `--quick` runs the same table on tiny work (a test checks its shape, never its timings).
 
-use super::load_average;
-use crate::compare::{self, Options, RoaOptions, StochasticOptions};
-use crate::doc::{fmt, Doc, Table};
-use crate::nn::kernels;
-use crate::plant::batch::{Autoreset, Batch, ChaChaStarts, StepOut};
-use crate::policy::PolicyFile;
-use crate::ppo::bench::thread_cpu_seconds;
-use crate::ppo::{train, Config, Policy};
-use crate::rng::{stream, Stream};
-use crate::Result;
+use crate::compare::{self, Options, StochasticOptions};
+use polebench_core::clock::load_average;
+use polebench_core::clock::thread_cpu_seconds;
+use polebench_core::rng::{stream, Stream};
+use polebench_core::Result;
+use polebench_doc::{fmt, Doc, Table};
+use polebench_learn::nn::kernels;
+use polebench_learn::policy::PolicyFile;
+use polebench_learn::ppo::{train, Config, Policy};
+use polebench_measure::roa::RoaOptions;
+use polebench_plants::plant::batch::{Autoreset, Batch, ChaChaStarts, StepOut};
 use rand::RngCore;
 use serde::Serialize;
 use std::time::Instant;
@@ -81,7 +82,7 @@ impl Plan {
 pub struct Machine {
     /// `model name` from /proc/cpuinfo.
     pub cpu: String,
-    /// The instruction set the f32 arithmetic runs on ([`kernels::isa`]).
+    /// The instruction set the f32 arithmetic runs on ([`polebench_learn::nn::isa::isa`]).
     pub isa: &'static str,
     pub cores: usize,
     /// UTC, `YYYY-MM-DD HH:MM`.
@@ -99,7 +100,12 @@ impl Machine {
                     .map(|(_, v)| v.trim().to_string())
             })
             .unwrap_or_else(|| "unknown CPU".into());
-        Machine { cpu, isa: kernels::isa(), cores: crate::study::sequence::default_jobs(), date: utc_now() }
+        Machine {
+            cpu,
+            isa: polebench_learn::nn::isa::isa(),
+            cores: polebench_study::sequence::default_jobs(),
+            date: utc_now(),
+        }
     }
 }
 
@@ -300,8 +306,11 @@ fn compare_options(points: u32, quick: bool) -> Options {
 /// policy files like those `compare` reads.
 fn compare_times(plan: &Plan) -> Result<Vec<CompareTime>> {
     let trained = train(&config(plan.compare_budget, 64), 0)?.policy.expect("a trained policy");
-    let lqr =
-        crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
+    let lqr = polebench_control::lqr::design(
+        &polebench_plants::plant::Params::default(),
+        &polebench_control::lqr::Weights::identity(),
+    )
+    .bang_bang();
     let mut cases: Vec<(u32, usize)> = plan.grids.iter().map(|&g| (g, plan.checkpoints[0])).collect();
     let mid = plan.grids[plan.grids.len() / 2];
     cases.extend(plan.checkpoints.iter().skip(1).map(|&k| (mid, k)));

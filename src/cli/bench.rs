@@ -53,7 +53,7 @@ pub fn run(args: Args) -> CliResult {
     if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 600.0) {
         return Err(super::CliError::Usage(format!("--seconds must be in (0, 600], got {}", args.seconds)));
     }
-    let load = bench::load_average();
+    let load = polebench::clock::load_average();
     match args.what {
         What::Env => env(args.seconds, args.json, load)?,
         What::Mujoco => mujoco(args.seconds, args.json, load)?,

@@ -26,7 +26,7 @@ pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
     let mut opts = polebench::profile::Options { iterations: 12, noisy_episodes: 40, ..Default::default() };
     opts.roa.points = 21;
     let c = polebench::leaderboard::bench::imported_vs_native(&policy, &opts)?;
-    let after = polebench::bench::load_average();
+    let after = polebench::clock::load_average();
     if json {
         let v = serde_json::json!({"import": c, "options": opts, "loadavg": load, "loadavg_after": after});
         println!("{v}");

@@ -16,7 +16,7 @@ pub fn run(_seconds: f64, _json: bool, _load: Option<[f64; 3]>) -> CliResult {
 pub fn run(seconds: f64, json: bool, load: Option<[f64; 3]>) -> CliResult {
     let policy = polebench::ppo::Policy::init(&polebench::ppo::Config::default(), 0);
     let rows = polebench::policy::bench::measure(&policy, &BATCHES, seconds)?;
-    let load_after = polebench::bench::load_average();
+    let load_after = polebench::clock::load_average();
     if json {
         println!("{}", serde_json::json!({"onnx": rows, "loadavg": load, "loadavg_after": load_after}));
         return Ok(());

@@ -8,7 +8,7 @@ use polebench::ppo::bench;
 pub fn run(seconds: f64, runs: u64, json: bool, load: Option<[f64; 3]>) -> CliResult {
     let bench::PpoBench { minibatch: mb, backends: all, runs: rows, parts } = bench::measure(seconds, runs)?;
     let chosen = mb.backend;
-    let load_after = polebench::bench::load_average();
+    let load_after = polebench::clock::load_average();
     if json {
         println!(
             "{}",

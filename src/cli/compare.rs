@@ -182,7 +182,7 @@ pub fn run(args: Args) -> CliResult {
     }
     report.set_inputs(&inputs);
     // With `DIR/limit.json` there (`polebench limit`), every figure also as a fraction of it.
-    if let Some(problem) = polebench::limit::fractions::attach(&mut report, &rd) {
+    if let Some(problem) = polebench::of_limit::fractions::attach(&mut report, &rd) {
         eprintln!("compare: fractions of the physical limit left out: {problem}");
     }
     let md = polebench::doc::markdown::render(&report.doc());

@@ -78,7 +78,10 @@ pub fn run(args: Args) -> CliResult {
             eprintln!("limit: {part} …");
         }
     };
-    let (report, witnesses) = limit::run(&opts, &progress)?;
+    // The receding-horizon controller's cost per step is set against a freshly initialised PPO
+    // network of the default architecture: what a trained policy costs per step.
+    let network = polebench::ppo::Policy::init(&polebench::ppo::Config::default(), 0);
+    let (report, witnesses) = limit::run(&opts, &network, &progress)?;
     let paths = limit::write(&args.runs, &report, &witnesses)?;
     if args.json {
         println!("{}", serde_json::to_string(&report).map_err(|e| CliError::Failed(e.to_string()))?);

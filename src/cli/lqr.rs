@@ -94,7 +94,7 @@ pub fn run(args: Args) -> CliResult {
         println!(
             "wall time {wall:.2} s (release, {} rayon threads; load average {})",
             rayon::current_num_threads(),
-            loadavg(polebench::bench::load_average())
+            loadavg(polebench::clock::load_average())
         );
     }
     if !report.converged {

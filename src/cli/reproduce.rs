@@ -288,7 +288,7 @@ fn run_command(
         .stderr(Stdio::from(errf))
         .spawn()
         .map_err(|e| CliError::Failed(format!("cannot start `polebench {}`: {e}", args.join(" "))))?;
-    let planned = study.map(|(f, m)| (runs.family(f), plan::plan(f, m).len()));
+    let planned = study.map(|(f, m)| (runs.family(f.as_str()), plan::plan(f, m).len()));
     let status = loop {
         if let Some(st) = child.try_wait().map_err(|e| CliError::Failed(e.to_string()))? {
             break st;
@@ -458,7 +458,7 @@ struct StageCpu(Option<f64>);
 
 impl StageCpu {
     fn now() -> StageCpu {
-        use polebench::bench::cpu;
+        use polebench::clock as cpu;
         StageCpu(cpu::process_seconds().zip(cpu::children_seconds()).map(|(a, b)| a + b))
     }
 

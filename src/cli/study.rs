@@ -158,7 +158,7 @@ fn run_study(a: RunArgs) -> CliResult {
         jobs,
         force: a.force,
         progress: std::io::stderr().is_terminal(),
-        load: &polebench::bench::load_average,
+        load: &polebench::clock::load_average,
         before_training: &guard,
         say: &say,
         warn: &warn,

@@ -24,7 +24,7 @@ pub fn run(
         jobs,
         force,
         progress: std::io::stderr().is_terminal(),
-        load: &polebench::bench::load_average,
+        load: &polebench::clock::load_average,
         before_training: guard,
         say: &say,
         compare: robust::compare_options(),

@@ -5,8 +5,8 @@
 //! printed. The flags that make the configuration are `polebench::ppo::Request`'s.
 
 use super::{CliError, CliResult};
+use polebench::ppo::robust::{self as training, Trained};
 use polebench::ppo::{self, RunPaths};
-use polebench::robust::training::{self, Trained};
 use polebench::study;
 use std::path::PathBuf;
 

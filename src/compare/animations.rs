@@ -9,12 +9,12 @@
 //! bisection `compare` runs. The report only reads what this stage wrote.
 
 use super::CompareReport;
-use crate::basin::{self, Axis};
-use crate::plant::{Env, InitDist, Integrator, Params};
 use crate::render;
-use crate::rundir::{self, Read, RunDir, RunFile};
-use crate::study::plan::{Family, STUDY_SEEDS};
-use crate::{Error, Result};
+use polebench_core::rundir::{self, Read, RunDir, RunFile};
+use polebench_core::{Error, Result};
+use polebench_measure::basin::{self, Axis};
+use polebench_plants::plant::{Env, InitDist, Integrator, Params};
+use polebench_study::plan::{Family, STUDY_SEEDS};
 use serde::{Deserialize, Serialize};
 
 /// The disturbance every demo starts from.
@@ -24,7 +24,7 @@ pub const THETA_DOT0: f64 = 1.5;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SeedCritical {
     pub seed: u64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub critical_theta_dot: f64,
 }
 
@@ -39,12 +39,12 @@ pub struct Picks {
     pub seeds: Vec<SeedCritical>,
     pub worst: u64,
     pub best: u64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_dot0: f64,
 }
 
-impl crate::rundir::Tagged for Picks {
-    const SPEC: crate::rundir::Spec = crate::rundir::DEMO_PICKS;
+impl polebench_core::rundir::Tagged for Picks {
+    const SPEC: polebench_core::rundir::Spec = polebench_core::rundir::DEMO_PICKS;
     fn format_mut(&mut self) -> &mut String {
         &mut self.format
     }
@@ -80,11 +80,12 @@ pub fn by_bisection(runs: &RunDir) -> Result<Vec<SeedCritical>> {
     let p = Params::default();
     let mut out = Vec::new();
     for seed in STUDY_SEEDS {
-        let path = runs.run_file(Family::Discrete, rundir::BASELINE_CONFIG, seed, RunFile::Checkpoint);
+        let path =
+            runs.run_file(Family::Discrete.as_str(), rundir::BASELINE_CONFIG, seed, RunFile::Checkpoint);
         if !path.exists() {
             continue;
         }
-        let policy = crate::ppo::load_checkpoint(&path)?;
+        let policy = polebench_learn::ppo::load_checkpoint(&path)?;
         let b = basin::bisect_study(&policy, &p, Integrator::Explicit, Axis::ThetaDot);
         // An invalid bracket (fails at 0) counts as 0: the policy cannot take any kick.
         out.push(SeedCritical { seed, critical_theta_dot: b.critical.unwrap_or(0.0) });
@@ -113,7 +114,7 @@ pub fn pick(runs: &RunDir) -> Result<Picks> {
 }
 
 /// One demo episode as an SVG document, and its one-line outcome.
-pub fn episode_svg(controller: &dyn crate::control::Controller) -> Result<(String, String)> {
+pub fn episode_svg(controller: &dyn polebench_control::Controller) -> Result<(String, String)> {
     let mut env = Env::seeded(0).with_init(InitDist::Fixed([0.0; 4]));
     let traj = render::record(&mut env, controller, [0.0, 0.0, 0.0, THETA_DOT0])?;
     Ok((render::svg::animation(&traj), traj.summary()))
@@ -123,9 +124,11 @@ pub fn episode_svg(controller: &dyn crate::control::Controller) -> Result<(Strin
 /// one line each. The PPO pair is skipped (and said so) when there are no baseline checkpoints.
 pub fn write(runs: &RunDir) -> Result<Vec<String>> {
     let [lqr_name, worst_name, best_name] = rundir::DEMO_NAMES;
-    let lqr = crate::lqr::design(&Params::default(), &crate::lqr::Weights::identity()).bang_bang();
+    let lqr =
+        polebench_control::lqr::design(&Params::default(), &polebench_control::lqr::Weights::identity())
+            .bang_bang();
     let (svg, line) = episode_svg(&lqr)?;
-    crate::io::write_atomic(&runs.demo_svg(lqr_name), svg.as_bytes())?;
+    polebench_core::io::write_atomic(&runs.demo_svg(lqr_name), svg.as_bytes())?;
     let mut lines = vec![line];
     let picks = match pick(runs) {
         Ok(p) => p,
@@ -135,13 +138,14 @@ pub fn write(runs: &RunDir) -> Result<Vec<String>> {
         }
     };
     for (name, seed) in [(worst_name, picks.worst), (best_name, picks.best)] {
-        let path = runs.run_file(Family::Discrete, rundir::BASELINE_CONFIG, seed, RunFile::Checkpoint);
-        let policy = crate::ppo::load_checkpoint(&path)?;
+        let path =
+            runs.run_file(Family::Discrete.as_str(), rundir::BASELINE_CONFIG, seed, RunFile::Checkpoint);
+        let policy = polebench_learn::ppo::load_checkpoint(&path)?;
         let (svg, line) = episode_svg(&policy)?;
-        crate::io::write_atomic(&runs.demo_svg(name), svg.as_bytes())?;
+        polebench_core::io::write_atomic(&runs.demo_svg(name), svg.as_bytes())?;
         lines.push(format!("{name}: {line}"));
     }
-    crate::io::write_json(&runs.demo_picks(), &picks)?;
+    polebench_core::io::write_json(&runs.demo_picks(), &picks)?;
     Ok(lines)
 }
 

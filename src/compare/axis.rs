@@ -4,10 +4,10 @@
 //! failing end (which bounds it: that end is known to fail).
 
 use super::{spread, Contender, Pick};
-use crate::basin::{self, Axis, Bisection, GridScan};
-use crate::control::Controller;
-use crate::plant::env::MAX_EPISODE_STEPS;
-use crate::plant::{Integrator, Params};
+use polebench_control::Controller;
+use polebench_measure::basin::{self, Axis, Bisection, GridScan};
+use polebench_plants::plant::env::MAX_EPISODE_STEPS;
+use polebench_plants::plant::{Integrator, Params};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -18,10 +18,10 @@ pub struct Critical {
     pub seed: Option<u64>,
     pub bisection: Bisection,
     /// The bisection's answer (`null` when the bracket was invalid).
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub critical: Option<f64>,
     pub grid: GridScan,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub smallest_failing: Option<f64>,
 }
 
@@ -33,14 +33,14 @@ pub struct AxisRow {
     pub ppo: Vec<Critical>,
     /// Median over policies of the bisection figure (an invalid bracket counts as 0: the
     /// policy does not even survive the origin).
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ppo_median: f64,
     pub ppo_best: Pick,
     pub ppo_worst: Pick,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub median_ratio_to_lqr: Option<f64>,
     /// Median over policies of the grid's smallest failing value.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub grid_ppo_median: f64,
 }
 
@@ -103,6 +103,6 @@ pub fn row<L: Controller + ?Sized, P: Contender>(
         ppo_median,
         ppo_best,
         ppo_worst,
-        grid_ppo_median: crate::stats::median(&grid),
+        grid_ppo_median: polebench_stats::median(&grid),
     }
 }

@@ -24,7 +24,7 @@ pub struct Input {
 
 impl Input {
     /// The description of a loaded policy file.
-    pub fn of(p: &crate::policy::PolicyFile) -> Input {
+    pub fn of(p: &polebench_learn::policy::PolicyFile) -> Input {
         let readout = p.readout();
         Input {
             file: p.path().display().to_string(),
@@ -42,24 +42,24 @@ impl Input {
 pub struct Figures {
     pub seed: Option<u64>,
     pub input: Option<Input>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub nominal_mean: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub nominal_min: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub critical_theta_dot: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub critical_x_dot: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub roa_area: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub roa_ratio_to_lqr: Option<f64>,
     /// Failures at each of `options.widths`, out of `options.widened_episodes`.
     pub widened_failures: Vec<u32>,
     /// Stochastic-basin critical values, for checkpoints (an imported file is greedy only).
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub stochastic_theta_dot: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub stochastic_x_dot: Option<f64>,
 }
 

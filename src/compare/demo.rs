@@ -4,10 +4,10 @@
 //! falls, and how far the pole leaned, as a percentage of the termination angle.
 
 use super::AxisRow;
-use crate::basin::{self, Axis};
-use crate::control::Controller;
-use crate::plant::env::MAX_EPISODE_STEPS;
-use crate::plant::{Integrator, Params};
+use polebench_control::Controller;
+use polebench_measure::basin::{self, Axis};
+use polebench_plants::plant::env::MAX_EPISODE_STEPS;
+use polebench_plants::plant::{Integrator, Params};
 use serde::{Deserialize, Serialize};
 
 /// One controller's episode.
@@ -19,18 +19,18 @@ pub struct DemoRow {
     pub survived: bool,
     pub steps: u32,
     /// Simulated time of the terminal step (`steps · τ`), when it fell.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub fell_at_s: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub peak_abs_theta: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub peak_pct_of_limit: f64,
 }
 
 /// The three episodes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Demo {
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_dot0: f64,
     pub rows: Vec<DemoRow>,
 }

@@ -5,12 +5,11 @@
 //! seed as maps, every seed's area in a table), the stochastic against the greedy basin, and
 //! every policy's figures. Every number is read from the [`CompareReport`].
 
-use super::{AxisRow, CompareReport, Map, Pick, Roa};
-use crate::doc::fmt::{fixed, loadavg};
-use crate::doc::{Doc, Figure, Table};
-use crate::report::figures::grid::Grid;
-use crate::report::figures::lines::{Lines, Series};
-use crate::report::figures::spread::{Column, Spread};
+use super::{AxisRow, CompareReport, Map, Pick};
+use polebench_doc::figures::lines::{Lines, Series};
+use polebench_doc::figures::spread::{Column, Spread};
+use polebench_doc::fmt::{fixed, loadavg};
+use polebench_doc::{Doc, Figure, Table};
 
 fn pick(p: &Pick, digits: usize) -> String {
     format!("{:.digits$} ({})", p.value, p.label)
@@ -31,37 +30,6 @@ fn axis_row(name: &str, unit: &str, r: &AxisRow) -> Vec<String> {
 /// A map as text: `#` survives, `.` falls; top row is the largest ẋ₀.
 pub fn ascii_map(m: &Map) -> String {
     m.survive.iter().rev().map(|r| r.replace('1', "#").replace('0', ".") + "\n").collect()
-}
-
-impl Roa {
-    /// The maps the report draws: LQR's, then the policies with the fewest surviving points,
-    /// the lower median and the most (ties: the earlier policy), with their roles.
-    pub fn picks(&self) -> Vec<(&'static str, &Map)> {
-        let mut order: Vec<usize> = (0..self.ppo.len()).collect();
-        order.sort_by(|&a, &b| {
-            self.ppo[a].surviving_points.cmp(&self.ppo[b].surviving_points).then(a.cmp(&b))
-        });
-        let mut out = vec![("LQR", &self.lqr)];
-        if let (Some(&first), Some(&last)) = (order.first(), order.last()) {
-            out.push(("worst seed", &self.ppo[first]));
-            out.push(("median-area seed", &self.ppo[order[(order.len() - 1) / 2]]));
-            out.push(("best seed", &self.ppo[last]));
-        }
-        out
-    }
-
-    /// One map as a figure kind.
-    pub fn grid(&self, m: &Map, title: String) -> Grid {
-        let survive = m.survive.iter().map(|row| row.chars().map(|c| c == '1').collect()).collect();
-        Grid {
-            title,
-            x_desc: "θ̇₀ (rad/s)".into(),
-            y_desc: "ẋ₀ (m/s)".into(),
-            xs: self.xs.clone(),
-            ys: self.ys.clone(),
-            survive,
-        }
-    }
 }
 
 /// How the comparison's text names its policies, by what they are: polebench's own PPO
@@ -263,11 +231,11 @@ impl CompareReport {
                 None => format!("survives {} steps", r.steps),
                 Some(s) => format!("falls at step {} ({s:.2} s)", r.steps),
             };
-            let tone = if r.survived { crate::doc::Tone::Pass } else { crate::doc::Tone::Fail };
+            let tone = if r.survived { polebench_doc::Tone::Pass } else { polebench_doc::Tone::Fail };
             t.rows.push(vec![
                 r.role.clone().into(),
                 r.label.clone().into(),
-                crate::doc::Cell::toned(outcome, tone),
+                polebench_doc::Cell::toned(outcome, tone),
                 format!("{:.0} %", r.peak_pct_of_limit).into(),
             ]);
         }
@@ -440,7 +408,7 @@ impl CompareReport {
         t.row([
             "region-of-attraction area, (rad/s)·(m/s)".to_string(),
             format!("{:.2}", roa.lqr.area),
-            format!("{:.2}", crate::stats::median(&areas)),
+            format!("{:.2}", polebench_stats::median(&areas)),
             best,
         ]);
         if let Some(l) = &self.limit {
@@ -457,7 +425,7 @@ impl CompareReport {
         Figure::new(
             "answer-roa",
             "Region of attraction over (θ̇₀, ẋ₀) from the exact origin: green = survived 500 steps, grey = failed.",
-            crate::report::figures::grid::Panels { grids },
+            polebench_doc::figures::grid::Panels { grids },
         )
     }
 }

@@ -4,9 +4,9 @@
 //! whose stored seed disagrees with its name, or that is not a discrete-action policy, is an
 //! error naming that file.
 
-use crate::policy::PolicyFile;
-use crate::rundir::{seed_file, RunDir, RunFile};
-use crate::{Error, Result};
+use polebench_core::rundir::{seed_file, RunDir, RunFile};
+use polebench_core::{Error, Result};
+use polebench_learn::policy::PolicyFile;
 use std::path::{Path, PathBuf};
 
 /// The baseline directory under a run directory.
@@ -20,7 +20,7 @@ pub fn checkpoint_path(dir: &Path, seed: u64) -> PathBuf {
 }
 
 /// Load `seeds` from `dir` as policy files, labelled "PPO seed k", in the order given (each
-/// file read once; its SHA-256 recorded, [`crate::policy::PolicyFile::sha256`]).
+/// file read once; its SHA-256 recorded, [`polebench_learn::policy::PolicyFile::sha256`]).
 pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, PolicyFile)>> {
     if seeds.is_empty() {
         return Err(Error::invalid("seeds", "no seeds to compare"));
@@ -43,10 +43,10 @@ pub fn checkpoints(dir: &Path, seeds: &[u64]) -> Result<Vec<(String, PolicyFile)
         .iter()
         .map(|&s| {
             let path = checkpoint_path(dir, s);
-            let file = crate::policy::load(&path)?;
+            let file = polebench_learn::policy::load(&path)?;
             // The comparison runs the discrete plant; a continuous policy would be evaluated on
             // the wrong plant (render refuses the same mismatch).
-            let policy = file.checkpoint().filter(|p| matches!(p.config.head, crate::ppo::HeadConfig::Categorical { .. }));
+            let policy = file.checkpoint().filter(|p| matches!(p.config.head, polebench_learn::ppo::HeadConfig::Categorical { .. }));
             let Some(policy) = policy else {
                 return Err(Error::invalid(
                     "checkpoint",
@@ -84,7 +84,7 @@ pub struct ZooManifest {
 #[derive(Clone, Debug, serde::Deserialize)]
 pub struct FixedStarts {
     pub protocol: String,
-    pub states: Vec<crate::plant::State>,
+    pub states: Vec<polebench_plants::plant::State>,
 }
 
 /// One trained policy of the zoo, with what the zoo script measured in gymnasium.
@@ -113,7 +113,7 @@ impl ZooPolicy {
 /// inside `dir`.
 pub fn zoo_manifest(dir: &Path) -> Result<ZooManifest> {
     let path = dir.join("manifest.json");
-    let m: ZooManifest = crate::io::read_json(&path)?;
+    let m: ZooManifest = polebench_core::io::read_json(&path)?;
     let corrupt = |detail: String| Error::Corrupt { path: path.clone(), detail };
     if m.format != ZOO_FORMAT {
         return Err(corrupt(format!("format '{}', expected '{ZOO_FORMAT}'", m.format)));
@@ -140,7 +140,7 @@ pub fn zoo_manifest(dir: &Path) -> Result<ZooManifest> {
     Ok(m)
 }
 
-pub use crate::io::sha256_hex;
+pub use polebench_core::io::sha256_hex;
 
 /// Check every file's SHA-256 against the manifest, all before any is loaded: the first
 /// mismatch (or unreadable file) is an error naming the file, the expected and the actual hash.
@@ -170,7 +170,7 @@ fn verified_bytes(dir: &Path, m: &ZooManifest) -> Result<Vec<Vec<u8>>> {
 
 /// A zoo: the manifest, checked, and every policy loaded from the bytes whose digests were
 /// checked (each file is read once), labelled by its manifest name.
-pub fn zoo(dir: &Path) -> Result<(ZooManifest, Vec<(String, crate::policy::PolicyFile)>)> {
+pub fn zoo(dir: &Path) -> Result<(ZooManifest, Vec<(String, polebench_learn::policy::PolicyFile)>)> {
     let m = zoo_manifest(dir)?;
     let files = verified_bytes(dir, &m)?;
     let loaded = m
@@ -178,7 +178,7 @@ pub fn zoo(dir: &Path) -> Result<(ZooManifest, Vec<(String, crate::policy::Polic
         .iter()
         .zip(&files)
         .map(|(p, bytes)| {
-            let file = crate::policy::from_file_bytes(bytes, &dir.join(&p.file))?;
+            let file = polebench_learn::policy::from_file_bytes(bytes, &dir.join(&p.file))?;
             Ok((p.name.clone(), file.with_label(p.name.clone())))
         })
         .collect::<Result<Vec<_>>>()?;

@@ -2,7 +2,7 @@
 //! return has saturated: the basin of attraction. [`run`] takes one LQR controller and any list
 //! of labelled [`Policy`]s (the sixteen baseline seeds, or the robust-training checkpoints) and
 //! measures every one of them the same way on the same plant, with the same termination test
-//! and the same random initial states. All episode mechanics come from [`crate::basin`]; this
+//! and the same random initial states. All episode mechanics come from [`polebench_measure::basin`]; this
 //! module only chooses what to run and summarises it.
 //!
 //! - [`axis`]: critical θ̇₀ and ẋ₀ by the study's bisection from the exact origin, plus the
@@ -61,7 +61,7 @@
 //!              ppo_sha256: [hex|null],  // ↔ ppo: the SHA-256 of each policy's file as read
 //!                                 // (null: not from a file; the key is absent in older files)
 //!              source_digest }   // the measuring build's sources (build.rs), absent in older files
-//!                                 // crate::profile's `polebench-profile-1` documents; absent in
+//!                                 // polebench_measure::profile's `polebench-profile-1` documents; absent in
 //!                                 // files written before the profile existed
 //! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s,
 //!              profile_s },     // with a profile, profile_s includes the critical bisections
@@ -77,17 +77,16 @@ pub mod by_label;
 pub mod demo;
 pub mod layout;
 pub mod load;
-pub mod of_limit;
 pub mod profile;
 pub mod roa;
 pub mod stochastic;
 pub mod widened;
 
-use crate::basin::{self, ReturnStats};
-use crate::control::Controller;
-use crate::plant::{Integrator, Params};
-use crate::policy::PolicyFile;
-use crate::ppo::Policy;
+use polebench_control::Controller;
+use polebench_learn::policy::PolicyFile;
+use polebench_learn::ppo::Policy;
+use polebench_measure::basin::{self, ReturnStats};
+use polebench_plants::plant::{Integrator, Params};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -136,7 +135,7 @@ impl Contender for PolicyFile {
 }
 
 /// The JSON's `format` value.
-pub const FORMAT: &str = crate::rundir::COMPARE.format;
+pub const FORMAT: &str = polebench_core::rundir::COMPARE.format;
 
 /// What to measure, and how finely.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -147,18 +146,18 @@ pub struct Options {
     pub state_seed: u64,
     /// Episodes per widened width (the write-up: 200).
     pub widened_episodes: usize,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub widths: Vec<f64>,
     /// Spacing of the grid below each bisection's failing end.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub grid_spacing: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub demo_theta_dot0: f64,
     pub roa: RoaOptions,
     pub stochastic: StochasticOptions,
     /// The robustness profile of every controller (`None`: not measured). Its grid is `roa`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub profile: Option<crate::profile::Options>,
+    pub profile: Option<polebench_measure::profile::Options>,
 }
 
 impl Default for Options {
@@ -167,12 +166,12 @@ impl Default for Options {
             nominal_episodes: 100,
             state_seed: 0,
             widened_episodes: 200,
-            widths: crate::baseline::WIDENED_W.to_vec(),
+            widths: polebench_measure::baseline::WIDENED_W.to_vec(),
             grid_spacing: 0.02,
             demo_theta_dot0: 1.5,
             roa: RoaOptions::default(),
             stochastic: StochasticOptions::default(),
-            profile: Some(crate::profile::Options::default()),
+            profile: Some(polebench_measure::profile::Options::default()),
         }
     }
 }
@@ -182,7 +181,7 @@ impl Default for Options {
 pub struct Pick {
     pub label: String,
     pub seed: Option<u64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub value: f64,
 }
 
@@ -203,7 +202,7 @@ pub fn spread<P: Contender>(
         }
         Pick { label: policies[best].0.clone(), seed: policies[best].1.seed(), value: values[best] }
     };
-    (crate::stats::median(values), pick(higher_is_better), pick(!higher_is_better))
+    (polebench_stats::median(values), pick(higher_is_better), pick(!higher_is_better))
 }
 
 /// One policy's nominal return.
@@ -220,7 +219,7 @@ pub struct NominalPolicy {
 pub struct Nominal {
     pub lqr: ReturnStats,
     pub ppo: Vec<NominalPolicy>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ppo_median: f64,
     pub ppo_best: Pick,
     pub ppo_worst: Pick,
@@ -236,29 +235,29 @@ pub struct CriticalTable {
 /// Wall time of each part, in seconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Phases {
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub nominal_s: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub critical_s: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub widened_s: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub demo_s: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub roa_s: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub stochastic_s: f64,
-    #[serde(default, with = "crate::io::float")]
+    #[serde(default, with = "polebench_core::io::float")]
     pub profile_s: f64,
 }
 
 /// Wall time of the whole comparison and the load it ran under.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub wall_s: f64,
     pub phases: Phases,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub loadavg: Option<[f64; 3]>,
     pub threads: usize,
 }
@@ -269,7 +268,7 @@ pub struct CompareReport {
     pub format: String,
     pub crate_version: String,
     pub integrator: String,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_threshold: f64,
     pub options: Options,
     pub controllers: Vec<String>,
@@ -285,14 +284,14 @@ pub struct CompareReport {
     pub timing: Timing,
     /// Every figure as a fraction of the physical limit, when `limit.json` was there to read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub limit: Option<of_limit::OfLimit>,
+    pub limit: Option<crate::of_limit::OfLimit>,
     /// Each policy's figures under its label (absent from files written before it existed).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub policies: std::collections::BTreeMap<String, by_label::Figures>,
 }
 
-impl crate::rundir::Tagged for CompareReport {
-    const SPEC: crate::rundir::Spec = crate::rundir::COMPARE;
+impl polebench_core::rundir::Tagged for CompareReport {
+    const SPEC: polebench_core::rundir::Spec = polebench_core::rundir::COMPARE;
     fn format_mut(&mut self) -> &mut String {
         &mut self.format
     }
@@ -349,7 +348,7 @@ pub fn run_with_progress<L: Controller + ?Sized, P: Contender>(
 ) -> CompareReport {
     assert!(!policies.is_empty(), "compare::run needs at least one policy");
     let start = Instant::now();
-    let loadavg = crate::bench::load_average();
+    let loadavg = polebench_core::clock::load_average();
     let p = Params::default();
     let integ = Integrator::Explicit;
     let mut phases = Phases::default();

@@ -1,14 +1,14 @@
-//! The robustness profile ([`crate::profile`]) of LQR and of every policy, as a section of the
+//! The robustness profile ([`polebench_measure::profile`]) of LQR and of every policy, as a section of the
 //! comparison: each controller's [`Profile`] (measured first: its θ̇₀ and ẋ₀ axes are this
 //! comparison's critical bisections and its grid this comparison's region of attraction, which
 //! read them from here), and one row per axis with LQR's figure beside the policies' median and
 //! range.
 
-use crate::basin::{Axis, Bisection, Verdict};
-use crate::control::Controller;
-use crate::doc::fmt::{fixed, sig};
-use crate::doc::{Doc, Table};
-use crate::profile::{self, Profile};
+use polebench_control::Controller;
+use polebench_doc::fmt::{fixed, sig};
+use polebench_doc::{Doc, Table};
+use polebench_measure::basin::{Axis, Bisection, Verdict};
+use polebench_measure::profile::{self, Profile};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -18,23 +18,23 @@ pub struct ProfileRow {
     pub id: String,
     pub label: String,
     pub direction: profile::Direction,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub lqr: Option<f64>,
     pub lqr_verdict: Verdict,
     /// Median, smallest and largest over the policies with a figure.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ppo_median: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ppo_min: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ppo_max: Option<f64>,
     /// The PPO median over LQR's figure, raw (> 1 is *worse* on the down axes).
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub median_ratio_to_lqr: Option<f64>,
     /// The median over the policies of [`profile::oriented_ratio`] (> 1: more robust than LQR
     /// in either direction; a policy without a figure counts as 0) — the leaderboard's
     /// `ratio_median` for the same controllers. Absent in files written before it existed.
-    #[serde(default, skip_serializing_if = "Option::is_none", with = "crate::io::float")]
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "polebench_core::io::float")]
     pub oriented_ratio_median: Option<f64>,
     /// Policies whose figure is a bound (the whole bracket survived).
     pub ppo_bounds: u32,
@@ -126,7 +126,7 @@ impl Measured {
 fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {
     let figs: Vec<&profile::AxisFigure> = ppo.iter().filter_map(|p| p.axis(&a.id)).collect();
     let values: Vec<f64> = figs.iter().filter_map(|f| f.value).collect();
-    let range = crate::stats::quantile::median_range(&values);
+    let range = polebench_stats::quantile::median_range(&values);
     let median = range.map(|r| r.0);
     ProfileRow {
         id: a.id.clone(),
@@ -144,7 +144,7 @@ fn row(a: &profile::AxisFigure, ppo: &[Profile]) -> ProfileRow {
         oriented_ratio_median: {
             let r: Vec<f64> =
                 figs.iter().filter_map(|f| profile::oriented_ratio(f.value, a.value, a.direction)).collect();
-            crate::stats::quantile::median_range(&r).map(|r| r.0)
+            polebench_stats::quantile::median_range(&r).map(|r| r.0)
         },
         ppo_bounds: figs.iter().filter(|f| f.verdict == Verdict::SurvivesBracket).count() as u32,
         ppo_missing: figs.iter().filter(|f| f.value.is_none()).count() as u32,
@@ -191,7 +191,7 @@ impl ProfileSection {
             "region of attraction area".to_string(),
             String::new(),
             sig(self.lqr.roa.area, 4),
-            format!("{:.4}", crate::stats::median(&areas)),
+            format!("{:.4}", polebench_stats::median(&areas)),
             String::new(),
             String::new(),
             String::new(),
@@ -202,7 +202,7 @@ impl ProfileSection {
             "Cost: LQR's profile {:.2} s ({} plant steps); one policy's {:.2} s median ({} steps in all profiles).",
             self.lqr.cost.wall_s,
             self.lqr.cost.steps,
-            crate::stats::median(&self.ppo.iter().map(|p| p.cost.wall_s).collect::<Vec<_>>()),
+            polebench_stats::median(&self.ppo.iter().map(|p| p.cost.wall_s).collect::<Vec<_>>()),
             steps
         ));
         d.append(self.lqr.doc());

@@ -1,134 +1,11 @@
-//! The region of attraction in two dimensions: every (θ̇₀, ẋ₀) on a square grid, started from
-//! the otherwise exact origin, run for 500 steps on the nonlinear plant. The bisections see one
-//! ray of it each; the map shows its shape and its ragged edge.
-//!
-//! Both signs of both velocities are scanned. The plant is mirror-symmetric (x, θ → −x, −θ), and
-//! so is the bang-bang LQR law, so for LQR the quadrants (−,−) and (−,+) repeat (+,+) and
-//! (+,−). A trained network has no such constraint, and `mirror_mismatch` counts the grid points
-//! whose outcome differs from their mirror image's — how asymmetric the learned basin is.
-//! The grid is symmetric about 0 by construction (`xᵢ = e·(2i − (n−1))/(n−1)`, so `x₍ₙ₋₁₋ᵢ₎ = −xᵢ`
-//! exactly), which makes that comparison exact.
+//! The region of attraction of LQR and every policy on one grid ([`polebench_measure::roa`]),
+//! with each policy's area as a ratio to LQR's and the median, smallest and largest ratio.
 
 use super::Contender;
-use crate::basin;
-use crate::control::Controller;
-use crate::plant::env::MAX_EPISODE_STEPS;
-use crate::plant::{Integrator, Params};
+use polebench_control::Controller;
+pub use polebench_measure::roa::{map, outcomes, starts, try_outcomes, Map, Roa, RoaOptions};
+use polebench_plants::plant::{Integrator, Params};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-
-/// The grid: `points` values per axis spanning `[−extent, extent]`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RoaOptions {
-    #[serde(with = "crate::io::float")]
-    pub extent: f64,
-    pub points: u32,
-}
-
-impl Default for RoaOptions {
-    fn default() -> Self {
-        RoaOptions { extent: 5.0, points: 51 }
-    }
-}
-
-impl RoaOptions {
-    /// The grid values, symmetric about 0 exactly.
-    pub fn values(&self) -> Vec<f64> {
-        let n = self.points.max(2) as usize;
-        let d = (n - 1) as f64;
-        (0..n).map(|i| self.extent * ((2 * i) as f64 - d) / d).collect()
-    }
-}
-
-/// One controller's map.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Map {
-    pub label: String,
-    pub seed: Option<u64>,
-    /// Row `j` is ẋ₀ = `ys[j]`; character `i` is θ̇₀ = `xs[i]`; '1' survives 500 steps.
-    pub survive: Vec<String>,
-    pub surviving_points: u32,
-    /// `surviving_points · cell_area`, in (rad/s)·(m/s).
-    #[serde(with = "crate::io::float")]
-    pub area: f64,
-    /// `surviving_points` over LQR's.
-    #[serde(with = "crate::io::float")]
-    pub ratio_to_lqr: Option<f64>,
-    /// Points whose outcome differs from that at (−θ̇₀, −ẋ₀).
-    pub mirror_mismatch: u32,
-}
-
-/// Every controller's map on one grid.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Roa {
-    /// θ̇₀ values (columns).
-    #[serde(with = "crate::io::float")]
-    pub xs: Vec<f64>,
-    /// ẋ₀ values (rows).
-    #[serde(with = "crate::io::float")]
-    pub ys: Vec<f64>,
-    #[serde(with = "crate::io::float")]
-    pub cell_area: f64,
-    pub lqr: Map,
-    pub ppo: Vec<Map>,
-    #[serde(with = "crate::io::float")]
-    pub ratio_median: Option<f64>,
-    #[serde(with = "crate::io::float")]
-    pub ratio_min: Option<f64>,
-    #[serde(with = "crate::io::float")]
-    pub ratio_max: Option<f64>,
-}
-
-/// Outcomes on the grid, row-major (`[j][i]` ↔ ẋ₀ = vals[j], θ̇₀ = vals[i]), run as batches.
-pub fn outcomes<C: Controller + ?Sized>(
-    c: &C,
-    p: &Params,
-    integ: Integrator,
-    vals: &[f64],
-) -> Vec<Vec<bool>> {
-    let runner = basin::Runner::new(integ, MAX_EPISODE_STEPS).with_params(p);
-    let flat: Vec<bool> = runner.run_or_single(c, &starts(vals)).iter().map(|o| o.survived).collect();
-    flat.chunks(vals.len()).map(|r| r.to_vec()).collect()
-}
-
-/// [`outcomes`] with `runner`, failing if the controller's batched call fails.
-pub fn try_outcomes<C: Controller + ?Sized>(
-    c: &C,
-    runner: &basin::Runner,
-    vals: &[f64],
-) -> crate::Result<Vec<Vec<bool>>> {
-    let flat = runner.survives(c, &starts(vals))?;
-    Ok(flat.chunks(vals.len()).map(|r| r.to_vec()).collect())
-}
-
-/// The grid's starts, row-major.
-pub fn starts(vals: &[f64]) -> Vec<basin::EpisodeSpec> {
-    let n = vals.len();
-    (0..n * n).map(|k| basin::EpisodeSpec::nominal([0.0, vals[k / n], 0.0, vals[k % n]])).collect()
-}
-
-/// One map from the grid's outcomes, row-major (`n × n`). The mirror of point `k` is point
-/// `n² − 1 − k` (both indices reflected).
-fn map(
-    label: String,
-    seed: Option<u64>,
-    grid: &[bool],
-    n: usize,
-    cell_area: f64,
-    lqr_points: Option<u32>,
-) -> Map {
-    let surviving_points = grid.iter().filter(|&&b| b).count() as u32;
-    let mirror_mismatch = grid.iter().zip(grid.iter().rev()).filter(|(a, b)| a != b).count() as u32;
-    Map {
-        label,
-        seed,
-        survive: grid.chunks(n).map(|r| r.iter().map(|&b| if b { '1' } else { '0' }).collect()).collect(),
-        surviving_points,
-        area: surviving_points as f64 * cell_area,
-        ratio_to_lqr: lqr_points.filter(|&l| l > 0).map(|l| surviving_points as f64 / l as f64),
-        mirror_mismatch,
-    }
-}
 
 /// LQR's map and every policy's, with the area ratios, each grid run here.
 pub fn run<L: Controller + ?Sized, P: Contender>(
@@ -167,7 +44,7 @@ pub fn of_outcomes<P: Contender>(
         .map(|((label, pol), g)| map(label.clone(), pol.seed(), g, n, cell_area, lp))
         .collect();
     let ratios: Vec<f64> = ppo.iter().filter_map(|m| m.ratio_to_lqr).collect();
-    let range = crate::stats::quantile::median_range(&ratios);
+    let range = polebench_stats::quantile::median_range(&ratios);
     let (ratio_median, ratio_min, ratio_max) = (range.map(|r| r.0), range.map(|r| r.1), range.map(|r| r.2));
     Roa { xs: vals.clone(), ys: vals, cell_area, lqr: lqr_map, ppo, ratio_median, ratio_min, ratio_max }
 }

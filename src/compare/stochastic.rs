@@ -13,13 +13,14 @@
 //! 1e-17 resolution.
 
 use super::CriticalTable;
-use crate::basin::{self, Axis, Bisection};
-use crate::control::{Action, Controller};
-use crate::plant::env::MAX_EPISODE_STEPS;
-use crate::plant::{step, Integrator, Params, State};
-use crate::ppo::rollout::{to_obs, OBS_DIM};
-use crate::ppo::Policy;
-use crate::rng::{stream, Stream};
+use polebench_control::Controller;
+use polebench_core::rng::{stream, Stream};
+use polebench_learn::ppo::rollout::{to_obs, OBS_DIM};
+use polebench_learn::ppo::Policy;
+use polebench_measure::basin::{self, Axis, Bisection};
+use polebench_plants::plant::env::MAX_EPISODE_STEPS;
+use polebench_plants::plant::{step, Integrator, Params, State};
+use polebench_plants::Action;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -83,13 +84,13 @@ pub fn survivors(policy: &Policy, p: &Params, integ: Integrator, s0: State, epis
 /// One axis, greedy beside stochastic.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StochAxis {
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub greedy: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub stochastic: Option<f64>,
     pub bisection: Bisection,
     /// Fraction of sampled episodes surviving at the greedy critical value.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub p_survive_at_greedy_critical: Option<f64>,
 }
 
@@ -109,19 +110,19 @@ pub struct Stochastic {
     pub episodes: u32,
     pub iterations: u32,
     pub ppo: Vec<StochPolicy>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_dot_median: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub x_dot_median: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_dot_greedy_median: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub x_dot_greedy_median: f64,
 }
 
 /// Sampled episodes from every start of `starts`, `episodes` of each — episode `k` of every start
 /// on stream `BasinSampling(k)` of the policy's seed, as [`Sampled`] — stepped together: one
-/// batched forward per step for every live episode ([`crate::nn::Mlp::forward_rows_pooled`],
+/// batched forward per step for every live episode ([`polebench_learn::nn::Mlp::forward_rows_pooled`],
 /// each row the bits of the `forward_one` that [`Sampled::act`] uses), each episode sampling from
 /// its own generator. Returns the survivors of each start: [`survivors`]'s counts (tested).
 pub fn survivors_each(
@@ -234,7 +235,7 @@ pub fn run<P: super::Contender>(
         })
         .collect();
     let med = |f: &dyn Fn(&StochPolicy) -> Option<f64>| {
-        crate::stats::median(&ppo.iter().map(|s| f(s).unwrap_or(0.0)).collect::<Vec<_>>())
+        polebench_stats::median(&ppo.iter().map(|s| f(s).unwrap_or(0.0)).collect::<Vec<_>>())
     };
     Stochastic {
         definition: format!(

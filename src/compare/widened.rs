@@ -5,9 +5,9 @@
 //! between samples. The states' FNV-1a fingerprint is recorded so a reader can check it.
 
 use super::{spread, Contender, Options, Pick};
-use crate::basin;
-use crate::control::Controller;
-use crate::plant::{Integrator, Params, State};
+use polebench_control::Controller;
+use polebench_measure::basin;
+use polebench_plants::plant::{Integrator, Params, State};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WidenedRow {
     /// Velocities from U(−width, width).
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub width: f64,
     pub episodes: u32,
     pub seed: u64,
@@ -24,7 +24,7 @@ pub struct WidenedRow {
     /// Failures out of `episodes`.
     pub lqr: u32,
     pub ppo: Vec<u32>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ppo_median: f64,
     pub ppo_best: Pick,
     pub ppo_worst: Pick,

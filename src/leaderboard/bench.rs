@@ -1,6 +1,6 @@
 //! What judging an imported policy costs: one checkpoint's whole robustness profile measured
 //! natively and through its own ONNX export as the leaderboard judges it (tract behind the
-//! argmax screen proved against tract's arithmetic, [`crate::nn::screen_reference`]), with the
+//! argmax screen proved against tract's arithmetic, [`polebench_learn::nn::screen_reference`]), with the
 //! wall and process CPU time of each, and where the two profiles differ; and once more each way
 //! with every action from the forward alone (no screen: the native exact forward, and tract for
 //! every state), the like-for-like comparison of the two forwards. The export is the same
@@ -9,10 +9,10 @@
 //! where such a bit can flip one argmax and move the figure. The differences are reported with
 //! both values, not hidden. The target is ONNX ≤ 2× native.
 
-use crate::policy::PolicyFile;
-use crate::ppo::Policy;
-use crate::profile::{self, Profile};
-use crate::Result;
+use polebench_core::Result;
+use polebench_learn::policy::PolicyFile;
+use polebench_learn::ppo::Policy;
+use polebench_measure::profile::{self, Profile};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -33,7 +33,7 @@ pub struct ImportCost {
     pub repeats: usize,
     pub native_wall_s_all: Vec<f64>,
     pub onnx_wall_s_all: Vec<f64>,
-    /// Process CPU time (all threads) of the fastest repeat ([`crate::bench::cpu`]); `None`
+    /// Process CPU time (all threads) of the fastest repeat ([`polebench_core::clock`]); `None`
     /// where it cannot be read.
     pub native_cpu_s: Option<f64>,
     pub onnx_cpu_s: Option<f64>,
@@ -69,9 +69,9 @@ pub struct ImportCost {
 }
 
 fn timed(p: &PolicyFile, opts: &profile::Options) -> Result<(Profile, f64, Option<f64>)> {
-    let (t, c) = (Instant::now(), crate::bench::cpu::process_seconds());
+    let (t, c) = (Instant::now(), polebench_core::clock::process_seconds());
     let prof = profile::measure(p, opts)?;
-    let cpu = c.zip(crate::bench::cpu::process_seconds()).map(|(a, b)| b - a);
+    let cpu = c.zip(polebench_core::clock::process_seconds()).map(|(a, b)| b - a);
     Ok((prof, t.elapsed().as_secs_f64(), cpu))
 }
 
@@ -80,7 +80,7 @@ pub fn imported_vs_native(policy: &Policy, opts: &profile::Options) -> Result<Im
     let name = Path::new("(bench checkpoint)");
     let native = PolicyFile::from_checkpoint(policy.clone(), name)?;
     let exact = PolicyFile::from_checkpoint(policy.clone(), name)?.screened(false);
-    let bytes = crate::policy::onnx::export::export(policy, name)?.bytes;
+    let bytes = polebench_learn::policy::onnx::export::export(policy, name)?.bytes;
     let onnx = PolicyFile::from_onnx_bytes(&bytes, Path::new("(its ONNX export)"))?;
     let tract = PolicyFile::from_onnx_bytes(&bytes, Path::new("(its ONNX export)"))?.screened(false);
     let (mut native_runs, mut onnx_runs) = (Vec::new(), Vec::new());

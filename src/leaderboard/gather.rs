@@ -13,12 +13,12 @@
 use super::reuse::Prior;
 use super::Kind;
 use crate::compare::load;
-use crate::control::Controller;
-use crate::lqr::{design, Weights};
-use crate::plant::Params;
 use crate::robust::RobustReport;
-use crate::rundir::{self, seed_file, RunDir, RunFile};
-use crate::Result;
+use polebench_control::lqr::{design, Weights};
+use polebench_control::Controller;
+use polebench_core::rundir::{self, seed_file, RunDir, RunFile};
+use polebench_core::Result;
+use polebench_plants::plant::Params;
 use std::path::Path;
 
 /// A measured controller.
@@ -77,7 +77,7 @@ fn lqr_sources() -> Vec<Source> {
         .collect()
 }
 
-fn boxed(files: Vec<(String, crate::policy::PolicyFile)>) -> Vec<Entry> {
+fn boxed(files: Vec<(String, polebench_learn::policy::PolicyFile)>) -> Vec<Entry> {
     use crate::compare::Contender;
     files
         .into_iter()
@@ -130,7 +130,7 @@ fn robust_source(rd: &RunDir) -> Result<std::result::Result<Source, String>> {
     let mut files = Vec::new();
     for (s, path) in row.seeds.iter().zip(&paths) {
         let label = format!("{} seed {}", row.config, s.seed);
-        files.push((label.clone(), crate::policy::load(path)?.with_label(label)));
+        files.push((label.clone(), polebench_learn::policy::load(path)?.with_label(label)));
     }
     Ok(Ok(Source {
         name: format!("polebench PPO, robust: {} ({} seeds)", row.label, files.len()),

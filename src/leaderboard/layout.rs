@@ -3,9 +3,9 @@
 //! basin deficit PPO's, or common to deep RL?" — every sentence computed from the figures.
 
 use super::{Kind, Leaderboard, Row, ROA_AREA};
-use crate::doc::fmt::{loadavg, sig};
-use crate::doc::{Doc, Figure, Table};
-use crate::report::figures::ratios::{Ratios, Series};
+use polebench_doc::figures::ratios::{Ratios, Series};
+use polebench_doc::fmt::{loadavg, sig};
+use polebench_doc::{Doc, Figure, Table};
 
 /// The README markers between which [`Leaderboard::readme_block`] goes.
 pub const BEGIN: &str =
@@ -157,7 +157,7 @@ impl Leaderboard {
         d.list(self.answer());
         d.figure(self.figure());
         for n in &self.notes {
-            d.note(crate::doc::Tone::Warn, n.clone());
+            d.note(polebench_doc::Tone::Warn, n.clone());
         }
         d.heading(2, "Families");
         let mut t = Table::new(["family", "members", "profile wall time (s)"]);
@@ -209,7 +209,7 @@ impl Leaderboard {
             self.timing.threads,
             loadavg(self.timing.loadavg)
         ));
-        crate::doc::markdown::render(&d)
+        polebench_doc::markdown::render(&d)
     }
 }
 

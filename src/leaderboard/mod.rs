@@ -1,6 +1,6 @@
 //! The leaderboard: one row per controller family — LQR under three weightings, polebench's own
 //! PPO over the study's seeds, the robust study's closest variant, and each zoo algorithm over
-//! its seeds — and, for every axis of the robustness profile ([`crate::profile`]) plus the
+//! its seeds — and, for every axis of the robustness profile ([`polebench_measure::profile`]) plus the
 //! region-of-attraction area, the median and range over the family's members of the figure as a
 //! ratio to LQR (Q = I, R = 1, bang-bang). [`gather`] finds the controllers in a run directory
 //! and a zoo; [`build`] measures each one's profile and summarises; [`layout`] writes the
@@ -32,19 +32,19 @@ pub mod layout;
 pub mod queue;
 pub mod reuse;
 
-use crate::control::Controller;
-use crate::profile::{self, Direction, Profile};
-use crate::queue::Nested;
-use crate::stats::quantile::median_range;
-use crate::Result;
+use polebench_control::Controller;
+use polebench_core::queue::Nested;
+use polebench_core::Result;
+use polebench_measure::profile::{self, Direction, Profile};
+use polebench_stats::quantile::median_range;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-pub use crate::profile::oriented_ratio;
 pub use gather::{gather, Entry, Gathered, Source};
+pub use polebench_measure::profile::oriented_ratio;
 
 /// The JSON's `format` value.
-pub const FORMAT: &str = crate::rundir::LEADERBOARD.format;
+pub const FORMAT: &str = polebench_core::rundir::LEADERBOARD.format;
 
 /// The id of the region-of-attraction column (the profile's axes keep their own ids).
 pub const ROA_AREA: &str = "roa_area";
@@ -57,7 +57,7 @@ pub enum Kind {
     PolebenchPpo,
     Robust,
     Zoo,
-    /// The receding-horizon controller ([`crate::limit::board`]): solved for, not learned.
+    /// The receding-horizon controller ([`crate::of_limit::board`]): solved for, not learned.
     Mpc,
 }
 
@@ -82,18 +82,18 @@ pub struct AxisInfo {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
     /// Median, smallest and largest figure over the members (a missing figure counts as 0).
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub median: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub min: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub max: f64,
     /// The same for the oriented ratio to LQR (see the module doc); `null` without one.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ratio_median: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ratio_min: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub ratio_max: Option<f64>,
     pub with_ratio: u32,
 }
@@ -126,12 +126,12 @@ pub struct Member {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Measured {
     /// Seconds from the start of the queue to this member's start, and its profile's wall time.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub start_s: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub wall_s: f64,
     /// The probe's estimate that ordered the queue (longest first), seconds.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub expected_s: f64,
 }
 
@@ -146,9 +146,9 @@ pub struct Family {
 /// Wall time and load of the whole measurement.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub wall_s: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub loadavg: Option<[f64; 3]>,
     pub threads: usize,
     /// Members whose profile was reused from another stage of the run ([`reuse`]).
@@ -170,8 +170,8 @@ pub struct Leaderboard {
     pub timing: Timing,
 }
 
-impl crate::rundir::Tagged for Leaderboard {
-    const SPEC: crate::rundir::Spec = crate::rundir::LEADERBOARD;
+impl polebench_core::rundir::Tagged for Leaderboard {
+    const SPEC: polebench_core::rundir::Spec = polebench_core::rundir::LEADERBOARD;
     fn format_mut(&mut self) -> &mut String {
         &mut self.format
     }
@@ -271,13 +271,21 @@ fn profiles(g: &Gathered, opts: &profile::Options) -> Result<(Vec<Family>, usize
             None => queue::expected_cost(e.controller.as_ref(), &opts.start),
         })
         .collect();
-    let order: Vec<usize> =
-        crate::queue::longest_first(&expected).into_iter().filter(|&i| reused[i].is_none()).collect();
+    let order: Vec<usize> = polebench_core::queue::longest_first(&expected)
+        .into_iter()
+        .filter(|&i| reused[i].is_none())
+        .collect();
     let measure = |i: usize| profile::measure(entries[i].1.controller.as_ref() as &dyn Controller, opts);
     // Every member is measured even after one fails; the first failure in member order is reported.
     let never = |_: &Result<Profile>| false;
-    let measured =
-        crate::queue::run(&order, rayon::current_num_threads(), entries.len(), Nested::Own, measure, never);
+    let measured = polebench_core::queue::run(
+        &order,
+        rayon::current_num_threads(),
+        entries.len(),
+        Nested::Own,
+        measure,
+        never,
+    );
     let mut families: Vec<Family> = g
         .sources
         .iter()
@@ -293,7 +301,7 @@ fn profiles(g: &Gathered, opts: &profile::Options) -> Result<(Vec<Family>, usize
                 Some(Measured { start_s: slot.start_s, wall_s: slot.wall_s, expected_s: expected[k] }),
             ),
             (None, None) => {
-                return Err(crate::Error::Numerical("leaderboard: a profile went missing".into()))
+                return Err(polebench_core::Error::Numerical("leaderboard: a profile went missing".into()))
             }
         };
         families[*fam].members.push(Member {
@@ -312,7 +320,7 @@ fn profiles(g: &Gathered, opts: &profile::Options) -> Result<(Vec<Family>, usize
 /// family must be the reference LQR (as [`gather`] returns it).
 pub fn build(g: &Gathered, opts: &profile::Options, say: &dyn Fn(&str)) -> Result<Leaderboard> {
     let start = Instant::now();
-    let loadavg = crate::bench::load_average();
+    let loadavg = polebench_core::clock::load_average();
     let (families, reused) = profiles(g, opts)?;
     for f in &families {
         say(&family_line(f));
@@ -322,7 +330,9 @@ pub fn build(g: &Gathered, opts: &profile::Options, say: &dyn Fn(&str)) -> Resul
         .filter(|f| f.kind == Kind::Lqr)
         .and_then(|f| f.members.first())
         .map(|m| m.profile.clone())
-        .ok_or_else(|| crate::Error::invalid("leaderboard", "the first family must be the reference LQR"))?;
+        .ok_or_else(|| {
+            polebench_core::Error::invalid("leaderboard", "the first family must be the reference LQR")
+        })?;
     let axes = axes(opts);
     Ok(Leaderboard {
         format: FORMAT.into(),

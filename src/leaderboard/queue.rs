@@ -1,11 +1,12 @@
 //! The order the leaderboard measures its members in: longest expected first on one queue
-//! ([`crate::queue`], each worker with a one-thread pool of its own), the expected cost from a
+//! ([`polebench_core::queue`], each worker with a one-thread pool of its own), the expected cost from a
 //! probe of a few milliseconds. The order changes only when each profile is measured, never
 //! what it holds: every profile is deterministic on its own, and results are returned in the
 //! members' order.
 
-use crate::control::{Action, Controller};
-use crate::plant::State;
+use polebench_control::Controller;
+use polebench_plants::plant::State;
+use polebench_plants::Action;
 use std::time::Instant;
 
 /// A profile's controller calls and states, roughly (a full default profile of a discrete

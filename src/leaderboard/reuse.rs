@@ -10,7 +10,7 @@
 //! - it is the member's label, and the bytes the member was loaded from have the SHA-256
 //!   `compare` recorded for the bytes it loaded (`profile.ppo_sha256`; a file without that key
 //!   reuses nothing). Both digests are taken when the file is read
-//!   ([`crate::policy::PolicyFile::sha256`]), so they name what was measured, even if the file
+//!   ([`polebench_learn::policy::PolicyFile::sha256`]), so they name what was measured, even if the file
 //!   changes later.
 //!
 //! The figures are then the same by construction: a profile is a deterministic function of the
@@ -20,8 +20,8 @@
 
 use super::gather::Entry;
 use crate::compare::CompareReport;
-use crate::profile::{self, Profile};
-use crate::rundir::{self, RunDir};
+use polebench_core::rundir::{self, RunDir};
+use polebench_measure::profile::{self, Profile};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 

@@ -2,9 +2,9 @@
 //! only place in `render` that steps the physics, and it does so through [`Env`] so the episode
 //! ends exactly where the measured ones do (strict thresholds, 500-step cap).
 
-use crate::control::Controller;
-use crate::plant::{Env, Params, State};
-use crate::Result;
+use polebench_control::Controller;
+use polebench_core::Result;
+use polebench_plants::plant::{Env, Params, State};
 
 /// A recorded episode: `states[0]` is the initial state, `states[t + 1]` the state after
 /// `forces[t]` was applied.
@@ -71,7 +71,7 @@ pub fn record(env: &mut Env, controller: &dyn Controller, s0: State) -> Result<T
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::Action;
+    use polebench_plants::Action;
 
     struct Push(u8);
     impl Controller for Push {
@@ -98,7 +98,7 @@ mod tests {
         let mut s = [0.0; 4];
         for (t, f) in traj.forces.iter().enumerate() {
             assert_eq!(*f, 10.0);
-            s = crate::plant::step(&env.params, env.integrator, &s, *f);
+            s = polebench_plants::plant::step(&env.params, env.integrator, &s, *f);
             assert_eq!(s, traj.states[t + 1]);
         }
         assert!(traj.summary().contains(&format!("falls at step {n}")));

@@ -25,13 +25,13 @@ pub enum Format {
 
 impl Format {
     /// The format for `path`'s extension (case-insensitive), or an error naming the extension.
-    pub fn from_path(path: &std::path::Path) -> crate::Result<Format> {
+    pub fn from_path(path: &std::path::Path) -> polebench_core::Result<Format> {
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
         match ext.as_str() {
             "gif" => Ok(Format::Gif),
             "svg" => Ok(Format::Svg),
             "html" | "htm" => Ok(Format::Html),
-            other => Err(crate::Error::invalid(
+            other => Err(polebench_core::Error::invalid(
                 "output file",
                 format!("{}: extension '{other}' is not one of gif, svg, html", path.display()),
             )),
@@ -40,7 +40,7 @@ impl Format {
 }
 
 /// Encode `traj` in `format`.
-pub fn encode(traj: &Trajectory, format: Format) -> crate::Result<Vec<u8>> {
+pub fn encode(traj: &Trajectory, format: Format) -> polebench_core::Result<Vec<u8>> {
     match format {
         Format::Gif => gif::encode(traj),
         Format::Svg => Ok(svg::animation(traj).into_bytes()),

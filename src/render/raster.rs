@@ -93,7 +93,7 @@ pub fn frame(traj: &Trajectory, t: usize) -> Pixmap {
     text(&mut pm, WIDTH as f32 - 10.0 - text_width(&fl, 3.0), 10.0, 3.0, &fl, FORCE);
 
     // Inset: θ against ±12°.
-    let max_steps = (traj.steps()).max(crate::plant::env::MAX_EPISODE_STEPS as usize);
+    let max_steps = (traj.steps()).max(polebench_plants::plant::env::MAX_EPISODE_STEPS as usize);
     line(
         &mut pm,
         &[
@@ -129,8 +129,8 @@ pub fn frame(traj: &Trajectory, t: usize) -> Pixmap {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plant::Params;
     use crate::render::episode::Outcome;
+    use polebench_plants::plant::Params;
 
     fn pixel(pm: &Pixmap, x: f32, y: f32) -> [u8; 3] {
         let c = pm.pixel(x as u32, y as u32).unwrap();

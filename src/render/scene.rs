@@ -3,8 +3,8 @@
 //! with one scale on both axes, so the pole's 1 m (2l) and the track's ±2.4 m keep their real
 //! proportions.
 
-use crate::doc::palette;
-use crate::plant::{Params, State};
+use polebench_doc::palette;
+use polebench_plants::plant::{Params, State};
 
 /// Canvas size.
 pub const WIDTH: u32 = 480;
@@ -27,7 +27,7 @@ pub const INSET_Y1: f32 = 268.0;
 /// The inset's vertical range is ±1.5 × the θ limit, so a fall is visibly past the limit lines.
 pub const INSET_RANGE: f64 = 1.5;
 
-/// Colours, RGB: the report's one palette ([`crate::doc::palette`]).
+/// Colours, RGB: the report's one palette ([`polebench_doc::palette`]).
 pub const BACKGROUND: [u8; 3] = palette::BACKGROUND;
 pub const INK: [u8; 3] = palette::INK;
 pub const LIMIT: [u8; 3] = palette::VERMILLION;

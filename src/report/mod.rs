@@ -1,17 +1,17 @@
 //! The report: one self-contained HTML page (inline CSS and SVG; no scripts, fonts or network)
 //! built from a run directory. [`sections`] reads each producer's typed result through
-//! [`crate::rundir`] and takes the document that result lays itself out as; the page shell is
+//! [`polebench_core::rundir`] and takes the document that result lays itself out as; the page shell is
 //! [`page`], the figure kinds are [`figures`], and [`readme`] writes the README's answer. The
 //! report never trains, bisects or runs an episode: a section whose file is missing, unreadable
 //! or of a format this build does not read says which command fills it.
 
-pub mod figures;
+pub use polebench_doc::figures;
 pub mod page;
 pub mod readme;
 pub mod sections;
 
-use crate::doc;
-use crate::rundir::RunDir;
+use polebench_core::rundir::RunDir;
+use polebench_doc as doc;
 use std::path::Path;
 
 /// The report's HTML for run directory `runs`.

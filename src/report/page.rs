@@ -1,7 +1,7 @@
 //! The page shell: the inline style, the navigation and one `<section>` per result. No
 //! scripts, fonts or network: the page is one self-contained file.
 
-use crate::doc::html::esc;
+use polebench_doc::html::esc;
 use std::fmt::Write;
 
 /// The inline stylesheet: no fonts to fetch, system-generic families only. Figures are shown at

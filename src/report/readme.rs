@@ -7,9 +7,9 @@
 //! `polebench report --runs RUNS --readme-figures docs --readme README.md` regenerates all three.
 
 use crate::compare::CompareReport;
-use crate::doc::{markdown, Doc};
-use crate::rundir::{self, RunDir};
-use crate::{Error, Result};
+use polebench_core::rundir::{self, RunDir};
+use polebench_core::{Error, Result};
+use polebench_doc::{markdown, Doc};
 use std::path::{Path, PathBuf};
 
 pub const BEGIN: &str = "<!-- answer: written by `polebench report --readme-figures`; do not edit -->";
@@ -56,7 +56,7 @@ pub fn write(runs: &Path, out: &Path, readme: Option<&Path>) -> Result<Vec<PathB
     let rd = RunDir::new(runs);
     let mut r: CompareReport = rundir::require(&rd.file(&rundir::COMPARE))?;
     // The physical limit's columns, when `polebench limit` wrote one beside the comparison.
-    if let Some(problem) = crate::limit::fractions::attach(&mut r, &rd) {
+    if let Some(problem) = crate::of_limit::fractions::attach(&mut r, &rd) {
         return Err(Error::invalid("fraction of the physical limit", problem));
     }
     let table = table_markdown(&r, runs);
@@ -70,11 +70,11 @@ pub fn write(runs: &Path, out: &Path, readme: Option<&Path>) -> Result<Vec<PathB
         None => None,
     };
     let (t, f) = (out.join(TABLE), out.join(FIGURE));
-    crate::io::write_atomic(&t, table.as_bytes())?;
-    crate::io::write_atomic(&f, format!("{svg}\n").as_bytes())?;
+    polebench_core::io::write_atomic(&t, table.as_bytes())?;
+    polebench_core::io::write_atomic(&f, format!("{svg}\n").as_bytes())?;
     let mut written = vec![t, f];
     if let Some((p, text)) = spliced {
-        crate::io::write_atomic(p, text.as_bytes())?;
+        polebench_core::io::write_atomic(p, text.as_bytes())?;
         written.push(p.to_path_buf());
     }
     Ok(written)

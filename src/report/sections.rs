@@ -7,18 +7,18 @@
 //! (`demo/*.svg`, `demo/picks.json`). A file that is missing, unreadable or of another format
 //! gives that section the note of the command that writes it; nothing else changes.
 
-use crate::baseline::Baseline;
-use crate::checks::Checks;
 use crate::compare::animations::Picks;
 use crate::compare::CompareReport;
-use crate::doc::{self, Block, Doc, Figure, Table, Tone};
-use crate::limit::{LimitReport, Witness};
-use crate::report::figures::animation::Animation;
 use crate::robust::RobustReport;
-use crate::rundir::{self, Read, RunDir, Spec, Tagged};
-use crate::study::plan::Family;
-use crate::study::summary::layout::Part;
-use crate::study::summary::{load_runs, Runs, Summary};
+use polebench_core::rundir::{self, Read, RunDir, Spec, Tagged};
+use polebench_doc::figures::animation::Animation;
+use polebench_doc::{self as doc, Block, Doc, Figure, Table, Tone};
+use polebench_measure::baseline::Baseline;
+use polebench_measure::limit::{LimitReport, Witness};
+use polebench_plants::checks::Checks;
+use polebench_study::plan::Family;
+use polebench_study::summary::layout::Part;
+use polebench_study::summary::{load_runs, Runs, Summary};
 
 /// One section of the page.
 pub struct Section {
@@ -71,8 +71,8 @@ struct Study {
 }
 
 fn study(rd: &RunDir, family: Family) -> Study {
-    let summary = read::<Summary>(&rd.summary(family));
-    let runs = load_runs(&rd.family(family), family).map_err(|e| e.to_string());
+    let summary = read::<Summary>(&rd.summary(family.as_str()));
+    let runs = load_runs(&rd.family(family.as_str()), family).map_err(|e| e.to_string());
     Study { summary, runs }
 }
 
@@ -174,7 +174,7 @@ fn witnesses(rd: &RunDir, l: &LimitReport) -> (Vec<(String, Witness)>, Vec<Strin
     let (mut ok, mut bad) = (Vec::new(), Vec::new());
     for a in &l.axes {
         let path = rd.limit_witness(&a.axis);
-        match crate::io::read_json::<Witness>(&path).and_then(|w| w.verify().map(|()| w)) {
+        match polebench_core::io::read_json::<Witness>(&path).and_then(|w| w.verify().map(|()| w)) {
             Ok(w) => ok.push((a.axis.clone(), w)),
             Err(e) => bad.push(format!("witness of {} left out: {e}", a.axis)),
         }
@@ -185,7 +185,8 @@ fn witnesses(rd: &RunDir, l: &LimitReport) -> (Vec<(String, Witness)>, Vec<Strin
 /// The limit's section.
 fn limit(rd: &RunDir, l: &LimitReport, compare: Option<&CompareReport>) -> Doc {
     let (ws, bad) = witnesses(rd, l);
-    let mut d = body(l.doc(&ws, compare));
+    let compared = compare.map(crate::of_limit::compared);
+    let mut d = body(l.doc(&ws, compared.as_ref()));
     for (i, b) in bad.into_iter().enumerate() {
         d.blocks.insert(i, Block::Note(Tone::Error, b));
     }
@@ -194,7 +195,7 @@ fn limit(rd: &RunDir, l: &LimitReport, compare: Option<&CompareReport>) -> Doc {
 
 /// `c` with its figures as fractions of the limit, when `compare` did not already have them.
 fn with_limit(mut c: CompareReport, rd: &RunDir) -> Doc {
-    let problem = crate::limit::fractions::attach(&mut c, rd);
+    let problem = crate::of_limit::fractions::attach(&mut c, rd);
     let mut d = body(c.doc());
     if let Some(p) = problem {
         d.blocks.insert(0, Block::Note(Tone::Error, format!("fraction of the physical limit left out: {p}")));
@@ -211,11 +212,11 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
     let compare = compare.map(|c| with_limit(c, rd));
     let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS)).map(|c| body(c.doc()));
     let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE))
-        .map(|b| body(b.doc(&crate::plant::Params::default(), compare.is_err())));
+        .map(|b| body(b.doc(&polebench_plants::plant::Params::default(), compare.is_err())));
     let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST)).map(|r| {
         let mut d = body(r.doc());
-        let limit = crate::limit::fractions::read_limit(rd);
-        d.append(crate::limit::fractions::robust_doc(&r, limit.as_ref().map_err(String::as_str)));
+        let limit = crate::of_limit::fractions::read_limit(rd);
+        d.append(crate::of_limit::fractions::robust_doc(&r, limit.as_ref().map_err(String::as_str)));
         d
     });
     let leaderboard =

@@ -8,9 +8,9 @@
 
 use super::table::{headline_index, Measure, Row, Verdict, HEADLINE_WIDTH};
 use super::RobustReport;
-use crate::doc::fmt::{loadavg, p_value};
-use crate::doc::{Cell, Doc, Figure, Table, Tone};
-use crate::report::figures::lines::{Lines, Series};
+use polebench_doc::figures::lines::{Lines, Series};
+use polebench_doc::fmt::{loadavg, p_value};
+use polebench_doc::{Cell, Doc, Figure, Table, Tone};
 
 fn ci(m: &Measure, digits: usize) -> String {
     format!("{:.d$} [{:.d$}, {:.d$}]", m.ci.median, m.ci.low, m.ci.high, d = digits)
@@ -231,11 +231,11 @@ mod tests {
     //! On what `study --mode robust` really wrote on the full study (commit 45fa963,
     //! `tests/fixtures/legacy/robust.json`), not on a hand-made report.
     use super::*;
-    use crate::report::figures::testutil::{assert_drawn_as, polylines};
+    use polebench_doc::figures::svg_read::{assert_drawn_as, polylines};
 
     fn written() -> RobustReport {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/legacy/robust.json");
-        crate::rundir::require(&path).unwrap()
+        polebench_core::rundir::require(&path).unwrap()
     }
 
     #[test]
@@ -278,7 +278,7 @@ mod tests {
         // Series i is drawn in colour i; all of them on one pair of axes, so fit one map to all.
         let mut screen = Vec::new();
         for i in 0..=r.rows.len() {
-            let c = crate::doc::palette::hex(crate::doc::palette::series(i));
+            let c = polebench_doc::palette::hex(polebench_doc::palette::series(i));
             let line =
                 lines.iter().find(|(s, p)| *s == c && p.len() == widths.len()).expect("a series' line");
             screen.extend(line.1.iter().copied());

@@ -7,26 +7,25 @@
 //! permutation p-values against the default-trained variant, with the answer computed from the
 //! table ([`table`], [`markdown`]).
 //!
-//! Outputs, all through [`crate::rundir::RunDir`]: `<variant>/compare.json` per variant under
+//! Outputs, all through [`polebench_core::rundir::RunDir`]: `<variant>/compare.json` per variant under
 //! `RUNS/study/discrete/robust/`, and `RUNS/robust.json` and `RUNS/robust.md` (the report as its
 //! own document, [`layout`]). Given only a study root (`study --out X`), both go inside `X`.
 
 pub mod layout;
 pub mod plan;
 pub mod table;
-pub mod training;
 
 use crate::compare::{self, CompareReport};
-use crate::ppo::Policy;
-use crate::rundir::{RunDir, RunFile};
-use crate::study::plan::{ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
-use crate::study::runner::{self, Existing};
-use crate::study::{PpoTrainer, RunRecord, Trainer};
-use crate::{Error, Result};
+use polebench_core::rundir::{RunDir, RunFile};
+use polebench_core::{Error, Result};
+use polebench_learn::ppo::Policy;
+use polebench_study::plan::{ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
+use polebench_study::runner::{self, Existing};
+use polebench_study::{PpoTrainer, RunRecord, Trainer};
 use serde::{Deserialize, Serialize};
 
 /// `robust.json`'s format.
-pub const FORMAT: &str = crate::rundir::ROBUST.format;
+pub const FORMAT: &str = polebench_core::rundir::ROBUST.format;
 
 /// Everything the robust study reports.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,15 +40,15 @@ pub struct RobustReport {
     pub answer: table::Answer,
     /// ROA grid points per axis, widened widths and episodes used by every comparison.
     pub roa_points: u32,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub evaluation_wall_s: f64,
     pub threads: usize,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub loadavg: Option<[f64; 3]>,
 }
 
-impl crate::rundir::Tagged for RobustReport {
-    const SPEC: crate::rundir::Spec = crate::rundir::ROBUST;
+impl polebench_core::rundir::Tagged for RobustReport {
+    const SPEC: polebench_core::rundir::Spec = polebench_core::rundir::ROBUST;
     fn format_mut(&mut self) -> &mut String {
         &mut self.format
     }
@@ -122,25 +121,25 @@ fn load(runs: &RunDir, spec: &ConfigSpec, seeds: std::ops::Range<u64>) -> Result
             }
             Existing::Corrupt(why) => return Err(Error::Corrupt { path, detail: why }),
         }
-        let policy = crate::ppo::load_checkpoint(&path.with_extension(RunFile::Checkpoint.ext()))?;
+        let policy = polebench_learn::ppo::load_checkpoint(&path.with_extension(RunFile::Checkpoint.ext()))?;
         policies.push((format!("{} seed {seed}", spec.name), policy));
     }
     Ok((records, policies))
 }
 
 fn evaluate(
-    lqr: &crate::lqr::BangBang,
+    lqr: &polebench_control::lqr::BangBang,
     policies: &[(String, Policy)],
     o: &Options,
     out: &std::path::Path,
 ) -> Result<CompareReport> {
     let rep = compare::run(lqr, policies, &o.compare);
-    crate::io::write_json(out, &rep)?;
+    polebench_core::io::write_json(out, &rep)?;
     Ok(rep)
 }
 
 fn definitions(o: &compare::Options) -> Vec<String> {
-    let n = training::NominalCheck::default();
+    let n = polebench_learn::ppo::robust::NominalCheck::default();
     vec![
         format!("nominal steps-to-threshold: after every update, {} episodes of the current stochastic policy from fixed CartPole-v1 starts (U(−0.05, 0.05)⁴, the same {} states every time, no pushes); the global step of the first update whose mean return is ≥ {}. Unreached runs enter as budget + 1. 20 episodes keep the check's cost a small fraction of an update's (it stops once reached) while a mean ≥ 475 over 20 still requires nearly every episode to last the full 500 steps; the same check is run for the default variant, so every row is measured alike", n.episodes, n.episodes, n.threshold),
         "training-window steps-to-threshold: the study's figure (mean of the last 100 training episodes ≥ 475), on each variant's own training distribution".into(),
@@ -163,7 +162,7 @@ struct Searched {
 
 /// Compare every search candidate's seeds 100–103 with LQR and adopt one per group; the
 /// comparisons' wall time is added to `eval_s`.
-fn search(lqr: &crate::lqr::BangBang, o: &Options, eval_s: &mut f64) -> Result<Searched> {
+fn search(lqr: &polebench_control::lqr::BangBang, o: &Options, eval_s: &mut f64) -> Result<Searched> {
     let mut search = Vec::new();
     let mut adopted = Vec::new();
     for g in plan::groups() {
@@ -187,7 +186,7 @@ fn search(lqr: &crate::lqr::BangBang, o: &Options, eval_s: &mut f64) -> Result<S
 /// A search candidate's figures over its seeds.
 fn score(c: &ConfigSpec, seeds: &[table::SeedFigures]) -> plan::CandidateScore {
     let col = |f: &dyn Fn(&table::SeedFigures) -> f64| {
-        crate::stats::median(&seeds.iter().map(f).collect::<Vec<_>>())
+        polebench_stats::median(&seeds.iter().map(f).collect::<Vec<_>>())
     };
     plan::CandidateScore {
         config: c.name.clone(),
@@ -208,12 +207,15 @@ pub fn run(ppo: &PpoTrainer, o: &Options) -> Result<RobustReport> {
         .num_threads(o.jobs.max(1))
         .build()
         .map_err(|e| Error::Numerical(format!("cannot start {} threads: {e}", o.jobs)))?;
-    pool.install(|| run_on_this_pool(&training::StudyTrainer(ppo), o))
+    pool.install(|| run_on_this_pool(&polebench_study::robust_trainer::StudyTrainer(ppo), o))
 }
 
 fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
-    let lqr =
-        crate::lqr::design(&crate::plant::Params::default(), &crate::lqr::Weights::identity()).bang_bang();
+    let lqr = polebench_control::lqr::design(
+        &polebench_plants::plant::Params::default(),
+        &polebench_control::lqr::Weights::identity(),
+    )
+    .bang_bang();
     let mut guarded = false;
     let loadavg = (o.load)();
 
@@ -282,10 +284,10 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
 
 /// `robust.json` and `robust.md` (the report's own document), inside the run directory.
 pub fn write(o: &Options, rep: &RobustReport) -> Result<()> {
-    crate::io::write_json(&o.runs.file(&crate::rundir::ROBUST), rep)?;
+    polebench_core::io::write_json(&o.runs.file(&polebench_core::rundir::ROBUST), rep)?;
     let mut doc = rep.doc();
-    let limit = crate::limit::fractions::read_limit(&o.runs);
-    doc.append(crate::limit::fractions::robust_doc(rep, limit.as_ref().map_err(String::as_str)));
-    let md = crate::doc::markdown::render(&doc);
-    crate::io::write_atomic(&o.runs.markdown_of(&crate::rundir::ROBUST), md.as_bytes())
+    let limit = crate::of_limit::fractions::read_limit(&o.runs);
+    doc.append(crate::of_limit::fractions::robust_doc(rep, limit.as_ref().map_err(String::as_str)));
+    let md = polebench_doc::markdown::render(&doc);
+    polebench_core::io::write_atomic(&o.runs.markdown_of(&polebench_core::rundir::ROBUST), md.as_bytes())
 }

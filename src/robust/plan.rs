@@ -12,8 +12,8 @@
 //! over seeds 100–103, among candidates whose nominal check solved at least 3 of the 4 seeds;
 //! ties (and no candidate qualifying) go to the first listed.
 
-use super::training::{Curriculum, Push, Variant};
-use crate::study::plan::{baseline, ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
+use polebench_learn::ppo::robust::{Curriculum, Push, Variant};
+use polebench_study::plan::{baseline, ConfigSpec, Family, Job, SEARCH_SEEDS, STUDY_SEEDS};
 
 /// The name of the variant every other is tested against.
 pub const DEFAULT: &str = "default";
@@ -113,11 +113,11 @@ pub struct CandidateScore {
     /// Seeds whose nominal check reached the threshold.
     pub nominal_solved: usize,
     /// Median over the search seeds of the ROA area ratio to LQR.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub roa_ratio_median: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_dot_median: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub x_dot_median: f64,
     pub adopted: bool,
 }

@@ -11,9 +11,9 @@
 //! of critical θ̇₀, critical ẋ₀, ROA area ratio and failures at w = 2.0 is *short*.
 
 use crate::compare::CompareReport;
-use crate::stats::{self, Censored, MedianCi, PermutationTest, RatioCi};
-use crate::study::summary::STATS_SEED;
-use crate::study::RunRecord;
+use polebench_stats::{self as stats, Censored, MedianCi, PermutationTest, RatioCi};
+use polebench_study::summary::STATS_SEED;
+use polebench_study::RunRecord;
 use serde::{Deserialize, Serialize};
 
 /// Confidence level of every interval.
@@ -30,19 +30,19 @@ pub struct SeedFigures {
     /// Training-distribution steps-to-threshold (the study's training-window figure).
     pub train_steps: Option<u64>,
     /// Greedy critical θ̇₀ and ẋ₀ by bisection (0 when the bracket was invalid).
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_dot: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub x_dot: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub roa_ratio: f64,
     /// Failures out of the sweep's episodes, one per width.
     pub failures: Vec<u32>,
     /// Greedy nominal return over the comparison's nominal episodes.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub nominal_return: f64,
     /// Curriculum width at the end of training; pushes applied.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub final_width: Option<f64>,
     pub pushes: u64,
     /// Environment steps the nominal checks took, on top of the training budget.
@@ -77,14 +77,14 @@ pub fn seed_figures(records: &[RunRecord], report: &CompareReport) -> Vec<SeedFi
 /// LQR's figures (the same in every variant's report).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LqrFigures {
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_dot: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub x_dot: f64,
     pub roa_points: u32,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub roa_area: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub widths: Vec<f64>,
     pub failures: Vec<u32>,
     pub episodes: u32,
@@ -123,14 +123,14 @@ pub enum Verdict {
 pub struct Measure {
     pub ci: MedianCi,
     /// LQR's value and the median's ratio to it, with the interval's ends divided by it.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub lqr: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub vs_lqr: Option<[f64; 3]>,
     pub verdict: Option<Verdict>,
     pub vs_default: Option<Versus>,
     /// Per-seed values, in seed order.
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub values: Vec<f64>,
 }
 
@@ -198,13 +198,13 @@ pub struct Row {
     pub roa_ratio: Measure,
     /// Failures per width of the sweep (index as `LqrFigures::widths`).
     pub failures: Vec<Measure>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub nominal_return_median: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub nominal_check_env_steps_median: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub final_width_median: Option<f64>,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub pushes_median: f64,
     /// Reaches LQR's basin (no basin figure short).
     pub reaches_lqr: bool,
@@ -293,11 +293,11 @@ pub fn row(
 pub struct Checkpoint {
     pub config: String,
     pub seed: u64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub theta_dot: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub x_dot: f64,
-    #[serde(with = "crate::io::float")]
+    #[serde(with = "polebench_core::io::float")]
     pub roa_ratio: f64,
     pub failures_headline: u32,
     pub nominal_steps: Option<u64>,

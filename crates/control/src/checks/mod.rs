@@ -1,0 +1,5 @@
+//! The control layer's verification checks: the LQR design's and, with MuJoCo, the controllers
+//! on the MuJoCo plant.
+
+pub mod lqr;
+pub mod mujoco;

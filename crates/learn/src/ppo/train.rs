@@ -1,0 +1,396 @@
+//! One training run, start to finish, as pure computation, in the shape of CleanRL's
+//! `ppo.py`: build the networks from `Stream::Init`, then for `budget / batch` updates a rollout,
+//! the advantages, the update and one row of metrics, then the greedy evaluation. What the
+//! episodes are comes in through [`super::episodes`]; what the wall time is, through
+//! [`super::clock`]. The loop reads neither the clock nor the machine's load itself.
+
+use super::clock::{Clock, Phase, Stopwatch, Timing};
+use super::config::{Config, HeadConfig};
+use super::engine::EngineSet;
+use super::episodes::{CartPoleV1, Episodes, Progress};
+use super::head::{self, PolicyHead};
+use super::metrics::{EpisodeLog, UpdateMetrics};
+use super::rollout::{to_obs, Buffer, Collector, OBS_DIM};
+use super::update::{Learner, UpdateSettings, UpdateStats};
+use super::{eval, gae};
+use crate::nn::init::orthogonal_mlp;
+use crate::nn::{linear_anneal, Mlp};
+use polebench_control::Controller;
+use polebench_core::rng::{stream, Stream};
+use polebench_core::{Error, Result};
+use polebench_plants::plant::engine::Dynamics;
+use polebench_plants::plant::State;
+use polebench_plants::Action;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// A trained (or loaded) policy: actor, critic and head. Acts greedily as a [`Controller`].
+pub struct Policy {
+    pub actor: Mlp<f32>,
+    pub critic: Mlp<f32>,
+    pub head: Box<dyn PolicyHead<f32>>,
+    pub config: Config,
+    pub seed: u64,
+}
+
+impl Clone for Policy {
+    fn clone(&self) -> Self {
+        let mut head = head::from_config(&self.config.head);
+        head.params_mut().copy_from_slice(self.head.params());
+        Policy {
+            actor: self.actor.clone(),
+            critic: self.critic.clone(),
+            head,
+            config: self.config.clone(),
+            seed: self.seed,
+        }
+    }
+}
+
+impl std::fmt::Debug for Policy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Policy {{ seed: {}, actor: {:?}, head: {} }}",
+            self.seed,
+            self.actor.sizes(),
+            self.head.spec()
+        )
+    }
+}
+
+impl Policy {
+    /// Freshly initialised networks for `config` under `seed` (orthogonal, from `Stream::Init`):
+    /// actor first (gain √2, head 0.01), then critic (gain √2, head 1.0).
+    pub fn init(config: &Config, seed: u64) -> Self {
+        let head = head::from_config(&config.head);
+        let mut rng = stream(seed, Stream::Init);
+        let (actor_sizes, critic_sizes) = Policy::layer_sizes(config);
+        let g = std::f64::consts::SQRT_2;
+        let actor = orthogonal_mlp(&actor_sizes, g, 0.01, &mut rng);
+        let critic = orthogonal_mlp(&critic_sizes, g, 1.0, &mut rng);
+        Policy { actor, critic, head, config: config.clone(), seed }
+    }
+
+    /// All-zero networks of the widths `config` declares (a loader fills them in), built
+    /// without drawing an initialisation.
+    pub fn zeros(config: &Config, seed: u64) -> Self {
+        let (actor_sizes, critic_sizes) = Policy::layer_sizes(config);
+        Policy {
+            actor: Mlp::zeros(&actor_sizes),
+            critic: Mlp::zeros(&critic_sizes),
+            head: head::from_config(&config.head),
+            config: config.clone(),
+            seed,
+        }
+    }
+
+    /// The layer widths `config` declares, input first: (actor, critic).
+    pub fn layer_sizes(config: &Config) -> (Vec<usize>, Vec<usize>) {
+        let outputs = head::from_config(&config.head).n_outputs();
+        let mut sizes = vec![OBS_DIM];
+        sizes.extend(&config.hidden);
+        let mut actor_sizes = sizes.clone();
+        actor_sizes.push(outputs);
+        sizes.push(1);
+        (actor_sizes, sizes)
+    }
+
+    /// The greedy action for a state, stored-action form.
+    pub fn greedy(&self, s: &State, action: &mut [f32]) {
+        let mut obs = [0.0f32; OBS_DIM];
+        to_obs(s, &mut obs);
+        let mut out = [0.0f32; 64];
+        self.actor.forward_one(&obs, &mut out);
+        self.head.greedy(&out[..self.head.n_outputs()], action);
+    }
+
+    /// The critic's value of a state.
+    pub fn value(&self, s: &State) -> f32 {
+        let mut obs = [0.0f32; OBS_DIM];
+        to_obs(s, &mut obs);
+        let mut v = [0.0f32];
+        self.critic.forward_one(&obs, &mut v);
+        v[0]
+    }
+}
+
+impl Controller for Policy {
+    fn name(&self) -> String {
+        format!("PPO seed {}", self.seed)
+    }
+    fn act(&self, s: &State) -> Action {
+        let mut a = [0.0f32; 8];
+        let ad = self.head.action_dim();
+        self.greedy(s, &mut a[..ad]);
+        self.head.to_control(&a[..ad])
+    }
+    /// All states through one batched forward ([`Mlp::forward_rows`], bit-identical per row to
+    /// the `forward_one` that [`Policy::act`] uses), then the same greedy readout.
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+        let mut obs = Vec::with_capacity(states.len() * OBS_DIM);
+        for s in states {
+            let mut o = [0.0f32; OBS_DIM];
+            to_obs(s, &mut o);
+            obs.extend_from_slice(&o);
+        }
+        let (w, ad) = (self.head.n_outputs(), self.head.action_dim());
+        self.actor.forward_rows_pooled(&obs, states.len(), |y| {
+            let mut a = [0.0f32; 8];
+            for (row, act) in y.chunks_exact(w).zip(out.iter_mut()) {
+                self.head.greedy(row, &mut a[..ad]);
+                *act = self.head.to_control(&a[..ad]);
+            }
+        });
+        Ok(())
+    }
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunResult {
+    pub seed: u64,
+    /// Global env step at which the last-100 mean return first reached the threshold.
+    pub steps_to_threshold: Option<u64>,
+    pub solved: bool,
+    pub greedy_eval_mean: f64,
+    pub greedy_eval_min: f64,
+    pub greedy_eval_returns: Vec<f64>,
+    pub env_steps: u64,
+    pub episodes: u64,
+    pub updates: usize,
+    pub wall_s: f64,
+    pub timing: Timing,
+    /// The load average when the run started, as the front end read it (training never does).
+    pub loadavg: Option<[f64; 3]>,
+    pub crate_version: String,
+    pub config: Config,
+    /// True when every update's clip fraction printed as 0.000 (PPO degenerated to A2C).
+    pub clip_never_engaged: bool,
+    /// Gaussian head only: σ = exp(log σ) after training (mean over action dimensions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_sigma: Option<f64>,
+    /// Gaussian head only: share of the sampled training actions (pre-squash draws u) outside
+    /// [−1, 1], i.e. clipped at the actuator by the clipped head.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturation: Option<f64>,
+    pub metrics: Vec<UpdateMetrics>,
+    /// The trained networks (in the checkpoint, not the JSON).
+    #[serde(skip)]
+    pub policy: Option<Policy>,
+}
+
+impl RunResult {
+    /// A copy with every wall-clock-dependent field zeroed.
+    pub fn without_wall_clock(&self) -> RunResult {
+        let mut r = self.clone();
+        r.wall_s = 0.0;
+        r.timing = Timing::default();
+        r.loadavg = None;
+        for m in &mut r.metrics {
+            m.steps_per_s = 0.0;
+        }
+        r
+    }
+
+    /// The JSON with every wall-clock-dependent field zeroed: what determinism compares.
+    pub fn deterministic_json(&self) -> String {
+        serde_json::to_string(&self.without_wall_clock()).expect("serialisable")
+    }
+}
+
+/// Train one policy under `config` with `seed` on CartPole-v1's own episodes, timed by the wall
+/// clock. A configuration with robust-training sections is refused: those run through
+/// `crate::ppo::robust::train`, which brings their implementation of the seam.
+pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
+    if !config.episodes.is_cartpole_v1() {
+        return Err(Error::invalid(
+            "config",
+            "sets curriculum, push or nominal_check: robust training runs through polebench::ppo::robust::train",
+        ));
+    }
+    train_with(config, seed, &mut CartPoleV1, &mut Stopwatch::start())
+}
+
+/// Train one policy: rollout → advantages → update → metrics, `num_updates` times (learning rate
+/// annealed linearly to zero), then the greedy evaluation. Episodes start and are disturbed as
+/// `episodes` says; `clock` is told where each phase ends. Single-threaded, so the result
+/// depends on the seed (and what `episodes` does with it) alone.
+pub fn train_with(
+    config: &Config,
+    seed: u64,
+    episodes: &mut dyn Episodes,
+    clock: &mut dyn Clock,
+) -> Result<RunResult> {
+    config.validate()?;
+    let engine_set = EngineSet::new(config.engine)?;
+    let mut run = Training::new(config, seed, engine_set.make(config.num_envs)?, episodes);
+    for u in 0..config.num_updates() {
+        let lr = if config.anneal_lr { linear_anneal(config.lr, u, config.num_updates()) } else { config.lr };
+        run.rollout(episodes)?;
+        clock.lap(Phase::Rollout);
+        run.advantages();
+        clock.lap(Phase::Advantages);
+        if config.stop_at_threshold && run.log.steps_to_threshold.is_some() {
+            break;
+        }
+        let stats = run.update(lr);
+        clock.lap(Phase::Update);
+        run.record(u + 1, lr, &stats, clock.elapsed_s());
+        let global_step = run.collector.global_step;
+        episodes.after_update(&Progress { update: u + 1, global_step, policy: &run.policy })?;
+        clock.lap(Phase::Episodes);
+    }
+    let returns = eval::greedy(&run.policy, config.eval_episodes, seed)?;
+    clock.lap(Phase::Eval);
+    Ok(run.finish(returns, clock))
+}
+
+/// The state of a run between its phases.
+struct Training<'e> {
+    config: &'e Config,
+    policy: Policy,
+    engines: Vec<Box<dyn Dynamics + 'e>>,
+    collector: Collector,
+    learner: Learner,
+    buf: Buffer,
+    adv: Vec<f32>,
+    ret: Vec<f32>,
+    shuffle: ChaCha8Rng,
+    log: EpisodeLog,
+    metrics: Vec<UpdateMetrics>,
+    /// Gaussian head: sampled action components outside [−1, 1] so far.
+    saturated: u64,
+}
+
+impl<'e> Training<'e> {
+    fn new(
+        config: &'e Config,
+        seed: u64,
+        engines: Vec<Box<dyn Dynamics + 'e>>,
+        episodes: &mut dyn Episodes,
+    ) -> Self {
+        let policy = Policy::init(config, seed);
+        let (_, minibatches) = config.schedule();
+        let batch = config.batch_size();
+        let collector = Collector::new(config, seed, &policy, episodes);
+        let learner = Learner::new(
+            &policy.actor,
+            &policy.critic,
+            &*policy.head,
+            batch,
+            batch / minibatches,
+            config.adam_eps,
+        );
+        Training {
+            config,
+            buf: Buffer::new(config.num_envs, config.num_steps, policy.head.action_dim()),
+            policy,
+            engines,
+            collector,
+            learner,
+            adv: vec![0.0; batch],
+            ret: vec![0.0; batch],
+            shuffle: stream(seed, Stream::Minibatch),
+            log: EpisodeLog::new(config.window, config.threshold),
+            metrics: Vec::with_capacity(config.num_updates()),
+            saturated: 0,
+        }
+    }
+
+    fn gaussian(&self) -> bool {
+        matches!(self.config.head, HeadConfig::Gaussian { .. })
+    }
+
+    fn rollout(&mut self, episodes: &mut dyn Episodes) -> Result<()> {
+        self.collector.collect(&self.policy, &mut self.buf, &mut self.log, &mut self.engines, episodes)?;
+        if self.gaussian() {
+            self.saturated += self.buf.act.iter().filter(|a| a.abs() > 1.0).count() as u64;
+        }
+        Ok(())
+    }
+
+    fn advantages(&mut self) {
+        gae::compute(&self.buf, self.config.gamma, self.config.lambda(), &mut self.adv, &mut self.ret);
+    }
+
+    fn update(&mut self, lr: f64) -> UpdateStats {
+        let p = &mut self.policy;
+        self.learner.update(
+            &mut p.actor,
+            &mut p.critic,
+            &mut *p.head,
+            &self.buf,
+            &self.adv,
+            &self.ret,
+            &UpdateSettings::new(self.config, lr),
+            &mut self.shuffle,
+        )
+    }
+
+    fn record(&mut self, update: usize, lr: f64, st: &UpdateStats, elapsed_s: f64) {
+        let global_step = self.collector.global_step;
+        self.metrics.push(UpdateMetrics {
+            update,
+            global_step,
+            learning_rate: lr,
+            policy_loss: st.policy_loss,
+            value_loss: st.value_loss,
+            entropy: st.entropy,
+            approx_kl: st.approx_kl,
+            clip_frac: st.clip_frac,
+            explained_variance: explained_variance(&self.buf.val, &self.ret),
+            grad_norm: st.grad_norm,
+            episodes: self.log.episodes,
+            mean_return: self.log.mean(),
+            steps_per_s: global_step as f64 / elapsed_s,
+        });
+    }
+
+    fn finish(self, returns: Vec<f64>, clock: &dyn Clock) -> RunResult {
+        let gaussian = self.gaussian();
+        let steps = self.collector.global_step;
+        let ad = self.policy.head.action_dim() as u64;
+        let mean =
+            if returns.is_empty() { f64::NAN } else { returns.iter().sum::<f64>() / returns.len() as f64 };
+        RunResult {
+            seed: self.policy.seed,
+            steps_to_threshold: self.log.steps_to_threshold,
+            solved: self.log.steps_to_threshold.is_some(),
+            greedy_eval_mean: mean,
+            greedy_eval_min: returns.iter().cloned().fold(f64::INFINITY, f64::min),
+            greedy_eval_returns: returns,
+            env_steps: steps,
+            episodes: self.log.episodes,
+            updates: self.metrics.len(),
+            wall_s: clock.elapsed_s(),
+            timing: clock.timing(),
+            loadavg: None,
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            config: self.config.clone(),
+            clip_never_engaged: super::metrics::clip_never_engaged(&self.metrics),
+            final_sigma: gaussian.then(|| {
+                let p = self.policy.head.params();
+                p.iter().map(|&l| (l as f64).exp()).sum::<f64>() / p.len() as f64
+            }),
+            saturation: gaussian.then(|| self.saturated as f64 / (steps * ad).max(1) as f64),
+            metrics: self.metrics,
+            policy: Some(self.policy),
+        }
+    }
+}
+
+/// `1 − Var(ret − val) / Var(ret)` (NaN when the returns are constant).
+pub fn explained_variance(val: &[f32], ret: &[f32]) -> f64 {
+    let n = ret.len() as f64;
+    let mean = |it: &mut dyn Iterator<Item = f64>| it.sum::<f64>() / n;
+    let mr = mean(&mut ret.iter().map(|&r| r as f64));
+    let vr = mean(&mut ret.iter().map(|&r| (r as f64 - mr).powi(2)));
+    let md = mean(&mut ret.iter().zip(val).map(|(&r, &v)| (r - v) as f64));
+    let vd = mean(&mut ret.iter().zip(val).map(|(&r, &v)| ((r - v) as f64 - md).powi(2)));
+    if vr == 0.0 {
+        f64::NAN
+    } else {
+        1.0 - vd / vr
+    }
+}

@@ -1,0 +1,592 @@
+//! The engine under [`super::lockstep::bisect`]: every search of one controller advances on its
+//! own clock inside one batch. All live episodes of all searches go to the controller in one
+//! `act_batch` call per step; when a search's test is decided its next test's episodes join the
+//! batch at the next step, without waiting for the other searches' 500-step rounds. Six things
+//! cut the work without touching a figure:
+//!
+//! - **Shared episodes.** The opening tests of many searches are the same episode (every scale
+//!   factor at 1, the full force, no delay, σ = 0, a push of 0: the nominal plant from the
+//!   same start, no random draw). Identical episodes started together run once and count for
+//!   every test that asked for them.
+//! - **Settled failures.** A bisection's midpoint test that has already lost more than
+//!   `episodes − need` episodes has failed whatever the rest do; its remaining episodes are
+//!   dropped. (Only midpoints: the end tests' survivor counts are part of the record, and a
+//!   surviving midpoint's count is the figure's `survivors`.)
+//! - **No rounds.** A search no longer waits for the slowest search of its round, so the
+//!   batches are larger and fewer (what an ONNX runtime's per-call cost asks for).
+//! - **Speculative midpoints**, for controllers whose call costs more than a state
+//!   ([`Controller::call_overhead_states`]: tract's ONNX graphs). A bisection's tests run one
+//!   after another, so the 60-halving single-episode searches of the profile's initial-state
+//!   axes keep one to three states alive for thousands of steps after everything else is done,
+//!   one call each. While the batch stays within that overhead, a search also runs the
+//!   midpoints that follow each outcome of the one in flight, up to [`MAX_LEVELS`] levels; when
+//!   a test is decided the branch it rules out is cancelled (never counted) and the other one
+//!   is already under way. The tests whose outcomes are applied are exactly the sequential
+//!   bisection's, in its order, so every record is the same; only the calls are fewer.
+//! - **Repeated values**, with speculation: a bisection whose ends have met in floating point
+//!   tests the same value again; that test's survivors are already known. (Without a budget
+//!   every test runs, so a native controller's batches and recorded costs are as they were.)
+//! - **Pushed episodes resumed at their push.** Until its push lands, a pushed episode without
+//!   noise is its unpushed twin step for step (the push time, 1 to 250, and sign are drawn when
+//!   it is made; nothing else is), so the profile's push axis — 200 episodes at each tested size,
+//!   every one the nominal plant from the reset corner until its push — stepped the same prefix
+//!   thousands of times. The twin now runs once, in the batch, and records its plant after each
+//!   step up to the last a push can land on ([`Prefix`]); a pushed episode starts from the
+//!   record at the step before its push, or waits for the twin to get there. Its states, its
+//!   actions and its outcome are the ones it had when it stepped the prefix itself, whenever the
+//!   controller's actions do not depend on the rest of the batch (the condition below); only
+//!   the states stepped, and so a profile's recorded `steps`, are fewer.
+//!
+//! Each episode is the one [`EpisodeSpec`] describes, stepped exactly as [`Runner`] steps it, so
+//! whenever the controller's batched actions equal its single-state ones row for row (the
+//! LQR laws, polebench checkpoints, the zoo's ONNX graphs; tested) every test's survivor count,
+//! and so every figure, is the round-by-round bisection's to the bit.
+
+use super::batch::{EpisodeSpec, Runner};
+use super::lockstep::{Found, Search, Verdict};
+use polebench_control::Controller;
+use polebench_core::Result;
+use polebench_plants::plant::perturbed::last_push_step;
+use polebench_plants::plant::{Perturbation, PerturbedPlant};
+use polebench_plants::Action;
+use std::collections::HashMap;
+
+/// Which test of its search a test is.
+#[derive(Clone, Copy, PartialEq)]
+enum Role {
+    Easy,
+    Hard,
+    /// A bisection midpoint at this value.
+    Mid(f64),
+}
+
+impl Role {
+    /// The knob's value this test of search `s` runs at.
+    fn value(self, s: &Search) -> f64 {
+        match self {
+            Role::Easy => s.bracket.0,
+            Role::Hard => s.bracket.1,
+            Role::Mid(m) => m,
+        }
+    }
+}
+
+/// One test in flight.
+struct Test {
+    search: usize,
+    role: Role,
+    /// Episodes not yet counted.
+    pending: u32,
+    survived: u32,
+    failed: u32,
+    settled: bool,
+    /// A speculative test whose outcome turned out not to be needed: never counted.
+    cancelled: bool,
+}
+
+/// A midpoint test in flight and, when speculating, the tests that follow it on each outcome:
+/// `next[0]` if it survives, `next[1]` if it fails.
+struct Node {
+    test: usize,
+    next: [Option<Box<Node>>; 2],
+}
+
+/// One episode in the batch, the tests it counts for (several when shared) and the plain
+/// episodes (outside any search) whose outcome it is.
+struct Episode {
+    plant: PerturbedPlant,
+    t: u32,
+    tests: Vec<usize>,
+    plain: Vec<usize>,
+    /// The [`Prefix`] this episode is recording, while it is.
+    records: Option<usize>,
+}
+
+/// An unpushed, noise-free episode's plant after each of its first steps, recorded as it runs,
+/// for the pushed episodes that are its twins until their pushes land (see the module doc).
+struct Prefix {
+    /// The plant after 0, 1, 2, … steps, each before that step's observation: up to the step
+    /// before the last a push can land on, or the last before the episode ended.
+    after: Vec<PerturbedPlant>,
+    /// Nothing more will be recorded.
+    ended: bool,
+}
+
+/// A pushed episode waiting for its [`Prefix`] to reach step `from`, the one before its push.
+struct Waiting {
+    prefix: usize,
+    from: u32,
+    episode: Episode,
+}
+
+/// Where a queued episode is: in the batch, or waiting for its prefix.
+#[derive(Clone, Copy)]
+enum Slot {
+    Live(usize),
+    Waiting(usize),
+}
+
+/// An episode's identity for sharing: its start, its perturbation and — only when it draws
+/// noise or a push — its stream (bit patterns, so −0.0 and 0.0 are not merged).
+fn key(e: &EpisodeSpec) -> Vec<u64> {
+    let p = &e.perturbation;
+    let random = p.noise_sigma != 0.0 || p.push != 0.0;
+    let mut k: Vec<u64> = e.s0.iter().map(|v| v.to_bits()).collect();
+    k.extend([p.length, p.masspole, p.masscart, p.gravity, p.force, p.noise_sigma, p.push].map(f64::to_bits));
+    k.push(p.delay as u64);
+    k.push(if random { e.stream as u64 } else { u64::MAX });
+    k
+}
+
+/// The deepest speculation: a search keeps at most 2^MAX_LEVELS − 1 midpoints in flight.
+const MAX_LEVELS: u32 = 6;
+
+struct Scheduler<'a> {
+    runner: &'a Runner,
+    searches: &'a [Search],
+    found: Vec<Found>,
+    /// Survivors at the (easy, hard) ends once counted.
+    ends: Vec<(Option<u32>, Option<u32>)>,
+    tests: Vec<Test>,
+    live: Vec<Episode>,
+    /// Tests decided during the current step, resolved after it.
+    decided: Vec<usize>,
+    /// The episodes queued since the last step, by [`key`], for sharing.
+    queued: HashMap<Vec<u64>, Slot>,
+    /// The recorded prefixes, and each one's index by its episode's [`key`].
+    prefixes: Vec<Prefix>,
+    prefix_of: HashMap<Vec<u64>, usize>,
+    /// Pushed episodes waiting for their prefixes.
+    waiting: Vec<Waiting>,
+    /// Whether each plain episode survived.
+    plain: Vec<bool>,
+    /// Each search's midpoint tests in flight (see [`Node`]).
+    trees: Vec<Option<Box<Node>>>,
+    /// The controller's [`Controller::call_overhead_states`]: the batch size up to which
+    /// speculative midpoints are stepped.
+    budget: usize,
+    /// Each search's counted tests: survivors by the tested value's bits. Kept only with a
+    /// budget (empty otherwise), so that a controller without a per-call cost is scheduled
+    /// exactly as before speculation existed, call for call (its recorded costs unchanged).
+    known: Vec<HashMap<u64, u32>>,
+    /// A speculative test was cancelled since the batch was last pruned.
+    pruned: bool,
+    /// Whether each live episode's last step ended it (kept between steps).
+    terminal: Vec<bool>,
+    /// [`PerturbedPlant::step_all`]'s forces and trigonometry (kept between steps).
+    trig: Vec<[f64; 3]>,
+}
+
+impl Scheduler<'_> {
+    /// Queue the episodes of test `role` of search `i`, sharing those identical to an episode
+    /// queued since the last step (the episodes that start together).
+    fn spawn(&mut self, i: usize, role: Role) -> usize {
+        let s = &self.searches[i];
+        let v = role.value(s);
+        let ti = self.tests.len();
+        if let Some(&k) = self.known.get(i).and_then(|known| known.get(&v.to_bits())) {
+            // This very test was counted before (a bisection whose ends have met in floating
+            // point tests the same value again): the same episodes, the same outcome.
+            self.tests.push(Test {
+                search: i,
+                role,
+                pending: 0,
+                survived: k,
+                failed: 0,
+                settled: true,
+                cancelled: false,
+            });
+            self.decided.push(ti);
+            return ti;
+        }
+        self.tests.push(Test {
+            search: i,
+            role,
+            pending: s.episodes,
+            survived: 0,
+            failed: 0,
+            settled: false,
+            cancelled: false,
+        });
+        if s.episodes == 0 {
+            self.tests[ti].settled = true;
+            self.decided.push(ti);
+        }
+        for e in 0..s.episodes {
+            let at = self.queue(&s.knob.episode(v, s.start, e));
+            self.episode_mut(at).tests.push(ti);
+        }
+        ti
+    }
+
+    fn episode_mut(&mut self, at: Slot) -> &mut Episode {
+        match at {
+            Slot::Live(i) => &mut self.live[i],
+            Slot::Waiting(i) => &mut self.waiting[i].episode,
+        }
+    }
+
+    /// Where an episode `spec` that starts at the next step is: a new one, or one identical to
+    /// it queued since the last step. A pushed, noise-free one starts from its twin's
+    /// [`Prefix`] at the step before its push, or waits for the twin to reach it.
+    fn queue(&mut self, spec: &EpisodeSpec) -> Slot {
+        let k = key(spec);
+        if let Some(&at) = self.queued.get(&k) {
+            return at;
+        }
+        let r = self.runner;
+        let plant = PerturbedPlant::new(
+            &spec.perturbation,
+            &r.params,
+            r.integrator,
+            spec.s0,
+            r.seed,
+            spec.stream,
+            r.max_steps,
+        );
+        let mut episode = Episode { plant, t: 0, tests: Vec::new(), plain: Vec::new(), records: None };
+        let at = match self.prefix_for(spec, &episode.plant) {
+            Some((prefix, from)) if !self.reached(prefix, from) => {
+                self.waiting.push(Waiting { prefix, from, episode });
+                Slot::Waiting(self.waiting.len() - 1)
+            }
+            Some((prefix, from)) => {
+                self.resume(&mut episode, prefix, from);
+                self.live.push(episode);
+                Slot::Live(self.live.len() - 1)
+            }
+            None => {
+                self.live.push(episode);
+                Slot::Live(self.live.len() - 1)
+            }
+        };
+        self.queued.insert(k, at);
+        at
+    }
+
+    /// For a pushed episode without noise whose push lands after its first step: the prefix of
+    /// its unpushed twin (recorded from the next step on if it is new) and the step before its
+    /// push. `None` for every other episode.
+    fn prefix_for(&mut self, spec: &EpisodeSpec, plant: &PerturbedPlant) -> Option<(usize, u32)> {
+        let at = plant.push_step().filter(|&at| at >= 2 && spec.perturbation.noise_sigma == 0.0)?;
+        let twin = EpisodeSpec { perturbation: Perturbation { push: 0.0, ..spec.perturbation }, ..*spec };
+        let k = key(&twin);
+        if let Some(&prefix) = self.prefix_of.get(&k) {
+            return Some((prefix, at - 1));
+        }
+        let Slot::Live(recorder) = self.queue(&twin) else { unreachable!("an unpushed episode never waits") };
+        let prefix = self.prefixes.len();
+        self.prefixes.push(Prefix { after: Vec::new(), ended: false });
+        self.prefix_of.insert(k, prefix);
+        // Queued since the last step, the twin has not stepped yet: its plant is the start.
+        self.record(prefix, Some(self.live[recorder].plant.clone()));
+        self.live[recorder].records = (!self.prefixes[prefix].ended).then_some(prefix);
+        Some((prefix, at - 1))
+    }
+
+    /// Add `after` (the recorder's plant after one more step; `None`: the episode ended) to
+    /// `prefix`, which ends once it holds every step a push can start from.
+    fn record(&mut self, prefix: usize, after: Option<PerturbedPlant>) {
+        // A push landing on step `at` resumes from the plant after `at − 1` steps.
+        let last_from = last_push_step(self.runner.max_steps) - 1;
+        let p = &mut self.prefixes[prefix];
+        match after {
+            Some(plant) => p.after.push(plant),
+            None => p.ended = true,
+        }
+        p.ended |= p.after.len() > last_from as usize;
+    }
+
+    /// Whether `prefix` can resume an episode at step `from`.
+    fn reached(&self, prefix: usize, from: u32) -> bool {
+        let p = &self.prefixes[prefix];
+        p.ended || p.after.len() > from as usize
+    }
+
+    /// `e` carried on from its twin's prefix at step `from` — or, where the twin ended before it,
+    /// at the twin's last step, from which `e`, still its twin there, ends at the same step.
+    fn resume(&self, e: &mut Episode, prefix: usize, from: u32) {
+        let after = &self.prefixes[prefix].after;
+        let step = (from as usize).min(after.len() - 1);
+        e.plant = e.plant.resumed_from(&after[step]);
+        e.t = step as u32;
+    }
+
+    /// The waiting episodes whose prefixes have reached their step join the batch there.
+    fn wake(&mut self) {
+        for mut w in std::mem::take(&mut self.waiting) {
+            if self.reached(w.prefix, w.from) {
+                self.resume(&mut w.episode, w.prefix, w.from);
+                self.live.push(w.episode);
+            } else {
+                self.waiting.push(w);
+            }
+        }
+    }
+
+    /// Count one episode's outcome in test `ti`.
+    fn count(&mut self, ti: usize, survived: bool) {
+        let need = self.searches[self.tests[ti].search].need;
+        let episodes = self.searches[self.tests[ti].search].episodes;
+        let t = &mut self.tests[ti];
+        if t.settled {
+            return;
+        }
+        t.pending -= 1;
+        if survived {
+            t.survived += 1;
+        } else {
+            t.failed += 1;
+        }
+        let lost = matches!(t.role, Role::Mid(_)) && t.failed + need > episodes;
+        if t.pending == 0 || lost {
+            t.settled = true;
+            let (i, role, k) = (t.search, t.role, t.survived);
+            self.decided.push(ti);
+            if let Some(known) = self.known.get_mut(i) {
+                known.insert(role.value(&self.searches[i]).to_bits(), k);
+            }
+        }
+    }
+
+    /// Act on the decided tests: record their outcome and start each search's next test.
+    fn resolve(&mut self) {
+        loop {
+            let decided = std::mem::take(&mut self.decided);
+            if decided.is_empty() {
+                return;
+            }
+            for ti in decided {
+                self.decide(ti);
+            }
+        }
+    }
+
+    /// Record decided test `ti` and keep its search's next tests in flight.
+    fn decide(&mut self, ti: usize) {
+        if self.tests[ti].cancelled {
+            return;
+        }
+        let (i, role, k) = (self.tests[ti].search, self.tests[ti].role, self.tests[ti].survived);
+        let s = self.searches[i];
+        if role == Role::Easy || role == Role::Hard {
+            let ends = &mut self.ends[i];
+            if role == Role::Easy {
+                ends.0 = Some(k);
+            } else {
+                ends.1 = Some(k);
+            }
+            let (Some(easy), Some(hard)) = *ends else { return };
+            let f = &mut self.found[i];
+            // The arithmetic of the round-by-round bisection, in the same order.
+            f.verdict = match (easy >= s.need, hard >= s.need) {
+                (false, _) => Verdict::FailsEasyEnd,
+                (true, true) => Verdict::SurvivesBracket,
+                (true, false) => Verdict::Found,
+            };
+            (f.ends_survivors, f.survivors) = ((easy, hard), easy);
+        }
+        self.advance(i);
+        if self.found[i].verdict == Verdict::Found {
+            let f = self.found[i];
+            let mut root = self.trees[i].take();
+            let levels = self.levels(i);
+            self.extend(i, &mut root, (f.survived, f.failed, f.iterations), levels);
+            self.trees[i] = root;
+        }
+    }
+
+    /// How many levels of midpoints search `i` keeps in flight: one (the test needed next),
+    /// and more while a full tree of them keeps the batch within the controller's per-call
+    /// overhead (an extra state costs less than the call it may save).
+    fn levels(&self, i: usize) -> u32 {
+        let n = self.searches[i].episodes as usize;
+        let mut levels = 1;
+        while levels < MAX_LEVELS && self.live.len() + n * ((2 << levels) - 1) <= self.budget {
+            levels += 1;
+        }
+        levels
+    }
+
+    /// Apply the decided midpoints at the root of search `i`'s tree in bisection order, each as
+    /// the round-by-round bisection does, cancelling the branch each outcome rules out.
+    fn advance(&mut self, i: usize) {
+        while let Some(root) = self.trees[i].take() {
+            let t = &self.tests[root.test];
+            let Role::Mid(m) = t.role else { unreachable!("a tree holds midpoints only") };
+            if !t.settled {
+                self.trees[i] = Some(root);
+                return;
+            }
+            let (k, need) = (t.survived, self.searches[i].need);
+            let f = &mut self.found[i];
+            if k >= need {
+                (f.survived, f.survivors) = (m, k);
+            } else {
+                f.failed = m;
+            }
+            f.iterations += 1;
+            let [on_survive, on_fail] = root.next;
+            let (keep, drop) = if k >= need { (on_survive, on_fail) } else { (on_fail, on_survive) };
+            if let Some(d) = drop {
+                self.cancel(&d);
+            }
+            self.trees[i] = keep;
+        }
+    }
+
+    /// Fill `slot`, the midpoint applied to `at` = (survived, failed, halvings), and `levels − 1`
+    /// levels of the midpoints that follow it, stopping where the bisection would be done.
+    fn extend(&mut self, i: usize, slot: &mut Option<Box<Node>>, at: (f64, f64, u32), levels: u32) {
+        let s = self.searches[i];
+        if levels == 0 || s.done(at.0, at.1, at.2) {
+            return;
+        }
+        let m = s.mid(at.0, at.1);
+        let mut node = match slot.take() {
+            Some(n) => n,
+            None => Box::new(Node { test: self.spawn(i, Role::Mid(m)), next: [None, None] }),
+        };
+        let [mut on_survive, mut on_fail] = std::mem::take(&mut node.next);
+        self.extend(i, &mut on_survive, (m, at.1, at.2 + 1), levels - 1);
+        self.extend(i, &mut on_fail, (at.0, m, at.2 + 1), levels - 1);
+        node.next = [on_survive, on_fail];
+        *slot = Some(node);
+    }
+
+    /// A speculative branch that will not be needed: its tests are never counted.
+    fn cancel(&mut self, n: &Node) {
+        let t = &mut self.tests[n.test];
+        (t.settled, t.cancelled) = (true, true);
+        self.pruned = true;
+        for next in n.next.iter().flatten() {
+            self.cancel(next);
+        }
+    }
+
+    /// One step of every live episode through one controller call.
+    fn step<C: Controller + ?Sized>(
+        &mut self,
+        c: &C,
+        obs: &mut Vec<polebench_plants::plant::State>,
+        actions: &mut Vec<Action>,
+    ) -> Result<()> {
+        obs.clear();
+        obs.extend(self.live.iter_mut().map(|e| e.plant.observe()));
+        actions.resize(obs.len(), Action::Discrete(0));
+        c.act_batch(obs, &mut actions[..obs.len()])?;
+        let max = self.runner.max_steps;
+        let mut live = std::mem::take(&mut self.live);
+        // Every plant steps apart from the bookkeeping below, in `step_all`'s two passes: a step
+        // is a chain of dependent divisions, and a loop body without a call lets the processor
+        // run several episodes' chains at once.
+        let mut terminal = std::mem::take(&mut self.terminal);
+        terminal.clear();
+        PerturbedPlant::step_all(&mut live, |e| &mut e.plant, actions, &mut terminal, &mut self.trig);
+        let mut k = 0;
+        live.retain_mut(|e| {
+            let terminal = terminal[k];
+            k += 1;
+            e.t += 1;
+            let ended = terminal || e.t >= max;
+            if let Some(p) = e.records {
+                self.record(p, (!ended).then(|| e.plant.clone()));
+                if self.prefixes[p].ended {
+                    e.records = None;
+                }
+            }
+            if ended {
+                for &ti in &e.tests {
+                    self.count(ti, !terminal);
+                }
+                for &p in &e.plain {
+                    self.plain[p] = !terminal;
+                }
+                return false;
+            }
+            true
+        });
+        let decided = !self.decided.is_empty();
+        self.live = live;
+        self.terminal = terminal;
+        if !self.waiting.is_empty() {
+            self.wake();
+        }
+        self.queued.clear();
+        self.resolve();
+        if decided || self.pruned {
+            // Episodes whose every test is decided (a settled failure, a speculative test already
+            // counted) or cancelled have nothing left to say, but for a prefix still recording.
+            let tests = &self.tests;
+            let open = |e: &Episode| !e.plain.is_empty() || e.tests.iter().any(|&ti| !tests[ti].settled);
+            self.live.retain(|e| e.records.is_some() || open(e));
+            self.waiting.retain(|w| open(&w.episode));
+            self.queued.clear();
+            self.pruned = false;
+        }
+        Ok(())
+    }
+}
+
+/// Every search of `searches` on `c` (see the module doc); results in the same order.
+pub fn run<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
+    Ok(run_with(c, runner, searches, &[])?.0)
+}
+
+/// [`run`], with the episodes of `plain` (a grid, say) stepped in the same batch from the first
+/// step; also returns whether each of them survived.
+pub fn run_with<C: Controller + ?Sized>(
+    c: &C,
+    runner: &Runner,
+    searches: &[Search],
+    plain: &[EpisodeSpec],
+) -> Result<(Vec<Found>, Vec<bool>)> {
+    let found = searches
+        .iter()
+        .map(|s| Found {
+            verdict: Verdict::FailsEasyEnd,
+            survived: s.bracket.0,
+            failed: s.bracket.1,
+            iterations: 0,
+            ends_survivors: (0, 0),
+            survivors: 0,
+        })
+        .collect();
+    let budget = c.call_overhead_states();
+    let mut sch = Scheduler {
+        runner,
+        searches,
+        found,
+        ends: vec![(None, None); searches.len()],
+        tests: Vec::new(),
+        live: Vec::new(),
+        decided: Vec::new(),
+        queued: HashMap::new(),
+        prefixes: Vec::new(),
+        prefix_of: HashMap::new(),
+        waiting: Vec::new(),
+        plain: vec![true; plain.len()],
+        trees: (0..searches.len()).map(|_| None).collect(),
+        pruned: false,
+        terminal: Vec::new(),
+        trig: Vec::new(),
+        budget,
+        known: vec![HashMap::new(); if budget > 0 { searches.len() } else { 0 }],
+    };
+    for (p, spec) in plain.iter().enumerate() {
+        let at = sch.queue(spec);
+        sch.episode_mut(at).plain.push(p);
+    }
+    for i in 0..searches.len() {
+        sch.spawn(i, Role::Easy);
+        sch.spawn(i, Role::Hard);
+    }
+    sch.resolve();
+    let (mut obs, mut actions) = (Vec::new(), Vec::new());
+    // A waiting episode's prefix is still recording, so its recorder is in the batch.
+    while !sch.live.is_empty() {
+        sch.step(c, &mut obs, &mut actions)?;
+    }
+    debug_assert!(sch.waiting.is_empty());
+    Ok((sch.found, sch.plain))
+}

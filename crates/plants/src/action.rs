@@ -1,0 +1,23 @@
+//! What a controller asks a plant to do.
+
+use crate::plant::Params;
+
+/// What a controller asks the plant to do.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Action {
+    /// CartPole-v1's discrete action: 0 pushes toward −x, 1 toward +x, with `force_mag` newtons.
+    Discrete(u8),
+    /// A horizontal force in newtons (the continuous-action plant).
+    Force(f64),
+}
+
+impl Action {
+    /// The force this action applies on plant `p`.
+    #[inline]
+    pub fn force(self, p: &Params) -> f64 {
+        match self {
+            Action::Discrete(a) => p.action_force(a),
+            Action::Force(f) => f,
+        }
+    }
+}

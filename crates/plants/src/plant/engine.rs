@@ -1,0 +1,57 @@
+//! The engine abstraction: whatever advances the cart-pole by one control step under a given
+//! force. The Rust plant implements it directly; with the `mujoco` feature, so does
+//! [`crate::mujoco::cartpole::MjCartPole`], which lets training choose `--engine rust|mujoco`
+//! without knowing which one it is driving.
+
+use super::{step, Integrator, Params, State};
+use polebench_core::Result;
+
+/// One control step of some cart-pole simulator.
+pub trait Dynamics {
+    /// The state after applying `force` (N, +x) for one control period from `s`.
+    fn step(&mut self, s: &State, force: f64) -> Result<State>;
+    /// The control period, s.
+    fn tau(&self) -> f64;
+    /// A short name for reports ("rust semi-implicit", "mujoco 2.2.2", …).
+    fn name(&self) -> String;
+}
+
+/// The Rust plant with a chosen integrator; never fails on finite input, and refuses
+/// non-finite results so both engines report numerical trouble the same way.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RustPlant {
+    pub params: Params,
+    pub integrator: Integrator,
+}
+
+impl RustPlant {
+    /// CartPole-v1's constants with `integrator`.
+    pub fn new(integrator: Integrator) -> Self {
+        RustPlant { params: Params::default(), integrator }
+    }
+}
+
+impl Dynamics for RustPlant {
+    fn step(&mut self, s: &State, force: f64) -> Result<State> {
+        let next = step(&self.params, self.integrator, s, force);
+        if next.iter().all(|v| v.is_finite()) {
+            Ok(next)
+        } else {
+            Err(polebench_core::Error::Numerical(format!(
+                "non-finite state {next:?} after a {} step from {s:?} with force {force}",
+                self.name()
+            )))
+        }
+    }
+
+    fn tau(&self) -> f64 {
+        self.params.tau
+    }
+
+    fn name(&self) -> String {
+        match self.integrator {
+            Integrator::Explicit => "rust explicit Euler".into(),
+            Integrator::SemiImplicit => "rust semi-implicit Euler".into(),
+        }
+    }
+}
