@@ -12,7 +12,6 @@
 pub mod bench;
 pub mod compare;
 pub mod leaderboard;
-pub mod of_limit;
 pub mod render;
 pub mod report;
 pub mod robust;

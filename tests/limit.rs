@@ -263,7 +263,7 @@ fn the_report_shows_the_limit_and_every_basin_figure_as_a_fraction_of_it() {
         limit::run(&opts, &polebench::ppo::Policy::init(&Default::default(), 0), &|_| {}).unwrap();
     limit::write(&d, &report, &ws).unwrap();
     let c: CompareReport = rundir::require(&d.join("compare.json")).unwrap();
-    let f = polebench::of_limit::fractions::of_compare(&report, &c, "limit.json").unwrap();
+    let f = polebench::compare::of_limit::of_compare(&report, &c, "limit.json").unwrap();
     // Two computations of LQR's region: compare's episodes and the limit's own classification.
     let g = report.roa.as_ref().unwrap();
     assert_eq!(c.roa.lqr.surviving_points, g.lqr_points);
@@ -301,7 +301,7 @@ fn the_report_shows_the_limit_and_every_basin_figure_as_a_fraction_of_it() {
     let mut bad = c.clone();
     let refuted = g.rows.iter().position(|r| r.starts_with('R')).unwrap();
     bad.roa.ppo[0].survive[refuted].replace_range(0..1, "1");
-    assert!(polebench::of_limit::fractions::of_compare(&report, &bad, "limit.json").is_err());
+    assert!(polebench::compare::of_limit::of_compare(&report, &bad, "limit.json").is_err());
     polebench::io::write_json(&d.join("compare.json"), &bad).unwrap();
     let page = polebench::report::build(&d);
     assert!(section(&page, "compare").contains("fraction of the physical limit left out"));

@@ -2,8 +2,8 @@
 //! extras existed, the nominal check observes without disturbing, the curriculum and pushes do
 //! what their rules say and are deterministic.
 
-use polebench::ppo::episodes::Settings;
 use polebench::ppo::robust::{self as training, Curriculum, NominalCheck, Push};
+use polebench::ppo::settings::Settings;
 use polebench::ppo::{checkpoint_bytes, Config};
 
 fn sha256(bytes: &[u8]) -> String {

@@ -61,7 +61,7 @@ fn run(
 }
 
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = shard::run_files(dir, Family::Discrete)
+    let mut v: Vec<(String, Vec<u8>)> = polebench::study::run_files::run_files(dir, Family::Discrete)
         .unwrap()
         .into_iter()
         .map(|((c, s), (_, b))| (format!("{c}/{s}"), b))
@@ -207,7 +207,7 @@ fn output_problems_are_clear_errors() {
     std::fs::create_dir_all(&base).unwrap();
     let file = base.join("a-file");
     std::fs::write(&file, "x").unwrap();
-    let e = runner::check_writable(&file.join("study")).unwrap_err().to_string();
+    let e = polebench_core::io::check_writable(&file.join("study")).unwrap_err().to_string();
     assert!(e.contains("a-file/study") && e.contains("not writable"), "{e}");
 
     // two shards disagreeing about the same run
@@ -506,7 +506,7 @@ fn concurrent_writability_probes_do_not_collide() {
         for _ in 0..8 {
             s.spawn(|| {
                 for _ in 0..1000 {
-                    runner::check_writable(&dir).unwrap();
+                    polebench_core::io::check_writable(&dir).unwrap();
                 }
             });
         }

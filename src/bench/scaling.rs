@@ -11,7 +11,6 @@ use polebench_core::clock::thread_cpu_seconds;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
 use polebench_doc::{fmt, Doc, Table};
-use polebench_learn::nn::kernels;
 use polebench_learn::policy::PolicyFile;
 use polebench_learn::ppo::{train, Config, Policy};
 use polebench_measure::roa::RoaOptions;

@@ -164,7 +164,7 @@ pub fn run(args: Args) -> CliResult {
         }
     }
     // The comparison takes minutes: find out now, not after it, that the results cannot be written.
-    polebench::study::runner::check_writable(&args.runs)?;
+    polebench::io::check_writable(&args.runs)?;
     let lqr = design(&Params::default(), &Weights::identity()).bang_bang();
     let mut opts = Options::default();
     opts.roa.points = args.roa_points;
@@ -182,7 +182,7 @@ pub fn run(args: Args) -> CliResult {
     }
     report.set_inputs(&inputs);
     // With `DIR/limit.json` there (`polebench limit`), every figure also as a fraction of it.
-    if let Some(problem) = polebench::of_limit::fractions::attach(&mut report, &rd) {
+    if let Some(problem) = polebench::compare::of_limit::attach(&mut report, &rd) {
         eprintln!("compare: fractions of the physical limit left out: {problem}");
     }
     let md = polebench::doc::markdown::render(&report.doc());

@@ -33,7 +33,7 @@ pub struct Args {
     roa_points: u32,
     /// Horizon of the receding-horizon controller's family (0 leaves it out; `polebench limit`
     /// uses 7, which costs about ten times as much per step).
-    #[arg(long, default_value_t = polebench::of_limit::board::HORIZON)]
+    #[arg(long, default_value_t = polebench::leaderboard::mpc::HORIZON)]
     mpc_horizon: u32,
     /// Measure nothing: rewrite leaderboard.md (and the README block with --readme) from the
     /// run directory's existing leaderboard.json.
@@ -71,7 +71,7 @@ fn add_mpc(g: &mut leaderboard::Gathered, horizon: u32) -> Result<(), CliError> 
         return Err(CliError::Usage(format!("--mpc-horizon is {horizon} (need 0..=8)")));
     }
     let at = g.sources.iter().take_while(|s| s.kind == leaderboard::Kind::Lqr).count();
-    g.sources.insert(at, polebench::of_limit::board::source(horizon)?);
+    g.sources.insert(at, polebench::leaderboard::mpc::source(horizon)?);
     Ok(())
 }
 
@@ -102,11 +102,11 @@ pub fn run(a: Args) -> CliResult {
                 eprintln!("leaderboard: {line}");
             }
         })?;
-        board.notes.extend(polebench::of_limit::board::cost_note(&board.families, board.timing.loadavg));
-        let limit = polebench::of_limit::fractions::read_limit(&rd);
+        board.notes.extend(polebench::leaderboard::mpc::cost_note(&board.families, board.timing.loadavg));
+        let limit = polebench::limit::read_for_fractions(&rd);
         let source = rd.file(&rundir::LIMIT).display().to_string();
         board.notes.push(match limit {
-            Ok(l) => polebench::of_limit::fractions::leaderboard_note(&board, &l, &source),
+            Ok(l) => polebench::leaderboard::layout::of_limit_note(&board, &l, &source),
             Err(why) => why,
         });
         board

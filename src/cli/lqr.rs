@@ -80,7 +80,7 @@ pub fn run(args: Args) -> CliResult {
     // Where the report goes, and that it can go there, before the measurement (seconds of work).
     let rd = RunDir::new(&args.runs);
     let path = if is_study { rd.file(&rundir::LQR_BASELINE) } else { rd.lqr_weighting(q, r) };
-    polebench::study::runner::check_writable(&args.runs)?;
+    polebench::io::check_writable(&args.runs)?;
     let p = Params::default();
     let t0 = Instant::now();
     let report = baseline::run(&p, &cfg);

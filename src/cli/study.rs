@@ -87,7 +87,7 @@ struct MergeArgs {
 fn trainer_for(a: &RunArgs) -> Result<Box<dyn Trainer>, CliError> {
     if a.synthetic_trainer_not_ppo {
         let budget = a.budget.unwrap_or(trainer::SYNTHETIC_BUDGET);
-        let max = polebench::ppo::config::bounds::BUDGET;
+        let max = polebench::ppo::bounds::BUDGET;
         if !(1..=max).contains(&budget) {
             return Err(CliError::Usage(format!("--budget {budget} is outside 1..={max}")));
         }

@@ -45,7 +45,7 @@ pub fn run(args: Args) -> CliResult {
     // Writability before the work, and a directory this command created removed again if the
     // run fails (nothing partial is left).
     let created = !args.out.exists();
-    study::runner::check_writable(&args.out)?;
+    polebench::io::check_writable(&args.out)?;
     for p in study::runner::remove_stale_temporaries(&args.out) {
         eprintln!("note: removed {}, left by an interrupted write", p.display());
     }

@@ -77,6 +77,7 @@ pub mod by_label;
 pub mod demo;
 pub mod layout;
 pub mod load;
+pub mod of_limit;
 pub mod profile;
 pub mod roa;
 pub mod stochastic;
@@ -284,7 +285,7 @@ pub struct CompareReport {
     pub timing: Timing,
     /// Every figure as a fraction of the physical limit, when `limit.json` was there to read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub limit: Option<crate::of_limit::OfLimit>,
+    pub limit: Option<of_limit::OfLimit>,
     /// Each policy's figures under its label (absent from files written before it existed).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub policies: std::collections::BTreeMap<String, by_label::Figures>,

@@ -15,7 +15,7 @@
 use super::CriticalTable;
 use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};
-use polebench_learn::ppo::rollout::{to_obs, OBS_DIM};
+use polebench_learn::ppo::agent::{to_obs, OBS_DIM};
 use polebench_learn::ppo::Policy;
 use polebench_measure::basin::{self, Axis, Bisection};
 use polebench_plants::plant::env::MAX_EPISODE_STEPS;

@@ -10,6 +10,7 @@
 //!
 //! A family that is not there is left out with a note saying why and what fills it.
 
+use super::entry::Entry;
 use super::reuse::Prior;
 use super::Kind;
 use crate::compare::load;
@@ -20,24 +21,6 @@ use polebench_core::rundir::{self, seed_file, RunDir, RunFile};
 use polebench_core::Result;
 use polebench_plants::plant::Params;
 use std::path::Path;
-
-/// A measured controller.
-pub struct Entry {
-    pub label: String,
-    /// The training seed, if it has one.
-    pub seed: Option<u64>,
-    pub controller: Box<dyn Controller>,
-    /// The SHA-256 of the bytes it was loaded from, if it was read from a file (what
-    /// [`super::reuse`] matches).
-    pub sha256: Option<String>,
-}
-
-impl Entry {
-    /// A controller that was not read from a file.
-    pub fn built(label: impl Into<String>, controller: Box<dyn Controller>) -> Entry {
-        Entry { label: label.into(), seed: None, controller, sha256: None }
-    }
-}
 
 /// One family's controllers.
 pub struct Source {

@@ -6,6 +6,9 @@ use super::{Kind, Leaderboard, Row, ROA_AREA};
 use polebench_doc::figures::ratios::{Ratios, Series};
 use polebench_doc::fmt::{loadavg, sig};
 use polebench_doc::{Doc, Figure, Table};
+use polebench_measure::basin::Axis;
+use polebench_measure::limit::fraction::{of, pct};
+use polebench_measure::limit::LimitReport;
 
 /// The README markers between which [`Leaderboard::readme_block`] goes.
 pub const BEGIN: &str =
@@ -220,6 +223,35 @@ fn above_one(ratio: f64) -> String {
         .map(|d| sig(ratio, d))
         .find(|s| s.parse::<f64>().is_ok_and(|v| v > 1.0))
         .unwrap_or_else(|| sig(ratio, 7))
+}
+
+/// The leaderboard's basin figures — each family's median θ̇₀, ẋ₀ and region-of-attraction
+/// area — as fractions of the limit: one sentence for the leaderboard's notes.
+pub fn of_limit_note(board: &super::Leaderboard, limit: &LimitReport, source: &str) -> String {
+    let area = limit.area_on(&board.options.roa);
+    let columns = [
+        ("theta_dot0", "θ̇₀", limit.bracket(Axis::ThetaDot)),
+        ("x_dot0", "ẋ₀", limit.bracket(Axis::XDot)),
+        (super::ROA_AREA, "ROA area", area),
+    ];
+    let mut parts = Vec::new();
+    for (id, name, bracket) in columns {
+        let Some(i) = board.axes.iter().position(|a| a.id == id) else { continue };
+        let Some(b) = bracket else {
+            parts.push(format!("{name}: not in the limit file (or on another grid)"));
+            continue;
+        };
+        let each: Vec<String> = board
+            .rows
+            .iter()
+            .map(|r| format!("{} {}", r.family, pct(of(Some(r.cells[i].median), Some(b)))))
+            .collect();
+        parts.push(format!("{name} [{:.6}, {:.6}]: {}", b[0], b[1], each.join(", ")));
+    }
+    format!(
+        "Fraction of the physical limit (each family's median over the limit's [witness, refutation], from {source}): {}",
+        parts.join("; ")
+    )
 }
 
 #[cfg(test)]

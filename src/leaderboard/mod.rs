@@ -27,8 +27,10 @@
 
 #[cfg(feature = "onnx")]
 pub mod bench;
+pub mod entry;
 pub mod gather;
 pub mod layout;
+pub mod mpc;
 pub mod queue;
 pub mod reuse;
 
@@ -40,7 +42,8 @@ use polebench_stats::quantile::median_range;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-pub use gather::{gather, Entry, Gathered, Source};
+pub use entry::Entry;
+pub use gather::{gather, Gathered, Source};
 pub use polebench_measure::profile::oriented_ratio;
 
 /// The JSON's `format` value.
@@ -57,7 +60,7 @@ pub enum Kind {
     PolebenchPpo,
     Robust,
     Zoo,
-    /// The receding-horizon controller ([`crate::of_limit::board`]): solved for, not learned.
+    /// The receding-horizon controller ([`crate::leaderboard::mpc`]): solved for, not learned.
     Mpc,
 }
 
@@ -258,7 +261,7 @@ pub fn rows(families: &[Family], axes: &[AxisInfo], lqr: &Profile) -> Vec<Row> {
 /// rest measured with `opts` on one longest-first queue. Returns them in member order per
 /// family and how many were reused.
 fn profiles(g: &Gathered, opts: &profile::Options) -> Result<(Vec<Family>, usize)> {
-    let entries: Vec<(usize, &gather::Entry)> =
+    let entries: Vec<(usize, &entry::Entry)> =
         g.sources.iter().enumerate().flat_map(|(i, s)| s.members.iter().map(move |m| (i, m))).collect();
     let reused: Vec<Option<(Profile, reuse::Reused)>> =
         entries.iter().map(|(_, e)| g.prior.find(e, opts)).collect();

@@ -18,7 +18,7 @@
 //! cost (`compare` measured it and reused its own bisections and grid, so its step count is
 //! smaller than a fresh profile's); each reused member says where its profile came from.
 
-use super::gather::Entry;
+use super::entry::Entry;
 use crate::compare::CompareReport;
 use polebench_core::rundir::{self, RunDir};
 use polebench_measure::profile::{self, Profile};

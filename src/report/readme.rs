@@ -56,7 +56,7 @@ pub fn write(runs: &Path, out: &Path, readme: Option<&Path>) -> Result<Vec<PathB
     let rd = RunDir::new(runs);
     let mut r: CompareReport = rundir::require(&rd.file(&rundir::COMPARE))?;
     // The physical limit's columns, when `polebench limit` wrote one beside the comparison.
-    if let Some(problem) = crate::of_limit::fractions::attach(&mut r, &rd) {
+    if let Some(problem) = crate::compare::of_limit::attach(&mut r, &rd) {
         return Err(Error::invalid("fraction of the physical limit", problem));
     }
     let table = table_markdown(&r, runs);

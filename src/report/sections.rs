@@ -185,7 +185,7 @@ fn witnesses(rd: &RunDir, l: &LimitReport) -> (Vec<(String, Witness)>, Vec<Strin
 /// The limit's section.
 fn limit(rd: &RunDir, l: &LimitReport, compare: Option<&CompareReport>) -> Doc {
     let (ws, bad) = witnesses(rd, l);
-    let compared = compare.map(crate::of_limit::compared);
+    let compared = compare.map(crate::compare::of_limit::compared);
     let mut d = body(l.doc(&ws, compared.as_ref()));
     for (i, b) in bad.into_iter().enumerate() {
         d.blocks.insert(i, Block::Note(Tone::Error, b));
@@ -195,7 +195,7 @@ fn limit(rd: &RunDir, l: &LimitReport, compare: Option<&CompareReport>) -> Doc {
 
 /// `c` with its figures as fractions of the limit, when `compare` did not already have them.
 fn with_limit(mut c: CompareReport, rd: &RunDir) -> Doc {
-    let problem = crate::of_limit::fractions::attach(&mut c, rd);
+    let problem = crate::compare::of_limit::attach(&mut c, rd);
     let mut d = body(c.doc());
     if let Some(p) = problem {
         d.blocks.insert(0, Block::Note(Tone::Error, format!("fraction of the physical limit left out: {p}")));
@@ -215,8 +215,8 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
         .map(|b| body(b.doc(&polebench_plants::plant::Params::default(), compare.is_err())));
     let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST)).map(|r| {
         let mut d = body(r.doc());
-        let limit = crate::of_limit::fractions::read_limit(rd);
-        d.append(crate::of_limit::fractions::robust_doc(&r, limit.as_ref().map_err(String::as_str)));
+        let limit = polebench_measure::limit::read_for_fractions(rd);
+        d.append(crate::robust::layout::of_limit_doc(&r, limit.as_ref().map_err(String::as_str)));
         d
     });
     let leaderboard =

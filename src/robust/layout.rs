@@ -11,6 +11,9 @@ use super::RobustReport;
 use polebench_doc::figures::lines::{Lines, Series};
 use polebench_doc::fmt::{loadavg, p_value};
 use polebench_doc::{Cell, Doc, Figure, Table, Tone};
+use polebench_measure::basin::Axis;
+use polebench_measure::limit::fraction::{interval, of, pct};
+use polebench_measure::limit::LimitReport;
 
 fn ci(m: &Measure, digits: usize) -> String {
     format!("{:.d$} [{:.d$}, {:.d$}]", m.ci.median, m.ci.low, m.ci.high, d = digits)
@@ -224,6 +227,53 @@ impl RobustReport {
         }
         d.table(t);
     }
+}
+
+/// The robust study's basin figures — each variant's median critical θ̇₀ and ẋ₀ and its
+/// median area (ROA ratio × LQR's area) — as fractions of the limit, LQR's last; or a note
+/// saying why there is no limit to divide by.
+pub fn of_limit_doc(
+    r: &super::RobustReport,
+    limit: std::result::Result<&LimitReport, &str>,
+) -> polebench_doc::Doc {
+    let mut d = Doc::new();
+    d.heading(2, "Fraction of the physical limit");
+    let l = match limit {
+        Ok(l) => l,
+        Err(why) => {
+            d.note(Tone::Warn, why.to_string());
+            return d;
+        }
+    };
+    let (td, xd) = (l.bracket(Axis::ThetaDot), l.bracket(Axis::XDot));
+    let grid = polebench_measure::roa::RoaOptions { points: r.lqr.roa_points, ..Default::default() };
+    let area = l.area_on(&grid);
+    let mut t = Table::new(["variant", "critical θ̇₀ / limit", "critical ẋ₀ / limit", "ROA area / limit"]);
+    for row in &r.rows {
+        let a = row.roa_ratio.ci.median * r.lqr.roa_area;
+        t.row([
+            row.label.clone(),
+            pct(of(Some(row.theta_dot.ci.median), td)),
+            pct(of(Some(row.x_dot.ci.median), xd)),
+            pct(of(Some(a), area)),
+        ]);
+    }
+    t.row([
+        "LQR (bang-bang)".to_string(),
+        pct(of(Some(r.lqr.theta_dot), td)),
+        pct(of(Some(r.lqr.x_dot), xd)),
+        pct(of(Some(r.lqr.roa_area), area)),
+    ]);
+    d.para(format!(
+        "Each median (over seeds) divided by the physical limit's [witness, refutation] interval from `limit.json` \
+         (θ̇₀ {}, ẋ₀ {}, area {}): the fraction is bracketed because the limit is. — means the limit file has no figure \
+         for that column (or its grid is not the study's).",
+        interval(td, 6),
+        interval(xd, 6),
+        interval(area, 2),
+    ));
+    d.table(t);
+    d
 }
 
 #[cfg(test)]

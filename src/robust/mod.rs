@@ -91,7 +91,7 @@ fn train(trainer: &dyn Trainer, jobs: &[Job], o: &Options, guarded: &mut bool) -
     if prepared.todo.is_empty() {
         return Ok(0);
     }
-    runner::check_writable(&d)?;
+    polebench_core::io::check_writable(&d)?;
     (o.say)(&format!(
         "  {} runs planned, {} done, {} to train on {} thread(s)",
         jobs.len(),
@@ -286,8 +286,8 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
 pub fn write(o: &Options, rep: &RobustReport) -> Result<()> {
     polebench_core::io::write_json(&o.runs.file(&polebench_core::rundir::ROBUST), rep)?;
     let mut doc = rep.doc();
-    let limit = crate::of_limit::fractions::read_limit(&o.runs);
-    doc.append(crate::of_limit::fractions::robust_doc(rep, limit.as_ref().map_err(String::as_str)));
+    let limit = polebench_measure::limit::read_for_fractions(&o.runs);
+    doc.append(layout::of_limit_doc(rep, limit.as_ref().map_err(String::as_str)));
     let md = polebench_doc::markdown::render(&doc);
     polebench_core::io::write_atomic(&o.runs.markdown_of(&polebench_core::rundir::ROBUST), md.as_bytes())
 }

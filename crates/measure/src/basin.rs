@@ -21,9 +21,10 @@
 pub mod batch;
 pub mod lockstep;
 pub mod schedule;
+pub mod search;
 
 pub use batch::{EpisodeSpec, Runner};
-pub use lockstep::{Found, Knob, Search, Verdict};
+pub use search::{Found, Knob, Search, Verdict};
 
 use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};

@@ -9,6 +9,7 @@
 pub mod markdown;
 pub mod plan;
 pub mod robust_trainer;
+pub mod run_files;
 pub mod runner;
 pub mod sequence;
 pub mod shard;

@@ -85,7 +85,7 @@ pub fn prepare(
     }
     let planned: std::collections::BTreeSet<(String, u64)> =
         jobs.iter().map(|j| (j.config.name.clone(), j.seed)).collect();
-    for (key, (path, bytes)) in super::shard::run_files(dir, family)? {
+    for (key, (path, bytes)) in crate::run_files::run_files(dir, family)? {
         if planned.contains(&key) {
             continue;
         }
@@ -144,16 +144,6 @@ pub fn ready(
         guard()?;
     }
     Ok(prepared)
-}
-
-/// Fail early, with the directory named, if `dir` cannot be created or written. The probe is
-/// a file of a name no other process picks (`tempfile`: random, created exclusively), so two
-/// processes starting on one directory do not collide on it.
-pub fn check_writable(dir: &Path) -> Result<()> {
-    let r = std::fs::create_dir_all(dir)
-        .and_then(|()| tempfile::Builder::new().prefix(".polebench-write-test-").tempfile_in(dir))
-        .and_then(|probe| probe.close());
-    r.map_err(|e| Error::invalid("output directory", format!("{} is not writable: {e}", dir.display())))
 }
 
 /// How to run.
@@ -269,31 +259,7 @@ fn train_and_write(
         .map_err(|e| Error::Numerical(format!("cannot serialise a run file: {e}")))?;
     json.push(b'\n');
     let artifacts: Vec<(&str, &[u8])> = artifacts.iter().map(|(e, b)| (e.as_str(), b.as_slice())).collect();
-    write_unit(&run_file, &artifacts, &json)
-}
-
-/// Write one run's files so that a run file never stands beside another run's checkpoint or
-/// metrics: an old run file is removed first, then each artifact (`ext`, bytes) is written
-/// atomically and an old artifact the new run does not have is removed, then the run file
-/// itself. Interrupted anywhere, the directory holds the old run whole, or no run file (the run
-/// counts as not done and is recomputed or merged again).
-pub fn write_unit(json_path: &Path, artifacts: &[(&str, &[u8])], json: &[u8]) -> Result<()> {
-    remove_if_present(json_path)?;
-    for ext in super::shard::ARTIFACTS {
-        let path = json_path.with_extension(ext);
-        match artifacts.iter().find(|(e, _)| *e == ext) {
-            Some((_, bytes)) => polebench_core::io::write_atomic(&path, bytes)?,
-            None => remove_if_present(&path)?,
-        }
-    }
-    polebench_core::io::write_atomic(json_path, json)
-}
-
-fn remove_if_present(path: &Path) -> Result<()> {
-    match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(path, e)),
-        _ => Ok(()),
-    }
+    crate::run_files::write_unit(&run_file, &artifacts, &json)
 }
 
 /// Remove the temporaries of run files that a killed process left in `dir`, and return them.
@@ -332,6 +298,6 @@ fn temporary_pid(name: &str) -> Option<u32> {
     let rest = name.strip_prefix(".seed")?;
     let (seed, rest) = rest.split_once('.')?;
     let ext = rest.split_once('.')?.0;
-    let known = ext == "json" || super::shard::ARTIFACTS.contains(&ext);
+    let known = ext == "json" || crate::run_files::ARTIFACTS.contains(&ext);
     (seed.parse::<u64>().is_ok() && known).then(|| polebench_core::io::temporary_pid(name)).flatten()
 }

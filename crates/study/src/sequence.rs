@@ -66,7 +66,7 @@ pub fn run(trainer: &dyn Trainer, o: &Options) -> Result<Outcome> {
     }
     let mut guard = || (o.before_training)();
     let prepared = runner::ready(&dir, o.family, &jobs, trainer, o.force, &mut guard, o.warn)?;
-    runner::check_writable(&dir)?;
+    polebench_core::io::check_writable(&dir)?;
     let shard_note = o.shard.map(|s| format!(" (shard {}/{})", s.index, s.count)).unwrap_or_default();
     (o.say)(&format!(
         "study {}{shard_note}: {} runs planned, {} already done, {} to train on {} thread(s) — trainer `{}`",

@@ -6,6 +6,7 @@
 
 use super::plan::{all_configs, run_path, Family, Job};
 use super::trainer::RunRecord;
+use crate::run_files::{run_files, RunFiles, ARTIFACTS};
 use polebench_core::{Error, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -36,40 +37,12 @@ pub fn select(jobs: &[Job], shard: Shard) -> Vec<Job> {
     jobs.iter().enumerate().filter(|(k, _)| k % shard.count == shard.index).map(|(_, j)| j.clone()).collect()
 }
 
-/// Run files keyed by (config, seed), with their path and bytes.
-pub type RunFiles = BTreeMap<(String, u64), (PathBuf, Vec<u8>)>;
-
-/// The run files of `family` found under the family directory `dir`, keyed by (config, seed),
-/// with their bytes. Only names of the form `<known config>/seed<k>.json` are considered.
-pub fn run_files(dir: &Path, family: Family) -> Result<RunFiles> {
-    let mut out = BTreeMap::new();
-    for spec in all_configs(family) {
-        let cdir = dir.join(&spec.name);
-        let Ok(entries) = std::fs::read_dir(&cdir) else { continue };
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().to_string();
-            let Some(seed) =
-                polebench_core::rundir::parse_seed_file(&name, polebench_core::rundir::RunFile::Record)
-            else {
-                continue;
-            };
-            let path = e.path();
-            let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, e))?;
-            out.insert((spec.name.clone(), seed), (path, bytes));
-        }
-    }
-    Ok(out)
-}
-
 /// One run's files: the run file's bytes and its artifacts' (extension → bytes), as found.
 #[derive(Clone, Debug, PartialEq)]
 struct RunUnit {
     json: Vec<u8>,
     artifacts: BTreeMap<String, Vec<u8>>,
 }
-
-/// The artifacts that may stand beside a run file `<config>/seed<k>.json`.
-pub const ARTIFACTS: [&str; 2] = ["safetensors", "csv"];
 
 fn read_unit(json_path: &Path, json: Vec<u8>) -> Result<RunUnit> {
     let mut artifacts = BTreeMap::new();
@@ -138,12 +111,12 @@ pub fn merge(shards: &[PathBuf], out: &Path, family: Family, force: bool) -> Res
         }
     }
     if !todo.is_empty() {
-        super::runner::check_writable(out)?;
+        polebench_core::io::check_writable(out)?;
     }
     for (target, unit) in todo {
         let artifacts: Vec<(&str, &[u8])> =
             unit.artifacts.iter().map(|(e, b)| (e.as_str(), b.as_slice())).collect();
-        super::runner::write_unit(&target, &artifacts, &unit.json)?;
+        crate::run_files::write_unit(&target, &artifacts, &unit.json)?;
     }
     Ok(all.len())
 }

@@ -370,7 +370,7 @@ impl Trainer for PpoTrainer {
 pub const NOMINAL_CHECK_KEY: &str = "nominal_check";
 
 /// The second endpoint of a study run: the first update after which robust training's nominal
-/// check ([`polebench_learn::ppo::episodes::NominalCheck`], default settings: 20 episodes of the current
+/// check ([`polebench_learn::ppo::settings::NominalCheck`], default settings: 20 episodes of the current
 /// stochastic policy from fixed CartPole-v1 starts, mean return ≥ 475) passed, and what the
 /// check cost. The check is made after every update until it first passes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

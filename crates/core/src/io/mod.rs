@@ -114,6 +114,16 @@ pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
     })
 }
 
+/// Fail early, with the directory named, if `dir` cannot be created or written. The probe is
+/// a file of a name no other process picks (`tempfile`: random, created exclusively), so two
+/// processes starting on one directory do not collide on it.
+pub fn check_writable(dir: &Path) -> Result<()> {
+    let r = std::fs::create_dir_all(dir)
+        .and_then(|()| tempfile::Builder::new().prefix(".polebench-write-test-").tempfile_in(dir))
+        .and_then(|probe| probe.close());
+    r.map_err(|e| Error::invalid("output directory", format!("{} is not writable: {e}", dir.display())))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

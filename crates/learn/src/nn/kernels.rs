@@ -40,7 +40,7 @@ fn code(b: Backend) -> u8 {
     }
 }
 
-use super::isa::{avx512_available, avx512_detected};
+use super::isa::avx512_available;
 
 /// The back end in use: AVX-512 where available, else matrixmultiply (the benchmark's ranking).
 pub fn backend() -> Backend {
@@ -653,7 +653,7 @@ mod avx512 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nn::isa::{isa, NO_AVX512_VAR};
+    use crate::nn::isa::{avx512_detected, isa, NO_AVX512_VAR};
     use rand::Rng;
 
     /// Whether this CPU can run `be` on a product whose vector dimension is `width` without the

@@ -6,10 +6,11 @@
 //! writes its metadata map in hash order, which would make two identical runs' files differ.
 //! Loading checks all of it and turns every problem into a [`polebench_core::Error`], never a panic.
 
+use super::agent::Policy;
 use super::config::Config;
 use super::head;
 use super::metrics::to_csv;
-use super::train::{Policy, RunResult};
+use super::train::RunResult;
 use crate::nn::Mlp;
 use polebench_core::io::fnv1a;
 use polebench_core::{Error, Result};

@@ -28,6 +28,7 @@
 //! [`Switches`], and the choice types [`Family`] and [`Engine`], which are also the command
 //! line's values.
 
+use super::bounds;
 use polebench_core::{Error, Result};
 use polebench_plants::plant::{InitDist, Integrator};
 use serde::{Deserialize, Serialize};
@@ -209,7 +210,7 @@ pub struct Config {
     /// The training distribution beyond `init` (curriculum, pushes, nominal check), serialised
     /// flat and only when set; implemented outside `ppo` (see [`super::episodes`]).
     #[serde(flatten)]
-    pub episodes: super::episodes::Settings,
+    pub episodes: super::settings::Settings,
 }
 
 impl Default for Config {
@@ -241,7 +242,7 @@ impl Default for Config {
             integrator: Integrator::Explicit,
             max_episode_steps: polebench_plants::plant::env::MAX_EPISODE_STEPS,
             engine: Engine::Rust,
-            episodes: super::episodes::Settings::default(),
+            episodes: super::settings::Settings::default(),
         }
     }
 }
@@ -505,30 +506,6 @@ impl Config {
         }
         Ok(())
     }
-}
-
-/// The bounds [`Config::validate`] enforces (the module doc's table).
-pub mod bounds {
-    pub const NUM_ENVS: usize = 4096;
-    pub const NUM_STEPS: usize = 65_536;
-    /// Transitions per batch, `num_envs × num_steps`.
-    pub const BATCH: usize = 1 << 18;
-    /// Environment steps of one run.
-    pub const BUDGET: u64 = 1 << 30;
-    /// Updates of one run, `budget / batch` (one row of metrics each).
-    pub const UPDATES: u64 = 1 << 20;
-    pub const WINDOW: usize = 100_000;
-    pub const EVAL_EPISODES: usize = 10_000;
-    pub const MAX_EPISODE_STEPS: u32 = 100_000;
-    /// The greedy evaluation's worst case, `eval_episodes × max_episode_steps`.
-    pub const EVAL_STEPS: u64 = 10_000_000;
-    pub const EPOCHS: usize = 100;
-    pub const LAYERS: usize = 8;
-    pub const WIDTH: usize = 1024;
-    /// Rows × total hidden width one network holds activations for (128 MiB of f32).
-    pub const ACTIVATIONS: usize = 1 << 25;
-    /// Largest |component| of a start state.
-    pub const INIT_ABS: f64 = 1000.0;
 }
 
 /// `v` in `lo..=hi`, or an error naming the key and the range.

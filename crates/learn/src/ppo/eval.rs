@@ -8,10 +8,10 @@
 //!   drawn from one generator in (step, live episode) order (the nominal check of robust
 //!   training).
 
+use super::agent::Policy;
+use super::agent::{to_obs, OBS_DIM};
 use super::engine::EngineSet;
 use super::head::PolicyHead;
-use super::rollout::{to_obs, OBS_DIM};
-use super::train::Policy;
 use crate::nn::{Mlp, Workspace};
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;

@@ -14,7 +14,7 @@ use super::surrogate_avx512::{block_mask, exp_ps, ln_ps, splat, surrogate16, Acc
 use std::arch::x86_64::*;
 
 /// ½·ln(2π) in f32, as the per-sample path rounds it.
-const HALF_LN_2PI: f32 = super::head::HALF_LN_2PI as f32;
+const HALF_LN_2PI: f32 = super::surrogate::HALF_LN_2PI as f32;
 
 /// What the loss needs per sample, and its constants.
 pub struct Batch<'a> {
@@ -73,7 +73,7 @@ pub unsafe fn ppo_loss(b: &Batch, d_out: &mut [f32]) -> Terms {
     assert!(b.mean.len() >= n && b.act.len() >= n && b.adv.len() >= n && d_out.len() >= n);
     // 1/σ and H as the per-sample path forms them (libm's expf, then f32 sums).
     let inv_sigma = splat((-b.log_std).exp());
-    let h = if b.tanh_squash { f32::NAN } else { b.log_std + (0.5 + super::head::HALF_LN_2PI) as f32 };
+    let h = if b.tanh_squash { f32::NAN } else { b.log_std + (0.5 + super::surrogate::HALF_LN_2PI) as f32 };
     let lp_const = splat(b.log_std + HALF_LN_2PI);
     let clip = ClipRange::new(b.clip);
     let mut acc = Accumulator::new();

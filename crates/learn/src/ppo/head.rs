@@ -6,7 +6,7 @@
 //! so buffers and checkpoints do not depend on the head.
 
 use super::config::HeadConfig;
-use super::update::{ActorStats, MiniBatch, SurrogateGrads, SurrogateInputs};
+use super::surrogate::{ActorStats, MiniBatch, SurrogateGrads, SurrogateInputs, HALF_LN_2PI};
 use crate::nn::Real;
 use polebench_plants::Action;
 use rand::Rng;
@@ -320,9 +320,6 @@ pub struct Gaussian<T> {
     /// Newtons per unit action (CartPole's 10 N).
     pub force_scale: f64,
 }
-
-/// ½·ln(2π).
-pub(super) const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
 
 /// `log(1 − tanh²u)` and `d/du` of it (= −2·tanh u), without cancellation for large |u|:
 /// `1 − tanh²u = 4e^{−2|u|}/(1 + e^{−2|u|})²`, so the log is `2(ln 2 − |u| − ln(1 + e^{−2|u|}))`.

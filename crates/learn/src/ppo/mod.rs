@@ -23,7 +23,9 @@
 //! | [`engine`] | the simulators a run steps with (Rust plant, MuJoCo) |
 //! | [`bench`] | speed of the minibatch step and of whole runs |
 
+pub mod agent;
 pub mod bench;
+pub mod bounds;
 #[cfg(target_arch = "x86_64")]
 pub mod categorical_avx512;
 pub mod checkpoint;
@@ -40,14 +42,17 @@ pub mod metrics;
 pub mod request;
 pub mod robust;
 pub mod rollout;
+pub mod settings;
 pub mod step_parts;
+pub mod surrogate;
 #[cfg(target_arch = "x86_64")]
 pub mod surrogate_avx512;
 pub mod train;
 pub mod update;
 
+pub use agent::Policy;
 pub use checkpoint::{checkpoint_bytes, load_checkpoint, write_run, RunPaths};
 pub use config::{Ablations, Config, Engine, Family, HeadConfig, Switches};
 pub use head::{Categorical, Gaussian, PolicyHead};
 pub use request::Request;
-pub use train::{train, train_with, Policy, RunResult};
+pub use train::{train, train_with, RunResult};

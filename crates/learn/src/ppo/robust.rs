@@ -27,7 +27,7 @@
 //! its [`Trace`]; the study's trainer runs the robust study through it
 //! (`polebench_study::robust_trainer`).
 
-pub use crate::ppo::episodes::{Curriculum, NominalCheck, Push};
+pub use crate::ppo::settings::{Curriculum, NominalCheck, Push};
 
 use crate::ppo::checkpoint::{write_run_as, RunPaths};
 use crate::ppo::clock::Stopwatch;
@@ -300,7 +300,7 @@ pub fn train(config: &Config, seed: u64) -> Result<Trained> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ppo::episodes::Settings;
+    use crate::ppo::settings::Settings;
 
     fn episodes(
         num_envs: usize,

@@ -5,19 +5,16 @@
 //! Where episodes start and what disturbs them is asked of an [`Episodes`] (the seam in
 //! [`super::episodes`]).
 
+use super::agent::{to_obs, Policy, OBS_DIM};
 use super::config::Config;
 use super::episodes::Episodes;
 use super::metrics::EpisodeLog;
-use super::train::Policy;
 use crate::nn::Workspace;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
 use polebench_plants::plant::engine::Dynamics;
 use polebench_plants::plant::Env;
 use rand_chacha::ChaCha8Rng;
-
-/// Observation width: the full state `[x, ẋ, θ, θ̇]`, cast to f32.
-pub const OBS_DIM: usize = 4;
 
 /// One rollout's transitions, indexed `[t · num_envs + k]`.
 #[derive(Clone, Debug)]
@@ -74,14 +71,6 @@ pub struct Collector {
     bootstrap: bool,
     /// Environment steps taken so far, all environments together.
     pub global_step: u64,
-}
-
-/// Cast a state to the network's input.
-#[inline]
-pub fn to_obs(s: &polebench_plants::plant::State, out: &mut [f32]) {
-    for i in 0..OBS_DIM {
-        out[i] = s[i] as f32;
-    }
 }
 
 impl Collector {

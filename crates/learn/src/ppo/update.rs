@@ -4,55 +4,15 @@
 //! head and critic (as CleanRL clips its single module), then Adam. The two loss functions are
 //! generic over the scalar so the gradient check runs this exact code in f64.
 
+use super::agent::OBS_DIM;
 use super::config::Config;
 use super::head::PolicyHead;
-use super::rollout::{Buffer, OBS_DIM};
+use super::rollout::Buffer;
+pub use super::surrogate::{ActorStats, MiniBatch, SurrogateGrads, SurrogateInputs};
 use crate::nn::adam::global_norm_scale;
 use crate::nn::{aligned_zeros, Adam, Aligned, Mlp, Real, Workspace};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-
-/// One minibatch, contiguous.
-pub struct MiniBatch<'a, T> {
-    pub n: usize,
-    pub obs: &'a [T],
-    pub act: &'a [T],
-    pub logp_old: &'a [T],
-    /// Advantages as the loss should see them (already normalised if that is on).
-    pub adv: &'a [T],
-    pub ret: &'a [T],
-}
-
-/// What one minibatch's clipped-surrogate terms are computed from: the actor's outputs, the
-/// minibatch, the clip range, the entropy coefficient (already weighted 1/n) and whether H is
-/// needed ([`PolicyHead::backward_with`]'s `entropy`).
-#[derive(Clone, Copy)]
-pub struct SurrogateInputs<'a, T> {
-    pub out: &'a [T],
-    pub mb: &'a MiniBatch<'a, T>,
-    pub clip: Option<f64>,
-    pub c_ent: T,
-    pub entropy: bool,
-}
-
-/// Where those terms go: ∂loss/∂out, ∂loss/∂(head params) (added) and the per-sample sums.
-pub struct SurrogateGrads<'a, T> {
-    pub d_out: &'a mut [T],
-    pub d_params: &'a mut [T],
-    pub s: &'a mut ActorStats,
-}
-
-/// Diagnostics of the actor loss on one minibatch.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ActorStats {
-    /// The clipped surrogate alone (no entropy term).
-    pub policy_loss: f64,
-    pub entropy: f64,
-    pub approx_kl: f64,
-    pub clip_frac: f64,
-    /// `policy_loss − ent_coef · entropy`: what the gradient is of.
-    pub total: f64,
-}
 
 /// Actor loss `mean(max(−A·r, −A·clip(r, 1±ε))) − c_e·mean(H)` (no max/clip when `clip` is
 /// None) and its gradient: network parameters into `grad`, head parameters into `head_grad`.

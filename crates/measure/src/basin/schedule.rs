@@ -1,4 +1,4 @@
-//! The engine under [`super::lockstep::bisect`]: every search of one controller advances on its
+//! The engine under `lockstep::bisect`: every search of one controller advances on its
 //! own clock inside one batch. All live episodes of all searches go to the controller in one
 //! `act_batch` call per step; when a search's test is decided its next test's episodes join the
 //! batch at the next step, without waiting for the other searches' 500-step rounds. Six things
@@ -43,7 +43,7 @@
 //! and so every figure, is the round-by-round bisection's to the bit.
 
 use super::batch::{EpisodeSpec, Runner};
-use super::lockstep::{Found, Search, Verdict};
+use super::search::{Found, Search, Verdict};
 use polebench_control::Controller;
 use polebench_core::Result;
 use polebench_plants::plant::perturbed::last_push_step;

@@ -11,7 +11,7 @@
 //! [`roa`] does the same on `compare`'s (θ̇₀, ẋ₀) grid, and [`mpc`] is the receding-horizon
 //! controller that gets close to the limit. [`run`] strings them together into a
 //! [`LimitReport`]; [`LimitReport::markdown`] prints it, [`layout`] lays it out as the report's
-//! section, and [`fraction`] says how a figure is a fraction of it (the top crate's `of_limit`
+//! section, and [`fraction`] says how a figure is a fraction of it (the top crate's `compare::of_limit`
 //! applies that to `compare`'s figures).
 //!
 //! ## `RUNS/limit.json` (format `polebench-limit-1`)
@@ -49,6 +49,7 @@ pub use witness::Witness;
 
 use crate::basin::Axis;
 use polebench_control::Controller;
+use polebench_core::rundir::{self, Read, RunDir};
 use polebench_core::Result;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -167,6 +168,19 @@ impl LimitReport {
     /// The limit on one axis, if it was computed.
     pub fn axis(&self, axis: Axis) -> Option<&AxisLimit> {
         self.axes.iter().find(|a| a.axis == witness::axis_name(axis))
+    }
+
+    /// `[witness, refutation]` on one axis, if it was computed.
+    pub fn bracket(&self, axis: Axis) -> Option<[f64; 2]> {
+        self.axis(axis).map(|a| [a.lower, a.upper])
+    }
+
+    /// The achievable area `[witnessed, witnessed + undecided]`, if the limit's grid is the
+    /// one of `roa` (same points and extent).
+    pub fn area_on(&self, roa: &crate::roa::RoaOptions) -> Option<[f64; 2]> {
+        let g = self.roa.as_ref()?;
+        let same = g.xs.len() == roa.points as usize && g.xs.first() == Some(&-roa.extent);
+        same.then_some([g.area_low, g.area_high])
     }
 }
 
@@ -324,4 +338,22 @@ pub fn read(runs: &Path) -> Result<LimitReport> {
     polebench_core::rundir::require(
         &polebench_core::rundir::RunDir::new(runs).file(&polebench_core::rundir::LIMIT),
     )
+}
+
+/// `rd`'s `limit.json`, or a sentence saying why there is none to divide a figure by.
+pub fn read_for_fractions(rd: &RunDir) -> std::result::Result<LimitReport, String> {
+    let path = rd.file(&rundir::LIMIT);
+    match rundir::read::<LimitReport>(&path) {
+        Read::Found(l) => Ok(l),
+        Read::Missing => Err(format!(
+            "no fraction of the physical limit: no {} (run `polebench limit --runs {}`)",
+            path.display(),
+            rd.root().display()
+        )),
+        Read::Outdated(tag) => Err(format!(
+            "no fraction of the physical limit: {} has format {tag}, not one this build reads",
+            path.display()
+        )),
+        Read::Unreadable(e) => Err(format!("no fraction of the physical limit: {e}")),
+    }
 }

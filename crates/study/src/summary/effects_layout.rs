@@ -10,7 +10,18 @@ use polebench_doc::figures::lines::{Lines, Series};
 use polebench_doc::fmt::p_value;
 use polebench_doc::{Doc, Figure, Table};
 use polebench_stats::{decimals_keeping_side, Bounded, BoundedCi, Interval, KmMedian, PermutationLogRank};
-use polebench_stats::{BoundKind, PermutationMethod};
+use polebench_stats::{BoundKind, PermutationMethod, PermutationTest};
+
+/// A permutation p, marked as a bound when no Monte-Carlo resample was as extreme.
+pub(super) fn perm(t: &Option<PermutationTest>) -> String {
+    match t {
+        Some(t) if t.extreme == 0 && t.method == PermutationMethod::MonteCarlo => {
+            format!("≤{}", p_value(t.p))
+        }
+        Some(t) => p_value(t.p),
+        None => String::new(),
+    }
+}
 
 /// "62144", "> 149504".
 pub fn steps_b(b: &Bounded) -> String {
@@ -97,7 +108,7 @@ pub const COMPARISON_HEAD: [&str; 7] = [
 /// A comparison row's interval, tests and censoring-aware effect sizes; a summary of format 1
 /// (no censor-true figures) shows its published interval and the χ² log-rank p, marked.
 pub fn comparison_cells(r: &AblationRow) -> Vec<String> {
-    let perm = super::layout::perm(&r.permutation);
+    let perm = perm(&r.permutation);
     let Some(e) = &r.effects else {
         let ci = r.ratio_ci.as_ref().map(|c| {
             let d = decimals_keeping_side(&[c.low, c.high], 1.0, 2);

@@ -142,7 +142,7 @@ pub fn table(base: &[&RunRecord], configs: &[(String, Vec<&RunRecord>, u32)]) ->
     }
     let all = base.len() + configs.iter().map(|(_, g, _)| g.len()).sum::<usize>();
     let unchecked = all - rows.iter().map(|r| r.checked).sum::<usize>();
-    let check = polebench_learn::ppo::episodes::NominalCheck::default();
+    let check = polebench_learn::ppo::settings::NominalCheck::default();
     Some(Endpoint { episodes: check.episodes, threshold: check.threshold, unchecked, rows })
 }
 

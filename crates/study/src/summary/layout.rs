@@ -12,7 +12,6 @@ use polebench_doc::figures::dots::{Dots, Group};
 use polebench_doc::figures::survival::Survival;
 use polebench_doc::fmt::{p_value, steps};
 use polebench_doc::{Doc, Figure, Table, Tone};
-use polebench_stats::{PermutationMethod, PermutationTest};
 use std::ops::Range;
 
 /// The budget assumed for figures when a summary states none (the study's 150 000 steps).
@@ -36,17 +35,6 @@ pub enum Part {
 enum Which {
     Ablations,
     Variants,
-}
-
-/// A permutation p, marked as a bound when no Monte-Carlo resample was as extreme.
-pub(super) fn perm(t: &Option<PermutationTest>) -> String {
-    match t {
-        Some(t) if t.extreme == 0 && t.method == PermutationMethod::MonteCarlo => {
-            format!("≤{}", p_value(t.p))
-        }
-        Some(t) => p_value(t.p),
-        None => String::new(),
-    }
 }
 
 fn seeds_label(r: &Range<u64>) -> String {

@@ -192,7 +192,7 @@ pub fn load_runs(dir: &Path, family: Family) -> Result<Runs> {
     let specs: BTreeMap<String, _> =
         super::plan::all_configs(family).into_iter().map(|c| (c.name.clone(), c)).collect();
     let mut out = BTreeMap::new();
-    for (key, (path, bytes)) in super::shard::run_files(dir, family)? {
+    for (key, (path, bytes)) in crate::run_files::run_files(dir, family)? {
         let fix = "; rerun `polebench study` to recompute it";
         let r = RunRecord::parse(&bytes)
             .map_err(|why| Error::Corrupt { path: path.clone(), detail: format!("{why}{fix}") })?;

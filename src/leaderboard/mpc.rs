@@ -8,7 +8,7 @@
 //! keeps the leaderboard stage of `reproduce` within its time goal. [`cost_note`] states, from
 //! the profiles of the same run, its time per plant step against LQR's and a policy network's.
 
-use crate::leaderboard::{Entry, Family, Kind, Source};
+use super::{Entry, Family, Kind, Source};
 use polebench_control::Controller;
 use polebench_core::Result;
 use polebench_measure::limit::Mpc;
