@@ -5,7 +5,7 @@
 use polebench::baseline::WIDENED_W;
 use polebench::basin;
 use polebench::lqr::{design, Weights};
-use polebench::plant::{Integrator, Params};
+use polebench::cartpole::{Integrator, Params};
 
 fn main() {
     let p = Params::default();

@@ -6,7 +6,7 @@
 //! builds the report. `docs/architecture.md` holds the one module map.
 //!
 //! The lower crates' modules are re-exported under the names they have always had
-//! (`polebench::plant`, `polebench::ppo`, …), so that a user of the library, the tests and the
+//! (`polebench::cartpole`, `polebench::ppo`, …), so that a user of the library, the tests and the
 //! Python module see one crate.
 
 pub mod bench;
@@ -23,7 +23,7 @@ pub use polebench_learn::{nn, policy, ppo};
 pub use polebench_measure::{baseline, basin, limit, profile, roa};
 #[cfg(feature = "mujoco")]
 pub use polebench_plants::mujoco;
-pub use polebench_plants::plant;
+pub use polebench_plants::cartpole;
 pub use polebench_stats as stats;
 pub use polebench_study as study;
 

@@ -3,8 +3,8 @@
 //! MuJoCo checks in a build without MuJoCo.
 
 use polebench::checks::mujoco as mj_checks;
-use polebench::plant::engine::{Dynamics, RustPlant};
-use polebench::plant::{explicit_euler, semi_implicit_euler, Env, Integrator, Params};
+use polebench::cartpole::engine::{Dynamics, RustPlant};
+use polebench::cartpole::{explicit_euler, semi_implicit_euler, Env, Integrator, Params};
 use polebench_plants::checks::mujoco as plant_checks;
 
 #[test]
@@ -24,7 +24,7 @@ fn energy_table_on_the_rust_plant_reproduces_the_semi_implicit_row() {
 fn energy_drift_of_an_exact_integrator_is_zero() {
     // The drift measure itself: a "step" that returns its input conserves energy exactly.
     let p = Params::default();
-    let (a, b) = plant_checks::energy_drift(|s| Ok(*s), |s| Ok(polebench::plant::energy(&p, s))).unwrap();
+    let (a, b) = plant_checks::energy_drift(|s| Ok(*s), |s| Ok(polebench::cartpole::energy(&p, s))).unwrap();
     assert_eq!((a, b), (0.0, 0.0));
 }
 
@@ -37,7 +37,7 @@ fn one_step_gap_on_visited_states_reproduces_the_study() {
     let p = Params::default();
     let mut alt: Vec<f64> = states
         .iter()
-        .map(|(s, f)| p.tau * p.tau * polebench::plant::accelerations(&p, s, *f).1.abs())
+        .map(|(s, f)| p.tau * p.tau * polebench::cartpole::accelerations(&p, s, *f).1.abs())
         .collect();
     alt.sort_by(f64::total_cmp);
     let g = c.value.unwrap();

@@ -315,7 +315,7 @@ fn run_file_loader() {
 
 #[test]
 fn rollout_arguments() {
-    use polebench::plant::{rollout, text, Integrator, Params};
+    use polebench::cartpole::{rollout, text, Integrator, Params};
     let token = prop::sample::select(vec![
         "0",
         "1",

@@ -7,7 +7,7 @@
 
 use polebench::basin::{self, Axis};
 use polebench::leaderboard::{self, layout, Kind, Leaderboard};
-use polebench::plant::{Integrator, Params};
+use polebench::cartpole::{Integrator, Params};
 use polebench::rundir::{self, RunDir};
 use std::path::Path;
 use std::process::Command;

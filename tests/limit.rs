@@ -10,7 +10,7 @@ use polebench::limit::refute::{refute, survivors, RefuteOptions};
 use polebench::limit::roa::{self, RoaLimitOptions};
 use polebench::limit::witness::{lqr_law, BeamOptions};
 use polebench::limit::{self, Mpc, TrackBound, TrackOptions, Witness};
-use polebench::plant::{Integrator, Params};
+use polebench::cartpole::{Integrator, Params};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
@@ -317,7 +317,7 @@ fn the_report_shows_the_limit_and_every_basin_figure_as_a_fraction_of_it() {
 fn mpc_profile_brackets_resimulate_through_a_plain_loop() {
     use polebench::basin::{bisect, Knob, Verdict};
     use polebench::control::{Action, Controller};
-    use polebench::plant::{explicit_euler, State};
+    use polebench::cartpole::{explicit_euler, State};
     let mpc = Mpc::new(2).unwrap();
     let opts = polebench::profile::Options {
         iterations: 8,

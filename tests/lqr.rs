@@ -3,7 +3,7 @@
 
 use polebench::basin::{self, Axis};
 use polebench::lqr::{self, doubling, mat, riccati, Weights};
-use polebench::plant::{Integrator, Params};
+use polebench::cartpole::{Integrator, Params};
 use polebench::rng::{stream, Stream};
 use rand::Rng;
 use std::process::Command;

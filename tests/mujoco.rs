@@ -5,8 +5,8 @@
 use polebench::checks::mujoco as mj_checks;
 use polebench::mujoco::cartpole::MjCartPole;
 use polebench::mujoco::{Data, Model};
-use polebench::plant::engine::Dynamics;
-use polebench::plant::{semi_implicit_euler, Params};
+use polebench::cartpole::engine::Dynamics;
+use polebench::cartpole::{semi_implicit_euler, Params};
 use polebench::Error;
 
 fn assert_pass(id: &str) {

@@ -9,7 +9,7 @@
 #![cfg(feature = "onnx")]
 
 use polebench::control::{Action, Controller};
-use polebench::plant::State;
+use polebench::cartpole::State;
 use polebench::policy::onnx::export::{batch_value, model_of};
 use polebench::policy::onnx::OnnxPolicy;
 use polebench::policy::{self, Readout, Squash};

@@ -13,7 +13,7 @@ fn all_fifteen_env_checks_pass() {
 }
 
 /// Measurement 9 against an f64 re-derivation written here: CartPole-v1's equations from the
-/// published source (not `polebench::plant`), both Euler orderings, the balancing law, the same
+/// published source (not `polebench::cartpole`), both Euler orderings, the balancing law, the same
 /// starts. Tolerance 1e-12 relative: the same operations in a different order of code.
 #[test]
 fn integrator_gap_matches_an_independent_derivation() {

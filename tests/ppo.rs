@@ -102,8 +102,8 @@ fn stop_at_threshold_and_switches_run() {
         Config { ablations: Ablations { no_clip: true, ..Ablations::default() }, ..small(2048) },
         Config { ablations: Ablations { no_adv_norm: true, ..Ablations::default() }, ..small(2048) },
         Config { ablations: Ablations { no_multi_epoch: true, ..Ablations::default() }, ..small(2048) },
-        Config { integrator: polebench::plant::Integrator::SemiImplicit, ..small(2048) },
-        Config { init: polebench::plant::InitDist::widened_velocities(0.5), ..small(2048) },
+        Config { integrator: polebench::cartpole::Integrator::SemiImplicit, ..small(2048) },
+        Config { init: polebench::cartpole::InitDist::widened_velocities(0.5), ..small(2048) },
     ] {
         let r = ppo::train(&cfg, 2).unwrap();
         assert_eq!(r.env_steps, 2048);

@@ -26,7 +26,7 @@ fn tmp(name: &str) -> std::path::PathBuf {
 fn continuous_defaults_are_the_write_ups() {
     let c = Config::continuous();
     assert_eq!(c.head, HeadConfig::Gaussian { dim: 1, init_log_std: -1.0, tanh_squash: false });
-    assert_eq!(c.integrator, polebench::plant::Integrator::SemiImplicit);
+    assert_eq!(c.integrator, polebench::cartpole::Integrator::SemiImplicit);
     assert_eq!(c.ent_coef, 0.0);
     assert_eq!((c.lr, c.epochs, c.minibatches, c.budget), (2e-3, 10, 4, 150_000));
     c.validate().unwrap();
@@ -34,7 +34,7 @@ fn continuous_defaults_are_the_write_ups() {
     assert!(!serde_json::to_string(&c).unwrap().contains("engine"));
     let m = Config { engine: ppo::Engine::Mujoco, ..c.clone() };
     assert!(serde_json::to_string(&m).unwrap().contains("\"engine\":\"mujoco\""));
-    let e = Config { integrator: polebench::plant::Integrator::Explicit, ..m }.validate().unwrap_err();
+    let e = Config { integrator: polebench::cartpole::Integrator::Explicit, ..m }.validate().unwrap_err();
     assert!(e.to_string().contains("engine"), "{e}");
     let e =
         Config { head: HeadConfig::Gaussian { dim: 2, init_log_std: -1.0, tanh_squash: false }, ..c.clone() }
@@ -177,7 +177,7 @@ fn rust_and_mujoco_engines_train_identically_while_f32_hides_their_difference() 
 #[test]
 fn engines_differ_in_the_last_bits_and_rarely_in_f32() {
     use polebench::mujoco::{cartpole::MjCartPole, Model};
-    use polebench::plant::{semi_implicit_euler, InitDist, Params};
+    use polebench::cartpole::{semi_implicit_euler, InitDist, Params};
     use rand::Rng;
     let model = Model::cartpole().unwrap();
     let mut mj = MjCartPole::new(&model).unwrap();
@@ -189,7 +189,7 @@ fn engines_differ_in_the_last_bits_and_rarely_in_f32() {
     for _ in 0..20_000 {
         let force = 10.0 * rng.random_range(-1.0..1.0);
         let a = semi_implicit_euler(&p, &s, force);
-        let b = polebench::plant::engine::Dynamics::step(&mut mj, &s, force).unwrap();
+        let b = polebench::cartpole::engine::Dynamics::step(&mut mj, &s, force).unwrap();
         n += 1;
         f64_differ += (a != b) as usize;
         f32_differ += a.iter().zip(&b).any(|(x, y)| (*x as f32) != (*y as f32)) as usize;
@@ -204,7 +204,7 @@ fn engines_differ_in_the_last_bits_and_rarely_in_f32() {
     while steps < 200_000 && first_f32.is_none() {
         let force = 10.0 * rng.random_range(-1.0..1.0);
         sa = semi_implicit_euler(&p, &sa, force);
-        sb = polebench::plant::engine::Dynamics::step(&mut mj, &sb, force).unwrap();
+        sb = polebench::cartpole::engine::Dynamics::step(&mut mj, &sb, force).unwrap();
         steps += 1;
         traj_worst = sa.iter().zip(&sb).fold(traj_worst, |w, (x, y)| w.max((x - y).abs()));
         if sa.iter().zip(&sb).any(|(x, y)| (*x as f32) != (*y as f32)) {

@@ -5,7 +5,7 @@
 //! exactly (logits 0 and ln 3: π = ¼, ¾) and every expected figure below is arithmetic by hand.
 
 use polebench::nn::{linear_anneal, Adam, Mlp, Workspace};
-use polebench::plant::{InitDist, Integrator};
+use polebench::cartpole::{InitDist, Integrator};
 use polebench::ppo::gae;
 use polebench::ppo::head::{Categorical, PolicyHead};
 use polebench::ppo::metrics::EpisodeLog;

@@ -6,7 +6,7 @@
 use polebench::basin::{self, Axis, EpisodeSpec, Knob, Runner, Search, Verdict};
 use polebench::control::{Action, Controller};
 use polebench::lqr::{design, BangBang, Weights};
-use polebench::plant::{explicit_euler, Params, State};
+use polebench::cartpole::{explicit_euler, Params, State};
 use polebench::policy::PolicyFile;
 use polebench::ppo::{load_checkpoint, Config, Policy};
 use polebench::profile::{self, Options};
@@ -39,7 +39,7 @@ fn lockstep_bisection_equals_sequential_bits() {
         let mut out = Vec::new();
         for (a, f) in AXES.iter().zip(&found) {
             let lock = f.bisection(*a, basin::STUDY_BRACKET);
-            let seq = basin::bisect_study(c, &Params::default(), polebench::plant::Integrator::Explicit, *a);
+            let seq = basin::bisect_study(c, &Params::default(), polebench::cartpole::Integrator::Explicit, *a);
             assert_eq!(lock.critical.map(f64::to_bits), seq.critical.map(f64::to_bits), "{} {a:?}", c.name());
             assert_eq!((lock.lo.to_bits(), lock.hi.to_bits()), (seq.lo.to_bits(), seq.hi.to_bits()));
             assert_eq!(lock, seq);
@@ -71,7 +71,7 @@ fn batched_episodes_equal_single_episodes() {
         let mut steps = Vec::new();
         for (s, o) in starts.iter().zip(&out) {
             let one =
-                basin::episode(&pol, &Params::default(), polebench::plant::Integrator::Explicit, *s, 500);
+                basin::episode(&pol, &Params::default(), polebench::cartpole::Integrator::Explicit, *s, 500);
             assert_eq!(*o, one, "start {s:?}");
             steps.push(o.steps);
         }
@@ -303,7 +303,7 @@ impl Controller for Seen<'_> {
 /// round-by-round reference's, and the scheduler steps fewer states than stepping every prefix.
 #[test]
 fn pushed_episodes_resumed_from_their_twins_prefix_end_as_alone() {
-    use polebench::plant::Perturbation;
+    use polebench::cartpole::Perturbation;
     let (l, p, always) = (lqr(), trained(), Constant(1));
     let start = [profile::RESET_CORNER; 4];
     let runner = Options::default().runner();
@@ -427,13 +427,13 @@ fn profile_origin_axes_and_grid_equal_the_comparisons_own() {
         let (prof, survived) = profile::measure_or_single(c, &opts);
         for (id, axis) in [("theta_dot0", Axis::ThetaDot), ("x_dot0", Axis::XDot)] {
             let own =
-                basin::bisect_study(c, &Params::default(), polebench::plant::Integrator::Explicit, axis);
+                basin::bisect_study(c, &Params::default(), polebench::cartpole::Integrator::Explicit, axis);
             assert_eq!(prof.axis(id).unwrap().bisection(axis), own, "{} {id}", c.name());
         }
         let own = polebench::compare::roa::outcomes(
             c,
             &Params::default(),
-            polebench::plant::Integrator::Explicit,
+            polebench::cartpole::Integrator::Explicit,
             &grid.values(),
         );
         assert_eq!(survived, own.concat(), "{} grid", c.name());

@@ -2,7 +2,7 @@
 //! plant by hand (no `Env`, no renderer), each extension gives its format, and bad input is a
 //! one-line usage error that leaves existing files alone.
 
-use polebench::plant::{step, Integrator, Params};
+use polebench::cartpole::{step, Integrator, Params};
 use std::process::{Command, Output};
 
 fn render(args: &[&str]) -> Output {

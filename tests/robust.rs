@@ -161,10 +161,10 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
     assert_eq!(a.search.iter().filter(|c| c.adopted).count(), 2);
     // LQR's figures here are the bisection's, independent of any policy
     let lqr =
-        polebench::lqr::design(&polebench::plant::Params::default(), &polebench::lqr::Weights::identity())
+        polebench::lqr::design(&polebench::cartpole::Params::default(), &polebench::lqr::Weights::identity())
             .bang_bang();
-    let p = polebench::plant::Params::default();
-    let ex = polebench::plant::Integrator::Explicit;
+    let p = polebench::cartpole::Params::default();
+    let ex = polebench::cartpole::Integrator::Explicit;
     let lb = polebench::basin::bisect_study(&lqr, &p, ex, polebench::basin::Axis::ThetaDot);
     assert_eq!(Some(a.lqr.theta_dot), lb.critical);
     // a table value re-measured on the checkpoint file directly

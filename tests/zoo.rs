@@ -23,8 +23,8 @@
 
 use polebench::basin;
 use polebench::compare::load::{self, ZooManifest};
-use polebench::plant::env::MAX_EPISODE_STEPS;
-use polebench::plant::{Integrator, Params};
+use polebench::cartpole::env::MAX_EPISODE_STEPS;
+use polebench::cartpole::{Integrator, Params};
 use polebench::policy::PolicyFile;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -136,7 +136,7 @@ fn a_changed_byte_is_a_sha256_mismatch_naming_the_file_and_both_hashes() {
 /// over the basin's range give the same bits in one call as in calls of 1, 7, 64 and 256.
 #[test]
 fn zoo_outputs_do_not_depend_on_the_batch() {
-    let states: Vec<polebench::plant::State> = (0..600)
+    let states: Vec<polebench::cartpole::State> = (0..600)
         .map(|i| {
             let t = i as f64;
             [2.0 * (t * 0.37).sin(), 3.0 * (t * 0.71).cos(), 0.2 * (t * 1.13).sin(), 4.0 * (t * 0.29).sin()]

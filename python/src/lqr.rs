@@ -4,7 +4,7 @@
 use crate::errors::guarded;
 use numpy::{PyArray1, PyArray2};
 use polebench::lqr::{design, Weights};
-use polebench::plant::Params;
+use polebench::cartpole::Params;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 

@@ -7,8 +7,8 @@
 //! 128/64 generator), and `random_uniform` (`low + (high − low)·(u64 >> 11)·2⁻⁵³`). The pytest
 //! suite checks each against numpy.
 
-use polebench::plant::batch::Starts;
-use polebench::plant::State;
+use polebench::cartpole::batch::Starts;
+use polebench::cartpole::State;
 use rand_core::RngCore;
 use rand_pcg::Lcg128Xsl64;
 

@@ -5,7 +5,7 @@
 use crate::errors::{guarded, invalid};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike2, PyUntypedArrayMethods};
 use polebench::control::{Action, Controller};
-use polebench::plant::State;
+use polebench::cartpole::State;
 use polebench::ppo::{load_checkpoint, Policy};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -50,7 +50,7 @@ impl PyPolicy {
                 .collect();
             Ok(PyArray1::from_vec(py, a).into_any())
         } else {
-            let p = polebench::plant::Params::default();
+            let p = polebench::cartpole::Params::default();
             let f: Vec<f64> = actions.iter().map(|a| a.force(&p)).collect();
             Ok(PyArray1::from_vec(py, f).into_any())
         }

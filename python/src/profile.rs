@@ -11,7 +11,7 @@ use crate::vec_env::{actions_u8, array1};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use polebench::basin::{self, EpisodeSpec, Runner};
 use polebench::control::{Action, Controller};
-use polebench::plant::State;
+use polebench::cartpole::State;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Mutex;
@@ -189,7 +189,7 @@ pub fn protocol(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("bracket", basin::STUDY_BRACKET)?;
     d.set_item("iterations", basin::STUDY_ITERATIONS)?;
-    d.set_item("max_steps", polebench::plant::env::MAX_EPISODE_STEPS)?;
+    d.set_item("max_steps", polebench::cartpole::env::MAX_EPISODE_STEPS)?;
     d.set_item("widths", o.widths.clone())?;
     d.set_item("widened_episodes", o.widened_episodes)?;
     d.set_item("state_seed", o.state_seed)?;

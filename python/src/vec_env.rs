@@ -8,8 +8,8 @@ use numpy::{
     AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
     PyUntypedArrayMethods,
 };
-use polebench::plant::batch::{Autoreset, Batch, StepOut};
-use polebench::plant::{explicit_euler, Params, State};
+use polebench::cartpole::batch::{Autoreset, Batch, StepOut};
+use polebench::cartpole::{explicit_euler, Params, State};
 use pyo3::prelude::*;
 
 /// The state (float64), the observation (float32) and the termination flag after a step.

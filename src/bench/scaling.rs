@@ -14,7 +14,7 @@ use polebench_doc::{fmt, Doc, Table};
 use polebench_learn::policy::PolicyFile;
 use polebench_learn::ppo::{train, Config, Policy};
 use polebench_measure::roa::RoaOptions;
-use polebench_plants::plant::batch::{Autoreset, Batch, ChaChaStarts, StepOut};
+use polebench_plants::cartpole::batch::{Autoreset, Batch, ChaChaStarts, StepOut};
 use rand::RngCore;
 use serde::Serialize;
 use std::time::Instant;
@@ -306,7 +306,7 @@ fn compare_options(points: u32, quick: bool) -> Options {
 fn compare_times(plan: &Plan) -> Result<Vec<CompareTime>> {
     let trained = train(&config(plan.compare_budget, 64), 0)?.policy.expect("a trained policy");
     let lqr = polebench_control::lqr::design(
-        &polebench_plants::plant::Params::default(),
+        &polebench_plants::cartpole::Params::default(),
         &polebench_control::lqr::Weights::identity(),
     )
     .bang_bang();

@@ -5,7 +5,7 @@
 
 use super::{CliError, CliResult};
 use polebench::control::Action;
-use polebench::plant::State;
+use polebench::cartpole::State;
 use polebench::policy::Readout;
 use std::io::Read;
 use std::path::PathBuf;

@@ -98,11 +98,11 @@ fn env(seconds: f64, json: bool, load: Option<[f64; 3]>) -> CliResult {
 fn mujoco(seconds: f64, json: bool, load: Option<[f64; 3]>) -> CliResult {
     #[cfg(feature = "mujoco")]
     {
-        use polebench::plant::engine::{Dynamics, RustPlant};
+        use polebench::cartpole::engine::{Dynamics, RustPlant};
         let model = polebench::mujoco::Model::cartpole()?;
         let mut mj = polebench::mujoco::cartpole::MjCartPole::new(&model)?;
         let mj_rate = bench::dynamics_throughput(&mut mj, seconds)?;
-        let mut rust = RustPlant::new(polebench::plant::Integrator::SemiImplicit);
+        let mut rust = RustPlant::new(polebench::cartpole::Integrator::SemiImplicit);
         let rust_rate = bench::dynamics_throughput(&mut rust, seconds)?;
         if json {
             println!(

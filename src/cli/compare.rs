@@ -13,7 +13,7 @@
 use super::{CliError, CliResult};
 use polebench::compare::{self, by_label, load, Options};
 use polebench::lqr::{design, Weights};
-use polebench::plant::Params;
+use polebench::cartpole::Params;
 use polebench::policy::PolicyFile;
 use polebench::rundir::{self, RunDir};
 use std::collections::BTreeMap;

@@ -3,7 +3,7 @@
 
 use super::CliError;
 use polebench::control::{Action, Controller};
-use polebench::plant::State;
+use polebench::cartpole::State;
 
 /// Which action space and plant a controller is run on: the library's family.
 pub use polebench::ppo::Family;
@@ -44,7 +44,7 @@ pub fn build(
             // The step-2 design (Q = I, R = 1): bang-bang on the discrete plant, the same gain
             // clipped to ±10 N on the continuous one.
             let lqr = polebench::lqr::design(
-                &polebench::plant::Params::default(),
+                &polebench::cartpole::Params::default(),
                 &polebench::lqr::Weights::identity(),
             );
             Ok(match family {

@@ -8,7 +8,7 @@ use polebench::baseline::{self, BaselineConfig};
 use polebench::doc::fmt::loadavg;
 use polebench::doc::markdown;
 use polebench::lqr::Weights;
-use polebench::plant::Params;
+use polebench::cartpole::Params;
 use polebench::rundir::{self, RunDir};
 use std::path::PathBuf;
 use std::time::Instant;

@@ -4,7 +4,7 @@
 
 use super::controllers::{self, Family};
 use super::{CliError, CliResult};
-use polebench::plant::{Env, InitDist};
+use polebench::cartpole::{Env, InitDist};
 use polebench::render::{self, Format};
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! `polebench rollout --state x,xd,th,thd --actions 0,1,… [--integrator …] [--json]`.
 
 use super::CliResult;
-use polebench::plant::{rollout, text, Integrator, Params};
+use polebench::cartpole::{rollout, text, Integrator, Params};
 
 #[derive(clap::Args)]
 pub struct Args {

@@ -37,7 +37,7 @@ pub fn run(args: Args) -> CliResult {
     if matches!(args.group, Group::Lqr | Group::All) {
         let checks = match args.perturb_force_mag {
             Some(f) if f.is_finite() && f > 0.0 => {
-                checks::lqr::run_all_on(&polebench::plant::Params { force_mag: f, ..Default::default() })
+                checks::lqr::run_all_on(&polebench::cartpole::Params { force_mag: f, ..Default::default() })
             }
             Some(f) => return Err(CliError::Usage(format!("--perturb-force-mag is {f} (need a force > 0)"))),
             None => checks::lqr::run_all(),

@@ -13,7 +13,7 @@ use crate::render;
 use polebench_core::rundir::{self, Read, RunDir, RunFile};
 use polebench_core::{Error, Result};
 use polebench_measure::basin::{self, Axis};
-use polebench_plants::plant::{Env, InitDist, Integrator, Params};
+use polebench_plants::cartpole::{Env, InitDist, Integrator, Params};
 use polebench_study::plan::{Family, STUDY_SEEDS};
 use serde::{Deserialize, Serialize};
 

@@ -6,8 +6,8 @@
 use super::{spread, Contender, Pick};
 use polebench_control::Controller;
 use polebench_measure::basin::{self, Axis, Bisection, GridScan};
-use polebench_plants::plant::env::MAX_EPISODE_STEPS;
-use polebench_plants::plant::{Integrator, Params};
+use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::{Integrator, Params};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

@@ -6,8 +6,8 @@
 use super::AxisRow;
 use polebench_control::Controller;
 use polebench_measure::basin::{self, Axis};
-use polebench_plants::plant::env::MAX_EPISODE_STEPS;
-use polebench_plants::plant::{Integrator, Params};
+use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::{Integrator, Params};
 use serde::{Deserialize, Serialize};
 
 /// One controller's episode.

@@ -84,7 +84,7 @@ pub struct ZooManifest {
 #[derive(Clone, Debug, serde::Deserialize)]
 pub struct FixedStarts {
     pub protocol: String,
-    pub states: Vec<polebench_plants::plant::State>,
+    pub states: Vec<polebench_plants::cartpole::State>,
 }
 
 /// One trained policy of the zoo, with what the zoo script measured in gymnasium.

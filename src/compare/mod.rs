@@ -87,7 +87,7 @@ use polebench_control::Controller;
 use polebench_learn::policy::PolicyFile;
 use polebench_learn::ppo::Policy;
 use polebench_measure::basin::{self, ReturnStats};
-use polebench_plants::plant::{Integrator, Params};
+use polebench_plants::cartpole::{Integrator, Params};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;

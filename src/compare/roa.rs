@@ -4,7 +4,7 @@
 use super::Contender;
 use polebench_control::Controller;
 pub use polebench_measure::roa::{map, outcomes, starts, try_outcomes, Map, Roa, RoaOptions};
-use polebench_plants::plant::{Integrator, Params};
+use polebench_plants::cartpole::{Integrator, Params};
 use rayon::prelude::*;
 
 /// LQR's map and every policy's, with the area ratios, each grid run here.

@@ -7,7 +7,7 @@
 use super::{spread, Contender, Options, Pick};
 use polebench_control::Controller;
 use polebench_measure::basin;
-use polebench_plants::plant::{Integrator, Params, State};
+use polebench_plants::cartpole::{Integrator, Params, State};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

@@ -19,7 +19,7 @@ use polebench_control::lqr::{design, Weights};
 use polebench_control::Controller;
 use polebench_core::rundir::{self, seed_file, RunDir, RunFile};
 use polebench_core::Result;
-use polebench_plants::plant::Params;
+use polebench_plants::cartpole::Params;
 use std::path::Path;
 
 /// One family's controllers.

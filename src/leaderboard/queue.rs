@@ -5,7 +5,7 @@
 //! members' order.
 
 use polebench_control::Controller;
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::State;
 use polebench_plants::Action;
 use std::time::Instant;
 

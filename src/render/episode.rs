@@ -4,7 +4,7 @@
 
 use polebench_control::Controller;
 use polebench_core::Result;
-use polebench_plants::plant::{Env, Params, State};
+use polebench_plants::cartpole::{Env, Params, State};
 
 /// A recorded episode: `states[0]` is the initial state, `states[t + 1]` the state after
 /// `forces[t]` was applied.
@@ -98,7 +98,7 @@ mod tests {
         let mut s = [0.0; 4];
         for (t, f) in traj.forces.iter().enumerate() {
             assert_eq!(*f, 10.0);
-            s = polebench_plants::plant::step(&env.params, env.integrator, &s, *f);
+            s = polebench_plants::cartpole::step(&env.params, env.integrator, &s, *f);
             assert_eq!(s, traj.states[t + 1]);
         }
         assert!(traj.summary().contains(&format!("falls at step {n}")));

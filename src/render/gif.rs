@@ -141,7 +141,7 @@ mod tests {
 
     #[test]
     fn gif_has_a_header_one_frame_per_drawn_step_and_a_trailer() {
-        let p = polebench_plants::plant::Params::default();
+        let p = polebench_plants::cartpole::Params::default();
         let states: Vec<_> = (0..=10).map(|i| [0.1 * i as f64, 0.0, 0.01 * i as f64, 0.0]).collect();
         let traj = Trajectory {
             controller: "test".into(),
@@ -169,7 +169,7 @@ mod tests {
     fn decoded_frames_composite_back_to_the_drawn_frames_exactly() {
         // The delta encoding must lose nothing: composite the decoded sub-frames and compare
         // each with the frame drawn directly, pixel for pixel (after the same quantisation).
-        let p = polebench_plants::plant::Params::default();
+        let p = polebench_plants::cartpole::Params::default();
         let states: Vec<_> = (0..=12).map(|i| [-0.2 * i as f64, 0.1, -0.015 * i as f64, 0.0]).collect();
         let forces = (0..12).map(|i| if i % 3 == 0 { 10.0 } else { -10.0 }).collect();
         let traj =

@@ -93,7 +93,7 @@ pub fn frame(traj: &Trajectory, t: usize) -> Pixmap {
     text(&mut pm, WIDTH as f32 - 10.0 - text_width(&fl, 3.0), 10.0, 3.0, &fl, FORCE);
 
     // Inset: θ against ±12°.
-    let max_steps = (traj.steps()).max(polebench_plants::plant::env::MAX_EPISODE_STEPS as usize);
+    let max_steps = (traj.steps()).max(polebench_plants::cartpole::env::MAX_EPISODE_STEPS as usize);
     line(
         &mut pm,
         &[
@@ -130,7 +130,7 @@ pub fn frame(traj: &Trajectory, t: usize) -> Pixmap {
 mod tests {
     use super::*;
     use crate::render::episode::Outcome;
-    use polebench_plants::plant::Params;
+    use polebench_plants::cartpole::Params;
 
     fn pixel(pm: &Pixmap, x: f32, y: f32) -> [u8; 3] {
         let c = pm.pixel(x as u32, y as u32).unwrap();

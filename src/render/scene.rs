@@ -4,7 +4,7 @@
 //! proportions.
 
 use polebench_doc::palette;
-use polebench_plants::plant::{Params, State};
+use polebench_plants::cartpole::{Params, State};
 
 /// Canvas size.
 pub const WIDTH: u32 = 480;

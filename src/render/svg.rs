@@ -175,7 +175,7 @@ fn cart(s: &mut String, traj: &Trajectory, dur: f64) {
 /// The inset: the whole θ trace against ±12°, with a cursor at the current step.
 fn inset(s: &mut String, traj: &Trajectory, dur: f64) {
     let (p, n) = (&traj.params, traj.states.len());
-    let max_steps = (n - 1).max(polebench_plants::plant::env::MAX_EPISODE_STEPS as usize);
+    let max_steps = (n - 1).max(polebench_plants::cartpole::env::MAX_EPISODE_STEPS as usize);
     let _ = write!(
         s,
         r#"<g class="inset"><rect x="{INSET_X0}" y="{INSET_Y0}" width="{}" height="{}" fill="none" stroke="{f}"/><line x1="{INSET_X0}" y1="{z:.1}" x2="{INSET_X1}" y2="{z:.1}" stroke="{f}"/>"#,
@@ -219,7 +219,7 @@ mod tests {
 
     #[test]
     fn svg_animates_every_moving_part_with_one_value_per_state() {
-        let p = polebench_plants::plant::Params::default();
+        let p = polebench_plants::cartpole::Params::default();
         let states: Vec<_> = (0..=20).map(|i| [0.05 * i as f64, 0.0, 0.01 * i as f64, 0.0]).collect();
         let traj = Trajectory {
             controller: "a <b>".into(),

@@ -212,7 +212,7 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
     let compare = compare.map(|c| with_limit(c, rd));
     let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS)).map(|c| body(c.doc()));
     let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE))
-        .map(|b| body(b.doc(&polebench_plants::plant::Params::default(), compare.is_err())));
+        .map(|b| body(b.doc(&polebench_plants::cartpole::Params::default(), compare.is_err())));
     let robust = load::<RobustReport>(rd, &rd.file(&rundir::ROBUST)).map(|r| {
         let mut d = body(r.doc());
         let limit = polebench_measure::limit::read_for_fractions(rd);

@@ -212,7 +212,7 @@ pub fn run(ppo: &PpoTrainer, o: &Options) -> Result<RobustReport> {
 
 fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
     let lqr = polebench_control::lqr::design(
-        &polebench_plants::plant::Params::default(),
+        &polebench_plants::cartpole::Params::default(),
         &polebench_control::lqr::Weights::identity(),
     )
     .bang_bang();

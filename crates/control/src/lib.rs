@@ -13,7 +13,7 @@ pub mod checks;
 pub mod lqr;
 
 use polebench_core::Result;
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::State;
 pub use polebench_plants::Action;
 
 /// A state-feedback controller. `Sync` so that basin scans can run controllers on many threads.

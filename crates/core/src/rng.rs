@@ -30,7 +30,7 @@ pub enum Stream {
     /// Robust training's random pushes on environment `i` of a vectorised rollout.
     Push(u32),
     /// Episode `i` of a robustness-profile measurement under a perturbed plant: its sensor
-    /// noise and the time and sign of its push (`polebench_plants::plant::perturbed`).
+    /// noise and the time and sign of its push (`polebench_plants::cartpole::perturbed`).
     Perturbed(u32),
 }
 

@@ -28,8 +28,8 @@ pub use search::{Found, Knob, Search, Verdict};
 
 use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};
-use polebench_plants::plant::env::MAX_EPISODE_STEPS;
-use polebench_plants::plant::{step, InitDist, Integrator, Params, State};
+use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::{step, InitDist, Integrator, Params, State};
 use serde::{Deserialize, Serialize};
 
 /// What happened in one episode.
@@ -343,7 +343,7 @@ pub struct ReturnStats {
 }
 
 /// `episodes` episodes from U(−0.05, 0.05)⁴, the states drawn in order from the `EnvReset(0)`
-/// stream of `seed` — the same states an [`polebench_plants::plant::Env`] seeded with `seed` would reset to.
+/// stream of `seed` — the same states an [`polebench_plants::cartpole::Env`] seeded with `seed` would reset to.
 pub fn nominal_return<C: Controller + ?Sized>(
     controller: &C,
     params: &Params,

@@ -12,8 +12,8 @@
 use crate::basin;
 use polebench_control::Controller;
 use polebench_doc::figures::grid::Grid;
-use polebench_plants::plant::env::MAX_EPISODE_STEPS;
-use polebench_plants::plant::{Integrator, Params};
+use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::{Integrator, Params};
 use serde::{Deserialize, Serialize};
 
 /// The grid: `points` values per axis spanning `[−extent, extent]`.

@@ -1,6 +1,6 @@
 //! What a controller asks a plant to do.
 
-use crate::plant::Params;
+use crate::cartpole::Params;
 
 /// What a controller asks the plant to do.
 #[derive(Clone, Copy, Debug, PartialEq)]

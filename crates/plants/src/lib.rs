@@ -4,6 +4,6 @@ pub mod action;
 pub mod checks;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
-pub mod plant;
+pub mod cartpole;
 
 pub use action::Action;

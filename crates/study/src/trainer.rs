@@ -250,7 +250,7 @@ impl PpoTrainer {
         let mut base = polebench_learn::ppo::Config::default();
         if engine == polebench_learn::ppo::Engine::Mujoco {
             base.engine = engine;
-            base.integrator = polebench_plants::plant::Integrator::SemiImplicit;
+            base.integrator = polebench_plants::cartpole::Integrator::SemiImplicit;
         }
         if let Some(b) = budget {
             base.budget = b;

@@ -8,7 +8,7 @@ use crate::lqr::{design, doubling, linearise, Weights};
 use crate::Controller;
 use polebench_core::rng::{stream, Stream};
 use polebench_plants::checks::Check;
-use polebench_plants::plant::{derivative, explicit_euler, Env, Params, State};
+use polebench_plants::cartpole::{derivative, explicit_euler, Env, Params, State};
 use polebench_plants::Action;
 use rand::Rng;
 

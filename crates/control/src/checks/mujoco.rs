@@ -7,8 +7,8 @@ use polebench_core::rng::{stream, Stream};
 use polebench_plants::checks::mujoco::NOT_BUILT;
 use polebench_plants::checks::mujoco::{plant_checks, CHECK_SEED};
 use polebench_plants::checks::Check;
-use polebench_plants::plant::engine::RustPlant;
-use polebench_plants::plant::{Env, Integrator, Params};
+use polebench_plants::cartpole::engine::RustPlant;
+use polebench_plants::cartpole::{Env, Integrator, Params};
 
 /// Every check of the group, the plant's first. `seconds` is the time given to each throughput
 /// measurement.
@@ -47,7 +47,7 @@ fn transfer_check(id: &str, bridge: &str, plant: &str, returns: polebench_core::
 /// `engine` (the same resets for every engine and controller).
 fn transfer_returns(
     controller: &dyn crate::Controller,
-    engine: &mut dyn polebench_plants::plant::engine::Dynamics,
+    engine: &mut dyn polebench_plants::cartpole::engine::Dynamics,
 ) -> polebench_core::Result<Vec<f64>> {
     let mut env = Env::new(stream(CHECK_SEED, Stream::Checks(105)));
     let p = env.params;

@@ -7,7 +7,7 @@
 
 use super::mat::{dot, Vec4};
 use crate::Controller;
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::State;
 use polebench_plants::Action;
 
 /// `action = 1 (push +x) if −K·x > 0, else 0`.

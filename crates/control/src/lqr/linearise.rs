@@ -8,12 +8,12 @@
 //! ẍ = F/M − (m·l/M)·θ̈
 //! ```
 //!
-//! Every acceleration in [`polebench_plants::plant::explicit_euler`] is evaluated at the old state, so that
+//! Every acceleration in [`polebench_plants::cartpole::explicit_euler`] is evaluated at the old state, so that
 //! step is exactly `s' = s + τ·f(s, F)` and its linearisation is exactly `Ad = I + τ·Ac`,
 //! `Bd = τ·Bc` — no matrix exponential, no approximation beyond the linearisation itself.
 
 use super::mat::{Mat4, Vec4};
-use polebench_plants::plant::Params;
+use polebench_plants::cartpole::Params;
 
 /// `D = l·(4/3 − m/M)`, the effective length in the linearised pole equation.
 pub fn effective_length(p: &Params) -> f64 {

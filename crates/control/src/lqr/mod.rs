@@ -25,7 +25,7 @@ pub use eigen::Complex;
 use mat::{Mat4, Vec4};
 
 use polebench_core::{Error, Result};
-use polebench_plants::plant::Params;
+use polebench_plants::cartpole::Params;
 
 /// Diagonal state weight `Q` and scalar input weight `R`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

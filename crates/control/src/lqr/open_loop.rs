@@ -7,7 +7,7 @@
 //! computed here by [`super::eigen`] (numerically, from the matrices), not from the formula.
 
 use super::{eigen, linearise};
-use polebench_plants::plant::Params;
+use polebench_plants::cartpole::Params;
 
 /// The write-up's figure for √(g/D).
 pub const WRITE_UP_RATE: f64 = 3.9719;

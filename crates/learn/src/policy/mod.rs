@@ -20,7 +20,7 @@ use crate::nn::screen::Argmax2;
 use crate::ppo::Policy;
 use polebench_control::Controller;
 use polebench_core::{Error, Result};
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::State;
 use polebench_plants::Action;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

@@ -2,7 +2,7 @@
 //! Q-values), or a continuous command mapped to a force of at most `force_mag` newtons.
 
 use crate::ppo::{HeadConfig, Policy};
-use polebench_plants::plant::Params;
+use polebench_plants::cartpole::Params;
 use polebench_plants::Action;
 
 /// How a continuous command `a` is brought into [−1, 1] before scaling to newtons.

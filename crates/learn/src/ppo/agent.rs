@@ -8,7 +8,7 @@ use crate::nn::Mlp;
 use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::State;
 use polebench_plants::Action;
 
 /// Observation width: the full state `[x, ẋ, θ, θ̇]`, cast to f32.
@@ -16,7 +16,7 @@ pub const OBS_DIM: usize = 4;
 
 /// Cast a state to the network's input.
 #[inline]
-pub fn to_obs(s: &polebench_plants::plant::State, out: &mut [f32]) {
+pub fn to_obs(s: &polebench_plants::cartpole::State, out: &mut [f32]) {
     for i in 0..OBS_DIM {
         out[i] = s[i] as f32;
     }

@@ -30,7 +30,7 @@
 
 use super::bounds;
 use polebench_core::{Error, Result};
-use polebench_plants::plant::{InitDist, Integrator};
+use polebench_plants::cartpole::{InitDist, Integrator};
 use serde::{Deserialize, Serialize};
 
 /// Which policy head turns actor outputs into actions.
@@ -84,7 +84,7 @@ impl Family {
     }
 
     /// The integrator of this family's plant.
-    pub fn integrator(self) -> polebench_plants::plant::Integrator {
+    pub fn integrator(self) -> polebench_plants::cartpole::Integrator {
         Config::of_family(self).integrator
     }
 }
@@ -240,7 +240,7 @@ impl Default for Config {
             truncation_bootstrap: true,
             init: InitDist::default(),
             integrator: Integrator::Explicit,
-            max_episode_steps: polebench_plants::plant::env::MAX_EPISODE_STEPS,
+            max_episode_steps: polebench_plants::cartpole::env::MAX_EPISODE_STEPS,
             engine: Engine::Rust,
             episodes: super::settings::Settings::default(),
         }
@@ -333,8 +333,8 @@ impl Config {
 
     /// An environment on this configuration's plant, with its starts and time limit, drawing
     /// its resets from `rng`.
-    pub fn env(&self, rng: rand_chacha::ChaCha8Rng) -> polebench_plants::plant::Env {
-        let mut e = polebench_plants::plant::Env::new(rng)
+    pub fn env(&self, rng: rand_chacha::ChaCha8Rng) -> polebench_plants::cartpole::Env {
+        let mut e = polebench_plants::cartpole::Env::new(rng)
             .with_integrator(self.integrator)
             .with_init(self.init.clone());
         e.max_steps = self.max_episode_steps;

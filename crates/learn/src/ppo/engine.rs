@@ -2,12 +2,12 @@
 //! environments' own integrator is used (the path every discrete run takes, untouched).
 //! `Engine::Mujoco` loads the built-in cart-pole model once per run and gives every environment
 //! its own `mjData` behind [`Dynamics`], so training and evaluation call
-//! [`polebench_plants::plant::Env::step_force_with`] with it. A build without the `mujoco` feature refuses
+//! [`polebench_plants::cartpole::Env::step_force_with`] with it. A build without the `mujoco` feature refuses
 //! the engine with an error rather than quietly training on the Rust plant.
 
 use super::config::Engine;
 use polebench_core::{Error, Result};
-use polebench_plants::plant::engine::Dynamics;
+use polebench_plants::cartpole::engine::Dynamics;
 
 /// What a run needs to build its engines: the loaded model, when there is one.
 pub struct EngineSet {
@@ -26,7 +26,7 @@ impl EngineSet {
             #[cfg(feature = "mujoco")]
             Engine::Mujoco => {
                 let model = polebench_plants::mujoco::Model::cartpole()?;
-                let tau = polebench_plants::plant::Params::default().tau;
+                let tau = polebench_plants::cartpole::Params::default().tau;
                 if model.timestep() != tau {
                     return Err(Error::invalid(
                         "MuJoCo model",

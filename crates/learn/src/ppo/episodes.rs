@@ -12,7 +12,7 @@
 
 use super::agent::Policy;
 use polebench_core::Result;
-use polebench_plants::plant::{Env, State};
+use polebench_plants::cartpole::{Env, State};
 
 /// Where training episodes start and what happens to them. Every method has CartPole-v1's
 /// behaviour as its default, so an implementation overrides only what it changes.

@@ -15,8 +15,8 @@ use super::head::PolicyHead;
 use crate::nn::{Mlp, Workspace};
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
-use polebench_plants::plant::engine::Dynamics;
-use polebench_plants::plant::{Env, Integrator, State};
+use polebench_plants::cartpole::engine::Dynamics;
+use polebench_plants::cartpole::{Env, Integrator, State};
 use rand_chacha::ChaCha8Rng;
 
 /// How the action is chosen from the actor's output.

@@ -400,7 +400,7 @@ impl<T: Real> Gaussian<T> {
             dim,
             log_std: vec![T::from_f64(init_log_std); dim],
             tanh_squash,
-            force_scale: polebench_plants::plant::Params::default().force_mag,
+            force_scale: polebench_plants::cartpole::Params::default().force_mag,
         }
     }
 

@@ -35,7 +35,7 @@ use crate::ppo::episodes::{Episodes, Progress};
 use crate::ppo::{eval, Config, RunResult};
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
-use polebench_plants::plant::{Env, InitDist, State};
+use polebench_plants::cartpole::{Env, InitDist, State};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

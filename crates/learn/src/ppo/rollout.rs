@@ -12,8 +12,8 @@ use super::metrics::EpisodeLog;
 use crate::nn::Workspace;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
-use polebench_plants::plant::engine::Dynamics;
-use polebench_plants::plant::Env;
+use polebench_plants::cartpole::engine::Dynamics;
+use polebench_plants::cartpole::Env;
 use rand_chacha::ChaCha8Rng;
 
 /// One rollout's transitions, indexed `[t · num_envs + k]`.

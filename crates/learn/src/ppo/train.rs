@@ -16,7 +16,7 @@ use super::{eval, gae};
 use crate::nn::linear_anneal;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::{Error, Result};
-use polebench_plants::plant::engine::Dynamics;
+use polebench_plants::cartpole::engine::Dynamics;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 

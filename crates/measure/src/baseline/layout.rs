@@ -9,7 +9,7 @@ use polebench_control::lqr::{linearise, riccati};
 use polebench_doc::figures::lines::{Lines, Series};
 use polebench_doc::fmt::{fixed, num};
 use polebench_doc::{Doc, Figure, Table};
-use polebench_plants::plant::Params;
+use polebench_plants::cartpole::Params;
 
 fn vec4(v: &[f64; 4], digits: usize) -> String {
     format!("[{}]", v.iter().map(|x| format!("{x:.digits$}")).collect::<Vec<_>>().join(", "))
@@ -298,7 +298,7 @@ fn grid_row(controller: &str, axis: &str, which: &str, g: &GridScan) -> Vec<Stri
 mod tests {
     use super::super::{run, BaselineConfig};
     use polebench_doc::{html, markdown};
-    use polebench_plants::plant::Params;
+    use polebench_plants::cartpole::Params;
 
     #[test]
     fn every_figure_of_the_baseline_is_in_the_document() {

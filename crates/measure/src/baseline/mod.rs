@@ -14,8 +14,8 @@ pub mod sensitivity;
 use crate::basin::{self, Axis, Bisection, GridScan, ReturnStats, WidenedSweep};
 use polebench_control::lqr::{design, doubling, mat, riccati, Lqr, Weights};
 use polebench_control::Controller;
-use polebench_plants::plant::env::MAX_EPISODE_STEPS;
-use polebench_plants::plant::{Integrator, Params};
+use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::{Integrator, Params};
 use sensitivity::{QRow, RSweep};
 use serde::{Deserialize, Serialize};
 

@@ -7,7 +7,7 @@ use crate::basin::{self, Axis, ReturnStats};
 use polebench_control::lqr::mat::Vec4;
 use polebench_control::lqr::sensitivity::{angle, rotation, unit};
 use polebench_control::lqr::{design, Weights};
-use polebench_plants::plant::{Integrator, Params};
+use polebench_plants::cartpole::{Integrator, Params};
 use serde::{Deserialize, Serialize};
 
 /// One row of the Q table.

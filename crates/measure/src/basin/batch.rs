@@ -11,7 +11,7 @@
 use super::EpisodeOutcome;
 use polebench_control::Controller;
 use polebench_core::Result;
-use polebench_plants::plant::{Integrator, Params, Perturbation, PerturbedPlant, State};
+use polebench_plants::cartpole::{Integrator, Params, Perturbation, PerturbedPlant, State};
 use polebench_plants::Action;
 use rayon::prelude::*;
 
@@ -49,7 +49,7 @@ pub struct Runner {
 impl Runner {
     /// CartPole-v1's explicit Euler and 500-step episodes, groups of 256 in parallel.
     pub fn cartpole_v1() -> Self {
-        Runner::new(Integrator::Explicit, polebench_plants::plant::env::MAX_EPISODE_STEPS)
+        Runner::new(Integrator::Explicit, polebench_plants::cartpole::env::MAX_EPISODE_STEPS)
     }
 
     /// `integrator`, episodes of `max_steps`, seed 0, groups of 256 in parallel.

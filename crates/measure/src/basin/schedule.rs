@@ -46,8 +46,8 @@ use super::batch::{EpisodeSpec, Runner};
 use super::search::{Found, Search, Verdict};
 use polebench_control::Controller;
 use polebench_core::Result;
-use polebench_plants::plant::perturbed::last_push_step;
-use polebench_plants::plant::{Perturbation, PerturbedPlant};
+use polebench_plants::cartpole::perturbed::last_push_step;
+use polebench_plants::cartpole::{Perturbation, PerturbedPlant};
 use polebench_plants::Action;
 use std::collections::HashMap;
 
@@ -468,7 +468,7 @@ impl Scheduler<'_> {
     fn step<C: Controller + ?Sized>(
         &mut self,
         c: &C,
-        obs: &mut Vec<polebench_plants::plant::State>,
+        obs: &mut Vec<polebench_plants::cartpole::State>,
         actions: &mut Vec<Action>,
     ) -> Result<()> {
         obs.clear();

@@ -8,7 +8,7 @@
 
 use super::batch::EpisodeSpec;
 use super::{Axis, Bisection};
-use polebench_plants::plant::{Perturbation, State};
+use polebench_plants::cartpole::{Perturbation, State};
 use serde::{Deserialize, Serialize};
 
 /// What one search varies.

@@ -19,8 +19,8 @@ use super::witness::{axis_name, beam, controller_actions, lqr_law, BeamOptions, 
 use crate::basin::{bisect, Axis, STUDY_BRACKET, STUDY_ITERATIONS};
 use polebench_control::Controller;
 use polebench_core::Result;
-use polebench_plants::plant::env::MAX_EPISODE_STEPS;
-use polebench_plants::plant::{Integrator, Params};
+use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::{Integrator, Params};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 

@@ -16,7 +16,7 @@ use polebench_doc::figures::grid::{Reach, Region};
 use polebench_doc::figures::lines::{Lines, Series};
 use polebench_doc::fmt::loadavg;
 use polebench_doc::{Doc, Figure, Table};
-use polebench_plants::plant::Params;
+use polebench_plants::cartpole::Params;
 
 /// An axis's name as prose.
 fn symbol(axis: &str) -> &str {

@@ -185,13 +185,13 @@ impl LimitReport {
 }
 
 /// Microseconds per `act` of `c` over `states`, repeated for at least `min_s` seconds.
-fn us_per_step<C: Controller + ?Sized>(c: &C, states: &[polebench_plants::plant::State], min_s: f64) -> f64 {
+fn us_per_step<C: Controller + ?Sized>(c: &C, states: &[polebench_plants::cartpole::State], min_s: f64) -> f64 {
     let t0 = Instant::now();
     let mut calls = 0u64;
     let mut sink = 0.0;
     while calls == 0 || t0.elapsed().as_secs_f64() < min_s {
         for s in states {
-            sink += c.act(s).force(&polebench_plants::plant::Params::default());
+            sink += c.act(s).force(&polebench_plants::cartpole::Params::default());
             calls += 1;
         }
     }
@@ -204,12 +204,12 @@ fn us_per_step<C: Controller + ?Sized>(c: &C, states: &[polebench_plants::plant:
 pub fn mpc_cost(horizon: u32, network: &dyn Controller) -> Result<MpcCost> {
     let (lqr, _) = witness::lqr_law();
     let mpc = Mpc::new(horizon)?;
-    let p = polebench_plants::plant::Params::default();
+    let p = polebench_plants::cartpole::Params::default();
     let mut s = Axis::ThetaDot.state(1.0);
-    let states: Vec<_> = (0..polebench_plants::plant::env::MAX_EPISODE_STEPS)
+    let states: Vec<_> = (0..polebench_plants::cartpole::env::MAX_EPISODE_STEPS)
         .map(|_| {
             let here = s;
-            s = polebench_plants::plant::explicit_euler(&p, &s, lqr.act(&s).force(&p));
+            s = polebench_plants::cartpole::explicit_euler(&p, &s, lqr.act(&s).force(&p));
             here
         })
         .collect();

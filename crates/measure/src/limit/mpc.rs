@@ -18,7 +18,7 @@ use super::track::TrackBound;
 use super::witness::{cost_to_go, lqr_law};
 use polebench_control::lqr::mat::Mat4;
 use polebench_control::Controller;
-use polebench_plants::plant::{explicit_euler, Params, State};
+use polebench_plants::cartpole::{explicit_euler, Params, State};
 use polebench_plants::Action;
 use std::sync::Arc;
 

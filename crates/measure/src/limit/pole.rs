@@ -24,7 +24,7 @@
 //! [`MARGIN_PER_STEP`] = 1e-12 after every step (up for the mirror bound), which covers both
 //! the plant's rounding and `L`'s own a hundred times over.
 
-use polebench_plants::plant::{explicit_euler, Params, State};
+use polebench_plants::cartpole::{explicit_euler, Params, State};
 
 /// `L` is lowered by this much per step, in both components.
 pub const MARGIN_PER_STEP: f64 = 1e-12;
@@ -98,8 +98,8 @@ pub fn doomed(p: &Params, s: &State) -> Option<PoleDoom> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use polebench_plants::plant::rollout;
-    use polebench_plants::plant::Integrator;
+    use polebench_plants::cartpole::rollout;
+    use polebench_plants::cartpole::Integrator;
 
     #[test]
     fn a_doomed_start_fails_under_every_sequence_of_its_length() {

@@ -14,7 +14,7 @@
 use super::pole;
 use super::track::{TrackBound, TrackSide};
 use crate::basin::Axis;
-use polebench_plants::plant::{explicit_euler, Params, State};
+use polebench_plants::cartpole::{explicit_euler, Params, State};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

@@ -13,8 +13,8 @@ use super::track::TrackBound;
 use super::witness::{beam, controller_actions, lqr_law, BeamOptions};
 use crate::roa::RoaOptions;
 use polebench_core::{Error, Result};
-use polebench_plants::plant::env::MAX_EPISODE_STEPS;
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::State;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

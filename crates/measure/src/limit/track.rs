@@ -43,7 +43,7 @@
 use super::interval::Interval;
 use super::pole;
 use polebench_core::{Error, Result};
-use polebench_plants::plant::{explicit_euler, Params, State};
+use polebench_plants::cartpole::{explicit_euler, Params, State};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

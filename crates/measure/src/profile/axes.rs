@@ -3,7 +3,7 @@
 //! words, which the output states beside every figure.
 
 use crate::basin::{Axis, Knob, Search, STUDY_BRACKET, STUDY_ITERATIONS};
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::State;
 use serde::{Deserialize, Serialize};
 
 use super::Options;

@@ -10,7 +10,7 @@
 //!
 //! [`measure`] is the entry point; every axis of one controller is searched in lockstep
 //! ([`crate::basin::lockstep`]), one batched controller call per time step for all of its live
-//! episodes. The disturbances are [`polebench_plants::plant::perturbed`]'s. Axes are in [`axes`]; the
+//! episodes. The disturbances are [`polebench_plants::cartpole::perturbed`]'s. Axes are in [`axes`]; the
 //! document is [`layout`]'s.
 //!
 //! ## The `Profile` JSON (format `polebench-profile-1`)
@@ -32,7 +32,7 @@ use crate::basin::{self, Axis, Bisection, Found, Knob, Runner, Search, Verdict};
 use crate::roa::RoaOptions;
 use polebench_control::Controller;
 use polebench_core::Result;
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::State;
 use polebench_plants::Action;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -4,9 +4,9 @@
 
 use super::reference_traj::{golden_fixture, reference_cases, GoldenFile};
 use super::Check;
-use crate::plant::reference::{lagrangian_accelerations, rk4_step};
-use crate::plant::{accelerations, derivative, energy, explicit_euler, horizontal_momentum};
-use crate::plant::{Env, Params, State};
+use crate::cartpole::reference::{lagrangian_accelerations, rk4_step};
+use crate::cartpole::{accelerations, derivative, energy, explicit_euler, horizontal_momentum};
+use crate::cartpole::{Env, Params, State};
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Error;
 use rand::Rng;

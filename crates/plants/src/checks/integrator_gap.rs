@@ -7,7 +7,7 @@
 //! against it.
 
 use super::Check;
-use crate::plant::{explicit_euler, semi_implicit_euler, InitDist, Params, State};
+use crate::cartpole::{explicit_euler, semi_implicit_euler, InitDist, Params, State};
 use polebench_core::rng::{stream, Stream};
 
 /// Control steps before the gap is taken, and starts it is averaged over.

@@ -8,7 +8,7 @@ pub mod integrator_gap;
 pub mod mujoco;
 pub mod reference_traj;
 
-use crate::plant::{energy, explicit_euler, semi_implicit_euler, Params, State};
+use crate::cartpole::{energy, explicit_euler, semi_implicit_euler, Params, State};
 use polebench_doc::{self as doc, Cell, Doc, Table, Tone};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

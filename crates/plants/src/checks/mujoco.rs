@@ -5,8 +5,8 @@
 //! semi-implicit plants (X) is `polebench_control::checks::mujoco`'s.
 
 use super::Check;
-use crate::plant::engine::RustPlant;
-use crate::plant::{energy, explicit_euler, semi_implicit_euler, Env, Integrator, Params, State};
+use crate::cartpole::engine::RustPlant;
+use crate::cartpole::{energy, explicit_euler, semi_implicit_euler, Env, Integrator, Params, State};
 use polebench_core::rng::{stream, Stream};
 use rand::Rng;
 
@@ -168,7 +168,7 @@ pub fn plant_checks(seconds: f64) -> Vec<Check> {
     out.push(mj::gap_check(&states));
     // The Rust plant's throughput is printed beside MuJoCo's so the two figures share a load.
     let rust =
-        crate::plant::throughput::dynamics_throughput(&mut RustPlant::new(Integrator::SemiImplicit), seconds)
+        crate::cartpole::throughput::dynamics_throughput(&mut RustPlant::new(Integrator::SemiImplicit), seconds)
             .expect("Rust plant cannot fail");
     out.push(throughput_check("T1", "rust semi-implicit Dynamics::step", rust));
     out.push(mj::throughput_check(seconds));
@@ -191,8 +191,8 @@ pub mod mj {
     use super::*;
     use crate::mujoco::cartpole::MjCartPole;
     use crate::mujoco::{version_string, Model};
-    use crate::plant::accelerations;
-    use crate::plant::engine::Dynamics;
+    use crate::cartpole::accelerations;
+    use crate::cartpole::engine::Dynamics;
 
     /// Random states for V1/V2: the track, fast velocities, and any angle (|θ| ≤ π), so the
     /// comparison covers states far outside the ±12° the episodes visit.
@@ -373,7 +373,7 @@ pub mod mj {
     pub fn throughput_check(seconds: f64) -> Check {
         let what = format!("MuJoCo {} mj_step via MjCartPole", version_string());
         match model()
-            .and_then(|m| crate::plant::throughput::dynamics_throughput(&mut MjCartPole::new(&m)?, seconds))
+            .and_then(|m| crate::cartpole::throughput::dynamics_throughput(&mut MjCartPole::new(&m)?, seconds))
         {
             Ok(r) => super::throughput_check("T2", &what, r),
             Err(e) => engine_err("T2", &what, &e),

@@ -1,7 +1,7 @@
 //! The reference CartPole-v1 trajectories (recorded from the Python implementation, stored in
 //! `tests/fixtures/`) and the golden trajectory, parsed for bit-exact comparison.
 
-use crate::plant::State;
+use crate::cartpole::State;
 use polebench_core::{Error, Result};
 use serde::Deserialize;
 

@@ -1,11 +1,11 @@
 //! The cart-pole on MuJoCo: polebench's state `[x, ẋ, θ, θ̇]` is MuJoCo's
 //! `(qpos, qvel) = ([x, θ], [ẋ, θ̇])` and the force is `ctrl[0]` (a gear-1 motor on the slide).
 //! The model's `Euler` integrator is semi-implicit, so this is the MuJoCo twin of
-//! [`crate::plant::semi_implicit_euler`].
+//! [`crate::cartpole::semi_implicit_euler`].
 
 use super::{Data, Model};
-use crate::plant::engine::Dynamics;
-use crate::plant::State;
+use crate::cartpole::engine::Dynamics;
+use crate::cartpole::State;
 use polebench_core::{Error, Result};
 
 /// A [`Dynamics`] backed by `mj_step` on a cart-pole model.

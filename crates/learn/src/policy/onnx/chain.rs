@@ -188,7 +188,7 @@ mod tests {
     use super::*;
     use crate::nn::screen::tests::{bracketed, RowCheck, Worst, ITEM, REFERENCE_ERROR};
     use crate::policy::onnx::{export, OnnxPolicy};
-    use polebench_plants::plant::State;
+    use polebench_plants::cartpole::State;
     use rayon::prelude::*;
     use std::path::Path;
     use tract_onnx::prelude::*;

@@ -53,7 +53,7 @@ pub use graph::Signature;
 
 use super::{Outputs, Readout};
 use polebench_core::{Error, Result};
-use polebench_plants::plant::State;
+use polebench_plants::cartpole::State;
 use prost::Message;
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};

@@ -241,7 +241,7 @@ impl<S: Starts> Batch<S> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plant::Env;
+    use crate::cartpole::Env;
     use rand::RngCore;
 
     struct Buffers {
