@@ -4,8 +4,9 @@
 
 use polebench::baseline::WIDENED_W;
 use polebench::basin;
-use polebench::lqr::{design, Weights};
+use polebench::cartpole::CartPole;
 use polebench::cartpole::{Integrator, Params};
+use polebench::lqr::{design, Weights};
 
 fn main() {
     let p = Params::default();
@@ -15,7 +16,9 @@ fn main() {
     );
     for w in WIDENED_W {
         let f: Vec<f64> = (0..30)
-            .map(|s| basin::widened_sweep(&lqr, &p, Integrator::Explicit, w, 200, s).failures as f64)
+            .map(|s| {
+                basin::widened_sweep(&lqr, &CartPole::new(p, Integrator::Explicit), w, 200, s).failures as f64
+            })
             .collect();
         let (lo, hi) = f.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
         println!("| {w} | {} | {lo} | {} | {hi} |", f[0], polebench::stats::median(&f));

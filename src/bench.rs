@@ -1,6 +1,8 @@
 //! Throughput measurements. Speed is measured here, never asserted in tests.
 
-pub use polebench_plants::cartpole::throughput::{dynamics_throughput, env_throughput_against, EnvThroughput};
+pub use polebench_plants::cartpole::throughput::{
+    dynamics_throughput, env_throughput_against, EnvThroughput,
+};
 
 pub mod reference;
 pub mod scaling;

@@ -21,9 +21,9 @@ pub use polebench_core::{clock, error, guard, io, progress, queue, rng, rundir, 
 pub use polebench_doc as doc;
 pub use polebench_learn::{nn, policy, ppo};
 pub use polebench_measure::{baseline, basin, limit, profile, roa};
+pub use polebench_plants::cartpole;
 #[cfg(feature = "mujoco")]
 pub use polebench_plants::mujoco;
-pub use polebench_plants::cartpole;
 pub use polebench_stats as stats;
 pub use polebench_study as study;
 

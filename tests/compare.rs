@@ -2,11 +2,12 @@
 //! tests are cheap) beside the real LQR, whose figures are checked against the write-up's.
 
 use polebench::basin::{self, Axis};
+use polebench::cartpole::env::MAX_EPISODE_STEPS;
+use polebench::cartpole::CartPole;
+use polebench::cartpole::{Integrator, Params, State};
 use polebench::compare::{self, load, roa::RoaOptions, Options, StochasticOptions};
 use polebench::control::{Action, Controller};
 use polebench::lqr::{design, BangBang, Weights};
-use polebench::cartpole::env::MAX_EPISODE_STEPS;
-use polebench::cartpole::{Integrator, Params, State};
 use polebench::ppo::{checkpoint_bytes, Config, Policy};
 use std::process::Command;
 use std::sync::Mutex;
@@ -68,13 +69,21 @@ fn lqr_figures_match_the_write_up_and_the_basin_module() {
     assert!(sf <= r.critical.theta_dot.lqr.bisection.hi + 1e-12);
     let p = Params::default();
     assert!(
-        !basin::episode(&lqr(), &p, Integrator::Explicit, Axis::ThetaDot.state(sf), MAX_EPISODE_STEPS)
-            .survived
+        !basin::episode(
+            &lqr(),
+            &CartPole::new(p, Integrator::Explicit),
+            polebench::cartpole::start(Axis::ThetaDot, sf),
+            MAX_EPISODE_STEPS
+        )
+        .survived
     );
     // Nominal return and widened counts equal the basin module's own functions.
-    assert_eq!(r.nominal.lqr, basin::nominal_return(&lqr(), &p, Integrator::Explicit, 8, 0));
+    assert_eq!(r.nominal.lqr, basin::nominal_return(&lqr(), &CartPole::new(p, Integrator::Explicit), 8, 0));
     for w in &r.widened {
-        assert_eq!(w.lqr, basin::widened_sweep(&lqr(), &p, Integrator::Explicit, w.width, 24, 0).failures);
+        assert_eq!(
+            w.lqr,
+            basin::widened_sweep(&lqr(), &CartPole::new(p, Integrator::Explicit), w.width, 24, 0).failures
+        );
     }
     assert_eq!(r.roa.lqr.mirror_mismatch, 0, "bang-bang LQR is mirror-symmetric");
     assert_eq!(r.demo.rows.len(), 3);
@@ -99,7 +108,10 @@ fn every_controller_faces_the_same_widened_states() {
         for ((_, pol), &f) in pols.iter().zip(&row.ppo) {
             let recount = states
                 .iter()
-                .filter(|s| !basin::episode(pol, &p, Integrator::Explicit, **s, MAX_EPISODE_STEPS).survived)
+                .filter(|s| {
+                    !basin::episode(pol, &CartPole::new(p, Integrator::Explicit), **s, MAX_EPISODE_STEPS)
+                        .survived
+                })
                 .count() as u32;
             assert_eq!(f, recount);
         }
@@ -150,7 +162,8 @@ fn batched_stochastic_basin_equals_the_sequential_one() {
     let pol = trained();
     let (p, integ) = (Params::default(), Integrator::Explicit);
     let o = StochasticOptions { episodes: 5, iterations: 6 };
-    let starts: Vec<State> = [0.0, 0.8, 1.6, 2.4].iter().map(|&v| Axis::ThetaDot.state(v)).collect();
+    let starts: Vec<State> =
+        [0.0, 0.8, 1.6, 2.4].iter().map(|&v| polebench::cartpole::start(Axis::ThetaDot, v)).collect();
     let batched = compare::stochastic::survivors_each(&pol, &p, integ, &starts, o.episodes);
     let single: Vec<u32> =
         starts.iter().map(|&s| compare::stochastic::survivors(&pol, &p, integ, s, o.episodes)).collect();
@@ -165,7 +178,9 @@ fn batched_stochastic_basin_equals_the_sequential_one() {
         (Axis::ThetaDot, &st.ppo[0].theta_dot, greedy.theta_dot.ppo[0].critical),
         (Axis::XDot, &st.ppo[0].x_dot, greedy.x_dot.ppo[0].critical),
     ] {
-        let survivors = |v: f64| compare::stochastic::survivors(&pol, &p, integ, axis.state(v), o.episodes);
+        let survivors = |v: f64| {
+            compare::stochastic::survivors(&pol, &p, integ, polebench::cartpole::start(axis, v), o.episodes)
+        };
         let own = basin::bisect_with(axis, basin::STUDY_BRACKET, o.iterations, |v| survivors(v) >= need);
         assert_eq!(got.bisection, own, "{axis:?}");
         assert_eq!(got.p_survive_at_greedy_critical, g.map(|g| survivors(g) as f64 / o.episodes as f64));
@@ -178,7 +193,13 @@ fn side_by_side_bisections_equal_sequential_ones() {
     let (c, p) = (lqr(), Params::default());
     let searches = [(Axis::ThetaDot, (0.0, 4.0)), (Axis::XDot, (0.0, 4.0)), (Axis::Theta, (0.5, 0.6))];
     let ep = |a: Axis, v: f64| {
-        basin::episode(&c, &p, Integrator::Explicit, a.state(v), MAX_EPISODE_STEPS).survived
+        basin::episode(
+            &c,
+            &CartPole::new(p, Integrator::Explicit),
+            polebench::cartpole::start(a, v),
+            MAX_EPISODE_STEPS,
+        )
+        .survived
     };
     let together =
         basin::bisect_side_by_side(&searches, 30, |tests| tests.iter().map(|&(a, v)| ep(a, v)).collect());
@@ -230,7 +251,7 @@ fn critical_and_roa_from_the_profiles_equal_their_own_measurement() {
 fn stochastic_episodes_are_seeded_and_differ_from_greedy() {
     let pol = Policy::init(&Config::default(), 5);
     let p = Params::default();
-    let s0 = Axis::ThetaDot.state(0.01);
+    let s0 = polebench::cartpole::start(Axis::ThetaDot, 0.01);
     let a = compare::stochastic::survivors(&pol, &p, Integrator::Explicit, s0, 6);
     let b = compare::stochastic::survivors(&pol, &p, Integrator::Explicit, s0, 6);
     assert_eq!(a, b);

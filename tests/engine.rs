@@ -2,9 +2,9 @@
 //! one-step integrator gap on the Rust plant, the `Dynamics` trait, and the honest reporting of
 //! MuJoCo checks in a build without MuJoCo.
 
-use polebench::checks::mujoco as mj_checks;
 use polebench::cartpole::engine::{Dynamics, RustPlant};
 use polebench::cartpole::{explicit_euler, semi_implicit_euler, Env, Integrator, Params};
+use polebench::checks::mujoco as mj_checks;
 use polebench_plants::checks::mujoco as plant_checks;
 
 #[test]

@@ -6,8 +6,9 @@
 #![cfg(feature = "onnx")]
 
 use polebench::basin::{self, Axis};
-use polebench::leaderboard::{self, layout, Kind, Leaderboard};
+use polebench::cartpole::CartPole;
 use polebench::cartpole::{Integrator, Params};
+use polebench::leaderboard::{self, layout, Kind, Leaderboard};
 use polebench::rundir::{self, RunDir};
 use std::path::Path;
 use std::process::Command;
@@ -91,7 +92,7 @@ fn profile_figures_match_compares_bisection_for_the_same_controllers() {
         let (label, c) = (&e.label, &e.controller);
         let prof = polebench::profile::measure(c.as_ref(), &opts).unwrap();
         for (id, axis) in [("theta_dot0", Axis::ThetaDot), ("x_dot0", Axis::XDot)] {
-            let b = basin::bisect_study(c.as_ref(), &p, Integrator::Explicit, axis);
+            let b = basin::bisect_study(c.as_ref(), &CartPole::new(p, Integrator::Explicit), axis);
             assert_eq!(prof.value(id), b.critical, "{label} {id}");
         }
         let grid =

@@ -5,12 +5,13 @@ mod common;
 
 use common::polebench;
 use polebench::basin::{bisect_study, episode, Axis};
+use polebench::cartpole::CartPole;
+use polebench::cartpole::{Integrator, Params};
 use polebench::compare::roa::outcomes;
 use polebench::limit::refute::{refute, survivors, RefuteOptions};
 use polebench::limit::roa::{self, RoaLimitOptions};
 use polebench::limit::witness::{lqr_law, BeamOptions};
 use polebench::limit::{self, Mpc, TrackBound, TrackOptions, Witness};
-use polebench::cartpole::{Integrator, Params};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
@@ -45,12 +46,17 @@ fn committed_witnesses_survive_500_steps_beyond_lqr() {
     for (name, axis) in [("theta_dot", Axis::ThetaDot), ("x_dot", Axis::XDot)] {
         let w = witness(name);
         w.verify().unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(w.start, axis.state(w.value), "{name}: the start is the origin perturbed on its axis");
+        assert_eq!(
+            w.start,
+            polebench::cartpole::start(axis, w.value),
+            "{name}: the start is the origin perturbed on its axis"
+        );
         assert_eq!((w.actions.len(), w.states.len()), (500, 500));
         let p = Params::default();
         assert!(w.states.iter().all(|s| !p.is_terminal(s)));
         // Beyond what LQR survives on the same axis (its bisection, as `polebench lqr` runs it).
-        let lqr_critical = bisect_study(&lqr, &p, Integrator::Explicit, axis).critical.unwrap();
+        let lqr_critical =
+            bisect_study(&lqr, &CartPole::new(p, Integrator::Explicit), axis).critical.unwrap();
         assert!(w.value > lqr_critical, "{name}: witness {} not beyond LQR's {lqr_critical}", w.value);
     }
 }
@@ -94,7 +100,7 @@ fn witnesses_replay_through_the_rollout_command_and_in_python() {
 fn search_with_pruning_agrees_with_brute_force() {
     let k = 12;
     for v in [1.5, 2.15, 2.2, 2.222, 2.2221, 2.25, 2.6] {
-        let s0 = Axis::ThetaDot.state(v);
+        let s0 = polebench::cartpole::start(Axis::ThetaDot, v);
         // No bound: the open states after each step are exactly the sequences that survive it.
         let plain =
             RefuteOptions { max_depth: k, max_states: u64::MAX, pole_bound: false, track_bound: false };
@@ -119,16 +125,16 @@ fn search_with_pruning_agrees_with_brute_force() {
         }
     }
     // The figure: at θ̇₀ = 2.25 all 2^8 sequences have terminated within 8 steps.
-    assert_eq!(survivors(Axis::ThetaDot.state(2.25), 8), 0);
+    assert_eq!(survivors(polebench::cartpole::start(Axis::ThetaDot, 2.25), 8), 0);
 }
 
 #[test]
 fn refutations_hold_where_they_must_and_never_where_a_witness_exists() {
     let tb = small_track();
     let opts = RefuteOptions { max_depth: 30, max_states: 200_000, pole_bound: true, track_bound: true };
-    let r = refute(Axis::XDot.state(3.5), &opts, Some(&tb), Some(Axis::XDot));
+    let r = refute(polebench::cartpole::start(Axis::XDot, 3.5), &opts, Some(&tb), Some(Axis::XDot));
     assert!(r.refuted && r.covers_larger && r.track_pruned > 0, "{r:?}");
-    let r = refute(Axis::ThetaDot.state(2.3), &opts, Some(&tb), Some(Axis::ThetaDot));
+    let r = refute(polebench::cartpole::start(Axis::ThetaDot, 2.3), &opts, Some(&tb), Some(Axis::ThetaDot));
     assert!(r.refuted && r.covers_larger && r.pole_pruned > 0, "{r:?}");
     // Survivable starts (each with a witness) must never be refuted, whatever the bounds.
     let (lqr, _) = lqr_law();
@@ -138,7 +144,7 @@ fn refutations_hold_where_they_must_and_never_where_a_witness_exists() {
     for s in starts {
         let survivable = witness("theta_dot").start == s
             || witness("x_dot").start == s
-            || episode(&lqr, &p, Integrator::Explicit, s, 500).survived;
+            || episode(&lqr, &CartPole::new(p, Integrator::Explicit), s, 500).survived;
         assert!(survivable, "{s:?} should have a witness");
         let r = refute(s, &opts, Some(&tb), None);
         assert!(!r.refuted, "refuted a survivable start {s:?}: {r:?}");
@@ -185,9 +191,9 @@ fn mpc_survives_where_lqr_falls() {
     let p = Params::default();
     let (lqr, _) = lqr_law();
     let mpc = Mpc::new(7).unwrap();
-    for s in [Axis::ThetaDot.state(2.2), Axis::XDot.state(2.7)] {
-        assert!(!episode(&lqr, &p, Integrator::Explicit, s, 500).survived);
-        assert!(episode(&mpc, &p, Integrator::Explicit, s, 500).survived, "{s:?}");
+    for s in [polebench::cartpole::start(Axis::ThetaDot, 2.2), polebench::cartpole::start(Axis::XDot, 2.7)] {
+        assert!(!episode(&lqr, &CartPole::new(p, Integrator::Explicit), s, 500).survived);
+        assert!(episode(&mpc, &CartPole::new(p, Integrator::Explicit), s, 500).survived, "{s:?}");
     }
     assert!(Mpc::new(0).is_err() && Mpc::new(21).is_err());
 }
@@ -316,8 +322,8 @@ fn the_report_shows_the_limit_and_every_basin_figure_as_a_fraction_of_it() {
 #[test]
 fn mpc_profile_brackets_resimulate_through_a_plain_loop() {
     use polebench::basin::{bisect, Knob, Verdict};
-    use polebench::control::{Action, Controller};
     use polebench::cartpole::{explicit_euler, State};
+    use polebench::control::{Action, Controller};
     let mpc = Mpc::new(2).unwrap();
     let opts = polebench::profile::Options {
         iterations: 8,
@@ -384,8 +390,7 @@ fn mpc_profile_brackets_resimulate_through_a_plain_loop() {
     let td = prof.axis("theta_dot0").unwrap();
     let seq = bisect(
         &mpc,
-        &Params::default(),
-        Integrator::Explicit,
+        &CartPole::new(Params::default(), Integrator::Explicit),
         Axis::ThetaDot,
         td.bracket,
         td.iterations,

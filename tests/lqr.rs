@@ -2,8 +2,9 @@
 //! independent DARE solution on weightings nobody tuned for, the basin, and the command line.
 
 use polebench::basin::{self, Axis};
-use polebench::lqr::{self, doubling, mat, riccati, Weights};
+use polebench::cartpole::CartPole;
 use polebench::cartpole::{Integrator, Params};
+use polebench::lqr::{self, doubling, mat, riccati, Weights};
 use polebench::rng::{stream, Stream};
 use rand::Rng;
 use std::process::Command;
@@ -87,8 +88,9 @@ fn basin_figures_of_the_study() {
     let l = lqr::design(&p, &Weights::identity());
     let (bb, cl) = (l.bang_bang(), l.clipped());
     let ex = Integrator::Explicit;
-    let crit =
-        |c: &dyn polebench::control::Controller, a| basin::bisect_study(c, &p, ex, a).critical.unwrap();
+    let crit = |c: &dyn polebench::control::Controller, a| {
+        basin::bisect_study(c, &CartPole::new(p, ex), a).critical.unwrap()
+    };
     assert!((crit(&bb, Axis::ThetaDot) - 2.169320).abs() < 5e-7);
     assert!((crit(&bb, Axis::XDot) - 2.435404).abs() < 5e-7);
     assert!((crit(&cl, Axis::ThetaDot) - 1.9632).abs() < 5e-5);
@@ -100,17 +102,19 @@ fn basin_figures_of_the_study() {
 fn grid_scan_is_thread_count_independent() {
     let p = Params::default();
     let bb = lqr::design(&p, &Weights::identity()).bang_bang();
-    let scan = || basin::grid_scan(&bb, &p, Integrator::Explicit, Axis::ThetaDot, 2.16, 2.19, 601, 500);
+    let scan = || {
+        basin::grid_scan(&bb, &CartPole::new(p, Integrator::Explicit), Axis::ThetaDot, (2.16, 2.19), 601, 500)
+    };
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(scan);
     let many = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap().install(scan);
     assert_eq!(one, many);
     assert!(one.flips > 2, "the edge is not monotone: {one:?}");
-    let w1 = basin::widened_sweep(&bb, &p, Integrator::Explicit, 2.0, 100, 5);
+    let w1 = basin::widened_sweep(&bb, &CartPole::new(p, Integrator::Explicit), 2.0, 100, 5);
     let w2 = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap()
-        .install(|| basin::widened_sweep(&bb, &p, Integrator::Explicit, 2.0, 100, 5));
+        .install(|| basin::widened_sweep(&bb, &CartPole::new(p, Integrator::Explicit), 2.0, 100, 5));
     assert_eq!(w1, w2);
 }
 

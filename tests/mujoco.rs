@@ -2,11 +2,11 @@
 //! every error path (bad model, NaN control, NaN state, wrong model shape).
 #![cfg(feature = "mujoco")]
 
+use polebench::cartpole::engine::Dynamics;
+use polebench::cartpole::{semi_implicit_euler, Params};
 use polebench::checks::mujoco as mj_checks;
 use polebench::mujoco::cartpole::MjCartPole;
 use polebench::mujoco::{Data, Model};
-use polebench::cartpole::engine::Dynamics;
-use polebench::cartpole::{semi_implicit_euler, Params};
 use polebench::Error;
 
 fn assert_pass(id: &str) {

@@ -8,8 +8,8 @@
 
 #![cfg(feature = "onnx")]
 
-use polebench::control::{Action, Controller};
 use polebench::cartpole::State;
+use polebench::control::{Action, Controller};
 use polebench::policy::onnx::export::{batch_value, model_of};
 use polebench::policy::onnx::OnnxPolicy;
 use polebench::policy::{self, Readout, Squash};

@@ -176,8 +176,8 @@ fn rust_and_mujoco_engines_train_identically_while_f32_hides_their_difference() 
 #[cfg(feature = "mujoco")]
 #[test]
 fn engines_differ_in_the_last_bits_and_rarely_in_f32() {
-    use polebench::mujoco::{cartpole::MjCartPole, Model};
     use polebench::cartpole::{semi_implicit_euler, InitDist, Params};
+    use polebench::mujoco::{cartpole::MjCartPole, Model};
     use rand::Rng;
     let model = Model::cartpole().unwrap();
     let mut mj = MjCartPole::new(&model).unwrap();

@@ -4,8 +4,8 @@
 //! The networks are single linear layers with zero weights, so their outputs are their biases
 //! exactly (logits 0 and ln 3: π = ¼, ¾) and every expected figure below is arithmetic by hand.
 
-use polebench::nn::{linear_anneal, Adam, Mlp, Workspace};
 use polebench::cartpole::{InitDist, Integrator};
+use polebench::nn::{linear_anneal, Adam, Mlp, Workspace};
 use polebench::ppo::gae;
 use polebench::ppo::head::{Categorical, PolicyHead};
 use polebench::ppo::metrics::EpisodeLog;

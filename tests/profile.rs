@@ -4,9 +4,10 @@
 //! policy reported as an error naming its file.
 
 use polebench::basin::{self, Axis, EpisodeSpec, Knob, Runner, Search, Verdict};
+use polebench::cartpole::CartPole;
+use polebench::cartpole::{explicit_euler, Params, State};
 use polebench::control::{Action, Controller};
 use polebench::lqr::{design, BangBang, Weights};
-use polebench::cartpole::{explicit_euler, Params, State};
 use polebench::policy::PolicyFile;
 use polebench::ppo::{load_checkpoint, Config, Policy};
 use polebench::profile::{self, Options};
@@ -39,7 +40,11 @@ fn lockstep_bisection_equals_sequential_bits() {
         let mut out = Vec::new();
         for (a, f) in AXES.iter().zip(&found) {
             let lock = f.bisection(*a, basin::STUDY_BRACKET);
-            let seq = basin::bisect_study(c, &Params::default(), polebench::cartpole::Integrator::Explicit, *a);
+            let seq = basin::bisect_study(
+                c,
+                &CartPole::new(Params::default(), polebench::cartpole::Integrator::Explicit),
+                *a,
+            );
             assert_eq!(lock.critical.map(f64::to_bits), seq.critical.map(f64::to_bits), "{} {a:?}", c.name());
             assert_eq!((lock.lo.to_bits(), lock.hi.to_bits()), (seq.lo.to_bits(), seq.hi.to_bits()));
             assert_eq!(lock, seq);
@@ -70,8 +75,12 @@ fn batched_episodes_equal_single_episodes() {
         let out = runner.run(&pol, &specs).unwrap();
         let mut steps = Vec::new();
         for (s, o) in starts.iter().zip(&out) {
-            let one =
-                basin::episode(&pol, &Params::default(), polebench::cartpole::Integrator::Explicit, *s, 500);
+            let one = basin::episode(
+                &pol,
+                &CartPole::new(Params::default(), polebench::cartpole::Integrator::Explicit),
+                *s,
+                500,
+            );
             assert_eq!(*o, one, "start {s:?}");
             steps.push(o.steps);
         }
@@ -426,8 +435,11 @@ fn profile_origin_axes_and_grid_equal_the_comparisons_own() {
     for c in [&l as &dyn Controller, &p] {
         let (prof, survived) = profile::measure_or_single(c, &opts);
         for (id, axis) in [("theta_dot0", Axis::ThetaDot), ("x_dot0", Axis::XDot)] {
-            let own =
-                basin::bisect_study(c, &Params::default(), polebench::cartpole::Integrator::Explicit, axis);
+            let own = basin::bisect_study(
+                c,
+                &CartPole::new(Params::default(), polebench::cartpole::Integrator::Explicit),
+                axis,
+            );
             assert_eq!(prof.axis(id).unwrap().bisection(axis), own, "{} {id}", c.name());
         }
         let own = polebench::compare::roa::outcomes(

@@ -2,6 +2,7 @@
 //! plant by hand (no `Env`, no renderer), each extension gives its format, and bad input is a
 //! one-line usage error that leaves existing files alone.
 
+use polebench::cartpole::CartPole;
 use polebench::cartpole::{step, Integrator, Params};
 use std::process::{Command, Output};
 
@@ -119,7 +120,12 @@ fn a_ppo_checkpoint_renders_and_acts_as_the_loaded_policy() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let p = Params::default();
-    let e = polebench::basin::episode(&policy, &p, Integrator::Explicit, [0.0, 0.0, 0.0, 0.3], 500);
+    let e = polebench::basin::episode(
+        &policy,
+        &CartPole::new(p, Integrator::Explicit),
+        [0.0, 0.0, 0.0, 0.3],
+        500,
+    );
     let printed = String::from_utf8_lossy(&o.stdout);
     let expect =
         if e.survived { "survives 500 steps".to_string() } else { format!("falls at step {}", e.steps) };

@@ -2,6 +2,7 @@
 //! extras existed, the nominal check observes without disturbing, the curriculum and pushes do
 //! what their rules say and are deterministic.
 
+use polebench::cartpole::CartPole;
 use polebench::ppo::robust::{self as training, Curriculum, NominalCheck, Push};
 use polebench::ppo::settings::Settings;
 use polebench::ppo::{checkpoint_bytes, Config};
@@ -165,14 +166,14 @@ fn robust_study_end_to_end_at_a_tiny_budget_resumes_and_tabulates_what_it_measur
             .bang_bang();
     let p = polebench::cartpole::Params::default();
     let ex = polebench::cartpole::Integrator::Explicit;
-    let lb = polebench::basin::bisect_study(&lqr, &p, ex, polebench::basin::Axis::ThetaDot);
+    let lb = polebench::basin::bisect_study(&lqr, &CartPole::new(p, ex), polebench::basin::Axis::ThetaDot);
     assert_eq!(Some(a.lqr.theta_dot), lb.critical);
     // a table value re-measured on the checkpoint file directly
     let dir = runs.robust_runs();
     let ck = polebench::ppo::load_checkpoint(&dir.join("widened_w1").join("seed3.safetensors")).unwrap();
-    let b = polebench::basin::bisect_study(&ck, &p, ex, polebench::basin::Axis::XDot);
+    let b = polebench::basin::bisect_study(&ck, &CartPole::new(p, ex), polebench::basin::Axis::XDot);
     assert_eq!(a.rows[2].x_dot.values[3], b.critical.unwrap_or(0.0));
-    let w = polebench::basin::widened_sweep(&ck, &p, ex, 2.0, 6, 0);
+    let w = polebench::basin::widened_sweep(&ck, &CartPole::new(p, ex), 2.0, 6, 0);
     let j = robust::table::headline_index(&a.lqr.widths).unwrap();
     assert_eq!(a.rows[2].failures[j].values[3], w.failures as f64);
     // files: per-variant comparisons, robust.json/md in the run directory, the robust report

@@ -22,9 +22,10 @@
 #![cfg(feature = "onnx")]
 
 use polebench::basin;
-use polebench::compare::load::{self, ZooManifest};
 use polebench::cartpole::env::MAX_EPISODE_STEPS;
+use polebench::cartpole::CartPole;
 use polebench::cartpole::{Integrator, Params};
+use polebench::compare::load::{self, ZooManifest};
 use polebench::policy::PolicyFile;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -43,7 +44,7 @@ fn fixed_start_returns(m: &ZooManifest, p: &PolicyFile, integ: Integrator) -> Ve
         .fixed_starts
         .states
         .iter()
-        .map(|s| basin::episode(p, &params, integ, *s, MAX_EPISODE_STEPS).ret)
+        .map(|s| basin::episode(p, &CartPole::new(params, integ), *s, MAX_EPISODE_STEPS).ret)
         .collect();
     p.check().expect("every output finite");
     r
@@ -89,7 +90,7 @@ fn polebench_scores_500_wherever_gymnasium_does() {
     let params = Params::default();
     let means: Vec<f64> = policies
         .par_iter()
-        .map(|(_, p)| basin::nominal_return(p, &params, Integrator::Explicit, 100, 0).mean)
+        .map(|(_, p)| basin::nominal_return(p, &CartPole::new(params, Integrator::Explicit), 100, 0).mean)
         .collect();
     let mut perfect = 0;
     for ((entry, (label, p)), ours) in m.policies.iter().zip(&policies).zip(means) {

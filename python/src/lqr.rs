@@ -3,8 +3,8 @@
 
 use crate::errors::guarded;
 use numpy::{PyArray1, PyArray2};
-use polebench::lqr::{design, Weights};
 use polebench::cartpole::Params;
+use polebench::lqr::{design, Weights};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 

@@ -4,8 +4,8 @@
 
 use crate::errors::{guarded, invalid};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike2, PyUntypedArrayMethods};
-use polebench::control::{Action, Controller};
 use polebench::cartpole::State;
+use polebench::control::{Action, Controller};
 use polebench::ppo::{load_checkpoint, Policy};
 use pyo3::prelude::*;
 use std::path::PathBuf;

@@ -4,8 +4,8 @@
 //! object with such an array under `"states"` (the layout of the ONNX fixtures' expected files).
 
 use super::{CliError, CliResult};
-use polebench::control::Action;
 use polebench::cartpole::State;
+use polebench::control::Action;
 use polebench::policy::Readout;
 use std::io::Read;
 use std::path::PathBuf;

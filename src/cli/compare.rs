@@ -11,9 +11,9 @@
 //! state the comparison visits fails the command before anything is written.
 
 use super::{CliError, CliResult};
+use polebench::cartpole::Params;
 use polebench::compare::{self, by_label, load, Options};
 use polebench::lqr::{design, Weights};
-use polebench::cartpole::Params;
 use polebench::policy::PolicyFile;
 use polebench::rundir::{self, RunDir};
 use std::collections::BTreeMap;

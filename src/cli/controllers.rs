@@ -2,8 +2,8 @@
 //! every subcommand that runs a controller (render today) accepts the same names.
 
 use super::CliError;
-use polebench::control::{Action, Controller};
 use polebench::cartpole::State;
+use polebench::control::{Action, Controller};
 
 /// Which action space and plant a controller is run on: the library's family.
 pub use polebench::ppo::Family;

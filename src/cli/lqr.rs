@@ -5,10 +5,10 @@
 
 use super::{CliError, CliResult};
 use polebench::baseline::{self, BaselineConfig};
+use polebench::cartpole::Params;
 use polebench::doc::fmt::loadavg;
 use polebench::doc::markdown;
 use polebench::lqr::Weights;
-use polebench::cartpole::Params;
 use polebench::rundir::{self, RunDir};
 use std::path::PathBuf;
 use std::time::Instant;

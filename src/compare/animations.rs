@@ -13,6 +13,7 @@ use crate::render;
 use polebench_core::rundir::{self, Read, RunDir, RunFile};
 use polebench_core::{Error, Result};
 use polebench_measure::basin::{self, Axis};
+use polebench_plants::cartpole::CartPole;
 use polebench_plants::cartpole::{Env, InitDist, Integrator, Params};
 use polebench_study::plan::{Family, STUDY_SEEDS};
 use serde::{Deserialize, Serialize};
@@ -86,7 +87,7 @@ pub fn by_bisection(runs: &RunDir) -> Result<Vec<SeedCritical>> {
             continue;
         }
         let policy = polebench_learn::ppo::load_checkpoint(&path)?;
-        let b = basin::bisect_study(&policy, &p, Integrator::Explicit, Axis::ThetaDot);
+        let b = basin::bisect_study(&policy, &CartPole::new(p, Integrator::Explicit), Axis::ThetaDot);
         // An invalid bracket (fails at 0) counts as 0: the policy cannot take any kick.
         out.push(SeedCritical { seed, critical_theta_dot: b.critical.unwrap_or(0.0) });
     }

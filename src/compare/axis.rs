@@ -7,6 +7,7 @@ use super::{spread, Contender, Pick};
 use polebench_control::Controller;
 use polebench_measure::basin::{self, Axis, Bisection, GridScan};
 use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::CartPole;
 use polebench_plants::cartpole::{Integrator, Params};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -57,10 +58,10 @@ pub fn critical<C: Controller + ?Sized>(
     spacing: f64,
     known: Option<Bisection>,
 ) -> Critical {
-    let bisection = known.unwrap_or_else(|| basin::bisect_study(c, p, integ, axis));
+    let bisection = known.unwrap_or_else(|| basin::bisect_study(c, &CartPole::new(*p, integ), axis));
     let top = bisection.hi.max(spacing);
     let points = ((top / spacing).ceil() as u32 + 1).max(2);
-    let grid = basin::grid_scan(c, p, integ, axis, 0.0, top, points, MAX_EPISODE_STEPS);
+    let grid = basin::grid_scan(c, &CartPole::new(*p, integ), axis, (0.0, top), points, MAX_EPISODE_STEPS);
     Critical {
         label,
         seed,

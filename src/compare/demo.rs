@@ -7,6 +7,7 @@ use super::AxisRow;
 use polebench_control::Controller;
 use polebench_measure::basin::{self, Axis};
 use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::CartPole;
 use polebench_plants::cartpole::{Integrator, Params};
 use serde::{Deserialize, Serialize};
 
@@ -43,7 +44,12 @@ fn row<C: Controller + ?Sized>(
     integ: Integrator,
     v: f64,
 ) -> DemoRow {
-    let o = basin::episode(c, p, integ, Axis::ThetaDot.state(v), MAX_EPISODE_STEPS);
+    let o = basin::episode(
+        c,
+        &CartPole::new(*p, integ),
+        polebench_plants::cartpole::start(Axis::ThetaDot, v),
+        MAX_EPISODE_STEPS,
+    );
     DemoRow {
         role: role.into(),
         label,

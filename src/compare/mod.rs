@@ -94,6 +94,7 @@ use std::time::Instant;
 
 pub use axis::{AxisRow, Critical};
 pub use demo::{Demo, DemoRow};
+use polebench_plants::cartpole::CartPole;
 pub use profile::{ProfileRow, ProfileSection};
 pub use roa::{Map, Roa, RoaOptions};
 pub use stochastic::{Stochastic, StochasticOptions};
@@ -364,14 +365,19 @@ pub fn run_with_progress<L: Controller + ?Sized, P: Contender>(
 
     // LQR's episodes beside the policies', not before them on one thread.
     let (lqr_nominal, ppo_nominal): (_, Vec<NominalPolicy>) = rayon::join(
-        || basin::nominal_return(lqr, &p, integ, opts.nominal_episodes, opts.state_seed),
+        || basin::nominal_return(lqr, &CartPole::new(p, integ), opts.nominal_episodes, opts.state_seed),
         || {
             policies
                 .par_iter()
                 .map(|(label, pol)| NominalPolicy {
                     label: label.clone(),
                     seed: pol.seed(),
-                    stats: basin::nominal_return(pol, &p, integ, opts.nominal_episodes, opts.state_seed),
+                    stats: basin::nominal_return(
+                        pol,
+                        &CartPole::new(p, integ),
+                        opts.nominal_episodes,
+                        opts.state_seed,
+                    ),
                 })
                 .collect()
         },

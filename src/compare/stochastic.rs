@@ -19,6 +19,7 @@ use polebench_learn::ppo::agent::{to_obs, OBS_DIM};
 use polebench_learn::ppo::Policy;
 use polebench_measure::basin::{self, Axis, Bisection};
 use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::CartPole;
 use polebench_plants::cartpole::{step, Integrator, Params, State};
 use polebench_plants::Action;
 use rand_chacha::ChaCha8Rng;
@@ -77,7 +78,10 @@ impl Controller for Sampled<'_> {
 pub fn survivors(policy: &Policy, p: &Params, integ: Integrator, s0: State, episodes: u32) -> u32 {
     (0..episodes)
         .into_par_iter()
-        .filter(|&k| basin::episode(&Sampled::new(policy, k), p, integ, s0, MAX_EPISODE_STEPS).survived)
+        .filter(|&k| {
+            basin::episode(&Sampled::new(policy, k), &CartPole::new(*p, integ), s0, MAX_EPISODE_STEPS)
+                .survived
+        })
         .count() as u32
 }
 
@@ -187,12 +191,17 @@ fn axes(
     o: &StochasticOptions,
 ) -> [StochAxis; 2] {
     let need = o.episodes.div_ceil(2);
-    let at_greedy: Vec<State> = AXES.iter().zip(greedy).filter_map(|(ax, g)| Some(ax.state(g?))).collect();
+    let at_greedy: Vec<State> = AXES
+        .iter()
+        .zip(greedy)
+        .filter_map(|(&ax, g)| Some(polebench_plants::cartpole::start(ax, g?)))
+        .collect();
     // The first round (the brackets' ends) also runs the tests at the greedy critical values.
     let mut p_at: Option<Vec<u32>> = None;
     let searches = AXES.map(|ax| (ax, basin::STUDY_BRACKET));
     let bisections = basin::bisect_side_by_side(&searches, o.iterations, |tests| {
-        let mut starts: Vec<State> = tests.iter().map(|&(ax, v)| ax.state(v)).collect();
+        let mut starts: Vec<State> =
+            tests.iter().map(|&(ax, v)| polebench_plants::cartpole::start(ax, v)).collect();
         let first = p_at.is_none();
         if first {
             starts.extend(&at_greedy);

@@ -7,6 +7,7 @@
 use super::{spread, Contender, Options, Pick};
 use polebench_control::Controller;
 use polebench_measure::basin;
+use polebench_plants::cartpole::CartPole;
 use polebench_plants::cartpole::{Integrator, Params, State};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -62,8 +63,8 @@ pub fn rows<L: Controller + ?Sized, P: Contender>(
         .map(|k| {
             let w = opts.widths[k / per_width];
             match k % per_width {
-                0 => basin::widened_sweep(lqr, p, integ, w, n, seed).failures,
-                i => basin::widened_sweep(&policies[i - 1].1, p, integ, w, n, seed).failures,
+                0 => basin::widened_sweep(lqr, &CartPole::new(*p, integ), w, n, seed).failures,
+                i => basin::widened_sweep(&policies[i - 1].1, &CartPole::new(*p, integ), w, n, seed).failures,
             }
         })
         .collect();

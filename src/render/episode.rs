@@ -53,7 +53,7 @@ pub fn record(env: &mut Env, controller: &dyn Controller, s0: State) -> Result<T
     let mut states = vec![env.reset_to(s0)];
     let mut forces = Vec::new();
     let outcome = loop {
-        let force = controller.act(&env.state()).force(&env.params);
+        let force = controller.act(&env.state()).force(&env.plant.params);
         let step = env.step_force(force)?;
         states.push(step.obs);
         forces.push(force);
@@ -65,7 +65,7 @@ pub fn record(env: &mut Env, controller: &dyn Controller, s0: State) -> Result<T
             break Outcome::Survived(env.steps());
         }
     };
-    Ok(Trajectory { controller: controller.name(), params: env.params, states, forces, outcome })
+    Ok(Trajectory { controller: controller.name(), params: env.plant.params, states, forces, outcome })
 }
 
 #[cfg(test)]
@@ -91,14 +91,14 @@ mod tests {
         let Outcome::Fell(n) = traj.outcome else { panic!("constant push should fall") };
         assert_eq!(traj.steps(), n as usize);
         assert_eq!(traj.states.len(), traj.steps() + 1);
-        assert!(traj.states.last().unwrap()[2] < -env.params.theta_threshold);
-        assert!(traj.states[..n as usize].iter().all(|s| !env.params.is_terminal(s)));
+        assert!(traj.states.last().unwrap()[2] < -env.plant.params.theta_threshold);
+        assert!(traj.states[..n as usize].iter().all(|s| !env.plant.params.is_terminal(s)));
         assert!(traj.peak_theta_percent() > 100.0);
         // Same states as stepping the plant directly.
         let mut s = [0.0; 4];
         for (t, f) in traj.forces.iter().enumerate() {
             assert_eq!(*f, 10.0);
-            s = polebench_plants::cartpole::step(&env.params, env.integrator, &s, *f);
+            s = polebench_plants::cartpole::step(&env.plant.params, env.plant.integrator, &s, *f);
             assert_eq!(s, traj.states[t + 1]);
         }
         assert!(traj.summary().contains(&format!("falls at step {n}")));

@@ -2,18 +2,19 @@
 //! apart once nominal return has saturated at 500.
 //!
 //! Everything here takes any [`Controller`] (LQR laws and trained policies alike, as `&dyn
-//! Controller` or a concrete type) and either [`Integrator`], and runs on the real nonlinear
-//! plant with CartPole-v1's termination test:
+//! Controller` or a concrete type) of any [`Plant`] (the cart-pole, on either integrator, is
+//! the one measured today), and runs on the real nonlinear plant with its own termination test:
 //!
 //! - [`episode`]: one episode from an exact initial state, with its outcome.
-//! - [`bisect`]: the critical value along one [`Axis`] (θ̇₀, ẋ₀ or θ₀) perturbed from the exact
-//!   origin; survive = no termination within `max_steps`. The survive set is *not monotone* near
+//! - [`bisect`]: the critical value along one [`Axis`] (θ̇₀, ẋ₀ or θ₀ of the cart-pole) perturbed
+//!   from the exact origin; survive = no termination within `max_steps`. The survive set is *not monotone* near
 //!   the edge, so a bisection's answer depends on its bracket: report the bracket with it.
 //! - [`grid_scan`]: the same axis on a fine grid, reporting the smallest failing value and how
 //!   many times the outcome flips between survive and fail.
 //! - [`widened_sweep`]: `n` initial states with widened velocities, the *same* states for every
-//!   controller (common random numbers from [`widened_states`]), and the failure count.
-//! - [`nominal_return`]: return over CartPole-v1's own reset distribution.
+//!   controller (common random numbers from [`widened_states`]), and the failure count (the
+//!   cart-pole's).
+//! - [`nominal_return`]: return over the plant's own reset distribution.
 //!
 //! Scans run episodes in parallel with rayon and collect in index order, so every figure is
 //! identical whatever the thread count.
@@ -24,12 +25,13 @@ pub mod schedule;
 pub mod search;
 
 pub use batch::{EpisodeSpec, Runner};
+pub use polebench_plants::Axis;
 pub use search::{Found, Knob, Search, Verdict};
 
 use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};
-use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
-use polebench_plants::cartpole::{step, InitDist, Integrator, Params, State};
+use polebench_plants::cartpole::{CartPole, InitDist, State};
+use polebench_plants::{start, Plant};
 use serde::{Deserialize, Serialize};
 
 /// What happened in one episode.
@@ -49,61 +51,26 @@ pub struct EpisodeOutcome {
 }
 
 /// Run one episode of `controller` on the nonlinear plant from exactly `s0`.
-pub fn episode<C: Controller + ?Sized>(
+pub fn episode<P: Plant, C: Controller<P::State> + ?Sized>(
     controller: &C,
-    params: &Params,
-    integrator: Integrator,
-    s0: State,
+    plant: &P,
+    s0: P::State,
     max_steps: u32,
 ) -> EpisodeOutcome {
     let mut s = s0;
-    let mut peak_abs_theta = s[2].abs();
-    let mut max_abs_x = s[0].abs();
+    let [mut peak_abs_theta, mut max_abs_x] = plant.peaks(&s);
     for t in 1..=max_steps {
-        let force = controller.act(&s).force(params);
-        s = step(params, integrator, &s, force);
-        peak_abs_theta = peak_abs_theta.max(s[2].abs());
-        max_abs_x = max_abs_x.max(s[0].abs());
-        // Env's test, applied after the step, exactly as CartPole-v1 applies it.
-        if params.is_terminal(&s) {
+        let input = plant.input(controller.act(&s));
+        s = plant.step(&s, input);
+        let [angle, position] = plant.peaks(&s);
+        peak_abs_theta = peak_abs_theta.max(angle);
+        max_abs_x = max_abs_x.max(position);
+        // Env's test, applied after the step, exactly as the reference applies it.
+        if plant.terminated(&s) {
             return EpisodeOutcome { survived: false, steps: t, peak_abs_theta, max_abs_x, ret: t as f64 };
         }
     }
     EpisodeOutcome { survived: true, steps: max_steps, peak_abs_theta, max_abs_x, ret: max_steps as f64 }
-}
-
-/// Which initial-state component is perturbed from the origin.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Axis {
-    ThetaDot,
-    XDot,
-    Theta,
-}
-
-impl Axis {
-    /// The origin with this component set to `v`.
-    pub fn state(self, v: f64) -> State {
-        let mut s = [0.0; 4];
-        s[self.index()] = v;
-        s
-    }
-    /// The state component this axis sets.
-    pub fn index(self) -> usize {
-        match self {
-            Axis::XDot => 1,
-            Axis::Theta => 2,
-            Axis::ThetaDot => 3,
-        }
-    }
-    /// Symbol and unit for tables.
-    pub fn label(self) -> &'static str {
-        match self {
-            Axis::ThetaDot => "θ̇₀ (rad/s)",
-            Axis::XDot => "ẋ₀ (m/s)",
-            Axis::Theta => "θ₀ (rad)",
-        }
-    }
 }
 
 /// The bracket and iteration count the study bisects with.
@@ -129,17 +96,17 @@ pub struct Bisection {
 }
 
 /// Bisect along `axis` inside `bracket` for `iterations` halvings; survive = no termination in
-/// `max_steps` steps.
-pub fn bisect<C: Controller + ?Sized>(
+/// `max_steps` steps. A plant without that axis gives an invalid bracket.
+pub fn bisect<P: Plant, C: Controller<P::State> + ?Sized>(
     controller: &C,
-    params: &Params,
-    integrator: Integrator,
+    plant: &P,
     axis: Axis,
     bracket: (f64, f64),
     iterations: u32,
     max_steps: u32,
 ) -> Bisection {
-    let survives = |v: f64| episode(controller, params, integrator, axis.state(v), max_steps).survived;
+    let survives =
+        |v: f64| start(plant, axis, v).is_some_and(|s0| episode(controller, plant, s0, max_steps).survived);
     bisect_with(axis, bracket, iterations, survives)
 }
 
@@ -198,14 +165,13 @@ pub fn bisect_side_by_side(
         .collect()
 }
 
-/// The study's bisection: bracket [0, 4], 60 iterations, 500 steps.
-pub fn bisect_study<C: Controller + ?Sized>(
+/// The study's bisection: bracket [0, 4], 60 iterations, the plant's episode length.
+pub fn bisect_study<P: Plant, C: Controller<P::State> + ?Sized>(
     controller: &C,
-    params: &Params,
-    integrator: Integrator,
+    plant: &P,
     axis: Axis,
 ) -> Bisection {
-    bisect(controller, params, integrator, axis, STUDY_BRACKET, STUDY_ITERATIONS, MAX_EPISODE_STEPS)
+    bisect(controller, plant, axis, STUDY_BRACKET, STUDY_ITERATIONS, plant.max_steps())
 }
 
 /// A fine grid along one axis.
@@ -233,38 +199,37 @@ pub struct GridScan {
     pub flip_range: Option<(f64, f64)>,
 }
 
-/// The outcome at each of `points` evenly spaced values from `from` to `to` (inclusive).
-#[allow(clippy::too_many_arguments)]
-pub fn grid_outcomes<C: Controller + ?Sized>(
+/// The outcome at each of `points` evenly spaced values from `from` to `to` (inclusive); a
+/// plant without `axis` gives no outcomes.
+pub fn grid_outcomes<P: Plant, C: Controller<P::State> + ?Sized>(
     controller: &C,
-    params: &Params,
-    integrator: Integrator,
+    plant: &P,
     axis: Axis,
-    from: f64,
-    to: f64,
+    (from, to): (f64, f64),
     points: u32,
     max_steps: u32,
 ) -> Vec<(f64, bool)> {
     let n = points.max(2);
     let vals: Vec<f64> = (0..n).map(|i| from + (to - from) * (i as f64 / (n - 1) as f64)).collect();
-    let specs: Vec<EpisodeSpec> = vals.iter().map(|&v| EpisodeSpec::nominal(axis.state(v))).collect();
-    let out = Runner::new(integrator, max_steps).with_params(params).run_or_single(controller, &specs);
+    let Some(specs) =
+        vals.iter().map(|&v| start(plant, axis, v).map(EpisodeSpec::nominal)).collect::<Option<Vec<_>>>()
+    else {
+        return Vec::new();
+    };
+    let out = Runner::on(plant.clone(), max_steps).run_or_single(controller, &specs);
     vals.into_iter().zip(out).map(|(v, o)| (v, o.survived)).collect()
 }
 
 /// Scan `axis` on a grid and summarise where it fails and how often the outcome flips.
-#[allow(clippy::too_many_arguments)]
-pub fn grid_scan<C: Controller + ?Sized>(
+pub fn grid_scan<P: Plant, C: Controller<P::State> + ?Sized>(
     controller: &C,
-    params: &Params,
-    integrator: Integrator,
+    plant: &P,
     axis: Axis,
-    from: f64,
-    to: f64,
+    (from, to): (f64, f64),
     points: u32,
     max_steps: u32,
 ) -> GridScan {
-    let out = grid_outcomes(controller, params, integrator, axis, from, to, points, max_steps);
+    let out = grid_outcomes(controller, plant, axis, (from, to), points, max_steps);
     let smallest_failing = out.iter().find(|(_, ok)| !ok).map(|(v, _)| *v);
     let largest_surviving = out.iter().rev().find(|(_, ok)| *ok).map(|(v, _)| *v);
     let flip_at: Vec<usize> = (1..out.len()).filter(|&i| out[i].1 != out[i - 1].1).collect();
@@ -309,20 +274,18 @@ pub struct WidenedSweep {
 /// terminations. Every controller given the same `(w, n, seed)` faces the same states.
 pub fn widened_sweep<C: Controller + ?Sized>(
     controller: &C,
-    params: &Params,
-    integrator: Integrator,
+    plant: &CartPole,
     w: f64,
     n: usize,
     seed: u64,
 ) -> WidenedSweep {
     let specs: Vec<EpisodeSpec> = widened_states(w, n, seed).into_iter().map(EpisodeSpec::nominal).collect();
-    let out =
-        Runner::new(integrator, MAX_EPISODE_STEPS).with_params(params).run_or_single(controller, &specs);
+    let out = Runner::on(*plant, plant.max_steps()).run_or_single(controller, &specs);
     let failures = out.iter().filter(|o| !o.survived).count();
     WidenedSweep { w, episodes: n as u32, failures: failures as u32, seed }
 }
 
-/// Return over episodes started from CartPole-v1's reset distribution.
+/// Return over episodes started from the plant's reset distribution.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReturnStats {
     #[serde(with = "polebench_core::io::float")]
@@ -342,21 +305,20 @@ pub struct ReturnStats {
     pub median_max_abs_x: f64,
 }
 
-/// `episodes` episodes from U(−0.05, 0.05)⁴, the states drawn in order from the `EnvReset(0)`
-/// stream of `seed` — the same states an [`polebench_plants::cartpole::Env`] seeded with `seed` would reset to.
-pub fn nominal_return<C: Controller + ?Sized>(
+/// `episodes` episodes from the plant's reset distribution (the cart-pole's U(−0.05, 0.05)⁴),
+/// the states drawn in order from the `EnvReset(0)` stream of `seed` — the same states an
+/// [`polebench_plants::Env`] seeded with `seed` would reset to.
+pub fn nominal_return<P: Plant, C: Controller<P::State> + ?Sized>(
     controller: &C,
-    params: &Params,
-    integrator: Integrator,
+    plant: &P,
     episodes: usize,
     seed: u64,
 ) -> ReturnStats {
-    let dist = InitDist::default();
+    let dist = plant.reset_distribution();
     let mut rng = stream(seed, Stream::EnvReset(0));
-    let specs: Vec<EpisodeSpec> =
+    let specs: Vec<EpisodeSpec<P::State>> =
         (0..episodes).map(|_| EpisodeSpec::nominal(dist.sample(&mut rng))).collect();
-    let outcomes =
-        Runner::new(integrator, MAX_EPISODE_STEPS).with_params(params).run_or_single(controller, &specs);
+    let outcomes = Runner::on(plant.clone(), plant.max_steps()).run_or_single(controller, &specs);
     let n = outcomes.len().max(1) as f64;
     let mut peaks: Vec<f64> = outcomes.iter().map(|o| o.max_abs_x).collect();
     peaks.sort_by(f64::total_cmp);

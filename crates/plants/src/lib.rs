@@ -1,9 +1,18 @@
-//! The plants polebench measures, each bit-exact with its reference, and their checks.
+//! The plants polebench measures, each bit-exact with its reference, behind one trait
+//! ([`Plant`]), with the episodes ([`env`]) and disturbances ([`perturbed`]) any plant has, and
+//! each plant's checks.
 
 pub mod action;
+pub mod cartpole;
 pub mod checks;
+pub mod env;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
-pub mod cartpole;
+pub mod noise;
+pub mod perturbed;
+pub mod plant;
 
 pub use action::Action;
+pub use env::{Dynamics, Env, InitDist, Step};
+pub use perturbed::{Perturbation, PerturbedPlant};
+pub use plant::{start, ActionSpace, Axis, Factor, Plant, StateVector};

@@ -7,8 +7,8 @@ use crate::lqr::mat::{self, Mat4, Vec4};
 use crate::lqr::{design, doubling, linearise, Weights};
 use crate::Controller;
 use polebench_core::rng::{stream, Stream};
-use polebench_plants::checks::Check;
 use polebench_plants::cartpole::{derivative, explicit_euler, Env, Params, State};
+use polebench_plants::checks::Check;
 use polebench_plants::Action;
 use rand::Rng;
 
@@ -159,7 +159,7 @@ pub fn check_l7(p: &Params, w: &Weights, episodes: u32) -> Check {
     let bb = design(p, w).bang_bang();
     // Through Env itself, not the basin code, so the environment's own bookkeeping is what counts.
     let mut env = Env::seeded(CHECK_SEED);
-    env.params = *p;
+    env.plant.params = *p;
     let (mut total, mut lo, mut hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
     for _ in 0..episodes {
         let mut s = env.reset();

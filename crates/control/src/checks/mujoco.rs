@@ -3,12 +3,12 @@
 //! the `mujoco` feature, MuJoCo's (X3, X4), after the plant's own checks.
 
 use polebench_core::rng::{stream, Stream};
+use polebench_plants::cartpole::engine::RustPlant;
+use polebench_plants::cartpole::{Env, Integrator, Params};
 #[cfg(not(feature = "mujoco"))]
 use polebench_plants::checks::mujoco::NOT_BUILT;
 use polebench_plants::checks::mujoco::{plant_checks, CHECK_SEED};
 use polebench_plants::checks::Check;
-use polebench_plants::cartpole::engine::RustPlant;
-use polebench_plants::cartpole::{Env, Integrator, Params};
 
 /// Every check of the group, the plant's first. `seconds` is the time given to each throughput
 /// measurement.
@@ -47,10 +47,10 @@ fn transfer_check(id: &str, bridge: &str, plant: &str, returns: polebench_core::
 /// `engine` (the same resets for every engine and controller).
 fn transfer_returns(
     controller: &dyn crate::Controller,
-    engine: &mut dyn polebench_plants::cartpole::engine::Dynamics,
+    engine: &mut dyn polebench_plants::cartpole::engine::Dynamics<polebench_plants::cartpole::State>,
 ) -> polebench_core::Result<Vec<f64>> {
     let mut env = Env::new(stream(CHECK_SEED, Stream::Checks(105)));
-    let p = env.params;
+    let p = env.plant.params;
     (0..TRANSFER_EPISODES)
         .map(|_| {
             let mut s = env.reset();

@@ -8,6 +8,7 @@
 use super::config::Engine;
 use polebench_core::{Error, Result};
 use polebench_plants::cartpole::engine::Dynamics;
+use polebench_plants::cartpole::State;
 
 /// What a run needs to build its engines: the loaded model, when there is one.
 pub struct EngineSet {
@@ -41,13 +42,13 @@ impl EngineSet {
     }
 
     /// `n` independent engines, or none when the environments integrate themselves.
-    pub fn make(&self, n: usize) -> Result<Vec<Box<dyn Dynamics + '_>>> {
+    pub fn make(&self, n: usize) -> Result<Vec<Box<dyn Dynamics<State> + '_>>> {
         #[cfg(feature = "mujoco")]
         if let Some(model) = &self.model {
             return (0..n)
                 .map(|_| {
                     polebench_plants::mujoco::cartpole::MjCartPole::new(model)
-                        .map(|e| Box::new(e) as Box<dyn Dynamics>)
+                        .map(|e| Box::new(e) as Box<dyn Dynamics<State>>)
                 })
                 .collect();
         }

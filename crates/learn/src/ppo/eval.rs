@@ -34,7 +34,7 @@ pub fn returns(
     head: &dyn PolicyHead<f32>,
     envs: &mut [Env],
     mut states: Vec<State>,
-    engines: &mut [Box<dyn Dynamics + '_>],
+    engines: &mut [Box<dyn Dynamics<State> + '_>],
     mut actions: Actions,
 ) -> Result<Vec<f64>> {
     let n = envs.len();
@@ -59,7 +59,7 @@ pub fn returns(
                 }
             }
             let env = &mut envs[i];
-            let force = head.to_control(&action).force(&env.params);
+            let force = head.to_control(&action).force(&env.plant.params);
             let st = match engines.get_mut(i) {
                 Some(e) => env.step_force_with(&mut **e, force)?,
                 None => env.step_force(force)?,

@@ -14,6 +14,7 @@ use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
 use polebench_plants::cartpole::engine::Dynamics;
 use polebench_plants::cartpole::Env;
+use polebench_plants::cartpole::State;
 use rand_chacha::ChaCha8Rng;
 
 /// One rollout's transitions, indexed `[t · num_envs + k]`.
@@ -107,7 +108,7 @@ impl Collector {
         policy: &Policy,
         buf: &mut Buffer,
         log: &mut EpisodeLog,
-        engines: &mut [Box<dyn Dynamics + '_>],
+        engines: &mut [Box<dyn Dynamics<State> + '_>],
         episodes: &mut dyn Episodes,
     ) -> Result<()> {
         let (actor, critic, head) = (&policy.actor, &policy.critic, &*policy.head);
@@ -127,7 +128,7 @@ impl Collector {
                 buf.logp[i] = logp;
                 buf.act[i * ad..(i + 1) * ad].copy_from_slice(&self.action);
                 let env = &mut self.envs[k];
-                let force = head.to_control(&self.action).force(&env.params);
+                let force = head.to_control(&self.action).force(&env.plant.params);
                 let st = match engines.get_mut(k) {
                     Some(e) => env.step_force_with(&mut **e, force)?,
                     None => env.step_force(force)?,

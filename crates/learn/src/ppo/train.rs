@@ -17,6 +17,7 @@ use crate::nn::linear_anneal;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::{Error, Result};
 use polebench_plants::cartpole::engine::Dynamics;
+use polebench_plants::cartpole::State;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -124,7 +125,7 @@ pub fn train_with(
 struct Training<'e> {
     config: &'e Config,
     policy: Policy,
-    engines: Vec<Box<dyn Dynamics + 'e>>,
+    engines: Vec<Box<dyn Dynamics<State> + 'e>>,
     collector: Collector,
     learner: Learner,
     buf: Buffer,
@@ -141,7 +142,7 @@ impl<'e> Training<'e> {
     fn new(
         config: &'e Config,
         seed: u64,
-        engines: Vec<Box<dyn Dynamics + 'e>>,
+        engines: Vec<Box<dyn Dynamics<State> + 'e>>,
         episodes: &mut dyn Episodes,
     ) -> Self {
         let policy = Policy::init(config, seed);

@@ -15,6 +15,7 @@ use crate::basin::{self, Axis, Bisection, GridScan, ReturnStats, WidenedSweep};
 use polebench_control::lqr::{design, doubling, mat, riccati, Lqr, Weights};
 use polebench_control::Controller;
 use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
+use polebench_plants::cartpole::CartPole;
 use polebench_plants::cartpole::{Integrator, Params};
 use sensitivity::{QRow, RSweep};
 use serde::{Deserialize, Serialize};
@@ -124,16 +125,17 @@ pub fn axis_basin<C: Controller + ?Sized>(
     axis: Axis,
     cfg: &BaselineConfig,
 ) -> AxisBasin {
-    let bisection = basin::bisect_study(c, p, integ, axis);
+    let bisection = basin::bisect_study(c, &CartPole::new(*p, integ), axis);
     let (lo, hi) = basin::STUDY_BRACKET;
-    let coarse = basin::grid_scan(c, p, integ, axis, lo, hi, cfg.coarse_points, MAX_EPISODE_STEPS);
+    let coarse =
+        basin::grid_scan(c, &CartPole::new(*p, integ), axis, (lo, hi), cfg.coarse_points, MAX_EPISODE_STEPS);
     let margin = FINE_MARGIN * coarse.spacing;
     let (from, to) = match coarse.flip_range {
         Some((a, b)) => ((a - margin).max(lo), (b + margin).min(hi)),
         None => (lo, hi),
     };
     let points = (((to - from) / cfg.fine_spacing).round() as u32 + 1).max(2);
-    let fine = basin::grid_scan(c, p, integ, axis, from, to, points, MAX_EPISODE_STEPS);
+    let fine = basin::grid_scan(c, &CartPole::new(*p, integ), axis, (from, to), points, MAX_EPISODE_STEPS);
     AxisBasin { bisection, coarse, fine }
 }
 
@@ -144,7 +146,7 @@ pub fn controller_basin<C: Controller + ?Sized>(
     integ: Integrator,
     cfg: &BaselineConfig,
 ) -> ControllerBasin {
-    let theta = basin::bisect_study(c, p, integ, Axis::Theta);
+    let theta = basin::bisect_study(c, &CartPole::new(*p, integ), Axis::Theta);
     ControllerBasin {
         controller: c.name(),
         integrator: integ,
@@ -229,9 +231,9 @@ fn other_plant<C: Controller + ?Sized>(c: &C, p: &Params, integ: Integrator) -> 
     OtherPlant {
         controller: c.name(),
         integrator: integ,
-        theta_dot: basin::bisect_study(c, p, integ, Axis::ThetaDot),
-        x_dot: basin::bisect_study(c, p, integ, Axis::XDot),
-        theta: basin::bisect_study(c, p, integ, Axis::Theta),
+        theta_dot: basin::bisect_study(c, &CartPole::new(*p, integ), Axis::ThetaDot),
+        x_dot: basin::bisect_study(c, &CartPole::new(*p, integ), Axis::XDot),
+        theta: basin::bisect_study(c, &CartPole::new(*p, integ), Axis::Theta),
     }
 }
 
@@ -280,9 +282,12 @@ pub fn run(p: &Params, cfg: &BaselineConfig) -> Baseline {
         predicted_sweeps: lqr.predicted_sweeps,
         eigenvalues: lqr.eigenvalues.iter().map(|z| [z.re, z.im]).collect(),
         cross_check: cross_check(&lqr),
-        ret: basin::nominal_return(&bb, p, ex, cfg.episodes, cfg.seed),
+        ret: basin::nominal_return(&bb, &CartPole::new(*p, ex), cfg.episodes, cfg.seed),
         basin,
-        widened: WIDENED_W.iter().map(|&w| basin::widened_sweep(&bb, p, ex, w, 200, cfg.seed)).collect(),
+        widened: WIDENED_W
+            .iter()
+            .map(|&w| basin::widened_sweep(&bb, &CartPole::new(*p, ex), w, 200, cfg.seed))
+            .collect(),
         open_loop: Some(polebench_control::lqr::open_loop::open_loop(p)),
         q_table,
         r_sweep,

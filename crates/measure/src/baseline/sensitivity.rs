@@ -7,6 +7,7 @@ use crate::basin::{self, Axis, ReturnStats};
 use polebench_control::lqr::mat::Vec4;
 use polebench_control::lqr::sensitivity::{angle, rotation, unit};
 use polebench_control::lqr::{design, Weights};
+use polebench_plants::cartpole::CartPole;
 use polebench_plants::cartpole::{Integrator, Params};
 use serde::{Deserialize, Serialize};
 
@@ -37,8 +38,9 @@ pub fn q_table(p: &Params, rows: &[(&str, Weights)], episodes: usize, seed: u64)
         .map(|(name, w)| {
             let lqr = design(p, w);
             let bb = lqr.bang_bang();
-            let ret = basin::nominal_return(&bb, p, Integrator::Explicit, episodes, seed);
-            let crit = basin::bisect_study(&bb, p, Integrator::Explicit, Axis::ThetaDot).critical;
+            let ret = basin::nominal_return(&bb, &CartPole::new(*p, Integrator::Explicit), episodes, seed);
+            let crit =
+                basin::bisect_study(&bb, &CartPole::new(*p, Integrator::Explicit), Axis::ThetaDot).critical;
             QRow {
                 name: name.to_string(),
                 weights: *w,
@@ -102,7 +104,8 @@ pub fn r_sweep(p: &Params, q: Vec4, rs: &[f64], episodes: usize, seed: u64) -> R
         let lqr = design(p, &Weights { q, r });
         let direction = unit(&lqr.k);
         let angle_from_first = rows.first().map_or(0.0, |f| angle(&f.direction, &direction));
-        let ret = basin::nominal_return(&lqr.bang_bang(), p, Integrator::Explicit, episodes, seed);
+        let ret =
+            basin::nominal_return(&lqr.bang_bang(), &CartPole::new(*p, Integrator::Explicit), episodes, seed);
         rows.push(RRow {
             r,
             k: lqr.k,

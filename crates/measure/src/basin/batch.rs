@@ -11,32 +11,31 @@
 use super::EpisodeOutcome;
 use polebench_control::Controller;
 use polebench_core::Result;
-use polebench_plants::cartpole::{Integrator, Params, Perturbation, PerturbedPlant, State};
-use polebench_plants::Action;
+use polebench_plants::cartpole::{CartPole, Integrator, Params, State};
+use polebench_plants::{Action, Perturbation, PerturbedPlant, Plant};
 use rayon::prelude::*;
 
 /// One episode: where it starts, how its plant differs, and which random stream it draws from.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EpisodeSpec {
-    pub s0: State,
+pub struct EpisodeSpec<S = State> {
+    pub s0: S,
     pub perturbation: Perturbation,
     /// Index of its `Stream::Perturbed` stream (used only with noise or a push).
     pub stream: u32,
 }
 
-impl EpisodeSpec {
+impl<S> EpisodeSpec<S> {
     /// The nominal plant from exactly `s0`.
-    pub fn nominal(s0: State) -> Self {
+    pub fn nominal(s0: S) -> Self {
         EpisodeSpec { s0, perturbation: Perturbation::default(), stream: 0 }
     }
 }
 
 /// How a batch is run.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Runner {
-    /// The plant every perturbation is applied to (CartPole-v1's unless changed).
-    pub params: Params,
-    pub integrator: Integrator,
+pub struct Runner<P = CartPole> {
+    /// The plant every perturbation is applied to.
+    pub plant: P,
     pub max_steps: u32,
     /// Seed of every episode's `Stream::Perturbed` stream.
     pub seed: u64,
@@ -46,24 +45,35 @@ pub struct Runner {
     pub chunk: Option<usize>,
 }
 
-impl Runner {
+impl Runner<CartPole> {
     /// CartPole-v1's explicit Euler and 500-step episodes, groups of 256 in parallel.
     pub fn cartpole_v1() -> Self {
         Runner::new(Integrator::Explicit, polebench_plants::cartpole::env::MAX_EPISODE_STEPS)
     }
 
-    /// `integrator`, episodes of `max_steps`, seed 0, groups of 256 in parallel.
+    /// CartPole-v1 on `integrator`, episodes of `max_steps`, seed 0, groups of 256 in parallel.
     pub fn new(integrator: Integrator, max_steps: u32) -> Self {
-        Runner { params: Params::default(), integrator, max_steps, seed: 0, chunk: Some(256) }
+        Runner::on(CartPole::with_integrator(integrator), max_steps)
     }
 
-    /// The same runner on plant `params`.
+    /// The same runner on the cart-pole with constants `params`.
     pub fn with_params(self, params: &Params) -> Self {
-        Runner { params: *params, ..self }
+        Runner { plant: CartPole { params: *params, ..self.plant }, ..self }
+    }
+}
+
+impl<P: Plant> Runner<P> {
+    /// `plant`, episodes of `max_steps`, seed 0, groups of 256 in parallel.
+    pub fn on(plant: P, max_steps: u32) -> Self {
+        Runner { plant, max_steps, seed: 0, chunk: Some(256) }
     }
 
     /// Every episode of `specs`, outcomes in the same order.
-    pub fn run<C: Controller + ?Sized>(&self, c: &C, specs: &[EpisodeSpec]) -> Result<Vec<EpisodeOutcome>> {
+    pub fn run<C: Controller<P::State> + ?Sized>(
+        &self,
+        c: &C,
+        specs: &[EpisodeSpec<P::State>],
+    ) -> Result<Vec<EpisodeOutcome>> {
         match self.chunk {
             Some(n) if specs.len() > n => {
                 let parts: Vec<Result<Vec<EpisodeOutcome>>> =
@@ -79,14 +89,22 @@ impl Runner {
     }
 
     /// Whether each episode of `specs` survives `max_steps` steps.
-    pub fn survives<C: Controller + ?Sized>(&self, c: &C, specs: &[EpisodeSpec]) -> Result<Vec<bool>> {
+    pub fn survives<C: Controller<P::State> + ?Sized>(
+        &self,
+        c: &C,
+        specs: &[EpisodeSpec<P::State>],
+    ) -> Result<Vec<bool>> {
         Ok(self.run(c, specs)?.iter().map(|o| o.survived).collect())
     }
 
     /// [`Runner::run`] for the infallible scans: if the controller's batched call fails, the
     /// episodes are run again through its single-state `act` (a file policy records that failure
     /// for its `check()`, which its callers consult), so a scan always has its outcomes.
-    pub fn run_or_single<C: Controller + ?Sized>(&self, c: &C, specs: &[EpisodeSpec]) -> Vec<EpisodeOutcome> {
+    pub fn run_or_single<C: Controller<P::State> + ?Sized>(
+        &self,
+        c: &C,
+        specs: &[EpisodeSpec<P::State>],
+    ) -> Vec<EpisodeOutcome> {
         match self.run(c, specs) {
             Ok(out) => out,
             Err(_) => match self.run(&Single(c), specs) {
@@ -97,36 +115,35 @@ impl Runner {
     }
 
     /// The episodes of `specs` as one batch.
-    fn one_batch<C: Controller + ?Sized>(&self, c: &C, specs: &[EpisodeSpec]) -> Result<Vec<EpisodeOutcome>> {
-        let plants: Vec<PerturbedPlant> = specs
+    fn one_batch<C: Controller<P::State> + ?Sized>(
+        &self,
+        c: &C,
+        specs: &[EpisodeSpec<P::State>],
+    ) -> Result<Vec<EpisodeOutcome>> {
+        let plants: Vec<PerturbedPlant<P>> = specs
             .iter()
             .map(|e| {
-                PerturbedPlant::new(
-                    &e.perturbation,
-                    &self.params,
-                    self.integrator,
-                    e.s0,
-                    self.seed,
-                    e.stream,
-                    self.max_steps,
-                )
+                PerturbedPlant::new(&e.perturbation, &self.plant, e.s0, self.seed, e.stream, self.max_steps)
             })
             .collect();
         let mut out: Vec<EpisodeOutcome> = specs
             .iter()
-            .map(|e| EpisodeOutcome {
-                survived: true,
-                steps: self.max_steps,
-                peak_abs_theta: e.s0[2].abs(),
-                max_abs_x: e.s0[0].abs(),
-                ret: self.max_steps as f64,
+            .map(|e| {
+                let [peak_abs_theta, max_abs_x] = self.plant.peaks(&e.s0);
+                EpisodeOutcome {
+                    survived: true,
+                    steps: self.max_steps,
+                    peak_abs_theta,
+                    max_abs_x,
+                    ret: self.max_steps as f64,
+                }
             })
             .collect();
         // Each live episode's index in `out` beside its plant, stepped by `step_all`.
-        let mut live: Vec<(usize, PerturbedPlant)> = plants.into_iter().enumerate().collect();
-        let mut obs: Vec<State> = Vec::with_capacity(specs.len());
+        let mut live: Vec<(usize, PerturbedPlant<P>)> = plants.into_iter().enumerate().collect();
+        let mut obs: Vec<P::State> = Vec::with_capacity(specs.len());
         let mut actions: Vec<Action> = vec![Action::Discrete(0); specs.len()];
-        let (mut terminal, mut trig) = (Vec::with_capacity(specs.len()), Vec::with_capacity(specs.len()));
+        let (mut terminal, mut prepared) = (Vec::with_capacity(specs.len()), Vec::with_capacity(specs.len()));
         for t in 1..=self.max_steps {
             if live.is_empty() {
                 break;
@@ -135,15 +152,15 @@ impl Runner {
             obs.extend(live.iter_mut().map(|(_, p)| p.observe()));
             c.act_batch(&obs, &mut actions[..live.len()])?;
             terminal.clear();
-            PerturbedPlant::step_all(&mut live, |(_, p)| p, &actions, &mut terminal, &mut trig);
+            PerturbedPlant::step_all(&mut live, |(_, p)| p, &actions, &mut terminal, &mut prepared);
             let mut k = 0;
             live.retain(|(i, plant)| {
                 let terminal = terminal[k];
                 k += 1;
-                let s = plant.state();
+                let [angle, position] = self.plant.peaks(plant.state());
                 let o = &mut out[*i];
-                o.peak_abs_theta = o.peak_abs_theta.max(s[2].abs());
-                o.max_abs_x = o.max_abs_x.max(s[0].abs());
+                o.peak_abs_theta = o.peak_abs_theta.max(angle);
+                o.max_abs_x = o.max_abs_x.max(position);
                 if terminal {
                     (o.survived, o.steps, o.ret) = (false, t, t as f64);
                 }
@@ -157,11 +174,11 @@ impl Runner {
 /// A controller seen through its single-state `act` only (the default `act_batch`).
 pub struct Single<'a, C: ?Sized>(pub &'a C);
 
-impl<C: Controller + ?Sized> Controller for Single<'_, C> {
+impl<S, C: Controller<S> + ?Sized> Controller<S> for Single<'_, C> {
     fn name(&self) -> String {
         self.0.name()
     }
-    fn act(&self, s: &State) -> Action {
+    fn act(&self, s: &S) -> Action {
         self.0.act(s)
     }
 }

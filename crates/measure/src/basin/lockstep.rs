@@ -13,26 +13,34 @@ use super::batch::Runner;
 use super::search::{Found, Search, Verdict};
 use polebench_control::Controller;
 use polebench_core::Result;
+use polebench_plants::Plant;
 
 /// Run every search of `searches` on `c`, each on its own clock, all of them in one batch: one
 /// controller call per step for every live episode of every search ([`super::schedule`]; the
 /// runner's `chunk` does not split it — callers with many controllers run those in parallel,
 /// and an ONNX runtime's cost is per call). The figures are [`bisect_rounds`]'s (tested).
-pub fn bisect<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
+pub fn bisect<P: Plant, C: Controller<P::State> + ?Sized>(
+    c: &C,
+    runner: &Runner<P>,
+    searches: &[Search<P::State>],
+) -> Result<Vec<Found>> {
     super::schedule::run(c, runner, searches)
 }
 
 /// The reference: every search advanced one halving per round, each round's episodes as one
 /// [`Runner::run`] batch (both ends first, then one midpoint per live search per round).
-pub fn bisect_rounds<C: Controller + ?Sized>(
+pub fn bisect_rounds<P: Plant, C: Controller<P::State> + ?Sized>(
     c: &C,
-    runner: &Runner,
-    searches: &[Search],
+    runner: &Runner<P>,
+    searches: &[Search<P::State>],
 ) -> Result<Vec<Found>> {
+    for s in searches {
+        s.check(&runner.plant)?;
+    }
     let mut specs = Vec::new();
     for s in searches {
-        s.specs(s.bracket.0, &mut specs);
-        s.specs(s.bracket.1, &mut specs);
+        s.specs(s.bracket.0, &runner.plant, &mut specs);
+        s.specs(s.bracket.1, &runner.plant, &mut specs);
     }
     let ok = runner.survives(c, &specs)?;
     let mut at = 0;
@@ -75,7 +83,7 @@ pub fn bisect_rounds<C: Controller + ?Sized>(
         let mids: Vec<f64> =
             live.iter().map(|&i| searches[i].mid(found[i].survived, found[i].failed)).collect();
         for (&i, &m) in live.iter().zip(&mids) {
-            searches[i].specs(m, &mut specs);
+            searches[i].specs(m, &runner.plant, &mut specs);
         }
         let ok = runner.survives(c, &specs)?;
         let mut at = 0;

@@ -46,9 +46,8 @@ use super::batch::{EpisodeSpec, Runner};
 use super::search::{Found, Search, Verdict};
 use polebench_control::Controller;
 use polebench_core::Result;
-use polebench_plants::cartpole::perturbed::last_push_step;
-use polebench_plants::cartpole::{Perturbation, PerturbedPlant};
-use polebench_plants::Action;
+use polebench_plants::perturbed::last_push_step;
+use polebench_plants::{Action, Perturbation, PerturbedPlant, Plant, StateVector};
 use std::collections::HashMap;
 
 /// Which test of its search a test is.
@@ -62,7 +61,7 @@ enum Role {
 
 impl Role {
     /// The knob's value this test of search `s` runs at.
-    fn value(self, s: &Search) -> f64 {
+    fn value<S>(self, s: &Search<S>) -> f64 {
         match self {
             Role::Easy => s.bracket.0,
             Role::Hard => s.bracket.1,
@@ -93,8 +92,8 @@ struct Node {
 
 /// One episode in the batch, the tests it counts for (several when shared) and the plain
 /// episodes (outside any search) whose outcome it is.
-struct Episode {
-    plant: PerturbedPlant,
+struct Episode<P: Plant> {
+    plant: PerturbedPlant<P>,
     t: u32,
     tests: Vec<usize>,
     plain: Vec<usize>,
@@ -104,19 +103,19 @@ struct Episode {
 
 /// An unpushed, noise-free episode's plant after each of its first steps, recorded as it runs,
 /// for the pushed episodes that are its twins until their pushes land (see the module doc).
-struct Prefix {
+struct Prefix<P: Plant> {
     /// The plant after 0, 1, 2, … steps, each before that step's observation: up to the step
     /// before the last a push can land on, or the last before the episode ended.
-    after: Vec<PerturbedPlant>,
+    after: Vec<PerturbedPlant<P>>,
     /// Nothing more will be recorded.
     ended: bool,
 }
 
 /// A pushed episode waiting for its [`Prefix`] to reach step `from`, the one before its push.
-struct Waiting {
+struct Waiting<P: Plant> {
     prefix: usize,
     from: u32,
-    episode: Episode,
+    episode: Episode<P>,
 }
 
 /// Where a queued episode is: in the batch, or waiting for its prefix.
@@ -128,10 +127,10 @@ enum Slot {
 
 /// An episode's identity for sharing: its start, its perturbation and — only when it draws
 /// noise or a push — its stream (bit patterns, so −0.0 and 0.0 are not merged).
-fn key(e: &EpisodeSpec) -> Vec<u64> {
+fn key<S: StateVector>(e: &EpisodeSpec<S>) -> Vec<u64> {
     let p = &e.perturbation;
     let random = p.noise_sigma != 0.0 || p.push != 0.0;
-    let mut k: Vec<u64> = e.s0.iter().map(|v| v.to_bits()).collect();
+    let mut k: Vec<u64> = e.s0.as_ref().iter().map(|v| v.to_bits()).collect();
     k.extend([p.length, p.masspole, p.masscart, p.gravity, p.force, p.noise_sigma, p.push].map(f64::to_bits));
     k.push(p.delay as u64);
     k.push(if random { e.stream as u64 } else { u64::MAX });
@@ -141,23 +140,23 @@ fn key(e: &EpisodeSpec) -> Vec<u64> {
 /// The deepest speculation: a search keeps at most 2^MAX_LEVELS − 1 midpoints in flight.
 const MAX_LEVELS: u32 = 6;
 
-struct Scheduler<'a> {
-    runner: &'a Runner,
-    searches: &'a [Search],
+struct Scheduler<'a, P: Plant> {
+    runner: &'a Runner<P>,
+    searches: &'a [Search<P::State>],
     found: Vec<Found>,
     /// Survivors at the (easy, hard) ends once counted.
     ends: Vec<(Option<u32>, Option<u32>)>,
     tests: Vec<Test>,
-    live: Vec<Episode>,
+    live: Vec<Episode<P>>,
     /// Tests decided during the current step, resolved after it.
     decided: Vec<usize>,
     /// The episodes queued since the last step, by [`key`], for sharing.
     queued: HashMap<Vec<u64>, Slot>,
     /// The recorded prefixes, and each one's index by its episode's [`key`].
-    prefixes: Vec<Prefix>,
+    prefixes: Vec<Prefix<P>>,
     prefix_of: HashMap<Vec<u64>, usize>,
     /// Pushed episodes waiting for their prefixes.
-    waiting: Vec<Waiting>,
+    waiting: Vec<Waiting<P>>,
     /// Whether each plain episode survived.
     plain: Vec<bool>,
     /// Each search's midpoint tests in flight (see [`Node`]).
@@ -173,11 +172,11 @@ struct Scheduler<'a> {
     pruned: bool,
     /// Whether each live episode's last step ended it (kept between steps).
     terminal: Vec<bool>,
-    /// [`PerturbedPlant::step_all`]'s forces and trigonometry (kept between steps).
-    trig: Vec<[f64; 3]>,
+    /// [`PerturbedPlant::step_all`]'s inputs and prepared parts (kept between steps).
+    prepared: Vec<(f64, P::Prepared)>,
 }
 
-impl Scheduler<'_> {
+impl<P: Plant> Scheduler<'_, P> {
     /// Queue the episodes of test `role` of search `i`, sharing those identical to an episode
     /// queued since the last step (the episodes that start together).
     fn spawn(&mut self, i: usize, role: Role) -> usize {
@@ -213,13 +212,13 @@ impl Scheduler<'_> {
             self.decided.push(ti);
         }
         for e in 0..s.episodes {
-            let at = self.queue(&s.knob.episode(v, s.start, e));
+            let at = self.queue(&s.knob.episode(v, s.start, e, &self.runner.plant));
             self.episode_mut(at).tests.push(ti);
         }
         ti
     }
 
-    fn episode_mut(&mut self, at: Slot) -> &mut Episode {
+    fn episode_mut(&mut self, at: Slot) -> &mut Episode<P> {
         match at {
             Slot::Live(i) => &mut self.live[i],
             Slot::Waiting(i) => &mut self.waiting[i].episode,
@@ -229,21 +228,14 @@ impl Scheduler<'_> {
     /// Where an episode `spec` that starts at the next step is: a new one, or one identical to
     /// it queued since the last step. A pushed, noise-free one starts from its twin's
     /// [`Prefix`] at the step before its push, or waits for the twin to reach it.
-    fn queue(&mut self, spec: &EpisodeSpec) -> Slot {
+    fn queue(&mut self, spec: &EpisodeSpec<P::State>) -> Slot {
         let k = key(spec);
         if let Some(&at) = self.queued.get(&k) {
             return at;
         }
         let r = self.runner;
-        let plant = PerturbedPlant::new(
-            &spec.perturbation,
-            &r.params,
-            r.integrator,
-            spec.s0,
-            r.seed,
-            spec.stream,
-            r.max_steps,
-        );
+        let plant =
+            PerturbedPlant::new(&spec.perturbation, &r.plant, spec.s0, r.seed, spec.stream, r.max_steps);
         let mut episode = Episode { plant, t: 0, tests: Vec::new(), plain: Vec::new(), records: None };
         let at = match self.prefix_for(spec, &episode.plant) {
             Some((prefix, from)) if !self.reached(prefix, from) => {
@@ -267,7 +259,11 @@ impl Scheduler<'_> {
     /// For a pushed episode without noise whose push lands after its first step: the prefix of
     /// its unpushed twin (recorded from the next step on if it is new) and the step before its
     /// push. `None` for every other episode.
-    fn prefix_for(&mut self, spec: &EpisodeSpec, plant: &PerturbedPlant) -> Option<(usize, u32)> {
+    fn prefix_for(
+        &mut self,
+        spec: &EpisodeSpec<P::State>,
+        plant: &PerturbedPlant<P>,
+    ) -> Option<(usize, u32)> {
         let at = plant.push_step().filter(|&at| at >= 2 && spec.perturbation.noise_sigma == 0.0)?;
         let twin = EpisodeSpec { perturbation: Perturbation { push: 0.0, ..spec.perturbation }, ..*spec };
         let k = key(&twin);
@@ -286,7 +282,7 @@ impl Scheduler<'_> {
 
     /// Add `after` (the recorder's plant after one more step; `None`: the episode ended) to
     /// `prefix`, which ends once it holds every step a push can start from.
-    fn record(&mut self, prefix: usize, after: Option<PerturbedPlant>) {
+    fn record(&mut self, prefix: usize, after: Option<PerturbedPlant<P>>) {
         // A push landing on step `at` resumes from the plant after `at − 1` steps.
         let last_from = last_push_step(self.runner.max_steps) - 1;
         let p = &mut self.prefixes[prefix];
@@ -305,7 +301,7 @@ impl Scheduler<'_> {
 
     /// `e` carried on from its twin's prefix at step `from` — or, where the twin ended before it,
     /// at the twin's last step, from which `e`, still its twin there, ends at the same step.
-    fn resume(&self, e: &mut Episode, prefix: usize, from: u32) {
+    fn resume(&self, e: &mut Episode<P>, prefix: usize, from: u32) {
         let after = &self.prefixes[prefix].after;
         let step = (from as usize).min(after.len() - 1);
         e.plant = e.plant.resumed_from(&after[step]);
@@ -465,10 +461,10 @@ impl Scheduler<'_> {
     }
 
     /// One step of every live episode through one controller call.
-    fn step<C: Controller + ?Sized>(
+    fn step<C: Controller<P::State> + ?Sized>(
         &mut self,
         c: &C,
-        obs: &mut Vec<polebench_plants::cartpole::State>,
+        obs: &mut Vec<P::State>,
         actions: &mut Vec<Action>,
     ) -> Result<()> {
         obs.clear();
@@ -482,7 +478,7 @@ impl Scheduler<'_> {
         // run several episodes' chains at once.
         let mut terminal = std::mem::take(&mut self.terminal);
         terminal.clear();
-        PerturbedPlant::step_all(&mut live, |e| &mut e.plant, actions, &mut terminal, &mut self.trig);
+        PerturbedPlant::step_all(&mut live, |e| &mut e.plant, actions, &mut terminal, &mut self.prepared);
         let mut k = 0;
         live.retain_mut(|e| {
             let terminal = terminal[k];
@@ -518,7 +514,7 @@ impl Scheduler<'_> {
             // Episodes whose every test is decided (a settled failure, a speculative test already
             // counted) or cancelled have nothing left to say, but for a prefix still recording.
             let tests = &self.tests;
-            let open = |e: &Episode| !e.plain.is_empty() || e.tests.iter().any(|&ti| !tests[ti].settled);
+            let open = |e: &Episode<P>| !e.plain.is_empty() || e.tests.iter().any(|&ti| !tests[ti].settled);
             self.live.retain(|e| e.records.is_some() || open(e));
             self.waiting.retain(|w| open(&w.episode));
             self.queued.clear();
@@ -529,18 +525,25 @@ impl Scheduler<'_> {
 }
 
 /// Every search of `searches` on `c` (see the module doc); results in the same order.
-pub fn run<C: Controller + ?Sized>(c: &C, runner: &Runner, searches: &[Search]) -> Result<Vec<Found>> {
+pub fn run<P: Plant, C: Controller<P::State> + ?Sized>(
+    c: &C,
+    runner: &Runner<P>,
+    searches: &[Search<P::State>],
+) -> Result<Vec<Found>> {
     Ok(run_with(c, runner, searches, &[])?.0)
 }
 
 /// [`run`], with the episodes of `plain` (a grid, say) stepped in the same batch from the first
 /// step; also returns whether each of them survived.
-pub fn run_with<C: Controller + ?Sized>(
+pub fn run_with<P: Plant, C: Controller<P::State> + ?Sized>(
     c: &C,
-    runner: &Runner,
-    searches: &[Search],
-    plain: &[EpisodeSpec],
+    runner: &Runner<P>,
+    searches: &[Search<P::State>],
+    plain: &[EpisodeSpec<P::State>],
 ) -> Result<(Vec<Found>, Vec<bool>)> {
+    for s in searches {
+        s.check(&runner.plant)?;
+    }
     let found = searches
         .iter()
         .map(|s| Found {
@@ -569,7 +572,7 @@ pub fn run_with<C: Controller + ?Sized>(
         trees: (0..searches.len()).map(|_| None).collect(),
         pruned: false,
         terminal: Vec::new(),
-        trig: Vec::new(),
+        prepared: Vec::new(),
         budget,
         known: vec![HashMap::new(); if budget > 0 { searches.len() } else { 0 }],
     };

@@ -8,7 +8,8 @@
 
 use super::batch::EpisodeSpec;
 use super::{Axis, Bisection};
-use polebench_plants::cartpole::{Perturbation, State};
+use polebench_plants::cartpole::State;
+use polebench_plants::{Perturbation, Plant};
 use serde::{Deserialize, Serialize};
 
 /// What one search varies.
@@ -33,12 +34,17 @@ impl Knob {
         matches!(self, Knob::Delay)
     }
 
-    /// Episode `stream` from `start` with this knob at `v`.
-    pub fn episode(self, v: f64, start: State, stream: u32) -> EpisodeSpec {
+    /// Episode `stream` of `plant` from `start` with this knob at `v` (a start axis the plant
+    /// does not have leaves the start as it is; [`Search::check`] refuses such a search).
+    pub fn episode<P: Plant>(self, v: f64, start: P::State, stream: u32, plant: &P) -> EpisodeSpec<P::State> {
         let mut s0 = start;
         let mut p = Perturbation::default();
         match self {
-            Knob::Start(axis) => s0[axis.index()] = v,
+            Knob::Start(axis) => {
+                if let Some(i) = plant.component(axis) {
+                    s0[i] = v;
+                }
+            }
             Knob::Length => p.length = v,
             Knob::MassPole => p.masspole = v,
             Knob::MassCart => p.masscart = v,
@@ -54,26 +60,44 @@ impl Knob {
 
 /// One bisection to run.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Search {
+pub struct Search<S = State> {
     pub knob: Knob,
     /// `(survive end, fail end)`.
     pub bracket: (f64, f64),
     /// Halvings (integer knobs stop earlier, once the ends are adjacent).
     pub iterations: u32,
-    pub start: State,
+    pub start: S,
     pub episodes: u32,
     pub need: u32,
 }
 
-impl Search {
+impl<S: Copy> Search<S> {
     /// One greedy episode per test from `start` (the study's bisections).
-    pub fn single(knob: Knob, bracket: (f64, f64), iterations: u32, start: State) -> Self {
+    pub fn single(knob: Knob, bracket: (f64, f64), iterations: u32, start: S) -> Self {
         Search { knob, bracket, iterations, start, episodes: 1, need: 1 }
     }
 
-    /// The episodes of one test at `v`, appended to `out`.
-    pub(super) fn specs(&self, v: f64, out: &mut Vec<EpisodeSpec>) {
-        out.extend((0..self.episodes).map(|e| self.knob.episode(v, self.start, e)));
+    /// The episodes of one test at `v` on `plant`, appended to `out`.
+    pub(super) fn specs<P: Plant<State = S>>(&self, v: f64, plant: &P, out: &mut Vec<EpisodeSpec<S>>) {
+        out.extend((0..self.episodes).map(|e| self.knob.episode(v, self.start, e, plant)));
+    }
+
+    /// Refuse a search `plant` cannot run: a start axis it does not have, or a push on a plant
+    /// that cannot be pushed.
+    pub fn check<P: Plant<State = S>>(&self, plant: &P) -> polebench_core::Result<()> {
+        let missing = match self.knob {
+            Knob::Start(axis) => {
+                plant.component(axis).is_none().then(|| format!("start axis {}", axis.name()))
+            }
+            Knob::Push => plant.push_axis().is_none().then(|| "pushes".to_string()),
+            _ => None,
+        };
+        match missing {
+            Some(what) => {
+                Err(polebench_core::Error::invalid("search", format!("{} has no {what}", plant.describe())))
+            }
+            None => Ok(()),
+        }
     }
 
     pub(super) fn done(&self, lo: f64, hi: f64, round: u32) -> bool {

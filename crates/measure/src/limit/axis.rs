@@ -20,7 +20,7 @@ use crate::basin::{bisect, Axis, STUDY_BRACKET, STUDY_ITERATIONS};
 use polebench_control::Controller;
 use polebench_core::Result;
 use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
-use polebench_plants::cartpole::{Integrator, Params};
+use polebench_plants::cartpole::CartPole;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -88,8 +88,9 @@ impl AxisOptions {
 pub fn bracket_end(axis: Axis) -> f64 {
     match axis {
         Axis::ThetaDot | Axis::XDot => 5.0,
-        // Past 12° every sequence terminates at step 1.
+        // Past 12° every sequence terminates at step 1, and past the track's end at step 1 too.
         Axis::Theta => 0.5,
+        Axis::X => 2.5,
     }
 }
 
@@ -172,10 +173,10 @@ fn method(r: &Refutation) -> String {
 /// A controller's bisection on `axis`, and its surviving episode as a witness.
 fn seed<C: Controller>(c: &C, axis: Axis, iterations: u32) -> (Option<f64>, Option<Witness>) {
     // The study's bracket, so that LQR's figure is the one `polebench lqr` reports.
-    let b = bisect(c, &Params::default(), Integrator::Explicit, axis, STUDY_BRACKET, iterations, 500);
+    let b = bisect(c, &CartPole::default(), axis, STUDY_BRACKET, iterations, 500);
     let witness = b.critical.and_then(|v| {
-        let actions = controller_actions(c, axis.state(v), MAX_EPISODE_STEPS)?;
-        Witness::new(axis_name(axis), v, axis.state(v), actions, c.name()).ok()
+        let actions = controller_actions(c, polebench_plants::cartpole::start(axis, v), MAX_EPISODE_STEPS)?;
+        Witness::new(axis_name(axis), v, polebench_plants::cartpole::start(axis, v), actions, c.name()).ok()
     });
     (b.critical, witness)
 }
@@ -215,7 +216,7 @@ fn upper_bound(
 ) -> Result<(f64, Refutation)> {
     let search = opts.refute_options(axis);
     let refuted = |v: f64| {
-        let r = refute(axis.state(v), search, track, Some(axis));
+        let r = refute(polebench_plants::cartpole::start(axis, v), search, track, Some(axis));
         (r.refuted && r.covers_larger).then_some(r)
     };
     let end = bracket_end(axis);
@@ -245,8 +246,9 @@ fn lower_bound(
         mpc.name()
     );
     let found = |v: f64| {
-        let actions = beam(axis.state(v), &opts.beam, track, mpc)?;
-        Witness::new(axis_name(axis), v, axis.state(v), actions, how.clone()).ok()
+        let actions = beam(polebench_plants::cartpole::start(axis, v), &opts.beam, track, mpc)?;
+        Witness::new(axis_name(axis), v, polebench_plants::cartpole::start(axis, v), actions, how.clone())
+            .ok()
     };
     bisect_certified((from, upper), opts.witness_iterations, false, found).2
 }
@@ -279,7 +281,7 @@ pub fn axis_limit(
     let brute_force = (cert.horizon <= opts.brute_force_max_steps).then(|| BruteForce {
         steps: cert.horizon,
         sequences: 1u64 << cert.horizon,
-        survivors: survivors(axis.state(upper), cert.horizon),
+        survivors: survivors(polebench_plants::cartpole::start(axis, upper), cert.horizon),
     });
     let lower = best.value;
     let controllers = [lqr.name(), mpc.name()]

@@ -185,7 +185,11 @@ impl LimitReport {
 }
 
 /// Microseconds per `act` of `c` over `states`, repeated for at least `min_s` seconds.
-fn us_per_step<C: Controller + ?Sized>(c: &C, states: &[polebench_plants::cartpole::State], min_s: f64) -> f64 {
+fn us_per_step<C: Controller + ?Sized>(
+    c: &C,
+    states: &[polebench_plants::cartpole::State],
+    min_s: f64,
+) -> f64 {
     let t0 = Instant::now();
     let mut calls = 0u64;
     let mut sink = 0.0;
@@ -205,7 +209,7 @@ pub fn mpc_cost(horizon: u32, network: &dyn Controller) -> Result<MpcCost> {
     let (lqr, _) = witness::lqr_law();
     let mpc = Mpc::new(horizon)?;
     let p = polebench_plants::cartpole::Params::default();
-    let mut s = Axis::ThetaDot.state(1.0);
+    let mut s = polebench_plants::cartpole::start(Axis::ThetaDot, 1.0);
     let states: Vec<_> = (0..polebench_plants::cartpole::env::MAX_EPISODE_STEPS)
         .map(|_| {
             let here = s;

@@ -197,11 +197,7 @@ pub struct Witness {
 
 /// The axis's name as the files and the CLI spell it.
 pub fn axis_name(axis: Axis) -> &'static str {
-    match axis {
-        Axis::ThetaDot => "theta_dot",
-        Axis::XDot => "x_dot",
-        Axis::Theta => "theta",
-    }
+    axis.name()
 }
 
 fn replay_steps(start: State, actions: &[u8]) -> Result<Vec<State>> {

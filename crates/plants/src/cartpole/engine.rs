@@ -1,20 +1,11 @@
-//! The engine abstraction: whatever advances the cart-pole by one control step under a given
-//! force. The Rust plant implements it directly; with the `mujoco` feature, so does
-//! [`crate::mujoco::cartpole::MjCartPole`], which lets training choose `--engine rust|mujoco`
-//! without knowing which one it is driving.
+//! The cart-pole's engines: whatever advances it by one control step under a given force
+//! ([`Dynamics`] over its state). The Rust plant implements it directly; with the `mujoco`
+//! feature, so does [`crate::mujoco::cartpole::MjCartPole`], which lets training choose
+//! `--engine rust|mujoco` without knowing which one it is driving.
 
 use super::{step, Integrator, Params, State};
+pub use crate::env::Dynamics;
 use polebench_core::Result;
-
-/// One control step of some cart-pole simulator.
-pub trait Dynamics {
-    /// The state after applying `force` (N, +x) for one control period from `s`.
-    fn step(&mut self, s: &State, force: f64) -> Result<State>;
-    /// The control period, s.
-    fn tau(&self) -> f64;
-    /// A short name for reports ("rust semi-implicit", "mujoco 2.2.2", …).
-    fn name(&self) -> String;
-}
 
 /// The Rust plant with a chosen integrator; never fails on finite input, and refuses
 /// non-finite results so both engines report numerical trouble the same way.
@@ -31,7 +22,7 @@ impl RustPlant {
     }
 }
 
-impl Dynamics for RustPlant {
+impl Dynamics<State> for RustPlant {
     fn step(&mut self, s: &State, force: f64) -> Result<State> {
         let next = step(&self.params, self.integrator, s, force);
         if next.iter().all(|v| v.is_finite()) {

@@ -3,20 +3,24 @@
 //! multiply-add. That is what lets [`explicit_euler`] match the reference bit for bit.
 //!
 //! State is `[x, ẋ, θ, θ̇]` in float64, θ measured from upright, positive leaning toward +x.
-//! [`env::Env`] runs one episode at a time; [`batch::Batch`] steps many environments in one call
-//! with gymnasium's autoreset modes (what a vector environment needs).
+//! [`plant::CartPole`] is this plant behind the [`crate::Plant`] trait; [`env::Env`] runs one
+//! episode at a time; [`batch::Batch`] steps many environments in one call with gymnasium's
+//! autoreset modes (what a vector environment needs).
 
 pub mod batch;
 pub mod engine;
 pub mod env;
-pub mod noise;
-pub mod perturbed;
+pub mod plant;
 pub mod reference;
 pub mod text;
 pub mod throughput;
 
+pub use crate::perturbed::Perturbation;
 pub use env::{Env, InitDist, Step};
-pub use perturbed::{Perturbation, PerturbedPlant};
+pub use plant::{start, CartPole};
+
+/// One episode of the perturbed cart-pole.
+pub type PerturbedPlant = crate::perturbed::PerturbedPlant<CartPole>;
 
 /// `[x, ẋ, θ, θ̇]`.
 pub type State = [f64; 4];

@@ -55,7 +55,7 @@ pub fn env_throughput_against(min_seconds: f64, reference_steps_per_s: f64) -> E
 
 /// Steps/s of a [`Dynamics`] driven along a random-force trajectory for at least `seconds`
 /// (the state is restarted near upright whenever it leaves ±12°, so it never blows up).
-pub fn dynamics_throughput(d: &mut dyn Dynamics, seconds: f64) -> polebench_core::Result<f64> {
+pub fn dynamics_throughput(d: &mut dyn Dynamics<State>, seconds: f64) -> polebench_core::Result<f64> {
     let p = Params::default();
     let mut rng = stream(0, Stream::Checks(105));
     let forces: Vec<f64> = (0..4096).map(|_| rng.random_range(-10.0..=10.0)).collect();

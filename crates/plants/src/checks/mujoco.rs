@@ -167,9 +167,11 @@ pub fn plant_checks(seconds: f64) -> Vec<Check> {
     out.push(gap_check_rust(&states));
     out.push(mj::gap_check(&states));
     // The Rust plant's throughput is printed beside MuJoCo's so the two figures share a load.
-    let rust =
-        crate::cartpole::throughput::dynamics_throughput(&mut RustPlant::new(Integrator::SemiImplicit), seconds)
-            .expect("Rust plant cannot fail");
+    let rust = crate::cartpole::throughput::dynamics_throughput(
+        &mut RustPlant::new(Integrator::SemiImplicit),
+        seconds,
+    )
+    .expect("Rust plant cannot fail");
     out.push(throughput_check("T1", "rust semi-implicit Dynamics::step", rust));
     out.push(mj::throughput_check(seconds));
     out
@@ -189,10 +191,10 @@ pub fn throughput_check(id: &str, what: &str, steps_per_s: f64) -> Check {
 pub mod mj {
     //! The checks that need MuJoCo.
     use super::*;
-    use crate::mujoco::cartpole::MjCartPole;
-    use crate::mujoco::{version_string, Model};
     use crate::cartpole::accelerations;
     use crate::cartpole::engine::Dynamics;
+    use crate::mujoco::cartpole::MjCartPole;
+    use crate::mujoco::{version_string, Model};
 
     /// Random states for V1/V2: the track, fast velocities, and any angle (|θ| ≤ π), so the
     /// comparison covers states far outside the ±12° the episodes visit.
@@ -372,9 +374,9 @@ pub mod mj {
     /// T2: `mj_step` throughput through the safe wrapper (state written and read every step).
     pub fn throughput_check(seconds: f64) -> Check {
         let what = format!("MuJoCo {} mj_step via MjCartPole", version_string());
-        match model()
-            .and_then(|m| crate::cartpole::throughput::dynamics_throughput(&mut MjCartPole::new(&m)?, seconds))
-        {
+        match model().and_then(|m| {
+            crate::cartpole::throughput::dynamics_throughput(&mut MjCartPole::new(&m)?, seconds)
+        }) {
             Ok(r) => super::throughput_check("T2", &what, r),
             Err(e) => engine_err("T2", &what, &e),
         }

@@ -65,7 +65,7 @@ impl<'m> MjCartPole<'m> {
     }
 }
 
-impl Dynamics for MjCartPole<'_> {
+impl Dynamics<State> for MjCartPole<'_> {
     fn step(&mut self, s: &State, force: f64) -> Result<State> {
         self.set(s, force);
         self.data.step()?;

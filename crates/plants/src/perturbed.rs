@@ -1,41 +1,40 @@
-//! CartPole-v1 with the disturbances a control engineer asks about, one episode at a time:
-//! model mismatch (pole length, pole mass, cart mass and gravity scaled by a factor), a weaker
-//! actuator (a fraction of the 10 N), a delay of `k` control steps, Gaussian sensor noise on
-//! every observation and one impulse in θ̇ at a random step.
+//! Any [`Plant`] with the disturbances a control engineer asks about, one episode at a time:
+//! model mismatch (the plant's parameters scaled by a factor, [`Plant::scaled`]), a weaker
+//! actuator (a fraction of its own), a delay of `k` control steps, Gaussian sensor noise on
+//! every observation and one impulse on the plant's push axis at a random step.
 //!
 //! [`Perturbation::default`] is the nominal plant, and then a [`PerturbedPlant`] performs
-//! exactly the operations of [`super::step`] on [`Params::default`] — every factor multiplies
-//! by 1.0 (exact), no noise is drawn, no action waits, nothing is pushed — so it reproduces
-//! CartPole-v1 bit for bit (tested over the reference trajectories).
+//! exactly the operations of [`Plant::step`] on the plant it was given — every factor leaves its
+//! parameter as it is, no noise is drawn, no action waits, nothing is pushed — so it reproduces
+//! the plant bit for bit (tested over CartPole-v1's reference trajectories).
 //!
 //! ## The protocol of each disturbance
-//! - **Scale factors** multiply CartPole-v1's constants; the derived `total_mass` and
-//!   `polemass_length` are recomputed from the scaled values as the reference computes them.
-//!   `length` scales the whole pole (its half-length, and with it the rod's inertia).
-//! - **Force fraction** `f`: each discrete action pushes with `f · 10 N`; a continuous force is
-//!   multiplied by `f`.
+//! - **Scale factors** multiply the plant's parameters ([`Plant::scaled`] says how, and which
+//!   derived constants follow; the cart-pole's are [`crate::cartpole`]'s).
+//! - **Force fraction** `f`: each discrete action pushes with `f` of the plant's actuator; a
+//!   continuous input is multiplied by `f`.
 //! - **Delay** `k`: the action applied at step `t` is the one the controller chose at step
 //!   `t − k`; for the first `k` steps it is the action chosen for the first observation (the
 //!   controller is taken to have been looking at the start state for `k` steps already).
-//! - **Sensor noise** σ: the controller sees `s + σ·z`, `z` four independent standard normals
-//!   drawn fresh each step; the plant and the termination test use the true state.
+//! - **Sensor noise** σ: the controller sees `s + σ·z`, `z` one independent standard normal per
+//!   component drawn fresh each step; the plant and the termination test use the true state.
 //! - **Push** of size `a`: at the start of one step `t_push`, drawn uniformly from
-//!   `1..=max_steps/2` (so at least half the episode follows the push), θ̇ jumps by `±a`, the
-//!   sign drawn with equal probability.
+//!   `1..=max_steps/2` (so at least half the episode follows the push), the plant's push axis
+//!   (the cart-pole's θ̇) jumps by `±a`, the sign drawn with equal probability.
 //!
 //! Episode `i` draws its noise and its push from `Stream::Perturbed(i)` of one seed, push time
 //! and sign first, so the draws are the same at every σ and every `a` (common random numbers:
 //! a survival fraction is then a deterministic function of σ or `a`).
 
-use super::noise::Normals;
-use super::{step_at, Integrator, Params, State};
+use crate::noise::Normals;
+use crate::plant::Plant;
 use crate::Action;
 use polebench_core::rng::{stream, Stream};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-/// How the plant differs from CartPole-v1 in one episode. The default is CartPole-v1 itself.
+/// How the plant differs from its nominal self in one episode. The default is the plant itself.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Perturbation {
     /// Factor on the pole's length.
@@ -50,7 +49,7 @@ pub struct Perturbation {
     /// Factor on gravity.
     #[serde(with = "polebench_core::io::float")]
     pub gravity: f64,
-    /// Fraction of the 10 N actuator the plant delivers.
+    /// Fraction of its actuator the plant delivers.
     #[serde(with = "polebench_core::io::float")]
     pub force: f64,
     /// Control steps between choosing an action and applying it.
@@ -58,7 +57,7 @@ pub struct Perturbation {
     /// Standard deviation of the Gaussian noise on every observed state component.
     #[serde(with = "polebench_core::io::float")]
     pub noise_sigma: f64,
-    /// Size of the one θ̇ impulse, rad/s (0: no push).
+    /// Size of the one impulse on the push axis (0: no push).
     #[serde(with = "polebench_core::io::float")]
     pub push: f64,
 }
@@ -78,34 +77,6 @@ impl Default for Perturbation {
     }
 }
 
-impl Perturbation {
-    /// CartPole-v1's constants with the factors applied (derived constants recomputed).
-    pub fn params(&self) -> Params {
-        self.params_on(&Params::default())
-    }
-
-    /// `base` with the factors applied. A derived constant (`total_mass`, `polemass_length`) is
-    /// recomputed from the scaled values, as the reference computes it, only when a factor it
-    /// depends on differs from 1, so nominal factors return `base` itself whatever it holds.
-    pub fn params_on(&self, base: &Params) -> Params {
-        let masscart = base.masscart * self.masscart;
-        let masspole = base.masspole * self.masspole;
-        let length = base.length * self.length;
-        let masses_nominal = self.masspole == 1.0 && self.masscart == 1.0;
-        let moment_nominal = self.masspole == 1.0 && self.length == 1.0;
-        Params {
-            gravity: base.gravity * self.gravity,
-            masscart,
-            masspole,
-            total_mass: if masses_nominal { base.total_mass } else { masspole + masscart },
-            length,
-            polemass_length: if moment_nominal { base.polemass_length } else { masspole * length },
-            force_mag: base.force_mag * self.force,
-            ..*base
-        }
-    }
-}
-
 /// The latest step a push can land on in an episode of `max_steps` steps: push times are drawn
 /// from `1..=` it.
 pub fn last_push_step(max_steps: u32) -> u32 {
@@ -115,10 +86,10 @@ pub fn last_push_step(max_steps: u32) -> u32 {
 /// One episode's plant: the true state, the actions waiting out the delay, the noise draws and
 /// the pending push.
 #[derive(Clone, Debug)]
-pub struct PerturbedPlant {
-    params: Params,
-    integrator: Integrator,
-    /// Force fraction for continuous actions (discrete ones carry it in `params.force_mag`).
+pub struct PerturbedPlant<P: Plant> {
+    /// The plant with the perturbation's factors and actuator applied.
+    plant: P,
+    /// Force fraction for continuous actions (discrete ones carry it in the scaled plant).
     force: f64,
     delay: usize,
     queue: VecDeque<Action>,
@@ -128,23 +99,17 @@ pub struct PerturbedPlant {
     noise: Option<Normals>,
     /// `(step, signed size)` of the push still to come.
     push: Option<(u32, f64)>,
-    state: State,
+    /// The component the push adds to.
+    push_at: usize,
+    state: P::State,
     t: u32,
 }
 
-impl PerturbedPlant {
+impl<P: Plant> PerturbedPlant<P> {
     /// Episode `episode` of plant `base` perturbed by `pert`, from exactly `s0`, drawing from
     /// `Stream::Perturbed(episode)` of `seed` (only when it has noise or a push to draw).
-    /// `max_steps` bounds the push time.
-    pub fn new(
-        pert: &Perturbation,
-        base: &Params,
-        integrator: Integrator,
-        s0: State,
-        seed: u64,
-        episode: u32,
-        max_steps: u32,
-    ) -> Self {
+    /// `max_steps` bounds the push time. A push on a plant without a push axis pushes nothing.
+    pub fn new(pert: &Perturbation, base: &P, s0: P::State, seed: u64, episode: u32, max_steps: u32) -> Self {
         let random = pert.noise_sigma != 0.0 || pert.push != 0.0;
         let mut rng = random.then(|| stream(seed, Stream::Perturbed(episode)));
         let push = match (&mut rng, pert.push != 0.0) {
@@ -159,26 +124,27 @@ impl PerturbedPlant {
             Some(r) if pert.noise_sigma != 0.0 => Some(Normals::of(seed, episode, r)),
             _ => None,
         };
+        let push_at = base.push_axis().and_then(|a| base.component(a));
         PerturbedPlant {
-            params: pert.params_on(base),
-            integrator,
+            plant: base.scaled(pert),
             force: pert.force,
             delay: pert.delay as usize,
             queue: VecDeque::with_capacity(pert.delay as usize + 1),
             noise_sigma: pert.noise_sigma,
             noise,
-            push,
+            push: push.filter(|_| push_at.is_some()),
+            push_at: push_at.unwrap_or(0),
             state: s0,
             t: 0,
         }
     }
 
-    /// The plant's constants.
-    pub fn params(&self) -> &Params {
-        &self.params
+    /// The plant, perturbed.
+    pub fn plant(&self) -> &P {
+        &self.plant
     }
     /// The true state.
-    pub fn state(&self) -> &State {
+    pub fn state(&self) -> &P::State {
         &self.state
     }
 
@@ -197,15 +163,12 @@ impl PerturbedPlant {
     /// # Panics
     /// If either draws noise, `twin` has a push, or the push has passed (and, in debug builds,
     /// if their plants differ).
-    pub fn resumed_from(&self, twin: &PerturbedPlant) -> PerturbedPlant {
+    pub fn resumed_from(&self, twin: &PerturbedPlant<P>) -> PerturbedPlant<P> {
         assert!(self.noise.is_none() && twin.noise.is_none() && twin.push.is_none(), "not noise-free twins");
         // Checked in debug builds only: the scheduler pairs episodes by their perturbations'
         // bits, so their plants agree by construction (and `==` would refuse a NaN factor).
         debug_assert!(
-            self.params == twin.params
-                && self.integrator == twin.integrator
-                && self.force == twin.force
-                && self.delay == twin.delay,
+            self.plant == twin.plant && self.force == twin.force && self.delay == twin.delay,
             "not the same plant"
         );
         assert!(self.push.is_none_or(|(at, _)| twin.t < at), "the push has landed by step {}", twin.t);
@@ -214,10 +177,10 @@ impl PerturbedPlant {
 
     /// What the controller sees before the next step: the push (if it is due) is applied first,
     /// then the state is returned with fresh sensor noise (σ = 0: the state itself).
-    pub fn observe(&mut self) -> State {
+    pub fn observe(&mut self) -> P::State {
         if let Some((at, dv)) = self.push {
             if at == self.t + 1 {
-                self.state[3] += dv;
+                self.state[self.push_at] += dv;
                 self.push = None;
             }
         }
@@ -225,7 +188,7 @@ impl PerturbedPlant {
             Some(z) => {
                 let sigma = self.noise_sigma;
                 let mut o = self.state;
-                for v in o.iter_mut() {
+                for v in o.as_mut().iter_mut() {
                     *v += sigma * z.draw();
                 }
                 o
@@ -235,44 +198,44 @@ impl PerturbedPlant {
     }
 
     /// Apply the controller's choice for the last observation (after the delay) for one step;
-    /// `true` when the new state is terminal under CartPole-v1's test.
+    /// `true` when the new state is terminal under the plant's test.
     pub fn step(&mut self, chosen: Action) -> bool {
-        let force = self.applied_force(chosen);
-        let theta = self.state[2];
-        self.step_with(force, theta.sin(), theta.cos())
+        let input = self.applied_input(chosen);
+        let prepared = self.plant.prepare(&self.state);
+        self.step_with(input, prepared)
     }
 
     /// [`PerturbedPlant::step`] on the plant of every item of `items` (`plant` reaches it) with
     /// the matching action of `actions`, each one's termination appended to `terminal`: the same
-    /// operations on each plant, in two passes — every plant's force, sin θ and cos θ first
-    /// (into `trig`), then the arithmetic. The second pass has no call in it, so the processor
-    /// overlaps many plants' chains of dependent divisions; stepped one at a time, the library's
-    /// sine and cosine stood between one plant's chain and the next.
+    /// operations on each plant, in two passes — every plant's input and [`Plant::prepare`] first
+    /// (into `prepared`: the cart-pole's sin θ and cos θ), then the arithmetic. The second pass
+    /// has no call in it, so the processor overlaps many plants' chains of dependent divisions;
+    /// stepped one at a time, the library's sine and cosine stood between one plant's chain and
+    /// the next.
     pub fn step_all<T>(
         items: &mut [T],
-        plant: impl Fn(&mut T) -> &mut PerturbedPlant,
+        plant: impl Fn(&mut T) -> &mut PerturbedPlant<P>,
         actions: &[Action],
         terminal: &mut Vec<bool>,
-        trig: &mut Vec<[f64; 3]>,
+        prepared: &mut Vec<(f64, P::Prepared)>,
     ) {
-        trig.clear();
-        trig.extend(items.iter_mut().zip(actions).map(|(item, &a)| {
+        prepared.clear();
+        prepared.extend(items.iter_mut().zip(actions).map(|(item, &a)| {
             let p = plant(item);
-            let force = p.applied_force(a);
-            let theta = p.state[2];
-            [force, theta.sin(), theta.cos()]
+            let input = p.applied_input(a);
+            (input, p.plant.prepare(&p.state))
         }));
         terminal.extend(
             items
                 .iter_mut()
-                .zip(trig.iter())
-                .map(|(item, &[force, sin, cos])| plant(item).step_with(force, sin, cos)),
+                .zip(prepared.iter())
+                .map(|(item, &(input, pre))| plant(item).step_with(input, pre)),
         );
     }
 
-    /// The force of this step: the action chosen `delay` steps ago (see the module doc).
+    /// The input of this step: the action chosen `delay` steps ago (see the module doc).
     #[inline(always)]
-    fn applied_force(&mut self, chosen: Action) -> f64 {
+    fn applied_input(&mut self, chosen: Action) -> f64 {
         let applied = if self.delay == 0 {
             chosen
         } else {
@@ -283,23 +246,24 @@ impl PerturbedPlant {
             self.queue.pop_front().unwrap_or(chosen)
         };
         match applied {
-            Action::Discrete(a) => self.params.action_force(a),
+            Action::Discrete(_) => self.plant.input(applied),
             Action::Force(f) => f * self.force,
         }
     }
 
-    /// The step under `force`, given sin θ and cos θ of the current state.
+    /// The step under `input`, given [`Plant::prepare`] of the current state.
     #[inline(always)]
-    fn step_with(&mut self, force: f64, sintheta: f64, costheta: f64) -> bool {
-        self.state = step_at(&self.params, self.integrator, &self.state, force, sintheta, costheta);
+    fn step_with(&mut self, input: f64, prepared: P::Prepared) -> bool {
+        self.state = self.plant.step_prepared(&self.state, input, prepared);
         self.t += 1;
-        self.params.is_terminal(&self.state)
+        self.plant.terminated(&self.state)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cartpole::{CartPole, Params, State};
     use crate::checks::reference_traj::reference_cases;
 
     fn bits(s: &State) -> [u64; 4] {
@@ -314,15 +278,8 @@ mod tests {
         let cases = reference_cases().unwrap();
         assert!(cases.len() >= 5);
         for c in &cases {
-            let mut plant = PerturbedPlant::new(
-                &Perturbation::default(),
-                &Params::default(),
-                Integrator::Explicit,
-                c.init,
-                7,
-                0,
-                500,
-            );
+            let mut plant =
+                PerturbedPlant::new(&Perturbation::default(), &CartPole::default(), c.init, 7, 0, 500);
             for (t, &a) in c.actions.iter().enumerate() {
                 assert_eq!(bits(&plant.observe()), bits(plant.state()), "{} step {t}", c.name);
                 let terminal = plant.step(Action::Discrete(a));
@@ -339,17 +296,9 @@ mod tests {
         let c = &reference_cases().unwrap()[0];
         for k in [1u32, 3] {
             let pert = Perturbation { delay: k, ..Perturbation::default() };
-            let mut late =
-                PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, c.init, 0, 0, 500);
-            let mut nominal = PerturbedPlant::new(
-                &Perturbation::default(),
-                &Params::default(),
-                Integrator::Explicit,
-                c.init,
-                0,
-                0,
-                500,
-            );
+            let mut late = PerturbedPlant::new(&pert, &CartPole::default(), c.init, 0, 0, 500);
+            let mut nominal =
+                PerturbedPlant::new(&Perturbation::default(), &CartPole::default(), c.init, 0, 0, 500);
             for t in 0..60 {
                 late.observe();
                 late.step(Action::Discrete(c.actions[t]));
@@ -383,8 +332,7 @@ mod tests {
 
         let noisy = |sigma: f64| {
             let pert = Perturbation { noise_sigma: sigma, ..Default::default() };
-            let mut plant =
-                PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, [0.0; 4], 3, 5, 500);
+            let mut plant = PerturbedPlant::new(&pert, &CartPole::default(), [0.0; 4], 3, 5, 500);
             let o = plant.observe();
             (o, *plant.state())
         };
@@ -396,8 +344,7 @@ mod tests {
         }
 
         let pert = Perturbation { push: 0.7, ..Default::default() };
-        let mut plant =
-            PerturbedPlant::new(&pert, &Params::default(), Integrator::Explicit, [0.0; 4], 3, 5, 500);
+        let mut plant = PerturbedPlant::new(&pert, &CartPole::default(), [0.0; 4], 3, 5, 500);
         let mut jumps = Vec::new();
         for t in 1..=500u32 {
             let before = plant.state()[3];
@@ -429,15 +376,8 @@ mod tests {
                 } else {
                     None
                 };
-                let mut plant = PerturbedPlant::new(
-                    &pert,
-                    &Params::default(),
-                    Integrator::Explicit,
-                    [0.01; 4],
-                    seed,
-                    episode,
-                    500,
-                );
+                let mut plant =
+                    PerturbedPlant::new(&pert, &CartPole::default(), [0.01; 4], seed, episode, 500);
                 assert_eq!(plant.push, at);
                 for t in 0..500u32 {
                     let seen = plant.observe();
@@ -465,14 +405,12 @@ mod tests {
     fn a_pushed_episode_resumed_from_its_twin_is_the_episode_itself() {
         // Actions from the observation alone (a push-sensitive law), so a wrong state shows.
         let law = |o: &State| Action::Discrete((o[2] + 0.3 * o[3] > 0.0) as u8);
-        let base = Params::default();
+        let base = CartPole::default();
         let mut resumed_steps = 0;
         for (delay, episode) in [(0u32, 0u32), (0, 9), (2, 4), (3, 31)] {
             let pushed = Perturbation { push: 0.9, delay, ..Default::default() };
             let twin_pert = Perturbation { push: 0.0, ..pushed };
-            let make = |p: &Perturbation| {
-                PerturbedPlant::new(p, &base, Integrator::Explicit, [0.02; 4], 5, episode, 500)
-            };
+            let make = |p: &Perturbation| PerturbedPlant::new(p, &base, [0.02; 4], 5, episode, 500);
             let at = make(&pushed).push_step().unwrap();
             for from in [0, at / 2, at - 1] {
                 let (mut alone, mut twin) = (make(&pushed), make(&twin_pert));
