@@ -21,6 +21,7 @@ pub use polebench_core::{clock, error, guard, io, progress, queue, rng, rundir, 
 pub use polebench_doc as doc;
 pub use polebench_learn::{nn, policy, ppo};
 pub use polebench_measure::{baseline, basin, limit, profile, roa};
+pub use polebench_plants as plants;
 pub use polebench_plants::cartpole;
 #[cfg(feature = "mujoco")]
 pub use polebench_plants::mujoco;

@@ -382,8 +382,18 @@ fn mpc_profile_brackets_resimulate_through_a_plain_loop() {
         if a.episodes != 1 || matches!(a.knob, Knob::Start(_)) || !ours || a.verdict != Verdict::Found {
             continue;
         }
-        assert!(plain(&a.id, a.survived, opts.start), "{} survives at {}", a.id, a.survived);
-        assert!(!plain(&a.id, a.failed, opts.start), "{} fails at {}", a.id, a.failed);
+        assert!(
+            plain(&a.id, a.survived, opts.start.clone().try_into().unwrap()),
+            "{} survives at {}",
+            a.id,
+            a.survived
+        );
+        assert!(
+            !plain(&a.id, a.failed, opts.start.clone().try_into().unwrap()),
+            "{} fails at {}",
+            a.id,
+            a.failed
+        );
         checked += 1;
     }
     assert!(checked >= 4, "{:#?}", prof.axes);

@@ -114,7 +114,7 @@ fn normalise_is_unbiased_standardisation() {
 fn update_stats(adv: &[f32; 4], minibatches: usize, adv_norm: bool) -> (f64, f64) {
     let (mut actor, mut critic) = (quarter_actor::<f32>(), constant_net::<f32>(&[0.0]));
     let mut head = HEAD;
-    let mut buf = Buffer::new(1, 4, 1);
+    let mut buf = Buffer::new(1, 4, 4, 1);
     buf.act.fill(1.0);
     let logp = PolicyHead::<f32>::log_prob(&head, actor.bias(0), &[1.0]);
     buf.logp.fill(logp);
@@ -227,10 +227,10 @@ fn rollout_with(init: [f64; 4], max_steps: u32, bootstrap: bool, ablations: ppo:
     policy.actor = constant_net::<f32>(&[0.0, 0.0]);
     policy.critic = constant_net::<f32>(&[2.0]);
     let mut episodes = ppo::episodes::CartPoleV1;
-    let mut c = Collector::new(&cfg, 0, &policy, &mut episodes);
+    let mut c = Collector::new(&cfg, 0, &policy, &mut episodes, &|rng| cfg.env(rng));
     let engine_set = ppo::engine::EngineSet::new(cfg.engine).unwrap();
     let mut engines = engine_set.make(1).unwrap();
-    let mut buf = Buffer::new(1, 7, 1);
+    let mut buf = Buffer::new(1, 7, 4, 1);
     let mut log = EpisodeLog::new(100, 475.0);
     c.collect(&policy, &mut buf, &mut log, &mut engines, &mut episodes).unwrap();
     (buf, log.episodes)
@@ -294,7 +294,7 @@ fn no_bootstrap_ablation_switches_the_truncation_bootstrap_off() {
 /// no end, V(last) = 0: Â₂ = −1, Â₁ = 0.9 − 0.45 = 0.45, Â₀ = −0.1 + 0.45·0.45 = 0.1025.
 #[test]
 fn gae_on_two_interleaved_environments_by_hand() {
-    let mut b = Buffer::new(2, 3, 1);
+    let mut b = Buffer::new(2, 3, 4, 1);
     b.rew.copy_from_slice(&[1.0, 0.0, 2.0, 1.0, 3.0, 0.0]);
     b.val.copy_from_slice(&[0.5, 1.0, 1.0, 1.0, 1.5, 1.0]);
     b.done.copy_from_slice(&[false, false, true, false, false, false]);

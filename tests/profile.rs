@@ -156,12 +156,22 @@ fn lqr_profile_brackets_resimulate() {
             continue;
         }
         let (p, k) = plant(&a.id, a.bracket.0);
-        assert!(plain_survives(&c, &p, k, opts.start), "{}: nominal end", a.id);
+        assert!(plain_survives(&c, &p, k, opts.start.clone().try_into().unwrap()), "{}: nominal end", a.id);
         if a.verdict == Verdict::Found {
             let (p, k) = plant(&a.id, a.survived);
-            assert!(plain_survives(&c, &p, k, opts.start), "{} survives at {}", a.id, a.survived);
+            assert!(
+                plain_survives(&c, &p, k, opts.start.clone().try_into().unwrap()),
+                "{} survives at {}",
+                a.id,
+                a.survived
+            );
             let (p, k) = plant(&a.id, a.failed);
-            assert!(!plain_survives(&c, &p, k, opts.start), "{} fails at {}", a.id, a.failed);
+            assert!(
+                !plain_survives(&c, &p, k, opts.start.clone().try_into().unwrap()),
+                "{} fails at {}",
+                a.id,
+                a.failed
+            );
             checked += 1;
         }
     }
@@ -222,7 +232,8 @@ fn scheduled_profile_equals_round_by_round_reference() {
     let (l, p) = (lqr(), trained());
     for (c, noisy_episodes) in [(&l as &dyn Controller, 24), (&p, 24), (&l, 5), (&p, 5)] {
         let opts = Options { noisy_episodes, noisy_iterations: 6, iterations: 10, ..Options::default() };
-        let searches: Vec<Search> = profile::axes::all(&opts).iter().map(|d| d.search).collect();
+        let searches: Vec<Search> =
+            profile::axes::all(&CartPole::default(), &opts).unwrap().iter().map(|d| d.search).collect();
         let counted = |c: &dyn Controller, run: &dyn Fn(&dyn Controller) -> Vec<basin::Found>| {
             let s = Steps(c, Default::default());
             let found = run(&s);
@@ -396,7 +407,8 @@ fn speculative_midpoints_change_no_record() {
     let ckpt = PolicyFile::from_checkpoint(p.clone(), name).unwrap();
     assert_eq!(ckpt.call_overhead_states(), 0, "a checkpoint's native path is left as it was");
     let opts = Options { noisy_episodes: 8, noisy_iterations: 6, iterations: 10, ..Options::default() };
-    let searches: Vec<Search> = profile::axes::all(&opts).iter().map(|d| d.search).collect();
+    let searches: Vec<Search> =
+        profile::axes::all(&CartPole::default(), &opts).unwrap().iter().map(|d| d.search).collect();
     let one = Runner { chunk: None, ..opts.runner() };
     let grid =
         polebench::compare::roa::starts(&polebench::compare::RoaOptions { extent: 5.0, points: 7 }.values());

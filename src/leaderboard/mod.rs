@@ -45,6 +45,7 @@ use std::time::Instant;
 pub use entry::Entry;
 pub use gather::{gather, Gathered, Source};
 pub use polebench_measure::profile::oriented_ratio;
+use polebench_plants::cartpole::CartPole;
 
 /// The JSON's `format` value.
 pub const FORMAT: &str = polebench_core::rundir::LEADERBOARD.format;
@@ -190,18 +191,18 @@ pub fn figure(p: &Profile, id: &str) -> Option<f64> {
 }
 
 /// The columns of a leaderboard measured with `opts`.
-pub fn axes(opts: &profile::Options) -> Vec<AxisInfo> {
-    let mut out: Vec<AxisInfo> = profile::axes::all(opts)
+pub fn axes(opts: &profile::Options) -> polebench_core::Result<Vec<AxisInfo>> {
+    let mut out: Vec<AxisInfo> = profile::axes::all(&CartPole::default(), opts)?
         .iter()
         .map(|d| AxisInfo {
-            id: d.id.into(),
+            id: d.id.clone(),
             // Scale factors come in both directions under one label; say which.
             label: match (d.id.ends_with("_up"), d.id.ends_with("_down")) {
                 (true, _) => format!("{} (up)", d.label),
                 (_, true) => format!("{} (down)", d.label),
-                _ => d.label.into(),
+                _ => d.label.clone(),
             },
-            unit: d.unit.into(),
+            unit: d.unit.clone(),
             direction: d.direction,
             protocol: d.protocol(),
         })
@@ -217,7 +218,7 @@ pub fn axes(opts: &profile::Options) -> Vec<AxisInfo> {
             r.points, r.extent
         ),
     });
-    out
+    Ok(out)
 }
 
 /// One family's cell on `axis`, against the reference profile `lqr`.
@@ -336,7 +337,7 @@ pub fn build(g: &Gathered, opts: &profile::Options, say: &dyn Fn(&str)) -> Resul
         .ok_or_else(|| {
             polebench_core::Error::invalid("leaderboard", "the first family must be the reference LQR")
         })?;
-    let axes = axes(opts);
+    let axes = axes(opts)?;
     Ok(Leaderboard {
         format: FORMAT.into(),
         crate_version: env!("CARGO_PKG_VERSION").into(),

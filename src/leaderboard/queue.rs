@@ -33,11 +33,12 @@ fn fastest_call(c: &dyn Controller, states: &[State], reps: usize) -> f64 {
 /// The expected wall time of `c`'s profile, from a probe of a few milliseconds: its fastest
 /// single-state call and its fastest batched call, weighted by a profile's calls and states.
 /// An estimate for ordering only; nothing it returns is reported as a measurement.
-pub fn expected_cost(c: &dyn Controller, start: &State) -> f64 {
+pub fn expected_cost(c: &dyn Controller, start: &[f64]) -> f64 {
+    let at = |k: usize| start.get(k).copied().unwrap_or(0.0);
     let batch: Vec<State> = (0..BATCH)
         .map(|i| {
             let f = i as f64 / BATCH as f64;
-            [start[0] * f, start[1] * (1.0 - f), start[2] * f, start[3]]
+            [at(0) * f, at(1) * (1.0 - f), at(2) * f, at(3)]
         })
         .collect();
     let one = fastest_call(c, &batch[..1], 5);

@@ -11,9 +11,12 @@
 
 use crate::basin;
 use polebench_control::Controller;
+use polebench_core::Result;
 use polebench_doc::figures::grid::Grid;
+use polebench_plants::cartpole;
 use polebench_plants::cartpole::env::MAX_EPISODE_STEPS;
 use polebench_plants::cartpole::{Integrator, Params};
+use polebench_plants::{Axis, Plant, StateVector};
 use serde::{Deserialize, Serialize};
 
 /// The grid: `points` values per axis spanning `[−extent, extent]`.
@@ -95,15 +98,39 @@ pub fn try_outcomes<C: Controller + ?Sized>(
     c: &C,
     runner: &basin::Runner,
     vals: &[f64],
-) -> polebench_core::Result<Vec<Vec<bool>>> {
+) -> Result<Vec<Vec<bool>>> {
     let flat = runner.survives(c, &starts(vals))?;
     Ok(flat.chunks(vals.len()).map(|r| r.to_vec()).collect())
 }
 
-/// The grid's starts, row-major.
+/// The cart-pole grid's starts, row-major: ẋ₀ = `vals[j]` on row `j`, θ̇₀ = `vals[i]` in column `i`.
 pub fn starts(vals: &[f64]) -> Vec<basin::EpisodeSpec> {
+    grid_starts(cartpole::index(Axis::ThetaDot), cartpole::index(Axis::XDot), vals)
+}
+
+/// The grid's starts on any plant, row-major over its [`Plant::roa_axes`].
+pub fn starts_on<P: Plant>(plant: &P, vals: &[f64]) -> Result<Vec<basin::EpisodeSpec<P::State>>> {
+    let (cols, rows) = plant.roa_axes();
+    match (plant.component(cols), plant.component(rows)) {
+        (Some(c), Some(r)) => Ok(grid_starts(c, r, vals)),
+        _ => Err(polebench_core::Error::invalid(
+            "region-of-attraction grid",
+            format!("{} has no {} or no {} axis", plant.describe(), cols.name(), rows.name()),
+        )),
+    }
+}
+
+/// The origin with component `row` at `vals[k / n]` and `col` at `vals[k % n]`, for every `k`.
+fn grid_starts<S: StateVector>(col: usize, row: usize, vals: &[f64]) -> Vec<basin::EpisodeSpec<S>> {
     let n = vals.len();
-    (0..n * n).map(|k| basin::EpisodeSpec::nominal([0.0, vals[k / n], 0.0, vals[k % n]])).collect()
+    (0..n * n)
+        .map(|k| {
+            let mut s = S::zero();
+            s[row] = vals[k / n];
+            s[col] = vals[k % n];
+            basin::EpisodeSpec::nominal(s)
+        })
+        .collect()
 }
 
 /// One map from the grid's outcomes, row-major (`n × n`). The mirror of point `k` is point

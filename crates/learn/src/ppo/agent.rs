@@ -9,16 +9,20 @@ use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
 use polebench_plants::cartpole::State;
-use polebench_plants::Action;
+use polebench_plants::{Action, StateVector};
 
-/// Observation width: the full state `[x, ẋ, θ, θ̇]`, cast to f32.
+/// The cart-pole's observation width: the full state `[x, ẋ, θ, θ̇]`, cast to f32.
 pub const OBS_DIM: usize = 4;
 
-/// Cast a state to the network's input.
+/// The widest observation a policy reads (its single-state forward works on the stack).
+pub const MAX_OBS_DIM: usize = 16;
+
+/// Cast a state to the network's input: the observation of every plant whose observation is
+/// its state (the default [`polebench_plants::Plant::observe`]).
 #[inline]
-pub fn to_obs(s: &polebench_plants::cartpole::State, out: &mut [f32]) {
-    for i in 0..OBS_DIM {
-        out[i] = s[i] as f32;
+pub fn to_obs(s: &[f64], out: &mut [f32]) {
+    for (o, v) in out.iter_mut().zip(s) {
+        *o = *v as f32;
     }
 }
 
@@ -58,12 +62,19 @@ impl std::fmt::Debug for Policy {
 }
 
 impl Policy {
-    /// Freshly initialised networks for `config` under `seed` (orthogonal, from `Stream::Init`):
-    /// actor first (gain √2, head 0.01), then critic (gain √2, head 1.0).
+    /// Freshly initialised networks for `config` under `seed` on the cart-pole's observation
+    /// ([`Policy::init_for`]).
     pub fn init(config: &Config, seed: u64) -> Self {
+        Policy::init_for(config, seed, OBS_DIM)
+    }
+
+    /// Freshly initialised networks for `config` under `seed` reading `obs_dim` inputs
+    /// (orthogonal, from `Stream::Init`): actor first (gain √2, head 0.01), then critic (gain √2,
+    /// head 1.0).
+    pub fn init_for(config: &Config, seed: u64, obs_dim: usize) -> Self {
         let head = head::from_config(&config.head);
         let mut rng = stream(seed, Stream::Init);
-        let (actor_sizes, critic_sizes) = Policy::layer_sizes(config);
+        let (actor_sizes, critic_sizes) = Policy::layer_sizes_for(config, obs_dim);
         let g = std::f64::consts::SQRT_2;
         let actor = orthogonal_mlp(&actor_sizes, g, 0.01, &mut rng);
         let critic = orthogonal_mlp(&critic_sizes, g, 1.0, &mut rng);
@@ -83,10 +94,16 @@ impl Policy {
         }
     }
 
-    /// The layer widths `config` declares, input first: (actor, critic).
+    /// The layer widths `config` declares on the cart-pole's observation, input first:
+    /// (actor, critic).
     pub fn layer_sizes(config: &Config) -> (Vec<usize>, Vec<usize>) {
+        Policy::layer_sizes_for(config, OBS_DIM)
+    }
+
+    /// The layer widths `config` declares on `obs_dim` inputs, input first: (actor, critic).
+    pub fn layer_sizes_for(config: &Config, obs_dim: usize) -> (Vec<usize>, Vec<usize>) {
         let outputs = head::from_config(&config.head).n_outputs();
-        let mut sizes = vec![OBS_DIM];
+        let mut sizes = vec![obs_dim];
         sizes.extend(&config.hidden);
         let mut actor_sizes = sizes.clone();
         actor_sizes.push(outputs);
@@ -94,43 +111,46 @@ impl Policy {
         (actor_sizes, sizes)
     }
 
+    /// The width of the observation the networks read.
+    pub fn obs_dim(&self) -> usize {
+        self.actor.sizes()[0]
+    }
+
     /// The greedy action for a state, stored-action form.
-    pub fn greedy(&self, s: &State, action: &mut [f32]) {
-        let mut obs = [0.0f32; OBS_DIM];
-        to_obs(s, &mut obs);
+    pub fn greedy(&self, s: &[f64], action: &mut [f32]) {
+        let mut obs = [0.0f32; MAX_OBS_DIM];
+        let obs = &mut obs[..self.obs_dim()];
+        to_obs(s, obs);
         let mut out = [0.0f32; 64];
-        self.actor.forward_one(&obs, &mut out);
+        self.actor.forward_one(obs, &mut out);
         self.head.greedy(&out[..self.head.n_outputs()], action);
     }
 
     /// The critic's value of a state.
-    pub fn value(&self, s: &State) -> f32 {
-        let mut obs = [0.0f32; OBS_DIM];
-        to_obs(s, &mut obs);
+    pub fn value(&self, s: &[f64]) -> f32 {
+        let mut obs = [0.0f32; MAX_OBS_DIM];
+        let obs = &mut obs[..self.obs_dim()];
+        to_obs(s, obs);
         let mut v = [0.0f32];
-        self.critic.forward_one(&obs, &mut v);
+        self.critic.forward_one(obs, &mut v);
         v[0]
     }
-}
 
-impl Controller for Policy {
-    fn name(&self) -> String {
-        format!("PPO seed {}", self.seed)
-    }
-    fn act(&self, s: &State) -> Action {
+    /// The greedy action for a state, as a controller's action.
+    fn act_on(&self, s: &[f64]) -> Action {
         let mut a = [0.0f32; 8];
         let ad = self.head.action_dim();
         self.greedy(s, &mut a[..ad]);
         self.head.to_control(&a[..ad])
     }
-    /// All states through one batched forward ([`Mlp::forward_rows`], bit-identical per row to
-    /// the `forward_one` that [`Policy::act`] uses), then the same greedy readout.
-    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
-        let mut obs = Vec::with_capacity(states.len() * OBS_DIM);
-        for s in states {
-            let mut o = [0.0f32; OBS_DIM];
-            to_obs(s, &mut o);
-            obs.extend_from_slice(&o);
+
+    /// Every state of a batch through one batched forward ([`Mlp::forward_rows`], bit-identical
+    /// per row to the `forward_one` that [`Policy::act_on`] uses), then the same greedy readout.
+    fn act_batch_on<S: StateVector>(&self, states: &[S], out: &mut [Action]) {
+        let d = self.obs_dim();
+        let mut obs = vec![0.0f32; states.len() * d];
+        for (s, o) in states.iter().zip(obs.chunks_exact_mut(d)) {
+            to_obs(s.as_ref(), o);
         }
         let (w, ad) = (self.head.n_outputs(), self.head.action_dim());
         self.actor.forward_rows_pooled(&obs, states.len(), |y| {
@@ -140,6 +160,35 @@ impl Controller for Policy {
                 *act = self.head.to_control(&a[..ad]);
             }
         });
+    }
+}
+
+impl Controller for Policy {
+    fn name(&self) -> String {
+        format!("PPO seed {}", self.seed)
+    }
+    fn act(&self, s: &State) -> Action {
+        self.act_on(s)
+    }
+    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+        self.act_batch_on(states, out);
+        Ok(())
+    }
+}
+
+/// A policy acting greedily on the state of any plant whose observation is its state (the
+/// default [`polebench_plants::Plant::observe`]): what measures a policy trained on such a plant.
+pub struct Greedy<'a>(pub &'a Policy);
+
+impl<S: StateVector> Controller<S> for Greedy<'_> {
+    fn name(&self) -> String {
+        format!("PPO seed {}", self.0.seed)
+    }
+    fn act(&self, s: &S) -> Action {
+        self.0.act_on(s.as_ref())
+    }
+    fn act_batch(&self, states: &[S], out: &mut [Action]) -> Result<()> {
+        self.0.act_batch_on(states, out);
         Ok(())
     }
 }

@@ -12,21 +12,22 @@
 
 use super::agent::Policy;
 use polebench_core::Result;
-use polebench_plants::cartpole::{Env, State};
+use polebench_plants::cartpole::CartPole;
+use polebench_plants::{Env, Plant};
 
-/// Where training episodes start and what happens to them. Every method has CartPole-v1's
-/// behaviour as its default, so an implementation overrides only what it changes.
-pub trait Episodes {
+/// Where training episodes on plant `P` start and what happens to them. Every method has the
+/// plant's own behaviour as its default, so an implementation overrides only what it changes.
+pub trait Episodes<P: Plant = CartPole> {
     /// Start environment `k`'s next episode and return its first state (by default a draw
     /// from the environment's own `init` with its own reset stream).
-    fn reset(&mut self, k: usize, env: &mut Env) -> State {
+    fn reset(&mut self, k: usize, env: &mut Env<P>) -> P::State {
         let _ = k;
         env.reset()
     }
 
     /// Environment `k` has just stepped to `state` without ending its episode: disturb it, or
     /// not. Returns the state the policy observes next.
-    fn after_step(&mut self, k: usize, env: &mut Env, state: State) -> Result<State> {
+    fn after_step(&mut self, k: usize, env: &mut Env<P>, state: P::State) -> Result<P::State> {
         let _ = (k, env);
         Ok(state)
     }
@@ -52,8 +53,9 @@ pub struct Progress<'a> {
     pub policy: &'a Policy,
 }
 
-/// CartPole-v1's own episodes: starts from the configuration's `init`, no disturbance.
+/// The plant's own episodes (CartPole-v1's for the cart-pole): starts from the environment's
+/// `init`, no disturbance.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CartPoleV1;
 
-impl Episodes for CartPoleV1 {}
+impl<P: Plant> Episodes<P> for CartPoleV1 {}

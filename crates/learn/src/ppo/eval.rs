@@ -9,14 +9,12 @@
 //!   training).
 
 use super::agent::Policy;
-use super::agent::{to_obs, OBS_DIM};
-use super::engine::EngineSet;
 use super::head::PolicyHead;
 use crate::nn::{Mlp, Workspace};
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
-use polebench_plants::cartpole::engine::Dynamics;
-use polebench_plants::cartpole::{Env, Integrator, State};
+use polebench_plants::cartpole::{Integrator, State};
+use polebench_plants::{Dynamics, Env, Plant};
 use rand_chacha::ChaCha8Rng;
 
 /// How the action is chosen from the actor's output.
@@ -29,24 +27,25 @@ pub enum Actions<'r> {
 
 /// Run one episode in each of `envs` from its current state `states[i]` to its end and return
 /// the returns. Environment `i` is stepped by `engines[i]` when `engines` is not empty.
-pub fn returns(
+pub fn returns<P: Plant>(
     actor: &Mlp<f32>,
     head: &dyn PolicyHead<f32>,
-    envs: &mut [Env],
-    mut states: Vec<State>,
-    engines: &mut [Box<dyn Dynamics<State> + '_>],
+    envs: &mut [Env<P>],
+    mut states: Vec<P::State>,
+    engines: &mut [Box<dyn Dynamics<P::State> + '_>],
     mut actions: Actions,
 ) -> Result<Vec<f64>> {
     let n = envs.len();
+    let d = actor.sizes()[0];
     let mut returns = vec![0.0; n];
     let mut live: Vec<usize> = (0..n).collect();
-    let mut obs = vec![0.0f32; n * OBS_DIM];
+    let mut obs = vec![0.0f32; n * d];
     let mut ws = Workspace::new(actor, n.max(1));
     let n_out = head.n_outputs();
     let mut action = vec![0.0f32; head.action_dim()];
     while !live.is_empty() {
         for (r, &i) in live.iter().enumerate() {
-            to_obs(&states[i], &mut obs[r * OBS_DIM..]);
+            envs[i].plant.observe(&states[i], &mut obs[r * d..(r + 1) * d]);
         }
         let out = actor.forward(&obs, live.len(), &mut ws);
         let mut still = Vec::with_capacity(live.len());
@@ -59,10 +58,10 @@ pub fn returns(
                 }
             }
             let env = &mut envs[i];
-            let force = head.to_control(&action).force(&env.plant.params);
+            let input = env.plant.input(head.to_control(&action));
             let st = match engines.get_mut(i) {
-                Some(e) => env.step_force_with(&mut **e, force)?,
-                None => env.step_force(force)?,
+                Some(e) => env.step_input_with(&mut **e, input)?,
+                None => env.step_input(input)?,
             };
             returns[i] += st.reward;
             states[i] = st.obs;
@@ -75,15 +74,18 @@ pub fn returns(
     Ok(returns)
 }
 
-/// Returns of `episodes` greedy episodes, episode `i` starting from `Stream::Eval(i)`, on the
-/// policy configuration's starts, plant and engine.
-pub fn greedy(policy: &Policy, episodes: usize, seed: u64) -> Result<Vec<f64>> {
-    let cfg = &policy.config;
-    let engine_set = EngineSet::new(cfg.engine)?;
-    let mut engines = engine_set.make(episodes)?;
-    let mut envs: Vec<Env> = (0..episodes).map(|i| cfg.env(stream(seed, Stream::Eval(i as u32)))).collect();
+/// Returns of `episodes` greedy episodes, episode `i` in the environment `env` makes from
+/// `Stream::Eval(i)`, stepped by `engines[i]` when there are engines.
+pub fn greedy<P: Plant>(
+    policy: &Policy,
+    env: &dyn Fn(ChaCha8Rng) -> Env<P>,
+    engines: &mut [Box<dyn Dynamics<P::State> + '_>],
+    episodes: usize,
+    seed: u64,
+) -> Result<Vec<f64>> {
+    let mut envs: Vec<Env<P>> = (0..episodes).map(|i| env(stream(seed, Stream::Eval(i as u32)))).collect();
     let states = envs.iter_mut().map(|e| e.reset()).collect();
-    returns(&policy.actor, &*policy.head, &mut envs, states, &mut engines, Actions::Greedy)
+    returns(&policy.actor, &*policy.head, &mut envs, states, engines, Actions::Greedy)
 }
 
 /// Returns of the stochastic policy (`actor`, `head`) from `starts` on the Rust plant with
@@ -96,7 +98,7 @@ pub fn sampled_from(
     starts: &[State],
     rng: &mut ChaCha8Rng,
 ) -> Result<Vec<f64>> {
-    let mut envs: Vec<Env> = starts
+    let mut envs: Vec<polebench_plants::cartpole::Env> = starts
         .iter()
         .map(|&s| {
             // The reset stream is never drawn from: every episode starts with reset_to.

@@ -29,7 +29,7 @@ mod tests {
     use super::*;
 
     fn buffer(rew: &[f32], val: &[f32], done: &[bool], last: f32) -> Buffer {
-        let mut b = Buffer::new(1, rew.len(), 1);
+        let mut b = Buffer::new(1, rew.len(), 4, 1);
         b.rew.copy_from_slice(rew);
         b.val.copy_from_slice(val);
         b.done.copy_from_slice(done);

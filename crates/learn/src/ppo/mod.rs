@@ -55,4 +55,4 @@ pub use checkpoint::{checkpoint_bytes, load_checkpoint, write_run, RunPaths};
 pub use config::{Ablations, Config, Engine, Family, HeadConfig, Switches};
 pub use head::{Categorical, Gaussian, PolicyHead};
 pub use request::Request;
-pub use train::{train, train_with, RunResult};
+pub use train::{train, train_on, train_with, RunResult};

@@ -5,16 +5,15 @@
 //! Where episodes start and what disturbs them is asked of an [`Episodes`] (the seam in
 //! [`super::episodes`]).
 
-use super::agent::{to_obs, Policy, OBS_DIM};
+use super::agent::Policy;
 use super::config::Config;
 use super::episodes::Episodes;
 use super::metrics::EpisodeLog;
 use crate::nn::Workspace;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
-use polebench_plants::cartpole::engine::Dynamics;
-use polebench_plants::cartpole::Env;
-use polebench_plants::cartpole::State;
+use polebench_plants::cartpole::CartPole;
+use polebench_plants::{Dynamics, Env, Plant};
 use rand_chacha::ChaCha8Rng;
 
 /// One rollout's transitions, indexed `[t · num_envs + k]`.
@@ -22,6 +21,7 @@ use rand_chacha::ChaCha8Rng;
 pub struct Buffer {
     pub num_envs: usize,
     pub num_steps: usize,
+    pub obs_dim: usize,
     pub act_dim: usize,
     pub obs: Vec<f32>,
     pub act: Vec<f32>,
@@ -36,13 +36,14 @@ pub struct Buffer {
 }
 
 impl Buffer {
-    pub fn new(num_envs: usize, num_steps: usize, act_dim: usize) -> Self {
+    pub fn new(num_envs: usize, num_steps: usize, obs_dim: usize, act_dim: usize) -> Self {
         let n = num_envs * num_steps;
         Buffer {
             num_envs,
             num_steps,
+            obs_dim,
             act_dim,
-            obs: vec![0.0; n * OBS_DIM],
+            obs: vec![0.0; n * obs_dim],
             act: vec![0.0; n * act_dim],
             logp: vec![0.0; n],
             val: vec![0.0; n],
@@ -60,8 +61,9 @@ impl Buffer {
 }
 
 /// The environments and everything that persists between rollouts.
-pub struct Collector {
-    envs: Vec<Env>,
+pub struct Collector<P: Plant = CartPole> {
+    envs: Vec<Env<P>>,
+    obs_dim: usize,
     obs: Vec<f32>,
     ep_return: Vec<f64>,
     actor_ws: Workspace<f32>,
@@ -74,20 +76,27 @@ pub struct Collector {
     pub global_step: u64,
 }
 
-impl Collector {
-    /// `config.num_envs` environments, `k` drawing its resets from `Stream::EnvReset(k)`, each
-    /// started by `episodes`; actions from `Stream::Actions`.
-    pub fn new(config: &Config, seed: u64, policy: &Policy, episodes: &mut dyn Episodes) -> Self {
+impl<P: Plant> Collector<P> {
+    /// `config.num_envs` environments made by `env` (environment `k` drawing its resets from
+    /// `Stream::EnvReset(k)`), each started by `episodes`; actions from `Stream::Actions`.
+    pub fn new(
+        config: &Config,
+        seed: u64,
+        policy: &Policy,
+        episodes: &mut dyn Episodes<P>,
+        env: &dyn Fn(ChaCha8Rng) -> Env<P>,
+    ) -> Self {
         let n = config.num_envs;
-        let mut envs: Vec<Env> =
-            (0..n).map(|k| config.env(stream(seed, Stream::EnvReset(k as u32)))).collect();
-        let mut obs = vec![0.0; n * OBS_DIM];
+        let mut envs: Vec<Env<P>> = (0..n).map(|k| env(stream(seed, Stream::EnvReset(k as u32)))).collect();
+        let obs_dim = policy.obs_dim();
+        let mut obs = vec![0.0; n * obs_dim];
         for (k, e) in envs.iter_mut().enumerate() {
             let s = episodes.reset(k, e);
-            to_obs(&s, &mut obs[k * OBS_DIM..]);
+            e.plant.observe(&s, &mut obs[k * obs_dim..(k + 1) * obs_dim]);
         }
         Collector {
             envs,
+            obs_dim,
             obs,
             ep_return: vec![0.0; n],
             actor_ws: Workspace::new(&policy.actor, n),
@@ -108,16 +117,17 @@ impl Collector {
         policy: &Policy,
         buf: &mut Buffer,
         log: &mut EpisodeLog,
-        engines: &mut [Box<dyn Dynamics<State> + '_>],
-        episodes: &mut dyn Episodes,
+        engines: &mut [Box<dyn Dynamics<P::State> + '_>],
+        episodes: &mut dyn Episodes<P>,
     ) -> Result<()> {
         let (actor, critic, head) = (&policy.actor, &policy.critic, &*policy.head);
         let n = self.envs.len();
+        let d = self.obs_dim;
         let n_out = head.n_outputs();
         let ad = head.action_dim();
         for t in 0..buf.num_steps {
             let base = t * n;
-            buf.obs[base * OBS_DIM..(base + n) * OBS_DIM].copy_from_slice(&self.obs);
+            buf.obs[base * d..(base + n) * d].copy_from_slice(&self.obs);
             let values = critic.forward(&self.obs, n, &mut self.critic_ws);
             buf.val[base..base + n].copy_from_slice(values);
             let outs = actor.forward(&self.obs, n, &mut self.actor_ws);
@@ -128,28 +138,30 @@ impl Collector {
                 buf.logp[i] = logp;
                 buf.act[i * ad..(i + 1) * ad].copy_from_slice(&self.action);
                 let env = &mut self.envs[k];
-                let force = head.to_control(&self.action).force(&env.plant.params);
+                let input = env.plant.input(head.to_control(&self.action));
                 let st = match engines.get_mut(k) {
-                    Some(e) => env.step_force_with(&mut **e, force)?,
-                    None => env.step_force(force)?,
+                    Some(e) => env.step_input_with(&mut **e, input)?,
+                    None => env.step_input(input)?,
                 };
                 let mut r = st.reward;
                 self.ep_return[k] += st.reward;
-                let o = &mut self.obs[k * OBS_DIM..(k + 1) * OBS_DIM];
+                let o = &mut self.obs[k * d..(k + 1) * d];
                 if st.episode_over() {
                     if st.truncated && !st.terminated && self.bootstrap {
-                        let mut fin = [0.0f32; OBS_DIM];
-                        to_obs(&st.obs, &mut fin);
+                        let mut fin = [0.0f32; super::agent::MAX_OBS_DIM];
+                        env.plant.observe(&st.obs, &mut fin[..d]);
                         let mut v = [0.0f32];
-                        critic.forward_one(&fin, &mut v);
+                        critic.forward_one(&fin[..d], &mut v);
                         r += self.gamma * v[0] as f64;
                     }
                     log.finish(self.ep_return[k], step_after);
                     episodes.finished(k, self.ep_return[k]);
                     self.ep_return[k] = 0.0;
-                    to_obs(&episodes.reset(k, env), o);
+                    let s = episodes.reset(k, env);
+                    env.plant.observe(&s, o);
                 } else {
-                    to_obs(&episodes.after_step(k, env, st.obs)?, o);
+                    let s = episodes.after_step(k, env, st.obs)?;
+                    env.plant.observe(&s, o);
                 }
                 buf.rew[i] = r as f32;
                 buf.done[i] = st.episode_over();

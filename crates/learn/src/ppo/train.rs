@@ -4,9 +4,9 @@
 //! episodes are comes in through [`super::episodes`]; what the wall time is, through
 //! [`super::clock`]. The loop reads neither the clock nor the machine's load itself.
 
-use super::agent::Policy;
+use super::agent::{Policy, MAX_OBS_DIM, OBS_DIM};
 use super::clock::{Clock, Phase, Stopwatch, Timing};
-use super::config::{Config, HeadConfig};
+use super::config::{Config, Engine, HeadConfig};
 use super::engine::EngineSet;
 use super::episodes::{CartPoleV1, Episodes, Progress};
 use super::metrics::{EpisodeLog, UpdateMetrics};
@@ -16,8 +16,8 @@ use super::{eval, gae};
 use crate::nn::linear_anneal;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::{Error, Result};
-use polebench_plants::cartpole::engine::Dynamics;
-use polebench_plants::cartpole::State;
+use polebench_plants::cartpole::InitDist;
+use polebench_plants::{ActionSpace, Dynamics, Env, Plant};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -87,10 +87,11 @@ pub fn train(config: &Config, seed: u64) -> Result<RunResult> {
     train_with(config, seed, &mut CartPoleV1, &mut Stopwatch::start())
 }
 
-/// Train one policy: rollout → advantages → update → metrics, `num_updates` times (learning rate
-/// annealed linearly to zero), then the greedy evaluation. Episodes start and are disturbed as
-/// `episodes` says; `clock` is told where each phase ends. Single-threaded, so the result
-/// depends on the seed (and what `episodes` does with it) alone.
+/// Train one policy on the cart-pole the configuration describes (its integrator, starts and
+/// engine): rollout → advantages → update → metrics, `num_updates` times (learning rate annealed
+/// linearly to zero), then the greedy evaluation. Episodes start and are disturbed as `episodes`
+/// says; `clock` is told where each phase ends. Single-threaded, so the result depends on the
+/// seed (and what `episodes` does with it) alone.
 pub fn train_with(
     config: &Config,
     seed: u64,
@@ -99,7 +100,85 @@ pub fn train_with(
 ) -> Result<RunResult> {
     config.validate()?;
     let engine_set = EngineSet::new(config.engine)?;
-    let mut run = Training::new(config, seed, engine_set.make(config.num_envs)?, episodes);
+    let setup = Setup {
+        obs_dim: OBS_DIM,
+        env: &|rng| config.env(rng),
+        engines: engine_set.make(config.num_envs)?,
+        eval_engines: engine_set.make(config.eval_episodes)?,
+    };
+    run_training(config, seed, setup, episodes, clock)
+}
+
+/// Train one policy on any `plant` with its own episodes (its reset distribution, the
+/// configuration's episode cap), stepped by the plant itself. The configuration's head must fit
+/// the plant's action space; its cart-pole-only settings (starts, engine) must be left at their
+/// defaults, and are refused otherwise rather than ignored.
+pub fn train_on<P: Plant>(plant: &P, config: &Config, seed: u64) -> Result<RunResult> {
+    config.validate()?;
+    let fits = match (&config.head, plant.action_space()) {
+        (HeadConfig::Categorical { n }, ActionSpace::Discrete(k)) => *n == k as usize,
+        (HeadConfig::Gaussian { .. }, ActionSpace::Box { .. }) => true,
+        _ => false,
+    };
+    if !fits {
+        return Err(Error::invalid(
+            "config",
+            format!(
+                "head {:?} does not fit {}'s actions {:?}",
+                config.head,
+                plant.describe(),
+                plant.action_space()
+            ),
+        ));
+    }
+    if config.engine != Engine::Rust
+        || config.init != InitDist::default()
+        || !config.episodes.is_cartpole_v1()
+    {
+        return Err(Error::invalid(
+            "config",
+            format!(
+                "sets the cart-pole's starts, engine or robust sections, which {} does not have",
+                plant.describe()
+            ),
+        ));
+    }
+    let obs_dim = plant.observation_dim();
+    if obs_dim == 0 || obs_dim > MAX_OBS_DIM {
+        return Err(Error::invalid(
+            "plant",
+            format!("observation width {obs_dim} (expected 1..={MAX_OBS_DIM})"),
+        ));
+    }
+    let env = |rng| {
+        let mut e = Env::of(plant.clone(), rng);
+        e.max_steps = config.max_episode_steps;
+        e
+    };
+    let setup = Setup { obs_dim, env: &env, engines: Vec::new(), eval_engines: Vec::new() };
+    run_training(config, seed, setup, &mut CartPoleV1, &mut Stopwatch::start())
+}
+
+/// What a run needs of its plant: the observation's width, how to make an environment (drawing
+/// its resets from the given generator), and the engines that step the training and evaluation
+/// environments in place of the plant (none: the plant steps itself).
+struct Setup<'e, P: Plant> {
+    obs_dim: usize,
+    env: &'e dyn Fn(ChaCha8Rng) -> Env<P>,
+    engines: Vec<Box<dyn Dynamics<P::State> + 'e>>,
+    eval_engines: Vec<Box<dyn Dynamics<P::State> + 'e>>,
+}
+
+/// The loop both entry points share.
+fn run_training<P: Plant>(
+    config: &Config,
+    seed: u64,
+    setup: Setup<'_, P>,
+    episodes: &mut dyn Episodes<P>,
+    clock: &mut dyn Clock,
+) -> Result<RunResult> {
+    let Setup { obs_dim, env, engines, mut eval_engines } = setup;
+    let mut run = Training::new(config, seed, obs_dim, env, engines, episodes);
     for u in 0..config.num_updates() {
         let lr = if config.anneal_lr { linear_anneal(config.lr, u, config.num_updates()) } else { config.lr };
         run.rollout(episodes)?;
@@ -116,17 +195,17 @@ pub fn train_with(
         episodes.after_update(&Progress { update: u + 1, global_step, policy: &run.policy })?;
         clock.lap(Phase::Episodes);
     }
-    let returns = eval::greedy(&run.policy, config.eval_episodes, seed)?;
+    let returns = eval::greedy(&run.policy, env, &mut eval_engines, config.eval_episodes, seed)?;
     clock.lap(Phase::Eval);
     Ok(run.finish(returns, clock))
 }
 
 /// The state of a run between its phases.
-struct Training<'e> {
+struct Training<'e, P: Plant> {
     config: &'e Config,
     policy: Policy,
-    engines: Vec<Box<dyn Dynamics<State> + 'e>>,
-    collector: Collector,
+    engines: Vec<Box<dyn Dynamics<P::State> + 'e>>,
+    collector: Collector<P>,
     learner: Learner,
     buf: Buffer,
     adv: Vec<f32>,
@@ -138,17 +217,19 @@ struct Training<'e> {
     saturated: u64,
 }
 
-impl<'e> Training<'e> {
+impl<'e, P: Plant> Training<'e, P> {
     fn new(
         config: &'e Config,
         seed: u64,
-        engines: Vec<Box<dyn Dynamics<State> + 'e>>,
-        episodes: &mut dyn Episodes,
+        obs_dim: usize,
+        env: &dyn Fn(ChaCha8Rng) -> Env<P>,
+        engines: Vec<Box<dyn Dynamics<P::State> + 'e>>,
+        episodes: &mut dyn Episodes<P>,
     ) -> Self {
-        let policy = Policy::init(config, seed);
+        let policy = Policy::init_for(config, seed, obs_dim);
         let (_, minibatches) = config.schedule();
         let batch = config.batch_size();
-        let collector = Collector::new(config, seed, &policy, episodes);
+        let collector = Collector::new(config, seed, &policy, episodes, env);
         let learner = Learner::new(
             &policy.actor,
             &policy.critic,
@@ -159,7 +240,7 @@ impl<'e> Training<'e> {
         );
         Training {
             config,
-            buf: Buffer::new(config.num_envs, config.num_steps, policy.head.action_dim()),
+            buf: Buffer::new(config.num_envs, config.num_steps, obs_dim, policy.head.action_dim()),
             policy,
             engines,
             collector,
@@ -177,7 +258,7 @@ impl<'e> Training<'e> {
         matches!(self.config.head, HeadConfig::Gaussian { .. })
     }
 
-    fn rollout(&mut self, episodes: &mut dyn Episodes) -> Result<()> {
+    fn rollout(&mut self, episodes: &mut dyn Episodes<P>) -> Result<()> {
         self.collector.collect(&self.policy, &mut self.buf, &mut self.log, &mut self.engines, episodes)?;
         if self.gaussian() {
             self.saturated += self.buf.act.iter().filter(|a| a.abs() > 1.0).count() as u64;

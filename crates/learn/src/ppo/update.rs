@@ -4,7 +4,6 @@
 //! head and critic (as CleanRL clips its single module), then Adam. The two loss functions are
 //! generic over the scalar so the gradient check runs this exact code in f64.
 
-use super::agent::OBS_DIM;
 use super::config::Config;
 use super::head::PolicyHead;
 use super::rollout::Buffer;
@@ -211,7 +210,7 @@ impl Learner {
             critic_adam: Adam::new(critic.n_params(), adam_eps),
             head_adam: Adam::new(head.params().len(), adam_eps),
             perm: (0..batch).collect(),
-            mb_obs: aligned_zeros(mb * OBS_DIM),
+            mb_obs: aligned_zeros(mb * actor.sizes()[0]),
             mb_act: vec![0.0; mb * ad],
             mb_logp: vec![0.0; mb],
             mb_adv: vec![0.0; mb],
@@ -236,10 +235,12 @@ impl Learner {
     /// Copy the samples at positions `at` of the permutation into the minibatch buffers.
     fn gather(&mut self, buf: &Buffer, adv: &[f32], ret: &[f32], at: std::ops::Range<usize>, ad: usize) {
         for (r, &i) in self.perm[at].iter().enumerate() {
-            // Fixed-size and single-float copies inline; a slice copy of run-time length was a
+            // Element and single-float copies inline; a slice copy of run-time length was a
             // `memmove` call per sample.
-            let obs: &[f32; OBS_DIM] = buf.obs[i * OBS_DIM..][..OBS_DIM].try_into().expect("OBS_DIM");
-            self.mb_obs[r * OBS_DIM..][..OBS_DIM].copy_from_slice(obs);
+            let d = buf.obs_dim;
+            for (to, from) in self.mb_obs[r * d..][..d].iter_mut().zip(&buf.obs[i * d..][..d]) {
+                *to = *from;
+            }
             if ad == 1 {
                 self.mb_act[r] = buf.act[i];
             } else {
@@ -279,7 +280,7 @@ impl Learner {
                 }
                 let batch_view = MiniBatch {
                     n: mb,
-                    obs: &self.mb_obs[..mb * OBS_DIM],
+                    obs: &self.mb_obs[..mb * buf.obs_dim],
                     act: &self.mb_act[..mb * ad],
                     logp_old: &self.mb_logp[..mb],
                     adv: &self.mb_adv[..mb],

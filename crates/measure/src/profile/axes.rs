@@ -2,11 +2,12 @@
 //! start, how many episodes one test runs and how many must survive — and that protocol in
 //! words, which the output states beside every figure.
 
-use crate::basin::{Axis, Knob, Search, STUDY_BRACKET, STUDY_ITERATIONS};
-use polebench_plants::cartpole::State;
-use serde::{Deserialize, Serialize};
-
 use super::Options;
+use crate::basin::{Knob, Search, STUDY_BRACKET, STUDY_ITERATIONS};
+use polebench_core::{Error, Result};
+use polebench_plants::cartpole::State;
+use polebench_plants::{Factor, Plant, StateVector};
+use serde::{Deserialize, Serialize};
 
 /// Which way a parametric axis is pushed from its nominal value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -20,26 +21,28 @@ pub enum Direction {
 
 /// One axis of the profile.
 #[derive(Clone, Debug, PartialEq)]
-pub struct AxisDef {
+pub struct AxisDef<S = State> {
     /// Key in the JSON (`theta_dot0`, `length_up`, …).
-    pub id: &'static str,
+    pub id: String,
     /// Row name in tables.
-    pub label: &'static str,
-    pub unit: &'static str,
+    pub label: String,
+    pub unit: String,
     pub direction: Direction,
-    pub search: Search,
+    pub search: Search<S>,
+    /// What a test's episodes run on, in words ("500 steps on CartPole-v1 (explicit Euler)").
+    pub plant: String,
 }
 
 /// The start every single-episode parametric axis runs from, in words.
-fn start_words(s: &State) -> String {
-    if *s == [0.0; 4] {
+fn start_words(s: &[f64]) -> String {
+    if s.iter().all(|v| *v == 0.0) {
         "the exact origin".into()
     } else {
         format!("the state {s:?}")
     }
 }
 
-impl AxisDef {
+impl<S: StateVector> AxisDef<S> {
     /// The protocol in one sentence.
     pub fn protocol(&self) -> String {
         let s = &self.search;
@@ -49,12 +52,12 @@ impl AxisDef {
             Direction::Down => "the smallest value survived",
         };
         let test = if s.episodes == 1 {
-            format!("one greedy episode from {}", start_words(&s.start))
+            format!("one greedy episode from {}", start_words(s.start.as_ref()))
         } else {
             format!(
                 "{} episodes from {} (episode e draws from stream Perturbed(e) of the profile seed, the same draws at every value), survived when at least {} last",
                 s.episodes,
-                start_words(&s.start),
+                start_words(s.start.as_ref()),
                 s.need
             )
         };
@@ -64,17 +67,35 @@ impl AxisDef {
             format!("{} halvings", s.iterations)
         };
         format!(
-            "{what}: bisection from {a} (must survive) toward {b} (must fail), {halving}; a test is {test} 500 steps on CartPole-v1 (explicit Euler) with everything else nominal"
+            "{what}: bisection from {a} (must survive) toward {b} (must fail), {halving}; a test is {test} {} with everything else nominal",
+            self.plant
         )
     }
 }
 
-/// Every axis, in table order. `opts.start` is the start of the parametric axes.
-pub fn all(opts: &Options) -> Vec<AxisDef> {
-    let st = opts.start;
+/// A factor's key in axis ids (`length_up`) and its knob.
+fn factor_knob(f: Factor) -> (&'static str, Knob) {
+    match f {
+        Factor::Length => ("length", Knob::Length),
+        Factor::MassPole => ("masspole", Knob::MassPole),
+        Factor::MassCart => ("masscart", Knob::MassCart),
+        Factor::Gravity => ("gravity", Knob::Gravity),
+    }
+}
+
+/// Every axis `plant` supports, in table order: its start axes from the origin, its scale
+/// factors up and down, the force fraction, the delay, the noise and (if it can be pushed) the
+/// push. `opts.start` is the start of the parametric axes, and must have the plant's dimension.
+pub fn all<P: Plant>(plant: &P, opts: &Options) -> Result<Vec<AxisDef<P::State>>> {
+    let st = P::State::from_slice(&opts.start).ok_or_else(|| {
+        Error::invalid(
+            "profile start",
+            format!("{} components, but {} has {}", opts.start.len(), plant.describe(), P::State::DIM),
+        )
+    })?;
     let it = opts.iterations;
     let single = |knob, bracket| Search::single(knob, bracket, it, st);
-    let origin = |axis| Search::single(Knob::Start(axis), STUDY_BRACKET, STUDY_ITERATIONS, [0.0; 4]);
+    let origin = |axis| Search::single(Knob::Start(axis), STUDY_BRACKET, STUDY_ITERATIONS, P::State::zero());
     let noisy = |knob, bracket| Search {
         knob,
         bracket,
@@ -83,35 +104,40 @@ pub fn all(opts: &Options) -> Vec<AxisDef> {
         episodes: opts.noisy_episodes,
         need: opts.noisy_episodes.div_ceil(2),
     };
-    let def = |id, label, unit, direction, search| AxisDef { id, label, unit, direction, search };
+    let on = format!("{} steps on {}", plant.max_steps(), plant.describe());
+    let def = |id: String, label: String, unit: &str, direction, search| AxisDef {
+        id,
+        label,
+        unit: unit.into(),
+        direction,
+        search,
+        plant: on.clone(),
+    };
     use Direction::{Down, Up};
-    vec![
-        def("theta_dot0", "initial θ̇₀", "rad/s", Up, origin(Axis::ThetaDot)),
-        def("x_dot0", "initial ẋ₀", "m/s", Up, origin(Axis::XDot)),
-        def("theta0", "initial θ₀", "rad", Up, origin(Axis::Theta)),
-        def("length_up", "pole length ×", "", Up, single(Knob::Length, (1.0, opts.max_factor))),
-        def("length_down", "pole length ×", "", Down, single(Knob::Length, (1.0, 1.0 / opts.max_factor))),
-        def("masspole_up", "pole mass ×", "", Up, single(Knob::MassPole, (1.0, opts.max_factor))),
-        def("masspole_down", "pole mass ×", "", Down, single(Knob::MassPole, (1.0, 1.0 / opts.max_factor))),
-        def("masscart_up", "cart mass ×", "", Up, single(Knob::MassCart, (1.0, opts.max_factor))),
-        def("masscart_down", "cart mass ×", "", Down, single(Knob::MassCart, (1.0, 1.0 / opts.max_factor))),
-        def("gravity_up", "gravity ×", "", Up, single(Knob::Gravity, (1.0, opts.max_factor))),
-        def("gravity_down", "gravity ×", "", Down, single(Knob::Gravity, (1.0, 1.0 / opts.max_factor))),
-        def("force_fraction", "force, fraction of 10 N", "", Down, single(Knob::Force, (1.0, 0.0))),
-        def("delay", "action delay", "steps", Up, single(Knob::Delay, (0.0, opts.max_delay as f64))),
-        def(
-            "noise_sigma",
-            "sensor noise σ (half of episodes survive)",
-            "",
-            Up,
-            noisy(Knob::Noise, (0.0, opts.max_noise)),
-        ),
-        def(
-            "push",
-            "θ̇ push a (half of episodes survive)",
-            "rad/s",
-            Up,
-            noisy(Knob::Push, (0.0, opts.max_push)),
-        ),
-    ]
+    let mut v = Vec::new();
+    for &a in plant.start_axes() {
+        v.push(def(format!("{}0", a.name()), format!("initial {}₀", a.symbol()), a.unit(), Up, origin(a)));
+    }
+    for &(f, name) in plant.factors() {
+        let (key, knob) = factor_knob(f);
+        let label = format!("{name} ×");
+        v.push(def(format!("{key}_up"), label.clone(), "", Up, single(knob, (1.0, opts.max_factor))));
+        v.push(def(format!("{key}_down"), label, "", Down, single(knob, (1.0, 1.0 / opts.max_factor))));
+    }
+    let force = format!("force, fraction of {}", plant.actuator());
+    v.push(def("force_fraction".into(), force, "", Down, single(Knob::Force, (1.0, 0.0))));
+    v.push(def(
+        "delay".into(),
+        "action delay".into(),
+        "steps",
+        Up,
+        single(Knob::Delay, (0.0, opts.max_delay as f64)),
+    ));
+    let noise = "sensor noise σ (half of episodes survive)".to_string();
+    v.push(def("noise_sigma".into(), noise, "", Up, noisy(Knob::Noise, (0.0, opts.max_noise))));
+    if let Some(a) = plant.push_axis() {
+        let label = format!("{} push a (half of episodes survive)", a.symbol());
+        v.push(def("push".into(), label, a.unit(), Up, noisy(Knob::Push, (0.0, opts.max_push))));
+    }
+    Ok(v)
 }

@@ -32,8 +32,8 @@ use crate::basin::{self, Axis, Bisection, Found, Knob, Runner, Search, Verdict};
 use crate::roa::RoaOptions;
 use polebench_control::Controller;
 use polebench_core::Result;
-use polebench_plants::cartpole::State;
-use polebench_plants::Action;
+use polebench_plants::cartpole::CartPole;
+use polebench_plants::{Action, Plant};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
@@ -61,9 +61,10 @@ pub struct Options {
     pub noisy_iterations: u32,
     /// Seed of the noise and push streams.
     pub seed: u64,
-    /// Start of every axis other than the three initial-state ones.
+    /// Start of every axis other than the initial-state ones (as many components as the
+    /// plant's state has).
     #[serde(with = "polebench_core::io::float")]
-    pub start: State,
+    pub start: Vec<f64>,
     /// Scale factors are searched over [1, max_factor] and [1/max_factor, 1].
     #[serde(with = "polebench_core::io::float")]
     pub max_factor: f64,
@@ -86,7 +87,7 @@ impl Default for Options {
             noisy_episodes: 200,
             noisy_iterations: 12,
             seed: 0,
-            start: [RESET_CORNER; 4],
+            start: vec![RESET_CORNER; 4],
             max_factor: 20.0,
             max_delay: 50,
             max_noise: 1.0,
@@ -98,9 +99,14 @@ impl Default for Options {
 }
 
 impl Options {
-    /// The batch runner these options describe.
+    /// The batch runner these options describe, on CartPole-v1.
     pub fn runner(&self) -> Runner {
-        Runner { seed: self.seed, chunk: self.chunk, ..Runner::cartpole_v1() }
+        self.runner_on(CartPole::default())
+    }
+
+    /// The batch runner these options describe, on `plant`.
+    pub fn runner_on<P: Plant>(&self, plant: P) -> Runner<P> {
+        Runner { seed: self.seed, chunk: self.chunk, ..Runner::on(plant.clone(), plant.max_steps()) }
     }
 }
 
@@ -147,12 +153,12 @@ impl AxisFigure {
         f.bisection(axis, self.bracket)
     }
 
-    fn new(def: &AxisDef, f: &Found) -> Self {
+    fn new<S: polebench_plants::StateVector>(def: &AxisDef<S>, f: &Found) -> Self {
         let s = &def.search;
         AxisFigure {
-            id: def.id.into(),
-            label: def.label.into(),
-            unit: def.unit.into(),
+            id: def.id.clone(),
+            label: def.label.clone(),
+            unit: def.unit.clone(),
             direction: def.direction,
             protocol: def.protocol(),
             knob: s.knob,
@@ -244,14 +250,14 @@ struct Counting<'a, C: ?Sized> {
     steps: AtomicU64,
 }
 
-impl<C: Controller + ?Sized> Controller for Counting<'_, C> {
+impl<S, C: Controller<S> + ?Sized> Controller<S> for Counting<'_, C> {
     fn name(&self) -> String {
         self.inner.name()
     }
-    fn act(&self, s: &State) -> Action {
+    fn act(&self, s: &S) -> Action {
         self.inner.act(s)
     }
-    fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
+    fn act_batch(&self, states: &[S], out: &mut [Action]) -> Result<()> {
         self.calls.fetch_add(1, Ordering::Relaxed);
         self.steps.fetch_add(states.len() as u64, Ordering::Relaxed);
         self.inner.act_batch(states, out)
@@ -304,17 +310,30 @@ fn measure_known<C: Controller + ?Sized>(
     opts: &Options,
     known: Known,
 ) -> Result<(Profile, Vec<bool>)> {
+    measure_plant(c, &CartPole::default(), opts, known)
+}
+
+/// The robustness profile of `c` on any `plant`: every axis the plant supports
+/// ([`axes::all`]) and the region of attraction on its [`Plant::roa_axes`], with what `known`
+/// already holds taken from it; and the grid's outcomes where the grid was measured here.
+pub fn measure_plant<P: Plant, C: Controller<P::State> + ?Sized>(
+    c: &C,
+    plant: &P,
+    opts: &Options,
+    known: Known,
+) -> Result<(Profile, Vec<bool>)> {
     let start = Instant::now();
     let counted = Counting { inner: c, calls: AtomicU64::new(0), steps: AtomicU64::new(0) };
-    let defs = axes::all(opts);
-    let searches: Vec<Search> = defs.iter().map(|d| d.search).collect();
+    let defs = axes::all(plant, opts)?;
+    let searches: Vec<Search<P::State>> = defs.iter().map(|d| d.search).collect();
     // The grid's episodes join the searches' batch when they are to be measured here.
     let vals = opts.roa.values();
     let grid = match known.roa_surviving_points {
         Some(_) => Vec::new(),
-        None => crate::roa::starts(&vals),
+        None => crate::roa::starts_on(plant, &vals)?,
     };
-    let (found, grid_survived) = basin::schedule::run_with(&counted, &opts.runner(), &searches, &grid)?;
+    let (found, grid_survived) =
+        basin::schedule::run_with(&counted, &opts.runner_on(plant.clone()), &searches, &grid)?;
     let axes = defs.iter().zip(&found).map(|(d, f)| AxisFigure::new(d, f)).collect();
     let cell_area = (vals[1] - vals[0]) * (vals[1] - vals[0]);
     let surviving_points =

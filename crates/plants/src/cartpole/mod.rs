@@ -17,7 +17,7 @@ pub mod throughput;
 
 pub use crate::perturbed::Perturbation;
 pub use env::{Env, InitDist, Step};
-pub use plant::{start, CartPole};
+pub use plant::{index, start, CartPole};
 
 /// One episode of the perturbed cart-pole.
 pub type PerturbedPlant = crate::perturbed::PerturbedPlant<CartPole>;
