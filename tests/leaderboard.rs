@@ -1,5 +1,5 @@
 //! The leaderboard end to end on the committed zoo with small searches: every family's row, the
-//! reference at 1, the JSON read back, the README block, and its figures cross-checked against
+//! reference at 1, the JSON read back, the leaderboard block (docs/leaderboard.md), and its figures cross-checked against
 //! `compare`'s independent bisection (`basin::bisect_study`, single episodes) for the same
 //! controllers — the profile's lockstep batched search must find the same critical θ̇₀ and ẋ₀.
 
@@ -102,10 +102,12 @@ fn profile_figures_match_compares_bisection_for_the_same_controllers() {
 }
 
 #[test]
-fn the_readme_holds_a_program_written_leaderboard_with_every_axis_filled() {
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
-    let a = readme.find(layout::BEGIN).expect("README has the leaderboard block") + layout::BEGIN.len();
-    let block = &readme[a..readme.find(layout::END).unwrap()];
+fn the_docs_hold_a_program_written_leaderboard_with_every_axis_filled() {
+    // The block moved from README.md to docs/leaderboard.md (`leaderboard --readme` writes it
+    // into whichever file it is given); its markers still name README.md, as the program does.
+    let page = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/leaderboard.md")).unwrap();
+    let a = page.find(layout::BEGIN).expect("docs/leaderboard.md has the leaderboard block") + layout::BEGIN.len();
+    let block = &page[a..page.find(layout::END).unwrap()];
     let rows: Vec<&str> = block.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| axis")).collect();
     assert_eq!(rows.len(), 16, "{block}");
     for r in &rows {

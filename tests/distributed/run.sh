@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The README's sharded workflow, run for real on this machine, twice: the Slurm job array
-# (`sbatch --array=0-3` of the README's script on a one-node Slurm on loopback) and GNU
-# parallel (the README's two lines). Each ends in `study merge` and `compare` on the merged
+# The documented sharded workflow (docs/distributed.md), run for real on this machine, twice:
+# the Slurm job array (`sbatch --array=0-3` of the page's script on a one-node Slurm on
+# loopback) and GNU parallel (the page's two lines). Each ends in `study merge` and `compare` on the merged
 # directory, and its merged summary must be byte-identical to an unsharded study's.
 #
-# The README's blocks are taken from README.md as they stand; the one change the test makes to
+# The blocks are taken from docs/distributed.md as they stand; the one change the test makes to
 # them is to add `--budget $BUDGET --ignore-load` to the `polebench study --mode …` command (a
 # small budget, and no load guard on a shared CI machine), and `polebench` is this build's.
 #
@@ -12,7 +12,7 @@
 #   POLEBENCH_BIN     the binary (default target/release/polebench)
 #   BUDGET            environment steps per run (default 1024: one batch)
 # Exit 0 when every part that ran passed; a part that cannot run here (not root, packages
-# missing) is skipped with the reason printed. If the Slurm daemons do not come up, the README's
+# missing) is skipped with the reason printed. If the Slurm daemons do not come up, the page's
 # script still runs, through bash with the array variables set, and the failure is printed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -30,16 +30,16 @@ status=0
 now() { date +%s.%N; }
 since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f s", b - a }'; }
 
-# The first ```sh block after the README line matching $1.
+# The first ```sh block after the line of docs/distributed.md matching $1.
 readme_block() {
     awk -v start="$1" '
         index($0, start) { found = 1; next }
         found && /^```sh/ { inside = 1; next }
         inside && /^```/ { exit }
-        inside { print }' "$repo/README.md"
+        inside { print }' "$repo/docs/distributed.md"
 }
 
-# The test's one change to a README block (see the header).
+# The test's one change to a documented block (see the header).
 with_test_flags() {
     sed "s|polebench study --mode|polebench study --budget $budget --ignore-load --mode|"
 }
@@ -80,7 +80,7 @@ part_parallel() {
     local dir=$work/parallel t
     mkdir -p "$dir"
     readme_block "With GNU parallel" | with_test_flags > "$dir/workflow.sh"
-    echo "parallel: the README's block, as run:"
+    echo "parallel: the documented block, as run:"
     sed 's/^/    /' "$dir/workflow.sh"
     t=$(now)
     (cd "$dir" && bash -euo pipefail workflow.sh > workflow.out 2> workflow.err) || {
@@ -91,7 +91,7 @@ part_parallel() {
     check_merged "$dir" parallel
 }
 
-# The README's Slurm script through bash, one task after another, with the variables Slurm sets.
+# The documented Slurm script through bash, one task after another, with the variables Slurm sets.
 slurm_by_hand() {
     local dir=$1 i
     for i in 0 1 2 3; do
@@ -122,7 +122,7 @@ part_slurm() {
     fi
     mkdir -p "$dir/logs"
     readme_block "A Slurm job array" | with_test_flags > "$dir/shard.sh"
-    echo "slurm: the README's script, as submitted:"
+    echo "slurm: the documented script, as submitted:"
     sed 's/^/    /' "$dir/shard.sh"
     t=$(now)
     if "$here/slurm_start.sh" "$state" > "$work/slurm-start.out" 2>&1; then
@@ -142,7 +142,7 @@ part_slurm() {
         echo "NOTE slurm: the daemons did not come up: $(tail -3 "$work/slurm-start.out" | tr '\n' ' ')"
         for f in "$state"/log/*.log; do [ -f "$f" ] && echo "    $(basename "$f"): $(tail -2 "$f" | tr '\n' ' ')"; done
         stop_started "$state"
-        echo "  slurm: running the README's script through bash with SLURM_ARRAY_TASK_ID=0..3, SLURM_ARRAY_TASK_COUNT=4"
+        echo "  slurm: running the documented script through bash with SLURM_ARRAY_TASK_ID=0..3, SLURM_ARRAY_TASK_COUNT=4"
         t=$(now)
         slurm_by_hand "$dir" || { echo "FAIL slurm (by hand): $(tail -2 "$dir"/shard*.err)" >&2; return 1; }
         echo "  slurm (by hand): 4 tasks ($(since "$t"))"
