@@ -1,9 +1,11 @@
-//! Every command line the README shows parses with this build (issue 18: "a renamed flag or
-//! subcommand fails the suite instead of the reader"). Each `polebench …` or `cargo run … --
-//! …` line, in a code block (with `\` continuations joined, comments and shell variables
-//! resolved) or in an inline code span, is run as this binary with its own subcommand and flags
-//! and `--help` appended: clap checks every subcommand, flag and value before it reaches
-//! `--help`, so an unknown one exits 2, while a line that parses prints help and does no work.
+//! Every command line the README and the documentation show parses with this build (issue 18:
+//! "a renamed flag or subcommand fails the suite instead of the reader"). Each `polebench …` or
+//! `cargo run … -- …` line of README.md, of every `docs/*.md` page and of python/README.md, in a
+//! code block (with `\` continuations joined, comments and shell variables resolved) or in an
+//! inline code span, is run as this binary with its own subcommand and flags and `--help`
+//! appended: clap checks every subcommand, flag and value before it reaches `--help`, so an
+//! unknown one exits 2, while a line that parses prints help and does no work. A command moved
+//! from the README into a page is checked there.
 
 use std::path::Path;
 use std::process::Command;
@@ -78,12 +80,31 @@ fn arguments(code: &str) -> Option<Vec<String>> {
     (!args.iter().any(|a| a.contains('…'))).then_some(args)
 }
 
-#[test]
-fn every_command_line_in_the_readme_parses() {
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
-    let lines = lines_of(&readme);
-    assert!(lines.len() >= 30, "only {} command lines found: the extraction is broken", lines.len());
-    assert!(lines.iter().any(|(_, a, _)| a == &["reproduce"]), "the README's main command is not among them");
+/// The files whose command lines are checked, relative to the repository: README.md, every
+/// `docs/*.md` page (sorted) and python/README.md.
+fn documents() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut pages: Vec<String> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".md"))
+        .map(|n| format!("docs/{n}"))
+        .collect();
+    pages.sort();
+    let mut all = vec!["README.md".to_string()];
+    all.extend(pages);
+    all.push("python/README.md".to_string());
+    all
+}
+
+fn read(rel: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)).unwrap()
+}
+
+/// Every command line of `rel` through this binary with `--help`; the failures, each with its
+/// file and line, and how many lines were run.
+fn check(rel: &str) -> (usize, Vec<String>) {
+    let lines = lines_of(&read(rel));
     let mut failures = Vec::new();
     for (at, args, prose) in &lines {
         let o = Command::new(env!("CARGO_BIN_EXE_polebench")).args(args).arg("--help").output().unwrap();
@@ -91,19 +112,46 @@ fn every_command_line_in_the_readme_parses() {
         // Prose naming a flag without its value still names a flag that exists.
         let named_only = *prose && err.starts_with("error: a value is required for");
         if !o.status.success() && !named_only {
-            failures.push(format!(
-                "README.md:{at}: polebench {}: {}",
-                args.join(" "),
-                err.lines().next().unwrap_or("")
-            ));
+            failures.push(format!("{rel}:{at}: polebench {}: {}", args.join(" "), err.lines().next().unwrap_or("")));
         }
     }
-    println!("{} README command lines parsed", lines.len());
+    (lines.len(), failures)
+}
+
+#[test]
+fn every_command_line_in_the_readme_parses() {
+    let readme = lines_of(&read("README.md"));
+    assert!(readme.iter().any(|(_, a, _)| a == &["reproduce"]), "the README's main command is not among them");
+    assert!(
+        readme.iter().any(|(_, a, _)| a == &["reproduce", "--quick"]),
+        "the README no longer shows reproduce --quick"
+    );
+    let (n, failures) = check("README.md");
+    println!("{n} README command lines parsed");
+    assert!(failures.is_empty(), "{} of {n} README command lines do not parse:\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn every_command_line_in_the_docs_parses() {
+    let mut total = 0;
+    let mut failures = Vec::new();
+    for rel in documents() {
+        let (n, f) = check(&rel);
+        println!("{rel}: {n} command lines parsed");
+        total += n;
+        failures.extend(f);
+    }
+    // The README alone showed 30 and more before its commands moved into docs/: fewer than that
+    // over every page means the extraction (or the list of pages) is broken.
+    assert!(total >= 30, "only {total} command lines found in {:?}: the extraction is broken", documents());
+    // Each topic page that shows a shell block shows polebench in it.
+    for page in ["docs/plant.md", "docs/lqr.md", "docs/ppo.md", "docs/study.md", "docs/distributed.md", "docs/compare.md"] {
+        assert!(!lines_of(&read(page)).is_empty(), "{page} shows no command line: moved or extraction broken");
+    }
     assert!(
         failures.is_empty(),
-        "{} of {} README command lines do not parse:\n{}",
+        "{} of {total} documented command lines do not parse:\n{}",
         failures.len(),
-        lines.len(),
         failures.join("\n")
     );
 }
