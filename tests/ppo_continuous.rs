@@ -149,7 +149,7 @@ fn cli_continuous_contract_and_errors() {
 /// MuJoCo's `mj_step` and the Rust semi-implicit step differ in the last bits (≈1e−15), which
 /// the f32 observation hides until one lands on an f32 rounding boundary. Until then training
 /// on the two engines is bit-for-bit the same run; measured on seeds 0–3 the first differing
-/// update was the 5th to 9th (see README), so four updates must agree exactly.
+/// update was the 5th to 9th (see docs/mujoco.md), so four updates must agree exactly.
 #[cfg(feature = "mujoco")]
 #[test]
 fn rust_and_mujoco_engines_train_identically_while_f32_hides_their_difference() {

@@ -68,7 +68,7 @@ fn a_run_directory_that_does_not_exist_is_a_usage_error_and_is_not_created() {
 }
 
 /// Issue 15: the report copied `demo/*.svg` in as-is, so a script, a handler or an external
-/// link in a demo file ended up in a page the README calls script-free and offline, and the
+/// link in a demo file ended up in a page docs/report.md calls script-free and offline, and the
 /// SVG's title went into the caption unescaped. A real `render` output still shows whole.
 #[test]
 fn demo_files_are_cleaned_before_they_are_inlined() {
