@@ -124,11 +124,7 @@ fn every_relative_link_resolves() {
                 None => (target.as_str(), None),
             };
             checked += 1;
-            let file = if path.is_empty() {
-                Some(page.clone())
-            } else {
-                resolve(dir, path)
-            };
+            let file = if path.is_empty() { Some(page.clone()) } else { resolve(dir, path) };
             let Some(file) = file.filter(|f| root().join(f).exists()) else {
                 bad.push(format!("{}:{at}: {target} does not exist", page.display()));
                 continue;
@@ -137,7 +133,11 @@ fn every_relative_link_resolves() {
                 if file.extension().is_some_and(|e| e == "md") {
                     let linked = std::fs::read_to_string(root().join(&file)).unwrap();
                     if !anchors(&linked).contains(f) {
-                        bad.push(format!("{}:{at}: {target}: no heading #{f} in {}", page.display(), file.display()));
+                        bad.push(format!(
+                            "{}:{at}: {target}: no heading #{f} in {}",
+                            page.display(),
+                            file.display()
+                        ));
                     }
                 }
             }
@@ -190,5 +190,9 @@ fn dated_measurements_stay_in_performance_and_the_changelog() {
             }
         }
     }
-    assert!(found.is_empty(), "dated lines outside docs/performance.md and CHANGELOG.md:\n{}", found.join("\n"));
+    assert!(
+        found.is_empty(),
+        "dated lines outside docs/performance.md and CHANGELOG.md:\n{}",
+        found.join("\n")
+    );
 }

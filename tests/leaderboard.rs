@@ -105,8 +105,10 @@ fn profile_figures_match_compares_bisection_for_the_same_controllers() {
 fn the_docs_hold_a_program_written_leaderboard_with_every_axis_filled() {
     // The block moved from README.md to docs/leaderboard.md (`leaderboard --readme` writes it
     // into whichever file it is given); its markers still name README.md, as the program does.
-    let page = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/leaderboard.md")).unwrap();
-    let a = page.find(layout::BEGIN).expect("docs/leaderboard.md has the leaderboard block") + layout::BEGIN.len();
+    let page =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/leaderboard.md")).unwrap();
+    let a = page.find(layout::BEGIN).expect("docs/leaderboard.md has the leaderboard block")
+        + layout::BEGIN.len();
     let block = &page[a..page.find(layout::END).unwrap()];
     let rows: Vec<&str> = block.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| axis")).collect();
     assert_eq!(rows.len(), 16, "{block}");

@@ -112,7 +112,11 @@ fn check(rel: &str) -> (usize, Vec<String>) {
         // Prose naming a flag without its value still names a flag that exists.
         let named_only = *prose && err.starts_with("error: a value is required for");
         if !o.status.success() && !named_only {
-            failures.push(format!("{rel}:{at}: polebench {}: {}", args.join(" "), err.lines().next().unwrap_or("")));
+            failures.push(format!(
+                "{rel}:{at}: polebench {}: {}",
+                args.join(" "),
+                err.lines().next().unwrap_or("")
+            ));
         }
     }
     (lines.len(), failures)
@@ -121,14 +125,22 @@ fn check(rel: &str) -> (usize, Vec<String>) {
 #[test]
 fn every_command_line_in_the_readme_parses() {
     let readme = lines_of(&read("README.md"));
-    assert!(readme.iter().any(|(_, a, _)| a == &["reproduce"]), "the README's main command is not among them");
+    assert!(
+        readme.iter().any(|(_, a, _)| a == &["reproduce"]),
+        "the README's main command is not among them"
+    );
     assert!(
         readme.iter().any(|(_, a, _)| a == &["reproduce", "--quick"]),
         "the README no longer shows reproduce --quick"
     );
     let (n, failures) = check("README.md");
     println!("{n} README command lines parsed");
-    assert!(failures.is_empty(), "{} of {n} README command lines do not parse:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {n} README command lines do not parse:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -141,12 +153,22 @@ fn every_command_line_in_the_docs_parses() {
         total += n;
         failures.extend(f);
     }
-    // The README alone showed 30 and more before its commands moved into docs/: fewer than that
-    // over every page means the extraction (or the list of pages) is broken.
-    assert!(total >= 30, "only {total} command lines found in {:?}: the extraction is broken", documents());
+    // The README alone showed 56 before its commands moved into docs/ (87 over every page when
+    // they moved): fewer than 50 means the extraction, or the list of pages, is broken.
+    assert!(total >= 50, "only {total} command lines found in {:?}: the extraction is broken", documents());
     // Each topic page that shows a shell block shows polebench in it.
-    for page in ["docs/plant.md", "docs/lqr.md", "docs/ppo.md", "docs/study.md", "docs/distributed.md", "docs/compare.md"] {
-        assert!(!lines_of(&read(page)).is_empty(), "{page} shows no command line: moved or extraction broken");
+    for page in [
+        "docs/plant.md",
+        "docs/lqr.md",
+        "docs/ppo.md",
+        "docs/study.md",
+        "docs/distributed.md",
+        "docs/compare.md",
+    ] {
+        assert!(
+            !lines_of(&read(page)).is_empty(),
+            "{page} shows no command line: moved or extraction broken"
+        );
     }
     assert!(
         failures.is_empty(),
