@@ -84,7 +84,7 @@ pub struct Machine {
     /// The instruction set the f32 arithmetic runs on ([`polebench_learn::nn::isa::isa`]).
     pub isa: &'static str,
     pub cores: usize,
-    /// UTC, `YYYY-MM-DD HH:MM`.
+    /// When the benchmark ran, in coordinated universal time (ISO 8601, `YYYY-MM-DDTHH:MMZ`).
     pub date: String,
 }
 
@@ -383,7 +383,7 @@ impl Scaling {
         let mut d = Doc::new();
         d.heading(3, "How cost grows (`polebench bench scaling`)");
         d.para(format!(
-            "{}, {} core(s), f32 on {}; {} UTC; load average {} at start, {} at end{}.",
+            "{}, {} core(s), f32 on {}; {}; load average {} at start, {} at end{}.",
             m.cpu,
             m.cores,
             m.isa,
@@ -436,15 +436,17 @@ impl Scaling {
     }
 }
 
-/// The current time in UTC as `YYYY-MM-DD HH:MM` (civil date from days since 1970).
+/// The current time in coordinated universal time, ISO 8601 to the minute
+/// (`YYYY-MM-DDTHH:MMZ`; the civil date from the days since 1970).
 pub fn utc_now() -> String {
     let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
     let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
     let (y, mo, d) = civil_from_days(days);
-    format!("{y:04}-{mo:02}-{d:02} {:02}:{:02}", rem / 3600, rem % 3600 / 60)
+    format!("{y:04}-{mo:02}-{d:02}T{:02}:{:02}Z", rem / 3600, rem % 3600 / 60)
 }
 
-/// Days since 1970-01-01 to (year, month, day), proleptic Gregorian (Howard Hinnant's algorithm).
+/// Days since the first of January 1970 to (year, month, day), proleptic Gregorian (Howard
+/// Hinnant's algorithm).
 fn civil_from_days(z: i64) -> (i64, u32, u32) {
     let z = z + 719_468;
     let era = z.div_euclid(146_097);
@@ -465,7 +467,6 @@ mod tests {
     fn civil_dates_match_known_days() {
         assert_eq!(civil_from_days(0), (1970, 1, 1));
         assert_eq!(civil_from_days(11_016), (2000, 2, 29));
-        // 2026-12-16 is day 20 803 since the epoch.
         assert_eq!(civil_from_days(20_803), (2026, 12, 16));
     }
 

@@ -15,61 +15,7 @@
 //! - [`layout`]: the report as a document: what `polebench compare` prints, `compare.md` holds
 //!   and the report's comparison section shows.
 //!
-//! ## `runs/compare.json` (format `polebench-compare-1`)
-//!
-//! Numbers are plain JSON numbers; `null` where a value does not exist (a bisection whose
-//! bracket was invalid); a non-finite number would be written `"NaN"`/`"inf"`/`"-inf"`. "PPO median" is numpy's median over the policies given (16 seeds: the
-//! mean of the 8th and 9th); "best" and "worst" are per row and name their policy.
-//!
-//! ```text
-//! format, crate_version, integrator ("explicit-Euler"), theta_threshold,
-//! options: { nominal_episodes, state_seed, widened_episodes, widths[], grid_spacing,
-//!            demo_theta_dot0, roa: { from, to, points }, stochastic: { episodes, iterations } },
-//! controllers: [label, ...]                       // LQR first, then the policies in order
-//! nominal:   { lqr: ReturnStats, ppo: [{label, seed|null, stats: ReturnStats}],
-//!              ppo_median, ppo_best: Pick, ppo_worst: Pick }       // on stats.mean
-//! critical:  { theta_dot: AxisRow, x_dot: AxisRow }
-//!   AxisRow = { lqr: Critical, ppo: [Critical], ppo_median, ppo_best: Pick, ppo_worst: Pick,
-//!               median_ratio_to_lqr, grid_ppo_median }
-//!   Critical = { label, seed|null, bisection: basin::Bisection, critical|null,
-//!                grid: basin::GridScan, smallest_failing|null }
-//! widened:   [{ width, episodes, states_fnv, lqr, ppo: [failures...], ppo_median,
-//!               ppo_best: Pick, ppo_worst: Pick }]                   // one row per width
-//! demo:      { theta_dot0, rows: [{ role ("LQR"|"worst seed"|"best seed"), label, survived,
-//!               steps, fell_at_s|null, peak_abs_theta, peak_pct_of_limit }] }
-//! roa:       { xs: [θ̇₀...], ys: [ẋ₀...], cell_area,
-//!              lqr: Map, ppo: [Map], ratio_median, ratio_min, ratio_max }
-//!   Map = { label, seed|null, survive: ["0110…", ...] (row j ↔ ys[j], char i ↔ xs[i],
-//!           '1' = survives 500 steps), surviving_points, area, ratio_to_lqr,
-//!           mirror_mismatch }   // points whose outcome differs from that at (−θ̇₀, −ẋ₀)
-//! stochastic: { definition, episodes, iterations,           // checkpoints only (they sample)
-//!               ppo: [{ label, seed, theta_dot: StochAxis, x_dot: StochAxis }],
-//!               theta_dot_median, x_dot_median, theta_dot_greedy_median, x_dot_greedy_median }
-//!   StochAxis = { greedy|null, stochastic|null, bisection: basin::Bisection,
-//!                 p_survive_at_greedy_critical }
-//! limit:     OfLimit | absent  // each figure as a fraction of the physical limit (limit.json)
-//!   OfLimit = { source, theta_dot: [lower, upper]|null, x_dot: [..]|null, roa_area: [..]|null,
-//!               lqr: Fractions, ppo: [Fractions], ppo_median: Fractions }
-//!   Fractions = { label, theta_dot: [low, high]|null, x_dot: [..]|null, roa: [..]|null }
-//! policies:  { <label>: { seed|null, input: { file, format, output, rule, normalisation,
-//!               describe }|null, nominal_mean, nominal_min, critical_theta_dot, critical_x_dot,
-//!               roa_area, roa_ratio_to_lqr, widened_failures[], stochastic_theta_dot,
-//!               stochastic_x_dot } }              // the same figures, by label (by_label.rs)
-//! profile:   { lqr: Profile, ppo: [Profile], rows: [{ id, label, direction, lqr|null, lqr_verdict,
-//!              ppo_median|null, ppo_min|null, ppo_max|null, median_ratio_to_lqr|null, ppo_bounds,
-//!              ppo_missing }],
-//!              ppo_sha256: [hex|null],  // ↔ ppo: the SHA-256 of each policy's file as read
-//!                                 // (null: not from a file; the key is absent in older files)
-//!              source_digest }   // the measuring build's sources (build.rs), absent in older files
-//!                                 // polebench_measure::profile's `polebench-profile-1` documents; absent in
-//!                                 // files written before the profile existed
-//! timing:    { wall_s, phases: { nominal_s, critical_s, widened_s, demo_s, roa_s, stochastic_s,
-//!              profile_s },     // with a profile, profile_s includes the critical bisections
-//!                               // and the grid's episodes (they run in the profiles' batches):
-//!                               // critical_s is the grid scans, roa_s the maps' assembly
-//!              loadavg: [1, 5, 15 min] | null, threads }
-//!   Pick = { label, seed|null, value }
-//! ```
+//! The file's layout, key by key, is in `docs/file-formats.md`.
 
 pub mod animations;
 pub mod axis;

@@ -12,18 +12,7 @@
 //! already fails (no value) counts as ratio 0; an axis where LQR itself has no positive value
 //! has no ratio.
 //!
-//! ## `RUNS/leaderboard.json` (format `polebench-leaderboard-1`)
-//! ```text
-//! format, crate_version, reference (the LQR the ratios divide by), options: profile::Options,
-//! axes: [{ id, label, unit, direction ("up"|"down"), protocol }],     // the profile's, then roa_area
-//! rows: [{ family, kind ("lqr"|"polebench_ppo"|"robust"|"zoo"|"mpc"), members: [label...],
-//!          cells: [{ median, min, max, ratio_median, ratio_min, ratio_max, with_ratio }] }]  // ↔ axes
-//! families: [{ name, kind, members: [{ label, seed|null, profile: profile::Profile,
-//! notes: [text...]                       // rows left out and why
-//!          reused: { file, key, sha256 } | absent,  // the profile came from another stage (reuse)
-//!          measured: { start_s, wall_s, expected_s } | absent }  // its slot in the queue
-//! timing: { wall_s, loadavg|null, threads, reused }
-//! ```
+//! The file's layout, key by key, is in `docs/file-formats.md`.
 
 #[cfg(feature = "onnx")]
 pub mod bench;

@@ -277,11 +277,10 @@ impl PolicyFile {
     }
 }
 
-/// An ONNX graph's [`Controller::call_overhead_states`]. Chosen with `polebench bench import`
-/// (seed 0's profile, 16 December 2026 18:58–19:05 UTC, load 6–9): as the batch limit for
-/// speculative midpoints, 16, 24, 32, 48 and 64 states gave 11 011, 10 509, 10 009, 9 508 and
-/// 9 008 calls for 367 621 – 480 347 states, and 24 the best ONNX/native ratio of the ones tried
-/// (1.97× and 1.89× in two sessions, against 2.29× without speculation).
+/// An ONNX graph's [`Controller::call_overhead_states`]: the batch size up to which speculative
+/// midpoints are stepped. Chosen with `polebench bench import` on seed 0's profile, where 24 gave
+/// the best ONNX/native ratio of 16, 24, 32, 48 and 64 (the figures are in
+/// `docs/performance.md`).
 #[cfg(feature = "onnx")]
 const ONNX_CALL_OVERHEAD_STATES: usize = 24;
 
@@ -388,10 +387,10 @@ impl Controller for PolicyFile {
             None => self.act_exact(states, out),
         }
     }
-    /// tract costs about 7 µs per inference call and 190 ns per state ([`bench::measure`], 16
-    /// December 2026): a call is worth some 37 states, fewer once each extra state's plant step
-    /// and scheduling are paid for (see [`ONNX_CALL_OVERHEAD_STATES`]). A checkpoint's native
-    /// forward has no fixed cost worth a state, so it is never given speculative episodes.
+    /// tract costs about 7 µs per inference call and 190 ns per state ([`bench::measure`],
+    /// `polebench bench onnx`): a call is worth some 37 states, fewer once each extra state's
+    /// plant step and scheduling are paid for (see [`ONNX_CALL_OVERHEAD_STATES`]). A checkpoint's
+    /// native forward has no fixed cost worth a state, so it is never given speculative episodes.
     fn call_overhead_states(&self) -> usize {
         match &self.kind {
             Kind::Checkpoint(_) => 0,

@@ -14,20 +14,7 @@
 //! section, and [`fraction`] says how a figure is a fraction of it (the top crate's `compare::of_limit`
 //! applies that to `compare`'s figures).
 //!
-//! ## `RUNS/limit.json` (format `polebench-limit-1`)
-//! ```text
-//! format, crate_version, plant, options: LimitOptions,
-//! track: { theta_cells, rate_cells, rate_bound, cells, dead_cells, build_s } | null,
-//! axes: [AxisLimit { axis, lower, upper, gap,
-//!         witness: { value, found_by, max_abs_x, max_abs_theta, file },
-//!         refutation: { value, method, search: Refutation, brute_force: {steps, sequences, survivors} | null },
-//!         controllers: [{ label, critical|null, fraction_low|null, fraction_high|null }], wall_s }],
-//! roa: RoaLimit | null, mpc_cost: MpcCost | null,
-//! timing: { wall_s, threads, loadavg_start|null, loadavg_end|null }
-//! ```
-//! Every number is finite; a value that does not exist is `null`. Witness files
-//! (`RUNS/limit/<axis>_witness.json`, format `polebench-limit-witness-1`) hold the start state,
-//! the 500 actions, the 500 states and the `polebench rollout` command that replays them.
+//! The file's layout, key by key, is in `docs/file-formats.md`.
 
 pub mod axis;
 pub mod fraction;

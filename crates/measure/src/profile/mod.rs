@@ -1,6 +1,7 @@
 //! The robustness profile of one controller: one bisection per axis a control engineer asks
-//! about, every figure the largest perturbation the controller survives (500 steps without
-//! termination on the exact CartPole-v1 plant) with the protocol stated beside it:
+//! about, every figure the largest perturbation the controller survives (a whole episode without
+//! termination on the exact plant) with the protocol stated beside it. The axes are the plant's
+//! ([`axes::all`]); on the cart-pole:
 //!
 //! - the initial θ̇₀, ẋ₀ and θ₀ from the exact origin (`compare`'s bisection: [0, 4], 60
 //!   halvings) and the area of the 2-D region of attraction on `compare`'s grid;
@@ -8,22 +9,12 @@
 //! - actuation: the smallest fraction of the 10 N force and the largest action delay survived;
 //! - sensor noise σ and the size of a random θ̇ push at which half of 200 episodes survive.
 //!
-//! [`measure`] is the entry point; every axis of one controller is searched in lockstep
-//! ([`crate::basin::lockstep`]), one batched controller call per time step for all of its live
-//! episodes. The disturbances are [`polebench_plants::cartpole::perturbed`]'s. Axes are in [`axes`]; the
-//! document is [`layout`]'s.
+//! [`measure`] is the cart-pole's entry point and [`measure_plant`] any plant's; every axis of
+//! one controller is searched in one batch ([`crate::basin::schedule`]), one controller call per
+//! time step for all of its live episodes. The disturbances are [`polebench_plants::perturbed`]'s.
+//! The document is [`layout`]'s.
 //!
-//! ## The `Profile` JSON (format `polebench-profile-1`)
-//! ```text
-//! format, controller, options: Options,
-//! axes: [{ id, label, unit, direction ("up"|"down"), protocol, knob, bracket [survive, fail],
-//!          iterations, episodes, need, verdict ("found"|"survives_bracket"|"fails_easy_end"),
-//!          value|null, survived, failed, halvings, ends_survivors [a, b], survivors }],
-//! roa: { extent, points, surviving_points, area, cell_area },
-//! cost: { episodes, steps, batch_calls, wall_s }
-//! ```
-//! `value` is the figure: the last value survived when the bracket was valid, the fail end when
-//! even that survived (a bound: the verdict says so), `null` when the nominal end failed.
+//! The file's layout, key by key, is in `docs/file-formats.md`.
 
 pub mod axes;
 pub mod layout;

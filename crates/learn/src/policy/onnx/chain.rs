@@ -21,10 +21,9 @@ use tract_onnx::prelude::tract_linalg;
 
 /// An upper bound on `|tract_tanh(x) − tanh(x)|` over every f32 `x`, for the kernel named
 /// [`TRACT_TANH_KERNEL`]. Measured over all 2^32 f32 inputs through a one-node tract graph
-/// against f64 `tanh` (`tract_tanh_error_over_every_f32`, run 17 December 2026 04:05 UTC on
-/// this project's AVX-512 host, 9 s): largest ≤ 5.960e−7, beyond the kernel's clamp at ±7.5
-/// (`1 − tanh(7.5)` is 6.1e−7). `tract_tanh_stays_within_its_bound` checks a dense sample on
-/// every test run.
+/// against f64 `tanh` by the ignored test `tract_tanh_error_over_every_f32` (its doc says how to
+/// run it): largest ≤ 5.960e−7, beyond the kernel's clamp at ±7.5 (`1 − tanh(7.5)` is 6.1e−7).
+/// `tract_tanh_stays_within_its_bound` checks a dense sample on every test run.
 pub const TRACT_TANH_ERROR: f64 = 1e-6;
 
 /// The tract f32 tanh kernel [`TRACT_TANH_ERROR`] was measured for.
@@ -44,10 +43,9 @@ pub fn tract_tanh_kernel() -> Option<&'static str> {
 /// Why ReLU networks are screened only on request (tests): the zoo's are DQN's 4-256-256-2, and
 /// there the screen does not pay. Its fused 256 × 256 layer costs about what tract's does, and
 /// its bound, scaling with the activations, decides 78 % of a profile's states, so tract still
-/// runs nearly every step. Measured 17 December 2026 04:25 UTC (`sb3_dqn_seed0`, default
-/// profile options, three interleaved runs each, load 2.4): 2.58–2.76 s through tract alone,
-/// 4.51–4.83 s screened (1 186 377 states decided, 336 418 left); `sb3_ppo_seed0` in the same
-/// session 0.52–0.55 s against 0.26–0.28 s screened.
+/// runs nearly every step: `sb3_dqn_seed0`'s profile took about 1.7 times as long screened as
+/// through tract alone, while `sb3_ppo_seed0`'s (tanh) took half as long screened (`polebench
+/// bench import`; the dated figures are in `docs/performance.md`).
 pub fn screen_of(model: &pb::ModelProto, relu_too: bool) -> Option<Argmax2> {
     let (net, activation) = mlp_of(model)?;
     if tract_linalg::knobs::TRACT_AMX_BF16.get() || (activation == Activation::Relu && !relu_too) {
