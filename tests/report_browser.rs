@@ -121,6 +121,7 @@ fn robust_report(compare: &CompareReport) -> RobustReport {
 }
 
 const EXPECTED: &[&str] = &[
+    "answer-roa",
     "checks-energy",
     "leaderboard",
     "search-dots",
@@ -274,6 +275,11 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
         Command::new(bin()).args(["report", "--runs"]).arg(&runs).arg("-o").arg(&report).output().unwrap();
     assert!(st.status.success(), "report failed: {}", String::from_utf8_lossy(&st.stderr));
     let html = std::fs::read_to_string(&report).unwrap();
+    // The answer opens the page: its table and region-of-attraction figure come before the
+    // contents and before any check.
+    let at = |needle: &str| html.find(needle).unwrap_or_else(|| panic!("no {needle} in the report"));
+    assert!(at("<section id=\"answer\">") < at("<nav>") && at("<nav>") < at("<section id=\"checks\">"));
+    assert!(at("data-figure=\"answer-roa\"") < at("<nav>"));
     assert!(!html.contains("<script"), "the report itself must carry no script");
 
     // The probed copy: the probe goes first in <head> so it sees every error.
@@ -304,7 +310,7 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     assert_eq!(probe["resources"], json!([]), "the page fetched resources; it must be self-contained");
     assert_eq!(probe["nodata"], 0, "every section has data in this run directory");
     assert_eq!(probe["figerrors"], 0, "a figure could not be drawn");
-    assert_eq!(probe["sections"], 11);
+    assert_eq!(probe["sections"], 12);
     let figures = probe["figures"].as_array().unwrap();
     for name in EXPECTED {
         let f =

@@ -17,18 +17,27 @@ th,td{border:1px solid #ddd;padding:.2em .5em;text-align:left;vertical-align:top
 figcaption{font-size:.9em;color:#444;max-width:640px}.figures{display:flex;flex-wrap:wrap;gap:1em}\
 .figures figure.fig{max-width:500px}pre{font-size:.75em;line-height:1.05;overflow-x:auto}code{background:#f5f5f5;padding:0 .2em}";
 
-/// The whole document: `sections` are `(id, heading, body HTML)`.
+/// The whole document: `sections` are `(id, heading, body HTML)`. The first one (the answer)
+/// comes before the contents, which list the rest.
 pub fn page(title: &str, intro: &str, sections: &[(String, String, String)]) -> String {
     let mut s = format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title><style>{STYLE}</style></head><body><h1>{t}</h1>{intro}<nav>",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title><style>{STYLE}</style></head><body><h1>{t}</h1>{intro}",
         t = esc(title)
     );
-    for (id, heading, _) in sections {
+    let section = |s: &mut String, (id, heading, body): &(String, String, String)| {
+        let _ = write!(s, "<section id=\"{}\"><h2>{}</h2>{body}</section>", esc(id), esc(heading));
+    };
+    let (lead, rest) = sections.split_first().map_or((None, sections), |(l, r)| (Some(l), r));
+    if let Some(l) = lead {
+        section(&mut s, l);
+    }
+    s.push_str("<nav><h2>Contents</h2>");
+    for (id, heading, _) in rest {
         let _ = write!(s, "<a href=\"#{}\">{}</a>", esc(id), esc(heading));
     }
     s.push_str("</nav>");
-    for (id, heading, body) in sections {
-        let _ = write!(s, "<section id=\"{}\"><h2>{}</h2>{body}</section>", esc(id), esc(heading));
+    for sec in rest {
+        section(&mut s, sec);
     }
     s.push_str("</body></html>\n");
     s

@@ -182,6 +182,31 @@ fn witnesses(rd: &RunDir, l: &LimitReport) -> (Vec<(String, Witness)>, Vec<Strin
     (ok, bad)
 }
 
+/// The answer first: the README's table (LQR against the median and the best PPO seed, with the
+/// physical limit when there is one) and LQR's region of attraction beside the median-area
+/// seed's, both from `compare.json`.
+fn answer(rd: &RunDir) -> Doc {
+    let mut c = match load::<CompareReport>(rd, &rd.file(&rundir::COMPARE)) {
+        Ok(c) => c,
+        Err(note) => return note,
+    };
+    let problem = crate::compare::of_limit::attach(&mut c, rd);
+    let mut d = Doc::new();
+    d.para(
+        "What does a learned controller buy over one you can solve for with pen and paper? At the same nominal \
+         return, the basin of attraction tells them apart:",
+    );
+    d.table(c.answer());
+    if let Some(l) = &c.limit {
+        d.para(l.note());
+    }
+    if let Some(p) = problem {
+        d.note(doc::Tone::Error, format!("fraction of the physical limit left out: {p}"));
+    }
+    d.figure(c.answer_figure());
+    d
+}
+
 /// The limit's section.
 fn limit(rd: &RunDir, l: &LimitReport, compare: Option<&CompareReport>) -> Doc {
     let (ws, bad) = witnesses(rd, l);
@@ -210,6 +235,7 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
         load::<LimitReport>(rd, &rd.file(&rundir::LIMIT)).map(|l| limit(rd, &l, compare.as_ref().ok())),
     );
     let compare = compare.map(|c| with_limit(c, rd));
+    let answer = answer(rd);
     let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS)).map(|c| body(c.doc()));
     let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE))
         .map(|b| body(b.doc(&polebench_plants::cartpole::Params::default(), compare.is_err())));
@@ -224,6 +250,7 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
     let (disc, cont) = (study(rd, Family::Discrete), study(rd, Family::Continuous));
     let disc_summary = disc.summary.as_ref().ok();
     vec![
+        Section { id: "answer", heading: "The answer", body: answer },
         Section { id: "checks", heading: "Checks", body: or_note(checks) },
         Section { id: "lqr", heading: "LQR", body: or_note(lqr) },
         Section { id: "search", heading: "PPO search", body: study_part(rd, &disc, Part::Search, None) },
