@@ -42,7 +42,11 @@ impl Leaderboard {
 
     /// The table: one line per axis, LQR's figure, then each family's ratio median [range].
     pub fn table(&self) -> Table {
-        let mut head = vec!["axis".to_string(), format!("{} (figure)", self.reference)];
+        // The direction of every ratio, named where the ratios are read (profile::oriented_ratio).
+        let mut head = vec![
+            "axis (families: ratio to LQR, > 1 more robust)".to_string(),
+            format!("{} (figure)", self.reference),
+        ];
         head.extend(self.rows.iter().skip(1).map(|r| r.family.clone()));
         let mut t = Table::new(head);
         let Some(reference) = self.reference_row() else { return t };
