@@ -38,7 +38,7 @@ mod tests {
     fn an_empty_run_directory_gives_a_report_that_says_what_to_run() {
         let dir = std::env::temp_dir().join(format!("polebench-report-empty-{}", std::process::id()));
         let page = build(&dir);
-        assert_eq!(page.matches("class=\"nodata\"").count(), 11);
+        assert_eq!(page.matches("class=\"nodata\"").count(), 12);
         assert!(page.contains("polebench study --mode seeds --runs"));
         // Self-contained: nothing to fetch.
         assert!(!page.contains("<script") && !page.contains(" src=") && !page.contains("href=\"http"));
@@ -53,7 +53,7 @@ mod tests {
         let page = build(&dir);
         assert!(page.contains("compare.json") && page.contains("not valid JSON"), "{page}");
         assert!(page.contains("format polebench-robust-0 is not one this build reads"));
-        assert_eq!(page.matches("class=\"nodata\"").count(), 11);
+        assert_eq!(page.matches("class=\"nodata\"").count(), 12);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
