@@ -11,6 +11,7 @@ use crate::nn::Real;
 use polebench_plants::Action;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A distribution over actions parameterised by the actor's outputs (and its own parameters).
 pub trait PolicyHead<T: Real>: Send + Sync {
@@ -117,6 +118,24 @@ impl Categorical {
             p[i] *= inv;
         }
     }
+}
+
+/// Whether the heads' AVX-512 loss kernels may run (the default), or every minibatch's loss
+/// goes through the per-sample loop ([`set_loss_kernels`]).
+static LOSS_KERNELS: AtomicBool = AtomicBool::new(true);
+
+/// Let the categorical and Gaussian heads use their AVX-512 loss kernels where the CPU has them
+/// (`true`, the default), or not (`false`: the per-sample loop, as on a CPU without AVX-512,
+/// while the matrix kernels stay as they are). For benchmarks (`polebench bench loss-kernels`);
+/// training results depend on it through rounding.
+pub fn set_loss_kernels(on: bool) {
+    LOSS_KERNELS.store(on, Ordering::Relaxed);
+}
+
+/// Whether the AVX-512 loss kernels are used: allowed ([`set_loss_kernels`]) and the CPU has
+/// AVX-512F ([`crate::nn::isa::avx512_available`]).
+pub fn loss_kernels() -> bool {
+    LOSS_KERNELS.load(Ordering::Relaxed) && crate::nn::isa::avx512_available()
 }
 
 /// `s` as f32 values when `T` is f32: the vector kernels are f32 only, while the heads are
@@ -268,7 +287,7 @@ impl<T: Real> PolicyHead<T> for Categorical {
     fn surrogate_batch(&self, x: &SurrogateInputs<'_, T>, g: &mut SurrogateGrads<'_, T>) -> bool {
         let SurrogateInputs { out, mb, clip, c_ent, .. } = *x;
         #[cfg(target_arch = "x86_64")]
-        if crate::nn::isa::avx512_available() {
+        if loss_kernels() {
             if let Some(f) = f32_batch(out, mb, self.n, g.d_out) {
                 let b = super::categorical_avx512::Batch {
                     n_act: self.n,
@@ -280,7 +299,7 @@ impl<T: Real> PolicyHead<T> for Categorical {
                     inv_n: (1.0 / mb.n as f64) as f32,
                     c_ent: c_ent.to_f64() as f32,
                 };
-                // SAFETY: the CPU has AVX-512F (checked above).
+                // SAFETY: the CPU has AVX-512F (checked by `loss_kernels`).
                 add_sums(g.s, unsafe { super::categorical_avx512::ppo_loss(&b, f.d_out) });
                 return true;
             }
@@ -528,7 +547,7 @@ impl<T: Real> PolicyHead<T> for Gaussian<T> {
     fn surrogate_batch(&self, x: &SurrogateInputs<'_, T>, g: &mut SurrogateGrads<'_, T>) -> bool {
         let SurrogateInputs { out, mb, clip, c_ent, entropy } = *x;
         #[cfg(target_arch = "x86_64")]
-        if crate::nn::isa::avx512_available() && self.dim == 1 && !(self.tanh_squash && c_ent != T::ZERO) {
+        if loss_kernels() && self.dim == 1 && !(self.tanh_squash && c_ent != T::ZERO) {
             if let Some(f) = f32_batch(out, mb, 1, g.d_out) {
                 let b = super::gaussian_avx512::Batch {
                     mean: f.out,
@@ -541,7 +560,7 @@ impl<T: Real> PolicyHead<T> for Gaussian<T> {
                     inv_n: (1.0 / mb.n as f64) as f32,
                     c_ent: c_ent.to_f64() as f32,
                 };
-                // SAFETY: the CPU has AVX-512F (checked above).
+                // SAFETY: the CPU has AVX-512F (checked by `loss_kernels`).
                 let mut t = unsafe { super::gaussian_avx512::ppo_loss(&b, f.d_out) };
                 if self.tanh_squash && entropy {
                     t.sums.entropy =
