@@ -23,6 +23,8 @@ use polebench_core::{Error, Result};
 use polebench_plants::cartpole::State;
 use polebench_plants::Action;
 use std::path::{Path, PathBuf};
+#[cfg(feature = "onnx")]
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 /// Raw network outputs for a batch: `rows × width` f32, row-major, one row per state.
@@ -277,6 +279,35 @@ impl PolicyFile {
     }
 }
 
+/// Whether ONNX policies report their call overhead (the default), which gives them the basin
+/// scheduler's speculative midpoints, or report none ([`set_speculation`]).
+#[cfg(feature = "onnx")]
+static SPECULATION: AtomicBool = AtomicBool::new(true);
+
+/// Whether ONNX MLPs' batched greedy actions go through their argmax screen where they have one
+/// (the default), or come from tract for every state ([`set_onnx_screen`]).
+#[cfg(feature = "onnx")]
+static ONNX_SCREEN: AtomicBool = AtomicBool::new(true);
+
+/// Give ONNX policies the basin scheduler's speculative midpoints (`true`, the default: they
+/// report [`ONNX_CALL_OVERHEAD_STATES`]) or not (`false`: they report no call overhead, as a
+/// checkpoint does, and every bisection runs one test at a time). For benchmarks (`polebench
+/// bench speculation`); no figure depends on it, only the calls and states stepped.
+#[cfg(feature = "onnx")]
+pub fn set_speculation(on: bool) {
+    SPECULATION.store(on, Ordering::Relaxed);
+}
+
+/// Let ONNX policies' batched greedy actions go through the argmax screen proved against
+/// tract's arithmetic (`true`, the default) or not (`false`: tract runs every state, as
+/// [`PolicyFile::screened`]`(false)` does for one policy). Checked at every batched call, so it
+/// applies to policies already loaded. For benchmarks (`polebench bench screen`); the actions
+/// are the same either way.
+#[cfg(feature = "onnx")]
+pub fn set_onnx_screen(on: bool) {
+    ONNX_SCREEN.store(on, Ordering::Relaxed);
+}
+
 /// An ONNX graph's [`Controller::call_overhead_states`]. Chosen with `polebench bench import`
 /// (seed 0's profile, 16 December 2026 18:58–19:05 UTC, load 6–9): as the batch limit for
 /// speculative midpoints, 16, 24, 32, 48 and 64 states gave 11 011, 10 509, 10 009, 9 508 and
@@ -311,6 +342,16 @@ impl PolicyFile {
             Kind::Checkpoint(_) => checkpoint_observations(states, obs),
             #[cfg(feature = "onnx")]
             Kind::Onnx(p) => p.observations_into(states, obs),
+        }
+    }
+
+    /// Whether this policy's screen is used: always for a checkpoint, for an ONNX graph unless
+    /// [`set_onnx_screen`] turned it off.
+    fn screen_on(&self) -> bool {
+        match &self.kind {
+            Kind::Checkpoint(_) => true,
+            #[cfg(feature = "onnx")]
+            Kind::Onnx(_) => ONNX_SCREEN.load(Ordering::Relaxed),
         }
     }
 
@@ -384,8 +425,8 @@ impl Controller for PolicyFile {
     /// output is an error naming the file and the state, for checkpoints as for ONNX graphs.
     fn act_batch(&self, states: &[State], out: &mut [Action]) -> Result<()> {
         match &self.screen {
-            Some(screen) => self.act_screened(screen, states, out),
-            None => self.act_exact(states, out),
+            Some(screen) if self.screen_on() => self.act_screened(screen, states, out),
+            _ => self.act_exact(states, out),
         }
     }
     /// tract costs about 7 µs per inference call and 190 ns per state ([`bench::measure`], 16
@@ -396,7 +437,9 @@ impl Controller for PolicyFile {
         match &self.kind {
             Kind::Checkpoint(_) => 0,
             #[cfg(feature = "onnx")]
-            Kind::Onnx(_) => ONNX_CALL_OVERHEAD_STATES,
+            Kind::Onnx(_) if SPECULATION.load(Ordering::Relaxed) => ONNX_CALL_OVERHEAD_STATES,
+            #[cfg(feature = "onnx")]
+            Kind::Onnx(_) => 0,
         }
     }
     fn act(&self, s: &State) -> Action {
