@@ -2,6 +2,7 @@
 
 pub use polebench_plants::cartpole::throughput::{dynamics_throughput, env_throughput_against, EnvThroughput};
 
+pub mod fastpath;
 pub mod reference;
 pub mod scaling;
 
