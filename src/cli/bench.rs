@@ -1,4 +1,5 @@
-//! `polebench bench [env|mujoco|ppo|onnx|scaling|import]`: throughput, printed with the load average it was measured under.
+//! `polebench bench [env|mujoco|ppo|onnx|scaling|import|speculation|screen|loss-kernels]`:
+//! throughput, printed with the load average it was measured under.
 
 use super::CliResult;
 use polebench::bench;
@@ -28,9 +29,23 @@ pub struct Args {
     #[command(flatten)]
     load: super::LoadArgs,
     /// `bench import`: the discrete checkpoint to profile natively and as ONNX
-    /// (default runs/study/discrete/baseline/seed0.safetensors).
+    /// (default runs/study/discrete/baseline/seed0.safetensors; for `bench speculation|screen`,
+    /// that file of --run-dir).
     #[arg(long, value_name = "FILE")]
     ckpt: Option<std::path::PathBuf>,
+    /// `bench speculation|screen|loss-kernels`: how many on/off pairs to time (1 to 100).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=100))]
+    pairs: u64,
+    /// `bench speculation|screen`: the run directory whose leaderboard is timed (read, never
+    /// written: profiles are reused from its compare.json as `polebench leaderboard` would).
+    #[arg(long, value_name = "DIR", default_value = "runs")]
+    run_dir: std::path::PathBuf,
+    /// `bench speculation|screen`: the zoo of the timed leaderboard.
+    #[arg(long, value_name = "DIR", default_value = "zoo")]
+    zoo: std::path::PathBuf,
+    /// `bench loss-kernels`: the family of the timed training run (default: both, discrete first).
+    #[arg(long, value_enum)]
+    family: Option<polebench::ppo::Family>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -47,6 +62,15 @@ enum What {
     Scaling,
     /// One checkpoint's whole robustness profile, native against its ONNX export (target ≤ 2×).
     Import,
+    /// Speculative midpoints for ONNX policies on and off, in interleaved pairs: the leaderboard
+    /// (--run-dir, --zoo) and `bench import`'s ONNX profile.
+    Speculation,
+    /// The argmax screen of ONNX MLPs on and off, in interleaved pairs: the leaderboard and
+    /// `bench import`'s ONNX profile.
+    Screen,
+    /// The heads' AVX-512 loss kernels on and off, in interleaved pairs: one whole training run
+    /// (seed 0) of each family.
+    LossKernels,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -67,6 +91,32 @@ pub fn run(args: Args) -> CliResult {
             super::bench_import::run(&ckpt, args.json, load)?
         }
         What::Scaling => super::bench_scaling::run(args.quick, args.out.as_deref(), args.json)?,
+        What::Speculation | What::Screen => {
+            let piece = if matches!(args.what, What::Speculation) {
+                polebench::bench::fastpath::Piece::Speculation
+            } else {
+                polebench::bench::fastpath::Piece::Screen
+            };
+            let ckpt = args.ckpt.clone().unwrap_or_else(|| {
+                polebench::rundir::RunDir::new(&args.run_dir).baseline_checkpoints().join("seed0.safetensors")
+            });
+            super::bench_fastpath::boards(
+                piece,
+                args.pairs as usize,
+                &args.run_dir,
+                &args.zoo,
+                &ckpt,
+                args.json,
+            )?
+        }
+        What::LossKernels => {
+            args.load.guard()?;
+            let families = match args.family {
+                Some(f) => vec![f],
+                None => vec![polebench::ppo::Family::Discrete, polebench::ppo::Family::Continuous],
+            };
+            super::bench_fastpath::training(args.pairs as usize, &families, args.json)?
+        }
     }
     Ok(())
 }

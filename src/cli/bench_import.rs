@@ -11,6 +11,14 @@ pub fn default_ckpt() -> PathBuf {
     polebench::rundir::RunDir::new("runs").baseline_checkpoints().join("seed0.safetensors")
 }
 
+/// The profile timed: the quick reproduce's, every axis with smaller searches.
+#[cfg(feature = "onnx")]
+pub fn profile_options() -> polebench::profile::Options {
+    let mut opts = polebench::profile::Options { iterations: 12, noisy_episodes: 40, ..Default::default() };
+    opts.roa.points = 21;
+    opts
+}
+
 #[cfg(not(feature = "onnx"))]
 pub fn run(_ckpt: &Path, _json: bool, _load: Option<[f64; 3]>) -> CliResult {
     Err(CliError::Usage("bench import: this polebench was built without the `onnx` feature".into()))
@@ -22,9 +30,7 @@ pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
     if policy.config.head != (polebench::ppo::HeadConfig::Categorical { n: 2 }) {
         return Err(CliError::Usage(format!("{}: bench import times a discrete checkpoint", ckpt.display())));
     }
-    // The quick reproduce's profile: every axis, smaller searches.
-    let mut opts = polebench::profile::Options { iterations: 12, noisy_episodes: 40, ..Default::default() };
-    opts.roa.points = 21;
+    let opts = profile_options();
     let c = polebench::leaderboard::bench::imported_vs_native(&policy, &opts)?;
     let after = polebench::clock::load_average();
     if json {

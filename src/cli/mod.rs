@@ -2,6 +2,7 @@
 
 mod act;
 mod bench;
+mod bench_fastpath;
 mod bench_import;
 mod bench_onnx;
 mod bench_ppo;
