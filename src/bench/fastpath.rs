@@ -94,6 +94,10 @@ pub struct Pairs {
     /// Median off / median on: above 1, the piece saves time.
     pub wall_ratio: f64,
     pub cpu_ratio: Option<f64>,
+    /// Off / on within each pair, their median and range: what a change of load between pairs
+    /// (which moves both runs of a pair) leaves alone.
+    pub wall_pair_ratio: Spread,
+    pub cpu_pair_ratio: Option<Spread>,
     pub loadavg_before: Option<[f64; 3]>,
     pub loadavg_after: Option<[f64; 3]>,
 }
@@ -152,6 +156,9 @@ fn pairs_switched<T>(
     let loadavg_after = polebench_core::clock::load_average();
     let [on_wall, off_wall] = wall;
     let [on_cpu, off_cpu] = cpu;
+    let per_pair = |on: &[f64], off: &[f64]| -> Vec<f64> { on.iter().zip(off).map(|(a, b)| b / a).collect() };
+    let wall_pair_ratio = Spread::of(&per_pair(&on_wall, &off_wall)).expect("at least one pair");
+    let cpu_pair_ratio = Spread::of(&per_pair(&on_cpu, &off_cpu));
     let (on, off) = (Side::of(on_wall, on_cpu), Side::of(off_wall, off_cpu));
     let cpu_ratio = on.cpu.zip(off.cpu).map(|(a, b)| b.median / a.median);
     let [on_results, off_results] = results;
@@ -161,6 +168,8 @@ fn pairs_switched<T>(
         pairs: pairs.max(1),
         wall_ratio: off.wall.median / on.wall.median,
         cpu_ratio,
+        wall_pair_ratio,
+        cpu_pair_ratio,
         on,
         off,
         loadavg_before,
@@ -188,6 +197,10 @@ mod tests {
         assert_eq!((p.on.wall_s.len(), p.off.wall_s.len(), p.pairs), (3, 3, 3));
         assert!(state.get());
         assert!(p.wall_ratio.is_finite() && p.on.wall.min <= p.on.wall.median);
+        assert!(
+            p.wall_pair_ratio.min <= p.wall_pair_ratio.median
+                && p.wall_pair_ratio.median <= p.wall_pair_ratio.max
+        );
     }
 
     #[test]

@@ -191,6 +191,9 @@ fn print(timed: &[Timed], json: bool) {
             p.wall_ratio,
             100.0 * p.wall_saving()
         );
+        let ratio = |s: Spread| format!("median {:.3}× (min {:.3}, max {:.3})", s.median, s.min, s.max);
+        let cpu = p.cpu_pair_ratio.map(|c| format!("; CPU {}", ratio(c))).unwrap_or_default();
+        println!("  off / on within each pair: wall {}{cpu}", ratio(p.wall_pair_ratio));
         for n in &t.notes {
             println!("  {n}");
         }
