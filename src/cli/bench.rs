@@ -43,6 +43,10 @@ pub struct Args {
     /// `bench speculation|screen`: the zoo of the timed leaderboard.
     #[arg(long, value_name = "DIR", default_value = "zoo")]
     zoo: std::path::PathBuf,
+    /// `bench speculation`: the ONNX argmax screen off on both sides (what speculation buys
+    /// where tract runs every state).
+    #[arg(long)]
+    no_screen: bool,
     /// `bench loss-kernels`: the family of the timed training run (default: both, discrete first).
     #[arg(long, value_enum)]
     family: Option<polebench::ppo::Family>,
@@ -97,6 +101,13 @@ pub fn run(args: Args) -> CliResult {
             } else {
                 polebench::bench::fastpath::Piece::Screen
             };
+            if args.no_screen && !matches!(args.what, What::Speculation) {
+                return Err(super::CliError::Usage("--no-screen is for `bench speculation`".into()));
+            }
+            #[cfg(feature = "onnx")]
+            if args.no_screen {
+                polebench::policy::set_onnx_screen(false);
+            }
             let ckpt = args.ckpt.clone().unwrap_or_else(|| {
                 polebench::rundir::RunDir::new(&args.run_dir).baseline_checkpoints().join("seed0.safetensors")
             });

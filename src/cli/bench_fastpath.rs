@@ -172,6 +172,10 @@ fn print(timed: &[Timed], json: bool) {
         let p = &t.pairs;
         println!("bench {}: {}", piece_name(p.piece), p.piece.describe());
         println!("  figure: {}", p.figure);
+        #[cfg(feature = "onnx")]
+        if p.piece == Piece::Speculation && !polebench::policy::onnx_screen() {
+            println!("  the ONNX argmax screen off on both sides (--no-screen)");
+        }
         let plural = if p.pairs == 1 { "" } else { "s" };
         println!(
             "  {} pair{plural}, on then off, interleaved, after one untimed run, in this process",

@@ -289,6 +289,12 @@ static SPECULATION: AtomicBool = AtomicBool::new(true);
 #[cfg(feature = "onnx")]
 static ONNX_SCREEN: AtomicBool = AtomicBool::new(true);
 
+/// Whether ONNX policies' argmax screen is on ([`set_onnx_screen`]).
+#[cfg(feature = "onnx")]
+pub fn onnx_screen() -> bool {
+    ONNX_SCREEN.load(Ordering::Relaxed)
+}
+
 /// Give ONNX policies the basin scheduler's speculative midpoints (`true`, the default: they
 /// report [`ONNX_CALL_OVERHEAD_STATES`]) or not (`false`: they report no call overhead, as a
 /// checkpoint does, and every bisection runs one test at a time). For benchmarks (`polebench
@@ -351,7 +357,7 @@ impl PolicyFile {
         match &self.kind {
             Kind::Checkpoint(_) => true,
             #[cfg(feature = "onnx")]
-            Kind::Onnx(_) => ONNX_SCREEN.load(Ordering::Relaxed),
+            Kind::Onnx(_) => onnx_screen(),
         }
     }
 
