@@ -1,5 +1,5 @@
-//! `bench scaling --quick` (the table's shape, never its timings) and `bench env`'s reference
-//! line when no gymnasium can be run.
+//! `bench scaling --quick` (the table's shape, never its timings), `bench env`'s reference
+//! line when no gymnasium can be run, and the shape of `bench loss-kernels`' on/off pairs.
 
 use std::process::Command;
 
@@ -85,4 +85,27 @@ fn env_reference_says_where_it_is_from_when_gymnasium_cannot_run() {
     assert!(line.contains("gymnasium 1.4") && line.contains("not on this machine now"), "{line}");
     assert!(line.contains("/nonexistent/python-for-polebench: cannot run"), "{line}");
     assert!(out.contains("at 150000 steps/s"), "{out}");
+}
+
+#[test]
+fn loss_kernels_times_each_side_once_per_pair_and_prints_the_load() {
+    let st = bin()
+        .args(["bench", "loss-kernels", "--pairs", "2", "--family", "continuous", "--ignore-load", "--json"])
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
+    let figures = v.as_array().expect("one entry per figure");
+    assert_eq!(figures.len(), 1, "{v}");
+    let p = &figures[0]["pairs"];
+    assert_eq!(p["piece"], "loss-kernels");
+    assert_eq!(p["pairs"], 2);
+    for side in ["on", "off"] {
+        assert_eq!(p[side]["wall_s"].as_array().unwrap().len(), 2, "{p}");
+    }
+    assert!(p["wall_ratio"].as_f64().is_some_and(|r| r > 0.0), "{p}");
+    assert!(p.get("loadavg_before").is_some() && p.get("loadavg_after").is_some(), "{p}");
+    // --no-screen belongs to `bench speculation`: a usage error elsewhere, nothing measured.
+    let st = bin().args(["bench", "screen", "--no-screen"]).output().unwrap();
+    assert_eq!(st.status.code(), Some(2));
 }
