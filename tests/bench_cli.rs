@@ -105,7 +105,7 @@ fn loss_kernels_times_each_side_once_per_pair_and_prints_the_load() {
     }
     assert!(p["wall_ratio"].as_f64().is_some_and(|r| r > 0.0), "{p}");
     assert!(p.get("loadavg_before").is_some() && p.get("loadavg_after").is_some(), "{p}");
-    // --no-screen belongs to `bench speculation`: a usage error elsewhere, nothing measured.
+    // A flag no bench has is a usage error, nothing measured.
     let st = bin().args(["bench", "screen", "--no-screen"]).output().unwrap();
     assert_eq!(st.status.code(), Some(2));
 }

@@ -370,42 +370,16 @@ fn pushed_episodes_resumed_from_their_twins_prefix_end_as_alone() {
     }
 }
 
-/// A controller given a chosen per-call overhead (how many speculative episodes the scheduler
-/// may add to a batch), counting its calls.
-struct Overhead<'a>(&'a dyn Controller, usize, std::sync::atomic::AtomicU64);
-
-impl Controller for Overhead<'_> {
-    fn name(&self) -> String {
-        self.0.name()
-    }
-    fn act(&self, s: &State) -> Action {
-        self.0.act(s)
-    }
-    fn act_batch(&self, states: &[State], out: &mut [Action]) -> polebench::Result<()> {
-        self.2.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        self.0.act_batch(states, out)
-    }
-    fn call_overhead_states(&self) -> usize {
-        self.1
-    }
-}
-
-/// Speculative midpoints (a search running the tests that follow each outcome of the one in
-/// flight, the branch ruled out cancelled) return every record exactly as the round-by-round
-/// reference and as the scheduler without speculation do — verdicts, ends' survivor counts,
-/// survived and failed values to the bit, halvings, survivors at the figure — for LQR, a
-/// checkpoint and its ONNX export (tract), with small and large budgets; and with a budget
-/// they need fewer controller calls.
+/// The scheduler returns every record exactly as the round-by-round reference does — verdicts,
+/// ends' survivor counts, survived and failed values to the bit, halvings, survivors at the
+/// figure — and the grid's outcomes alike, for LQR, a checkpoint and its ONNX export (tract).
 #[test]
 #[cfg(feature = "onnx")]
-fn speculative_midpoints_change_no_record() {
+fn the_scheduler_gives_the_reference_records_for_native_and_onnx_controllers() {
     let (l, p) = (lqr(), trained());
     let name = std::path::Path::new("(exported seed 3)");
     let bytes = polebench::policy::onnx::export::export(&p, name).unwrap().bytes;
     let onnx = PolicyFile::from_onnx_bytes(&bytes, name).unwrap();
-    assert!(onnx.call_overhead_states() > 0, "an ONNX graph asks for speculation");
-    let ckpt = PolicyFile::from_checkpoint(p.clone(), name).unwrap();
-    assert_eq!(ckpt.call_overhead_states(), 0, "a checkpoint's native path is left as it was");
     let opts = Options { noisy_episodes: 8, noisy_iterations: 6, iterations: 10, ..Options::default() };
     let searches: Vec<Search> =
         profile::axes::all(&CartPole::default(), &opts).unwrap().iter().map(|d| d.search).collect();
@@ -415,23 +389,10 @@ fn speculative_midpoints_change_no_record() {
     for c in [&l as &dyn Controller, &p, &onnx] {
         let reference = basin::lockstep::bisect_rounds(c, &one, &searches).unwrap();
         let plain = one.survives(c, &grid).unwrap();
-        let mut calls = Vec::new();
-        for budget in [0, 3, 24, 500] {
-            let o = Overhead(c, budget, Default::default());
-            let (found, survived) = basin::schedule::run_with(&o, &opts.runner(), &searches, &grid).unwrap();
-            assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{} budget {budget}", c.name());
-            assert_eq!(survived, plain, "{} budget {budget}", c.name());
-            calls.push(o.2.into_inner());
-        }
-        assert!(calls[2] < calls[0] && calls[3] < calls[2], "{}: calls by budget {calls:?}", c.name());
+        let (found, survived) = basin::schedule::run_with(c, &opts.runner(), &searches, &grid).unwrap();
+        assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{}", c.name());
+        assert_eq!(survived, plain, "{}", c.name());
     }
-    // Through the whole profile: the ONNX graph with its own budget against the same graph
-    // without speculation, every figure and the grid's area alike.
-    let o = Overhead(&onnx, 0, Default::default());
-    let (with, without) = (profile::measure(&onnx, &opts).unwrap(), profile::measure(&o, &opts).unwrap());
-    assert_eq!(with.axes, without.axes);
-    assert_eq!(with.roa, without.roa);
-    assert!(with.cost.batch_calls < without.cost.batch_calls, "{:?} {:?}", with.cost, without.cost);
 }
 
 /// `compare` reads its critical bisections and its region of attraction from the profiles, so

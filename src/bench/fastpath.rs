@@ -15,9 +15,6 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Piece {
-    /// The basin scheduler's speculative midpoints for ONNX policies
-    /// ([`polebench_learn::policy::set_speculation`]).
-    Speculation,
     /// The argmax screen of ONNX MLPs, proved against tract's arithmetic
     /// ([`polebench_learn::policy::set_onnx_screen`]).
     Screen,
@@ -30,7 +27,6 @@ impl Piece {
     /// What is switched, in words.
     pub fn describe(self) -> &'static str {
         match self {
-            Piece::Speculation => "speculative midpoints for ONNX policies (basin::schedule)",
             Piece::Screen => "the argmax screen of ONNX MLPs (nn::screen_reference)",
             Piece::LossKernels => "the AVX-512 loss kernels of the categorical and Gaussian heads",
         }
@@ -40,11 +36,9 @@ impl Piece {
     pub fn set(self, on: bool) {
         match self {
             #[cfg(feature = "onnx")]
-            Piece::Speculation => polebench_learn::policy::set_speculation(on),
-            #[cfg(feature = "onnx")]
             Piece::Screen => polebench_learn::policy::set_onnx_screen(on),
             #[cfg(not(feature = "onnx"))]
-            Piece::Speculation | Piece::Screen => {}
+            Piece::Screen => {}
             Piece::LossKernels => polebench_learn::ppo::head::set_loss_kernels(on),
         }
     }

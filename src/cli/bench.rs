@@ -1,4 +1,4 @@
-//! `polebench bench [env|mujoco|ppo|onnx|scaling|import|speculation|screen|loss-kernels]`:
+//! `polebench bench [env|mujoco|ppo|onnx|scaling|import|screen|loss-kernels]`:
 //! throughput, printed with the load average it was measured under.
 
 use super::CliResult;
@@ -29,24 +29,20 @@ pub struct Args {
     #[command(flatten)]
     load: super::LoadArgs,
     /// `bench import`: the discrete checkpoint to profile natively and as ONNX
-    /// (default runs/study/discrete/baseline/seed0.safetensors; for `bench speculation|screen`,
-    /// that file of --run-dir).
+    /// (default runs/study/discrete/baseline/seed0.safetensors; for `bench screen`, that file of
+    /// --run-dir).
     #[arg(long, value_name = "FILE")]
     ckpt: Option<std::path::PathBuf>,
-    /// `bench speculation|screen|loss-kernels`: how many on/off pairs to time (1 to 100).
+    /// `bench screen|loss-kernels`: how many on/off pairs to time (1 to 100).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=100))]
     pairs: u64,
-    /// `bench speculation|screen`: the run directory whose leaderboard is timed (read, never
-    /// written: profiles are reused from its compare.json as `polebench leaderboard` would).
+    /// `bench screen`: the run directory whose leaderboard is timed (read, never written:
+    /// profiles are reused from its compare.json as `polebench leaderboard` would).
     #[arg(long, value_name = "DIR", default_value = "runs")]
     run_dir: std::path::PathBuf,
-    /// `bench speculation|screen`: the zoo of the timed leaderboard.
+    /// `bench screen`: the zoo of the timed leaderboard.
     #[arg(long, value_name = "DIR", default_value = "zoo")]
     zoo: std::path::PathBuf,
-    /// `bench speculation`: the ONNX argmax screen off on both sides (what speculation buys
-    /// where tract runs every state).
-    #[arg(long)]
-    no_screen: bool,
     /// `bench loss-kernels`: the family of the timed training run (default: both, discrete first).
     #[arg(long, value_enum)]
     family: Option<polebench::ppo::Family>,
@@ -66,9 +62,6 @@ enum What {
     Scaling,
     /// One checkpoint's whole robustness profile, native against its ONNX export (target ≤ 2×).
     Import,
-    /// Speculative midpoints for ONNX policies on and off, in interleaved pairs: the leaderboard
-    /// (--run-dir, --zoo) and `bench import`'s ONNX profile.
-    Speculation,
     /// The argmax screen of ONNX MLPs on and off, in interleaved pairs: the leaderboard and
     /// `bench import`'s ONNX profile.
     Screen,
@@ -95,19 +88,8 @@ pub fn run(args: Args) -> CliResult {
             super::bench_import::run(&ckpt, args.json, load)?
         }
         What::Scaling => super::bench_scaling::run(args.quick, args.out.as_deref(), args.json)?,
-        What::Speculation | What::Screen => {
-            let piece = if matches!(args.what, What::Speculation) {
-                polebench::bench::fastpath::Piece::Speculation
-            } else {
-                polebench::bench::fastpath::Piece::Screen
-            };
-            if args.no_screen && !matches!(args.what, What::Speculation) {
-                return Err(super::CliError::Usage("--no-screen is for `bench speculation`".into()));
-            }
-            #[cfg(feature = "onnx")]
-            if args.no_screen {
-                polebench::policy::set_onnx_screen(false);
-            }
+        What::Screen => {
+            let piece = polebench::bench::fastpath::Piece::Screen;
             let ckpt = args.ckpt.clone().unwrap_or_else(|| {
                 polebench::rundir::RunDir::new(&args.run_dir).baseline_checkpoints().join("seed0.safetensors")
             });

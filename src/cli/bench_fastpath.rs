@@ -1,8 +1,8 @@
-//! `polebench bench speculation|screen|loss-kernels [--pairs N]`: a fast path's headline figure
+//! `polebench bench screen|loss-kernels [--pairs N]`: a fast path's headline figure
 //! timed with the piece on and off in interleaved pairs ([`polebench::bench::fastpath`]), with
 //! both sides' medians, their range, the ratio and the load average.
 //!
-//! - `speculation` and `screen`: the leaderboard of `--run-dir` with `--zoo` (as `polebench
+//! - `screen`: the leaderboard of `--run-dir` with `--zoo` (as `polebench
 //!   leaderboard --runs DIR --zoo DIR` measures it, nothing written), then `bench import`'s ONNX
 //!   profile of the export of `--ckpt`;
 //! - `loss-kernels`: one whole training run, seed 0, of each family (or of `--family`), as
@@ -172,10 +172,6 @@ fn print(timed: &[Timed], json: bool) {
         let p = &t.pairs;
         println!("bench {}: {}", piece_name(p.piece), p.piece.describe());
         println!("  figure: {}", p.figure);
-        #[cfg(feature = "onnx")]
-        if p.piece == Piece::Speculation && !polebench::policy::onnx_screen() {
-            println!("  the ONNX argmax screen off on both sides (--no-screen)");
-        }
         let plural = if p.pairs == 1 { "" } else { "s" };
         println!(
             "  {} pair{plural}, on then off, interleaved, after one untimed run, in this process",
@@ -215,7 +211,6 @@ fn spread(s: Spread) -> String {
 
 fn piece_name(p: Piece) -> &'static str {
     match p {
-        Piece::Speculation => "speculation",
         Piece::Screen => "screen",
         Piece::LossKernels => "loss-kernels",
     }

@@ -40,7 +40,7 @@ pub fn run(ckpt: &Path, json: bool, load: Option<[f64; 3]>) -> CliResult {
         let cpu = |s: Option<f64>| s.map(|s| format!(", {s:.2} s CPU")).unwrap_or_default();
         println!(
             "bench import: {}'s robustness profile (iterations 12, 40 noisy episodes, ROA 21×21; native {} states \
-             in {} batched calls, ONNX {} states in {} calls: speculative midpoints trade states for calls)",
+             in {} batched calls, ONNX {} states in {} calls)",
             ckpt.display(),
             c.native_steps,
             c.native_batch_calls,

@@ -58,8 +58,7 @@ pub struct ImportCost {
     pub screen_bound: Option<f64>,
     pub screen_decided: Option<u64>,
     pub screen_undecided: Option<u64>,
-    /// The ONNX profile's states and calls (speculative midpoints make them differ from the
-    /// native profile's, below).
+    /// The ONNX profile's states and calls, and the native profile's.
     pub steps: u64,
     pub batch_calls: u64,
     pub native_steps: u64,

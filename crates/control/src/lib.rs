@@ -31,11 +31,4 @@ pub trait Controller<S = State>: Sync {
         }
         Ok(())
     }
-    /// What one `act_batch` call costs beyond the states it carries, in states' worth of work
-    /// (0: nothing worth saving a call for). A batched evaluation may step up to this many
-    /// extra episodes per call to need fewer calls ([`polebench_measure::basin::schedule`]'s speculative
-    /// midpoints); it never changes a figure, only what the figures cost.
-    fn call_overhead_states(&self) -> usize {
-        0
-    }
 }

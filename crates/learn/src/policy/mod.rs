@@ -279,11 +279,6 @@ impl PolicyFile {
     }
 }
 
-/// Whether ONNX policies report their call overhead (the default), which gives them the basin
-/// scheduler's speculative midpoints, or report none ([`set_speculation`]).
-#[cfg(feature = "onnx")]
-static SPECULATION: AtomicBool = AtomicBool::new(true);
-
 /// Whether ONNX MLPs' batched greedy actions go through their argmax screen where they have one
 /// (the default), or come from tract for every state ([`set_onnx_screen`]).
 #[cfg(feature = "onnx")]
@@ -295,15 +290,6 @@ pub fn onnx_screen() -> bool {
     ONNX_SCREEN.load(Ordering::Relaxed)
 }
 
-/// Give ONNX policies the basin scheduler's speculative midpoints (`true`, the default: they
-/// report [`ONNX_CALL_OVERHEAD_STATES`]) or not (`false`: they report no call overhead, as a
-/// checkpoint does, and every bisection runs one test at a time). For benchmarks (`polebench
-/// bench speculation`); no figure depends on it, only the calls and states stepped.
-#[cfg(feature = "onnx")]
-pub fn set_speculation(on: bool) {
-    SPECULATION.store(on, Ordering::Relaxed);
-}
-
 /// Let ONNX policies' batched greedy actions go through the argmax screen proved against
 /// tract's arithmetic (`true`, the default) or not (`false`: tract runs every state, as
 /// [`PolicyFile::screened`]`(false)` does for one policy). Checked at every batched call, so it
@@ -313,13 +299,6 @@ pub fn set_speculation(on: bool) {
 pub fn set_onnx_screen(on: bool) {
     ONNX_SCREEN.store(on, Ordering::Relaxed);
 }
-
-/// An ONNX graph's [`Controller::call_overhead_states`]: the batch size up to which speculative
-/// midpoints are stepped. Chosen with `polebench bench import` on seed 0's profile, where 24 gave
-/// the best ONNX/native ratio of 16, 24, 32, 48 and 64 (the figures are in
-/// `docs/performance.md`).
-#[cfg(feature = "onnx")]
-const ONNX_CALL_OVERHEAD_STATES: usize = 24;
 
 /// The actor's outputs in one batched forward, bit-identical per row to the `forward_one`
 /// that [`Policy`]'s `Controller::act` uses, so a checkpoint's batched outputs and its
@@ -432,19 +411,6 @@ impl Controller for PolicyFile {
         match &self.screen {
             Some(screen) if self.screen_on() => self.act_screened(screen, states, out),
             _ => self.act_exact(states, out),
-        }
-    }
-    /// tract costs about 7 µs per inference call and 190 ns per state ([`bench::measure`],
-    /// `polebench bench onnx`): a call is worth some 37 states, fewer once each extra state's
-    /// plant step and scheduling are paid for (see [`ONNX_CALL_OVERHEAD_STATES`]). A checkpoint's
-    /// native forward has no fixed cost worth a state, so it is never given speculative episodes.
-    fn call_overhead_states(&self) -> usize {
-        match &self.kind {
-            Kind::Checkpoint(_) => 0,
-            #[cfg(feature = "onnx")]
-            Kind::Onnx(_) if SPECULATION.load(Ordering::Relaxed) => ONNX_CALL_OVERHEAD_STATES,
-            #[cfg(feature = "onnx")]
-            Kind::Onnx(_) => 0,
         }
     }
     fn act(&self, s: &State) -> Action {

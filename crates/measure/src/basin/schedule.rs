@@ -1,7 +1,7 @@
 //! The engine under `lockstep::bisect`: every search of one controller advances on its
 //! own clock inside one batch. All live episodes of all searches go to the controller in one
 //! `act_batch` call per step; when a search's test is decided its next test's episodes join the
-//! batch at the next step, without waiting for the other searches' 500-step rounds. Six things
+//! batch at the next step, without waiting for the other searches' 500-step rounds. Four things
 //! cut the work without touching a figure:
 //!
 //! - **Shared episodes.** The opening tests of many searches are the same episode (every scale
@@ -14,18 +14,6 @@
 //!   surviving midpoint's count is the figure's `survivors`.)
 //! - **No rounds.** A search no longer waits for the slowest search of its round, so the
 //!   batches are larger and fewer (what an ONNX runtime's per-call cost asks for).
-//! - **Speculative midpoints**, for controllers whose call costs more than a state
-//!   ([`Controller::call_overhead_states`]: tract's ONNX graphs). A bisection's tests run one
-//!   after another, so the 60-halving single-episode searches of the profile's initial-state
-//!   axes keep one to three states alive for thousands of steps after everything else is done,
-//!   one call each. While the batch stays within that overhead, a search also runs the
-//!   midpoints that follow each outcome of the one in flight, up to [`MAX_LEVELS`] levels; when
-//!   a test is decided the branch it rules out is cancelled (never counted) and the other one
-//!   is already under way. The tests whose outcomes are applied are exactly the sequential
-//!   bisection's, in its order, so every record is the same; only the calls are fewer.
-//! - **Repeated values**, with speculation: a bisection whose ends have met in floating point
-//!   tests the same value again; that test's survivors are already known. (Without a budget
-//!   every test runs, so a native controller's batches and recorded costs are as they were.)
 //! - **Pushed episodes resumed at their push.** Until its push lands, a pushed episode without
 //!   noise is its unpushed twin step for step (the push time, 1 to 250, and sign are drawn when
 //!   it is made; nothing else is), so the profile's push axis — 200 episodes at each tested size,
@@ -79,15 +67,6 @@ struct Test {
     survived: u32,
     failed: u32,
     settled: bool,
-    /// A speculative test whose outcome turned out not to be needed: never counted.
-    cancelled: bool,
-}
-
-/// A midpoint test in flight and, when speculating, the tests that follow it on each outcome:
-/// `next[0]` if it survives, `next[1]` if it fails.
-struct Node {
-    test: usize,
-    next: [Option<Box<Node>>; 2],
 }
 
 /// One episode in the batch, the tests it counts for (several when shared) and the plain
@@ -137,9 +116,6 @@ fn key<S: StateVector>(e: &EpisodeSpec<S>) -> Vec<u64> {
     k
 }
 
-/// The deepest speculation: a search keeps at most 2^MAX_LEVELS − 1 midpoints in flight.
-const MAX_LEVELS: u32 = 6;
-
 struct Scheduler<'a, P: Plant> {
     runner: &'a Runner<P>,
     searches: &'a [Search<P::State>],
@@ -159,17 +135,8 @@ struct Scheduler<'a, P: Plant> {
     waiting: Vec<Waiting<P>>,
     /// Whether each plain episode survived.
     plain: Vec<bool>,
-    /// Each search's midpoint tests in flight (see [`Node`]).
-    trees: Vec<Option<Box<Node>>>,
-    /// The controller's [`Controller::call_overhead_states`]: the batch size up to which
-    /// speculative midpoints are stepped.
-    budget: usize,
-    /// Each search's counted tests: survivors by the tested value's bits. Kept only with a
-    /// budget (empty otherwise), so that a controller without a per-call cost is scheduled
-    /// exactly as before speculation existed, call for call (its recorded costs unchanged).
-    known: Vec<HashMap<u64, u32>>,
-    /// A speculative test was cancelled since the batch was last pruned.
-    pruned: bool,
+    /// Each search's midpoint test in flight.
+    mids: Vec<Option<usize>>,
     /// Whether each live episode's last step ended it (kept between steps).
     terminal: Vec<bool>,
     /// [`PerturbedPlant::step_all`]'s inputs and prepared parts (kept between steps).
@@ -183,21 +150,6 @@ impl<P: Plant> Scheduler<'_, P> {
         let s = &self.searches[i];
         let v = role.value(s);
         let ti = self.tests.len();
-        if let Some(&k) = self.known.get(i).and_then(|known| known.get(&v.to_bits())) {
-            // This very test was counted before (a bisection whose ends have met in floating
-            // point tests the same value again): the same episodes, the same outcome.
-            self.tests.push(Test {
-                search: i,
-                role,
-                pending: 0,
-                survived: k,
-                failed: 0,
-                settled: true,
-                cancelled: false,
-            });
-            self.decided.push(ti);
-            return ti;
-        }
         self.tests.push(Test {
             search: i,
             role,
@@ -205,7 +157,6 @@ impl<P: Plant> Scheduler<'_, P> {
             survived: 0,
             failed: 0,
             settled: false,
-            cancelled: false,
         });
         if s.episodes == 0 {
             self.tests[ti].settled = true;
@@ -337,11 +288,7 @@ impl<P: Plant> Scheduler<'_, P> {
         let lost = matches!(t.role, Role::Mid(_)) && t.failed + need > episodes;
         if t.pending == 0 || lost {
             t.settled = true;
-            let (i, role, k) = (t.search, t.role, t.survived);
             self.decided.push(ti);
-            if let Some(known) = self.known.get_mut(i) {
-                known.insert(role.value(&self.searches[i]).to_bits(), k);
-            }
         }
     }
 
@@ -358,105 +305,46 @@ impl<P: Plant> Scheduler<'_, P> {
         }
     }
 
-    /// Record decided test `ti` and keep its search's next tests in flight.
+    /// Record decided test `ti`, as the round-by-round bisection records it, and start its
+    /// search's next midpoint.
     fn decide(&mut self, ti: usize) {
-        if self.tests[ti].cancelled {
-            return;
-        }
         let (i, role, k) = (self.tests[ti].search, self.tests[ti].role, self.tests[ti].survived);
         let s = self.searches[i];
-        if role == Role::Easy || role == Role::Hard {
-            let ends = &mut self.ends[i];
-            if role == Role::Easy {
-                ends.0 = Some(k);
-            } else {
-                ends.1 = Some(k);
+        match role {
+            Role::Easy | Role::Hard => {
+                let ends = &mut self.ends[i];
+                if role == Role::Easy {
+                    ends.0 = Some(k);
+                } else {
+                    ends.1 = Some(k);
+                }
+                let (Some(easy), Some(hard)) = *ends else { return };
+                let f = &mut self.found[i];
+                // The arithmetic of the round-by-round bisection, in the same order.
+                f.verdict = match (easy >= s.need, hard >= s.need) {
+                    (false, _) => Verdict::FailsEasyEnd,
+                    (true, true) => Verdict::SurvivesBracket,
+                    (true, false) => Verdict::Found,
+                };
+                (f.ends_survivors, f.survivors) = ((easy, hard), easy);
             }
-            let (Some(easy), Some(hard)) = *ends else { return };
-            let f = &mut self.found[i];
-            // The arithmetic of the round-by-round bisection, in the same order.
-            f.verdict = match (easy >= s.need, hard >= s.need) {
-                (false, _) => Verdict::FailsEasyEnd,
-                (true, true) => Verdict::SurvivesBracket,
-                (true, false) => Verdict::Found,
-            };
-            (f.ends_survivors, f.survivors) = ((easy, hard), easy);
-        }
-        self.advance(i);
-        if self.found[i].verdict == Verdict::Found {
-            let f = self.found[i];
-            let mut root = self.trees[i].take();
-            let levels = self.levels(i);
-            self.extend(i, &mut root, (f.survived, f.failed, f.iterations), levels);
-            self.trees[i] = root;
-        }
-    }
-
-    /// How many levels of midpoints search `i` keeps in flight: one (the test needed next),
-    /// and more while a full tree of them keeps the batch within the controller's per-call
-    /// overhead (an extra state costs less than the call it may save).
-    fn levels(&self, i: usize) -> u32 {
-        let n = self.searches[i].episodes as usize;
-        let mut levels = 1;
-        while levels < MAX_LEVELS && self.live.len() + n * ((2 << levels) - 1) <= self.budget {
-            levels += 1;
-        }
-        levels
-    }
-
-    /// Apply the decided midpoints at the root of search `i`'s tree in bisection order, each as
-    /// the round-by-round bisection does, cancelling the branch each outcome rules out.
-    fn advance(&mut self, i: usize) {
-        while let Some(root) = self.trees[i].take() {
-            let t = &self.tests[root.test];
-            let Role::Mid(m) = t.role else { unreachable!("a tree holds midpoints only") };
-            if !t.settled {
-                self.trees[i] = Some(root);
-                return;
+            Role::Mid(m) => {
+                let f = &mut self.found[i];
+                if k >= s.need {
+                    (f.survived, f.survivors) = (m, k);
+                } else {
+                    f.failed = m;
+                }
+                f.iterations += 1;
+                self.mids[i] = None;
             }
-            let (k, need) = (t.survived, self.searches[i].need);
-            let f = &mut self.found[i];
-            if k >= need {
-                (f.survived, f.survivors) = (m, k);
-            } else {
-                f.failed = m;
-            }
-            f.iterations += 1;
-            let [on_survive, on_fail] = root.next;
-            let (keep, drop) = if k >= need { (on_survive, on_fail) } else { (on_fail, on_survive) };
-            if let Some(d) = drop {
-                self.cancel(&d);
-            }
-            self.trees[i] = keep;
         }
-    }
-
-    /// Fill `slot`, the midpoint applied to `at` = (survived, failed, halvings), and `levels − 1`
-    /// levels of the midpoints that follow it, stopping where the bisection would be done.
-    fn extend(&mut self, i: usize, slot: &mut Option<Box<Node>>, at: (f64, f64, u32), levels: u32) {
-        let s = self.searches[i];
-        if levels == 0 || s.done(at.0, at.1, at.2) {
-            return;
-        }
-        let m = s.mid(at.0, at.1);
-        let mut node = match slot.take() {
-            Some(n) => n,
-            None => Box::new(Node { test: self.spawn(i, Role::Mid(m)), next: [None, None] }),
-        };
-        let [mut on_survive, mut on_fail] = std::mem::take(&mut node.next);
-        self.extend(i, &mut on_survive, (m, at.1, at.2 + 1), levels - 1);
-        self.extend(i, &mut on_fail, (at.0, m, at.2 + 1), levels - 1);
-        node.next = [on_survive, on_fail];
-        *slot = Some(node);
-    }
-
-    /// A speculative branch that will not be needed: its tests are never counted.
-    fn cancel(&mut self, n: &Node) {
-        let t = &mut self.tests[n.test];
-        (t.settled, t.cancelled) = (true, true);
-        self.pruned = true;
-        for next in n.next.iter().flatten() {
-            self.cancel(next);
+        let f = self.found[i];
+        if f.verdict == Verdict::Found
+            && self.mids[i].is_none()
+            && !s.done(f.survived, f.failed, f.iterations)
+        {
+            self.mids[i] = Some(self.spawn(i, Role::Mid(s.mid(f.survived, f.failed))));
         }
     }
 
@@ -510,15 +398,14 @@ impl<P: Plant> Scheduler<'_, P> {
         }
         self.queued.clear();
         self.resolve();
-        if decided || self.pruned {
-            // Episodes whose every test is decided (a settled failure, a speculative test already
-            // counted) or cancelled have nothing left to say, but for a prefix still recording.
+        if decided {
+            // Episodes whose every test is decided (a settled failure) have nothing left to say,
+            // but for a prefix still recording.
             let tests = &self.tests;
             let open = |e: &Episode<P>| !e.plain.is_empty() || e.tests.iter().any(|&ti| !tests[ti].settled);
             self.live.retain(|e| e.records.is_some() || open(e));
             self.waiting.retain(|w| open(&w.episode));
             self.queued.clear();
-            self.pruned = false;
         }
         Ok(())
     }
@@ -555,7 +442,6 @@ pub fn run_with<P: Plant, C: Controller<P::State> + ?Sized>(
             survivors: 0,
         })
         .collect();
-    let budget = c.call_overhead_states();
     let mut sch = Scheduler {
         runner,
         searches,
@@ -569,12 +455,9 @@ pub fn run_with<P: Plant, C: Controller<P::State> + ?Sized>(
         prefix_of: HashMap::new(),
         waiting: Vec::new(),
         plain: vec![true; plain.len()],
-        trees: (0..searches.len()).map(|_| None).collect(),
-        pruned: false,
+        mids: vec![None; searches.len()],
         terminal: Vec::new(),
         prepared: Vec::new(),
-        budget,
-        known: vec![HashMap::new(); if budget > 0 { searches.len() } else { 0 }],
     };
     for (p, spec) in plain.iter().enumerate() {
         let at = sch.queue(spec);

@@ -253,9 +253,6 @@ impl<S, C: Controller<S> + ?Sized> Controller<S> for Counting<'_, C> {
         self.steps.fetch_add(states.len() as u64, Ordering::Relaxed);
         self.inner.act_batch(states, out)
     }
-    fn call_overhead_states(&self) -> usize {
-        self.inner.call_overhead_states()
-    }
 }
 
 /// [`measure`] for the infallible callers (`compare`), with the grid's outcomes (row-major, as
