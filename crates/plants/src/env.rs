@@ -4,38 +4,11 @@
 //! can shift its resets. The cart-pole's constructors and its two-action `step` are
 //! [`crate::cartpole`]'s.
 
+pub use crate::plant::InitDist;
 use crate::plant::{ActionSpace, Plant, StateVector};
 use crate::Action;
 use polebench_core::{Error, Result};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-
-/// Where episodes start.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum InitDist<S> {
-    /// Each component drawn independently from `U(low[i], high[i])`.
-    Uniform { low: S, high: S },
-    /// Always exactly this state (the basin measurements start from the origin).
-    Fixed(S),
-}
-
-impl<S: StateVector> InitDist<S> {
-    /// Draw one initial state.
-    pub fn sample(&self, rng: &mut ChaCha8Rng) -> S {
-        match self {
-            InitDist::Fixed(s) => *s,
-            InitDist::Uniform { low, high } => {
-                let mut s = S::zero();
-                for i in 0..S::DIM {
-                    let u: f64 = rng.random();
-                    s[i] = low[i] + (high[i] - low[i]) * u;
-                }
-                s
-            }
-        }
-    }
-}
 
 /// One control step of some simulator of a plant with state `S` (the Rust plant, or MuJoCo's).
 pub trait Dynamics<S> {

@@ -9,8 +9,9 @@
 //! operations in the same order as [`Plant::step`], only scheduled so the processor overlaps
 //! many plants' chains. The cart-pole ([`crate::cartpole::CartPole`]) is the first plant.
 
-use crate::env::InitDist;
 use crate::Action;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
 use std::ops::{Index, IndexMut};
@@ -117,6 +118,33 @@ pub enum Factor {
     /// The cart's mass (the double integrator's only mass).
     MassCart,
     Gravity,
+}
+
+/// Where episodes start.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitDist<S> {
+    /// Each component drawn independently from `U(low[i], high[i])`.
+    Uniform { low: S, high: S },
+    /// Always exactly this state (the basin measurements start from the origin).
+    Fixed(S),
+}
+
+impl<S: StateVector> InitDist<S> {
+    /// Draw one initial state.
+    pub fn sample(&self, rng: &mut ChaCha8Rng) -> S {
+        match self {
+            InitDist::Fixed(s) => *s,
+            InitDist::Uniform { low, high } => {
+                let mut s = S::zero();
+                for i in 0..S::DIM {
+                    let u: f64 = rng.random();
+                    s[i] = low[i] + (high[i] - low[i]) * u;
+                }
+                s
+            }
+        }
+    }
 }
 
 /// A plant: a discrete-time system with a float64 state, stepped in the reference's operation

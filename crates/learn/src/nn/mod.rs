@@ -9,6 +9,7 @@ pub mod isa;
 pub mod kernels;
 pub mod mlp;
 pub mod real;
+pub mod rounding;
 pub mod rows;
 #[cfg(target_arch = "x86_64")]
 mod rows_avx512;

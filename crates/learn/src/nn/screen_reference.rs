@@ -22,7 +22,7 @@
 //! `β₀`, `τ` computed at construction ([`RowBound::of`]). A row then costs one dot product per
 //! ReLU layer beside the forward pass.
 
-use super::screen::{gamma, output_difference, Activation, TANH16_ERROR, TANH16_ROUGH_ERROR};
+use super::rounding::{gamma, output_difference, Activation, TANH16_ERROR, TANH16_ROUGH_ERROR};
 use super::Mlp;
 
 /// The smallest normal f32, 2⁻¹²⁶. A runtime may treat subnormal operands as zero (tract's
