@@ -40,10 +40,12 @@ fn scaling_quick_prints_and_writes_every_row() {
     if let Some(cpu) = cpu {
         assert!(stdout.contains(&cpu), "{stdout}");
     }
-    assert!(
-        stdout.contains("load average") && stdout.contains(" UTC") && stdout.contains("--quick"),
-        "{stdout}"
-    );
+    // The time it ran, as ISO 8601 in coordinated universal time (`YYYY-MM-DDTHH:MMZ`).
+    let stamped = stdout.split([' ', ';']).any(|w| {
+        let b = w.as_bytes();
+        b.len() == 17 && b[4] == b'-' && b[7] == b'-' && b[10] == b'T' && b[13] == b':' && b[16] == b'Z'
+    });
+    assert!(stdout.contains("load average") && stamped && stdout.contains("--quick"), "{stdout}");
     let t = tables(&stdout);
     let shape: Vec<(usize, usize)> = t.iter().map(|rows| (rows.len(), rows[0].len())).collect();
     // runs: 4 budgets + 3 widths; study: --jobs 1 and 2; compare: 3 grids + 1 more checkpoint
