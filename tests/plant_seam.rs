@@ -131,6 +131,19 @@ fn braking_limit() -> f64 {
     lo
 }
 
+/// A profile small enough for a test, started from the corner (0.05, 0.05): `n` episodes per noisy
+/// test and as many single-episode halvings, a `points × points` grid over [−2, 2]².
+fn small_profile(n: u32, points: u32) -> profile::Options {
+    profile::Options {
+        start: vec![0.05, 0.05],
+        noisy_episodes: n,
+        noisy_iterations: (n / 3).max(4),
+        iterations: n,
+        roa: polebench::roa::RoaOptions { extent: 2.0, points },
+        ..Default::default()
+    }
+}
+
 #[test]
 fn a_plant_defined_outside_the_crates_is_bisected_on_its_own_axes() {
     let plant = DoubleIntegrator::default();
@@ -160,14 +173,7 @@ fn a_plant_defined_outside_the_crates_is_bisected_on_its_own_axes() {
 #[test]
 fn the_profile_runs_on_the_axes_the_plant_declares() {
     let plant = DoubleIntegrator::default();
-    let opts = profile::Options {
-        start: vec![0.05, 0.05],
-        noisy_episodes: 20,
-        noisy_iterations: 6,
-        iterations: 20,
-        roa: polebench::roa::RoaOptions { extent: 2.0, points: 11 },
-        ..Default::default()
-    };
+    let opts = small_profile(20, 11);
     let (prof, grid) = profile::measure_plant(&Law, &plant, &opts, Known::default()).unwrap();
     let ids: Vec<&str> = prof.axes.iter().map(|a| a.id.as_str()).collect();
     assert_eq!(
@@ -255,14 +261,7 @@ fn ppo_trains_on_it_deterministically_and_its_policy_is_measured_like_any_contro
     let greedy = Greedy(policy);
     let b = basin::bisect_study(&greedy, &plant, Axis::XDot);
     assert!(b.iterations == 0 || b.critical.is_some());
-    let opts = profile::Options {
-        start: vec![0.05, 0.05],
-        noisy_episodes: 10,
-        noisy_iterations: 4,
-        iterations: 10,
-        roa: polebench::roa::RoaOptions { extent: 2.0, points: 5 },
-        ..Default::default()
-    };
+    let opts = small_profile(10, 5);
     let (prof, _) = profile::measure_plant(&greedy, &plant, &opts, Known::default()).unwrap();
     assert_eq!(prof.axes.len(), 8);
     // A head that does not fit the plant's actions is refused, naming the plant.
