@@ -1,6 +1,6 @@
 //! `polebench reproduce [--quick] [--runs DIR] [--jobs N] [--ignore-load]`: every stage of the
 //! study in order — verify all → lqr → physical limit → discrete study → compare → continuous
-//! study → demo renders → leaderboard → report — ending with the report's path. The limit comes
+//! study → robust study → demo renders → leaderboard → report — ending with the report's path. The limit comes
 //! before `compare` so that the comparison's tables carry each figure as a fraction of it.
 //!
 //! Each command stage runs this same binary as a child process (so a stage is exactly the
@@ -18,7 +18,8 @@
 //! capture) and exits 1 naming the stage; nothing writes into the run directory after that.
 //!
 //! `--quick` writes to its own directory (default `runs/quick`) so its small study never mixes
-//! with the full one: the seed study only (baseline, 16 seeds) at a 70 000-step budget.
+//! with the full one: the seed study only (baseline, 16 seeds) and the robust study, both at a
+//! 70 000-step budget.
 
 use super::{CliError, CliResult};
 use polebench::rundir::{self, RunDir, RunFile};
@@ -207,6 +208,15 @@ fn stages(a: &Args, rd: &RunDir) -> Vec<Stage> {
                 study: Some((Family::Continuous, mode)),
             },
             unavailable: None,
+        },
+        Stage {
+            // Trains its own variants (seeds 100–103 for the search, 0–15 for the table) and
+            // compares each checkpoint with LQR; `--quick` runs it at the quick budget.
+            name: "robust study",
+            work: Work::Command { args: study(Family::Discrete, "robust"), capture: None, study: None },
+            unavailable: a
+                .synthetic_trainer_not_ppo
+                .then(|| "needs PPO training (the synthetic stand-in trains no robust variants)".to_string()),
         },
         Stage { name: "demo renders", work: Work::Demo, unavailable: None },
         Stage {
@@ -439,12 +449,13 @@ fn run_stage(st: &Stage, root: &Path, pipeline: &Pipeline) -> Result<String, Cli
         },
         Work::Demo => demo(runs),
         Work::Report => {
-            let page = polebench::report::build(root);
-            polebench::io::write_atomic(&runs.report(), page.as_bytes())?;
+            let page = polebench::report::build_page(root);
+            polebench::io::write_atomic(&runs.report(), page.html.as_bytes())?;
+            let empty = &page.empty_sections;
             Ok(format!(
-                "{} figures, {} sections with no data",
-                page.matches("data-figure=").count(),
-                page.matches("class=\"nodata\"").count()
+                "{} figures, {}",
+                page.figures(),
+                polebench::report::empty_summary(empty, page.sections)
             ))
         }
     }

@@ -16,18 +16,50 @@ use std::path::Path;
 
 /// The report's HTML for run directory `runs`.
 pub fn build(runs: &Path) -> String {
+    build_page(runs).html
+}
+
+/// A built report page and the headings of its sections that have no data.
+pub struct Page {
+    pub html: String,
+    pub sections: usize,
+    pub empty_sections: Vec<&'static str>,
+}
+
+impl Page {
+    /// The figures drawn on the page.
+    pub fn figures(&self) -> usize {
+        self.html.matches("data-figure=").count()
+    }
+}
+
+/// The report page for run directory `runs`, with the sections that still say what to run.
+pub fn build_page(runs: &Path) -> Page {
     let rd = RunDir::new(runs);
-    let sections: Vec<(String, String, String)> = sections::all(&rd)
+    let all = sections::all(&rd);
+    let empty_sections: Vec<&'static str> =
+        all.iter().filter(|s| s.body.lacks_data()).map(|s| s.heading).collect();
+    let sections: Vec<(String, String, String)> = all
         .into_iter()
         .map(|s| (s.id.to_string(), s.heading.to_string(), doc::html::render(&s.body)))
         .collect();
     let intro = format!(
         "<p>Built from <code>{}</code>. Every figure and table below is read from that run directory; a section \
          with nothing there says which command fills it. There are no reward curves: return saturates at 500 and \
-         cannot rank competent controllers.</p>",
-        doc::html::esc(&runs.display().to_string())
+         cannot rank competent controllers.</p><p>{}</p>",
+        doc::html::esc(&runs.display().to_string()),
+        doc::html::esc(&empty_summary(&empty_sections, sections.len()))
     );
-    page::page("polebench report", &intro, &sections)
+    Page { html: page::page("polebench report", &intro, &sections), sections: sections.len(), empty_sections }
+}
+
+/// "0 sections with no data", or how many of how many and which.
+pub fn empty_summary(empty: &[&str], of: usize) -> String {
+    match empty {
+        [] => format!("0 sections with no data (of {of})."),
+        [one] => format!("1 section with no data (of {of}): {one}."),
+        many => format!("{} sections with no data (of {of}): {}.", many.len(), many.join(", ")),
+    }
 }
 
 #[cfg(test)]
@@ -37,8 +69,11 @@ mod tests {
     #[test]
     fn an_empty_run_directory_gives_a_report_that_says_what_to_run() {
         let dir = std::env::temp_dir().join(format!("polebench-report-empty-{}", std::process::id()));
-        let page = build(&dir);
+        let built = build_page(&dir);
+        let page = &built.html;
         assert_eq!(page.matches("class=\"nodata\"").count(), 12);
+        assert_eq!(built.empty_sections.len(), 12);
+        assert!(page.contains("12 sections with no data (of 12): The answer, Checks, LQR,"), "{page}");
         assert!(page.contains("polebench study --mode seeds --runs"));
         // Self-contained: nothing to fetch.
         assert!(!page.contains("<script") && !page.contains(" src=") && !page.contains("href=\"http"));

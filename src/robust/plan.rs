@@ -17,7 +17,7 @@ use polebench_study::plan::{baseline, ConfigSpec, Family, Job, SEARCH_SEEDS, STU
 
 /// The name of the variant every other is tested against.
 pub const DEFAULT: &str = "default";
-/// Grid of the region-of-attraction map used by the robust study (per axis, over [−3, 3]).
+/// Points per axis of the robust study's region-of-attraction map (over the comparison's extent).
 pub const ROA_POINTS: u32 = 41;
 /// Fewest nominally solved search seeds (of 4) for a candidate to be adoptable.
 pub const ADOPT_MIN_SOLVED: usize = 3;

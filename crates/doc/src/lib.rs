@@ -129,6 +129,11 @@ impl Doc {
         Doc::default()
     }
 
+    /// Whether any part of the document stands in for a result it could not read ("no data yet").
+    pub fn lacks_data(&self) -> bool {
+        self.blocks.iter().any(|b| matches!(b, Block::Note(Tone::NoData, _)))
+    }
+
     pub fn heading(&mut self, level: u8, text: impl Into<Text>) -> &mut Self {
         self.push(Block::Heading(level, text.into()))
     }
