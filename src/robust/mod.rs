@@ -71,10 +71,13 @@ pub struct Options<'a> {
 }
 
 /// The comparison settings of the robust study: `compare`'s defaults with a coarser
-/// region-of-attraction grid ([`plan::ROA_POINTS`]) to keep ~100 checkpoints affordable.
+/// region-of-attraction grid ([`plan::ROA_POINTS`]) and no robustness profile, whose other axes
+/// (mass, length, noise, pushes, delay) the study's table does not read; the critical
+/// velocities and the grid it does read are then measured directly, to the same figures.
 pub fn compare_options() -> compare::Options {
     let mut o = compare::Options::default();
     o.roa.points = plan::ROA_POINTS;
+    o.profile = None;
     o
 }
 
