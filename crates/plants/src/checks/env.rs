@@ -139,7 +139,10 @@ fn check_truncation() -> Vec<Check> {
     out.push(Check::new(
         "4a",
         "truncated fires exactly at step 500, terminated false",
-        format!("truncated at step {first_truncation:?}, terminated {terminated_any}"),
+        match first_truncation {
+            Some(step) => format!("truncated at step {step}, terminated {terminated_any}"),
+            None => format!("never truncated in {steps} steps, terminated {terminated_any}"),
+        },
         "step 500, false",
         ok,
     ));
