@@ -148,9 +148,7 @@ fn policies(args: &Args) -> Result<Vec<(String, PolicyFile)>, CliError> {
 }
 
 pub fn run(args: Args) -> CliResult {
-    if !(3..=401).contains(&args.roa_points) {
-        return Err(CliError::Usage(format!("--roa-points is {} (need 3..=401)", args.roa_points)));
-    }
+    polebench::profile::bounds::ROA_POINTS.check_flag(args.roa_points).map_err(CliError::Usage)?;
     let rd = RunDir::new(&args.runs);
     if args.runs.exists() && !args.runs.is_dir() {
         return Err(CliError::Usage(format!("--runs {}: not a directory", args.runs.display())));

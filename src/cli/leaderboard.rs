@@ -44,20 +44,15 @@ pub struct Args {
     json: bool,
 }
 
+/// The profile's options from the flags, each checked against the library's bounds.
 fn options(a: &Args) -> Result<profile::Options, CliError> {
-    let bound = |name: &str, v: u32, lo: u32, hi: u32| {
-        if (lo..=hi).contains(&v) {
-            Ok(v)
-        } else {
-            Err(CliError::Usage(format!("--{name} is {v} (need {lo}..={hi})")))
-        }
-    };
+    use profile::bounds::{ITERATIONS, NOISY_EPISODES, ROA_POINTS};
     let mut o = profile::Options {
-        iterations: bound("iterations", a.iterations, 1, 60)?,
-        noisy_episodes: bound("noisy-episodes", a.noisy_episodes, 1, 2000)?,
+        iterations: ITERATIONS.check_flag(a.iterations).map_err(CliError::Usage)?,
+        noisy_episodes: NOISY_EPISODES.check_flag(a.noisy_episodes).map_err(CliError::Usage)?,
         ..profile::Options::default()
     };
-    o.roa.points = bound("roa-points", a.roa_points, 3, 401)?;
+    o.roa.points = ROA_POINTS.check_flag(a.roa_points).map_err(CliError::Usage)?;
     Ok(o)
 }
 

@@ -89,7 +89,82 @@ impl Default for Options {
     }
 }
 
+/// A bounded integer setting of [`Options`]: its key (the field's name) and the inclusive range
+/// a caller may ask for. The range keeps a measurement meaningful (a search needs at least one
+/// halving and one episode per test; the grid needs three points per axis to have a cell) and
+/// bounded in time. The command line's flags and the Python module's keyword arguments are
+/// checked against these same values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Bound {
+    pub key: &'static str,
+    pub min: u32,
+    pub max: u32,
+}
+
+impl Bound {
+    /// Whether `v` is in `min..=max` (any integer, so that a caller can test a value before
+    /// narrowing it to the field's type).
+    pub fn contains(&self, v: i128) -> bool {
+        (i128::from(self.min)..=i128::from(self.max)).contains(&v)
+    }
+
+    /// What is wrong with `v`, shown as the caller wrote it: `"{v} (need {min}..={max})"`.
+    pub fn detail(&self, v: impl std::fmt::Display) -> String {
+        format!("{v} (need {}..={})", self.min, self.max)
+    }
+
+    /// `v` if it is in range, else the invalid-input error naming the key and the range.
+    pub fn check(&self, v: u32) -> Result<u32> {
+        if self.contains(i128::from(v)) {
+            Ok(v)
+        } else {
+            Err(polebench_core::Error::invalid(self.key, self.detail(v)))
+        }
+    }
+
+    /// The command-line flag of this setting: the key with dashes, `--noisy-episodes`.
+    pub fn flag(&self) -> String {
+        format!("--{}", self.key.replace('_', "-"))
+    }
+
+    /// `v` if it is in range, else the command line's usage message for the flag,
+    /// `"--noisy-episodes is 0 (need 1..=2000)"`.
+    pub fn check_flag(&self, v: u32) -> std::result::Result<u32, String> {
+        if self.contains(i128::from(v)) {
+            Ok(v)
+        } else {
+            Err(format!("{} is {}", self.flag(), self.detail(v)))
+        }
+    }
+}
+
+/// The bounds of [`Options`]'s integer settings, one declaration for every entry point.
+pub mod bounds {
+    use super::Bound;
+
+    /// Halvings of the single-episode axes (an f64 interval stops shrinking before 60).
+    pub const ITERATIONS: Bound = Bound { key: "iterations", min: 1, max: 60 };
+    /// Episodes per test of the noise and push axes.
+    pub const NOISY_EPISODES: Bound = Bound { key: "noisy_episodes", min: 1, max: 2000 };
+    /// Halvings of the noise and push axes.
+    pub const NOISY_ITERATIONS: Bound = Bound { key: "noisy_iterations", min: 1, max: 60 };
+    /// Points per axis of the region-of-attraction grid.
+    pub const ROA_POINTS: Bound = Bound { key: "roa_points", min: 3, max: 401 };
+    /// Every bound, in [`Options`]'s field order.
+    pub const ALL: [Bound; 4] = [ITERATIONS, NOISY_EPISODES, NOISY_ITERATIONS, ROA_POINTS];
+}
+
 impl Options {
+    /// Every bounded setting checked against [`bounds`]; the first out of range is the error,
+    /// naming its key and range.
+    pub fn validate(&self) -> Result<()> {
+        bounds::ITERATIONS.check(self.iterations)?;
+        bounds::NOISY_EPISODES.check(self.noisy_episodes)?;
+        bounds::NOISY_ITERATIONS.check(self.noisy_iterations)?;
+        bounds::ROA_POINTS.check(self.roa.points)?;
+        Ok(())
+    }
+
     /// The batch runner these options describe, on CartPole-v1.
     pub fn runner(&self) -> Runner {
         self.runner_on(CartPole::default())
@@ -346,4 +421,30 @@ pub fn measure_plant<P: Plant, C: Controller<P::State> + ?Sized>(
         },
     };
     Ok((profile, grid_survived))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_are_within_the_bounds_and_each_bound_names_its_key_and_range() {
+        Options::default().validate().unwrap();
+        let e = Options { noisy_iterations: 0, ..Options::default() }.validate().unwrap_err();
+        assert_eq!(e.to_string(), "invalid noisy_iterations: 0 (need 1..=60)");
+        let mut o = Options { noisy_episodes: 2001, ..Options::default() };
+        assert_eq!(o.validate().unwrap_err().to_string(), "invalid noisy_episodes: 2001 (need 1..=2000)");
+        o.noisy_episodes = 2000;
+        o.roa.points = 2;
+        assert_eq!(o.validate().unwrap_err().to_string(), "invalid roa_points: 2 (need 3..=401)");
+        assert_eq!(bounds::ITERATIONS.check_flag(61).unwrap_err(), "--iterations is 61 (need 1..=60)");
+        assert_eq!(
+            bounds::NOISY_EPISODES.check_flag(0).unwrap_err(),
+            "--noisy-episodes is 0 (need 1..=2000)"
+        );
+        for b in bounds::ALL {
+            assert!(b.contains(b.min.into()) && b.contains(b.max.into()));
+            assert!(!b.contains(i128::from(b.min) - 1) && !b.contains(i128::from(b.max) + 1));
+        }
+    }
 }
