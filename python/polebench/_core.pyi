@@ -23,8 +23,9 @@ def load_policy(path: Union[str, PathLike[str]]) -> Policy:
     checkpoint this polebench wrote (the message says what is wrong)."""
 
 class Policy:
-    """A loaded checkpoint's greedy policy."""
+    """A loaded checkpoint's greedy policy; ``Policy(path)`` is ``load_policy(path)``."""
 
+    def __init__(self, path: Union[str, PathLike[str]]) -> None: ...
     @property
     def discrete(self) -> bool: ...
     @property
@@ -38,18 +39,18 @@ class Policy:
         float64 forces (N) for a continuous one."""
 
 class Batch:
-    """``n`` CartPole-v1 environments stepped together; ``VectorCartPole`` wraps it."""
+    """``num_envs`` CartPole-v1 environments stepped together; ``VectorCartPole`` wraps it."""
 
-    def __init__(self, entropy: List[List[int]], autoreset: str = "NextStep", max_steps: int = 500) -> None: ...
+    def __init__(self, num_envs: int, autoreset: str = "NextStep", max_steps: Optional[int] = None) -> None: ...
     @property
     def num_envs(self) -> int: ...
-    def seed(self, env: int, entropy: List[int]) -> None: ...
     def reset(
         self,
         mask: Optional[npt.NDArray[np.bool_]] = None,
         states: Optional[npt.NDArray[np.float64]] = None,
-        low: Optional[Sequence[float]] = None,
-        high: Optional[Sequence[float]] = None,
+        low: Optional[float] = None,
+        high: Optional[float] = None,
+        seed: Optional[Union[int, Sequence[Optional[int]]]] = None,
     ) -> npt.NDArray[np.float32]: ...
     def step(
         self, actions: npt.ArrayLike
@@ -67,6 +68,7 @@ def episodes(
     starts: npt.NDArray[np.float64],
     max_steps: int = 500,
     float64_obs: bool = False,
+    forces: bool = False,
 ) -> Tuple[npt.NDArray[np.bool_], npt.NDArray[np.uint32]]:
     """One episode from each start, every live episode advanced together: ``policy`` is called
     once per time step with their observations ``(k, 4)``. Returns ``(survived, steps)``."""
@@ -74,10 +76,11 @@ def episodes(
 def robustness(
     policy: Callable[[npt.NDArray[Any]], npt.ArrayLike],
     float64_obs: bool = False,
-    noisy_episodes: int = 200,
-    noisy_iterations: int = 12,
+    noisy_episodes: Optional[int] = None,
+    noisy_iterations: Optional[int] = None,
     seed: int = 0,
     roa_surviving_points: Optional[int] = None,
+    forces: bool = False,
 ) -> str:
     """The core's robustness profile of ``policy`` as JSON (format ``polebench-profile-1``): every
     axis searched in lockstep in Rust, ``policy`` called once per time step."""
@@ -87,3 +90,15 @@ def widened_states(width: float, n: int, seed: int) -> npt.NDArray[np.float64]:
 
 def protocol() -> Dict[str, Any]:
     """``polebench compare``'s measurement protocol: bracket, iterations, widths, grid, …"""
+
+def check_profile_options(noisy_episodes: Optional[int] = None, noisy_iterations: Optional[int] = None) -> None:
+    """``TypeError`` / ``ValueError`` for a ``profile`` setting outside the command line's bounds."""
+
+def profile_bounds() -> Dict[str, Tuple[int, int]]:
+    """``{setting: (min, max)}``, the bounds ``polebench::profile::bounds`` declares."""
+
+def check_max_episode_steps(value: int) -> int:
+    """``value`` if it is an int in ``1..=2**32-1``, else a ``TypeError`` / ``ValueError`` naming it."""
+
+def checked_observations(obs: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """``obs`` as float64 ``(n, 4)``, every entry finite, else a ``ValueError`` naming row and column."""

@@ -22,6 +22,8 @@ MAX_EPISODE_STEPS = 500
 X_THRESHOLD = 2.4
 # Written as CartPole-v1 writes it (math.radians(12) differs by one ulp).
 THETA_THRESHOLD_RADIANS = 12 * 2 * math.pi / 360
+# CartPole-v1's uniform reset bounds.
+RESET_LOW, RESET_HIGH = -0.05, 0.05
 
 
 def observation_space() -> spaces.Box:
@@ -32,10 +34,24 @@ def observation_space() -> spaces.Box:
 
 def exact_state(value: Any, what: str = "options['state']") -> np.ndarray:
     """``value`` as a finite float64 ``[x, x_dot, theta, theta_dot]``, or a ``ValueError``."""
-    s = np.array(value, dtype=np.float64)
+    expected = f"invalid {what}: {value!r} (expected 4 finite floats x, x_dot, theta, theta_dot)"
+    try:
+        s = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(expected) from e
     if s.shape != (4,) or not np.all(np.isfinite(s)):
-        raise ValueError(f"invalid {what}: {value!r} (expected 4 finite floats x, x_dot, theta, theta_dot)")
+        raise ValueError(expected)
     return s
+
+
+def reset_bounds(options: Optional[Dict[str, Any]]) -> Tuple[float, float]:
+    """``options["low"]`` / ``options["high"]`` read by gymnasium's own ``maybe_parse_reset_bounds``
+    with CartPole-v1's defaults, so that every environment class takes and refuses what
+    CartPole-v1 does (a ``ValueError`` for a non-number or ``low > high``, either given alone)."""
+    try:
+        return utils.maybe_parse_reset_bounds(options, RESET_LOW, RESET_HIGH)
+    except ValueError as e:
+        raise ValueError(f"invalid options['low'] / options['high']: {e}") from e
 
 
 class CartPoleEnv(gym.Env):
@@ -56,8 +72,9 @@ class CartPoleEnv(gym.Env):
     def __init__(self, max_episode_steps: Optional[int] = MAX_EPISODE_STEPS, render_mode: Optional[str] = None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"invalid render_mode: {render_mode!r} (expected None, 'human' or 'rgb_array')")
-        if max_episode_steps is not None and max_episode_steps < 1:
-            raise ValueError(f"invalid max_episode_steps: {max_episode_steps} (need at least 1, or None)")
+        if max_episode_steps is not None:
+            # The bound VectorCartPole takes too, from the Rust side's one declaration.
+            max_episode_steps = _core.check_max_episode_steps(max_episode_steps)
         self.render_mode = render_mode
         self._painter: Optional[gym.Env] = None
         self.max_episode_steps = max_episode_steps
@@ -76,7 +93,7 @@ class CartPoleEnv(gym.Env):
         if options is not None and "state" in options:
             self.state = exact_state(options["state"])
         else:
-            low, high = utils.maybe_parse_reset_bounds(options, -0.05, 0.05)
+            low, high = reset_bounds(options)
             self.state = self.np_random.uniform(low=low, high=high, size=(4,))
         self.steps_beyond_terminated = None
         self._elapsed_steps = 0

@@ -33,7 +33,7 @@ class LqrResult:
     def bang_bang(self, obs: np.ndarray) -> np.ndarray:
         """CartPole-v1 actions from the LQR law on a batch of observations ``(n, 4)``: push +x
         (1) where ``-K·x > 0``, else 0 — polebench's ``LQR bang-bang`` controller."""
-        x = np.asarray(obs, dtype=np.float64)
+        x = _core.checked_observations(obs)
         return (x @ -self.K > 0).astype(np.int64)
 
     def to_dict(self) -> Dict[str, Any]:
@@ -53,13 +53,22 @@ class LqrResult:
         }
 
 
-def lqr(Q: Any = None, R: float = 1.0) -> LqrResult:
+def _weight(value: Any, what: str) -> np.ndarray:
+    """``value`` as a float64 array, or a ``ValueError`` naming the weight."""
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"invalid {what} weight: {value!r} is not a number or an array of numbers") from e
+
+
+def lqr(Q: Any = None, R: Any = 1.0) -> LqrResult:
     """Design the LQR for state weight ``Q`` (its diagonal as 4 numbers, or a diagonal 4×4 matrix;
-    default the identity) and input weight ``R`` (> 0).
+    default the identity) and input weight ``R`` (> 0: a number, or a 1×1 matrix or 1-vector as
+    python-control and scipy write the weight of one input).
 
     Raises ``ValueError`` for a weight the design cannot take (the Rust message says which).
     """
-    q = np.ones(4) if Q is None else np.asarray(Q, dtype=np.float64)
+    q = np.ones(4) if Q is None else _weight(Q, "Q")
     if q.shape == (4, 4):
         off = q - np.diag(np.diag(q))
         if np.any(off != 0):
@@ -68,6 +77,9 @@ def lqr(Q: Any = None, R: float = 1.0) -> LqrResult:
         q = np.diag(q)
     if q.shape != (4,):
         raise ValueError(f"invalid Q weight: shape {q.shape} (expected 4 diagonal entries or a 4x4 matrix)")
-    d = _core.lqr([float(v) for v in q], float(R))
+    r = _weight(R, "R")
+    if r.shape not in ((), (1,), (1, 1)):
+        raise ValueError(f"invalid R weight: shape {r.shape} (CartPole-v1 has one input: a number or a 1x1 matrix)")
+    d = _core.lqr([float(v) for v in q], float(r.reshape(())))
     eig = np.array([complex(re, im) for re, im in d.pop("eigenvalues")])
     return LqrResult(eigenvalues=eig, **d)

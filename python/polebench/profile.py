@@ -101,30 +101,46 @@ def _bisection(axis: Dict[str, Any], name: str) -> Bisection:
 
 
 def profile(
-    policy: PolicyLike, *, float64_obs: bool = False, noisy_episodes: int = 200, noisy_iterations: int = 12
+    policy: PolicyLike,
+    *,
+    float64_obs: bool = False,
+    noisy_episodes: Optional[int] = None,
+    noisy_iterations: Optional[int] = None,
+    forces: Optional[bool] = None,
 ) -> Profile:
-    """Measure ``policy`` — a callable mapping float32 observations ``(n, 4)`` to actions ``(n,)``
-    (ints 0/1, or floats as forces in newtons), or a polebench checkpoint path — on the exact
-    CartPole-v1 plant with ``polebench compare``'s protocol.
+    """Measure ``policy`` — a callable mapping float32 observations ``(n, 4)`` to actions ``(n,)``,
+    or a polebench checkpoint path — on the exact CartPole-v1 plant with ``polebench compare``'s
+    protocol.
 
+    The actions are CartPole-v1's integers 0/1; a float answer is refused, since 0.0 and 1.0 read
+    as forces would be nearly no push at all. ``forces=True`` declares a policy that answers float
+    forces in newtons instead (a loaded continuous checkpoint is one by default).
     ``float64_obs=True`` hands the policy the float64 states instead (what polebench's own LQR
     controller reads; a float32 observation rounds the state before the policy sees it).
     ``noisy_episodes`` / ``noisy_iterations``: episodes per test and halvings of the sensor-noise
-    and push axes (``compare``'s defaults: 200 and 12).
+    and push axes (``compare``'s defaults: 200 and 12), within the command line's bounds
+    (``polebench._core.profile_bounds()``), checked before any episode runs.
     """
+    _core.check_profile_options(noisy_episodes, noisy_iterations)
     fn = _as_callable(policy)
+    if forces is None:
+        forces = isinstance(fn, _core.Policy) and not fn.discrete
+    if not isinstance(forces, bool) or not isinstance(float64_obs, bool):
+        raise TypeError(f"invalid forces / float64_obs: {forces!r} / {float64_obs!r} (each True or False)")
     proto = _core.protocol()
     n, seed = proto["widened_episodes"], proto["state_seed"]
     widened: Dict[float, int] = {}
     for w in proto["widths"]:
-        ok, _ = _core.episodes(fn, _core.widened_states(w, n, seed), proto["max_steps"], float64_obs)
+        ok, _ = _core.episodes(fn, _core.widened_states(w, n, seed), proto["max_steps"], float64_obs, forces)
         widened[w] = int(n - ok.sum())
     values = np.array(proto["roa_values"])
     td, xd = np.meshgrid(values, values)  # rows ẋ₀, columns θ̇₀
     grid = np.zeros((values.size**2, 4))
     grid[:, 1], grid[:, 3] = xd.ravel(), td.ravel()
-    ok, _ = _core.episodes(fn, grid, proto["max_steps"], float64_obs)
-    robust = json.loads(_core.robustness(fn, float64_obs, noisy_episodes, noisy_iterations, 0, int(ok.sum())))
+    ok, _ = _core.episodes(fn, grid, proto["max_steps"], float64_obs, forces)
+    robust = json.loads(
+        _core.robustness(fn, float64_obs, noisy_episodes, noisy_iterations, 0, int(ok.sum()), forces)
+    )
     axes = {a["id"]: a for a in robust["axes"]}
     b = {name: _bisection(axes[key], name) for name, key in (("theta_dot", "theta_dot0"), ("x_dot", "x_dot0"), ("theta", "theta0"))}
     return Profile(b["theta_dot"], b["x_dot"], b["theta"], widened, n, values, ok.reshape(values.size, values.size), robust)

@@ -10,7 +10,7 @@ the Rust side re-creates).
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from gymnasium import spaces
@@ -18,15 +18,33 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
-from ._seeding import entropy_words
-from .env import MAX_EPISODE_STEPS, exact_state, observation_space
+from .env import MAX_EPISODE_STEPS, exact_state, observation_space, reset_bounds
 
 
-def _bounds(value: Any, what: str) -> List[float]:
-    v = np.broadcast_to(np.asarray(value, dtype=np.float64), (4,))
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"invalid options['{what}']: {value!r} (must be finite)")
-    return [float(x) for x in v]
+def _mask(value: Any, n: int) -> Optional[np.ndarray]:
+    """``options["reset_mask"]``, checked as ``SyncVectorEnv`` checks it (same exception types)."""
+    if value is None:
+        return None
+    if not isinstance(value, np.ndarray):
+        raise TypeError(f"invalid options['reset_mask']: a {type(value).__name__} (need a numpy bool array of shape ({n},))")
+    if value.shape != (n,):
+        raise ValueError(f"invalid options['reset_mask']: shape {value.shape} (need ({n},))")
+    if value.dtype != np.bool_:
+        raise TypeError(f"invalid options['reset_mask']: dtype {value.dtype} (need bool)")
+    if not value.any():
+        raise ValueError("invalid options['reset_mask']: no True entry (need at least one environment to reset)")
+    return np.ascontiguousarray(value)
+
+
+def _states(value: Any, n: int) -> np.ndarray:
+    """``options["state"]``: 4 finite floats for every environment, or one row per environment."""
+    try:
+        raw = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"invalid options['state']: {value!r} (expected 4 finite floats, or an array ({n}, 4))") from e
+    if raw.ndim < 2:
+        raw = np.broadcast_to(exact_state(raw), (n, 4))
+    return np.ascontiguousarray(raw)
 
 
 class VectorCartPole(VectorEnv):
@@ -41,7 +59,8 @@ class VectorCartPole(VectorEnv):
     ``reset`` takes gymnasium's ``seed`` (``None``, an int ``s`` giving environment ``i`` the seed
     ``s + i``, or one seed per environment) and ``options``: ``"reset_mask"`` (reset only those),
     ``"state"`` (exact starts: 4 floats for every environment, or ``(num_envs, 4)``), and
-    ``"low"`` / ``"high"`` (uniform bounds), as CartPole-v1's ``reset`` reads them.
+    ``"low"`` / ``"high"`` (uniform bounds), read and checked as CartPole-v1's ``reset`` reads
+    them (gymnasium's own ``maybe_parse_reset_bounds``).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -56,18 +75,17 @@ class VectorCartPole(VectorEnv):
     ):
         if render_mode is not None:
             raise ValueError(f"invalid render_mode: {render_mode!r} (polebench.VectorCartPole does not render)")
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"invalid num_envs: {num_envs!r} (need an int >= 1)")
         mode = AutoresetMode(autoreset_mode)
-        self.num_envs = int(num_envs)
+        # Every environment starts with fresh OS entropy, as an unseeded gymnasium env does; the
+        # Rust side checks num_envs and max_episode_steps and seeds all of them in one call.
+        self._core = _core.Batch(num_envs, mode.value, max_episode_steps)
+        self.num_envs = self._core.num_envs
         self.render_mode = None
         self.metadata = {**type(self).metadata, "autoreset_mode": mode}
         self.single_observation_space = observation_space()
         self.single_action_space = spaces.Discrete(2)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        # Every environment starts with fresh OS entropy, as an unseeded gymnasium env does.
-        self._core = _core.Batch([entropy_words(None) for _ in range(self.num_envs)], mode.value, max_episode_steps)
         self._same_step = mode == AutoresetMode.SAME_STEP
 
     def reset(
@@ -77,34 +95,16 @@ class VectorCartPole(VectorEnv):
         options: Optional[Dict[str, Any]] = None,
     ) -> Tuple[np.ndarray, Dict[str, Any]]:
         n = self.num_envs
-        if seed is None:
-            seeds: Sequence[Optional[int]] = [None] * n
-        elif isinstance(seed, int):
-            entropy_words(seed)  # a ValueError for a negative seed, before anything changes
-            super().reset(seed=seed)
-            seeds = [seed + i for i in range(n)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"invalid seed: {len(seeds)} seeds for {n} environments")
         options = dict(options or {})
-        mask = options.pop("reset_mask", None)
-        if mask is not None:
-            mask = np.asarray(mask)
-            if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
-                raise ValueError(f"invalid options['reset_mask']: need a bool array of shape ({n},) with a True entry")
-        for i, s in enumerate(seeds):
-            if s is not None and (mask is None or mask[i]):
-                self._core.seed(i, entropy_words(s))
-        states = None
+        mask = _mask(options.pop("reset_mask", None), n)
         if "state" in options:
-            raw = np.asarray(options["state"], dtype=np.float64)
-            if raw.shape == (4,):
-                raw = np.broadcast_to(exact_state(raw), (n, 4))
-            states = np.ascontiguousarray(raw)
-        low = _bounds(options["low"], "low") if "low" in options else None
-        high = _bounds(options["high"], "high") if "high" in options else None
-        return self._core.reset(mask, states, low, high), {}
+            states, low, high = _states(options["state"], n), None, None
+        else:
+            states, (low, high) = None, reset_bounds(options)
+        obs = self._core.reset(mask, states, low, high, seed)
+        if isinstance(seed, int):
+            super().reset(seed=seed)
+        return obs, {}
 
     def step(self, actions: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         obs, rewards, terminations, truncations, final = self._core.step(actions)

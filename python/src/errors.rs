@@ -35,6 +35,17 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
+/// A caught panic as the `RuntimeError` that names it a bug.
+fn reported<T>(r: std::thread::Result<polebench::Result<T>>) -> PyResult<T> {
+    match r {
+        Ok(r) => r.map_err(to_py),
+        Err(p) => Err(PyRuntimeError::new_err(format!(
+            "polebench internal error (a bug; please report it): {}",
+            panic_message(&*p)
+        ))),
+    }
+}
+
 /// Run `f` with the GIL released; a polebench error becomes its exception, a panic a
 /// `RuntimeError`.
 pub fn guarded<T, F>(py: Python<'_>, f: F) -> PyResult<T>
@@ -42,11 +53,13 @@ where
     T: Send,
     F: FnOnce() -> polebench::Result<T> + Send,
 {
-    match py.detach(|| catch_unwind(AssertUnwindSafe(f))) {
-        Ok(r) => r.map_err(to_py),
-        Err(p) => Err(PyRuntimeError::new_err(format!(
-            "polebench internal error (a bug; please report it): {}",
-            panic_message(&*p)
-        ))),
-    }
+    reported(py.detach(|| catch_unwind(AssertUnwindSafe(f))))
+}
+
+/// [`guarded`] with the GIL kept, for work too short to repay releasing and retaking it.
+pub fn guarded_attached<T, F>(f: F) -> PyResult<T>
+where
+    F: FnOnce() -> polebench::Result<T>,
+{
+    reported(catch_unwind(AssertUnwindSafe(f)))
 }

@@ -5,6 +5,7 @@
 //! package (`python/polebench/`) builds the gymnasium classes on top; nothing here knows about
 //! gymnasium.
 
+mod args;
 mod errors;
 mod lqr;
 mod np_random;
@@ -25,6 +26,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(profile::robustness, m)?)?;
     m.add_function(wrap_pyfunction!(profile::widened_states, m)?)?;
     m.add_function(wrap_pyfunction!(profile::protocol, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::check_profile_options, m)?)?;
+    m.add_function(wrap_pyfunction!(profile::profile_bounds, m)?)?;
+    m.add_function(wrap_pyfunction!(args::check_max_episode_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(policy::checked_observations, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -99,10 +99,43 @@ pub struct GymStarts {
     rngs: Vec<Lcg128Xsl64>,
 }
 
+/// The 32-bit words numpy's `SeedSequence` reads from the integer whose little-endian words
+/// are `words` plus `add`: the fewest words that hold it (`0` is `[0]`), since each extra word
+/// beyond the pool changes the hash.
+pub fn add_words(words: &[u32], add: u64) -> Vec<u32> {
+    let mut out = Vec::with_capacity(words.len() + 2);
+    let mut carry = u128::from(add);
+    for &w in words {
+        let sum = u128::from(w) + carry;
+        out.push(sum as u32);
+        carry = sum >> 32;
+    }
+    while carry != 0 {
+        out.push(carry as u32);
+        carry >>= 32;
+    }
+    while out.len() > 1 && out.last() == Some(&0) {
+        out.pop();
+    }
+    if out.is_empty() {
+        out.push(0);
+    }
+    out
+}
+
 impl GymStarts {
-    /// One generator per entry of `entropy` (each a seed's 32-bit words).
-    pub fn new(entropy: &[Vec<u32>]) -> Self {
-        GymStarts { rngs: entropy.iter().map(|e| pcg64(e)).collect() }
+    /// One generator per 16 bytes of `entropy` (fresh operating-system entropy, 128 bits per
+    /// environment), as an unseeded gymnasium environment's `SeedSequence()` draws its own.
+    pub fn from_entropy(entropy: &[u8]) -> Self {
+        let rngs = entropy
+            .chunks_exact(16)
+            .map(|b| {
+                let words: Vec<u32> =
+                    b.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+                pcg64(&add_words(&words, 0))
+            })
+            .collect();
+        GymStarts { rngs }
     }
 
     /// Reseed environment `env` (gymnasium's `reset(seed=…)`).

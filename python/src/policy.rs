@@ -2,12 +2,15 @@
 //! batch of float32 observations to greedy actions, computed the way every polebench measurement
 //! computes them (`Controller::act`, one `forward_one` per row), so the actions are the CLI's bits.
 
+use crate::args::repr;
 use crate::errors::{guarded, invalid};
-use numpy::{AllowTypeChange, PyArray1, PyArrayLike2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use polebench::cartpole::State;
 use polebench::control::{Action, Controller};
 use polebench::ppo::{load_checkpoint, Policy};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::types::PyString;
 use std::path::PathBuf;
 
 /// A loaded checkpoint's greedy policy.
@@ -25,22 +28,67 @@ pub fn load_policy(py: Python<'_>, path: PathBuf) -> PyResult<PyPolicy> {
     Ok(PyPolicy { policy, path })
 }
 
+/// The rows of `obs` as states: a 2-D array (or nested sequence) of numbers with 4 columns,
+/// every entry finite and within float32's range (the policy reads float32 observations), as
+/// the CLI's `act` refuses a non-finite state too.
+fn observations(py: Python<'_>, obs: &Bound<'_, PyAny>, float32: bool) -> PyResult<Vec<State>> {
+    let expected = "(expected (n, 4): one row of 4 finite floats per observation)";
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obs, "float64"))
+        .map_err(|e| PyTypeError::new_err(format!("invalid observations: {} {expected}: {e}", repr(obs))))?;
+    let arr = arr.cast_into::<PyArray2<f64>>().map_err(|_| {
+        let shape = np.call_method1("shape", (obs,)).map(|s| repr(&s)).unwrap_or_else(|_| "?".into());
+        invalid("observations", format!("shape {shape} {expected}; for one observation pass obs[None]"))
+    })?;
+    let ro = arr.readonly();
+    let view = ro.as_array();
+    if view.ncols() != 4 {
+        return Err(invalid("observations", format!("shape {:?} {expected}", view.shape())));
+    }
+    let mut states = Vec::with_capacity(view.nrows());
+    for (i, r) in view.rows().into_iter().enumerate() {
+        let row = [r[0], r[1], r[2], r[3]];
+        // The policy sees f32 observations; widening them back to f64 states is exact.
+        let seen = if float32 { row.map(|v| f64::from(v as f32)) } else { row };
+        if let Some(j) = seen.iter().position(|v| !v.is_finite()) {
+            let why = if row[j].is_finite() {
+                "beyond float32's range, which the policy reads"
+            } else {
+                "not finite"
+            };
+            return Err(invalid(
+                "observations",
+                format!("row {i}, column {j} is {} ({why}; every observation must be finite)", row[j]),
+            ));
+        }
+        states.push(seen);
+    }
+    Ok(states)
+}
+
 #[pymethods]
 impl PyPolicy {
+    /// `Policy(path)` is `load_policy(path)`.
+    #[new]
+    fn new(py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let is_path =
+            path.is_instance_of::<PyString>() || path.is_instance(&py.import("os")?.getattr("PathLike")?)?;
+        if !is_path {
+            let type_name = path.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+            return Err(PyTypeError::new_err(format!(
+                "invalid path: {} is a {type_name} (expected a checkpoint's path, str or os.PathLike; \
+                 polebench.load_policy(path) loads one)",
+                repr(path)
+            )));
+        }
+        load_policy(py, path.extract()?)
+    }
+
     /// Greedy actions for `obs` `(n, 4)`: int64 0/1 for a discrete policy, float64 forces in
     /// newtons for a continuous one.
-    fn __call__<'py>(
-        &self,
-        py: Python<'py>,
-        obs: PyArrayLike2<'py, f32, AllowTypeChange>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let shape = obs.shape().to_vec();
-        if shape.len() != 2 || shape[1] != 4 {
-            return Err(invalid("observations", format!("shape {shape:?} (expected (n, 4))")));
-        }
-        // The policy sees f32 observations; widening them to f64 states and back is exact.
-        let states: Vec<State> =
-            obs.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]].map(f64::from)).collect();
+    fn __call__<'py>(&self, py: Python<'py>, obs: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let states = observations(py, obs, true)?;
         let policy = &self.policy;
         let actions = guarded(py, move || Ok(states.iter().map(|s| policy.act(s)).collect::<Vec<_>>()))?;
         if self.discrete() {
@@ -82,4 +130,17 @@ impl PyPolicy {
     fn __repr__(&self) -> String {
         format!("polebench.Policy({:?}, {}, seed {})", self.path, self.policy.head.spec(), self.policy.seed)
     }
+}
+
+/// `obs` as a float64 array `(n, 4)`, refused as a checkpoint policy refuses it (any other
+/// shape, a non-number, a non-finite entry, named by row and column): the check of every
+/// Python-side policy, e.g. `LqrResult.bang_bang`.
+#[pyfunction]
+pub fn checked_observations<'py>(
+    py: Python<'py>,
+    obs: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let states = observations(py, obs, false)?;
+    let flat: Vec<f64> = states.iter().flatten().copied().collect();
+    PyArray1::from_vec(py, flat).reshape([states.len(), 4])
 }

@@ -6,12 +6,16 @@
 //! CLI's `compare` uses (bracket, iterations, widths, grid), read from the crate so that the
 //! Python side does not restate it.
 
+use crate::args::bounded;
 use crate::errors::{guarded, invalid};
-use crate::vec_env::{actions_u8, array1};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use crate::vec_env::{array1, read_actions};
+use numpy::{
+    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use polebench::basin::{self, EpisodeSpec, Runner};
 use polebench::cartpole::State;
 use polebench::control::{Action, Controller};
+use polebench::profile::{bounds, Options};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Mutex;
@@ -21,16 +25,18 @@ use std::sync::Mutex;
 struct PyController {
     policy: Py<PyAny>,
     float64_obs: bool,
+    /// The policy answers forces in newtons (floats), not CartPole-v1's actions 0/1 (integers).
+    forces: bool,
     error: Mutex<Option<PyErr>>,
 }
 
 impl PyController {
-    fn new(policy: &Bound<'_, PyAny>, float64_obs: bool) -> Self {
-        PyController { policy: policy.clone().unbind(), float64_obs, error: Mutex::new(None) }
+    fn new(policy: &Bound<'_, PyAny>, float64_obs: bool, forces: bool) -> Self {
+        PyController { policy: policy.clone().unbind(), float64_obs, forces, error: Mutex::new(None) }
     }
 
-    /// The policy's actions for `states`: integers are CartPole-v1's actions (0/1), floats are
-    /// forces in newtons (finite).
+    /// The policy's actions for `states`: integers 0/1 (CartPole-v1's actions), or finite
+    /// float forces in newtons when the policy was declared a force policy.
     fn call(&self, py: Python<'_>, states: &[State], out: &mut [Action]) -> PyResult<()> {
         let k = states.len();
         let flat: Vec<f64> = states.iter().flatten().copied().collect();
@@ -41,22 +47,25 @@ impl PyController {
             PyArray1::from_vec(py, f32s).reshape([k, 4])?.into_any()
         };
         let answer = self.policy.bind(py).call1((obs,))?;
-        let (a, kind) = array1(py, &answer, k, "policy output")?;
-        if kind != 'f' {
-            for (o, u) in out.iter_mut().zip(actions_u8(py, &a, k)?) {
-                *o = Action::Discrete(u);
-            }
-            return Ok(());
+        if self.forces {
+            return forces(py, &answer, k, out);
         }
-        let f: Vec<f64> = a.call_method1("astype", ("float64",))?.extract()?;
-        if let Some(i) = f.iter().position(|v| !v.is_finite()) {
+        let a = array1(py, &answer, k, "policy output")?;
+        if a.dtype().kind() == b'f' {
             return Err(invalid(
                 "policy output",
-                format!("force {} for observation {i} (must be finite)", f[i]),
+                format!(
+                    "dtype {}: profile reads a policy's output as CartPole-v1's actions, integers 0 or 1 \
+                     (return e.g. actions.astype(np.int64)); for forces in newtons, call \
+                     profile(policy, forces=True)",
+                    a.dtype().str()?
+                ),
             ));
         }
-        for (o, v) in out.iter_mut().zip(f) {
-            *o = Action::Force(v);
+        let mut u = Vec::with_capacity(k);
+        read_actions(py, &a, k, "policy output", &mut u)?;
+        for (o, u) in out.iter_mut().zip(u) {
+            *o = Action::Discrete(u);
         }
         Ok(())
     }
@@ -65,6 +74,29 @@ impl PyController {
     fn take_error(&self) -> Option<PyErr> {
         self.error.lock().unwrap_or_else(|e| e.into_inner()).take()
     }
+}
+
+/// A force policy's answer: `k` finite floats, forces in newtons.
+fn forces(py: Python<'_>, answer: &Bound<'_, PyAny>, k: usize, out: &mut [Action]) -> PyResult<()> {
+    let a = array1(py, answer, k, "policy output")?;
+    if a.dtype().kind() != b'f' {
+        return Err(invalid(
+            "policy output",
+            format!(
+                "dtype {}: with forces=True the policy returns float forces in newtons (without it, \
+                 integers 0 or 1 are CartPole-v1's actions)",
+                a.dtype().str()?
+            ),
+        ));
+    }
+    let f: Vec<f64> = a.call_method1("astype", ("float64",))?.extract()?;
+    if let Some(i) = f.iter().position(|v| !v.is_finite()) {
+        return Err(invalid("policy output", format!("force {} for observation {i} (must be finite)", f[i])));
+    }
+    for (o, v) in out.iter_mut().zip(f) {
+        *o = Action::Force(v);
+    }
+    Ok(())
 }
 
 impl Controller for PyController {
@@ -96,10 +128,10 @@ impl Controller for PyController {
 fn with_policy<T: Send>(
     py: Python<'_>,
     policy: &Bound<'_, PyAny>,
-    float64_obs: bool,
+    (float64_obs, forces): (bool, bool),
     f: impl FnOnce(&PyController) -> polebench::Result<T> + Send,
 ) -> PyResult<T> {
-    let c = PyController::new(policy, float64_obs);
+    let c = PyController::new(policy, float64_obs, forces);
     let r = guarded(py, || f(&c));
     match c.take_error() {
         Some(e) => Err(e),
@@ -119,15 +151,17 @@ type Outcomes<'py> = (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<u32>>);
 /// steps, stopping at CartPole-v1's termination test: `polebench::basin::Runner` with every
 /// episode in one batch, so `policy` receives the live episodes' observations as one `(k, 4)`
 /// array per time step (float32, or float64 states with `float64_obs`).
+/// `forces`: the policy answers float forces in newtons instead of integer actions 0/1.
 /// Returns `(survived, steps)`.
 #[pyfunction]
-#[pyo3(signature = (policy, starts, max_steps = 500, float64_obs = false))]
+#[pyo3(signature = (policy, starts, max_steps = 500, float64_obs = false, forces = false))]
 pub fn episodes<'py>(
     py: Python<'py>,
     policy: &Bound<'py, PyAny>,
     starts: PyReadonlyArray2<'py, f64>,
     max_steps: u32,
     float64_obs: bool,
+    forces: bool,
 ) -> PyResult<Outcomes<'py>> {
     if starts.shape()[1] != 4 {
         return Err(invalid("starts", format!("shape {:?} (expected (m, 4))", starts.shape())));
@@ -138,38 +172,74 @@ pub fn episodes<'py>(
         .into_iter()
         .map(|r| EpisodeSpec::nominal([r[0], r[1], r[2], r[3]]))
         .collect();
-    let out = with_policy(py, policy, float64_obs, |c| runner(max_steps).run(c, &specs))?;
+    let out = with_policy(py, policy, (float64_obs, forces), |c| runner(max_steps).run(c, &specs))?;
     let survived = out.iter().map(|o| o.survived).collect();
     let steps = out.iter().map(|o| o.steps).collect();
     Ok((PyArray1::from_vec(py, survived), PyArray1::from_vec(py, steps)))
+}
+
+/// The profile's options from Python's keyword arguments (`None` keeps the default), each
+/// checked against the bounds the command line uses (`polebench::profile::bounds`): a
+/// `TypeError` for a non-integer, a `ValueError` naming the key and its range otherwise.
+fn options(
+    noisy_episodes: Option<&Bound<'_, PyAny>>,
+    noisy_iterations: Option<&Bound<'_, PyAny>>,
+    seed: u64,
+) -> PyResult<Options> {
+    let d = Options::default();
+    let read = |o: Option<&Bound<'_, PyAny>>, b, default| o.map_or(Ok(default), |o| bounded(o, b));
+    let opts = Options {
+        noisy_episodes: read(noisy_episodes, &bounds::NOISY_EPISODES, d.noisy_episodes)?,
+        noisy_iterations: read(noisy_iterations, &bounds::NOISY_ITERATIONS, d.noisy_iterations)?,
+        seed,
+        chunk: None,
+        ..d
+    };
+    opts.validate().map_err(crate::errors::to_py)?;
+    Ok(opts)
+}
+
+/// Check `profile`'s settings before any episode runs, so that a bad one costs nothing.
+#[pyfunction]
+#[pyo3(signature = (noisy_episodes = None, noisy_iterations = None))]
+pub fn check_profile_options(
+    noisy_episodes: Option<&Bound<'_, PyAny>>,
+    noisy_iterations: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    options(noisy_episodes, noisy_iterations, 0).map(|_| ())
+}
+
+/// The bounds of `profile`'s settings, `{key: (min, max)}`, from the library's declaration.
+#[pyfunction]
+pub fn profile_bounds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for b in bounds::ALL {
+        d.set_item(b.key, (b.min, b.max))?;
+    }
+    Ok(d)
 }
 
 /// `polebench::profile::measure` of `policy` (every axis of the robustness profile, searched in
 /// lockstep in Rust), as the profile's JSON (format `polebench-profile-1`). `roa_surviving_points`
 /// reuses a region of attraction already measured on the default grid.
 #[pyfunction]
-#[pyo3(signature = (policy, float64_obs = false, noisy_episodes = 200, noisy_iterations = 12, seed = 0, roa_surviving_points = None))]
+#[pyo3(signature = (policy, float64_obs = false, noisy_episodes = None, noisy_iterations = None, seed = 0, roa_surviving_points = None, forces = false))]
+#[allow(clippy::too_many_arguments)]
 pub fn robustness(
     py: Python<'_>,
     policy: &Bound<'_, PyAny>,
     float64_obs: bool,
-    noisy_episodes: u32,
-    noisy_iterations: u32,
+    noisy_episodes: Option<&Bound<'_, PyAny>>,
+    noisy_iterations: Option<&Bound<'_, PyAny>>,
     seed: u64,
     roa_surviving_points: Option<u32>,
+    forces: bool,
 ) -> PyResult<String> {
-    if noisy_episodes == 0 {
-        return Err(invalid("noisy_episodes", "0 (need at least 1)"));
-    }
-    let opts = polebench::profile::Options {
-        noisy_episodes,
-        noisy_iterations,
-        seed,
-        chunk: None,
-        ..Default::default()
-    };
+    let opts = options(noisy_episodes, noisy_iterations, seed)?;
     let known = polebench::profile::Known { roa_surviving_points };
-    let p = with_policy(py, policy, float64_obs, |c| polebench::profile::measure_with(c, &opts, known))?;
+    let p = with_policy(py, policy, (float64_obs, forces), |c| {
+        polebench::profile::measure_with(c, &opts, known)
+    })?;
     serde_json::to_string(&p).map_err(|e| invalid("profile", e.to_string()))
 }
 

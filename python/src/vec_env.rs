@@ -2,15 +2,18 @@
 //! environment, and `Batch`, the whole vector environment stepped in one call with the GIL
 //! released, its outputs written straight into fresh numpy arrays.
 
-use crate::errors::{guarded, invalid};
-use crate::np_random::GymStarts;
+use crate::args::{integer, max_episode_steps, repr};
+use crate::errors::{guarded, guarded_attached, invalid};
+use crate::np_random::{add_words, GymStarts};
 use numpy::{
-    AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
-    PyUntypedArrayMethods,
+    AllowTypeChange, Element, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayLike1, PyArrayMethods,
+    PyReadonlyArray1, PyReadonlyArray2, PyUntypedArray, PyUntypedArrayMethods,
 };
 use polebench::cartpole::batch::{Autoreset, Batch, StepOut};
 use polebench::cartpole::{explicit_euler, Params, State};
+use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes, PyInt, PySequence, PyString};
 
 /// The state (float64), the observation (float32) and the termination flag after a step.
 type StepResult<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f32>>, bool);
@@ -46,46 +49,122 @@ fn autoreset_mode(name: &str) -> PyResult<Autoreset> {
     }
 }
 
-/// `obj` as a 1-D numpy array of `n` entries (an int64 array passes as is, anything else goes
-/// through `numpy.asarray`), with its dtype kind (`b`, `i`, `u`, `f`, …).
+/// `obj` as a 1-D numpy array of `n` entries: an ndarray as it is, anything else through
+/// `numpy.asarray`.
 pub fn array1<'py>(
     py: Python<'py>,
     obj: &Bound<'py, PyAny>,
     n: usize,
     what: &str,
-) -> PyResult<(Bound<'py, PyAny>, char)> {
-    if obj.cast::<PyArray1<i64>>().map(|a| a.len() == n).unwrap_or(false) {
-        return Ok((obj.clone(), 'i'));
+) -> PyResult<Bound<'py, PyUntypedArray>> {
+    let a = match obj.cast::<PyUntypedArray>() {
+        Ok(a) => a.clone(),
+        Err(_) => {
+            let converted = py.import("numpy")?.call_method1("asarray", (obj,)).map_err(|e| {
+                PyTypeError::new_err(format!(
+                    "invalid {what}: {} is not an array of numbers ({e})",
+                    repr(obj)
+                ))
+            })?;
+            converted.cast_into::<PyUntypedArray>()?
+        }
+    };
+    if a.shape() != [n] {
+        return Err(invalid(what, format!("shape {:?} for {n} environments (expected ({n},))", a.shape())));
     }
-    let a = py.import("numpy")?.call_method1("asarray", (obj,))?;
-    let shape: Vec<usize> = a.getattr("shape")?.extract()?;
-    if shape != [n] {
-        return Err(invalid(what, format!("shape {shape:?} for {n} environments (expected ({n},))")));
-    }
-    let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
-    Ok((a, kind.chars().next().unwrap_or('?')))
+    Ok(a)
 }
 
-/// CartPole-v1's 0/1 actions from an integer (or boolean) array of `n`.
-pub fn actions_u8(py: Python<'_>, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<u8>> {
-    let (a, kind) = array1(py, obj, n, "actions")?;
-    if !matches!(kind, 'b' | 'i' | 'u') {
-        let dtype = a.getattr("dtype")?.str()?.to_string();
-        return Err(invalid("actions", format!("dtype {dtype} (expected integers 0 or 1)")));
+/// Copy `arr`'s values into `out` as 0/1; the index and value (as given) of the first that is
+/// neither.
+fn ints_to_u8<T>(arr: &Bound<'_, PyArray1<T>>, out: &mut Vec<u8>) -> Result<(), (usize, i128)>
+where
+    T: Element + Copy + Into<i128>,
+{
+    out.clear();
+    // SAFETY: the GIL is held and nothing runs Python code while the view is read, so no one
+    // writes the array meanwhile.
+    let view = unsafe { arr.as_array() };
+    for (i, &a) in view.iter().enumerate() {
+        match a.into() {
+            v @ (0 | 1) => out.push(v as u8),
+            v => return Err((i, v)),
+        }
     }
-    let arr = match a.cast::<PyArray1<i64>>() {
-        Ok(arr) => arr.clone(),
-        Err(_) => a.call_method1("astype", ("int64",))?.cast_into::<PyArray1<i64>>()?,
+    Ok(())
+}
+
+/// Whether `obj` is a sequence of Python bools: gymnasium's `Discrete` takes `True` as the int
+/// it is, and refuses a numpy bool.
+fn python_bools(obj: &Bound<'_, PyAny>) -> bool {
+    !obj.is_instance_of::<PyUntypedArray>()
+        && obj
+            .try_iter()
+            .is_ok_and(|it| it.into_iter().all(|x| x.is_ok_and(|x| x.is_exact_instance_of::<PyBool>())))
+}
+
+/// The dtype of `a` as numpy names it.
+fn dtype_name(a: &Bound<'_, PyUntypedArray>) -> String {
+    a.dtype().str().map(|s| s.to_string()).unwrap_or_else(|_| "?".into())
+}
+
+/// CartPole-v1's 0/1 actions for `n` environments from `obj` (an integer array or sequence),
+/// written into `out`. Bool arrays and floats are refused as gymnasium's action space refuses
+/// them; a value that is neither 0 nor 1 is reported as given.
+pub fn read_actions(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    n: usize,
+    what: &str,
+    out: &mut Vec<u8>,
+) -> PyResult<()> {
+    let a = array1(py, obj, n, what)?;
+    let r = if let Ok(x) = a.cast::<PyArray1<i64>>() {
+        ints_to_u8(x, out)
+    } else if let Ok(x) = a.cast::<PyArray1<i32>>() {
+        ints_to_u8(x, out)
+    } else if let Ok(x) = a.cast::<PyArray1<u8>>() {
+        ints_to_u8(x, out)
+    } else if let Ok(x) = a.cast::<PyArray1<u64>>() {
+        ints_to_u8(x, out)
+    } else if let Ok(x) = a.cast::<PyArray1<i8>>() {
+        ints_to_u8(x, out)
+    } else if let Ok(x) = a.cast::<PyArray1<i16>>() {
+        ints_to_u8(x, out)
+    } else if let Ok(x) = a.cast::<PyArray1<u16>>() {
+        ints_to_u8(x, out)
+    } else if let Ok(x) = a.cast::<PyArray1<u32>>() {
+        ints_to_u8(x, out)
+    } else {
+        return read_other(py, obj, &a, n, what, out);
     };
-    let ro = arr.try_readonly().map_err(|e| invalid("actions", e.to_string()))?;
-    ro.as_array()
-        .iter()
-        .enumerate()
-        .map(|(i, &a)| match a {
-            0 | 1 => Ok(a as u8),
-            _ => Err(invalid("action", format!("{a} for environment {i} (expected 0 or 1)"))),
-        })
-        .collect()
+    r.map_err(|(i, v)| invalid("action", format!("{v} for environment {i} (expected 0 or 1)")))
+}
+
+/// [`read_actions`] for what is not a native-order integer array: Python bools, integers in
+/// the other byte order, and the refusals.
+fn read_other(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    a: &Bound<'_, PyUntypedArray>,
+    n: usize,
+    what: &str,
+    out: &mut Vec<u8>,
+) -> PyResult<()> {
+    let dtype = a.dtype();
+    match dtype.kind() {
+        b'b' if python_bools(obj) => read_actions(py, &a.call_method1("astype", ("int64",))?, n, what, out),
+        b'b' => Err(invalid(
+            what,
+            "dtype bool (expected integers 0 or 1: CartPole-v1's action space refuses numpy bools, \
+             as SyncVectorEnv does; convert them with .astype(np.int64))",
+        )),
+        b'i' | b'u' if !dtype.is_native_byteorder().unwrap_or(true) => {
+            let native = a.call_method1("astype", (dtype.call_method1("newbyteorder", ("=",))?,))?;
+            read_actions(py, &native, n, what, out)
+        }
+        _ => Err(invalid(what, format!("dtype {} (expected integers 0 or 1)", dtype_name(a)))),
+    }
 }
 
 /// What one `step` returns: observations, rewards, terminations, truncations, and (SameStep
@@ -98,27 +177,120 @@ type StepArrays<'py> = (
     Option<Bound<'py, PyArray2<f32>>>,
 );
 
+/// The most environments one batch holds: about 70 bytes of state each, and 25 bytes of
+/// outputs per step, so the largest batch stays well inside the memory of a small machine.
+pub const MAX_ENVS: i128 = 1 << 24;
+
+/// Batches at least this large step with the GIL released; below it, releasing and taking the
+/// GIL back costs a noticeable share of the step.
+const DETACH_MIN_ENVS: usize = 1024;
+
 /// `n` CartPole-v1 environments, environment `i` drawing its resets from its own numpy generator.
 #[pyclass(module = "polebench._core", name = "Batch")]
 pub struct PyBatch {
     inner: Batch<GymStarts>,
+    /// The last step's actions as 0/1, kept so that a step allocates no action buffer.
+    actions: Vec<u8>,
+}
+
+/// The seeds one `reset` applies: none, `base + i` for environment `i`, or one per environment.
+enum Seeds {
+    Keep,
+    From(Vec<u32>),
+    Each(Vec<Option<Vec<u32>>>),
+}
+
+/// `obj`'s little-endian 32-bit words as numpy's `SeedSequence` reads a seed: a Python int
+/// (gymnasium's seeds are Python ints, bools included) that is not negative.
+fn seed_words(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<u32>> {
+    let int = obj.cast::<PyInt>().map_err(|_| {
+        let type_name = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+        PyTypeError::new_err(format!(
+            "invalid {what}: {} is a {type_name} (expected a Python int >= 0)",
+            repr(obj)
+        ))
+    })?;
+    if let Ok(v) = int.extract::<u64>() {
+        return Ok(add_words(&[v as u32, (v >> 32) as u32], 0));
+    }
+    if int.lt(0)? {
+        return Err(invalid(what, format!("{} (expected a Python int >= 0)", repr(obj))));
+    }
+    let bits: usize = int.call_method0("bit_length")?.extract()?;
+    let bytes = int.call_method1("to_bytes", (bits.div_ceil(32) * 4, "little"))?;
+    let bytes = bytes.cast::<PyBytes>()?.as_bytes();
+    let words: Vec<u32> =
+        bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+    Ok(add_words(&words, 0))
+}
+
+/// gymnasium's `seed` argument of a vector reset: `None`, an int `s` (environment `i` gets
+/// `s + i`) or one seed (an int or `None`) per environment.
+fn parse_seeds(obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Seeds> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Seeds::Keep) };
+    if obj.is_instance_of::<PyInt>() {
+        return Ok(Seeds::From(seed_words(obj, "seed")?));
+    }
+    let list = match obj.cast::<PySequence>() {
+        Ok(seq) if !obj.is_instance_of::<PyString>() && !obj.is_instance_of::<PyBytes>() => seq.to_list()?,
+        _ => {
+            let type_name = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+            return Err(PyTypeError::new_err(format!(
+                "invalid seed: {} is a {type_name} (expected None, a Python int >= 0, or one seed per environment)",
+                repr(obj)
+            )));
+        }
+    };
+    if list.len() != n {
+        return Err(invalid("seed", format!("{} seeds for {n} environments", list.len())));
+    }
+    let each = list
+        .iter()
+        .enumerate()
+        .map(|(i, s)| if s.is_none() { Ok(None) } else { seed_words(&s, &format!("seed {i}")).map(Some) })
+        .collect::<PyResult<_>>()?;
+    Ok(Seeds::Each(each))
+}
+
+/// The rows of `states` (float64 `(n, 4)`), every component finite.
+fn start_states(states: &PyReadonlyArray2<'_, f64>, n: usize) -> PyResult<Vec<State>> {
+    if states.shape() != [n, 4] {
+        return Err(invalid("state", format!("shape {:?} (expected ({n}, 4))", states.shape())));
+    }
+    let rows: Vec<State> = states.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect();
+    match rows.iter().position(|r| !r.iter().all(|v| v.is_finite())) {
+        Some(i) => Err(invalid(
+            "state",
+            format!("{:?} for environment {i} (every component must be finite)", rows[i]),
+        )),
+        None => Ok(rows),
+    }
 }
 
 #[pymethods]
 impl PyBatch {
-    /// One environment per entry of `entropy` (a seed's little-endian 32-bit words).
+    /// `num_envs` environments, each generator seeded from fresh operating-system entropy.
     #[new]
-    #[pyo3(signature = (entropy, autoreset = "NextStep", max_steps = 500))]
-    fn new(entropy: Vec<Vec<u32>>, autoreset: &str, max_steps: u32) -> PyResult<Self> {
-        if entropy.is_empty() {
-            return Err(invalid("num_envs", "0 (need at least one environment)"));
-        }
-        if max_steps == 0 {
-            return Err(invalid("max_episode_steps", "0 (need at least one step)"));
-        }
-        let mut inner = Batch::new(entropy.len(), GymStarts::new(&entropy), autoreset_mode(autoreset)?);
+    #[pyo3(signature = (num_envs, autoreset = "NextStep", max_steps = None))]
+    fn new(
+        py: Python<'_>,
+        num_envs: &Bound<'_, PyAny>,
+        autoreset: &str,
+        max_steps: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let n = integer(num_envs, "num_envs", 1, Some(MAX_ENVS))? as usize;
+        let max_steps = match max_steps {
+            Some(m) => max_episode_steps(m)?,
+            None => polebench::cartpole::env::MAX_EPISODE_STEPS,
+        };
+        let mode = autoreset_mode(autoreset)?;
+        // One read of the operating system's entropy for every environment: `os.urandom`, as
+        // numpy's `SeedSequence()` reads it.
+        let entropy = py.import("os")?.call_method1("urandom", (16 * n,))?;
+        let starts = GymStarts::from_entropy(entropy.cast::<PyBytes>()?.as_bytes());
+        let mut inner = Batch::new(n, starts, mode);
         inner.max_steps = max_steps;
-        Ok(PyBatch { inner })
+        Ok(PyBatch { inner, actions: Vec::with_capacity(n) })
     }
 
     #[getter]
@@ -126,26 +298,19 @@ impl PyBatch {
         self.inner.len()
     }
 
-    /// Reseed environment `env`'s generator with a seed's 32-bit words.
-    fn seed(&mut self, env: usize, entropy: Vec<u32>) -> PyResult<()> {
-        if env >= self.inner.len() {
-            return Err(invalid("environment", format!("{env} (the batch has {})", self.inner.len())));
-        }
-        self.inner.starts_mut().seed(env, &entropy);
-        Ok(())
-    }
-
-    /// Start new episodes in the environments `mask` selects (every one without a mask): from
-    /// the rows of `states` when given, else from `U(low, high)` on each environment's own
-    /// generator. Returns every environment's observation.
-    #[pyo3(signature = (mask = None, states = None, low = None, high = None))]
+    /// Start new episodes in the environments `mask` selects (every one without a mask), after
+    /// reseeding them with `seed` (gymnasium's vector `seed`): from the rows of `states` when
+    /// given, else from `U(low, high)` on each environment's own generator. Every argument is
+    /// checked before anything changes. Returns every environment's observation.
+    #[pyo3(signature = (mask = None, states = None, low = None, high = None, seed = None))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         mask: Option<PyReadonlyArray1<'py, bool>>,
         states: Option<PyReadonlyArray2<'py, f64>>,
-        low: Option<[f64; 4]>,
-        high: Option<[f64; 4]>,
+        low: Option<f64>,
+        high: Option<f64>,
+        seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.inner.len();
         let mask: Vec<bool> = match mask {
@@ -155,25 +320,29 @@ impl PyBatch {
             Some(m) => m.as_array().to_vec(),
             None => vec![true; n],
         };
-        let starts: Option<Vec<State>> = match states {
-            Some(s) if s.shape() != [n, 4] => {
-                return Err(invalid("state", format!("shape {:?} (expected ({n}, 4))", s.shape())))
-            }
-            Some(s) => {
-                let rows: Vec<State> =
-                    s.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect();
-                if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| !r.iter().all(|v| v.is_finite()))
-                {
-                    return Err(invalid(
-                        "state",
-                        format!("{r:?} for environment {i} (every component must be finite)"),
-                    ));
+        let starts = states.map(|s| start_states(&s, n)).transpose()?;
+        let (low, high) =
+            (low.unwrap_or(crate::np_random::LOW[0]), high.unwrap_or(crate::np_random::HIGH[0]));
+        if !(high - low).is_finite() {
+            // numpy's `Generator.uniform` refuses these bounds with this error and message.
+            return Err(PyOverflowError::new_err(format!(
+                "high - low range exceeds valid bounds (options low {low}, high {high})"
+            )));
+        }
+        let seeds = parse_seeds(seed, n)?;
+        let g = self.inner.starts_mut();
+        for i in (0..n).filter(|&i| mask[i]) {
+            match &seeds {
+                Seeds::Keep => {}
+                Seeds::From(base) => g.seed(i, &add_words(base, i as u64)),
+                Seeds::Each(each) => {
+                    if let Some(w) = &each[i] {
+                        g.seed(i, w)
+                    }
                 }
-                Some(rows)
             }
-            None => None,
-        };
-        let (low, high) = (low.unwrap_or(crate::np_random::LOW), high.unwrap_or(crate::np_random::HIGH));
+        }
+        let (low, high) = ([low; 4], [high; 4]);
         for i in (0..n).filter(|&i| mask[i]) {
             let s = match &starts {
                 Some(v) => v[i],
@@ -190,8 +359,8 @@ impl PyBatch {
     /// Step every environment with `actions` (0 or 1 each) under the batch's autoreset mode.
     fn step<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<StepArrays<'py>> {
         let n = self.inner.len();
-        let actions = actions_u8(py, actions, n)?;
-        // Every element of these four is written by the step (numpy's `empty`).
+        read_actions(py, actions, n, "actions", &mut self.actions)?;
+        // SAFETY: every element of these four is written by the step (numpy's `empty`).
         let (obs, reward, terminated, truncated) = unsafe {
             (
                 PyArray2::<f32>::new(py, [n, 4], false),
@@ -201,7 +370,12 @@ impl PyBatch {
             )
         };
         let final_obs = match self.inner.autoreset {
-            Autoreset::SameStep => Some(PyArray1::from_vec(py, vec![f32::NAN; 4 * n]).reshape([n, 4])?),
+            Autoreset::SameStep => {
+                // SAFETY: filled right here, before anything else sees it.
+                let f = unsafe { PyArray2::<f32>::new(py, [n, 4], false) };
+                unsafe { f.as_slice_mut()? }.fill(f32::NAN);
+                Some(f)
+            }
             _ => None,
         };
         // SAFETY: the arrays were just created here and are not shared until returned.
@@ -217,8 +391,13 @@ impl PyBatch {
                 },
             }
         };
-        let batch = &mut self.inner;
-        guarded(py, move || batch.step(&actions, out))?;
+        let (batch, actions) = (&mut self.inner, &self.actions);
+        let step = move || batch.step(actions, out);
+        if n >= DETACH_MIN_ENVS {
+            guarded(py, step)?;
+        } else {
+            guarded_attached(step)?;
+        }
         Ok((obs, reward, terminated, truncated, final_obs))
     }
 

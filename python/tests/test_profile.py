@@ -77,8 +77,8 @@ def test_batched_calls_and_bad_policies():
         polebench._core.episodes(lambda o: np.zeros((len(o), 2)), np.zeros((3, 4)))
     with pytest.raises(ValueError, match="2 for environment"):
         polebench._core.episodes(lambda o: np.full(len(o), 2), np.zeros((3, 4)))
-    with pytest.raises(ValueError, match="must be finite"):
-        polebench._core.episodes(lambda o: np.full(len(o), np.nan), np.zeros((3, 4)))
+    with pytest.raises(ValueError, match="must be finite"):  # a force policy's NaN force
+        polebench._core.episodes(lambda o: np.full(len(o), np.nan), np.zeros((3, 4)), 500, False, True)
     with pytest.raises(ZeroDivisionError):
         polebench._core.episodes(lambda o: 1 / 0, np.zeros((1, 4)))
     with pytest.raises(ValueError, match="invalid policy"):
