@@ -1,8 +1,8 @@
 """``VectorCartPole``: ``num_envs`` CartPole-v1 environments stepped as one batch in Rust.
 
-One ``step`` call is one call into Rust, which steps every environment with the GIL released
-and writes observations, rewards and flags into fresh numpy arrays: no Python loop over the
-environments. Sub-environment ``i`` behaves exactly as ``SyncVectorEnv`` over gymnasium's
+One ``step`` call is one call into Rust, which steps every environment (with the GIL released
+for large batches) and writes observations, rewards and flags into fresh numpy arrays: no Python
+loop over the environments. Sub-environment ``i`` behaves exactly as ``SyncVectorEnv`` over gymnasium's
 CartPole-v1 would: the same dynamics bit for bit, and the same reset draws from the same seed
 (``reset(seed=s)`` seeds environment ``i`` with ``s + i``; each draws from numpy's PCG64, which
 the Rust side re-creates).
