@@ -66,7 +66,7 @@ class Batch:
 def episodes(
     policy: Callable[[npt.NDArray[Any]], npt.ArrayLike],
     starts: npt.NDArray[np.float64],
-    max_steps: int = 500,
+    max_steps: Optional[int] = None,
     float64_obs: bool = False,
     forces: bool = False,
 ) -> Tuple[npt.NDArray[np.bool_], npt.NDArray[np.uint32]]:

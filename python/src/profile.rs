@@ -6,7 +6,7 @@
 //! CLI's `compare` uses (bracket, iterations, widths, grid), read from the crate so that the
 //! Python side does not restate it.
 
-use crate::args::bounded;
+use crate::args::{bounded, integer, max_episode_steps};
 use crate::errors::{guarded, invalid};
 use crate::vec_env::{array1, read_actions};
 use numpy::{
@@ -154,15 +154,16 @@ type Outcomes<'py> = (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<u32>>);
 /// `forces`: the policy answers float forces in newtons instead of integer actions 0/1.
 /// Returns `(survived, steps)`.
 #[pyfunction]
-#[pyo3(signature = (policy, starts, max_steps = 500, float64_obs = false, forces = false))]
+#[pyo3(signature = (policy, starts, max_steps = None, float64_obs = false, forces = false))]
 pub fn episodes<'py>(
     py: Python<'py>,
     policy: &Bound<'py, PyAny>,
     starts: PyReadonlyArray2<'py, f64>,
-    max_steps: u32,
+    max_steps: Option<&Bound<'py, PyAny>>,
     float64_obs: bool,
     forces: bool,
 ) -> PyResult<Outcomes<'py>> {
+    let max_steps = max_steps.map_or(Ok(polebench::cartpole::env::MAX_EPISODE_STEPS), max_episode_steps)?;
     if starts.shape()[1] != 4 {
         return Err(invalid("starts", format!("shape {:?} (expected (m, 4))", starts.shape())));
     }
@@ -246,7 +247,17 @@ pub fn robustness(
 /// `basin::widened_states(width, n, seed)`: the start states `compare`'s widened sweep gives
 /// every controller (common random numbers), `(n, 4)`.
 #[pyfunction]
-pub fn widened_states(py: Python<'_>, width: f64, n: usize, seed: u64) -> PyResult<Bound<'_, PyArray2<f64>>> {
+pub fn widened_states<'py>(
+    py: Python<'py>,
+    width: f64,
+    n: &Bound<'py, PyAny>,
+    seed: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    if !width.is_finite() || width < 0.0 {
+        return Err(invalid("width", format!("{width} (need a finite width >= 0)")));
+    }
+    let n = integer(n, "n", 0, Some(crate::vec_env::MAX_ENVS))? as usize;
+    let seed = integer(seed, "seed", 0, Some(u64::MAX.into()))? as u64;
     let flat: Vec<f64> = basin::widened_states(width, n, seed).into_iter().flatten().collect();
     PyArray1::from_vec(py, flat).reshape([n, 4])
 }

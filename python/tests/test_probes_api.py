@@ -281,3 +281,18 @@ def test_profile_with_forces_true_takes_float_forces_and_refuses_ints():
     assert ok.all()
     with pytest.raises(ValueError, match="float forces"):
         _core.episodes(lambda o: np.zeros(len(o), dtype=np.int64), np.zeros((2, 4)), 50, True, True)
+
+
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda: _core.episodes(lambda o: np.zeros(len(o), dtype=np.int64), np.zeros((1, 4)), -1), "max_episode_steps"),
+        (lambda: _core.episodes(lambda o: np.zeros(len(o), dtype=np.int64), np.zeros((1, 4)), 2**40), "max_episode_steps"),
+        (lambda: _core.widened_states(0.1, -1, 0), "invalid n"),
+        (lambda: _core.widened_states(0.1, 4, -1), "invalid seed"),
+        (lambda: _core.widened_states(np.nan, 4, 0), "invalid width"),
+    ],
+)
+def test_the_core_functions_name_their_integer_arguments(call, match):
+    with pytest.raises((TypeError, ValueError), match=match):
+        call()
