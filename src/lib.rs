@@ -17,7 +17,7 @@ pub mod report;
 pub mod robust;
 
 pub use polebench_control::{self as control, lqr};
-pub use polebench_core::{clock, error, guard, io, progress, queue, rng, rundir, Error, Result};
+pub use polebench_core::{clock, error, fmt, guard, io, lock, progress, queue, rng, rundir, Error, Result};
 pub use polebench_doc as doc;
 pub use polebench_learn::{nn, policy, ppo};
 pub use polebench_measure::{baseline, basin, limit, profile, roa};

@@ -244,6 +244,46 @@ fn cli_writes_report_and_witness_that_read_back() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// Issue 32: a partial `limit` after another merges into its `limit.json`: every part it did
+/// not recompute stays, with the settings and the witness it was computed with.
+#[test]
+fn a_partial_limit_merges_into_the_result_already_there() {
+    let d = tmp("merge");
+    let runs = d.to_str().unwrap();
+    let run = |args: &[&str]| {
+        let (code, _, err) = polebench(&[&["limit", "--runs", runs][..], args].concat());
+        assert_eq!(code, 0, "{args:?}: {err}");
+        err
+    };
+    run(&["--axis", "theta_dot"]);
+    run(&["--axis", "roa", "--roa-points", "5"]);
+    let first = limit::read(&d).unwrap();
+    let err = run(&["--axis", "theta"]);
+    assert!(
+        err.contains("kept from the limit.json already there") && err.contains("theta_dot, roa"),
+        "{err}"
+    );
+    let merged = limit::read(&d).unwrap();
+    assert_eq!(merged.options.axes, ["theta_dot", "theta"]);
+    assert_eq!(merged.axis(Axis::ThetaDot), first.axis(Axis::ThetaDot), "the kept axis, unchanged");
+    assert!(merged.axis(Axis::Theta).is_some());
+    assert_eq!(merged.roa, first.roa, "the grid, unchanged");
+    assert!(merged.options.roa && merged.options.roa_grid.points == 5, "its own settings kept");
+    assert_eq!(merged.track, first.track, "the track bound the grid used");
+    for a in &merged.axes {
+        let w: Witness = polebench::io::read_json(&d.join(&a.witness.file)).unwrap();
+        assert_eq!(w.value, a.lower, "{}'s witness is the file it names", a.axis);
+    }
+    let md = std::fs::read_to_string(d.join(limit::files::MARKDOWN)).unwrap();
+    assert_eq!(md, merged.markdown(), "the Markdown is the merged result's");
+    // Recomputing a part replaces it: the grid at another size.
+    run(&["--axis", "roa", "--roa-points", "7"]);
+    let again = limit::read(&d).unwrap();
+    assert_eq!(again.options.roa_grid.points, 7);
+    assert_eq!(again.axes, merged.axes, "both axes kept");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 /// The `<section id="ID">` of a report page.
 fn section<'a>(page: &'a str, id: &str) -> &'a str {
     let at = page.find(&format!("<section id=\"{id}\"")).unwrap_or_else(|| panic!("no section {id}"));

@@ -18,6 +18,9 @@ use std::time::{Duration, Instant};
 #[path = "common/onnx_craft.rs"]
 mod onnx_craft;
 
+#[path = "probes/run_dirs.rs"]
+mod run_dirs;
+
 /// A probe that has not exited by then is a hang (a probe's refusal takes milliseconds).
 const HANG: Duration = Duration::from_secs(60);
 
@@ -87,6 +90,7 @@ fn crafted_checkpoint(hidden: &[usize], with_tensors: bool) -> Vec<u8> {
 
 fn probes() -> Vec<Probe> {
     let mut all = general_probes();
+    all.extend(run_dirs::probes());
     #[cfg(feature = "onnx")]
     all.extend(compare_probes());
     all

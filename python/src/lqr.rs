@@ -4,7 +4,7 @@
 use crate::errors::guarded;
 use numpy::{PyArray1, PyArray2};
 use polebench::cartpole::Params;
-use polebench::lqr::{design, Weights};
+use polebench::lqr::{design_stabilising, Weights};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -12,7 +12,7 @@ use pyo3::types::PyDict;
 /// linearisation: the keys of `polebench lqr --json` that describe the design.
 #[pyfunction]
 pub fn lqr<'py>(py: Python<'py>, q: [f64; 4], r: f64) -> PyResult<Bound<'py, PyDict>> {
-    let l = guarded(py, move || Weights::new(q, r).map(|w| design(&Params::default(), &w)))?;
+    let l = guarded(py, move || Weights::new(q, r).and_then(|w| design_stabilising(&Params::default(), &w)))?;
     let d = PyDict::new(py);
     let mat = |m: &[[f64; 4]; 4]| PyArray2::from_vec2(py, &m.map(|row| row.to_vec())).map(|a| a.into_any());
     d.set_item("K", PyArray1::from_slice(py, &l.k))?;

@@ -96,6 +96,7 @@ fn read_states(path: &std::path::Path) -> Result<Vec<State>, CliError> {
             for (slot, p) in s.iter_mut().zip(parts) {
                 *slot = p.as_f64().filter(|v| v.is_finite()).ok_or_else(bad)?;
             }
+            polebench::cartpole::text::check_state(&format!("--states {name}: state {i}"), &s)?;
             Ok(s)
         })
         .collect()

@@ -72,7 +72,10 @@ enum What {
 
 pub fn run(args: Args) -> CliResult {
     if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 600.0) {
-        return Err(super::CliError::Usage(format!("--seconds must be in (0, 600], got {}", args.seconds)));
+        return Err(super::CliError::Usage(format!(
+            "--seconds must be in (0, 600], got {}",
+            polebench::fmt::num(args.seconds)
+        )));
     }
     let load = polebench::clock::load_average();
     match args.what {

@@ -164,6 +164,7 @@ pub fn run(args: Args) -> CliResult {
         }
     }
     // The comparison takes minutes: find out now, not after it, that the results cannot be written.
+    let _lock = super::lock_runs(&args.runs)?;
     polebench::io::check_writable(&args.runs)?;
     let lqr = design(&Params::default(), &Weights::identity()).bang_bang();
     let mut opts = Options::default();
@@ -187,8 +188,8 @@ pub fn run(args: Args) -> CliResult {
     }
     let md = polebench::doc::markdown::render(&report.doc());
     let (json_path, md_path) = (rd.file(&rundir::COMPARE), rd.markdown_of(&rundir::COMPARE));
-    polebench::io::write_json(&json_path, &report)?;
-    polebench::io::write_atomic(&md_path, md.as_bytes())?;
+    let text = polebench::io::json_text(&json_path, &report)?;
+    polebench::io::write_pair((&json_path, text.as_bytes()), (&md_path, md.as_bytes()))?;
     if args.json {
         println!("{}", serde_json::to_string(&report).map_err(|e| CliError::Failed(e.to_string()))?);
     } else {

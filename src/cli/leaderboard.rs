@@ -81,6 +81,7 @@ pub fn run(a: Args) -> CliResult {
         return Err(CliError::Usage(format!("--runs {}: not a directory", a.runs.display())));
     }
     let rd = RunDir::new(&a.runs);
+    let _lock = super::lock_runs(&a.runs)?;
     // The README is checked before the hours of measuring, and written only after them.
     let readme_text = match &a.readme {
         Some(p) => {
@@ -120,10 +121,12 @@ pub fn run(a: Args) -> CliResult {
         }
         None => None,
     };
-    if !a.rewrite {
-        polebench::io::write_json(&json_path, &board)?;
+    if a.rewrite {
+        polebench::io::write_atomic(&md_path, md.as_bytes())?;
+    } else {
+        let text = polebench::io::json_text(&json_path, &board)?;
+        polebench::io::write_pair((&json_path, text.as_bytes()), (&md_path, md.as_bytes()))?;
     }
-    polebench::io::write_atomic(&md_path, md.as_bytes())?;
     if let Some((p, text)) = &spliced {
         polebench::io::write_atomic(p, text.as_bytes())?;
     }

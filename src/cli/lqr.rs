@@ -68,7 +68,7 @@ pub fn run(args: Args) -> CliResult {
     if !(args.fine_spacing.is_finite() && args.fine_spacing >= 1e-8 && args.fine_spacing <= 0.1) {
         return Err(CliError::Usage(format!(
             "--fine-spacing is {} (need a value in [1e-8, 0.1])",
-            args.fine_spacing
+            polebench::fmt::num(args.fine_spacing)
         )));
     }
     let cfg = BaselineConfig {
@@ -80,7 +80,10 @@ pub fn run(args: Args) -> CliResult {
     // Where the report goes, and that it can go there, before the measurement (seconds of work).
     let rd = RunDir::new(&args.runs);
     let path = if is_study { rd.file(&rundir::LQR_BASELINE) } else { rd.lqr_weighting(q, r) };
+    let _lock = super::lock_runs(&args.runs)?;
     polebench::io::check_writable(&args.runs)?;
+    // A design that does not stabilise is refused before anything is measured or written.
+    polebench::lqr::design_stabilising(&Params::default(), &weights)?;
     let p = Params::default();
     let t0 = Instant::now();
     let report = baseline::run(&p, &cfg);

@@ -58,6 +58,20 @@ impl From<polebench::Error> for CliError {
 
 pub type CliResult = Result<(), CliError>;
 
+/// Lock run directory `dir` for this command (`polebench::lock`), created if missing: held
+/// until the value is dropped, so from before the command reads what it will replace to after
+/// its last write. The holder's command line is what a refused writer is told.
+pub fn lock_runs(dir: &std::path::Path) -> Result<polebench::lock::DirLock, CliError> {
+    let words: Vec<String> = std::env::args().skip(1).collect();
+    let mut line = words.join(" ").replace('\n', " ");
+    if line.len() > 300 {
+        let cut = (0..=300).rev().find(|&i| line.is_char_boundary(i)).unwrap_or(0);
+        line.truncate(cut);
+        line.push('…');
+    }
+    Ok(polebench::lock::lock(dir, &line)?)
+}
+
 /// The load guard's flags, shared by every command that trains.
 #[derive(clap::Args, Clone, Copy, Debug)]
 pub struct LoadArgs {

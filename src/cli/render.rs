@@ -44,7 +44,7 @@ pub fn run(args: Args) -> CliResult {
     let format = Format::from_path(&args.out)?;
     for (flag, v) in [("--theta-dot0", args.theta_dot0), ("--x-dot0", args.x_dot0)] {
         if !v.is_finite() {
-            return Err(CliError::Usage(format!("{flag} {v} is not a finite number")));
+            return Err(CliError::Usage(format!("{flag} {} is not a finite number", polebench::fmt::num(v))));
         }
     }
     if args.steps == 0 {
@@ -60,6 +60,7 @@ pub fn run(args: Args) -> CliResult {
     let mut s0 = env.reset();
     s0[1] += args.x_dot0;
     s0[3] += args.theta_dot0;
+    polebench::cartpole::text::check_state("start (the reset with --x-dot0 and --theta-dot0 added)", &s0)?;
     let traj = render::record(&mut env, controller.as_ref(), s0)?;
     let bytes = render::encode(&traj, format)?;
     polebench::io::write_atomic(&args.out, &bytes)?;

@@ -35,6 +35,10 @@ pub fn run(args: Args) -> CliResult {
     if !args.runs.is_dir() {
         return Err(CliError::Usage(format!("--runs {}: not a directory", args.runs.display())));
     }
+    // Under the lock when the page goes into the run directory: what it reads is then one
+    // writer's whole result, never a pair being replaced.
+    let inside = args.out.as_ref().is_none_or(|o| writes_into(&args.runs, o));
+    let _lock = if inside { Some(super::lock_runs(&args.runs)?) } else { None };
     if let Some(dir) = &args.readme_figures {
         if dir.exists() && !dir.is_dir() {
             return Err(CliError::Usage(format!("--readme-figures {}: not a directory", dir.display())));
@@ -44,7 +48,10 @@ pub fn run(args: Args) -> CliResult {
         println!("wrote {}", names.join(", "));
     }
     let out = args.out.unwrap_or_else(|| RunDir::new(&args.runs).report());
-    let page = polebench::report::build(&args.runs);
+    let (page, problems) = polebench::report::build_checked(&args.runs);
+    for p in &problems {
+        eprintln!("warning: {p}");
+    }
     polebench::io::write_atomic(&out, page.as_bytes())?;
     let empty = page.matches("class=\"nodata\"").count();
     let figures = page.matches("data-figure=").count();
@@ -55,4 +62,16 @@ pub fn run(args: Args) -> CliResult {
         page.len()
     );
     Ok(())
+}
+
+/// Whether `out` is a file inside run directory `runs` (its writers then hold the lock).
+fn writes_into(runs: &std::path::Path, out: &std::path::Path) -> bool {
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => std::path::Path::new("."),
+    };
+    match (std::fs::canonicalize(runs), std::fs::canonicalize(parent)) {
+        (Ok(r), Ok(p)) => p.starts_with(r),
+        _ => false,
+    }
 }

@@ -256,6 +256,8 @@ fn tail(path: &Path, n: usize) -> String {
 #[derive(Clone, Copy)]
 struct Pipeline<'a> {
     runs: &'a RunDir,
+    /// The run directory's lock, handed to every stage's process (`polebench::lock`).
+    lock: &'a str,
     bar: &'a indicatif::ProgressBar,
     stop: &'a Stop,
 }
@@ -269,7 +271,7 @@ fn run_command(
     name: &str,
     pipeline: &Pipeline,
 ) -> Result<String, CliError> {
-    let Pipeline { runs, bar, stop } = *pipeline;
+    let Pipeline { runs, lock, bar, stop } = *pipeline;
     let exe =
         std::env::current_exe().map_err(|e| CliError::Failed(format!("cannot find this program: {e}")))?;
     let logf = std::fs::File::create(log).map_err(|e| CliError::Failed(format!("{}: {e}", log.display())))?;
@@ -283,6 +285,7 @@ fn run_command(
     };
     let mut child = Command::new(exe)
         .args(args)
+        .env(polebench::lock::INHERIT_ENV, lock)
         .stdin(Stdio::null())
         .stdout(stdout)
         .stderr(Stdio::from(errf))
@@ -340,6 +343,9 @@ pub fn run(a: Args) -> CliResult {
     // Every flag checked before the run directory is created.
     let limit = polebench::guard::Limit::new(a.load.max_load)?;
     let runs = RunDir::new(&root);
+    // The whole pipeline writes under one lock; its stages inherit it.
+    let lock = super::lock_runs(&root)?;
+    let lock_env = lock.inherit_value()?;
     let logs = runs.logs();
     std::fs::create_dir_all(&logs).map_err(|e| {
         CliError::Usage(format!("--runs {}: cannot create {}: {e}", root.display(), logs.display()))
@@ -382,7 +388,7 @@ pub fn run(a: Args) -> CliResult {
             bar.inc(1);
             continue;
         }
-        let result = run_stage(st, &root, &Pipeline { runs: &runs, bar: &bar, stop: &stop });
+        let result = run_stage(st, &root, &Pipeline { runs: &runs, lock: &lock_env, bar: &bar, stop: &stop });
         let use_ = cpu0.since(t.elapsed().as_secs_f64(), cores);
         match result {
             Ok(note) => say(format!("{head}: done in {:.1} s{use_} — {note}", t.elapsed().as_secs_f64())),

@@ -139,6 +139,7 @@ fn run_study(a: RunArgs) -> CliResult {
     let shard: Option<study::Shard> = a.shard.as_deref().map(str::parse).transpose()?;
     trainer::check_engine(a.family, a.engine)?;
     let guard = guard(Limit::new(a.load.max_load)?, a.load.ignore_load);
+    let _lock = super::lock_runs(run_dir(&a.runs, &a.out).root())?;
     if a.mode == Mode::Robust {
         if shard.is_some() || a.synthetic_trainer_not_ppo {
             return Err(CliError::Usage(
@@ -167,6 +168,7 @@ fn run_study(a: RunArgs) -> CliResult {
 }
 
 fn merge(m: MergeArgs) -> CliResult {
+    let _lock = super::lock_runs(run_dir(&m.runs, &m.out).root())?;
     let outcome =
         study::merge(&m.dirs, run_dir(&m.runs, &m.out).study_root(), m.family, m.force, &say, &warn)?;
     print_summary(&outcome)

@@ -34,6 +34,13 @@ pub struct Args {
 pub fn run(args: Args) -> CliResult {
     let cfg = args.request.config().map_err(|e| CliError::Usage(e.to_string()))?;
     let json_path = RunPaths::of(&args.out, args.seed).json;
+    // Held from the check below to the last write, so a second `train` into --out is refused
+    // (or finds the finished run) rather than overwriting it. A directory the lock created is
+    // removed again if the run fails, so nothing partial is left.
+    let _lock = match std::fs::metadata(&args.out) {
+        Ok(m) if !m.is_dir() => None,
+        _ => Some(super::lock_runs(&args.out)?),
+    };
     if json_path.exists() && !args.force {
         return Err(CliError::Usage(format!(
             "{} already exists (a finished run); pass --force to overwrite it",
@@ -42,9 +49,7 @@ pub fn run(args: Args) -> CliResult {
     }
     // Like every entry point that trains: refuse on a busy machine unless told otherwise.
     let loadavg = args.load.guard()?;
-    // Writability before the work, and a directory this command created removed again if the
-    // run fails (nothing partial is left).
-    let created = !args.out.exists();
+    // Writability before the work.
     polebench::io::check_writable(&args.out)?;
     for p in study::runner::remove_stale_temporaries(&args.out) {
         eprintln!("note: removed {}, left by an interrupted write", p.display());
@@ -54,15 +59,7 @@ pub fn run(args: Args) -> CliResult {
         let paths = run.write(&args.out)?;
         Ok((run, paths))
     });
-    let (run, paths) = match trained {
-        Ok(t) => t,
-        Err(e) => {
-            if created {
-                let _ = std::fs::remove_dir(&args.out);
-            }
-            return Err(e.into());
-        }
-    };
+    let (run, paths) = trained?;
     if run.clip_never_engaged {
         eprintln!(
             "warning: clip fraction was 0.000 on every update: the clip never engaged (this is A2C, not PPO)"

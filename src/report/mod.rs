@@ -16,8 +16,26 @@ use std::path::Path;
 
 /// The report's HTML for run directory `runs`.
 pub fn build(runs: &Path) -> String {
+    build_checked(runs).0
+}
+
+/// [`build`], and one line for each input the page could not use (a file unreadable or of
+/// another format, a witness that does not replay): the page's error notes, which a caller
+/// prints as warnings so they are not seen only inside the page.
+pub fn build_checked(runs: &Path) -> (String, Vec<String>) {
     let rd = RunDir::new(runs);
-    let sections: Vec<(String, String, String)> = sections::all(&rd)
+    let all = sections::all(&rd);
+    let mut problems: Vec<String> = Vec::new();
+    for s in &all {
+        for b in &s.body.blocks {
+            if let doc::Block::Note(doc::Tone::Error, text) = b {
+                if !problems.contains(text) {
+                    problems.push(text.clone());
+                }
+            }
+        }
+    }
+    let sections: Vec<(String, String, String)> = all
         .into_iter()
         .map(|s| (s.id.to_string(), s.heading.to_string(), doc::html::render(&s.body)))
         .collect();
@@ -27,7 +45,7 @@ pub fn build(runs: &Path) -> String {
          cannot rank competent controllers.</p>",
         doc::html::esc(&runs.display().to_string())
     );
-    page::page("polebench report", &intro, &sections)
+    (page::page("polebench report", &intro, &sections), problems)
 }
 
 #[cfg(test)]

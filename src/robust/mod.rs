@@ -284,10 +284,12 @@ fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> 
 
 /// `robust.json` and `robust.md` (the report's own document), inside the run directory.
 pub fn write(o: &Options, rep: &RobustReport) -> Result<()> {
-    polebench_core::io::write_json(&o.runs.file(&polebench_core::rundir::ROBUST), rep)?;
+    let json = o.runs.file(&polebench_core::rundir::ROBUST);
+    let text = polebench_core::io::json_text(&json, rep)?;
     let mut doc = rep.doc();
     let limit = polebench_measure::limit::read_for_fractions(&o.runs);
     doc.append(layout::of_limit_doc(rep, limit.as_ref().map_err(String::as_str)));
     let md = polebench_doc::markdown::render(&doc);
-    polebench_core::io::write_atomic(&o.runs.markdown_of(&polebench_core::rundir::ROBUST), md.as_bytes())
+    let md_path = o.runs.markdown_of(&polebench_core::rundir::ROBUST);
+    polebench_core::io::write_pair((&json, text.as_bytes()), (&md_path, md.as_bytes()))
 }

@@ -12,6 +12,15 @@ use crate::{Error, Result};
 use std::collections::BTreeMap;
 use std::time::Duration;
 
+/// Bytes of memory the kernel says are available to a new allocation without swapping
+/// (`MemAvailable` in /proc/meminfo), if it says.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
 /// How the load limit was chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limit {
@@ -25,7 +34,10 @@ impl Limit {
     pub fn new(max_load: Option<f64>) -> Result<Self> {
         match max_load {
             Some(l) if l.is_finite() && l > 0.0 => Ok(Limit { max_load: l, default: false }),
-            Some(l) => Err(Error::invalid("--max-load", format!("must be a positive number, got {l}"))),
+            Some(l) => Err(Error::invalid(
+                "--max-load",
+                format!("must be a positive number, got {}", crate::fmt::num(l)),
+            )),
             None => Ok(Limit { max_load: default_limit(), default: true }),
         }
     }

@@ -4,8 +4,10 @@
 
 pub mod clock;
 pub mod error;
+pub mod fmt;
 pub mod guard;
 pub mod io;
+pub mod lock;
 pub mod progress;
 pub mod queue;
 pub mod rng;

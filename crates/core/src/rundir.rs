@@ -326,7 +326,12 @@ pub fn require<T: Tagged>(path: &Path) -> crate::Result<T> {
             path: path.into(),
             detail: format!("format {tag} is not {}{fix}", spec.format),
         }),
-        Read::Unreadable(e) => Err(crate::Error::Corrupt { path: path.into(), detail: e }),
+        // The reader's message names the file already: not wrapped in it a second time.
+        Read::Unreadable(e) => {
+            let prefix = format!("{}: ", path.display());
+            let detail = e.strip_prefix(&prefix).map(str::to_string).unwrap_or(e);
+            Err(crate::Error::Corrupt { path: path.into(), detail })
+        }
     }
 }
 
@@ -496,6 +501,8 @@ mod tests {
         assert!(matches!(read::<Robustish>(&p), Read::Unreadable(_)));
         let e = require::<Compareish>(&dir.join("compare.json")).unwrap_err().to_string();
         assert!(e.contains("compare.json") && e.contains("polebench compare"), "{e}");
+        let e = require::<Robustish>(&p).unwrap_err().to_string();
+        assert_eq!(e.matches("robust.json").count(), 1, "the path once: {e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

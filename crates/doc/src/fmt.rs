@@ -28,23 +28,8 @@ pub fn fixed(x: Option<f64>, digits: usize) -> String {
     x.map_or("—".into(), |v| format!("{v:.digits$}"))
 }
 
-/// A number as a person reads it: integers whole, others to six decimals (trailing zeros
-/// dropped), very small or large ones in scientific notation.
-pub fn num(x: f64) -> String {
-    if !x.is_finite() {
-        return x.to_string();
-    }
-    if x == x.trunc() && x.abs() < 1e15 {
-        return format!("{}", x as i64);
-    }
-    let a = x.abs();
-    if !(1e-3..1e6).contains(&a) {
-        format!("{x:.3e}")
-    } else {
-        let s = format!("{x:.6}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
-}
+/// A number as a person reads it (the one formatter, [`polebench_core::fmt::num`]).
+pub use polebench_core::fmt::num;
 
 /// A p-value: three decimals from 0.001 up, else two significant figures in e-notation.
 pub fn p_value(p: f64) -> String {

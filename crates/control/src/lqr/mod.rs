@@ -44,12 +44,15 @@ impl Weights {
             if !v.is_finite() || *v < 0.0 {
                 return Err(Error::invalid(
                     "Q weight",
-                    format!("entry {i} is {v} (need a finite value ≥ 0)"),
+                    format!("entry {i} is {} (need a finite value ≥ 0)", polebench_doc::fmt::num(*v)),
                 ));
             }
         }
         if !r.is_finite() || r <= 0.0 {
-            return Err(Error::invalid("R weight", format!("{r} (need a finite value > 0)")));
+            return Err(Error::invalid(
+                "R weight",
+                format!("{} (need a finite value > 0)", polebench_doc::fmt::num(r)),
+            ));
         }
         Ok(Weights { q, r })
     }
@@ -102,6 +105,30 @@ impl Lqr {
     pub fn clipped(&self) -> Clipped {
         Clipped::new(self.k)
     }
+
+    /// Refuse a design whose closed loop is not a contraction (ρ ≥ 1, or not a number): the
+    /// recursion can "converge" on such a design (with Q = 0 the zero matrix is its own fixed
+    /// point, and K = 0 leaves the upright pole unstable), so convergence alone proves nothing.
+    pub fn check_stabilises(&self) -> Result<()> {
+        if self.rho < 1.0 {
+            return Ok(());
+        }
+        let [a, b, c, d] = self.weights.q.map(polebench_doc::fmt::num);
+        Err(Error::Numerical(format!(
+            "the LQR design with Q = diag({a}, {b}, {c}, {d}), R = {} does not stabilise the plant: \
+             closed-loop spectral radius ρ = {:.10} ≥ 1 (weight θ and θ̇ by more)",
+            polebench_doc::fmt::num(self.weights.r),
+            self.rho
+        )))
+    }
+}
+
+/// [`design`], refused unless the closed loop stabilises ([`Lqr::check_stabilises`]): what every
+/// entry point that designs from user-given weights calls.
+pub fn design_stabilising(p: &Params, w: &Weights) -> Result<Lqr> {
+    let l = design(p, w);
+    l.check_stabilises()?;
+    Ok(l)
 }
 
 /// `Ad − Bd·K`.

@@ -99,10 +99,34 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 
 /// Serialise `value` as pretty JSON and write it atomically.
 pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
+    write_atomic(path, json_text(path, value)?.as_bytes())
+}
+
+/// Serialise `value` as the pretty JSON [`write_json`] writes.
+pub fn json_text<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<String> {
     let mut text = serde_json::to_string_pretty(value)
         .map_err(|e| Error::Corrupt { path: path.into(), detail: format!("cannot serialise: {e}") })?;
     text.push('\n');
-    write_atomic(path, text.as_bytes())
+    Ok(text)
+}
+
+/// Write two files that belong together (a result's `.json` and its `.md`), each atomically,
+/// `first` then `second`. The pair is one result only under the run directory's lock
+/// ([`crate::lock`]), which every caller holds.
+pub fn write_pair(first: (&Path, &[u8]), second: (&Path, &[u8])) -> Result<()> {
+    write_atomic(first.0, first.1)?;
+    pause_between_writes();
+    write_atomic(second.0, second.1)
+}
+
+/// The one test hook of the concurrency test: `POLEBENCH_TEST_PAUSE_BETWEEN_WRITES_MS` holds a
+/// writer between the two files of a pair, where a second writer without the lock would mix
+/// them.
+fn pause_between_writes() {
+    let ms = std::env::var("POLEBENCH_TEST_PAUSE_BETWEEN_WRITES_MS").ok().and_then(|v| v.parse::<u64>().ok());
+    if let Some(ms) = ms {
+        std::thread::sleep(std::time::Duration::from_millis(ms.min(60_000)));
+    }
 }
 
 /// Read and parse a JSON file, reporting a missing file as I/O and bad contents as corrupt.

@@ -19,5 +19,5 @@ pub const LAYERS: usize = 8;
 pub const WIDTH: usize = 1024;
 /// Rows × total hidden width one network holds activations for (128 MiB of f32).
 pub const ACTIVATIONS: usize = 1 << 25;
-/// Largest |component| of a start state.
-pub const INIT_ABS: f64 = 1000.0;
+/// Largest |component| of a start state: the bound of every state a user gives.
+pub const INIT_ABS: f64 = polebench_plants::cartpole::text::STATE_BOUND;

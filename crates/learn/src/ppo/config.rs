@@ -298,7 +298,8 @@ fn in_range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<()> {
         Ok(())
     } else {
         let l = if lo_open { "(" } else { "[" };
-        Err(bad(key, format!("{v} is outside {l}{lo}, {hi}]")))
+        let n = polebench_core::fmt::num;
+        Err(bad(key, format!("{} is outside {l}{}, {}]", n(v), n(lo), n(hi))))
     }
 }
 
@@ -489,8 +490,8 @@ impl Config {
                             format!(
                                 "component {i}: need finite low ≤ high within ±{}, got {} .. {}",
                                 bounds::INIT_ABS,
-                                low[i],
-                                high[i]
+                                polebench_core::fmt::num(low[i]),
+                                polebench_core::fmt::num(high[i])
                             ),
                         ));
                     }
@@ -499,7 +500,11 @@ impl Config {
             InitDist::Fixed(s) if !s.iter().all(|&v| ok(v)) => {
                 return Err(bad(
                     "init",
-                    format!("fixed state {s:?}: need finite values within ±{}", bounds::INIT_ABS),
+                    format!(
+                        "fixed state [{}]: need finite values within ±{}",
+                        s.map(polebench_core::fmt::num).join(", "),
+                        bounds::INIT_ABS
+                    ),
                 ))
             }
             _ => {}

@@ -20,6 +20,7 @@ pub mod axis;
 pub mod fraction;
 pub mod interval;
 pub mod layout;
+pub mod merge;
 pub mod mpc;
 pub mod pole;
 pub mod refute;
@@ -317,9 +318,9 @@ pub fn write(runs: &Path, report: &LimitReport, witnesses: &[(Axis, Witness)]) -
     }
     // The JSON last: once it is there, everything it names is there too.
     let md = rd.markdown_of(&polebench_core::rundir::LIMIT);
-    polebench_core::io::write_atomic(&md, report.markdown().as_bytes())?;
     let json = rd.file(&polebench_core::rundir::LIMIT);
-    polebench_core::io::write_json(&json, report)?;
+    let text = polebench_core::io::json_text(&json, report)?;
+    polebench_core::io::write_pair((&md, report.markdown().as_bytes()), (&json, text.as_bytes()))?;
     paths.extend([md, json]);
     Ok(paths)
 }

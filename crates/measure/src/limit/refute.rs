@@ -204,6 +204,16 @@ pub fn refute(s0: State, opts: &RefuteOptions, track: Option<&TrackBound>, axis:
     r
 }
 
+/// The most memory one search with `opts` can hold, in bytes: its widest layer is at most
+/// `min(max_states, 2^max_depth)` states, held as the layer, its two children each and the
+/// next layer before duplicates merge.
+pub fn peak_bytes(opts: &RefuteOptions) -> u64 {
+    let per_state = std::mem::size_of::<State>() * 3 + std::mem::size_of::<Child>() * 2;
+    let widest =
+        if opts.max_depth >= 63 { opts.max_states } else { opts.max_states.min(1u64 << opts.max_depth) };
+    widest.saturating_mul(per_state as u64)
+}
+
 /// By brute force over all `2^k` sequences, no pruning: how many survive `k` steps from `s0`.
 pub fn survivors(s0: State, k: u32) -> u64 {
     fn go(p: &Params, s: &State, left: u32) -> u64 {

@@ -631,11 +631,9 @@ fn definitions() -> Vec<String> {
 /// Write `summary.json` and `summary.md` into the family directory `dir` (atomically).
 pub fn write(dir: &Path, s: &Summary) -> Result<()> {
     let json = dir.join(polebench_core::rundir::SUMMARY.file);
-    polebench_core::io::write_json(&json, s)?;
-    polebench_core::io::write_atomic(
-        &json.with_extension("md"),
-        polebench_doc::markdown::render(&s.doc()).as_bytes(),
-    )
+    let text = polebench_core::io::json_text(&json, s)?;
+    let md = polebench_doc::markdown::render(&s.doc());
+    polebench_core::io::write_pair((&json, text.as_bytes()), (&json.with_extension("md"), md.as_bytes()))
 }
 
 /// Whether the summary's runs came from the synthetic stand-in.

@@ -195,7 +195,8 @@ impl OnnxPolicy {
         let norm = match &self.norm {
             Some(n) => format!(
                 "; observation normalised with VecNormalize statistics (clip_obs {}, epsilon {:e})",
-                n.clip_obs, n.epsilon
+                polebench_core::fmt::num(n.clip_obs),
+                n.epsilon
             ),
             None => "; observation = state as f32, not normalised".into(),
         };
