@@ -19,11 +19,21 @@ pub fn build(runs: &Path) -> String {
     build_page(runs).html
 }
 
-/// A built report page and the headings of its sections that have no data.
+/// [`build`], and one line for each input the page could not use (a file unreadable or of
+/// another format, a witness that does not replay): the page's error notes, which a caller
+/// prints as warnings so they are not seen only inside the page.
+pub fn build_checked(runs: &Path) -> (String, Vec<String>) {
+    let page = build_page(runs);
+    (page.html, page.problems)
+}
+
+/// A built report page, the headings of its sections that have no data, and the inputs it
+/// could not use.
 pub struct Page {
     pub html: String,
     pub sections: usize,
     pub empty_sections: Vec<&'static str>,
+    pub problems: Vec<String>,
 }
 
 impl Page {
@@ -39,6 +49,16 @@ pub fn build_page(runs: &Path) -> Page {
     let all = sections::all(&rd);
     let empty_sections: Vec<&'static str> =
         all.iter().filter(|s| s.body.lacks_data()).map(|s| s.heading).collect();
+    let mut problems: Vec<String> = Vec::new();
+    for s in &all {
+        for b in &s.body.blocks {
+            if let doc::Block::Note(doc::Tone::Error, text) = b {
+                if !problems.contains(text) {
+                    problems.push(text.clone());
+                }
+            }
+        }
+    }
     let sections: Vec<(String, String, String)> = all
         .into_iter()
         .map(|s| (s.id.to_string(), s.heading.to_string(), doc::html::render(&s.body)))
@@ -50,7 +70,8 @@ pub fn build_page(runs: &Path) -> Page {
         doc::html::esc(&runs.display().to_string()),
         doc::html::esc(&empty_summary(&empty_sections, sections.len()))
     );
-    Page { html: page::page("polebench report", &intro, &sections), sections: sections.len(), empty_sections }
+    let html = page::page("polebench report", &intro, &sections);
+    Page { html, sections: sections.len(), empty_sections, problems }
 }
 
 /// "0 sections with no data", or how many of how many and which.
