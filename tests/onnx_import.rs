@@ -331,3 +331,48 @@ fn without_metadata_the_output_width_decides() {
     t.act_batch(&[[0.0; 4]], &mut actions).unwrap();
     assert_eq!(actions[0], Action::Force(10.0 * (out.row(0)[0] as f64).tanh()));
 }
+
+/// A batch larger than one runtime call takes ([`polebench::policy::onnx::MAX_BATCH`] states)
+/// runs in pieces, with the same bits as calls of a few states.
+#[test]
+fn a_batch_above_the_call_limit_gives_the_same_bits() {
+    let torch = policy::load(&fixture("onnx_torch_policy.onnx")).unwrap();
+    let states = polebench::policy::probe_states(2 * polebench::policy::onnx::MAX_BATCH + 3, 9);
+    let whole = torch.outputs(&states).unwrap();
+    let pieces: Vec<f32> = states.chunks(64).flat_map(|c| torch.outputs(c).unwrap().values).collect();
+    assert!(whole.values.iter().zip(&pieces).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert_eq!(whole.values.len(), pieces.len());
+}
+
+/// A tensor that grows with the batch beyond the element limit is refused from its typed size
+/// before anything runs: here `[batch, 2]` broadcast against a constant `[1, 1, 2¹⁶]`, which
+/// holds 2²⁹ elements at the largest call.
+#[test]
+fn a_tensor_beyond_the_element_limit_is_refused_from_its_size() {
+    use polebench::policy::onnx::export::{float_tensor, node};
+    let mut g = mlp_graph(4, 2, Some("Tanh"));
+    g.output[0].name = "y".into();
+    let mut mean = node("ReduceMean", "mean", &["wide"], "y");
+    mean.attribute.push(pb::AttributeProto {
+        name: "axes".into(),
+        r#type: pb::attribute_proto::AttributeType::Ints as i32,
+        ints: vec![2],
+        ..Default::default()
+    });
+    mean.attribute.push(polebench::policy::onnx::export::int_attribute("keepdims", 0));
+    g.node[1].output[0] = "t".into();
+    g.node.extend([
+        node("Unsqueeze", "u", &["t", "ax"], "u"),
+        node("Mul", "broadcast", &["u", "c"], "wide"),
+        mean,
+    ]);
+    g.initializer.push(pb::TensorProto {
+        dims: vec![1],
+        data_type: pb::tensor_proto::DataType::Int64 as i32,
+        name: "ax".into(),
+        int64_data: vec![2],
+        ..Default::default()
+    });
+    g.initializer.push(float_tensor("c", &[1, 1, 1 << 16], &vec![0.5; 1 << 16]));
+    refused(&write_model("wide.onnx", g, &[]), "node 'broadcast'");
+}

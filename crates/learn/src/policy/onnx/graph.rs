@@ -29,6 +29,8 @@ pub fn check(model: &pb::ModelProto, known_ops: &dyn Fn(&str) -> bool) -> Result
             t.name
         ));
     }
+    super::finite::check(graph)?;
+    super::sizes::check_operands(graph)?;
     for node in &graph.node {
         let standard = node.domain.is_empty() || node.domain == "ai.onnx";
         if !standard || !known_ops(&node.op_type) {

@@ -41,15 +41,19 @@
 //! an output neither `[batch, 2]` nor `[batch, 1]`, metadata that is malformed, non-finite or
 //! contradicts the graph, and — at run time — a non-finite output on some state (the error
 //! gives the state). tract is called inside `catch_unwind`: a graph that makes it panic is an
-//! error too (its panic message still reaches stderr through the default hook).
+//! error too, reported as one line (the panic hook is silent for those panics).
 
 pub mod chain;
 mod convention;
 pub mod export;
+mod finite;
 mod graph;
+mod rows;
+mod sizes;
 
 pub use convention::{ObsNorm, NORM_KEYS, OUTPUT_KEY, SQUASH_KEY};
 pub use graph::Signature;
+pub use sizes::{MAX_BATCH, MAX_ELEMENTS};
 
 use super::{Outputs, Readout};
 use polebench_core::{Error, Result};
@@ -140,7 +144,7 @@ impl OnnxPolicy {
         let readout = convention::readout(width, declared.readout).map_err(corrupt)?;
         let producer =
             [model.producer_name.as_str(), model.producer_version.as_str()].join(" ").trim().to_string();
-        Ok(OnnxPolicy {
+        let policy = OnnxPolicy {
             path: path.into(),
             any: Pool::new(plan),
             small: Default::default(),
@@ -151,7 +155,9 @@ impl OnnxPolicy {
             norm: declared.norm,
             metadata,
             producer,
-        })
+        };
+        rows::check(&|obs, n| guarded(|| policy.run(obs, n)), policy.readout.width()).map_err(corrupt)?;
+        Ok(policy)
     }
 
     /// The argmax screen of a graph that is a plain MLP read as logits or Q-values, whose
@@ -261,6 +267,13 @@ impl OnnxPolicy {
     /// observation repeated to make two: tract's one-row plan sums in another order), else on
     /// the plan for any batch.
     fn run(&self, obs: &[f32], n: usize) -> TractResult<Vec<f32>> {
+        if n > MAX_BATCH {
+            let mut values = Vec::new();
+            for piece in obs.chunks(4 * MAX_BATCH) {
+                values.extend(self.run(piece, piece.len() / 4)?);
+            }
+            return Ok(values);
+        }
         if n > SMALL {
             return self.any.run(obs, n);
         }
@@ -316,7 +329,9 @@ fn optimise(
     };
     let fact = InferenceFact::dt_shape(f32::datum_type(), [batch.clone(), 4.to_dim()]);
     inference = inference.with_input_fact(0, fact)?;
-    let typed = inference.into_optimized()?;
+    let typed = inference.into_typed()?;
+    sizes::check_typed(&typed, &batch)?;
+    let typed = typed.into_optimized()?;
     let out = typed.output_fact(0)?;
     if out.datum_type != f32::datum_type() {
         bail!("output element type {:?}, expected float32", out.datum_type);
@@ -333,9 +348,15 @@ fn optimise(
     Ok((typed.into_runnable()?, width))
 }
 
-/// Run `f`, turning a panic inside the runtime into an error.
+/// Run `f`, turning a panic inside the runtime into an error. The panic hook stays silent for
+/// panics on this thread while `f` runs: the caller reports the panic as its one-line error,
+/// and the default hook's text and backtrace would come before it.
 fn guarded<T>(f: impl FnOnce() -> TractResult<T>) -> std::result::Result<T, String> {
-    match catch_unwind(AssertUnwindSafe(f)) {
+    let outer = QUIET.with(|q| q.replace(true));
+    quiet_hook();
+    let result = catch_unwind(AssertUnwindSafe(f));
+    QUIET.with(|q| q.set(outer));
+    match result {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(one_line(&format!("{e:#}"))),
         Err(panic) => {
@@ -347,6 +368,25 @@ fn guarded<T>(f: impl FnOnce() -> TractResult<T>) -> std::result::Result<T, Stri
             Err(format!("the ONNX runtime panicked: {}", one_line(&msg)))
         }
     }
+}
+
+thread_local! {
+    /// Whether a panic on this thread is one [`guarded`] catches and reports itself.
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Install (once) a panic hook that passes every panic to the hook it replaces, except those
+/// raised inside [`guarded`] on the panicking thread.
+fn quiet_hook() {
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(|q| q.get()) {
+                previous(info)
+            }
+        }));
+    });
 }
 
 fn one_line(s: &str) -> String {
