@@ -18,6 +18,10 @@ use std::time::{Duration, Instant};
 #[path = "common/onnx_craft.rs"]
 mod onnx_craft;
 
+#[cfg(feature = "onnx")]
+#[path = "probes/onnx_graphs.rs"]
+mod onnx_graphs;
+
 /// A probe that has not exited by then is a hang (a probe's refusal takes milliseconds).
 const HANG: Duration = Duration::from_secs(60);
 
@@ -89,6 +93,8 @@ fn probes() -> Vec<Probe> {
     let mut all = general_probes();
     #[cfg(feature = "onnx")]
     all.extend(compare_probes());
+    #[cfg(feature = "onnx")]
+    all.extend(onnx_graphs::probes());
     all
 }
 

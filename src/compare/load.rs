@@ -97,6 +97,10 @@ pub struct ZooPolicy {
     pub algorithm: String,
     pub library: String,
     pub seed: u64,
+    /// What the file's output is (`logits`, `q_values`, `action`, `tanh_mean`), checked
+    /// against the graph when present.
+    #[serde(default)]
+    pub output: Option<String>,
     pub greedy_mean_return: f64,
     pub greedy_returns: Vec<f64>,
     pub fixed_start_returns: Vec<f64>,
@@ -121,23 +125,68 @@ pub fn zoo_manifest(dir: &Path) -> Result<ZooManifest> {
     if m.policies.is_empty() {
         return Err(corrupt("lists no policies".into()));
     }
-    for p in &m.policies {
+    manifest_entries(&m.policies, dir).map_err(corrupt)?;
+    Ok(m)
+}
+
+/// The checks every command that reads a zoo makes on its entries, before any file is read:
+/// - every name, library and algorithm (the last two form the row a policy joins) is
+///   non-empty, without leading or trailing whitespace or control characters: such names are
+///   refused, not trimmed, so that one manifest never names a row two ways;
+/// - names are unique, no file is listed twice (paths compared component by component), and no
+///   family lists a seed twice: each entry is one more seed of its row.
+pub fn manifest_entries(policies: &[ZooPolicy], dir: &Path) -> std::result::Result<(), String> {
+    for (i, p) in policies.iter().enumerate() {
+        for (what, text) in [("name", &p.name), ("library", &p.library), ("algorithm", &p.algorithm)] {
+            if text.is_empty() {
+                return Err(format!("policy #{i} ('{}'): empty {what}", p.file));
+            }
+            if text.trim() != text || text.chars().any(char::is_control) {
+                return Err(format!(
+                    "policy '{}': {what} {text:?} has leading or trailing whitespace or a control character",
+                    p.name.escape_debug()
+                ));
+            }
+        }
         let rel = Path::new(&p.file);
         if rel.is_absolute() || rel.components().any(|c| !matches!(c, std::path::Component::Normal(_))) {
-            return Err(corrupt(format!(
+            return Err(format!(
                 "policy '{}': file '{}' is not a plain path inside {}",
                 p.name,
                 p.file,
                 dir.display()
-            )));
+            ));
         }
     }
-    let mut names: Vec<&str> = m.policies.iter().map(|p| p.name.as_str()).collect();
-    names.sort_unstable();
-    if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
-        return Err(corrupt(format!("policy name '{}' appears twice", w[0])));
+    let first_pair = |key: &dyn Fn(&ZooPolicy) -> String| {
+        let mut seen: std::collections::BTreeMap<String, &ZooPolicy> = Default::default();
+        policies.iter().find_map(|p| seen.insert(key(p), p).map(|q| (q, p)))
+    };
+    if let Some((a, _)) = first_pair(&|p| p.name.clone()) {
+        return Err(format!("policy name '{}' appears twice", a.name));
     }
-    Ok(m)
+    let path = |p: &ZooPolicy| {
+        Path::new(&p.file).components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
+    };
+    if let Some((a, b)) = first_pair(&|p| path(p)) {
+        return Err(format!(
+            "policies '{}' and '{}' both list {}: one file would count as two seeds",
+            a.name,
+            b.name,
+            path(a)
+        ));
+    }
+    if let Some((a, b)) = first_pair(&|p| format!("{} seed {}", p.family(), p.seed)) {
+        return Err(format!(
+            "policies '{}' and '{}' are both {} seed {}: a family lists seed {} twice",
+            a.name,
+            b.name,
+            a.family(),
+            a.seed,
+            a.seed
+        ));
+    }
+    Ok(())
 }
 
 pub use polebench_core::io::sha256_hex;
@@ -173,16 +222,88 @@ fn verified_bytes(dir: &Path, m: &ZooManifest) -> Result<Vec<Vec<u8>>> {
 pub fn zoo(dir: &Path) -> Result<(ZooManifest, Vec<(String, polebench_learn::policy::PolicyFile)>)> {
     let m = zoo_manifest(dir)?;
     let files = verified_bytes(dir, &m)?;
+    let corrupt = |detail: String| Error::Corrupt { path: dir.join("manifest.json"), detail };
+    distinct_bytes(&m.policies, &files).map_err(corrupt)?;
     let loaded = m
         .policies
         .iter()
         .zip(&files)
         .map(|(p, bytes)| {
             let file = polebench_learn::policy::from_file_bytes(bytes, &dir.join(&p.file))?;
+            declared_output(p, file.readout()).map_err(corrupt)?;
             Ok((p.name.clone(), file.with_label(p.name.clone())))
         })
         .collect::<Result<Vec<_>>>()?;
+    one_output_per_family(&m.policies, &loaded).map_err(corrupt)?;
     Ok((m, loaded))
+}
+
+/// No two entries hold the same bytes (under two file names, one network would count as two
+/// seeds).
+fn distinct_bytes(policies: &[ZooPolicy], files: &[Vec<u8>]) -> std::result::Result<(), String> {
+    let mut seen: std::collections::BTreeMap<String, &ZooPolicy> = Default::default();
+    for (p, bytes) in policies.iter().zip(files) {
+        let digest = sha256_hex(bytes);
+        if let Some(q) = seen.insert(digest.clone(), p) {
+            return Err(format!(
+                "policies '{}' ({}) and '{}' ({}) hold the same bytes (sha256 {digest}): one network would count as two seeds",
+                q.name, q.file, p.name, p.file
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The manifest's `output` of `p`, when given, agrees with the graph's readout: a discrete
+/// output (`logits`, `q_values`: the same argmax) needs a two-column graph, a continuous one
+/// (`action`, `tanh_mean`) exactly that readout.
+fn declared_output(
+    p: &ZooPolicy,
+    readout: polebench_learn::policy::Readout,
+) -> std::result::Result<(), String> {
+    let Some(output) = &p.output else { return Ok(()) };
+    let agrees = match output.as_str() {
+        "logits" | "q_values" => readout.width() == 2,
+        "action" | "tanh_mean" => readout.as_str() == output,
+        other => {
+            return Err(format!(
+                "policy '{}': output '{other}', expected logits, q_values, action or tanh_mean",
+                p.name
+            ))
+        }
+    };
+    if agrees {
+        Ok(())
+    } else {
+        Err(format!(
+            "policy '{}' ({}): the manifest says output {output}, the graph's is {}",
+            p.name,
+            p.file,
+            readout.describe()
+        ))
+    }
+}
+
+/// Every seed of a family (one leaderboard row) reads its output the same way: a row does not
+/// mix discrete and continuous policies.
+fn one_output_per_family(
+    policies: &[ZooPolicy],
+    loaded: &[(String, PolicyFile)],
+) -> std::result::Result<(), String> {
+    let mut first: std::collections::BTreeMap<String, (&ZooPolicy, usize)> = Default::default();
+    for (p, (_, file)) in policies.iter().zip(loaded) {
+        let width = file.readout().width();
+        let (q, w) = *first.entry(p.family()).or_insert((p, width));
+        if w != width {
+            return Err(format!(
+                "family {}: '{}' has an output [batch, {w}] and '{}' an output [batch, {width}]; a row's seeds share one kind of action",
+                p.family(),
+                q.name,
+                p.name
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The baseline checkpoints of `seeds` that exist in `dir`, as policy files (for comparisons
