@@ -39,8 +39,11 @@
 //! expected: not ONNX, no or several inputs or outputs, an input not `[batch, 4]` float32, an
 //! operator tract-onnx does not implement or a non-standard domain, weights in external files,
 //! an output neither `[batch, 2]` nor `[batch, 1]`, metadata that is malformed, non-finite or
-//! contradicts the graph, and — at run time — a non-finite output on some state (the error
-//! gives the state). tract is called inside `catch_unwind`: a graph that makes it panic is an
+//! contradicts the graph, a parameter or constant that is not finite (`finite`), a tensor
+//! above [`MAX_ELEMENTS`] elements (`sizes`; a batch above [`MAX_BATCH`] states runs in
+//! pieces), a graph whose output for one state depends on the other states of its batch
+//! (`rows`), and — at run time — a non-finite output on some state (the error gives the
+//! state). tract is called inside `catch_unwind`: a graph that makes it panic is an
 //! error too, reported as one line (the panic hook is silent for those panics).
 
 pub mod chain;
