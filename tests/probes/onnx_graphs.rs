@@ -185,6 +185,24 @@ fn huge_constant_of_shape() -> Vec<u8> {
     bytes(g)
 }
 
+/// Two constant vectors `[2¹⁷, 1]` and `[1, 2¹⁷]` summed: tract evaluates the sum of two
+/// constants while it types the graph, and 2³⁴ float32 elements cannot be allocated, so tract
+/// panics; the panic is one line like any other error.
+fn huge_constant_sum() -> Vec<u8> {
+    let n = 1usize << 17;
+    let mut g = then(
+        mlp(0.3, 0.05),
+        vec![
+            node("Add", "outer", &["p", "q"], "o"),
+            node("ReduceSum", "sum", &["o"], "s"),
+            node("Add", "add", &["h", "s"], "y"),
+        ],
+    );
+    g.initializer.push(float_tensor("p", &[n, 1], &vec![0.0; n]));
+    g.initializer.push(float_tensor("q", &[1, n], &vec![0.0; n]));
+    bytes(g)
+}
+
 /// The example: each row minus the batch's mean (ReduceMean over axis 0).
 fn batch_mean() -> Vec<u8> {
     let mut mean = node("ReduceMean", "mean", &["h"], "m");
@@ -315,6 +333,9 @@ pub fn probes() -> Vec<Probe> {
     }));
     all.push(probe("act --policy {d}/p.onnx --states {d}/s.json", 1, "elements", |d| {
         planted(d, &huge_constant_of_shape())
+    }));
+    all.push(probe("act --policy {d}/p.onnx --states {d}/s.json", 1, "ONNX runtime stopped", |d| {
+        planted(d, &huge_constant_sum())
     }));
     // ---- graphs that mix the rows of a batch
     everywhere(&mut all, |d| planted(d, &batch_mean()), "mixes the states of a batch");

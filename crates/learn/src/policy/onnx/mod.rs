@@ -368,7 +368,7 @@ fn guarded<T>(f: impl FnOnce() -> TractResult<T>) -> std::result::Result<T, Stri
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(format!("the ONNX runtime panicked: {}", one_line(&msg)))
+            Err(format!("the ONNX runtime stopped on an internal error (a panic): {}", one_line(&msg)))
         }
     }
 }
