@@ -185,9 +185,8 @@ fn huge_constant_of_shape() -> Vec<u8> {
     bytes(g)
 }
 
-/// Two constant vectors `[2¹⁷, 1]` and `[1, 2¹⁷]` summed: tract evaluates the sum of two
-/// constants while it types the graph, and 2³⁴ float32 elements cannot be allocated, so tract
-/// panics; the panic is one line like any other error.
+/// Two constant vectors `[2¹⁷, 1]` and `[1, 2¹⁷]` summed: tract would evaluate the sum of two
+/// constants, 2³⁴ elements, while it types the graph.
 fn huge_constant_sum() -> Vec<u8> {
     let n = 1usize << 17;
     let mut g = then(
@@ -334,9 +333,12 @@ pub fn probes() -> Vec<Probe> {
     all.push(probe("act --policy {d}/p.onnx --states {d}/s.json", 1, "elements", |d| {
         planted(d, &huge_constant_of_shape())
     }));
-    all.push(probe("act --policy {d}/p.onnx --states {d}/s.json", 1, "ONNX runtime stopped", |d| {
-        planted(d, &huge_constant_sum())
-    }));
+    all.push(probe(
+        "act --policy {d}/p.onnx --states {d}/s.json",
+        1,
+        "node 'outer' combines constants",
+        |d| planted(d, &huge_constant_sum()),
+    ));
     // ---- graphs that mix the rows of a batch
     everywhere(&mut all, |d| planted(d, &batch_mean()), "mixes the states of a batch");
     all.push(probe("act --policy {d}/p.onnx --states {d}/s.json", 1, "mixes the states", |d| {

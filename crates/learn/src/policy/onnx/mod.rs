@@ -395,3 +395,18 @@ fn quiet_hook() {
 fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A panic inside a guarded call is an error of one line; the calls around it are not
+    /// silenced afterwards.
+    #[test]
+    fn a_panic_inside_the_runtime_is_one_line() {
+        let e = guarded::<()>(|| panic!("boom\nsecond line")).unwrap_err();
+        assert_eq!(e, "the ONNX runtime stopped on an internal error (a panic): boom second line");
+        assert!(!QUIET.with(|q| q.get()));
+        assert_eq!(guarded(|| Ok(3)), Ok(3));
+    }
+}

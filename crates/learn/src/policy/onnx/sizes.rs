@@ -1,7 +1,8 @@
 //! No tensor a graph makes may exceed [`MAX_ELEMENTS`], checked before anything runs: first on
 //! the protobuf, the constant operands that set an output's size (tract evaluates an operator
-//! whose inputs are all constant while it types the graph, so a `ConstantOfShape` of 4·10⁹
-//! would be allocated before its type is known), then on the typed graph, every node's output
+//! whose inputs are all constant while it types the graph, so a `ConstantOfShape` of 4·10⁹, or
+//! the sum of two constant vectors `[n, 1]` and `[1, n]`, would be allocated before its type is
+//! known), then on the typed graph, every node's output
 //! shape at the largest batch tract is given ([`MAX_BATCH`]; larger batches run in pieces).
 //! A refused graph gets a one-line error naming the node, instead of an allocation failure
 //! inside the runtime.
@@ -26,6 +27,7 @@ pub const MAX_BATCH: usize = 4096;
 /// size).
 pub fn check_operands(graph: &pb::GraphProto) -> Result<(), String> {
     let ints = int_constants(graph);
+    constant_broadcasts(graph)?;
     for n in &graph.node {
         let operand = |i: usize| n.input.get(i).and_then(|name| ints.get(name.as_str()).map(|v| (name, v)));
         let at_least = match n.op_type.as_str() {
@@ -47,6 +49,54 @@ pub fn check_operands(graph: &pb::GraphProto) -> Result<(), String> {
                 "{} node '{}' asks for a tensor of at least {elements} elements (operand '{name}' = {:?}); polebench allows at most {MAX_ELEMENTS} elements per tensor",
                 n.op_type, n.name, ints[name.as_str()]
             ));
+        }
+    }
+    Ok(())
+}
+
+/// Element-wise operators, whose output takes the broadcast of their inputs' shapes.
+const BROADCASTING: &[&str] = &[
+    "Add", "Sub", "Mul", "Div", "Pow", "Max", "Min", "Sum", "Mean", "Where", "Equal", "Less", "Greater",
+    "And", "Or",
+];
+
+/// `Err` naming the first element-wise node whose inputs are all constants (initializers,
+/// `Constant` nodes, or such nodes before it) and whose broadcast output exceeds
+/// [`MAX_ELEMENTS`]: tract evaluates it while typing the graph.
+fn constant_broadcasts(graph: &pb::GraphProto) -> Result<(), String> {
+    let mut dims: HashMap<&str, Vec<u128>> = HashMap::new();
+    let of = |t: &pb::TensorProto| t.dims.iter().map(|&d| d.max(0) as u128).collect::<Vec<_>>();
+    for t in &graph.initializer {
+        dims.insert(t.name.as_str(), of(t));
+    }
+    for n in &graph.node {
+        let value = n.attribute.iter().find_map(|a| a.t.as_ref().filter(|_| n.op_type == "Constant"));
+        if let (Some(t), Some(out)) = (value, n.output.first()) {
+            dims.insert(out.as_str(), of(t));
+            continue;
+        }
+        if !BROADCASTING.contains(&n.op_type.as_str()) || n.input.is_empty() {
+            continue;
+        }
+        let Some(shapes) = n.input.iter().map(|i| dims.get(i.as_str())).collect::<Option<Vec<_>>>() else {
+            continue;
+        };
+        let rank = shapes.iter().map(|s| s.len()).max().unwrap_or(0);
+        let out: Vec<u128> = (0..rank)
+            .map(|axis| {
+                let at = |s: &Vec<u128>| (axis + s.len()).checked_sub(rank).map_or(1, |i| s[i]);
+                shapes.iter().map(|s| at(s)).max().unwrap_or(1)
+            })
+            .collect();
+        let elements = out.iter().fold(1u128, |p, &d| p.saturating_mul(d));
+        if elements > MAX_ELEMENTS {
+            return Err(format!(
+                "{} node '{}' combines constants into a tensor of shape {out:?}, {elements} elements; polebench allows at most {MAX_ELEMENTS} elements per tensor",
+                n.op_type, n.name
+            ));
+        }
+        if let Some(o) = n.output.first() {
+            dims.insert(o.as_str(), out);
         }
     }
     Ok(())
