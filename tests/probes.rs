@@ -21,6 +21,10 @@ mod onnx_craft;
 #[path = "probes/run_dirs.rs"]
 mod run_dirs;
 
+#[cfg(feature = "onnx")]
+#[path = "probes/onnx_graphs.rs"]
+mod onnx_graphs;
+
 /// A probe that has not exited by then is a hang (a probe's refusal takes milliseconds).
 const HANG: Duration = Duration::from_secs(60);
 
@@ -93,6 +97,8 @@ fn probes() -> Vec<Probe> {
     all.extend(run_dirs::probes());
     #[cfg(feature = "onnx")]
     all.extend(compare_probes());
+    #[cfg(feature = "onnx")]
+    all.extend(onnx_graphs::probes());
     all
 }
 
