@@ -184,3 +184,33 @@ fn normal_quantile_matches_scipy() {
     }
     report("normal quantile vs scipy", max, 1e-12);
 }
+
+/// The equivalence test (TOST on the log ratio) against statsmodels' `ttost_ind(log a, log b,
+/// −δ, δ, usevar="unequal")` (tools/tost_reference.py → tests/fixtures/tost_reference.json) on
+/// the solved runs of the fixture's groups, cases on both sides of the margin; tolerance 1e-10
+/// relative on each p (statsmodels takes scipy's t distribution, polebench its own incomplete
+/// beta) and 1e-10 on the degrees of freedom.
+#[test]
+fn tost_matches_statsmodels() {
+    let f = fixture();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/tost_reference.json");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(path).expect("fixture")).expect("JSON");
+    let solved = |name: &str, scale: f64| -> Vec<f64> {
+        group(&f, name).iter().filter(|o| o.event).map(|o| o.time * scale).collect()
+    };
+    let (mut max_p, mut max_df, mut sides) = (0.0_f64, 0.0_f64, [0, 0]);
+    for c in r["cases"].as_array().unwrap() {
+        let a = solved(c["a"].as_str().unwrap(), c["scale"].as_f64().unwrap());
+        let b = solved(c["b"].as_str().unwrap(), 1.0);
+        let t = stats::tost_log_ratio(&a, &b, c["margin"].as_f64().unwrap(), 0.05).expect("a test");
+        for (got, key) in [(t.p, "p"), (t.p_lower, "p_lower"), (t.p_upper, "p_upper")] {
+            let want = c[key].as_f64().unwrap();
+            max_p = max_p.max(((got - want) / want).abs());
+        }
+        max_df = max_df.max((t.df - c["df"].as_f64().unwrap()).abs());
+        sides[t.equivalent() as usize] += 1;
+    }
+    report("TOST p (relative)", max_p, 1e-10);
+    report("TOST Welch degrees of freedom", max_df, 1e-10);
+    assert!(sides[0] > 0 && sides[1] > 0, "cases on both sides of the margin: {sides:?}");
+}

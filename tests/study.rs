@@ -286,9 +286,9 @@ impl Trainer for Favouring {
     }
 }
 
-/// The search table's `adopted` mark follows the data, not the name "baseline": with
-/// `lr2.5e-3_ep4` made the fastest candidate, it is the one adopted, and the summary warns that
-/// the study's comparisons use another configuration.
+/// The search table's `adopted` key follows the data, not the name "baseline": with
+/// `lr2.5e-3_ep4` made the fastest candidate, it is the data's pick, and the summary says plainly
+/// that the study does not adopt it and why (the plan fixes the baseline before the search).
 #[test]
 fn the_search_adopts_the_fastest_candidate_by_the_data() {
     let dir = tmp("adopt");
@@ -298,7 +298,11 @@ fn the_search_adopts_the_fastest_candidate_by_the_data() {
     let adopted: Vec<&str> = s.search.iter().filter(|r| r.adopted).map(|r| r.config.as_str()).collect();
     assert_eq!(adopted, vec![fast]);
     let md = polebench::doc::markdown::render(&s.doc());
-    assert!(md.contains(&format!("the search's data adopt `{fast}`")), "{md}");
+    assert!(md.contains(&format!("the search's lowest median is `{fast}`'s")), "{md}");
+    assert!(md.contains("the study does not adopt it: the plan fixes `baseline`"), "{md}");
+    assert!(md.contains("lowest median (not adopted, see below)") && md.contains("**used by the study**"));
+    assert!(!md.contains("**adopted**"), "{md}");
+    assert!(s.search.iter().all(|r| r.used_by_study == (r.config == "baseline")));
     // the plain synthetic trainer's known best is the baseline (factor 1, every other above)
     let plain = tmp("adopt-plain");
     run(&Counting::new(), &plain, &plan(Family::Discrete, Mode::Search), 2).unwrap();
@@ -868,4 +872,87 @@ fn a_run_file_with_non_finite_numbers_reads_back() {
         back.greedy_eval_mean.is_nan() && back.wall_s == f64::INFINITY && back.loadavg.unwrap()[0].is_nan()
     );
     back.check(Family::Discrete, &jobs[0].config, 0).unwrap();
+}
+
+/// The statistics' wording (issue 32) on a synthetic study of the whole discrete plan, whose
+/// no_clip runs are censored and whose other ablations are not: every published figure carries
+/// its bound kind, bounds print on their own side, p-values at a floor and their Holm values are
+/// "≤", a verdict never claims containment through a bounded end, the claim of no effect is
+/// judged by TOST, the seed-count signs say "undetermined" where the interval contains 1, and
+/// the write-up's no_bootstrap claim is in the claims table.
+#[test]
+fn the_statistics_say_only_what_the_bounds_allow() {
+    use polebench::stats::BoundKind;
+    use polebench::study::summary::claims::{Measure, Verdict};
+    let dir = tmp("wording");
+    run(&Counting::new(), &dir, &plan(Family::Discrete, Mode::All), 2).unwrap();
+    let (json, md) = summarise(&dir);
+    let (s, md): (summary::Summary, String) =
+        (serde_json::from_slice(&json).unwrap(), String::from_utf8(md).unwrap());
+    assert_eq!(s.format, "polebench-summary-3");
+    // kinds beside the published figures, as the Markdown marks them
+    let mut kinds = std::collections::BTreeSet::new();
+    for r in s.ablations.iter().skip(1) {
+        let f = r.censor_true.as_ref().unwrap();
+        assert_eq!(r.median_kind, Some(f.median.kind), "{}", r.config);
+        assert_eq!(r.iqm_kind, Some(f.iqm.point.kind), "{}", r.config);
+        assert_eq!(r.median_display.starts_with('>'), f.median.kind == BoundKind::Greater);
+        let e = r.effects.as_ref().unwrap();
+        let ck = r.ratio_ci_kind.unwrap();
+        assert_eq!((ck.ratio, ck.low, ck.high), (e.ratio.point.kind, e.ratio.low.kind, e.ratio.high.kind));
+        assert_eq!(r.ratio_kind, Some(e.ratio.point.kind));
+        kinds.extend([ck.ratio, ck.low, ck.high].map(|k| format!("{k:?}")));
+        // a lower bound prints at or below itself
+        if e.ratio.point.kind == BoundKind::Greater {
+            let printed: f64 =
+                r.ratio_display.trim_start_matches("> ").trim_end_matches('×').parse().unwrap();
+            assert!(printed <= e.ratio.point.value, "{} {}", r.ratio_display, e.ratio.point.value);
+        }
+    }
+    assert!(kinds.contains("Exact") && kinds.contains("Greater"), "both kinds occur: {kinds:?}");
+    let seeds = s.seeds.as_ref().unwrap();
+    assert_eq!(seeds.median_kind, Some(BoundKind::Exact));
+    assert!(s.search.iter().all(|r| r.median_kind.is_some() && r.iqr_kind.is_some()));
+    // p at the Monte-Carlo floor and its Holm value are bounds, printed "≤"
+    let clip = s.ablations.iter().find(|r| r.config == "no_clip").unwrap();
+    let e = clip.effects.as_ref().unwrap();
+    assert_eq!(e.log_rank.extreme, 0, "the synthetic no_clip is at the floor");
+    let h = e.holm.as_ref().unwrap();
+    assert_eq!(h.log_rank_kind, BoundKind::AtMost);
+    assert!(md.contains(&format!("≤ {}", polebench::doc::fmt::p_value(h.log_rank))), "{md}");
+    assert!(!md.contains("≤1"), "one spelling of a bound");
+    // the no_clip verdict: "reproduced" only where both ends show containment of 2.34
+    let claim = clip.claim.as_ref().unwrap();
+    let shows = |b: &polebench::stats::Bounded, below: bool| match b.kind {
+        BoundKind::Exact => (b.value <= 2.34) == below,
+        BoundKind::Less | BoundKind::AtMost => below && b.value <= 2.34,
+        BoundKind::Greater | BoundKind::AtLeast => !below && b.value >= 2.34,
+        BoundKind::Undetermined => false,
+    };
+    let contained = shows(&e.ratio.low, true) && shows(&e.ratio.high, false);
+    assert!(claim.verdict != Verdict::Reproduced || contained, "{claim:?} {:?}", e.ratio);
+    assert!(matches!(claim.verdict, Verdict::Reproduced | Verdict::EffectOnly), "{claim:?}");
+    // the claim of no effect (no_adv_norm, write-up p 0.054) is judged by TOST
+    let adv = s.ablations.iter().find(|r| r.config == "no_adv_norm").unwrap().claim.as_ref().unwrap();
+    assert!(adv.is_null() && adv.equivalence.is_some());
+    let tost = adv.equivalence.as_ref().unwrap();
+    assert_eq!(adv.verdict == Verdict::Reproduced, tost.equivalent());
+    assert!(md.contains("TOST p"), "{md}");
+    // seed count: signs undetermined exactly where the ratio's interval contains 1
+    let c = s.seed_count.as_ref().unwrap();
+    let determined = c.sign_determined.as_ref().unwrap();
+    for (a, &d) in c.ablations.iter().zip(determined) {
+        let r = s.ablations.iter().find(|r| &r.config == a).unwrap();
+        let ci = &r.effects.as_ref().unwrap().ratio;
+        assert_eq!(d, !(ci.low.value <= 1.0 && 1.0 <= ci.high.value), "{a}");
+        assert_eq!(md.contains(&format!("{a} undetermined")), !d, "{a}");
+    }
+    assert!(c.result.rows.iter().all(|r| r.ranking_kept_ties.unwrap() >= r.ranking_kept));
+    assert!(md.contains("P(ranking kept, ties allowed)") && md.contains("Tie rule:"));
+    // the write-up's no_bootstrap claim, judged on the greedy return
+    let nb = s.ablations.iter().find(|r| r.config == "no_bootstrap").unwrap().claim.as_ref().unwrap();
+    assert_eq!(nb.measure, Measure::GreedyReturnDiff);
+    assert!(nb.study.is_some());
+    assert!(md.contains("about 100 points of final performance"), "{md}");
+    std::fs::remove_dir_all(dir).unwrap();
 }

@@ -9,7 +9,7 @@
 use super::table::{headline_index, Measure, Row, Verdict, HEADLINE_WIDTH};
 use super::RobustReport;
 use polebench_doc::figures::lines::{Lines, Series};
-use polebench_doc::fmt::{loadavg, p_value};
+use polebench_doc::fmt::{loadavg, p_bounded};
 use polebench_doc::{Cell, Doc, Figure, Table, Tone};
 use polebench_measure::basin::Axis;
 use polebench_measure::limit::fraction::{interval, of, pct};
@@ -24,7 +24,7 @@ fn vs_lqr(m: &Measure) -> String {
 }
 
 fn p(m: &Measure) -> String {
-    m.vs_default.as_ref().map(|v| p_value(v.permutation.p)).unwrap_or_else(|| "—".into())
+    m.vs_default.as_ref().map(|v| p_bounded(&v.permutation.p_bounded())).unwrap_or_else(|| "—".into())
 }
 
 fn verdict(m: &Measure) -> Cell {

@@ -56,8 +56,8 @@ pub const LQR_BASELINE: Spec = Spec {
 };
 pub const SUMMARY: Spec = Spec {
     file: "summary.json",
-    format: "polebench-summary-2",
-    readable: &["polebench-summary-1", ""],
+    format: "polebench-summary-3",
+    readable: &["polebench-summary-2", "polebench-summary-1", ""],
     producer: "polebench study --runs RUNS",
 };
 pub const COMPARE: Spec = Spec {

@@ -46,6 +46,8 @@ pub fn num(x: f64) -> String {
     }
 }
 
+use polebench_stats::Style;
+
 /// A p-value: three decimals from 0.001 up, else two significant figures in e-notation.
 pub fn p_value(p: f64) -> String {
     if p >= 0.001 {
@@ -53,6 +55,13 @@ pub fn p_value(p: f64) -> String {
     } else {
         format!("{p:.1e}")
     }
+}
+
+/// A p-value that may be a bound, in [`p_value`]'s style: "≤ 1.0e-4" for one at most 1e-4
+/// (rounded up, so the bound printed still holds), the plain p when exact.
+pub fn p_bounded(p: &polebench_stats::Bounded) -> String {
+    let style = if p.value >= 0.001 { Style::Fixed(3) } else { Style::Sci(1) };
+    p.display(style, "")
 }
 
 /// A whole number of environment steps (rounded).
@@ -86,6 +95,11 @@ mod tests {
         assert_eq!(sig_or_dash(None, 3), "—");
         assert_eq!(p_value(0.0286), "0.029");
         assert_eq!(p_value(1e-5), "1.0e-5");
+        let at_most = |value| polebench_stats::Bounded { value, kind: polebench_stats::BoundKind::AtMost };
+        assert_eq!(p_bounded(&at_most(9.999_900_000_999_991e-5)), "≤ 1.0e-4");
+        assert_eq!(p_bounded(&at_most(1.0 / 100_001.0)), "≤ 1.0e-5");
+        assert_eq!(p_bounded(&at_most(0.012_34)), "≤ 0.013");
+        assert_eq!(p_bounded(&polebench_stats::Bounded::exact(0.012_34)), "0.012");
         assert_eq!(fixed(Some(1.2345), 2), "1.23");
         assert_eq!(list(&[0.5, 1.0], num), "[0.5, 1]");
         assert_eq!(loadavg(Some([1.0, 0.5, 0.25])), "1.00 0.50 0.25");

@@ -134,6 +134,28 @@ impl Interval {
     }
 }
 
+/// The `level` percentile-bootstrap interval of median(a) − median(b) (exact values; each group
+/// resampled within itself, `replicates` times, from `rng::stream(seed, Stream::Stats(k))`).
+pub fn median_diff_ci(a: &[f64], b: &[f64], level: f64, replicates: usize, seed: u64, k: u32) -> Interval {
+    let reps = bootstrap2(a, b, replicates, seed, k, |sa, sb| {
+        super::quantile::median(sa) - super::quantile::median(sb)
+    });
+    Interval::percentile(super::quantile::median(a) - super::quantile::median(b), reps, level)
+}
+
+impl From<&Interval> for BoundedCi {
+    /// An interval of exact figures as a [`BoundedCi`] with every end exact.
+    fn from(iv: &Interval) -> Self {
+        BoundedCi {
+            point: Bounded::exact(iv.estimate),
+            low: Bounded::exact(iv.low),
+            high: Bounded::exact(iv.high),
+            level: iv.level,
+            replicates: iv.replicates,
+        }
+    }
+}
+
 /// A percentile-bootstrap interval of a figure that censoring may only bound: the point
 /// estimate and both ends are [`Bounded`] (an end is marked when censored replicates reach the
 /// order statistic that defines it, see [`super::bounded`]).

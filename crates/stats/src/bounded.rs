@@ -19,10 +19,11 @@
 use std::fmt;
 
 /// What is known about a figure relative to its `value`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BoundKind {
     /// The figure is `value`; no censored value reaches it.
+    #[default]
     Exact,
     /// The figure is strictly above `value`.
     Greater,
@@ -80,12 +81,24 @@ impl Bounded {
 
     /// The figure printed with `fmt_value` for the number, e.g.
     /// `b.display_with(|v| format!("{v:.3}×"))` → "> 2.413×". Undetermined prints "undetermined".
+    /// `fmt_value` rounds as it likes, so a bound goes through [`Bounded::display`] instead.
     pub fn display_with(&self, fmt_value: impl Fn(f64) -> String) -> String {
         match self.kind {
             BoundKind::Exact => fmt_value(self.value),
             BoundKind::Undetermined => "undetermined".into(),
             _ => format!("{} {}", self.prefix(), fmt_value(self.value)),
         }
+    }
+
+    /// The figure in `style` followed by `unit`, a bound rounded toward the side it bounds
+    /// ([`round_toward`]): "> 2.47×" for a ratio above 2.4759, "≤ 1.0e-4" for a p at most 1e-4.
+    pub fn display(&self, style: Style, unit: &str) -> String {
+        let dir = match self.kind {
+            BoundKind::Greater | BoundKind::AtLeast => Rounding::Down,
+            BoundKind::Less | BoundKind::AtMost => Rounding::Up,
+            BoundKind::Exact | BoundKind::Undetermined => Rounding::Nearest,
+        };
+        self.display_with(|v| format!("{}{unit}", round_toward(v, dir, style)))
     }
 
     fn side(&self) -> Side {
@@ -143,14 +156,61 @@ impl Bounded {
 }
 
 impl fmt::Display for Bounded {
-    /// "149504", "> 149504", "≥ 2.41" (with `{:.2}`), "undetermined".
+    /// "149504", "> 149504", "≥ 2.41" (with `{:.2}`, a bound rounded toward its side),
+    /// "undetermined".
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let num = |v: f64| match f.precision() {
-            Some(p) => format!("{v:.p$}"),
-            None => format!("{v}"),
-        };
-        f.write_str(&self.display_with(num))
+        match f.precision() {
+            Some(p) => f.write_str(&self.display(Style::Fixed(p), "")),
+            None => f.write_str(&self.display_with(|v| format!("{v}"))),
+        }
     }
+}
+
+/// How a number is printed: `Fixed(d)` decimals, or `Sci(d)` decimals of the mantissa in
+/// e-notation ("1.0e-4" is `Sci(1)`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    Fixed(usize),
+    Sci(usize),
+}
+
+/// Which way a printed number may move from the figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rounding {
+    /// To the closest printable number (an exact figure).
+    Nearest,
+    /// To the largest printable number not above the figure (a lower bound stays one).
+    Down,
+    /// To the smallest printable number not below it (an upper bound stays one).
+    Up,
+}
+
+/// `v` printed in `style`, rounded as `dir` says. The nearest printable number is taken first;
+/// when it lies on the wrong side of `v`, the neighbouring one on the right side is printed (one
+/// unit of the last printed digit away, which the formatter prints exactly).
+pub fn round_toward(v: f64, dir: Rounding, style: Style) -> String {
+    let print = |x: f64| match style {
+        Style::Fixed(d) => format!("{x:.d$}"),
+        Style::Sci(d) => format!("{x:.d$e}"),
+    };
+    let near = print(v);
+    let Ok(printed) = near.parse::<f64>() else { return near };
+    let wrong = match dir {
+        Rounding::Nearest => false,
+        Rounding::Down => printed > v,
+        Rounding::Up => printed < v,
+    };
+    if !wrong || !v.is_finite() {
+        return near;
+    }
+    let unit = match style {
+        Style::Fixed(d) => 10f64.powi(-(d as i32)),
+        Style::Sci(d) => {
+            let exp: i32 = near.rsplit('e').next().and_then(|e| e.parse().ok()).unwrap_or(0);
+            10f64.powi(exp - d as i32)
+        }
+    };
+    print(if dir == Rounding::Down { printed - unit } else { printed + unit })
 }
 
 /// A nondecreasing statistic of a sorted sample, given as the positions it weighs (with
@@ -268,6 +328,37 @@ mod tests {
             "≤ 1.0×"
         );
         assert_eq!(format!("{}", Bounded { value: 1.0, kind: BoundKind::Undetermined }), "undetermined");
+    }
+
+    /// A bound is never printed on the wrong side of itself: the "> 2.48" for a lower
+    /// bound of 2.4759 (and 9.4194 → "> 9.41"), an upper bound rounded up, exact figures to the
+    /// nearest, in fixed and in e-notation.
+    #[test]
+    fn bounds_round_toward_the_side_they_bound() {
+        let b = |value, kind| Bounded { value, kind };
+        assert_eq!(format!("{:.2}", g(2.475_887_652_358_240_5)), "> 2.47");
+        assert_eq!(format!("{:.2}", g(9.4194)), "> 9.41");
+        assert_eq!(format!("{:.2}", b(2.4759, BoundKind::AtLeast)), "≥ 2.47");
+        assert_eq!(format!("{:.2}", b(0.9312, BoundKind::Less)), "< 0.94");
+        assert_eq!(format!("{:.0}", b(148_756.4, BoundKind::AtMost)), "≤ 148757");
+        assert_eq!(format!("{:.2}", e(2.4759)), "2.48");
+        // a bound already on a printable number stays on it
+        assert_eq!(format!("{:.2}", g(2.47)), "> 2.47");
+        assert_eq!(format!("{:.0}", g(149_504.0)), "> 149504");
+        assert_eq!(b(1.04e-4, BoundKind::AtMost).display(Style::Sci(1), ""), "≤ 1.1e-4");
+        assert_eq!(b(9.99e-6, BoundKind::AtMost).display(Style::Sci(1), ""), "≤ 1.0e-5");
+        assert_eq!(b(1.06e-4, BoundKind::AtLeast).display(Style::Sci(1), ""), "≥ 1.0e-4");
+        assert_eq!(b(1.0e-4, BoundKind::AtLeast).display(Style::Sci(1), ""), "≥ 1.0e-4");
+        assert_eq!(g(2.4759).display(Style::Fixed(2), "×"), "> 2.47×");
+        // every lower bound prints at or below itself, every upper bound at or above
+        for i in 0..5_000 {
+            let v = 0.5 + i as f64 * 0.000_731_3;
+            for d in 0..4 {
+                let down: f64 = round_toward(v, Rounding::Down, Style::Fixed(d)).parse().unwrap();
+                let up: f64 = round_toward(v, Rounding::Up, Style::Fixed(d)).parse().unwrap();
+                assert!(down <= v && v <= up && up - down <= 10f64.powi(-(d as i32)) * 1.000_001, "{v} {d}");
+            }
+        }
     }
 
     #[test]

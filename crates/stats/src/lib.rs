@@ -16,7 +16,8 @@
 //!   with its interval, as lifelines defines them;
 //! * [`probability_of_improvement`], [`iqm_ci`]: rliable's estimators with stratified-bootstrap
 //!   intervals;
-//! * [`seed_count`]: how often n seeds would have told the full sample's story.
+//! * [`seed_count`]: how often n seeds would have told the full sample's story;
+//! * [`tost_log_ratio`]: an equivalence test (TOST) for a claim of no effect.
 //!
 //! Every resampling procedure takes an explicit seed and draws from
 //! `rng::stream(seed, Stream::Stats(k))`, so a summary is a pure function of its run files.
@@ -24,6 +25,7 @@
 pub mod bootstrap;
 pub mod bounded;
 pub mod censor;
+pub mod equivalence;
 pub mod fpr;
 pub mod improvement;
 pub mod km;
@@ -37,16 +39,18 @@ pub mod seeds;
 pub mod special;
 
 pub use bootstrap::{
-    iqm_ci, median_ci, median_ratio_ci, median_ratio_ci_bounded, BoundedCi, Interval, MedianCi, RatioCi,
+    iqm_ci, median_ci, median_diff_ci, median_ratio_ci, median_ratio_ci_bounded, BoundedCi, Interval,
+    MedianCi, RatioCi,
 };
-pub use bounded::{decimals_keeping_side, BoundKind, Bounded};
+pub use bounded::{decimals_keeping_side, round_toward, BoundKind, Bounded, Rounding, Style};
 pub use censor::{censored_values, format_median, solved_count, Censored, CensoredSample};
+pub use equivalence::{tost_log_ratio, Tost};
 pub use fpr::{false_positive_rate, FalsePositiveRate};
 pub use improvement::{probability_of_improvement, ProbabilityOfImprovement};
 pub use km::{kaplan_meier, risk_table, KmPoint, Observation, RiskRow};
 pub use km_bands::{kaplan_meier_bands, km_median, KmBandPoint, KmMedian};
 pub use logrank::{log_rank, permutation_log_rank, LogRank, PermutationLogRank};
-pub use multiplicity::holm;
+pub use multiplicity::{holm, holm_bounded};
 pub use permutation::{median_diff_test, PermutationMethod, PermutationTest};
 pub use quantile::{iqm, iqr, median, quantile};
 pub use rmst::{rmst, rmst_ci, rmst_ratio_ci};

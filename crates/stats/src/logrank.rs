@@ -73,6 +73,13 @@ pub struct PermutationLogRank {
     pub asymptotic: LogRank,
 }
 
+impl PermutationLogRank {
+    /// The p as what it says of the truth: "≤ p" at the Monte-Carlo floor, exact otherwise.
+    pub fn p_bounded(&self) -> crate::Bounded {
+        super::permutation::floor_bound(self.p, self.method, self.extreme)
+    }
+}
+
 /// The pooled runs sorted by time, grouped by distinct time, so that one labelling's log-rank
 /// statistic is a single O(n) sweep.
 struct Pooled {

@@ -43,6 +43,23 @@ pub struct PermutationTest {
     pub extreme: u64,
 }
 
+impl PermutationTest {
+    /// The p as what it says of the truth: "≤ p" where no Monte-Carlo relabelling was as extreme
+    /// (p is then the method's floor 1/(N + 1)), exact otherwise.
+    pub fn p_bounded(&self) -> crate::Bounded {
+        floor_bound(self.p, self.method, self.extreme)
+    }
+}
+
+/// A permutation p: an upper bound when a Monte-Carlo run saw nothing as extreme.
+pub(crate) fn floor_bound(p: f64, method: PermutationMethod, extreme: u64) -> crate::Bounded {
+    if method == PermutationMethod::MonteCarlo && extreme == 0 {
+        crate::Bounded { value: p, kind: crate::BoundKind::AtMost }
+    } else {
+        crate::Bounded::exact(p)
+    }
+}
+
 /// C(n, k) as u128 (saturating far beyond anything used here).
 pub fn binomial(n: u64, k: u64) -> u128 {
     let k = k.min(n - k);

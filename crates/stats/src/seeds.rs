@@ -5,7 +5,9 @@
 //!
 //! * the probability that the ablations' **ranking by median** is the full-sample ranking:
 //!   every pair of ablations in the same strict order as with all runs (a tie where the full
-//!   samples differ breaks the ranking), and
+//!   samples differ breaks the ranking, and so does an order where they tie), and the same
+//!   with ties allowed: no pair in the opposite strict order (a tie on either side breaks
+//!   nothing), and
 //! * per ablation, the probability that the **sign of its effect** (median of the ablation
 //!   against median of the baseline) is the opposite of the full-sample sign, and the
 //!   probability that the subsample medians tie.
@@ -40,6 +42,9 @@ pub struct SeedCountRow {
     pub draws: usize,
     /// P(the ablation ranking by median equals the full-sample ranking).
     pub ranking_kept: f64,
+    /// P(no pair of ablations in the opposite strict order to the full samples'): ties allowed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ranking_kept_ties: Option<f64>,
     /// Per ablation: P(the effect's sign is the opposite of the full-sample sign).
     pub sign_flipped: Vec<f64>,
     /// Per ablation: P(the subsample medians of ablation and baseline tie).
@@ -72,6 +77,16 @@ fn sign(o: Ordering) -> i8 {
 /// Every pair of ablations in the same order under `sub` as under `full`.
 fn same_ranking(sub: &[Bounded], full: &[Bounded]) -> bool {
     (0..full.len()).all(|i| (i + 1..full.len()).all(|j| order(&sub[i], &sub[j]) == order(&full[i], &full[j])))
+}
+
+/// No pair of ablations in the opposite strict order under `sub` to that under `full`.
+fn no_pair_reversed(sub: &[Bounded], full: &[Bounded]) -> bool {
+    (0..full.len()).all(|i| {
+        (i + 1..full.len()).all(|j| {
+            let (s, f) = (order(&sub[i], &sub[j]), order(&full[i], &full[j]));
+            s == Ordering::Equal || f == Ordering::Equal || s == f
+        })
+    })
 }
 
 /// n of `obs` drawn without replacement (a partial Fisher–Yates shuffle of `perm`, carried
@@ -111,8 +126,8 @@ pub fn seed_count(
             let mut rng = stream(seed, Stream::Stats(k.wrapping_add(i as u32)));
             let mut perms: Vec<Vec<usize>> =
                 [baseline].into_iter().chain(ablations).map(|g| (0..g.len()).collect()).collect();
-            let (mut kept, mut flipped, mut tied) =
-                (0usize, vec![0usize; full.len()], vec![0usize; full.len()]);
+            let (mut kept, mut kept_ties, mut flipped, mut tied) =
+                (0usize, 0usize, vec![0usize; full.len()], vec![0usize; full.len()]);
             for _ in 0..draws {
                 let base = subsample(baseline.observations(), n, &mut perms[0], &mut rng).median();
                 let sub: Vec<Bounded> = ablations
@@ -121,6 +136,7 @@ pub fn seed_count(
                     .map(|(g, perm)| subsample(g.observations(), n, perm, &mut rng).median())
                     .collect();
                 kept += same_ranking(&sub, &full) as usize;
+                kept_ties += no_pair_reversed(&sub, &full) as usize;
                 for (j, m) in sub.iter().enumerate() {
                     let s = sign(order(m, &base));
                     flipped[j] += (s != 0 && s != full_sign[j]) as usize;
@@ -132,6 +148,7 @@ pub fn seed_count(
                 n,
                 draws,
                 ranking_kept: share(kept),
+                ranking_kept_ties: Some(share(kept_ties)),
                 sign_flipped: flipped.into_iter().map(share).collect(),
                 sign_tied: tied.into_iter().map(share).collect(),
             }
@@ -162,10 +179,12 @@ mod tests {
 
     /// Exact answer by enumeration: with n = 2 of 5 baseline runs and 2 of 4 runs of each of
     /// two ablations, all 10·6·6 = 360 subsample combinations are equally likely. The plain
-    /// f64 median (no censoring here) serves as the independent statistic.
+    /// f64 median (no censoring here) serves as the independent statistic. The ablations' medians
+    /// can tie ((25 + 31)/2 = (12 + 44)/2), so the ranking with ties allowed differs from the
+    /// strict one.
     #[test]
     fn monte_carlo_matches_exhaustive_enumeration() {
-        let (b, a1, a2) = ([10u64, 20, 30, 40, 50], [25u64, 31, 33, 60], [12u64, 35, 45, 80]);
+        let (b, a1, a2) = ([10u64, 20, 30, 40, 50], [25u64, 31, 33, 60], [12u64, 36, 44, 80]);
         let pairs = |v: &[u64]| -> Vec<f64> {
             let mut out = Vec::new();
             for i in 0..v.len() {
@@ -177,12 +196,13 @@ mod tests {
         };
         let med = |v: &[u64]| crate::median(&v.iter().map(|&x| x as f64).collect::<Vec<_>>());
         let (fb, f1, f2) = (med(&b), med(&a1), med(&a2));
-        let (mut kept, mut flip1, mut tie2, mut all) = (0.0, 0.0, 0.0, 0.0);
+        let (mut kept, mut kept_ties, mut flip1, mut tie2, mut all) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for mb in pairs(&b) {
             for m1 in pairs(&a1) {
                 for m2 in pairs(&a2) {
                     all += 1.0;
                     kept += ((m1 < m2) == (f1 < f2) && m1 != m2) as u8 as f64;
+                    kept_ties += ((m1 < m2) == (f1 < f2) || m1 == m2) as u8 as f64;
                     flip1 += ((m1 - mb).signum() == -(f1 - fb).signum() && m1 != mb) as u8 as f64;
                     tie2 += (m2 == mb) as u8 as f64;
                 }
@@ -193,6 +213,7 @@ mod tests {
         let row = &r.rows[0];
         for (mc, exact) in [
             (row.ranking_kept, kept / all),
+            (row.ranking_kept_ties.unwrap(), kept_ties / all),
             (row.sign_flipped[0], flip1 / all),
             (row.sign_tied[1], tie2 / all),
         ] {
@@ -200,6 +221,7 @@ mod tests {
             assert!((mc - exact).abs() < 4.0 * se, "mc {mc} exact {exact} se {se}");
         }
         assert!(row.ranking_kept > 0.2 && row.ranking_kept < 0.9, "a case that tests something");
+        assert!(kept_ties > kept, "ties occur");
         // deterministic for a seed, different for another
         assert_eq!(r, seed_count(&group(b), &[group(a1), group(a2)], &[2], draws, 7, 3).unwrap());
         assert_ne!(r, seed_count(&group(b), &[group(a1), group(a2)], &[2], draws, 8, 3).unwrap());

@@ -1,5 +1,6 @@
 //! Special functions for p-values: ln Γ, the regularised incomplete gamma functions P and Q,
-//! erfc, and the chi-square survival function built on them.
+//! erfc, and the chi-square survival function built on them; the regularised incomplete beta
+//! function and Student's t distribution on it.
 //!
 //! ln Γ uses the Stirling series after shifting the argument above 15 with the recurrence
 //! Γ(x+1) = xΓ(x) (series truncated after the x⁻⁹ term: error below 1e-16 relative there).
@@ -110,6 +111,92 @@ pub fn chi2_sf(x: f64, k: f64) -> f64 {
     gamma_q(0.5 * k, 0.5 * x)
 }
 
+/// The regularised incomplete beta function I_x(a, b), a, b > 0, 0 ≤ x ≤ 1, from its continued
+/// fraction I_x(a, b) = x^a (1 − x)^b / (a B(a, b)) · 1/(1 + d₁/(1 + d₂/(1 + …))) with
+/// d₂ₘ₊₁ = −(a + m)(a + b + m)x / ((a + 2m)(a + 2m + 1)) and d₂ₘ = m(b − m)x / ((a + 2m − 1)(a + 2m)),
+/// evaluated by the modified Lentz method where it converges fast (x < (a + 1)/(a + b + 2)) and
+/// through I_x(a, b) = 1 − I₁₋ₓ(b, a) elsewhere.
+pub fn beta_inc(a: f64, b: f64, x: f64) -> f64 {
+    if !(a > 0.0 && b > 0.0) || x.is_nan() {
+        return f64::NAN;
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    if x > (a + 1.0) / (a + b + 2.0) {
+        return 1.0 - beta_inc(b, a, 1.0 - x);
+    }
+    let ln_front = a * x.ln() + b * (1.0 - x).ln() - (ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b)) - a.ln();
+    ln_front.exp() * beta_fraction(a, b, x)
+}
+
+/// 1/(1 + d₁/(1 + d₂/(1 + …))) of [`beta_inc`], modified Lentz.
+fn beta_fraction(a: f64, b: f64, x: f64) -> f64 {
+    let tiny = 1e-300;
+    let clamp = |v: f64| if v.abs() < tiny { tiny.copysign(v) } else { v };
+    // the leading 1 + d₁ term, then pairs (d₂ₘ, d₂ₘ₊₁)
+    let mut c = 1.0;
+    let mut d = 1.0 / clamp(1.0 - (a + b) * x / (a + 1.0));
+    let mut f = d;
+    for m in 1..MAX_ITER {
+        let m = m as f64;
+        let even = m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m));
+        let odd = -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0));
+        let mut last = 1.0;
+        for coef in [even, odd] {
+            d = 1.0 / clamp(1.0 + coef * d);
+            c = clamp(1.0 + coef / c);
+            last = c * d;
+            f *= last;
+        }
+        if (last - 1.0).abs() < EPS {
+            break;
+        }
+    }
+    f
+}
+
+/// Student's t CDF with `df` (> 0, not necessarily whole) degrees of freedom:
+/// P(T ≤ t) = 1 − I_{df/(df + t²)}(df/2, 1/2)/2 for t ≥ 0, and its mirror below 0.
+pub fn t_cdf(t: f64, df: f64) -> f64 {
+    if t.is_nan() || !(df > 0.0) {
+        return f64::NAN;
+    }
+    if t.is_infinite() {
+        return if t > 0.0 { 1.0 } else { 0.0 };
+    }
+    let tail = 0.5 * beta_inc(0.5 * df, 0.5, df / (df + t * t));
+    if t >= 0.0 {
+        1.0 - tail
+    } else {
+        tail
+    }
+}
+
+/// The t quantile: the t with [`t_cdf`]`(t, df) = p`, 0 < p < 1 (NaN outside), by bisection
+/// (called once per interval; as accurate as `t_cdf` with nothing to tune).
+pub fn t_quantile(p: f64, df: f64) -> f64 {
+    if !(p > 0.0 && p < 1.0) || !(df > 0.0) {
+        return f64::NAN;
+    }
+    let (mut lo, mut hi) = (-1e6_f64, 1e6_f64);
+    for _ in 0..300 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if t_cdf(mid, df) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// The standard normal CDF Φ(x) = erfc(−x/√2)/2.
 pub fn normal_cdf(x: f64) -> f64 {
     0.5 * erfc(-x / std::f64::consts::SQRT_2)
@@ -143,6 +230,33 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
+    }
+
+    /// Against scipy 1.17.1 (`scipy.stats.t.cdf`, `scipy.special.betainc`), non-integer degrees
+    /// of freedom and a far tail included.
+    #[test]
+    fn t_and_incomplete_beta_match_scipy() {
+        let t = [
+            (2.0, 10.0, 0.963_305_982_614_629_9),
+            (-1.3, 3.7, 0.134_333_362_086_313_75),
+            (0.4, 25.2, 0.653_736_476_355_374_1),
+            (4.0, 30.0, 0.999_809_077_181_958_1),
+            (-6.5, 14.3, 6.325_245_554_603_14e-6),
+        ];
+        for (x, df, want) in t {
+            assert!(rel(t_cdf(x, df), want) < 1e-12, "t_cdf({x}, {df}) = {}", t_cdf(x, df));
+            let q = t_quantile(want, df);
+            assert!((q - x).abs() < 1e-8 * x.abs().max(1.0), "t_quantile({want}, {df}) = {q}");
+        }
+        let b = [
+            (2.5, 0.5, 0.3, 0.018_927_124_071_945_658),
+            (8.0, 0.5, 0.99, 0.692_992_149_705_812_2),
+            (0.7, 3.1, 0.2, 0.639_272_323_471_660_7),
+        ];
+        for (a, bb, x, want) in b {
+            assert!(rel(beta_inc(a, bb, x), want) < 1e-12, "I({x}; {a}, {bb}) = {}", beta_inc(a, bb, x));
+        }
+        assert_eq!((t_cdf(0.0, 5.0), beta_inc(2.0, 3.0, 0.0), beta_inc(2.0, 3.0, 1.0)), (0.5, 0.0, 1.0));
     }
 
     #[test]

@@ -21,7 +21,7 @@ use polebench_stats::{
     self as stats, BoundedCi, CensoredSample, Interval, KmMedian, PermutationLogRank,
     ProbabilityOfImprovement, SeedCount,
 };
-use polebench_stats::{bootstrap::BOOTSTRAP_REPLICATES, permutation::MC_RESAMPLES, Bounded};
+use polebench_stats::{bootstrap::BOOTSTRAP_REPLICATES, permutation::MC_RESAMPLES, BoundKind, Bounded};
 use serde::{Deserialize, Serialize};
 
 /// Interval level of every interval here.
@@ -37,6 +37,10 @@ const IQM_STREAM: u32 = 3_000;
 const RMST_STREAM: u32 = 3_500;
 /// Seed-count sizes: 5000 + i.
 const SEED_COUNT_STREAM: u32 = 5_000;
+/// Greedy-return median difference of comparison k: 7000 + k.
+pub const GREEDY_DIFF_STREAM: u32 = 7_000;
+/// Median ratio of search candidate i against the baseline on the search's seeds: 7500 + i.
+pub const SEARCH_RATIO_STREAM: u32 = 7_500;
 
 /// One group's figures with censored runs at the steps they ran.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,6 +63,21 @@ pub struct GroupFigures {
 pub struct HolmP {
     pub median_test: f64,
     pub log_rank: f64,
+    /// "at_most" where the adjusted p is only an upper bound (a raw p at its Monte-Carlo floor
+    /// reaches it), "exact" otherwise (format 3 on; older files read as exact).
+    #[serde(default)]
+    pub median_test_kind: BoundKind,
+    #[serde(default)]
+    pub log_rank_kind: BoundKind,
+}
+
+impl HolmP {
+    pub fn median_test_bounded(&self) -> Bounded {
+        Bounded { value: self.median_test, kind: self.median_test_kind }
+    }
+    pub fn log_rank_bounded(&self) -> Bounded {
+        Bounded { value: self.log_rank, kind: self.log_rank_kind }
+    }
 }
 
 /// One comparison with the baseline, censoring-aware.
@@ -100,6 +119,10 @@ pub struct SeedCountTable {
     /// The ablations in the order of `result`'s per-ablation columns.
     pub ablations: Vec<String>,
     pub result: SeedCount,
+    /// Per ablation, whether its full-sample sign is determined: its 95 % interval of the
+    /// censor-true median ratio (against the baseline's seeds 0–15) excludes 1 (format 3 on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sign_determined: Option<Vec<bool>>,
 }
 
 /// Runs as observed: first passage, or censored at the environment steps the run took.
@@ -111,6 +134,32 @@ pub fn sample(g: &[&RunRecord]) -> CensoredSample {
 /// training; a solved one at most that long), so every group is integrated over the same span.
 pub fn tau(runs: &Runs) -> f64 {
     runs.values().map(|r| r.env_steps).max().unwrap_or(0) as f64
+}
+
+/// The interval of median(greedy return of `g`) − median(greedy return of `base`), comparison k.
+pub fn greedy_diff(g: &[&RunRecord], base: &[&RunRecord], k: u32) -> BoundedCi {
+    let evals = |x: &[&RunRecord]| x.iter().map(|r| r.greedy_eval_mean).collect::<Vec<f64>>();
+    let iv = stats::median_diff_ci(
+        &evals(g),
+        &evals(base),
+        LEVEL,
+        BOOTSTRAP_REPLICATES,
+        super::STATS_SEED,
+        GREEDY_DIFF_STREAM + k,
+    );
+    BoundedCi::from(&iv)
+}
+
+/// The censor-true median ratio of search candidate `i` against the baseline, with its interval.
+pub fn search_ratio(a: &CensoredSample, base: &CensoredSample, i: u32) -> BoundedCi {
+    stats::median_ratio_ci_bounded(
+        a,
+        base,
+        LEVEL,
+        BOOTSTRAP_REPLICATES,
+        super::STATS_SEED,
+        SEARCH_RATIO_STREAM + i,
+    )
 }
 
 /// The figures of one group; `g` numbers its streams.
@@ -175,19 +224,24 @@ pub fn adjust(rows: &mut [&mut super::AblationRow], alpha: f64) -> Option<Testin
     let mut family = Vec::new();
     for r in rows.iter() {
         if let (Some(perm), Some(e)) = (&r.permutation, &r.effects) {
-            raw.extend([perm.p, e.log_rank.p]);
+            raw.extend([perm.p_bounded(), e.log_rank.p_bounded()]);
             family.push(r.config.clone());
         }
     }
     if family.is_empty() {
         return None;
     }
-    let adjusted = stats::holm(&raw);
+    let adjusted = stats::holm_bounded(&raw);
     let mut pairs = adjusted.chunks(2);
     for r in rows.iter_mut() {
         if let (Some(_), Some(e)) = (&r.permutation, &mut r.effects) {
             let p = pairs.next().expect("one pair per member");
-            e.holm = Some(HolmP { median_test: p[0], log_rank: p[1] });
+            e.holm = Some(HolmP {
+                median_test: p[0].value,
+                log_rank: p[1].value,
+                median_test_kind: p[0].kind,
+                log_rank_kind: p[1].kind,
+            });
         }
     }
     Some(Testing { primary: PRIMARY.into(), secondary: SECONDARY.into(), tests: raw.len(), family, alpha })
@@ -220,5 +274,6 @@ pub fn seed_count_table(
         baseline_runs: base.len(),
         ablations: ablations.iter().map(|(n, _)| n.clone()).collect(),
         result,
+        sign_determined: None,
     })
 }

@@ -4,23 +4,18 @@
 //! statistic; it prints what [`super::effects`] computed, with an interval's decimals chosen so
 //! that which side of the reference (1 for a ratio, ½ for a probability) each end lies on shows.
 
+use super::claims::{Claim, Measure};
 use super::effects::{GroupFigures, SeedCountTable, Testing};
-use super::AblationRow;
+use super::{AblationRow, SearchRow};
 use polebench_doc::figures::lines::{Lines, Series};
-use polebench_doc::fmt::p_value;
+use polebench_doc::fmt::{p_bounded, p_value};
 use polebench_doc::{Doc, Figure, Table};
 use polebench_stats::{decimals_keeping_side, Bounded, BoundedCi, Interval, KmMedian, PermutationLogRank};
-use polebench_stats::{BoundKind, PermutationMethod, PermutationTest};
+use polebench_stats::{BoundKind, PermutationTest, Style};
 
 /// A permutation p, marked as a bound when no Monte-Carlo resample was as extreme.
 pub(super) fn perm(t: &Option<PermutationTest>) -> String {
-    match t {
-        Some(t) if t.extreme == 0 && t.method == PermutationMethod::MonteCarlo => {
-            format!("≤{}", p_value(t.p))
-        }
-        Some(t) => p_value(t.p),
-        None => String::new(),
-    }
+    t.as_ref().map(|t| p_bounded(&t.p_bounded())).unwrap_or_default()
 }
 
 /// "62144", "> 149504".
@@ -59,12 +54,8 @@ fn interval_cell(iv: &Interval, reference: f64) -> String {
 
 /// A permutation log-rank p: "≤ p" when no Monte-Carlo relabelling was as extreme (p is then its
 /// floor), else p.
-fn log_rank_cell(t: &PermutationLogRank) -> String {
-    if t.extreme == 0 && t.method == PermutationMethod::MonteCarlo {
-        format!("≤{}", p_value(t.p))
-    } else {
-        p_value(t.p)
-    }
+pub(super) fn log_rank_cell(t: &PermutationLogRank) -> String {
+    p_bounded(&t.p_bounded())
 }
 
 /// One row per configuration: its censor-true figures.
@@ -119,14 +110,15 @@ pub fn comparison_cells(r: &AblationRow) -> Vec<String> {
         cells.resize(COMPARISON_HEAD.len(), String::new());
         return cells;
     };
-    let holm =
-        |f: fn(&super::effects::HolmP) -> f64| e.holm.as_ref().map(|h| p_value(f(h))).unwrap_or_default();
+    let holm = |f: fn(&super::effects::HolmP) -> Bounded| {
+        e.holm.as_ref().map(|h| p_bounded(&f(h))).unwrap_or_default()
+    };
     vec![
         ratio_ci_cell(&e.ratio),
         perm,
-        holm(|h| h.median_test),
+        holm(super::effects::HolmP::median_test_bounded),
         log_rank_cell(&e.log_rank),
-        holm(|h| h.log_rank),
+        holm(super::effects::HolmP::log_rank_bounded),
         interval_cell(&e.rmst_ratio, 1.0),
         interval_cell(&e.improvement.interval, 0.5),
     ]
@@ -154,46 +146,98 @@ pub fn testing_para(d: &mut Doc, t: &Testing) {
     }
 }
 
-/// The write-up's figures and the verdicts on them.
-pub fn claims_table(rows: &[AblationRow]) -> Option<Table> {
+/// The write-up's figures and the verdicts on them: the comparison rows' and the search's.
+pub fn claims_table(rows: &[AblationRow], search: &[SearchRow]) -> Option<Table> {
     let mut t = Table::new(["config", "write-up", "this study [95% CI]", "verdict"]);
     let mut any = false;
     for r in rows {
         let (Some(c), Some(e)) = (&r.claim, &r.effects) else { continue };
         any = true;
+        let steps = format!("{} {}", r.ratio_display, ratio_ci_cell(&e.ratio));
+        let study = match (c.measure, &c.study) {
+            (Measure::GreedyReturnDiff, Some(d)) => format!(
+                "greedy return {} {} (median difference; {}/{} runs solved); the cost appears in steps instead: {steps}",
+                diff_cell(&d.point),
+                diff_ci_cell(d),
+                r.solved,
+                r.runs
+            ),
+            _ => steps,
+        };
+        t.row([r.config.clone(), write_up_cell(c), study, c.wording()]);
+    }
+    for r in search {
+        let Some(c) = &r.claim else { continue };
+        let Some(ci) = &c.study else { continue };
+        any = true;
         t.row([
-            r.config.clone(),
-            c.write_up.display_with(|v| format!("{v:.2}×")),
-            format!("{} {}", r.ratio_display, ratio_ci_cell(&e.ratio)),
+            format!("{} (search, seeds 100–103, {} runs each)", r.config, r.runs),
+            write_up_cell(c),
+            format!("{} {}", c.measure.show(&ci.point), ratio_ci_cell(ci)),
             c.wording(),
         ]);
     }
     any.then_some(t)
 }
 
+/// The write-up's figure, with its words where the figure is from its text.
+fn write_up_cell(c: &Claim) -> String {
+    let x = c.measure.show(&c.write_up);
+    match (&c.text, c.write_up_p) {
+        (Some(text), _) => format!("{x} (\"{text}\")"),
+        (None, Some(p)) => format!("{x}, p {p}"),
+        (None, None) => x,
+    }
+}
+
+/// A difference in points: "+0.0".
+fn diff_cell(b: &Bounded) -> String {
+    format!("{}{}", if b.value >= 0.0 { "+" } else { "" }, b.display(Style::Fixed(1), ""))
+}
+
+fn diff_ci_cell(c: &BoundedCi) -> String {
+    format!("[{}, {}]", diff_cell(&c.low), diff_cell(&c.high))
+}
+
 /// The seed-count table, and (for the report) its figure.
+/// The full-sample sign of each ablation: "slower", "faster", "tied", or "undetermined" where
+/// its ratio's interval contains 1 (the sign a subsample would flip is then not established).
+fn full_signs(s: &SeedCountTable) -> String {
+    let determined = |j: usize| s.sign_determined.as_ref().is_none_or(|d| d.get(j).copied().unwrap_or(true));
+    let word = |j: usize, sg: i8| match sg {
+        _ if !determined(j) => "undetermined (its ratio's 95% interval contains 1)",
+        1.. => "slower",
+        ..=-1 => "faster",
+        0 => "tied",
+    };
+    let signs = s.ablations.iter().zip(&s.result.full_sign).enumerate();
+    signs.map(|(j, (a, &sg))| format!("{a} {}", word(j, sg))).collect::<Vec<_>>().join(", ")
+}
+
 pub fn seed_count_part(d: &mut Doc, s: &SeedCountTable, figure: Option<&str>) {
     d.heading(2, "How many seeds does a claim need?");
     d.para(format!(
         "Each row draws n runs without replacement from the baseline's {} runs (seeds {}) and n from each \
          ablation's, {} times, and counts how often the ablations' ranking by median is the full samples' and how \
          often each effect's sign (ablation median against baseline median) is the opposite of the full samples'. \
-         Full-sample signs: {}.",
+         Tie rule: P(ranking kept) needs every pair of ablations in the full samples' strict order, so a tie between \
+         two subsample medians breaks the ranking; P(ranking kept, ties allowed) counts a draw as kept unless some \
+         pair is in the opposite strict order. Full-sample signs: {}.",
         s.baseline_runs,
         s.baseline_seeds,
         s.result.rows.first().map_or(0, |r| r.draws),
-        s.ablations
-            .iter()
-            .zip(&s.result.full_sign)
-            .map(|(a, &sg)| format!("{a} {}", if sg > 0 { "slower" } else if sg < 0 { "faster" } else { "tied" }))
-            .collect::<Vec<_>>()
-            .join(", ")
+        full_signs(s)
     ));
-    let mut head = vec!["seeds n".to_string(), "P(ranking kept)".into()];
+    let mut head =
+        vec!["seeds n".to_string(), "P(ranking kept)".into(), "P(ranking kept, ties allowed)".into()];
     head.extend(s.ablations.iter().map(|a| format!("P(sign flips), {a}")));
     let mut t = Table::new(head);
     for r in &s.result.rows {
-        let mut cells = vec![r.n.to_string(), format!("{:.3}", r.ranking_kept)];
+        let mut cells = vec![
+            r.n.to_string(),
+            format!("{:.3}", r.ranking_kept),
+            r.ranking_kept_ties.map_or("–".into(), |p| format!("{p:.3}")),
+        ];
         cells.extend(r.sign_flipped.iter().map(|p| format!("{p:.3}")));
         t.row(cells);
     }

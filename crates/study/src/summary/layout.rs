@@ -10,7 +10,7 @@ use super::{is_synthetic, AblationRow, Runs, SeedStudy, Summary};
 use crate::plan::{self, AA_SEEDS, BASELINE, SEARCH_SEEDS, STUDY_SEEDS};
 use polebench_doc::figures::dots::{Dots, Group};
 use polebench_doc::figures::survival::Survival;
-use polebench_doc::fmt::{p_value, steps};
+use polebench_doc::fmt::{p_bounded, p_value, steps};
 use polebench_doc::{Doc, Figure, Table, Tone};
 use std::ops::Range;
 
@@ -209,18 +209,22 @@ impl Summary {
                     Some([lo, hi]) => format!("[{}, {}]", fx::steps_b(lo), fx::steps_b(hi)),
                     None => format!("[{}, {}]", steps(r.iqr[0]), steps(r.iqr[1])),
                 },
-                if r.adopted { "**adopted**".into() } else { String::new() },
+                adoption_mark(r),
             ]);
         }
         d.table(t);
-        if let Some(a) = self.search.iter().find(|r| r.adopted) {
+        if let (Some(a), Some(b)) =
+            (self.search.iter().find(|r| r.adopted), self.search.iter().find(|r| r.config == BASELINE))
+        {
             if a.config != BASELINE {
                 d.note(
                     Tone::Warn,
                     format!(
-                        "the search's data adopt `{}` (lowest median), but the plan's seed study and ablations use \
-                         `{BASELINE}`; their comparisons are against a configuration the search did not pick.",
-                        a.config
+                        "the search's lowest median is `{}`'s ({} against `{BASELINE}`'s {}, {} seeds each), but the \
+                         study does not adopt it: the plan fixes `{BASELINE}` (the write-up's adopted configuration) \
+                         before the search runs, so the seed study, the ablations and the A/A runs do not wait for the \
+                         search, and every comparison is against the configuration the write-up reports.",
+                        a.config, a.median_display, b.median_display, a.runs
                     ),
                 );
             }
@@ -281,8 +285,8 @@ impl Summary {
                 format!("{}/{}", a.solved, a.runs),
                 steps(a.median),
                 format!("{:.3}×", a.ratio),
-                p_value(a.permutation.p),
-                a.log_rank_permutation.as_ref().map(|l| p_value(l.p)).unwrap_or_default(),
+                p_bounded(&a.permutation.p_bounded()),
+                a.log_rank_permutation.as_ref().map(fx::log_rank_cell).unwrap_or_default(),
                 p_value(a.log_rank.p),
                 if a.significant {
                     "**yes**: a valid test does this in 5% of A/A comparisons; look at the runs".into()
@@ -343,7 +347,8 @@ impl Summary {
             d.para(format!("Censoring-aware figures per {what} (censored runs at the steps they ran):"));
             d.table(fx::figures_table(&figures));
         }
-        if let Some(t) = fx::claims_table(rows) {
+        let search: &[super::SearchRow] = if which == Which::Ablations { &self.search } else { &[] };
+        if let Some(t) = fx::claims_table(rows, search) {
             d.para(format!("The write-up's figures ({}) against this study:", super::claims::SOURCE));
             d.table(t);
         }
@@ -414,6 +419,18 @@ impl Summary {
             let curve = if pts.is_empty() { "none solved".into() } else { pts.join(" ") };
             format!("`{}` seeds {}: {curve}", c.config, c.seeds)
         }));
+    }
+}
+
+/// A search row's last cell: "**adopted**" where the data's pick is the study's configuration;
+/// otherwise the pick is only the lowest median and the study's own configuration says so.
+fn adoption_mark(r: &super::SearchRow) -> String {
+    let used = r.used_by_study || r.config == BASELINE;
+    match (r.adopted, used) {
+        (true, true) => "**adopted**".into(),
+        (true, false) => "lowest median (not adopted, see below)".into(),
+        (false, true) => "**used by the study** (fixed by the plan)".into(),
+        (false, false) => String::new(),
     }
 }
 

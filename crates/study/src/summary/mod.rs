@@ -10,6 +10,14 @@
 //! against 0–15), Kaplan–Meier curves, and the simulated false-positive rate of the
 //! permutation test. [`layout`] lays the summary out as a document (`summary.md`, and the
 //! report's study sections with their figures).
+//!
+//! **Published figures and their kinds.** The JSON keys `median`, `iqr`, `iqm`, `ratio` and
+//! `ratio_ci` keep the published convention, a censored run at budget + 1. Beside each, a
+//! `*_kind` key (format 3 on) says what censoring lets one say of the figure: `exact` where no
+//! censored run reaches it (the published number is then the figure itself), otherwise the side
+//! censoring bounds it from (`greater`, `at_least`, `less`, `at_most`, or `undetermined`), as
+//! the Markdown's "> x" shows. The bound's own value, with censored runs at the steps they ran,
+//! is the matching figure in `censor_true` or `effects`.
 
 pub mod claims;
 pub mod effects;
@@ -25,7 +33,7 @@ use super::trainer::{RunRecord, SYNTHETIC_NAME};
 use effects::{GroupFigures, SeedCountTable, Testing};
 use polebench_core::{Error, Result};
 use polebench_stats::{
-    self as stats, Censored, FalsePositiveRate, KmPoint, LogRank, Observation, PermutationLogRank,
+    self as stats, BoundKind, Censored, FalsePositiveRate, KmPoint, LogRank, Observation, PermutationLogRank,
     PermutationTest, RatioCi,
 };
 use rayon::prelude::*;
@@ -60,6 +68,26 @@ pub struct SearchRow {
     /// The IQR with censored runs at the steps they ran, ends marked (format 2 on).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub censor_true_iqr: Option<[stats::Bounded; 2]>,
+    /// What censoring lets one say of `median` and `iqr` (format 3 on; see the module text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqr_kind: Option<[BoundKind; 2]>,
+    /// The configuration the study runs its seed study and comparisons on (format 3 on).
+    #[serde(default)]
+    pub used_by_study: bool,
+    /// The write-up's claim about this candidate against the baseline, judged on the search's
+    /// seeds (format 3 on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub claim: Option<claims::Claim>,
+}
+
+/// The kinds of a ratio interval's published point and ends (format 3 on).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CiKinds {
+    pub ratio: BoundKind,
+    pub low: BoundKind,
+    pub high: BoundKind,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,6 +102,13 @@ pub struct SeedStudy {
     pub iqr: [f64; 2],
     #[serde(with = "polebench_core::io::float")]
     pub iqm: f64,
+    /// What censoring lets one say of `median`, `iqr` and `iqm` (format 3 on; see the module text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqr_kind: Option<[BoundKind; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqm_kind: Option<BoundKind>,
     #[serde(with = "polebench_core::io::float")]
     pub greedy_eval_median: f64,
     #[serde(with = "polebench_core::io::float")]
@@ -104,6 +139,16 @@ pub struct AblationRow {
     /// The censor-true ratio of medians: "2.34×", "> 2.41×" when the ablation's median is a
     /// lower bound, "< …" when the baseline's is, "undetermined" when both are.
     pub ratio_display: String,
+    /// What censoring lets one say of `median`, `iqm`, `ratio` and `ratio_ci` (format 3 on; see the
+    /// module text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqm_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ratio_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ratio_ci_kind: Option<CiKinds>,
     pub permutation: Option<PermutationTest>,
     pub ratio_ci: Option<RatioCi>,
     pub log_rank: Option<LogRank>,
@@ -131,6 +176,11 @@ pub struct AaTest {
     pub median: f64,
     #[serde(with = "polebench_core::io::float")]
     pub ratio: f64,
+    /// What censoring lets one say of `median` and `ratio` (format 3 on; see the module text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ratio_kind: Option<BoundKind>,
     pub permutation: PermutationTest,
     pub log_rank: LogRank,
     pub significant: bool,
@@ -148,8 +198,8 @@ pub struct KmCurve {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
-    /// `polebench-summary-2` (`-1` and untagged files are still read: their new fields are
-    /// absent); empty in files written before tags.
+    /// `polebench-summary-3` (`-2`, `-1` and untagged files are still read: their new fields
+    /// are absent); empty in files written before tags.
     #[serde(default)]
     pub format: String,
     pub trainer: String,
@@ -295,15 +345,22 @@ fn adopted(medians: &[(stats::Bounded, usize)]) -> Option<usize> {
 fn search_rows(runs: &Runs, family: Family, missing: &mut Missing) -> Vec<SearchRow> {
     let mut search = Vec::new();
     let mut medians = Vec::new();
-    for c in search_configs(family) {
+    let base = group(runs, BASELINE, &SEARCH_SEEDS);
+    for (i, c) in (0..).zip(search_configs(family)) {
         let g = group(runs, &c.name, &SEARCH_SEEDS);
         if g.is_empty() {
             continue;
         }
         let v = values(&g);
         let solved = stats::solved_count(&censored(&g));
-        medians.push((effects::sample(&g).median(), solved));
+        let sample = effects::sample(&g);
+        medians.push((sample.median(), solved));
+        let iqr = sample.iqr();
         search.push(SearchRow {
+            median_kind: Some(sample.median().kind),
+            iqr_kind: Some([iqr[0].kind, iqr[1].kind]),
+            used_by_study: c.name == BASELINE,
+            claim: search_claim(family, &c.name, &g, &base, i),
             config: c.name.clone(),
             label: c.label.clone(),
             lr: c.lr,
@@ -329,11 +386,35 @@ fn search_rows(runs: &Runs, family: Family, missing: &mut Missing) -> Vec<Search
     search
 }
 
+/// The write-up's claim about a search candidate against the baseline on the search's seeds,
+/// judged by the censor-true median ratio's interval (stream [`effects::SEARCH_RATIO_STREAM`] +
+/// the candidate's index).
+fn search_claim(
+    family: Family,
+    config: &str,
+    g: &[&RunRecord],
+    base: &[&RunRecord],
+    i: u32,
+) -> Option<claims::Claim> {
+    if base.is_empty() || !claims::has_claim(family, config, claims::Measure::SearchStepsRatio) {
+        return None;
+    }
+    let ci = effects::search_ratio(&effects::sample(g), &effects::sample(base), i);
+    claims::judge(family, config, claims::Evidence { ratio: &ci, study: Some(ci.clone()), steps: None })
+}
+
+/// Each run's steps to threshold, `None` when any run is censored.
+fn solved_steps(g: &[&RunRecord]) -> Option<Vec<f64>> {
+    g.iter().map(|r| r.steps_to_threshold.map(|s| s as f64)).collect()
+}
+
 fn seed_study(base: &[&RunRecord], figures: Option<GroupFigures>) -> Option<SeedStudy> {
     if base.is_empty() {
         return None;
     }
     let base_v = values(base);
+    let sample = effects::sample(base);
+    let iqr = sample.iqr();
     let evals: Vec<f64> = base.iter().map(|r| r.greedy_eval_mean).collect();
     Some(SeedStudy {
         config: BASELINE.into(),
@@ -343,6 +424,9 @@ fn seed_study(base: &[&RunRecord], figures: Option<GroupFigures>) -> Option<Seed
         median_display: median_display(base),
         iqr: stats::iqr(&base_v),
         iqm: stats::iqm(&base_v),
+        median_kind: Some(sample.median().kind),
+        iqr_kind: Some([iqr[0].kind, iqr[1].kind]),
+        iqm_kind: Some(sample.iqm().kind),
         greedy_eval_median: stats::median(&evals),
         greedy_eval_worst: evals.iter().copied().fold(f64::INFINITY, f64::min),
         extra_medians: extra_medians(base),
@@ -416,6 +500,7 @@ fn aa_test(aa_runs: &[&RunRecord], base: &[&RunRecord]) -> Option<AaTest> {
         return None;
     }
     let (v, base_v) = (values(aa_runs), values(base));
+    let (sa, sb) = (effects::sample(aa_runs), effects::sample(base));
     let permutation = stats::median_diff_test(&v, &base_v, STATS_SEED, 900, stats::permutation::MC_RESAMPLES);
     let significant = permutation.p < ALPHA;
     Some(AaTest {
@@ -425,6 +510,8 @@ fn aa_test(aa_runs: &[&RunRecord], base: &[&RunRecord]) -> Option<AaTest> {
         solved: stats::solved_count(&censored(aa_runs)),
         median: stats::median(&v),
         ratio: stats::median(&v) / stats::median(&base_v),
+        median_kind: Some(sa.median().kind),
+        ratio_kind: Some(sa.median().ratio(&sb.median()).kind),
         log_rank: stats::log_rank(&observations(aa_runs), &observations(base)),
         log_rank_permutation: Some(stats::permutation_log_rank(
             effects::sample(aa_runs).observations(),
@@ -482,8 +569,15 @@ fn tables(runs: &Runs, family: Family, base: &[&RunRecord], aa_runs: &[&RunRecor
     };
     // Variants take k = 200 + i (permutation stream 300 + i, bootstrap 400 + i), disjoint from the
     // ablations', so adding them moves no ablation's figures.
-    let (seeds, ((mut ablations, mut variants), ((aa, seed_count), nominal_check))) =
+    let (seeds, ((mut ablations, mut variants), ((aa, mut seed_count), nominal_check))) =
         rayon::join(seed_figures, || rayon::join(comparisons, others));
+    if let Some(c) = &mut seed_count {
+        let determined = |a: &String| {
+            let row = ablations.iter().find(|r| &r.config == a);
+            row.and_then(|r| r.effects.as_ref()).is_some_and(|e| claims::excludes_null(&e.ratio, 1.0))
+        };
+        c.sign_determined = Some(c.ablations.iter().map(determined).collect());
+    }
     // One family: every comparison with the baseline in this summary, both tests of each.
     let testing =
         effects::adjust(&mut ablations.iter_mut().chain(variants.iter_mut()).collect::<Vec<_>>(), ALPHA);
@@ -565,7 +659,7 @@ fn ablation_row(
     let ratio = stats::median(&v) / stats::median(&bv);
     let (sg, sb) = (effects::sample(g), effects::sample(base));
     let effects = k.map(|k| effects::effects(&sg, &sb, cx.tau, k));
-    let claim = effects.as_ref().and_then(|e| claims::judge(cx.family, config, &e.ratio));
+    let claim = effects.as_ref().zip(k).and_then(|(e, k)| row_claim(cx.family, config, g, base, e, k));
     let (permutation, ratio_ci, log_rank) = match k {
         Some(k) => (
             Some(stats::median_diff_test(&v, &bv, STATS_SEED, 100 + k, stats::permutation::MC_RESAMPLES)),
@@ -590,7 +684,15 @@ fn ablation_row(
         median_display: median_display(g),
         iqm: stats::iqm(&v),
         ratio,
-        ratio_display: sg.median().ratio(&sb.median()).display_with(|r| format!("{r:.2}×")),
+        ratio_display: sg.median().ratio(&sb.median()).display(stats::Style::Fixed(2), "×"),
+        median_kind: Some(sg.median().kind),
+        iqm_kind: Some(sg.iqm().kind),
+        ratio_kind: Some(sg.median().ratio(&sb.median()).kind),
+        ratio_ci_kind: effects.as_ref().map(|e| CiKinds {
+            ratio: e.ratio.point.kind,
+            low: e.ratio.low.kind,
+            high: e.ratio.high.kind,
+        }),
         permutation,
         ratio_ci,
         log_rank,
@@ -599,6 +701,23 @@ fn ablation_row(
         effects,
         claim,
     }
+}
+
+/// The write-up's claim on a comparison row: judged by the row's ratio interval, or for a claim
+/// on final performance by the greedy-return medians' difference (stream
+/// [`effects::GREEDY_DIFF_STREAM`] + k).
+fn row_claim(
+    family: Family,
+    config: &str,
+    g: &[&RunRecord],
+    base: &[&RunRecord],
+    e: &effects::Effects,
+    k: u32,
+) -> Option<claims::Claim> {
+    let study = claims::has_claim(family, config, claims::Measure::GreedyReturnDiff)
+        .then(|| effects::greedy_diff(g, base, k));
+    let steps = solved_steps(g).zip(solved_steps(base));
+    claims::judge(family, config, claims::Evidence { ratio: &e.ratio, study, steps })
 }
 
 fn definitions() -> Vec<String> {
