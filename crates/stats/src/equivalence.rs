@@ -57,7 +57,8 @@ fn mean_var(x: &[f64]) -> (f64, f64) {
 /// `None` where the test does not exist.
 pub fn tost_log_ratio(a: &[f64], b: &[f64], margin: f64, alpha: f64) -> Option<Tost> {
     let usable = |x: &[f64]| x.len() >= 2 && x.iter().all(|v| v.is_finite() && *v > 0.0);
-    if !usable(a) || !usable(b) || !(margin > 0.0) || !(alpha > 0.0 && alpha < 0.5) {
+    let valid = usable(a) && usable(b) && margin > 0.0 && alpha > 0.0 && alpha < 0.5;
+    if !valid {
         return None;
     }
     let la: Vec<f64> = a.iter().map(|v| v.ln()).collect();
@@ -65,7 +66,7 @@ pub fn tost_log_ratio(a: &[f64], b: &[f64], margin: f64, alpha: f64) -> Option<T
     let ((ma, va), (mb, vb)) = (mean_var(&la), mean_var(&lb));
     let (wa, wb) = (va / a.len() as f64, vb / b.len() as f64);
     let se = (wa + wb).sqrt();
-    if !(se > 0.0) {
+    if se.is_nan() || se <= 0.0 {
         return None;
     }
     let df = (wa + wb).powi(2) / (wa * wa / (a.len() as f64 - 1.0) + wb * wb / (b.len() as f64 - 1.0));

@@ -162,7 +162,7 @@ fn beta_fraction(a: f64, b: f64, x: f64) -> f64 {
 /// Student's t CDF with `df` (> 0, not necessarily whole) degrees of freedom:
 /// P(T ≤ t) = 1 − I_{df/(df + t²)}(df/2, 1/2)/2 for t ≥ 0, and its mirror below 0.
 pub fn t_cdf(t: f64, df: f64) -> f64 {
-    if t.is_nan() || !(df > 0.0) {
+    if t.is_nan() || df.is_nan() || df <= 0.0 {
         return f64::NAN;
     }
     if t.is_infinite() {
@@ -179,7 +179,8 @@ pub fn t_cdf(t: f64, df: f64) -> f64 {
 /// The t quantile: the t with [`t_cdf`]`(t, df) = p`, 0 < p < 1 (NaN outside), by bisection
 /// (called once per interval; as accurate as `t_cdf` with nothing to tune).
 pub fn t_quantile(p: f64, df: f64) -> f64 {
-    if !(p > 0.0 && p < 1.0) || !(df > 0.0) {
+    let valid = p > 0.0 && p < 1.0 && df > 0.0;
+    if !valid {
         return f64::NAN;
     }
     let (mut lo, mut hi) = (-1e6_f64, 1e6_f64);
