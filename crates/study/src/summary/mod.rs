@@ -73,8 +73,9 @@ pub struct SearchRow {
     pub median_kind: Option<BoundKind>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub iqr_kind: Option<[BoundKind; 2]>,
-    /// The configuration the study runs its seed study and comparisons on (format 3 on).
-    #[serde(default)]
+    /// The configuration the study runs its seed study and comparisons on (format 3 on; written
+    /// only where true, so an older file reads and writes back unchanged).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub used_by_study: bool,
     /// The write-up's claim about this candidate against the baseline, judged on the search's
     /// seeds (format 3 on).
