@@ -10,6 +10,14 @@
 //! against 0–15), Kaplan–Meier curves, and the simulated false-positive rate of the
 //! permutation test. [`layout`] lays the summary out as a document (`summary.md`, and the
 //! report's study sections with their figures).
+//!
+//! **Published figures and their kinds.** The JSON keys `median`, `iqr`, `iqm`, `ratio` and
+//! `ratio_ci` keep the published convention, a censored run at budget + 1. Beside each, a
+//! `*_kind` key (format 3 on) says what censoring lets one say of the figure: `exact` where no
+//! censored run reaches it (the published number is then the figure itself), otherwise the side
+//! censoring bounds it from (`greater`, `at_least`, `less`, `at_most`, or `undetermined`), as
+//! the Markdown's "> x" shows. The bound's own value, with censored runs at the steps they ran,
+//! is the matching figure in `censor_true` or `effects`.
 
 pub mod claims;
 pub mod effects;
@@ -25,7 +33,7 @@ use super::trainer::{RunRecord, SYNTHETIC_NAME};
 use effects::{GroupFigures, SeedCountTable, Testing};
 use polebench_core::{Error, Result};
 use polebench_stats::{
-    self as stats, Censored, FalsePositiveRate, KmPoint, LogRank, Observation, PermutationLogRank,
+    self as stats, BoundKind, Censored, FalsePositiveRate, KmPoint, LogRank, Observation, PermutationLogRank,
     PermutationTest, RatioCi,
 };
 use rayon::prelude::*;
@@ -60,6 +68,27 @@ pub struct SearchRow {
     /// The IQR with censored runs at the steps they ran, ends marked (format 2 on).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub censor_true_iqr: Option<[stats::Bounded; 2]>,
+    /// What censoring lets one say of `median` and `iqr` (format 3 on; see the module text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqr_kind: Option<[BoundKind; 2]>,
+    /// The configuration the study runs its seed study and comparisons on (format 3 on; written
+    /// only where true, so an older file reads and writes back unchanged).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub used_by_study: bool,
+    /// The write-up's claim about this candidate against the baseline, judged on the search's
+    /// seeds (format 3 on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub claim: Option<claims::Claim>,
+}
+
+/// The kinds of a ratio interval's published point and ends (format 3 on).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CiKinds {
+    pub ratio: BoundKind,
+    pub low: BoundKind,
+    pub high: BoundKind,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,6 +103,13 @@ pub struct SeedStudy {
     pub iqr: [f64; 2],
     #[serde(with = "polebench_core::io::float")]
     pub iqm: f64,
+    /// What censoring lets one say of `median`, `iqr` and `iqm` (format 3 on; see the module text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqr_kind: Option<[BoundKind; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqm_kind: Option<BoundKind>,
     #[serde(with = "polebench_core::io::float")]
     pub greedy_eval_median: f64,
     #[serde(with = "polebench_core::io::float")]
@@ -104,6 +140,16 @@ pub struct AblationRow {
     /// The censor-true ratio of medians: "2.34×", "> 2.41×" when the ablation's median is a
     /// lower bound, "< …" when the baseline's is, "undetermined" when both are.
     pub ratio_display: String,
+    /// What censoring lets one say of `median`, `iqm`, `ratio` and `ratio_ci` (format 3 on; see the
+    /// module text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqm_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ratio_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ratio_ci_kind: Option<CiKinds>,
     pub permutation: Option<PermutationTest>,
     pub ratio_ci: Option<RatioCi>,
     pub log_rank: Option<LogRank>,
@@ -131,6 +177,11 @@ pub struct AaTest {
     pub median: f64,
     #[serde(with = "polebench_core::io::float")]
     pub ratio: f64,
+    /// What censoring lets one say of `median` and `ratio` (format 3 on; see the module text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_kind: Option<BoundKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ratio_kind: Option<BoundKind>,
     pub permutation: PermutationTest,
     pub log_rank: LogRank,
     pub significant: bool,
@@ -148,8 +199,8 @@ pub struct KmCurve {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
-    /// `polebench-summary-2` (`-1` and untagged files are still read: their new fields are
-    /// absent); empty in files written before tags.
+    /// `polebench-summary-3` (`-2`, `-1` and untagged files are still read: their new fields
+    /// are absent); empty in files written before tags.
     #[serde(default)]
     pub format: String,
     pub trainer: String,
@@ -295,15 +346,22 @@ fn adopted(medians: &[(stats::Bounded, usize)]) -> Option<usize> {
 fn search_rows(runs: &Runs, family: Family, missing: &mut Missing) -> Vec<SearchRow> {
     let mut search = Vec::new();
     let mut medians = Vec::new();
-    for c in search_configs(family) {
+    let base = group(runs, BASELINE, &SEARCH_SEEDS);
+    for (i, c) in (0..).zip(search_configs(family)) {
         let g = group(runs, &c.name, &SEARCH_SEEDS);
         if g.is_empty() {
             continue;
         }
         let v = values(&g);
         let solved = stats::solved_count(&censored(&g));
-        medians.push((effects::sample(&g).median(), solved));
+        let sample = effects::sample(&g);
+        medians.push((sample.median(), solved));
+        let iqr = sample.iqr();
         search.push(SearchRow {
+            median_kind: Some(sample.median().kind),
+            iqr_kind: Some([iqr[0].kind, iqr[1].kind]),
+            used_by_study: c.name == BASELINE,
+            claim: search_claim(family, &c.name, &g, &base, i),
             config: c.name.clone(),
             label: c.label.clone(),
             lr: c.lr,
@@ -329,11 +387,35 @@ fn search_rows(runs: &Runs, family: Family, missing: &mut Missing) -> Vec<Search
     search
 }
 
+/// The write-up's claim about a search candidate against the baseline on the search's seeds,
+/// judged by the censor-true median ratio's interval (stream [`effects::SEARCH_RATIO_STREAM`] +
+/// the candidate's index).
+fn search_claim(
+    family: Family,
+    config: &str,
+    g: &[&RunRecord],
+    base: &[&RunRecord],
+    i: u32,
+) -> Option<claims::Claim> {
+    if base.is_empty() || !claims::has_claim(family, config, claims::Measure::SearchStepsRatio) {
+        return None;
+    }
+    let ci = effects::search_ratio(&effects::sample(g), &effects::sample(base), i);
+    claims::judge(family, config, claims::Evidence { ratio: &ci, study: Some(ci.clone()), steps: None })
+}
+
+/// Each run's steps to threshold, `None` when any run is censored.
+fn solved_steps(g: &[&RunRecord]) -> Option<Vec<f64>> {
+    g.iter().map(|r| r.steps_to_threshold.map(|s| s as f64)).collect()
+}
+
 fn seed_study(base: &[&RunRecord], figures: Option<GroupFigures>) -> Option<SeedStudy> {
     if base.is_empty() {
         return None;
     }
     let base_v = values(base);
+    let sample = effects::sample(base);
+    let iqr = sample.iqr();
     let evals: Vec<f64> = base.iter().map(|r| r.greedy_eval_mean).collect();
     Some(SeedStudy {
         config: BASELINE.into(),
@@ -343,6 +425,9 @@ fn seed_study(base: &[&RunRecord], figures: Option<GroupFigures>) -> Option<Seed
         median_display: median_display(base),
         iqr: stats::iqr(&base_v),
         iqm: stats::iqm(&base_v),
+        median_kind: Some(sample.median().kind),
+        iqr_kind: Some([iqr[0].kind, iqr[1].kind]),
+        iqm_kind: Some(sample.iqm().kind),
         greedy_eval_median: stats::median(&evals),
         greedy_eval_worst: evals.iter().copied().fold(f64::INFINITY, f64::min),
         extra_medians: extra_medians(base),
@@ -416,6 +501,7 @@ fn aa_test(aa_runs: &[&RunRecord], base: &[&RunRecord]) -> Option<AaTest> {
         return None;
     }
     let (v, base_v) = (values(aa_runs), values(base));
+    let (sa, sb) = (effects::sample(aa_runs), effects::sample(base));
     let permutation = stats::median_diff_test(&v, &base_v, STATS_SEED, 900, stats::permutation::MC_RESAMPLES);
     let significant = permutation.p < ALPHA;
     Some(AaTest {
@@ -425,6 +511,8 @@ fn aa_test(aa_runs: &[&RunRecord], base: &[&RunRecord]) -> Option<AaTest> {
         solved: stats::solved_count(&censored(aa_runs)),
         median: stats::median(&v),
         ratio: stats::median(&v) / stats::median(&base_v),
+        median_kind: Some(sa.median().kind),
+        ratio_kind: Some(sa.median().ratio(&sb.median()).kind),
         log_rank: stats::log_rank(&observations(aa_runs), &observations(base)),
         log_rank_permutation: Some(stats::permutation_log_rank(
             effects::sample(aa_runs).observations(),
@@ -482,8 +570,15 @@ fn tables(runs: &Runs, family: Family, base: &[&RunRecord], aa_runs: &[&RunRecor
     };
     // Variants take k = 200 + i (permutation stream 300 + i, bootstrap 400 + i), disjoint from the
     // ablations', so adding them moves no ablation's figures.
-    let (seeds, ((mut ablations, mut variants), ((aa, seed_count), nominal_check))) =
+    let (seeds, ((mut ablations, mut variants), ((aa, mut seed_count), nominal_check))) =
         rayon::join(seed_figures, || rayon::join(comparisons, others));
+    if let Some(c) = &mut seed_count {
+        let determined = |a: &String| {
+            let row = ablations.iter().find(|r| &r.config == a);
+            row.and_then(|r| r.effects.as_ref()).is_some_and(|e| claims::excludes_null(&e.ratio, 1.0))
+        };
+        c.sign_determined = Some(c.ablations.iter().map(determined).collect());
+    }
     // One family: every comparison with the baseline in this summary, both tests of each.
     let testing =
         effects::adjust(&mut ablations.iter_mut().chain(variants.iter_mut()).collect::<Vec<_>>(), ALPHA);
@@ -565,7 +660,7 @@ fn ablation_row(
     let ratio = stats::median(&v) / stats::median(&bv);
     let (sg, sb) = (effects::sample(g), effects::sample(base));
     let effects = k.map(|k| effects::effects(&sg, &sb, cx.tau, k));
-    let claim = effects.as_ref().and_then(|e| claims::judge(cx.family, config, &e.ratio));
+    let claim = effects.as_ref().zip(k).and_then(|(e, k)| row_claim(cx.family, config, g, base, e, k));
     let (permutation, ratio_ci, log_rank) = match k {
         Some(k) => (
             Some(stats::median_diff_test(&v, &bv, STATS_SEED, 100 + k, stats::permutation::MC_RESAMPLES)),
@@ -590,7 +685,15 @@ fn ablation_row(
         median_display: median_display(g),
         iqm: stats::iqm(&v),
         ratio,
-        ratio_display: sg.median().ratio(&sb.median()).display_with(|r| format!("{r:.2}×")),
+        ratio_display: sg.median().ratio(&sb.median()).display(stats::Style::Fixed(2), "×"),
+        median_kind: Some(sg.median().kind),
+        iqm_kind: Some(sg.iqm().kind),
+        ratio_kind: Some(sg.median().ratio(&sb.median()).kind),
+        ratio_ci_kind: effects.as_ref().map(|e| CiKinds {
+            ratio: e.ratio.point.kind,
+            low: e.ratio.low.kind,
+            high: e.ratio.high.kind,
+        }),
         permutation,
         ratio_ci,
         log_rank,
@@ -601,11 +704,28 @@ fn ablation_row(
     }
 }
 
+/// The write-up's claim on a comparison row: judged by the row's ratio interval, or for a claim
+/// on final performance by the greedy-return medians' difference (stream
+/// [`effects::GREEDY_DIFF_STREAM`] + k).
+fn row_claim(
+    family: Family,
+    config: &str,
+    g: &[&RunRecord],
+    base: &[&RunRecord],
+    e: &effects::Effects,
+    k: u32,
+) -> Option<claims::Claim> {
+    let study = claims::has_claim(family, config, claims::Measure::GreedyReturnDiff)
+        .then(|| effects::greedy_diff(g, base, k));
+    let steps = solved_steps(g).zip(solved_steps(base));
+    claims::judge(family, config, claims::Evidence { ratio: &e.ratio, study, steps })
+}
+
 fn definitions() -> Vec<String> {
     [
         "steps-to-threshold: environment steps until the mean of the last 100 episode returns first reaches 475",
         "censoring: a run that never reaches threshold is censored at the environment steps it actually ran (PPO: 146 updates × 1024 = 149504, not the nominal budget); every figure such a run reaches is printed as the bound it is: \"> x\" (strictly above x), \"≥ x\", \"< x\" (a ratio whose baseline median is a bound), or \"undetermined\"",
-        "median, IQR (steps median, IQR columns): numpy's default linear-interpolation quantiles of the runs with censored runs at their bound; marked \"> x\" when a censored run has weight in the interpolation (so a median is a bound from exactly half the runs censored on). The JSON keys median, iqr, iqm, ratio and ratio_ci keep the published figures, with censored runs at budget + 1",
+        "median, IQR (steps median, IQR columns): numpy's default linear-interpolation quantiles of the runs with censored runs at their bound; marked \"> x\" when a censored run has weight in the interpolation (so a median is a bound from exactly half the runs censored on). The JSON keys median, iqr, iqm, ratio and ratio_ci keep the published figures, with censored runs at budget + 1, and a *_kind key beside each says exact or the bound's side (greater, at_least, less, at_most, undetermined); a bound is printed rounded toward the side it bounds (a lower bound down, an upper bound up)",
         "IQM: mean of the values left after dropping floor(n/4) from each end (scipy.stats.trim_mean(x, 0.25)); its 95% interval is rliable's stratified percentile bootstrap (10000 resamples of the group's runs); marked as above",
         "KM median: the first step at which the Kaplan-Meier fraction unsolved S(t) is <= 1/2; its 95% interval is where the exponential-Greenwood (log-log) bands reach 1/2 (lifelines' median_survival_times of the confidence interval); \"> x\" when a curve never reaches 1/2 by its last run. It and the type-7 median disagree exactly when half the runs are censored",
         "RMST: restricted mean time to threshold, the area under S(t) from 0 to tau, i.e. the mean of min(steps-to-threshold, tau), with tau the most steps any run of the family took; it uses a censored run for exactly what was observed and needs no bound. Interval: 95% percentile bootstrap, 10000 replicates. RMST ratio: ablation over baseline at the same tau, both groups resampled independently",
@@ -613,11 +733,11 @@ fn definitions() -> Vec<String> {
         "P(slower): probability of improvement (rliable): P(a run of the ablation takes longer than a baseline run), the Mann-Whitney U/(n·m) with ties 1/2 and a censored run slower than any run solved by its bound (Gehan); 95% stratified-bootstrap interval",
         "permutation p (median test, the primary test): two-sided, |difference of medians| with censored runs at budget + 1; exhaustive (p = extreme/splits) when C(n1+n2, n1) <= 1e6, else 100000 seeded Monte-Carlo relabellings with p = (extreme + 1)/(N + 1), so it can never fall below 1/(N + 1) (printed \"≤ p\" when no relabelling was as extreme)",
         "log-rank p (permutation, secondary test): the log-rank statistic referred to the same relabellings (100000 Monte Carlo, floor 1/(N + 1) ≈ 1.0e-5) instead of chi-square(1), whose asymptotic p (still in the JSON, log_rank.p) can fall below anything 32 runs can produce (the exact floor is 2/C(32,16) ≈ 3.3e-9). Two ablations whose runs all solve after every baseline run (or never) get the same statistic",
-        "Holm p: Holm's step-down adjustment (statsmodels multipletests method='holm') over one declared family: both tests of every comparison with the baseline in this summary (ablations and variants); a comparison is significant where its Holm-adjusted p < 0.05",
-        "write-up verdict: not reproduced only where the 95% CI of the ratio excludes the write-up's figure; reproduced where it contains that figure and excludes 1; inconclusive where it contains both",
-        "seed count: for n = 4, 6, 8, 12, 16, 10000 draws of n runs without replacement from the baseline's runs (seeds 0-31 when the A/A runs exist) and from each ablation's 16; the share of draws whose ablation ranking by median equals the full-sample ranking, and per ablation the share whose effect (ablation median against baseline median) has the opposite sign to the full sample's (binomial standard error at most 0.005)",
+        "Holm p: Holm's step-down adjustment (statsmodels multipletests method='holm') over one declared family: both tests of every comparison with the baseline in this summary (ablations and variants); a comparison is significant where its Holm-adjusted p < 0.05; a raw p at its Monte-Carlo floor is an upper bound, and so is every Holm p it can reach (printed \"≤ p\")",
+        "write-up verdict: not reproduced only where the 95% CI excludes the write-up's figure; reproduced where the CI is known to contain that figure (no end that censoring only bounds on the wrong side of it, and the figure itself not a bound) and excludes no effect (1 for a ratio, 0 for a difference); an effect, figure unchecked, where it excludes no effect but containment cannot be shown; inconclusive where it contains both. A claim of no effect (the write-up's p >= 0.05) is reproduced only by an equivalence test: TOST on the log ratio of the groups' steps, Welch's two one-sided t tests, margin ±10% (a ratio in [1/1.1, 1.1]), at 0.05, which needs every run of both groups solved; not reproduced where the CI excludes 1",
+        "seed count: for n = 4, 6, 8, 12, 16, 10000 draws of n runs without replacement from the baseline's runs (seeds 0-31 when the A/A runs exist) and from each ablation's 16; the share of draws whose ablation ranking by median equals the full-sample ranking, and per ablation the share whose effect (ablation median against baseline median) has the opposite sign to the full sample's (binomial standard error at most 0.005). Tie rule: the ranking is kept only where every pair of ablations is in the full samples' strict order (a tie breaks it); \"ties allowed\" counts a draw as kept unless some pair is reversed. A full-sample sign is undetermined where the ablation's 95% CI of the ratio contains 1",
         "second endpoint (nominal check): after every update, 20 episodes of the current stochastic policy from 20 fixed CartPole-v1 starts (robust training's nominal check, drawn from its own streams, so the trained weights are those of the run without it); its first passage is the global step of the first update whose mean return is >= 475, censored where the run stopped (at its budget; only a configuration with stop_at_threshold = true stops a run when the window passes, and then a check slower than the window is censored there). check median: censor-true median as above; check ratio: its median over the baseline's, percentile bootstrap (10000, stream 6000 + k); median lag: median over runs where both passed of window steps - check steps; check cost: environment steps the checks took, outside the training budget. Run files written before the check have none and are left out of that table",
-        "greedy return, delta vs baseline: median over runs of the final greedy evaluation's mean return, and its difference from the baseline's median (the write-up's claim for no_bootstrap is about 100 points of final return)",
+        "greedy return, delta vs baseline: median over runs of the final greedy evaluation's mean return, and its difference from the baseline's median (the write-up's claim for no_bootstrap is about 100 points of final return; its verdict takes the 95% percentile bootstrap of the difference of medians, 10000 replicates, stream 7000 + k)",
         "no_bootstrap (discrete ablation): the truncation bootstrap switched off, so a step cut by the 500-step limit earns its reward only, as if the pole had fallen there; every other setting is the baseline's",
         "Kaplan-Meier: fraction of runs solved by step s = 1 - S(s), unsolved runs censored at the steps they ran",
         "A/A test: the baseline on seeds 16-31 against seeds 0-15, a true null; a valid test at 0.05 rejects 5% of such comparisons, so one significant A/A result is expected one time in twenty and is no proof of a fault",
