@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+STATE_BOUND: float
 
 def cartpole_step(
     state: npt.ArrayLike, action: int

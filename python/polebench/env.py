@@ -33,13 +33,17 @@ def observation_space() -> spaces.Box:
 
 
 def exact_state(value: Any, what: str = "options['state']") -> np.ndarray:
-    """``value`` as a finite float64 ``[x, x_dot, theta, theta_dot]``, or a ``ValueError``."""
-    expected = f"invalid {what}: {value!r} (expected 4 finite floats x, x_dot, theta, theta_dot)"
+    """``value`` as a float64 ``[x, x_dot, theta, theta_dot]`` within ±``STATE_BOUND`` (the CLI's
+    bound on every given state, declared once in Rust), or a ``ValueError``."""
+    expected = (
+        f"invalid {what}: {value!r} (expected 4 finite floats x, x_dot, theta, theta_dot, "
+        f"each within ±{_core.STATE_BOUND:g})"
+    )
     try:
         s = np.array(value, dtype=np.float64)
     except (TypeError, ValueError) as e:
         raise ValueError(expected) from e
-    if s.shape != (4,) or not np.all(np.isfinite(s)):
+    if s.shape != (4,) or not np.all(np.abs(s) <= _core.STATE_BOUND):
         raise ValueError(expected)
     return s
 

@@ -30,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(profile::profile_bounds, m)?)?;
     m.add_function(wrap_pyfunction!(args::check_max_episode_steps, m)?)?;
     m.add_function(wrap_pyfunction!(policy::checked_observations, m)?)?;
+    m.add("STATE_BOUND", polebench::cartpole::text::STATE_BOUND)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

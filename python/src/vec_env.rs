@@ -258,13 +258,11 @@ fn start_states(states: &PyReadonlyArray2<'_, f64>, n: usize) -> PyResult<Vec<St
         return Err(invalid("state", format!("shape {:?} (expected ({n}, 4))", states.shape())));
     }
     let rows: Vec<State> = states.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect();
-    match rows.iter().position(|r| !r.iter().all(|v| v.is_finite())) {
-        Some(i) => Err(invalid(
-            "state",
-            format!("{:?} for environment {i} (every component must be finite)", rows[i]),
-        )),
-        None => Ok(rows),
+    for (i, r) in rows.iter().enumerate() {
+        polebench::cartpole::text::check_state(&format!("options['state'] for environment {i}"), r)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
     }
+    Ok(rows)
 }
 
 #[pymethods]

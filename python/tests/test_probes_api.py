@@ -202,6 +202,26 @@ def test_bad_exact_states_are_value_errors_naming_the_option(state):
             env.reset(options={"state": state})
 
 
+@pytest.mark.parametrize(
+    "state",
+    [[0, 0, 0, 1.7976931348623157e308], [1e300, 0, 0, 0], [[0, 0, 0, 0], [0, 0, -1001.0, 0]], [0, 0, 0, np.inf]],
+)
+def test_exact_states_beyond_the_clis_bound_are_refused(state):
+    """The bound is the CLI's (`render`, `rollout`, `act`), read from the same Rust constant."""
+    assert _core.STATE_BOUND == 1000.0
+    envs = [polebench.VectorCartPole(2)]
+    if np.ndim(state) == 1:
+        envs.append(polebench.CartPoleEnv())
+    for env in envs:
+        with pytest.raises(ValueError, match=r"options\['state'\].*(outside ±1000|within ±1000)"):
+            env.reset(options={"state": state})
+
+
+def test_an_exact_state_on_the_bound_is_taken():
+    for env in (polebench.VectorCartPole(2), polebench.CartPoleEnv()):
+        env.reset(options={"state": [0.0, 0.0, 0.0, 1000.0]})
+
+
 @pytest.mark.parametrize("seed", [1.5, "7", np.int64(3), -1, [1, 2.5]])
 def test_bad_seeds_name_the_seed(seed):
     with pytest.raises((TypeError, ValueError), match="seed"):
