@@ -254,6 +254,29 @@ fn an_output_that_is_not_two_scores_or_one_action_is_refused() {
     refused(&write_model("two_outputs.onnx", g, &[]), "2 outputs");
 }
 
+/// A huge metadata value prints in a few characters, in a description and in a refusal alike.
+#[test]
+fn huge_metadata_values_print_short() {
+    let norm = |clip: &'static str, var: &'static str| {
+        [("obs_mean", "[0, 0, 0, 0]"), ("obs_var", var), ("clip_obs", clip), ("epsilon", "1e-8")]
+    };
+    let p =
+        policy::load(&write_model("clip_huge.onnx", mlp_graph(4, 2, None), &norm("1e300", "[1, 1, 1, 1]")))
+            .unwrap();
+    assert!(
+        p.describe().contains("clip_obs 1.000e300,") && !p.describe().contains("0000000000"),
+        "{}",
+        p.describe()
+    );
+    let huge_negative = norm("-1e300", "[1, 1, 1, 1]");
+    refused(
+        &write_model("clip_negative.onnx", mlp_graph(4, 2, None), &huge_negative),
+        "clip_obs = -1.000e300,",
+    );
+    let var = norm("10.0", "[1, -1e300, 1, 1]");
+    refused(&write_model("var_negative.onnx", mlp_graph(4, 2, None), &var), "obs_var has -1.000e300,");
+}
+
 #[test]
 fn malformed_or_non_finite_metadata_is_refused() {
     let norm = [

@@ -4,6 +4,7 @@
 //! a one-line message saying which property and what was expected.
 
 use crate::policy::{Readout, Squash};
+use polebench_core::fmt::num;
 use std::collections::BTreeMap;
 
 /// `polebench.output`: what the single output is.
@@ -93,11 +94,13 @@ fn obs_norm(props: &BTreeMap<String, String>) -> Result<Option<ObsNorm>, String>
     let clip_obs = number(props, "clip_obs")?;
     let epsilon = number(props, "epsilon")?;
     if let Some(v) = var.iter().find(|v| **v < 0.0) {
-        return Err(format!("metadata obs_var has {v}, expected variances ≥ 0"));
+        return Err(format!("metadata obs_var has {}, expected variances ≥ 0", num(*v)));
     }
     if clip_obs <= 0.0 || epsilon < 0.0 {
         return Err(format!(
-            "metadata clip_obs = {clip_obs}, epsilon = {epsilon}: expected clip_obs > 0, epsilon ≥ 0"
+            "metadata clip_obs = {}, epsilon = {}: expected clip_obs > 0, epsilon ≥ 0",
+            num(clip_obs),
+            num(epsilon)
         ));
     }
     if let Some(i) = (0..4).find(|&i| var[i] + epsilon <= 0.0) {
