@@ -39,7 +39,10 @@ pub fn run(args: Args) -> CliResult {
             Some(f) if f.is_finite() && f > 0.0 => {
                 checks::lqr::run_all_on(&polebench::cartpole::Params { force_mag: f, ..Default::default() })
             }
-            Some(f) => return Err(CliError::Usage(format!("--perturb-force-mag is {f} (need a force > 0)"))),
+            Some(f) => {
+                let f = polebench::fmt::num(f);
+                return Err(CliError::Usage(format!("--perturb-force-mag is {f} (need a force > 0)")));
+            }
             None => checks::lqr::run_all(),
         };
         groups.insert("lqr".to_string(), checks);

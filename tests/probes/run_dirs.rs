@@ -91,6 +91,14 @@ pub fn probes() -> Vec<Probe> {
             none,
         ),
         probe("lqr --q 1e-300,1e-300,1e-300,1e-300 --runs {d}/r", 1, "ρ = 1.00000000", none),
+        // A huge number a user gave prints in a few characters (the one number formatter).
+        probe(
+            "render --controller lqr --zero-init --theta-dot0 -1e300 -o {d}/x.svg",
+            2,
+            "= -1.000e300 is outside",
+            none,
+        ),
+        probe("verify lqr --perturb-force-mag=-1e300", 2, "--perturb-force-mag is -1.000e300 (need", none),
         // An ẋ₀ search beyond the documented maxima.
         probe(
             "limit --axis x_dot --x-dot-depth 400 --x-dot-states 1000000000 --runs {d}/r",
