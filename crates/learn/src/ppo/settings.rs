@@ -4,6 +4,7 @@
 //! contract. What they do is [`super::robust`]'s; where they enter training is
 //! [`super::episodes`].
 
+use polebench_core::fmt::num;
 use polebench_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -96,7 +97,7 @@ fn finite_pos(key: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(bad(key, format!("{v} must be finite and > 0")))
+        Err(bad(key, format!("{} must be finite and > 0", num(v))))
     }
 }
 
@@ -107,11 +108,11 @@ impl Curriculum {
         if !(self.cap.is_finite() && self.cap >= self.start) {
             return Err(bad(
                 "curriculum.cap",
-                format!("{} must be finite and ≥ start {}", self.cap, self.start),
+                format!("{} must be finite and ≥ start {}", num(self.cap), num(self.start)),
             ));
         }
         if !self.threshold.is_finite() {
-            return Err(bad("curriculum.threshold", format!("{} is not finite", self.threshold)));
+            return Err(bad("curriculum.threshold", format!("{} is not finite", num(self.threshold))));
         }
         const MAX: usize = super::bounds::WINDOW;
         for (key, v) in [("curriculum.min_episodes", self.min_episodes), ("curriculum.window", self.window)] {
@@ -126,11 +127,11 @@ impl Curriculum {
 impl Push {
     pub fn validate(&self) -> Result<()> {
         if !(self.prob.is_finite() && (0.0..=1.0).contains(&self.prob)) {
-            return Err(bad("push.prob", format!("{} is outside [0, 1]", self.prob)));
+            return Err(bad("push.prob", format!("{} is outside [0, 1]", num(self.prob))));
         }
         for (k, v) in [("push.theta_dot", self.theta_dot), ("push.x_dot", self.x_dot)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(bad(k, format!("{v} must be finite and ≥ 0")));
+                return Err(bad(k, format!("{} must be finite and ≥ 0", num(v))));
             }
         }
         Ok(())
@@ -143,8 +144,23 @@ impl NominalCheck {
             return Err(bad("nominal_check.episodes", format!("{} (expected 1..=4096)", self.episodes)));
         }
         if !self.threshold.is_finite() {
-            return Err(bad("nominal_check.threshold", format!("{} is not finite", self.threshold)));
+            return Err(bad("nominal_check.threshold", format!("{} is not finite", num(self.threshold))));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn huge_settings_are_refused_in_a_few_characters() {
+        let c = Curriculum { start: -1e300, ..Curriculum::default() };
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("-1.000e300 must be finite and > 0") && e.len() < 120, "{e}");
+        let p = Push { prob: 1e300, theta_dot: 1.0, x_dot: 1.0 };
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("1.000e300 is outside [0, 1]") && e.len() < 120, "{e}");
     }
 }
