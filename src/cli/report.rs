@@ -48,18 +48,18 @@ pub fn run(args: Args) -> CliResult {
         println!("wrote {}", names.join(", "));
     }
     let out = args.out.unwrap_or_else(|| RunDir::new(&args.runs).report());
-    let (page, problems) = polebench::report::build_checked(&args.runs);
-    for p in &problems {
+    let page = polebench::report::build_page(&args.runs);
+    for p in &page.problems {
         eprintln!("warning: {p}");
     }
-    polebench::io::write_atomic(&out, page.as_bytes())?;
-    let empty = page.matches("class=\"nodata\"").count();
-    let figures = page.matches("data-figure=").count();
-    let tables = page.matches("<table").count();
+    polebench::io::write_atomic(&out, page.html.as_bytes())?;
+    let tables = page.html.matches("<table").count();
     println!(
-        "wrote {} ({} bytes, {figures} figures, {tables} tables, {empty} sections with no data yet)",
+        "wrote {} ({} bytes, {} figures, {tables} tables, {} sections with no data yet)",
         out.display(),
-        page.len()
+        page.html.len(),
+        page.figures(),
+        page.empty_sections.len()
     );
     Ok(())
 }

@@ -19,16 +19,10 @@ pub fn build(runs: &Path) -> String {
     build_page(runs).html
 }
 
-/// [`build`], and one line for each input the page could not use (a file unreadable or of
-/// another format, a witness that does not replay): the page's error notes, which a caller
-/// prints as warnings so they are not seen only inside the page.
-pub fn build_checked(runs: &Path) -> (String, Vec<String>) {
-    let page = build_page(runs);
-    (page.html, page.problems)
-}
-
-/// A built report page, the headings of its sections that have no data, and the inputs it
-/// could not use.
+/// A built report page, the headings of its sections that have no data, and one line for each
+/// input the page could not use (a file unreadable or of another format, a witness that does not
+/// replay): the page's error notes, which a caller prints as warnings so they are not seen only
+/// inside the page.
 pub struct Page {
     pub html: String,
     pub sections: usize,
