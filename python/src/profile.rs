@@ -254,7 +254,7 @@ pub fn widened_states<'py>(
     seed: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     if !width.is_finite() || width < 0.0 {
-        return Err(invalid("width", format!("{width} (need a finite width >= 0)")));
+        return Err(invalid("width", format!("{} (need a finite width >= 0)", polebench::fmt::num(width))));
     }
     let n = integer(n, "n", 0, Some(crate::vec_env::MAX_ENVS))? as usize;
     let seed = integer(seed, "seed", 0, Some(u64::MAX.into()))? as u64;

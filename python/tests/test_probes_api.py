@@ -316,3 +316,9 @@ def test_profile_with_forces_true_takes_float_forces_and_refuses_ints():
 def test_the_core_functions_name_their_integer_arguments(call, match):
     with pytest.raises((TypeError, ValueError), match=match):
         call()
+
+
+def test_a_huge_refused_width_prints_in_a_few_characters():
+    with pytest.raises(ValueError) as e:
+        _core.widened_states(-1e300, 4, 0)
+    assert "-1.000e300" in str(e.value) and len(str(e.value)) < 80

@@ -122,7 +122,11 @@ pub fn run(opts: &RoaLimitOptions, track: Option<&TrackBound>) -> Result<RoaLimi
     if !((3..=401).contains(&opts.points) && opts.extent.is_finite() && opts.extent > 0.0) {
         return Err(Error::invalid(
             "region-of-attraction grid",
-            format!("{} points over ±{} (need 3..=401 points, extent > 0)", opts.points, opts.extent),
+            format!(
+                "{} points over ±{} (need 3..=401 points, extent > 0)",
+                opts.points,
+                polebench_core::fmt::num(opts.extent)
+            ),
         ));
     }
     let vals = RoaOptions { extent: opts.extent, points: opts.points }.values();
@@ -191,5 +195,17 @@ impl RoaLimit {
             return Err(Error::Numerical("the achievable region has no witnessed point".into()));
         }
         Ok((points as f64 / high as f64, points as f64 / self.witnessed as f64))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{run, RoaLimitOptions};
+
+    #[test]
+    fn a_refused_extent_prints_in_a_few_characters() {
+        let opts = RoaLimitOptions { extent: -1e300, ..Default::default() };
+        let msg = run(&opts, None).expect_err("a negative extent is refused").to_string();
+        assert!(msg.contains("±-1.000e300") && msg.len() < 120, "{msg}");
     }
 }

@@ -29,8 +29,9 @@ impl Dynamics<State> for RustPlant {
             Ok(next)
         } else {
             Err(polebench_core::Error::Numerical(format!(
-                "non-finite state {next:?} after a {} step from {s:?} with force {force}",
-                self.name()
+                "non-finite state {next:?} after a {} step from {s:?} with force {}",
+                self.name(),
+                polebench_core::fmt::num(force)
             )))
         }
     }
@@ -44,5 +45,18 @@ impl Dynamics<State> for RustPlant {
             Integrator::Explicit => "rust explicit Euler".into(),
             Integrator::SemiImplicit => "rust semi-implicit Euler".into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Dynamics, Integrator, RustPlant};
+
+    #[test]
+    fn a_force_that_overflows_the_state_is_named_in_a_few_characters() {
+        let mut plant = RustPlant::new(Integrator::Explicit);
+        let err = plant.step(&[0.0; 4], 1.7e308).and_then(|s| plant.step(&s, 1.7e308));
+        let msg = err.expect_err("the state overflows").to_string();
+        assert!(msg.contains("force 1.700e308") && msg.len() < 200, "{msg}");
     }
 }
