@@ -57,7 +57,7 @@ impl Plant for DoubleIntegrator {
     fn max_steps(&self) -> u32 {
         200
     }
-    fn reward(&self, _next: &[f64; 2], _input: f64, _terminated: bool) -> f64 {
+    fn reward(&self, _prev: &[f64; 2], _next: &[f64; 2], _input: f64, _terminated: bool) -> f64 {
         1.0
     }
     fn reset_distribution(&self) -> InitDist<[f64; 2]> {

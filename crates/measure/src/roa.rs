@@ -105,7 +105,8 @@ pub fn try_outcomes<C: Controller + ?Sized>(
 
 /// The cart-pole grid's starts, row-major: ẋ₀ = `vals[j]` on row `j`, θ̇₀ = `vals[i]` in column `i`.
 pub fn starts(vals: &[f64]) -> Vec<basin::EpisodeSpec> {
-    grid_starts(cartpole::index(Axis::ThetaDot), cartpole::index(Axis::XDot), vals)
+    let at = |axis| cartpole::index(axis).expect("θ̇ and ẋ are cart-pole components");
+    grid_starts(at(Axis::ThetaDot), at(Axis::XDot), vals)
 }
 
 /// The grid's starts on any plant, row-major over its [`Plant::roa_axes`].

@@ -138,8 +138,9 @@ impl<P: Plant> Env<P> {
         if self.finished {
             return Err(Error::EpisodeFinished);
         }
-        self.state = self.plant.step(&self.state, input);
-        Ok(self.finish_step(input))
+        let prev = self.state;
+        self.state = self.plant.step(&prev, input);
+        Ok(self.finish_step(&prev, input))
     }
 
     /// Apply `input` with `engine` (e.g. MuJoCo) in place of the plant's own step, with the same
@@ -152,26 +153,27 @@ impl<P: Plant> Env<P> {
         if self.finished {
             return Err(Error::EpisodeFinished);
         }
-        self.state = match engine.step(&self.state, input) {
+        let prev = self.state;
+        self.state = match engine.step(&prev, input) {
             Ok(s) => s,
             Err(e) => {
                 self.finished = true;
                 return Err(e);
             }
         };
-        Ok(self.finish_step(input))
+        Ok(self.finish_step(&prev, input))
     }
 
     /// The clock, the termination test and the reward after the state has stepped.
     #[inline]
-    fn finish_step(&mut self, input: f64) -> Step<P::State> {
+    fn finish_step(&mut self, prev: &P::State, input: f64) -> Step<P::State> {
         self.steps += 1;
         let terminated = self.plant.terminated(&self.state);
         let truncated = self.steps >= self.max_steps;
         self.finished = terminated || truncated;
         Step {
             obs: self.state,
-            reward: self.plant.reward(&self.state, input, terminated),
+            reward: self.plant.reward(prev, &self.state, input, terminated),
             terminated,
             truncated,
         }

@@ -67,6 +67,10 @@ pub enum Axis {
     Theta,
     /// A position (the double integrator's).
     X,
+    /// The second link's angle (Acrobot-v1's θ₂, the double cart-pole's upper pole).
+    Theta2,
+    /// The second link's angular speed.
+    ThetaDot2,
 }
 
 impl Axis {
@@ -77,6 +81,8 @@ impl Axis {
             Axis::XDot => "ẋ₀ (m/s)",
             Axis::Theta => "θ₀ (rad)",
             Axis::X => "x₀ (m)",
+            Axis::Theta2 => "θ₂₀ (rad)",
+            Axis::ThetaDot2 => "θ̇₂₀ (rad/s)",
         }
     }
     /// The symbol alone.
@@ -86,6 +92,8 @@ impl Axis {
             Axis::XDot => "ẋ",
             Axis::Theta => "θ",
             Axis::X => "x",
+            Axis::Theta2 => "θ₂",
+            Axis::ThetaDot2 => "θ̇₂",
         }
     }
     /// The unit alone.
@@ -95,6 +103,8 @@ impl Axis {
             Axis::XDot => "m/s",
             Axis::Theta => "rad",
             Axis::X => "m",
+            Axis::Theta2 => "rad",
+            Axis::ThetaDot2 => "rad/s",
         }
     }
     /// The name in JSON keys and file names (`theta_dot`).
@@ -104,6 +114,8 @@ impl Axis {
             Axis::XDot => "x_dot",
             Axis::Theta => "theta",
             Axis::X => "x",
+            Axis::Theta2 => "theta2",
+            Axis::ThetaDot2 => "theta_dot2",
         }
     }
 }
@@ -179,8 +191,9 @@ pub trait Plant: Clone + Debug + PartialEq + Send + Sync + 'static {
     fn terminated(&self, s: &Self::State) -> bool;
     /// The episode's step limit (truncation).
     fn max_steps(&self) -> u32;
-    /// The reward of the step that reached `next` under `input`.
-    fn reward(&self, next: &Self::State, input: f64, terminated: bool) -> f64;
+    /// The reward of the step from `prev` that reached `next` under `input` (Pendulum-v1's cost
+    /// is a function of the state a step starts from).
+    fn reward(&self, prev: &Self::State, next: &Self::State, input: f64, terminated: bool) -> f64;
     /// Where the reference's episodes start.
     fn reset_distribution(&self) -> InitDist<Self::State>;
 

@@ -84,12 +84,13 @@ impl AxisOptions {
     }
 }
 
-/// Where the search looks along each axis: `[0, end]`.
+/// Where the search looks along each axis: `[0, end]` (the cart-pole's limit has no second link,
+/// so its speeds and angles share the first link's brackets).
 pub fn bracket_end(axis: Axis) -> f64 {
     match axis {
-        Axis::ThetaDot | Axis::XDot => 5.0,
+        Axis::ThetaDot | Axis::ThetaDot2 | Axis::XDot => 5.0,
         // Past 12° every sequence terminates at step 1, and past the track's end at step 1 too.
-        Axis::Theta => 0.5,
+        Axis::Theta | Axis::Theta2 => 0.5,
         Axis::X => 2.5,
     }
 }

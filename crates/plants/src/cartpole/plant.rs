@@ -26,20 +26,24 @@ impl CartPole {
     }
 }
 
-/// Where each named axis sits in `[x, ẋ, θ, θ̇]`.
-pub fn index(axis: Axis) -> usize {
+/// Where each named axis sits in `[x, ẋ, θ, θ̇]`; `None` for a second link's axes.
+pub fn index(axis: Axis) -> Option<usize> {
     match axis {
-        Axis::X => 0,
-        Axis::XDot => 1,
-        Axis::Theta => 2,
-        Axis::ThetaDot => 3,
+        Axis::X => Some(0),
+        Axis::XDot => Some(1),
+        Axis::Theta => Some(2),
+        Axis::ThetaDot => Some(3),
+        Axis::Theta2 | Axis::ThetaDot2 => None,
     }
 }
 
-/// The origin with `axis` set to `v`: the start a bisection along `axis` tests.
+/// The origin with `axis` set to `v`: the start a bisection along `axis` tests. The cart-pole
+/// has no second link, so its axes leave the origin as it is.
 pub fn start(axis: Axis, v: f64) -> State {
     let mut s = [0.0; 4];
-    s[index(axis)] = v;
+    if let Some(i) = index(axis) {
+        s[i] = v;
+    }
     s
 }
 
@@ -82,7 +86,7 @@ impl Plant for CartPole {
         MAX_EPISODE_STEPS
     }
     #[inline]
-    fn reward(&self, _next: &State, _input: f64, _terminated: bool) -> f64 {
+    fn reward(&self, _prev: &State, _next: &State, _input: f64, _terminated: bool) -> f64 {
         1.0
     }
     fn reset_distribution(&self) -> InitDist {
@@ -93,7 +97,7 @@ impl Plant for CartPole {
         [s[2].abs(), s[0].abs()]
     }
     fn component(&self, axis: Axis) -> Option<usize> {
-        Some(index(axis))
+        index(axis)
     }
     fn start_axes(&self) -> &'static [Axis] {
         &[Axis::ThetaDot, Axis::XDot, Axis::Theta]
