@@ -27,15 +27,22 @@ pub struct Reference {
     pub measured_now: bool,
 }
 
-/// Steps gymnasium's unwrapped CartPole-v1 with uniformly random actions (drawn beforehand),
-/// resetting at every termination, for at least argv[1] seconds; prints version, steps, seconds.
+/// Steps gymnasium's unwrapped environment argv[2] with uniformly random actions (drawn
+/// beforehand: Python ints for a discrete space, float32 arrays for a box), resetting at every
+/// termination, for at least argv[1] seconds; prints version, steps, seconds.
 const SCRIPT: &str = r#"
 import random, sys, time
 import gymnasium as gym
-env = gym.make("CartPole-v1").unwrapped
+env = gym.make(sys.argv[2]).unwrapped
 env.reset(seed=0)
 rng = random.Random(0)
-acts = [rng.randrange(2) for _ in range(4096)]
+space = env.action_space
+if hasattr(space, "n"):
+    acts = [rng.randrange(int(space.n)) for _ in range(4096)]
+else:
+    import numpy as np
+    lo, hi = float(space.low[0]), float(space.high[0])
+    acts = [np.array([rng.uniform(lo, hi)], dtype=np.float32) for _ in range(4096)]
 limit, steps, t0 = float(sys.argv[1]), 0, time.perf_counter()
 while True:
     for a in acts:
@@ -48,20 +55,25 @@ while True:
 print(gym.__version__, steps, el)
 "#;
 
-/// gymnasium's step rate measured now for about `seconds`, or why it could not be: the first of
-/// [`PYTHON_VAR`], `python3`, `python` that runs and imports gymnasium.
+/// gymnasium's CartPole-v1 step rate measured now for about `seconds`, or why it could not be.
 pub fn measure_gymnasium(seconds: f64) -> Result<Reference, String> {
+    measure_gymnasium_env("CartPole-v1", seconds)
+}
+
+/// gymnasium's step rate of environment `id` measured now for about `seconds`, or why it could
+/// not be: the first of [`PYTHON_VAR`], `python3`, `python` that runs and imports gymnasium.
+pub fn measure_gymnasium_env(id: &str, seconds: f64) -> Result<Reference, String> {
     let mut tried = Vec::new();
     let from_env = std::env::var(PYTHON_VAR).ok().filter(|p| !p.is_empty());
     for python in from_env.into_iter().chain(["python3".to_string(), "python".to_string()]) {
-        match run(&python, seconds) {
+        match run(&python, id, seconds) {
             Ok((version, rate)) => {
                 return Ok(Reference {
                     steps_per_s: rate,
                     source: format!(
-                    "gymnasium {version} CartPole-v1 raw step (unwrapped, random actions, resets included), \
+                        "gymnasium {version} {id} raw step (unwrapped, random actions, resets included), \
                          measured now on this machine with `{python}`, one process"
-                ),
+                    ),
                     measured_now: true,
                 })
             }
@@ -80,9 +92,9 @@ pub fn reference(seconds: f64) -> Reference {
     })
 }
 
-fn run(python: &str, seconds: f64) -> Result<(String, f64), String> {
+fn run(python: &str, id: &str, seconds: f64) -> Result<(String, f64), String> {
     let out = Command::new(python)
-        .args(["-c", SCRIPT, &seconds.to_string()])
+        .args(["-c", SCRIPT, &seconds.to_string(), id])
         .output()
         .map_err(|e| format!("cannot run ({e})"))?;
     if !out.status.success() {
@@ -110,7 +122,7 @@ mod tests {
         assert_eq!(parse("1.4.0 8192 0.05\n"), Some(("1.4.0".into(), 8192.0 / 0.05)));
         assert_eq!(parse("1.4.0 0 0.05"), None);
         assert_eq!(parse("oops"), None);
-        let e = run("/nonexistent/python-for-polebench", 0.01).unwrap_err();
+        let e = run("/nonexistent/python-for-polebench", "CartPole-v1", 0.01).unwrap_err();
         assert!(e.starts_with("cannot run"), "{e}");
     }
 }

@@ -6,13 +6,16 @@ pub mod action;
 pub mod cartpole;
 pub mod checks;
 pub mod env;
+pub mod id;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 pub mod noise;
 pub mod perturbed;
 pub mod plant;
+pub mod throughput;
 
 pub use action::Action;
 pub use env::{Dynamics, Env, InitDist, Step};
+pub use id::PlantId;
 pub use perturbed::{Perturbation, PerturbedPlant};
 pub use plant::{start, ActionSpace, Axis, Factor, Plant, StateVector};
