@@ -13,7 +13,7 @@
 //! it only as a cross-check on the recursion (check L8 and the integration tests), never to
 //! compute the controller.
 
-use super::mat::{self, Mat4, Vec4};
+use super::mat::{self, Mat, Vecn};
 
 /// Iterations allowed; quadratic convergence needs about log₂(sweeps) ≈ 10–20.
 pub const MAX_ITERATIONS: u32 = 64;
@@ -22,9 +22,9 @@ pub const TOL: f64 = 1e-15;
 
 /// What the doubling produced.
 #[derive(Clone, Debug, PartialEq)]
-pub struct DoublingResult {
+pub struct DoublingResult<const N: usize = 4> {
     /// The solution `X` (the last `H_k`).
-    pub p: Mat4,
+    pub p: Mat<N>,
     pub iterations: u32,
     pub converged: bool,
     /// Relative change of the last iteration.
@@ -32,7 +32,7 @@ pub struct DoublingResult {
 }
 
 /// Solve `X = Q + AᵀXA − AᵀXB (R + BᵀXB)⁻¹ BᵀXA` by structured doubling.
-pub fn solve(a: &Mat4, b: &Vec4, q: &Mat4, r: f64) -> DoublingResult {
+pub fn solve<const N: usize>(a: &Mat<N>, b: &Vecn<N>, q: &Mat<N>, r: f64) -> DoublingResult<N> {
     let mut ak = *a;
     let mut gk = mat::scale(&mat::outer(b, b), 1.0 / r);
     let mut hk = *q;

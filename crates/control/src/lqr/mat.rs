@@ -1,19 +1,23 @@
-//! Small fixed-size linear algebra for the four-state, one-input cart-pole: 4×4 matrices and
-//! 4-vectors as plain arrays, the handful of products the Riccati recursion and the doubling
+//! Small fixed-size linear algebra for one-input plants of `N` states (the cart-pole's four, the
+//! pendulum's two, the double cart-pole's six): `N×N` matrices and `N`-vectors as plain arrays, the handful of products the Riccati recursion and the doubling
 //! algorithm need, and a Gaussian-elimination solve. Written out because the whole point of the
 //! LQR module is that every step of the computation is visible; nothing here is clever.
 
 // Index loops are kept on purpose: they read like the subscripts of the formulas.
 #![allow(clippy::needless_range_loop)]
 
-/// A 4×4 matrix, row-major: `m[i][j]` is row `i`, column `j`.
-pub type Mat4 = [[f64; 4]; 4];
-/// A 4-vector (a state, the input matrix `B`, a gain row `K`).
-pub type Vec4 = [f64; 4];
+/// An `N×N` matrix, row-major: `m[i][j]` is row `i`, column `j`.
+pub type Mat<const N: usize> = [[f64; N]; N];
+/// An `N`-vector (a state, the input matrix `B`, a gain row `K`).
+pub type Vecn<const N: usize> = [f64; N];
+/// The cart-pole's 4×4 matrix.
+pub type Mat4 = Mat<4>;
+/// The cart-pole's 4-vector.
+pub type Vec4 = Vecn<4>;
 
 /// The identity.
-pub fn identity() -> Mat4 {
-    let mut m = [[0.0; 4]; 4];
+pub fn identity<const N: usize>() -> Mat<N> {
+    let mut m = [[0.0; N]; N];
     for (i, row) in m.iter_mut().enumerate() {
         row[i] = 1.0;
     }
@@ -21,19 +25,19 @@ pub fn identity() -> Mat4 {
 }
 
 /// A diagonal matrix.
-pub fn diag(d: &Vec4) -> Mat4 {
-    let mut m = [[0.0; 4]; 4];
-    for i in 0..4 {
+pub fn diag<const N: usize>(d: &Vecn<N>) -> Mat<N> {
+    let mut m = [[0.0; N]; N];
+    for i in 0..N {
         m[i][i] = d[i];
     }
     m
 }
 
 /// `aᵀ`.
-pub fn transpose(a: &Mat4) -> Mat4 {
-    let mut t = [[0.0; 4]; 4];
-    for i in 0..4 {
-        for j in 0..4 {
+pub fn transpose<const N: usize>(a: &Mat<N>) -> Mat<N> {
+    let mut t = [[0.0; N]; N];
+    for i in 0..N {
+        for j in 0..N {
             t[i][j] = a[j][i];
         }
     }
@@ -41,12 +45,12 @@ pub fn transpose(a: &Mat4) -> Mat4 {
 }
 
 /// `a·b`.
-pub fn mul(a: &Mat4, b: &Mat4) -> Mat4 {
-    let mut c = [[0.0; 4]; 4];
-    for i in 0..4 {
-        for j in 0..4 {
+pub fn mul<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Mat<N> {
+    let mut c = [[0.0; N]; N];
+    for i in 0..N {
+        for j in 0..N {
             let mut s = 0.0;
-            for k in 0..4 {
+            for k in 0..N {
                 s += a[i][k] * b[k][j];
             }
             c[i][j] = s;
@@ -56,11 +60,11 @@ pub fn mul(a: &Mat4, b: &Mat4) -> Mat4 {
 }
 
 /// `a·v`.
-pub fn mul_vec(a: &Mat4, v: &Vec4) -> Vec4 {
-    let mut out = [0.0; 4];
-    for i in 0..4 {
+pub fn mul_vec<const N: usize>(a: &Mat<N>, v: &Vecn<N>) -> Vecn<N> {
+    let mut out = [0.0; N];
+    for i in 0..N {
         let mut s = 0.0;
-        for k in 0..4 {
+        for k in 0..N {
             s += a[i][k] * v[k];
         }
         out[i] = s;
@@ -69,11 +73,11 @@ pub fn mul_vec(a: &Mat4, v: &Vec4) -> Vec4 {
 }
 
 /// `vᵀ·a` (a row vector times a matrix).
-pub fn vec_mul(v: &Vec4, a: &Mat4) -> Vec4 {
-    let mut out = [0.0; 4];
-    for j in 0..4 {
+pub fn vec_mul<const N: usize>(v: &Vecn<N>, a: &Mat<N>) -> Vecn<N> {
+    let mut out = [0.0; N];
+    for j in 0..N {
         let mut s = 0.0;
-        for k in 0..4 {
+        for k in 0..N {
             s += v[k] * a[k][j];
         }
         out[j] = s;
@@ -82,15 +86,20 @@ pub fn vec_mul(v: &Vec4, a: &Mat4) -> Vec4 {
 }
 
 /// `u·v`.
-pub fn dot(u: &Vec4, v: &Vec4) -> f64 {
-    u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3]
+pub fn dot<const N: usize>(u: &Vecn<N>, v: &Vecn<N>) -> f64 {
+    // Left to right from the first product, as `u₀v₀ + u₁v₁ + …` is written.
+    let mut s = u[0] * v[0];
+    for i in 1..N {
+        s += u[i] * v[i];
+    }
+    s
 }
 
 /// `u·vᵀ` (outer product).
-pub fn outer(u: &Vec4, v: &Vec4) -> Mat4 {
-    let mut m = [[0.0; 4]; 4];
-    for i in 0..4 {
-        for j in 0..4 {
+pub fn outer<const N: usize>(u: &Vecn<N>, v: &Vecn<N>) -> Mat<N> {
+    let mut m = [[0.0; N]; N];
+    for i in 0..N {
+        for j in 0..N {
             m[i][j] = u[i] * v[j];
         }
     }
@@ -98,10 +107,10 @@ pub fn outer(u: &Vec4, v: &Vec4) -> Mat4 {
 }
 
 /// `a + b`.
-pub fn add(a: &Mat4, b: &Mat4) -> Mat4 {
+pub fn add<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Mat<N> {
     let mut c = *a;
-    for i in 0..4 {
-        for j in 0..4 {
+    for i in 0..N {
+        for j in 0..N {
             c[i][j] += b[i][j];
         }
     }
@@ -109,18 +118,23 @@ pub fn add(a: &Mat4, b: &Mat4) -> Mat4 {
 }
 
 /// `a − b`.
-pub fn sub(a: &Mat4, b: &Mat4) -> Mat4 {
+pub fn sub<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Mat<N> {
     let mut c = *a;
-    for i in 0..4 {
-        for j in 0..4 {
+    for i in 0..N {
+        for j in 0..N {
             c[i][j] -= b[i][j];
         }
     }
     c
 }
 
+/// `u − v`.
+pub fn sub_vec<const N: usize>(u: &Vecn<N>, v: &Vecn<N>) -> Vecn<N> {
+    std::array::from_fn(|i| u[i] - v[i])
+}
+
 /// `s·a`.
-pub fn scale(a: &Mat4, s: f64) -> Mat4 {
+pub fn scale<const N: usize>(a: &Mat<N>, s: f64) -> Mat<N> {
     let mut c = *a;
     for row in c.iter_mut() {
         for x in row.iter_mut() {
@@ -131,9 +145,9 @@ pub fn scale(a: &Mat4, s: f64) -> Mat4 {
 }
 
 /// `(a + aᵀ)/2`.
-pub fn symmetrise(a: &Mat4) -> Mat4 {
+pub fn symmetrise<const N: usize>(a: &Mat<N>) -> Mat<N> {
     let mut s = *a;
-    for i in 0..4 {
+    for i in 0..N {
         for j in (i + 1)..4 {
             let m = 0.5 * (a[i][j] + a[j][i]);
             s[i][j] = m;
@@ -144,37 +158,41 @@ pub fn symmetrise(a: &Mat4) -> Mat4 {
 }
 
 /// Largest absolute entry.
-pub fn max_abs(a: &Mat4) -> f64 {
+pub fn max_abs<const N: usize>(a: &Mat<N>) -> f64 {
     a.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()))
 }
 
 /// Largest absolute entry of a vector.
-pub fn max_abs_vec(v: &Vec4) -> f64 {
+pub fn max_abs_vec<const N: usize>(v: &Vecn<N>) -> f64 {
     v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
 }
 
 /// Largest absolute entry of `a − b`.
-pub fn max_abs_diff(a: &Mat4, b: &Mat4) -> f64 {
+pub fn max_abs_diff<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> f64 {
     max_abs(&sub(a, b))
 }
 
 /// `xᵀ·a·x`.
-pub fn quad(a: &Mat4, x: &Vec4) -> f64 {
+pub fn quad<const N: usize>(a: &Mat<N>, x: &Vecn<N>) -> f64 {
     dot(x, &mul_vec(a, x))
 }
 
 /// The trace.
-pub fn trace(a: &Mat4) -> f64 {
-    a[0][0] + a[1][1] + a[2][2] + a[3][3]
+pub fn trace<const N: usize>(a: &Mat<N>) -> f64 {
+    let mut t = a[0][0];
+    for i in 1..N {
+        t += a[i][i];
+    }
+    t
 }
 
 /// Solve `a·X = b` for `X` by Gaussian elimination with partial pivoting. `None` when a pivot
 /// is zero or not finite (a singular `a`).
-pub fn solve(a: &Mat4, b: &Mat4) -> Option<Mat4> {
+pub fn solve<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Option<Mat<N>> {
     let mut m = *a;
     let mut x = *b;
-    for col in 0..4 {
-        let pivot = (col..4).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
+    for col in 0..N {
+        let pivot = (col..N).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
         if m[pivot][col] == 0.0 || !m[pivot][col].is_finite() {
             return None;
         }
@@ -185,13 +203,13 @@ pub fn solve(a: &Mat4, b: &Mat4) -> Option<Mat4> {
             for k in col..4 {
                 m[row][k] -= f * m[col][k];
             }
-            for k in 0..4 {
+            for k in 0..N {
                 x[row][k] -= f * x[col][k];
             }
         }
     }
-    for col in (0..4).rev() {
-        for k in 0..4 {
+    for col in (0..N).rev() {
+        for k in 0..N {
             let mut s = x[col][k];
             for j in (col + 1)..4 {
                 s -= m[col][j] * x[j][k];
@@ -203,11 +221,11 @@ pub fn solve(a: &Mat4, b: &Mat4) -> Option<Mat4> {
 }
 
 /// The determinant, by the same elimination (product of pivots with the permutation's sign).
-pub fn det(a: &Mat4) -> f64 {
+pub fn det<const N: usize>(a: &Mat<N>) -> f64 {
     let mut m = *a;
     let mut sign = 1.0;
-    for col in 0..4 {
-        let pivot = (col..4).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs())).unwrap_or(col);
+    for col in 0..N {
+        let pivot = (col..N).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs())).unwrap_or(col);
         if m[pivot][col] == 0.0 {
             return 0.0;
         }
@@ -222,7 +240,12 @@ pub fn det(a: &Mat4) -> f64 {
             }
         }
     }
-    sign * m[0][0] * m[1][1] * m[2][2] * m[3][3]
+    // `sign · m₀₀ · m₁₁ · …`, left to right.
+    let mut d = sign;
+    for i in 0..N {
+        d *= m[i][i];
+    }
+    d
 }
 
 #[cfg(test)]

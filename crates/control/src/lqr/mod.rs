@@ -19,6 +19,7 @@ pub mod mat;
 pub mod open_loop;
 pub mod riccati;
 pub mod sensitivity;
+pub mod upright;
 
 pub use controllers::{BangBang, Clipped};
 pub use eigen::Complex;

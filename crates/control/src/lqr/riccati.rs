@@ -14,7 +14,7 @@
 //! sweeps again (an oscillating error can pass through zero), and a sweep cap turns a recursion
 //! that does not converge into a reported failure instead of an endless loop.
 
-use super::mat::{self, Mat4, Vec4};
+use super::mat::{self, Mat, Vecn};
 
 /// The study's stopping tolerance on `max|P_{k+1} − P_k| / max|P_{k+1}|`.
 pub const DEFAULT_TOL: f64 = 1e-13;
@@ -39,9 +39,9 @@ impl Default for RiccatiOptions {
 
 /// What the recursion produced.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RiccatiResult {
+pub struct RiccatiResult<const N: usize = 4> {
     /// The last iterate.
-    pub p: Mat4,
+    pub p: Mat<N>,
     /// Sweeps performed (updates of `P`).
     pub sweeps: u32,
     /// The relative change of the last sweep reached the tolerance.
@@ -51,7 +51,7 @@ pub struct RiccatiResult {
 }
 
 /// One Riccati sweep: `Q + AᵀPA − AᵀPB (R + BᵀPB)⁻¹ BᵀPA` (not symmetrised).
-pub fn sweep(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, p: &Mat4) -> Mat4 {
+pub fn sweep<const N: usize>(a: &Mat<N>, b: &Vecn<N>, q: &Mat<N>, r: f64, p: &Mat<N>) -> Mat<N> {
     let at = mat::transpose(a);
     let pa = mat::mul(p, a);
     let atpa = mat::mul(&at, &pa);
@@ -65,7 +65,14 @@ pub fn sweep(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, p: &Mat4) -> Mat4 {
 
 /// One symmetrised (if asked) sweep and its relative change; `None` once the iterate is not
 /// finite.
-fn step(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, p: &Mat4, opts: &RiccatiOptions) -> Option<(Mat4, f64)> {
+fn step<const N: usize>(
+    a: &Mat<N>,
+    b: &Vecn<N>,
+    q: &Mat<N>,
+    r: f64,
+    p: &Mat<N>,
+    opts: &RiccatiOptions,
+) -> Option<(Mat<N>, f64)> {
     let mut next = sweep(a, b, q, r, p);
     if opts.symmetrise {
         next = mat::symmetrise(&next);
@@ -94,7 +101,13 @@ const CONFIRM_FACTOR: f64 = 100.0;
 /// seventh digit. For a monotone decay (all the study's weightings) the confirmation always
 /// succeeds, so the reported sweep count is the study's (866 for Q = I₄) and `P` is the
 /// iterate at that sweep.
-pub fn iterate(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, opts: &RiccatiOptions) -> RiccatiResult {
+pub fn iterate<const N: usize>(
+    a: &Mat<N>,
+    b: &Vecn<N>,
+    q: &Mat<N>,
+    r: f64,
+    opts: &RiccatiOptions,
+) -> RiccatiResult<N> {
     let mut p = *q;
     let mut last_rel_change = f64::INFINITY;
     let mut k: u32 = 0;
@@ -140,7 +153,7 @@ pub fn iterate(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, opts: &RiccatiOptions) -> R
 }
 
 /// The gain `K = (R + BᵀPB)⁻¹ BᵀPA` for `u = −K·x`.
-pub fn gain(a: &Mat4, b: &Vec4, r: f64, p: &Mat4) -> Vec4 {
+pub fn gain<const N: usize>(a: &Mat<N>, b: &Vecn<N>, r: f64, p: &Mat<N>) -> Vecn<N> {
     let pb = mat::mul_vec(p, b);
     let s = r + mat::dot(b, &pb);
     let btpa = mat::vec_mul(b, &mat::mul(p, a));
@@ -148,7 +161,7 @@ pub fn gain(a: &Mat4, b: &Vec4, r: f64, p: &Mat4) -> Vec4 {
 }
 
 /// The DARE residual `Q + AᵀPA − AᵀPB (R + BᵀPB)⁻¹ BᵀPA − P`, its largest absolute entry.
-pub fn residual(a: &Mat4, b: &Vec4, q: &Mat4, r: f64, p: &Mat4) -> f64 {
+pub fn residual<const N: usize>(a: &Mat<N>, b: &Vecn<N>, q: &Mat<N>, r: f64, p: &Mat<N>) -> f64 {
     mat::max_abs_diff(&sweep(a, b, q, r, p), p)
 }
 
