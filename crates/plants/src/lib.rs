@@ -5,6 +5,7 @@
 pub mod action;
 pub mod cartpole;
 pub mod checks;
+pub mod double_cartpole;
 pub mod env;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
