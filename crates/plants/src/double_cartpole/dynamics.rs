@@ -212,4 +212,31 @@ mod tests {
         let s: State = [0.1, 0.2, 0.05, -0.3, -0.04, 0.5];
         assert_eq!(rk4_step(&p, &s, 7.0), rk4(|s: &State| derivative(&p, s, 7.0), &s, p.tau));
     }
+
+    /// Why the step is RK4 and not explicit Euler (the doc's claim): over one 500-step episode
+    /// without force, from the poles swinging across the bottom, RK4 at τ holds the energy to
+    /// within 1e−3 of the swing's energy while explicit Euler at τ pumps in more than a tenth.
+    #[test]
+    fn rk4_at_tau_holds_the_energy_that_explicit_euler_pumps_in() {
+        let p = Params::default();
+        let pi = std::f64::consts::PI;
+        let s0: State = [0.0, 0.0, pi - 0.3, 0.0, pi + 0.3, 0.0];
+        let bottom = energy(&p, &[0.0, 0.0, pi, 0.0, pi, 0.0]);
+        let swing = energy(&p, &s0) - bottom;
+        let drift = |step: &dyn Fn(&State) -> State| {
+            let mut s = s0;
+            let mut worst: f64 = 0.0;
+            for _ in 0..500 {
+                s = step(&s);
+                worst = worst.max((energy(&p, &s) - bottom - swing).abs() / swing);
+            }
+            worst
+        };
+        let rk = drift(&|s| rk4_step(&p, s, 0.0));
+        let euler = drift(&|s| {
+            let d = derivative(&p, s, 0.0);
+            std::array::from_fn(|i| s[i] + p.tau * d[i])
+        });
+        assert!(rk < 1e-3 && euler > 0.1, "RK4 {rk:e}, explicit Euler {euler:e}");
+    }
 }
