@@ -209,6 +209,20 @@ mod tests {
         assert_eq!(c.step(&s, 4.0), super::super::rk4_step(&c.params, &s, 4.0));
     }
 
+    /// A weaker actuator in a profile is a fraction of the range, for a continuous input as for
+    /// the discrete ±F: at a force fraction of ½ an input of 40 N is applied as 5 N.
+    #[test]
+    fn a_force_fraction_scales_the_continuous_range() {
+        let plant = DoubleCartPole::continuous();
+        let half = Perturbation { force: 0.5, ..Perturbation::default() };
+        let s0: State = [0.0, 0.1, 0.02, -0.1, 0.01, 0.2];
+        let mut weak = PerturbedPlant::new(&half, &plant, s0, 0, 0, 500);
+        weak.observe();
+        weak.step(Action::Force(40.0));
+        assert_eq!(*weak.state(), plant.step(&s0, 5.0));
+        assert_eq!(plant.scaled(&half).action_space(), ActionSpace::Box { low: -5.0, high: 5.0 });
+    }
+
     /// Nominal factors give the plant back bit for bit (so a nominal profile episode is the
     /// plant's own); each factor reaches both poles' parameters.
     #[test]
