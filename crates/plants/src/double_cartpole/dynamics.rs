@@ -239,4 +239,39 @@ mod tests {
         });
         assert!(rk < 1e-3 && euler > 0.1, "RK4 {rk:e}, explicit Euler {euler:e}");
     }
+
+    /// The doc's linearisation: about the upright, ∂q̈/∂q (central differences of the closed
+    /// form) has a zero column for x, so its other eigenvalues are those of its (θ₁, θ₂) block;
+    /// their square roots are the divergence rates 2.85 and 7.29 s⁻¹, and hanging, the same
+    /// numbers are the two modes' frequencies (the eigenvalues are their negatives). At the
+    /// faster one explicit Euler grows an undamped mode by 1.0106 a step and RK4 shrinks it by
+    /// 7e−8.
+    #[test]
+    fn the_linearised_rates_are_the_docs() {
+        let p = Params::default();
+        let h = 1e-6;
+        let pi = std::f64::consts::PI;
+        let mut rates = [0.0; 2];
+        for (base, sign) in [([0.0; 6], 1.0), ([0.0, 0.0, pi, 0.0, pi, 0.0], -1.0)] {
+            let column = |i: usize| {
+                let (mut up, mut down) = (base, base);
+                up[i] += h;
+                down[i] -= h;
+                let (a, b) = (accelerations(&p, &up, 0.0), accelerations(&p, &down, 0.0));
+                [(a[0] - b[0]) / (2.0 * h), (a[1] - b[1]) / (2.0 * h), (a[2] - b[2]) / (2.0 * h)]
+            };
+            assert!(column(0).iter().all(|v| v.abs() < 1e-6));
+            let (c1, c2) = (column(2), column(4));
+            let (tr, det) = (sign * (c1[1] + c2[2]), c1[1] * c2[2] - c2[1] * c1[2]);
+            let disc = (tr * tr / 4.0 - det).sqrt();
+            rates = [(tr / 2.0 - disc).sqrt(), (tr / 2.0 + disc).sqrt()];
+            assert!((rates[0] - 2.8525).abs() < 1e-3 && (rates[1] - 7.2879).abs() < 1e-3, "{rates:?}");
+        }
+        let y = rates[1] * p.tau;
+        let euler = (1.0 + y * y).sqrt();
+        let (re, im) = (1.0 - y * y / 2.0 + y.powi(4) / 24.0, y - y.powi(3) / 6.0);
+        let rk4_loss = 1.0 - (re * re + im * im).sqrt();
+        assert!((y - 0.146).abs() < 5e-4 && (euler - 1.0106).abs() < 5e-5, "{y} {euler}");
+        assert!((6e-8..8e-8).contains(&rk4_loss), "{rk4_loss:e}");
+    }
 }
