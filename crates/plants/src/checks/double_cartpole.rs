@@ -32,8 +32,8 @@ pub const STATES: usize = 1000;
 /// D1's integration step and duration, s.
 pub const ENERGY_STEP: f64 = 1e-4;
 pub const ENERGY_SECONDS: f64 = 3.0;
-/// D1's bound on the largest relative energy drift: an order above what RK4's h⁴ truncation
-/// error leaves at this step (a few 1e−12), and nine orders below the drift of the wrong
+/// D1's bound on the largest relative energy drift: twenty times what RK4's h⁴ truncation
+/// error leaves at this step (about 5e−12), and nine orders below the drift of the wrong
 /// formulas the tests try (0.4 and more).
 pub const ENERGY_BOUND: f64 = 1e-10;
 /// D1's range for the drift at twice the step over the drift at the step: 2⁴ = 16 for RK4's
@@ -286,6 +286,9 @@ mod tests {
     fn energy_check_passes_and_shrinks_at_fourth_order() {
         let c = check_energy(accelerations);
         assert!(c.pass && c.value.unwrap() > 0.0, "{c:?}");
+        // A relative drift means something only against an energy well away from zero.
+        let p = Params::default();
+        assert!(energy_starts().iter().all(|s| energy(&p, s).abs() > 0.5));
     }
 
     #[test]
