@@ -30,6 +30,6 @@ pub use polebench_study as study;
 
 /// The verification checks of every layer, as `polebench verify` runs them.
 pub mod checks {
-    pub use polebench_control::checks::{lqr, mujoco};
+    pub use polebench_control::checks::{lqr, mujoco, upright};
     pub use polebench_plants::checks::*;
 }

@@ -3,3 +3,4 @@
 
 pub mod lqr;
 pub mod mujoco;
+pub mod upright;

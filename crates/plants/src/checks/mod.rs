@@ -143,14 +143,16 @@ impl Checks {
     }
 
     /// One table per group (a check that did not run says so, and why, rather than failing),
-    /// then the energy drift of the Rust plant beside checks E1–E3.
+    /// then, when the cart-pole's `env` group ran, its energy drift beside checks E1–E3.
     pub fn doc(&self) -> Doc {
         let mut d = Doc::new();
         d.heading(1, "Verification checks");
         for (name, list) in &self.groups {
             group(&mut d, name, list);
         }
-        d.append(energy_drift(self));
+        if self.groups.contains_key("env") {
+            d.append(energy_drift(self));
+        }
         d
     }
 
