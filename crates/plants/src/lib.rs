@@ -9,6 +9,7 @@ pub mod env;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 pub mod noise;
+pub mod pendulum;
 pub mod perturbed;
 pub mod plant;
 
