@@ -6,6 +6,7 @@
 pub mod env;
 pub mod integrator_gap;
 pub mod mujoco;
+pub mod pendulum;
 pub mod pendulum_reference;
 pub mod reference_traj;
 

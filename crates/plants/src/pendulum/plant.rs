@@ -72,15 +72,21 @@ impl Pendulum {
         square(angle_normalize(s[0])) + 0.1 * square(s[1]) + f64::from(TORQUE_COST * square_f32(u))
     }
 
-    /// The step's Jacobians at the upright at rest with no torque, from the equations: `(A, B)`
-    /// with `s' ≈ A·s + B·u` for `s = [θ, θ̇]`. Semi-implicit Euler gives
-    /// `A = [[1 + dt²·a, dt], [dt·a, 1]]`, `B = [dt²·b, dt·b]` with `a = 3g/(2l)`, `b = 3/(m·l²)`.
-    pub fn upright_jacobian(&self) -> ([[f64; 2]; 2], [f64; 2]) {
+    /// The step's Jacobians at `s` (where the speed clip is not active), from the equations:
+    /// `(A, B)` with `s' ≈ s'₀ + A·δs + B·δu` for `s = [θ, θ̇]`. Semi-implicit Euler gives
+    /// `A = [[1 + dt²·a·cos θ, dt], [dt·a·cos θ, 1]]` and `B = [dt²·b, dt·b]`, with
+    /// `a = 3g/(2l)` and `b = 3/(m·l²)`.
+    pub fn jacobian(&self, s: &State) -> ([[f64; 2]; 2], [f64; 2]) {
         let p = &self.params;
-        let a = 3.0 * p.g / (2.0 * p.l);
+        let a = 3.0 * p.g / (2.0 * p.l) * s[0].cos();
         let b = 3.0 / (p.m * p.l * p.l);
         let h = p.dt;
         ([[1.0 + h * h * a, h], [h * a, 1.0]], [h * h * b, h * b])
+    }
+
+    /// [`Pendulum::jacobian`] at the upright at rest (what LQR linearises about).
+    pub fn upright_jacobian(&self) -> ([[f64; 2]; 2], [f64; 2]) {
+        self.jacobian(&[0.0, 0.0])
     }
 }
 
