@@ -8,7 +8,7 @@ use polebench_plants::checks::pendulum_reference::{
     angle_mismatches, first_mismatch, reference, Case, Mismatch, Replay,
 };
 use polebench_plants::pendulum::{angle_normalize, square, square_f32, Pendulum, State};
-use polebench_plants::{Action, Env, Plant};
+use polebench_plants::{Action, Env, Perturbation, PerturbedPlant, Plant};
 
 fn cases() -> Vec<Case> {
     reference().unwrap().cases
@@ -38,6 +38,21 @@ fn env_reproduces_states_rewards_and_truncation() {
             assert_eq!(step.reward.to_bits(), c.rewards[t].to_bits(), "{} step {t}", c.name);
             assert_eq!(step.truncated, c.truncated[t], "{} step {t}", c.name);
             assert!(!step.terminated);
+        }
+    }
+}
+
+/// The nominal perturbed plant (every factor 1, a seed given but nothing to draw) is the plant:
+/// every recorded state again, through the seam the profile measures with.
+#[test]
+fn nominal_perturbed_plant_reproduces_every_state() {
+    for c in &cases() {
+        let base = Pendulum::default();
+        let mut plant = PerturbedPlant::new(&Perturbation::default(), &base, c.init, 7, 0, base.max_steps());
+        for (t, &a) in c.actions.iter().enumerate() {
+            plant.observe();
+            assert!(!plant.step(Action::Force(f64::from(a))));
+            assert_eq!(plant.state().map(f64::to_bits), c.states[t].map(f64::to_bits), "{} step {t}", c.name);
         }
     }
 }
