@@ -7,7 +7,7 @@ use polebench_core::rng::{stream, Stream};
 use polebench_plants::checks::pendulum_reference::{
     angle_mismatches, first_mismatch, reference, Case, Mismatch, Replay,
 };
-use polebench_plants::pendulum::{angle_normalize, square, square_f32, Pendulum, State};
+use polebench_plants::pendulum::{angle_normalize, square, square_f32, Params, Pendulum, State};
 use polebench_plants::{Action, Env, Perturbation, PerturbedPlant, Plant};
 
 fn cases() -> Vec<Case> {
@@ -120,6 +120,22 @@ fn a_one_ulp_change_is_reported_at_its_step() {
             let m = off_by_one_ulp(name, at, part).unwrap_or_else(|| panic!("{name} {part}: not noticed"));
             assert_eq!((m.case.as_str(), m.step, m.what), (name, Some(at), part), "{m}");
         }
+    }
+}
+
+/// A constant one ulp off (dt, g, the speed limit) leaves the reference on some case.
+#[test]
+fn a_constant_one_ulp_off_is_noticed() {
+    let cases = cases();
+    let nominal = Params::default();
+    for p in [
+        Params { dt: nominal.dt.next_up(), ..nominal },
+        Params { g: nominal.g.next_down(), ..nominal },
+        Params { max_speed: nominal.max_speed.next_down(), ..nominal },
+    ] {
+        let plant = Pendulum::new(p);
+        let replay = Replay::of(&plant);
+        assert!(cases.iter().any(|c| first_mismatch(&replay, c).is_some()), "{p:?}");
     }
 }
 

@@ -29,7 +29,8 @@
 //!   always the correctly rounded `x·x` (it differs on about 1 input in 1000). The cost calls the
 //!   same `pow` and `powf` the reference does ([`square`], [`square_f32`]), so it matches on the
 //!   C library the fixture was recorded with (glibc on x86-64); `sin`, `cos` and `fmod` are the
-//!   C library's too, which is what numpy's float64 loops give on that platform.
+//!   C library's too. numpy's `%` calls `fmod`, and its float64 `sin` and `cos` agree with the C
+//!   library's on every recorded angle (the recorder counts any that do not).
 //! - `angle_normalize` is numpy's `%`: `fmod`, then the divisor added when the remainder's sign
 //!   differs from the divisor's ([`angle_normalize`]).
 //!
