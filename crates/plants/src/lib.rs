@@ -11,6 +11,7 @@ pub mod id;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 pub mod noise;
+pub mod pendulum;
 pub mod perturbed;
 pub mod plant;
 pub mod throughput;

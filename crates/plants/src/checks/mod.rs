@@ -7,6 +7,8 @@ pub mod double_cartpole;
 pub mod env;
 pub mod integrator_gap;
 pub mod mujoco;
+pub mod pendulum;
+pub mod pendulum_reference;
 pub mod reference_traj;
 
 use crate::cartpole::{energy, explicit_euler, semi_implicit_euler, Params, State};
