@@ -1,4 +1,4 @@
-//! `polebench verify [env|lqr|mujoco|double-cartpole|all] [--json]`: run the checks and print
+//! `polebench verify [env|lqr|mujoco|pendulum|double-cartpole|all] [--json]`: run the checks and print
 //! their document (Markdown tables), or the `Checks` result as JSON (what `RUNS/checks.json`
 //! holds). `env`, `lqr` and `mujoco` are the cart-pole's groups; each further plant has one group
 //! by its `--plant` name.
@@ -28,6 +28,9 @@ enum Group {
     Lqr,
     /// The MuJoCo plant vs the closed form, energy drift, integrator gap, mj_step throughput.
     Mujoco,
+    /// Pendulum-v1: bit-exactness against gymnasium, the linearisation, the free swing's energy,
+    /// the clips, and its LQR at the upright.
+    Pendulum,
     /// The double cart-pole: energy under RK4, Newton–Euler, the single cart-pole as m₂ → 0,
     /// and its LQR at the upright.
     DoubleCartpole,
@@ -55,10 +58,22 @@ pub fn run(args: Args) -> CliResult {
     if matches!(args.group, Group::Mujoco | Group::All) {
         groups.insert("mujoco".to_string(), checks::mujoco::run_all(1.0));
     }
+    if matches!(args.group, Group::Pendulum | Group::All) {
+        let plant = polebench::plants::pendulum::Pendulum::default();
+        let mut group = checks::pendulum::run_all();
+        group.extend(checks::upright::checks("P-LQR", &plant, [0.0; 2], [1.0; 2], [0.05, 0.0]));
+        groups.insert("pendulum".to_string(), group);
+    }
     if matches!(args.group, Group::DoubleCartpole | Group::All) {
         let plant = polebench::plants::double_cartpole::DoubleCartPole::continuous();
         let mut group = checks::double_cartpole::run_all();
-        group.extend(checks::upright::checks("D-LQR", &plant, [0.0; 6], [1.0; 6], [0.0, 0.0, 0.0, 0.05, 0.0, 0.0]));
+        group.extend(checks::upright::checks(
+            "D-LQR",
+            &plant,
+            [0.0; 6],
+            [1.0; 6],
+            [0.0, 0.0, 0.0, 0.05, 0.0, 0.0],
+        ));
         groups.insert("double-cartpole".to_string(), group);
     }
     let checks = Checks::new(groups);

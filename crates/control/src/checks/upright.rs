@@ -1,5 +1,5 @@
-//! The LQR at each further plant's upright ([`crate::lqr::upright`]): the recursion against
-//! Hewer's policy iteration, the closed loop's spectral radius, and the law holding the plant from a
+//! The LQR at each further plant's upright ([`crate::lqr::upright`]): the recursion against the
+//! doubling algorithm, the closed loop's spectral radius, and the law holding the plant from a
 //! small push for a whole episode.
 
 use crate::lqr::upright::{self, UprightLqr};
@@ -18,13 +18,21 @@ pub fn checks<const N: usize, P: Plant<State = [f64; N]>>(
 ) -> Vec<Check> {
     let lqr = match upright::design(plant, eq, 0.0, q, 1.0) {
         Ok(l) => l,
-        Err(e) => return vec![Check::new(&format!("{prefix}1"), "LQR at the upright", e.to_string(), "a design", false)],
+        Err(e) => {
+            return vec![Check::new(
+                &format!("{prefix}1"),
+                "LQR at the upright",
+                e.to_string(),
+                "a design",
+                false,
+            )]
+        }
     };
     vec![
         Check::at_most(
             &format!("{prefix}1"),
-            "LQR at the upright, Q = I, R = 1: Riccati recursion vs Hewer's policy iteration from 0.9·K, max|ΔP| / max|P|",
-            lqr.second_rel_diff,
+            "LQR at the upright, Q = I, R = 1: Riccati recursion vs structured doubling, max|ΔP| / max|P|",
+            lqr.doubling_rel_diff,
             1e-8,
         ),
         Check::new(
@@ -41,9 +49,15 @@ pub fn checks<const N: usize, P: Plant<State = [f64; N]>>(
 
 /// The law from the upright plus `push` for a whole episode: it must not end early, and must end
 /// within 1e-3 of the upright in every component.
-fn holds<const N: usize, P: Plant<State = [f64; N]>>(prefix: &str, plant: &P, lqr: &UprightLqr<N>, push: [f64; N]) -> Check {
+fn holds<const N: usize, P: Plant<State = [f64; N]>>(
+    prefix: &str,
+    plant: &P,
+    lqr: &UprightLqr<N>,
+    push: [f64; N],
+) -> Check {
     let c = lqr.controller(plant);
-    let mut env = Env::of(plant.clone(), polebench_core::rng::stream(0, polebench_core::rng::Stream::Checks(310)));
+    let mut env =
+        Env::of(plant.clone(), polebench_core::rng::stream(0, polebench_core::rng::Stream::Checks(310)));
     let start: [f64; N] = std::array::from_fn(|i| lqr.eq[i] + push[i]);
     env.reset_to(start);
     let mut steps = 0;

@@ -148,7 +148,7 @@ pub fn scale<const N: usize>(a: &Mat<N>, s: f64) -> Mat<N> {
 pub fn symmetrise<const N: usize>(a: &Mat<N>) -> Mat<N> {
     let mut s = *a;
     for i in 0..N {
-        for j in (i + 1)..4 {
+        for j in (i + 1)..N {
             let m = 0.5 * (a[i][j] + a[j][i]);
             s[i][j] = m;
             s[j][i] = m;
@@ -198,9 +198,9 @@ pub fn solve<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Option<Mat<N>> {
         }
         m.swap(col, pivot);
         x.swap(col, pivot);
-        for row in (col + 1)..4 {
+        for row in (col + 1)..N {
             let f = m[row][col] / m[col][col];
-            for k in col..4 {
+            for k in col..N {
                 m[row][k] -= f * m[col][k];
             }
             for k in 0..N {
@@ -211,7 +211,7 @@ pub fn solve<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Option<Mat<N>> {
     for col in (0..N).rev() {
         for k in 0..N {
             let mut s = x[col][k];
-            for j in (col + 1)..4 {
+            for j in (col + 1)..N {
                 s -= m[col][j] * x[j][k];
             }
             x[col][k] = s / m[col][col];
@@ -233,9 +233,9 @@ pub fn det<const N: usize>(a: &Mat<N>) -> f64 {
             m.swap(col, pivot);
             sign = -sign;
         }
-        for row in (col + 1)..4 {
+        for row in (col + 1)..N {
             let f = m[row][col] / m[col][col];
-            for k in col..4 {
+            for k in col..N {
                 m[row][k] -= f * m[col][k];
             }
         }
@@ -261,5 +261,23 @@ mod tests {
         // det by elimination against the cofactor-free route det(a)·det(a⁻¹) = 1.
         assert!((det(&a) * det(&x) - 1.0).abs() < 1e-13);
         assert!(solve(&[[0.0; 4]; 4], &b).is_none());
+    }
+
+    /// Every size, not only the cart-pole's: a loop bound left at 4 would leave a 6×6 system
+    /// half eliminated or a 2×2 one out of bounds.
+    #[test]
+    fn solve_and_det_hold_at_other_sizes() {
+        let a2 = [[3.0, 1.0], [1.0, 2.0]];
+        assert!(max_abs_diff(&mul(&a2, &solve(&a2, &identity()).unwrap()), &identity()) < 1e-15);
+        assert!((det(&a2) - 5.0).abs() < 1e-15);
+        let a6: Mat<6> = std::array::from_fn(|i| {
+            std::array::from_fn(|j| 1.0 / (1.0 + i as f64 + j as f64) + f64::from(u8::from(i == j)))
+        });
+        let x = solve(&a6, &identity()).unwrap();
+        assert!(max_abs_diff(&mul(&a6, &x), &identity()) < 1e-13);
+        assert!((det(&a6) * det(&x) - 1.0).abs() < 1e-12);
+        let s = symmetrise(&[[0.0, 1.0, 2.0, 3.0, 4.0, 5.0]; 6]);
+        assert_eq!(s[5][0], s[0][5]);
+        assert_eq!(trace(&a6), (0..6).map(|i| a6[i][i]).sum::<f64>());
     }
 }

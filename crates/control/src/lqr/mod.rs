@@ -14,7 +14,6 @@
 pub mod controllers;
 pub mod doubling;
 pub mod eigen;
-pub mod hewer;
 pub mod linearise;
 pub mod mat;
 pub mod open_loop;

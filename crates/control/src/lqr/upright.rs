@@ -1,16 +1,15 @@
 //! LQR at an equilibrium of any one-input plant of `N` states (the pendulum's, the acrobot's and
 //! the double cart-pole's upright): the discrete-time `A`, `B` by central differences of the
 //! plant's own step, so the design sees the plant exactly as the episodes run it (integrator,
-//! clipping and all), then the same Riccati recursion as the cart-pole's, checked against
-//! Hewer's policy iteration ([`super::hewer`]; the structured doubling loses the double
-//! cart-pole's cart modes to rounding), and the closed loop's spectral radius by Gelfand's
-//! formula.
+//! clipping and all), then the same Riccati recursion as the cart-pole's, checked against the
+//! structured doubling algorithm as the cart-pole's is, and the closed loop's spectral radius by
+//! Gelfand's formula.
 //!
 //! The cart-pole keeps its analytic linearisation ([`super::linearise`]); the test below designs
 //! it both ways, which checks the differences against a closed form.
 
 use super::mat::{self, Mat, Vecn};
-use super::{hewer, riccati};
+use super::{doubling, riccati};
 use crate::Controller;
 use polebench_core::{Error, Result};
 use polebench_plants::{Action, ActionSpace, Plant};
@@ -72,16 +71,14 @@ pub struct UprightLqr<const N: usize> {
     pub p: Mat<N>,
     pub k: Vecn<N>,
     pub sweeps: u32,
-    /// `max|P_recursion − P_policy| / max|P|`: the agreement of Hewer's policy iteration,
-    /// started from 0.9·K.
-    pub second_rel_diff: f64,
+    /// `max|P_recursion − P_doubling| / max|P|`: the second method's agreement.
+    pub doubling_rel_diff: f64,
     /// The closed loop `A − B·K`'s spectral radius, `‖(A − BK)^m‖^(1/m)` at m = 2³⁰.
     pub rho: f64,
 }
 
 /// Design the LQR of `plant` at `eq` (input `u0`) with `Q = diag(q)` and `R = r`; refused when the
-/// recursion does not converge, the policy iteration disagrees beyond 1e-8, or the loop does not
-/// contract.
+/// recursion does not converge, the doubling disagrees beyond 1e-8, or the loop does not contract.
 pub fn design<const N: usize, P: Plant<State = [f64; N]>>(
     plant: &P,
     eq: [f64; N],
@@ -98,16 +95,18 @@ pub fn design<const N: usize, P: Plant<State = [f64; N]>>(
         return Err(numerical(format!("the Riccati recursion did not converge in {} sweeps", res.sweeps)));
     }
     let k = riccati::gain(&a, &b, r, &res.p);
-    let second = hewer::solve(&a, &b, &qm, r, &k.map(|v| 0.9 * v));
-    let second_rel_diff = mat::max_abs_diff(&res.p, &second.p) / mat::max_abs(&res.p);
-    if !(second.converged && second_rel_diff <= 1e-8) {
-        return Err(numerical(format!("Hewer's policy iteration disagrees by {second_rel_diff:.3e} relative")));
+    let second = doubling::solve(&a, &b, &qm, r);
+    let doubling_rel_diff = mat::max_abs_diff(&res.p, &second.p) / mat::max_abs(&res.p);
+    if !(second.converged && doubling_rel_diff <= 1e-8) {
+        return Err(numerical(format!(
+            "the doubling algorithm disagrees by {doubling_rel_diff:.3e} relative"
+        )));
     }
     let rho = spectral_radius(&mat::sub(&a, &mat::outer(&b, &k)));
     if rho.is_nan() || rho >= 1.0 {
         return Err(numerical(format!("the closed loop does not contract (ρ = {rho:.10})")));
     }
-    Ok(UprightLqr { eq, u0, a, b, q, r, p: res.p, k, sweeps: res.sweeps, second_rel_diff, rho })
+    Ok(UprightLqr { eq, u0, a, b, q, r, p: res.p, k, sweeps: res.sweeps, doubling_rel_diff, rho })
 }
 
 /// `‖Mᵐ‖^(1/m)` at m = [`GELFAND_POWER`], by repeated squaring with the norm divided out at each
@@ -193,7 +192,7 @@ mod tests {
         let gap = mat::max_abs_vec(&mat::sub_vec(&numeric.k, &analytic.k)) / mat::max_abs_vec(&analytic.k);
         assert!(gap < 1e-6, "K differs by {gap:e} relative");
         assert!((numeric.rho - analytic.rho).abs() < 1e-6, "ρ {} against {}", numeric.rho, analytic.rho);
-        assert!(numeric.second_rel_diff < 1e-10);
+        assert!(numeric.doubling_rel_diff < 1e-10);
     }
 
     #[test]
