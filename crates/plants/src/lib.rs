@@ -2,6 +2,7 @@
 //! ([`Plant`]), with the episodes ([`env`]) and disturbances ([`perturbed`]) any plant has, and
 //! each plant's checks.
 
+pub mod acrobot;
 pub mod action;
 pub mod cartpole;
 pub mod checks;
