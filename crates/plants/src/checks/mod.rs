@@ -3,6 +3,7 @@
 //! [`Checks`] is the result `verify --json` writes (`RUNS/checks.json`): the groups by name,
 //! format-tagged, laid out by [`Checks::doc`] for the terminal and the report alike.
 
+pub mod acrobot;
 pub mod env;
 pub mod integrator_gap;
 pub mod mujoco;
