@@ -78,3 +78,83 @@ fn a_corrupt_fixture_is_refused_with_its_path() {
     let short = REFERENCE_JSON.replacen("\"rewards\":[-1.0,", "\"rewards\":[", 1);
     assert!(parse(&short).unwrap_err().to_string().contains("per-step lists"));
 }
+
+/// The least energy of any state at the goal: the least potential energy over a fine grid of
+/// angles where `−cos θ₁ − cos(θ₁ + θ₂) > 1` holds (speeds add kinetic energy).
+fn least_goal_energy(plant: &Acrobot) -> f64 {
+    let n = 720;
+    let mut least = f64::INFINITY;
+    for i in 0..n {
+        for j in 0..n {
+            let a = |k: usize| -std::f64::consts::PI + 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            let s = [a(i), a(j), 0.0, 0.0];
+            if polebench_plants::acrobot::is_terminal(&s) {
+                least = least.min(plant.energy(&s).unwrap());
+            }
+        }
+    }
+    least
+}
+
+/// With no torque from a reset start, the acrobot holds far too little energy for the goal, so
+/// the episode runs to the step limit: 500 steps of −1, truncated on the 500th, refused after.
+#[test]
+fn an_episode_without_torque_truncates_at_exactly_500_steps() {
+    use polebench_plants::{Action, Env};
+    use rand::SeedableRng;
+    let plant = Acrobot::default();
+    let goal = least_goal_energy(&plant);
+    for seed in [0u64, 1, 2] {
+        let mut env = Env::of(plant, rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+        let s0 = env.reset();
+        let e0 = plant.energy(&s0).unwrap();
+        // Hanging near rest: about −19.6 J, against the goal's least, just above 4.9 J.
+        assert!(e0 < goal - 10.0, "seed {seed}: start energy {e0} J, goal needs {goal} J");
+        for t in 1..=MAX_EPISODE_STEPS {
+            let st = env.step_action(Action::Discrete(1)).unwrap();
+            assert!(!st.terminated, "seed {seed}: terminated at step {t}");
+            assert_eq!(st.reward, -1.0);
+            assert_eq!(st.truncated, t == MAX_EPISODE_STEPS, "seed {seed} step {t}");
+        }
+        assert_eq!(env.steps(), 500);
+        assert!(env.step_action(Action::Discrete(1)).is_err(), "a step after the end is refused");
+        assert!(env.step_action(Action::Discrete(3)).is_err());
+    }
+}
+
+/// The goal case's actions through `Env` end the episode at its recorded step, terminated with
+/// reward 0, before the step limit.
+#[test]
+fn the_recorded_goal_ends_an_env_episode_terminated() {
+    use polebench_plants::{Action, Env};
+    use rand::SeedableRng;
+    let cases = reference_cases().unwrap();
+    let goal = cases.iter().find(|c| c.terminated.last() == Some(&true) && c.reset.is_some()).unwrap();
+    let mut env = Env::of(Acrobot::default(), rand_chacha::ChaCha8Rng::seed_from_u64(0));
+    env.reset_to(goal.init);
+    let mut last = None;
+    for &a in &goal.actions {
+        last = Some(env.step_action(Action::Discrete(a)).unwrap());
+    }
+    let last = last.unwrap();
+    assert!(last.terminated && !last.truncated && last.reward == 0.0);
+    assert_eq!(env.steps() as usize, goal.actions.len());
+    assert!(env.step_action(Action::Discrete(1)).is_err());
+}
+
+/// The nominal perturbation leaves Acrobot-v1 as it is: a `PerturbedPlant` replays every
+/// recorded trajectory bit for bit.
+#[test]
+fn the_nominal_perturbed_plant_replays_the_recordings() {
+    use polebench_plants::{Action, Perturbation, PerturbedPlant};
+    let plant = Acrobot::default();
+    for c in reference_cases().unwrap() {
+        let mut p = PerturbedPlant::new(&Perturbation::default(), &plant, c.init, 0, 0, plant.max_steps());
+        assert_eq!(*p.plant(), plant);
+        for (t, &a) in c.actions.iter().enumerate() {
+            p.observe();
+            p.step(Action::Discrete(a));
+            assert_eq!(p.state().map(f64::to_bits), c.states[t].map(f64::to_bits), "{} step {t}", c.name);
+        }
+    }
+}

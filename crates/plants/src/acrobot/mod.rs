@@ -23,8 +23,7 @@
 //! Two of numpy's operations are not what they look like, and the step follows numpy:
 //! - `x**2` on a float64 scalar is libm's `pow(x, 2.0)`, which is not always `x·x` (glibc's
 //!   `pow` is not correctly rounded; about one square in 1300 differs in the last bit), so
-//!   [`sq`] calls `pow` with an exponent the compiler cannot see (it would otherwise rewrite
-//!   `pow(x, 2)` as `x·x`).
+//!   [`sq`] is `pow`'s result: `x·x` where that provably is the same, `pow` itself elsewhere.
 //! - A float64 `cos`/`sin` on a numpy scalar is libm's (float32 ones are numpy's own, which is
 //!   why gymnasium's reset observation, taken of a float32 state, is not [`Acrobot::observe`]'s
 //!   in the last bit for every start; see the recording script `tools/record_acrobot_reference.py`).
@@ -100,12 +99,47 @@ impl Default for Params {
     }
 }
 
-/// `x**2` as numpy computes it on a float64 scalar: libm's `pow(x, 2.0)`. The exponent goes
-/// through [`std::hint::black_box`] so that the compiler keeps the call (it folds `pow(x, 2)`
-/// into `x·x`, which differs from glibc's `pow` in the last bit for some `x`).
+/// `x**2` as numpy computes it on a float64 scalar: libm's `pow(x, 2.0)`, taken as `x·x` where
+/// that is provably the same number and from `pow` itself elsewhere.
+///
+/// `x·x` is the square correctly rounded; `pow` is not always (glibc documents a worst case of
+/// 0.54 ULP, so it may round a square within 0.04 ULP of a halfway point the other way). When
+/// the rounding error of `x·x` (exact by Dekker's product) is under 0.45 ULP, every other
+/// float64 is more than 0.55 ULP from the square, so `pow` too returns `x·x`. Otherwise — within
+/// 0.05 ULP of a halfway point, a power of two (where the ULP below is half the ULP above), or
+/// a square too large or too small for the product to be exact — it calls `pow`, with the
+/// exponent through [`std::hint::black_box`] so that the compiler keeps the call (it folds
+/// `pow(x, 2)` into `x·x`).
 #[inline]
 pub fn sq(x: f64) -> f64 {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    const MANTISSA: u64 = 0x000f_ffff_ffff_ffff;
+    let p = x * x;
+    let bits = p.to_bits();
+    let e = bits & EXPONENT;
+    if e > (100 << 52) && e < (1900 << 52) && bits & MANTISSA != 0 {
+        let ulp = f64::from_bits(e - (52 << 52));
+        if square_error(x, p).abs() < 0.45 * ulp {
+            return p;
+        }
+    }
+    pow_2(x)
+}
+
+/// libm's `pow(x, 2.0)` itself (the call [`sq`] falls back on).
+#[inline(never)]
+pub fn pow_2(x: f64) -> f64 {
     x.powf(std::hint::black_box(2.0))
+}
+
+/// `x² − p` exactly, for `p = x·x` in the range [`sq`] admits (Dekker's product with Veltkamp's
+/// split into two 26-bit halves, whose products are exact).
+#[inline]
+fn square_error(x: f64, p: f64) -> f64 {
+    let c = 134_217_729.0 * x; // 2^27 + 1
+    let hi = c - (c - x);
+    let lo = x - hi;
+    ((hi * hi - p) + 2.0 * hi * lo) + lo * lo
 }
 
 /// The constant products of `_dsdt`, each grouped as Python groups it (left to right), taken
@@ -298,4 +332,40 @@ pub fn potential_energy(p: &Params, s: &State) -> f64 {
 /// Total mechanical energy `T + V` ([`kinetic_energy`], [`potential_energy`]).
 pub fn energy(p: &Params, s: &State) -> f64 {
     kinetic_energy(p, s) + potential_energy(p, s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// `sq` is `pow(x, 2.0)` bit for bit: at random magnitudes, and at squares on or near a
+    /// halfway point (`(1 + k·2⁻²⁷)²` lands on one), where `x·x` and `pow` part.
+    #[test]
+    fn sq_is_pow_bit_for_bit_and_x_times_x_is_not() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut differs_from_product = 0;
+        let mut check = |x: f64| {
+            assert_eq!(sq(x).to_bits(), pow_2(x).to_bits(), "x = {x:e}");
+            differs_from_product += usize::from(pow_2(x) != x * x);
+        };
+        for _ in 0..2_000_000 {
+            let x = rng.random_range(-30.0..30.0) * 10f64.powi(rng.random_range(-200..200));
+            check(x);
+        }
+        for k in 1..20_000u32 {
+            for scale in [1.0, 3.0, 0.7, 9.0 * PI] {
+                let x = scale * (1.0 + f64::from(k) * 2f64.powi(-27));
+                check(x);
+                check(f64::from_bits(x.to_bits() + 1));
+                check(f64::from_bits(x.to_bits() - 1));
+            }
+        }
+        for x in [0.0, -0.0, 1.0, 2.0, 0.5, 1e-170, 1e170, f64::MIN_POSITIVE, f64::INFINITY, f64::NAN] {
+            let (a, b) = (sq(x), pow_2(x));
+            assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "x = {x:e}");
+        }
+        // The reason `sq` exists: some squares are not `pow`'s.
+        assert!(differs_from_product > 100, "{differs_from_product}");
+    }
 }
