@@ -25,7 +25,7 @@
 //!   `pow` is not correctly rounded; about one square in 1300 differs in the last bit), so
 //!   [`sq`] is `pow`'s result: `x·x` where that provably is the same, `pow` itself elsewhere.
 //! - A float64 `cos`/`sin` on a numpy scalar is libm's (float32 ones are numpy's own, which is
-//!   why gymnasium's reset observation, taken of a float32 state, is not [`Acrobot::observe`]'s
+//!   why gymnasium's reset observation, taken of a float32 state, is not [`crate::Plant::observe`]'s
 //!   in the last bit for every start; see the recording script `tools/record_acrobot_reference.py`).
 //!
 //! [`plant::Acrobot`] is this plant behind the [`crate::Plant`] trait.
