@@ -44,6 +44,7 @@ def run(env, name, policy, steps, start=None, seed=None, through=False):
     case = {"name": name}
     if start is None:
         case["reset"] = {"seed": seed, "obs_float32_repr": obs_repr(obs)}
+        assert np.array_equal(env.unwrapped.state, reset_recipe(seed)), name
     else:
         env.unwrapped.state = np.array(start, dtype=np.float64)
     state = np.array(env.unwrapped.state)
@@ -65,6 +66,13 @@ def run(env, name, policy, steps, start=None, seed=None, through=False):
         if (terminated or truncated) and not through:
             break
     return case
+
+
+def reset_recipe(seed):
+    """What `reset(seed)` draws, spelled out: gymnasium's `np_random(seed)` generator, four
+    uniforms in [-0.1, 0.1) in float64, then the state rounded to float32."""
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+    return rng.uniform(low=-0.1, high=0.1, size=(4,)).astype(np.float32)
 
 
 def states(case):
@@ -144,6 +152,10 @@ def main():
         "from reset(seed) (its float32 state, exact in float64), the others from init_state written into "
         "env.unwrapped.state after a reset. Random, pumping and truncation cases stop at termination or "
         "truncation; the bound and wrap cases step on through termination.",
+        "reset": "reset(seed) is Generator(PCG64(SeedSequence(seed))).uniform(-0.1, 0.1, size=(4,)) in "
+        "float64, rounded to float32 (checked for every reset case); its observation takes numpy's "
+        "float32 cos/sin of that float32 state, which differ from libm's float64 cos/sin rounded to "
+        "float32 in the count below (of 40000 components)",
         "reset_obs_trig_float32_vs_libm_rounded_mismatches_over_seeds_0_to_9999": reset_obs_mismatch(range(10000)),
     }
     json.dump({"meta": meta, "cases": cases}, sys.stdout, separators=(",", ":"))

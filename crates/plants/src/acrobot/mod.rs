@@ -306,7 +306,8 @@ fn centres(p: &Params, s: &State) -> [f64; 4] {
 }
 
 /// Kinetic energy, from the links' geometry rather than from `_dsdt`: each link's centre of mass
-/// moving with the velocity of [`centres`] plus its spin about that centre,
+/// moving (the time derivative of its position, pivot at the origin, θ = 0 hanging down) plus its
+/// spin about that centre,
 /// `T = ½ m₁ |v₁|² + ½ I₁ θ̇₁² + ½ m₂ |v₂|² + ½ I₂ (θ̇₁ + θ̇₂)²`, with
 /// `v₁ = l_c1 θ̇₁ (cos θ₁, sin θ₁)` and
 /// `v₂ = l₁ θ̇₁ (cos θ₁, sin θ₁) + l_c2 (θ̇₁ + θ̇₂) (cos(θ₁ + θ₂), sin(θ₁ + θ₂))`.
