@@ -102,14 +102,15 @@ impl Default for Params {
 /// `x**2` as numpy computes it on a float64 scalar: libm's `pow(x, 2.0)`, taken as `x·x` where
 /// that is provably the same number and from `pow` itself elsewhere.
 ///
-/// `x·x` is the square correctly rounded; `pow` is not always (glibc documents a worst case of
-/// 0.54 ULP, so it may round a square within 0.04 ULP of a halfway point the other way). When
-/// the rounding error of `x·x` (exact by Dekker's product) is under 0.45 ULP, every other
-/// float64 is more than 0.55 ULP from the square, so `pow` too returns `x·x`. Otherwise — within
-/// 0.05 ULP of a halfway point, a power of two (where the ULP below is half the ULP above), or
-/// a square too large or too small for the product to be exact — it calls `pow`, with the
-/// exponent through [`std::hint::black_box`] so that the compiler keeps the call (it folds
-/// `pow(x, 2)` into `x·x`).
+/// `x·x` is the square correctly rounded; `pow` is not always: glibc documents its `pow`
+/// (`sysdeps/ieee754/dbl-64/e_pow.c`) as "Worst-case error: 0.54 ULP", so it may round a
+/// square within 0.04 ULP of a halfway point the other way. When the rounding error of `x·x`
+/// (exact by Dekker's product) is under 0.45 ULP, every other float64 is more than 0.55 ULP from
+/// the square, so glibc's `pow` too returns `x·x`. Otherwise — within 0.05 ULP of a halfway
+/// point, at a power of two (where the ULP below is half the ULP above), for a square too large
+/// or too small for the product to be exact, or on a C library with no such bound — it calls
+/// `pow`, with the exponent through [`std::hint::black_box`] so that the compiler keeps the
+/// call (it folds `pow(x, 2)` into `x·x`).
 #[inline]
 pub fn sq(x: f64) -> f64 {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
@@ -117,7 +118,7 @@ pub fn sq(x: f64) -> f64 {
     let p = x * x;
     let bits = p.to_bits();
     let e = bits & EXPONENT;
-    if e > (100 << 52) && e < (1900 << 52) && bits & MANTISSA != 0 {
+    if POW_WITHIN_0_54_ULP && e > (100 << 52) && e < (1900 << 52) && bits & MANTISSA != 0 {
         let ulp = f64::from_bits(e - (52 << 52));
         if square_error(x, p).abs() < 0.45 * ulp {
             return p;
@@ -125,6 +126,9 @@ pub fn sq(x: f64) -> f64 {
     }
     pow_2(x)
 }
+
+/// Whether the C library's `pow` is glibc's, the one whose error bound [`sq`] relies on.
+const POW_WITHIN_0_54_ULP: bool = cfg!(all(target_os = "linux", target_env = "gnu"));
 
 /// libm's `pow(x, 2.0)` itself (the call [`sq`] falls back on).
 #[inline(never)]
