@@ -1,9 +1,10 @@
-//! `polebench verify [env|lqr|mujoco|pendulum|double-cartpole|all] [--json]`: run the checks and print
+//! `polebench verify [env|lqr|mujoco|pendulum|acrobot|double-cartpole|all] [--json]`: run the checks and print
 //! their document (Markdown tables), or the `Checks` result as JSON (what `RUNS/checks.json`
 //! holds). `env`, `lqr` and `mujoco` are the cart-pole's groups; each further plant has one group
 //! by its `--plant` name.
 
 use super::{CliError, CliResult};
+use polebench::checks::upright::Hold::{Expected, Measured};
 use polebench::checks::{self, Checks};
 use std::collections::BTreeMap;
 
@@ -31,6 +32,9 @@ enum Group {
     /// Pendulum-v1: bit-exactness against gymnasium, the linearisation, the free swing's energy,
     /// the clips, and its LQR at the upright.
     Pendulum,
+    /// Acrobot-v1: bit-exactness against gymnasium, energy under small-step RK4, the mass
+    /// matrix, Euler–Lagrange by finite differences, and its LQR at the upright.
+    Acrobot,
     /// The double cart-pole: energy under RK4, Newton–Euler, the single cart-pole as m₂ → 0,
     /// and its LQR at the upright.
     DoubleCartpole,
@@ -61,8 +65,24 @@ pub fn run(args: Args) -> CliResult {
     if matches!(args.group, Group::Pendulum | Group::All) {
         let plant = polebench::plants::pendulum::Pendulum::default();
         let mut group = checks::pendulum::run_all();
-        group.extend(checks::upright::checks("P-LQR", &plant, [0.0; 2], [1.0; 2], [0.05, 0.0]));
+        group.extend(checks::upright::checks("P-LQR", &plant, [0.0; 2], [1.0; 2], [0.05, 0.0], Expected));
         groups.insert("pendulum".to_string(), group);
+    }
+    if matches!(args.group, Group::Acrobot | Group::All) {
+        let plant = polebench::plants::acrobot::Acrobot::default();
+        let mut group = checks::acrobot::run_all();
+        let upright = [std::f64::consts::PI, 0.0, 0.0, 0.0];
+        let coarse =
+            Measured("the nearest of −1, 0, +1 N·m at 5 Hz: a torque this coarse is not expected to hold it");
+        group.extend(checks::upright::checks(
+            "A-LQR",
+            &plant,
+            upright,
+            [1.0; 4],
+            [0.0, 0.0, 0.01, 0.0],
+            coarse,
+        ));
+        groups.insert("acrobot".to_string(), group);
     }
     if matches!(args.group, Group::DoubleCartpole | Group::All) {
         let plant = polebench::plants::double_cartpole::DoubleCartPole::continuous();
@@ -73,6 +93,7 @@ pub fn run(args: Args) -> CliResult {
             [0.0; 6],
             [1.0; 6],
             [0.0, 0.0, 0.0, 0.05, 0.0, 0.0],
+            Expected,
         ));
         groups.insert("double-cartpole".to_string(), group);
     }

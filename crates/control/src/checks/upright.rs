@@ -5,7 +5,17 @@
 use crate::lqr::upright::{self, UprightLqr};
 use crate::Controller;
 use polebench_plants::checks::Check;
-use polebench_plants::{Env, Plant};
+use polebench_plants::Plant;
+
+/// Whether the law is expected to hold the upright on the plant's own actuator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Hold {
+    /// Holding it is a check that must pass.
+    Expected,
+    /// The actuator is known to be too coarse (Acrobot-v1's three torques at 5 Hz): how long it
+    /// holds is reported as a measurement, with this reason.
+    Measured(&'static str),
+}
 
 /// The checks of one plant's LQR design, their ids prefixed with `prefix`: the design, or the
 /// reason it failed as one failed check.
@@ -15,6 +25,7 @@ pub fn checks<const N: usize, P: Plant<State = [f64; N]>>(
     eq: [f64; N],
     q: [f64; N],
     push: [f64; N],
+    hold: Hold,
 ) -> Vec<Check> {
     let lqr = match upright::design(plant, eq, 0.0, q, 1.0) {
         Ok(l) => l,
@@ -43,40 +54,51 @@ pub fn checks<const N: usize, P: Plant<State = [f64; N]>>(
             lqr.rho < 1.0,
         )
         .with_value(lqr.rho),
-        holds(prefix, plant, &lqr, push),
+        holds(prefix, plant, &lqr, push, hold),
     ]
 }
 
-/// The law from the upright plus `push` for a whole episode: it must not end early, and must end
-/// within 1e-3 of the upright in every component.
+/// The law from the upright plus `push` for the plant's episode length, stepped by the plant
+/// itself (an episode would end at Acrobot-v1's goal, which the upright satisfies): every state
+/// must stay finite and within 1 of the upright in every component (angles compared the short way
+/// round), and the last within 1e-3.
 fn holds<const N: usize, P: Plant<State = [f64; N]>>(
     prefix: &str,
     plant: &P,
     lqr: &UprightLqr<N>,
     push: [f64; N],
+    hold: Hold,
 ) -> Check {
     let c = lqr.controller(plant);
-    let mut env =
-        Env::of(plant.clone(), polebench_core::rng::stream(0, polebench_core::rng::Stream::Checks(310)));
-    let start: [f64; N] = std::array::from_fn(|i| lqr.eq[i] + push[i]);
-    env.reset_to(start);
+    let off = |s: &[f64; N]| (0..N).map(|i| upright::wrapped(s[i] - lqr.eq[i]).abs()).fold(0.0, f64::max);
+    let mut s: [f64; N] = std::array::from_fn(|i| lqr.eq[i] + push[i]);
     let mut steps = 0;
-    let mut last = start;
-    while let Ok(st) = env.step_action(c.act(&env.state())) {
-        steps += 1;
-        last = st.obs;
-        if st.episode_over() {
+    while steps < plant.max_steps() {
+        s = plant.step(&s, plant.input(c.act(&s)));
+        // NaN compares false: a non-finite state ends the run too.
+        if !(off(&s) <= 1.0) {
             break;
         }
+        steps += 1;
     }
-    let off = (0..N).map(|i| (last[i] - lqr.eq[i]).abs()).fold(0.0, f64::max);
-    let full = steps == plant.max_steps();
-    Check::new(
-        &format!("{prefix}3"),
-        &format!("{} from the upright pushed by {push:?}: steps held, then the largest |s − s*|", c.name()),
-        format!("{steps} steps, {off:.2e}"),
-        &format!("{} steps, ≤ 1e-3", plant.max_steps()),
-        full && off <= 1e-3,
-    )
-    .with_value(off)
+    let last = off(&s);
+    let id = format!("{prefix}3");
+    let what = format!(
+        "{} from the upright pushed by {push:?}: steps within 1 of the upright, then the last largest |s − s*|",
+        c.name()
+    );
+    let measured = format!("{steps} steps, {last:.2e}");
+    match hold {
+        Hold::Expected => Check::new(
+            &id,
+            &what,
+            measured,
+            &format!("{} steps, ≤ 1e-3", plant.max_steps()),
+            steps == plant.max_steps() && last <= 1e-3,
+        )
+        .with_value(last),
+        Hold::Measured(why) => {
+            Check::measurement(&id, &format!("{what} ({why})"), measured, f64::from(steps))
+        }
+    }
 }

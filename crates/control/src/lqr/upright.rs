@@ -24,7 +24,7 @@ const GELFAND_POWER: u32 = 1 << 30;
 
 /// A difference of two steps' components. A plant that wraps an angle into [−π, π) can put two
 /// nearby states 2π apart; a central difference is tiny, so anything beyond π is a wrap.
-fn wrapped(d: f64) -> f64 {
+pub fn wrapped(d: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     if d > PI {
         d - TAU
