@@ -75,8 +75,8 @@ fn holds<const N: usize, P: Plant<State = [f64; N]>>(
     let mut steps = 0;
     while steps < plant.max_steps() {
         s = plant.step(&s, plant.input(c.act(&s)));
-        // NaN compares false: a non-finite state ends the run too.
-        if !(off(&s) <= 1.0) {
+        let d = off(&s);
+        if d.is_nan() || d > 1.0 {
             break;
         }
         steps += 1;
