@@ -70,7 +70,11 @@ fn holds<const N: usize, P: Plant<State = [f64; N]>>(
     hold: Hold,
 ) -> Check {
     let c = lqr.controller(plant);
-    let off = |s: &[f64; N]| (0..N).map(|i| upright::wrapped(s[i] - lqr.eq[i]).abs()).fold(0.0, f64::max);
+    // `f64::max` would drop a NaN component; the largest deviation of a broken state is NaN.
+    let off = |s: &[f64; N]| {
+        let d = (0..N).map(|i| upright::wrapped(s[i] - lqr.eq[i]).abs());
+        d.fold(0.0, |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) })
+    };
     let mut s: [f64; N] = std::array::from_fn(|i| lqr.eq[i] + push[i]);
     let mut steps = 0;
     while steps < plant.max_steps() {
