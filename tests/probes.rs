@@ -21,6 +21,9 @@ mod onnx_craft;
 #[path = "probes/run_dirs.rs"]
 mod run_dirs;
 
+#[path = "probes/plants.rs"]
+mod plants;
+
 #[cfg(feature = "onnx")]
 #[path = "probes/onnx_graphs.rs"]
 mod onnx_graphs;
@@ -95,6 +98,7 @@ fn crafted_checkpoint(hidden: &[usize], with_tensors: bool) -> Vec<u8> {
 fn probes() -> Vec<Probe> {
     let mut all = general_probes();
     all.extend(run_dirs::probes());
+    all.extend(plants::probes());
     #[cfg(feature = "onnx")]
     all.extend(compare_probes());
     #[cfg(feature = "onnx")]

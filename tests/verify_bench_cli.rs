@@ -53,3 +53,28 @@ fn bench_ppo_refuses_on_a_busy_machine_and_bench_env_says_what_it_measured() {
         "{out}"
     );
 }
+
+/// Each further plant's group runs and passes in JSON, with its bit-exactness check measured on
+/// its recorded steps, and `bench env --plant` measures each plant and says what its ratio is
+/// against (gymnasium now, or why there is none).
+#[test]
+fn every_plant_verifies_and_benches() {
+    for (group, exact) in [("pendulum", "P1"), ("acrobot", "A1"), ("double-cartpole", "D2")] {
+        let o = polebench(&["verify", group, "--json"]);
+        assert!(o.status.success(), "{group}: {}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let checks = v[group].as_array().unwrap_or_else(|| panic!("{group}: {v}"));
+        let check = checks.iter().find(|c| c["id"] == exact).unwrap();
+        assert_eq!(check["pass"], true, "{check}");
+        assert!(checks.iter().any(|c| c["id"].as_str().unwrap().ends_with("LQR1") && c["pass"] == true));
+    }
+    for plant in ["pendulum", "acrobot", "double-cartpole"] {
+        let o = polebench(&["bench", "env", "--plant", plant, "--seconds", "0.05", "--json"]);
+        assert!(o.status.success(), "{plant}: {}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["plant"], plant);
+        assert!(v["env"]["steps_per_s"].as_f64().unwrap() > 0.0);
+        // Either a reference measured now, or the reason there is none.
+        assert!(v["reference"]["measured_now"] == true || v["no_reference"].is_string(), "{v}");
+    }
+}

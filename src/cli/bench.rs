@@ -1,14 +1,18 @@
 //! `polebench bench [env|mujoco|ppo|onnx|scaling|import|screen|loss-kernels]`:
 //! throughput, printed with the load average it was measured under.
 
-use super::CliResult;
+use super::{CliError, CliResult};
 use polebench::bench;
+use polebench::plants::PlantId;
 
 #[derive(clap::Args)]
 pub struct Args {
     /// What to measure.
     #[arg(value_enum, default_value = "env")]
     what: What,
+    /// `bench env`: the plant to step (cartpole, pendulum, acrobot, double-cartpole).
+    #[arg(long, default_value = "cartpole", value_parser = super::plant_parser())]
+    plant: PlantId,
     /// Seconds to run each measurement (at most 600).
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     seconds: f64,
@@ -77,9 +81,13 @@ pub fn run(args: Args) -> CliResult {
             polebench::fmt::num(args.seconds)
         )));
     }
+    if args.plant != PlantId::CartPole && !matches!(args.what, What::Env) {
+        return Err(CliError::Usage(format!("--plant {} applies to `bench env` only", args.plant)));
+    }
     let load = polebench::clock::load_average();
     match args.what {
-        What::Env => env(args.seconds, args.json, load)?,
+        What::Env if args.plant == PlantId::CartPole => env(args.seconds, args.json, load)?,
+        What::Env => plant_env(args.plant, args.seconds, args.json, load)?,
         What::Mujoco => mujoco(args.seconds, args.json, load)?,
         What::Ppo => {
             let load = args.load.guard()?;
@@ -113,6 +121,51 @@ pub fn run(args: Args) -> CliResult {
             };
             super::bench_fastpath::training(args.pairs as usize, &families, args.json)?
         }
+    }
+    Ok(())
+}
+
+/// `bench env --plant P` for a plant other than the cart-pole: its raw step rate, beside
+/// gymnasium's own environment measured now where a Python with gymnasium is found (there is
+/// no recorded figure to fall back on), or the reason there is no ratio.
+fn plant_env(id: PlantId, seconds: f64, json: bool, load: Option<[f64; 3]>) -> CliResult {
+    use polebench::plants::throughput::env_throughput;
+    use polebench::plants::{
+        acrobot::Acrobot, cartpole::CartPole, double_cartpole::DoubleCartPole, pendulum::Pendulum,
+    };
+    let r = match id {
+        PlantId::CartPole => env_throughput(CartPole::default(), seconds)?,
+        PlantId::Pendulum => env_throughput(Pendulum::default(), seconds)?,
+        PlantId::Acrobot => env_throughput(Acrobot::default(), seconds)?,
+        PlantId::DoubleCartPole => env_throughput(DoubleCartPole::default(), seconds)?,
+    };
+    let reference = match id.gymnasium_id() {
+        Some(g) => bench::reference::measure_gymnasium_env(g, seconds),
+        None => Err(format!("{} has no gymnasium counterpart", id.registered_id())),
+    };
+    let ratio = reference.as_ref().ok().map(|g| r.steps_per_s / g.steps_per_s);
+    if json {
+        let (reference, why) = match &reference {
+            Ok(g) => (Some(g), None),
+            Err(e) => (None, Some(e)),
+        };
+        let out = serde_json::json!({"plant": id.name(), "env": r, "ratio_to_reference": ratio,
+            "reference": reference, "no_reference": why, "loadavg": load});
+        println!("{out}");
+        return Ok(());
+    }
+    println!("bench env --plant {id}: one environment, random actions, resets included, one thread");
+    println!("  {} steps ({} episodes) in {:.3} s", r.steps, r.episodes, r.seconds);
+    println!("  {:.0} steps/s", r.steps_per_s);
+    match &reference {
+        Ok(g) => {
+            println!("  {:.0}× gymnasium's at {:.0} steps/s", r.steps_per_s / g.steps_per_s, g.steps_per_s);
+            println!("  reference: {}", g.source);
+        }
+        Err(why) => println!("  no ratio: {why}"),
+    }
+    if let Some(l) = load {
+        println!("  load average at start: {:.2} {:.2} {:.2}", l[0], l[1], l[2]);
     }
     Ok(())
 }

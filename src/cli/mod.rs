@@ -72,6 +72,18 @@ pub fn lock_runs(dir: &std::path::Path) -> Result<polebench::lock::DirLock, CliE
     Ok(polebench::lock::lock(dir, &line)?)
 }
 
+/// `--plant NAME`'s parser: one of [`polebench::plants::PlantId`]'s names, refused by clap with the
+/// list of allowed values (exit 2) otherwise.
+pub fn plant_parser() -> impl clap::builder::TypedValueParser<Value = polebench::plants::PlantId> {
+    use clap::builder::TypedValueParser;
+    let names = polebench::plants::PlantId::names();
+    clap::builder::PossibleValuesParser::new(names).map(|name| {
+        let found = polebench::plants::PlantId::ALL.into_iter().find(|p| p.name() == name);
+        // The parser only lets the listed names through.
+        found.unwrap_or(polebench::plants::PlantId::CartPole)
+    })
+}
+
 /// The load guard's flags, shared by every command that trains.
 #[derive(clap::Args, Clone, Copy, Debug)]
 pub struct LoadArgs {
