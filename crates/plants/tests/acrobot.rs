@@ -2,8 +2,8 @@
 //! (`tools/record_acrobot_reference.py`): every bit of the state, the observation, the reward
 //! and both flags after every step.
 
-use polebench_plants::acrobot::reference::{parse, reference_cases, replay, REFERENCE_JSON};
 use polebench_plants::acrobot::{Acrobot, MAX_EPISODE_STEPS};
+use polebench_plants::checks::acrobot_reference::{parse, reference_cases, replay, REFERENCE_JSON};
 use polebench_plants::Plant;
 
 #[test]

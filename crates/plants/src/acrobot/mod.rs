@@ -31,7 +31,6 @@
 //! [`plant::Acrobot`] is this plant behind the [`crate::Plant`] trait.
 
 pub mod plant;
-pub mod reference;
 
 pub use plant::Acrobot;
 

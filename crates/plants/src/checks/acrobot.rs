@@ -1,7 +1,7 @@
 //! Acrobot-v1's checks: bit-exactness against gymnasium 1.4.0's recorded trajectories, and the
 //! book dynamics (`_dsdt`) against the links' own mechanics, written apart from it.
 //!
-//! - **A1** replays every recorded trajectory ([`crate::acrobot::reference`]): every bit.
+//! - **A1** replays every recorded trajectory ([`crate::checks::acrobot_reference`]): every bit.
 //! - **A2** integrates `_dsdt` with no torque by RK4 at a step of 1 ms for 10 s from random
 //!   starts and holds the energy of [`crate::acrobot::energy`] (the links' kinetic and potential
 //!   energy from their geometry) to its start: a term of `_dsdt` wrong or missing is a force the
@@ -19,10 +19,10 @@
 //! the two.
 
 use super::Check;
-use crate::acrobot::reference::{reference_cases, replay};
 use crate::acrobot::{
     dsdt, energy, kinetic_energy, mass_matrix, potential_energy, rk4, Acrobot, Params, State,
 };
+use crate::checks::acrobot_reference::{reference_cases, replay};
 use crate::plant::Plant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -4,6 +4,7 @@
 //! format-tagged, laid out by [`Checks::doc`] for the terminal and the report alike.
 
 pub mod acrobot;
+pub mod acrobot_reference;
 pub mod double_cartpole;
 pub mod env;
 pub mod integrator_gap;

@@ -2,8 +2,8 @@
 //! `tools/record_acrobot_reference.py` (in `tests/fixtures/`), parsed for bit-exact comparison,
 //! and their replay through [`super::Acrobot`].
 
-use super::{Acrobot, State};
-use crate::checks::reference_traj::parse_hex_float;
+use super::reference_traj::parse_hex_float;
+use crate::acrobot::{Acrobot, State};
 use crate::plant::Plant;
 use crate::Action;
 use polebench_core::{Error, Result};
