@@ -263,7 +263,7 @@ mod tests {
     #[test]
     fn tables_in_reading_order_and_not_run_is_not_a_failure() {
         let c = Checks::new(BTreeMap::from([(
-            "mujoco".to_string(),
+            "env".to_string(),
             vec![
                 Check::at_most("E1", "drift", 6.69, 10.0),
                 Check::not_run("V1", "qacc", "not built"),
@@ -271,15 +271,25 @@ mod tests {
             ],
         )]));
         let md = markdown::render(&c.doc());
-        assert!(md.contains("## verify mujoco: 1 of 2 run passed, 1 not run"), "{md}");
+        assert!(md.contains("## verify env: 1 of 2 run passed, 1 not run"), "{md}");
         assert!(md.contains("| id | what | measured | bound | result |"));
         assert!(md.contains("| not run |") && md.contains("| FAIL |") && md.contains("| pass |"));
         assert_eq!(md.matches("| FAIL |").count(), 1);
-        assert_eq!(c.failed(), ["mujoco/V9"]);
+        assert_eq!(c.failed(), ["env/V9"]);
         assert!(md.contains("| semi-implicit, 50 steps |") && md.contains("| 6.690 % |"));
         let html = polebench_doc::html::render(&c.doc());
         assert!(html.contains("<span class=\"notrun\" title=\"not built\">not run</span>"));
         assert!(html.contains("data-figure=\"checks-energy\""));
+        // Without the cart-pole's env group (E1–E3) the cart-pole's energy figure is left out.
+        let other = Checks::new(BTreeMap::from([(
+            "pendulum".to_string(),
+            vec![Check::at_most("P3", "j", 0.0, 1.0)],
+        )]));
+        let md = markdown::render(&other.doc());
+        assert!(
+            !md.contains("energy drift")
+                && !polebench_doc::html::render(&other.doc()).contains("checks-energy")
+        );
     }
 
     #[test]
