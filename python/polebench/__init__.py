@@ -10,20 +10,33 @@
 - ``profile(policy)``: critical θ̇₀ / ẋ₀ / θ₀, widened-start failures and the region of attraction
   of any Python policy (or checkpoint), measured as ``polebench compare`` measures them, with
   episodes batched across one policy call per time step.
+- ``PendulumEnv`` / ``VectorPendulum`` (``polebench/Pendulum-v1``), ``AcrobotEnv`` /
+  ``VectorAcrobot`` (``polebench/Acrobot-v1``), bit-exact with gymnasium 1.4's, and
+  ``DoubleCartPoleEnv`` / ``VectorDoubleCartPole`` (``polebench/DoubleCartPole-v0``, discrete, or
+  ``continuous=True``): the further plants, each vector environment one Rust call per step.
 - ``polebench.sb3.SB3VecEnv``: the vector environment for Stable-Baselines3.
 """
 
 from gymnasium.envs.registration import register, registry
 
 from ._core import Policy, __version__, load_policy
+from .acrobot import AcrobotEnv, VectorAcrobot
+from .double_cartpole import DoubleCartPoleEnv, VectorDoubleCartPole
 from .env import CartPoleEnv
 from .lqr import LqrResult, lqr
+from .pendulum import PendulumEnv, VectorPendulum
 from .profile import Profile, profile
 from .vector import VectorCartPole
 
 __all__ = [
     "CartPoleEnv",
     "VectorCartPole",
+    "PendulumEnv",
+    "VectorPendulum",
+    "AcrobotEnv",
+    "VectorAcrobot",
+    "DoubleCartPoleEnv",
+    "VectorDoubleCartPole",
     "LqrResult",
     "lqr",
     "Policy",
@@ -43,3 +56,21 @@ if ENV_ID not in registry:
         max_episode_steps=500,
         reward_threshold=475.0,
     )
+
+# The further plants: (id, module, vector class, max_episode_steps, reward_threshold), each with gymnasium's
+# own limits where it has a counterpart.
+PLANT_IDS = [
+    ("polebench/Pendulum-v1", "pendulum", "VectorPendulum", 200, None),
+    ("polebench/Acrobot-v1", "acrobot", "VectorAcrobot", 500, -100.0),
+    ("polebench/DoubleCartPole-v0", "double_cartpole", "VectorDoubleCartPole", 500, None),
+]
+
+for _id, _module, _vector, _steps, _threshold in PLANT_IDS:
+    if _id not in registry:
+        register(
+            id=_id,
+            entry_point=f"polebench.{_module}:registered_env",
+            vector_entry_point=f"polebench.{_module}:{_vector}",
+            max_episode_steps=_steps,
+            reward_threshold=_threshold,
+        )

@@ -1,5 +1,6 @@
 //! `polebench._core`, the Rust half of the `polebench` Python package: the CartPole-v1 plant step
-//! and the batched vector environment ([`vec_env`]), numpy-compatible reset draws
+//! and the batched vector environment ([`vec_env`]), the further plants' step ([`plants`]) and
+//! vector batch ([`plant_batch`]), numpy-compatible reset draws
 //! ([`np_random`]), the LQR design ([`lqr`]), checkpoint policies ([`policy`]), the batched
 //! episode loop of `profile` ([`profile`]) and the error boundary ([`errors`]). The Python
 //! package (`python/polebench/`) builds the gymnasium classes on top; nothing here knows about
@@ -9,6 +10,8 @@ mod args;
 mod errors;
 mod lqr;
 mod np_random;
+mod plant_batch;
+mod plants;
 mod policy;
 mod profile;
 mod vec_env;
@@ -19,6 +22,8 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vec_env::PyBatch>()?;
     m.add_class::<policy::PyPolicy>()?;
+    m.add_class::<plants::PyPlantModel>()?;
+    m.add_class::<plant_batch::PyPlantBatch>()?;
     m.add_function(wrap_pyfunction!(vec_env::cartpole_step, m)?)?;
     m.add_function(wrap_pyfunction!(lqr::lqr, m)?)?;
     m.add_function(wrap_pyfunction!(policy::load_policy, m)?)?;

@@ -123,19 +123,24 @@ pub fn add_words(words: &[u32], add: u64) -> Vec<u32> {
     out
 }
 
+/// One generator per 16 bytes of `entropy`, each as `SeedSequence()` seeds itself from 128 bits
+/// of operating-system entropy.
+pub fn generators_from_entropy(entropy: &[u8]) -> Vec<Lcg128Xsl64> {
+    entropy
+        .chunks_exact(16)
+        .map(|b| {
+            let words: Vec<u32> =
+                b.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+            pcg64(&add_words(&words, 0))
+        })
+        .collect()
+}
+
 impl GymStarts {
     /// One generator per 16 bytes of `entropy` (fresh operating-system entropy, 128 bits per
     /// environment), as an unseeded gymnasium environment's `SeedSequence()` draws its own.
     pub fn from_entropy(entropy: &[u8]) -> Self {
-        let rngs = entropy
-            .chunks_exact(16)
-            .map(|b| {
-                let words: Vec<u32> =
-                    b.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
-                pcg64(&add_words(&words, 0))
-            })
-            .collect();
-        GymStarts { rngs }
+        GymStarts { rngs: generators_from_entropy(entropy) }
     }
 
     /// Reseed environment `env` (gymnasium's `reset(seed=…)`).

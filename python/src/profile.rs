@@ -8,7 +8,7 @@
 
 use crate::args::{bounded, integer, max_episode_steps};
 use crate::errors::{guarded, invalid};
-use crate::vec_env::{array1, read_actions};
+use crate::vec_env::{array1, read_actions, CARTPOLE};
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
@@ -63,7 +63,7 @@ impl PyController {
             ));
         }
         let mut u = Vec::with_capacity(k);
-        read_actions(py, &a, k, "policy output", &mut u)?;
+        read_actions(py, &a, k, "policy output", CARTPOLE, &mut u)?;
         for (o, u) in out.iter_mut().zip(u) {
             *o = Action::Discrete(u);
         }

@@ -75,9 +75,31 @@ pub fn array1<'py>(
     Ok(a)
 }
 
-/// Copy `arr`'s values into `out` as 0/1; the index and value (as given) of the first that is
-/// neither.
-fn ints_to_u8<T>(arr: &Bound<'_, PyArray1<T>>, out: &mut Vec<u8>) -> Result<(), (usize, i128)>
+/// A discrete action space as the action readers check it: `0..count`, and the plant's name
+/// for the messages.
+#[derive(Clone, Copy, Debug)]
+pub struct Choices {
+    pub count: u8,
+    pub plant: &'static str,
+}
+
+/// CartPole-v1's two actions.
+pub const CARTPOLE: Choices = Choices { count: 2, plant: "CartPole-v1" };
+
+impl Choices {
+    /// The allowed values in words: "0 or 1", "0, 1 or 2".
+    pub fn words(self) -> String {
+        let all: Vec<String> = (0..self.count).map(|v| v.to_string()).collect();
+        match all.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+            _ => all.join(""),
+        }
+    }
+}
+
+/// Copy `arr`'s values into `out`; the index and value (as given) of the first outside
+/// `0..count`.
+fn ints_to_u8<T>(arr: &Bound<'_, PyArray1<T>>, count: u8, out: &mut Vec<u8>) -> Result<(), (usize, i128)>
 where
     T: Element + Copy + Into<i128>,
 {
@@ -87,7 +109,7 @@ where
     let view = unsafe { arr.as_array() };
     for (i, &a) in view.iter().enumerate() {
         match a.into() {
-            v @ (0 | 1) => out.push(v as u8),
+            v if (0..i128::from(count)).contains(&v) => out.push(v as u8),
             v => return Err((i, v)),
         }
     }
@@ -108,37 +130,39 @@ fn dtype_name(a: &Bound<'_, PyUntypedArray>) -> String {
     a.dtype().str().map(|s| s.to_string()).unwrap_or_else(|_| "?".into())
 }
 
-/// CartPole-v1's 0/1 actions for `n` environments from `obj` (an integer array or sequence),
-/// written into `out`. Bool arrays and floats are refused as gymnasium's action space refuses
-/// them; a value that is neither 0 nor 1 is reported as given.
+/// The discrete actions (`0..choices.count`) for `n` environments from `obj` (an integer array
+/// or sequence), written into `out`. Bool arrays and floats are refused as gymnasium's action
+/// space refuses them; a value outside the space is reported as given.
 pub fn read_actions(
     py: Python<'_>,
     obj: &Bound<'_, PyAny>,
     n: usize,
     what: &str,
+    choices: Choices,
     out: &mut Vec<u8>,
 ) -> PyResult<()> {
     let a = array1(py, obj, n, what)?;
+    let c = choices.count;
     let r = if let Ok(x) = a.cast::<PyArray1<i64>>() {
-        ints_to_u8(x, out)
+        ints_to_u8(x, c, out)
     } else if let Ok(x) = a.cast::<PyArray1<i32>>() {
-        ints_to_u8(x, out)
+        ints_to_u8(x, c, out)
     } else if let Ok(x) = a.cast::<PyArray1<u8>>() {
-        ints_to_u8(x, out)
+        ints_to_u8(x, c, out)
     } else if let Ok(x) = a.cast::<PyArray1<u64>>() {
-        ints_to_u8(x, out)
+        ints_to_u8(x, c, out)
     } else if let Ok(x) = a.cast::<PyArray1<i8>>() {
-        ints_to_u8(x, out)
+        ints_to_u8(x, c, out)
     } else if let Ok(x) = a.cast::<PyArray1<i16>>() {
-        ints_to_u8(x, out)
+        ints_to_u8(x, c, out)
     } else if let Ok(x) = a.cast::<PyArray1<u16>>() {
-        ints_to_u8(x, out)
+        ints_to_u8(x, c, out)
     } else if let Ok(x) = a.cast::<PyArray1<u32>>() {
-        ints_to_u8(x, out)
+        ints_to_u8(x, c, out)
     } else {
-        return read_other(py, obj, &a, n, what, out);
+        return read_other(py, obj, &a, n, what, choices, out);
     };
-    r.map_err(|(i, v)| invalid("action", format!("{v} for environment {i} (expected 0 or 1)")))
+    r.map_err(|(i, v)| invalid("action", format!("{v} for environment {i} (expected {})", choices.words())))
 }
 
 /// [`read_actions`] for what is not a native-order integer array: Python bools, integers in
@@ -149,21 +173,28 @@ fn read_other(
     a: &Bound<'_, PyUntypedArray>,
     n: usize,
     what: &str,
+    choices: Choices,
     out: &mut Vec<u8>,
 ) -> PyResult<()> {
     let dtype = a.dtype();
+    let words = choices.words();
     match dtype.kind() {
-        b'b' if python_bools(obj) => read_actions(py, &a.call_method1("astype", ("int64",))?, n, what, out),
+        b'b' if python_bools(obj) => {
+            read_actions(py, &a.call_method1("astype", ("int64",))?, n, what, choices, out)
+        }
         b'b' => Err(invalid(
             what,
-            "dtype bool (expected integers 0 or 1: CartPole-v1's action space refuses numpy bools, \
-             as SyncVectorEnv does; convert them with .astype(np.int64))",
+            format!(
+                "dtype bool (expected integers {words}: {}'s action space refuses numpy bools, \
+                 as SyncVectorEnv does; convert them with .astype(np.int64))",
+                choices.plant
+            ),
         )),
         b'i' | b'u' if !dtype.is_native_byteorder().unwrap_or(true) => {
             let native = a.call_method1("astype", (dtype.call_method1("newbyteorder", ("=",))?,))?;
-            read_actions(py, &native, n, what, out)
+            read_actions(py, &native, n, what, choices, out)
         }
-        _ => Err(invalid(what, format!("dtype {} (expected integers 0 or 1)", dtype_name(a)))),
+        _ => Err(invalid(what, format!("dtype {} (expected integers {words})", dtype_name(a)))),
     }
 }
 
@@ -194,7 +225,7 @@ pub struct PyBatch {
 }
 
 /// The seeds one `reset` applies: none, `base + i` for environment `i`, or one per environment.
-enum Seeds {
+pub(crate) enum Seeds {
     Keep,
     From(Vec<u32>),
     Each(Vec<Option<Vec<u32>>>),
@@ -226,7 +257,7 @@ fn seed_words(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<u32>> {
 
 /// gymnasium's `seed` argument of a vector reset: `None`, an int `s` (environment `i` gets
 /// `s + i`) or one seed (an int or `None`) per environment.
-fn parse_seeds(obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Seeds> {
+pub(crate) fn parse_seeds(obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Seeds> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Seeds::Keep) };
     if obj.is_instance_of::<PyInt>() {
         return Ok(Seeds::From(seed_words(obj, "seed")?));
@@ -357,7 +388,7 @@ impl PyBatch {
     /// Step every environment with `actions` (0 or 1 each) under the batch's autoreset mode.
     fn step<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<StepArrays<'py>> {
         let n = self.inner.len();
-        read_actions(py, actions, n, "actions", &mut self.actions)?;
+        read_actions(py, actions, n, "actions", CARTPOLE, &mut self.actions)?;
         // SAFETY: every element of these four is written by the step (numpy's `empty`).
         let (obs, reward, terminated, truncated) = unsafe {
             (
