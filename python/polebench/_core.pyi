@@ -64,6 +64,54 @@ class Batch:
     ]: ...
     def states(self) -> npt.NDArray[np.float64]: ...
 
+class PlantModel:
+    """One of the further plants (``"pendulum"``, ``"acrobot"``, ``"double-cartpole"``; the last
+    with ``continuous=True`` for its force input), stepped one state at a time; the single
+    environments (``PendulumEnv``, ``AcrobotEnv``, ``DoubleCartPoleEnv``) wrap it."""
+
+    def __init__(self, plant: str, continuous: bool = False) -> None: ...
+    @property
+    def name(self) -> str:
+        """The plant as tables name it (``"Pendulum-v1"``)."""
+    def step(
+        self, state: npt.ArrayLike, action: Union[int, float]
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float32], float, bool]:
+        """One step from the float64 ``state``: ``(state', observation', reward, terminated)``.
+        ``action`` is an int ``0..n`` for a discrete plant, a float (not NaN; clipped by the
+        plant) for a continuous one."""
+    def observe(self, state: npt.ArrayLike) -> npt.NDArray[np.float32]:
+        """The plant's float32 observation of ``state``, as a step returns it."""
+
+class PlantBatch:
+    """``num_envs`` environments of one further plant stepped together under NEXT_STEP
+    autoreset, each with its own numpy generator; ``VectorPendulum``, ``VectorAcrobot`` and
+    ``VectorDoubleCartPole`` wrap it."""
+
+    def __init__(
+        self, plant: str, num_envs: int, continuous: bool = False, max_steps: Optional[int] = None
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def observation_dim(self) -> int: ...
+    def reset(
+        self,
+        mask: Optional[npt.NDArray[np.bool_]] = None,
+        low: Optional[Sequence[float]] = None,
+        high: Optional[Sequence[float]] = None,
+        seed: Optional[Union[int, Sequence[Optional[int]]]] = None,
+    ) -> npt.NDArray[np.float32]:
+        """Reseed and restart the environments ``mask`` selects from ``U(low, high)`` per state
+        component (the plant's own bounds when not given); every observation, as the plant's
+        step observes a state."""
+    def step(
+        self, actions: npt.ArrayLike
+    ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+        """``actions``: ints for a discrete plant, float64 ``(num_envs,)`` for a continuous one.
+        Returns observations, rewards, terminations and truncations."""
+    def states(self, index: Optional[Sequence[int]] = None) -> npt.NDArray[np.float64]:
+        """The float64 states of the environments ``index`` lists (all without it), one row each."""
+
 def episodes(
     policy: Callable[[npt.NDArray[Any]], npt.ArrayLike],
     starts: npt.NDArray[np.float64],
