@@ -83,12 +83,17 @@ class PlantModel:
         """The plant's float32 observation of ``state``, as a step returns it."""
 
 class PlantBatch:
-    """``num_envs`` environments of one further plant stepped together under NEXT_STEP
-    autoreset, each with its own numpy generator; ``VectorPendulum``, ``VectorAcrobot`` and
-    ``VectorDoubleCartPole`` wrap it."""
+    """``num_envs`` environments of one further plant stepped together under NEXT_STEP (or
+    SAME_STEP) autoreset, each with its own numpy generator; ``VectorPendulum``,
+    ``VectorAcrobot`` and ``VectorDoubleCartPole`` wrap it."""
 
     def __init__(
-        self, plant: str, num_envs: int, continuous: bool = False, max_steps: Optional[int] = None
+        self,
+        plant: str,
+        num_envs: int,
+        continuous: bool = False,
+        max_steps: Optional[int] = None,
+        autoreset: str = "NextStep",
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...
@@ -106,9 +111,16 @@ class PlantBatch:
         step observes a state."""
     def step(
         self, actions: npt.ArrayLike
-    ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    ) -> Tuple[
+        npt.NDArray[np.float32],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        Optional[npt.NDArray[np.float32]],
+    ]:
         """``actions``: ints for a discrete plant, float64 ``(num_envs,)`` for a continuous one.
-        Returns observations, rewards, terminations and truncations."""
+        Returns observations, rewards, terminations, truncations and (SAME_STEP only) the final
+        observations, NaN in the rows of episodes that did not end."""
     def states(self, index: Optional[Sequence[int]] = None) -> npt.NDArray[np.float64]:
         """The float64 states of the environments ``index`` lists (all without it), one row each."""
 

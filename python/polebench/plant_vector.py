@@ -1,6 +1,6 @@
 """``PlantVectorEnv``: ``num_envs`` environments of one of the further plants stepped as one
 batch in Rust (``_core.PlantBatch``), one call per step, under gymnasium 1.x's default NEXT_STEP
-autoreset. Environment ``i`` behaves as ``SyncVectorEnv``'s sub-environment ``i`` over the
+autoreset or SAME_STEP. Environment ``i`` behaves as ``SyncVectorEnv``'s sub-environment ``i`` over the
 plant's single environment: the same steps bit for bit, and the same reset draws from the same
 seeds (``reset(seed=s)`` seeds environment ``i`` with ``s + i``).
 """
@@ -15,7 +15,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
-from .vector import _mask
+from .vector import _final_infos, _mask
 
 
 class PlantVectorEnv(VectorEnv):
@@ -38,18 +38,21 @@ class PlantVectorEnv(VectorEnv):
     ):
         if render_mode is not None:
             raise ValueError(f"invalid render_mode: {render_mode!r} (polebench's vector environments do not render)")
-        if AutoresetMode(autoreset_mode) != AutoresetMode.NEXT_STEP:
+        mode = AutoresetMode(autoreset_mode)
+        if mode == AutoresetMode.DISABLED:
             raise ValueError(
-                f"invalid autoreset_mode: {autoreset_mode!r} (this vector environment supports NEXT_STEP only)"
+                f"invalid autoreset_mode: {autoreset_mode!r} (this vector environment takes NEXT_STEP or SAME_STEP)"
             )
-        self._core = _core.PlantBatch(self.plant, num_envs, continuous, max_episode_steps)
+        self._core = _core.PlantBatch(self.plant, num_envs, continuous, max_episode_steps, mode.value)
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}
+        self._same_step = mode == AutoresetMode.SAME_STEP
         self.num_envs = self._core.num_envs
         self.render_mode = None
         self.single_observation_space = single_observation_space
         self.single_action_space = single_action_space
         self.observation_space = batch_space(single_observation_space, self.num_envs)
         self.action_space = batch_space(single_action_space, self.num_envs)
-        # The environments whose episode ended on the last step: the next step resets them.
+        # NEXT_STEP: the environments whose episode ended on the last step (the next step resets them).
         self._ended = np.zeros(self.num_envs, dtype=bool)
 
     def _bounds(self, options: Dict[str, Any]) -> Tuple[Optional[list], Optional[list]]:
@@ -93,10 +96,16 @@ class PlantVectorEnv(VectorEnv):
         return np.ascontiguousarray(a.reshape(n), dtype=np.float64)
 
     def step(self, actions: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
-        obs, rewards, terminations, truncations = self._core.step(self._inputs(actions))
-        if self._ended.any():
-            self._observed_starts(obs, np.flatnonzero(self._ended))
-        self._ended = terminations | truncations
+        obs, rewards, terminations, truncations, final = self._core.step(self._inputs(actions))
+        ended = terminations | truncations
+        # The environments this step started anew: those that ended on the last step (NEXT_STEP)
+        # or on this one (SAME_STEP).
+        started = ended if self._same_step else self._ended
+        if started.any():
+            self._observed_starts(obs, np.flatnonzero(started))
+        if self._same_step:
+            return obs, rewards, terminations, truncations, _final_infos(final, ended)
+        self._ended = ended
         return obs, rewards, terminations, truncations, {}
 
     def states(self) -> np.ndarray:

@@ -1,5 +1,6 @@
 //! `PlantBatch`, the Rust half of the further plants' vector environments: `n` environments of
-//! one plant stepped in one call under gymnasium's NEXT_STEP autoreset, each drawing its resets
+//! one plant stepped in one call under gymnasium's NEXT_STEP or SAME_STEP autoreset, each
+//! drawing its resets
 //! from its own numpy generator as `SyncVectorEnv`'s sub-environments do, the outputs written
 //! straight into fresh numpy arrays.
 
@@ -7,8 +8,9 @@ use crate::args::{integer, max_episode_steps};
 use crate::errors::{guarded, guarded_attached, invalid};
 use crate::np_random::{add_words, generators_from_entropy, next_double, pcg64};
 use crate::plants::{each_plant, AnyPlant};
-use crate::vec_env::{parse_seeds, read_actions, Choices, Seeds, MAX_ENVS};
+use crate::vec_env::{autoreset_mode, parse_seeds, read_actions, Choices, Seeds, MAX_ENVS};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use polebench::cartpole::batch::Autoreset;
 use polebench::plants::acrobot::Acrobot;
 use polebench::plants::double_cartpole::DoubleCartPole;
 use polebench::plants::pendulum::Pendulum;
@@ -24,7 +26,7 @@ enum Phase {
     /// Never reset: stepping it is an error, as stepping gymnasium's before `reset()` is.
     Fresh,
     Running,
-    /// The episode ended on the last step: the next step resets it (NEXT_STEP).
+    /// The episode ended on the last step: the next step resets it (NEXT_STEP only).
     Ended,
 }
 
@@ -34,12 +36,17 @@ pub struct StepOut<'a> {
     pub reward: &'a mut [f64],
     pub terminated: &'a mut [bool],
     pub truncated: &'a mut [bool],
+    /// SAME_STEP only: row `i` is environment `i`'s last observation when its episode ended on
+    /// this step, left untouched otherwise.
+    pub final_obs: Option<&'a mut [f32]>,
 }
 
 /// `n` environments of plant `P`.
 pub struct PlantBatch<P: Plant> {
     plant: P,
     max_steps: u32,
+    /// SAME_STEP (reset on the ending step) rather than NEXT_STEP (on the step after).
+    same_step: bool,
     /// The reset distribution's corners, as gymnasium's `uniform` draws them.
     low: P::State,
     high: P::State,
@@ -53,7 +60,7 @@ pub struct PlantBatch<P: Plant> {
 
 impl<P: Plant> PlantBatch<P> {
     /// One environment per generator, none reset yet.
-    pub fn new(plant: P, rngs: Vec<Lcg128Xsl64>, max_steps: u32, round_f32: bool) -> Self {
+    pub fn new(plant: P, rngs: Vec<Lcg128Xsl64>, max_steps: u32, same_step: bool, round_f32: bool) -> Self {
         let (low, high) = match plant.reset_distribution() {
             InitDist::Uniform { low, high } => (low, high),
             InitDist::Fixed(s) => (s, s),
@@ -62,6 +69,7 @@ impl<P: Plant> PlantBatch<P> {
         PlantBatch {
             plant,
             max_steps,
+            same_step,
             low,
             high,
             round_f32,
@@ -125,9 +133,10 @@ impl<P: Plant> PlantBatch<P> {
         }
     }
 
-    /// One step of every environment under `inputs` (one per environment); an ended episode
-    /// resets instead, ignoring its input, with reward 0 and both flags false. Checks that every
-    /// environment has been reset before changing anything.
+    /// One step of every environment under `inputs` (one per environment). Under NEXT_STEP an
+    /// ended episode resets instead, ignoring its input, with reward 0 and both flags false;
+    /// under SAME_STEP the ending step resets at once, its last observation in `final_obs`.
+    /// Checks that every environment has been reset before changing anything.
     pub fn step(&mut self, inputs: &[f64], out: StepOut<'_>) -> Result<()> {
         if let Some(i) = self.phase.iter().position(|&p| p == Phase::Fresh) {
             return Err(Error::invalid(
@@ -137,12 +146,13 @@ impl<P: Plant> PlantBatch<P> {
         }
         let d = self.plant.observation_dim();
         let (low, high) = (self.low, self.high);
-        for (i, row) in out.obs.chunks_exact_mut(d).enumerate() {
+        let StepOut { obs, reward, terminated, truncated, mut final_obs } = out;
+        for (i, row) in obs.chunks_exact_mut(d).enumerate() {
             if self.phase[i] == Phase::Ended {
                 let s = self.draw(i, &low, &high);
                 self.start(i, s);
                 self.plant.observe(&s, row);
-                (out.reward[i], out.terminated[i], out.truncated[i]) = (0.0, false, false);
+                (reward[i], terminated[i], truncated[i]) = (0.0, false, false);
                 continue;
             }
             let prev = self.states[i];
@@ -151,10 +161,18 @@ impl<P: Plant> PlantBatch<P> {
             self.steps[i] += 1;
             let term = self.plant.terminated(&next);
             let trunc = self.steps[i] >= self.max_steps;
-            out.reward[i] = self.plant.reward(&prev, &next, inputs[i], term);
-            (out.terminated[i], out.truncated[i]) = (term, trunc);
+            reward[i] = self.plant.reward(&prev, &next, inputs[i], term);
+            (terminated[i], truncated[i]) = (term, trunc);
             self.phase[i] = if term || trunc { Phase::Ended } else { Phase::Running };
-            self.plant.observe(&next, row);
+            match final_obs.as_deref_mut() {
+                Some(f) if self.same_step && (term || trunc) => {
+                    self.plant.observe(&next, &mut f[d * i..d * (i + 1)]);
+                    let s = self.draw(i, &low, &high);
+                    self.start(i, s);
+                    self.plant.observe(&s, row);
+                }
+                _ => self.plant.observe(&next, row),
+            }
         }
         Ok(())
     }
@@ -225,12 +243,14 @@ fn mask_of(mask: Option<PyReadonlyArray1<'_, bool>>, n: usize) -> PyResult<Vec<b
     }
 }
 
-/// What one `step` returns: observations, rewards, terminations and truncations.
+/// What one `step` returns: observations, rewards, terminations, truncations, and (SAME_STEP
+/// only) the final observations, NaN in the rows of episodes that did not end.
 type StepArrays<'py> = (
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
+    Option<Bound<'py, PyArray2<f32>>>,
 );
 
 impl PyPlantBatch {
@@ -289,17 +309,28 @@ impl PyPlantBatch {
 #[pymethods]
 impl PyPlantBatch {
     /// `num_envs` environments of `plant`, each generator seeded from fresh operating-system
-    /// entropy.
+    /// entropy, under gymnasium's `autoreset` mode `NextStep` or `SameStep`.
     #[new]
-    #[pyo3(signature = (plant, num_envs, continuous = false, max_steps = None))]
+    #[pyo3(signature = (plant, num_envs, continuous = false, max_steps = None, autoreset = "NextStep"))]
     fn new(
         py: Python<'_>,
         plant: &str,
         num_envs: &Bound<'_, PyAny>,
         continuous: bool,
         max_steps: Option<&Bound<'_, PyAny>>,
+        autoreset: &str,
     ) -> PyResult<Self> {
         let chosen = AnyPlant::named(plant, continuous)?;
+        let same_step = match autoreset_mode(autoreset)? {
+            Autoreset::NextStep => false,
+            Autoreset::SameStep => true,
+            Autoreset::Disabled => {
+                return Err(invalid(
+                    "autoreset mode",
+                    "'Disabled' (the further plants' vector environments take NextStep or SameStep)",
+                ))
+            }
+        };
         let n = integer(num_envs, "num_envs", 1, Some(MAX_ENVS))? as usize;
         let max_steps = match max_steps {
             Some(m) => Some(max_episode_steps(m)?),
@@ -307,15 +338,17 @@ impl PyPlantBatch {
         };
         let entropy = py.import("os")?.call_method1("urandom", (16 * n,))?;
         let rngs = generators_from_entropy(entropy.cast::<PyBytes>()?.as_bytes());
+        let steps = |default: u32| max_steps.unwrap_or(default);
         let inner = match chosen {
             AnyPlant::Pendulum(p) => {
-                AnyBatch::Pendulum(PlantBatch::new(p, rngs, max_steps.unwrap_or(p.max_steps()), false))
+                AnyBatch::Pendulum(PlantBatch::new(p, rngs, steps(p.max_steps()), same_step, false))
             }
+            // Acrobot-v1's starts are float32 (`.astype(np.float32)`).
             AnyPlant::Acrobot(p) => {
-                AnyBatch::Acrobot(PlantBatch::new(p, rngs, max_steps.unwrap_or(p.max_steps()), true))
+                AnyBatch::Acrobot(PlantBatch::new(p, rngs, steps(p.max_steps()), same_step, true))
             }
             AnyPlant::DoubleCartPole(p) => {
-                AnyBatch::DoubleCartPole(PlantBatch::new(p, rngs, max_steps.unwrap_or(p.max_steps()), false))
+                AnyBatch::DoubleCartPole(PlantBatch::new(p, rngs, steps(p.max_steps()), same_step, false))
             }
         };
         Ok(PyPlantBatch {
@@ -364,7 +397,7 @@ impl PyPlantBatch {
     }
 
     /// Step every environment with `actions` (ints for a discrete plant, float64 inputs for a
-    /// continuous one) under NEXT_STEP autoreset.
+    /// continuous one) under the batch's autoreset mode.
     fn step<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<StepArrays<'py>> {
         let n = self.len();
         self.read_inputs(py, actions)?;
@@ -377,6 +410,15 @@ impl PyPlantBatch {
                 PyArray1::<bool>::new(py, [n], false),
             )
         };
+        let same_step = each_batch!(&self.inner, b => b.same_step);
+        let final_obs = if same_step {
+            // SAFETY: filled right here, before anything else sees it.
+            let f = unsafe { PyArray2::<f32>::new(py, [n, self.obs_dim()], false) };
+            unsafe { f.as_slice_mut()? }.fill(f32::NAN);
+            Some(f)
+        } else {
+            None
+        };
         // SAFETY: the arrays were just created here and are not shared until returned.
         let out = unsafe {
             StepOut {
@@ -384,6 +426,10 @@ impl PyPlantBatch {
                 reward: reward.as_slice_mut()?,
                 terminated: terminated.as_slice_mut()?,
                 truncated: truncated.as_slice_mut()?,
+                final_obs: match &final_obs {
+                    Some(f) => Some(f.as_slice_mut()?),
+                    None => None,
+                },
             }
         };
         let (inner, inputs) = (&mut self.inner, &self.inputs);
@@ -393,7 +439,7 @@ impl PyPlantBatch {
         } else {
             guarded_attached(step)?;
         }
-        Ok((obs, reward, terminated, truncated))
+        Ok((obs, reward, terminated, truncated, final_obs))
     }
 
     /// The float64 states of the environments `index` lists (every one without it), one row each.

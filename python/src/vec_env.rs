@@ -38,7 +38,7 @@ pub fn cartpole_step<'py>(
 }
 
 /// gymnasium's `AutoresetMode` values.
-fn autoreset_mode(name: &str) -> PyResult<Autoreset> {
+pub(crate) fn autoreset_mode(name: &str) -> PyResult<Autoreset> {
     match name {
         "NextStep" => Ok(Autoreset::NextStep),
         "SameStep" => Ok(Autoreset::SameStep),

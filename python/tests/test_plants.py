@@ -19,6 +19,7 @@ import polebench
 from polebench import _core
 
 from conftest import FIXTURES
+from test_vector import assert_same_infos
 
 SEEDS = [0, 1, 7, 12345, 2**40 + 3]
 
@@ -167,9 +168,10 @@ def test_recorded_acrobot_trajectories():
 # --- vector environments against SyncVectorEnv -------------------------------------------------
 
 
-def vector_lockstep(plant_id: str, ref_id: str, n: int, steps: int, action, **kwargs) -> dict:
-    ours = gym.make_vec(plant_id, n, vectorization_mode="vector_entry_point", **kwargs)
-    ref = SyncVectorEnv([lambda: gym.make(ref_id, **kwargs) for _ in range(n)], autoreset_mode=AutoresetMode.NEXT_STEP)
+def vector_lockstep(plant_id: str, ref_id: str, n: int, steps: int, action, mode=AutoresetMode.NEXT_STEP, **kwargs) -> dict:
+    ours = gym.make_vec(plant_id, n, vectorization_mode="vector_entry_point", autoreset_mode=mode, **kwargs)
+    ref = SyncVectorEnv([lambda: gym.make(ref_id, **kwargs) for _ in range(n)], autoreset_mode=mode)
+    assert ours.metadata["autoreset_mode"] == mode
     assert ours.single_observation_space == ref.single_observation_space
     assert ours.single_action_space == ref.single_action_space
     assert ours.action_space == ref.action_space and ours.observation_space == ref.observation_space
@@ -192,41 +194,52 @@ def vector_lockstep(plant_id: str, ref_id: str, n: int, steps: int, action, **kw
         assert bits(obs) == bits(o_ref) and obs.dtype == o_ref.dtype, f"step {t}"
         assert bits(r) == bits(r_ref) and r.dtype == r_ref.dtype, f"step {t}"
         assert bits(te) == bits(te_ref) and bits(tr) == bits(tr_ref), f"step {t}"
-        assert info == {} and info_ref == {}
+        assert_same_infos(info, info_ref)
         states = np.stack([np.asarray(e.unwrapped.state, dtype=np.float64) for e in ref.envs])
         assert bits(ours.states()) == bits(states), f"step {t}"
         seen["terminated"] += int(te.sum())
         seen["truncated"] += int(tr.sum())
         seen["autoreset steps"] += int(((r == 0) & ~te).sum()) if plant_id.endswith("Acrobot-v1") else 0
+        seen["final_obs"] = seen.get("final_obs", 0) + int(info.get("_final_obs", np.zeros(n, dtype=bool)).sum())
     return seen
 
 
-def test_vector_pendulum_equals_sync_vector_env():
+MODES = [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP]
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_vector_pendulum_equals_sync_vector_env(mode):
     rows = lambda rng, _: np.stack([pendulum_action(rng) for _ in range(5)])  # noqa: E731
-    seen = vector_lockstep("polebench/Pendulum-v1", "Pendulum-v1", 5, 400, rows, max_episode_steps=60)
+    seen = vector_lockstep("polebench/Pendulum-v1", "Pendulum-v1", 5, 400, rows, mode, max_episode_steps=60)
     assert seen["truncated"] >= 25, seen
+    assert seen["final_obs"] == (seen["truncated"] if mode == AutoresetMode.SAME_STEP else 0), seen
 
 
-def test_vector_acrobot_equals_sync_vector_env_through_autoresets():
+@pytest.mark.parametrize("mode", MODES)
+def test_vector_acrobot_equals_sync_vector_env_through_autoresets(mode):
     def rows(rng, obs):
         # Even environments pump (and reach the goal), odd ones act at random (and are truncated).
         pump = np.where(obs[:, 4] > 0, 0, 2)
         pumping = (np.arange(len(obs)) % 2 == 0) & (rng.random(len(obs)) < 0.8)
         return np.where(pumping, pump, rng.integers(0, 3, len(obs)))
 
-    seen = vector_lockstep("polebench/Acrobot-v1", "Acrobot-v1", 6, 700, rows, max_episode_steps=150)
+    seen = vector_lockstep("polebench/Acrobot-v1", "Acrobot-v1", 6, 700, rows, mode, max_episode_steps=150)
     assert seen["terminated"] >= 10 and seen["truncated"] >= 3, seen
-    assert seen["autoreset steps"] >= 10, seen
+    if mode == AutoresetMode.NEXT_STEP:
+        assert seen["autoreset steps"] >= 10, seen
+    else:
+        assert seen["autoreset steps"] == 0 and seen["final_obs"] == seen["terminated"] + seen["truncated"], seen
 
 
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("continuous", [False, True])
-def test_vector_double_cartpole_equals_sync_vector_env_of_its_single_env(continuous):
+def test_vector_double_cartpole_equals_sync_vector_env_of_its_single_env(continuous, mode):
     if continuous:
         action = lambda rng, obs: rng.uniform(-12, 12, size=(len(obs), 1)).astype(np.float32)  # noqa: E731
     else:
         action = lambda rng, obs: rng.integers(0, 2, len(obs))  # noqa: E731
     seen = vector_lockstep(
-        "polebench/DoubleCartPole-v0", "polebench/DoubleCartPole-v0", 4, 300, action, continuous=continuous
+        "polebench/DoubleCartPole-v0", "polebench/DoubleCartPole-v0", 4, 300, action, mode, continuous=continuous
     )
     assert seen["terminated"] >= 10, seen
 
@@ -368,7 +381,9 @@ def test_bad_constructor_and_reset_arguments_name_themselves():
     with pytest.raises(ValueError, match="max_episode_steps"):
         polebench.PendulumEnv(max_episode_steps=-5)
     with pytest.raises(ValueError, match="autoreset_mode"):
-        polebench.VectorAcrobot(2, autoreset_mode=AutoresetMode.SAME_STEP)
+        polebench.VectorAcrobot(2, autoreset_mode=AutoresetMode.DISABLED)
+    with pytest.raises(ValueError, match="autoreset mode"):
+        _core.PlantBatch("acrobot", 2, autoreset="Sometimes")
     with pytest.raises(TypeError, match="continuous"):
         polebench.DoubleCartPoleEnv(continuous="yes")
     with pytest.raises(ValueError, match="render_mode"):
