@@ -69,7 +69,8 @@ class PlantModel:
     with ``continuous=True`` for its force input), stepped one state at a time; the single
     environments (``PendulumEnv``, ``AcrobotEnv``, ``DoubleCartPoleEnv``) wrap it."""
 
-    def __init__(self, plant: str, continuous: bool = False) -> None: ...
+    def __init__(self, plant: str, continuous: bool = False, g: Optional[float] = None) -> None:
+        """``g``: Pendulum-v1's gravity (gymnasium's argument; 10 m/s² without it)."""
     @property
     def name(self) -> str:
         """The plant as tables name it (``"Pendulum-v1"``)."""
@@ -94,6 +95,7 @@ class PlantBatch:
         continuous: bool = False,
         max_steps: Optional[int] = None,
         autoreset: str = "NextStep",
+        g: Optional[float] = None,
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...

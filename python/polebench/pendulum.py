@@ -21,6 +21,8 @@ from .plant_vector import PlantVectorEnv
 MAX_EPISODE_STEPS = 200
 MAX_SPEED = 8.0
 MAX_TORQUE = 2.0
+# gymnasium's default for PendulumEnv's `g` argument.
+DEFAULT_G = 10.0
 # Pendulum-v1's reset bounds, gymnasium's DEFAULT_X and DEFAULT_Y.
 DEFAULT_X, DEFAULT_Y = np.pi, 1.0
 
@@ -49,16 +51,22 @@ def reset_high(options: Optional[Dict[str, Any]]) -> np.ndarray:
 class PendulumEnv(PlantEnv):
     """Pendulum-v1 with polebench's Rust plant: spaces, reset, step, reward (minus the cost of
     the state a step starts from) and observation ``[cos θ, sin θ, θ̇]`` are gymnasium's.
-    ``env.state`` is the float64 ``[θ, θ̇]``."""
+    ``env.state`` is the float64 ``[θ, θ̇]``; ``g`` is gymnasium's gravity argument (10 m/s²)."""
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
     plant = "pendulum"
     gym_name = "Pendulum-v1"
 
-    def __init__(self, max_episode_steps: Optional[int] = MAX_EPISODE_STEPS, render_mode: Optional[str] = None):
+    def __init__(
+        self,
+        max_episode_steps: Optional[int] = MAX_EPISODE_STEPS,
+        render_mode: Optional[str] = None,
+        g: float = DEFAULT_G,
+    ):
         check_render_mode(render_mode, self.metadata["render_modes"])
-        super().__init__(max_episode_steps)
+        super().__init__(max_episode_steps, g=g)
         self.render_mode = render_mode
+        self.g = g
         self.max_speed = MAX_SPEED
         self.max_torque = MAX_TORQUE
         self.action_space = action_space()
@@ -106,12 +114,14 @@ def registered_env(**kwargs: Any) -> PendulumEnv:
 class VectorPendulum(PlantVectorEnv):
     """``num_envs`` Pendulum-v1 environments stepped as one batch in Rust; actions ``(num_envs,
     1)`` torques, observations ``(num_envs, 3)``. ``reset`` takes gymnasium's ``seed`` and the
-    options ``reset_mask``, ``x_init`` and ``y_init``."""
+    options ``reset_mask``, ``x_init`` and ``y_init``; ``g`` is PendulumEnv's."""
 
     plant = "pendulum"
 
-    def __init__(self, num_envs: int, *, max_episode_steps: int = MAX_EPISODE_STEPS, **kwargs: Any):
-        super().__init__(num_envs, observation_space(), action_space(), max_episode_steps, **kwargs)
+    def __init__(
+        self, num_envs: int, *, max_episode_steps: int = MAX_EPISODE_STEPS, g: float = DEFAULT_G, **kwargs: Any
+    ):
+        super().__init__(num_envs, observation_space(), action_space(), max_episode_steps, g=g, **kwargs)
 
     def _bounds(self, options: Dict[str, Any]) -> Tuple[Optional[list], Optional[list]]:
         high = reset_high(options)

@@ -54,11 +54,11 @@ class PlantEnv(gym.Env):
     plant: str = ""
     gym_name: str = ""
 
-    def __init__(self, max_episode_steps: Optional[int], continuous: bool = False):
+    def __init__(self, max_episode_steps: Optional[int], continuous: bool = False, g: Optional[float] = None):
         if max_episode_steps is not None:
             max_episode_steps = _core.check_max_episode_steps(max_episode_steps)
         self.max_episode_steps = max_episode_steps
-        self._model = _core.PlantModel(self.plant, continuous)
+        self._model = _core.PlantModel(self.plant, continuous, g)
         self.state: Optional[np.ndarray] = None
         self._elapsed_steps = 0
 

@@ -33,6 +33,7 @@ class PlantVectorEnv(VectorEnv):
         max_episode_steps: int,
         *,
         continuous: bool = False,
+        g: Optional[float] = None,
         autoreset_mode: Union[AutoresetMode, str] = AutoresetMode.NEXT_STEP,
         render_mode: Optional[str] = None,
     ):
@@ -43,7 +44,7 @@ class PlantVectorEnv(VectorEnv):
             raise ValueError(
                 f"invalid autoreset_mode: {autoreset_mode!r} (this vector environment takes NEXT_STEP or SAME_STEP)"
             )
-        self._core = _core.PlantBatch(self.plant, num_envs, continuous, max_episode_steps, mode.value)
+        self._core = _core.PlantBatch(self.plant, num_envs, continuous, max_episode_steps, mode.value, g)
         self.metadata = {**type(self).metadata, "autoreset_mode": mode}
         self._same_step = mode == AutoresetMode.SAME_STEP
         self.num_envs = self._core.num_envs

@@ -309,9 +309,10 @@ impl PyPlantBatch {
 #[pymethods]
 impl PyPlantBatch {
     /// `num_envs` environments of `plant`, each generator seeded from fresh operating-system
-    /// entropy, under gymnasium's `autoreset` mode `NextStep` or `SameStep`.
+    /// entropy, under gymnasium's `autoreset` mode `NextStep` or `SameStep` (`g`: Pendulum-v1's
+    /// gravity, as [`AnyPlant::named`] takes it).
     #[new]
-    #[pyo3(signature = (plant, num_envs, continuous = false, max_steps = None, autoreset = "NextStep"))]
+    #[pyo3(signature = (plant, num_envs, continuous = false, max_steps = None, autoreset = "NextStep", g = None))]
     fn new(
         py: Python<'_>,
         plant: &str,
@@ -319,8 +320,9 @@ impl PyPlantBatch {
         continuous: bool,
         max_steps: Option<&Bound<'_, PyAny>>,
         autoreset: &str,
+        g: Option<f64>,
     ) -> PyResult<Self> {
-        let chosen = AnyPlant::named(plant, continuous)?;
+        let chosen = AnyPlant::named(plant, continuous, g)?;
         let same_step = match autoreset_mode(autoreset)? {
             Autoreset::NextStep => false,
             Autoreset::SameStep => true,

@@ -35,11 +35,29 @@ pub(crate) use each_plant;
 
 impl AnyPlant {
     /// The plant `name` names (`pendulum`, `acrobot`, `double-cartpole`); `continuous` picks the
-    /// double cart-pole's force input and is refused for the others.
-    pub fn named(name: &str, continuous: bool) -> PyResult<Self> {
+    /// double cart-pole's force input and `g` Pendulum-v1's gravity (gymnasium's `g` argument),
+    /// each refused for the other plants.
+    pub fn named(name: &str, continuous: bool, g: Option<f64>) -> PyResult<Self> {
         let id: PlantId = name.parse().map_err(crate::errors::to_py)?;
+        if let Some(g) = g {
+            if !matches!(id, PlantId::Pendulum) {
+                return Err(invalid(
+                    "g",
+                    format!("{g} for {name} (only pendulum takes g, as Pendulum-v1 does)"),
+                ));
+            }
+            if !g.is_finite() {
+                return Err(invalid("g", format!("{g} (expected a finite gravity in m/s²)")));
+            }
+        }
         let plant = match id {
-            PlantId::Pendulum => AnyPlant::Pendulum(Pendulum::default()),
+            PlantId::Pendulum => {
+                let defaults = polebench::plants::pendulum::Params::default();
+                AnyPlant::Pendulum(Pendulum::new(polebench::plants::pendulum::Params {
+                    g: g.unwrap_or(defaults.g),
+                    ..defaults
+                }))
+            }
             PlantId::Acrobot => AnyPlant::Acrobot(Acrobot::default()),
             PlantId::DoubleCartPole if continuous => AnyPlant::DoubleCartPole(DoubleCartPole::continuous()),
             PlantId::DoubleCartPole => AnyPlant::DoubleCartPole(DoubleCartPole::default()),
@@ -145,9 +163,9 @@ pub struct PyPlantModel {
 #[pymethods]
 impl PyPlantModel {
     #[new]
-    #[pyo3(signature = (plant, continuous = false))]
-    fn new(plant: &str, continuous: bool) -> PyResult<Self> {
-        Ok(PyPlantModel { plant: AnyPlant::named(plant, continuous)? })
+    #[pyo3(signature = (plant, continuous = false, g = None))]
+    fn new(plant: &str, continuous: bool, g: Option<f64>) -> PyResult<Self> {
+        Ok(PyPlantModel { plant: AnyPlant::named(plant, continuous, g)? })
     }
 
     /// The plant as tables name it ("Pendulum-v1").

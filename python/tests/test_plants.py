@@ -77,6 +77,15 @@ def test_pendulum_steps_as_gymnasiums_bit_for_bit(seed):
     assert seen["truncated"] == 2 and seen["terminated"] == 0, seen
 
 
+def test_pendulum_with_another_gravity_steps_as_gymnasiums():
+    """gymnasium's `g` argument, single and vector."""
+    action = lambda rng, _: pendulum_action(rng)  # noqa: E731
+    lockstep(gym.make("polebench/Pendulum-v1", g=9.81), gym.make("Pendulum-v1", g=9.81), action, 250, 3)
+    rows = lambda rng, _: np.stack([pendulum_action(rng) for _ in range(3)])  # noqa: E731
+    vector_lockstep("polebench/Pendulum-v1", "Pendulum-v1", 3, 120, rows, g=9.81, max_episode_steps=50)
+    assert polebench.PendulumEnv(g=9.81).g == 9.81
+
+
 def test_pendulum_from_the_speed_limit_and_the_wrap():
     """Starts written into the state (gymnasium allows it): at ±8 rad/s, and on both sides of ±π."""
     starts = [[0.3, 8.0], [-0.3, -8.0], [np.pi, 0.0], [-np.pi, 0.0], [np.nextafter(np.pi, 4), 7.9], [-np.pi - 1e-12, -8.0]]
@@ -447,3 +456,44 @@ def test_vector_acrobot_starts_are_observed_as_gymnasium_observes_them():
     assert bits(obs) == bits(np.stack(first)) and bits(again) == bits(np.stack(second))
     raw = _core.PlantBatch("acrobot", n)
     assert int(np.sum(raw.reset(seed=0) != np.stack(first))) > 0
+
+
+@pytest.mark.parametrize(
+    "vector_id,ref_id,options",
+    [
+        ("polebench/Pendulum-v1", "Pendulum-v1", {"x_init": 0.5, "y_init": 3.0}),
+        ("polebench/Pendulum-v1", "Pendulum-v1", {"y_init": 0}),
+        ("polebench/Acrobot-v1", "Acrobot-v1", {"low": -0.5, "high": 0.25}),
+        ("polebench/DoubleCartPole-v0", "polebench/DoubleCartPole-v0", {"low": -0.2, "high": 0.2}),
+    ],
+)
+def test_vector_reset_options_draw_what_sync_vector_env_draws(vector_id, ref_id, options):
+    n = 4
+    ours = gym.make_vec(vector_id, n, vectorization_mode="vector_entry_point")
+    ref = SyncVectorEnv([lambda: gym.make(ref_id) for _ in range(n)])
+    # Seeded, then unseeded: the generators go on from the seeded draws.
+    for seed in [9, None]:
+        obs, _ = ours.reset(seed=seed, options=dict(options))
+        o_ref, _ = ref.reset(seed=seed, options=dict(options))
+        assert bits(obs) == bits(o_ref), seed
+        states = np.stack([np.asarray(e.unwrapped.state, dtype=np.float64) for e in ref.envs])
+        assert bits(ours.states()) == bits(states), seed
+
+
+def test_double_cartpole_steps_after_termination_earn_nothing_with_a_warning():
+    env = polebench.DoubleCartPoleEnv()
+    env.reset(seed=0)
+    while not env.step(1)[2]:
+        pass
+    with pytest.warns(UserWarning, match="after the episode terminated"):
+        _, r, te, _, _ = env.step(1)
+    assert r == 0.0 and te
+
+
+def test_gravity_is_pendulums_alone_and_named_when_wrong():
+    with pytest.raises(ValueError, match="invalid g: 9.8 for acrobot"):
+        _core.PlantModel("acrobot", g=9.8)
+    with pytest.raises(ValueError, match="invalid g: NaN"):
+        polebench.PendulumEnv(g=float("nan"))
+    with pytest.raises(TypeError, match="'g'"):
+        polebench.VectorPendulum(2, g="strong")
