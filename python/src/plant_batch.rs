@@ -270,7 +270,7 @@ impl PyPlantBatch {
             }
             ActionSpace::Box { low, high } => {
                 let a: PyReadonlyArray1<'_, f64> = actions.extract().map_err(|_| {
-                    invalid("actions", format!("expected a float64 array of {n} forces in [{low}, {high}]"))
+                    invalid("actions", format!("expected a float64 array of {n} inputs in [{low}, {high}]"))
                 })?;
                 if a.len() != n {
                     return Err(invalid("actions", format!("{} values for {n} environments", a.len())));

@@ -154,6 +154,18 @@ fn step_one<'py, P: Plant>(
     Ok((PyArray1::from_slice(py, next.as_ref()), PyArray1::from_vec(py, obs), reward, terminated))
 }
 
+/// The float32 observation of `state` by `plant`.
+fn observe_one<'py, P: Plant>(
+    py: Python<'py>,
+    plant: &P,
+    state: &PyArrayLike1<'py, f64, AllowTypeChange>,
+) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    let s = state_of::<P>(state, "state")?;
+    let mut obs = vec![0f32; plant.observation_dim()];
+    plant.observe(&s, &mut obs);
+    Ok(PyArray1::from_vec(py, obs))
+}
+
 /// One of the further plants, stepped one state at a time.
 #[pyclass(module = "polebench._core", name = "PlantModel", frozen)]
 pub struct PyPlantModel {
@@ -191,19 +203,6 @@ impl PyPlantModel {
         py: Python<'py>,
         state: PyArrayLike1<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        each_plant!(&self.plant, p => {
-            let s = state_of_plant(p, &state)?;
-            let mut obs = vec![0f32; p.observation_dim()];
-            p.observe(&s, &mut obs);
-            Ok(PyArray1::from_vec(py, obs))
-        })
+        each_plant!(&self.plant, p => observe_one(py, p, &state))
     }
-}
-
-/// [`state_of`] with the plant's type taken from a value.
-fn state_of_plant<P: Plant>(
-    _plant: &P,
-    state: &PyArrayLike1<'_, f64, AllowTypeChange>,
-) -> PyResult<P::State> {
-    state_of::<P>(state, "state")
 }
