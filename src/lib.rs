@@ -16,7 +16,7 @@ pub mod render;
 pub mod report;
 pub mod robust;
 
-pub use polebench_control::{self as control, lqr};
+pub use polebench_control::{self as control, lqr, swing_up};
 pub use polebench_core::{clock, error, fmt, guard, io, lock, progress, queue, rng, rundir, Error, Result};
 pub use polebench_doc as doc;
 pub use polebench_learn::{nn, policy, ppo};
@@ -30,6 +30,6 @@ pub use polebench_study as study;
 
 /// The verification checks of every layer, as `polebench verify` runs them.
 pub mod checks {
-    pub use polebench_control::checks::{lqr, mujoco, upright};
+    pub use polebench_control::checks::{lqr, mujoco, swing_up, upright};
     pub use polebench_plants::checks::*;
 }

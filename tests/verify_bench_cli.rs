@@ -78,3 +78,24 @@ fn every_plant_verifies_and_benches() {
         assert!(v["reference"]["measured_now"] == true || v["no_reference"].is_string(), "{v}");
     }
 }
+
+/// The swing-ups' checks run in their plants' groups and pass: Pendulum-v1's energy shaping from
+/// the bottom and its switch inside LQR's measured basin, Acrobot-v1's energy pumping from rest
+/// and against gymnasium's reward threshold; the grid and the reset starts are measurements.
+#[test]
+fn the_swing_ups_are_checked_in_their_plants_groups() {
+    for (group, checks, measured) in
+        [("pendulum", ["P-SU1", "P-SU3"], "P-SU2"), ("acrobot", ["A-SU1", "A-SU3"], "A-SU2")]
+    {
+        let o = polebench(&["verify", group, "--json"]);
+        assert!(o.status.success(), "{group}: {}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let all = v[group].as_array().unwrap();
+        let find = |id: &str| all.iter().find(|c| c["id"] == id).unwrap_or_else(|| panic!("{id}: {v}"));
+        for id in checks {
+            assert_eq!(find(id)["pass"], true, "{}", find(id));
+        }
+        assert_eq!(find(measured)["bound"], "none (a measurement)");
+        assert!(find(measured)["value"].as_f64().unwrap() > 0.0);
+    }
+}

@@ -41,6 +41,21 @@ enum Group {
     All,
 }
 
+/// Pendulum-v1's swing-up checks, or the reason its controller could not be built as one failed
+/// check.
+fn pendulum_swing_up(plant: &polebench::plants::pendulum::Pendulum) -> Vec<polebench::checks::Check> {
+    match polebench::swing_up::pendulum::EnergyShaping::nominal(plant) {
+        Ok(c) => checks::swing_up::pendulum::checks(plant, &c, &c),
+        Err(e) => vec![polebench::checks::Check::new(
+            "P-SU1",
+            "the energy-shaping swing-up",
+            e.to_string(),
+            "a design",
+            false,
+        )],
+    }
+}
+
 pub fn run(args: Args) -> CliResult {
     let mut groups = BTreeMap::new();
     if matches!(args.group, Group::Env | Group::All) {
@@ -66,6 +81,7 @@ pub fn run(args: Args) -> CliResult {
         let plant = polebench::plants::pendulum::Pendulum::default();
         let mut group = checks::pendulum::run_all();
         group.extend(checks::upright::checks("P-LQR", &plant, [0.0; 2], [1.0; 2], [0.05, 0.0], Expected));
+        group.extend(pendulum_swing_up(&plant));
         groups.insert("pendulum".to_string(), group);
     }
     if matches!(args.group, Group::Acrobot | Group::All) {
@@ -82,6 +98,8 @@ pub fn run(args: Args) -> CliResult {
             [0.0, 0.0, 0.01, 0.0],
             coarse,
         ));
+        let pumping = polebench::swing_up::acrobot::SpongPumping::nominal(&plant);
+        group.extend(checks::swing_up::acrobot::checks(&plant, &pumping));
         groups.insert("acrobot".to_string(), group);
     }
     if matches!(args.group, Group::DoubleCartpole | Group::All) {

@@ -11,6 +11,7 @@
 
 pub mod checks;
 pub mod lqr;
+pub mod swing_up;
 
 use polebench_core::Result;
 use polebench_plants::cartpole::State;

@@ -3,4 +3,5 @@
 
 pub mod lqr;
 pub mod mujoco;
+pub mod swing_up;
 pub mod upright;
