@@ -97,5 +97,14 @@ fn the_swing_ups_are_checked_in_their_plants_groups() {
         }
         assert_eq!(find(measured)["bound"], "none (a measurement)");
         assert!(find(measured)["value"].as_f64().unwrap() > 0.0);
+        // docs/plants.md quotes each of these figures; it must be the one measured now.
+        let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/plants.md")).unwrap();
+        for id in checks.iter().copied().chain([measured]) {
+            let row =
+                doc.lines().find(|l| l.starts_with(&format!("| {id} |"))).unwrap_or_else(|| panic!("{id}"));
+            let quoted = row.trim_end_matches('|').rsplit('|').next().unwrap().trim();
+            let now = find(id)["measured"].as_str().unwrap().replace('-', "−");
+            assert_eq!(quoted, now, "docs/plants.md's {id}");
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! on the nearest of Acrobot-v1's three torques.
 //!
 //! **Source**: M. W. Spong, "The swing up control problem for the Acrobot", *IEEE Control
-//! Systems Magazine* 15(1) (1995), 49–55, §"Partial feedback linearization" (collocated). With
+//! Systems Magazine* 15(1) (1995), 49–55: the collocated partial feedback linearisation. With
 //! the mass matrix `[[d₁₁, d₁₂], [d₁₂, d₂₂]]` and the Coriolis-and-gravity terms `φ₁`, `φ₂` of
 //! the plant's own dynamics, eliminating `θ̈₁` from the first row gives the second joint's
 //! acceleration as an affine function of the torque,
@@ -45,9 +45,10 @@ use polebench_plants::{Action, Plant};
 /// checks do not use (`Checks(3111)`, seed 31) over `α ∈ {−0.5, −1, −1.5, −2}`,
 /// `k_p ∈ {5, 10, 30, 60}`, `k_d ∈ {0.5, 1, 3}`. `|α| ≤ 2` keeps the reference's fold
 /// `|θ₂ᵈ| < α·π/2` within a half turn, an angle the wrapped θ₂ can reach. In gymnasium's
-/// coordinates the fold that pumps is against the first link's motion, `α < 0`: with every
-/// `α > 0` tried (0.5, 1, 2) the law never reached the goal from rest, on the three torques or
-/// on a continuous one.
+/// coordinates the fold that pumps is against the first link's motion, `α < 0`: with
+/// `α ∈ {0.5, 1, 2}` the law never reached the goal from rest, on the three torques for any
+/// `k_p ∈ {5, 10, 30, 60}`, `k_d ∈ {1, 3, 10}`, nor on a continuous torque clipped at ±1 N·m
+/// (`k_p = 30`, `k_d = 3`).
 pub const ALPHA: f64 = -2.0;
 pub const KP: f64 = 60.0;
 pub const KD: f64 = 1.0;

@@ -14,7 +14,7 @@
 //! The upright at rest has `E_top = m·g·l/2`, and the homoclinic orbit through it is the level
 //! set `E = E_top`. With `V = ½·(E − E_top)²` the law `u = k·(E_top − E)·θ̇` gives
 //! `dV/dt = −k·(E − E_top)²·θ̇² ≤ 0`: the energy approaches the orbit's. Saturated at the torque
-//! limit (Åström & Furuta's §4, `u = sat_{u_max}(k·(E_top − E)·θ̇)`), the energy still moves
+//! limit (as Åström & Furuta saturate theirs, `u = sat_{u_max}(k·(E_top − E)·θ̇)`), the energy still moves
 //! toward `E_top` whenever `θ̇ ≠ 0`, at most `u_max·|θ̇|` per second; for large `k` the law is
 //! their sign form `u_max·sign((E_top − E)·θ̇)`, the fastest the actuator allows. Pendulum-v1's
 //! 2 N·m is below the 5 N·m gravity torque of the horizontal rod, so the energy is pumped over
@@ -48,8 +48,9 @@ pub const GAIN: f64 = 2.0;
 /// The switching level `c` of `x̃ᵀ·P·x̃ ≤ c` for Pendulum-v1's LQR at `Q = I`, `R = 1`
 /// (`P ≈ [[285, 61], [61, 16]]`, an ellipse of half-widths 0.61 rad and 2.5 rad/s). The clipped
 /// LQR was measured to hold its whole ellipse up to a level between 35 and 40 (check P-SU3
-/// re-measures it at this level on every run); 20 leaves a margin of about half. Below about 5
-/// the sampled orbit can step over the ellipse without landing inside it.
+/// re-measures it at this level on every run); 20 leaves a margin of about half. At levels of 10
+/// and below the swing-up failed for some gains `k` in [0.5, 5]: the sampled orbit steps over
+/// the smaller ellipse without landing inside it.
 pub const SWITCH_LEVEL: f64 = 20.0;
 
 /// The energy-shaping swing-up with its LQR catch.
