@@ -84,9 +84,11 @@ fn every_plant_verifies_and_benches() {
 /// and against gymnasium's reward threshold; the grid and the reset starts are measurements.
 #[test]
 fn the_swing_ups_are_checked_in_their_plants_groups() {
-    for (group, checks, measured) in
-        [("pendulum", ["P-SU1", "P-SU3"], "P-SU2"), ("acrobot", ["A-SU1", "A-SU3"], "A-SU2")]
-    {
+    let groups: [(&str, &[&str], &[&str]); 2] = [
+        ("pendulum", &["P-SU1", "P-SU3"], &["P-SU2", "P-SU4"]),
+        ("acrobot", &["A-SU1", "A-SU3"], &["A-SU2"]),
+    ];
+    for (group, checks, measured) in groups {
         let o = polebench(&["verify", group, "--json"]);
         assert!(o.status.success(), "{group}: {}", String::from_utf8_lossy(&o.stderr));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -95,11 +97,13 @@ fn the_swing_ups_are_checked_in_their_plants_groups() {
         for id in checks {
             assert_eq!(find(id)["pass"], true, "{}", find(id));
         }
-        assert_eq!(find(measured)["bound"], "none (a measurement)");
-        assert!(find(measured)["value"].as_f64().unwrap() > 0.0);
+        for id in measured {
+            assert_eq!(find(id)["bound"], "none (a measurement)");
+            assert!(find(id)["value"].as_f64().unwrap().is_finite(), "{}", find(id));
+        }
         // docs/plants.md quotes each of these figures; it must be the one measured now.
         let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/plants.md")).unwrap();
-        for id in checks.iter().copied().chain([measured]) {
+        for &id in checks.iter().chain(measured) {
             let row =
                 doc.lines().find(|l| l.starts_with(&format!("| {id} |"))).unwrap_or_else(|| panic!("{id}"));
             let quoted = row.trim_end_matches('|').rsplit('|').next().unwrap().trim();

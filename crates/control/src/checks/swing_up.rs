@@ -5,7 +5,8 @@
 //!   (θ wrapped) and stays until step 200 (P-SU1); the fraction of a 21 × 21 grid of starts over
 //!   `θ ∈ [−π, π]`, `θ̇ ∈ [−8, 8]` it brings there (P-SU2, a measurement); and the clipped LQR
 //!   alone holding every start on the boundary and on a grid inside the switching region, so the
-//!   switch hands over inside LQR's measured basin (P-SU3).
+//!   switch hands over inside LQR's measured basin (P-SU3); the mean return from 100 starts of
+//!   the reset distribution (P-SU4, a measurement).
 //! - Acrobot-v1 ([`acrobot`]): from rest at the bottom it reaches the goal within 500 steps
 //!   (A-SU1); from 100 starts of the plant's reset distribution, the steps to the goal (A-SU2, a
 //!   measurement: median, largest, how many never reach it), and their mean return against

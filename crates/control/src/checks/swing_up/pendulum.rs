@@ -1,10 +1,12 @@
-//! Pendulum-v1's swing-up checks P-SU1 to P-SU3 (see [`super`]).
+//! Pendulum-v1's swing-up checks P-SU1 to P-SU4 (see [`super`]).
 
 use super::{episode, Outcome};
 use crate::swing_up::pendulum::{wrapped, EnergyShaping};
 use crate::Controller;
+use polebench_core::rng::{stream, Stream};
 use polebench_plants::checks::Check;
 use polebench_plants::pendulum::{angle_normalize, Pendulum, State};
+use polebench_plants::Plant;
 use std::f64::consts::PI;
 
 /// The target: the angle, wrapped, within 0.1 rad of the upright.
@@ -28,10 +30,35 @@ pub fn run<C: Controller<State>>(plant: &Pendulum, c: &C, s0: State) -> Outcome 
     episode(plant, c, s0, on_target)
 }
 
-/// P-SU1 to P-SU3 for `c` on `plant`, with `region` the controller whose switching region and
+/// How many starts P-SU4 draws from the reset distribution, on which stream of seed 31.
+pub const STARTS: u32 = 100;
+const STREAM: Stream = Stream::Checks(3112);
+
+/// P-SU1 to P-SU4 for `c` on `plant`, with `region` the controller whose switching region and
 /// LQR P-SU3 measures.
 pub fn checks<C: Controller<State>>(plant: &Pendulum, c: &C, region: &EnergyShaping) -> Vec<Check> {
-    vec![from_rest(plant, c), grid(plant, c), region_held(plant, region)]
+    vec![from_rest(plant, c), grid(plant, c), region_held(plant, region), nominal_return(plant, c)]
+}
+
+/// The starts of P-SU4: [`STARTS`] draws from the plant's reset distribution on a fixed stream.
+pub fn reset_starts(plant: &Pendulum) -> Vec<State> {
+    let mut rng = stream(31, STREAM);
+    let dist = plant.reset_distribution();
+    (0..STARTS).map(|_| dist.sample(&mut rng)).collect()
+}
+
+/// P-SU4: the mean return from [`reset_starts`], beside the −200 the issue sets as Pendulum-v1's
+/// learning threshold (gymnasium gives Pendulum-v1 no `reward_threshold`), and how many starts
+/// end on target for good (a measurement).
+pub fn nominal_return<C: Controller<State>>(plant: &Pendulum, c: &C) -> Check {
+    let outcomes: Vec<Outcome> = reset_starts(plant).into_iter().map(|s| run(plant, c, s)).collect();
+    let held = outcomes.iter().filter(|o| o.arrival.is_some()).count();
+    let mean = outcomes.iter().map(|o| o.ret).sum::<f64>() / outcomes.len() as f64;
+    let what = format!(
+        "{} from {STARTS} starts of the reset distribution U([−π, −1], [π, 1]) (polebench stream Checks(3112), seed 31): the mean return (polebench's learning threshold is −200) and the starts on target for good at step 200",
+        c.name()
+    );
+    Check::measurement("P-SU4", &what, format!("{mean:.2}, {held} of {} on target", outcomes.len()), mean)
 }
 
 /// P-SU1: from rest at the bottom.
@@ -40,7 +67,7 @@ pub fn from_rest<C: Controller<State>>(plant: &Pendulum, c: &C) -> Check {
     let what = format!(
         "{} from rest at the bottom (θ = π, θ̇ = 0): the step from which |θ| < {TARGET} until step {}, and the episode's return",
         c.name(),
-        polebench_plants::Plant::max_steps(plant)
+        plant.max_steps()
     );
     let measured = match o.arrival {
         Some(n) => format!("step {n}, return {:.2}", o.ret),
@@ -155,6 +182,8 @@ mod tests {
         assert!(o.ret < 0.0 && o.ret > -16.3 * 200.0, "{}", o.ret);
         let fraction = all[1].value.unwrap();
         assert!(fraction >= 0.95, "{:?}", all[1]);
+        // From the reset distribution it does better than the learning threshold.
+        assert!(all[3].value.unwrap() > -200.0, "{:?}", all[3]);
     }
 
     /// Doing nothing leaves the pendulum hanging: P-SU1 fails, and the grid's fraction is only
@@ -166,6 +195,7 @@ mod tests {
         let all = checks(&plant, &idle, &c);
         assert!(!all[0].pass, "{:?}", all[0]);
         assert!(all[1].value.unwrap() < 0.05, "{:?}", all[1]);
+        assert!(all[3].value.unwrap() < -500.0, "{:?}", all[3]);
     }
 
     /// P-SU3 can fail: a switching level far beyond the measured basin (whose ellipse reaches
