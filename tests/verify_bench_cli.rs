@@ -78,3 +78,37 @@ fn every_plant_verifies_and_benches() {
         assert!(v["reference"]["measured_now"] == true || v["no_reference"].is_string(), "{v}");
     }
 }
+
+/// The swing-ups' checks run in their plants' groups and pass: Pendulum-v1's energy shaping from
+/// the bottom and its switch inside LQR's measured basin, Acrobot-v1's energy pumping from rest
+/// and against gymnasium's reward threshold; the grid and the reset starts are measurements.
+#[test]
+fn the_swing_ups_are_checked_in_their_plants_groups() {
+    let groups: [(&str, &[&str], &[&str]); 2] = [
+        ("pendulum", &["P-SU1", "P-SU3"], &["P-SU2", "P-SU4"]),
+        ("acrobot", &["A-SU1", "A-SU3"], &["A-SU2"]),
+    ];
+    for (group, checks, measured) in groups {
+        let o = polebench(&["verify", group, "--json"]);
+        assert!(o.status.success(), "{group}: {}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let all = v[group].as_array().unwrap();
+        let find = |id: &str| all.iter().find(|c| c["id"] == id).unwrap_or_else(|| panic!("{id}: {v}"));
+        for id in checks {
+            assert_eq!(find(id)["pass"], true, "{}", find(id));
+        }
+        for id in measured {
+            assert_eq!(find(id)["bound"], "none (a measurement)");
+            assert!(find(id)["value"].as_f64().unwrap().is_finite(), "{}", find(id));
+        }
+        // docs/plants.md quotes each of these figures; it must be the one measured now.
+        let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/plants.md")).unwrap();
+        for &id in checks.iter().chain(measured) {
+            let row =
+                doc.lines().find(|l| l.starts_with(&format!("| {id} |"))).unwrap_or_else(|| panic!("{id}"));
+            let quoted = row.trim_end_matches('|').rsplit('|').next().unwrap().trim();
+            let now = find(id)["measured"].as_str().unwrap().replace('-', "−");
+            assert_eq!(quoted, now, "docs/plants.md's {id}");
+        }
+    }
+}
