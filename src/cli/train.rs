@@ -1,10 +1,12 @@
-//! `polebench train [--family discrete|continuous] [--engine rust|mujoco] [--tanh-squash]
+//! `polebench train [--plant P] [--family discrete|continuous] [--engine rust|mujoco] [--tanh-squash]
 //! [--seed N] [--no-gae] [--no-adv-norm] [--no-clip] [--no-multi-epoch] [--config F.toml]
 //! [--budget N] [--out DIR] [--force] [--json]`: one PPO run (a config file's robust-training
 //! sections included), its three files written atomically, a summary (or the contract JSON)
-//! printed. The flags that make the configuration are `polebench::ppo::Request`'s.
+//! printed. The flags that make the configuration are `polebench::ppo::Request`'s. A plant other
+//! than the cart-pole trains through `polebench::ppo::train_plant`, and its files name it.
 
 use super::{CliError, CliResult};
+use polebench::plants::PlantId;
 use polebench::ppo::robust::{self as training, Trained};
 use polebench::ppo::{self, RunPaths};
 use polebench::study;
@@ -12,6 +14,9 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
+    /// The plant to train on (cartpole, pendulum, acrobot, double-cartpole).
+    #[arg(long, default_value = "cartpole", value_parser = super::plant_parser())]
+    plant: PlantId,
     #[command(flatten)]
     request: ppo::Request,
     /// Run seed (networks, resets, actions and shuffles all derive from it).
@@ -32,7 +37,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let cfg = args.request.config().map_err(|e| CliError::Usage(e.to_string()))?;
+    let cfg = args.request.config_for(args.plant).map_err(|e| CliError::Usage(e.to_string()))?;
     let json_path = RunPaths::of(&args.out, args.seed).json;
     // Held from the check below to the last write, so a second `train` into --out is refused
     // (or finds the finished run) rather than overwriting it. A directory the lock created is
@@ -54,7 +59,7 @@ pub fn run(args: Args) -> CliResult {
     for p in study::runner::remove_stale_temporaries(&args.out) {
         eprintln!("note: removed {}, left by an interrupted write", p.display());
     }
-    let trained = training::train(&cfg, args.seed).and_then(|mut run| {
+    let trained = train(&cfg, args.seed).and_then(|mut run| {
         run.run.loadavg = loadavg;
         let paths = run.write(&args.out)?;
         Ok((run, paths))
@@ -73,6 +78,15 @@ pub fn run(args: Args) -> CliResult {
     Ok(())
 }
 
+/// The cart-pole's run with its robust-training sections, or a run on another plant.
+fn train(cfg: &ppo::Config, seed: u64) -> polebench::Result<Trained> {
+    if cfg.plant == PlantId::CartPole {
+        training::train(cfg, seed)
+    } else {
+        ppo::train_plant(cfg, seed).map(|run| Trained { run, robust: None })
+    }
+}
+
 fn print_json(run: &Trained, paths: &RunPaths) {
     let mut v = serde_json::json!({
         "seed": run.seed,
@@ -88,6 +102,9 @@ fn print_json(run: &Trained, paths: &RunPaths) {
         v["saturation"] = f.into();
         v["engine"] = run.config.engine.as_str().into();
     }
+    if run.config.plant != PlantId::CartPole {
+        v["plant"] = run.config.plant.name().into();
+    }
     println!("{v}");
 }
 
@@ -97,15 +114,16 @@ fn print_summary(run: &Trained, paths: &RunPaths) {
         .steps_to_threshold
         .map(|s| s.to_string())
         .unwrap_or_else(|| format!("none within {}", cfg.budget));
+    let on = if cfg.plant == PlantId::CartPole { String::new() } else { format!(" on {}", cfg.plant) };
     println!(
-        "PPO seed {}: {} updates, {} env steps, {} episodes",
+        "PPO seed {}{on}: {} updates, {} env steps, {} episodes",
         run.seed, run.updates, run.env_steps, run.episodes
     );
     println!("  steps to mean-{} return ≥ {}: {stt}", cfg.window, cfg.threshold);
     if let (Some(s), Some(f)) = (run.final_sigma, run.saturation) {
         println!(
             "  {} on the {} engine: final σ {s:.4}, saturation {:.2} % of sampled actions outside [−1, 1]",
-            ppo::head::from_config(&cfg.head).spec(),
+            ppo::head::of(cfg).spec(),
             cfg.engine.as_str(),
             100.0 * f
         );

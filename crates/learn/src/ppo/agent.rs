@@ -3,6 +3,7 @@
 
 use super::config::Config;
 use super::head::{self, PolicyHead};
+use super::plant_io::obs_dim;
 use crate::nn::init::orthogonal_mlp;
 use crate::nn::Mlp;
 use polebench_control::Controller;
@@ -37,7 +38,7 @@ pub struct Policy {
 
 impl Clone for Policy {
     fn clone(&self) -> Self {
-        let mut head = head::from_config(&self.config.head);
+        let mut head = head::of(&self.config);
         head.params_mut().copy_from_slice(self.head.params());
         Policy {
             actor: self.actor.clone(),
@@ -62,17 +63,17 @@ impl std::fmt::Debug for Policy {
 }
 
 impl Policy {
-    /// Freshly initialised networks for `config` under `seed` on the cart-pole's observation
-    /// ([`Policy::init_for`]).
+    /// Freshly initialised networks for `config` under `seed` on the observation of the plant it
+    /// names ([`Policy::init_for`]).
     pub fn init(config: &Config, seed: u64) -> Self {
-        Policy::init_for(config, seed, OBS_DIM)
+        Policy::init_for(config, seed, obs_dim(config.plant))
     }
 
     /// Freshly initialised networks for `config` under `seed` reading `obs_dim` inputs
     /// (orthogonal, from `Stream::Init`): actor first (gain √2, head 0.01), then critic (gain √2,
     /// head 1.0).
     pub fn init_for(config: &Config, seed: u64, obs_dim: usize) -> Self {
-        let head = head::from_config(&config.head);
+        let head = head::of(config);
         let mut rng = stream(seed, Stream::Init);
         let (actor_sizes, critic_sizes) = Policy::layer_sizes_for(config, obs_dim);
         let g = std::f64::consts::SQRT_2;
@@ -88,21 +89,21 @@ impl Policy {
         Policy {
             actor: Mlp::zeros(&actor_sizes),
             critic: Mlp::zeros(&critic_sizes),
-            head: head::from_config(&config.head),
+            head: head::of(config),
             config: config.clone(),
             seed,
         }
     }
 
-    /// The layer widths `config` declares on the cart-pole's observation, input first:
-    /// (actor, critic).
+    /// The layer widths `config` declares on the observation of the plant it names, input
+    /// first: (actor, critic).
     pub fn layer_sizes(config: &Config) -> (Vec<usize>, Vec<usize>) {
-        Policy::layer_sizes_for(config, OBS_DIM)
+        Policy::layer_sizes_for(config, obs_dim(config.plant))
     }
 
     /// The layer widths `config` declares on `obs_dim` inputs, input first: (actor, critic).
     pub fn layer_sizes_for(config: &Config, obs_dim: usize) -> (Vec<usize>, Vec<usize>) {
-        let outputs = head::from_config(&config.head).n_outputs();
+        let outputs = head::of(config).n_outputs();
         let mut sizes = vec![obs_dim];
         sizes.extend(&config.hidden);
         let mut actor_sizes = sizes.clone();

@@ -10,10 +10,12 @@ use super::agent::Policy;
 use super::config::Config;
 use super::head;
 use super::metrics::to_csv;
+use super::plant_io::obs_spec;
 use super::train::RunResult;
 use crate::nn::Mlp;
 use polebench_core::io::fnv1a;
 use polebench_core::{Error, Result};
+use polebench_plants::PlantId;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -21,7 +23,6 @@ use std::path::{Path, PathBuf};
 
 const FORMAT: &str = "polebench-ppo-checkpoint-1";
 const META_KEY: &str = "polebench";
-const OBS_SPEC: &str = "f32[4] = [x, x_dot, theta, theta_dot] (state cast to f32, no normalisation)";
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -93,7 +94,7 @@ pub fn checkpoint_bytes(policy: &Policy) -> Result<Vec<u8>> {
         config: policy.config.clone(),
         actor_sizes: policy.actor.sizes().to_vec(),
         critic_sizes: policy.critic.sizes().to_vec(),
-        obs_spec: OBS_SPEC.into(),
+        obs_spec: obs_spec(policy.config.plant).into(),
         action_spec: policy.head.spec(),
         checksum: String::new(),
     };
@@ -111,8 +112,34 @@ pub fn checkpoint_bytes(policy: &Policy) -> Result<Vec<u8>> {
         .map_err(|e| Error::Numerical(format!("cannot serialise checkpoint: {e}")))
 }
 
-/// Parse and check checkpoint bytes (`path` is only for messages).
+/// Parse and check the bytes of a cart-pole checkpoint (`path` is only for messages): a
+/// checkpoint trained on another plant is refused ([`policy_for`]).
 pub fn policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
+    policy_for(bytes, path, PlantId::CartPole)
+}
+
+/// Parse and check the bytes of a checkpoint for `plant`: one trained on another plant is
+/// refused naming both, since its networks read another observation and drive another actuator.
+pub fn policy_for(bytes: &[u8], path: &Path, plant: PlantId) -> Result<Policy> {
+    let policy = any_policy_from_bytes(bytes, path)?;
+    if policy.config.plant != plant {
+        return Err(wrong_plant(path, policy.config.plant, plant));
+    }
+    Ok(policy)
+}
+
+/// The refusal of a checkpoint trained on `trained` where one for `wanted` is needed.
+pub fn wrong_plant(path: &Path, trained: PlantId, wanted: PlantId) -> Error {
+    Error::Corrupt {
+        path: path.into(),
+        detail: format!(
+            "a checkpoint trained on {trained}, but this runs on {wanted} (a policy runs on the plant it was trained on)"
+        ),
+    }
+}
+
+/// Parse and check checkpoint bytes of any plant (`path` is only for messages).
+pub fn any_policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
     let corrupt = |detail: String| Error::Corrupt { path: path.into(), detail };
     let st =
         SafeTensors::deserialize(bytes).map_err(|e| corrupt(format!("not a valid safetensors file: {e}")))?;
@@ -136,12 +163,13 @@ pub fn policy_from_bytes(bytes: &[u8], path: &Path) -> Result<Policy> {
         )));
     }
     meta.config.validate().map_err(|e| corrupt(format!("checkpoint config: {e}")))?;
-    if meta.obs_spec != OBS_SPEC {
-        return Err(corrupt(format!("observation spec '{}', expected '{OBS_SPEC}'", meta.obs_spec)));
+    let want_obs = obs_spec(meta.config.plant);
+    if meta.obs_spec != want_obs {
+        return Err(corrupt(format!("observation spec '{}', expected '{want_obs}'", meta.obs_spec)));
     }
     // The shapes the config declares, and the file's tensors checked against them, before any
     // network is built: a small file declaring huge layers is refused without allocating them.
-    let head = head::from_config(&meta.config.head);
+    let head = head::of(&meta.config);
     if meta.action_spec != head.spec() {
         return Err(corrupt(format!("action spec '{}' but config says '{}'", meta.action_spec, head.spec())));
     }
@@ -206,10 +234,15 @@ fn fill(net: &mut Mlp<f32>, it: &mut impl Iterator<Item = Vec<f32>>) {
     }
 }
 
-/// Read a checkpoint file.
+/// Read a cart-pole checkpoint file (one trained on another plant is refused).
 pub fn load_checkpoint(path: &Path) -> Result<Policy> {
+    load_checkpoint_for(path, PlantId::CartPole)
+}
+
+/// Read a checkpoint file for `plant` (one trained on another plant is refused).
+pub fn load_checkpoint_for(path: &Path, plant: PlantId) -> Result<Policy> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    policy_from_bytes(&bytes, path)
+    policy_for(&bytes, path, plant)
 }
 
 /// The three files [`write_run`] writes.
@@ -320,7 +353,7 @@ mod tests {
             config: p.config.clone(),
             actor_sizes: p.actor.sizes().to_vec(),
             critic_sizes: p.critic.sizes().to_vec(),
-            obs_spec: OBS_SPEC.into(),
+            obs_spec: obs_spec(p.config.plant).into(),
             action_spec: p.head.spec(),
             checksum: String::new(),
         };

@@ -31,6 +31,7 @@
 use super::bounds;
 use polebench_core::{Error, Result};
 use polebench_plants::cartpole::{InitDist, Integrator};
+use polebench_plants::PlantId;
 use serde::{Deserialize, Serialize};
 
 /// Which policy head turns actor outputs into actions.
@@ -211,6 +212,13 @@ pub struct Config {
     /// flat and only when set; implemented outside `ppo` (see [`super::episodes`]).
     #[serde(flatten)]
     pub episodes: super::settings::Settings,
+    /// The plant the run trains on (`plant = "pendulum"`); left out of the serialised form when
+    /// it is the cart-pole (see [`super::plant_io::serde_name::is_cartpole`]).
+    #[serde(
+        with = "super::plant_io::serde_name",
+        skip_serializing_if = "super::plant_io::serde_name::is_cartpole"
+    )]
+    pub plant: PlantId,
 }
 
 impl Default for Config {
@@ -243,6 +251,7 @@ impl Default for Config {
             max_episode_steps: polebench_plants::cartpole::env::MAX_EPISODE_STEPS,
             engine: Engine::Rust,
             episodes: super::settings::Settings::default(),
+            plant: PlantId::CartPole,
         }
     }
 }

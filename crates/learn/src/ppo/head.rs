@@ -5,7 +5,7 @@
 //! plant force. Actions are stored as `action_dim()` floats (a categorical index is one float),
 //! so buffers and checkpoints do not depend on the head.
 
-use super::config::HeadConfig;
+use super::config::{Config, HeadConfig};
 use super::surrogate::{ActorStats, MiniBatch, SurrogateGrads, SurrogateInputs, HALF_LN_2PI};
 use crate::nn::Real;
 use polebench_plants::Action;
@@ -585,7 +585,20 @@ impl<T: Real> PolicyHead<T> for Gaussian<T> {
     }
 }
 
-/// The head a configuration asks for, as the trait object training and checkpoints use.
+/// The head `config` asks for, a Gaussian one scaled to the actuator of the plant it names: what
+/// training and checkpoints build.
+pub fn of(config: &Config) -> Box<dyn PolicyHead<f32>> {
+    match &config.head {
+        HeadConfig::Gaussian { dim, init_log_std, tanh_squash } => {
+            let mut g = Gaussian::<f32>::new(*dim, *init_log_std, *tanh_squash);
+            g.force_scale = super::plant_io::force_scale(config.plant);
+            Box::new(g)
+        }
+        h => from_config(h),
+    }
+}
+
+/// The head a head configuration asks for, a Gaussian one scaled to the cart-pole's actuator.
 pub fn from_config(h: &HeadConfig) -> Box<dyn PolicyHead<f32>> {
     match h {
         HeadConfig::Categorical { n } => Box::new(Categorical { n: *n }),

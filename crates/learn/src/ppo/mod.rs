@@ -21,6 +21,8 @@
 //! | [`metrics`] | the episode window, per-update rows, CSV |
 //! | [`checkpoint`] | safetensors checkpoints and the run's three files |
 //! | [`engine`] | the simulators a run steps with (Rust plant, MuJoCo) |
+//! | [`plant`] | a run on each named plant: its defaults and its training |
+//! | [`plant_io`] | what a policy for each named plant reads and drives; `Config::plant`'s serialised form |
 //! | [`bench`] | speed of the minibatch step and of whole runs |
 
 pub mod agent;
@@ -39,6 +41,8 @@ pub mod gae;
 pub mod gaussian_avx512;
 pub mod head;
 pub mod metrics;
+pub mod plant;
+pub mod plant_io;
 pub mod request;
 pub mod robust;
 pub mod rollout;
@@ -51,8 +55,9 @@ pub mod train;
 pub mod update;
 
 pub use agent::Policy;
-pub use checkpoint::{checkpoint_bytes, load_checkpoint, write_run, RunPaths};
+pub use checkpoint::{checkpoint_bytes, load_checkpoint, load_checkpoint_for, write_run, RunPaths};
 pub use config::{Ablations, Config, Engine, Family, HeadConfig, Switches};
 pub use head::{Categorical, Gaussian, PolicyHead};
+pub use plant::train_plant;
 pub use request::Request;
 pub use train::{train, train_on, train_with, RunResult};

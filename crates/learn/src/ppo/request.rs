@@ -5,14 +5,16 @@
 
 use super::config::{Config, Engine, Family, HeadConfig, Switches};
 use polebench_core::{Error, Result};
+use polebench_plants::PlantId;
 use std::path::PathBuf;
 
 /// One training run's configuration as a front end states it.
 #[derive(Clone, Debug, clap::Args)]
 pub struct Request {
-    /// The action space: the study's steps 1–5 (discrete) or step 6 (continuous).
-    #[arg(long, value_enum, default_value = "discrete")]
-    pub family: Family,
+    /// The action space: the study's steps 1–5 (discrete) or step 6 (continuous). Default:
+    /// discrete, or the plant's own (continuous for pendulum).
+    #[arg(long, value_enum)]
+    pub family: Option<Family>,
     /// Simulator for the continuous family: the Rust semi-implicit plant or MuJoCo's mj_step.
     #[arg(long, value_enum)]
     pub engine: Option<Engine>,
@@ -34,7 +36,8 @@ pub struct Request {
 impl Request {
     /// The family's defaults, the file over them, then the flags; validated.
     pub fn config(&self) -> Result<Config> {
-        let continuous = self.family == Family::Continuous;
+        let family = self.family.unwrap_or(Family::Discrete);
+        let continuous = family == Family::Continuous;
         if !continuous && (self.engine.is_some() || self.switches.tanh_squash || self.init_log_std.is_some())
         {
             return Err(Error::invalid(
@@ -43,7 +46,7 @@ impl Request {
             ));
         }
         let mut cfg = match (&self.config, continuous) {
-            (None, _) => Config::of_family(self.family),
+            (None, _) => Config::of_family(family),
             // over the discrete defaults, so an error quotes the file's own line
             (Some(p), false) => Config::from_toml_file(p)?,
             (Some(p), true) => {
@@ -66,6 +69,63 @@ impl Request {
                 Some(e) => cfg.engine = e,
                 None => {}
             }
+        }
+        cfg.ablations = cfg.ablations.union(self.switches.ablations);
+        if let Some(b) = self.budget {
+            cfg.budget = b;
+        }
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// [`Request::config`] for a run on `plant`: the cart-pole's is exactly that; another
+    /// plant's starts from [`super::plant::defaults`] for its family (the plant's own unless
+    /// `--family` says otherwise), the file over them, then the flags. A file naming another
+    /// plant than `plant` is refused naming both.
+    pub fn config_for(&self, plant: PlantId) -> Result<Config> {
+        let cfg = if plant == PlantId::CartPole { self.config()? } else { self.other_plant(plant)? };
+        if cfg.plant != plant {
+            let file = self.config.as_deref().map(|p| p.display().to_string()).unwrap_or_default();
+            return Err(Error::invalid(
+                "--config",
+                format!("{file} is a configuration for {}, but --plant is {plant}", cfg.plant),
+            ));
+        }
+        Ok(cfg)
+    }
+
+    fn other_plant(&self, plant: PlantId) -> Result<Config> {
+        if self.engine.is_some() {
+            return Err(Error::invalid(
+                "--engine",
+                format!("chooses the cart-pole's simulator; {plant} has one"),
+            ));
+        }
+        let family = self.family.unwrap_or(super::plant::default_family(plant));
+        let base = super::plant::defaults(plant, family)?;
+        let mut cfg = match &self.config {
+            None => base,
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?;
+                Config::from_toml_over(&base, &text, &p.display().to_string())?
+            }
+        };
+        match &mut cfg.head {
+            HeadConfig::Gaussian { init_log_std, tanh_squash, .. } => {
+                *tanh_squash |= self.switches.tanh_squash;
+                if let Some(l) = self.init_log_std {
+                    *init_log_std = l;
+                }
+            }
+            HeadConfig::Categorical { .. } if self.switches.tanh_squash || self.init_log_std.is_some() => {
+                return Err(Error::invalid(
+                    "flags",
+                    format!(
+                        "--tanh-squash and --init-log-std need a gaussian head ({plant}'s is categorical)"
+                    ),
+                ));
+            }
+            HeadConfig::Categorical { .. } => {}
         }
         cfg.ablations = cfg.ablations.union(self.switches.ablations);
         if let Some(b) = self.budget {

@@ -17,7 +17,7 @@ use crate::nn::linear_anneal;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::{Error, Result};
 use polebench_plants::cartpole::InitDist;
-use polebench_plants::{ActionSpace, Dynamics, Env, Plant};
+use polebench_plants::{ActionSpace, Dynamics, Env, Plant, PlantId};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -99,6 +99,12 @@ pub fn train_with(
     clock: &mut dyn Clock,
 ) -> Result<RunResult> {
     config.validate()?;
+    if config.plant != PlantId::CartPole {
+        return Err(Error::invalid(
+            "config",
+            format!("names the plant {}: train it through polebench::ppo::train_plant", config.plant),
+        ));
+    }
     let engine_set = EngineSet::new(config.engine)?;
     let setup = Setup {
         obs_dim: OBS_DIM,
@@ -120,12 +126,18 @@ pub fn train_on<P: Plant>(plant: &P, config: &Config, seed: u64) -> Result<RunRe
         (HeadConfig::Gaussian { .. }, ActionSpace::Box { .. }) => true,
         _ => false,
     };
+    let scale = super::plant_io::force_scale(config.plant);
+    let fits = fits
+        && match plant.action_space() {
+            ActionSpace::Box { low, high } => low == -scale && high == scale,
+            ActionSpace::Discrete(_) => true,
+        };
     if !fits {
         return Err(Error::invalid(
             "config",
             format!(
-                "head {:?} does not fit {}'s actions {:?}",
-                config.head,
+                "head {} does not fit {}'s actions {:?}",
+                super::head::of(config).spec(),
                 plant.describe(),
                 plant.action_space()
             ),

@@ -1,0 +1,71 @@
+//! `polebench train --plant`: a run on Pendulum-v1 and on Acrobot-v1 writes the three files of
+//! a cart-pole run, with the plant recorded in the checkpoint and the run record, networks as
+//! wide as the plant's observation and a head that fits its actions; the checkpoint loads for its
+//! own plant only. Small budgets: this checks the files, not what is learnt.
+
+use polebench::plants::PlantId;
+use polebench::ppo::load_checkpoint_for;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn out_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("polebench-train-plants-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// `train --plant <plant> --budget 2048 --json` into `dir`; the `--json` line.
+fn train(plant: &str, dir: &Path) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_polebench"))
+        .args(["train", "--plant", plant, "--budget", "2048", "--ignore-load", "--json", "--out"])
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "train --plant {plant}: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn record(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("seed0.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn pendulum_and_acrobot_runs_record_their_plant() {
+    for (id, width, head, steps) in [
+        (PlantId::Pendulum, 3, "gaussian(1, clip to [-1, 1], x2 N)", 200),
+        (PlantId::Acrobot, 6, "categorical(3)", 500),
+    ] {
+        let dir = out_dir(id.name());
+        let line = train(id.name(), &dir);
+        assert_eq!(line["plant"], id.name());
+        let rec = record(&dir);
+        assert_eq!(rec["config"]["plant"], id.name(), "{id}: the run record names the plant");
+        assert_eq!(rec["config"]["max_episode_steps"], steps, "{id}: the plant's own episode length");
+        let ckpt = dir.join("seed0.safetensors");
+        let policy = load_checkpoint_for(&ckpt, id).unwrap();
+        assert_eq!(policy.config.plant, id);
+        assert_eq!(policy.actor.sizes()[0], width, "{id}: input width is the observation's");
+        assert_eq!(policy.head.spec(), head, "{id}");
+        // A cart-pole loader refuses it, naming both plants.
+        let e = polebench::ppo::load_checkpoint(&ckpt).unwrap_err().to_string();
+        assert!(e.contains(&format!("trained on {id}")) && e.contains("cartpole"), "{e}");
+        // Same seed, same bytes.
+        let again = out_dir(&format!("{}-again", id.name()));
+        train(id.name(), &again);
+        assert_eq!(std::fs::read(&ckpt).unwrap(), std::fs::read(again.join("seed0.safetensors")).unwrap());
+        let _ = std::fs::remove_dir_all(&dir);
+        let _ = std::fs::remove_dir_all(&again);
+    }
+}
+
+#[test]
+fn a_cartpole_run_names_no_plant() {
+    let dir = out_dir("cartpole");
+    let line = train("cartpole", &dir);
+    assert!(line.get("plant").is_none(), "{line}");
+    let rec = record(&dir);
+    assert!(rec["config"].get("plant").is_none(), "the cart-pole's record is as it was: {}", rec["config"]);
+    let p = polebench::ppo::load_checkpoint(&dir.join("seed0.safetensors")).unwrap();
+    assert_eq!((p.config.plant, p.actor.sizes()[0]), (PlantId::CartPole, 4));
+    let _ = std::fs::remove_dir_all(&dir);
+}
