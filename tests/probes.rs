@@ -24,6 +24,9 @@ mod run_dirs;
 #[path = "probes/plants.rs"]
 mod plants;
 
+#[path = "probes/plant_checkpoints.rs"]
+mod plant_checkpoints;
+
 #[cfg(feature = "onnx")]
 #[path = "probes/onnx_graphs.rs"]
 mod onnx_graphs;
@@ -99,6 +102,7 @@ fn probes() -> Vec<Probe> {
     let mut all = general_probes();
     all.extend(run_dirs::probes());
     all.extend(plants::probes());
+    all.extend(plant_checkpoints::probes());
     #[cfg(feature = "onnx")]
     all.extend(compare_probes());
     #[cfg(feature = "onnx")]
