@@ -10,7 +10,7 @@ use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::Result;
 use polebench_plants::cartpole::State;
-use polebench_plants::{Action, StateVector};
+use polebench_plants::{Action, Plant, StateVector};
 
 /// The cart-pole's observation width: the full state `[x, ẋ, θ, θ̇]`, cast to f32.
 pub const OBS_DIM: usize = 4;
@@ -139,9 +139,19 @@ impl Policy {
 
     /// The greedy action for a state, as a controller's action.
     fn act_on(&self, s: &[f64]) -> Action {
+        let mut obs = [0.0f32; MAX_OBS_DIM];
+        let obs = &mut obs[..self.obs_dim()];
+        to_obs(s, obs);
+        self.act_obs(obs)
+    }
+
+    /// The greedy action for an observation, as a controller's action.
+    fn act_obs(&self, obs: &[f32]) -> Action {
+        let mut out = [0.0f32; 64];
+        self.actor.forward_one(obs, &mut out);
         let mut a = [0.0f32; 8];
         let ad = self.head.action_dim();
-        self.greedy(s, &mut a[..ad]);
+        self.head.greedy(&out[..self.head.n_outputs()], &mut a[..ad]);
         self.head.to_control(&a[..ad])
     }
 
@@ -153,8 +163,13 @@ impl Policy {
         for (s, o) in states.iter().zip(obs.chunks_exact_mut(d)) {
             to_obs(s.as_ref(), o);
         }
+        self.act_obs_batch(&obs, out);
+    }
+
+    /// [`Policy::act_obs`] for `out.len()` observations laid end to end, in one batched forward.
+    fn act_obs_batch(&self, obs: &[f32], out: &mut [Action]) {
         let (w, ad) = (self.head.n_outputs(), self.head.action_dim());
-        self.actor.forward_rows_pooled(&obs, states.len(), |y| {
+        self.actor.forward_rows_pooled(obs, out.len(), |y| {
             let mut a = [0.0f32; 8];
             for (row, act) in y.chunks_exact(w).zip(out.iter_mut()) {
                 self.head.greedy(row, &mut a[..ad]);
@@ -179,6 +194,7 @@ impl Controller for Policy {
 
 /// A policy acting greedily on the state of any plant whose observation is its state (the
 /// default [`polebench_plants::Plant::observe`]): what measures a policy trained on such a plant.
+/// A plant that observes something else (Pendulum-v1, Acrobot-v1) needs [`Observing`].
 pub struct Greedy<'a>(pub &'a Policy);
 
 impl<S: StateVector> Controller<S> for Greedy<'_> {
@@ -191,5 +207,68 @@ impl<S: StateVector> Controller<S> for Greedy<'_> {
     fn act_batch(&self, states: &[S], out: &mut [Action]) -> Result<()> {
         self.0.act_batch_on(states, out);
         Ok(())
+    }
+}
+
+/// A policy acting greedily on what `plant` observes of each state ([`Plant::observe`]): what
+/// measures a policy trained on a plant whose observation is not its state (Pendulum-v1's
+/// [cos θ, sin θ, θ̇], Acrobot-v1's six components).
+pub struct Observing<'a, P: Plant> {
+    pub policy: &'a Policy,
+    pub plant: &'a P,
+}
+
+impl<P: Plant> Controller<P::State> for Observing<'_, P> {
+    fn name(&self) -> String {
+        format!("PPO seed {}", self.policy.seed)
+    }
+    fn act(&self, s: &P::State) -> Action {
+        let mut obs = [0.0f32; MAX_OBS_DIM];
+        let obs = &mut obs[..self.policy.obs_dim()];
+        self.plant.observe(s, obs);
+        self.policy.act_obs(obs)
+    }
+    fn act_batch(&self, states: &[P::State], out: &mut [Action]) -> Result<()> {
+        let d = self.policy.obs_dim();
+        let mut obs = vec![0.0f32; states.len() * d];
+        for (s, o) in states.iter().zip(obs.chunks_exact_mut(d)) {
+            self.plant.observe(s, o);
+        }
+        self.policy.act_obs_batch(&obs, out);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ppo::plant::defaults;
+    use crate::ppo::Family;
+    use polebench_plants::pendulum::Pendulum;
+    use polebench_plants::PlantId;
+
+    /// The pendulum's policy reads [cos θ, sin θ, θ̇], not the state [θ, θ̇] cast.
+    #[test]
+    fn observing_acts_on_the_plant_observation_one_by_one_and_batched() {
+        let mut p = Policy::init(&defaults(PlantId::Pendulum, Family::Continuous).unwrap(), 5);
+        // A mean that is not near zero everywhere, so different inputs give different actions.
+        for (i, v) in p.actor.params_mut().iter_mut().enumerate() {
+            *v += (i as f32 * 0.71).sin() * 0.3;
+        }
+        let plant = Pendulum::default();
+        let c = Observing { policy: &p, plant: &plant };
+        let states = [[3.0, 0.5], [-3.0, -0.5], [0.1, 7.0], [-1.2, 0.0]];
+        let mut batch = vec![Action::Discrete(0); states.len()];
+        c.act_batch(&states, &mut batch).unwrap();
+        for (s, b) in states.iter().zip(&batch) {
+            let obs = [s[0].cos() as f32, s[0].sin() as f32, s[1] as f32];
+            let mut out = [0.0f32; 1];
+            p.actor.forward_one(&obs, &mut out);
+            let want = Action::Force(2.0 * (out[0] as f64).clamp(-1.0, 1.0));
+            assert_eq!(c.act(s), want, "{s:?}");
+            assert_eq!(*b, want, "{s:?}");
+        }
+        // θ = ±3 are 0.28 rad apart through the wrap: the observation sees it, the cast state not.
+        assert_ne!(Greedy(&p).act(&states[0]), c.act(&states[0]));
     }
 }
