@@ -69,3 +69,32 @@ fn a_cartpole_run_names_no_plant() {
     assert_eq!((p.config.plant, p.actor.sizes()[0]), (PlantId::CartPole, 4));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// RL Zoo's settings in configs/, read as `train --config` reads them: for their own plant only,
+/// with Stable-Baselines3's rollouts (4 × 1024 and 16 × 256 steps, minibatches of 64) and whole
+/// rollouts up to the Zoo's step count.
+#[test]
+fn the_zoo_configs_read_for_their_plant_only() {
+    let request = |file: &str| polebench::ppo::Request {
+        family: None,
+        engine: None,
+        switches: Default::default(),
+        init_log_std: None,
+        config: Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").join(file)),
+        budget: None,
+    };
+    for (file, id, rollout, zoo_steps) in [
+        ("pendulum_ppo.toml", PlantId::Pendulum, (4, 1024), 100_000u64),
+        ("acrobot_ppo.toml", PlantId::Acrobot, (16, 256), 1_000_000),
+    ] {
+        let c = request(file).config_for(id).unwrap();
+        assert_eq!(c.plant, id);
+        assert_eq!((c.num_envs, c.num_steps), rollout, "{file}");
+        assert_eq!(c.batch_size() / c.minibatches, 64, "{file}: SB3's batch_size");
+        let batch = c.batch_size() as u64;
+        assert_eq!(c.budget, zoo_steps.div_ceil(batch) * batch, "{file}: whole rollouts to the Zoo's count");
+        assert!(!c.anneal_lr, "{file}: SB3's learning rate is constant");
+        let e = request(file).config_for(PlantId::CartPole).unwrap_err().to_string();
+        assert!(e.contains(&format!("configuration for {id}, but --plant is cartpole")), "{e}");
+    }
+}
