@@ -2,7 +2,7 @@
 //! command that loads a checkpoint for the cart-pole (`export`, `act`, `render`, `compare` with
 //! `--policy` or a run directory) refuses one trained on another plant, naming both, and `train`
 //! refuses a configuration file for another plant than `--plant`, and a family the plant has no
-//! actions for.
+//! actions for, or one that sets the cart-pole's own starts or integrator.
 
 use super::{probe, write, Probe};
 use polebench::plants::PlantId;
@@ -27,6 +27,14 @@ fn acrobot(d: &Path) {
 /// A double cart-pole checkpoint where a study's baseline seed 0 lies.
 fn double_cartpole_run(d: &Path) {
     checkpoint(d, "study/discrete/baseline/seed0.safetensors", PlantId::DoubleCartPole);
+}
+
+fn semi_implicit(d: &Path) {
+    write(d, "c.toml", b"integrator = \"semi-implicit\"\n");
+}
+
+fn cartpole_starts(d: &Path) {
+    write(d, "c.toml", b"[init.uniform]\nlow = [-0.1, -0.1, -0.1, -0.1]\nhigh = [0.1, 0.1, 0.1, 0.1]\n");
 }
 
 fn acrobot_config(d: &Path) {
@@ -84,6 +92,19 @@ pub fn probes() -> Vec<Probe> {
             2,
             "continuous is not a family acrobot has actions for",
             super::none,
+        ),
+        // The cart-pole's own settings are refused on another plant rather than ignored.
+        probe(
+            "train --plant pendulum --config {d}/c.toml --budget 4096 --ignore-load --out {d}/t",
+            2,
+            "integrator, engine or robust sections, which Pendulum-v1",
+            semi_implicit,
+        ),
+        probe(
+            "train --plant acrobot --config {d}/c.toml --budget 4096 --ignore-load --out {d}/t",
+            2,
+            "integrator, engine or robust sections, which Acrobot-v1",
+            cartpole_starts,
         ),
     ]
 }

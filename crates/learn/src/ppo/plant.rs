@@ -41,7 +41,10 @@ pub fn defaults(plant: PlantId, family: Family) -> Result<Config> {
             ))
         }
     };
-    Ok(Config { plant, head, max_episode_steps: steps, threshold, ..base })
+    // The plant steps itself: the cart-pole's integrator (semi-implicit in the continuous
+    // family) stays at the default, which `train_on` requires.
+    let integrator = Config::default().integrator;
+    Ok(Config { plant, head, max_episode_steps: steps, threshold, integrator, ..base })
 }
 
 /// The family a plant trains by default: the one its actions are (the double cart-pole's

@@ -117,8 +117,8 @@ pub fn train_with(
 
 /// Train one policy on any `plant` with its own episodes (its reset distribution, the
 /// configuration's episode cap), stepped by the plant itself. The configuration's head must fit
-/// the plant's action space; its cart-pole-only settings (starts, engine) must be left at their
-/// defaults, and are refused otherwise rather than ignored.
+/// the plant's action space; its cart-pole-only settings (starts, integrator, engine) must be left
+/// at their defaults, and are refused otherwise rather than ignored.
 pub fn train_on<P: Plant>(plant: &P, config: &Config, seed: u64) -> Result<RunResult> {
     config.validate()?;
     let fits = match (&config.head, plant.action_space()) {
@@ -145,12 +145,13 @@ pub fn train_on<P: Plant>(plant: &P, config: &Config, seed: u64) -> Result<RunRe
     }
     if config.engine != Engine::Rust
         || config.init != InitDist::default()
+        || config.integrator != Config::default().integrator
         || !config.episodes.is_cartpole_v1()
     {
         return Err(Error::invalid(
             "config",
             format!(
-                "sets the cart-pole's starts, engine or robust sections, which {} does not have",
+                "sets the cart-pole's starts, integrator, engine or robust sections, which {} does not have",
                 plant.describe()
             ),
         ));
