@@ -17,7 +17,7 @@ use crate::nn::linear_anneal;
 use polebench_core::rng::{stream, Stream};
 use polebench_core::{Error, Result};
 use polebench_plants::cartpole::InitDist;
-use polebench_plants::{ActionSpace, Dynamics, Env, Plant};
+use polebench_plants::{ActionSpace, Dynamics, Env, Plant, PlantId};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -99,6 +99,12 @@ pub fn train_with(
     clock: &mut dyn Clock,
 ) -> Result<RunResult> {
     config.validate()?;
+    if config.plant != PlantId::CartPole {
+        return Err(Error::invalid(
+            "config",
+            format!("names the plant {}: train it through polebench::ppo::train_plant", config.plant),
+        ));
+    }
     let engine_set = EngineSet::new(config.engine)?;
     let setup = Setup {
         obs_dim: OBS_DIM,
@@ -111,8 +117,8 @@ pub fn train_with(
 
 /// Train one policy on any `plant` with its own episodes (its reset distribution, the
 /// configuration's episode cap), stepped by the plant itself. The configuration's head must fit
-/// the plant's action space; its cart-pole-only settings (starts, engine) must be left at their
-/// defaults, and are refused otherwise rather than ignored.
+/// the plant's action space; its cart-pole-only settings (starts, integrator, engine) must be left
+/// at their defaults, and are refused otherwise rather than ignored.
 pub fn train_on<P: Plant>(plant: &P, config: &Config, seed: u64) -> Result<RunResult> {
     config.validate()?;
     let fits = match (&config.head, plant.action_space()) {
@@ -120,12 +126,18 @@ pub fn train_on<P: Plant>(plant: &P, config: &Config, seed: u64) -> Result<RunRe
         (HeadConfig::Gaussian { .. }, ActionSpace::Box { .. }) => true,
         _ => false,
     };
+    let scale = super::plant_io::force_scale(config.plant);
+    let fits = fits
+        && match plant.action_space() {
+            ActionSpace::Box { low, high } => low == -scale && high == scale,
+            ActionSpace::Discrete(_) => true,
+        };
     if !fits {
         return Err(Error::invalid(
             "config",
             format!(
-                "head {:?} does not fit {}'s actions {:?}",
-                config.head,
+                "head {} does not fit {}'s actions {:?}",
+                super::head::of(config).spec(),
                 plant.describe(),
                 plant.action_space()
             ),
@@ -133,12 +145,13 @@ pub fn train_on<P: Plant>(plant: &P, config: &Config, seed: u64) -> Result<RunRe
     }
     if config.engine != Engine::Rust
         || config.init != InitDist::default()
+        || config.integrator != Config::default().integrator
         || !config.episodes.is_cartpole_v1()
     {
         return Err(Error::invalid(
             "config",
             format!(
-                "sets the cart-pole's starts, engine or robust sections, which {} does not have",
+                "sets the cart-pole's starts, integrator, engine or robust sections, which {} does not have",
                 plant.describe()
             ),
         ));
