@@ -72,7 +72,7 @@ fn holds<const N: usize, P: Plant<State = [f64; N]>>(
     let c = lqr.controller(plant);
     // `f64::max` would drop a NaN component; the largest deviation of a broken state is NaN.
     let off = |s: &[f64; N]| {
-        let d = (0..N).map(|i| upright::wrapped(s[i] - lqr.eq[i]).abs());
+        let d = lqr.deviation(s).into_iter().map(f64::abs);
         d.fold(0.0, |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) })
     };
     let mut s: [f64; N] = std::array::from_fn(|i| lqr.eq[i] + push[i]);

@@ -12,7 +12,7 @@ use super::mat::{self, Mat, Vecn};
 use super::{doubling, riccati};
 use crate::Controller;
 use polebench_core::{Error, Result};
-use polebench_plants::{Action, ActionSpace, Plant};
+use polebench_plants::{Action, ActionSpace, Axis, Plant};
 
 /// The step of the central differences, a power of two so that `x ± H` and a float32-rounded
 /// input `± H` are exact.
@@ -22,14 +22,37 @@ pub const H: f64 = 1.0 / (1u64 << 20) as f64;
 /// is ρ·C^(1/m) for a constant C of the matrix, so m = 2³⁰ leaves a relative error near ln C / 10⁹.
 const GELFAND_POWER: u32 = 1 << 30;
 
-/// A difference of two steps' components. A plant that wraps an angle into [−π, π) can put two
-/// nearby states 2π apart; a central difference is tiny, so anything beyond π is a wrap.
+/// A difference of two angles the short way round, in [−π, π]. A difference already there is
+/// returned as it is (a central difference's few ulps must not be rounded against π); one turn
+/// or more away is reduced modulo 2π (a pendulum's θ grows by 2π a turn).
 pub fn wrapped(d: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    if d > PI {
+    if (-PI..=PI).contains(&d) {
+        d
+    } else if d > PI && d <= 3.0 * PI {
         d - TAU
-    } else if d < -PI {
+    } else if (-3.0 * PI..-PI).contains(&d) {
         d + TAU
+    } else {
+        (d + PI).rem_euclid(TAU) - PI
+    }
+}
+
+/// Which of the plant's components are angles (its θ and θ₂): the ones whose differences wrap.
+pub fn angles<const N: usize, P: Plant<State = [f64; N]>>(plant: &P) -> [bool; N] {
+    let mut mask = [false; N];
+    for axis in [Axis::Theta, Axis::Theta2] {
+        if let Some(i) = plant.component(axis).filter(|&i| i < N) {
+            mask[i] = true;
+        }
+    }
+    mask
+}
+
+/// `d` wrapped if it is an angle's difference, as it is otherwise.
+fn difference(d: f64, angle: bool) -> f64 {
+    if angle {
+        wrapped(d)
     } else {
         d
     }
@@ -42,6 +65,7 @@ pub fn linearise<const N: usize, P: Plant<State = [f64; N]>>(
     eq: &[f64; N],
     u0: f64,
 ) -> (Mat<N>, Vecn<N>) {
+    let angle = angles(plant);
     let mut a = [[0.0; N]; N];
     for j in 0..N {
         let (mut up, mut down) = (*eq, *eq);
@@ -49,11 +73,11 @@ pub fn linearise<const N: usize, P: Plant<State = [f64; N]>>(
         down[j] -= H;
         let (fu, fd) = (plant.step(&up, u0), plant.step(&down, u0));
         for i in 0..N {
-            a[i][j] = wrapped(fu[i] - fd[i]) / (2.0 * H);
+            a[i][j] = difference(fu[i] - fd[i], angle[i]) / (2.0 * H);
         }
     }
     let (fu, fd) = (plant.step(eq, u0 + H), plant.step(eq, u0 - H));
-    let b = std::array::from_fn(|i| wrapped(fu[i] - fd[i]) / (2.0 * H));
+    let b = std::array::from_fn(|i| difference(fu[i] - fd[i], angle[i]) / (2.0 * H));
     (a, b)
 }
 
@@ -63,6 +87,8 @@ pub struct UprightLqr<const N: usize> {
     /// The equilibrium state and input the law regulates to.
     pub eq: [f64; N],
     pub u0: f64,
+    /// Which components are angles (their deviations from `eq` wrap).
+    pub angles: [bool; N],
     pub a: Mat<N>,
     pub b: Vecn<N>,
     pub q: Vecn<N>,
@@ -106,7 +132,20 @@ pub fn design<const N: usize, P: Plant<State = [f64; N]>>(
     if rho.is_nan() || rho >= 1.0 {
         return Err(numerical(format!("the closed loop does not contract (ρ = {rho:.10})")));
     }
-    Ok(UprightLqr { eq, u0, a, b, q, r, p: res.p, k, sweeps: res.sweeps, doubling_rel_diff, rho })
+    Ok(UprightLqr {
+        eq,
+        u0,
+        angles: angles(plant),
+        a,
+        b,
+        q,
+        r,
+        p: res.p,
+        k,
+        sweeps: res.sweeps,
+        doubling_rel_diff,
+        rho,
+    })
 }
 
 /// `‖Mᵐ‖^(1/m)` at m = [`GELFAND_POWER`], by repeated squaring with the norm divided out at each
@@ -129,11 +168,16 @@ pub fn spectral_radius<const N: usize>(m: &Mat<N>) -> f64 {
 }
 
 impl<const N: usize> UprightLqr<N> {
+    /// The deviation `s − eq`, angles the short way round.
+    pub fn deviation(&self, s: &[f64; N]) -> [f64; N] {
+        std::array::from_fn(|i| difference(s[i] - self.eq[i], self.angles[i]))
+    }
+
     /// The input `u0 − K·(s − eq)` at state `s`, with wrapped angle differences.
     pub fn input(&self, s: &[f64; N]) -> f64 {
         let mut u = self.u0;
-        for ((k, x), e) in self.k.iter().zip(s).zip(&self.eq) {
-            u -= k * wrapped(x - e);
+        for (k, d) in self.k.iter().zip(self.deviation(s)) {
+            u -= k * d;
         }
         u
     }
@@ -207,6 +251,17 @@ mod tests {
     fn a_wrapped_difference_is_the_short_way_round() {
         assert!((wrapped(2.0 * std::f64::consts::PI - 1e-6) + 1e-6).abs() < 1e-12);
         assert_eq!(wrapped(0.25), 0.25);
+        // Several turns away: a pendulum that has spun three times.
+        let pi = std::f64::consts::PI;
+        assert!(
+            (wrapped(6.0 * pi + 0.05) - 0.05).abs() < 1e-12
+                && (wrapped(-8.0 * pi - 0.05) + 0.05).abs() < 1e-12
+        );
+        // A speed is not an angle: its deviation is never wrapped.
+        let plant = polebench_plants::pendulum::Pendulum::default();
+        assert_eq!(angles(&plant), [true, false]);
+        let lqr = design(&plant, [0.0; 2], 0.0, [1.0; 2], 1.0).unwrap();
+        assert_eq!(lqr.deviation(&[6.0 * pi, 4.0]), [0.0, 4.0]);
     }
 
     #[test]
