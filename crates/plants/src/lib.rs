@@ -16,7 +16,6 @@ pub mod pendulum;
 pub mod perturbed;
 pub mod plant;
 pub mod throughput;
-pub mod trig;
 
 pub use action::Action;
 pub use env::{Dynamics, Env, InitDist, Step};

@@ -216,7 +216,8 @@ pub fn mass_matrix(p: &Params, k: &Coefficients, theta2: f64) -> (f64, f64, f64)
 #[inline]
 pub fn dsdt(p: &Params, k: &Coefficients, s: &State, a: f64) -> State {
     let [theta1, theta2, dtheta1, dtheta2] = *s;
-    let (sin2, cos2) = crate::trig::sin_cos(theta2);
+    let cos2 = theta2.cos();
+    let sin2 = theta2.sin();
     let (d1, d2) = d1_d2(p, k, cos2);
     let phi2 = k.phi2 * (theta1 + theta2 - PI / 2.0).cos();
     let phi1 = k.phi1_a * sq(dtheta2) * sin2 - k.phi1_b * dtheta2 * dtheta1 * sin2

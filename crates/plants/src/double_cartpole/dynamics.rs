@@ -28,8 +28,8 @@ impl Trig {
     /// The sines and cosines of `s`'s two angles.
     #[inline]
     pub fn of(s: &State) -> Self {
-        let (sin1, cos1) = crate::trig::sin_cos(s[2]);
-        let (sin2, cos2) = crate::trig::sin_cos(s[4]);
+        let (sin1, cos1) = s[2].sin_cos();
+        let (sin2, cos2) = s[4].sin_cos();
         Trig { sin1, cos1, sin2, cos2 }
     }
 }
