@@ -11,6 +11,16 @@ pub enum Action {
     Force(f64),
 }
 
+impl std::fmt::Display for Action {
+    /// "discrete action 1", "input 1.000e300" (numbers through the one formatter).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Action::Discrete(a) => write!(f, "discrete action {a}"),
+            Action::Force(u) => write!(f, "input {}", polebench_core::fmt::num(*u)),
+        }
+    }
+}
+
 impl Action {
     /// The force this action applies on plant `p`.
     #[inline]

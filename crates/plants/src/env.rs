@@ -125,9 +125,7 @@ impl<P: Plant> Env<P> {
                 return Err(Error::invalid("action", format!("{k} (expected 0 to {})", n - 1)))
             }
             (ActionSpace::Box { .. }, Action::Force(f)) if f.is_finite() => {}
-            (space, a) => {
-                return Err(Error::invalid("action", format!("{a:?} (the action space is {space:?})")))
-            }
+            (space, a) => return Err(Error::invalid("action", format!("{a} (the plant takes {space})"))),
         }
         self.step_input(self.plant.input(a))
     }
@@ -177,5 +175,26 @@ impl<P: Plant> Env<P> {
             terminated,
             truncated,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Env;
+    use crate::{acrobot::Acrobot, pendulum::Pendulum, Action};
+
+    fn refusal<P: crate::Plant>(plant: P, a: Action) -> String {
+        let mut env =
+            Env::of(plant, polebench_core::rng::stream(0, polebench_core::rng::Stream::Checks(330)));
+        env.reset();
+        env.step_action(a).map(|_| ()).expect_err("the action is outside the space").to_string()
+    }
+
+    #[test]
+    fn an_action_of_the_wrong_kind_is_named_in_words() {
+        let e = refusal(Pendulum::default(), Action::Discrete(1));
+        assert_eq!(e, "invalid action: discrete action 1 (the plant takes an input in [-2, 2])");
+        let e = refusal(Acrobot::default(), Action::Force(1e300));
+        assert_eq!(e, "invalid action: input 1.000e300 (the plant takes actions 0 to 2)");
     }
 }

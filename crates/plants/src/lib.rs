@@ -1,5 +1,5 @@
 //! The plants polebench measures, each bit-exact with its reference, behind one trait
-//! ([`Plant`]), with the episodes ([`env`]) and disturbances ([`perturbed`]) any plant has, and
+//! ([`Plant`]), with the episodes ([`mod@env`]) and disturbances ([`perturbed`]) any plant has, and
 //! each plant's checks.
 
 pub mod acrobot;

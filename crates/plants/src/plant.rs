@@ -56,6 +56,20 @@ pub enum ActionSpace {
     Box { low: f64, high: f64 },
 }
 
+impl std::fmt::Display for ActionSpace {
+    /// The space in words, numbers through the one formatter: "actions 0 to 2", "an input in
+    /// [-2, 2]".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ActionSpace::Discrete(n) => write!(f, "actions 0 to {}", n.saturating_sub(1)),
+            ActionSpace::Box { low, high } => {
+                let n = polebench_core::fmt::num;
+                write!(f, "an input in [{}, {}]", n(*low), n(*high))
+            }
+        }
+    }
+}
+
 /// A component of a start state that a bisection may perturb from the origin, by the name it has
 /// in every plant that has it. Each plant says which of them it has and where they sit in its
 /// state ([`Plant::component`]).

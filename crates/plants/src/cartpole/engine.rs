@@ -1,6 +1,6 @@
 //! The cart-pole's engines: whatever advances it by one control step under a given force
 //! ([`Dynamics`] over its state). The Rust plant implements it directly; with the `mujoco`
-//! feature, so does [`crate::mujoco::cartpole::MjCartPole`], which lets training choose
+//! feature, so does `mujoco::cartpole::MjCartPole`, which lets training choose
 //! `--engine rust|mujoco` without knowing which one it is driving.
 
 use super::{step, Integrator, Params, State};

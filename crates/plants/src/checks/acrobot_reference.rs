@@ -1,6 +1,6 @@
 //! The Acrobot-v1 trajectories recorded from gymnasium 1.4.0 by
 //! `tools/record_acrobot_reference.py` (in `tests/fixtures/`), parsed for bit-exact comparison,
-//! and their replay through [`super::Acrobot`].
+//! and their replay through [`crate::acrobot::Acrobot`].
 
 use super::reference_traj::parse_hex_float;
 use crate::acrobot::{Acrobot, State};
