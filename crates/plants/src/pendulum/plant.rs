@@ -233,7 +233,7 @@ mod tests {
         let mut env = Env::of(Pendulum::default(), stream(3, Stream::Checks(31)));
         env.reset();
         let e = env.step_action(Action::Discrete(1)).unwrap_err().to_string();
-        assert!(e.contains("Box") && e.contains("Discrete(1)"), "{e}");
+        assert!(e.contains("an input in [-2, 2]") && e.contains("discrete action 1"), "{e}");
         assert!(env.step_action(Action::Force(f64::NAN)).is_err());
         assert!(Pendulum::default().input(Action::Discrete(0)).is_nan());
     }
