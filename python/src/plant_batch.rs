@@ -5,12 +5,14 @@
 //! straight into fresh numpy arrays.
 
 use crate::args::{integer, max_episode_steps};
-use crate::errors::{guarded, guarded_attached, invalid};
+use crate::errors::invalid;
 use crate::np_random::{add_words, generators_from_entropy, next_double, pcg64};
 use crate::plants::{each_plant, AnyPlant};
-use crate::vec_env::{autoreset_mode, parse_seeds, read_actions, Choices, Seeds, MAX_ENVS};
+use crate::vec_env::{
+    autoreset_mode, batch_step, parse_seeds, read_actions, Choices, Seeds, StepArrays, MAX_ENVS,
+};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
-use polebench::cartpole::batch::Autoreset;
+use polebench::cartpole::batch::{Autoreset, StepOut};
 use polebench::plants::acrobot::Acrobot;
 use polebench::plants::double_cartpole::DoubleCartPole;
 use polebench::plants::pendulum::Pendulum;
@@ -28,17 +30,6 @@ enum Phase {
     Running,
     /// The episode ended on the last step: the next step resets it (NEXT_STEP only).
     Ended,
-}
-
-/// The buffers one step writes: `n × obs_dim` observations, and one entry per environment.
-pub struct StepOut<'a> {
-    pub obs: &'a mut [f32],
-    pub reward: &'a mut [f64],
-    pub terminated: &'a mut [bool],
-    pub truncated: &'a mut [bool],
-    /// SAME_STEP only: row `i` is environment `i`'s last observation when its episode ended on
-    /// this step, left untouched otherwise.
-    pub final_obs: Option<&'a mut [f32]>,
 }
 
 /// `n` environments of plant `P`.
@@ -195,9 +186,6 @@ macro_rules! each_batch {
     };
 }
 
-/// Batches at least this large step with the GIL released (the cart-pole batch's threshold).
-const DETACH_MIN_ENVS: usize = 1024;
-
 /// `n` environments of one of the further plants; the Python vector environments wrap it.
 #[pyclass(module = "polebench._core", name = "PlantBatch")]
 pub struct PyPlantBatch {
@@ -242,16 +230,6 @@ fn mask_of(mask: Option<PyReadonlyArray1<'_, bool>>, n: usize) -> PyResult<Vec<b
         None => Ok(vec![true; n]),
     }
 }
-
-/// What one `step` returns: observations, rewards, terminations, truncations, and (SAME_STEP
-/// only) the final observations, NaN in the rows of episodes that did not end.
-type StepArrays<'py> = (
-    Bound<'py, PyArray2<f32>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<bool>>,
-    Option<Bound<'py, PyArray2<f32>>>,
-);
 
 impl PyPlantBatch {
     /// Every environment's input from `actions`: discrete actions read as the cart-pole batch
@@ -403,45 +381,9 @@ impl PyPlantBatch {
     fn step<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<StepArrays<'py>> {
         let n = self.len();
         self.read_inputs(py, actions)?;
-        // SAFETY: every element of these four is written by the step (numpy's `empty`).
-        let (obs, reward, terminated, truncated) = unsafe {
-            (
-                PyArray2::<f32>::new(py, [n, self.obs_dim()], false),
-                PyArray1::<f64>::new(py, [n], false),
-                PyArray1::<bool>::new(py, [n], false),
-                PyArray1::<bool>::new(py, [n], false),
-            )
-        };
-        let same_step = each_batch!(&self.inner, b => b.same_step);
-        let final_obs = if same_step {
-            // SAFETY: filled right here, before anything else sees it.
-            let f = unsafe { PyArray2::<f32>::new(py, [n, self.obs_dim()], false) };
-            unsafe { f.as_slice_mut()? }.fill(f32::NAN);
-            Some(f)
-        } else {
-            None
-        };
-        // SAFETY: the arrays were just created here and are not shared until returned.
-        let out = unsafe {
-            StepOut {
-                obs: obs.as_slice_mut()?,
-                reward: reward.as_slice_mut()?,
-                terminated: terminated.as_slice_mut()?,
-                truncated: truncated.as_slice_mut()?,
-                final_obs: match &final_obs {
-                    Some(f) => Some(f.as_slice_mut()?),
-                    None => None,
-                },
-            }
-        };
+        let (same_step, width) = (each_batch!(&self.inner, b => b.same_step), self.obs_dim());
         let (inner, inputs) = (&mut self.inner, &self.inputs);
-        let step = move || each_batch!(inner, b => b.step(inputs, out));
-        if n >= DETACH_MIN_ENVS {
-            guarded(py, step)?;
-        } else {
-            guarded_attached(step)?;
-        }
-        Ok((obs, reward, terminated, truncated, final_obs))
+        batch_step(py, n, width, same_step, move |out| each_batch!(inner, b => b.step(inputs, out)))
     }
 
     /// The float64 states of the environments `index` lists (every one without it), one row each.

@@ -200,7 +200,7 @@ fn read_other(
 
 /// What one `step` returns: observations, rewards, terminations, truncations, and (SameStep
 /// only) the final observations, NaN in the rows of episodes that did not end.
-type StepArrays<'py> = (
+pub type StepArrays<'py> = (
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<bool>>,
@@ -215,6 +215,58 @@ pub const MAX_ENVS: i128 = 1 << 24;
 /// Batches at least this large step with the GIL released; below it, releasing and taking the
 /// GIL back costs a noticeable share of the step.
 const DETACH_MIN_ENVS: usize = 1024;
+
+/// One batch step of `n` environments whose observations are `width` floats: the arrays it
+/// returns (SameStep's final observations NaN-filled), written by `step`, which runs with the GIL
+/// released from [`DETACH_MIN_ENVS`] environments up. Every vector environment steps through it.
+pub fn batch_step<'py, F>(
+    py: Python<'py>,
+    n: usize,
+    width: usize,
+    same_step: bool,
+    step: F,
+) -> PyResult<StepArrays<'py>>
+where
+    F: for<'a> FnOnce(StepOut<'a>) -> polebench::Result<()> + Send,
+{
+    // SAFETY: every element of these four is written by the step (numpy's `empty`).
+    let (obs, reward, terminated, truncated) = unsafe {
+        (
+            PyArray2::<f32>::new(py, [n, width], false),
+            PyArray1::<f64>::new(py, [n], false),
+            PyArray1::<bool>::new(py, [n], false),
+            PyArray1::<bool>::new(py, [n], false),
+        )
+    };
+    let final_obs = if same_step {
+        // SAFETY: filled right here, before anything else sees it.
+        let f = unsafe { PyArray2::<f32>::new(py, [n, width], false) };
+        unsafe { f.as_slice_mut()? }.fill(f32::NAN);
+        Some(f)
+    } else {
+        None
+    };
+    // SAFETY: the arrays were just created here and are not shared until returned.
+    let out = unsafe {
+        StepOut {
+            obs: obs.as_slice_mut()?,
+            reward: reward.as_slice_mut()?,
+            terminated: terminated.as_slice_mut()?,
+            truncated: truncated.as_slice_mut()?,
+            final_obs: match &final_obs {
+                Some(f) => Some(f.as_slice_mut()?),
+                None => None,
+            },
+        }
+    };
+    let run = move || step(out);
+    if n >= DETACH_MIN_ENVS {
+        guarded(py, run)?;
+    } else {
+        guarded_attached(run)?;
+    }
+    Ok((obs, reward, terminated, truncated, final_obs))
+}
 
 /// `n` CartPole-v1 environments, environment `i` drawing its resets from its own numpy generator.
 #[pyclass(module = "polebench._core", name = "Batch")]
@@ -389,45 +441,9 @@ impl PyBatch {
     fn step<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<StepArrays<'py>> {
         let n = self.inner.len();
         read_actions(py, actions, n, "actions", CARTPOLE, &mut self.actions)?;
-        // SAFETY: every element of these four is written by the step (numpy's `empty`).
-        let (obs, reward, terminated, truncated) = unsafe {
-            (
-                PyArray2::<f32>::new(py, [n, 4], false),
-                PyArray1::<f64>::new(py, [n], false),
-                PyArray1::<bool>::new(py, [n], false),
-                PyArray1::<bool>::new(py, [n], false),
-            )
-        };
-        let final_obs = match self.inner.autoreset {
-            Autoreset::SameStep => {
-                // SAFETY: filled right here, before anything else sees it.
-                let f = unsafe { PyArray2::<f32>::new(py, [n, 4], false) };
-                unsafe { f.as_slice_mut()? }.fill(f32::NAN);
-                Some(f)
-            }
-            _ => None,
-        };
-        // SAFETY: the arrays were just created here and are not shared until returned.
-        let out = unsafe {
-            StepOut {
-                obs: obs.as_slice_mut()?,
-                reward: reward.as_slice_mut()?,
-                terminated: terminated.as_slice_mut()?,
-                truncated: truncated.as_slice_mut()?,
-                final_obs: match &final_obs {
-                    Some(f) => Some(f.as_slice_mut()?),
-                    None => None,
-                },
-            }
-        };
+        let same_step = matches!(self.inner.autoreset, Autoreset::SameStep);
         let (batch, actions) = (&mut self.inner, &self.actions);
-        let step = move || batch.step(actions, out);
-        if n >= DETACH_MIN_ENVS {
-            guarded(py, step)?;
-        } else {
-            guarded_attached(step)?;
-        }
-        Ok((obs, reward, terminated, truncated, final_obs))
+        batch_step(py, n, 4, same_step, move |out| batch.step(actions, out))
     }
 
     /// Every environment's current float64 state `[x, x_dot, theta, theta_dot]`, `(n, 4)`.

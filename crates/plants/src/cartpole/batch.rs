@@ -56,7 +56,8 @@ impl Starts for ChaChaStarts {
 
 /// The buffers one [`Batch::step`] writes, each with one entry (or one row of 4) per environment.
 pub struct StepOut<'a> {
-    /// The observation (state cast to f32, CartPole-v1's order), `n × 4`.
+    /// The observations, one row per environment: `n × 4` here (the state cast to f32,
+    /// CartPole-v1's order); a batch of another plant writes its `Plant::observe` width.
     pub obs: &'a mut [f32],
     pub reward: &'a mut [f64],
     pub terminated: &'a mut [bool],
