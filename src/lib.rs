@@ -12,6 +12,7 @@
 pub mod bench;
 pub mod compare;
 pub mod leaderboard;
+pub mod plants_study;
 pub mod render;
 pub mod report;
 pub mod robust;

@@ -26,7 +26,7 @@ fn small() -> Options {
         widened_episodes: 24,
         widths: vec![0.5, 2.0],
         grid_spacing: 0.1,
-        roa: RoaOptions { extent: 3.0, points: 9 },
+        roa: RoaOptions::square(3.0, 9),
         stochastic: StochasticOptions { episodes: 4, iterations: 4 },
         ..Options::default()
     }

@@ -139,7 +139,7 @@ fn small_profile(n: u32, points: u32) -> profile::Options {
         noisy_episodes: n,
         noisy_iterations: (n / 3).max(4),
         iterations: n,
-        roa: polebench::roa::RoaOptions { extent: 2.0, points },
+        roa: polebench::roa::RoaOptions::square(2.0, points),
         ..Default::default()
     }
 }

@@ -255,9 +255,7 @@ fn scheduled_profile_equals_round_by_round_reference() {
         }
         // A grid stepped in the same batch (as the profile's region of attraction is) changes
         // no search and gets each start's own outcome.
-        let grid = polebench::compare::roa::starts(
-            &polebench::compare::RoaOptions { extent: 5.0, points: 9 }.values(),
-        );
+        let grid = polebench::compare::roa::starts(&polebench::compare::RoaOptions::square(5.0, 9).values());
         let (found, plain) = basin::schedule::run_with(c, &opts.runner(), &searches, &grid).unwrap();
         assert_eq!(format!("{found:?}"), format!("{reference:?}"), "{} with a grid", c.name());
         assert_eq!(plain, one.survives(c, &grid).unwrap(), "{}", c.name());
@@ -384,8 +382,7 @@ fn the_scheduler_gives_the_reference_records_for_native_and_onnx_controllers() {
     let searches: Vec<Search> =
         profile::axes::all(&CartPole::default(), &opts).unwrap().iter().map(|d| d.search).collect();
     let one = Runner { chunk: None, ..opts.runner() };
-    let grid =
-        polebench::compare::roa::starts(&polebench::compare::RoaOptions { extent: 5.0, points: 7 }.values());
+    let grid = polebench::compare::roa::starts(&polebench::compare::RoaOptions::square(5.0, 7).values());
     for c in [&l as &dyn Controller, &p, &onnx] {
         let reference = basin::lockstep::bisect_rounds(c, &one, &searches).unwrap();
         let plain = one.survives(c, &grid).unwrap();
@@ -402,7 +399,7 @@ fn the_scheduler_gives_the_reference_records_for_native_and_onnx_controllers() {
 #[test]
 fn profile_origin_axes_and_grid_equal_the_comparisons_own() {
     let (l, p) = (lqr(), trained());
-    let grid = polebench::compare::RoaOptions { extent: 5.0, points: 11 };
+    let grid = polebench::compare::RoaOptions::square(5.0, 11);
     let opts =
         Options { noisy_episodes: 6, noisy_iterations: 3, iterations: 6, roa: grid, ..Options::default() };
     for c in [&l as &dyn Controller, &p] {
@@ -440,7 +437,7 @@ fn a_known_region_of_attraction_is_reused_not_remeasured() {
         noisy_episodes: 8,
         noisy_iterations: 4,
         iterations: 10,
-        roa: polebench::compare::RoaOptions { extent: 5.0, points: 11 },
+        roa: polebench::compare::RoaOptions::square(5.0, 11),
         ..Options::default()
     };
     let full = profile::measure(&c, &opts).unwrap();

@@ -66,6 +66,9 @@ fn real_schema_runs(dir: &Path) {
     assert_eq!(lines.len(), 3, "{lines:?}");
     let small = ["--iterations", "4", "--noisy-episodes", "4", "--roa-points", "5"];
     polebench(&[&["leaderboard", "--runs", "."][..], &small].concat(), dir);
+    let plants =
+        ["--plant", "pendulum", "--seeds", "2", "--episodes", "4", "--roa-points", "3", "--ignore-load"];
+    polebench(&[&["plants", "--runs", "."][..], &plants].concat(), dir);
 }
 
 /// A robust study's result with two variants of four seeds each, made by the robust study's own
@@ -310,7 +313,7 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     assert_eq!(probe["resources"], json!([]), "the page fetched resources; it must be self-contained");
     assert_eq!(probe["nodata"], 0, "every section has data in this run directory");
     assert_eq!(probe["figerrors"], 0, "a figure could not be drawn");
-    assert_eq!(probe["sections"], 12);
+    assert_eq!(probe["sections"], 13);
     let figures = probe["figures"].as_array().unwrap();
     for name in EXPECTED {
         let f =

@@ -23,7 +23,7 @@ fn writes_runs_report_html_by_default_and_says_what_is_missing() {
             && page.contains("could not read")
             && page.contains("polebench lqr --runs")
     );
-    assert!(String::from_utf8_lossy(&o.stdout).contains("12 sections with no data yet"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("13 sections with no data yet"));
     // The real file is read.
     let lqr =
         Command::new(env!("CARGO_BIN_EXE_polebench")).args(["lqr", "--runs"]).arg(&runs).output().unwrap();
@@ -33,7 +33,7 @@ fn writes_runs_report_html_by_default_and_says_what_is_missing() {
     let page = std::fs::read_to_string(runs.join("report.html")).unwrap();
     assert!(page.contains("-30.59456"));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("11 sections with no data yet"), "{stdout}");
+    assert!(stdout.contains("12 sections with no data yet"), "{stdout}");
     // Nothing but the report and the input is left in the directory (no temp files).
     let mut names: Vec<_> = std::fs::read_dir(&runs).unwrap().map(|e| e.unwrap().file_name()).collect();
     names.sort();

@@ -26,24 +26,26 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
         "compare",
         "continuous study",
         "robust study",
+        "plants",
         "demo renders",
         "leaderboard",
         "report",
     ];
     let mut at = 0;
     for (i, s) in stages.iter().enumerate() {
-        let tag = format!("[{}/10] {s}:", i + 1);
+        let tag = format!("[{}/11] {s}:", i + 1);
         let pos = out.find(&tag).unwrap_or_else(|| panic!("no line for {s} in\n{out}"));
         assert!(pos >= at, "{s} out of order in\n{out}");
         at = pos;
     }
-    assert!(out.contains("[5/10] compare: skipped, needs trained checkpoints"), "{out}");
-    assert!(!out.contains("[6/10] continuous study: skipped"), "{out}");
-    assert!(out.contains("[7/10] robust study: skipped, needs PPO training"), "{out}");
+    assert!(out.contains("[5/11] compare: skipped, needs trained checkpoints"), "{out}");
+    assert!(!out.contains("[6/11] continuous study: skipped"), "{out}");
+    assert!(out.contains("[7/11] robust study: skipped, needs PPO training"), "{out}");
     // No checkpoints and no search in a quick stand-in run: the report stage names the sections
     // left without data.
-    let empty = "5 sections with no data (of 12): The answer, PPO search, LQR against PPO, Robustness, \
-                 Three controllers, one disturbance.";
+    assert!(out.contains("[8/11] plants: skipped, needs PPO training"), "{out}");
+    let empty = "6 sections with no data (of 13): The answer, PPO search, LQR against PPO, Robustness, \
+                 Further plants, Three controllers, one disturbance.";
     assert!(out.contains(empty), "{out}");
     // The limit wrote its result and witnesses through the run directory, and the report drew it.
     let limit: polebench::limit::LimitReport =
@@ -72,7 +74,7 @@ fn stages_run_in_order_end_with_the_report_and_resume() {
     let o = reproduce(&args);
     assert!(o.status.success());
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("[3/10] limit: done") && out.contains("already done"), "{out}");
+    assert!(out.contains("[3/11] limit: done") && out.contains("already done"), "{out}");
     let log = std::fs::read_to_string(runs.join("logs/discrete_study.log")).unwrap();
     assert!(log.contains("16 already done, 0 to train"), "{log}");
     std::fs::remove_dir_all(&dir).unwrap();

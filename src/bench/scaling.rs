@@ -290,7 +290,7 @@ pub fn study_note(rows: &[StudyTime]) -> String {
 
 /// Options for `compare` on a `points`² grid: the defaults, or a few episodes each for `quick`.
 fn compare_options(points: u32, quick: bool) -> Options {
-    let mut o = Options { roa: RoaOptions { points, ..RoaOptions::default() }, ..Options::default() };
+    let mut o = Options { roa: RoaOptions::square(5.0, points), ..Options::default() };
     if quick {
         o.nominal_episodes = 2;
         o.widened_episodes = 2;

@@ -13,6 +13,7 @@ mod export;
 mod leaderboard;
 mod limit;
 mod lqr;
+mod plants;
 mod render;
 mod report;
 mod reproduce;
@@ -133,6 +134,8 @@ enum Command {
     Leaderboard(leaderboard::Args),
     /// The physical limit: the largest survivable disturbance, between a witness and a refutation.
     Limit(limit::Args),
+    /// Pendulum-v1, Acrobot-v1 and the double cart-pole: classical controllers and PPO seeds, measured (writes plants.json/.md).
+    Plants(plants::Args),
     /// Export a checkpoint's greedy policy as ONNX (checked by importing it back first).
     Export(export::Args),
     /// A policy file's raw outputs and actions on given states (ONNX or checkpoint, one batch).
@@ -155,6 +158,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Limit(a) => limit::run(a),
         Command::Leaderboard(a) => leaderboard::run(a),
+        Command::Plants(a) => plants::run(a),
         Command::Export(a) => export::run(a),
         Command::Act(a) => act::run(a),
     }

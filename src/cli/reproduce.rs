@@ -218,6 +218,21 @@ fn stages(a: &Args, rd: &RunDir) -> Vec<Stage> {
                 .synthetic_trainer_not_ppo
                 .then(|| "needs PPO training (the synthetic stand-in trains no robust variants)".to_string()),
         },
+        Stage {
+            // 16 PPO seeds on each of three plants, measured beside their classical
+            // controllers; `--quick` runs it whole, as it is small beside the studies.
+            name: "plants",
+            work: Work::Command {
+                args: vec!["plants".into(), "--runs".into(), r.clone(), "--ignore-load".into()],
+                capture: None,
+                study: None,
+            },
+            unavailable: if a.synthetic_trainer_not_ppo {
+                Some("needs PPO training (the synthetic stand-in trains nothing)".to_string())
+            } else {
+                missing("plants")
+            },
+        },
         Stage { name: "demo renders", work: Work::Demo, unavailable: None },
         Stage {
             name: "leaderboard",

@@ -86,9 +86,10 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("polebench-report-empty-{}", std::process::id()));
         let built = build_page(&dir);
         let page = &built.html;
-        assert_eq!(page.matches("class=\"nodata\"").count(), 12);
-        assert_eq!(built.empty_sections.len(), 12);
-        assert!(page.contains("12 sections with no data (of 12): The answer, Checks, LQR,"), "{page}");
+        assert_eq!(page.matches("class=\"nodata\"").count(), 13);
+        assert_eq!(built.empty_sections.len(), 13);
+        assert!(page.contains("13 sections with no data (of 13): The answer, Checks, LQR,"), "{page}");
+        assert!(page.contains("polebench plants --runs"));
         assert!(page.contains("polebench study --mode seeds --runs"));
         // Self-contained: nothing to fetch.
         assert!(!page.contains("<script") && !page.contains(" src=") && !page.contains("href=\"http"));
@@ -103,7 +104,7 @@ mod tests {
         let page = build(&dir);
         assert!(page.contains("compare.json") && page.contains("not valid JSON"), "{page}");
         assert!(page.contains("format polebench-robust-0 is not one this build reads"));
-        assert_eq!(page.matches("class=\"nodata\"").count(), 12);
+        assert_eq!(page.matches("class=\"nodata\"").count(), 13);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -4,7 +4,10 @@
 //! median-area seed's as `roa.svg`; with a `limit.json` beside it, the table also shows the
 //! physical limit and each figure as a fraction of it. With a README given, the table also replaces the block
 //! between its [`BEGIN`] and [`END`] markers, so the README shows what the program wrote.
-//! `polebench report --runs RUNS --readme-figures docs --readme README.md` regenerates all three.
+//! With a `plants.json` beside it, the further plants' table (one row per plant, and a sentence
+//! each) also goes to `plants_answer.md` and between the README's [`PLANTS_BEGIN`] and
+//! [`PLANTS_END`] markers.
+//! `polebench report --runs RUNS --readme-figures docs --readme README.md` regenerates them all.
 
 use crate::compare::CompareReport;
 use polebench_core::rundir::{self, RunDir};
@@ -15,6 +18,10 @@ use std::path::{Path, PathBuf};
 pub const BEGIN: &str = "<!-- answer: written by `polebench report --readme-figures`; do not edit -->";
 pub const END: &str = "<!-- /answer -->";
 pub const TABLE: &str = "answer.md";
+/// The further plants' block, filled from `plants.json` when the run directory has one.
+pub const PLANTS_BEGIN: &str = "<!-- plants: written by `polebench report --readme-figures`; do not edit -->";
+pub const PLANTS_END: &str = "<!-- /plants -->";
+pub const PLANTS_TABLE: &str = "plants_answer.md";
 pub const FIGURE: &str = "roa.svg";
 
 /// The table's Markdown, with a line saying where it came from.
@@ -32,6 +39,20 @@ pub fn table_markdown(r: &CompareReport, runs: &Path) -> String {
     if let Some(l) = &r.limit {
         d.para(l.note());
     }
+    markdown::render(&d)
+}
+
+/// The further plants' table and one sentence per plant, with where they came from.
+pub fn plants_markdown(p: &crate::plants_study::PlantsReport, runs: &Path) -> String {
+    let mut d = Doc::new();
+    d.table(p.answer());
+    d.list(p.sentences());
+    d.para(format!(
+        "From `{}` ({} PPO seeds per plant, {} reset episodes per controller).",
+        runs.join(rundir::PLANTS.file).display(),
+        p.options.seeds,
+        p.options.episodes
+    ));
     markdown::render(&d)
 }
 
@@ -61,11 +82,23 @@ pub fn write(runs: &Path, out: &Path, readme: Option<&Path>) -> Result<Vec<PathB
     }
     let table = table_markdown(&r, runs);
     let svg = r.answer_figure().plot.svg().map_err(Error::Numerical)?;
+    // The further plants' rows, when `polebench plants` has measured them (a file there that
+    // this build cannot read is refused, naming it).
+    let plants_path = rd.file(&rundir::PLANTS);
+    let plants = match plants_path.exists() {
+        true => Some(plants_markdown(&rundir::require(&plants_path)?, runs)),
+        false => None,
+    };
     // Check the README before writing anything, so a bad one leaves nothing half done.
     let spliced = match readme {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?;
-            Some((p, splice(&text, &table)?))
+            let text = splice(&text, &table)?;
+            let text = match &plants {
+                Some(block) => splice_between(&text, PLANTS_BEGIN, PLANTS_END, block)?,
+                None => text,
+            };
+            Some((p, text))
         }
         None => None,
     };
@@ -73,6 +106,11 @@ pub fn write(runs: &Path, out: &Path, readme: Option<&Path>) -> Result<Vec<PathB
     polebench_core::io::write_atomic(&t, table.as_bytes())?;
     polebench_core::io::write_atomic(&f, format!("{svg}\n").as_bytes())?;
     let mut written = vec![t, f];
+    if let Some(block) = &plants {
+        let pt = out.join(PLANTS_TABLE);
+        polebench_core::io::write_atomic(&pt, block.as_bytes())?;
+        written.push(pt);
+    }
     if let Some((p, text)) = spliced {
         polebench_core::io::write_atomic(p, text.as_bytes())?;
         written.push(p.to_path_buf());

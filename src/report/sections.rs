@@ -207,6 +207,17 @@ fn answer(rd: &RunDir) -> Doc {
     d
 }
 
+/// The further plants' rows of the answer, when `plants` has measured them.
+fn plants_answer(plants: Option<&crate::plants_study::PlantsReport>) -> Doc {
+    let mut d = Doc::new();
+    if let Some(p) = plants {
+        d.para("Where pen and paper stop working: the same question on three further plants.");
+        d.table(p.answer());
+        d.list(p.sentences());
+    }
+    d
+}
+
 /// The limit's section.
 fn limit(rd: &RunDir, l: &LimitReport, compare: Option<&CompareReport>) -> Doc {
     let (ws, bad) = witnesses(rd, l);
@@ -235,7 +246,9 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
         load::<LimitReport>(rd, &rd.file(&rundir::LIMIT)).map(|l| limit(rd, &l, compare.as_ref().ok())),
     );
     let compare = compare.map(|c| with_limit(c, rd));
-    let answer = answer(rd);
+    let plants = load::<crate::plants_study::PlantsReport>(rd, &rd.file(&rundir::PLANTS));
+    let mut answer = answer(rd);
+    answer.append(plants_answer(plants.as_ref().ok()));
     let checks = load::<Checks>(rd, &rd.file(&rundir::CHECKS)).map(|c| body(c.doc()));
     let lqr = load::<Baseline>(rd, &rd.file(&rundir::LQR_BASELINE))
         .map(|b| body(b.doc(&polebench_plants::cartpole::Params::default(), compare.is_err())));
@@ -265,6 +278,7 @@ pub fn all(rd: &RunDir) -> Vec<Section> {
         Section { id: "limit", heading: "The physical limit", body: limit_doc },
         Section { id: "robust", heading: "Robustness", body: or_note(robust) },
         Section { id: "leaderboard", heading: "Leaderboard", body: or_note(leaderboard) },
+        Section { id: "plants", heading: "Further plants", body: or_note(plants.map(|p| body(p.doc()))) },
         Section { id: "demo", heading: "Three controllers, one disturbance", body: demo(rd) },
     ]
 }

@@ -86,6 +86,13 @@ pub const LEADERBOARD: Spec = Spec {
     readable: &[],
     producer: "polebench leaderboard --runs RUNS --zoo zoo",
 };
+/// The further plants' measurements (issue 31); each plant's PPO runs sit in `RUNS/plants/<plant>/`.
+pub const PLANTS: Spec = Spec {
+    file: "plants.json",
+    format: "polebench-plants-1",
+    readable: &[],
+    producer: "polebench plants --runs RUNS",
+};
 pub const DEMO_PICKS: Spec = Spec {
     file: "picks.json",
     format: "polebench-demo-picks-1",
@@ -247,6 +254,11 @@ impl RunDir {
 
     pub fn log(&self, stage: &str) -> PathBuf {
         self.logs().join(format!("{}.log", stage.replace(' ', "_")))
+    }
+
+    /// Where the further plants' PPO runs go: `RUNS/plants/`, one directory per plant inside.
+    pub fn plant_runs(&self) -> PathBuf {
+        self.root.join("plants")
     }
 
     pub fn report(&self) -> PathBuf {

@@ -31,13 +31,14 @@ pub use search::{Found, Knob, Search, Verdict};
 use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};
 use polebench_plants::cartpole::{CartPole, InitDist, State};
-use polebench_plants::{start, Plant};
+use polebench_plants::{start, GoalTracker, Plant};
 use serde::{Deserialize, Serialize};
 
 /// What happened in one episode.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct EpisodeOutcome {
-    /// No termination within `max_steps`.
+    /// The episode met its plant's goal ([`polebench_plants::Goal`]): for the cart-pole, no
+    /// termination within `max_steps`.
     pub survived: bool,
     /// Steps taken (the terminal step included).
     pub steps: u32,
@@ -45,9 +46,12 @@ pub struct EpisodeOutcome {
     pub peak_abs_theta: f64,
     /// Largest `|x|` seen, the initial state included.
     pub max_abs_x: f64,
-    /// CartPole-v1's return: 1 per step, the terminal step included.
+    /// The plant's return (CartPole-v1's: 1 per step, the terminal step included).
     #[serde(rename = "return")]
     pub ret: f64,
+    /// The step the goal was first reached on, for a goal that is reached (a swing-up's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reached: Option<u32>,
 }
 
 /// Run one episode of `controller` on the nonlinear plant from exactly `s0`.
@@ -59,18 +63,26 @@ pub fn episode<P: Plant, C: Controller<P::State> + ?Sized>(
 ) -> EpisodeOutcome {
     let mut s = s0;
     let [mut peak_abs_theta, mut max_abs_x] = plant.peaks(&s);
+    let (mut goal, mut ret) = (GoalTracker::default(), 0.0);
+    let mut steps = max_steps;
+    let mut terminated = false;
     for t in 1..=max_steps {
         let input = plant.input(controller.act(&s));
-        s = plant.step(&s, input);
+        let next = plant.step(&s, input);
+        // Env's test, applied after the step, exactly as the reference applies it.
+        terminated = plant.terminated(&next);
+        ret += plant.reward(&s, &next, input, terminated);
+        s = next;
         let [angle, position] = plant.peaks(&s);
         peak_abs_theta = peak_abs_theta.max(angle);
         max_abs_x = max_abs_x.max(position);
-        // Env's test, applied after the step, exactly as the reference applies it.
-        if plant.terminated(&s) {
-            return EpisodeOutcome { survived: false, steps: t, peak_abs_theta, max_abs_x, ret: t as f64 };
+        if goal.after_step(plant, &s, t, terminated) {
+            steps = t;
+            break;
         }
     }
-    EpisodeOutcome { survived: true, steps: max_steps, peak_abs_theta, max_abs_x, ret: max_steps as f64 }
+    let survived = goal.succeeded(plant.goal(), terminated);
+    EpisodeOutcome { survived, steps, peak_abs_theta, max_abs_x, ret, reached: goal.arrived() }
 }
 
 /// The bracket and iteration count the study bisects with.

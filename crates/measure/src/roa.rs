@@ -19,27 +19,53 @@ use polebench_plants::cartpole::{Integrator, Params};
 use polebench_plants::{Axis, Plant, StateVector};
 use serde::{Deserialize, Serialize};
 
-/// The grid: `points` values per axis spanning `[−extent, extent]`.
+/// The grid: `points` values per axis, the columns spanning `[−extent, extent]` and the rows
+/// `[−row_extent, row_extent]` (the same span when it is not given: the cart-pole's square).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RoaOptions {
     #[serde(with = "polebench_core::io::float")]
     pub extent: f64,
     pub points: u32,
+    /// The rows' half-span, where the two axes have different units (Pendulum-v1's θ and θ̇).
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "polebench_core::io::float")]
+    pub row_extent: Option<f64>,
 }
 
 impl Default for RoaOptions {
     fn default() -> Self {
-        RoaOptions { extent: 5.0, points: 51 }
+        RoaOptions::square(5.0, 51)
     }
 }
 
 impl RoaOptions {
-    /// The grid values, symmetric about 0 exactly.
-    pub fn values(&self) -> Vec<f64> {
-        let n = self.points.max(2) as usize;
-        let d = (n - 1) as f64;
-        (0..n).map(|i| self.extent * ((2 * i) as f64 - d) / d).collect()
+    /// `points` values per axis spanning `[−extent, extent]` on both axes.
+    pub fn square(extent: f64, points: u32) -> Self {
+        RoaOptions { extent, points, row_extent: None }
     }
+
+    /// The column values, symmetric about 0 exactly.
+    pub fn values(&self) -> Vec<f64> {
+        symmetric(self.extent, self.points)
+    }
+
+    /// The row values, symmetric about 0 exactly.
+    pub fn row_values(&self) -> Vec<f64> {
+        symmetric(self.row_extent.unwrap_or(self.extent), self.points)
+    }
+
+    /// The area of one grid cell, in the columns' unit times the rows'.
+    pub fn cell_area(&self) -> f64 {
+        let (xs, ys) = (self.values(), self.row_values());
+        (xs[1] - xs[0]) * (ys[1] - ys[0])
+    }
+}
+
+/// `points` values spanning `[−extent, extent]`: `xᵢ = e·(2i − (n−1))/(n−1)`, so that
+/// `x₍ₙ₋₁₋ᵢ₎ = −xᵢ` exactly.
+fn symmetric(extent: f64, points: u32) -> Vec<f64> {
+    let n = points.max(2) as usize;
+    let d = (n - 1) as f64;
+    (0..n).map(|i| extent * ((2 * i) as f64 - d) / d).collect()
 }
 
 /// One controller's map.
@@ -109,11 +135,14 @@ pub fn starts(vals: &[f64]) -> Vec<basin::EpisodeSpec> {
     grid_starts(at(Axis::ThetaDot), at(Axis::XDot), vals)
 }
 
-/// The grid's starts on any plant, row-major over its [`Plant::roa_axes`].
-pub fn starts_on<P: Plant>(plant: &P, vals: &[f64]) -> Result<Vec<basin::EpisodeSpec<P::State>>> {
+/// The grid's starts on any plant, row-major over its [`Plant::roa_axes`], each the origin with
+/// those two components set.
+pub fn starts_on<P: Plant>(plant: &P, grid: &RoaOptions) -> Result<Vec<basin::EpisodeSpec<P::State>>> {
     let (cols, rows) = plant.roa_axes();
     match (plant.component(cols), plant.component(rows)) {
-        (Some(c), Some(r)) => Ok(grid_starts(c, r, vals)),
+        (Some(c), Some(r)) => {
+            Ok(grid_starts_from(P::State::zero(), c, r, &grid.values(), &grid.row_values()))
+        }
         _ => Err(polebench_core::Error::invalid(
             "region-of-attraction grid",
             format!("{} has no {} or no {} axis", plant.describe(), cols.name(), rows.name()),
@@ -123,12 +152,23 @@ pub fn starts_on<P: Plant>(plant: &P, vals: &[f64]) -> Result<Vec<basin::Episode
 
 /// The origin with component `row` at `vals[k / n]` and `col` at `vals[k % n]`, for every `k`.
 fn grid_starts<S: StateVector>(col: usize, row: usize, vals: &[f64]) -> Vec<basin::EpisodeSpec<S>> {
-    let n = vals.len();
-    (0..n * n)
+    grid_starts_from(S::zero(), col, row, vals, vals)
+}
+
+/// `base` with component `row` at `ys[k / n]` and `col` at `xs[k % n]`, for every `k`.
+fn grid_starts_from<S: StateVector>(
+    base: S,
+    col: usize,
+    row: usize,
+    xs: &[f64],
+    ys: &[f64],
+) -> Vec<basin::EpisodeSpec<S>> {
+    let n = xs.len();
+    (0..n * ys.len())
         .map(|k| {
-            let mut s = S::zero();
-            s[row] = vals[k / n];
-            s[col] = vals[k % n];
+            let mut s = base;
+            s[row] = ys[k / n];
+            s[col] = xs[k % n];
             basin::EpisodeSpec::nominal(s)
         })
         .collect()

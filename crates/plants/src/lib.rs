@@ -8,6 +8,7 @@ pub mod cartpole;
 pub mod checks;
 pub mod double_cartpole;
 pub mod env;
+pub mod goal;
 pub mod id;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
@@ -19,6 +20,7 @@ pub mod throughput;
 
 pub use action::Action;
 pub use env::{Dynamics, Env, InitDist, Step};
+pub use goal::{Goal, GoalTracker};
 pub use id::PlantId;
 pub use perturbed::{Perturbation, PerturbedPlant};
 pub use plant::{start, ActionSpace, Axis, Factor, Plant, StateVector};

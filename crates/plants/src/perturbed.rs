@@ -26,6 +26,7 @@
 //! and sign first, so the draws are the same at every σ and every `a` (common random numbers:
 //! a survival fraction is then a deterministic function of σ or `a`).
 
+use crate::goal::GoalTracker;
 use crate::noise::Normals;
 use crate::plant::Plant;
 use crate::Action;
@@ -103,6 +104,10 @@ pub struct PerturbedPlant<P: Plant> {
     push_at: usize,
     state: P::State,
     t: u32,
+    /// The episode's progress toward the plant's goal.
+    goal: GoalTracker,
+    /// The plant's rewards so far.
+    ret: f64,
 }
 
 impl<P: Plant> PerturbedPlant<P> {
@@ -136,6 +141,8 @@ impl<P: Plant> PerturbedPlant<P> {
             push_at: push_at.unwrap_or(0),
             state: s0,
             t: 0,
+            goal: GoalTracker::default(),
+            ret: 0.0,
         }
     }
 
@@ -251,12 +258,31 @@ impl<P: Plant> PerturbedPlant<P> {
         }
     }
 
-    /// The step under `input`, given [`Plant::prepare`] of the current state.
+    /// Whether the episode, once over (a step ended it, or the step limit did), met the plant's
+    /// goal ([`crate::Goal`]); under [`crate::Goal::Survive`], that its last state is not
+    /// terminal.
+    pub fn succeeded(&self) -> bool {
+        self.goal.succeeded(self.plant.goal(), self.plant.terminated(&self.state))
+    }
+    /// The step the plant's goal was reached on ([`GoalTracker::arrived`]).
+    pub fn arrived(&self) -> Option<u32> {
+        self.goal.arrived()
+    }
+    /// The plant's rewards so far, each of the step's true states and applied input.
+    pub fn ret(&self) -> f64 {
+        self.ret
+    }
+
+    /// The step under `input`, given [`Plant::prepare`] of the current state; `true` when the
+    /// new state is terminal.
     #[inline(always)]
     fn step_with(&mut self, input: f64, prepared: P::Prepared) -> bool {
-        self.state = self.plant.step_prepared(&self.state, input, prepared);
+        let next = self.plant.step_prepared(&self.state, input, prepared);
         self.t += 1;
-        self.plant.terminated(&self.state)
+        let terminated = self.plant.terminated(&next);
+        self.ret += self.plant.reward(&self.state, &next, input, terminated);
+        self.state = next;
+        self.goal.after_step(&self.plant, &self.state, self.t, terminated)
     }
 }
 

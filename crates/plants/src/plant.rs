@@ -232,6 +232,16 @@ pub trait Plant: Clone + Debug + PartialEq + Send + Sync + 'static {
     /// nominal factors give this plant back bit for bit.
     fn scaled(&self, f: &crate::Perturbation) -> Self;
 
+    /// What a successful episode is ([`crate::Goal`]): by default, one that lasts.
+    fn goal(&self) -> crate::Goal {
+        crate::Goal::Survive
+    }
+    /// Whether `s` is at the plant's goal, for a goal other than [`crate::Goal::Survive`].
+    fn at_goal(&self, s: &Self::State) -> bool {
+        let _ = s;
+        false
+    }
+
     /// The mechanical energy of `s`, where the plant has one.
     fn energy(&self, s: &Self::State) -> Option<f64> {
         let _ = s;

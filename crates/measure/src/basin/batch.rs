@@ -136,6 +136,7 @@ impl<P: Plant> Runner<P> {
                     peak_abs_theta,
                     max_abs_x,
                     ret: self.max_steps as f64,
+                    reached: None,
                 }
             })
             .collect();
@@ -161,14 +162,20 @@ impl<P: Plant> Runner<P> {
                 let o = &mut out[*i];
                 o.peak_abs_theta = o.peak_abs_theta.max(angle);
                 o.max_abs_x = o.max_abs_x.max(position);
-                if terminal {
-                    (o.survived, o.steps, o.ret) = (false, t, t as f64);
+                if terminal || t == self.max_steps {
+                    finish(o, plant, t);
                 }
                 !terminal
             });
         }
         Ok(out)
     }
+}
+
+/// Record the end of `o`'s episode on `plant` at step `t`: its success under the plant's goal,
+/// its length, its return and when it reached the goal.
+fn finish<P: Plant>(o: &mut EpisodeOutcome, plant: &PerturbedPlant<P>, t: u32) {
+    (o.survived, o.steps, o.ret, o.reached) = (plant.succeeded(), t, plant.ret(), plant.arrived());
 }
 
 /// A controller seen through its single-state `act` only (the default `act_batch`).

@@ -380,11 +380,12 @@ impl<P: Plant> Scheduler<'_, P> {
                 }
             }
             if ended {
+                let success = e.plant.succeeded();
                 for &ti in &e.tests {
-                    self.count(ti, !terminal);
+                    self.count(ti, success);
                 }
                 for &p in &e.plain {
-                    self.plain[p] = !terminal;
+                    self.plain[p] = success;
                 }
                 return false;
             }

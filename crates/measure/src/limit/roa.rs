@@ -129,7 +129,7 @@ pub fn run(opts: &RoaLimitOptions, track: Option<&TrackBound>) -> Result<RoaLimi
             ),
         ));
     }
-    let vals = RoaOptions { extent: opts.extent, points: opts.points }.values();
+    let vals = RoaOptions::square(opts.extent, opts.points).values();
     let n = vals.len();
     let mpc = Mpc::new(opts.mpc_horizon)?;
     let outcomes: Vec<Outcome> = (0..n * n)

@@ -252,6 +252,9 @@ impl AxisFigure {
 pub struct RoaArea {
     #[serde(with = "polebench_core::io::float")]
     pub extent: f64,
+    /// The rows' half-span where it differs from the columns' ([`RoaOptions::row_extent`]).
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "polebench_core::io::float")]
+    pub row_extent: Option<f64>,
     pub points: u32,
     pub surviving_points: u32,
     #[serde(with = "polebench_core::io::float")]
@@ -393,16 +396,17 @@ pub fn measure_plant<P: Plant, C: Controller<P::State> + ?Sized>(
     let vals = opts.roa.values();
     let grid = match known.roa_surviving_points {
         Some(_) => Vec::new(),
-        None => crate::roa::starts_on(plant, &vals)?,
+        None => crate::roa::starts_on(plant, &opts.roa)?,
     };
     let (found, grid_survived) =
         basin::schedule::run_with(&counted, &opts.runner_on(plant.clone()), &searches, &grid)?;
     let axes = defs.iter().zip(&found).map(|(d, f)| AxisFigure::new(d, f)).collect();
-    let cell_area = (vals[1] - vals[0]) * (vals[1] - vals[0]);
+    let cell_area = opts.roa.cell_area();
     let surviving_points =
         known.roa_surviving_points.unwrap_or_else(|| grid_survived.iter().filter(|&&b| b).count() as u32);
     let roa = RoaArea {
         extent: opts.roa.extent,
+        row_extent: opts.roa.row_extent,
         points: vals.len() as u32,
         surviving_points,
         cell_area,

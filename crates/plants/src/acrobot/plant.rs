@@ -4,6 +4,7 @@
 
 use super::{energy, is_terminal, step, Coefficients, Params, State, AVAIL_TORQUE, MAX_EPISODE_STEPS};
 use crate::plant::{ActionSpace, Axis, Factor, InitDist, Plant};
+use crate::Goal;
 use crate::{Action, Perturbation};
 
 /// The acrobot with constants `params` (and their products taken once). The default is
@@ -81,6 +82,14 @@ impl Plant for Acrobot {
     }
     fn max_steps(&self) -> u32 {
         MAX_EPISODE_STEPS
+    }
+    /// Acrobot-v1's termination is its goal: success is arriving.
+    fn goal(&self) -> Goal {
+        Goal::Reach
+    }
+    /// The tip above the bar, −cos θ₁ − cos(θ₁ + θ₂) > 1 (the termination test).
+    fn at_goal(&self, s: &State) -> bool {
+        is_terminal(s)
     }
     #[inline]
     fn reward(&self, _prev: &State, _next: &State, _input: f64, terminated: bool) -> f64 {

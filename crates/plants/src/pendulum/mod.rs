@@ -41,7 +41,7 @@
 
 pub mod plant;
 
-pub use plant::Pendulum;
+pub use plant::{Pendulum, GOAL_ANGLE};
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;

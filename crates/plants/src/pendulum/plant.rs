@@ -6,7 +6,11 @@ use super::{
     angle_normalize, clip32, clip64, energy, square, square_f32, Params, State, MAX_EPISODE_STEPS, RESET_HIGH,
 };
 use crate::plant::{ActionSpace, Axis, Factor, InitDist, Plant};
+use crate::Goal;
 use crate::{Action, Perturbation};
+
+/// How close to the top (rad, |θ| after wrapping) a held swing-up must stay: the 0.1.
+pub const GOAL_ANGLE: f64 = 0.1;
 
 /// The pendulum with constants `params`. The default is Pendulum-v1.
 ///
@@ -126,6 +130,14 @@ impl Plant for Pendulum {
     }
     fn max_steps(&self) -> u32 {
         MAX_EPISODE_STEPS
+    }
+    /// Pendulum-v1 never terminates: a swing-up succeeds by reaching the top and holding it.
+    fn goal(&self) -> Goal {
+        Goal::Settle
+    }
+    /// Within [`GOAL_ANGLE`] of the top, the angle wrapped as gymnasium wraps it.
+    fn at_goal(&self, s: &State) -> bool {
+        angle_normalize(s[0]).abs() < GOAL_ANGLE
     }
     #[inline]
     fn reward(&self, prev: &State, _next: &State, input: f64, _terminated: bool) -> f64 {
