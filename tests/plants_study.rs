@@ -117,11 +117,18 @@ fn plants_writes_a_report_it_reads_back_and_refuses_bad_input() {
     assert_eq!((p.plant.as_str(), p.ppo.len(), p.classical.len()), ("pendulum", 2, 2));
     assert_eq!(p.seeds.runs.len(), 2);
     for k in 0..2 {
-        polebench::ppo::load_checkpoint_for(
+        let policy = polebench::ppo::load_checkpoint_for(
             &runs.join(format!("plants/pendulum/seed{k}.safetensors")),
             polebench::plants::PlantId::Pendulum,
         )
         .unwrap();
+        // The checkpoint measured again gives its seed's row, figure for figure.
+        let again =
+            plants_study::measure_policy(polebench::plants::PlantId::Pendulum, &policy, &report.options)
+                .unwrap();
+        let row = &p.ppo[k];
+        assert_eq!((&again.label, &again.nominal, &again.map), (&row.label, &row.nominal, &row.map));
+        assert_eq!(again.profile.axes, row.profile.axes);
     }
     let md = std::fs::read_to_string(runs.join("plants.md")).unwrap();
     assert!(md.contains("energy shaping + LQR") && md.contains("learning"), "{md}");
@@ -137,4 +144,24 @@ fn plants_writes_a_report_it_reads_back_and_refuses_bad_input() {
         assert!(String::from_utf8_lossy(&o.stderr).contains(needle), "{args:?}");
         assert!(!fresh.exists(), "{args:?} wrote nothing");
     }
+}
+
+#[test]
+fn a_profile_measures_the_axes_asked_for_in_table_order_and_refuses_one_the_plant_lacks() {
+    use polebench::profile::{self, Known};
+    let p = Pendulum::default();
+    let c = EnergyShaping::nominal(&p).unwrap();
+    let opts = profile::Options {
+        start: vec![std::f64::consts::PI, 0.0],
+        roa: RoaOptions::square(1.0, 3),
+        iterations: 4,
+        axes: vec!["delay".into(), "theta_dot0".into()],
+        ..profile::Options::default()
+    };
+    let (prof, _) = profile::measure_plant(&c, &p, &opts, Known::default()).unwrap();
+    let ids: Vec<&str> = prof.axes.iter().map(|a| a.id.as_str()).collect();
+    assert_eq!(ids, ["theta_dot0", "delay"]);
+    let bad = profile::Options { axes: vec!["masscart_up".into()], ..opts };
+    let e = profile::measure_plant(&c, &p, &bad, Known::default()).unwrap_err().to_string();
+    assert!(e.contains("'masscart_up': Pendulum-v1 has no such axis") && e.contains("gravity_down"), "{e}");
 }

@@ -26,6 +26,10 @@ pub struct Args {
     /// Run directory: writes DIR/plants.json, DIR/plants.md and DIR/plants/<plant>/seed<k>.*.
     #[arg(long, default_value = "runs")]
     runs: PathBuf,
+    /// A profile axis to measure, by its id in the JSON (repeat for several; default: every
+    /// axis each plant supports).
+    #[arg(long)]
+    axis: Vec<String>,
     /// Print the report as JSON instead of tables.
     #[arg(long)]
     json: bool,
@@ -55,8 +59,19 @@ pub fn run(args: Args) -> CliResult {
         seeds: in_range("--seeds", args.seeds, 1, 64)?,
         episodes: in_range("--episodes", args.episodes, 1, 10_000)?,
         roa_points: in_range("--roa-points", args.roa_points, 3, 201)?,
+        axes: args.axis.clone(),
         ..Options::default()
     };
+    // Every plant must have every axis asked for, checked before any training.
+    for &id in &ids {
+        let have = plants_study::axis_ids(id, &opts)?;
+        if let Some(a) = opts.axes.iter().find(|a| !have.contains(a)) {
+            return Err(CliError::Usage(format!(
+                "--axis '{a}': {id} has no such axis (its axes: {})",
+                have.join(", ")
+            )));
+        }
+    }
     if args.runs.exists() && !args.runs.is_dir() {
         return Err(CliError::Usage(format!("--runs {} is not a directory", args.runs.display())));
     }

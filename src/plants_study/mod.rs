@@ -13,7 +13,7 @@
 pub mod layout;
 mod plan;
 
-pub use plan::{plan_for, PlantPlan};
+pub use plan::{axis_ids, plan_for, PlantPlan};
 
 use polebench_control::Controller;
 use polebench_core::rng::{stream, Stream};
@@ -45,11 +45,14 @@ pub struct Options {
     pub roa_points: u32,
     /// Episodes per test of the profile's noisy axes (sensor noise, pushes).
     pub noisy_episodes: u32,
+    /// The profile axes to measure, by id; every axis each plant supports when empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub axes: Vec<String>,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { seeds: 16, episodes: 100, seed: 0, roa_points: 41, noisy_episodes: 64 }
+        Options { seeds: 16, episodes: 100, seed: 0, roa_points: 41, noisy_episodes: 64, axes: Vec::new() }
     }
 }
 
@@ -192,6 +195,52 @@ fn row<P: Plant, C: Controller<P::State> + ?Sized>(
     let n = popts.roa.points as usize;
     let map = roa::map(c.name(), seed, &grid, n, popts.roa.cell_area(), None);
     Ok(Row { label: c.name(), seed, nominal, map, profile })
+}
+
+/// One controller's row on plant `id` (whose state `plant` is), measured exactly as `plants`
+/// measures each of its controllers: what the Python module's `profile(policy, plant=…)` runs.
+pub fn measure_row<P: Plant, C: Controller<P::State> + ?Sized>(
+    c: &C,
+    seed: Option<u64>,
+    plant: &P,
+    id: PlantId,
+    opts: &Options,
+) -> Result<Row> {
+    row(c, seed, plant, &plan_for(id, opts)?, opts)
+}
+
+/// A trained policy's row on plant `id` (a checkpoint `plants` wrote gives its seed's row of
+/// `plants.json` again).
+pub fn measure_policy(id: PlantId, policy: &ppo::Policy, opts: &Options) -> Result<Row> {
+    use polebench_plants::{acrobot::Acrobot, double_cartpole::DoubleCartPole, pendulum::Pendulum};
+    let seed = Some(policy.seed);
+    match id {
+        PlantId::Pendulum => measure_row(
+            &Observing { policy, plant: &Pendulum::default() },
+            seed,
+            &Pendulum::default(),
+            id,
+            opts,
+        ),
+        PlantId::Acrobot => measure_row(
+            &Observing { policy, plant: &Acrobot::default() },
+            seed,
+            &Acrobot::default(),
+            id,
+            opts,
+        ),
+        PlantId::DoubleCartPole => {
+            // A Gaussian head drives the continuous plant, a categorical one the discrete.
+            let p = match policy.config.head {
+                ppo::HeadConfig::Gaussian { .. } => DoubleCartPole::continuous(),
+                ppo::HeadConfig::Categorical { .. } => DoubleCartPole::default(),
+            };
+            measure_row(&Observing { policy, plant: &p }, seed, &p, id, opts)
+        }
+        PlantId::CartPole => {
+            Err(polebench_core::Error::invalid("plant", "the cart-pole is measured by `compare`"))
+        }
+    }
 }
 
 /// Train seeds `0..opts.seeds` of `plan`'s settings in parallel (each run's figures do not

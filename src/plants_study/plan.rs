@@ -42,6 +42,7 @@ impl PlantPlan {
             seed: opts.seed,
             start: self.start.clone(),
             roa: self.roa,
+            axes: opts.axes.clone(),
             ..profile::Options::default()
         }
     }
@@ -124,4 +125,19 @@ pub fn measure_named(id: PlantId, opts: &Options) -> Result<(PlantReport, Vec<Ru
         }
         PlantId::CartPole => Err(Error::invalid("--plant", "the cart-pole is measured by `compare`")),
     }
+}
+
+/// The ids of every profile axis plant `id` supports, in table order.
+pub fn axis_ids(id: PlantId, opts: &Options) -> Result<Vec<String>> {
+    let popts = profile::Options { axes: Vec::new(), ..plan_for(id, opts)?.profile_options(opts) };
+    match id {
+        PlantId::Pendulum => ids_of(&Pendulum::default(), &popts),
+        PlantId::Acrobot => ids_of(&Acrobot::default(), &popts),
+        PlantId::DoubleCartPole => ids_of(&DoubleCartPole::default(), &popts),
+        PlantId::CartPole => ids_of(&polebench_plants::cartpole::CartPole::default(), &popts),
+    }
+}
+
+fn ids_of<P: polebench_plants::Plant>(plant: &P, popts: &profile::Options) -> Result<Vec<String>> {
+    Ok(profile::axes::all(plant, popts)?.into_iter().map(|d| d.id).collect())
 }

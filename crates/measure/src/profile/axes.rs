@@ -141,3 +141,20 @@ pub fn all<P: Plant>(plant: &P, opts: &Options) -> Result<Vec<AxisDef<P::State>>
     }
     Ok(v)
 }
+
+/// The axes of [`all`] that `opts.axes` names, in table order (every one when it names none);
+/// an id `plant` has no axis for is refused, naming the plant and the ids it has.
+pub fn selected<P: Plant>(plant: &P, opts: &Options) -> Result<Vec<AxisDef<P::State>>> {
+    let every = all(plant, opts)?;
+    if opts.axes.is_empty() {
+        return Ok(every);
+    }
+    if let Some(unknown) = opts.axes.iter().find(|id| !every.iter().any(|d| &d.id == *id)) {
+        let ids: Vec<&str> = every.iter().map(|d| d.id.as_str()).collect();
+        return Err(Error::invalid(
+            "profile axis",
+            format!("'{unknown}': {} has no such axis (its axes: {})", plant.describe(), ids.join(", ")),
+        ));
+    }
+    Ok(every.into_iter().filter(|d| opts.axes.contains(&d.id)).collect())
+}

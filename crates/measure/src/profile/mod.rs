@@ -69,6 +69,10 @@ pub struct Options {
     /// Episodes per parallel batch; `None` runs each round as one batch on one thread (one
     /// controller call per time step — what a Python policy is promised).
     pub chunk: Option<usize>,
+    /// The axes to measure, by id (`theta_dot0`, `length_up`, …); every axis the plant supports
+    /// when empty. An id the plant has no axis for is refused, naming the plant and its axes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub axes: Vec<String>,
 }
 
 impl Default for Options {
@@ -85,6 +89,7 @@ impl Default for Options {
             max_push: 4.0,
             roa: RoaOptions::default(),
             chunk: Some(256),
+            axes: Vec::new(),
         }
     }
 }
@@ -390,7 +395,7 @@ pub fn measure_plant<P: Plant, C: Controller<P::State> + ?Sized>(
 ) -> Result<(Profile, Vec<bool>)> {
     let start = Instant::now();
     let counted = Counting { inner: c, calls: AtomicU64::new(0), steps: AtomicU64::new(0) };
-    let defs = axes::all(plant, opts)?;
+    let defs = axes::selected(plant, opts)?;
     let searches: Vec<Search<P::State>> = defs.iter().map(|d| d.search).collect();
     // The grid's episodes join the searches' batch when they are to be measured here.
     let vals = opts.roa.values();
