@@ -150,6 +150,8 @@ const EXPECTED: &[&str] = &[
     "limit-roa-lqr",
     "limit-roa-median",
     "robust-widened",
+    "plants-pendulum-roa-classical",
+    "plants-pendulum-roa-median",
     "demo-lqr",
     "demo-ppo_worst",
     "demo-ppo_best",

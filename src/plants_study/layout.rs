@@ -3,8 +3,10 @@
 //! profile of the classical controller against the PPO median, and the seeds' training.
 
 use super::{PlantReport, PlantsReport, Row};
+use polebench_doc::figures::grid::Grid;
 use polebench_doc::fmt::sig;
-use polebench_doc::{Doc, Table};
+use polebench_doc::{Doc, Figure, Table};
+use polebench_measure::roa::Map;
 use polebench_measure::profile::{layout::figure, oriented_ratio};
 use polebench_stats::{Bounded, KmMedian};
 
@@ -163,6 +165,46 @@ impl PlantReport {
         t
     }
 
+    /// The seed whose region of attraction is the lower median of the seeds' (ties: the
+    /// earlier seed).
+    fn median_area_seed(&self) -> Option<&Row> {
+        let mut order: Vec<&Row> = self.ppo.iter().collect();
+        order.sort_by_key(|r| r.map.surviving_points);
+        order.get(order.len().checked_sub(1)? / 2).copied()
+    }
+
+    fn grid(&self, m: &Map) -> Grid {
+        let (cols, rows) = self.roa_axes;
+        Grid {
+            title: m.label.clone(),
+            x_desc: cols.label().into(),
+            y_desc: rows.label().into(),
+            xs: self.roa.values(),
+            ys: self.roa.row_values(),
+            survive: m.survive.iter().map(|r| r.chars().map(|c| c == '1').collect()).collect(),
+        }
+    }
+
+    /// The classical controller's map beside the median-area PPO seed's.
+    fn maps(&self) -> Vec<Figure> {
+        let picks = [("classical", self.classical.first()), ("median", self.median_area_seed())];
+        picks
+            .into_iter()
+            .filter_map(|(role, r)| {
+                let r = r?;
+                let caption = format!(
+                    "{}{}: the goal met from {} of {} starts (area {}). Green = met, grey = not.",
+                    r.label,
+                    if role == "median" { " (the median-area seed)" } else { "" },
+                    r.map.surviving_points,
+                    self.roa.points * self.roa.points,
+                    sig(r.map.area, 4),
+                );
+                Some(Figure::new(format!("plants-{}-roa-{role}", self.plant), caption, self.grid(&r.map)))
+            })
+            .collect()
+    }
+
     /// This plant's section.
     pub fn doc(&self) -> Doc {
         let mut d = Doc::new();
@@ -186,6 +228,7 @@ impl PlantReport {
             n = self.roa.points,
         ));
         d.table(self.controllers_table());
+        d.figures(self.maps());
         if let Some(t) = self.profile_table() {
             d.table(t);
         }

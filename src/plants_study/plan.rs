@@ -89,7 +89,7 @@ const RESET_CORNER: f64 = 0.05;
 
 /// The double cart-pole's grid half-span in θ̇₁₀ and θ̇₂₀ (rad/s): wide enough that LQR's
 /// basin ends inside it.
-const DOUBLE_ROA_EXTENT: f64 = 3.0;
+const DOUBLE_ROA_EXTENT: f64 = 2.0;
 
 fn goal_words(id: PlantId) -> String {
     match id {
