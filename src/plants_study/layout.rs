@@ -6,8 +6,8 @@ use super::{PlantReport, PlantsReport, Row};
 use polebench_doc::figures::grid::Grid;
 use polebench_doc::fmt::sig;
 use polebench_doc::{Doc, Figure, Table};
-use polebench_measure::roa::Map;
 use polebench_measure::profile::{layout::figure, oriented_ratio};
+use polebench_measure::roa::Map;
 use polebench_stats::{Bounded, KmMedian};
 
 /// The median of `xs` (the mean of the middle two for an even count); NaN when empty.
@@ -103,13 +103,12 @@ impl PlantReport {
 
     fn profile_table(&self) -> Option<Table> {
         let c = self.classical.first()?;
-        let mut t = Table::new([
-            "axis".to_string(),
-            c.label.clone(),
-            "PPO median".into(),
-            format!("PPO median / {} (> 1: more robust)", c.label),
-        ]);
-        for a in &c.profile.axes {
+        let mut head = vec!["axis".to_string()];
+        head.extend(self.classical.iter().map(|r| r.label.clone()));
+        head.push("PPO median".into());
+        head.push(format!("PPO median / {} (> 1: more robust)", c.label));
+        let mut t = Table::new(head);
+        for (i, a) in c.profile.axes.iter().enumerate() {
             let vals: Vec<f64> = self.ppo.iter().map(|r| r.axis_value(&a.id).unwrap_or(f64::NAN)).collect();
             let ratios: Vec<f64> = self
                 .ppo
@@ -117,7 +116,11 @@ impl PlantReport {
                 .filter_map(|r| oriented_ratio(r.axis_value(&a.id), a.value, a.direction))
                 .collect();
             let ratio = if ratios.is_empty() { "—".into() } else { sig(median(&ratios), 3) };
-            t.row([a.label.clone(), figure(a), sig(median(&vals), 4), ratio]);
+            let mut row = vec![a.label.clone()];
+            row.extend(self.classical.iter().map(|r| r.profile.axes.get(i).map_or("—".into(), figure)));
+            row.push(sig(median(&vals), 4));
+            row.push(ratio);
+            t.row(row);
         }
         Some(t)
     }

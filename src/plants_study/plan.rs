@@ -3,6 +3,7 @@
 
 use super::{measure_plant, Options, PlantReport};
 use polebench_control::lqr::upright;
+use polebench_control::receding::RecedingHorizon;
 use polebench_control::swing_up::{acrobot::SpongPumping, pendulum::EnergyShaping};
 use polebench_control::Controller;
 use polebench_core::{Error, Result};
@@ -87,6 +88,10 @@ pub fn plan_for(id: PlantId, opts: &Options) -> Result<PlantPlan> {
 /// equilibrium would stand still under any actuator, even none).
 const RESET_CORNER: f64 = 0.05;
 
+/// The double cart-pole's receding-horizon controller plans this many steps (2⁴ sequences,
+/// fewer after pruning, per control step).
+const MPC_HORIZON: u32 = 4;
+
 /// The double cart-pole's grid half-span in θ̇₁₀ and θ̇₂₀ (rad/s): wide enough that LQR's
 /// basin ends inside it.
 const DOUBLE_ROA_EXTENT: f64 = 2.0;
@@ -120,8 +125,11 @@ pub fn measure_named(id: PlantId, opts: &Options) -> Result<(PlantReport, Vec<Ru
         }
         PlantId::DoubleCartPole => {
             let p = DoubleCartPole::default();
-            let lqr = upright::design(&p, [0.0; 6], 0.0, [1.0; 6], 1.0)?.controller(&p);
-            measure_plant(&p, &[&lqr as &dyn Controller<_>], &plan, opts)
+            let design = upright::design(&p, [0.0; 6], 0.0, [1.0; 6], 1.0)?;
+            let lqr = design.controller(&p);
+            let mpc = RecedingHorizon::new(&p, &design, MPC_HORIZON)?;
+            let classical: [&dyn Controller<_>; 2] = [&lqr, &mpc];
+            measure_plant(&p, &classical, &plan, opts)
         }
         PlantId::CartPole => Err(Error::invalid("--plant", "the cart-pole is measured by `compare`")),
     }

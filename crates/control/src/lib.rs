@@ -11,6 +11,7 @@
 
 pub mod checks;
 pub mod lqr;
+pub mod receding;
 pub mod swing_up;
 
 use polebench_core::Result;
