@@ -98,3 +98,43 @@ fn the_zoo_configs_read_for_their_plant_only() {
         assert!(e.contains(&format!("configuration for {id}, but --plant is cartpole")), "{e}");
     }
 }
+
+/// The double cart-pole's settings from its own search (configs/double_cartpole_ppo.toml): read
+/// as `train --config` reads them, for that plant only, with its discrete head, 500-step episodes
+/// and threshold 475; the budget is the adopted candidate's of the header's table, and
+/// `polebench plants` trains with this file rather than the plant's defaults.
+#[test]
+fn the_double_cartpole_config_is_its_searchs_winner_and_plants_trains_it() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/double_cartpole_ppo.toml");
+    let request = polebench::ppo::Request {
+        family: None,
+        engine: None,
+        switches: Default::default(),
+        init_log_std: None,
+        config: Some(path.clone()),
+        budget: None,
+    };
+    let id = PlantId::DoubleCartPole;
+    let c = request.config_for(id).unwrap();
+    c.validate().unwrap();
+    assert_eq!(c.plant, id);
+    assert_eq!(c.head, polebench::ppo::HeadConfig::Categorical { n: 2 });
+    assert_eq!((c.max_episode_steps, c.threshold, c.window), (500, 475.0, 100));
+    assert_eq!(c.budget % c.batch_size() as u64, 0, "whole rollouts");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let adopted: Vec<&str> = text.lines().filter(|l| l.starts_with('#') && l.contains("(adopted)")).collect();
+    assert_eq!(adopted.len(), 1, "one adopted row in the header's table");
+    let digits = c.budget.to_string();
+    let groups: Vec<&str> =
+        digits.as_bytes().rchunks(3).rev().map(|g| std::str::from_utf8(g).unwrap()).collect();
+    let spaced = groups.join(" ");
+    assert!(adopted[0].contains(&format!("{spaced} steps")), "{}: budget {spaced}", adopted[0]);
+    let e = request.config_for(PlantId::CartPole).unwrap_err().to_string();
+    assert!(e.contains("configuration for double-cartpole, but --plant is cartpole"), "{e}");
+
+    let plan = polebench::plants_study::plan_for(id, &Default::default()).unwrap();
+    assert_eq!(plan.config, c, "plants trains the file's settings");
+    let defaults = polebench::ppo::plant::defaults(id, polebench::ppo::Family::Discrete).unwrap();
+    assert_ne!(plan.config, defaults);
+    assert!(plan.settings.contains("configs/double_cartpole_ppo.toml"), "{}", plan.settings);
+}

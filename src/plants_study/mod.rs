@@ -7,8 +7,9 @@
 //! double cart-pole's episodes succeed by lasting, Acrobot-v1's by reaching the goal, and
 //! Pendulum-v1's by reaching the top and staying there.
 //!
-//! The seeds train with RL Zoo's settings where the zoo has them (`configs/`), and their
-//! steps to the plant's threshold get the seed study's censored statistics.
+//! The seeds train with RL Zoo's settings where the zoo has them and, for the double cart-pole,
+//! which the zoo lacks, with the winner of a search of its own (`configs/`); their steps to the
+//! plant's threshold get the seed study's censored statistics.
 
 pub mod layout;
 mod plan;

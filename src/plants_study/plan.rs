@@ -20,6 +20,8 @@ use std::f64::consts::PI;
 const PENDULUM_PPO: &str = include_str!("../../configs/pendulum_ppo.toml");
 /// RL Zoo's Acrobot-v1 settings.
 const ACROBOT_PPO: &str = include_str!("../../configs/acrobot_ppo.toml");
+/// The double cart-pole's settings, from its own search (`tools/double_cartpole_search.sh`).
+const DOUBLE_CARTPOLE_PPO: &str = include_str!("../../configs/double_cartpole_ppo.toml");
 
 /// One plant's plan.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,8 +70,9 @@ pub fn plan_for(id: PlantId, opts: &Options) -> Result<PlantPlan> {
             vec![0.0; 4],
         ),
         PlantId::DoubleCartPole => (
-            ppo::plant::defaults(id, ppo::plant::default_family(id))?,
-            "the cart-pole's discrete settings (RL Zoo has no entry for this plant)",
+            zoo("configs/double_cartpole_ppo.toml", DOUBLE_CARTPOLE_PPO)?,
+            "a search of its own on seeds 100–103 (configs/double_cartpole_ppo.toml: the cart-pole's \
+             discrete settings, 448 512 steps; RL Zoo has no entry for this plant)",
             RoaOptions::square(DOUBLE_ROA_EXTENT, n),
             vec![RESET_CORNER; 6],
         ),
