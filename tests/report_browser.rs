@@ -150,6 +150,7 @@ const EXPECTED: &[&str] = &[
     "limit-roa-lqr",
     "limit-roa-median",
     "robust-widened",
+    "plants-pendulum-time-to-goal",
     "plants-pendulum-roa-classical",
     "plants-pendulum-roa-median",
     "demo-lqr",

@@ -4,6 +4,7 @@
 
 use super::{PlantReport, PlantsReport, Row};
 use polebench_doc::figures::grid::Grid;
+use polebench_doc::figures::survival::Survival;
 use polebench_doc::fmt::sig;
 use polebench_doc::{Doc, Figure, Table};
 use polebench_measure::profile::{layout::figure, oriented_ratio};
@@ -208,6 +209,50 @@ impl PlantReport {
             .collect()
     }
 
+    /// For a swing-up: the Kaplan–Meier curves of the time to the goal over the reset episodes,
+    /// each classical controller's beside the PPO seed with the median time.
+    fn time_to_goal_figure(&self) -> Option<Figure> {
+        let median_seed = {
+            let mut timed: Vec<&Row> = self.ppo.iter().filter(|r| r.nominal.time_to_goal.is_some()).collect();
+            timed.sort_by(|a, b| {
+                let t = |r: &Row| r.nominal.time_to_goal.as_ref().map_or(f64::NAN, |k| k.median.value);
+                t(a).total_cmp(&t(b))
+            });
+            timed.get(timed.len().checked_sub(1)? / 2).copied()
+        };
+        let rows = self.classical.iter().chain(median_seed).filter(|r| !r.nominal.arrivals.is_empty());
+        let groups: Vec<(String, Vec<Option<f64>>)> = rows
+            .map(|r| {
+                let name = match r.seed {
+                    Some(_) => format!("{} (the median seed)", r.label),
+                    None => r.label.clone(),
+                };
+                (name, r.nominal.arrivals.iter().map(|a| a.map(f64::from)).collect())
+            })
+            .collect();
+        if groups.is_empty() {
+            return None;
+        }
+        let limit = self.classical.first().map_or(0, |r| r.nominal.episodes);
+        let plot = Survival {
+            title: format!("{}: time to the goal", self.describe),
+            groups,
+            budget: self.max_steps as f64,
+            x_desc: "step".into(),
+            y_desc: "fraction of episodes at the goal".into(),
+            thousands: false,
+        };
+        Some(Figure::new(
+            format!("plants-{}-time-to-goal", self.plant),
+            format!(
+                "Kaplan–Meier estimate of the fraction of the {limit} reset episodes at the goal by each step, with its 95 % \
+                 band; an episode that never meets the goal is censored at step {}.",
+                self.max_steps
+            ),
+            plot,
+        ))
+    }
+
     /// This plant's section.
     pub fn doc(&self) -> Doc {
         let mut d = Doc::new();
@@ -231,6 +276,9 @@ impl PlantReport {
             n = self.roa.points,
         ));
         d.table(self.controllers_table());
+        if let Some(f) = self.time_to_goal_figure() {
+            d.figure(f);
+        }
         d.figures(self.maps());
         if let Some(t) = self.profile_table() {
             d.table(t);

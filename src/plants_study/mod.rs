@@ -79,6 +79,8 @@ pub struct PlantReport {
     pub plant: String,
     pub describe: String,
     pub goal: Goal,
+    /// The episode's step limit.
+    pub max_steps: u32,
     /// The goal in words, as every figure below means it.
     pub goal_words: String,
     /// Where the PPO settings come from.
@@ -121,6 +123,10 @@ pub struct Nominal {
     /// For a goal that is reached: the step of each successful arrival, others censored at the
     /// step limit, as Kaplan–Meier's median with its 95 % band.
     pub time_to_goal: Option<KmMedian>,
+    /// For a goal that is reached: each episode's arrival step, in episode order (`None`: it
+    /// never met the goal, censored at the step limit).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub arrivals: Vec<Option<u32>>,
 }
 
 /// The PPO seeds' training: steps to the threshold, censored where a seed never reached it.
@@ -162,12 +168,17 @@ pub fn nominal<P: Plant, C: Controller<P::State> + ?Sized>(
     let out = Runner::on(plant.clone(), plant.max_steps()).run_or_single(c, &specs);
     let rets: Vec<f64> = out.iter().map(|o| o.ret).collect();
     let n = rets.len().max(1) as f64;
-    let time_to_goal = (plant.goal() != Goal::Survive).then(|| {
-        let obs: Vec<Observation> = out
+    let reached = plant.goal() != Goal::Survive;
+    let arrivals: Vec<Option<u32>> = match reached {
+        true => out.iter().map(|o| o.reached.filter(|_| o.survived)).collect(),
+        false => Vec::new(),
+    };
+    let time_to_goal = reached.then(|| {
+        let obs: Vec<Observation> = arrivals
             .iter()
-            .map(|o| match (o.survived, o.reached) {
-                (true, Some(t)) => Observation { time: t as f64, event: true },
-                _ => Observation { time: plant.max_steps() as f64, event: false },
+            .map(|a| match a {
+                Some(t) => Observation { time: *t as f64, event: true },
+                None => Observation { time: plant.max_steps() as f64, event: false },
             })
             .collect();
         polebench_stats::km_median(&obs, 0.95)
@@ -179,6 +190,7 @@ pub fn nominal<P: Plant, C: Controller<P::State> + ?Sized>(
         max: rets.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         successes: out.iter().filter(|o| o.survived).count() as u32,
         time_to_goal,
+        arrivals,
     }
 }
 
@@ -295,6 +307,7 @@ pub fn measure_plant<P: Plant>(
         plant: plan.id.name().into(),
         describe: plant.describe(),
         goal: plant.goal(),
+        max_steps: plant.max_steps(),
         goal_words: plan.goal_words.clone(),
         settings: plan.settings.clone(),
         threshold: plan.config.threshold,

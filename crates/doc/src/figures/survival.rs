@@ -1,9 +1,9 @@
-//! Kaplan–Meier curves of steps-to-threshold: for each configuration, the fraction of seeds
-//! that have reached threshold by environment step t (1 − S(t), as the study reports it), drawn
-//! as a step function, with its pointwise 95 % exponential-Greenwood band shaded
+//! Kaplan–Meier curves of a time to an event (a seed's steps to threshold, an episode's steps to
+//! its goal): for each group, the fraction that has had its event by time t (1 − S(t)), drawn as
+//! a step function, with its pointwise 95 % exponential-Greenwood band shaded
 //! (`polebench_stats::kaplan_meier_bands`, lifelines' convention). The estimate is
-//! `polebench_stats::kaplan_meier`; runs that never reached threshold are censored at `budget` (the
-//! steps they ran), so a curve that ends below 1 says how many failed.
+//! `polebench_stats::kaplan_meier`; members without the event are censored at `budget` (the time
+//! they ran), so a curve that ends below 1 says how many never had it.
 
 use super::{colour, err, Drawn, WIDE};
 use plotters::prelude::*;
@@ -18,6 +18,25 @@ pub struct Survival {
     pub title: String,
     pub groups: Vec<(String, Vec<Option<f64>>)>,
     pub budget: f64,
+    /// The axes' descriptions.
+    pub x_desc: String,
+    pub y_desc: String,
+    /// Tick labels in thousands ("70k": environment steps) rather than as they are.
+    pub thousands: bool,
+}
+
+impl Survival {
+    /// Steps to threshold of training runs, censored at `budget`: the seed study's curves.
+    pub fn of_training(title: String, groups: Vec<(String, Vec<Option<f64>>)>, budget: f64) -> Self {
+        Survival {
+            title,
+            groups,
+            budget,
+            x_desc: "environment steps".into(),
+            y_desc: "fraction of seeds at threshold".into(),
+            thousands: true,
+        }
+    }
 }
 
 fn observations(runs: &[Option<f64>], budget: f64) -> Vec<Observation> {
@@ -74,8 +93,10 @@ impl crate::Plot for Survival {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 60), 0f64..budget * 1.02, 0f64..1.05)?;
             let thousands = |v: &f64| format!("{:.0}k", v / 1000.0);
-            let mut m = super::mesh(&mut chart, "environment steps", "fraction of seeds at threshold");
-            m.x_label_formatter(&thousands).draw().map_err(&e)?;
+            let plain = |v: &f64| format!("{v:.0}");
+            let mut m = super::mesh(&mut chart, &self.x_desc, &self.y_desc);
+            let ticks: &dyn Fn(&f64) -> String = if self.thousands { &thousands } else { &plain };
+            m.x_label_formatter(ticks).draw().map_err(&e)?;
             for (i, (_, runs)) in self.groups.iter().enumerate() {
                 let band = Polygon::new(band_outline(runs, budget), colour(i).mix(0.15).filled());
                 chart.draw_series(std::iter::once(band)).map_err(&e)?;
@@ -139,7 +160,7 @@ mod tests {
         let runs = vec![Some(10e3), Some(20e3), Some(20e3), Some(70e3), None];
         let budget = 100e3;
         let data = step_vertices(&runs, budget);
-        let svg = Survival { title: "km".into(), groups: vec![("g".into(), runs)], budget }.svg().unwrap();
+        let svg = Survival::of_training("km".into(), vec![("g".into(), runs)], budget).svg().unwrap();
         let c = crate::palette::hex(crate::palette::series(0));
         let drawn = polylines(&svg).into_iter().find(|(s, p)| *s == c && p.len() == data.len());
         let (_, screen) = drawn.expect("the group's curve");
@@ -153,7 +174,7 @@ mod tests {
             ("baseline".to_string(), vec![Some(60e3), Some(62e3), Some(65e3)]),
             ("no_clip".to_string(), vec![Some(120e3), None, None]),
         ];
-        let svg = Survival { title: "km".into(), groups, budget: 150e3 }.svg().unwrap();
+        let svg = Survival::of_training("km".into(), groups, 150e3).svg().unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("baseline") && svg.contains("no_clip"));
         assert!(count(&svg, "<polyline") >= 4);
         assert_legible(&svg);

@@ -175,7 +175,7 @@ impl Summary {
                  pointwise 95% exponential-Greenwood band (lifelines' convention). Runs that never got there are \
                  censored at the {censor:.0} steps they ran, so a curve that ends below 1 says how many failed."
             ),
-            Survival { title: format!("{title}: Kaplan–Meier"), groups: km, budget: censor },
+            Survival::of_training(format!("{title}: Kaplan–Meier"), km, censor),
         ));
     }
 
