@@ -165,3 +165,33 @@ fn a_profile_measures_the_axes_asked_for_in_table_order_and_refuses_one_the_plan
     let e = profile::measure_plant(&c, &p, &bad, Known::default()).unwrap_err().to_string();
     assert!(e.contains("'masscart_up': Pendulum-v1 has no such axis") && e.contains("gravity_down"), "{e}");
 }
+
+#[test]
+fn one_batch_on_one_thread_gives_the_parallel_rows_figures() {
+    use polebench::plants::double_cartpole::DoubleCartPole;
+    use polebench::plants::PlantId;
+    let opts =
+        plants_study::Options { episodes: 300, roa_points: 5, noisy_episodes: 8, ..Default::default() };
+    let p = Pendulum::default();
+    let shaping = EnergyShaping::nominal(&p).unwrap();
+    let d = DoubleCartPole::default();
+    let lqr = polebench::lqr::upright::design(&d, [0.0; 6], 0.0, [1.0; 6], 1.0).unwrap().controller(&d);
+    let rows = [
+        (
+            plants_study::measure_row(&shaping, None, &p, PlantId::Pendulum, &opts).unwrap(),
+            plants_study::measure_row_one_batch(&shaping, None, &p, PlantId::Pendulum, &opts).unwrap(),
+        ),
+        (
+            plants_study::measure_row(&lqr, None, &d, PlantId::DoubleCartPole, &opts).unwrap(),
+            plants_study::measure_row_one_batch(&lqr, None, &d, PlantId::DoubleCartPole, &opts).unwrap(),
+        ),
+    ];
+    for (parallel, one) in rows {
+        // 300 nominal episodes exceed a parallel group of 256, so the two runs batch differently.
+        assert_eq!(
+            (&one.nominal, &one.map, &one.profile.axes),
+            (&parallel.nominal, &parallel.map, &parallel.profile.axes)
+        );
+        assert_eq!((one.profile.options.chunk, parallel.profile.options.chunk), (None, Some(256)));
+    }
+}

@@ -5,7 +5,8 @@
 
 use super::{CliError, CliResult, LoadArgs};
 use polebench::plants::PlantId;
-use polebench::plants_study::{self, Options};
+use polebench::plants_study::{self, bounds, Options};
+use polebench::profile::Bound;
 use polebench::rundir::RunDir;
 use std::path::PathBuf;
 
@@ -37,12 +38,8 @@ pub struct Args {
     load: LoadArgs,
 }
 
-fn in_range(flag: &str, v: u32, lo: u32, hi: u32) -> Result<u32, CliError> {
-    if (lo..=hi).contains(&v) {
-        Ok(v)
-    } else {
-        Err(CliError::Usage(format!("{flag} is {v} (need {lo}..={hi})")))
-    }
+fn in_range(b: &Bound, v: u32) -> Result<u32, CliError> {
+    b.check_flag(v).map_err(CliError::Usage)
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -56,20 +53,16 @@ pub fn run(args: Args) -> CliResult {
         ));
     }
     let opts = Options {
-        seeds: in_range("--seeds", args.seeds, 1, 64)?,
-        episodes: in_range("--episodes", args.episodes, 1, 10_000)?,
-        roa_points: in_range("--roa-points", args.roa_points, 3, 201)?,
+        seeds: in_range(&bounds::SEEDS, args.seeds)?,
+        episodes: in_range(&bounds::EPISODES, args.episodes)?,
+        roa_points: in_range(&bounds::ROA_POINTS, args.roa_points)?,
         axes: args.axis.clone(),
         ..Options::default()
     };
     // Every plant must have every axis asked for, checked before any training.
     for &id in &ids {
-        let have = plants_study::axis_ids(id, &opts)?;
-        if let Some(a) = opts.axes.iter().find(|a| !have.contains(a)) {
-            return Err(CliError::Usage(format!(
-                "--axis '{a}': {id} has no such axis (its axes: {})",
-                have.join(", ")
-            )));
+        if let Some(detail) = plants_study::unknown_axis(id, &opts)? {
+            return Err(CliError::Usage(format!("--axis {detail}")));
         }
     }
     if args.runs.exists() && !args.runs.is_dir() {

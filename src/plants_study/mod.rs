@@ -10,9 +10,11 @@
 //! The seeds train with RL Zoo's settings where the zoo has them (`configs/`), and their
 //! steps to the plant's threshold get the seed study's censored statistics.
 
+pub mod bounds;
 pub mod layout;
 mod plan;
 
+pub use bounds::unknown_axis;
 pub use plan::{axis_ids, plan_for, PlantPlan};
 
 use polebench_control::Controller;
@@ -146,9 +148,39 @@ impl Row {
     }
 }
 
+/// How a row's episodes are batched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Batching {
+    /// Groups of episodes in parallel, as `plants` measures its controllers.
+    Parallel,
+    /// Every round as one batch on one thread: one controller call per time step with every
+    /// live episode (what a Python policy is promised).
+    OneBatch,
+}
+
+impl Batching {
+    fn runner<P: Plant>(self, plant: &P) -> Runner<P> {
+        let r = Runner::on(plant.clone(), plant.max_steps());
+        match self {
+            Batching::Parallel => r,
+            Batching::OneBatch => Runner { chunk: None, ..r },
+        }
+    }
+}
+
 /// The nominal figures of `c`: `episodes` episodes from the plant's reset distribution, drawn in
 /// order from the `EnvReset(0)` stream of `seed`, run to the plant's goal.
 pub fn nominal<P: Plant, C: Controller<P::State> + ?Sized>(
+    c: &C,
+    plant: &P,
+    episodes: u32,
+    seed: u64,
+) -> Nominal {
+    nominal_in(Batching::Parallel, c, plant, episodes, seed)
+}
+
+fn nominal_in<P: Plant, C: Controller<P::State> + ?Sized>(
+    batching: Batching,
     c: &C,
     plant: &P,
     episodes: u32,
@@ -158,7 +190,7 @@ pub fn nominal<P: Plant, C: Controller<P::State> + ?Sized>(
     let mut rng = stream(seed, Stream::EnvReset(0));
     let specs: Vec<EpisodeSpec<P::State>> =
         (0..episodes).map(|_| EpisodeSpec::nominal(dist.sample(&mut rng))).collect();
-    let out = Runner::on(plant.clone(), plant.max_steps()).run_or_single(c, &specs);
+    let out = batching.runner(plant).run_or_single(c, &specs);
     let rets: Vec<f64> = out.iter().map(|o| o.ret).collect();
     let n = rets.len().max(1) as f64;
     let time_to_goal = (plant.goal() != Goal::Survive).then(|| {
@@ -189,8 +221,22 @@ fn row<P: Plant, C: Controller<P::State> + ?Sized>(
     plan: &PlantPlan,
     opts: &Options,
 ) -> Result<Row> {
-    let nominal = nominal(c, plant, opts.episodes, opts.seed);
-    let popts = plan.profile_options(opts);
+    row_in(Batching::Parallel, c, seed, plant, plan, opts)
+}
+
+fn row_in<P: Plant, C: Controller<P::State> + ?Sized>(
+    batching: Batching,
+    c: &C,
+    seed: Option<u64>,
+    plant: &P,
+    plan: &PlantPlan,
+    opts: &Options,
+) -> Result<Row> {
+    let nominal = nominal_in(batching, c, plant, opts.episodes, opts.seed);
+    let mut popts = plan.profile_options(opts);
+    if batching == Batching::OneBatch {
+        popts.chunk = None;
+    }
     let (profile, grid) = profile::measure_plant(c, plant, &popts, Known::default())?;
     let n = popts.roa.points as usize;
     let map = roa::map(c.name(), seed, &grid, n, popts.roa.cell_area(), None);
@@ -198,7 +244,7 @@ fn row<P: Plant, C: Controller<P::State> + ?Sized>(
 }
 
 /// One controller's row on plant `id` (whose state `plant` is), measured exactly as `plants`
-/// measures each of its controllers: what the Python module's `profile(policy, plant=…)` runs.
+/// measures each of its controllers.
 pub fn measure_row<P: Plant, C: Controller<P::State> + ?Sized>(
     c: &C,
     seed: Option<u64>,
@@ -207,6 +253,20 @@ pub fn measure_row<P: Plant, C: Controller<P::State> + ?Sized>(
     opts: &Options,
 ) -> Result<Row> {
     row(c, seed, plant, &plan_for(id, opts)?, opts)
+}
+
+/// [`measure_row`] with every round of episodes as one batch on the calling thread, so `c` is
+/// called once per time step with every live episode: what the Python module's
+/// `profile(policy, plant=…)` runs for a Python callable. The figures are [`measure_row`]'s;
+/// only the profile's recorded `chunk` and call count differ.
+pub fn measure_row_one_batch<P: Plant, C: Controller<P::State> + ?Sized>(
+    c: &C,
+    seed: Option<u64>,
+    plant: &P,
+    id: PlantId,
+    opts: &Options,
+) -> Result<Row> {
+    row_in(Batching::OneBatch, c, seed, plant, &plan_for(id, opts)?, opts)
 }
 
 /// A trained policy's row on plant `id` (a checkpoint `plants` wrote gives its seed's row of
