@@ -9,7 +9,8 @@
   observations.
 - ``profile(policy)``: critical θ̇₀ / ẋ₀ / θ₀, widened-start failures and the region of attraction
   of any Python policy (or checkpoint), measured as ``polebench compare`` measures them, with
-  episodes batched across one policy call per time step.
+  episodes batched across one policy call per time step; ``profile(policy, plant="pendulum")``
+  (or ``"acrobot"``, ``"double-cartpole"``) gives the row ``polebench plants`` writes for it.
 - ``PendulumEnv`` / ``VectorPendulum`` (``polebench/Pendulum-v1``), ``AcrobotEnv`` /
   ``VectorAcrobot`` (``polebench/Acrobot-v1``), bit-exact with gymnasium 1.4's, and
   ``DoubleCartPoleEnv`` / ``VectorDoubleCartPole`` (``polebench/DoubleCartPole-v0``, discrete, or
@@ -25,6 +26,7 @@ from .double_cartpole import DoubleCartPoleEnv, VectorDoubleCartPole
 from .env import CartPoleEnv
 from .lqr import LqrResult, lqr
 from .pendulum import PendulumEnv, VectorPendulum
+from .plant_profile import PlantProfile
 from .profile import Profile, profile
 from .vector import VectorCartPole
 
@@ -42,6 +44,7 @@ __all__ = [
     "Policy",
     "load_policy",
     "Profile",
+    "PlantProfile",
     "profile",
     "__version__",
 ]

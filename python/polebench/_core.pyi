@@ -160,6 +160,19 @@ def check_profile_options(noisy_episodes: Optional[int] = None, noisy_iterations
 def profile_bounds() -> Dict[str, Tuple[int, int]]:
     """``{setting: (min, max)}``, the bounds ``polebench::profile::bounds`` declares."""
 
+def plant_profile(
+    policy: Any,
+    plant: str,
+    episodes: Optional[int] = None,
+    roa_points: Optional[int] = None,
+    noisy_episodes: Optional[int] = None,
+    axes: Optional[Sequence[str]] = None,
+    forces: Optional[bool] = None,
+    float64_obs: bool = False,
+) -> str:
+    """``polebench plants``' row of ``policy`` (a checkpoint path or a callable) on a further plant,
+    as JSON with ``plants.json``'s keys (``label``, ``seed``, ``nominal``, ``map``, ``profile``)."""
+
 def check_max_episode_steps(value: int) -> int:
     """``value`` if it is an int in ``1..=2**32-1``, else a ``TypeError`` / ``ValueError`` naming it."""
 

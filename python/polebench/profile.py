@@ -16,11 +16,12 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Optional, Union
+from typing import Any, Callable, Dict, List, Optional, Union
 
 import numpy as np
 
-from . import _core
+from . import _core, plant_profile
+from .plant_profile import PLANTS, PlantProfile
 
 PolicyLike = Union[Callable[[np.ndarray], Any], str, "os.PathLike[str]"]
 
@@ -103,14 +104,28 @@ def _bisection(axis: Dict[str, Any], name: str) -> Bisection:
 def profile(
     policy: PolicyLike,
     *,
+    plant: str = "cartpole",
     float64_obs: bool = False,
     noisy_episodes: Optional[int] = None,
     noisy_iterations: Optional[int] = None,
     forces: Optional[bool] = None,
-) -> Profile:
+    episodes: Optional[int] = None,
+    roa_points: Optional[int] = None,
+    axes: Optional[List[str]] = None,
+) -> Union[Profile, PlantProfile]:
     """Measure ``policy`` — a callable mapping float32 observations ``(n, 4)`` to actions ``(n,)``,
     or a polebench checkpoint path — on the exact CartPole-v1 plant with ``polebench compare``'s
     protocol.
+
+    ``plant="pendulum"``, ``"acrobot"`` or ``"double-cartpole"`` measures it as ``polebench plants``
+    measures each controller instead, and returns a :class:`PlantProfile` (that command's row of
+    ``plants.json``). ``policy`` is then a checkpoint trained on that plant (another plant's is
+    refused) or a callable from the plant's float32 observation ``(n, obs_dim)`` (Pendulum-v1's
+    ``[cos θ, sin θ, θ̇]``, Acrobot-v1's six components, the double cart-pole's state) to its
+    actions: float torques for Pendulum-v1, integers 0..2 for Acrobot-v1, 0/1 for the double
+    cart-pole (float forces with ``forces=True``). ``episodes`` (reset episodes, default 100),
+    ``roa_points`` (grid points per axis, default 41), ``noisy_episodes`` (default 64) and
+    ``axes`` (profile axis ids, default every axis the plant has) take ``plants``' bounds.
 
     The actions are CartPole-v1's integers 0/1; a float answer is refused, since 0.0 and 1.0 read
     as forces would be nearly no push at all. ``forces=True`` declares a policy that answers float
@@ -121,6 +136,18 @@ def profile(
     and push axes (``compare``'s defaults: 200 and 12), within the command line's bounds
     (``polebench._core.profile_bounds()``), checked before any episode runs.
     """
+    if not isinstance(plant, str):
+        raise TypeError(f"invalid plant: {plant!r} (expected one of cartpole, {', '.join(PLANTS)})")
+    if plant != "cartpole":
+        if noisy_iterations is not None:
+            raise ValueError(f"invalid noisy_iterations: {noisy_iterations!r} for {plant} (the cart-pole's setting; plants measure with its default)")
+        return plant_profile.measure(
+            policy, plant, episodes=episodes, roa_points=roa_points, noisy_episodes=noisy_episodes,
+            axes=axes, forces=forces, float64_obs=float64_obs,
+        )
+    for key, value in (("episodes", episodes), ("roa_points", roa_points), ("axes", axes)):
+        if value is not None:
+            raise ValueError(f"invalid {key}: {value!r} for cartpole (compare's protocol fixes it; the setting is the further plants')")
     _core.check_profile_options(noisy_episodes, noisy_iterations)
     fn = _as_callable(policy)
     if forces is None:

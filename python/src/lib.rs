@@ -2,16 +2,19 @@
 //! and the batched vector environment ([`vec_env`]), the further plants' step ([`plants`]) and
 //! vector batch ([`plant_batch`]), numpy-compatible reset draws
 //! ([`np_random`]), the LQR design ([`lqr`]), checkpoint policies ([`policy`]), the batched
-//! episode loop of `profile` ([`profile`]) and the error boundary ([`errors`]). The Python
+//! episode loop of `profile` ([`profile`]) over a Python policy as a controller of any plant
+//! ([`controller`]), the further plants' rows of `profile(policy, plant=…)` ([`plants_profile`]) and the error boundary ([`errors`]). The Python
 //! package (`python/polebench/`) builds the gymnasium classes on top; nothing here knows about
 //! gymnasium.
 
 mod args;
+mod controller;
 mod errors;
 mod lqr;
 mod np_random;
 mod plant_batch;
 mod plants;
+mod plants_profile;
 mod policy;
 mod profile;
 mod vec_env;
@@ -33,6 +36,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(profile::protocol, m)?)?;
     m.add_function(wrap_pyfunction!(profile::check_profile_options, m)?)?;
     m.add_function(wrap_pyfunction!(profile::profile_bounds, m)?)?;
+    m.add_function(wrap_pyfunction!(plants_profile::plant_profile, m)?)?;
     m.add_function(wrap_pyfunction!(args::check_max_episode_steps, m)?)?;
     m.add_function(wrap_pyfunction!(policy::checked_observations, m)?)?;
     m.add("STATE_BOUND", polebench::cartpole::text::STATE_BOUND)?;

@@ -20,6 +20,18 @@ pub struct PyPolicy {
     path: PathBuf,
 }
 
+impl PyPolicy {
+    /// The file it was loaded from.
+    pub fn file(&self) -> &std::path::Path {
+        &self.path
+    }
+
+    /// The plant it was trained on.
+    pub fn plant(&self) -> polebench::plants::PlantId {
+        self.policy.config.plant
+    }
+}
+
 /// Load a polebench checkpoint (`FileNotFoundError` if absent, `ValueError` if it is not one).
 #[pyfunction]
 pub fn load_policy(py: Python<'_>, path: PathBuf) -> PyResult<PyPolicy> {

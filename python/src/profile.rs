@@ -1,5 +1,6 @@
-//! The core of `polebench.profile`: a Python callable as a polebench [`Controller`] whose
-//! batched call hands it every live episode's observations as one `(k, 4)` array — so the
+//! The core of `polebench.profile` on the cart-pole: a Python callable as a polebench
+//! controller ([`PyController`]) whose batched call hands it every live episode's observations
+//! as one `(k, 4)` array — so the
 //! episodes, bisections, perturbed plants and the whole robustness profile run in Rust
 //! (`polebench::basin`, `polebench::profile`) with the GIL released, and the callable is called
 //! exactly once per time step, never once per episode step. Also the measurement protocol the
@@ -7,136 +8,41 @@
 //! Python side does not restate it.
 
 use crate::args::{bounded, integer, max_episode_steps};
-use crate::errors::{guarded, invalid};
-use crate::vec_env::{array1, read_actions, CARTPOLE};
-use numpy::{
-    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
-};
+use crate::controller::{with_controller, Answers, PyController};
+use crate::errors::invalid;
+use crate::vec_env::CARTPOLE;
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use polebench::basin::{self, EpisodeSpec, Runner};
-use polebench::cartpole::State;
-use polebench::control::{Action, Controller};
+use polebench::cartpole::CartPole;
 use polebench::profile::{bounds, Options};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::Mutex;
 
-/// A Python policy seen as a controller. The first Python exception it raised is kept so that
-/// it reaches the caller as itself, not as a polebench message about it.
-struct PyController {
-    policy: Py<PyAny>,
-    float64_obs: bool,
-    /// The policy answers forces in newtons (floats), not CartPole-v1's actions 0/1 (integers).
-    forces: bool,
-    error: Mutex<Option<PyErr>>,
-}
-
-impl PyController {
-    fn new(policy: &Bound<'_, PyAny>, float64_obs: bool, forces: bool) -> Self {
-        PyController { policy: policy.clone().unbind(), float64_obs, forces, error: Mutex::new(None) }
-    }
-
-    /// The policy's actions for `states`: integers 0/1 (CartPole-v1's actions), or finite
-    /// float forces in newtons when the policy was declared a force policy.
-    fn call(&self, py: Python<'_>, states: &[State], out: &mut [Action]) -> PyResult<()> {
-        let k = states.len();
-        let flat: Vec<f64> = states.iter().flatten().copied().collect();
-        let obs = if self.float64_obs {
-            PyArray1::from_vec(py, flat).reshape([k, 4])?.into_any()
-        } else {
-            let f32s: Vec<f32> = flat.iter().map(|&v| v as f32).collect();
-            PyArray1::from_vec(py, f32s).reshape([k, 4])?.into_any()
-        };
-        let answer = self.policy.bind(py).call1((obs,))?;
-        if self.forces {
-            return forces(py, &answer, k, out);
+/// CartPole-v1's actions 0/1, or with `forces` float forces in newtons.
+fn cartpole_answers(forces: bool) -> Answers {
+    if forces {
+        Answers::Inputs {
+            what: "with forces=True the policy returns float forces in newtons (without it, \
+                   integers 0 or 1 are CartPole-v1's actions)",
         }
-        let a = array1(py, &answer, k, "policy output")?;
-        if a.dtype().kind() == b'f' {
-            return Err(invalid(
-                "policy output",
-                format!(
-                    "dtype {}: profile reads a policy's output as CartPole-v1's actions, integers 0 or 1 \
-                     (return e.g. actions.astype(np.int64)); for forces in newtons, call \
-                     profile(policy, forces=True)",
-                    a.dtype().str()?
-                ),
-            ));
+    } else {
+        Answers::Discrete {
+            choices: CARTPOLE,
+            hint: "; for forces in newtons, call profile(policy, forces=True)",
         }
-        let mut u = Vec::with_capacity(k);
-        read_actions(py, &a, k, "policy output", CARTPOLE, &mut u)?;
-        for (o, u) in out.iter_mut().zip(u) {
-            *o = Action::Discrete(u);
-        }
-        Ok(())
-    }
-
-    /// The kept exception, if the policy raised one.
-    fn take_error(&self) -> Option<PyErr> {
-        self.error.lock().unwrap_or_else(|e| e.into_inner()).take()
     }
 }
 
-/// A force policy's answer: `k` finite floats, forces in newtons.
-fn forces(py: Python<'_>, answer: &Bound<'_, PyAny>, k: usize, out: &mut [Action]) -> PyResult<()> {
-    let a = array1(py, answer, k, "policy output")?;
-    if a.dtype().kind() != b'f' {
-        return Err(invalid(
-            "policy output",
-            format!(
-                "dtype {}: with forces=True the policy returns float forces in newtons (without it, \
-                 integers 0 or 1 are CartPole-v1's actions)",
-                a.dtype().str()?
-            ),
-        ));
-    }
-    let f: Vec<f64> = a.call_method1("astype", ("float64",))?.extract()?;
-    if let Some(i) = f.iter().position(|v| !v.is_finite()) {
-        return Err(invalid("policy output", format!("force {} for observation {i} (must be finite)", f[i])));
-    }
-    for (o, v) in out.iter_mut().zip(f) {
-        *o = Action::Force(v);
-    }
-    Ok(())
-}
-
-impl Controller for PyController {
-    fn name(&self) -> String {
-        Python::attach(|py| {
-            self.policy.bind(py).repr().map(|r| r.to_string()).unwrap_or_else(|_| "python policy".into())
-        })
-    }
-    fn act(&self, s: &State) -> Action {
-        let mut a = [Action::Discrete(0)];
-        // Single-state calls are never made by the batched runner; a failure is kept anyway.
-        let _ = self.act_batch(std::slice::from_ref(s), &mut a);
-        a[0]
-    }
-    fn act_batch(&self, states: &[State], out: &mut [Action]) -> polebench::Result<()> {
-        Python::attach(|py| match self.call(py, states, out) {
-            Ok(()) => Ok(()),
-            Err(e) => {
-                let msg = e.to_string();
-                self.error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
-                Err(polebench::Error::invalid("policy", msg))
-            }
-        })
-    }
-}
-
-/// Run `f` on `policy` as a controller with the GIL released; the policy's own exception comes
-/// back as itself.
+/// Run `f` on `policy` as a controller of the cart-pole with the GIL released; the policy's own
+/// exception comes back as itself.
 fn with_policy<T: Send>(
     py: Python<'_>,
     policy: &Bound<'_, PyAny>,
     (float64_obs, forces): (bool, bool),
-    f: impl FnOnce(&PyController) -> polebench::Result<T> + Send,
+    f: impl FnOnce(&PyController<CartPole>) -> polebench::Result<T> + Send,
 ) -> PyResult<T> {
-    let c = PyController::new(policy, float64_obs, forces);
-    let r = guarded(py, || f(&c));
-    match c.take_error() {
-        Some(e) => Err(e),
-        None => r,
-    }
+    let c = PyController::new(policy, CartPole::default(), float64_obs, cartpole_answers(forces));
+    with_controller(py, c, f)
 }
 
 /// One batch on one thread: one policy call per time step with every live episode.
