@@ -121,6 +121,13 @@ fn callable_row<P: Plant>(
     with_controller(py, c, |c| plants_study::measure_row_one_batch(c, None, &plant, id, opts))
 }
 
+/// Whether `policy` names a checkpoint: a path, or a loaded `Policy`.
+fn is_checkpoint(py: Python<'_>, policy: &Bound<'_, PyAny>) -> PyResult<bool> {
+    Ok(policy.is_instance_of::<PyPolicy>()
+        || policy.is_instance_of::<PyString>()
+        || policy.is_instance(&py.import("os")?.getattr("PathLike")?)?)
+}
+
 /// A checkpoint's row: a path is loaded for plant `id` (another plant's checkpoint is refused
 /// naming both); a `Policy` object (a cart-pole checkpoint) is refused the same way.
 fn checkpoint_row(
@@ -133,9 +140,7 @@ fn checkpoint_row(
         let p = p.get();
         return Err(to_py(polebench::ppo::checkpoint::wrong_plant(p.file(), p.plant(), id)));
     }
-    let is_path =
-        policy.is_instance_of::<PyString>() || policy.is_instance(&py.import("os")?.getattr("PathLike")?)?;
-    if !is_path {
+    if !is_checkpoint(py, policy)? {
         return Ok(None);
     }
     let path: PathBuf = policy.extract()?;
@@ -166,6 +171,23 @@ pub fn plant_profile(
 ) -> PyResult<String> {
     let id = further_plant(plant)?;
     let opts = options(id, episodes, roa_points, noisy_episodes, axes)?;
+    if is_checkpoint(py, policy)? {
+        let given = match forces {
+            _ if float64_obs => Some(("float64_obs", true)),
+            Some(v) => Some(("forces", v)),
+            None => None,
+        };
+        if let Some((key, v)) = given {
+            return Err(invalid(
+                key,
+                format!(
+                    "{} for a checkpoint (its head says what it answers, and it reads the plant's \
+                     float32 observation; the setting is a callable's)",
+                    if v { "True" } else { "False" }
+                ),
+            ));
+        }
+    }
     let answers = answers(id, forces)?;
     let row = match checkpoint_row(py, policy, id, &opts)? {
         Some(row) => row,

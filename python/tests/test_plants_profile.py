@@ -85,7 +85,9 @@ def constant(plant: str, calls: list):
 @pytest.mark.parametrize("plant", PLANTS)
 def test_a_callable_is_called_once_per_time_step_and_its_figures_are_deterministic(plant):
     calls: list = []
-    p = profile(constant(plant, calls), plant=plant, **SMALL)
+    policy = constant(plant, calls)
+    p = profile(policy, plant=plant, **SMALL)
+    assert p.label == repr(policy) == p.map["label"]
     assert all(shape[1] == OBS_DIM[plant] and dtype == np.float32 for shape, dtype in calls)
     assert calls[0][0][0] == SMALL["episodes"], "the nominal episodes arrive in one call"
     # Nominal episodes (one call per step of the longest) plus one call per step of the profile's batch.
@@ -99,7 +101,7 @@ def test_a_callable_is_called_once_per_time_step_and_its_figures_are_determinist
     for a in p.profile["axes"]:
         lo, hi = sorted(a["bracket"])
         assert a["value"] is None or lo <= a["value"] <= hi, a
-    again = profile(constant(plant, []), plant=plant, **SMALL)
+    again = profile(policy, plant=plant, **SMALL)
     assert without_wall_clock(again.to_dict()) == without_wall_clock(p.to_dict())
 
 
@@ -160,12 +162,39 @@ def test_wrong_answers_are_refused_naming_the_plants_actions():
         profile(42, plant="acrobot", **SMALL)
 
 
-def test_another_plants_checkpoint_is_refused_naming_both_plants(plants_runs):
+def test_another_plants_checkpoint_is_refused_naming_both_plants(plants_runs, polebench_bin, tmp_path):
+    subprocess.run(
+        [polebench_bin, "train", "--budget", "2048", "--seed", "0", "--out", str(tmp_path), "--ignore-load"],
+        check=True, capture_output=True,
+    )
+    cartpole = tmp_path / "seed0.safetensors"
+    with pytest.raises(ValueError, match="a checkpoint trained on cartpole, but this runs on pendulum"):
+        profile(polebench.load_policy(cartpole), plant="pendulum", **SMALL)
+    with pytest.raises(ValueError, match="a checkpoint trained on cartpole, but this runs on acrobot"):
+        profile(cartpole, plant="acrobot", **SMALL)
+    with pytest.raises(ValueError, match="a checkpoint trained on double-cartpole, but this runs on cartpole"):
+        profile(checkpoint(plants_runs["double-cartpole"][0], "double-cartpole"))
     runs, _ = plants_runs["pendulum"]
     with pytest.raises(ValueError, match="a checkpoint trained on pendulum, but this runs on acrobot"):
         profile(checkpoint(runs, "pendulum"), plant="acrobot", **SMALL)
     runs, _ = plants_runs["acrobot"]
     with pytest.raises(ValueError, match="a checkpoint trained on acrobot, but this runs on double-cartpole"):
         profile(checkpoint(runs, "acrobot"), plant="double-cartpole", **SMALL)
+    with pytest.raises(ValueError, match="invalid forces: False for a checkpoint"):
+        profile(checkpoint(runs, "acrobot"), plant="acrobot", forces=False, **SMALL)
+    with pytest.raises(ValueError, match="invalid float64_obs: True for a checkpoint"):
+        profile(str(checkpoint(runs, "acrobot")), plant="acrobot", float64_obs=True, **SMALL)
     with pytest.raises(FileNotFoundError):
         profile(runs / "missing.safetensors", plant="acrobot", **SMALL)
+
+
+def test_float64_obs_hands_the_policy_the_states():
+    """With float64_obs the policy reads the float64 states (Pendulum-v1's [θ, θ̇], the double
+    cart-pole's six), not the float32 observation; a policy blind to them gives the same figures."""
+    for plant, dim in (("pendulum", 2), ("double-cartpole", 6)):
+        calls: list = []
+        policy = constant(plant, calls)
+        p = profile(policy, plant=plant, float64_obs=True, **SMALL)
+        assert {(shape[1], dtype) for shape, dtype in calls} == {(dim, np.dtype(np.float64))}
+        q = profile(policy, plant=plant, **SMALL)
+        assert (p.nominal, p.map, p.figures) == (q.nominal, q.map, q.figures)
