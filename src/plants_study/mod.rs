@@ -19,12 +19,11 @@ pub use bounds::unknown_axis;
 pub use plan::{axis_ids, plan_for, PlantPlan};
 
 use polebench_control::Controller;
-use polebench_core::rng::{stream, Stream};
 use polebench_core::rundir::{self, Spec, Tagged};
 use polebench_core::Result;
 use polebench_learn::ppo::agent::Observing;
 use polebench_learn::ppo::{self, train::RunResult};
-use polebench_measure::basin::{EpisodeSpec, Runner};
+use polebench_measure::basin::Runner;
 use polebench_measure::profile::{self, Known, Profile};
 use polebench_measure::roa::{self, Map, RoaOptions};
 use polebench_plants::{Axis, Goal, Plant, PlantId};
@@ -193,10 +192,7 @@ fn nominal_in<P: Plant, C: Controller<P::State> + ?Sized>(
     episodes: u32,
     seed: u64,
 ) -> Nominal {
-    let dist = plant.reset_distribution();
-    let mut rng = stream(seed, Stream::EnvReset(0));
-    let specs: Vec<EpisodeSpec<P::State>> =
-        (0..episodes).map(|_| EpisodeSpec::nominal(dist.sample(&mut rng))).collect();
+    let specs = polebench_measure::basin::reset_specs(plant, episodes as usize, seed);
     let out = batching.runner(plant).run_or_single(c, &specs);
     let rets: Vec<f64> = out.iter().map(|o| o.ret).collect();
     let n = rets.len().max(1) as f64;

@@ -317,6 +317,14 @@ pub struct ReturnStats {
     pub median_max_abs_x: f64,
 }
 
+/// The starts of `episodes` nominal episodes from the plant's reset distribution, drawn in
+/// order from the `EnvReset(0)` stream of `seed`.
+pub fn reset_specs<P: Plant>(plant: &P, episodes: usize, seed: u64) -> Vec<EpisodeSpec<P::State>> {
+    let dist = plant.reset_distribution();
+    let mut rng = stream(seed, Stream::EnvReset(0));
+    (0..episodes).map(|_| EpisodeSpec::nominal(dist.sample(&mut rng))).collect()
+}
+
 /// `episodes` episodes from the plant's reset distribution (the cart-pole's U(−0.05, 0.05)⁴),
 /// the states drawn in order from the `EnvReset(0)` stream of `seed` — the same states an
 /// [`polebench_plants::Env`] seeded with `seed` would reset to.
@@ -326,10 +334,7 @@ pub fn nominal_return<P: Plant, C: Controller<P::State> + ?Sized>(
     episodes: usize,
     seed: u64,
 ) -> ReturnStats {
-    let dist = plant.reset_distribution();
-    let mut rng = stream(seed, Stream::EnvReset(0));
-    let specs: Vec<EpisodeSpec<P::State>> =
-        (0..episodes).map(|_| EpisodeSpec::nominal(dist.sample(&mut rng))).collect();
+    let specs = reset_specs(plant, episodes, seed);
     let outcomes = Runner::on(plant.clone(), plant.max_steps()).run_or_single(controller, &specs);
     let n = outcomes.len().max(1) as f64;
     let mut peaks: Vec<f64> = outcomes.iter().map(|o| o.max_abs_x).collect();
