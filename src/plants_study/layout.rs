@@ -263,7 +263,8 @@ impl PlantReport {
             "An episode succeeds when it {}. Nominal figures are over {} episodes from the plant's reset distribution; \
              the region of attraction is a {n} × {n} grid over {} ∈ [−{}, {}] (columns) and {} ∈ [−{}, {}] (rows), \
              every other component 0, each point one greedy episode; a mirror mismatch is a point whose outcome \
-             differs from that of the point reflected through the origin. The profile starts from {:?}.",
+             differs from that of the point reflected through the origin. The profile perturbs the origin on its \
+             initial-state axes and starts every other axis from {:?}.",
             self.goal_words,
             self.classical.first().map_or(0, |r| r.nominal.episodes),
             cols.label(),
