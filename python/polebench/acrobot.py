@@ -66,7 +66,6 @@ class AcrobotEnv(PlantEnv):
         self.render_mode = render_mode
         self.action_space = spaces.Discrete(3)
         self.observation_space = observation_space()
-        self._painter: Any = None
 
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
@@ -76,21 +75,10 @@ class AcrobotEnv(PlantEnv):
         self._started(self.np_random.uniform(low=low, high=high, size=(4,)).astype(np.float32))
         return reset_observation(self.state), {}
 
-    def render(self) -> Any:
-        """gymnasium's own Acrobot-v1 drawing of the current state (needs pygame)."""
-        if self.render_mode is None:
-            return None
-        if self._painter is None:
-            from gymnasium.envs.classic_control.acrobot import AcrobotEnv as GymAcrobot
+    def _gym_env(self) -> Any:
+        from gymnasium.envs.classic_control.acrobot import AcrobotEnv as GymAcrobot
 
-            self._painter = GymAcrobot(render_mode=self.render_mode)
-        self._painter.state = self.state
-        return self._painter.render()
-
-    def close(self) -> None:
-        if self._painter is not None:
-            self._painter.close()
-            self._painter = None
+        return GymAcrobot(render_mode=self.render_mode)
 
 
 def registered_env(**kwargs: Any) -> AcrobotEnv:

@@ -17,6 +17,7 @@ from gymnasium import logger, spaces
 from gymnasium.envs.classic_control import utils
 
 from . import _core
+from .plant_env import GymDrawn
 
 MAX_EPISODE_STEPS = 500
 X_THRESHOLD = 2.4
@@ -58,7 +59,7 @@ def reset_bounds(options: Optional[Dict[str, Any]]) -> Tuple[float, float]:
         raise ValueError(f"invalid options['low'] / options['high']: {e}") from e
 
 
-class CartPoleEnv(gym.Env):
+class CartPoleEnv(GymDrawn, gym.Env):
     """CartPole-v1 with polebench's Rust plant.
 
     Spaces, reward (1 per step, 0 for steps taken after termination, with gymnasium's warning),
@@ -126,21 +127,10 @@ class CartPoleEnv(gym.Env):
         truncated = self.max_episode_steps is not None and self._elapsed_steps >= self.max_episode_steps
         return obs, reward, terminated, truncated, {}
 
-    def render(self) -> Any:
-        """gymnasium's own CartPole-v1 drawing of the current state (needs pygame, as gymnasium's does)."""
-        if self.render_mode is None:
-            return None
-        if self._painter is None:
-            from gymnasium.envs.classic_control.cartpole import CartPoleEnv as GymCartPole
+    def _gym_env(self) -> Any:
+        from gymnasium.envs.classic_control.cartpole import CartPoleEnv as GymCartPole
 
-            self._painter = GymCartPole(render_mode=self.render_mode)
-        self._painter.state = self.state
-        return self._painter.render()
-
-    def close(self) -> None:
-        if self._painter is not None:
-            self._painter.close()
-            self._painter = None
+        return GymCartPole(render_mode=self.render_mode)
 
 
 def registered_env(**kwargs: Any) -> CartPoleEnv:

@@ -72,7 +72,6 @@ class PendulumEnv(PlantEnv):
         self.action_space = action_space()
         self.observation_space = observation_space()
         self.last_u: Optional[float] = None
-        self._painter: Any = None
 
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
@@ -88,22 +87,14 @@ class PendulumEnv(PlantEnv):
         self.last_u = float(np.clip(np.float32(np.asarray(action).reshape(-1)[0]), -MAX_TORQUE, MAX_TORQUE))
         return obs, reward, terminated, truncated, {}
 
-    def render(self) -> Any:
-        """gymnasium's own Pendulum-v1 drawing of the current state (needs pygame)."""
-        if self.render_mode is None:
-            return None
-        if self._painter is None:
-            from gymnasium.envs.classic_control.pendulum import PendulumEnv as GymPendulum
+    def _gym_env(self) -> Any:
+        from gymnasium.envs.classic_control.pendulum import PendulumEnv as GymPendulum
 
-            self._painter = GymPendulum(render_mode=self.render_mode)
-        self._painter.state = self.state
-        self._painter.last_u = self.last_u
-        return self._painter.render()
+        return GymPendulum(render_mode=self.render_mode)
 
-    def close(self) -> None:
-        if self._painter is not None:
-            self._painter.close()
-            self._painter = None
+    def _paint(self, painter: Any) -> None:
+        super()._paint(painter)
+        painter.last_u = self.last_u
 
 
 def registered_env(**kwargs: Any) -> PendulumEnv:

@@ -1,5 +1,6 @@
 """What the single environments of the further plants share: the Rust plant step, the clock of
-a directly constructed environment, and the action checks.
+a directly constructed environment, the action checks, and drawing through gymnasium's own
+environment of the plant.
 
 Each environment keeps its float64 state in ``self.state`` (assignable, as in gymnasium) and
 calls ``_core.PlantModel.step`` once per step; resets are drawn in Python from
@@ -44,7 +45,40 @@ def box_input(action: Any, space: spaces.Box, plant: str) -> float:
     return u
 
 
-class PlantEnv(gym.Env):
+class GymDrawn:
+    """Drawing through gymnasium's own environment of the plant, built on the first ``render``
+    (it needs pygame, as gymnasium's does) and handed the state each time. A class using it sets
+    ``self._painter = None``, ``self.render_mode`` and ``self.state``."""
+
+    render_mode: Optional[str]
+    state: Any
+    _painter: Any
+
+    def _gym_env(self) -> Any:
+        """gymnasium's own environment of this plant, built to draw it (a plant with render modes
+        names it)."""
+        raise NotImplementedError(f"{self.gym_name} has no drawing")
+
+    def _paint(self, painter: Any) -> None:
+        """Hand gymnasium's environment what it draws: the state (a plant adds what else it reads)."""
+        painter.state = self.state
+
+    def render(self) -> Any:
+        """gymnasium's own drawing of the current state."""
+        if self.render_mode is None:
+            return None
+        if self._painter is None:
+            self._painter = self._gym_env()
+        self._paint(self._painter)
+        return self._painter.render()
+
+    def close(self) -> None:
+        if self._painter is not None:
+            self._painter.close()
+            self._painter = None
+
+
+class PlantEnv(GymDrawn, gym.Env):
     """A ``gymnasium.Env`` stepped by one of polebench's Rust plants (``_core.PlantModel``).
 
     Constructed directly, the environment truncates itself after ``max_episode_steps``; the
@@ -61,6 +95,7 @@ class PlantEnv(gym.Env):
         self._model = _core.PlantModel(self.plant, continuous, g)
         self.state: Optional[np.ndarray] = None
         self._elapsed_steps = 0
+        self._painter: Any = None
 
     def _input(self, action: Any) -> Any:
         """The action as ``PlantModel.step`` takes it: an int for a discrete space (checked with
