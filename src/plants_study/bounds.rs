@@ -32,11 +32,8 @@ impl Options {
 /// (`"'x': pendulum has no such axis (its axes: …)"`), or `None` when it has them all.
 pub fn unknown_axis(id: PlantId, opts: &Options) -> Result<Option<String>> {
     let have = axis_ids(id, opts)?;
-    Ok(opts
-        .axes
-        .iter()
-        .find(|a| !have.contains(a))
-        .map(|a| format!("'{a}': {id} has no such axis (its axes: {})", have.join(", "))))
+    let ids: Vec<&str> = have.iter().map(String::as_str).collect();
+    Ok(polebench_measure::profile::axes::missing(&opts.axes, &ids, id.name()))
 }
 
 #[cfg(test)]

@@ -7,20 +7,10 @@ use polebench_doc::figures::grid::Grid;
 use polebench_doc::figures::survival::Survival;
 use polebench_doc::fmt::sig;
 use polebench_doc::{Doc, Figure, Table};
-use polebench_measure::profile::{layout::figure, oriented_ratio};
+use polebench_measure::profile::{layout::figure, oriented_ratio, AxisFigure};
 use polebench_measure::roa::Map;
-use polebench_stats::{Bounded, KmMedian};
-
-/// The median of `xs` (the mean of the middle two for an even count); NaN when empty.
-pub fn median(xs: &[f64]) -> f64 {
-    let mut v: Vec<f64> = xs.iter().copied().filter(|x| !x.is_nan()).collect();
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
-}
+use polebench_stats::quantile::median_range;
+use polebench_stats::{median, Bounded, KmMedian};
 
 fn steps(b: &Bounded) -> String {
     format!("{b:.0}")
@@ -34,12 +24,16 @@ fn km_cell(m: &Option<KmMedian>) -> String {
 }
 
 impl PlantReport {
-    /// The PPO seeds' median of `f`, with the smallest and largest seed's.
+    /// The PPO seeds' median of `f`, with the smallest and largest seed's (NaN without seeds).
     pub fn ppo_median(&self, f: impl Fn(&Row) -> f64) -> (f64, f64, f64) {
         let v: Vec<f64> = self.ppo.iter().map(f).collect();
-        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        (median(&v), lo, hi)
+        median_range(&v).unwrap_or((f64::NAN, f64::NAN, f64::NAN))
+    }
+
+    /// Each PPO seed's figure on the classical controller's axis `a` against the classical
+    /// figure, oriented so that > 1 is more robust (a seed without a figure counts as 0).
+    fn ratios(&self, a: &AxisFigure) -> Vec<f64> {
+        self.ppo.iter().filter_map(|r| oriented_ratio(r.axis_value(&a.id), a.value, a.direction)).collect()
     }
 
     /// The profile axis on which the PPO median fares worst against the classical controller:
@@ -48,11 +42,7 @@ impl PlantReport {
         let classical = self.classical.first()?;
         let mut worst: Option<(String, String, f64)> = None;
         for a in &classical.profile.axes {
-            let ratios: Vec<f64> = self
-                .ppo
-                .iter()
-                .filter_map(|r| oriented_ratio(r.axis_value(&a.id), a.value, a.direction))
-                .collect();
+            let ratios = self.ratios(a);
             if ratios.len() != self.ppo.len() || ratios.is_empty() {
                 continue;
             }
@@ -110,12 +100,9 @@ impl PlantReport {
         head.push(format!("PPO median / {} (> 1: more robust)", c.label));
         let mut t = Table::new(head);
         for (i, a) in c.profile.axes.iter().enumerate() {
-            let vals: Vec<f64> = self.ppo.iter().map(|r| r.axis_value(&a.id).unwrap_or(f64::NAN)).collect();
-            let ratios: Vec<f64> = self
-                .ppo
-                .iter()
-                .filter_map(|r| oriented_ratio(r.axis_value(&a.id), a.value, a.direction))
-                .collect();
+            // The seeds with a figure on this axis (as `compare`'s profile table takes them).
+            let vals: Vec<f64> = self.ppo.iter().filter_map(|r| r.axis_value(&a.id)).collect();
+            let ratios = self.ratios(a);
             let ratio = if ratios.is_empty() { "—".into() } else { sig(median(&ratios), 3) };
             let mut row = vec![a.label.clone()];
             row.extend(self.classical.iter().map(|r| r.profile.axes.get(i).map_or("—".into(), figure)));

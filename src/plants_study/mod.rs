@@ -194,8 +194,7 @@ fn nominal_in<P: Plant, C: Controller<P::State> + ?Sized>(
 ) -> Nominal {
     let specs = polebench_measure::basin::reset_specs(plant, episodes as usize, seed);
     let out = batching.runner(plant).run_or_single(c, &specs);
-    let rets: Vec<f64> = out.iter().map(|o| o.ret).collect();
-    let n = rets.len().max(1) as f64;
+    let returns = polebench_measure::basin::return_stats(&out);
     let reached = plant.goal() != Goal::Survive;
     let arrivals: Vec<Option<u32>> = match reached {
         true => out.iter().map(|o| o.reached.filter(|_| o.survived)).collect(),
@@ -213,10 +212,10 @@ fn nominal_in<P: Plant, C: Controller<P::State> + ?Sized>(
     });
     Nominal {
         episodes,
-        mean: rets.iter().sum::<f64>() / n,
-        min: rets.iter().copied().fold(f64::INFINITY, f64::min),
-        max: rets.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        successes: out.iter().filter(|o| o.survived).count() as u32,
+        mean: returns.mean,
+        min: returns.min,
+        max: returns.max,
+        successes: returns.episodes - returns.failures,
         time_to_goal,
         arrivals,
     }
@@ -284,20 +283,14 @@ pub fn measure_policy(id: PlantId, policy: &ppo::Policy, opts: &Options) -> Resu
     use polebench_plants::{acrobot::Acrobot, double_cartpole::DoubleCartPole, pendulum::Pendulum};
     let seed = Some(policy.seed);
     match id {
-        PlantId::Pendulum => measure_row(
-            &Observing { policy, plant: &Pendulum::default() },
-            seed,
-            &Pendulum::default(),
-            id,
-            opts,
-        ),
-        PlantId::Acrobot => measure_row(
-            &Observing { policy, plant: &Acrobot::default() },
-            seed,
-            &Acrobot::default(),
-            id,
-            opts,
-        ),
+        PlantId::Pendulum => {
+            let p = Pendulum::default();
+            measure_row(&Observing { policy, plant: &p }, seed, &p, id, opts)
+        }
+        PlantId::Acrobot => {
+            let p = Acrobot::default();
+            measure_row(&Observing { policy, plant: &p }, seed, &p, id, opts)
+        }
         PlantId::DoubleCartPole => {
             // A Gaussian head drives the continuous plant, a categorical one the discrete.
             let p = match policy.config.head {

@@ -54,25 +54,26 @@ impl PlantPlan {
 /// The plan of `id`, one of the further plants.
 pub fn plan_for(id: PlantId, opts: &Options) -> Result<PlantPlan> {
     let n = opts.roa_points;
-    let zoo = |file: &str, text: &str| -> Result<Config> {
+    // A settings file (`configs/`) read over the plant's defaults, as `train --config` reads it.
+    let from_file = |file: &str, text: &str| -> Result<Config> {
         let base = ppo::plant::defaults(id, ppo::plant::default_family(id))?;
         Config::from_toml_over(&base, text, file)
     };
     let (config, settings, roa, start) = match id {
         PlantId::Pendulum => (
-            zoo("configs/pendulum_ppo.toml", PENDULUM_PPO)?,
+            from_file("configs/pendulum_ppo.toml", PENDULUM_PPO)?,
             "RL Zoo's Pendulum-v1 entry (configs/pendulum_ppo.toml, 102 400 steps)",
             RoaOptions { extent: PI, points: n, row_extent: Some(8.0) },
             vec![PI, 0.0],
         ),
         PlantId::Acrobot => (
-            zoo("configs/acrobot_ppo.toml", ACROBOT_PPO)?,
+            from_file("configs/acrobot_ppo.toml", ACROBOT_PPO)?,
             "RL Zoo's Acrobot-v1 entry (configs/acrobot_ppo.toml, 1 003 520 steps)",
             RoaOptions::square(PI, n),
             vec![0.0; 4],
         ),
         PlantId::DoubleCartPole => (
-            zoo("configs/double_cartpole_ppo.toml", DOUBLE_CARTPOLE_PPO)?,
+            from_file("configs/double_cartpole_ppo.toml", DOUBLE_CARTPOLE_PPO)?,
             "a search of its own on seeds 100–103 (configs/double_cartpole_ppo.toml: the cart-pole's \
              discrete settings, 448 512 steps; RL Zoo has no entry for this plant)",
             RoaOptions::square(DOUBLE_ROA_EXTENT, n),

@@ -49,7 +49,8 @@ pub struct EpisodeOutcome {
     /// The plant's return (CartPole-v1's: 1 per step, the terminal step included).
     #[serde(rename = "return")]
     pub ret: f64,
-    /// The step the goal was first reached on, for a goal that is reached (a swing-up's).
+    /// For a goal that is reached (a swing-up's), the step it was reached on
+    /// ([`polebench_plants::GoalTracker::arrived`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reached: Option<u32>,
 }
@@ -307,7 +308,7 @@ pub struct ReturnStats {
     #[serde(with = "polebench_core::io::float")]
     pub max: f64,
     pub episodes: u32,
-    /// Episodes that terminated before step 500.
+    /// Episodes that missed the plant's goal (the cart-pole's: terminated before step 500).
     pub failures: u32,
     /// Largest `|x|` reached in any episode.
     #[serde(with = "polebench_core::io::float")]
@@ -335,7 +336,11 @@ pub fn nominal_return<P: Plant, C: Controller<P::State> + ?Sized>(
     seed: u64,
 ) -> ReturnStats {
     let specs = reset_specs(plant, episodes, seed);
-    let outcomes = Runner::on(plant.clone(), plant.max_steps()).run_or_single(controller, &specs);
+    return_stats(&Runner::on(plant.clone(), plant.max_steps()).run_or_single(controller, &specs))
+}
+
+/// The return figures of `outcomes`, episodes of the plant's reset distribution.
+pub fn return_stats(outcomes: &[EpisodeOutcome]) -> ReturnStats {
     let n = outcomes.len().max(1) as f64;
     let mut peaks: Vec<f64> = outcomes.iter().map(|o| o.max_abs_x).collect();
     peaks.sort_by(f64::total_cmp);

@@ -126,16 +126,17 @@ impl<P: Plant> Runner<P> {
                 PerturbedPlant::new(&e.perturbation, &self.plant, e.s0, self.seed, e.stream, self.max_steps)
             })
             .collect();
+        // The peaks from the start; the rest is written when the episode ends (`finish`).
         let mut out: Vec<EpisodeOutcome> = specs
             .iter()
             .map(|e| {
                 let [peak_abs_theta, max_abs_x] = self.plant.peaks(&e.s0);
                 EpisodeOutcome {
                     survived: true,
-                    steps: self.max_steps,
+                    steps: 0,
                     peak_abs_theta,
                     max_abs_x,
-                    ret: self.max_steps as f64,
+                    ret: 0.0,
                     reached: None,
                 }
             })

@@ -149,12 +149,16 @@ pub fn selected<P: Plant>(plant: &P, opts: &Options) -> Result<Vec<AxisDef<P::St
     if opts.axes.is_empty() {
         return Ok(every);
     }
-    if let Some(unknown) = opts.axes.iter().find(|id| !every.iter().any(|d| &d.id == *id)) {
-        let ids: Vec<&str> = every.iter().map(|d| d.id.as_str()).collect();
-        return Err(Error::invalid(
-            "profile axis",
-            format!("'{unknown}': {} has no such axis (its axes: {})", plant.describe(), ids.join(", ")),
-        ));
+    let ids: Vec<&str> = every.iter().map(|d| d.id.as_str()).collect();
+    if let Some(detail) = missing(&opts.axes, &ids, &plant.describe()) {
+        return Err(Error::invalid("profile axis", detail));
     }
     Ok(every.into_iter().filter(|d| opts.axes.contains(&d.id)).collect())
+}
+
+/// The first id of `asked` that is not among `ids` (a plant's axes), in words naming the plant
+/// as `name` and the ids it has: `"'x': {name} has no such axis (its axes: a, b, …)"`.
+pub fn missing(asked: &[String], ids: &[&str], name: &str) -> Option<String> {
+    let unknown = asked.iter().find(|a| !ids.contains(&a.as_str()))?;
+    Some(format!("'{unknown}': {name} has no such axis (its axes: {})", ids.join(", ")))
 }
