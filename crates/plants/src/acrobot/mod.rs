@@ -101,15 +101,19 @@ impl Default for Params {
 /// `x**2` as numpy computes it on a float64 scalar: libm's `pow(x, 2.0)`, taken as `x·x` where
 /// that is provably the same number and from `pow` itself elsewhere.
 ///
-/// `x·x` is the square correctly rounded; `pow` is not always: glibc documents its `pow`
-/// (`sysdeps/ieee754/dbl-64/e_pow.c`) as "Worst-case error: 0.54 ULP", so it may round a
-/// square within 0.04 ULP of a halfway point the other way. When the rounding error of `x·x`
-/// (exact by Dekker's product) is under 0.45 ULP, every other float64 is more than 0.55 ULP from
-/// the square, so glibc's `pow` too returns `x·x`. Otherwise — within 0.05 ULP of a halfway
-/// point, at a power of two (where the ULP below is half the ULP above), for a square too large
-/// or too small for the product to be exact, or on a C library with no such bound — it calls
-/// `pow`, with the exponent through [`std::hint::black_box`] so that the compiler keeps the
-/// call (it folds `pow(x, 2)` into `x·x`).
+/// `x·x` is the square correctly rounded; `pow` is not always. glibc's `pow`
+/// (`sysdeps/ieee754/dbl-64/e_pow.c`, from Arm's optimized-routines) states its error as
+/// `ulperr_exp + |y·ln x|·relerr_log·2⁵³`, with `ulperr_exp` 0.511 ULP and `relerr_log`
+/// 1.5·2⁻⁶⁸ at worst (without fused multiply-adds; less with them), which is its "worst-case
+/// 0.54 ULP" at the largest `|y·ln x|`. When the rounding error of `x·x` (exact by Dekker's
+/// product) is under `1 − bound` ULP, every other float64 is further than `bound` from the
+/// square, so `pow` too returns `x·x`. For squares within 2⁻²⁰…2²¹ (`|2 ln x| ≤ 14.6`) the bound
+/// is under 0.512 ULP and `x·x` is taken when its error is under 0.485 ULP; elsewhere in the
+/// range admitted, under 0.54 ULP and 0.45. Otherwise — within that margin of a halfway point,
+/// at a power of two (where the ULP below is half the ULP above), for a square too large or too
+/// small for the product to be exact, or on a C library with no such bound — it calls `pow`, with
+/// the exponent through [`std::hint::black_box`] so that the compiler keeps the call (it folds
+/// `pow(x, 2)` into `x·x`).
 #[inline]
 pub fn sq(x: f64) -> f64 {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
@@ -119,7 +123,9 @@ pub fn sq(x: f64) -> f64 {
     let e = bits & EXPONENT;
     if POW_WITHIN_0_54_ULP && e > (100 << 52) && e < (1900 << 52) && bits & MANTISSA != 0 {
         let ulp = f64::from_bits(e - (52 << 52));
-        if square_error(x, p).abs() < 0.45 * ulp {
+        let near_one = (e >> 52).abs_diff(1023) <= 20;
+        let margin = if near_one { 0.485 } else { 0.45 };
+        if square_error(x, p).abs() < margin * ulp {
             return p;
         }
     }
@@ -357,6 +363,10 @@ mod tests {
             let x = rng.random_range(-30.0..30.0) * 10f64.powi(rng.random_range(-200..200));
             check(x);
         }
+        // The binades of the tighter margin, where the plant's squares are.
+        for _ in 0..2_000_000 {
+            check(rng.random_range(-1.0..1.0) * 2f64.powi(rng.random_range(-11..12)));
+        }
         for k in 1..20_000u32 {
             for scale in [1.0, 3.0, 0.7, 9.0 * PI] {
                 let x = scale * (1.0 + f64::from(k) * 2f64.powi(-27));
@@ -371,5 +381,20 @@ mod tests {
         }
         // The reason `sq` exists: some squares are not `pow`'s.
         assert!(differs_from_product > 100, "{differs_from_product}");
+    }
+
+    /// `sin_cos`, which the compiler may turn into one call of glibc's `sincos`, gives what
+    /// separate `sin` and `cos` calls give (the observation relies on it for bit-exactness),
+    /// over the angles the plant meets and beyond.
+    #[test]
+    fn sin_cos_is_sin_and_cos_bit_for_bit() {
+        use std::hint::black_box;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for i in 0..2_000_000 {
+            let x: f64 = if i % 2 == 0 { rng.random_range(-4.0..4.0) } else { rng.random_range(-1e6..1e6) };
+            let (s, c) = x.sin_cos();
+            assert_eq!(s.to_bits(), black_box(black_box(x).sin()).to_bits(), "sin {x:e}");
+            assert_eq!(c.to_bits(), black_box(black_box(x).cos()).to_bits(), "cos {x:e}");
+        }
     }
 }

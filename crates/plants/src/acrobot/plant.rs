@@ -169,7 +169,8 @@ impl Plant for Acrobot {
     /// each rounded to float32.
     #[inline]
     fn observe(&self, s: &State, out: &mut [f32]) {
-        let o = [s[0].cos(), s[0].sin(), s[1].cos(), s[1].sin(), s[2], s[3]];
+        let ((sin1, cos1), (sin2, cos2)) = (s[0].sin_cos(), s[1].sin_cos());
+        let o = [cos1, sin1, cos2, sin2, s[2], s[3]];
         for (slot, v) in out.iter_mut().zip(o) {
             *slot = v as f32;
         }
