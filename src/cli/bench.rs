@@ -144,13 +144,15 @@ fn plant_env(id: PlantId, seconds: f64, json: bool, load: Option<[f64; 3]>) -> C
         None => Err(format!("{} has no gymnasium counterpart", id.registered_id())),
     };
     let ratio = reference.as_ref().ok().map(|g| r.steps_per_s / g.steps_per_s);
+    let trig = (id == PlantId::DoubleCartPole)
+        .then(|| polebench::plants::double_cartpole::trig_rates::trig_rates(seconds.min(5.0)));
     if json {
         let (reference, why) = match &reference {
             Ok(g) => (Some(g), None),
             Err(e) => (None, Some(e)),
         };
         let out = serde_json::json!({"plant": id.name(), "env": r, "ratio_to_reference": ratio,
-            "reference": reference, "no_reference": why, "loadavg": load});
+            "reference": reference, "no_reference": why, "own_trig": trig, "loadavg": load});
         println!("{out}");
         return Ok(());
     }
@@ -163,6 +165,12 @@ fn plant_env(id: PlantId, seconds: f64, json: bool, load: Option<[f64; 3]>) -> C
             println!("  reference: {}", g.source);
         }
         Err(why) => println!("  no ratio: {why}"),
+    }
+    if let Some(t) = &trig {
+        println!(
+            "  its own sin/cos near 0 against libm's: {:.2}× ({:.0} against {:.0} raw RK4 steps/s, {} interleaved rounds)",
+            t.ratio, t.polynomial_steps_per_s, t.libm_steps_per_s, t.rounds
+        );
     }
     if let Some(l) = load {
         println!("  load average at start: {:.2} {:.2} {:.2}", l[0], l[1], l[2]);

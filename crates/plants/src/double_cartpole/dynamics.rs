@@ -12,7 +12,7 @@
 //!     | b cos θ₂  k cos δ    J₂       |          | b g sin θ₂ + k sin δ θ̇₁²        |
 //! ```
 
-use super::{Params, State};
+use super::{trig, Params, State};
 
 /// The sines and cosines of both angles: everything transcendental a derivative needs
 /// (`sin δ` and `cos δ` follow from them by the angle-difference identities).
@@ -25,11 +25,17 @@ pub struct Trig {
 }
 
 impl Trig {
-    /// The sines and cosines of `s`'s two angles.
+    /// The sines and cosines of `s`'s two angles ([`trig::sin_cos`]).
     #[inline]
     pub fn of(s: &State) -> Self {
-        let (sin1, cos1) = s[2].sin_cos();
-        let (sin2, cos2) = s[4].sin_cos();
+        Trig::with(s, trig::sin_cos)
+    }
+
+    /// The sines and cosines of `s`'s two angles by `sin_cos`.
+    #[inline(always)]
+    pub fn with(s: &State, sin_cos: impl Fn(f64) -> (f64, f64)) -> Self {
+        let (sin1, cos1) = sin_cos(s[2]);
+        let (sin2, cos2) = sin_cos(s[4]);
         Trig { sin1, cos1, sin2, cos2 }
     }
 }
@@ -37,21 +43,47 @@ impl Trig {
 /// A symmetric 3×3 matrix by its upper triangle: `[d11, d12, d13, d22, d23, d33]`.
 pub type Sym3 = [f64; 6];
 
+/// The constant products of the mass matrix (`a`, `b`, `k`, `J₁`, `J₂` of the module's
+/// equations), taken once per step rather than once per stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Inertia {
+    a: f64,
+    b: f64,
+    k: f64,
+    j1: f64,
+    j2: f64,
+}
+
+impl Inertia {
+    #[inline(always)]
+    pub(crate) fn of(p: &Params) -> Self {
+        let (m1, m2, l1, l2) = (p.masspole1, p.masspole2, p.half_length1, p.half_length2);
+        Inertia {
+            a: (m1 + 2.0 * m2) * l1,
+            b: m2 * l2,
+            k: 2.0 * m2 * l1 * l2,
+            j1: (4.0 / 3.0 * m1 + 4.0 * m2) * l1 * l1,
+            j2: 4.0 / 3.0 * m2 * l2 * l2,
+        }
+    }
+}
+
 /// The mass matrix `D(q)` and right-hand side `r` of `D q̈ = r` at `s` under `force`, given the
 /// trigonometry of `s`. Kept apart from the solve so that the checks' tests can build a
 /// deliberately wrong plant from the same pieces.
-#[inline]
+#[inline(always)]
 pub(crate) fn system(p: &Params, s: &State, force: f64, t: Trig) -> (Sym3, [f64; 3]) {
-    let (m1, m2, l1, l2) = (p.masspole1, p.masspole2, p.half_length1, p.half_length2);
-    let a = (m1 + 2.0 * m2) * l1;
-    let b = m2 * l2;
-    let k = 2.0 * m2 * l1 * l2;
-    let j1 = (4.0 / 3.0 * m1 + 4.0 * m2) * l1 * l1;
-    let j2 = 4.0 / 3.0 * m2 * l2 * l2;
+    system_with(p, &Inertia::of(p), s, force, t)
+}
+
+/// [`system`] given the constant products.
+#[inline(always)]
+fn system_with(p: &Params, i: &Inertia, s: &State, force: f64, t: Trig) -> (Sym3, [f64; 3]) {
+    let Inertia { a, b, k, j1, j2 } = *i;
     let sin_d = t.sin1 * t.cos2 - t.cos1 * t.sin2;
     let cos_d = t.cos1 * t.cos2 + t.sin1 * t.sin2;
     let (w1, w2) = (s[3] * s[3], s[5] * s[5]);
-    let d = [p.masscart + m1 + m2, a * t.cos1, b * t.cos2, j1, k * cos_d, j2];
+    let d = [p.masscart + p.masspole1 + p.masspole2, a * t.cos1, b * t.cos2, j1, k * cos_d, j2];
     let r = [
         force + a * t.sin1 * w1 + b * t.sin2 * w2,
         a * p.gravity * t.sin1 - k * sin_d * w2,
@@ -62,7 +94,7 @@ pub(crate) fn system(p: &Params, s: &State, force: f64, t: Trig) -> (Sym3, [f64;
 
 /// `D⁻¹ r` for a symmetric `D`, by its adjugate (the cofactors `Cᵢⱼ`) over its determinant:
 /// `q̈ᵢ = Σⱼ Cᵢⱼ rⱼ / det D`, `det D = d11 C11 + d12 C12 + d13 C13`.
-#[inline]
+#[inline(always)]
 pub(crate) fn solve_sym3(d: &Sym3, r: &[f64; 3]) -> [f64; 3] {
     let [d11, d12, d13, d22, d23, d33] = *d;
     let c11 = d22 * d33 - d23 * d23;
@@ -86,14 +118,14 @@ pub fn accelerations(p: &Params, s: &State, force: f64) -> [f64; 3] {
 }
 
 /// [`accelerations`] given the trigonometry of `s`.
-#[inline]
+#[inline(always)]
 pub fn accelerations_at(p: &Params, s: &State, force: f64, t: Trig) -> [f64; 3] {
     let (d, r) = system(p, s, force, t);
     solve_sym3(&d, &r)
 }
 
 /// `ṡ = f(s, F)` of the continuous system, from accelerations `acc` at `s`.
-#[inline]
+#[inline(always)]
 fn rate(s: &State, acc: [f64; 3]) -> State {
     [s[1], acc[0], s[3], acc[1], s[5], acc[2]]
 }
@@ -111,7 +143,7 @@ pub fn rk4<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], s: &[f64; N], h: f
 }
 
 /// [`rk4`] with the first stage `k1 = f(s)` already taken.
-#[inline]
+#[inline(always)]
 fn rk4_from<const N: usize>(
     f: &impl Fn(&[f64; N]) -> [f64; N],
     s: &[f64; N],
@@ -135,8 +167,25 @@ pub fn rk4_step(p: &Params, s: &State, force: f64) -> State {
 /// [`rk4_step`] given the trigonometry of `s` (the first stage's).
 #[inline]
 pub fn rk4_step_at(p: &Params, s: &State, force: f64, t: Trig) -> State {
-    let f = |s: &State| derivative(p, s, force);
-    rk4_from(&f, s, p.tau, rate(s, accelerations_at(p, s, force, t)))
+    rk4_step_with(p, s, force, t, trig::sin_cos)
+}
+
+/// [`rk4_step_at`] with the later stages' sines and cosines by `sin_cos` (the benchmark's
+/// libm side).
+#[inline(always)]
+pub fn rk4_step_with(
+    p: &Params,
+    s: &State,
+    force: f64,
+    t: Trig,
+    sin_cos: impl Fn(f64) -> (f64, f64) + Copy,
+) -> State {
+    let inertia = Inertia::of(p);
+    let acc = |s: &State, t: Trig| {
+        let (d, r) = system_with(p, &inertia, s, force, t);
+        rate(s, solve_sym3(&d, &r))
+    };
+    rk4_from(&|s: &State| acc(s, Trig::with(s, sin_cos)), s, p.tau, acc(s, t))
 }
 
 /// Total mechanical energy, from the centres' velocities (not from the mass matrix, so the

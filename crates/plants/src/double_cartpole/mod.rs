@@ -10,6 +10,8 @@
 
 pub mod dynamics;
 pub mod plant;
+pub mod trig;
+pub mod trig_rates;
 
 pub use dynamics::{accelerations, derivative, energy, rk4_step};
 pub use plant::{ActionKind, DoubleCartPole};
