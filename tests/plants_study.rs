@@ -132,6 +132,18 @@ fn plants_writes_a_report_it_reads_back_and_refuses_bad_input() {
     }
     let md = std::fs::read_to_string(runs.join("plants.md")).unwrap();
     assert!(md.contains("energy shaping + LQR") && md.contains("learning"), "{md}");
+    // The swing-up's limit: the bound below the witness, the witness's torques replaying to its
+    // arrival, and no controller from the same start arriving before the bound.
+    let limit = p.limit.as_ref().expect("Pendulum-v1 has its limit");
+    let (lower, w) = (limit.swing_up.lower.unwrap(), limit.swing_up.witness.as_ref().unwrap());
+    assert!(lower <= w.arrival && w.torques.len() == 200, "{lower} {}", w.arrival);
+    let pendulum = Pendulum::default();
+    let start = polebench::plants_study::limit::START;
+    let replayed = polebench::limit::swing_up::replay(&pendulum, start, &w.torques);
+    assert_eq!(replayed, Some(w.arrival));
+    assert_eq!(limit.arrivals.len(), 4);
+    assert!(limit.arrivals.iter().all(|a| a.arrival.is_none_or(|t| t >= lower)), "{:?}", limit.arrivals);
+    assert!(md.contains("The physical limit: the minimum-time swing-up"), "{md}");
 
     for (args, needle) in [
         (vec!["plants", "--plant", "cartpole"], "compare"),

@@ -271,6 +271,16 @@ impl PlantReport {
         if let Some(t) = self.profile_table() {
             d.table(t);
         }
+        match &self.limit {
+            Some(l) => {
+                d.append(l.doc());
+            }
+            None => {
+                if let Some(why) = super::limit::no_certificate(&self.plant) {
+                    d.para(why);
+                }
+            }
+        }
         d.para(self.seeds_para());
         d.table(self.seeds_table());
         d
@@ -357,8 +367,10 @@ fn sentence(p: &PlantReport) -> Option<String> {
     } else {
         format!("holds a region of attraction of area {} against {}", sig(pv, 3), sig(cv, 3))
     };
+    let limit =
+        p.limit.as_ref().and_then(|l| l.clause()).map_or(String::new(), |c| format!(" The limit: {c}."));
     Some(format!(
-        "{}: the PPO median of {} seeds returns {} against {}'s {} and {figure}; {verdict}.",
+        "{}: the PPO median of {} seeds returns {} against {}'s {} and {figure}; {verdict}.{limit}",
         p.describe,
         p.ppo.len(),
         sig(ret, 4),

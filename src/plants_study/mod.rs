@@ -13,6 +13,7 @@
 
 pub mod bounds;
 pub mod layout;
+pub mod limit;
 mod plan;
 
 pub use bounds::unknown_axis;
@@ -97,6 +98,9 @@ pub struct PlantReport {
     /// Every PPO seed, in seed order.
     pub ppo: Vec<Row>,
     pub seeds: SeedStudy,
+    /// The physical limit, where a certificate is within reach (Pendulum-v1's swing-up time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit: Option<limit::PlantLimit>,
 }
 
 /// One controller's figures.
@@ -366,6 +370,7 @@ pub fn measure_plant<P: Plant>(
         classical: rows,
         ppo,
         seeds,
+        limit: None,
     };
     Ok((report, runs))
 }

@@ -120,7 +120,9 @@ pub fn measure_named(id: PlantId, opts: &Options) -> Result<(PlantReport, Vec<Ru
             let shaping = EnergyShaping::nominal(&p)?;
             let lqr = upright::design(&p, [0.0; 2], 0.0, [1.0; 2], 1.0)?.controller(&p);
             let classical: [&dyn Controller<_>; 2] = [&shaping, &lqr];
-            measure_plant(&p, &classical, &plan, opts)
+            let (mut report, runs) = measure_plant(&p, &classical, &plan, opts)?;
+            report.limit = Some(super::limit::measure(&p, &shaping, &classical, &runs));
+            Ok((report, runs))
         }
         PlantId::Acrobot => {
             let p = Acrobot::default();

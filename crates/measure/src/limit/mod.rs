@@ -14,6 +14,9 @@
 //! section, and [`fraction`] says how a figure is a fraction of it (the top crate's `compare::of_limit`
 //! applies that to `compare`'s figures).
 //!
+//! [`swing_up`] is Pendulum-v1's: the minimum-time swing-up from hanging at rest, bracketed the
+//! same way (a reachable-set bound below, a replayed witness above); `polebench plants` reports it.
+//!
 //! The file's layout, key by key, is in `docs/file-formats.md`.
 
 pub mod axis;
@@ -25,6 +28,7 @@ pub mod mpc;
 pub mod pole;
 pub mod refute;
 pub mod roa;
+pub mod swing_up;
 pub mod track;
 pub mod witness;
 
