@@ -135,7 +135,8 @@ fn plants_writes_a_report_it_reads_back_and_refuses_bad_input() {
     // The swing-up's limit: the bound below the witness, the witness's torques replaying to its
     // arrival, and no controller from the same start arriving before the bound.
     let limit = p.limit.as_ref().expect("Pendulum-v1 has its limit");
-    let (lower, w) = (limit.swing_up.lower.unwrap(), limit.swing_up.witness.as_ref().unwrap());
+    let swing_up = limit.swing_up.as_ref().unwrap();
+    let (lower, w) = (swing_up.lower.unwrap(), swing_up.witness.as_ref().unwrap());
     assert!(lower <= w.arrival && w.torques.len() == 200, "{lower} {}", w.arrival);
     let pendulum = Pendulum::default();
     let start = polebench::plants_study::limit::START;

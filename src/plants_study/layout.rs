@@ -2,6 +2,7 @@
 //! (nominal return, how often the goal is met, the time to it, the region of attraction), the
 //! profile of the classical controller against the PPO median, and the seeds' training.
 
+use super::limit::{no_certificate, survival_clause, survival_doc, SURVIVAL_AXIS};
 use super::{PlantReport, PlantsReport, Row};
 use polebench_doc::figures::grid::Grid;
 use polebench_doc::figures::survival::Survival;
@@ -240,6 +241,36 @@ impl PlantReport {
         ))
     }
 
+    /// The physical limit's part of the section: the certificates there are, or why there are none.
+    fn limit_doc(&self, d: &mut Doc) {
+        let limit = self.limit.as_ref();
+        if let Some(s) = limit.and_then(|l| l.swing_up.as_ref().map(|s| l.swing_up_doc(s))) {
+            d.append(s);
+        } else if let Some(w) = limit.and_then(|l| l.survival.as_ref()) {
+            let mut rows: Vec<(String, Option<f64>)> =
+                self.classical.iter().map(|r| (r.label.clone(), r.axis_value(SURVIVAL_AXIS))).collect();
+            let v: Vec<f64> = self.ppo.iter().filter_map(|r| r.axis_value(SURVIVAL_AXIS)).collect();
+            let median = (!v.is_empty()).then(|| median(&v));
+            rows.push((format!("PPO seeds (median of {})", v.len()), median));
+            d.append(survival_doc(w, &rows));
+        } else if let Some(why) = no_certificate(&self.plant) {
+            d.para(why);
+        }
+    }
+
+    /// The README's clause on the limit, where there is one.
+    fn limit_clause(&self) -> Option<String> {
+        let l = self.limit.as_ref()?;
+        if l.swing_up.is_some() {
+            return l.swing_up_clause();
+        }
+        let w = l.survival.as_ref()?;
+        let c = self.classical.first()?;
+        let v: Vec<f64> = self.ppo.iter().filter_map(|r| r.axis_value(SURVIVAL_AXIS)).collect();
+        let median = (!v.is_empty()).then(|| median(&v));
+        Some(survival_clause(w, (&c.label, c.axis_value(SURVIVAL_AXIS)), median))
+    }
+
     /// This plant's section.
     pub fn doc(&self) -> Doc {
         let mut d = Doc::new();
@@ -271,16 +302,7 @@ impl PlantReport {
         if let Some(t) = self.profile_table() {
             d.table(t);
         }
-        match &self.limit {
-            Some(l) => {
-                d.append(l.doc());
-            }
-            None => {
-                if let Some(why) = super::limit::no_certificate(&self.plant) {
-                    d.para(why);
-                }
-            }
-        }
+        self.limit_doc(&mut d);
         d.para(self.seeds_para());
         d.table(self.seeds_table());
         d
@@ -367,8 +389,7 @@ fn sentence(p: &PlantReport) -> Option<String> {
     } else {
         format!("holds a region of attraction of area {} against {}", sig(pv, 3), sig(cv, 3))
     };
-    let limit =
-        p.limit.as_ref().and_then(|l| l.clause()).map_or(String::new(), |c| format!(" The limit: {c}."));
+    let limit = p.limit_clause().map_or(String::new(), |c| format!(" The limit: {c}."));
     Some(format!(
         "{}: the PPO median of {} seeds returns {} against {}'s {} and {figure}; {verdict}.{limit}",
         p.describe,

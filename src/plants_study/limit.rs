@@ -1,13 +1,17 @@
-//! Pendulum-v1's physical limit in `plants`: the minimum-time swing-up from hanging at rest,
-//! bracketed ([`polebench_measure::limit::swing_up`]), beside the time every measured controller
-//! takes from the same start. The other plants have no certificate yet (`docs/plants.md` says
-//! why).
+//! The physical limits `plants` reports: Pendulum-v1's minimum-time swing-up from hanging at
+//! rest, bracketed ([`polebench_measure::limit::swing_up`]), beside the time every measured
+//! controller takes from the same start; the double cart-pole's largest θ̇₁₀, a witness from
+//! below only ([`polebench_measure::limit::beam`]), beside every controller's figure on that
+//! axis. Acrobot-v1 has none ([`no_certificate`] says why).
 
+use polebench_control::lqr::upright::UprightLqr;
 use polebench_control::Controller;
 use polebench_learn::ppo::agent::Observing;
 use polebench_learn::ppo::train::RunResult;
 use polebench_measure::basin;
+use polebench_measure::limit::beam::{self, BeamOptions, BeamWitness};
 use polebench_measure::limit::swing_up::{swing_up_limit, SwingUpLimit, SwingUpOptions};
+use polebench_plants::double_cartpole::DoubleCartPole;
 use polebench_plants::pendulum::{Pendulum, State};
 use polebench_plants::Plant;
 use rayon::prelude::*;
@@ -17,12 +21,28 @@ use std::f64::consts::PI;
 /// Hanging at rest: the swing-up's hardest start, and the one the bracket is for.
 pub const START: State = [PI, 0.0];
 
-/// The bracket, and each controller's arrival from its start.
+/// A plant's limit: the swing-up's bracket with each controller's arrival from its start, or
+/// the survival witness on one axis.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlantLimit {
-    pub swing_up: SwingUpLimit,
-    /// The classical controllers', then each PPO seed's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swing_up: Option<SwingUpLimit>,
+    /// The classical controllers', then each PPO seed's (the swing-up's start).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub arrivals: Vec<Arrival>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub survival: Option<BeamWitness>,
+}
+
+/// The double cart-pole's profile axis the witness is on: θ̇₁₀ from the exact upright.
+pub const SURVIVAL_AXIS: &str = "theta_dot0";
+
+/// The double cart-pole's witness on θ̇₁₀, bisected over the profile's bracket [0, 4] rad/s.
+pub fn survival(plant: &DoubleCartPole, lqr: &UprightLqr<6>, hold: &dyn Controller<[f64; 6]>) -> PlantLimit {
+    let start = |v: f64| Some([0.0, 0.0, 0.0, v, 0.0, 0.0]);
+    let axis = polebench_plants::Axis::ThetaDot;
+    let survival = beam::bisect(plant, lqr, hold, axis, start, 0.0, 4.0, BeamOptions::default());
+    PlantLimit { swing_up: None, arrivals: Vec::new(), survival }
 }
 
 /// One controller's episode from the bracket's start.
@@ -55,7 +75,7 @@ pub fn measure(
         })
         .collect();
     arrivals.extend(ppo);
-    PlantLimit { swing_up, arrivals }
+    PlantLimit { swing_up: Some(swing_up), arrivals, survival: None }
 }
 
 /// Why a plant other than Pendulum-v1 has no certificate, by its name in `plants.json`.
@@ -65,12 +85,6 @@ pub fn no_certificate(plant: &str) -> Option<&'static str> {
             "No certificate of the physical limit for this plant: the minimum time to the goal would need the \
              reachable set of a four-dimensional state, and the bound polebench computes (per angle cell, the \
              hull of reachable speeds) is for a single link.",
-        ),
-        "double-cartpole" => Some(
-            "No certificate of the physical limit for this plant: the largest θ̇₁₀ any controller survives \
-             under ±10 N would need a refutation over a six-dimensional state, and the cart-pole's rests on \
-             pole and track bounds that have no counterpart here; the receding-horizon row is the strongest \
-             controller measured.",
         ),
         _ => None,
     }
@@ -85,10 +99,9 @@ impl PlantLimit {
         (median, steps.len(), seeds.len())
     }
 
-    /// The bracket in words, and each controller's arrival against it.
-    pub fn doc(&self) -> polebench_doc::Doc {
+    /// The swing-up's bracket in words, and each controller's arrival against it.
+    pub fn swing_up_doc(&self, s: &SwingUpLimit) -> polebench_doc::Doc {
         use polebench_doc::{fmt::sig, Doc, Table};
-        let s = &self.swing_up;
         let mut d = Doc::new();
         d.heading(3, "The physical limit: the minimum-time swing-up");
         let lower = s.lower.map_or("no step of the episode".into(), |l| format!("step {l}"));
@@ -136,9 +149,10 @@ impl PlantLimit {
         d
     }
 
-    /// The README's clause: the bracket against the classical controller and the PPO median.
-    pub fn clause(&self) -> Option<String> {
-        let s = &self.swing_up;
+    /// The README's clause on the swing-up: the bracket against the classical controller and
+    /// the PPO median.
+    pub fn swing_up_clause(&self) -> Option<String> {
+        let s = self.swing_up.as_ref()?;
         let (lower, w) = (s.lower?, s.witness.as_ref()?);
         let classical = self.arrivals.iter().find(|a| a.seed.is_none())?;
         let (median, arrived, seeds) = self.ppo_arrivals();
@@ -151,4 +165,49 @@ impl PlantLimit {
             median.map_or("never".into(), |v| format!("{v:.1}")),
         ))
     }
+}
+
+/// Each controller's largest θ̇₁₀ survived against the witness: `(label, figure)` rows, the PPO
+/// seeds' as their median.
+pub fn survival_doc(w: &BeamWitness, rows: &[(String, Option<f64>)]) -> polebench_doc::Doc {
+    use polebench_doc::{fmt::sig, Doc, Table};
+    let mut d = Doc::new();
+    d.heading(3, "The physical limit on θ̇₁₀: a witness, no refutation");
+    d.para(format!(
+        "From the upright with θ̇₁₀ = v and every other component 0, an action sequence found by a beam search \
+         ({} states kept per step by LQR's cost-to-go for {} steps, then LQR with the nearest action) lasts all {} \
+         steps at v = {} rad/s, replayed on the plant; the search saved nothing at {} rad/s ({} bisections over \
+         [0, 4], {:.2} s). The physical limit is therefore at least {} rad/s. Nothing refutes a larger value, so each \
+         fraction below is an upper bound on the controller's fraction of the limit.",
+        w.options.width,
+        w.options.horizon,
+        w.replayed_steps,
+        sig(w.value, 5),
+        sig(w.not_found_at, 5),
+        w.options.bisections,
+        w.seconds,
+        sig(w.value, 5),
+    ));
+    let mut t =
+        Table::new(["controller", "largest θ̇₁₀ survived (rad/s)", "fraction of the witness (at most)"]);
+    for (label, v) in rows {
+        let fraction = v.map_or("—".into(), |v| format!("{:.1} %", 100.0 * v / w.value));
+        t.row([label.clone(), v.map_or("—".into(), |v| sig(v, 4)), fraction]);
+    }
+    d.table(t);
+    d
+}
+
+/// The README's clause on the witness: the classical controller's and the PPO median's
+/// fractions of it, at most.
+pub fn survival_clause(w: &BeamWitness, classical: (&str, Option<f64>), ppo_median: Option<f64>) -> String {
+    let pct = |v: Option<f64>| v.map_or("—".into(), |v| format!("{:.0} %", 100.0 * v / w.value));
+    format!(
+        "on θ̇₁₀ it is at least {} rad/s (a witness; no refutation), so {} holds at most {} of it and the PPO \
+         median at most {}",
+        polebench_doc::fmt::sig(w.value, 4),
+        classical.0,
+        pct(classical.1),
+        pct(ppo_median),
+    )
 }

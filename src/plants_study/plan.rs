@@ -135,7 +135,9 @@ pub fn measure_named(id: PlantId, opts: &Options) -> Result<(PlantReport, Vec<Ru
             let lqr = design.controller(&p);
             let mpc = RecedingHorizon::new(&p, &design, MPC_HORIZON)?;
             let classical: [&dyn Controller<_>; 2] = [&lqr, &mpc];
-            measure_plant(&p, &classical, &plan, opts)
+            let (mut report, runs) = measure_plant(&p, &classical, &plan, opts)?;
+            report.limit = Some(super::limit::survival(&p, &design, &lqr));
+            Ok((report, runs))
         }
         PlantId::CartPole => Err(Error::invalid("--plant", "the cart-pole is measured by `compare`")),
     }

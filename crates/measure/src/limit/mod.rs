@@ -15,11 +15,14 @@
 //! applies that to `compare`'s figures).
 //!
 //! [`swing_up`] is Pendulum-v1's: the minimum-time swing-up from hanging at rest, bracketed the
-//! same way (a reachable-set bound below, a replayed witness above); `polebench plants` reports it.
+//! same way (a reachable-set bound below, a replayed witness above), and [`beam`] a witness
+//! alone on one axis of a plant with discrete actions (the double cart-pole's θ̇₁₀); `polebench
+//! plants` reports both.
 //!
 //! The file's layout, key by key, is in `docs/file-formats.md`.
 
 pub mod axis;
+pub mod beam;
 pub mod fraction;
 pub mod interval;
 pub mod layout;
