@@ -117,10 +117,18 @@ impl PlantLimit {
             ),
             None => "The search found no witness within the episode.".into(),
         };
+        let entered = match (s.entered, s.lower) {
+            (Some(e), Some(l)) if e == l => format!(
+                " The search itself enters the goal at step {e}, so entering takes exactly {e} steps; what the \
+                 bracket leaves open is only how soon the pendulum can enter slowly enough to stay."
+            ),
+            (Some(e), _) => format!(" The search itself first enters the goal at step {e}."),
+            (None, _) => String::new(),
+        };
         d.para(format!(
             "From hanging at rest ([θ, θ̇] = [π, 0]), no torque sequence within |u| ≤ {} N·m brings the pendulum \
              within {} rad of the top before {lower}: an over-approximation of the reachable set ({} angle cells, \
-             the hull of reachable speeds in each, outward rounding) first touches the goal there. {witness} \
+             the hull of reachable speeds in each, outward rounding) first touches the goal there. {witness}{entered} \
              Computed in {:.2} s.",
             sig(s.max_torque, 3),
             sig(s.goal_angle, 3),

@@ -54,6 +54,10 @@ pub struct SwingUpLimit {
     pub lower: Option<u32>,
     /// The witness's arrival step, and its torques (one per step to the episode's end).
     pub witness: Option<SwingUpWitness>,
+    /// The search's earliest entry into the goal, held or not: where it equals `lower`, the
+    /// fewest steps to *enter* the goal is exactly that.
+    #[serde(default)]
+    pub entered: Option<u32>,
     pub seconds: f64,
 }
 
@@ -78,7 +82,7 @@ pub fn swing_up_limit<C: Controller<State> + ?Sized>(
 ) -> SwingUpLimit {
     let t0 = Instant::now();
     let lower = reachable_lower_bound(plant, start, opts.angle_cells as usize);
-    let witness = witness(plant, start, hold, opts.search_cells as usize);
+    let (witness, entered) = witness(plant, start, hold, opts.search_cells as usize);
     SwingUpLimit {
         start,
         goal_angle: GOAL_ANGLE,
@@ -86,6 +90,7 @@ pub fn swing_up_limit<C: Controller<State> + ?Sized>(
         options: opts,
         lower,
         witness,
+        entered,
         seconds: t0.elapsed().as_secs_f64(),
     }
 }
@@ -225,13 +230,15 @@ struct Node {
 }
 
 /// Full-torque sequences from `start`, one representative per cell of an `n × n` grid over
-/// the wrapped angle and the speed, until a state that arrives is held in the goal to the end.
+/// the wrapped angle and the speed, until a state that arrives is held in the goal to the end;
+/// with the step the first state entered the goal, held or not.
 pub fn witness<C: Controller<State> + ?Sized>(
     plant: &Pendulum,
     start: State,
     hold: &C,
     n: usize,
-) -> Option<SwingUpWitness> {
+) -> (Option<SwingUpWitness>, Option<u32>) {
+    let mut entered = None;
     let p = *plant.params();
     let mut layers: Vec<Vec<Node>> = vec![vec![Node { state: start, parent: 0, torque: 0.0 }]];
     for t in 1..=plant.max_steps() {
@@ -252,13 +259,16 @@ pub fn witness<C: Controller<State> + ?Sized>(
         arrivals
             .sort_by(|&x, &y| layer[x].state[1].abs().total_cmp(&layer[y].state[1].abs()).then(x.cmp(&y)));
         layers.push(layer);
+        if !arrivals.is_empty() {
+            entered = entered.or(Some(t));
+        }
         for k in arrivals {
             if let Some(w) = held(plant, &layers, t, k, hold) {
-                return Some(w);
+                return (Some(w), entered);
             }
         }
     }
-    None
+    (None, entered)
 }
 
 /// The torques to node `k` of step `t`, then `hold`'s to the end, if they keep the pendulum in
@@ -344,6 +354,7 @@ mod tests {
         let lim = swing_up_limit(&plant, [PI, 0.0], &hold, opts);
         let (lower, w) = (lim.lower.unwrap(), lim.witness.unwrap());
         assert!(lower <= w.arrival, "{lower} > {}", w.arrival);
+        assert!(lim.entered.is_some_and(|e| lower <= e && e <= w.arrival), "{:?}", lim.entered);
         assert_eq!(replay(&plant, [PI, 0.0], &w.torques), Some(w.arrival));
         let mut rng = polebench_core::rng::stream(5, polebench_core::rng::Stream::Checks(0));
         let mut runs: Vec<Vec<State>> = (0..2000)
