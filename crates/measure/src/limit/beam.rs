@@ -9,6 +9,7 @@
 //! LQR (nearest action) to the end of the episode, and the first that lasts is the witness.
 //! Bisection over the axis then finds the largest start the search saves.
 
+use super::search_tree;
 use polebench_control::lqr::upright::UprightLqr;
 use polebench_control::Controller;
 use polebench_plants::{Action, ActionSpace, Axis, Plant};
@@ -49,13 +50,7 @@ pub struct BeamWitness {
     pub seconds: f64,
 }
 
-/// A kept state: where it is, which state of the step before it came from, and by which action.
-#[derive(Clone, Copy)]
-struct Node<const N: usize> {
-    state: [f64; N],
-    parent: u32,
-    action: u32,
-}
+type Node<const N: usize> = search_tree::Node<[f64; N], u32>;
 
 /// The actions of a witness from `s0`, if the search finds one.
 pub fn survive<const N: usize, P, C>(
@@ -74,7 +69,7 @@ where
         let d = lqr.deviation(s);
         (0..N).map(|i| d[i] * (0..N).map(|j| lqr.p[i][j] * d[j]).sum::<f64>()).sum::<f64>()
     };
-    let mut layers = vec![vec![Node { state: s0, parent: 0, action: 0 }]];
+    let mut layers = vec![vec![Node { state: s0, parent: 0, choice: 0 }]];
     let horizon = opts.horizon.min(plant.max_steps());
     for _ in 0..horizon {
         let mut next: Vec<(f64, Node<N>)> = Vec::new();
@@ -82,7 +77,7 @@ where
             for a in 0..n {
                 let s = plant.step(&node.state, plant.input(Action::Discrete(a)));
                 if !plant.terminated(&s) {
-                    next.push((cost(&s), Node { state: s, parent: k as u32, action: u32::from(a) }));
+                    next.push((cost(&s), Node { state: s, parent: k as u32, choice: u32::from(a) }));
                 }
             }
         }
@@ -110,15 +105,7 @@ where
     P: Plant<State = [f64; N]>,
     C: Controller<[f64; N]> + ?Sized,
 {
-    let mut actions = Vec::with_capacity(plant.max_steps() as usize);
-    let (mut step, mut idx) = (t, k);
-    while step > 0 {
-        let node = layers[step][idx];
-        actions.push(node.action);
-        idx = node.parent as usize;
-        step -= 1;
-    }
-    actions.reverse();
+    let mut actions = search_tree::path(layers, t, k);
     let mut s = layers[t][k].state;
     for _ in t..plant.max_steps() as usize {
         let Action::Discrete(a) = hold.act(&s) else { return None };

@@ -31,6 +31,7 @@ pub mod mpc;
 pub mod pole;
 pub mod refute;
 pub mod roa;
+pub mod search_tree;
 pub mod swing_up;
 pub mod track;
 pub mod witness;

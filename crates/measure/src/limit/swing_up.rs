@@ -20,6 +20,7 @@
 //! entering it, which every arrival must do first, so it is a bound for the stricter goal too.
 
 use super::interval::Interval;
+use super::search_tree;
 use polebench_control::Controller;
 use polebench_plants::pendulum::{angle_normalize, Pendulum, State, GOAL_ANGLE};
 use polebench_plants::{GoalTracker, Plant};
@@ -222,12 +223,7 @@ fn spread(
 }
 
 /// The search's node: a state, the node it came from and the torque that brought it.
-#[derive(Clone, Copy)]
-struct Node {
-    state: State,
-    parent: u32,
-    torque: f64,
-}
+type Node = search_tree::Node<State, f64>;
 
 /// Full-torque sequences from `start`, one representative per cell of an `n × n` grid over
 /// the wrapped angle and the speed, until a state that arrives is held in the goal to the end;
@@ -240,7 +236,7 @@ pub fn witness<C: Controller<State> + ?Sized>(
 ) -> (Option<SwingUpWitness>, Option<u32>) {
     let mut entered = None;
     let p = *plant.params();
-    let mut layers: Vec<Vec<Node>> = vec![vec![Node { state: start, parent: 0, torque: 0.0 }]];
+    let mut layers: Vec<Vec<Node>> = vec![vec![Node { state: start, parent: 0, choice: 0.0 }]];
     for t in 1..=plant.max_steps() {
         let mut owner = vec![u32::MAX; n * n];
         let mut layer = Vec::new();
@@ -251,7 +247,7 @@ pub fn witness<C: Controller<State> + ?Sized>(
                 let cell = cell_of(s[0], n) * n + speed.min(n - 1);
                 if owner[cell] == u32::MAX {
                     owner[cell] = layer.len() as u32;
-                    layer.push(Node { state: s, parent: k as u32, torque });
+                    layer.push(Node { state: s, parent: k as u32, choice: torque });
                 }
             }
         }
@@ -280,15 +276,7 @@ fn held<C: Controller<State> + ?Sized>(
     k: usize,
     hold: &C,
 ) -> Option<SwingUpWitness> {
-    let mut torques = Vec::with_capacity(plant.max_steps() as usize);
-    let (mut step, mut idx) = (t as usize, k);
-    while step > 0 {
-        let node = layers[step][idx];
-        torques.push(node.torque);
-        idx = node.parent as usize;
-        step -= 1;
-    }
-    torques.reverse();
+    let mut torques = search_tree::path(layers, t as usize, k);
     let mut s = layers[t as usize][k].state;
     for _ in t..plant.max_steps() {
         let u = plant.input(hold.act(&s));
