@@ -97,8 +97,11 @@ impl PlantReport {
         let c = self.classical.first()?;
         let mut head = vec!["axis".to_string()];
         head.extend(self.classical.iter().map(|r| r.label.clone()));
-        head.push("PPO median".into());
-        head.push(format!("PPO median / {} (> 1: more robust)", c.label));
+        head.push("PPO median (of the seeds with a figure)".into());
+        head.push(format!(
+            "median over seeds of PPO / {}, a seed without a figure as 0 (> 1: more robust)",
+            c.label
+        ));
         let mut t = Table::new(head);
         for (i, a) in c.profile.axes.iter().enumerate() {
             // The seeds with a figure on this axis (as `compare`'s profile table takes them).
@@ -107,7 +110,14 @@ impl PlantReport {
             let ratio = if ratios.is_empty() { "—".into() } else { sig(median(&ratios), 3) };
             let mut row = vec![a.label.clone()];
             row.extend(self.classical.iter().map(|r| r.profile.axes.get(i).map_or("—".into(), figure)));
-            row.push(sig(median(&vals), 4));
+            let missing = self.ppo.len() - vals.len();
+            row.push(match (vals.is_empty(), missing) {
+                (true, _) => "— (no seed has a figure)".into(),
+                (false, 0) => sig(median(&vals), 4),
+                (false, m) => {
+                    format!("{} ({m} of {} seeds without a figure)", sig(median(&vals), 4), self.ppo.len())
+                }
+            });
             row.push(ratio);
             t.row(row);
         }
