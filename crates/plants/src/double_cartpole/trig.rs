@@ -3,19 +3,20 @@
 //!
 //! A step takes both angles' sine and cosine at each of RK4's four stages, and through libm's
 //! `sincos` that is most of the step's time (`polebench bench env --plant double-cartpole`
-//! prints the ratio). The angles stay small: the episode ends past 12° (0.21 rad), so every
-//! stage of every step the plant takes before then sits well inside [`NEAR`]. There the
+//! prints the ratio). The angles stay small: the episode ends past 12° (0.21 rad), and a stage
+//! moves an angle by at most the period (0.02 s) times its speed, so at any speed below 14 rad/s
+//! every stage of every step before the end sits inside [`NEAR`]. There the
 //! truncated Taylor series below is accurate to within about one unit in the last place (a test
 //! measures it against libm), costs a few multiplications in registers, and — being plain
 //! arithmetic in a fixed order, without fused multiply-adds — gives the same bits on every CPU and
 //! C library.
 //!
-//! With `z = x²`, the series is evaluated in `z` by Estrin's scheme (pairs first, so the four
-//! polynomials of a stage overlap instead of waiting on one long chain):
+//! With `z = x²`, the series is evaluated in `z` by Estrin's scheme (pairs first, so the two
+//! polynomials' terms overlap instead of waiting on one long chain):
 //! `sin x = x + x·z·S(z)`, `S(z) = −1/3! + z/5! − z²/7! + … − z⁶/15!`, and
 //! `cos x = 1 − z/2 + z²·C(z)`, `C(z) = 1/4! − z/6! + … + z⁶/16!`.
 //! For `|x| ≤ 0.5` the first term left out is below `x·0.25⁸/17! ≈ 4·10⁻²⁰·x` for the sine and
-//! `0.25⁹/18! ≈ 6·10⁻²³` for the cosine, far under half a unit in the last place.
+//! `0.25⁹/18! ≈ 6·10⁻²²` for the cosine, far under half a unit in the last place.
 
 /// The half-width of the interval the polynomials serve, rad.
 pub const NEAR: f64 = 0.5;
