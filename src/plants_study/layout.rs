@@ -259,9 +259,8 @@ impl PlantReport {
         } else if let Some(w) = limit.and_then(|l| l.survival.as_ref()) {
             let mut rows: Vec<(String, Option<f64>)> =
                 self.classical.iter().map(|r| (r.label.clone(), r.axis_value(SURVIVAL_AXIS))).collect();
-            let v: Vec<f64> = self.ppo.iter().filter_map(|r| r.axis_value(SURVIVAL_AXIS)).collect();
-            let median = (!v.is_empty()).then(|| median(&v));
-            rows.push((format!("PPO seeds (median of {})", v.len()), median));
+            let (median, n) = self.ppo_survival_median();
+            rows.push((format!("PPO seeds (median of {n})"), median));
             d.append(survival_doc(w, &rows));
         } else if let Some(why) = no_certificate(&self.plant) {
             d.para(why);
@@ -276,9 +275,13 @@ impl PlantReport {
         }
         let w = l.survival.as_ref()?;
         let c = self.classical.first()?;
+        Some(survival_clause(w, (&c.label, c.axis_value(SURVIVAL_AXIS)), self.ppo_survival_median().0))
+    }
+
+    /// The median of the PPO seeds' figures on the witness's axis, and how many seeds have one.
+    fn ppo_survival_median(&self) -> (Option<f64>, usize) {
         let v: Vec<f64> = self.ppo.iter().filter_map(|r| r.axis_value(SURVIVAL_AXIS)).collect();
-        let median = (!v.is_empty()).then(|| median(&v));
-        Some(survival_clause(w, (&c.label, c.axis_value(SURVIVAL_AXIS)), median))
+        ((!v.is_empty()).then(|| median(&v)), v.len())
     }
 
     /// This plant's section.

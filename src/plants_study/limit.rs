@@ -39,8 +39,8 @@ pub const SURVIVAL_AXIS: &str = "theta_dot0";
 
 /// The double cart-pole's witness on θ̇₁₀, bisected over the profile's bracket [0, 4] rad/s.
 pub fn survival(plant: &DoubleCartPole, lqr: &UprightLqr<6>, hold: &dyn Controller<[f64; 6]>) -> PlantLimit {
-    let start = |v: f64| Some([0.0, 0.0, 0.0, v, 0.0, 0.0]);
     let axis = polebench_plants::Axis::ThetaDot;
+    let start = |v: f64| polebench_plants::start(plant, axis, v);
     let survival = beam::bisect(plant, lqr, hold, axis, start, 0.0, 4.0, BeamOptions::default());
     PlantLimit { swing_up: None, arrivals: Vec::new(), survival }
 }

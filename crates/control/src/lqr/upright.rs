@@ -173,6 +173,18 @@ impl<const N: usize> UprightLqr<N> {
         std::array::from_fn(|i| difference(s[i] - self.eq[i], self.angles[i]))
     }
 
+    /// `dᵀ P d` at `s`, `d` its [`UprightLqr::deviation`]: the LQR's cost-to-go.
+    pub fn cost_to_go(&self, s: &[f64; N]) -> f64 {
+        let d = self.deviation(s);
+        let mut c = 0.0;
+        for i in 0..N {
+            for j in 0..N {
+                c += d[i] * self.p[i][j] * d[j];
+            }
+        }
+        c
+    }
+
     /// The input `u0 − K·(s − eq)` at state `s`, with wrapped angle differences.
     pub fn input(&self, s: &[f64; N]) -> f64 {
         let mut u = self.u0;

@@ -55,14 +55,7 @@ impl<const N: usize, P: Plant<State = [f64; N]>> RecedingHorizon<N, P> {
 
     /// `dᵀ P d`, the LQR's cost-to-go.
     fn terminal_cost(&self, s: &[f64; N]) -> f64 {
-        let d = self.lqr.deviation(s);
-        let mut c = 0.0;
-        for i in 0..N {
-            for j in 0..N {
-                c += d[i] * self.lqr.p[i][j] * d[j];
-            }
-        }
-        c
+        self.lqr.cost_to_go(s)
     }
 
     /// The cheapest cost of a sequence from `s` with `left` steps to go that beats `bound`,

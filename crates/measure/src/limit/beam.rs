@@ -65,10 +65,6 @@ where
     C: Controller<[f64; N]> + ?Sized,
 {
     let ActionSpace::Discrete(n) = plant.action_space() else { return None };
-    let cost = |s: &[f64; N]| {
-        let d = lqr.deviation(s);
-        (0..N).map(|i| d[i] * (0..N).map(|j| lqr.p[i][j] * d[j]).sum::<f64>()).sum::<f64>()
-    };
     let mut layers = vec![vec![Node { state: s0, parent: 0, choice: 0 }]];
     let horizon = opts.horizon.min(plant.max_steps());
     for _ in 0..horizon {
@@ -77,7 +73,10 @@ where
             for a in 0..n {
                 let s = plant.step(&node.state, plant.input(Action::Discrete(a)));
                 if !plant.terminated(&s) {
-                    next.push((cost(&s), Node { state: s, parent: k as u32, choice: u32::from(a) }));
+                    next.push((
+                        lqr.cost_to_go(&s),
+                        Node { state: s, parent: k as u32, choice: u32::from(a) },
+                    ));
                 }
             }
         }

@@ -22,7 +22,7 @@
 use super::interval::Interval;
 use super::search_tree;
 use polebench_control::Controller;
-use polebench_plants::pendulum::{angle_normalize, Pendulum, State, GOAL_ANGLE};
+use polebench_plants::pendulum::{Pendulum, State, GOAL_ANGLE};
 use polebench_plants::{GoalTracker, Plant};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -174,9 +174,7 @@ fn step_speeds(plant: &Pendulum, speeds: &Speeds, width: f64) -> Speeds {
     let p = plant.params();
     let n = speeds.len();
     let dt = Interval::point(p.dt);
-    // Pendulum-v1's coefficients as the plant computes them: 3g/(2l), and 3/(m·l²) in float32.
-    let gravity = 3.0 * p.g / (2.0 * p.l);
-    let torque = f64::from((3.0 / (p.m * p.l * p.l)) as f32) * p.max_torque;
+    let (gravity, torque) = (plant.gravity_coef(), plant.torque_term_bound());
     let mut next: Speeds = vec![None; n];
     for (i, v) in speeds.iter().enumerate() {
         let Some((c, d)) = *v else { continue };
@@ -291,7 +289,7 @@ fn held<C: Controller<State> + ?Sized>(
 }
 
 /// Replay `torques` on the plant from `start`: the step the goal's last stay began, if the
-/// episode ends in the goal.
+/// episode ends in the goal (the tracker forgets a stay the pendulum leaves).
 pub fn replay(plant: &Pendulum, start: State, torques: &[f64]) -> Option<u32> {
     let mut goal = GoalTracker::default();
     let mut s = start;
@@ -299,12 +297,7 @@ pub fn replay(plant: &Pendulum, start: State, torques: &[f64]) -> Option<u32> {
         s = plant.step(&s, u);
         goal.after_step(plant, &s, t as u32 + 1, false);
     }
-    let within = angle_normalize(s[0]).abs() < GOAL_ANGLE;
-    if within {
-        goal.arrived()
-    } else {
-        None
-    }
+    goal.arrived()
 }
 
 #[cfg(test)]

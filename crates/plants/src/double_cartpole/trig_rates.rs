@@ -3,8 +3,8 @@
 //! the same machine load. `polebench bench env --plant double-cartpole` prints it.
 
 use super::dynamics::{rk4_step_with, Trig};
-use super::{trig, Params, State};
-use crate::plant::InitDist;
+use super::{trig, DoubleCartPole, Params, State};
+use crate::Plant;
 use polebench_core::rng::{stream, Stream};
 use rand::Rng;
 use std::time::Instant;
@@ -38,12 +38,13 @@ fn round(p: &Params, starts: &[State], forces: &[f64], sin_cos: impl Fn(f64) -> 
 
 /// Alternate rounds of each side for at least `seconds` in all.
 pub fn trig_rates(seconds: f64) -> TrigRates {
-    let p = Params::default();
+    let plant = DoubleCartPole::default();
+    let p = plant.params;
     let mut rng = stream(0, Stream::Actions);
     let forces: Vec<f64> = (0..super::MAX_EPISODE_STEPS)
         .map(|_| if rng.random::<bool>() { p.force_mag } else { -p.force_mag })
         .collect();
-    let dist = InitDist::Uniform { low: [-0.05; 6], high: [0.05; 6] };
+    let dist = plant.reset_distribution();
     let mut reset = stream(0, Stream::EnvReset(0));
     let starts: Vec<State> = (0..20_000).map(|_| dist.sample(&mut reset)).collect();
     let (mut poly, mut libm) = ((0u64, 0.0f64), (0u64, 0.0f64));

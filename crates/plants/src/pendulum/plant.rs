@@ -52,6 +52,17 @@ impl Pendulum {
         &self.params
     }
 
+    /// `3g/(2l)`, the gravity term's coefficient of `sin θ` in the step.
+    pub fn gravity_coef(&self) -> f64 {
+        self.gravity_coef
+    }
+
+    /// The largest magnitude of the step's torque term, `f32(3/(m·l²))·u` in float32 at the
+    /// torque limit (rounding is monotone, so no admissible torque gives more).
+    pub fn torque_term_bound(&self) -> f64 {
+        f64::from(self.torque_coef * self.max_torque)
+    }
+
     /// The torque gymnasium applies for `input`: rounded to float32 (its action's dtype), then
     /// clipped to `±max_torque`.
     #[inline]
