@@ -41,8 +41,13 @@ fn the_command_writes_the_board_and_the_readme_block_from_the_same_figures() {
     assert_eq!(kinds, [[Kind::Lqr; 3].as_slice(), &[Kind::Mpc], &[Kind::Zoo; 4]].concat());
     // The receding-horizon family's cost per step, from this run's profiles; and no limit file
     // to divide by here, said so.
-    let cost = board.notes.iter().find(|n| n.starts_with("MPC, horizon 4")).expect("a cost note");
-    assert!(cost.contains("µs") && cost.contains("against LQR"), "{cost}");
+    let cost = board.mpc_cost.as_ref().expect("the MPC family's cost");
+    assert!(cost.family.starts_with("MPC, horizon 4"), "{cost:?}");
+    let lqr = cost.against.iter().find(|(what, _)| what == "LQR").expect("LQR's cost beside it");
+    assert!(cost.us_per_step > 0.0 && lqr.1 > 0.0, "{cost:?}");
+    assert!(board.limit_fractions.is_none(), "no limit file in this run directory");
+    let md = std::fs::read_to_string(runs.join("leaderboard.md")).unwrap();
+    assert!(md.contains("| controller | µs per plant step | MPC's time over it |"), "{md}");
     assert!(
         board.notes.iter().any(|n| n.starts_with("no fraction of the physical limit")),
         "{:?}",

@@ -194,6 +194,32 @@ fn legible_same_sized_and_in_the_palette(figures: &[serde_json::Value]) {
     }
 }
 
+/// The layout checks of the probe, over every figure: how many figures each check caught, and
+/// what, printed before the test fails on any.
+fn laid_out_without_clipping_overlap_or_covered_data(figures: &[serde_json::Value]) {
+    let checks = [
+        ("outside", "text outside its figure"),
+        ("overlaps", "text labels overlapping"),
+        ("legend_over", "a legend box over drawn marks"),
+    ];
+    let mut faults = Vec::new();
+    for (key, what) in checks {
+        let caught: Vec<String> = figures
+            .iter()
+            .filter_map(|f| {
+                let found = f["layout"][key].as_array()?;
+                (!found.is_empty()).then(|| format!("{} ({}): {}", f["name"], f["kind"], json!(found)))
+            })
+            .collect();
+        eprintln!("layout check \"{what}\": {} of {} figures caught", caught.len(), figures.len());
+        for c in &caught {
+            eprintln!("  {c}");
+        }
+        faults.extend(caught.into_iter().map(|c| format!("{what}: {c}")));
+    }
+    assert!(faults.is_empty(), "{} layout faults:\n{}", faults.len(), faults.join("\n"));
+}
+
 const PROBE: &str = r#"<script>
 window.__errors = [];
 window.addEventListener('error', e => window.__errors.push(String(e.message || (e.target && e.target.outerHTML) || e.type)), true);
@@ -201,6 +227,46 @@ const cartX = () => [...document.querySelectorAll('g.cart')].map(g => {
   const list = g.transform.animVal;
   return list.numberOfItems > 0 ? list.getItem(0).matrix.e : null;
 });
+// The layout checks every figure gets, whatever its kind, on the geometry Chromium drew: text
+// inside the figure, no two text labels overlapping, and no legend box over anything drawn. A
+// legend box is a `g.legend` (the figures' own legends) or a translucent white rectangle (the box
+// a plotting library draws for a legend inside the plot); what it may not cover is any other
+// shape (points, lines, bars, cells, axes, grid lines) but a background.
+const inside = (r, box, tol) => r.left >= box.left - tol && r.right <= box.right + tol
+  && r.top >= box.top - tol && r.bottom <= box.bottom + tol;
+const overlap = (a, b, tol) => Math.min(a.right, b.right) - Math.max(a.left, b.left) > tol
+  && Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top) > tol;
+// A shape's box may have no height or width (a horizontal or vertical line): it touches a box
+// when the two intervals meet on both axes and overlap on one.
+const touches = (a, b) => {
+  const dx = Math.min(a.right, b.right) - Math.max(a.left, b.left);
+  const dy = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
+  return dx >= 0 && dy >= 0 && dx + dy > 0.5;
+};
+const words = t => (t.textContent || '').trim().slice(0, 40);
+function layoutFaults(svg) {
+  const box = svg.getBoundingClientRect();
+  const texts = [...svg.querySelectorAll('text')].filter(t => (t.textContent || '').trim())
+    .map(t => ({t, r: t.getBoundingClientRect()})).filter(x => x.r.width > 0);
+  const outside = texts.filter(x => !inside(x.r, box, 0.5)).map(x => words(x.t));
+  const overlaps = [];
+  texts.forEach((a, i) => texts.slice(i + 1).forEach(b => {
+    if (overlap(a.r, b.r, 1)) overlaps.push(words(a.t) + ' / ' + words(b.t));
+  }));
+  const white = e => e.tagName === 'rect' && /^#fff(fff)?$/i.test(e.getAttribute('fill') || '');
+  const background = e => white(e) && parseFloat(e.getAttribute('opacity') || '1') === 1;
+  const translucent = e => white(e) && !background(e);
+  const legends = [...svg.querySelectorAll('g.legend')].concat([...svg.querySelectorAll('rect')].filter(translucent));
+  const shapes = [...svg.querySelectorAll('circle,ellipse,line,polyline,path,rect,polygon')]
+    .filter(e => !background(e) && !legends.some(l => l === e || l.contains(e)));
+  const legend_over = [];
+  legends.forEach(l => {
+    const r = l.getBoundingClientRect();
+    const hit = shapes.filter(e => touches(r, e.getBoundingClientRect()));
+    if (hit.length) legend_over.push(`legend box covers ${hit.length} shapes (${hit[0].tagName} first)`);
+  });
+  return {outside, overlaps, legend_over};
+}
 // SMIL timelines start after `load`, so measure in the first animation frame.
 window.addEventListener('load', () => requestAnimationFrame(() => {
   let probe;
@@ -220,11 +286,15 @@ window.addEventListener('load', () => requestAnimationFrame(() => {
         .filter(c => c && c.startsWith('#')).map(c => c.toLowerCase()) : [];
       return {name: f.dataset.figure, kind: f.dataset.kind, width: r.width, height: r.height,
               shapes: s ? s.querySelectorAll('line,polyline,path,rect,circle,polygon,text').length : 0,
-              min_text_px: sizes.length ? Math.min(...sizes) : null, colours: [...new Set(colours)]};
+              min_text_px: sizes.length ? Math.min(...sizes) : null, colours: [...new Set(colours)],
+              layout: s ? layoutFaults(s) : null};
     });
     const tables = Object.fromEntries([...document.querySelectorAll('section')].map(sec =>
       [sec.id, sec.querySelectorAll('table').length]));
-    probe = {errors: window.__errors, figures, tables,
+    // Notes hold a sentence or two: one with more figures than about five should be a table.
+    const crowded = [...document.querySelectorAll('p[class]')].map(p => p.textContent)
+      .filter(t => (t.match(/\d+(?:[.,]\d+)*/g) || []).length > 6).map(t => t.slice(0, 80));
+    probe = {errors: window.__errors, figures, tables, crowded,
       resources: performance.getEntriesByType('resource').map(r => r.name),
       nodata: document.querySelectorAll('.nodata').length,
       figerrors: document.querySelectorAll('.figerror').length,
@@ -263,15 +333,41 @@ fn headless(browser: &Path, profile: &Path) -> Command {
     c
 }
 
-#[test]
-fn report_opens_in_chromium_with_every_figure_and_no_errors() {
-    let Some(browser) = chromium() else {
+/// `html` opened in headless Chromium with the probe inserted (first in `<head>`, so that it sees
+/// every error): what the probe found, read from the dumped DOM.
+fn probe(browser: &Path, html: &str, dir: &Path) -> serde_json::Value {
+    let probed = dir.join("probed.html");
+    std::fs::write(&probed, html.replacen("<head>", &format!("<head>{PROBE}"), 1)).unwrap();
+    let out = headless(browser, &dir.join("profile-dom"))
+        .arg("--virtual-time-budget=3000")
+        .arg("--dump-dom")
+        .arg(format!("file://{}", probed.display()))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let start = dom.find("<pre id=\"probe\">").unwrap_or_else(|| {
+        panic!("no probe in the dumped DOM (chromium stderr: {})", String::from_utf8_lossy(&out.stderr))
+    });
+    let body = &dom[start + "<pre id=\"probe\">".len()..];
+    let text =
+        body[..body.find("</pre>").unwrap()].replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&");
+    serde_json::from_str(&text).unwrap()
+}
+
+fn browser_or_skip() -> Option<PathBuf> {
+    let browser = chromium();
+    if browser.is_none() {
         if std::env::var_os("CI").is_some() {
             panic!("chromium is not installed but CI is set: .ci/run must install Debian's chromium");
         }
         eprintln!("skipping report_browser: no chromium on PATH (install Debian's chromium to run it)");
-        return;
-    };
+    }
+    browser
+}
+
+#[test]
+fn report_opens_in_chromium_with_every_figure_and_no_errors() {
+    let Some(browser) = browser_or_skip() else { return };
     let dir = std::env::temp_dir().join(format!("polebench-report-browser-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let runs = dir.join("runs");
@@ -288,24 +384,7 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     assert!(at("data-figure=\"answer-roa\"") < at("<nav>"));
     assert!(!html.contains("<script"), "the report itself must carry no script");
 
-    // The probed copy: the probe goes first in <head> so it sees every error.
-    let probed = dir.join("probed.html");
-    std::fs::write(&probed, html.replacen("<head>", &format!("<head>{PROBE}"), 1)).unwrap();
-    let out = headless(&browser, &dir.join("profile-dom"))
-        .arg("--virtual-time-budget=3000")
-        .arg("--dump-dom")
-        .arg(format!("file://{}", probed.display()))
-        .output()
-        .unwrap();
-    let dom = String::from_utf8_lossy(&out.stdout);
-    let start = dom.find("<pre id=\"probe\">").unwrap_or_else(|| {
-        panic!("no probe in the dumped DOM (chromium stderr: {})", String::from_utf8_lossy(&out.stderr))
-    });
-    let body = &dom[start + "<pre id=\"probe\">".len()..];
-    let text =
-        body[..body.find("</pre>").unwrap()].replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&");
-    let probe: serde_json::Value = serde_json::from_str(&text).unwrap();
-
+    let probe = probe(&browser, &html, &dir);
     assert!(probe.get("fatal").is_none(), "the probe itself failed: {}", probe["fatal"]);
     eprintln!(
         "probe: {} figures, {} sections",
@@ -336,6 +415,8 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
         assert!(now >= *before, "section {section}: {now} tables, the old report had {before}");
     }
     legible_same_sized_and_in_the_palette(figures);
+    laid_out_without_clipping_overlap_or_covered_data(figures);
+    assert_eq!(probe["crowded"], json!([]), "notes with more than six figures (make them tables)");
     // The demo animations play: seeking the LQR animation (θ̇₀ = 1.5) to 1 s moves its cart.
     let (early, late) = (&probe["cart_at_load"], &probe["cart_later"]);
     assert_eq!(early.as_array().map(Vec::len), Some(3), "three animated carts expected: {early}");
@@ -359,4 +440,61 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
     if std::env::var_os("POLEBENCH_KEEP").is_none() {
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// The layout checks on a report of a full `reproduce` (every figure the report can hold), and
+/// screenshots of its leaderboard figure and its LQR region-of-attraction map for the docs:
+/// `POLEBENCH_REPORT=runs/report.html POLEBENCH_SHOTS=docs/img cargo test --release --test
+/// report_browser -- --ignored`. Ignored by default: it needs a full run directory.
+#[test]
+#[ignore]
+fn a_full_reports_figures_are_laid_out_without_faults() {
+    let Some(browser) = browser_or_skip() else { return };
+    let report =
+        PathBuf::from(std::env::var("POLEBENCH_REPORT").expect("POLEBENCH_REPORT names a report.html"));
+    let html = std::fs::read_to_string(&report).unwrap();
+    let dir = std::env::temp_dir().join(format!("polebench-full-report-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let probe = probe(&browser, &html, &dir);
+    assert!(probe.get("fatal").is_none(), "the probe itself failed: {}", probe["fatal"]);
+    assert_eq!(probe["errors"], json!([]), "the page raised errors");
+    let figures = probe["figures"].as_array().unwrap();
+    eprintln!("{} figures in {}", figures.len(), report.display());
+    let shots = std::env::var_os("POLEBENCH_SHOTS").map(PathBuf::from);
+    if let Some(shots) = &shots {
+        std::fs::create_dir_all(shots).unwrap();
+        for (name, file) in [("leaderboard", "leaderboard.png"), ("compare-roa-lqr", "roa-lqr.png")] {
+            screenshot_figure(&browser, &html, name, &dir, &shots.join(file));
+        }
+    }
+    eprintln!("notes with more than six figures: {}", probe["crowded"]);
+    laid_out_without_clipping_overlap_or_covered_data(figures);
+    assert_eq!(probe["crowded"], json!([]), "notes with more than six figures (make them tables)");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The figure `name` of `html` alone on a page, at its own size, as a PNG at `png`.
+fn screenshot_figure(browser: &Path, html: &str, name: &str, dir: &Path, png: &Path) {
+    let at = html.find(&format!("data-figure=\"{name}\"")).unwrap_or_else(|| panic!("no figure {name}"));
+    let start = at + html[at..].find("<svg").unwrap();
+    let end = start + html[start..].find("</svg>").unwrap() + "</svg>".len();
+    let svg = &html[start..end];
+    let size = |attr: &str| -> u32 {
+        let at = svg.find(&format!("{attr}=\"")).unwrap() + attr.len() + 2;
+        svg[at..at + svg[at..].find('"').unwrap()].parse().unwrap()
+    };
+    let page = dir.join(format!("{name}.html"));
+    std::fs::write(&page, format!("<!doctype html><html><body style=\"margin:0\">{svg}</body></html>"))
+        .unwrap();
+    let out = headless(browser, &dir.join("profile-figure"))
+        .arg(format!("--window-size={},{}", size("width"), size("height")))
+        .arg(format!("--screenshot={}", png.display()))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    let bytes = std::fs::read(png).unwrap_or_else(|_| {
+        panic!("no screenshot of {name} (chromium stderr: {})", String::from_utf8_lossy(&out.stderr))
+    });
+    assert_eq!(&bytes[1..4], b"PNG");
+    eprintln!("screenshot of {name}: {}", png.display());
 }

@@ -98,13 +98,12 @@ pub fn run(a: Args) -> CliResult {
                 eprintln!("leaderboard: {line}");
             }
         })?;
-        board.notes.extend(polebench::leaderboard::mpc::cost_note(&board.families, board.timing.loadavg));
-        let limit = polebench::limit::read_for_fractions(&rd);
+        board.mpc_cost = polebench::leaderboard::mpc::cost(&board.families, board.timing.loadavg);
         let source = rd.file(&rundir::LIMIT).display().to_string();
-        board.notes.push(match limit {
-            Ok(l) => polebench::leaderboard::layout::of_limit_note(&board, &l, &source),
-            Err(why) => why,
-        });
+        match polebench::limit::read_for_fractions(&rd) {
+            Ok(l) => board.limit_fractions = Some(layout::limit_brackets(&board, &l, &source)),
+            Err(why) => board.notes.push(why),
+        }
         board
     };
     let (json_path, md_path) = (rd.file(&rundir::LEADERBOARD), rd.markdown_of(&rundir::LEADERBOARD));

@@ -279,14 +279,13 @@ impl CompareReport {
         }
         d.table(t);
         d.para(format!(
-            "Area ratio {} / LQR: median {}, range [{}, {}]. {} as text (θ̇₀ →, ẋ₀ ↑, `#` survives):",
+            "Area ratio {} / LQR: median {}, range [{}, {}].",
             w.group,
             fixed(roa.ratio_median, 3),
             fixed(roa.ratio_min, 3),
             fixed(roa.ratio_max, 3),
-            roa.lqr.label
         ));
-        d.pre(ascii_map(&roa.lqr));
+        d.text_map(format!("{} as text (θ̇₀ →, ẋ₀ ↑, `#` survives):", roa.lqr.label), ascii_map(&roa.lqr));
     }
 
     /// What each policy file was and how its outputs were read (when the files are known).
@@ -302,7 +301,7 @@ impl CompareReport {
             let file = format!("`{}`", i.file);
             t.row([label, &file, &i.format, &i.output, &i.rule, &i.normalisation].map(|s| s.to_string()));
         }
-        d.table(t);
+        d.table(t.grouped());
     }
 
     fn stochastic_part(&self, d: &mut Doc) {

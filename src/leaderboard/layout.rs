@@ -9,6 +9,7 @@ use polebench_doc::{Doc, Figure, Table};
 use polebench_measure::basin::Axis;
 use polebench_measure::limit::fraction::{of, pct};
 use polebench_measure::limit::LimitReport;
+use serde::{Deserialize, Serialize};
 
 /// The README markers between which [`Leaderboard::readme_block`] goes.
 pub const BEGIN: &str =
@@ -164,7 +165,14 @@ impl Leaderboard {
         d.list(self.answer());
         d.figure(self.figure());
         for n in &self.notes {
-            d.note(polebench_doc::Tone::Warn, n.clone());
+            d.note(polebench_doc::Tone::Plain, n.clone());
+        }
+        if let Some(c) = &self.mpc_cost {
+            d.heading(2, "The receding horizon's cost");
+            d.append(c.doc());
+        }
+        if let Some(l) = &self.limit_fractions {
+            d.append(self.limit_doc(l));
         }
         d.heading(2, "Families");
         let mut t = Table::new(["family", "members", "profile wall time (s)"]);
@@ -183,7 +191,7 @@ impl Leaderboard {
             };
             t.row([
                 f.name.clone(),
-                f.members.iter().map(|m| m.label.as_str()).collect::<Vec<_>>().join(", "),
+                polebench_doc::group::list(&f.members.iter().map(|m| m.label.as_str()).collect::<Vec<_>>()),
                 wall,
             ]);
         }
@@ -206,8 +214,11 @@ impl Leaderboard {
         let mut d = Doc::new();
         d.table(self.table());
         d.list(self.answer());
-        let notes =
+        let mut notes =
             if self.notes.is_empty() { String::new() } else { format!(" {}.", self.notes.join("; ")) };
+        if let Some(c) = &self.mpc_cost {
+            notes.push_str(&format!(" {}", c.sentence()));
+        }
         d.para(format!(
             "Written by `polebench leaderboard --readme README.md` (polebench {}; {} controllers profiled in {:.0} s on {} threads, load average {}).{notes}",
             self.crate_version,
@@ -229,33 +240,65 @@ fn above_one(ratio: f64) -> String {
         .unwrap_or_else(|| sig(ratio, 7))
 }
 
-/// The leaderboard's basin figures — each family's median θ̇₀, ẋ₀ and region-of-attraction
-/// area — as fractions of the limit: one sentence for the leaderboard's notes.
-pub fn of_limit_note(board: &super::Leaderboard, limit: &LimitReport, source: &str) -> String {
-    let area = limit.area_on(&board.options.roa);
+/// The physical limit's bracket `[witness, refutation]` on each of the leaderboard's basin
+/// axes (`None`: not in the limit file, or on another grid), and the file it came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LimitBrackets {
+    pub source: String,
+    pub axes: Vec<AxisBracket>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AxisBracket {
+    /// The leaderboard axis id.
+    pub axis: String,
+    pub name: String,
+    pub bracket: Option<[f64; 2]>,
+}
+
+/// The limit's brackets on the basin axes the board has: θ̇₀, ẋ₀ and the ROA area.
+pub fn limit_brackets(board: &super::Leaderboard, limit: &LimitReport, source: &str) -> LimitBrackets {
     let columns = [
         ("theta_dot0", "θ̇₀", limit.bracket(Axis::ThetaDot)),
         ("x_dot0", "ẋ₀", limit.bracket(Axis::XDot)),
-        (super::ROA_AREA, "ROA area", area),
+        (super::ROA_AREA, "ROA area", limit.area_on(&board.options.roa)),
     ];
-    let mut parts = Vec::new();
-    for (id, name, bracket) in columns {
-        let Some(i) = board.axes.iter().position(|a| a.id == id) else { continue };
-        let Some(b) = bracket else {
-            parts.push(format!("{name}: not in the limit file (or on another grid)"));
-            continue;
-        };
-        let each: Vec<String> = board
-            .rows
-            .iter()
-            .map(|r| format!("{} {}", r.family, pct(of(Some(r.cells[i].median), Some(b)))))
-            .collect();
-        parts.push(format!("{name} [{:.6}, {:.6}]: {}", b[0], b[1], each.join(", ")));
+    let axes = columns
+        .into_iter()
+        .filter(|(id, _, _)| board.axis_index(id).is_some())
+        .map(|(id, name, bracket)| AxisBracket { axis: id.into(), name: name.into(), bracket })
+        .collect();
+    LimitBrackets { source: source.into(), axes }
+}
+
+impl Leaderboard {
+    /// Each family's median on the basin axes as a fraction of the limit: a table, one row per
+    /// family, and a line for any axis the limit file has no bracket for.
+    fn limit_doc(&self, l: &LimitBrackets) -> Doc {
+        let mut d = Doc::new();
+        d.heading(2, "Fraction of the physical limit");
+        d.para(format!(
+            "Each family's median over the limit's [witness, refutation], from `{}`; a range where the two differ.",
+            l.source
+        ));
+        let known: Vec<(&AxisBracket, usize, [f64; 2])> =
+            l.axes.iter().filter_map(|a| Some((a, self.axis_index(&a.axis)?, a.bracket?))).collect();
+        let mut t = Table::new(
+            std::iter::once("family".to_string())
+                .chain(known.iter().map(|(a, _, b)| format!("{} of [{:.6}, {:.6}]", a.name, b[0], b[1]))),
+        );
+        for r in &self.rows {
+            let cells = known.iter().map(|(_, i, b)| pct(of(Some(r.cells[*i].median), Some(*b))));
+            t.row(std::iter::once(r.family.clone()).chain(cells));
+        }
+        d.table(t);
+        let missing: Vec<&str> =
+            l.axes.iter().filter(|a| a.bracket.is_none()).map(|a| a.name.as_str()).collect();
+        if !missing.is_empty() {
+            d.para(format!("{}: not in the limit file (or on another grid).", missing.join(", ")));
+        }
+        d
     }
-    format!(
-        "Fraction of the physical limit (each family's median over the limit's [witness, refutation], from {source}): {}",
-        parts.join("; ")
-    )
 }
 
 #[cfg(test)]

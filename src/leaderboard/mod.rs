@@ -161,6 +161,15 @@ pub struct Leaderboard {
     pub families: Vec<Family>,
     pub notes: Vec<String>,
     pub timing: Timing,
+    /// The MPC family's time per plant step against LQR's and PPO's, measured by this run's
+    /// profiles (absent without an MPC family, and in files written before it was kept apart
+    /// from `notes`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mpc_cost: Option<mpc::Cost>,
+    /// The physical limit's brackets on the basin axes, for each family's fraction of them
+    /// (absent without a readable limit file: `notes` then says why).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit_fractions: Option<layout::LimitBrackets>,
 }
 
 impl polebench_core::rundir::Tagged for Leaderboard {
@@ -336,6 +345,8 @@ pub fn build(g: &Gathered, opts: &profile::Options, say: &dyn Fn(&str)) -> Resul
         axes,
         families,
         notes: g.notes.clone(),
+        mpc_cost: None,
+        limit_fractions: None,
         timing: Timing {
             wall_s: start.elapsed().as_secs_f64(),
             loadavg,

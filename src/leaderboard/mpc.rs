@@ -5,13 +5,14 @@
 //!
 //! The leaderboard profiles it at [`HORIZON`] (4), not the limit command's 7: both reach the θ̇₀
 //! limit from the origin, and a horizon-4 search costs roughly a tenth as much per step, which
-//! keeps the leaderboard stage of `reproduce` within its time goal. [`cost_note`] states, from
+//! keeps the leaderboard stage of `reproduce` within its time goal. [`cost`] measures, from
 //! the profiles of the same run, its time per plant step against LQR's and a policy network's.
 
 use super::{Entry, Family, Kind, Source};
 use polebench_control::Controller;
 use polebench_core::Result;
 use polebench_measure::limit::Mpc;
+use serde::{Deserialize, Serialize};
 
 /// The horizon the leaderboard profiles (`polebench leaderboard --mpc-horizon`).
 pub const HORIZON: u32 = 4;
@@ -39,29 +40,55 @@ fn us_per_step(f: &Family) -> Option<f64> {
     (!per.is_empty()).then(|| polebench_stats::median(&per))
 }
 
-/// One sentence: the MPC family's profile time per plant step against the reference LQR's and
-/// polebench PPO's (median over seeds), measured by the profiles of this leaderboard run;
-/// `None` without an MPC family.
-pub fn cost_note(families: &[Family], loadavg: Option<[f64; 3]>) -> Option<String> {
+/// The MPC family's profile time per plant step against the reference LQR's and polebench
+/// PPO's (median over seeds), measured by the profiles of one leaderboard run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cost {
+    pub family: String,
+    /// µs of profile wall time per plant step (controller, plant and bisection together).
+    pub us_per_step: f64,
+    /// The other families' figure, same definition: `(what, µs)`.
+    pub against: Vec<(String, f64)>,
+    pub loadavg: Option<[f64; 3]>,
+}
+
+/// The MPC family's cost beside the others' in `families`; `None` without an MPC family.
+pub fn cost(families: &[Family], loadavg: Option<[f64; 3]>) -> Option<Cost> {
     let mpc = families.iter().find(|f| f.kind == Kind::Mpc)?;
     let mpc_us = us_per_step(mpc)?;
     let of = |kind: Kind, what: &str| {
-        families
-            .iter()
-            .find(|f| f.kind == kind)
-            .and_then(us_per_step)
-            .map(|us| format!("{what} {us:.3} µs (MPC ×{:.0})", mpc_us / us))
+        families.iter().find(|f| f.kind == kind).and_then(us_per_step).map(|us| (what.to_string(), us))
     };
-    let others: Vec<String> =
-        [of(Kind::Lqr, "LQR"), of(Kind::PolebenchPpo, "polebench PPO (median over seeds)")]
-            .into_iter()
-            .flatten()
-            .collect();
-    let load = loadavg.map_or("unknown".into(), |l| format!("{:.2} {:.2} {:.2}", l[0], l[1], l[2]));
-    Some(format!(
-        "{}: {mpc_us:.2} µs of profile wall time per plant step (controller, plant and bisection together; this \
-         run's profiles, load average {load} at the start){}",
-        mpc.name,
-        if others.is_empty() { String::new() } else { format!(", against {}", others.join(", ")) }
-    ))
+    let against = [of(Kind::Lqr, "LQR"), of(Kind::PolebenchPpo, "polebench PPO (median over seeds)")]
+        .into_iter()
+        .flatten()
+        .collect();
+    Some(Cost { family: mpc.name.clone(), us_per_step: mpc_us, against, loadavg })
+}
+
+impl Cost {
+    /// The cost in one short sentence: MPC's time per plant step and its multiple of LQR's.
+    pub fn sentence(&self) -> String {
+        let lqr = self.against.iter().find(|(what, _)| what == "LQR");
+        let times =
+            lqr.map_or(String::new(), |(_, us)| format!(", ×{:.0} LQR's {us:.3} µs", self.us_per_step / us));
+        format!("{}: {:.2} µs of profile wall time per plant step{times}.", self.family, self.us_per_step)
+    }
+
+    /// The cost as a table: one row per controller, its time and MPC's multiple of it.
+    pub fn doc(&self) -> polebench_doc::Doc {
+        let mut d = polebench_doc::Doc::new();
+        let load = polebench_doc::fmt::loadavg(self.loadavg);
+        d.para(format!(
+            "Profile wall time per plant step (controller, plant and bisection together), from this run's \
+             profiles at load average {load}:"
+        ));
+        let mut t = polebench_doc::Table::new(["controller", "µs per plant step", "MPC's time over it"]);
+        t.row([self.family.clone(), format!("{:.2}", self.us_per_step), "×1".into()]);
+        for (what, us) in &self.against {
+            t.row([what.clone(), format!("{us:.3}"), format!("×{:.0}", self.us_per_step / us)]);
+        }
+        d.table(t);
+        d
+    }
 }

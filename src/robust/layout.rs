@@ -241,7 +241,7 @@ pub fn of_limit_doc(
     let l = match limit {
         Ok(l) => l,
         Err(why) => {
-            d.note(Tone::Warn, why.to_string());
+            d.note(Tone::Plain, why.to_string());
             return d;
         }
     };

@@ -106,6 +106,7 @@ pub fn render(doc: &Doc) -> String {
             Block::Pre(text) => {
                 let _ = write!(out, "<pre>{}</pre>", esc(text));
             }
+            Block::TextMap(..) => {}
             Block::Note(tone, text) => {
                 let k = class(*tone).unwrap_or("note");
                 let _ = write!(out, "<p class=\"{k}\">{}</p>", inline(text));

@@ -15,6 +15,7 @@
 
 pub mod figures;
 pub mod fmt;
+pub mod group;
 pub mod html;
 pub mod markdown;
 pub mod palette;
@@ -69,6 +70,12 @@ impl Table {
         Table { head: head.into_iter().map(Into::into).collect(), rows: Vec::new() }
     }
 
+    /// This table with neighbouring rows that differ only by one number (a seed, an index) shown
+    /// as one row ([`group::group_rows`]).
+    pub fn grouped(&self) -> Table {
+        group::group_rows(self)
+    }
+
     /// Append a row of plain cells.
     pub fn row<C: Into<Cell>>(&mut self, cells: impl IntoIterator<Item = C>) -> &mut Self {
         self.rows.push(cells.into_iter().map(Into::into).collect());
@@ -111,8 +118,11 @@ pub enum Block {
     Para(Text),
     List(Vec<Text>),
     Table(Table),
-    /// Preformatted text, shown as written (an ASCII map).
+    /// Preformatted text, shown as written.
     Pre(String),
+    /// A picture drawn in characters (an ASCII map) with its lead-in, for readers of the Markdown:
+    /// HTML leaves both out, since a figure beside them draws the same.
+    TextMap(Text, String),
     Note(Tone, Text),
     /// Figures side by side where the page is wide enough.
     Figures(Vec<Figure>),
@@ -152,6 +162,10 @@ impl Doc {
 
     pub fn pre(&mut self, text: impl Into<String>) -> &mut Self {
         self.push(Block::Pre(text.into()))
+    }
+
+    pub fn text_map(&mut self, lead: impl Into<Text>, map: impl Into<String>) -> &mut Self {
+        self.push(Block::TextMap(lead.into(), map.into()))
     }
 
     pub fn note(&mut self, tone: Tone, text: impl Into<Text>) -> &mut Self {

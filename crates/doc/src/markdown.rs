@@ -38,6 +38,9 @@ pub fn render(doc: &Doc) -> String {
             Block::Pre(text) => {
                 let _ = write!(out, "```\n{}\n```\n", text.trim_end_matches('\n'));
             }
+            Block::TextMap(lead, map) => {
+                let _ = write!(out, "{lead}\n\n```\n{}\n```\n", map.trim_end_matches('\n'));
+            }
             Block::Note(_, text) => {
                 let _ = writeln!(out, "> {text}");
             }
@@ -74,12 +77,16 @@ mod tests {
         t.row(["1", "|Δθ̇|"]);
         t.rows.push(vec![Cell::toned("pass", Tone::Pass), Cell::from("x")]);
         d.table(t).list(["one", "two"]).pre("#.\n.#\n").note(Tone::Warn, "careful");
+        d.text_map("As text:", "#.\n");
         d.figure(Figure::new("f", "caption", Nothing));
         let md = render(&d);
         assert_eq!(
             md,
             "# Title\n\nSome `code` and **bold**.\n\n| a | b\\|c |\n|---|---|\n| 1 | \\|Δθ̇\\| |\n| pass | x |\n\n\
-             - one\n- two\n\n```\n#.\n.#\n```\n\n> careful\n"
+             - one\n- two\n\n```\n#.\n.#\n```\n\n> careful\n\nAs text:\n\n```\n#.\n```\n"
         );
+        // HTML leaves the text map out: the figure draws it.
+        let html = crate::html::render(&d);
+        assert!(!html.contains("As text:") && html.contains("<pre>#."), "{html}");
     }
 }

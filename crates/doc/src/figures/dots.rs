@@ -4,7 +4,7 @@
 //! the quantiles are `polebench_stats`' (numpy's linear definition), the same as the study's tables.
 //! The budget is a dashed reference line.
 
-use super::{colour, err, font, rgb, span, Chart, Drawn, TICK_PX, WIDE};
+use super::{colour, err, font, legend, rgb, span, Chart, Drawn, TICK_PX, WIDE};
 use crate::palette;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -38,6 +38,35 @@ fn bars(chart: &mut Chart<'_, '_>, x: f64, v: &[f64], title: &str) -> Result<(),
     Ok(())
 }
 
+/// Margin, y label area, and the rows of group labels under the plot, px.
+const MARGIN: f64 = 12.0;
+const Y_LABELS: u32 = 76;
+const LABEL_TOP: u32 = 12;
+const LABEL_ROW: u32 = 18;
+
+/// Where each group's label goes under a figure `width` px wide: its centre (under its group,
+/// moved inward where it would cross the figure's edge) and its row, the first row in which it
+/// clears the label before it by a gap.
+fn label_rows(labels: &[String], width: f64) -> Vec<(f64, usize)> {
+    let (left, right) = (MARGIN + Y_LABELS as f64, width - MARGIN);
+    let step = (right - left) / labels.len().max(1) as f64;
+    let mut ends: Vec<f64> = Vec::new();
+    labels
+        .iter()
+        .enumerate()
+        .map(|(i, label)| {
+            let half = legend::text_width(label, TICK_PX) / 2.0;
+            let centre = (left + (i as f64 + 0.5) * step).clamp(half + 2.0, width - half - 2.0);
+            let row = ends.iter().position(|&end| end + 8.0 <= centre - half).unwrap_or(ends.len());
+            if row == ends.len() {
+                ends.push(0.0);
+            }
+            ends[row] = centre + half;
+            (centre, row)
+        })
+        .collect()
+}
+
 impl crate::Plot for Dots {
     fn kind(&self) -> &'static str {
         "dots"
@@ -52,9 +81,19 @@ impl crate::Plot for Dots {
         let value = |r: &Option<f64>| r.unwrap_or(censored);
         let (y0, y1) = span(self.groups.iter().flat_map(|g| g.runs.iter().map(value)));
         let n = self.groups.len();
+        let labels: Vec<String> = self
+            .groups
+            .iter()
+            .map(|g| {
+                format!("{} ({}/{})", g.name, g.runs.iter().filter(|r| r.is_some()).count(), g.runs.len())
+            })
+            .collect();
+        let placed = label_rows(&labels, WIDE.0 as f64);
+        let rows = placed.iter().map(|p| p.1 + 1).max().unwrap_or(1) as u32;
         super::svg_of(WIDE, title, |root| {
             let e = err(title);
-            let mut chart = super::frame(root, title, (64, 76), -0.5f64..(n as f64 - 0.5), y0..y1)?;
+            let area = (LABEL_TOP + rows * LABEL_ROW, Y_LABELS);
+            let mut chart = super::frame(root, title, area, -0.5f64..(n as f64 - 0.5), y0..y1)?;
             let whole = |v: &f64| format!("{v:.0}");
             let mut m = super::mesh(&mut chart, "", "environment steps to threshold");
             m.disable_x_mesh().x_labels(0).y_label_formatter(&whole).draw().map_err(&e)?;
@@ -82,13 +121,11 @@ impl crate::Plot for Dots {
                 if !v.is_empty() {
                     bars(&mut chart, x, &v, title)?;
                 }
-                let solved = g.runs.iter().filter(|r| r.is_some()).count();
-                let (px, py) = chart.backend_coord(&(x, y0));
-                // Many configurations: stagger the labels on two rows so neighbours do not overlap.
-                let dy = if n > 4 && i % 2 == 1 { 26 } else { 8 };
+                let (_, py) = chart.backend_coord(&(x, y0));
+                let (px, row) = placed[i];
                 let style = font(TICK_PX).pos(Pos::new(HPos::Center, VPos::Top));
-                let label = format!("{} ({solved}/{})", g.name, g.runs.len());
-                root.draw(&Text::new(label, (px, py + dy), style)).map_err(&e)?;
+                let at = (px.round() as i32, py + (LABEL_TOP + row as u32 * LABEL_ROW) as i32 - 4);
+                root.draw(&Text::new(labels[i].as_str(), at, style)).map_err(&e)?;
             }
             Ok(())
         })

@@ -2,6 +2,7 @@
 //! variants) and energy drift against time (two integrators). Sparse series (a sweep) get a
 //! marker at every point; dense ones (a time trace) are lines only.
 
+use super::legend::{Key, Mark};
 use super::{colour, err, span, Drawn, WIDE};
 use plotters::prelude::*;
 
@@ -53,7 +54,13 @@ impl crate::Plot for Lines {
         }
         let (x0, x1) = span(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
         let (y0, y1) = span(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-        super::svg_of(WIDE, title, |root| {
+        let keys: Vec<Key> = self
+            .series
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Key { name: s.name.clone(), colour: colour(i), mark: Mark::Line })
+            .collect();
+        super::svg_with_legend(WIDE, title, &keys, |root| {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 64), x0..x1, y0..y1)?;
             super::mesh(&mut chart, &self.x_desc, &self.y_desc).draw().map_err(&e)?;
@@ -61,14 +68,11 @@ impl crate::Plot for Lines {
                 let c = colour(i);
                 chart
                     .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
-                    .map_err(&e)?
-                    .label(s.name.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                    .map_err(&e)?;
                 if s.points.len() <= 40 {
                     chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, c.filled()))).map_err(&e)?;
                 }
             }
-            super::legend(&mut chart, title)?;
             Ok(())
         })
     }

@@ -12,6 +12,7 @@
 pub mod animation;
 pub mod dots;
 pub mod grid;
+pub mod legend;
 pub mod lines;
 pub mod ratios;
 pub mod spread;
@@ -44,8 +45,23 @@ pub fn svg_of(size: (u32, u32), title: &str, draw: impl FnOnce(&Root<'_>) -> Res
     Ok(buf)
 }
 
+/// One SVG document of `size` px with the legend band for `keys` under the drawing: `draw`
+/// fills the area above the band (see [`legend`]).
+pub fn svg_with_legend(
+    size: (u32, u32),
+    title: &str,
+    keys: &[legend::Key],
+    draw: impl FnOnce(&Root<'_>) -> Result<(), String>,
+) -> Drawn {
+    let svg = svg_of(size, title, |root| {
+        root.fill(&WHITE).map_err(err(title))?;
+        draw(&legend::plot_area(root, keys))
+    })?;
+    Ok(legend::insert(svg, keys, size))
+}
+
 /// The size of every chart (lines, dots, survival, spread), px.
-pub const WIDE: (u32, u32) = (640, 360);
+pub const WIDE: (u32, u32) = (640, 400);
 
 /// A palette colour as plotters wants it.
 pub fn rgb(c: Rgb) -> RGBColor {
@@ -99,18 +115,6 @@ pub fn mesh<'a, 'b: 'a, 'c>(chart: &'c mut Chart<'a, 'b>, x_desc: &str, y_desc: 
     let mut m = chart.configure_mesh();
     m.label_style(font(TICK_PX)).axis_desc_style(font(DESC_PX)).x_desc(x_desc).y_desc(y_desc);
     m
-}
-
-/// The legend every multi-series chart draws, upper left.
-pub fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, title: &str) -> Result<(), String> {
-    chart
-        .configure_series_labels()
-        .label_font(font(LEGEND_PX))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(err(title))
 }
 
 /// Map any plotters error to the message shown instead of the figure.

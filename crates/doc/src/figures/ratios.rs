@@ -4,13 +4,15 @@
 //! equal medians stay visible. A ratio of 0 (a family that fails at the axis's nominal end)
 //! sits at the left edge, drawn hollow; an infinite one at the right edge, hollow too.
 
-use super::{colour, err, font, rgb, Drawn, LEGEND_PX, TICK_PX};
+use super::legend::{text_width, Key, Mark};
+use super::{colour, err, font, rgb, Drawn, TICK_PX};
 use crate::palette;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// The size of this kind: 16 axis rows need more height than [`super::WIDE`].
-pub const SIZE: (u32, u32) = (640, 620);
+/// The size of this kind: 16 axis rows and a legend of one family per row (names are long) need
+/// more height than [`super::WIDE`].
+pub const SIZE: (u32, u32) = (640, 840);
 
 /// One family's medians and ranges, one per axis (`None`: no ratio on that axis).
 pub struct Series {
@@ -38,6 +40,12 @@ fn bounds(series: &[Series]) -> (f64, f64) {
     (lo.floor().min(-1.0) - 0.15, hi.ceil().max(1.0) + 0.15)
 }
 
+/// Whether family `i` reuses a colour of an earlier one (the palette has eight): it is then drawn
+/// with squares instead of dots, so that no two families look alike.
+fn second_round(i: usize) -> bool {
+    i >= palette::SERIES.len()
+}
+
 impl crate::Plot for Ratios {
     fn kind(&self) -> &'static str {
         "ratios"
@@ -59,9 +67,22 @@ impl crate::Plot for Ratios {
                 v.log10().clamp(x0, x1)
             }
         };
-        super::svg_of(SIZE, title, |root| {
+        let keys: Vec<Key> = self
+            .series
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Key {
+                name: s.name.clone(),
+                colour: colour(i),
+                mark: if second_round(i) { Mark::Square } else { Mark::Dot },
+            })
+            .collect();
+        // The axis names are the y labels: the label area is as wide as the longest, plus the tick.
+        let longest = self.axes.iter().map(|a| text_width(a, TICK_PX)).fold(0.0, f64::max);
+        let label_area = (longest + 14.0).ceil() as u32;
+        super::svg_with_legend(SIZE, title, &keys, |root| {
             let e = err(title);
-            let mut chart = super::frame(root, title, (44, 170), x0..x1, -0.5..(n - 0.5))?;
+            let mut chart = super::frame(root, title, (44, label_area), x0..x1, -0.5..(n - 0.5))?;
             let names = self.axes.clone();
             let row = |y: &f64| {
                 let i = (n - 1.0 - y.round()) as usize;
@@ -97,22 +118,15 @@ impl crate::Plot for Ratios {
                         .map_err(&e)?;
                     let edge = *med <= 0.0 || !med.is_finite();
                     let dot = if edge { c.stroke_width(2) } else { c.filled() };
-                    chart.draw_series(std::iter::once(Circle::new((clamp(*med), y), 3, dot))).map_err(&e)?;
+                    let at = (clamp(*med), y);
+                    if second_round(si) {
+                        let square = EmptyElement::at(at) + Rectangle::new([(-3, -3), (3, 3)], dot);
+                        chart.draw_series(std::iter::once(square)).map_err(&e)?;
+                    } else {
+                        chart.draw_series(std::iter::once(Circle::new(at, 3, dot))).map_err(&e)?;
+                    }
                 }
-                chart
-                    .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-                    .map_err(&e)?
-                    .label(s.name.clone())
-                    .legend(move |(x, y)| Circle::new((x, y), 4, c.filled()));
             }
-            chart
-                .configure_series_labels()
-                .label_font(font(LEGEND_PX))
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::LowerRight)
-                .draw()
-                .map_err(&e)?;
             let (px, py) = chart.backend_coord(&(0.0, n - 0.5));
             let style = font(TICK_PX).pos(Pos::new(HPos::Left, VPos::Bottom));
             root.draw(&Text::new(format!("{} = 1", self.reference), (px + 4, py - 2), style)).map_err(&e)?;
@@ -147,6 +161,18 @@ mod tests {
         assert!(svg.contains("θ̇₀") && svg.contains("delay") && svg.contains("LQR = 1"));
         assert_legible(&svg);
         assert_palette(&svg);
+        // A ninth family takes the first colour again, drawn as squares (and keyed so).
+        let nine = Ratios {
+            series: (0..9)
+                .map(|i| Series { name: format!("F{i}"), ratios: vec![Some((0.5, 0.4, 0.6))] })
+                .collect(),
+            axes: vec!["θ̇₀".into()],
+            ..r
+        };
+        let svg = nine.svg().unwrap();
+        assert_eq!(count(&svg, "<circle"), 8 + 8);
+        let squares = rects(&svg).into_iter().filter(|r| r.2 <= 8.0 && r.3 <= 8.0).count();
+        assert_eq!(squares, 2, "one drawn, one in the legend");
         assert!(Ratios { title: "e".into(), reference: "LQR".into(), axes: vec![], series: vec![] }
             .svg()
             .is_err());

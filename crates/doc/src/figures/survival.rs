@@ -5,6 +5,7 @@
 //! `polebench_stats::kaplan_meier`; members without the event are censored at `budget` (the time
 //! they ran), so a curve that ends below 1 says how many never had it.
 
+use super::legend::{Key, Mark};
 use super::{colour, err, Drawn, WIDE};
 use plotters::prelude::*;
 use polebench_stats::{kaplan_meier, kaplan_meier_bands, Observation};
@@ -89,7 +90,13 @@ impl crate::Plot for Survival {
         if self.groups.is_empty() {
             return Err(format!("{title}: no runs to plot"));
         }
-        super::svg_of(WIDE, title, |root| {
+        let keys: Vec<Key> = self
+            .groups
+            .iter()
+            .enumerate()
+            .map(|(i, (name, _))| Key { name: name.clone(), colour: colour(i), mark: Mark::Line })
+            .collect();
+        super::svg_with_legend(WIDE, title, &keys, |root| {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 60), 0f64..budget * 1.02, 0f64..1.05)?;
             let thousands = |v: &f64| format!("{:.0}k", v / 1000.0);
@@ -101,15 +108,10 @@ impl crate::Plot for Survival {
                 let band = Polygon::new(band_outline(runs, budget), colour(i).mix(0.15).filled());
                 chart.draw_series(std::iter::once(band)).map_err(&e)?;
             }
-            for (i, (name, runs)) in self.groups.iter().enumerate() {
-                let c = colour(i);
-                chart
-                    .draw_series(LineSeries::new(step_vertices(runs, budget), c.stroke_width(2)))
-                    .map_err(&e)?
-                    .label(name.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            for (i, (_, runs)) in self.groups.iter().enumerate() {
+                let line = LineSeries::new(step_vertices(runs, budget), colour(i).stroke_width(2));
+                chart.draw_series(line).map_err(&e)?;
             }
-            super::legend(&mut chart, title)?;
             Ok(())
         })
     }

@@ -218,7 +218,7 @@ impl Summary {
         {
             if a.config != BASELINE {
                 d.note(
-                    Tone::Warn,
+                    Tone::Plain,
                     format!(
                         "the search's lowest median is `{}`'s ({} against `{BASELINE}`'s {}, {} seeds each), but the \
                          study does not adopt it: the plan fixes `{BASELINE}` (the write-up's adopted configuration) \
