@@ -16,6 +16,7 @@ pub mod plants_study;
 pub mod render;
 pub mod report;
 pub mod robust;
+pub mod watch;
 
 pub use polebench_control::{self as control, lqr, swing_up};
 pub use polebench_core::{clock, error, fmt, guard, io, lock, progress, queue, rng, rundir, Error, Result};

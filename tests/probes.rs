@@ -5,7 +5,7 @@
 //! within the hang limit, and that directory byte-for-byte as it was.
 //!
 //! Commands covered here: train, study, study merge, rollout, render, bench, verify, report,
-//! lqr, compare, reproduce, act, leaderboard.
+//! lqr, compare, reproduce, act, leaderboard, serve.
 
 use polebench::study::plan::{plan, Mode};
 use polebench::study::{runner, Family, SyntheticTrainer};
@@ -355,6 +355,10 @@ fn general_probes() -> Vec<Probe> {
         probe("reproduce --jobs 0 --runs {d}/r", 2, "--jobs", none),
         probe("reproduce --runs {d}/afile", 2, "not a directory", |d| write(d, "afile", b"x")),
         probe("reproduce --max-load nan --runs {d}/r", 2, "--max-load", none),
+        // ---- serve: it refuses before it listens
+        probe("serve --runs {d} --port 0", 1, "compare.json", none),
+        probe("serve --runs {d} --port 70000", 2, "--port", none),
+        probe("serve --runs {d} --bind nowhere", 2, "--bind", none),
         // ---- a missing required argument is named
         probe("rollout --actions 0", 2, "--state", none),
         probe("act", 2, "--policy", none),

@@ -5,6 +5,9 @@
 //!
 //! Without Chromium the test fails when `CI` is set and is skipped (saying why) otherwise.
 
+#[path = "common/chromium.rs"]
+mod chromium;
+
 use polebench::compare::CompareReport;
 use polebench::robust::{table, RobustReport};
 use polebench::rundir::{self, RunDir};
@@ -310,13 +313,6 @@ window.addEventListener('load', () => requestAnimationFrame(() => {
 }));
 </script>"#;
 
-fn chromium() -> Option<PathBuf> {
-    ["chromium", "chromium-browser"].iter().find_map(|name| {
-        let out = Command::new("sh").arg("-c").arg(format!("command -v {name}")).output().ok()?;
-        out.status.success().then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
-    })
-}
-
 fn headless(browser: &Path, profile: &Path) -> Command {
     let mut c = Command::new(browser);
     c.args([
@@ -354,20 +350,9 @@ fn probe(browser: &Path, html: &str, dir: &Path) -> serde_json::Value {
     serde_json::from_str(&text).unwrap()
 }
 
-fn browser_or_skip() -> Option<PathBuf> {
-    let browser = chromium();
-    if browser.is_none() {
-        if std::env::var_os("CI").is_some() {
-            panic!("chromium is not installed but CI is set: .ci/run must install Debian's chromium");
-        }
-        eprintln!("skipping report_browser: no chromium on PATH (install Debian's chromium to run it)");
-    }
-    browser
-}
-
 #[test]
 fn report_opens_in_chromium_with_every_figure_and_no_errors() {
-    let Some(browser) = browser_or_skip() else { return };
+    let Some(browser) = chromium::or_skip("report_browser") else { return };
     let dir = std::env::temp_dir().join(format!("polebench-report-browser-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let runs = dir.join("runs");
@@ -449,7 +434,7 @@ fn report_opens_in_chromium_with_every_figure_and_no_errors() {
 #[test]
 #[ignore]
 fn a_full_reports_figures_are_laid_out_without_faults() {
-    let Some(browser) = browser_or_skip() else { return };
+    let Some(browser) = chromium::or_skip("report_browser") else { return };
     let report =
         PathBuf::from(std::env::var("POLEBENCH_REPORT").expect("POLEBENCH_REPORT names a report.html"));
     let html = std::fs::read_to_string(&report).unwrap();

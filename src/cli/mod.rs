@@ -18,6 +18,7 @@ mod render;
 mod report;
 mod reproduce;
 mod rollout;
+mod serve;
 mod study;
 mod study_robust;
 mod train;
@@ -142,6 +143,8 @@ enum Command {
     Act(act::Args),
     /// Run the whole study in order (verify, lqr, studies, compare, demos) and build the report.
     Reproduce(reproduce::Args),
+    /// A local page: click a start on a region-of-attraction map, watch two controllers from it.
+    Serve(serve::Args),
 }
 
 pub fn run(cli: Cli) -> CliResult {
@@ -161,5 +164,6 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Plants(a) => plants::run(a),
         Command::Export(a) => export::run(a),
         Command::Act(a) => act::run(a),
+        Command::Serve(a) => serve::run(a),
     }
 }
