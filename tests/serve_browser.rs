@@ -1,5 +1,6 @@
 //! `polebench serve` in a real browser: start the server on a free port over a run directory the
-//! real `compare` wrote, open the page in headless Chromium driven through its DevTools protocol,
+//! real `compare` wrote, open the page in headless Chromium driven through its DevTools protocol
+//! (over a pipe),
 //! click the map cell of `compare.json`'s demo start (θ̇₀ = 1.5, ẋ₀ = 0), where LQR survives and
 //! the worst seed fails, and check that both animations play, that the failure step shown is
 //! `compare.json`'s, that moving a slider re-runs the episode as the server's plant computes it,
@@ -16,12 +17,13 @@ use polebench::compare::CompareReport;
 use polebench::rundir::{self, RunDir};
 use polebench::watch::{episode, Catalogue, Request};
 use serde_json::{json, Value};
-use std::io::{BufRead, BufReader};
-use std::net::TcpStream;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Write};
+use std::os::fd::{AsRawFd, FromRawFd};
+use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-use tungstenite::{stream::MaybeTlsStream, Message, WebSocket};
 
 /// A child process killed when dropped, so that a failing assertion leaves nothing running.
 struct Killed(Child);
@@ -51,23 +53,37 @@ fn serve(runs: &Path) -> (Killed, String) {
     (Killed(child), url.trim_end_matches('/').to_string())
 }
 
-/// One DevTools session on one page: commands in order, events kept for the checks.
+/// One DevTools session on one page, over Chromium's `--remote-debugging-pipe` (commands on its
+/// file descriptor 3, answers and events on 4, each message ending in a NUL byte): commands in
+/// order, events kept for the checks.
 struct Page {
-    ws: WebSocket<MaybeTlsStream<TcpStream>>,
+    to_browser: File,
+    from_browser: BufReader<File>,
     session: String,
     next: u64,
     events: Vec<Value>,
 }
 
+/// A pipe whose two ends close on exec (the child gets copies on 3 and 4 instead).
+fn pipe() -> (File, File) {
+    let mut fds = [0; 2];
+    assert_eq!(unsafe { libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC) }, 0, "pipe2 failed");
+    unsafe { (File::from_raw_fd(fds[0]), File::from_raw_fd(fds[1])) }
+}
+
 impl Page {
-    /// Headless Chromium with a fresh profile, a new page attached in flat mode.
+    /// Headless Chromium with a fresh profile, its first tab attached in flat mode.
     fn open(browser: &Path, profile: &Path) -> (Killed, Page) {
-        let mut child = Command::new(browser)
+        let (commands_read, commands_write) = pipe();
+        let (answers_read, answers_write) = pipe();
+        let (theirs_in, theirs_out) = (commands_read.as_raw_fd(), answers_write.as_raw_fd());
+        let mut command = Command::new(browser);
+        command
             .args(["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-sync"])
             .args([
                 "--disable-background-networking",
                 "--disable-component-update",
-                "--remote-debugging-port=0",
+                "--remote-debugging-pipe",
             ])
             // A page the browser thinks is hidden or occluded gets no animation frames.
             .args(["--disable-renderer-backgrounding", "--disable-backgrounding-occluded-windows"])
@@ -75,17 +91,29 @@ impl Page {
             .arg(format!("--user-data-dir={}", profile.display()))
             .arg("--window-size=1400,1000")
             .arg("about:blank")
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let stderr = BufReader::new(child.stderr.take().unwrap());
-        let ws_url = stderr
-            .lines()
-            .map_while(Result::ok)
-            .find_map(|l| l.split_once("DevTools listening on ").map(|(_, u)| u.trim().to_string()))
-            .expect("chromium printed no DevTools address");
-        let (ws, _) = tungstenite::connect(ws_url).unwrap();
-        let mut page = Page { ws, session: String::new(), next: 0, events: Vec::new() };
+            .stderr(Stdio::null());
+        // SAFETY: only fcntl and dup2 between fork and exec, both async-signal-safe. The ends
+        // are first copied above 10, so that neither is already 3 or 4 (a dup2 onto itself would
+        // keep its close-on-exec flag); the copies on 3 and 4 do not close on exec.
+        unsafe {
+            command.pre_exec(move || {
+                let (a, b) =
+                    (libc::fcntl(theirs_in, libc::F_DUPFD, 10), libc::fcntl(theirs_out, libc::F_DUPFD, 10));
+                if a < 0 || b < 0 || libc::dup2(a, 3) < 0 || libc::dup2(b, 4) < 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+        let child = command.spawn().unwrap();
+        drop((commands_read, answers_write));
+        let mut page = Page {
+            to_browser: commands_write,
+            from_browser: BufReader::new(answers_read),
+            session: String::new(),
+            next: 0,
+            events: Vec::new(),
+        };
         // The browser's own first tab, brought to the front: a tab in the background gets no
         // animation frames, and the page animates with them.
         let targets = page.call("Target.getTargets", json!({}));
@@ -111,10 +139,15 @@ impl Page {
         if !self.session.is_empty() {
             msg["sessionId"] = json!(self.session);
         }
-        self.ws.send(Message::Text(msg.to_string().into())).unwrap();
+        let mut bytes = msg.to_string().into_bytes();
+        bytes.push(0);
+        self.to_browser.write_all(&bytes).unwrap();
         loop {
-            let Message::Text(text) = self.ws.read().unwrap() else { continue };
-            let v: Value = serde_json::from_str(&text).unwrap();
+            let mut text = Vec::new();
+            let n = self.from_browser.read_until(0, &mut text).unwrap();
+            assert!(n > 0, "chromium closed its DevTools pipe");
+            text.pop();
+            let v: Value = serde_json::from_slice(&text).unwrap();
             if v["id"] == id {
                 assert!(v.get("error").is_none(), "{method}: {}", v["error"]);
                 return v["result"].clone();
