@@ -38,8 +38,7 @@ fn bars(chart: &mut Chart<'_, '_>, x: f64, v: &[f64], title: &str) -> Result<(),
     Ok(())
 }
 
-/// Margin, y label area, and the rows of group labels under the plot, px.
-const MARGIN: f64 = 12.0;
+/// The y label area, and the rows of group labels under the plot, px.
 const Y_LABELS: u32 = 76;
 const LABEL_TOP: u32 = 12;
 const LABEL_ROW: u32 = 18;
@@ -48,7 +47,8 @@ const LABEL_ROW: u32 = 18;
 /// moved inward where it would cross the figure's edge) and its row, the first row in which it
 /// clears the label before it by a gap.
 fn label_rows(labels: &[String], width: f64) -> Vec<(f64, usize)> {
-    let (left, right) = (MARGIN + Y_LABELS as f64, width - MARGIN);
+    let margin = f64::from(super::MARGIN);
+    let (left, right) = (margin + f64::from(Y_LABELS), width - margin);
     let step = (right - left) / labels.len().max(1) as f64;
     let mut ends: Vec<f64> = Vec::new();
     labels

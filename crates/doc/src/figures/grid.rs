@@ -63,7 +63,7 @@ fn cells(title: &str, x_desc: &str, y_desc: &str, xs: &[f64], ys: &[f64], colour
         root.fill(&WHITE).map_err(&e)?;
         let mut chart = ChartBuilder::on(root)
             .caption(title, font(TITLE_PX))
-            .margin(12)
+            .margin(super::MARGIN)
             .x_label_area_size(44)
             .y_label_area_size(60)
             .build_cartesian_2d(ex[0]..ex[nx], ey[0]..ey[ny])

@@ -10,8 +10,7 @@
 
 use super::{Root, LEGEND_PX};
 use crate::html::esc;
-use crate::palette;
-use plotters::style::RGBColor;
+use crate::palette::{self, Rgb};
 use std::fmt::Write;
 
 /// How a series is drawn, and so its key.
@@ -29,8 +28,17 @@ pub enum Mark {
 #[derive(Clone, Debug)]
 pub struct Key {
     pub name: String,
-    pub colour: RGBColor,
+    pub colour: Rgb,
     pub mark: Mark,
+}
+
+/// One key per series name, series `i` in the palette's colour `i`, drawn as `mark(i)`.
+pub fn keys<'a>(names: impl IntoIterator<Item = &'a str>, mark: impl Fn(usize) -> Mark) -> Vec<Key> {
+    names
+        .into_iter()
+        .enumerate()
+        .map(|(i, name)| Key { name: name.to_string(), colour: palette::series(i), mark: mark(i) })
+        .collect()
 }
 
 /// Height of one row of entries, px.
@@ -101,7 +109,7 @@ pub fn svg(keys: &[Key], size: (u32, u32)) -> String {
     for (i, k) in keys.iter().enumerate() {
         let x = INSET + (i % columns) as f64 * column;
         let y = top + (i / columns) as f64 * ROW as f64 + ROW as f64 / 2.0;
-        let c = format!("#{:02x}{:02x}{:02x}", k.colour.0, k.colour.1, k.colour.2);
+        let c = palette::hex(k.colour);
         match k.mark {
             Mark::Line => write!(
                 out,
@@ -145,10 +153,7 @@ mod tests {
     use super::*;
 
     fn keys(names: &[&str]) -> Vec<Key> {
-        names
-            .iter()
-            .map(|n| Key { name: n.to_string(), colour: RGBColor(0, 114, 178), mark: Mark::Line })
-            .collect()
+        names.iter().map(|n| Key { name: n.to_string(), colour: palette::BLUE, mark: Mark::Line }).collect()
     }
 
     #[test]

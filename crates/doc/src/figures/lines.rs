@@ -2,7 +2,7 @@
 //! variants) and energy drift against time (two integrators). Sparse series (a sweep) get a
 //! marker at every point; dense ones (a time trace) are lines only.
 
-use super::legend::{Key, Mark};
+use super::legend::{self, Mark};
 use super::{colour, err, span, Drawn, WIDE};
 use plotters::prelude::*;
 
@@ -54,12 +54,7 @@ impl crate::Plot for Lines {
         }
         let (x0, x1) = span(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
         let (y0, y1) = span(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-        let keys: Vec<Key> = self
-            .series
-            .iter()
-            .enumerate()
-            .map(|(i, s)| Key { name: s.name.clone(), colour: colour(i), mark: Mark::Line })
-            .collect();
+        let keys = legend::keys(self.series.iter().map(|s| s.name.as_str()), |_| Mark::Line);
         super::svg_with_legend(WIDE, title, &keys, |root| {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 64), x0..x1, y0..y1)?;

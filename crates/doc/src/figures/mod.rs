@@ -60,6 +60,9 @@ pub fn svg_with_legend(
     Ok(legend::insert(svg, keys, size))
 }
 
+/// The margin around every chart's and map's plotting area and its labels, px.
+pub const MARGIN: u32 = 12;
+
 /// The size of every chart (lines, dots, survival, spread), px.
 pub const WIDE: (u32, u32) = (640, 400);
 
@@ -98,7 +101,7 @@ pub fn frame<'a, 'b>(
     root.fill(&WHITE).map_err(&e)?;
     ChartBuilder::on(root)
         .caption(title, font(TITLE_PX))
-        .margin(12)
+        .margin(MARGIN)
         .x_label_area_size(label_areas.0)
         .y_label_area_size(label_areas.1)
         .build_cartesian_2d(x, y)

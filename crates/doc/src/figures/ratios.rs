@@ -4,7 +4,7 @@
 //! equal medians stay visible. A ratio of 0 (a family that fails at the axis's nominal end)
 //! sits at the left edge, drawn hollow; an infinite one at the right edge, hollow too.
 
-use super::legend::{text_width, Key, Mark};
+use super::legend::{self, text_width, Mark};
 use super::{colour, err, font, rgb, Drawn, TICK_PX};
 use crate::palette;
 use plotters::prelude::*;
@@ -67,16 +67,8 @@ impl crate::Plot for Ratios {
                 v.log10().clamp(x0, x1)
             }
         };
-        let keys: Vec<Key> = self
-            .series
-            .iter()
-            .enumerate()
-            .map(|(i, s)| Key {
-                name: s.name.clone(),
-                colour: colour(i),
-                mark: if second_round(i) { Mark::Square } else { Mark::Dot },
-            })
-            .collect();
+        let mark = |i| if second_round(i) { Mark::Square } else { Mark::Dot };
+        let keys = legend::keys(self.series.iter().map(|s| s.name.as_str()), mark);
         // The axis names are the y labels: the label area is as wide as the longest, plus the tick.
         let longest = self.axes.iter().map(|a| text_width(a, TICK_PX)).fold(0.0, f64::max);
         let label_area = (longest + 14.0).ceil() as u32;

@@ -5,7 +5,7 @@
 //! `polebench_stats::kaplan_meier`; members without the event are censored at `budget` (the time
 //! they ran), so a curve that ends below 1 says how many never had it.
 
-use super::legend::{Key, Mark};
+use super::legend::{self, Mark};
 use super::{colour, err, Drawn, WIDE};
 use plotters::prelude::*;
 use polebench_stats::{kaplan_meier, kaplan_meier_bands, Observation};
@@ -90,12 +90,7 @@ impl crate::Plot for Survival {
         if self.groups.is_empty() {
             return Err(format!("{title}: no runs to plot"));
         }
-        let keys: Vec<Key> = self
-            .groups
-            .iter()
-            .enumerate()
-            .map(|(i, (name, _))| Key { name: name.clone(), colour: colour(i), mark: Mark::Line })
-            .collect();
+        let keys = legend::keys(self.groups.iter().map(|(name, _)| name.as_str()), |_| Mark::Line);
         super::svg_with_legend(WIDE, title, &keys, |root| {
             let e = err(title);
             let mut chart = super::frame(root, title, (44, 60), 0f64..budget * 1.02, 0f64..1.05)?;
