@@ -12,7 +12,7 @@ use crate::compare::load;
 use polebench_control::Controller;
 use polebench_core::rundir::{self, RunDir};
 use polebench_core::{Error, Result};
-use polebench_plants::cartpole::{env::MAX_EPISODE_STEPS, CartPole, Integrator, Params, State};
+use polebench_plants::cartpole::{env::MAX_EPISODE_STEPS, CartPole, Integrator, State};
 use polebench_plants::{Perturbation, PerturbedPlant};
 use serde::Serialize;
 use std::path::Path;
@@ -46,21 +46,19 @@ impl Catalogue {
         let path = rd.file(&rundir::COMPARE);
         let report: crate::compare::CompareReport = rundir::require(&path)?;
         let roa = &report.roa;
-        let lqr =
-            polebench_control::lqr::design(&Params::default(), &polebench_control::lqr::Weights::identity())
-                .bang_bang();
+        let lqr = polebench_control::lqr::reference_bang_bang();
         let mut entries = vec![Entry {
             id: "lqr".into(),
             label: roa.lqr.label.clone(),
             controller: Box::new(lqr),
-            survive: cells(&roa.lqr),
+            survive: roa.lqr.cells(),
         }];
         let seeds: Vec<u64> = roa.ppo.iter().filter_map(|m| m.seed).collect();
         if !seeds.is_empty() {
             let files = load::checkpoints(&load::baseline_dir(runs), &seeds)?;
             for ((label, file), m) in files.into_iter().zip(&roa.ppo) {
                 let id = format!("ppo-seed-{}", m.seed.unwrap_or_default());
-                entries.push(Entry { id, label, controller: Box::new(file), survive: cells(m) });
+                entries.push(Entry { id, label, controller: Box::new(file), survive: m.cells() });
             }
         }
         Ok(Catalogue { entries, xs: roa.xs.clone(), ys: roa.ys.clone(), source: path.display().to_string() })
@@ -73,11 +71,6 @@ impl Catalogue {
             Error::invalid("controller", format!("no controller `{id}` here (there are: {})", ids.join(", ")))
         })
     }
-}
-
-/// A map's cells as `compare.json` stores them: one string per row, `'1'` where it survives.
-fn cells(m: &crate::roa::Map) -> Vec<Vec<bool>> {
-    m.survive.iter().map(|row| row.chars().map(|c| c == '1').collect()).collect()
 }
 
 /// One knob of the page: a profile axis with the bounds a request may ask for.
@@ -211,9 +204,7 @@ mod tests {
 
     #[test]
     fn lqr_from_rest_survives_and_from_a_fast_start_fails_at_a_step() {
-        let lqr =
-            polebench_control::lqr::design(&Params::default(), &polebench_control::lqr::Weights::identity())
-                .bang_bang();
+        let lqr = polebench_control::lqr::reference_bang_bang();
         let calm = episode(&lqr, &Request::nominal(0.5, 0.0)).unwrap();
         assert!(calm.survived && calm.failed_at.is_none());
         assert_eq!(calm.states.len(), 501);

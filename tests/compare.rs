@@ -7,13 +7,13 @@ use polebench::cartpole::CartPole;
 use polebench::cartpole::{Integrator, Params, State};
 use polebench::compare::{self, load, roa::RoaOptions, Options, StochasticOptions};
 use polebench::control::{Action, Controller};
-use polebench::lqr::{design, BangBang, Weights};
+use polebench::lqr::BangBang;
 use polebench::ppo::{checkpoint_bytes, Config, Policy};
 use std::process::Command;
 use std::sync::Mutex;
 
 fn lqr() -> BangBang {
-    design(&Params::default(), &Weights::identity()).bang_bang()
+    polebench::lqr::reference_bang_bang()
 }
 
 fn policies(seeds: &[u64]) -> Vec<(String, Policy)> {

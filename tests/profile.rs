@@ -7,7 +7,7 @@ use polebench::basin::{self, Axis, EpisodeSpec, Knob, Runner, Search, Verdict};
 use polebench::cartpole::CartPole;
 use polebench::cartpole::{explicit_euler, Params, State};
 use polebench::control::{Action, Controller};
-use polebench::lqr::{design, BangBang, Weights};
+use polebench::lqr::BangBang;
 use polebench::policy::PolicyFile;
 use polebench::ppo::{load_checkpoint, Config, Policy};
 use polebench::profile::{self, Options};
@@ -15,7 +15,7 @@ use std::collections::VecDeque;
 use std::path::PathBuf;
 
 fn lqr() -> BangBang {
-    design(&Params::default(), &Weights::identity()).bang_bang()
+    polebench::lqr::reference_bang_bang()
 }
 
 /// Seed 3 of a quick baseline study (`reproduce --quick`, main ca28507): a trained policy whose

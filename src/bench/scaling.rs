@@ -305,11 +305,7 @@ fn compare_options(points: u32, quick: bool) -> Options {
 /// policy files like those `compare` reads.
 fn compare_times(plan: &Plan) -> Result<Vec<CompareTime>> {
     let trained = train(&config(plan.compare_budget, 64), 0)?.policy.expect("a trained policy");
-    let lqr = polebench_control::lqr::design(
-        &polebench_plants::cartpole::Params::default(),
-        &polebench_control::lqr::Weights::identity(),
-    )
-    .bang_bang();
+    let lqr = polebench_control::lqr::reference_bang_bang();
     let mut cases: Vec<(u32, usize)> = plan.grids.iter().map(|&g| (g, plan.checkpoints[0])).collect();
     let mid = plan.grids[plan.grids.len() / 2];
     cases.extend(plan.checkpoints.iter().skip(1).map(|&k| (mid, k)));

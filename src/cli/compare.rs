@@ -11,9 +11,7 @@
 //! state the comparison visits fails the command before anything is written.
 
 use super::{CliError, CliResult};
-use polebench::cartpole::Params;
 use polebench::compare::{self, by_label, load, Options};
-use polebench::lqr::{design, Weights};
 use polebench::policy::PolicyFile;
 use polebench::rundir::{self, RunDir};
 use std::collections::BTreeMap;
@@ -164,7 +162,7 @@ pub fn run(args: Args) -> CliResult {
     // The comparison takes minutes: find out now, not after it, that the results cannot be written.
     let _lock = super::lock_runs(&args.runs)?;
     polebench::io::check_writable(&args.runs)?;
-    let lqr = design(&Params::default(), &Weights::identity()).bang_bang();
+    let lqr = polebench::lqr::reference_bang_bang();
     let mut opts = Options::default();
     opts.roa.points = args.roa_points;
     let bar = progress_bar();

@@ -125,9 +125,7 @@ pub fn episode_svg(controller: &dyn polebench_control::Controller) -> Result<(St
 /// one line each. The PPO pair is skipped (and said so) when there are no baseline checkpoints.
 pub fn write(runs: &RunDir) -> Result<Vec<String>> {
     let [lqr_name, worst_name, best_name] = rundir::DEMO_NAMES;
-    let lqr =
-        polebench_control::lqr::design(&Params::default(), &polebench_control::lqr::Weights::identity())
-            .bang_bang();
+    let lqr = polebench_control::lqr::reference_bang_bang();
     let (svg, line) = episode_svg(&lqr)?;
     polebench_core::io::write_atomic(&runs.demo_svg(lqr_name), svg.as_bytes())?;
     let mut lines = vec![line];

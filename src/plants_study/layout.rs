@@ -183,7 +183,7 @@ impl PlantReport {
             y_desc: rows.label().into(),
             xs: self.roa.values(),
             ys: self.roa.row_values(),
-            survive: m.survive.iter().map(|r| r.chars().map(|c| c == '1').collect()).collect(),
+            survive: m.cells(),
         }
     }
 

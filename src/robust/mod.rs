@@ -214,11 +214,7 @@ pub fn run(ppo: &PpoTrainer, o: &Options) -> Result<RobustReport> {
 }
 
 fn run_on_this_pool(trainer: &dyn Trainer, o: &Options) -> Result<RobustReport> {
-    let lqr = polebench_control::lqr::design(
-        &polebench_plants::cartpole::Params::default(),
-        &polebench_control::lqr::Weights::identity(),
-    )
-    .bang_bang();
+    let lqr = polebench_control::lqr::reference_bang_bang();
     let mut guarded = false;
     let loadavg = (o.load)();
 

@@ -86,6 +86,14 @@ pub struct Map {
     pub mirror_mismatch: u32,
 }
 
+impl Map {
+    /// The outcomes as booleans: `cells()[j][i]` is whether the start of row `j`, column `i`
+    /// survives.
+    pub fn cells(&self) -> Vec<Vec<bool>> {
+        self.survive.iter().map(|row| row.chars().map(|c| c == '1').collect()).collect()
+    }
+}
+
 /// Every controller's map on one grid.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Roa {
@@ -216,7 +224,7 @@ impl Roa {
 
     /// One map as a figure kind.
     pub fn grid(&self, m: &Map, title: String) -> Grid {
-        let survive = m.survive.iter().map(|row| row.chars().map(|c| c == '1').collect()).collect();
+        let survive = m.cells();
         Grid {
             title,
             x_desc: "θ̇₀ (rad/s)".into(),

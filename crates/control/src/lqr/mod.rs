@@ -142,6 +142,12 @@ pub fn design(p: &Params, w: &Weights) -> Lqr {
     design_with(p, w, &riccati::RiccatiOptions::default())
 }
 
+/// The reference every comparison runs: the bang-bang LQR with Q = I, R = 1 on CartPole-v1's
+/// constants.
+pub fn reference_bang_bang() -> BangBang {
+    design(&Params::default(), &Weights::identity()).bang_bang()
+}
+
 /// Design the LQR with explicit recursion options.
 pub fn design_with(p: &Params, w: &Weights, opts: &riccati::RiccatiOptions) -> Lqr {
     let (ad, bd) = linearise::discrete(p);
