@@ -66,7 +66,12 @@ impl Catalogue {
 
     /// The entry `id`, or an error naming the ids there are.
     pub fn entry(&self, id: &str) -> Result<&Entry> {
-        self.entries.iter().find(|e| e.id == id).ok_or_else(|| {
+        Ok(&self.entries[self.index(id)?])
+    }
+
+    /// Where entry `id` is in `entries`, or an error naming the ids there are.
+    pub fn index(&self, id: &str) -> Result<usize> {
+        self.entries.iter().position(|e| e.id == id).ok_or_else(|| {
             let ids: Vec<&str> = self.entries.iter().map(|e| e.id.as_str()).collect();
             Error::invalid("controller", format!("no controller `{id}` here (there are: {})", ids.join(", ")))
         })

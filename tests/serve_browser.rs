@@ -12,6 +12,10 @@
 mod chromium;
 #[path = "common/compared.rs"]
 mod compared;
+#[path = "common/serve.rs"]
+mod serve;
+
+use serve::{serve, Killed};
 
 use polebench::compare::CompareReport;
 use polebench::rundir::{self, RunDir};
@@ -22,36 +26,8 @@ use std::io::{BufRead, BufReader, Write};
 use std::os::fd::{AsRawFd, FromRawFd};
 use std::os::unix::process::CommandExt;
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// A child process killed when dropped, so that a failing assertion leaves nothing running.
-struct Killed(Child);
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// The server on a free port of the loopback; its URL from the first line it prints.
-fn serve(runs: &Path) -> (Killed, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_polebench"))
-        .args(["serve", "--port", "0", "--runs"])
-        .arg(runs)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    let url = line
-        .split_whitespace()
-        .find(|w| w.starts_with("http://"))
-        .unwrap_or_else(|| panic!("no URL in {line:?}"));
-    assert!(url.starts_with("http://127.0.0.1:"), "not on the loopback: {line}");
-    (Killed(child), url.trim_end_matches('/').to_string())
-}
 
 /// One DevTools session on one page, over Chromium's `--remote-debugging-pipe` (commands on its
 /// file descriptor 3, answers and events on 4, each message ending in a NUL byte): commands in

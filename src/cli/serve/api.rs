@@ -105,16 +105,16 @@ pub async fn episode(
         Ok(v) => v,
         Err(e) => return refuse(StatusCode::BAD_REQUEST, e),
     };
-    if let Err(e) = state.catalogue.entry(&id) {
-        return refuse(StatusCode::NOT_FOUND, e.to_string());
-    }
+    let i = match state.catalogue.index(&id) {
+        Ok(i) => i,
+        Err(e) => return refuse(StatusCode::NOT_FOUND, e.to_string()),
+    };
     let Ok(_permit) = state.permits.acquire().await else {
         return refuse(StatusCode::SERVICE_UNAVAILABLE, "the server is stopping".into());
     };
     let shared = Arc::clone(&state);
     let run = tokio::task::spawn_blocking(move || {
-        let entry = shared.catalogue.entry(&id)?;
-        watch::episode(entry.controller.as_ref(), &r)
+        watch::episode(shared.catalogue.entries[i].controller.as_ref(), &r)
     });
     match run.await {
         Ok(Ok(trace)) => Json(trace).into_response(),
